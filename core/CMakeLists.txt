@@ -1,0 +1,35 @@
+# auvlab::core: the world (scene files, meshes, collision, dynamics, current, noise), the tracking
+# environment, the built-in agents and the run machinery. No torch here: learners are plugins.
+
+add_library(auvlab_core
+  src/common/error.cpp
+  src/common/rng.cpp
+  src/config/config_node.cpp
+  src/config/schema.cpp
+  src/scene/scene_loader.cpp
+  src/world/mesh.cpp
+  src/world/fcl_collision_world.cpp
+  src/world/ocean_current.cpp
+  src/world/noise.cpp
+  src/world/vehicle.cpp
+  src/world/scene_assets.cpp
+  src/world/targets.cpp
+  src/env/observation.cpp
+  src/env/execution.cpp
+  src/env/tracking_env.cpp
+  src/agents/builtin_agents.cpp
+  src/run/episode_runner.cpp
+)
+add_library(auvlab::core ALIAS auvlab_core)
+target_include_directories(auvlab_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(auvlab_core
+  PUBLIC Eigen3::Eigen yaml-cpp
+  PRIVATE fcl ccd assimp::assimp auvlab::bullet spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads)
+target_compile_definitions(auvlab_core PRIVATE
+  AUVLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}" AUVLAB_VERSION="${PROJECT_VERSION}")
+auvlab_warnings(auvlab_core)
+
+add_executable(auvlab app/main.cpp)
+target_link_libraries(auvlab PRIVATE auvlab::core CLI11::CLI11 spdlog::spdlog)
+auvlab_warnings(auvlab)
+set_target_properties(auvlab PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

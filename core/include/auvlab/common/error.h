@@ -1,0 +1,38 @@
+#pragma once
+// Errors that reach the user. A ConfigError names the file, line and column of the offending entry and
+// maps to exit code 2 in the command line; anything else that escapes is an internal error (exit 1).
+
+#include <stdexcept>
+#include <string>
+
+namespace auvlab {
+
+/// A place in an input file. Lines and columns are 1-based, as editors show them; 0 means "unknown".
+struct SourceLocation {
+  std::string file;
+  int line = 0;
+  int column = 0;
+
+  /// "FILE:LINE:COL", or just FILE where the position is unknown.
+  std::string str() const;
+};
+
+/// Bad input from a user: a scene or experiment file, a command-line value, a missing plugin.
+class ConfigError : public std::runtime_error {
+ public:
+  ConfigError(SourceLocation where, const std::string& message);
+  explicit ConfigError(const std::string& message);  // where the input has no file (command line)
+
+  const SourceLocation& where() const { return where_; }
+  /// The message without the location prefix.
+  const std::string& message() const { return message_; }
+
+ private:
+  SourceLocation where_;
+  std::string message_;
+};
+
+/// The exit code the command line uses for bad input.
+inline constexpr int kExitBadInput = 2;
+
+}  // namespace auvlab

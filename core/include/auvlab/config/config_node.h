@@ -1,0 +1,67 @@
+#pragma once
+// A view of one YAML mapping assembled from layers: the command line's --set overrides, the file itself,
+// and the files it includes (highest priority first). Each value remembers the file it came from, so
+// every error names FILE:LINE:COL, and relative paths resolve against the file that wrote them.
+//
+// Layering rule: a mapping merges key by key across layers; any other value (scalar, list) comes whole
+// from the highest layer that has the key.
+
+#include <yaml-cpp/yaml.h>
+
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "auvlab/common/error.h"
+
+namespace auvlab {
+
+/// One YAML node with the file it was read from.
+struct SourcedNode {
+  YAML::Node node;
+  std::string file;
+
+  SourceLocation location() const;
+};
+
+class ConfigNode {
+ public:
+  ConfigNode() = default;
+  ConfigNode(std::vector<SourcedNode> layers, std::string path);
+
+  /// Loads FILE, follows its `include:` entries (a path or a list; later entries override earlier ones;
+  /// the including file overrides all), and puts each `KEY.PATH=VALUE` override on top.
+  static ConfigNode loadFile(const std::string& file, const std::vector<std::string>& overrides = {});
+  /// The same for YAML text (tests, generated configs); `name` stands for the file in messages.
+  static ConfigNode loadString(const std::string& text, const std::string& name);
+
+  /// The value of `key` from the highest layer that has it; marks the key as used.
+  std::optional<SourcedNode> get(const std::string& key);
+  /// The mapping under `key`, merged over all layers (empty view where no layer has it).
+  ConfigNode child(const std::string& key);
+  bool has(const std::string& key) const;
+
+  /// Dotted path of this mapping from the document root ("" for the root).
+  const std::string& path() const { return path_; }
+  std::string keyPath(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  /// Where this mapping starts (its highest layer), for errors about the mapping itself.
+  SourceLocation location() const;
+
+  /// Throws a ConfigError for the first key in any layer that no reader asked for.
+  void rejectUnknownKeys(const std::set<std::string>& also_allowed = {}) const;
+
+ private:
+  static void appendFileLayers(const std::string& file, std::vector<std::string>& stack,
+                               std::vector<SourcedNode>& layers);
+
+  std::vector<SourcedNode> layers_;  // highest priority first; each a YAML map
+  std::string path_;
+  std::set<std::string> used_;
+};
+
+/// Resolves `relative` against the directory of `file` (absolute paths pass through).
+std::string resolveRelativeTo(const std::string& file, const std::string& relative);
+
+}  // namespace auvlab

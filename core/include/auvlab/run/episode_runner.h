@@ -1,0 +1,61 @@
+#pragma once
+// Runs episodes of an agent in a TrackingEnv and writes the run directory:
+//   DIR/config.yaml      resolved scene, run options, seed, git revision
+//   DIR/episodes.csv     one row per episode (deterministic: byte-identical for the same seed)
+//   DIR/summary.json     rates, means and wall-clock throughput
+//   DIR/trajectories/    one CSV per episode, one row per step
+// Episode i is seeded with Rng::derive(seed, "episode/i"), so episodes are independent of each other,
+// and an interrupted run resumes at the first missing episode with identical results.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "auvlab/agents/agent.h"
+
+namespace auvlab {
+
+struct RunOptions {
+  std::string scene_file;
+  std::vector<std::string> overrides;
+  std::string agent = "greedy";
+  int episodes = 10;
+  std::uint64_t seed = 1;
+  std::string out_dir;
+  bool trajectories = true;
+  bool resume = false;     // continue a run directory that holds fewer episodes
+  bool overwrite = false;  // replace a run directory's results
+  bool progress = true;
+};
+
+/// The columns every episodes.csv starts with.
+const std::vector<std::string>& episodeCsvColumns();
+std::string episodeCsvRow(const EpisodeRecord& r);
+
+/// Seed of episode `index` of a run seeded with `seed`.
+std::uint64_t episodeSeed(std::uint64_t seed, int index);
+
+/// Runs one episode; `on_step` (optional) sees the action and result of every step.
+EpisodeRecord runEpisode(TrackingEnv& env, Agent& agent, std::uint64_t seed, int index,
+                         const std::function<void(const HybridAction&, const StepResult&)>& on_step = {});
+
+/// Summary statistics over records, as written to summary.json.
+struct RunSummary {
+  int episodes = 0;
+  double success_rate = 0, collision_rate = 0, out_of_bounds_rate = 0, mean_return = 0, mean_path_length_m = 0,
+         mean_steps = 0, mean_targets_captured = 0, mean_min_clearance_m = 0, intervention_rate = 0;
+  double env_steps_per_second = 0, wall_time_s = 0;
+};
+RunSummary summarize(const std::vector<EpisodeRecord>& records);
+
+/// The `auvlab run` job. Throws ConfigError for bad input (exit 2).
+RunSummary runJob(const RunOptions& options);
+
+/// The source tree's git revision ("unknown" outside a checkout), with "-dirty" for local changes.
+std::string gitRevision();
+
+/// Writes `content` to `path` atomically (temporary file, then rename).
+void writeFileAtomic(const std::string& path, const std::string& content);
+
+}  // namespace auvlab

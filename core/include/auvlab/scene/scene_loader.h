@@ -1,0 +1,18 @@
+#pragma once
+// Loading and checking scene files. Everything a scene names (meshes) is checked here, before any
+// simulation starts, so a bad file fails fast with FILE:LINE:COL.
+
+#include <string>
+#include <vector>
+
+#include "auvlab/scene/scene_config.h"
+
+namespace auvlab {
+
+/// Reads FILE with its includes and `--set` style overrides ("auv.mass_kg=40"). Throws ConfigError.
+SceneConfig loadScene(const std::string& file, const std::vector<std::string>& overrides = {});
+
+/// The resolved scene as YAML text (every default filled in, paths absolute).
+std::string resolvedSceneYaml(const SceneConfig& scene);
+
+}  // namespace auvlab

@@ -1,0 +1,171 @@
+#include "auvlab/config/config_node.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace auvlab {
+namespace fs = std::filesystem;
+
+namespace {
+
+SourceLocation markLocation(const YAML::Mark& mark, const std::string& file) {
+  if (mark.is_null()) return {file, 0, 0};
+  return {file, mark.line + 1, mark.column + 1};
+}
+
+YAML::Node parseFile(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw ConfigError(SourceLocation{file, 0, 0}, "cannot open file");
+  try {
+    YAML::Node root = YAML::Load(in);
+    if (root.IsNull()) return YAML::Node(YAML::NodeType::Map);
+    if (!root.IsMap()) throw ConfigError(markLocation(root.Mark(), file), "the document must be a mapping");
+    return root;
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(markLocation(e.mark, file), "YAML syntax error: " + e.msg);
+  }
+}
+
+/// Builds {a: {b: {c: VALUE}}} from "a.b.c=VALUE".
+SourcedNode overrideLayer(const std::string& assignment) {
+  const std::string name = "--set " + assignment;
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw ConfigError(SourceLocation{name, 0, 0}, "an override must be KEY.PATH=VALUE");
+  const std::string key_path = assignment.substr(0, eq);
+  YAML::Node value;
+  try {
+    value = YAML::Load(assignment.substr(eq + 1));
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(SourceLocation{name, 0, 0}, "the value is not valid YAML: " + e.msg);
+  }
+  std::vector<std::string> keys;
+  std::stringstream ss(key_path);
+  for (std::string k; std::getline(ss, k, '.');) {
+    if (k.empty()) throw ConfigError(SourceLocation{name, 0, 0}, "empty key in '" + key_path + "'");
+    keys.push_back(k);
+  }
+  YAML::Node node = value;
+  for (auto it = keys.rbegin(); it != keys.rend(); ++it) {
+    YAML::Node parent(YAML::NodeType::Map);
+    parent[*it] = node;
+    node = parent;
+  }
+  return {node, name};
+}
+
+}  // namespace
+
+SourceLocation SourcedNode::location() const { return markLocation(node.Mark(), file); }
+
+std::string resolveRelativeTo(const std::string& file, const std::string& relative) {
+  // Absolute, so a resolved configuration names the same files from any working directory.
+  fs::path p(relative);
+  if (p.is_absolute()) return p.lexically_normal().string();
+  fs::path base = fs::path(file).parent_path();
+  if (base.empty()) base = ".";
+  return fs::absolute(base / p).lexically_normal().string();
+}
+
+ConfigNode::ConfigNode(std::vector<SourcedNode> layers, std::string path)
+    : layers_(std::move(layers)), path_(std::move(path)) {}
+
+void ConfigNode::appendFileLayers(const std::string& file, std::vector<std::string>& stack,
+                                  std::vector<SourcedNode>& layers) {
+  const std::string canonical = fs::weakly_canonical(file).string();
+  if (std::find(stack.begin(), stack.end(), canonical) != stack.end())
+    throw ConfigError(SourceLocation{file, 0, 0}, "include cycle through this file");
+  stack.push_back(canonical);
+  YAML::Node root = parseFile(file);
+  layers.push_back({root, file});
+  if (YAML::Node inc = root["include"]) {
+    std::vector<YAML::Node> entries;
+    if (inc.IsScalar()) {
+      entries.push_back(inc);
+    } else if (inc.IsSequence()) {
+      for (const auto& e : inc) entries.push_back(e);
+    } else {
+      throw ConfigError(markLocation(inc.Mark(), file), "'include' must be a file name or a list of them");
+    }
+    // Later includes override earlier ones, so they come first (higher priority) in the layer list.
+    for (auto it = entries.rbegin(); it != entries.rend(); ++it) {
+      if (!it->IsScalar())
+        throw ConfigError(markLocation(it->Mark(), file), "'include' entries must be file names");
+      const std::string target = resolveRelativeTo(file, it->as<std::string>());
+      if (!fs::exists(target))
+        throw ConfigError(markLocation(it->Mark(), file), "included file '" + target + "' does not exist");
+      appendFileLayers(target, stack, layers);
+    }
+  }
+  stack.pop_back();
+}
+
+ConfigNode ConfigNode::loadFile(const std::string& file, const std::vector<std::string>& overrides) {
+  std::vector<SourcedNode> layers;
+  for (auto it = overrides.rbegin(); it != overrides.rend(); ++it) layers.push_back(overrideLayer(*it));
+  std::vector<std::string> stack;
+  appendFileLayers(file, stack, layers);
+  ConfigNode node(std::move(layers), "");
+  node.used_.insert("include");
+  return node;
+}
+
+ConfigNode ConfigNode::loadString(const std::string& text, const std::string& name) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(markLocation(e.mark, name), "YAML syntax error: " + e.msg);
+  }
+  if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  if (!root.IsMap()) throw ConfigError(markLocation(root.Mark(), name), "the document must be a mapping");
+  return ConfigNode({{root, name}}, "");
+}
+
+bool ConfigNode::has(const std::string& key) const {
+  return std::any_of(layers_.begin(), layers_.end(), [&](const SourcedNode& l) { return bool(l.node[key]); });
+}
+
+std::optional<SourcedNode> ConfigNode::get(const std::string& key) {
+  for (const auto& layer : layers_) {
+    if (YAML::Node v = layer.node[key]) {
+      used_.insert(key);
+      return SourcedNode{v, layer.file};
+    }
+  }
+  return std::nullopt;
+}
+
+ConfigNode ConfigNode::child(const std::string& key) {
+  std::vector<SourcedNode> sub;
+  for (const auto& layer : layers_) {
+    YAML::Node v = layer.node[key];
+    if (!v) continue;
+    used_.insert(key);
+    if (v.IsNull()) continue;  // "key:" with nothing under it: an empty mapping
+    if (!v.IsMap())
+      throw ConfigError(markLocation(v.Mark(), layer.file), "'" + keyPath(key) + "' must be a mapping");
+    sub.push_back({v, layer.file});
+    // A mapping merges across layers; stop at nothing.
+  }
+  return ConfigNode(std::move(sub), keyPath(key));
+}
+
+SourceLocation ConfigNode::location() const {
+  if (layers_.empty()) return {};
+  return layers_.front().location();
+}
+
+void ConfigNode::rejectUnknownKeys(const std::set<std::string>& also_allowed) const {
+  for (const auto& layer : layers_) {
+    for (auto it = layer.node.begin(); it != layer.node.end(); ++it) {
+      const std::string key = it->first.as<std::string>();
+      if (used_.count(key) || also_allowed.count(key)) continue;
+      throw ConfigError(markLocation(it->first.Mark(), layer.file), "unknown key '" + keyPath(key) + "'");
+    }
+  }
+}
+
+}  // namespace auvlab

@@ -1,0 +1,315 @@
+#include "auvlab/run/episode_runner.h"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "auvlab/scene/scene_loader.h"
+
+#ifndef AUVLAB_SOURCE_DIR
+#define AUVLAB_SOURCE_DIR "."
+#endif
+#ifndef AUVLAB_VERSION
+#define AUVLAB_VERSION "0.0.0"
+#endif
+
+namespace auvlab {
+namespace fs = std::filesystem;
+
+const std::vector<std::string>& episodeCsvColumns() {
+  static const std::vector<std::string> columns = {
+      "episode",          "return",          "steps",         "success",          "collision",
+      "out_of_bounds",    "targets_captured", "path_length_m", "min_clearance_m", "interventions",
+      "steps_overridden", "termination"};
+  return columns;
+}
+
+std::string episodeCsvRow(const EpisodeRecord& r) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%d,%.6f,%d,%d,%d,%d,%d,%.4f,%.4f,%d,%d,%s", r.episode, r.ret, r.steps, r.success,
+                r.collision, r.out_of_bounds, r.targets_captured, r.path_length_m, r.min_clearance_m, r.interventions,
+                r.steps_overridden, terminationName(r.termination));
+  return buf;
+}
+
+namespace {
+
+std::string joinColumns(const std::vector<std::string>& c) {
+  std::string s;
+  for (const auto& x : c) s += (s.empty() ? "" : ",") + x;
+  return s;
+}
+
+Termination terminationFromName(const std::string& s) {
+  for (Termination t : {Termination::None, Termination::Success, Termination::Collision, Termination::OutOfBounds,
+                        Termination::StepLimit})
+    if (s == terminationName(t)) return t;
+  return Termination::None;
+}
+
+EpisodeRecord parseRow(const std::string& line, const std::string& file, int line_no) {
+  std::vector<std::string> f;
+  std::stringstream ss(line);
+  for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+  if (f.size() < episodeCsvColumns().size())
+    throw ConfigError(SourceLocation{file, line_no, 1}, "malformed row (" + std::to_string(f.size()) + " fields)");
+  EpisodeRecord r;
+  try {
+    r.episode = std::stoi(f[0]);
+    r.ret = std::stod(f[1]);
+    r.steps = std::stoi(f[2]);
+    r.success = f[3] == "1";
+    r.collision = f[4] == "1";
+    r.out_of_bounds = f[5] == "1";
+    r.targets_captured = std::stoi(f[6]);
+    r.path_length_m = std::stod(f[7]);
+    r.min_clearance_m = std::stod(f[8]);
+    r.interventions = std::stoi(f[9]);
+    r.steps_overridden = std::stoi(f[10]);
+    r.termination = terminationFromName(f[11]);
+  } catch (const std::exception&) {
+    throw ConfigError(SourceLocation{file, line_no, 1}, "malformed row");
+  }
+  return r;
+}
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// Trajectory CSV of one episode.
+class TrajectoryWriter {
+ public:
+  TrajectoryWriter(const std::string& path, int targets) : out_(path) {
+    if (!out_) throw ConfigError(SourceLocation{path, 0, 0}, "cannot write trajectory");
+    out_ << "step,time_s,x,y,z,yaw,pitch,vx,vy,vz,speed_setpoint";
+    for (int i = 0; i < targets; ++i) out_ << ",t" << i << "_x,t" << i << "_y,t" << i << "_z,t" << i << "_captured";
+    out_ << ",d,c0,c1,c2,c3,r_d,r_g,r_c,r_b,clearance_m\n";
+  }
+  void write(const TrackingEnv& env, const HybridAction* a, const StepResult* r) {
+    const VehicleState& x = env.vehicle();
+    char buf[512];
+    std::snprintf(buf, sizeof buf, "%d,%.3f,%.4f,%.4f,%.4f,%.5f,%.5f,%.4f,%.4f,%.4f,%.3f", env.stepCount(), env.time(),
+                  x.p_W.x(), x.p_W.y(), x.p_W.z(), x.yaw, x.pitch, x.v_W.x(), x.v_W.y(), x.v_W.z(),
+                  env.execution().speedSetpoint());
+    out_ << buf;
+    for (const auto& t : env.targets()) {
+      std::snprintf(buf, sizeof buf, ",%.4f,%.4f,%.4f,%d", t.p_W.x(), t.p_W.y(), t.p_W.z(), t.captured);
+      out_ << buf;
+    }
+    const HybridAction none;
+    const HybridAction& act = a ? *a : none;
+    const RewardTerms rt = r ? r->reward : RewardTerms{};
+    const double clearance = r ? r->clearance_m : std::min(env.surroundings().clearance(), env.scene().sensing.range_m);
+    std::snprintf(buf, sizeof buf, ",%d,%.5f,%.5f,%.5f,%.5f,%.6f,%.6f,%.6f,%.6f,%.4f\n", a ? act.d : -1, act.c[0],
+                  act.c[1], act.c[2], act.c[3], rt.distance, rt.goal, rt.collision, rt.boundary, clearance);
+    out_ << buf;
+  }
+
+ private:
+  std::ofstream out_;
+};
+
+}  // namespace
+
+std::uint64_t episodeSeed(std::uint64_t seed, int index) {
+  return Rng::derive(seed, "episode/" + std::to_string(index));
+}
+
+EpisodeRecord runEpisode(TrackingEnv& env, Agent& agent, std::uint64_t seed, int index,
+                         const std::function<void(const HybridAction&, const StepResult&)>& on_step) {
+  const std::uint64_t s = episodeSeed(seed, index);
+  env.reset(s);
+  agent.beginEpisode(env, s);
+  while (!env.done()) {
+    const HybridAction a = agent.act(env);
+    const StepResult r = env.step(a);
+    if (on_step) on_step(a, r);
+  }
+  EpisodeRecord rec = env.record();
+  rec.episode = index;
+  agent.endEpisode(rec);
+  return rec;
+}
+
+RunSummary summarize(const std::vector<EpisodeRecord>& records) {
+  RunSummary s;
+  s.episodes = static_cast<int>(records.size());
+  if (records.empty()) return s;
+  double steps_total = 0, overridden = 0;
+  for (const auto& r : records) {
+    s.success_rate += r.success;
+    s.collision_rate += r.collision;
+    s.out_of_bounds_rate += r.out_of_bounds;
+    s.mean_return += r.ret;
+    s.mean_path_length_m += r.path_length_m;
+    s.mean_steps += r.steps;
+    s.mean_targets_captured += r.targets_captured;
+    s.mean_min_clearance_m += r.min_clearance_m;
+    steps_total += r.steps;
+    overridden += r.steps_overridden;
+  }
+  const double n = static_cast<double>(records.size());
+  for (double* v : {&s.success_rate, &s.collision_rate, &s.out_of_bounds_rate, &s.mean_return, &s.mean_path_length_m,
+                    &s.mean_steps, &s.mean_targets_captured, &s.mean_min_clearance_m})
+    *v /= n;
+  s.intervention_rate = steps_total > 0 ? overridden / steps_total : 0.0;
+  return s;
+}
+
+std::string gitRevision() {
+  const std::string cmd = std::string("git -C \"") + AUVLAB_SOURCE_DIR +
+                          "\" describe --always --dirty --abbrev=40 --match=NOT-A-TAG 2>/dev/null";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return "unknown";
+  char buf[128] = {0};
+  std::string out;
+  while (fgets(buf, sizeof buf, pipe)) out += buf;
+  pclose(pipe);
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  return out.empty() ? "unknown" : out;
+}
+
+void writeFileAtomic(const std::string& path, const std::string& content) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw ConfigError(SourceLocation{path, 0, 0}, "cannot write file");
+    out << content;
+    out.flush();
+    if (!out) throw ConfigError(SourceLocation{path, 0, 0}, "write failed");
+  }
+  fs::rename(tmp, path);
+}
+
+RunSummary runJob(const RunOptions& o) {
+  const SceneConfig scene = loadScene(o.scene_file, o.overrides);
+  std::unique_ptr<Agent> agent = makeBuiltinAgent(o.agent);
+  if (!agent) {
+    std::string known;
+    for (const auto& n : builtinAgentNames()) known += (known.empty() ? "" : ", ") + n;
+    throw ConfigError("unknown agent '" + o.agent + "'; known agents: " + known);
+  }
+  if (o.episodes < 1) throw ConfigError("--episodes must be at least 1");
+  if (o.out_dir.empty()) throw ConfigError("--out DIR is required");
+
+  // The run's identity: what must match for --resume to continue it.
+  YAML::Node config(YAML::NodeType::Map);
+  config["scene"] = writeConfig(scene);
+  YAML::Node run(YAML::NodeType::Map);
+  run["command"] = "run";
+  run["scene_file"] = fs::absolute(o.scene_file).string();
+  run["agent"] = o.agent;
+  run["seed"] = o.seed;
+  YAML::Node overrides(YAML::NodeType::Sequence);
+  for (const auto& s : o.overrides) overrides.push_back(s);
+  run["overrides"] = overrides;
+  config["run"] = run;
+  const std::string identity = emitYaml(config);
+  config["run"]["episodes"] = o.episodes;
+  config["run"]["git_revision"] = gitRevision();
+  config["run"]["auvlab_version"] = AUVLAB_VERSION;
+
+  const fs::path dir(o.out_dir);
+  const fs::path csv = dir / "episodes.csv";
+  const fs::path identity_file = dir / ".run-identity.yaml";
+  std::vector<EpisodeRecord> records;
+  if (fs::exists(csv) && !o.overwrite) {
+    if (!o.resume)
+      throw ConfigError(SourceLocation{csv.string(), 0, 0},
+                        "the run directory already holds results; pass --resume to continue it or --overwrite");
+    if (!fs::exists(identity_file) || readFile(identity_file.string()) != identity)
+      throw ConfigError(SourceLocation{(dir / "config.yaml").string(), 0, 0},
+                        "--resume: scene, agent, seed or overrides differ from the run being resumed");
+    // Keep every complete row; a row cut by a crash (no newline) is dropped and rerun.
+    const std::string text = readFile(csv.string());
+    std::stringstream ss(text);
+    std::string line;
+    std::getline(ss, line);  // header
+    int line_no = 1;
+    std::size_t consumed = line.size() + 1;
+    while (std::getline(ss, line)) {
+      ++line_no;
+      if (consumed + line.size() >= text.size() && text.back() != '\n') break;
+      consumed += line.size() + 1;
+      if (!line.empty()) records.push_back(parseRow(line, csv.string(), line_no));
+    }
+    std::string kept = text.substr(0, std::min(consumed, text.size()));
+    writeFileAtomic(csv.string(), kept);
+  } else {
+    fs::create_directories(dir);
+    writeFileAtomic(csv.string(), joinColumns(episodeCsvColumns()) + "\n");
+  }
+  if (o.trajectories) fs::create_directories(dir / "trajectories");
+  writeFileAtomic((dir / "config.yaml").string(), emitYaml(config));
+  writeFileAtomic(identity_file.string(), identity);
+
+  auto assets = SceneAssets::build(scene);
+  TrackingEnv env(assets);
+  std::ofstream rows(csv, std::ios::app);
+  const auto start = std::chrono::steady_clock::now();
+  long steps = 0;
+  auto last_report = start;
+  const int first_index = static_cast<int>(records.size());
+  for (int i = first_index; i < o.episodes; ++i) {
+    std::unique_ptr<TrajectoryWriter> traj;
+    if (o.trajectories) {
+      char name[64];
+      std::snprintf(name, sizeof name, "episode_%05d.csv", i);
+      traj = std::make_unique<TrajectoryWriter>((dir / "trajectories" / name).string(),
+                                                scene.targets.count);
+    }
+    EpisodeRecord rec = runEpisode(env, *agent, o.seed, i, [&](const HybridAction& a, const StepResult& r) {
+      if (traj) traj->write(env, &a, &r);
+    });
+    steps += rec.steps;
+    records.push_back(rec);
+    rows << episodeCsvRow(rec) << '\n';
+    rows.flush();
+    const auto now = std::chrono::steady_clock::now();
+    if (o.progress && (now - last_report > std::chrono::seconds(2) || i + 1 == o.episodes)) {
+      last_report = now;
+      const double elapsed = std::chrono::duration<double>(now - start).count();
+      const RunSummary s = summarize(records);
+      const double rate = elapsed > 0 ? (i + 1 - first_index) / elapsed : 0;  // episodes per second
+      spdlog::info("episode {}/{}  return {:.1f}  success {:.0f}%  collision {:.0f}%  {:.0f} steps/s  ETA {:.0f} s",
+                   i + 1, o.episodes, rec.ret, 100 * s.success_rate, 100 * s.collision_rate,
+                   elapsed > 0 ? steps / elapsed : 0.0, rate > 0 ? (o.episodes - i - 1) / rate : 0.0);
+    }
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  RunSummary s = summarize(records);
+  s.wall_time_s = wall;
+  s.env_steps_per_second = wall > 0 ? static_cast<double>(steps) / wall : 0.0;
+
+  nlohmann::json j;
+  j["episodes"] = s.episodes;
+  j["agent"] = o.agent;
+  j["scene"] = scene.name;
+  j["seed"] = o.seed;
+  j["success_rate"] = s.success_rate;
+  j["collision_rate"] = s.collision_rate;
+  j["out_of_bounds_rate"] = s.out_of_bounds_rate;
+  j["mean_return"] = s.mean_return;
+  j["mean_path_length_m"] = s.mean_path_length_m;
+  j["mean_steps"] = s.mean_steps;
+  j["mean_targets_captured"] = s.mean_targets_captured;
+  j["mean_min_clearance_m"] = s.mean_min_clearance_m;
+  j["intervention_rate"] = s.intervention_rate;
+  j["env_steps_per_second"] = s.env_steps_per_second;
+  j["wall_time_s"] = s.wall_time_s;
+  j["observation_dim"] = env.layout().dim();
+  j["git_revision"] = gitRevision();
+  writeFileAtomic((dir / "summary.json").string(), j.dump(2) + "\n");
+  return s;
+}
+
+}  // namespace auvlab

@@ -1,0 +1,277 @@
+// The FCL collision backend. Meshes become BVHModel<OBBRSS>, primitives FCL shapes; static and moving
+// objects live in two dynamic AABB tree managers so moving obstacles never force a static rebuild.
+
+#include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
+#include <fcl/geometry/bvh/BVH_model.h>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/math/bv/OBBRSS.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/distance.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <stdexcept>
+
+#include "auvlab/world/collision_world.h"
+
+namespace auvlab {
+namespace {
+
+using Geometry = fcl::CollisionGeometryd;
+using Object = fcl::CollisionObjectd;
+using Manager = fcl::DynamicAABBTreeCollisionManagerd;
+
+std::shared_ptr<Geometry> makeGeometry(const CollisionShape& shape) {
+  switch (shape.type) {
+    case CollisionShape::Type::Sphere:
+      return std::make_shared<fcl::Sphered>(shape.radius);
+    case CollisionShape::Type::Box:
+      return std::make_shared<fcl::Boxd>(shape.size.x(), shape.size.y(), shape.size.z());
+    case CollisionShape::Type::Capsule:
+      return std::make_shared<fcl::Capsuled>(shape.radius, shape.length);
+    case CollisionShape::Type::Cylinder:
+      return std::make_shared<fcl::Cylinderd>(shape.radius, shape.length);
+    case CollisionShape::Type::Mesh: {
+      if (!shape.mesh || shape.mesh->triangles.empty()) throw std::invalid_argument("empty collision mesh");
+      auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+      std::vector<fcl::Vector3d> points(shape.mesh->vertices.begin(), shape.mesh->vertices.end());
+      std::vector<fcl::Triangle> triangles;
+      triangles.reserve(shape.mesh->triangles.size());
+      for (const auto& t : shape.mesh->triangles)
+        triangles.emplace_back(static_cast<std::size_t>(t[0]), static_cast<std::size_t>(t[1]),
+                               static_cast<std::size_t>(t[2]));
+      model->beginModel(static_cast<int>(triangles.size()), static_cast<int>(points.size()));
+      model->addSubModel(points, triangles);
+      model->endModel();
+      model->computeLocalAABB();
+      return model;
+    }
+  }
+  throw std::invalid_argument("unknown shape type");
+}
+
+void* idToUserData(int id) { return reinterpret_cast<void*>(static_cast<std::intptr_t>(id)); }
+int userDataToId(const Object* o) { return static_cast<int>(reinterpret_cast<std::intptr_t>(o->getUserData())); }
+
+struct CollideData {
+  const Object* query = nullptr;
+  bool hit = false;
+};
+
+bool collideCallback(Object* a, Object* b, void* data) {
+  auto* d = static_cast<CollideData*>(data);
+  fcl::CollisionRequestd request;
+  fcl::CollisionResultd result;
+  fcl::collide(a, b, request, result);
+  d->hit = result.isCollision();
+  return d->hit;  // stop at the first contact
+}
+
+struct CandidateData {
+  const Object* range_sphere = nullptr;
+  std::vector<Object*> candidates;
+};
+
+bool candidateCallback(Object* a, Object* b, void* data) {
+  auto* d = static_cast<CandidateData*>(data);
+  d->candidates.push_back(a == d->range_sphere ? b : a);
+  return false;  // collect every object whose box overlaps the sensing sphere's box
+}
+
+Proximity exactDistance(const Object* query, const Object* other, ObjectKind kind) {
+  fcl::DistanceRequestd request(true);
+  fcl::DistanceResultd result;
+  fcl::distance(query, other, request, result);
+  Proximity p;
+  p.object = userDataToId(other);
+  p.kind = kind;
+  // Overlapping shapes report 0 or -1 depending on the pair; contact is inCollision()'s business.
+  p.distance = std::max(0.0, result.min_distance);
+  p.p_W_query = result.nearest_points[0];
+  p.p_W_object = result.nearest_points[1];
+  return p;
+}
+
+struct NearestData {
+  const Object* query = nullptr;
+  const std::vector<ObjectKind>* kinds = nullptr;
+  Proximity best;
+};
+
+bool nearestCallback(Object* a, Object* b, void* data, double& min_dist) {
+  auto* d = static_cast<NearestData*>(data);
+  const Object* other = (a == d->query) ? b : a;
+  const int id = userDataToId(other);
+  Proximity p = exactDistance(d->query, other, (*d->kinds)[static_cast<std::size_t>(id)]);
+  if (p.distance < d->best.distance) d->best = p;
+  min_dist = d->best.distance;
+  return min_dist <= 0.0;
+}
+
+class FclCollisionWorld final : public CollisionWorld {
+ public:
+  FclCollisionWorld() : static_manager_(std::make_unique<Manager>()), moving_manager_(std::make_unique<Manager>()) {}
+
+  int addObject(const CollisionShape& shape, const Iso3& X_WO, ObjectKind kind, const std::string& name,
+                bool moving) override {
+    return addGeometry(makeGeometry(shape), X_WO, kind, name, moving);
+  }
+
+  void setPose(int id, const Iso3& X_WO) override {
+    Entry& e = entries_.at(static_cast<std::size_t>(id));
+    if (!e.moving) throw std::logic_error("setPose on static object '" + objectName(id) + "'");
+    e.object->setTransform(X_WO);
+    e.object->computeAABB();
+    moving_dirty_ = true;
+  }
+
+  int addQuery(const CollisionShape& shape) override {
+    queries_.push_back(std::make_unique<Object>(makeGeometry(shape)));
+    return static_cast<int>(queries_.size()) - 1;
+  }
+
+  void update() override {
+    if (static_dirty_) {
+      static_manager_->setup();
+      static_dirty_ = false;
+    }
+    if (moving_dirty_) {
+      moving_manager_->update();
+      moving_dirty_ = false;
+    }
+  }
+
+  bool inCollision(int query, const Iso3& X_WQ) const override {
+    Object* q = placeQuery(query, X_WQ);
+    CollideData data{q, false};
+    static_manager_->collide(q, &data, collideCallback);
+    if (!data.hit) moving_manager_->collide(q, &data, collideCallback);
+    return data.hit;
+  }
+
+  Proximity nearest(int query, const Iso3& X_WQ) const override {
+    Object* q = placeQuery(query, X_WQ);
+    NearestData data{q, &kinds_, {}};
+    static_manager_->distance(q, &data, nearestCallback);
+    moving_manager_->distance(q, &data, nearestCallback);
+    return data.best;
+  }
+
+  Surroundings surroundings(int query, const Iso3& X_WQ, double range, int max_obstacles) const override {
+    Object* q = placeQuery(query, X_WQ);
+    // Broadphase range query: every object whose box overlaps the box of a sphere of radius
+    // (range + the query shape's own extent) around the query.
+    const fcl::AABBd& qbox = q->getAABB();
+    const double reach = range + 0.5 * (qbox.max_ - qbox.min_).norm();
+    if (!range_sphere_ || range_radius_ != reach) {
+      range_sphere_ = std::make_unique<Object>(std::make_shared<fcl::Sphered>(reach));
+      range_radius_ = reach;
+    }
+    range_sphere_->setTransform(Iso3(Eigen::Translation3d(X_WQ.translation())));
+    range_sphere_->computeAABB();
+    CandidateData data{range_sphere_.get(), {}};
+    data.candidates.reserve(64);
+    static_manager_->collide(range_sphere_.get(), &data, candidateCallback);
+    moving_manager_->collide(range_sphere_.get(), &data, candidateCallback);
+
+    // Branch and bound: visit candidates by the lower bound their boxes give, and stop computing exact
+    // distances once no remaining box can beat the worst result we still need.
+    std::vector<std::pair<double, Object*>> order;
+    order.reserve(data.candidates.size());
+    for (Object* o : data.candidates) order.emplace_back(qbox.distance(o->getAABB()), o);
+    std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) {
+      return a.first < b.first || (a.first == b.first && userDataToId(a.second) < userDataToId(b.second));
+    });
+
+    Surroundings out;
+    for (const auto& [bound, o] : order) {
+      if (bound > range) break;
+      const ObjectKind kind = kinds_[static_cast<std::size_t>(userDataToId(o))];
+      if (kind == ObjectKind::Seabed) {
+        if (bound >= out.seabed.distance) continue;
+        Proximity p = exactDistance(q, o, kind);
+        ++out.candidates_tested;
+        if (p.distance < out.seabed.distance && p.distance <= range) out.seabed = p;
+      } else {
+        if (max_obstacles <= 0) continue;
+        if (static_cast<int>(out.obstacles.size()) == max_obstacles && bound >= out.obstacles.back().distance)
+          continue;
+        Proximity p = exactDistance(q, o, kind);
+        ++out.candidates_tested;
+        if (p.distance > range) continue;
+        auto at = std::upper_bound(out.obstacles.begin(), out.obstacles.end(), p,
+                                   [](const Proximity& a, const Proximity& b) { return a.distance < b.distance; });
+        out.obstacles.insert(at, p);
+        if (static_cast<int>(out.obstacles.size()) > max_obstacles) out.obstacles.pop_back();
+      }
+    }
+    return out;
+  }
+
+  std::unique_ptr<CollisionWorld> clone() const override {
+    auto copy = std::make_unique<FclCollisionWorld>();
+    for (std::size_t i = 0; i < entries_.size(); ++i) {
+      const Entry& e = entries_[i];
+      copy->addGeometry(e.geometry, e.object->getTransform(), kinds_[i], objectName(static_cast<int>(i)), e.moving);
+    }
+    for (const auto& q : queries_)
+      copy->queries_.push_back(
+          std::make_unique<Object>(std::const_pointer_cast<Geometry>(q->collisionGeometry())));
+    copy->update();
+    return copy;
+  }
+
+  std::string backendName() const override { return "fcl"; }
+
+ private:
+  struct Entry {
+    std::shared_ptr<Geometry> geometry;  // immutable after construction, shared between clones
+    std::unique_ptr<Object> object;
+    bool moving = false;
+  };
+
+  int addGeometry(std::shared_ptr<Geometry> geometry, const Iso3& X_WO, ObjectKind kind, const std::string& name,
+                  bool moving) {
+    const int id = registerObject(name, kind);
+    kinds_.push_back(kind);
+    Entry e{std::move(geometry), nullptr, moving};
+    e.object = std::make_unique<Object>(e.geometry, X_WO);
+    e.object->setUserData(idToUserData(id));
+    e.object->computeAABB();
+    if (moving) {
+      moving_manager_->registerObject(e.object.get());
+      moving_dirty_ = true;
+    } else {
+      static_manager_->registerObject(e.object.get());
+      static_dirty_ = true;
+    }
+    entries_.push_back(std::move(e));
+    return id;
+  }
+
+  Object* placeQuery(int query, const Iso3& X_WQ) const {
+    Object* q = queries_.at(static_cast<std::size_t>(query)).get();
+    q->setTransform(X_WQ);
+    q->computeAABB();
+    return q;
+  }
+
+  std::vector<Entry> entries_;
+  std::vector<ObjectKind> kinds_;
+  std::vector<std::unique_ptr<Object>> queries_;
+  mutable std::unique_ptr<Object> range_sphere_;
+  mutable double range_radius_ = -1.0;
+  std::unique_ptr<Manager> static_manager_;
+  std::unique_ptr<Manager> moving_manager_;
+  bool static_dirty_ = false;
+  bool moving_dirty_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<CollisionWorld> makeFclCollisionWorld() { return std::make_unique<FclCollisionWorld>(); }
+
+}  // namespace auvlab

@@ -1,0 +1,125 @@
+#include "auvlab/world/mesh.h"
+
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <assimp/Importer.hpp>
+#include <cmath>
+#include <fstream>
+#include <map>
+
+#include "auvlab/common/error.h"
+
+namespace auvlab {
+
+Aabb TriangleMesh::bounds() const {
+  Aabb box;
+  for (const auto& v : vertices) box.extend(v);
+  return box;
+}
+
+namespace {
+void appendNode(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent, const Vec3& scale,
+                TriangleMesh& out) {
+  const aiMatrix4x4 transform = parent * node->mTransformation;
+  for (unsigned m = 0; m < node->mNumMeshes; ++m) {
+    const aiMesh* mesh = scene->mMeshes[node->mMeshes[m]];
+    const int base = static_cast<int>(out.vertices.size());
+    for (unsigned i = 0; i < mesh->mNumVertices; ++i) {
+      const aiVector3D p = transform * mesh->mVertices[i];
+      out.vertices.emplace_back(p.x * scale.x(), p.y * scale.y(), p.z * scale.z());
+    }
+    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+      const aiFace& face = mesh->mFaces[f];
+      if (face.mNumIndices != 3) continue;  // points and lines carry no surface
+      out.triangles.emplace_back(base + static_cast<int>(face.mIndices[0]), base + static_cast<int>(face.mIndices[1]),
+                                 base + static_cast<int>(face.mIndices[2]));
+    }
+  }
+  for (unsigned c = 0; c < node->mNumChildren; ++c) appendNode(scene, node->mChildren[c], transform, scale, out);
+}
+}  // namespace
+
+TriangleMesh loadMesh(const std::string& file, const Vec3& scale) {
+  Assimp::Importer importer;
+  const aiScene* scene = importer.ReadFile(
+      file, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+  if (!scene || !scene->mRootNode)
+    throw ConfigError(SourceLocation{file, 0, 0}, std::string("cannot load mesh: ") + importer.GetErrorString());
+  TriangleMesh out;
+  appendNode(scene, scene->mRootNode, aiMatrix4x4(), scale, out);
+  if (out.triangles.empty()) throw ConfigError(SourceLocation{file, 0, 0}, "mesh has no triangles");
+  return out;
+}
+
+TriangleMesh transformMesh(const TriangleMesh& mesh, const Iso3& X) {
+  TriangleMesh out = mesh;
+  for (auto& v : out.vertices) v = X * v;
+  return out;
+}
+
+std::vector<TriangleMesh> tileMesh(const TriangleMesh& mesh, double tile_size) {
+  const Aabb box = mesh.bounds();
+  std::map<std::pair<long, long>, std::pair<TriangleMesh, std::map<int, int>>> tiles;
+  for (const auto& tri : mesh.triangles) {
+    const Vec3 centroid = (mesh.vertices[tri[0]] + mesh.vertices[tri[1]] + mesh.vertices[tri[2]]) / 3.0;
+    const auto key = std::make_pair(static_cast<long>(std::floor((centroid.x() - box.min.x()) / tile_size)),
+                                    static_cast<long>(std::floor((centroid.y() - box.min.y()) / tile_size)));
+    auto& [tile, remap] = tiles[key];
+    Eigen::Vector3i local;
+    for (int k = 0; k < 3; ++k) {
+      auto [it, inserted] = remap.try_emplace(tri[k], static_cast<int>(tile.vertices.size()));
+      if (inserted) tile.vertices.push_back(mesh.vertices[tri[k]]);
+      local[k] = it->second;
+    }
+    tile.triangles.push_back(local);
+  }
+  std::vector<TriangleMesh> out;
+  out.reserve(tiles.size());
+  for (auto& [key, entry] : tiles) out.push_back(std::move(entry.first));
+  return out;
+}
+
+void writeObj(const TriangleMesh& mesh, const std::string& file, const std::string& comment) {
+  std::ofstream out(file);
+  if (!out) throw ConfigError(SourceLocation{file, 0, 0}, "cannot write mesh");
+  if (!comment.empty()) out << "# " << comment << "\n";
+  out << "# " << mesh.vertices.size() << " vertices, " << mesh.triangles.size() << " triangles\n";
+  char buf[96];
+  for (const auto& v : mesh.vertices) {
+    std::snprintf(buf, sizeof buf, "v %.4f %.4f %.4f\n", v.x(), v.y(), v.z());
+    out << buf;
+  }
+  for (const auto& t : mesh.triangles) out << "f " << t[0] + 1 << ' ' << t[1] + 1 << ' ' << t[2] + 1 << '\n';
+}
+
+double pointTriangleDistance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, Vec3* closest) {
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  Vec3 q;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  const Vec3 bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  const Vec3 cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  const double vc = d1 * d4 - d3 * d2, vb = d5 * d2 - d1 * d6, va = d3 * d6 - d5 * d4;
+  if (d1 <= 0 && d2 <= 0) {
+    q = a;
+  } else if (d3 >= 0 && d4 <= d3) {
+    q = b;
+  } else if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    q = a + ab * (d1 / (d1 - d3));
+  } else if (d6 >= 0 && d5 <= d6) {
+    q = c;
+  } else if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    q = a + ac * (d2 / (d2 - d6));
+  } else if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    q = b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  } else {
+    const double denom = 1.0 / (va + vb + vc);
+    q = a + ab * (vb * denom) + ac * (vc * denom);
+  }
+  if (closest) *closest = q;
+  return (p - q).norm();
+}
+
+}  // namespace auvlab

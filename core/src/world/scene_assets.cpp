@@ -1,0 +1,106 @@
+#include "auvlab/world/scene_assets.h"
+
+#include <spdlog/spdlog.h>
+
+#include <map>
+
+namespace auvlab {
+
+CollisionShape hullCollisionShape(const AuvShapeConfig& shape, Iso3* X_BS) {
+  *X_BS = Iso3::Identity();
+  if (shape.type == "capsule") {
+    // Collision capsules lie along their local z; the hull lies along body x.
+    X_BS->linear() = Eigen::AngleAxisd(kPi / 2, Vec3::UnitY()).toRotationMatrix();
+    return CollisionShape::capsule(shape.radius_m, shape.length_m - 2 * shape.radius_m);
+  }
+  return CollisionShape::box(shape.size);
+}
+
+std::shared_ptr<const SceneAssets> SceneAssets::build(const SceneConfig& scene, CollisionWorldFactory factory) {
+  auto assets = std::shared_ptr<SceneAssets>(new SceneAssets());
+  assets->scene_ = scene;
+  assets->prototype_ = factory();
+  CollisionWorld& world = *assets->prototype_;
+
+  if (!scene.seabed.mesh.empty()) {
+    const Iso3 X_WS = makePose(scene.seabed.pose.position, rotationFromRpyDeg(scene.seabed.pose.rpy_deg));
+    auto mesh = std::make_shared<TriangleMesh>(transformMesh(loadMesh(scene.seabed.mesh, scene.seabed.scale), X_WS));
+    const auto tiles = tileMesh(*mesh, scene.seabed.tile_size_m);
+    for (std::size_t i = 0; i < tiles.size(); ++i)
+      world.addObject(CollisionShape::triangles(std::make_shared<const TriangleMesh>(tiles[i])), Iso3::Identity(),
+                      ObjectKind::Seabed, "seabed/" + std::to_string(i), false);
+    assets->tile_count_ = static_cast<int>(tiles.size());
+    assets->terrain_ = makeBulletTerrain(mesh);
+    assets->seabed_ = mesh;
+  }
+
+  std::map<std::string, std::shared_ptr<const TriangleMesh>> mesh_cache;  // rocks share mesh files
+  for (std::size_t i = 0; i < scene.obstacles.size(); ++i) {
+    const ObstacleConfig& c = scene.obstacles[i];
+    ObstacleAsset a;
+    a.name = c.name.empty() ? "obstacle/" + std::to_string(i) : c.name;
+    a.X_WO = makePose(c.pose.position, rotationFromRpyDeg(c.pose.rpy_deg));
+    a.motion = c.motion;
+    if (c.type == "mesh") {
+      const std::string key = c.mesh + "|" + std::to_string(c.scale.x()) + "," + std::to_string(c.scale.y()) + "," +
+                              std::to_string(c.scale.z());
+      auto& cached = mesh_cache[key];
+      if (!cached) cached = std::make_shared<const TriangleMesh>(loadMesh(c.mesh, c.scale));
+      a.shape = CollisionShape::triangles(cached);
+    } else if (c.type == "box") {
+      a.shape = CollisionShape::box(c.size);
+    } else if (c.type == "sphere") {
+      a.shape = CollisionShape::sphere(c.radius_m);
+    } else {
+      a.shape = CollisionShape::cylinder(c.radius_m, c.length_m);
+    }
+    a.object_id = world.addObject(a.shape, a.X_WO, ObjectKind::Obstacle, a.name, c.motion.type != "static");
+    assets->obstacles_.push_back(std::move(a));
+  }
+
+  assets->hull_ = hullCollisionShape(scene.auv.shape, &assets->X_BS_);
+  world.addQuery(assets->hull_);
+  world.addQuery(CollisionShape::sphere(scene.targets.radius_m + scene.targets.clearance_margin_m));
+  world.update();
+  spdlog::debug("scene '{}': {} seabed tiles, {} obstacles, current {}", scene.name, assets->tile_count_,
+                assets->obstacles_.size(), scene.current.enabled ? "on" : "off");
+  return assets;
+}
+
+}  // namespace auvlab
+
+namespace auvlab {
+namespace {
+/// Position on [lo, hi] of a point starting at x moving at v for t seconds with reflections.
+double reflect(double x, double v, double t, double lo, double hi) {
+  const double span = hi - lo;
+  if (span <= 0) return x;
+  double s = std::fmod(x - lo + v * t, 2 * span);
+  if (s < 0) s += 2 * span;
+  return lo + (s <= span ? s : 2 * span - s);
+}
+}  // namespace
+
+Iso3 obstaclePoseAt(const ObstacleAsset& o, double t, const WorkspaceConfig& ws) {
+  Iso3 X = o.X_WO;
+  if (o.motion.type == "drift") {
+    for (int k = 0; k < 3; ++k)
+      X.translation()[k] = reflect(o.X_WO.translation()[k], o.motion.velocity_mps[k], t, ws.min[k], ws.max[k]);
+  } else if (o.motion.type == "waypoints") {
+    const auto& w = o.motion.waypoints;
+    double loop = 0.0;
+    for (std::size_t i = 0; i < w.size(); ++i) loop += (w[(i + 1) % w.size()] - w[i]).norm();
+    if (loop <= 0) return X;
+    double s = std::fmod(o.motion.speed_mps * t, loop);
+    for (std::size_t i = 0; i < w.size(); ++i) {
+      const Vec3 leg = w[(i + 1) % w.size()] - w[i];
+      if (s <= leg.norm()) {
+        X.translation() = leg.norm() > 0 ? Vec3(w[i] + leg.normalized() * s) : w[i];
+        break;
+      }
+      s -= leg.norm();
+    }
+  }
+  return X;
+}
+}  // namespace auvlab

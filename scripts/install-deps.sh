@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Installs auvlab's build and test dependencies from Debian 12 packages. Idempotent: packages that are
+# already installed are skipped, and apt-get runs only when something is missing.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake ninja-build ccache git
+  libbullet-dev libfcl-dev libccd-dev libompl-dev libeigen3-dev libassimp-dev libtorch-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev
+  libopenblas0-pthread
+  # OMPL 1.5.2's CMake config names these boost libraries (see docs/dependencies.md).
+  libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
+  # Report figures (issue 5) are drawn by matplotlib, called by `auvlab report`.
+  python3-matplotlib python3-numpy
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if ((${#missing[@]} == 0)); then
+  echo "install-deps: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -q
+$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
