@@ -1,1 +1,27 @@
+# GoogleTest suites, run through ctest. Labels: unit, collision, regression (ctest -L LABEL).
+include(GoogleTest)
 
+add_library(auvlab_test_support INTERFACE)
+target_compile_definitions(auvlab_test_support INTERFACE
+  AUVLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}" AUVLAB_BINARY_DIR="${CMAKE_BINARY_DIR}")
+target_include_directories(auvlab_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(auvlab_test_support INTERFACE auvlab::core GTest::gtest GTest::gtest_main)
+
+# auvlab_test(NAME LABEL SOURCES... [LIBS ...])
+function(auvlab_test name label)
+  cmake_parse_arguments(T "" "" "LIBS" ${ARGN})
+  add_executable(${name} ${T_UNPARSED_ARGUMENTS})
+  target_link_libraries(${name} PRIVATE auvlab_test_support ${T_LIBS})
+  auvlab_warnings(${name})
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+auvlab_test(test_config unit unit/test_config.cpp)
+auvlab_test(test_noise unit unit/test_noise.cpp)
+auvlab_test(test_current unit unit/test_current.cpp)
+auvlab_test(test_dynamics unit unit/test_dynamics.cpp)
+auvlab_test(test_env unit unit/test_env.cpp)
+auvlab_test(test_cli unit unit/test_cli.cpp)
+add_dependencies(test_cli auvlab)
+auvlab_test(test_collision collision collision/test_collision.cpp LIBS fcl ccd auvlab::bullet)
+auvlab_test(test_regression regression regression/test_regression.cpp)

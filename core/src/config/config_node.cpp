@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 namespace auvlab {
@@ -15,6 +16,21 @@ SourceLocation markLocation(const YAML::Mark& mark, const std::string& file) {
   return {file, mark.line + 1, mark.column + 1};
 }
 
+/// yaml-cpp keeps the first of two equal keys silently; a scene with a repeated key is an error.
+void rejectDuplicateKeys(const YAML::Node& node, const std::string& file) {
+  if (node.IsMap()) {
+    std::set<std::string> seen;
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      const std::string key = it->first.Scalar();
+      if (!seen.insert(key).second)
+        throw ConfigError(markLocation(it->first.Mark(), file), "key '" + key + "' appears twice in this mapping");
+      rejectDuplicateKeys(it->second, file);
+    }
+  } else if (node.IsSequence()) {
+    for (const auto& child : node) rejectDuplicateKeys(child, file);
+  }
+}
+
 YAML::Node parseFile(const std::string& file) {
   std::ifstream in(file);
   if (!in) throw ConfigError(SourceLocation{file, 0, 0}, "cannot open file");
@@ -22,6 +38,7 @@ YAML::Node parseFile(const std::string& file) {
     YAML::Node root = YAML::Load(in);
     if (root.IsNull()) return YAML::Node(YAML::NodeType::Map);
     if (!root.IsMap()) throw ConfigError(markLocation(root.Mark(), file), "the document must be a mapping");
+    rejectDuplicateKeys(root, file);
     return root;
   } catch (const YAML::ParserException& e) {
     throw ConfigError(markLocation(e.mark, file), "YAML syntax error: " + e.msg);
@@ -121,6 +138,7 @@ ConfigNode ConfigNode::loadString(const std::string& text, const std::string& na
   }
   if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   if (!root.IsMap()) throw ConfigError(markLocation(root.Mark(), name), "the document must be a mapping");
+  rejectDuplicateKeys(root, name);
   return ConfigNode({{root, name}}, "");
 }
 

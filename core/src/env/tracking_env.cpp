@@ -210,7 +210,11 @@ StepResult TrackingEnv::step(const HybridAction& action) {
   target_motion_.step(targets_, dt, p_auv, rng_, [this](const Vec3& p) { return targetFree(p); });
 
   StepResult result;
-  const bool collided = hullInCollision(vehicle_.state().X_WB());
+  // FCL decides collision: the hull where the step ends, and the swept centre line of the step (a hull
+  // moving 1 m per step could otherwise pass through a thin obstacle or dip under the seabed unseen).
+  const double hull_radius = s.auv.shape.type == "capsule" ? s.auv.shape.radius_m : 0.5 * s.auv.shape.size.minCoeff();
+  const bool collided = hullInCollision(vehicle_.state().X_WB()) ||
+                        collision_->sweptSphereInCollision(p_before, p_auv, hull_radius);
   const bool outside = !insideWorkspace(p_auv);
   for (auto& t : targets_) {
     if (!t.captured && (t.p_W - p_auv).norm() < s.auv.capture_radius_m) {

@@ -90,8 +90,21 @@ Proximity exactDistance(const Object* query, const Object* other, ObjectKind kin
   p.kind = kind;
   // Overlapping shapes report 0 or -1 depending on the pair; contact is inCollision()'s business.
   p.distance = std::max(0.0, result.min_distance);
-  p.p_W_query = result.nearest_points[0];
-  p.p_W_object = result.nearest_points[1];
+  // FCL 0.7's nearest points are in the world frame and in argument order for shape pairs, but for a
+  // mesh (BVH) against a shape the mesh's point always comes first, whatever the order, and against a
+  // sphere both points are in the objects' own frames (found by probing; see FCL issues #171, #288 and
+  // python-fcl #54). The collision suite pins each case down.
+  if (other->getObjectType() == fcl::OT_BVH) {
+    p.p_W_object = result.nearest_points[0];
+    p.p_W_query = result.nearest_points[1];
+    if (query->collisionGeometry()->getNodeType() == fcl::GEOM_SPHERE) {
+      p.p_W_object = other->getTransform() * p.p_W_object;
+      p.p_W_query = query->getTransform() * p.p_W_query;
+    }
+  } else {
+    p.p_W_query = result.nearest_points[0];
+    p.p_W_object = result.nearest_points[1];
+  }
   return p;
 }
 
@@ -149,6 +162,20 @@ class FclCollisionWorld final : public CollisionWorld {
     CollideData data{q, false};
     static_manager_->collide(q, &data, collideCallback);
     if (!data.hit) moving_manager_->collide(q, &data, collideCallback);
+    return data.hit;
+  }
+
+  bool sweptSphereInCollision(const Vec3& a_W, const Vec3& b_W, double radius) const override {
+    const Vec3 d = b_W - a_W;
+    const double length = d.norm();
+    Iso3 X = Iso3::Identity();
+    X.translation() = 0.5 * (a_W + b_W);
+    if (length > 1e-12) X.linear() = Quat::FromTwoVectors(Vec3::UnitZ(), d / length).toRotationMatrix();
+    Object swept(std::make_shared<fcl::Capsuled>(radius, length), X);
+    swept.computeAABB();
+    CollideData data{&swept, false};
+    static_manager_->collide(&swept, &data, collideCallback);
+    if (!data.hit) moving_manager_->collide(&swept, &data, collideCallback);
     return data.hit;
   }
 

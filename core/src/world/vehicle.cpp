@@ -76,6 +76,9 @@ VehicleDynamics::VehicleDynamics(const AuvConfig& config, std::shared_ptr<const 
   if (terrain_) {
     bt_->seabed = std::make_unique<btCollisionObject>();
     bt_->seabed->setCollisionShape(terrain_->shape());
+    // Bullet reports seabed contacts (the cross-check with FCL) but does not push the hull back: FCL is
+    // the judge of collision, and a hull held off the seabed by contact forces would never register one.
+    bt_->seabed->setCollisionFlags(bt_->seabed->getCollisionFlags() | btCollisionObject::CF_NO_CONTACT_RESPONSE);
     bt_->world.addCollisionObject(bt_->seabed.get());
   }
   reset(Vec3::Zero(), 0, 0);
@@ -133,10 +136,13 @@ void VehicleDynamics::step(const ActuatorCommand& command, double dt,
 
   for (int i = 0; i < substeps; ++i) {
     // Attitude: first-order rate loop, exact for a command held over the sub-step.
+    // rate(t) = cmd + (rate0 - cmd) e^{-t/tau}, so the angle advances by cmd h + (rate0 - cmd) tau lag.
+    const double yaw_step = command.yaw_rate_rps * h + (state_.yaw_rate - command.yaw_rate_rps) * tau * lag;
+    const double pitch_step = command.pitch_rate_rps * h + (state_.pitch_rate - command.pitch_rate_rps) * tau * lag;
     state_.yaw_rate += (command.yaw_rate_rps - state_.yaw_rate) * lag;
     state_.pitch_rate += (command.pitch_rate_rps - state_.pitch_rate) * lag;
-    state_.yaw = wrapAngle(state_.yaw + state_.yaw_rate * h);
-    state_.pitch = std::clamp(state_.pitch + state_.pitch_rate * h, -max_pitch, max_pitch);
+    state_.yaw = wrapAngle(state_.yaw + (tau > 0.0 ? yaw_step : command.yaw_rate_rps * h));
+    state_.pitch = std::clamp(state_.pitch + (tau > 0.0 ? pitch_step : command.pitch_rate_rps * h), -max_pitch, max_pitch);
     if (std::abs(state_.pitch) >= max_pitch && state_.pitch * state_.pitch_rate > 0) state_.pitch_rate = 0.0;
     const Mat3 R_WB = state_.R_WB();
 

@@ -76,6 +76,9 @@ class CollisionWorld {
 
   /// True when the query shape at X_WQ touches or penetrates any object.
   virtual bool inCollision(int query, const Iso3& X_WQ) const = 0;
+  /// True when a sphere of `radius` swept from a to b (a capsule) touches anything: the continuous check
+  /// that catches a hull tunnelling through a thin obstacle or the seabed within one step.
+  virtual bool sweptSphereInCollision(const Vec3& a_W, const Vec3& b_W, double radius) const = 0;
   /// The nearest object overall (no range limit).
   virtual Proximity nearest(int query, const Iso3& X_WQ) const = 0;
   /// The seabed and up to `max_obstacles` nearest obstacles within `range` metres.

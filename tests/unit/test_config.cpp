@@ -1,0 +1,132 @@
+// Scene files: validation errors name FILE:LINE:COL, includes and overrides layer as documented, and
+// the resolved configuration reads back to the same scene.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include "auvlab/scene/scene_loader.h"
+#include "test_support.h"
+
+using namespace auvlab;
+using namespace auvlab::test;
+
+namespace {
+const char* kMinimal = R"(workspace:
+  min: [-50, -50, -40]
+  max: [50, 50, 0]
+targets:
+  spawn_min: [-40, -40, -30]
+  spawn_max: [40, 40, -10]
+auv:
+  start: {position: [0, 0, -20]}
+)";
+
+ConfigError loadError(const std::string& file, const std::vector<std::string>& overrides = {}) {
+  try {
+    loadScene(file, overrides);
+  } catch (const ConfigError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "expected a ConfigError for " << file;
+  return ConfigError("none");
+}
+}  // namespace
+
+TEST(SceneConfig, ShippedScenesLoad) {
+  for (const char* name : {"default", "tracking_9d", "tracking_18d", "tracking_27d", "tracking_36d", "small_open"}) {
+    const SceneConfig s = loadScene(sourcePath(std::string("scenes/") + name + ".yaml"));
+    EXPECT_EQ(s.name, name);
+    EXPECT_FALSE(s.seabed.mesh.empty());
+  }
+  EXPECT_GE(loadScene(sourcePath("scenes/tracking_36d.yaml")).obstacles.size(), 40u);
+}
+
+TEST(SceneConfig, UnknownKeyNamesFileLineColumn) {
+  const auto dir = tempDir("unknown");
+  const std::string f = writeFile(dir / "s.yaml", std::string(kMinimal) + "auv_typo:\n  mass_kg: 3\n");
+  const ConfigError e = loadError(f);
+  EXPECT_EQ(e.where().file, f);
+  EXPECT_EQ(e.where().line, 9);
+  EXPECT_EQ(e.where().column, 1);
+  EXPECT_NE(std::string(e.what()).find("unknown key 'auv_typo'"), std::string::npos) << e.what();
+}
+
+TEST(SceneConfig, NestedUnknownKeyAndWrongType) {
+  const auto dir = tempDir("nested");
+  const std::string a = writeFile(dir / "a.yaml", std::string(kMinimal) + "noise:\n  vehicle:\n    sigma_0: 1\n");
+  ConfigError e = loadError(a);
+  EXPECT_EQ(e.where().line, 11);
+  EXPECT_EQ(e.where().column, 5);
+  EXPECT_NE(std::string(e.what()).find("noise.vehicle.sigma_0"), std::string::npos);
+
+  const std::string b = writeFile(dir / "b.yaml", std::string(kMinimal) + "episode:\n  max_steps: lots\n");
+  e = loadError(b);
+  EXPECT_EQ(e.where().line, 10);
+  EXPECT_EQ(e.where().column, 14);
+  EXPECT_NE(std::string(e.what()).find("must be a number"), std::string::npos);
+}
+
+TEST(SceneConfig, OutOfRangeAndBadChoice) {
+  const auto dir = tempDir("range");
+  const std::string a = writeFile(dir / "a.yaml", std::string(kMinimal) + "episode: {dt_s: 0.5}\nepisode: {dt_s: 1}\n");
+  ConfigError dup = loadError(a);
+  EXPECT_EQ(dup.where().line, 10);
+  EXPECT_NE(std::string(dup.what()).find("appears twice"), std::string::npos) << dup.what();
+  const std::string b = writeFile(dir / "b.yaml", std::string(kMinimal) + "noise:\n  biological: {alpha: 2.5}\n");
+  ConfigError e = loadError(b);
+  EXPECT_NE(std::string(e.what()).find("out of range (1, 2]"), std::string::npos) << e.what();
+  EXPECT_EQ(e.where().line, 10);
+  const std::string c = writeFile(dir / "c.yaml", std::string(kMinimal) + "observation: {preset: 20}\n");
+  EXPECT_NE(std::string(loadError(c).what()).find("must be 9, 18, 27 or 36"), std::string::npos);
+  const std::string d = writeFile(dir / "d.yaml", std::string(kMinimal) + "current: {enabled: true}\n");
+  EXPECT_NO_THROW(loadScene(d));
+  const ConfigError choice = loadError(d, {"targets.motion.type=teleport"});
+  EXPECT_NE(std::string(choice.what()).find("is not one of"), std::string::npos) << choice.what();
+}
+
+TEST(SceneConfig, MissingMeshIsAnErrorAtItsLine) {
+  const auto dir = tempDir("mesh");
+  const std::string f = writeFile(dir / "s.yaml", std::string(kMinimal) + "seabed:\n  mesh: nowhere.obj\n");
+  const ConfigError e = loadError(f);
+  EXPECT_EQ(e.where().line, 10);
+  EXPECT_NE(std::string(e.what()).find("does not exist"), std::string::npos);
+}
+
+TEST(SceneConfig, StartOutsideWorkspaceIsRejected) {
+  const auto dir = tempDir("start");
+  const std::string f = writeFile(dir / "s.yaml", std::string(kMinimal));
+  EXPECT_NE(std::string(loadError(f, {"auv.start.position=[0, 0, 10]"}).what()).find("outside the workspace"),
+            std::string::npos);
+}
+
+TEST(SceneConfig, IncludesAndOverridesLayer) {
+  const auto dir = tempDir("include");
+  writeFile(dir / "base.yaml", std::string(kMinimal) + "episode: {max_steps: 99, dt_s: 0.25}\n");
+  const std::string top = writeFile(dir / "top.yaml", "include: base.yaml\nepisode: {max_steps: 40}\n");
+  SceneConfig s = loadScene(top);
+  EXPECT_EQ(s.episode.max_steps, 40);       // the including file wins
+  EXPECT_DOUBLE_EQ(s.episode.dt_s, 0.25);   // mappings merge key by key
+  EXPECT_DOUBLE_EQ(s.auv.start.position.z(), -20);
+  s = loadScene(top, {"auv.mass_kg=33", "episode.max_steps=12"});  // --set beats every file
+  EXPECT_DOUBLE_EQ(s.auv.mass_kg, 33);
+  EXPECT_EQ(s.episode.max_steps, 12);
+  const ConfigError e = loadError(top, {"auv.mass=3"});
+  EXPECT_EQ(e.where().file, "--set auv.mass=3");
+  EXPECT_NE(std::string(e.what()).find("unknown key 'auv.mass'"), std::string::npos);
+}
+
+TEST(SceneConfig, IncludeCycleIsReported) {
+  const auto dir = tempDir("cycle");
+  writeFile(dir / "a.yaml", "include: b.yaml\n");
+  const std::string b = writeFile(dir / "b.yaml", "include: a.yaml\n");
+  EXPECT_NE(std::string(loadError(b).what()).find("include cycle"), std::string::npos);
+}
+
+TEST(SceneConfig, ResolvedYamlReadsBackIdentically) {
+  const SceneConfig s = loadScene(sourcePath("scenes/default.yaml"));
+  const std::string text = resolvedSceneYaml(s);
+  const auto dir = tempDir("resolved");
+  const std::string f = writeFile(dir / "resolved.yaml", text);
+  const SceneConfig again = loadScene(f);
+  EXPECT_EQ(resolvedSceneYaml(again), text);
+  EXPECT_EQ(again.obstacles.size(), s.obstacles.size());
+}
