@@ -8,7 +8,7 @@ workspace:
   max: [50, 50, 0]
 seabed:
   mesh: ../meshes/seabed_flat.obj
-  tile_size_m: 20
+  tile_size_m: 80
 auv:
   start: {position: [0, 0, -20], yaw_deg: 0, sample: true, region_min: [-10, -10, -25], region_max: [10, 10, -15]}
 targets:

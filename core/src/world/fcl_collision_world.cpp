@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 
 #include "auvlab/world/collision_world.h"
@@ -81,11 +82,18 @@ bool candidateCallback(Object* a, Object* b, void* data) {
   return false;  // collect every object whose box overlaps the sensing sphere's box
 }
 
-Proximity exactDistance(const Object* query, const Object* other, ObjectKind kind) {
+/// Exact distance between the query and one object, or "nothing" (object = -1) when the object lies
+/// farther than `upper_bound`. The bound prunes FCL's BVH traversal: we preset the result's minimum,
+/// which fcl::distance() does not clear, so subtrees beyond it are never visited.
+Proximity exactDistance(const Object* query, const Object* other, ObjectKind kind,
+                        double upper_bound = std::numeric_limits<double>::max()) {
   fcl::DistanceRequestd request(true);
+  request.gjk_solver_type = fcl::GST_INDEP;  // FCL's own GJK: faster here than libccd's
   fcl::DistanceResultd result;
+  result.min_distance = upper_bound;
   fcl::distance(query, other, request, result);
   Proximity p;
+  if (result.o1 == nullptr && result.o2 == nullptr) return p;  // nothing nearer than the bound
   p.object = userDataToId(other);
   p.kind = kind;
   // Overlapping shapes report 0 or -1 depending on the pair; contact is inCollision()'s business.
@@ -118,8 +126,8 @@ bool nearestCallback(Object* a, Object* b, void* data, double& min_dist) {
   auto* d = static_cast<NearestData*>(data);
   const Object* other = (a == d->query) ? b : a;
   const int id = userDataToId(other);
-  Proximity p = exactDistance(d->query, other, (*d->kinds)[static_cast<std::size_t>(id)]);
-  if (p.distance < d->best.distance) d->best = p;
+  Proximity p = exactDistance(d->query, other, (*d->kinds)[static_cast<std::size_t>(id)], d->best.distance);
+  if (p.found() && p.distance < d->best.distance) d->best = p;
   min_dist = d->best.distance;
   return min_dist <= 0.0;
 }
@@ -218,17 +226,19 @@ class FclCollisionWorld final : public CollisionWorld {
       if (bound > range) break;
       const ObjectKind kind = kinds_[static_cast<std::size_t>(userDataToId(o))];
       if (kind == ObjectKind::Seabed) {
-        if (bound >= out.seabed.distance) continue;
-        Proximity p = exactDistance(q, o, kind);
+        const double limit = std::min(range, out.seabed.distance);
+        if (bound >= limit) continue;
+        Proximity p = exactDistance(q, o, kind, limit);
         ++out.candidates_tested;
-        if (p.distance < out.seabed.distance && p.distance <= range) out.seabed = p;
+        if (p.found() && p.distance < out.seabed.distance) out.seabed = p;
       } else {
         if (max_obstacles <= 0) continue;
-        if (static_cast<int>(out.obstacles.size()) == max_obstacles && bound >= out.obstacles.back().distance)
-          continue;
-        Proximity p = exactDistance(q, o, kind);
+        const bool full = static_cast<int>(out.obstacles.size()) == max_obstacles;
+        const double limit = full ? std::min(range, out.obstacles.back().distance) : range;
+        if (bound >= limit) continue;
+        Proximity p = exactDistance(q, o, kind, limit);
         ++out.candidates_tested;
-        if (p.distance > range) continue;
+        if (!p.found() || p.distance > range) continue;
         auto at = std::upper_bound(out.obstacles.begin(), out.obstacles.end(), p,
                                    [](const Proximity& a, const Proximity& b) { return a.distance < b.distance; });
         out.obstacles.insert(at, p);

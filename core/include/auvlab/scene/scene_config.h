@@ -25,7 +25,7 @@ struct SeabedConfig {
   std::string mesh;  // empty: no seabed (open water)
   Vec3 scale{1, 1, 1};
   Pose3Config pose;
-  double tile_size_m = 20.0;  // the mesh is cut into tiles so distance queries visit only nearby ones
+  double tile_size_m = 80.0;  // the mesh is cut into tiles so distance queries visit only nearby ones
 };
 
 struct ObstacleMotionConfig {

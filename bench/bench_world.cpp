@@ -1,0 +1,98 @@
+// World and environment throughput: environment steps per preset scene (greedy agent), FCL queries on
+// the shipped seabed (tiled as scenes load it, and as one BVH for comparison), and the Bullet step.
+#include <benchmark/benchmark.h>
+
+#include <map>
+
+#include "auvlab/agents/agent.h"
+#include "auvlab/scene/scene_loader.h"
+
+using namespace auvlab;
+
+namespace {
+std::shared_ptr<const SceneAssets> assets(const std::string& scene) {
+  static std::map<std::string, std::shared_ptr<const SceneAssets>> cache;
+  auto& a = cache[scene];
+  if (!a) a = SceneAssets::build(loadScene(std::string(AUVLAB_SOURCE_DIR) + "/scenes/" + scene + ".yaml"));
+  return a;
+}
+
+void BM_EnvStepGreedy(benchmark::State& state, const std::string& scene) {
+  TrackingEnv env(assets(scene));
+  GreedyAgent greedy;
+  std::uint64_t episode = 0;
+  env.reset(episode);
+  for (auto _ : state) {
+    if (env.done()) env.reset(++episode);
+    benchmark::DoNotOptimize(env.step(greedy.act(env)));
+  }
+  state.counters["steps/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK_CAPTURE(BM_EnvStepGreedy, tracking_9d, std::string("tracking_9d"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_EnvStepGreedy, tracking_18d, std::string("tracking_18d"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_EnvStepGreedy, tracking_27d, std::string("tracking_27d"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_EnvStepGreedy, tracking_36d, std::string("tracking_36d"))->Unit(benchmark::kMicrosecond);
+
+/// Hull poses at a given height band above the seabed.
+std::vector<Iso3> posesAbove(double lo, double hi) {
+  auto a = assets("tracking_9d");
+  auto world = makeFclCollisionWorld();
+  world->addObject(CollisionShape::triangles(a->seabed()), Iso3::Identity(), ObjectKind::Seabed, "seabed", false);
+  const int q = world->addQuery(CollisionShape::sphere(0.01));
+  world->update();
+  std::vector<Iso3> poses;
+  Rng rng(1);
+  while (poses.size() < 256) {
+    const Vec3 p(rng.uniform(-140, 140), rng.uniform(-140, 140), rng.uniform(-79, 0));
+    const Iso3 X = makePose(p, rotationFromYawPitch(rng.uniform(-3, 3), 0)) * a->X_BS();
+    const double d = world->nearest(q, makePose(p, Mat3::Identity())).distance;
+    if (d >= lo && d <= hi && !world->inCollision(q, makePose(p, Mat3::Identity()))) poses.push_back(X);
+  }
+  return poses;
+}
+
+void BM_SeabedSurroundingsTiled(benchmark::State& state) {
+  auto world = assets("tracking_9d")->makeCollisionWorld();
+  const auto poses = posesAbove(static_cast<double>(state.range(0)), static_cast<double>(state.range(1)));
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(world->surroundings(SceneAssets::kHullQuery, poses[i++ % poses.size()], 40, 2));
+}
+BENCHMARK(BM_SeabedSurroundingsTiled)->Args({0, 6})->Args({5, 50})->Unit(benchmark::kMicrosecond);
+
+void BM_SeabedDistanceWholeMesh(benchmark::State& state) {
+  auto a = assets("tracking_9d");
+  auto world = makeFclCollisionWorld();
+  world->addObject(CollisionShape::triangles(a->seabed()), Iso3::Identity(), ObjectKind::Seabed, "seabed", false);
+  const int q = world->addQuery(a->hullShape());
+  world->update();
+  const auto poses = posesAbove(static_cast<double>(state.range(0)), static_cast<double>(state.range(1)));
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(world->nearest(q, poses[i++ % poses.size()]));
+}
+BENCHMARK(BM_SeabedDistanceWholeMesh)->Args({0, 6})->Args({5, 50})->Unit(benchmark::kMicrosecond);
+
+void BM_HullCollide(benchmark::State& state) {
+  auto world = assets("tracking_36d")->makeCollisionWorld();
+  const auto poses = posesAbove(0.5, 30);
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(world->inCollision(SceneAssets::kHullQuery, poses[i++ % poses.size()]));
+}
+BENCHMARK(BM_HullCollide)->Unit(benchmark::kMicrosecond);
+
+void BM_BulletStep(benchmark::State& state) {
+  auto a = assets("tracking_9d");
+  VehicleDynamics v(a->scene().auv, a->bulletTerrain(), a->scene().episode.physics_dt_s);
+  v.reset(Vec3(-110, -110, -22), 0.7, 0);
+  ActuatorCommand cmd;
+  cmd.thrust_n = 5;
+  const auto still = [](const Vec3&) { return Vec3::Zero(); };
+  int n = 0;
+  for (auto _ : state) {
+    if (++n % 500 == 0) v.reset(Vec3(-110, -110, -22), 0.7, 0);
+    v.step(cmd, a->scene().episode.physics_dt_s, still, Vec3::Zero());  // one Bullet sub-step
+  }
+}
+BENCHMARK(BM_BulletStep)->Unit(benchmark::kMicrosecond);
+}  // namespace
+
+BENCHMARK_MAIN();
