@@ -26,7 +26,8 @@ void BM_EnvStepGreedy(benchmark::State& state, const std::string& scene) {
     if (env.done()) env.reset(++episode);
     benchmark::DoNotOptimize(env.step(greedy.act(env)));
   }
-  state.counters["steps/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["steps/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK_CAPTURE(BM_EnvStepGreedy, tracking_9d, std::string("tracking_9d"))->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_EnvStepGreedy, tracking_18d, std::string("tracking_18d"))->Unit(benchmark::kMicrosecond);
@@ -37,7 +38,8 @@ BENCHMARK_CAPTURE(BM_EnvStepGreedy, tracking_36d, std::string("tracking_36d"))->
 std::vector<Iso3> posesAbove(double lo, double hi) {
   auto a = assets("tracking_9d");
   auto world = makeFclCollisionWorld();
-  world->addObject(CollisionShape::triangles(a->seabed()), Iso3::Identity(), ObjectKind::Seabed, "seabed", false);
+  world->addObject(CollisionShape::triangles(a->seabed()), Iso3::Identity(), ObjectKind::Seabed, "seabed",
+                   false);
   const int q = world->addQuery(CollisionShape::sphere(0.01));
   world->update();
   std::vector<Iso3> poses;
@@ -51,18 +53,20 @@ std::vector<Iso3> posesAbove(double lo, double hi) {
   return poses;
 }
 
-void BM_SeabedSurroundingsTiled(benchmark::State& state) {
+void BM_Surroundings(benchmark::State& state) {
   auto world = assets("tracking_9d")->makeCollisionWorld();
   const auto poses = posesAbove(static_cast<double>(state.range(0)), static_cast<double>(state.range(1)));
   std::size_t i = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(world->surroundings(SceneAssets::kHullQuery, poses[i++ % poses.size()], 40, 2));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(world->surroundings(SceneAssets::kHullQuery, poses[i++ % poses.size()], 40, 2));
 }
-BENCHMARK(BM_SeabedSurroundingsTiled)->Args({0, 6})->Args({5, 50})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Surroundings)->Args({0, 6})->Args({5, 50})->Unit(benchmark::kMicrosecond);
 
 void BM_SeabedDistanceWholeMesh(benchmark::State& state) {
   auto a = assets("tracking_9d");
   auto world = makeFclCollisionWorld();
-  world->addObject(CollisionShape::triangles(a->seabed()), Iso3::Identity(), ObjectKind::Seabed, "seabed", false);
+  world->addObject(CollisionShape::triangles(a->seabed()), Iso3::Identity(), ObjectKind::Seabed, "seabed",
+                   false);
   const int q = world->addQuery(a->hullShape());
   world->update();
   const auto poses = posesAbove(static_cast<double>(state.range(0)), static_cast<double>(state.range(1)));
@@ -75,7 +79,8 @@ void BM_HullCollide(benchmark::State& state) {
   auto world = assets("tracking_36d")->makeCollisionWorld();
   const auto poses = posesAbove(0.5, 30);
   std::size_t i = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(world->inCollision(SceneAssets::kHullQuery, poses[i++ % poses.size()]));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(world->inCollision(SceneAssets::kHullQuery, poses[i++ % poses.size()]));
 }
 BENCHMARK(BM_HullCollide)->Unit(benchmark::kMicrosecond);
 

@@ -7,12 +7,17 @@
 
 namespace auvlab::test {
 
-inline std::string sourcePath(const std::string& relative) { return std::string(AUVLAB_SOURCE_DIR) + "/" + relative; }
-inline std::string binaryPath(const std::string& relative) { return std::string(AUVLAB_BINARY_DIR) + "/" + relative; }
+inline std::string sourcePath(const std::string& relative) {
+  return std::string(AUVLAB_SOURCE_DIR) + "/" + relative;
+}
+inline std::string binaryPath(const std::string& relative) {
+  return std::string(AUVLAB_BINARY_DIR) + "/" + relative;
+}
 
 /// A fresh temporary directory for one test.
 inline std::filesystem::path tempDir(const std::string& name) {
-  auto dir = std::filesystem::temp_directory_path() / ("auvlab-test-" + name + "-" + std::to_string(::getpid()));
+  auto dir =
+      std::filesystem::temp_directory_path() / ("auvlab-test-" + name + "-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

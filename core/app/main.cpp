@@ -45,7 +45,8 @@ int main(int argc, char** argv) {
   auto* run_cmd = app.add_subcommand("run", "run episodes of an agent and write a run directory");
   auvlab::RunOptions run;
   run_cmd->add_option("scene", run.scene_file, "scene file")->required();
-  run_cmd->add_option("--agent", run.agent, "agent name (greedy, random, or a plugin alias)")->capture_default_str();
+  run_cmd->add_option("--agent", run.agent, "agent name (greedy, random, or a plugin alias)")
+      ->capture_default_str();
   run_cmd->add_option("--episodes", run.episodes, "number of episodes")->capture_default_str();
   run_cmd->add_option("--seed", run.seed, "run seed")->capture_default_str();
   run_cmd->add_option("--out", run.out_dir, "run directory")->required();
@@ -56,6 +57,9 @@ int main(int argc, char** argv) {
   run_cmd->add_flag("--no-trajectories", no_trajectories, "do not write per-step trajectories");
   bool quiet = false;
   run_cmd->add_flag("--quiet", quiet, "no progress lines");
+
+  auto* schema_cmd =
+      app.add_subcommand("schema", "print the scene file reference (Markdown table of every key)");
 
   try {
     app.parse(argc, argv);
@@ -68,6 +72,10 @@ int main(int argc, char** argv) {
 
   try {
     if (*validate_cmd) return validate(validate_files, overrides);
+    if (*schema_cmd) {
+      std::cout << auvlab::markdownReference<auvlab::SceneConfig>();
+      return 0;
+    }
     if (*run_cmd) {
       run.overrides = overrides;
       run.trajectories = !no_trajectories;
@@ -75,8 +83,8 @@ int main(int argc, char** argv) {
       const auvlab::RunSummary s = auvlab::runJob(run);
       std::cout << "episodes " << s.episodes << "  success_rate " << s.success_rate << "  collision_rate "
                 << s.collision_rate << "  out_of_bounds_rate " << s.out_of_bounds_rate << "  mean_return "
-                << s.mean_return << "  mean_path_length_m " << s.mean_path_length_m << "  env_steps_per_second "
-                << s.env_steps_per_second << "\n";
+                << s.mean_return << "  mean_path_length_m " << s.mean_path_length_m
+                << "  env_steps_per_second " << s.env_steps_per_second << "\n";
       return 0;
     }
   } catch (const auvlab::ConfigError& e) {

@@ -18,7 +18,9 @@ struct Backend {
   std::function<std::unique_ptr<CollisionWorld>()> make;
 };
 
-inline std::string backendName(const testing::TestParamInfo<Backend>& info) { return info.param.name; }
+inline std::string backendName(const testing::TestParamInfo<Backend>& info) {
+  return info.param.name;
+}
 
 /// A wavy terrain patch as a mesh (the brute-force reference iterates its triangles).
 inline TriangleMesh wavyTerrain(int n = 41, double half = 20.0) {
@@ -49,7 +51,8 @@ class CollisionSuite : public testing::TestWithParam<Backend> {};
 
 TEST_P(CollisionSuite, SphereSphereDistanceIsAnalytic) {
   auto w = GetParam().make();
-  w->addObject(CollisionShape::sphere(2.0), makePose(Vec3(10, 0, 0), Mat3::Identity()), ObjectKind::Obstacle, "s", false);
+  w->addObject(CollisionShape::sphere(2.0), makePose(Vec3(10, 0, 0), Mat3::Identity()), ObjectKind::Obstacle,
+               "s", false);
   const int q = w->addQuery(CollisionShape::sphere(0.5));
   w->update();
   Rng rng(1);
@@ -116,8 +119,8 @@ TEST_P(CollisionSuite, MeshDistanceMatchesBruteForceReference) {
   auto w = GetParam().make();
   // The terrain as tiles, as scenes load a seabed: the minimum over tiles is the mesh distance.
   for (const auto& tile : tileMesh(terrain, 7.0))
-    w->addObject(CollisionShape::triangles(std::make_shared<TriangleMesh>(tile)), Iso3::Identity(), ObjectKind::Seabed,
-                 "tile", false);
+    w->addObject(CollisionShape::triangles(std::make_shared<TriangleMesh>(tile)), Iso3::Identity(),
+                 ObjectKind::Seabed, "tile", false);
   const double r = 0.3;
   const int q = w->addQuery(CollisionShape::sphere(r));
   w->update();
@@ -150,7 +153,8 @@ TEST_P(CollisionSuite, NearestPointsLieOnBothShapesInTheWorldFrame) {
   pyramid->vertices = {Vec3(-5, -5, -1), Vec3(5, -5, -1), Vec3(5, 5, -1), Vec3(-5, 5, -1), Vec3(0, 0, 3)};
   pyramid->triangles = {Eigen::Vector3i(0, 2, 1), Eigen::Vector3i(0, 3, 2), Eigen::Vector3i(0, 1, 4),
                         Eigen::Vector3i(1, 2, 4), Eigen::Vector3i(2, 3, 4), Eigen::Vector3i(3, 0, 4)};
-  const Iso3 X_WO = makePose(Vec3(1, 2, -3), Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()).toRotationMatrix());
+  const Iso3 X_WO =
+      makePose(Vec3(1, 2, -3), Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()).toRotationMatrix());
   const TriangleMesh posed = transformMesh(*pyramid, X_WO);
   const std::vector<CollisionShape> queries = {CollisionShape::sphere(0.5), CollisionShape::capsule(0.3, 1.0),
                                                CollisionShape::box(Vec3(1, 0.5, 0.5))};
@@ -170,7 +174,8 @@ TEST_P(CollisionSuite, NearestPointsLieOnBothShapesInTheWorldFrame) {
       for (std::size_t k = 0; k < q.size(); ++k) {
         const Proximity p = w->nearest(q[k], X_WQ);
         ASSERT_TRUE(p.found());
-        EXPECT_NEAR((p.p_W_object - p.p_W_query).norm(), p.distance, 1e-4) << "query " << k << " object " << object;
+        EXPECT_NEAR((p.p_W_object - p.p_W_query).norm(), p.distance, 1e-4)
+            << "query " << k << " object " << object;
         const double on_object = object == 0 ? bruteForceDistance(posed, p.p_W_object)
                                              : std::abs((p.p_W_object - X_WO.translation()).norm() - 1.0);
         EXPECT_NEAR(on_object, 0.0, 1e-4) << "query " << k << " object " << object;
@@ -197,7 +202,8 @@ TEST_P(CollisionSuite, SurroundingsReturnsTheNearestObstaclesInOrder) {
 
 TEST_P(CollisionSuite, MovingObstaclesAndClonesAreIndependent) {
   auto w = GetParam().make();
-  const int id = w->addObject(CollisionShape::box(Vec3(2, 2, 2)), Iso3::Identity(), ObjectKind::Obstacle, "m", true);
+  const int id =
+      w->addObject(CollisionShape::box(Vec3(2, 2, 2)), Iso3::Identity(), ObjectKind::Obstacle, "m", true);
   const int q = w->addQuery(CollisionShape::sphere(0.5));
   w->update();
   auto copy = w->clone();

@@ -20,7 +20,8 @@ TEST(SeabedTiles, TiledDistanceEqualsWholeMeshDistance) {
   ASSERT_GE(assets->seabed()->size(), 50000u) << "the shipped seabed must have at least 50k triangles";
   ASSERT_GE(assets->seabedTileCount(), 16);
   auto whole = makeFclCollisionWorld();
-  whole->addObject(CollisionShape::triangles(assets->seabed()), Iso3::Identity(), ObjectKind::Seabed, "seabed", false);
+  whole->addObject(CollisionShape::triangles(assets->seabed()), Iso3::Identity(), ObjectKind::Seabed,
+                   "seabed", false);
   const int q = whole->addQuery(CollisionShape::sphere(0.5));
   whole->update();
   auto tiled = makeFclCollisionWorld();
@@ -31,12 +32,14 @@ TEST(SeabedTiles, TiledDistanceEqualsWholeMeshDistance) {
   tiled->update();
   Rng rng(4);
   for (int i = 0; i < 40; ++i) {
-    const Iso3 X = makePose(Vec3(rng.uniform(-140, 140), rng.uniform(-140, 140), rng.uniform(-30, -5)), Mat3::Identity());
+    const Iso3 X = makePose(Vec3(rng.uniform(-140, 140), rng.uniform(-140, 140), rng.uniform(-30, -5)),
+                            Mat3::Identity());
     const double d = whole->nearest(q, X).distance;
     const Surroundings s = tiled->surroundings(qt, X, 100.0, 0);
     ASSERT_TRUE(s.seabed.found());
     EXPECT_NEAR(s.seabed.distance, d, 1e-6);
-    EXPECT_LE(s.candidates_tested, assets->seabedTileCount() / 2) << "branch and bound should prune most tiles";
+    EXPECT_LE(s.candidates_tested, assets->seabedTileCount() / 2)
+        << "branch and bound should prune most tiles";
   }
 }
 
@@ -46,7 +49,8 @@ TEST(BulletVsFcl, ContactAgreesWithCollisionOnTheSamePoses) {
   const SceneConfig scene = loadScene(sourcePath("scenes/tracking_9d.yaml"));
   auto assets = SceneAssets::build(scene);
   auto world = makeFclCollisionWorld();
-  world->addObject(CollisionShape::triangles(assets->seabed()), Iso3::Identity(), ObjectKind::Seabed, "seabed", false);
+  world->addObject(CollisionShape::triangles(assets->seabed()), Iso3::Identity(), ObjectKind::Seabed,
+                   "seabed", false);
   const int q = world->addQuery(assets->hullShape());
   world->update();
   VehicleDynamics vehicle(scene.auv, assets->bulletTerrain(), 0.1);
@@ -56,7 +60,9 @@ TEST(BulletVsFcl, ContactAgreesWithCollisionOnTheSamePoses) {
     const double x = rng.uniform(-140, 140), y = rng.uniform(-140, 140);
     const double yaw = rng.uniform(-kPi, kPi), pitch = rng.uniform(-0.5, 0.5);
     const Mat3 R = rotationFromYawPitch(yaw, pitch);
-    auto collides = [&](double z) { return world->inCollision(q, makePose(Vec3(x, y, z), R) * assets->X_BS()); };
+    auto collides = [&](double z) {
+      return world->inCollision(q, makePose(Vec3(x, y, z), R) * assets->X_BS());
+    };
     // Walk down from the surface until contact, then bisect between contact (lo) and free (hi).
     double z = 0.0;
     while (z > -90 && !collides(z)) z -= 0.5;

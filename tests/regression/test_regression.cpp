@@ -19,10 +19,15 @@ using namespace auvlab;
 using namespace auvlab::test;
 
 namespace {
-const std::vector<std::string> kScenes = {"default", "tracking_9d", "tracking_18d", "tracking_27d", "tracking_36d", "small_open"};
+const std::vector<std::string> kScenes = {"default",      "tracking_9d",  "tracking_18d",
+                                          "tracking_27d", "tracking_36d", "small_open"};
 
-bool updating() { return std::getenv("AUVLAB_UPDATE_GOLDEN") != nullptr; }
-std::string goldenPath(const std::string& name) { return sourcePath("tests/regression/golden/" + name); }
+bool updating() {
+  return std::getenv("AUVLAB_UPDATE_GOLDEN") != nullptr;
+}
+std::string goldenPath(const std::string& name) {
+  return sourcePath("tests/regression/golden/" + name);
+}
 
 /// The poses and their query results, one CSV line each.
 std::string clearanceTable(const std::string& scene_name) {
@@ -41,8 +46,8 @@ std::string clearanceTable(const std::string& scene_name) {
     const bool hit = world->inCollision(SceneAssets::kHullQuery, X_WS);
     const Surroundings s = world->surroundings(SceneAssets::kHullQuery, X_WS, scene.sensing.range_m, 1);
     const std::string nearest = s.obstacles.empty() ? "-" : world->objectName(s.obstacles[0].object);
-    std::snprintf(buf, sizeof buf, "%.3f,%.3f,%.3f,%.4f,%.4f,%d,%.4f,%.4f,%s\n", p.x(), p.y(), p.z(), yaw, pitch, hit,
-                  hit ? 0.0 : std::min(s.clearance(), scene.sensing.range_m),
+    std::snprintf(buf, sizeof buf, "%.3f,%.3f,%.3f,%.4f,%.4f,%d,%.4f,%.4f,%s\n", p.x(), p.y(), p.z(), yaw,
+                  pitch, hit, hit ? 0.0 : std::min(s.clearance(), scene.sensing.range_m),
                   s.seabed.found() ? s.seabed.distance : -1.0, nearest.c_str());
     out << buf;
   }
@@ -93,7 +98,9 @@ void expectMatchesGolden(const std::string& name, const std::string& text) {
 
 class SceneRegression : public testing::TestWithParam<std::string> {};
 
-TEST_P(SceneRegression, ClearanceAtFixedPoses) { expectMatchesGolden(GetParam() + "_clearance.csv", clearanceTable(GetParam())); }
+TEST_P(SceneRegression, ClearanceAtFixedPoses) {
+  expectMatchesGolden(GetParam() + "_clearance.csv", clearanceTable(GetParam()));
+}
 
 TEST_P(SceneRegression, GreedyEpisodesWithFixedSeed) {
   expectMatchesGolden(GetParam() + "_greedy.csv", greedyEpisodes(GetParam()));

@@ -32,7 +32,8 @@ ConfigError loadError(const std::string& file, const std::vector<std::string>& o
 }  // namespace
 
 TEST(SceneConfig, ShippedScenesLoad) {
-  for (const char* name : {"default", "tracking_9d", "tracking_18d", "tracking_27d", "tracking_36d", "small_open"}) {
+  for (const char* name :
+       {"default", "tracking_9d", "tracking_18d", "tracking_27d", "tracking_36d", "small_open"}) {
     const SceneConfig s = loadScene(sourcePath(std::string("scenes/") + name + ".yaml"));
     EXPECT_EQ(s.name, name);
     EXPECT_FALSE(s.seabed.mesh.empty());
@@ -52,7 +53,8 @@ TEST(SceneConfig, UnknownKeyNamesFileLineColumn) {
 
 TEST(SceneConfig, NestedUnknownKeyAndWrongType) {
   const auto dir = tempDir("nested");
-  const std::string a = writeFile(dir / "a.yaml", std::string(kMinimal) + "noise:\n  vehicle:\n    sigma_0: 1\n");
+  const std::string a =
+      writeFile(dir / "a.yaml", std::string(kMinimal) + "noise:\n  vehicle:\n    sigma_0: 1\n");
   ConfigError e = loadError(a);
   EXPECT_EQ(e.where().line, 11);
   EXPECT_EQ(e.where().column, 5);
@@ -67,11 +69,13 @@ TEST(SceneConfig, NestedUnknownKeyAndWrongType) {
 
 TEST(SceneConfig, OutOfRangeAndBadChoice) {
   const auto dir = tempDir("range");
-  const std::string a = writeFile(dir / "a.yaml", std::string(kMinimal) + "episode: {dt_s: 0.5}\nepisode: {dt_s: 1}\n");
+  const std::string a =
+      writeFile(dir / "a.yaml", std::string(kMinimal) + "episode: {dt_s: 0.5}\nepisode: {dt_s: 1}\n");
   ConfigError dup = loadError(a);
   EXPECT_EQ(dup.where().line, 10);
   EXPECT_NE(std::string(dup.what()).find("appears twice"), std::string::npos) << dup.what();
-  const std::string b = writeFile(dir / "b.yaml", std::string(kMinimal) + "noise:\n  biological: {alpha: 2.5}\n");
+  const std::string b =
+      writeFile(dir / "b.yaml", std::string(kMinimal) + "noise:\n  biological: {alpha: 2.5}\n");
   ConfigError e = loadError(b);
   EXPECT_NE(std::string(e.what()).find("out of range (1, 2]"), std::string::npos) << e.what();
   EXPECT_EQ(e.where().line, 10);
@@ -103,8 +107,8 @@ TEST(SceneConfig, IncludesAndOverridesLayer) {
   writeFile(dir / "base.yaml", std::string(kMinimal) + "episode: {max_steps: 99, dt_s: 0.25}\n");
   const std::string top = writeFile(dir / "top.yaml", "include: base.yaml\nepisode: {max_steps: 40}\n");
   SceneConfig s = loadScene(top);
-  EXPECT_EQ(s.episode.max_steps, 40);       // the including file wins
-  EXPECT_DOUBLE_EQ(s.episode.dt_s, 0.25);   // mappings merge key by key
+  EXPECT_EQ(s.episode.max_steps, 40);      // the including file wins
+  EXPECT_DOUBLE_EQ(s.episode.dt_s, 0.25);  // mappings merge key by key
   EXPECT_DOUBLE_EQ(s.auv.start.position.z(), -20);
   s = loadScene(top, {"auv.mass_kg=33", "episode.max_steps=12"});  // --set beats every file
   EXPECT_DOUBLE_EQ(s.auv.mass_kg, 33);

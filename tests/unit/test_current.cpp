@@ -41,7 +41,8 @@ TEST(OceanCurrent, VelocityIsPhiTheta) {
   OceanCurrent still(twoCentres(), WorkspaceConfig{});
   still.reset(1);
   still.step(100);
-  EXPECT_LT((still.velocity(Vec3(0, 0, 0)) - (1.0 + std::exp(-100.0 / 8.0)) * Vec3(0.1, -0.2, 0.05)).norm(), 1e-12);
+  EXPECT_LT((still.velocity(Vec3(0, 0, 0)) - (1.0 + std::exp(-100.0 / 8.0)) * Vec3(0.1, -0.2, 0.05)).norm(),
+            1e-12);
 }
 
 TEST(OceanCurrent, OuStatisticsDoNotDependOnTheStep) {

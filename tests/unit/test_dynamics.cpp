@@ -22,7 +22,8 @@ TEST(VehicleDynamics, TerminalSpeedUnderConstantThrustMatchesAnalyticValue) {
     const double u = v.state().v_W.norm();
     const double expected = v.terminalSpeed(thrust);
     // d_q u^2 + d_l u = T
-    EXPECT_NEAR(c.quadratic_damping_kgpm.x() * expected * expected + c.linear_damping_nspm.x() * expected, thrust, 1e-9);
+    EXPECT_NEAR(c.quadratic_damping_kgpm.x() * expected * expected + c.linear_damping_nspm.x() * expected,
+                thrust, 1e-9);
     EXPECT_NEAR(u, expected, 1e-6 * expected) << "thrust " << thrust;
     // It moves along its heading.
     EXPECT_NEAR(std::atan2(v.state().v_W.y(), v.state().v_W.x()), 0.3, 1e-9);
@@ -52,7 +53,9 @@ TEST(VehicleDynamics, DriftsWithTheCurrent) {
   VehicleDynamics v(c, nullptr, 0.1);
   v.reset(Vec3::Zero(), 1.0, 0.0);
   const Vec3 flow(0.3, -0.1, 0.02);
-  for (int i = 0; i < 400; ++i) v.step(ActuatorCommand{}, 0.5, [&](const Vec3&) { return flow; }, Vec3::Zero());
+  for (int i = 0; i < 400; ++i)
+    v.step(
+        ActuatorCommand{}, 0.5, [&](const Vec3&) { return flow; }, Vec3::Zero());
   EXPECT_LT((v.state().v_W - flow).norm(), 1e-4);
 }
 

@@ -14,7 +14,8 @@ using namespace auvlab;
 using namespace auvlab::test;
 
 namespace {
-std::shared_ptr<const SceneAssets> assetsFor(const std::string& scene, const std::vector<std::string>& overrides = {}) {
+std::shared_ptr<const SceneAssets> assetsFor(const std::string& scene,
+                                             const std::vector<std::string>& overrides = {}) {
   return SceneAssets::build(loadScene(sourcePath("scenes/" + scene + ".yaml"), overrides));
 }
 
@@ -107,8 +108,10 @@ TEST(TrackingEnv, CaptureGivesGoalRewardAndSuccess) {
 
 TEST(TrackingEnv, CollisionTerminatesWithPenalty) {
   const auto dir = tempDir("reward-c");
-  TrackingEnv env(SceneAssets::build(loadScene(openScene(
-      dir, "obstacles:\n  - {type: box, size: [2, 40, 40], pose: {position: [30, 0, -25]}}\nreward: {alpha_c: 55}\n"))));
+  TrackingEnv env(
+      SceneAssets::build(loadScene(openScene(dir,
+                                             "obstacles:\n  - {type: box, size: [2, 40, 40], pose: "
+                                             "{position: [30, 0, -25]}}\nreward: {alpha_c: 55}\n"))));
   env.reset(1);
   GreedyAgent greedy;
   StepResult r;
@@ -182,7 +185,8 @@ TEST(TrackingEnv, TargetsNeverEnterObstacles) {
     for (int i = 0; i < 300 && !env.done(); ++i) {
       env.step(HybridAction{});
       for (const auto& t : env.targets())
-        EXPECT_FALSE(env.collision().inCollision(SceneAssets::kTargetQuery, Iso3(Eigen::Translation3d(t.p_W))));
+        EXPECT_FALSE(
+            env.collision().inCollision(SceneAssets::kTargetQuery, Iso3(Eigen::Translation3d(t.p_W))));
     }
   }
 }

@@ -23,7 +23,8 @@ double variance(const std::vector<double>& x) {
 /// Least-squares slope of y on x.
 double slope(const std::vector<double>& x, const std::vector<double>& y) {
   const double n = x.size();
-  const double mx = std::accumulate(x.begin(), x.end(), 0.0) / n, my = std::accumulate(y.begin(), y.end(), 0.0) / n;
+  const double mx = std::accumulate(x.begin(), x.end(), 0.0) / n,
+               my = std::accumulate(y.begin(), y.end(), 0.0) / n;
   double sxy = 0, sxx = 0;
   for (std::size_t i = 0; i < x.size(); ++i) {
     sxy += (x[i] - mx) * (y[i] - my);

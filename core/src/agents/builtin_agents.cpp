@@ -31,7 +31,9 @@ HybridAction GreedyAgent::act(const TrackingEnv& env) {
   return a;
 }
 
-void RandomAgent::beginEpisode(const TrackingEnv&, std::uint64_t seed) { rng_.reseed(Rng::derive(seed, "agent/random")); }
+void RandomAgent::beginEpisode(const TrackingEnv&, std::uint64_t seed) {
+  rng_.reseed(Rng::derive(seed, "agent/random"));
+}
 
 HybridAction RandomAgent::act(const TrackingEnv&) {
   HybridAction a;
@@ -40,7 +42,9 @@ HybridAction RandomAgent::act(const TrackingEnv&) {
   return a;
 }
 
-std::vector<std::string> builtinAgentNames() { return {"greedy", "random"}; }
+std::vector<std::string> builtinAgentNames() {
+  return {"greedy", "random"};
+}
 
 std::unique_ptr<Agent> makeBuiltinAgent(const std::string& name) {
   if (name == "greedy") return std::make_unique<GreedyAgent>();

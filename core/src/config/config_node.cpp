@@ -23,7 +23,8 @@ void rejectDuplicateKeys(const YAML::Node& node, const std::string& file) {
     for (auto it = node.begin(); it != node.end(); ++it) {
       const std::string key = it->first.Scalar();
       if (!seen.insert(key).second)
-        throw ConfigError(markLocation(it->first.Mark(), file), "key '" + key + "' appears twice in this mapping");
+        throw ConfigError(markLocation(it->first.Mark(), file),
+                          "key '" + key + "' appears twice in this mapping");
       rejectDuplicateKeys(it->second, file);
     }
   } else if (node.IsSequence()) {
@@ -75,7 +76,9 @@ SourcedNode overrideLayer(const std::string& assignment) {
 
 }  // namespace
 
-SourceLocation SourcedNode::location() const { return markLocation(node.Mark(), file); }
+SourceLocation SourcedNode::location() const {
+  return markLocation(node.Mark(), file);
+}
 
 std::string resolveRelativeTo(const std::string& file, const std::string& relative) {
   // Absolute, so a resolved configuration names the same files from any working directory.

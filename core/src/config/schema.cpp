@@ -134,7 +134,8 @@ void YamlReader::field(const char* key, std::vector<double>& value, const Spec& 
   }
   if (!hit->node.IsSequence()) fail(*hit, key, "must be a list of numbers");
   value.clear();
-  for (std::size_t i = 0; i < hit->node.size(); ++i) value.push_back(number({hit->node[i], hit->file}, key, spec));
+  for (std::size_t i = 0; i < hit->node.size(); ++i)
+    value.push_back(number({hit->node[i], hit->file}, key, spec));
 }
 
 void YamlReader::field(const char* key, std::vector<Vec3>& value, const Spec& spec) {
@@ -172,6 +173,21 @@ YAML::Node YamlWriter::encode(const std::vector<Vec3>& v) {
   YAML::Node n(YAML::NodeType::Sequence);
   for (const auto& p : v) n.push_back(encode(p));
   return n;
+}
+
+void DocWriter::row(const char* key, const std::string& value, const Spec& spec) {
+  std::string accepted;
+  if (!spec.choices.empty()) {
+    for (const auto& c : spec.choices) accepted += (accepted.empty() ? "" : ", ") + c;
+  } else if (std::isfinite(spec.min) || std::isfinite(spec.max)) {
+    std::ostringstream os;
+    os << (spec.exclusive_min ? "(" : "[") << spec.min << ", " << spec.max << "]";
+    accepted = os.str();
+  }
+  if (spec.path) accepted = "file path (relative to the file)";
+  if (spec.required) accepted += accepted.empty() ? "required" : ", required";
+  rows_ += "| `" + path(key) + "` | `" + (value.empty() ? "\"\"" : value) + "` | " + accepted + " | " +
+           spec.unit + " | " + spec.doc + " |\n";
 }
 
 std::string emitYaml(const YAML::Node& node) {

@@ -16,15 +16,25 @@ ActuatorCommand ExecutionLayer::apply(const HybridAction& action, double u_r, co
   if (action.d < 0 || action.d >= kManeuvers)
     throw std::invalid_argument("discrete action out of range: " + std::to_string(action.d));
   std::array<double, kActionParams> c;
-  for (int i = 0; i < kActionParams; ++i) c[i] = std::isfinite(action.c[i]) ? std::clamp(action.c[i], -1.0, 1.0) : 0.0;
+  for (int i = 0; i < kActionParams; ++i)
+    c[i] = std::isfinite(action.c[i]) ? std::clamp(action.c[i], -1.0, 1.0) : 0.0;
 
   ActuatorCommand cmd;
   switch (static_cast<Maneuver>(action.d)) {
-    case Maneuver::Accelerate: u_sp_ += c[0] * c_.max_accel_mps2 * dt; break;
-    case Maneuver::Yaw: cmd.yaw_rate_rps = c[1] * c_.max_yaw_rate_dps * kDegToRad; break;
-    case Maneuver::Pitch: cmd.pitch_rate_rps = c[2] * c_.max_pitch_rate_dps * kDegToRad; break;
-    case Maneuver::Brake: u_sp_ -= 0.5 * (c[3] + 1.0) * c_.max_brake_mps2 * dt; break;
-    case Maneuver::Hold: break;
+    case Maneuver::Accelerate:
+      u_sp_ += c[0] * c_.max_accel_mps2 * dt;
+      break;
+    case Maneuver::Yaw:
+      cmd.yaw_rate_rps = c[1] * c_.max_yaw_rate_dps * kDegToRad;
+      break;
+    case Maneuver::Pitch:
+      cmd.pitch_rate_rps = c[2] * c_.max_pitch_rate_dps * kDegToRad;
+      break;
+    case Maneuver::Brake:
+      u_sp_ -= 0.5 * (c[3] + 1.0) * c_.max_brake_mps2 * dt;
+      break;
+    case Maneuver::Hold:
+      break;
   }
   u_sp_ = std::clamp(u_sp_, 0.0, c_.max_speed_mps);
   const double m_eff = c_.mass_kg + c_.added_mass_kg.x();

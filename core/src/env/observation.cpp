@@ -7,10 +7,14 @@ namespace auvlab {
 
 const char* groupName(FeatureGroup g) {
   switch (g) {
-    case FeatureGroup::Space: return "s_sp";
-    case FeatureGroup::Motion: return "s_mot";
-    case FeatureGroup::Barrier: return "s_bar";
-    case FeatureGroup::Noise: return "s_noise";
+    case FeatureGroup::Space:
+      return "s_sp";
+    case FeatureGroup::Motion:
+      return "s_mot";
+    case FeatureGroup::Barrier:
+      return "s_bar";
+    case FeatureGroup::Noise:
+      return "s_noise";
   }
   return "?";
 }
@@ -60,7 +64,9 @@ const std::vector<FeatureInfo>& allFeatures() {
   return table;
 }
 
-const FeatureInfo& featureInfo(Feature f) { return allFeatures()[static_cast<std::size_t>(f)]; }
+const FeatureInfo& featureInfo(Feature f) {
+  return allFeatures()[static_cast<std::size_t>(f)];
+}
 
 std::vector<std::string> ObservationLayout::names() const {
   std::vector<std::string> out;
@@ -85,22 +91,24 @@ ObservationLayout presetLayout(int preset) {
                  {F::NoiseVeh, F::NoiseBio, F::NoiseGeo, F::NoiseTurb}}};
       break;
     case 27:
-      groups = {{{F::T1Bx, F::T1By, F::T1Bz, F::T1Dist, F::T2Bx, F::T2By, F::T2Bz, F::T2Dist, F::CapturedFraction},
-                 {F::VBx, F::VBy, F::VBz, F::SinPitch, F::TimeRatio},
-                 {F::CurrentBx, F::CurrentBy, F::CurrentBz, F::O1Bx, F::O1By, F::O1Bz, F::O1Dist, F::O2Dist,
-                  F::SeabedDist},
-                 {F::NoiseVeh, F::NoiseBio, F::NoiseGeo, F::NoiseTurb}}};
+      groups = {
+          {{F::T1Bx, F::T1By, F::T1Bz, F::T1Dist, F::T2Bx, F::T2By, F::T2Bz, F::T2Dist, F::CapturedFraction},
+           {F::VBx, F::VBy, F::VBz, F::SinPitch, F::TimeRatio},
+           {F::CurrentBx, F::CurrentBy, F::CurrentBz, F::O1Bx, F::O1By, F::O1Bz, F::O1Dist, F::O2Dist,
+            F::SeabedDist},
+           {F::NoiseVeh, F::NoiseBio, F::NoiseGeo, F::NoiseTurb}}};
       break;
     case 36:
       groups = {{{F::AuvX, F::AuvY, F::AuvZ, F::T1Bx, F::T1By, F::T1Bz, F::T1Dist, F::T2Bx, F::T2By, F::T2Bz,
                   F::T2Dist, F::CapturedFraction},
                  {F::VBx, F::VBy, F::VBz, F::SinYaw, F::CosYaw, F::SinPitch, F::CosPitch, F::TimeRatio},
-                 {F::CurrentBx, F::CurrentBy, F::CurrentBz, F::O1Bx, F::O1By, F::O1Bz, F::O1Dist, F::O2Bx, F::O2By,
-                  F::O2Bz, F::O2Dist, F::SeabedDist},
+                 {F::CurrentBx, F::CurrentBy, F::CurrentBz, F::O1Bx, F::O1By, F::O1Bz, F::O1Dist, F::O2Bx,
+                  F::O2By, F::O2Bz, F::O2Dist, F::SeabedDist},
                  {F::NoiseVeh, F::NoiseBio, F::NoiseGeo, F::NoiseTurb}}};
       break;
     default:
-      throw std::invalid_argument("observation preset must be 9, 18, 27 or 36, got " + std::to_string(preset));
+      throw std::invalid_argument("observation preset must be 9, 18, 27 or 36, got " +
+                                  std::to_string(preset));
   }
   ObservationLayout layout;
   for (int g = 0; g < kFeatureGroups; ++g) {
@@ -112,60 +120,142 @@ ObservationLayout presetLayout(int preset) {
 }
 
 namespace {
-double unitTanh(double x, double scale) { return 0.5 + 0.5 * std::tanh(x / scale); }
-double angleUnit(double trig) { return 0.5 * (trig + 1.0); }
+double unitTanh(double x, double scale) {
+  return 0.5 + 0.5 * std::tanh(x / scale);
+}
+double angleUnit(double trig) {
+  return 0.5 * (trig + 1.0);
+}
 }  // namespace
 
 void buildObservation(const ObservationLayout& layout, const FeatureScales& s, const PerceptionInput& in,
                       double* out) {
   const double tr = s.target_range_m, sr = s.sensing_range_m;
-  auto targetAxis = [&](int k, int axis) { return in.target_valid[k] ? signedToUnit(in.target_B[k][axis], tr) : 0.5; };
+  auto targetAxis = [&](int k, int axis) {
+    return in.target_valid[k] ? signedToUnit(in.target_B[k][axis], tr) : 0.5;
+  };
   auto targetDist = [&](int k) { return in.target_valid[k] ? toUnit(in.target_B[k].norm(), 0, tr) : 1.0; };
   auto obstacleAxis = [&](int k, int axis) {
     return in.obstacle_valid[k] ? signedToUnit(in.obstacle_B[k][axis], sr) : 0.5;
   };
-  auto obstacleDist = [&](int k) { return in.obstacle_valid[k] ? toUnit(in.obstacle_distance[k], 0, sr) : 1.0; };
+  auto obstacleDist = [&](int k) {
+    return in.obstacle_valid[k] ? toUnit(in.obstacle_distance[k], 0, sr) : 1.0;
+  };
 
   for (int i = 0; i < layout.dim(); ++i) {
     double v = 0.0;
     switch (layout.features[static_cast<std::size_t>(i)]) {
-      case Feature::AuvX: v = toUnit(in.p_W.x(), s.workspace_min.x(), s.workspace_max.x()); break;
-      case Feature::AuvY: v = toUnit(in.p_W.y(), s.workspace_min.y(), s.workspace_max.y()); break;
-      case Feature::AuvZ: v = toUnit(in.p_W.z(), s.workspace_min.z(), s.workspace_max.z()); break;
-      case Feature::T1Bx: v = targetAxis(0, 0); break;
-      case Feature::T1By: v = targetAxis(0, 1); break;
-      case Feature::T1Bz: v = targetAxis(0, 2); break;
-      case Feature::T1Dist: v = targetDist(0); break;
-      case Feature::T2Bx: v = targetAxis(1, 0); break;
-      case Feature::T2By: v = targetAxis(1, 1); break;
-      case Feature::T2Bz: v = targetAxis(1, 2); break;
-      case Feature::T2Dist: v = targetDist(1); break;
-      case Feature::CapturedFraction: v = std::clamp(in.captured_fraction, 0.0, 1.0); break;
-      case Feature::Speed: v = toUnit(in.speed, 0, s.speed_mps); break;
-      case Feature::VBx: v = signedToUnit(in.v_B.x(), s.speed_mps); break;
-      case Feature::VBy: v = signedToUnit(in.v_B.y(), s.speed_mps); break;
-      case Feature::VBz: v = signedToUnit(in.v_B.z(), s.speed_mps); break;
-      case Feature::SinYaw: v = angleUnit(std::sin(in.yaw)); break;
-      case Feature::CosYaw: v = angleUnit(std::cos(in.yaw)); break;
-      case Feature::SinPitch: v = angleUnit(std::sin(in.pitch)); break;
-      case Feature::CosPitch: v = angleUnit(std::cos(in.pitch)); break;
-      case Feature::TimeRatio: v = std::clamp(in.time_ratio, 0.0, 1.0); break;
-      case Feature::CurrentBx: v = signedToUnit(in.current_B.x(), s.current_mps); break;
-      case Feature::CurrentBy: v = signedToUnit(in.current_B.y(), s.current_mps); break;
-      case Feature::CurrentBz: v = signedToUnit(in.current_B.z(), s.current_mps); break;
-      case Feature::O1Bx: v = obstacleAxis(0, 0); break;
-      case Feature::O1By: v = obstacleAxis(0, 1); break;
-      case Feature::O1Bz: v = obstacleAxis(0, 2); break;
-      case Feature::O1Dist: v = obstacleDist(0); break;
-      case Feature::O2Bx: v = obstacleAxis(1, 0); break;
-      case Feature::O2By: v = obstacleAxis(1, 1); break;
-      case Feature::O2Bz: v = obstacleAxis(1, 2); break;
-      case Feature::O2Dist: v = obstacleDist(1); break;
-      case Feature::SeabedDist: v = in.seabed_valid ? toUnit(in.seabed_distance, 0, sr) : 1.0; break;
-      case Feature::NoiseVeh: v = unitTanh(in.noise[0], s.noise[0]); break;
-      case Feature::NoiseBio: v = unitTanh(in.noise[1], s.noise[1]); break;
-      case Feature::NoiseGeo: v = unitTanh(in.noise[2], s.noise[2]); break;
-      case Feature::NoiseTurb: v = unitTanh(in.noise[3], s.noise[3]); break;
+      case Feature::AuvX:
+        v = toUnit(in.p_W.x(), s.workspace_min.x(), s.workspace_max.x());
+        break;
+      case Feature::AuvY:
+        v = toUnit(in.p_W.y(), s.workspace_min.y(), s.workspace_max.y());
+        break;
+      case Feature::AuvZ:
+        v = toUnit(in.p_W.z(), s.workspace_min.z(), s.workspace_max.z());
+        break;
+      case Feature::T1Bx:
+        v = targetAxis(0, 0);
+        break;
+      case Feature::T1By:
+        v = targetAxis(0, 1);
+        break;
+      case Feature::T1Bz:
+        v = targetAxis(0, 2);
+        break;
+      case Feature::T1Dist:
+        v = targetDist(0);
+        break;
+      case Feature::T2Bx:
+        v = targetAxis(1, 0);
+        break;
+      case Feature::T2By:
+        v = targetAxis(1, 1);
+        break;
+      case Feature::T2Bz:
+        v = targetAxis(1, 2);
+        break;
+      case Feature::T2Dist:
+        v = targetDist(1);
+        break;
+      case Feature::CapturedFraction:
+        v = std::clamp(in.captured_fraction, 0.0, 1.0);
+        break;
+      case Feature::Speed:
+        v = toUnit(in.speed, 0, s.speed_mps);
+        break;
+      case Feature::VBx:
+        v = signedToUnit(in.v_B.x(), s.speed_mps);
+        break;
+      case Feature::VBy:
+        v = signedToUnit(in.v_B.y(), s.speed_mps);
+        break;
+      case Feature::VBz:
+        v = signedToUnit(in.v_B.z(), s.speed_mps);
+        break;
+      case Feature::SinYaw:
+        v = angleUnit(std::sin(in.yaw));
+        break;
+      case Feature::CosYaw:
+        v = angleUnit(std::cos(in.yaw));
+        break;
+      case Feature::SinPitch:
+        v = angleUnit(std::sin(in.pitch));
+        break;
+      case Feature::CosPitch:
+        v = angleUnit(std::cos(in.pitch));
+        break;
+      case Feature::TimeRatio:
+        v = std::clamp(in.time_ratio, 0.0, 1.0);
+        break;
+      case Feature::CurrentBx:
+        v = signedToUnit(in.current_B.x(), s.current_mps);
+        break;
+      case Feature::CurrentBy:
+        v = signedToUnit(in.current_B.y(), s.current_mps);
+        break;
+      case Feature::CurrentBz:
+        v = signedToUnit(in.current_B.z(), s.current_mps);
+        break;
+      case Feature::O1Bx:
+        v = obstacleAxis(0, 0);
+        break;
+      case Feature::O1By:
+        v = obstacleAxis(0, 1);
+        break;
+      case Feature::O1Bz:
+        v = obstacleAxis(0, 2);
+        break;
+      case Feature::O1Dist:
+        v = obstacleDist(0);
+        break;
+      case Feature::O2Bx:
+        v = obstacleAxis(1, 0);
+        break;
+      case Feature::O2By:
+        v = obstacleAxis(1, 1);
+        break;
+      case Feature::O2Bz:
+        v = obstacleAxis(1, 2);
+        break;
+      case Feature::O2Dist:
+        v = obstacleDist(1);
+        break;
+      case Feature::SeabedDist:
+        v = in.seabed_valid ? toUnit(in.seabed_distance, 0, sr) : 1.0;
+        break;
+      case Feature::NoiseVeh:
+        v = unitTanh(in.noise[0], s.noise[0]);
+        break;
+      case Feature::NoiseBio:
+        v = unitTanh(in.noise[1], s.noise[1]);
+        break;
+      case Feature::NoiseGeo:
+        v = unitTanh(in.noise[2], s.noise[2]);
+        break;
+      case Feature::NoiseTurb:
+        v = unitTanh(in.noise[3], s.noise[3]);
+        break;
     }
     out[i] = v;
   }

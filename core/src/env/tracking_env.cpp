@@ -8,17 +8,24 @@ namespace auvlab {
 
 const char* terminationName(Termination t) {
   switch (t) {
-    case Termination::None: return "running";
-    case Termination::Success: return "success";
-    case Termination::Collision: return "collision";
-    case Termination::OutOfBounds: return "out_of_bounds";
-    case Termination::StepLimit: return "step_limit";
+    case Termination::None:
+      return "running";
+    case Termination::Success:
+      return "success";
+    case Termination::Collision:
+      return "collision";
+    case Termination::OutOfBounds:
+      return "out_of_bounds";
+    case Termination::StepLimit:
+      return "step_limit";
   }
   return "?";
 }
 
 namespace {
-std::array<NoiseChannel, 3> channels(const NoiseConfig& c) { return {NoiseChannel(c), NoiseChannel(c), NoiseChannel(c)}; }
+std::array<NoiseChannel, 3> channels(const NoiseConfig& c) {
+  return {NoiseChannel(c), NoiseChannel(c), NoiseChannel(c)};
+}
 
 double geologicalStd(const GeologicalNoiseConfig& c) {
   GeologicalNoise g(c);
@@ -46,8 +53,10 @@ TrackingEnv::TrackingEnv(std::shared_ptr<const SceneAssets> assets)
   scales_.sensing_range_m = s.sensing.range_m;
   scales_.speed_mps = 1.5 * s.auv.max_speed_mps;
   scales_.current_mps = 1.0;
-  scales_.noise = {std::max(1e-9, s.noise.vehicle.sigma0), s.noise.biological.gamma, geologicalStd(s.noise.geological),
-                   std::max(1e-9, s.noise.turbulence.sigma0 / std::sqrt(1 - s.noise.turbulence.rho * s.noise.turbulence.rho))};
+  scales_.noise = {std::max(1e-9, s.noise.vehicle.sigma0), s.noise.biological.gamma,
+                   geologicalStd(s.noise.geological),
+                   std::max(1e-9, s.noise.turbulence.sigma0 /
+                                      std::sqrt(1 - s.noise.turbulence.rho * s.noise.turbulence.rho))};
   observation_.assign(static_cast<std::size_t>(layout_.dim()), 0.0);
 }
 
@@ -187,7 +196,8 @@ StepResult TrackingEnv::step(const HybridAction& action) {
 
   // Distance reward follows the nearest uncaptured target at the start of the step.
   const int j = nearestTarget();
-  const double d_before = j >= 0 ? (targets_[static_cast<std::size_t>(j)].p_W - vehicle_.state().p_W).norm() : 0.0;
+  const double d_before =
+      j >= 0 ? (targets_[static_cast<std::size_t>(j)].p_W - vehicle_.state().p_W).norm() : 0.0;
   const Vec3 p_before = vehicle_.state().p_W;
 
   // Execution layer -> actuation, with the disturbance f_d from the actuation noise channels.
@@ -200,7 +210,8 @@ StepResult TrackingEnv::step(const HybridAction& action) {
     f_d_W[k] = s.noise.actuation_gain_n *
                std::clamp(actuation_noise_[static_cast<std::size_t>(k)].sample(x0.v_W.norm(), c_speed).sum(),
                           -s.noise.clip, s.noise.clip);
-  vehicle_.step(command, dt, [this](const Vec3& p) { return current_.velocity(p); }, f_d_W);
+  vehicle_.step(
+      command, dt, [this](const Vec3& p) { return current_.velocity(p); }, f_d_W);
 
   time_s_ += dt;
   ++steps_;
@@ -212,7 +223,8 @@ StepResult TrackingEnv::step(const HybridAction& action) {
   StepResult result;
   // FCL decides collision: the hull where the step ends, and the swept centre line of the step (a hull
   // moving 1 m per step could otherwise pass through a thin obstacle or dip under the seabed unseen).
-  const double hull_radius = s.auv.shape.type == "capsule" ? s.auv.shape.radius_m : 0.5 * s.auv.shape.size.minCoeff();
+  const double hull_radius =
+      s.auv.shape.type == "capsule" ? s.auv.shape.radius_m : 0.5 * s.auv.shape.size.minCoeff();
   const bool collided = hullInCollision(vehicle_.state().X_WB()) ||
                         collision_->sweptSphereInCollision(p_before, p_auv, hull_radius);
   const bool outside = !insideWorkspace(p_auv);

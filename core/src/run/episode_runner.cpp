@@ -22,18 +22,18 @@ namespace auvlab {
 namespace fs = std::filesystem;
 
 const std::vector<std::string>& episodeCsvColumns() {
-  static const std::vector<std::string> columns = {
-      "episode",          "return",          "steps",         "success",          "collision",
-      "out_of_bounds",    "targets_captured", "path_length_m", "min_clearance_m", "interventions",
-      "steps_overridden", "termination"};
+  static const std::vector<std::string> columns = {"episode",          "return",           "steps",
+                                                   "success",          "collision",        "out_of_bounds",
+                                                   "targets_captured", "path_length_m",    "min_clearance_m",
+                                                   "interventions",    "steps_overridden", "termination"};
   return columns;
 }
 
 std::string episodeCsvRow(const EpisodeRecord& r) {
   char buf[256];
-  std::snprintf(buf, sizeof buf, "%d,%.6f,%d,%d,%d,%d,%d,%.4f,%.4f,%d,%d,%s", r.episode, r.ret, r.steps, r.success,
-                r.collision, r.out_of_bounds, r.targets_captured, r.path_length_m, r.min_clearance_m, r.interventions,
-                r.steps_overridden, terminationName(r.termination));
+  std::snprintf(buf, sizeof buf, "%d,%.6f,%d,%d,%d,%d,%d,%.4f,%.4f,%d,%d,%s", r.episode, r.ret, r.steps,
+                r.success, r.collision, r.out_of_bounds, r.targets_captured, r.path_length_m,
+                r.min_clearance_m, r.interventions, r.steps_overridden, terminationName(r.termination));
   return buf;
 }
 
@@ -46,8 +46,8 @@ std::string joinColumns(const std::vector<std::string>& c) {
 }
 
 Termination terminationFromName(const std::string& s) {
-  for (Termination t : {Termination::None, Termination::Success, Termination::Collision, Termination::OutOfBounds,
-                        Termination::StepLimit})
+  for (Termination t : {Termination::None, Termination::Success, Termination::Collision,
+                        Termination::OutOfBounds, Termination::StepLimit})
     if (s == terminationName(t)) return t;
   return Termination::None;
 }
@@ -57,7 +57,8 @@ EpisodeRecord parseRow(const std::string& line, const std::string& file, int lin
   std::stringstream ss(line);
   for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
   if (f.size() < episodeCsvColumns().size())
-    throw ConfigError(SourceLocation{file, line_no, 1}, "malformed row (" + std::to_string(f.size()) + " fields)");
+    throw ConfigError(SourceLocation{file, line_no, 1},
+                      "malformed row (" + std::to_string(f.size()) + " fields)");
   EpisodeRecord r;
   try {
     r.episode = std::stoi(f[0]);
@@ -91,15 +92,16 @@ class TrajectoryWriter {
   TrajectoryWriter(const std::string& path, int targets) : out_(path) {
     if (!out_) throw ConfigError(SourceLocation{path, 0, 0}, "cannot write trajectory");
     out_ << "step,time_s,x,y,z,yaw,pitch,vx,vy,vz,speed_setpoint";
-    for (int i = 0; i < targets; ++i) out_ << ",t" << i << "_x,t" << i << "_y,t" << i << "_z,t" << i << "_captured";
+    for (int i = 0; i < targets; ++i)
+      out_ << ",t" << i << "_x,t" << i << "_y,t" << i << "_z,t" << i << "_captured";
     out_ << ",d,c0,c1,c2,c3,r_d,r_g,r_c,r_b,clearance_m\n";
   }
   void write(const TrackingEnv& env, const HybridAction* a, const StepResult* r) {
     const VehicleState& x = env.vehicle();
     char buf[512];
-    std::snprintf(buf, sizeof buf, "%d,%.3f,%.4f,%.4f,%.4f,%.5f,%.5f,%.4f,%.4f,%.4f,%.3f", env.stepCount(), env.time(),
-                  x.p_W.x(), x.p_W.y(), x.p_W.z(), x.yaw, x.pitch, x.v_W.x(), x.v_W.y(), x.v_W.z(),
-                  env.execution().speedSetpoint());
+    std::snprintf(buf, sizeof buf, "%d,%.3f,%.4f,%.4f,%.4f,%.5f,%.5f,%.4f,%.4f,%.4f,%.3f", env.stepCount(),
+                  env.time(), x.p_W.x(), x.p_W.y(), x.p_W.z(), x.yaw, x.pitch, x.v_W.x(), x.v_W.y(),
+                  x.v_W.z(), env.execution().speedSetpoint());
     out_ << buf;
     for (const auto& t : env.targets()) {
       std::snprintf(buf, sizeof buf, ",%.4f,%.4f,%.4f,%d", t.p_W.x(), t.p_W.y(), t.p_W.z(), t.captured);
@@ -108,9 +110,11 @@ class TrajectoryWriter {
     const HybridAction none;
     const HybridAction& act = a ? *a : none;
     const RewardTerms rt = r ? r->reward : RewardTerms{};
-    const double clearance = r ? r->clearance_m : std::min(env.surroundings().clearance(), env.scene().sensing.range_m);
-    std::snprintf(buf, sizeof buf, ",%d,%.5f,%.5f,%.5f,%.5f,%.6f,%.6f,%.6f,%.6f,%.4f\n", a ? act.d : -1, act.c[0],
-                  act.c[1], act.c[2], act.c[3], rt.distance, rt.goal, rt.collision, rt.boundary, clearance);
+    const double clearance =
+        r ? r->clearance_m : std::min(env.surroundings().clearance(), env.scene().sensing.range_m);
+    std::snprintf(buf, sizeof buf, ",%d,%.5f,%.5f,%.5f,%.5f,%.6f,%.6f,%.6f,%.6f,%.4f\n", a ? act.d : -1,
+                  act.c[0], act.c[1], act.c[2], act.c[3], rt.distance, rt.goal, rt.collision, rt.boundary,
+                  clearance);
     out_ << buf;
   }
 
@@ -158,8 +162,8 @@ RunSummary summarize(const std::vector<EpisodeRecord>& records) {
     overridden += r.steps_overridden;
   }
   const double n = static_cast<double>(records.size());
-  for (double* v : {&s.success_rate, &s.collision_rate, &s.out_of_bounds_rate, &s.mean_return, &s.mean_path_length_m,
-                    &s.mean_steps, &s.mean_targets_captured, &s.mean_min_clearance_m})
+  for (double* v : {&s.success_rate, &s.collision_rate, &s.out_of_bounds_rate, &s.mean_return,
+                    &s.mean_path_length_m, &s.mean_steps, &s.mean_targets_captured, &s.mean_min_clearance_m})
     *v /= n;
   s.intervention_rate = steps_total > 0 ? overridden / steps_total : 0.0;
   return s;
@@ -224,8 +228,9 @@ RunSummary runJob(const RunOptions& o) {
   std::vector<EpisodeRecord> records;
   if (fs::exists(csv) && !o.overwrite) {
     if (!o.resume)
-      throw ConfigError(SourceLocation{csv.string(), 0, 0},
-                        "the run directory already holds results; pass --resume to continue it or --overwrite");
+      throw ConfigError(
+          SourceLocation{csv.string(), 0, 0},
+          "the run directory already holds results; pass --resume to continue it or --overwrite");
     if (!fs::exists(identity_file) || readFile(identity_file.string()) != identity)
       throw ConfigError(SourceLocation{(dir / "config.yaml").string(), 0, 0},
                         "--resume: scene, agent, seed or overrides differ from the run being resumed");
@@ -264,8 +269,7 @@ RunSummary runJob(const RunOptions& o) {
     if (o.trajectories) {
       char name[64];
       std::snprintf(name, sizeof name, "episode_%05d.csv", i);
-      traj = std::make_unique<TrajectoryWriter>((dir / "trajectories" / name).string(),
-                                                scene.targets.count);
+      traj = std::make_unique<TrajectoryWriter>((dir / "trajectories" / name).string(), scene.targets.count);
     }
     EpisodeRecord rec = runEpisode(env, *agent, o.seed, i, [&](const HybridAction& a, const StepResult& r) {
       if (traj) traj->write(env, &a, &r);
@@ -280,9 +284,10 @@ RunSummary runJob(const RunOptions& o) {
       const double elapsed = std::chrono::duration<double>(now - start).count();
       const RunSummary s = summarize(records);
       const double rate = elapsed > 0 ? (i + 1 - first_index) / elapsed : 0;  // episodes per second
-      spdlog::info("episode {}/{}  return {:.1f}  success {:.0f}%  collision {:.0f}%  {:.0f} steps/s  ETA {:.0f} s",
-                   i + 1, o.episodes, rec.ret, 100 * s.success_rate, 100 * s.collision_rate,
-                   elapsed > 0 ? steps / elapsed : 0.0, rate > 0 ? (o.episodes - i - 1) / rate : 0.0);
+      spdlog::info(
+          "episode {}/{}  return {:.1f}  success {:.0f}%  collision {:.0f}%  {:.0f} steps/s  ETA {:.0f} s",
+          i + 1, o.episodes, rec.ret, 100 * s.success_rate, 100 * s.collision_rate,
+          elapsed > 0 ? steps / elapsed : 0.0, rate > 0 ? (o.episodes - i - 1) / rate : 0.0);
     }
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

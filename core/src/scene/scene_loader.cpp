@@ -12,6 +12,8 @@ SceneConfig loadScene(const std::string& file, const std::vector<std::string>& o
   return scene;
 }
 
-std::string resolvedSceneYaml(const SceneConfig& scene) { return emitYaml(writeConfig(scene)); }
+std::string resolvedSceneYaml(const SceneConfig& scene) {
+  return emitYaml(writeConfig(scene));
+}
 
 }  // namespace auvlab

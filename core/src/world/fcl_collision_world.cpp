@@ -54,8 +54,12 @@ std::shared_ptr<Geometry> makeGeometry(const CollisionShape& shape) {
   throw std::invalid_argument("unknown shape type");
 }
 
-void* idToUserData(int id) { return reinterpret_cast<void*>(static_cast<std::intptr_t>(id)); }
-int userDataToId(const Object* o) { return static_cast<int>(reinterpret_cast<std::intptr_t>(o->getUserData())); }
+void* idToUserData(int id) {
+  return reinterpret_cast<void*>(static_cast<std::intptr_t>(id));
+}
+int userDataToId(const Object* o) {
+  return static_cast<int>(reinterpret_cast<std::intptr_t>(o->getUserData()));
+}
 
 struct CollideData {
   const Object* query = nullptr;
@@ -134,7 +138,8 @@ bool nearestCallback(Object* a, Object* b, void* data, double& min_dist) {
 
 class FclCollisionWorld final : public CollisionWorld {
  public:
-  FclCollisionWorld() : static_manager_(std::make_unique<Manager>()), moving_manager_(std::make_unique<Manager>()) {}
+  FclCollisionWorld()
+      : static_manager_(std::make_unique<Manager>()), moving_manager_(std::make_unique<Manager>()) {}
 
   int addObject(const CollisionShape& shape, const Iso3& X_WO, ObjectKind kind, const std::string& name,
                 bool moving) override {
@@ -239,8 +244,9 @@ class FclCollisionWorld final : public CollisionWorld {
         Proximity p = exactDistance(q, o, kind, limit);
         ++out.candidates_tested;
         if (!p.found() || p.distance > range) continue;
-        auto at = std::upper_bound(out.obstacles.begin(), out.obstacles.end(), p,
-                                   [](const Proximity& a, const Proximity& b) { return a.distance < b.distance; });
+        auto at =
+            std::upper_bound(out.obstacles.begin(), out.obstacles.end(), p,
+                             [](const Proximity& a, const Proximity& b) { return a.distance < b.distance; });
         out.obstacles.insert(at, p);
         if (static_cast<int>(out.obstacles.size()) > max_obstacles) out.obstacles.pop_back();
       }
@@ -252,7 +258,8 @@ class FclCollisionWorld final : public CollisionWorld {
     auto copy = std::make_unique<FclCollisionWorld>();
     for (std::size_t i = 0; i < entries_.size(); ++i) {
       const Entry& e = entries_[i];
-      copy->addGeometry(e.geometry, e.object->getTransform(), kinds_[i], objectName(static_cast<int>(i)), e.moving);
+      copy->addGeometry(e.geometry, e.object->getTransform(), kinds_[i], objectName(static_cast<int>(i)),
+                        e.moving);
     }
     for (const auto& q : queries_)
       copy->queries_.push_back(
@@ -270,8 +277,8 @@ class FclCollisionWorld final : public CollisionWorld {
     bool moving = false;
   };
 
-  int addGeometry(std::shared_ptr<Geometry> geometry, const Iso3& X_WO, ObjectKind kind, const std::string& name,
-                  bool moving) {
+  int addGeometry(std::shared_ptr<Geometry> geometry, const Iso3& X_WO, ObjectKind kind,
+                  const std::string& name, bool moving) {
     const int id = registerObject(name, kind);
     kinds_.push_back(kind);
     Entry e{std::move(geometry), nullptr, moving};
@@ -309,6 +316,8 @@ class FclCollisionWorld final : public CollisionWorld {
 
 }  // namespace
 
-std::unique_ptr<CollisionWorld> makeFclCollisionWorld() { return std::make_unique<FclCollisionWorld>(); }
+std::unique_ptr<CollisionWorld> makeFclCollisionWorld() {
+  return std::make_unique<FclCollisionWorld>();
+}
 
 }  // namespace auvlab

@@ -32,11 +32,13 @@ void appendNode(const aiScene* scene, const aiNode* node, const aiMatrix4x4& par
     for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
       const aiFace& face = mesh->mFaces[f];
       if (face.mNumIndices != 3) continue;  // points and lines carry no surface
-      out.triangles.emplace_back(base + static_cast<int>(face.mIndices[0]), base + static_cast<int>(face.mIndices[1]),
+      out.triangles.emplace_back(base + static_cast<int>(face.mIndices[0]),
+                                 base + static_cast<int>(face.mIndices[1]),
                                  base + static_cast<int>(face.mIndices[2]));
     }
   }
-  for (unsigned c = 0; c < node->mNumChildren; ++c) appendNode(scene, node->mChildren[c], transform, scale, out);
+  for (unsigned c = 0; c < node->mNumChildren; ++c)
+    appendNode(scene, node->mChildren[c], transform, scale, out);
 }
 }  // namespace
 
@@ -45,7 +47,8 @@ TriangleMesh loadMesh(const std::string& file, const Vec3& scale) {
   const aiScene* scene = importer.ReadFile(
       file, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
   if (!scene || !scene->mRootNode)
-    throw ConfigError(SourceLocation{file, 0, 0}, std::string("cannot load mesh: ") + importer.GetErrorString());
+    throw ConfigError(SourceLocation{file, 0, 0},
+                      std::string("cannot load mesh: ") + importer.GetErrorString());
   TriangleMesh out;
   appendNode(scene, scene->mRootNode, aiMatrix4x4(), scale, out);
   if (out.triangles.empty()) throw ConfigError(SourceLocation{file, 0, 0}, "mesh has no triangles");

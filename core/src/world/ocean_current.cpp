@@ -15,8 +15,8 @@ OceanCurrent::OceanCurrent(const CurrentConfig& config, const WorkspaceConfig& w
     for (int i = 0; i < n.x(); ++i)
       for (int j = 0; j < n.y(); ++j)
         for (int k = 0; k < n.z(); ++k)
-          centres_.push_back(workspace.min + Vec3((i + 0.5) * spacing.x(), (j + 0.5) * spacing.y(),
-                                                  (k + 0.5) * spacing.z()));
+          centres_.push_back(workspace.min +
+                             Vec3((i + 0.5) * spacing.x(), (j + 0.5) * spacing.y(), (k + 0.5) * spacing.z()));
   }
   const double default_scale = centres_.size() > 1 && spacing.maxCoeff() > 0
                                    ? std::max(spacing.x(), spacing.y())

@@ -16,7 +16,8 @@ CollisionShape hullCollisionShape(const AuvShapeConfig& shape, Iso3* X_BS) {
   return CollisionShape::box(shape.size);
 }
 
-std::shared_ptr<const SceneAssets> SceneAssets::build(const SceneConfig& scene, CollisionWorldFactory factory) {
+std::shared_ptr<const SceneAssets> SceneAssets::build(const SceneConfig& scene,
+                                                      CollisionWorldFactory factory) {
   auto assets = std::shared_ptr<SceneAssets>(new SceneAssets());
   assets->scene_ = scene;
   assets->prototype_ = factory();
@@ -24,11 +25,12 @@ std::shared_ptr<const SceneAssets> SceneAssets::build(const SceneConfig& scene, 
 
   if (!scene.seabed.mesh.empty()) {
     const Iso3 X_WS = makePose(scene.seabed.pose.position, rotationFromRpyDeg(scene.seabed.pose.rpy_deg));
-    auto mesh = std::make_shared<TriangleMesh>(transformMesh(loadMesh(scene.seabed.mesh, scene.seabed.scale), X_WS));
+    auto mesh =
+        std::make_shared<TriangleMesh>(transformMesh(loadMesh(scene.seabed.mesh, scene.seabed.scale), X_WS));
     const auto tiles = tileMesh(*mesh, scene.seabed.tile_size_m);
     for (std::size_t i = 0; i < tiles.size(); ++i)
-      world.addObject(CollisionShape::triangles(std::make_shared<const TriangleMesh>(tiles[i])), Iso3::Identity(),
-                      ObjectKind::Seabed, "seabed/" + std::to_string(i), false);
+      world.addObject(CollisionShape::triangles(std::make_shared<const TriangleMesh>(tiles[i])),
+                      Iso3::Identity(), ObjectKind::Seabed, "seabed/" + std::to_string(i), false);
     assets->tile_count_ = static_cast<int>(tiles.size());
     assets->terrain_ = makeBulletTerrain(mesh);
     assets->seabed_ = mesh;
@@ -42,8 +44,8 @@ std::shared_ptr<const SceneAssets> SceneAssets::build(const SceneConfig& scene, 
     a.X_WO = makePose(c.pose.position, rotationFromRpyDeg(c.pose.rpy_deg));
     a.motion = c.motion;
     if (c.type == "mesh") {
-      const std::string key = c.mesh + "|" + std::to_string(c.scale.x()) + "," + std::to_string(c.scale.y()) + "," +
-                              std::to_string(c.scale.z());
+      const std::string key = c.mesh + "|" + std::to_string(c.scale.x()) + "," + std::to_string(c.scale.y()) +
+                              "," + std::to_string(c.scale.z());
       auto& cached = mesh_cache[key];
       if (!cached) cached = std::make_shared<const TriangleMesh>(loadMesh(c.mesh, c.scale));
       a.shape = CollisionShape::triangles(cached);
@@ -85,7 +87,8 @@ Iso3 obstaclePoseAt(const ObstacleAsset& o, double t, const WorkspaceConfig& ws)
   Iso3 X = o.X_WO;
   if (o.motion.type == "drift") {
     for (int k = 0; k < 3; ++k)
-      X.translation()[k] = reflect(o.X_WO.translation()[k], o.motion.velocity_mps[k], t, ws.min[k], ws.max[k]);
+      X.translation()[k] =
+          reflect(o.X_WO.translation()[k], o.motion.velocity_mps[k], t, ws.min[k], ws.max[k]);
   } else if (o.motion.type == "waypoints") {
     const auto& w = o.motion.waypoints;
     double loop = 0.0;

@@ -8,7 +8,9 @@
 
 namespace auvlab {
 
-Vec3 TargetMotion::clampToSpawn(const Vec3& p) const { return p.cwiseMax(c_.spawn_min).cwiseMin(c_.spawn_max); }
+Vec3 TargetMotion::clampToSpawn(const Vec3& p) const {
+  return p.cwiseMax(c_.spawn_min).cwiseMin(c_.spawn_max);
+}
 
 Vec3 TargetMotion::sampleWaypoint(Rng& rng, const FreeCheck& free) const {
   Vec3 p;

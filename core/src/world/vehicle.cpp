@@ -8,9 +8,15 @@
 namespace auvlab {
 
 namespace {
-btVector3 toBt(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
-Vec3 fromBt(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
-btQuaternion toBt(const Quat& q) { return {q.x(), q.y(), q.z(), q.w()}; }
+btVector3 toBt(const Vec3& v) {
+  return {v.x(), v.y(), v.z()};
+}
+Vec3 fromBt(const btVector3& v) {
+  return {v.x(), v.y(), v.z()};
+}
+btQuaternion toBt(const Quat& q) {
+  return {q.x(), q.y(), q.z(), q.w()};
+}
 constexpr double kGravity = 9.81;
 }  // namespace
 
@@ -55,7 +61,10 @@ struct VehicleDynamics::Bullet {
 
 VehicleDynamics::VehicleDynamics(const AuvConfig& config, std::shared_ptr<const BulletTerrain> terrain,
                                  double physics_dt)
-    : config_(config), physics_dt_(physics_dt), terrain_(std::move(terrain)), bt_(std::make_unique<Bullet>()) {
+    : config_(config),
+      physics_dt_(physics_dt),
+      terrain_(std::move(terrain)),
+      bt_(std::make_unique<Bullet>()) {
   bt_->world.setGravity(btVector3(0, 0, 0));  // weight and buoyancy are applied with the added-mass scaling
   if (config.shape.type == "capsule") {
     // Bullet's capsule "height" is the cylindrical part; ours is tip to tip.
@@ -64,7 +73,8 @@ VehicleDynamics::VehicleDynamics(const AuvConfig& config, std::shared_ptr<const 
   } else {
     bt_->hull = std::make_unique<btBoxShape>(toBt(config.shape.size / 2.0));
   }
-  btRigidBody::btRigidBodyConstructionInfo info(config.mass_kg, nullptr, bt_->hull.get(), toBt(config.inertia_kgm2));
+  btRigidBody::btRigidBodyConstructionInfo info(config.mass_kg, nullptr, bt_->hull.get(),
+                                                toBt(config.inertia_kgm2));
   info.m_linearDamping = 0;
   info.m_angularDamping = 0;
   info.m_friction = 0.5;
@@ -78,7 +88,8 @@ VehicleDynamics::VehicleDynamics(const AuvConfig& config, std::shared_ptr<const 
     bt_->seabed->setCollisionShape(terrain_->shape());
     // Bullet reports seabed contacts (the cross-check with FCL) but does not push the hull back: FCL is
     // the judge of collision, and a hull held off the seabed by contact forces would never register one.
-    bt_->seabed->setCollisionFlags(bt_->seabed->getCollisionFlags() | btCollisionObject::CF_NO_CONTACT_RESPONSE);
+    bt_->seabed->setCollisionFlags(bt_->seabed->getCollisionFlags() |
+                                   btCollisionObject::CF_NO_CONTACT_RESPONSE);
     bt_->world.addCollisionObject(bt_->seabed.get());
   }
   reset(Vec3::Zero(), 0, 0);
@@ -105,7 +116,9 @@ void VehicleDynamics::reset(const Vec3& p_W, double yaw, double pitch) {
   bt_->solver.reset();  // the solver's random order seed: episodes stay independent of history
 }
 
-Vec3 VehicleDynamics::effectiveMass() const { return Vec3::Constant(config_.mass_kg) + config_.added_mass_kg; }
+Vec3 VehicleDynamics::effectiveMass() const {
+  return Vec3::Constant(config_.mass_kg) + config_.added_mass_kg;
+}
 
 Vec3 VehicleDynamics::dampingForce(const Vec3& v_r_B) const {
   const Vec3 lin = config_.linear_damping_nspm.cwiseProduct(v_r_B);
@@ -132,24 +145,28 @@ void VehicleDynamics::step(const ActuatorCommand& command, double dt,
   const double tau = config_.attitude_time_constant_s;
   const double lag = tau > 0.0 ? 1.0 - std::exp(-h / tau) : 1.0;
   const Vec3 mass_scale = Vec3::Constant(config_.mass_kg).cwiseQuotient(effectiveMass());
-  const double net_lift = config_.buoyancy == "gravity" ? config_.buoyancy_n - config_.mass_kg * kGravity : 0.0;
+  const double net_lift =
+      config_.buoyancy == "gravity" ? config_.buoyancy_n - config_.mass_kg * kGravity : 0.0;
 
   for (int i = 0; i < substeps; ++i) {
     // Attitude: first-order rate loop, exact for a command held over the sub-step.
     // rate(t) = cmd + (rate0 - cmd) e^{-t/tau}, so the angle advances by cmd h + (rate0 - cmd) tau lag.
     const double yaw_step = command.yaw_rate_rps * h + (state_.yaw_rate - command.yaw_rate_rps) * tau * lag;
-    const double pitch_step = command.pitch_rate_rps * h + (state_.pitch_rate - command.pitch_rate_rps) * tau * lag;
+    const double pitch_step =
+        command.pitch_rate_rps * h + (state_.pitch_rate - command.pitch_rate_rps) * tau * lag;
     state_.yaw_rate += (command.yaw_rate_rps - state_.yaw_rate) * lag;
     state_.pitch_rate += (command.pitch_rate_rps - state_.pitch_rate) * lag;
     state_.yaw = wrapAngle(state_.yaw + (tau > 0.0 ? yaw_step : command.yaw_rate_rps * h));
-    state_.pitch = std::clamp(state_.pitch + (tau > 0.0 ? pitch_step : command.pitch_rate_rps * h), -max_pitch, max_pitch);
+    state_.pitch = std::clamp(state_.pitch + (tau > 0.0 ? pitch_step : command.pitch_rate_rps * h),
+                              -max_pitch, max_pitch);
     if (std::abs(state_.pitch) >= max_pitch && state_.pitch * state_.pitch_rate > 0) state_.pitch_rate = 0.0;
     const Mat3 R_WB = state_.R_WB();
 
     // Forces in the body frame, on the velocity relative to the water (Eq. 3-4).
     const Vec3 v_r_W = state_.v_W - current_W(state_.p_W);
     const Vec3 v_r_B = R_WB.transpose() * v_r_W;
-    Vec3 f_B = Vec3(command.thrust_n, 0, 0) + dampingForce(v_r_B) + R_WB.transpose() * (f_d_W + Vec3(0, 0, net_lift));
+    Vec3 f_B = Vec3(command.thrust_n, 0, 0) + dampingForce(v_r_B) +
+               R_WB.transpose() * (f_d_W + Vec3(0, 0, net_lift));
     const Vec3 f_W = R_WB * f_B.cwiseProduct(mass_scale);
 
     btTransform X = bt_->body->getCenterOfMassTransform();

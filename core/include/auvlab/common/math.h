@@ -23,7 +23,8 @@ inline constexpr double kDegToRad = kPi / 180.0;
 /// Rotation R_WB for yaw psi and pitch theta (nose up positive) with zero roll, in the FLU body frame.
 inline Mat3 rotationFromYawPitch(double yaw, double pitch) {
   // Pitching the nose up in FLU is a negative rotation about the body y axis (y points left).
-  return (Eigen::AngleAxisd(yaw, Vec3::UnitZ()) * Eigen::AngleAxisd(-pitch, Vec3::UnitY())).toRotationMatrix();
+  return (Eigen::AngleAxisd(yaw, Vec3::UnitZ()) * Eigen::AngleAxisd(-pitch, Vec3::UnitY()))
+      .toRotationMatrix();
 }
 
 /// Rotation from roll, pitch, yaw in degrees (extrinsic x, y, z: the usual "rpy" of scene files).
@@ -49,8 +50,12 @@ inline double wrapAngle(double a) {
 }
 
 /// Maps x from [lo, hi] to [0, 1], clipped: the normalization every observation feature uses.
-inline double toUnit(double x, double lo, double hi) { return std::clamp((x - lo) / (hi - lo), 0.0, 1.0); }
+inline double toUnit(double x, double lo, double hi) {
+  return std::clamp((x - lo) / (hi - lo), 0.0, 1.0);
+}
 /// Maps a signed value in [-scale, scale] to [0, 1], clipped (0.5 is zero).
-inline double signedToUnit(double x, double scale) { return std::clamp(0.5 + 0.5 * x / scale, 0.0, 1.0); }
+inline double signedToUnit(double x, double scale) {
+  return std::clamp(0.5 + 0.5 * x / scale, 0.0, 1.0);
+}
 
 }  // namespace auvlab

@@ -30,7 +30,7 @@ struct Spec {
   const char* doc = "";
   std::vector<std::string> choices = {};  // for strings: the accepted values
   bool required = false;
-  bool path = false;       // a file path: resolved against the file that wrote it, must exist
+  bool path = false;           // a file path: resolved against the file that wrote it, must exist
   bool exclusive_min = false;  // min itself is not allowed (for "> 0")
 };
 
@@ -125,6 +125,14 @@ class YamlWriter {
   bool has(const char*) const { return true; }
 
   const YAML::Node& node() const { return node_; }
+  /// A value as one line of YAML (for the documentation table).
+  template <class T>
+  static std::string encodeForDocs(const T& v) {
+    YAML::Emitter out;
+    out.SetDoublePrecision(15);
+    out << YAML::Flow << encode(v);
+    return out.c_str();
+  }
 
  private:
   static YAML::Node encode(double v) { return YAML::Node(v); }
@@ -138,6 +146,51 @@ class YamlWriter {
 
   YAML::Node node_;
 };
+
+// ---------------------------------------------------------------------------------------------------
+/// Lists every field as a Markdown table row: key path, default, accepted values, unit, meaning.
+/// Fields that depend on a `type` are listed for the default instance only.
+class DocWriter {
+ public:
+  explicit DocWriter(std::string prefix = "") : prefix_(std::move(prefix)) {}
+
+  template <class T>
+  void field(const char* key, const T& value, const Spec& spec = {}) {
+    row(key, YamlWriter::encodeForDocs(value), spec);
+  }
+  template <class T>
+  void section(const char* key, T& value) {
+    DocWriter sub(path(key));
+    describe(sub, value);
+    rows_ += sub.rows_;
+  }
+  template <class T>
+  void list(const char* key, std::vector<T>&, const Spec& = {}) {
+    DocWriter sub(path(key) + "[]");
+    T item{};
+    describe(sub, item);
+    rows_ += sub.rows_;
+  }
+  void check(bool, const char*, const std::string&) {}
+  bool reading() const { return false; }
+  bool has(const char*) const { return true; }
+  const std::string& rows() const { return rows_; }
+
+ private:
+  std::string path(const char* key) const { return prefix_.empty() ? key : prefix_ + "." + key; }
+  void row(const char* key, const std::string& value, const Spec& spec);
+  std::string prefix_;
+  std::string rows_;
+};
+
+/// The Markdown reference table of T's keys.
+template <class T>
+std::string markdownReference() {
+  DocWriter w;
+  T value{};
+  describe(w, value);
+  return "| key | default | accepted | unit | meaning |\n|---|---|---|---|---|\n" + w.rows();
+}
 
 /// Emits a node as block YAML with short numeric lists in flow style.
 std::string emitYaml(const YAML::Node& node);

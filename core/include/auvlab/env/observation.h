@@ -18,13 +18,46 @@ const char* groupName(FeatureGroup g);
 
 enum class Feature {
   // space: s_sp
-  AuvX, AuvY, AuvZ, T1Bx, T1By, T1Bz, T1Dist, T2Bx, T2By, T2Bz, T2Dist, CapturedFraction,
+  AuvX,
+  AuvY,
+  AuvZ,
+  T1Bx,
+  T1By,
+  T1Bz,
+  T1Dist,
+  T2Bx,
+  T2By,
+  T2Bz,
+  T2Dist,
+  CapturedFraction,
   // motion: s_mot
-  Speed, VBx, VBy, VBz, SinYaw, CosYaw, SinPitch, CosPitch, TimeRatio,
+  Speed,
+  VBx,
+  VBy,
+  VBz,
+  SinYaw,
+  CosYaw,
+  SinPitch,
+  CosPitch,
+  TimeRatio,
   // barrier: s_bar
-  CurrentBx, CurrentBy, CurrentBz, O1Bx, O1By, O1Bz, O1Dist, O2Bx, O2By, O2Bz, O2Dist, SeabedDist,
+  CurrentBx,
+  CurrentBy,
+  CurrentBz,
+  O1Bx,
+  O1By,
+  O1Bz,
+  O1Dist,
+  O2Bx,
+  O2By,
+  O2Bz,
+  O2Dist,
+  SeabedDist,
   // noise: s_noise
-  NoiseVeh, NoiseBio, NoiseGeo, NoiseTurb,
+  NoiseVeh,
+  NoiseBio,
+  NoiseGeo,
+  NoiseTurb,
 };
 
 struct FeatureInfo {
@@ -73,7 +106,7 @@ struct FeatureScales {
   Vec3 workspace_min = Vec3::Zero(), workspace_max = Vec3::Ones();
   double target_range_m = 300.0;
   double sensing_range_m = 40.0;
-  double speed_mps = 3.0;    // 1.5 x the vehicle's top speed
+  double speed_mps = 3.0;  // 1.5 x the vehicle's top speed
   double current_mps = 1.0;
   std::array<double, 4> noise{1, 1, 1, 1};  // each source's own standard scale
 };

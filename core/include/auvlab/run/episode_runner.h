@@ -43,8 +43,9 @@ EpisodeRecord runEpisode(TrackingEnv& env, Agent& agent, std::uint64_t seed, int
 /// Summary statistics over records, as written to summary.json.
 struct RunSummary {
   int episodes = 0;
-  double success_rate = 0, collision_rate = 0, out_of_bounds_rate = 0, mean_return = 0, mean_path_length_m = 0,
-         mean_steps = 0, mean_targets_captured = 0, mean_min_clearance_m = 0, intervention_rate = 0;
+  double success_rate = 0, collision_rate = 0, out_of_bounds_rate = 0, mean_return = 0,
+         mean_path_length_m = 0, mean_steps = 0, mean_targets_captured = 0, mean_min_clearance_m = 0,
+         intervention_rate = 0;
   double env_steps_per_second = 0, wall_time_s = 0;
 };
 RunSummary summarize(const std::vector<EpisodeRecord>& records);

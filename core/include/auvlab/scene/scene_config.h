@@ -29,7 +29,7 @@ struct SeabedConfig {
 };
 
 struct ObstacleMotionConfig {
-  std::string type = "static";  // static | drift | waypoints
+  std::string type = "static";       // static | drift | waypoints
   Vec3 velocity_mps = Vec3::Zero();  // drift: constant velocity, reflected at the workspace bounds
   std::vector<Vec3> waypoints;       // waypoints: positions visited in a loop
   double speed_mps = 0.2;
@@ -50,7 +50,7 @@ struct ObstacleConfig {
 struct AuvShapeConfig {
   std::string type = "capsule";  // capsule (axis along body x) | box
   double radius_m = 0.1;
-  double length_m = 1.33;      // capsule: tip to tip
+  double length_m = 1.33;       // capsule: tip to tip
   Vec3 size{1.33, 0.19, 0.19};  // box: edge lengths
 };
 
@@ -66,20 +66,20 @@ struct AuvStartConfig {
 struct AuvConfig {
   double mass_kg = 30.48;
   Vec3 inertia_kgm2{0.177, 3.45, 3.45};
-  Vec3 added_mass_kg{0.93, 35.5, 35.5};       // body x, y, z (magnitudes of X_udot, Y_vdot, Z_wdot)
-  Vec3 linear_damping_nspm{2.0, 10.0, 10.0};  // N per (m/s), body axes
+  Vec3 added_mass_kg{0.93, 35.5, 35.5};             // body x, y, z (magnitudes of X_udot, Y_vdot, Z_wdot)
+  Vec3 linear_damping_nspm{2.0, 10.0, 10.0};        // N per (m/s), body axes
   Vec3 quadratic_damping_kgpm{1.62, 131.0, 131.0};  // N per (m/s)^2, body axes
   double max_thrust_n = 12.0;
   double max_reverse_thrust_n = 6.0;
   double max_speed_mps = 2.0;
   double max_accel_mps2 = 0.4;
   double max_brake_mps2 = 0.8;
-  double speed_gain_per_s = 2.0;         // surge autopilot: thrust = drag(u_sp) + gain m_eff (u_sp - u)
+  double speed_gain_per_s = 2.0;  // surge autopilot: thrust = drag(u_sp) + gain m_eff (u_sp - u)
   double max_yaw_rate_dps = 25.0;
   double max_pitch_rate_dps = 15.0;
   double max_pitch_deg = 40.0;
   double attitude_time_constant_s = 0.5;  // first-order lag of the attitude rate loop
-  std::string buoyancy = "neutral";      // neutral (zero net weight) | gravity (weight and buoyancy)
+  std::string buoyancy = "neutral";       // neutral (zero net weight) | gravity (weight and buoyancy)
   double buoyancy_n = 306.0;              // buoyancy with mode gravity
   AuvShapeConfig shape;
   double capture_radius_m = 5.0;
@@ -89,9 +89,9 @@ struct AuvConfig {
 struct TargetMotionConfig {
   std::string type = "random_waypoint";  // random_waypoint | constant_velocity | evasive
   double speed_mps = 0.4;
-  double turn_rate_dps = 10.0;     // constant_velocity: the largest random turn rate
-  double turn_interval_s = 20.0;   // constant_velocity: mean time between turn-rate changes
-  double evade_radius_m = 25.0;    // evasive: flee when the AUV is closer than this
+  double turn_rate_dps = 10.0;    // constant_velocity: the largest random turn rate
+  double turn_interval_s = 20.0;  // constant_velocity: mean time between turn-rate changes
+  double evade_radius_m = 25.0;   // evasive: flee when the AUV is closer than this
   double evade_speed_mps = 0.8;
 };
 
@@ -112,9 +112,9 @@ struct OuConfig {
 
 struct CurrentConfig {
   bool enabled = true;
-  std::vector<Vec3> centres;           // RBF centres mu_l; empty: a grid of grid_counts over the workspace
+  std::vector<Vec3> centres;  // RBF centres mu_l; empty: a grid of grid_counts over the workspace
   Vec3 grid_counts{3, 3, 2};
-  std::vector<double> scales_m;        // lambda_l per centre; empty: the grid spacing
+  std::vector<double> scales_m;         // lambda_l per centre; empty: the grid spacing
   Vec3 mean_flow_mps{0.15, 0.08, 0.0};  // mean of each centre's weight triple
   OuConfig ou;
 };
@@ -128,7 +128,7 @@ struct VehicleNoiseConfig {
   double alpha_rho = 1.0;
 };
 struct BiologicalNoiseConfig {
-  double alpha = 1.7;  // impulsiveness, (1, 2]
+  double alpha = 1.7;   // impulsiveness, (1, 2]
   double gamma = 0.05;  // scale
 };
 struct GeologicalNoiseConfig {
@@ -215,7 +215,11 @@ void describe(V& v, SeabedConfig& c) {
   v.field("mesh", c.mesh, {.doc = "terrain mesh (OBJ, STL, PLY, glTF)", .path = true});
   v.field("scale", c.scale, {.min = 0, .exclusive_min = true});
   v.section("pose", c.pose);
-  v.field("tile_size_m", c.tile_size_m, {.min = 1, .max = 1e4, .unit = "m"});
+  v.field("tile_size_m", c.tile_size_m,
+          {.min = 1,
+           .max = 1e4,
+           .unit = "m",
+           .doc = "edge of the x-y tiles the seabed is cut into for distance queries"});
 }
 
 template <class V>
@@ -231,8 +235,11 @@ void describe(V& v, ObstacleMotionConfig& c) {
 
 template <class V>
 void describe(V& v, ObstacleConfig& c) {
-  v.field("name", c.name);
-  v.field("type", c.type, {.choices = {"mesh", "box", "sphere", "cylinder"}, .required = true});
+  v.field("name", c.name, {.doc = "name in logs and golden files"});
+  v.field("type", c.type,
+          {.doc = "mesh needs mesh/scale; box size; sphere radius_m; cylinder radius_m, length_m (axis z)",
+           .choices = {"mesh", "box", "sphere", "cylinder"},
+           .required = true});
   if (c.type == "mesh") {
     v.field("mesh", c.mesh, {.required = true, .path = true});
     v.field("scale", c.scale, {.min = 0, .exclusive_min = true});
@@ -273,25 +280,37 @@ void describe(V& v, AuvStartConfig& c) {
 
 template <class V>
 void describe(V& v, AuvConfig& c) {
-  v.field("mass_kg", c.mass_kg, {.min = 0.1, .max = 1e5, .unit = "kg"});
+  v.field("mass_kg", c.mass_kg,
+          {.min = 0.1, .max = 1e5, .unit = "kg", .doc = "dry mass m (Bullet body mass)"});
   v.field("inertia_kgm2", c.inertia_kgm2, {.min = 0, .unit = "kg m^2", .exclusive_min = true});
-  v.field("added_mass_kg", c.added_mass_kg, {.min = 0, .max = 1e5, .unit = "kg"});
-  v.field("linear_damping_nspm", c.linear_damping_nspm, {.min = 0, .max = 1e5, .unit = "N s/m"});
-  v.field("quadratic_damping_kgpm", c.quadratic_damping_kgpm, {.min = 0, .max = 1e5, .unit = "kg/m"});
+  v.field("added_mass_kg", c.added_mass_kg,
+          {.min = 0, .max = 1e5, .unit = "kg", .doc = "added mass per body axis x, y, z"});
+  v.field(
+      "linear_damping_nspm", c.linear_damping_nspm,
+      {.min = 0, .max = 1e5, .unit = "N s/m", .doc = "D_l per body axis, on the velocity through the water"});
+  v.field("quadratic_damping_kgpm", c.quadratic_damping_kgpm,
+          {.min = 0, .max = 1e5, .unit = "kg/m", .doc = "D_q per body axis"});
   v.field("max_thrust_n", c.max_thrust_n, {.min = 0, .max = 1e5, .unit = "N", .exclusive_min = true});
   v.field("max_reverse_thrust_n", c.max_reverse_thrust_n, {.min = 0, .max = 1e5, .unit = "N"});
   v.field("max_speed_mps", c.max_speed_mps, {.min = 0, .max = 20, .unit = "m/s", .exclusive_min = true});
   v.field("max_accel_mps2", c.max_accel_mps2, {.min = 0, .max = 20, .unit = "m/s^2", .exclusive_min = true});
   v.field("max_brake_mps2", c.max_brake_mps2, {.min = 0, .max = 20, .unit = "m/s^2", .exclusive_min = true});
   v.field("speed_gain_per_s", c.speed_gain_per_s, {.min = 0, .max = 100, .unit = "1/s"});
-  v.field("max_yaw_rate_dps", c.max_yaw_rate_dps, {.min = 0, .max = 360, .unit = "deg/s", .exclusive_min = true});
-  v.field("max_pitch_rate_dps", c.max_pitch_rate_dps, {.min = 0, .max = 360, .unit = "deg/s", .exclusive_min = true});
+  v.field("max_yaw_rate_dps", c.max_yaw_rate_dps,
+          {.min = 0, .max = 360, .unit = "deg/s", .exclusive_min = true});
+  v.field("max_pitch_rate_dps", c.max_pitch_rate_dps,
+          {.min = 0, .max = 360, .unit = "deg/s", .exclusive_min = true});
   v.field("max_pitch_deg", c.max_pitch_deg, {.min = 0, .max = 89, .unit = "deg"});
   v.field("attitude_time_constant_s", c.attitude_time_constant_s, {.min = 0, .max = 100, .unit = "s"});
   v.field("buoyancy", c.buoyancy, {.choices = {"neutral", "gravity"}});
   if (c.buoyancy == "gravity") v.field("buoyancy_n", c.buoyancy_n, {.min = 0, .max = 1e6, .unit = "N"});
   v.section("shape", c.shape);
-  v.field("capture_radius_m", c.capture_radius_m, {.min = 0, .max = 1e3, .unit = "m", .exclusive_min = true});
+  v.field("capture_radius_m", c.capture_radius_m,
+          {.min = 0,
+           .max = 1e3,
+           .unit = "m",
+           .doc = "a target closer than this is captured",
+           .exclusive_min = true});
   v.section("start", c.start);
 }
 
@@ -311,7 +330,7 @@ void describe(V& v, TargetMotionConfig& c) {
 
 template <class V>
 void describe(V& v, TargetsConfig& c) {
-  v.field("count", c.count, {.min = 1, .max = 16});
+  v.field("count", c.count, {.min = 1, .max = 16, .doc = "targets to capture"});
   v.field("radius_m", c.radius_m, {.min = 0, .max = 100, .unit = "m"});
   v.field("spawn_min", c.spawn_min, {.unit = "m"});
   v.field("spawn_max", c.spawn_max, {.unit = "m"});
@@ -329,14 +348,20 @@ void describe(V& v, OuConfig& c) {
 
 template <class V>
 void describe(V& v, CurrentConfig& c) {
-  v.field("enabled", c.enabled);
-  v.field("centres", c.centres, {.unit = "m", .doc = "RBF centres mu_l"});
-  v.field("grid_counts", c.grid_counts, {.min = 1, .max = 20, .doc = "centres per axis when centres is empty"});
-  v.field("scales_m", c.scales_m, {.min = 0, .unit = "m", .exclusive_min = true});
+  v.field("enabled", c.enabled, {.doc = "currents are on by default"});
+  v.field("centres", c.centres, {.unit = "m", .doc = "RBF centres mu_l (Eq. 1); empty: a grid"});
+  v.field("grid_counts", c.grid_counts,
+          {.min = 1, .max = 20, .doc = "centres per axis when centres is empty"});
+  v.field("scales_m", c.scales_m,
+          {.min = 0,
+           .unit = "m",
+           .doc = "lambda_l: one value, or one per centre; empty: the grid spacing",
+           .exclusive_min = true});
   v.check(c.scales_m.empty() || c.centres.empty() || c.scales_m.size() == c.centres.size() ||
               c.scales_m.size() == 1,
           "scales_m", "must have one entry, or one per centre");
-  v.field("mean_flow_mps", c.mean_flow_mps, {.min = -5, .max = 5, .unit = "m/s"});
+  v.field("mean_flow_mps", c.mean_flow_mps,
+          {.min = -5, .max = 5, .unit = "m/s", .doc = "mean of every centre's weight triple theta_l"});
   v.section("ou", c.ou);
 }
 
@@ -382,13 +407,15 @@ void describe(V& v, NoiseConfig& c) {
 
 template <class V>
 void describe(V& v, SensingConfig& c) {
-  v.field("range_m", c.range_m, {.min = 1, .max = 1e4, .unit = "m"});
-  v.field("target_range_m", c.target_range_m, {.min = 1, .max = 1e5, .unit = "m"});
+  v.field("range_m", c.range_m,
+          {.min = 1, .max = 1e4, .unit = "m", .doc = "obstacles and seabed are sensed within this distance"});
+  v.field("target_range_m", c.target_range_m,
+          {.min = 1, .max = 1e5, .unit = "m", .doc = "scale of target positions in the observation"});
 }
 
 template <class V>
 void describe(V& v, ObservationConfig& c) {
-  v.field("preset", c.preset, {.min = 9, .max = 36});
+  v.field("preset", c.preset, {.min = 9, .max = 36, .doc = "9, 18, 27 or 36 features (docs/observation.md)"});
   v.check(c.preset == 9 || c.preset == 18 || c.preset == 27 || c.preset == 36, "preset",
           "must be 9, 18, 27 or 36");
 }
@@ -403,11 +430,11 @@ void describe(V& v, RewardConfig& c) {
 
 template <class V>
 void describe(V& v, EpisodeConfig& c) {
-  v.field("dt_s", c.dt_s, {.min = 0.001, .max = 10, .unit = "s"});
-  v.field("physics_dt_s", c.physics_dt_s, {.min = 0.0001, .max = 1, .unit = "s"});
+  v.field("dt_s", c.dt_s, {.min = 0.001, .max = 10, .unit = "s", .doc = "decision step"});
+  v.field("physics_dt_s", c.physics_dt_s, {.min = 0.0001, .max = 1, .unit = "s", .doc = "Bullet sub-step"});
   v.check(c.physics_dt_s <= c.dt_s, "physics_dt_s", "must not exceed dt_s");
-  v.field("max_steps", c.max_steps, {.min = 1, .max = 10000000});
-  v.field("seed", c.seed);
+  v.field("max_steps", c.max_steps, {.min = 1, .max = 10000000, .doc = "T_max, steps per episode"});
+  v.field("seed", c.seed, {.doc = "default seed (the command line's --seed wins)"});
 }
 
 template <class V>

@@ -23,14 +23,18 @@ struct CollisionShape {
   enum class Type { Sphere, Box, Capsule, Cylinder, Mesh };
   Type type = Type::Sphere;
   double radius = 0.5;
-  double length = 1.0;  // capsule: length of the segment between the two hemisphere centres
+  double length = 1.0;       // capsule: length of the segment between the two hemisphere centres
   Vec3 size = Vec3::Ones();  // box edges
   std::shared_ptr<const TriangleMesh> mesh;
 
   static CollisionShape sphere(double r) { return {Type::Sphere, r, 0, Vec3::Zero(), nullptr}; }
   static CollisionShape box(const Vec3& edges) { return {Type::Box, 0, 0, edges, nullptr}; }
-  static CollisionShape capsule(double r, double segment) { return {Type::Capsule, r, segment, Vec3::Zero(), nullptr}; }
-  static CollisionShape cylinder(double r, double len) { return {Type::Cylinder, r, len, Vec3::Zero(), nullptr}; }
+  static CollisionShape capsule(double r, double segment) {
+    return {Type::Capsule, r, segment, Vec3::Zero(), nullptr};
+  }
+  static CollisionShape cylinder(double r, double len) {
+    return {Type::Cylinder, r, len, Vec3::Zero(), nullptr};
+  }
   static CollisionShape triangles(std::shared_ptr<const TriangleMesh> m) {
     return {Type::Mesh, 0, 0, Vec3::Zero(), std::move(m)};
   }
@@ -66,8 +70,8 @@ class CollisionWorld {
   virtual ~CollisionWorld() = default;
 
   /// Adds an object at pose X_WO; `moving` objects may later change pose with setPose().
-  virtual int addObject(const CollisionShape& shape, const Iso3& X_WO, ObjectKind kind, const std::string& name,
-                        bool moving) = 0;
+  virtual int addObject(const CollisionShape& shape, const Iso3& X_WO, ObjectKind kind,
+                        const std::string& name, bool moving) = 0;
   virtual void setPose(int object, const Iso3& X_WO) = 0;
   /// Registers a query shape; returns its handle.
   virtual int addQuery(const CollisionShape& shape) = 0;

@@ -49,6 +49,7 @@ void writeObj(const TriangleMesh& mesh, const std::string& file, const std::stri
 
 /// Exact distance from a point to a triangle (Ericson, Real-Time Collision Detection, 5.1.5); the
 /// brute-force reference that the collision tests compare FCL against.
-double pointTriangleDistance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, Vec3* closest = nullptr);
+double pointTriangleDistance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c,
+                             Vec3* closest = nullptr);
 
 }  // namespace auvlab

@@ -85,7 +85,8 @@ struct NoiseSample {
 /// One channel's four sources, seeded independently from one seed and the channel's label.
 class NoiseChannel {
  public:
-  explicit NoiseChannel(const NoiseConfig& c) : enabled_(c.enabled), veh_(c.vehicle), bio_(c.biological), geo_(c.geological), turb_(c.turbulence) {}
+  explicit NoiseChannel(const NoiseConfig& c)
+      : enabled_(c.enabled), veh_(c.vehicle), bio_(c.biological), geo_(c.geological), turb_(c.turbulence) {}
   void reset(std::uint64_t seed, std::string_view label);
   NoiseSample sample(double vehicle_speed, double turbulence_speed);
 

@@ -39,7 +39,8 @@ class TargetMotion {
   /// the AUV (relaxed after many failed tries, which a warning reports).
   std::vector<Target> spawn(Rng& rng, const Vec3& p_auv_W, const FreeCheck& free) const;
   /// Moves every uncaptured target by dt seconds.
-  void step(std::vector<Target>& targets, double dt, const Vec3& p_auv_W, Rng& rng, const FreeCheck& free) const;
+  void step(std::vector<Target>& targets, double dt, const Vec3& p_auv_W, Rng& rng,
+            const FreeCheck& free) const;
 
  private:
   Vec3 sampleWaypoint(Rng& rng, const FreeCheck& free) const;
