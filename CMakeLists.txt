@@ -31,6 +31,8 @@ set(AUVLAB_PLUGIN_OUTPUT_DIR "${CMAKE_BINARY_DIR}/plugins")
 
 add_subdirectory(core)
 add_subdirectory(tools)
+add_subdirectory(plugins)
+add_subdirectory(planners)
 
 if(AUVLAB_BUILD_TESTS)
   enable_testing()

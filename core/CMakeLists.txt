@@ -1,7 +1,8 @@
 # auvlab::core: the world (scene files, meshes, collision, dynamics, current, noise), the tracking
 # environment, the built-in agents and the run machinery. No torch here: learners are plugins.
 
-add_library(auvlab_core
+# Shared, so the executable and every plugin use one copy of the core (one registry, one typeinfo).
+add_library(auvlab_core SHARED
   src/common/error.cpp
   src/common/rng.cpp
   src/config/config_node.cpp
@@ -18,6 +19,11 @@ add_library(auvlab_core
   src/env/execution.cpp
   src/env/tracking_env.cpp
   src/agents/builtin_agents.cpp
+  src/agents/planner_agent.cpp
+  src/agents/supervisor.cpp
+  src/planning/planner.cpp
+  src/plugin/params.cpp
+  src/plugin/registry.cpp
   src/run/episode_runner.cpp
 )
 add_library(auvlab::core ALIAS auvlab_core)
@@ -26,7 +32,11 @@ target_link_libraries(auvlab_core
   PUBLIC Eigen3::Eigen yaml-cpp
   PRIVATE fcl ccd assimp::assimp auvlab::bullet spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_definitions(auvlab_core PRIVATE
-  AUVLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}" AUVLAB_VERSION="${PROJECT_VERSION}")
+  AUVLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}" AUVLAB_VERSION="${PROJECT_VERSION}"
+  AUVLAB_PLUGIN_BUILD_DIR="${AUVLAB_PLUGIN_OUTPUT_DIR}"
+  AUVLAB_PLUGIN_INSTALL_DIR="${CMAKE_INSTALL_PREFIX}/lib/auvlab/plugins")
+target_link_libraries(auvlab_core PRIVATE ${CMAKE_DL_LIBS})
+set_target_properties(auvlab_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 auvlab_warnings(auvlab_core)
 
 add_executable(auvlab app/main.cpp)

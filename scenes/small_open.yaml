@@ -18,7 +18,7 @@ targets:
   min_start_distance_m: 20
   motion: {type: random_waypoint, speed_mps: 0.1}
 current:
-  mean_flow_mps: [0.05, 0.02, 0.0]
+  mean_flow_mps: [0.02, 0.01, 0.0]
 obstacles:
   - {name: pillar_a, type: cylinder, radius_m: 2.0, length_m: 40, pose: {position: [25, 15, -20]}}
   - {name: pillar_b, type: cylinder, radius_m: 2.0, length_m: 40, pose: {position: [-20, 25, -20]}}

@@ -4,27 +4,117 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "auvlab/common/error.h"
+#include "auvlab/planning/planner.h"
+#include "auvlab/plugin/registry.h"
 #include "auvlab/run/episode_runner.h"
 #include "auvlab/scene/scene_loader.h"
 
 namespace {
+namespace fs = std::filesystem;
 
-int validate(const std::vector<std::string>& files, const std::vector<std::string>& overrides) {
+int validate(const std::vector<std::string>& files, const std::vector<std::string>& overrides,
+             const auvlab::PluginRegistry& registry) {
   int bad = 0;
   for (const auto& f : files) {
     try {
       const auvlab::SceneConfig scene = auvlab::loadScene(f, overrides);
-      std::cout << f << ": ok (" << scene.name << ", " << scene.obstacles.size() << " obstacles, "
-                << scene.targets.count << " targets, " << scene.observation.preset << " features)\n";
+      // The agent and backends a scene names must exist, with valid parameters.
+      auvlab::ParamSet(registry.agentParams(scene.agent.name), scene.agent.params, "agent '" + scene.agent.name + "'");
+      registry.require(scene.collision.backend, auvlab::PluginKind::CollisionBackend);
+      if (scene.supervisor.enabled) registry.require(scene.supervisor.planner, auvlab::PluginKind::Planner);
+      std::cout << f << ": ok (" << scene.name << ", " << scene.obstacles.size() << " obstacles, " << scene.targets.count
+                << " targets, " << scene.observation.preset << " features)\n";
     } catch (const auvlab::ConfigError& e) {
       std::cerr << e.what() << "\n";
       ++bad;
     }
   }
   return bad ? auvlab::kExitBadInput : 0;
+}
+
+int listPlugins(const auvlab::PluginRegistry& registry, bool json) {
+  const_cast<auvlab::PluginRegistry&>(registry).loadAll();
+  nlohmann::json out;
+  out["plugins"] = nlohmann::json::array();
+  for (const auvlab::PluginInfo* p : registry.all()) {
+    nlohmann::json params = nlohmann::json::array();
+    for (const auto& d : p->params)
+      params.push_back({{"name", d.name}, {"type", d.typeName()}, {"default", d.default_value}, {"min", d.min},
+                        {"max", d.max}, {"choices", d.choices}, {"doc", d.doc}});
+    out["plugins"].push_back({{"alias", p->alias}, {"kind", auvlab::kindName(p->kind)}, {"library", p->library},
+                              {"version", p->version}, {"description", p->description}, {"params", params}});
+  }
+  if (json) {
+    std::cout << out.dump(2) << "\n";
+    return 0;
+  }
+  for (const auto& p : out["plugins"]) {
+    std::cout << p["alias"].get<std::string>() << "  [" << p["kind"].get<std::string>() << "]  v"
+              << p["version"].get<std::string>() << "  " << p["library"].get<std::string>() << "\n    "
+              << p["description"].get<std::string>() << "\n";
+    for (const auto& d : p["params"])
+      std::cout << "    - " << d["name"].get<std::string>() << " (" << d["type"].get<std::string>()
+                << ", default " << d["default"].get<std::string>() << "): " << d["doc"].get<std::string>() << "\n";
+  }
+  std::cout << "search path:";
+  for (const auto& d : registry.searchPath()) std::cout << "\n  " << d;
+  std::cout << "\n";
+  return 0;
+}
+
+auvlab::Vec3 parsePoint(const std::string& text, const std::string& flag) {
+  std::stringstream ss(text);
+  auvlab::Vec3 p;
+  char comma = 0;
+  if (!(ss >> p.x() >> comma >> p.y() >> comma >> p.z()) || !ss.eof())
+    throw auvlab::ConfigError(flag + " must be X,Y,Z in metres, got '" + text + "'");
+  return p;
+}
+
+struct PlanOptions {
+  std::string scene, planner = "rrtconnect", start, goal, out;
+  double time_s = 1.0;
+  std::uint64_t seed = 1;
+};
+
+int plan(const PlanOptions& o, const std::vector<std::string>& overrides, const auvlab::PluginRegistry& registry) {
+  const auvlab::SceneConfig scene = auvlab::loadScene(o.scene, overrides);
+  auto assets = auvlab::SceneAssets::build(scene, registry.collisionFactory(scene.collision.backend));
+  auto planner = registry.makePlanner(o.planner, scene.agent.name == o.planner ? scene.agent.params
+                                                                                : std::vector<auvlab::ParamValue>{},
+                                      assets);
+  auvlab::PlanningRequest request;
+  request.start_W = parsePoint(o.start, "--start");
+  request.goal_W = parsePoint(o.goal, "--goal");
+  request.time_budget_s = o.time_s;
+  request.seed = o.seed;
+  const auvlab::PlanResult r = planner->plan(request);
+  fs::create_directories(o.out);
+  std::ostringstream csv;
+  csv << "x,y,z\n";
+  for (const auto& p : r.path_W) csv << p.x() << ',' << p.y() << ',' << p.z() << '\n';
+  auvlab::writeFileAtomic((fs::path(o.out) / "path.csv").string(), csv.str());
+  nlohmann::json stats = {{"planner", o.planner},
+                          {"solved", r.solved},
+                          {"status", r.status},
+                          {"time_s", r.planning_time_s},
+                          {"first_solution_time_s", r.first_solution_time_s},
+                          {"length_m", r.length_m},
+                          {"min_clearance_m", r.min_clearance_m},
+                          {"validity_checks", r.validity_checks},
+                          {"waypoints", r.path_W.size()},
+                          {"seed", o.seed},
+                          {"git_revision", auvlab::gitRevision()}};
+  auvlab::writeFileAtomic((fs::path(o.out) / "stats.json").string(), stats.dump(2) + "\n");
+  std::cout << stats.dump() << "\n";
+  return r.solved ? 0 : 3;
 }
 
 }  // namespace
@@ -34,6 +124,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   std::string log_level = "info";
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")->capture_default_str();
+  std::vector<std::string> plugin_libraries;
+  app.add_option("--plugin", plugin_libraries, "load this plugin library first (repeatable)");
 
   std::vector<std::string> overrides;
 
@@ -45,12 +137,12 @@ int main(int argc, char** argv) {
   auto* run_cmd = app.add_subcommand("run", "run episodes of an agent and write a run directory");
   auvlab::RunOptions run;
   run_cmd->add_option("scene", run.scene_file, "scene file")->required();
-  run_cmd->add_option("--agent", run.agent, "agent name (greedy, random, or a plugin alias)")
-      ->capture_default_str();
+  run_cmd->add_option("--agent", run.agent, "agent: greedy, random, a planner alias or a plugin (default: the scene's)");
   run_cmd->add_option("--episodes", run.episodes, "number of episodes")->capture_default_str();
   run_cmd->add_option("--seed", run.seed, "run seed")->capture_default_str();
   run_cmd->add_option("--out", run.out_dir, "run directory")->required();
   run_cmd->add_option("--set", overrides, "override KEY.PATH=VALUE (repeatable)");
+  run_cmd->add_option("--supervisor", run.supervisor, "turn the fallback supervisor on with this planner");
   run_cmd->add_flag("--resume", run.resume, "continue a run directory that holds fewer episodes");
   run_cmd->add_flag("--overwrite", run.overwrite, "replace the results in the run directory");
   bool no_trajectories = false;
@@ -58,8 +150,22 @@ int main(int argc, char** argv) {
   bool quiet = false;
   run_cmd->add_flag("--quiet", quiet, "no progress lines");
 
-  auto* schema_cmd =
-      app.add_subcommand("schema", "print the scene file reference (Markdown table of every key)");
+  auto* plugins_cmd = app.add_subcommand("plugins", "list plugins and built-in agents with their parameters");
+  bool plugins_json = false;
+  plugins_cmd->add_flag("--json", plugins_json, "machine-readable output");
+
+  auto* plan_cmd = app.add_subcommand("plan", "plan a path between two points and write path.csv, stats.json");
+  PlanOptions plan_options;
+  plan_cmd->add_option("scene", plan_options.scene, "scene file")->required();
+  plan_cmd->add_option("--planner", plan_options.planner, "planner alias")->capture_default_str();
+  plan_cmd->add_option("--start", plan_options.start, "X,Y,Z (m, world)")->required();
+  plan_cmd->add_option("--goal", plan_options.goal, "X,Y,Z (m, world)")->required();
+  plan_cmd->add_option("--time", plan_options.time_s, "time budget (s)")->capture_default_str();
+  plan_cmd->add_option("--seed", plan_options.seed, "seed")->capture_default_str();
+  plan_cmd->add_option("--out", plan_options.out, "output directory")->required();
+  plan_cmd->add_option("--set", overrides, "override KEY.PATH=VALUE (repeatable)");
+
+  auto* schema_cmd = app.add_subcommand("schema", "print the scene file reference (Markdown table of every key)");
 
   try {
     app.parse(argc, argv);
@@ -71,20 +177,24 @@ int main(int argc, char** argv) {
   spdlog::set_pattern("[%H:%M:%S] %v");
 
   try {
-    if (*validate_cmd) return validate(validate_files, overrides);
+    auvlab::PluginRegistry registry;
+    for (const auto& lib : plugin_libraries) registry.loadLibrary(lib);
+    if (*validate_cmd) return validate(validate_files, overrides, registry);
     if (*schema_cmd) {
       std::cout << auvlab::markdownReference<auvlab::SceneConfig>();
       return 0;
     }
+    if (*plugins_cmd) return listPlugins(registry, plugins_json);
+    if (*plan_cmd) return plan(plan_options, overrides, registry);
     if (*run_cmd) {
       run.overrides = overrides;
       run.trajectories = !no_trajectories;
       run.progress = !quiet;
-      const auvlab::RunSummary s = auvlab::runJob(run);
+      const auvlab::RunSummary s = auvlab::runJob(run, registry);
       std::cout << "episodes " << s.episodes << "  success_rate " << s.success_rate << "  collision_rate "
                 << s.collision_rate << "  out_of_bounds_rate " << s.out_of_bounds_rate << "  mean_return "
-                << s.mean_return << "  mean_path_length_m " << s.mean_path_length_m
-                << "  env_steps_per_second " << s.env_steps_per_second << "\n";
+                << s.mean_return << "  mean_path_length_m " << s.mean_path_length_m << "  intervention_rate "
+                << s.intervention_rate << "  env_steps_per_second " << s.env_steps_per_second << "\n";
       return 0;
     }
   } catch (const auvlab::ConfigError& e) {

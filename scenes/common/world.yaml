@@ -40,8 +40,8 @@ targets:
 current:
   enabled: true
   grid_counts: [3, 3, 2]      # 18 RBF centres over the workspace
-  mean_flow_mps: [0.12, 0.06, 0.0]
-  ou: {time_constant_s: 300, sigma_mps: 0.05}
+  mean_flow_mps: [0.04, 0.02, 0.0]   # the field sums 18 overlapping RBFs: local speed median 0.30, p99 0.47 m/s
+  ou: {time_constant_s: 300, sigma_mps: 0.02}
 noise:
   enabled: true
   vehicle: {sigma0: 0.3, v0_mps: 1.5, alpha_v: 1.5, density: 1.0, rho0: 1.0, alpha_rho: 1.0}

@@ -4,17 +4,17 @@
 
 namespace auvlab {
 
-HybridAction GreedyAgent::act(const TrackingEnv& env) {
+HybridAction steerToward(const TrackingEnv& env, const Vec3& p_goal_W, double speed_fraction) {
+  return steerFrom(env.vehicle(), env.execution().speedSetpoint(), env.scene().auv, env.scene().episode.dt_s, p_goal_W,
+                   speed_fraction);
+}
+
+HybridAction steerFrom(const VehicleState& x, double speed_setpoint, const AuvConfig& auv, double dt,
+                       const Vec3& p_goal_W, double speed_fraction) {
   HybridAction a;
-  const int j = env.nearestTarget();
-  if (j < 0) return a;  // hold
-  const VehicleState& x = env.vehicle();
-  const Vec3 r_B = x.R_WB().transpose() * (env.sensedTarget(j) - x.p_W);
+  const Vec3 r_B = x.R_WB().transpose() * (p_goal_W - x.p_W);
   const double yaw_error = std::atan2(r_B.y(), r_B.x());
   const double pitch_error = std::atan2(r_B.z(), std::hypot(r_B.x(), r_B.y()));
-  const AuvConfig& auv = env.scene().auv;
-  const double dt = env.scene().episode.dt_s;
-  // Rate that would remove the error within about two steps, as a fraction of the rate limit.
   const double yaw_cmd = yaw_error / (2.0 * dt) / (auv.max_yaw_rate_dps * kDegToRad);
   const double pitch_cmd = pitch_error / (2.0 * dt) / (auv.max_pitch_rate_dps * kDegToRad);
   constexpr double kAligned = 5.0 * kDegToRad;
@@ -25,10 +25,18 @@ HybridAction GreedyAgent::act(const TrackingEnv& env) {
     a.d = static_cast<int>(Maneuver::Pitch);
     a.c[2] = std::clamp(pitch_cmd, -1.0, 1.0);
   } else {
+    const double u_target = std::clamp(speed_fraction, 0.0, 1.0) * auv.max_speed_mps;
+    const double change = (u_target - speed_setpoint) / (auv.max_accel_mps2 * dt);
     a.d = static_cast<int>(Maneuver::Accelerate);
-    a.c[0] = 1.0;
+    a.c[0] = std::clamp(change, -1.0, 1.0);
   }
   return a;
+}
+
+HybridAction GreedyAgent::act(const TrackingEnv& env) {
+  const int j = env.nearestTarget();
+  if (j < 0) return HybridAction{};  // hold
+  return steerToward(env, env.sensedTarget(j));
 }
 
 void RandomAgent::beginEpisode(const TrackingEnv&, std::uint64_t seed) {
@@ -40,16 +48,6 @@ HybridAction RandomAgent::act(const TrackingEnv&) {
   a.d = static_cast<int>(rng_.below(kManeuvers));
   for (auto& c : a.c) c = rng_.uniform(-1.0, 1.0);
   return a;
-}
-
-std::vector<std::string> builtinAgentNames() {
-  return {"greedy", "random"};
-}
-
-std::unique_ptr<Agent> makeBuiltinAgent(const std::string& name) {
-  if (name == "greedy") return std::make_unique<GreedyAgent>();
-  if (name == "random") return std::make_unique<RandomAgent>();
-  return nullptr;
 }
 
 }  // namespace auvlab

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <set>
 #include <sstream>
 
 namespace auvlab {
@@ -153,6 +154,31 @@ void YamlReader::field(const char* key, std::vector<Vec3>& value, const Spec& sp
     for (int k = 0; k < 3; ++k) v[k] = number({p[k], hit->file}, key, spec);
     value.push_back(v);
   }
+}
+
+void YamlReader::field(const char* key, std::vector<ParamValue>& value, const Spec& spec) {
+  // Merged over layers like a section, so --set agent.params.X=... adds to a file's params.
+  if (!node_.has(key)) {
+    if (spec.required) missing(key);
+    return;
+  }
+  ConfigNode sub = node_.child(key);
+  value.clear();
+  std::set<std::string> seen;
+  for (const auto& layer : sub.layers()) {
+    for (auto it = layer.node.begin(); it != layer.node.end(); ++it) {
+      const std::string name = it->first.Scalar();
+      if (!seen.insert(name).second) continue;  // a higher layer already set it
+      if (!it->second.IsScalar()) fail({it->second, layer.file}, key, "values must be scalars");
+      value.push_back({name, it->second.Scalar(), SourcedNode{it->second, layer.file}.location()});
+    }
+  }
+}
+
+YAML::Node YamlWriter::encode(const std::vector<ParamValue>& v) {
+  YAML::Node n(YAML::NodeType::Map);
+  for (const auto& p : v) n[p.key] = YAML::Load(p.value);
+  return n;
 }
 
 YAML::Node YamlWriter::encode(const Vec3& v) {

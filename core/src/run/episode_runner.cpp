@@ -140,6 +140,7 @@ EpisodeRecord runEpisode(TrackingEnv& env, Agent& agent, std::uint64_t seed, int
   }
   EpisodeRecord rec = env.record();
   rec.episode = index;
+  agent.fillRecord(rec);
   agent.endEpisode(rec);
   return rec;
 }
@@ -194,14 +195,20 @@ void writeFileAtomic(const std::string& path, const std::string& content) {
   fs::rename(tmp, path);
 }
 
-RunSummary runJob(const RunOptions& o) {
-  const SceneConfig scene = loadScene(o.scene_file, o.overrides);
-  std::unique_ptr<Agent> agent = makeBuiltinAgent(o.agent);
-  if (!agent) {
-    std::string known;
-    for (const auto& n : builtinAgentNames()) known += (known.empty() ? "" : ", ") + n;
-    throw ConfigError("unknown agent '" + o.agent + "'; known agents: " + known);
+SceneConfig jobScene(const RunOptions& o) {
+  SceneConfig scene = loadScene(o.scene_file, o.overrides);
+  if (!o.agent.empty()) scene.agent.name = o.agent;
+  if (!o.supervisor.empty()) {
+    scene.supervisor.enabled = true;
+    scene.supervisor.planner = o.supervisor;
   }
+  return scene;
+}
+
+RunSummary runJob(const RunOptions& o, const PluginRegistry& registry) {
+  const SceneConfig scene = jobScene(o);
+  auto assets = SceneAssets::build(scene, registry.collisionFactory(scene.collision.backend));
+  std::unique_ptr<Agent> agent = registry.makeAgent(scene.agent, assets);
   if (o.episodes < 1) throw ConfigError("--episodes must be at least 1");
   if (o.out_dir.empty()) throw ConfigError("--out DIR is required");
 
@@ -211,7 +218,8 @@ RunSummary runJob(const RunOptions& o) {
   YAML::Node run(YAML::NodeType::Map);
   run["command"] = "run";
   run["scene_file"] = fs::absolute(o.scene_file).string();
-  run["agent"] = o.agent;
+  run["agent"] = scene.agent.name;
+  run["supervisor"] = scene.supervisor.enabled ? scene.supervisor.planner : std::string("off");
   run["seed"] = o.seed;
   YAML::Node overrides(YAML::NodeType::Sequence);
   for (const auto& s : o.overrides) overrides.push_back(s);
@@ -257,7 +265,6 @@ RunSummary runJob(const RunOptions& o) {
   writeFileAtomic((dir / "config.yaml").string(), emitYaml(config));
   writeFileAtomic(identity_file.string(), identity);
 
-  auto assets = SceneAssets::build(scene);
   TrackingEnv env(assets);
   std::ofstream rows(csv, std::ios::app);
   const auto start = std::chrono::steady_clock::now();
@@ -297,7 +304,8 @@ RunSummary runJob(const RunOptions& o) {
 
   nlohmann::json j;
   j["episodes"] = s.episodes;
-  j["agent"] = o.agent;
+  j["agent"] = scene.agent.name;
+  j["supervisor"] = scene.supervisor.enabled ? scene.supervisor.planner : std::string("off");
   j["scene"] = scene.name;
   j["seed"] = o.seed;
   j["success_rate"] = s.success_rate;

@@ -116,6 +116,12 @@ void VehicleDynamics::reset(const Vec3& p_W, double yaw, double pitch) {
   bt_->solver.reset();  // the solver's random order seed: episodes stay independent of history
 }
 
+void VehicleDynamics::setState(const VehicleState& state) {
+  reset(state.p_W, state.yaw, state.pitch);
+  state_ = state;
+  bt_->body->setLinearVelocity(toBt(state.v_W));
+}
+
 Vec3 VehicleDynamics::effectiveMass() const {
   return Vec3::Constant(config_.mass_kg) + config_.added_mass_kg;
 }

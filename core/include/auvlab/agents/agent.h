@@ -20,8 +20,18 @@ class Agent {
   virtual std::string name() const = 0;
   virtual void beginEpisode(const TrackingEnv& /*env*/, std::uint64_t /*seed*/) {}
   virtual HybridAction act(const TrackingEnv& env) = 0;
+  /// Adds what the agent knows to the episode record (the supervisor's interventions).
+  virtual void fillRecord(EpisodeRecord& /*record*/) const {}
   virtual void endEpisode(const EpisodeRecord& /*record*/) {}
 };
+
+/// The hybrid action that turns the vehicle toward p_goal_W (yaw first, then pitch, each rate sized to
+/// remove the error in about two steps) and otherwise moves the speed set-point toward
+/// speed_fraction x max_speed. Shared by the greedy agent and the path followers.
+HybridAction steerToward(const TrackingEnv& env, const Vec3& p_goal_W, double speed_fraction = 1.0);
+/// The same from an explicit state (the supervisor's predictor steers simulated vehicles).
+HybridAction steerFrom(const VehicleState& x, double speed_setpoint, const AuvConfig& auv, double dt,
+                       const Vec3& p_goal_W, double speed_fraction = 1.0);
 
 /// Pure pursuit of the nearest uncaptured target (sensed position): turn toward it, yaw first, then
 /// pitch, and run at full speed when it lies ahead. It knows nothing of obstacles.
@@ -42,9 +52,5 @@ class RandomAgent final : public Agent {
   Rng rng_;
 };
 
-/// The names of the built-in agents.
-std::vector<std::string> builtinAgentNames();
-/// A built-in agent by name, or nullptr.
-std::unique_ptr<Agent> makeBuiltinAgent(const std::string& name);
 
 }  // namespace auvlab

@@ -49,6 +49,8 @@ class ConfigNode {
   /// Where this mapping starts (its highest layer), for errors about the mapping itself.
   SourceLocation location() const;
 
+  const std::vector<SourcedNode>& layers() const { return layers_; }
+
   /// Throws a ConfigError for the first key in any layer that no reader asked for.
   void rejectUnknownKeys(const std::set<std::string>& also_allowed = {}) const;
 

@@ -19,6 +19,7 @@
 
 #include "auvlab/common/math.h"
 #include "auvlab/config/config_node.h"
+#include "auvlab/plugin/params.h"
 
 namespace auvlab {
 
@@ -48,6 +49,8 @@ class YamlReader {
   void field(const char* key, Vec3& value, const Spec& spec = {});
   void field(const char* key, std::vector<double>& value, const Spec& spec = {});
   void field(const char* key, std::vector<Vec3>& value, const Spec& spec = {});
+  /// A mapping of scalar parameters, kept with their locations for later checks.
+  void field(const char* key, std::vector<ParamValue>& value, const Spec& spec = {});
 
   template <class T>
   void section(const char* key, T& value) {
@@ -143,6 +146,7 @@ class YamlWriter {
   static YAML::Node encode(const Vec3& v);
   static YAML::Node encode(const std::vector<double>& v);
   static YAML::Node encode(const std::vector<Vec3>& v);
+  static YAML::Node encode(const std::vector<ParamValue>& v);
 
   YAML::Node node_;
 };

@@ -13,13 +13,15 @@
 #include <vector>
 
 #include "auvlab/agents/agent.h"
+#include "auvlab/plugin/registry.h"
 
 namespace auvlab {
 
 struct RunOptions {
   std::string scene_file;
   std::vector<std::string> overrides;
-  std::string agent = "greedy";
+  std::string agent;             // empty: the scene's agent.name
+  std::string supervisor;        // non-empty: turn the supervisor on with this planner
   int episodes = 10;
   std::uint64_t seed = 1;
   std::string out_dir;
@@ -51,7 +53,10 @@ struct RunSummary {
 RunSummary summarize(const std::vector<EpisodeRecord>& records);
 
 /// The `auvlab run` job. Throws ConfigError for bad input (exit 2).
-RunSummary runJob(const RunOptions& options);
+RunSummary runJob(const RunOptions& options, const PluginRegistry& registry);
+
+/// The scene of a job with the command line's agent and supervisor choices applied.
+SceneConfig jobScene(const RunOptions& options);
 
 /// The source tree's git revision ("unknown" outside a checkout), with "-dirty" for local changes.
 std::string gitRevision();

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "auvlab/config/schema.h"
+#include "auvlab/plugin/params.h"
 
 namespace auvlab {
 
@@ -107,7 +108,7 @@ struct TargetsConfig {
 
 struct OuConfig {
   double time_constant_s = 300.0;  // mean reversion time of each weight
-  double sigma_mps = 0.05;         // stationary standard deviation of each weight
+  double sigma_mps = 0.02;         // stationary standard deviation of each weight
 };
 
 struct CurrentConfig {
@@ -115,7 +116,7 @@ struct CurrentConfig {
   std::vector<Vec3> centres;  // RBF centres mu_l; empty: a grid of grid_counts over the workspace
   Vec3 grid_counts{3, 3, 2};
   std::vector<double> scales_m;         // lambda_l per centre; empty: the grid spacing
-  Vec3 mean_flow_mps{0.15, 0.08, 0.0};  // mean of each centre's weight triple
+  Vec3 mean_flow_mps{0.04, 0.02, 0.0};  // mean of each centre's weight triple
   OuConfig ou;
 };
 
@@ -177,6 +178,26 @@ struct EpisodeConfig {
   std::uint64_t seed = 1;
 };
 
+/// Which agent a scene or experiment runs by default, and its parameters (checked against the agent's
+/// declared parameters when it is created). The command line's --agent wins over `name`.
+struct AgentConfig {
+  std::string name = "greedy";
+  std::vector<ParamValue> params;
+};
+
+/// The execution layer's fallback supervisor (off by default for training comparisons).
+struct SupervisorConfig {
+  bool enabled = false;
+  std::string planner = "rrtconnect";
+  double margin_m = 1.5;    // clearance the predicted hull must keep
+  double horizon_s = 4.0;   // prediction horizon (covers stopping from top speed)
+  double plan_time_s = 0.05;
+};
+
+struct CollisionConfig {
+  std::string backend = "fcl";  // fcl (built in) or a collision-backend plugin alias (bullet)
+};
+
 struct SceneConfig {
   std::string name = "unnamed";
   std::string description;
@@ -192,6 +213,9 @@ struct SceneConfig {
   ObservationConfig observation;
   RewardConfig reward;
   EpisodeConfig episode;
+  CollisionConfig collision;
+  AgentConfig agent;
+  SupervisorConfig supervisor;
 };
 
 // --- descriptions ----------------------------------------------------------------------------------
@@ -438,6 +462,26 @@ void describe(V& v, EpisodeConfig& c) {
 }
 
 template <class V>
+void describe(V& v, AgentConfig& c) {
+  v.field("name", c.name, {.doc = "built-in agent or plugin alias (auvlab plugins lists them)"});
+  v.field("params", c.params, {.doc = "the agent's declared parameters"});
+}
+
+template <class V>
+void describe(V& v, SupervisorConfig& c) {
+  v.field("enabled", c.enabled, {.doc = "on for deployment runs; --supervisor PLANNER turns it on for one run"});
+  v.field("planner", c.planner, {.doc = "planner alias for escape plans"});
+  v.field("margin_m", c.margin_m, {.min = 0, .max = 100, .unit = "m", .doc = "clearance the predicted hull must keep"});
+  v.field("horizon_s", c.horizon_s, {.min = 0, .max = 120, .unit = "s", .doc = "prediction horizon", .exclusive_min = true});
+  v.field("plan_time_s", c.plan_time_s, {.min = 0.001, .max = 60, .unit = "s", .doc = "time budget of an escape plan"});
+}
+
+template <class V>
+void describe(V& v, CollisionConfig& c) {
+  v.field("backend", c.backend, {.doc = "collision backend: fcl (built in) or a plugin alias such as bullet"});
+}
+
+template <class V>
 void describe(V& v, SceneConfig& c) {
   v.field("name", c.name);
   v.field("description", c.description);
@@ -452,6 +496,9 @@ void describe(V& v, SceneConfig& c) {
   v.section("observation", c.observation);
   v.section("reward", c.reward);
   v.section("episode", c.episode);
+  v.section("collision", c.collision);
+  v.section("agent", c.agent);
+  v.section("supervisor", c.supervisor);
   // Checks across sections, reported at the section that holds the offending value.
   auto inside = [&](const Vec3& p) {
     return (p.array() >= c.workspace.min.array()).all() && (p.array() <= c.workspace.max.array()).all();

@@ -5,6 +5,7 @@
 //
 // Thread safety: immutable after build(); safe to share between threads.
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -24,12 +25,12 @@ struct ObstacleAsset {
 };
 
 /// The factory a SceneAssets uses to make its collision world (the backend), "fcl" by default.
-using CollisionWorldFactory = std::unique_ptr<CollisionWorld> (*)();
+using CollisionWorldFactory = std::function<std::unique_ptr<CollisionWorld>()>;
 
 class SceneAssets {
  public:
   static std::shared_ptr<const SceneAssets> build(const SceneConfig& scene,
-                                                  CollisionWorldFactory factory = &makeFclCollisionWorld);
+                                                  CollisionWorldFactory factory = makeFclCollisionWorld);
 
   const SceneConfig& scene() const { return scene_; }
   /// The seabed in the world frame (nullptr for open water).

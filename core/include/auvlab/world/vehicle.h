@@ -55,6 +55,8 @@ class VehicleDynamics {
   VehicleDynamics& operator=(const VehicleDynamics&) = delete;
 
   void reset(const Vec3& p_W, double yaw, double pitch);
+  /// Puts the vehicle in a full state (pose, velocity, attitude rates): the supervisor's predictor.
+  void setState(const VehicleState& state);
 
   /// Advances by dt seconds in sub-steps of physics_dt. `current_W(p)` is the ambient flow at p;
   /// f_d_W is the disturbance force held over the step.

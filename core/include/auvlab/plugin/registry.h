@@ -1,0 +1,123 @@
+#pragma once
+// Plugins: learners, planners and world-side backends are shared libraries (CMake MODULE) that
+// register factories under aliases with one macro, AUVLAB_PLUGIN_LIBRARY, plus an ABI version. The
+// registry finds them on a search path (the build's plugin folder, the install folder, and
+// AUVLAB_PLUGIN_PATH), loads them on demand, and creates objects by alias. Built-in agents (greedy,
+// random) and the built-in collision backend (fcl) are in the same registry.
+//
+// A plugin library:
+//   #include "auvlab/plugin/registry.h"
+//   AUVLAB_PLUGIN_LIBRARY(registrar) {
+//     registrar.addPlanner("rrtconnect", "1.0", "OMPL RRT-Connect", {ParamDecl::real(...)}, factory);
+//   }
+//
+// Thread safety: load and look up from one thread; created objects follow their own rules.
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "auvlab/plugin/params.h"
+#include "auvlab/world/scene_assets.h"
+
+namespace auvlab {
+
+/// Bumped whenever an interface a plugin implements changes layout or meaning.
+inline constexpr int kPluginAbiVersion = 1;
+
+class Agent;
+class Planner;
+struct PlannerContext;
+struct AgentConfig;
+class PluginRegistry;
+
+enum class PluginKind { Agent, Planner, CollisionBackend };
+const char* kindName(PluginKind kind);
+
+struct AgentContext {
+  std::shared_ptr<const SceneAssets> assets;
+  ParamSet params;
+  const PluginRegistry* registry = nullptr;  // for agents that build on other plugins (trackers)
+};
+
+struct PluginInfo {
+  std::string alias;
+  PluginKind kind = PluginKind::Agent;
+  std::string version;
+  std::string library;  // "built-in" or the shared library's path
+  std::string description;
+  std::vector<ParamDecl> params;
+  std::function<std::unique_ptr<Agent>(const AgentContext&)> make_agent;
+  std::function<std::unique_ptr<Planner>(const PlannerContext&)> make_planner;
+  std::function<std::unique_ptr<CollisionWorld>()> make_collision;
+};
+
+/// What a plugin library's registration function receives.
+class PluginRegistrar {
+ public:
+  explicit PluginRegistrar(std::string library) : library_(std::move(library)) {}
+  void addAgent(std::string alias, std::string version, std::string description, std::vector<ParamDecl> params,
+                std::function<std::unique_ptr<Agent>(const AgentContext&)> factory);
+  void addPlanner(std::string alias, std::string version, std::string description, std::vector<ParamDecl> params,
+                  std::function<std::unique_ptr<Planner>(const PlannerContext&)> factory);
+  void addCollisionBackend(std::string alias, std::string version, std::string description,
+                           std::function<std::unique_ptr<CollisionWorld>()> factory);
+  std::vector<PluginInfo>& entries() { return entries_; }
+
+ private:
+  std::string library_;
+  std::vector<PluginInfo> entries_;
+};
+
+class PluginRegistry {
+ public:
+  /// A registry with the built-ins; `extra_paths` come first on the search path.
+  explicit PluginRegistry(std::vector<std::string> extra_paths = {});
+  ~PluginRegistry();
+  PluginRegistry(const PluginRegistry&) = delete;
+  PluginRegistry& operator=(const PluginRegistry&) = delete;
+
+  /// Directories searched for libauvlab_plugin_*.so, in order.
+  const std::vector<std::string>& searchPath() const { return search_path_; }
+  /// Loads one plugin library (a path, or a file name looked up on the search path). Throws a
+  /// ConfigError for a missing library, a missing entry symbol or an ABI mismatch.
+  void loadLibrary(const std::string& path_or_name);
+  /// Loads every plugin library on the search path (once).
+  void loadAll();
+
+  /// The plugin with this alias and kind; loads the search path when it is not already known.
+  /// Throws a ConfigError naming the alias, the paths searched and the aliases known.
+  const PluginInfo& require(const std::string& alias, PluginKind kind) const;
+  const PluginInfo* find(const std::string& alias, PluginKind kind) const;
+  std::vector<const PluginInfo*> all() const;
+
+  /// An agent by alias: a built-in or agent plugin, or a planner wrapped as a tracking agent.
+  std::unique_ptr<Agent> makeAgent(const AgentConfig& config, std::shared_ptr<const SceneAssets> assets) const;
+  /// The declared parameters of what makeAgent() would create.
+  std::vector<ParamDecl> agentParams(const std::string& alias) const;
+  std::unique_ptr<Planner> makePlanner(const std::string& alias, const std::vector<ParamValue>& params,
+                                       std::shared_ptr<const SceneAssets> assets) const;
+  /// The collision backend factory for SceneAssets::build.
+  CollisionWorldFactory collisionFactory(const std::string& alias) const;
+
+ private:
+  void add(PluginInfo info);
+  std::vector<std::string> search_path_;
+  mutable std::vector<std::unique_ptr<PluginInfo>> entries_;
+  mutable std::vector<void*> handles_;
+  mutable std::vector<std::string> loaded_files_;
+  mutable bool loaded_all_ = false;
+};
+
+}  // namespace auvlab
+
+#define AUVLAB_PLUGIN_EXPORT extern "C" __attribute__((visibility("default")))
+
+/// Defines a plugin library's entry points: its ABI version and the function that registers its
+/// factories under aliases. Follow it with the body of that function.
+#define AUVLAB_PLUGIN_LIBRARY(registrar)                                                                   \
+  static void auvlabRegisterPlugins(::auvlab::PluginRegistrar& registrar);                                 \
+  AUVLAB_PLUGIN_EXPORT int auvlab_plugin_abi_version() { return ::auvlab::kPluginAbiVersion; }              \
+  AUVLAB_PLUGIN_EXPORT void auvlab_plugin_register(::auvlab::PluginRegistrar* r) { auvlabRegisterPlugins(*r); } \
+  static void auvlabRegisterPlugins(::auvlab::PluginRegistrar& registrar)

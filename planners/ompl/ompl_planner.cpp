@@ -1,0 +1,308 @@
+#include "ompl_planner.h"
+
+#include <ompl/base/OptimizationObjective.h>
+#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/base/objectives/StateCostIntegralObjective.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/geometric/planners/informedtrees/BITstar.h>
+#include <ompl/geometric/planners/prm/PRMstar.h>
+#include <ompl/geometric/planners/rrt/InformedRRTstar.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+#include <ompl/geometric/planners/rrt/RRTstar.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include <atomic>
+#include <mutex>
+#include <optional>
+
+#include "auvlab/common/rng.h"
+#include <chrono>
+#include <cmath>
+
+namespace auvlab::ompl_plugin {
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+std::vector<ParamDecl> declaredParams(const std::string& algorithm) {
+  std::vector<ParamDecl> p = {
+      ParamDecl::real("margin_m", 1.0, 0.0, 20.0, "clearance kept between the hull and everything"),
+      ParamDecl::real("clearance_weight", 1.0, 0.0, 100.0, "weight of the clearance term in the objective"),
+      ParamDecl::flag("simplify", true, "shortcut and smooth the solution path")};
+  if (algorithm != "prmstar" && algorithm != "bitstar") {
+    p.push_back(ParamDecl::real("range_m", 0.0, 0.0, 1000.0, "extension length (0: OMPL's default)"));
+    p.push_back(ParamDecl::real("goal_bias", 0.05, 0.0, 1.0, "probability of sampling the goal"));
+  }
+  if (algorithm == "bitstar")
+    p.push_back(ParamDecl::integer("samples_per_batch", 100, 1, 100000, "samples per batch"));
+  return p;
+}
+
+OmplPlannerParams paramsFrom(const std::string& algorithm, const ParamSet& p) {
+  OmplPlannerParams o;
+  o.algorithm = algorithm;
+  o.margin_m = p.real("margin_m");
+  o.clearance_weight = p.real("clearance_weight");
+  o.simplify = p.flag("simplify");
+  if (p.values().count("range_m")) o.range_m = p.real("range_m");
+  if (p.values().count("goal_bias")) o.goal_bias = p.real("goal_bias");
+  if (p.values().count("samples_per_batch")) o.samples_per_batch = p.integer("samples_per_batch");
+  return o;
+}
+
+namespace {
+
+Vec3 toVec(const ob::State* s) {
+  const auto* r = s->as<ob::RealVectorStateSpace::StateType>();
+  return {r->values[0], r->values[1], r->values[2]};
+}
+
+/// Checks a sphere of the planning radius with FCL; counts the checks. PRM* grows its roadmap in a
+/// second thread, and a collision world serves one thread at a time, hence the lock.
+class SphereChecker {
+ public:
+  SphereChecker(const SceneAssets& assets, double radius) : world_(assets.makeCollisionWorld()), radius_(radius) {
+    query_ = world_->addQuery(CollisionShape::sphere(radius));
+    world_->update();
+  }
+  bool free(const Vec3& p) const {
+    ++checks_;
+    std::lock_guard<std::mutex> lock(mutex_);
+    return !world_->inCollision(query_, Iso3(Eigen::Translation3d(p)));
+  }
+  bool freeMotion(const Vec3& a, const Vec3& b) const {
+    ++checks_;
+    std::lock_guard<std::mutex> lock(mutex_);
+    return !world_->sweptSphereInCollision(a, b, radius_);
+  }
+  /// Clearance of the sphere, capped (a bounded FCL query: cheap far from everything).
+  double clearance(const Vec3& p, double cap) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const Surroundings s = world_->surroundings(query_, Iso3(Eigen::Translation3d(p)), cap, 1);
+    return std::min(cap, s.clearance());
+  }
+  void placeMovingObstacles(const SceneAssets& assets, double t) {
+    bool moved = false;
+    for (const auto& o : assets.obstacles())
+      if (o.motion.type != "static") {
+        world_->setPose(o.object_id, obstaclePoseAt(o, t, assets.scene().workspace));
+        moved = true;
+      }
+    if (moved) world_->update();
+  }
+  const CollisionWorld& world() const { return *world_; }
+  int query() const { return query_; }
+  long checks() const { return checks_; }
+  void resetChecks() { checks_ = 0; }
+
+ private:
+  std::unique_ptr<CollisionWorld> world_;
+  int query_ = -1;
+  double radius_;
+  mutable std::atomic<long> checks_{0};
+  mutable std::mutex mutex_;
+};
+
+class MotionValidator final : public ob::MotionValidator {
+ public:
+  MotionValidator(const ob::SpaceInformationPtr& si, const SphereChecker& checker, double resolution)
+      : ob::MotionValidator(si), checker_(checker), resolution_(resolution) {}
+  bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
+    if (!si_->isValid(s2)) {
+      ++invalid_;
+      return false;
+    }
+    const bool ok = checker_.freeMotion(toVec(s1), toVec(s2));
+    ok ? ++valid_ : ++invalid_;
+    return ok;
+  }
+  bool checkMotion(const ob::State* s1, const ob::State* s2, std::pair<ob::State*, double>& last_valid) const override {
+    if (checkMotion(s1, s2)) return true;
+    // Walk the segment at the resolution to report the last valid point.
+    const Vec3 a = toVec(s1), b = toVec(s2);
+    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / resolution_)));
+    int k = 1;
+    for (; k <= n; ++k)
+      if (!checker_.freeMotion(a + (b - a) * (static_cast<double>(k - 1) / n), a + (b - a) * (static_cast<double>(k) / n)))
+        break;
+    last_valid.second = static_cast<double>(k - 1) / n;
+    if (last_valid.first) si_->getStateSpace()->interpolate(s1, s2, last_valid.second, last_valid.first);
+    return false;
+  }
+
+ private:
+  const SphereChecker& checker_;
+  double resolution_;
+};
+
+/// Integral of 1 / (clearance + 0.1 m) along the path.
+class ClearanceObjective final : public ob::StateCostIntegralObjective {
+ public:
+  ClearanceObjective(const ob::SpaceInformationPtr& si, const SphereChecker& checker, double cap)
+      : ob::StateCostIntegralObjective(si, true), checker_(checker), cap_(cap) {}
+  ob::Cost stateCost(const ob::State* s) const override {
+    return ob::Cost(1.0 / (checker_.clearance(toVec(s), cap_) + 0.1));
+  }
+
+ private:
+  const SphereChecker& checker_;
+  double cap_;
+};
+
+/// Real-vector sampler with its own seed, so each plan's samples follow from the request's seed.
+class SeededSampler final : public ob::RealVectorStateSampler {
+ public:
+  SeededSampler(const ob::StateSpace* space, std::uint32_t seed) : ob::RealVectorStateSampler(space) {
+    rng_.setLocalSeed(seed);
+  }
+};
+
+}  // namespace
+
+struct OmplPlanner::Impl {
+  Impl(const SceneAssets& assets, double radius) : checker(assets, radius) {}
+  SphereChecker checker;
+};
+
+OmplPlanner::OmplPlanner(std::shared_ptr<const SceneAssets> assets, OmplPlannerParams params)
+    : assets_(std::move(assets)), params_(std::move(params)) {
+  static const bool quiet = [] {
+    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+    ompl::RNG::setSeed(20260213);  // OMPL's process-wide seed (see the header on determinism)
+    return true;
+  }();
+  (void)quiet;
+  const AuvShapeConfig& hull = assets_->scene().auv.shape;
+  const double half_length = hull.type == "capsule" ? 0.5 * hull.length_m : 0.5 * hull.size.norm();
+  radius_ = half_length + params_.margin_m;
+  impl_ = std::make_unique<Impl>(*assets_, radius_);
+}
+
+OmplPlanner::~OmplPlanner() = default;
+
+PlanResult OmplPlanner::plan(const PlanningRequest& request) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  PlanResult result;
+  SphereChecker& checker = impl_->checker;
+  checker.placeMovingObstacles(*assets_, request.time_s);
+  checker.resetChecks();
+  const WorkspaceConfig& ws = assets_->scene().workspace;
+
+  auto space = std::make_shared<ob::RealVectorStateSpace>(3);
+  ob::RealVectorBounds bounds(3);
+  for (int k = 0; k < 3; ++k) {
+    // The sphere stays inside the workspace.
+    bounds.setLow(k, ws.min[k] + radius_);
+    bounds.setHigh(k, ws.max[k] - radius_);
+  }
+  space->setBounds(bounds);
+  Rng rng(request.seed);
+  const std::uint32_t sampler_seed = static_cast<std::uint32_t>(rng.next() >> 32) | 1u;
+  space->setStateSamplerAllocator(
+      [sampler_seed](const ob::StateSpace* s) { return std::make_shared<SeededSampler>(s, sampler_seed); });
+  og::SimpleSetup ss(space);
+  ss.setStateValidityChecker([&checker](const ob::State* s) { return checker.free(toVec(s)); });
+  auto si = ss.getSpaceInformation();
+  si->setMotionValidator(std::make_shared<MotionValidator>(si, checker, 0.25 * std::max(0.1, params_.margin_m)));
+
+  // Start or goal too close to an obstacle for the sphere (the vehicle is allowed within the margin,
+  // a target may sit near a rock): plan from the nearest free point and connect to it.
+  auto nearestFree = [&](const Vec3& p) -> std::optional<Vec3> {
+    const Vec3 lo = ws.min + Vec3::Constant(radius_), hi = ws.max - Vec3::Constant(radius_);
+    const Vec3 q = p.cwiseMax(lo).cwiseMin(hi);
+    if (checker.free(q)) return q;
+    for (double r = 0.5; r <= 12.0; r += 0.5)
+      for (int i = 0; i < 40; ++i) {
+        const Vec3 c = (q + r * Vec3(rng.normal(), rng.normal(), rng.normal()).normalized()).cwiseMax(lo).cwiseMin(hi);
+        if (checker.free(c)) return c;
+      }
+    return std::nullopt;
+  };
+  const auto start = nearestFree(request.start_W);
+  const auto goal = nearestFree(request.goal_W);
+  if (!start || !goal) {
+    result.status = !start ? "no free start near the vehicle" : "no free goal near the target";
+    result.planning_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    result.validity_checks = checker.checks();
+    return result;
+  }
+  ob::ScopedState<> s(space), g(space);
+  for (int k = 0; k < 3; ++k) {
+    s[k] = (*start)[k];
+    g[k] = (*goal)[k];
+  }
+  ss.setStartAndGoalStates(s, g, 0.5);
+
+  auto objective = std::make_shared<ob::MultiOptimizationObjective>(si);
+  objective->addObjective(std::make_shared<ob::PathLengthOptimizationObjective>(si), 1.0);
+  if (params_.clearance_weight > 0)
+    objective->addObjective(std::make_shared<ClearanceObjective>(si, checker, params_.clearance_cap_m),
+                            params_.clearance_weight);
+  // Straight-line distance to the goal bounds the cost from below (the clearance term is positive), so
+  // informed samplers may use it.
+  objective->setCostToGoHeuristic(&ob::goalRegionCostToGo);
+  ss.setOptimizationObjective(objective);
+
+  ob::PlannerPtr planner;
+  const std::string& a = params_.algorithm;
+  if (a == "rrtconnect") {
+    auto p = std::make_shared<og::RRTConnect>(si);
+    if (params_.range_m > 0) p->setRange(params_.range_m);
+    planner = p;
+  } else if (a == "rrtstar") {
+    auto p = std::make_shared<og::RRTstar>(si);
+    if (params_.range_m > 0) p->setRange(params_.range_m);
+    p->setGoalBias(params_.goal_bias);
+    planner = p;
+  } else if (a == "informed_rrtstar") {
+    auto p = std::make_shared<og::InformedRRTstar>(si);
+    if (params_.range_m > 0) p->setRange(params_.range_m);
+    p->setGoalBias(params_.goal_bias);
+    planner = p;
+  } else if (a == "prmstar") {
+    planner = std::make_shared<og::PRMstar>(si);
+  } else if (a == "bitstar") {
+    auto p = std::make_shared<og::BITstar>(si, "kBITstar");  // OMPL's default is the k-nearest variant
+    p->setSamplesPerBatch(static_cast<unsigned>(params_.samples_per_batch));
+    planner = p;
+  } else {
+    throw std::invalid_argument("unknown OMPL algorithm " + a);
+  }
+  ss.setPlanner(planner);
+  ss.setup();
+  ss.getProblemDefinition()->setIntermediateSolutionCallback(
+      [&](const ob::Planner*, const std::vector<const ob::State*>&, const ob::Cost) {
+        if (result.first_solution_time_s < 0)
+          result.first_solution_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+      });
+
+  ob::PlannerTerminationCondition ptc = ob::timedPlannerTerminationCondition(request.time_budget_s);
+  ob::PlannerStatus status = request.stop_at_first_solution
+                                 ? ss.solve(ob::plannerOrTerminationCondition(ptc, ob::exactSolnPlannerTerminationCondition(ss.getProblemDefinition())))
+                                 : ss.solve(ptc);
+  result.status = status.asString();
+  if (status == ob::PlannerStatus::EXACT_SOLUTION) {
+    if (result.first_solution_time_s < 0)
+      result.first_solution_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    if (params_.simplify) ss.simplifySolution(0.1 * request.time_budget_s);
+    og::PathGeometric path = ss.getSolutionPath();
+    result.solved = true;
+    if ((request.start_W - *start).norm() > 1e-9) result.path_W.push_back(request.start_W);
+    for (const ob::State* st : path.getStates()) result.path_W.push_back(toVec(st));
+    if ((request.goal_W - *goal).norm() > 1e-9) result.path_W.push_back(request.goal_W);
+    result.length_m = pathLength(result.path_W);
+  }
+  result.planning_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  result.validity_checks = checker.checks();
+  if (result.solved) {
+    // Clearance of the hull-radius sphere along the planned part, sampled finer than the margin.
+    std::vector<Vec3> planned;
+    for (const ob::State* st : ss.getSolutionPath().getStates()) planned.push_back(toVec(st));
+    result.min_clearance_m = pathClearance(checker.world(), checker.query(), planned, 0.25) + params_.margin_m;
+  }
+  return result;
+}
+
+}  // namespace auvlab::ompl_plugin

@@ -1,0 +1,1 @@
+# World-side backend plugins.
