@@ -5,6 +5,8 @@
 #include <map>
 
 #include "auvlab/agents/agent.h"
+#include "auvlab/planning/planner.h"
+#include "auvlab/plugin/registry.h"
 #include "auvlab/scene/scene_loader.h"
 
 using namespace auvlab;
@@ -98,6 +100,72 @@ void BM_BulletStep(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_BulletStep)->Unit(benchmark::kMicrosecond);
+/// Supervisor overhead per step when no intervention is needed: greedy on an open-water scene (the
+/// small scene without its pillars), with and without the supervisor.
+void BM_StepWithSupervisor(benchmark::State& state) {
+  static PluginRegistry registry;
+  const bool supervised = state.range(0) != 0;
+  SceneConfig scene = loadScene(std::string(AUVLAB_SOURCE_DIR) + "/scenes/small_open.yaml",
+                                {"obstacles=[]", "episode.max_steps=800"});
+  scene.supervisor.enabled = supervised;
+  auto a = SceneAssets::build(scene);
+  TrackingEnv env(a);
+  AgentConfig config;
+  config.name = "greedy";
+  auto agent = registry.makeAgent(config, a);
+  std::uint64_t episode = 0;
+  env.reset(episode);
+  agent->beginEpisode(env, episode);
+  for (auto _ : state) {
+    if (env.done()) {
+      env.reset(++episode);
+      agent->beginEpisode(env, episode);
+    }
+    benchmark::DoNotOptimize(env.step(agent->act(env)));
+  }
+  EpisodeRecord r;
+  agent->fillRecord(r);
+  state.counters["overridden"] = r.steps_overridden;
+}
+BENCHMARK(BM_StepWithSupervisor)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+/// Time to the first solution and validity checks per second, per planner, on the default scene.
+void BM_PlannerFirstSolution(benchmark::State& state, const std::string& planner_name) {
+  static PluginRegistry registry;
+  auto a = assets("default");
+  auto planner = registry.makePlanner(planner_name, {}, a);
+  PlanningRequest r;
+  r.start_W = Vec3(-110, -110, -22);
+  r.goal_W = Vec3(100, 90, -20);
+  r.time_budget_s = 2.0;
+  r.stop_at_first_solution = true;
+  long checks = 0, solved = 0;
+  double checking_time = 0;
+  for (auto _ : state) {
+    r.seed++;
+    const PlanResult p = planner->plan(r);
+    checks += p.validity_checks;
+    solved += p.solved;
+    checking_time += p.planning_time_s;
+  }
+  state.counters["solved%"] = 100.0 * static_cast<double>(solved) / static_cast<double>(state.iterations());
+  state.counters["checks/s"] = checking_time > 0 ? static_cast<double>(checks) / checking_time : 0;
+}
+BENCHMARK_CAPTURE(BM_PlannerFirstSolution, rrtconnect, std::string("rrtconnect"))
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(20);
+BENCHMARK_CAPTURE(BM_PlannerFirstSolution, rrtstar, std::string("rrtstar"))
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(10);
+BENCHMARK_CAPTURE(BM_PlannerFirstSolution, informed_rrtstar, std::string("informed_rrtstar"))
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(10);
+BENCHMARK_CAPTURE(BM_PlannerFirstSolution, bitstar, std::string("bitstar"))
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(10);
+BENCHMARK_CAPTURE(BM_PlannerFirstSolution, prmstar, std::string("prmstar"))
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5);
 }  // namespace
 
 BENCHMARK_MAIN();

@@ -25,3 +25,20 @@ auvlab_test(test_cli unit unit/test_cli.cpp)
 add_dependencies(test_cli auvlab)
 auvlab_test(test_collision collision collision/test_collision.cpp LIBS fcl ccd auvlab::bullet)
 auvlab_test(test_regression regression regression/test_regression.cpp)
+
+# Plugin libraries for the loader's tests (a good one, a wrong ABI, no entry symbols), kept out of the
+# main plugin folder so `auvlab plugins` does not list them.
+set(AUVLAB_TEST_PLUGIN_DIR ${CMAKE_BINARY_DIR}/test-plugins)
+foreach(lib test_agent_plugin bad_abi no_symbols)
+  add_library(auvlab_plugin_${lib} MODULE plugins/${lib}.cpp)
+  target_link_libraries(auvlab_plugin_${lib} PRIVATE auvlab::core)
+  set_target_properties(auvlab_plugin_${lib} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AUVLAB_TEST_PLUGIN_DIR}
+                        CXX_VISIBILITY_PRESET hidden)
+endforeach()
+auvlab_test(test_plugins unit plugins/test_plugins.cpp)
+target_compile_definitions(test_plugins PRIVATE AUVLAB_TEST_PLUGIN_DIR="${AUVLAB_TEST_PLUGIN_DIR}")
+add_dependencies(test_plugins auvlab_plugin_test_agent_plugin auvlab_plugin_bad_abi auvlab_plugin_no_symbols auvlab auvlab_plugin_ompl)
+auvlab_test(test_planners unit planning/test_planners.cpp)
+add_dependencies(test_planners auvlab_plugin_ompl)
+auvlab_test(test_supervisor unit planning/test_supervisor.cpp)
+add_dependencies(test_supervisor auvlab_plugin_ompl)

@@ -26,11 +26,12 @@ int validate(const std::vector<std::string>& files, const std::vector<std::strin
     try {
       const auvlab::SceneConfig scene = auvlab::loadScene(f, overrides);
       // The agent and backends a scene names must exist, with valid parameters.
-      auvlab::ParamSet(registry.agentParams(scene.agent.name), scene.agent.params, "agent '" + scene.agent.name + "'");
+      auvlab::ParamSet(registry.agentParams(scene.agent.name), scene.agent.params,
+                       "agent '" + scene.agent.name + "'");
       registry.require(scene.collision.backend, auvlab::PluginKind::CollisionBackend);
       if (scene.supervisor.enabled) registry.require(scene.supervisor.planner, auvlab::PluginKind::Planner);
-      std::cout << f << ": ok (" << scene.name << ", " << scene.obstacles.size() << " obstacles, " << scene.targets.count
-                << " targets, " << scene.observation.preset << " features)\n";
+      std::cout << f << ": ok (" << scene.name << ", " << scene.obstacles.size() << " obstacles, "
+                << scene.targets.count << " targets, " << scene.observation.preset << " features)\n";
     } catch (const auvlab::ConfigError& e) {
       std::cerr << e.what() << "\n";
       ++bad;
@@ -46,10 +47,19 @@ int listPlugins(const auvlab::PluginRegistry& registry, bool json) {
   for (const auvlab::PluginInfo* p : registry.all()) {
     nlohmann::json params = nlohmann::json::array();
     for (const auto& d : p->params)
-      params.push_back({{"name", d.name}, {"type", d.typeName()}, {"default", d.default_value}, {"min", d.min},
-                        {"max", d.max}, {"choices", d.choices}, {"doc", d.doc}});
-    out["plugins"].push_back({{"alias", p->alias}, {"kind", auvlab::kindName(p->kind)}, {"library", p->library},
-                              {"version", p->version}, {"description", p->description}, {"params", params}});
+      params.push_back({{"name", d.name},
+                        {"type", d.typeName()},
+                        {"default", d.default_value},
+                        {"min", d.min},
+                        {"max", d.max},
+                        {"choices", d.choices},
+                        {"doc", d.doc}});
+    out["plugins"].push_back({{"alias", p->alias},
+                              {"kind", auvlab::kindName(p->kind)},
+                              {"library", p->library},
+                              {"version", p->version},
+                              {"description", p->description},
+                              {"params", params}});
   }
   if (json) {
     std::cout << out.dump(2) << "\n";
@@ -61,7 +71,8 @@ int listPlugins(const auvlab::PluginRegistry& registry, bool json) {
               << p["description"].get<std::string>() << "\n";
     for (const auto& d : p["params"])
       std::cout << "    - " << d["name"].get<std::string>() << " (" << d["type"].get<std::string>()
-                << ", default " << d["default"].get<std::string>() << "): " << d["doc"].get<std::string>() << "\n";
+                << ", default " << d["default"].get<std::string>() << "): " << d["doc"].get<std::string>()
+                << "\n";
   }
   std::cout << "search path:";
   for (const auto& d : registry.searchPath()) std::cout << "\n  " << d;
@@ -84,12 +95,13 @@ struct PlanOptions {
   std::uint64_t seed = 1;
 };
 
-int plan(const PlanOptions& o, const std::vector<std::string>& overrides, const auvlab::PluginRegistry& registry) {
+int plan(const PlanOptions& o, const std::vector<std::string>& overrides,
+         const auvlab::PluginRegistry& registry) {
   const auvlab::SceneConfig scene = auvlab::loadScene(o.scene, overrides);
   auto assets = auvlab::SceneAssets::build(scene, registry.collisionFactory(scene.collision.backend));
-  auto planner = registry.makePlanner(o.planner, scene.agent.name == o.planner ? scene.agent.params
-                                                                                : std::vector<auvlab::ParamValue>{},
-                                      assets);
+  auto planner = registry.makePlanner(
+      o.planner, scene.agent.name == o.planner ? scene.agent.params : std::vector<auvlab::ParamValue>{},
+      assets);
   auvlab::PlanningRequest request;
   request.start_W = parsePoint(o.start, "--start");
   request.goal_W = parsePoint(o.goal, "--goal");
@@ -137,7 +149,8 @@ int main(int argc, char** argv) {
   auto* run_cmd = app.add_subcommand("run", "run episodes of an agent and write a run directory");
   auvlab::RunOptions run;
   run_cmd->add_option("scene", run.scene_file, "scene file")->required();
-  run_cmd->add_option("--agent", run.agent, "agent: greedy, random, a planner alias or a plugin (default: the scene's)");
+  run_cmd->add_option("--agent", run.agent,
+                      "agent: greedy, random, a planner alias or a plugin (default: the scene's)");
   run_cmd->add_option("--episodes", run.episodes, "number of episodes")->capture_default_str();
   run_cmd->add_option("--seed", run.seed, "run seed")->capture_default_str();
   run_cmd->add_option("--out", run.out_dir, "run directory")->required();
@@ -154,7 +167,8 @@ int main(int argc, char** argv) {
   bool plugins_json = false;
   plugins_cmd->add_flag("--json", plugins_json, "machine-readable output");
 
-  auto* plan_cmd = app.add_subcommand("plan", "plan a path between two points and write path.csv, stats.json");
+  auto* plan_cmd =
+      app.add_subcommand("plan", "plan a path between two points and write path.csv, stats.json");
   PlanOptions plan_options;
   plan_cmd->add_option("scene", plan_options.scene, "scene file")->required();
   plan_cmd->add_option("--planner", plan_options.planner, "planner alias")->capture_default_str();
@@ -165,7 +179,8 @@ int main(int argc, char** argv) {
   plan_cmd->add_option("--out", plan_options.out, "output directory")->required();
   plan_cmd->add_option("--set", overrides, "override KEY.PATH=VALUE (repeatable)");
 
-  auto* schema_cmd = app.add_subcommand("schema", "print the scene file reference (Markdown table of every key)");
+  auto* schema_cmd =
+      app.add_subcommand("schema", "print the scene file reference (Markdown table of every key)");
 
   try {
     app.parse(argc, argv);

@@ -17,9 +17,9 @@
 #include <mutex>
 #include <optional>
 
-#include "auvlab/common/rng.h"
 #include <chrono>
 #include <cmath>
+#include "auvlab/common/rng.h"
 
 namespace auvlab::ompl_plugin {
 namespace ob = ompl::base;
@@ -62,14 +62,15 @@ Vec3 toVec(const ob::State* s) {
 /// second thread, and a collision world serves one thread at a time, hence the lock.
 class SphereChecker {
  public:
-  SphereChecker(const SceneAssets& assets, double radius) : world_(assets.makeCollisionWorld()), radius_(radius) {
+  SphereChecker(const SceneAssets& assets, double radius)
+      : world_(assets.makeCollisionWorld()), radius_(radius), top_z_(assets.scene().workspace.max.z()) {
     query_ = world_->addQuery(CollisionShape::sphere(radius));
     world_->update();
   }
   bool free(const Vec3& p) const {
     ++checks_;
     std::lock_guard<std::mutex> lock(mutex_);
-    return !world_->inCollision(query_, Iso3(Eigen::Translation3d(p)));
+    return !world_->inCollision(query_, Iso3(Eigen::Translation3d(p))) && !world_->underSeabed(p, top_z_);
   }
   bool freeMotion(const Vec3& a, const Vec3& b) const {
     ++checks_;
@@ -100,6 +101,7 @@ class SphereChecker {
   std::unique_ptr<CollisionWorld> world_;
   int query_ = -1;
   double radius_;
+  double top_z_;
   mutable std::atomic<long> checks_{0};
   mutable std::mutex mutex_;
 };
@@ -117,14 +119,16 @@ class MotionValidator final : public ob::MotionValidator {
     ok ? ++valid_ : ++invalid_;
     return ok;
   }
-  bool checkMotion(const ob::State* s1, const ob::State* s2, std::pair<ob::State*, double>& last_valid) const override {
+  bool checkMotion(const ob::State* s1, const ob::State* s2,
+                   std::pair<ob::State*, double>& last_valid) const override {
     if (checkMotion(s1, s2)) return true;
     // Walk the segment at the resolution to report the last valid point.
     const Vec3 a = toVec(s1), b = toVec(s2);
     const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / resolution_)));
     int k = 1;
     for (; k <= n; ++k)
-      if (!checker_.freeMotion(a + (b - a) * (static_cast<double>(k - 1) / n), a + (b - a) * (static_cast<double>(k) / n)))
+      if (!checker_.freeMotion(a + (b - a) * (static_cast<double>(k - 1) / n),
+                               a + (b - a) * (static_cast<double>(k) / n)))
         break;
     last_valid.second = static_cast<double>(k - 1) / n;
     if (last_valid.first) si_->getStateSpace()->interpolate(s1, s2, last_valid.second, last_valid.first);
@@ -205,7 +209,8 @@ PlanResult OmplPlanner::plan(const PlanningRequest& request) {
   og::SimpleSetup ss(space);
   ss.setStateValidityChecker([&checker](const ob::State* s) { return checker.free(toVec(s)); });
   auto si = ss.getSpaceInformation();
-  si->setMotionValidator(std::make_shared<MotionValidator>(si, checker, 0.25 * std::max(0.1, params_.margin_m)));
+  si->setMotionValidator(
+      std::make_shared<MotionValidator>(si, checker, 0.25 * std::max(0.1, params_.margin_m)));
 
   // Start or goal too close to an obstacle for the sphere (the vehicle is allowed within the margin,
   // a target may sit near a rock): plan from the nearest free point and connect to it.
@@ -215,7 +220,8 @@ PlanResult OmplPlanner::plan(const PlanningRequest& request) {
     if (checker.free(q)) return q;
     for (double r = 0.5; r <= 12.0; r += 0.5)
       for (int i = 0; i < 40; ++i) {
-        const Vec3 c = (q + r * Vec3(rng.normal(), rng.normal(), rng.normal()).normalized()).cwiseMax(lo).cwiseMin(hi);
+        const Vec3 c =
+            (q + r * Vec3(rng.normal(), rng.normal(), rng.normal()).normalized()).cwiseMax(lo).cwiseMin(hi);
         if (checker.free(c)) return c;
       }
     return std::nullopt;
@@ -272,16 +278,21 @@ PlanResult OmplPlanner::plan(const PlanningRequest& request) {
   }
   ss.setPlanner(planner);
   ss.setup();
+  // Optimizing planners report solutions through this callback long before solve() returns; it also
+  // stops them at the first solution when the request asks for that.
+  std::atomic<bool> found{false};
   ss.getProblemDefinition()->setIntermediateSolutionCallback(
       [&](const ob::Planner*, const std::vector<const ob::State*>&, const ob::Cost) {
         if (result.first_solution_time_s < 0)
           result.first_solution_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+        found = true;
       });
-
-  ob::PlannerTerminationCondition ptc = ob::timedPlannerTerminationCondition(request.time_budget_s);
-  ob::PlannerStatus status = request.stop_at_first_solution
-                                 ? ss.solve(ob::plannerOrTerminationCondition(ptc, ob::exactSolnPlannerTerminationCondition(ss.getProblemDefinition())))
-                                 : ss.solve(ptc);
+  const bool stop_first = request.stop_at_first_solution;
+  const ob::ProblemDefinitionPtr pdef = ss.getProblemDefinition();
+  ob::PlannerTerminationCondition ptc = ob::plannerOrTerminationCondition(
+      ob::timedPlannerTerminationCondition(request.time_budget_s),
+      ob::PlannerTerminationCondition([&] { return stop_first && (found || pdef->hasExactSolution()); }));
+  ob::PlannerStatus status = ss.solve(ptc);
   result.status = status.asString();
   if (status == ob::PlannerStatus::EXACT_SOLUTION) {
     if (result.first_solution_time_s < 0)
@@ -300,7 +311,8 @@ PlanResult OmplPlanner::plan(const PlanningRequest& request) {
     // Clearance of the hull-radius sphere along the planned part, sampled finer than the margin.
     std::vector<Vec3> planned;
     for (const ob::State* st : ss.getSolutionPath().getStates()) planned.push_back(toVec(st));
-    result.min_clearance_m = pathClearance(checker.world(), checker.query(), planned, 0.25) + params_.margin_m;
+    result.min_clearance_m =
+        pathClearance(checker.world(), checker.query(), planned, 0.25) + params_.margin_m;
   }
   return result;
 }

@@ -35,7 +35,7 @@ struct OmplPlannerParams {
   double clearance_cap_m = 10.0;  // clearance beyond this adds nothing to the objective
   double range_m = 0.0;           // RRT extension length; 0 lets OMPL choose
   double goal_bias = 0.05;
-  long samples_per_batch = 100;   // BIT*
+  long samples_per_batch = 100;  // BIT*
   bool simplify = true;
 };
 

@@ -19,8 +19,8 @@ AUVLAB_PLUGIN_LIBRARY(registrar) {
     const std::string alias = p.alias;
     registrar.addPlanner(alias, "1.5.2", p.description, ompl_plugin::declaredParams(alias),
                          [alias](const PlannerContext& ctx) -> std::unique_ptr<Planner> {
-                           return std::make_unique<ompl_plugin::OmplPlanner>(ctx.assets,
-                                                                             ompl_plugin::paramsFrom(alias, ctx.params));
+                           return std::make_unique<ompl_plugin::OmplPlanner>(
+                               ctx.assets, ompl_plugin::paramsFrom(alias, ctx.params));
                          });
   }
 }

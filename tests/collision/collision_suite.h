@@ -215,6 +215,21 @@ TEST_P(CollisionSuite, MovingObstaclesAndClonesAreIndependent) {
   EXPECT_TRUE(copy->inCollision(q, Iso3::Identity())) << "a clone keeps its own poses";
 }
 
+TEST_P(CollisionSuite, UnderSeabedTellsPointsBeneathTheTerrain) {
+  const TriangleMesh terrain = wavyTerrain();
+  auto w = GetParam().make();
+  w->addObject(CollisionShape::triangles(std::make_shared<TriangleMesh>(terrain)), Iso3::Identity(),
+               ObjectKind::Seabed, "seabed", false);
+  w->addObject(CollisionShape::box(Vec3(4, 4, 1)), makePose(Vec3(0, 0, 6), Mat3::Identity()),
+               ObjectKind::Obstacle, "roof", false);  // an obstacle overhead does not count
+  w->update();
+  for (double x : {-10.0, -3.0, 0.0, 4.5, 12.0}) {
+    const double surface = 2.0 * std::sin(x / 4.0) * std::cos(0.0);
+    EXPECT_TRUE(w->underSeabed(Vec3(x, 0, surface - 0.5), 20.0)) << x;
+    EXPECT_FALSE(w->underSeabed(Vec3(x, 0, surface + 0.5), 20.0)) << x;
+  }
+}
+
 TEST_P(CollisionSuite, SweptSphereCatchesTunnelling) {
   auto w = GetParam().make();
   w->addObject(CollisionShape::box(Vec3(0.2, 10, 10)), Iso3::Identity(), ObjectKind::Obstacle, "wall", false);

@@ -5,8 +5,8 @@
 namespace auvlab {
 
 HybridAction steerToward(const TrackingEnv& env, const Vec3& p_goal_W, double speed_fraction) {
-  return steerFrom(env.vehicle(), env.execution().speedSetpoint(), env.scene().auv, env.scene().episode.dt_s, p_goal_W,
-                   speed_fraction);
+  return steerFrom(env.vehicle(), env.execution().speedSetpoint(), env.scene().auv, env.scene().episode.dt_s,
+                   p_goal_W, speed_fraction);
 }
 
 HybridAction steerFrom(const VehicleState& x, double speed_setpoint, const AuvConfig& auv, double dt,

@@ -52,9 +52,11 @@ PlannerTrackingAgent::PlannerTrackingAgent(std::unique_ptr<Planner> planner, Pat
 
 std::vector<ParamDecl> PlannerTrackingAgent::declaredParams() {
   return {ParamDecl::real("lookahead_m", 6.0, 0.5, 100, "pure-pursuit lookahead along the path"),
-          ParamDecl::real("replan_distance_m", 8.0, 0.5, 1000, "replan when the target moved this far from the path end"),
+          ParamDecl::real("replan_distance_m", 8.0, 0.5, 1000,
+                          "replan when the target moved this far from the path end"),
           ParamDecl::real("plan_time_s", 0.1, 0.001, 60, "time budget of each plan"),
-          ParamDecl::integer("validity_check_interval", 5, 1, 1000, "steps between re-checks of the remaining path")};
+          ParamDecl::integer("validity_check_interval", 5, 1, 1000,
+                             "steps between re-checks of the remaining path")};
 }
 
 PathFollowerParams PlannerTrackingAgent::fromParams(const ParamSet& p) {

@@ -49,15 +49,18 @@ void SupervisedAgent::fillRecord(EpisodeRecord& record) const {
 }
 
 int SupervisedAgent::horizonSteps(const TrackingEnv& env) const {
-  return std::max(1, static_cast<int>(std::ceil(env.scene().supervisor.horizon_s / env.scene().episode.dt_s)));
+  return std::max(1,
+                  static_cast<int>(std::ceil(env.scene().supervisor.horizon_s / env.scene().episode.dt_s)));
 }
 
-int SupervisedAgent::predictedSafeSteps(const TrackingEnv& env, const HybridAction& action, Continuation then) {
+int SupervisedAgent::predictedSafeSteps(const TrackingEnv& env, const HybridAction& action,
+                                        Continuation then) {
   const SceneConfig& s = env.scene();
   const SupervisorConfig& sup = s.supervisor;
   const VehicleState& x0 = env.vehicle();
   const int steps = horizonSteps(env);
-  const double half_length = s.auv.shape.type == "capsule" ? 0.5 * s.auv.shape.length_m : 0.5 * s.auv.shape.size.norm();
+  const double half_length =
+      s.auv.shape.type == "capsule" ? 0.5 * s.auv.shape.length_m : 0.5 * s.auv.shape.size.norm();
   // Nothing within reach over the horizon: the prediction cannot fail (a conservative shortcut that
   // makes supervision nearly free in open water).
   const double reach = (s.auv.max_speed_mps + 1.0) * sup.horizon_s + half_length + sup.margin_m;
@@ -74,11 +77,12 @@ int SupervisedAgent::predictedSafeSteps(const TrackingEnv& env, const HybridActi
   pr.world->update();
   pr.dynamics.setState(x0);
   pr.execution = env.execution();
-  PathFollower escape = escape_;  // a copy: predicting must not advance the real follower
+  PathFollower escape = escape_;                    // a copy: predicting must not advance the real follower
   const Vec3 c_W = env.current().velocity(x0.p_W);  // the current, frozen over the horizon
   const auto current = [&](const Vec3&) { return c_W; };
   const double dt = s.episode.dt_s;
-  const Vec3 lo = s.workspace.min + Vec3::Constant(sup.margin_m), hi = s.workspace.max - Vec3::Constant(sup.margin_m);
+  const Vec3 lo = s.workspace.min + Vec3::Constant(sup.margin_m),
+             hi = s.workspace.max - Vec3::Constant(sup.margin_m);
   Vec3 previous = x0.p_W;
   for (int k = 0; k < steps; ++k) {
     const VehicleState& x = pr.dynamics.state();
@@ -87,7 +91,8 @@ int SupervisedAgent::predictedSafeSteps(const TrackingEnv& env, const HybridActi
       a = HybridAction{};  // hold
       if (then == Continuation::FollowEscape && !escape.empty())
         a = steerFrom(x, pr.execution.speedSetpoint(), s.auv, dt, escape.lookahead(x.p_W, 4.0), 0.5);
-      if (then == Continuation::Flee) a = steerFrom(x, pr.execution.speedSetpoint(), s.auv, dt, flee_goal_W_, 0.5);
+      if (then == Continuation::Flee)
+        a = steerFrom(x, pr.execution.speedSetpoint(), s.auv, dt, flee_goal_W_, 0.5);
     }
     const double u_r = (x.R_WB().transpose() * (x.v_W - c_W)).x();
     pr.dynamics.step(pr.execution.apply(a, u_r, pr.dynamics, dt), dt, current, Vec3::Zero());
@@ -117,7 +122,8 @@ HybridAction SupervisedAgent::act(const TrackingEnv& env) {
   const Vec3 p = x.p_W;
   const double dt = s.episode.dt_s;
   // Escape and rejoin: a plan toward the nearest target (or up, when none is left).
-  if (planner_ && (escape_.empty() || escape_.finished(p, 2.0) || escape_.blocked(env.collision(), p, s.auv.shape.radius_m))) {
+  if (planner_ && (escape_.empty() || escape_.finished(p, 2.0) ||
+                   escape_.blocked(env.collision(), p, s.auv.shape.radius_m))) {
     const int j = env.nearestTarget();
     PlanningRequest request;
     request.start_W = p;
@@ -153,9 +159,17 @@ HybridAction SupervisedAgent::act(const TrackingEnv& env) {
   if (!escape_.empty()) {
     PathFollower probe = escape_;
     candidates.push_back(
-        {steerFrom(x, env.execution().speedSetpoint(), s.auv, dt, probe.lookahead(p, 4.0), 0.5), Continuation::FollowEscape});
+        {steerFrom(x, env.execution().speedSetpoint(), s.auv, dt, probe.lookahead(p, 4.0), 0.5),
+         Continuation::FollowEscape});
   }
-  candidates.push_back({steerFrom(x, env.execution().speedSetpoint(), s.auv, dt, flee_goal_W_, 0.5), Continuation::Flee});
+  candidates.push_back(
+      {steerFrom(x, env.execution().speedSetpoint(), s.auv, dt, flee_goal_W_, 0.5), Continuation::Flee});
+  // Slow and drifting with the current, a turn alone does not get away: speed up first.
+  HybridAction accelerate;
+  accelerate.d = static_cast<int>(Maneuver::Accelerate);
+  accelerate.c[0] = 1.0;
+  if (!escape_.empty()) candidates.push_back({accelerate, Continuation::FollowEscape});
+  candidates.push_back({accelerate, Continuation::Flee});
   HybridAction brake;
   brake.d = static_cast<int>(Maneuver::Brake);
   brake.c[3] = 1.0;

@@ -70,7 +70,8 @@ bool TrackingEnv::hullInCollision(const Iso3& X_WB) const {
 }
 
 bool TrackingEnv::targetFree(const Vec3& p_W) const {
-  return !collision_->inCollision(SceneAssets::kTargetQuery, Iso3(Eigen::Translation3d(p_W)));
+  return !collision_->inCollision(SceneAssets::kTargetQuery, Iso3(Eigen::Translation3d(p_W))) &&
+         !collision_->underSeabed(p_W, scene().workspace.max.z());
 }
 
 int TrackingEnv::nearestTarget() const {
@@ -120,7 +121,7 @@ const std::vector<double>& TrackingEnv::reset(std::uint64_t seed) {
       for (int k = 0; k < 3; ++k) p0[k] = rng_.uniform(s.auv.start.region_min[k], s.auv.start.region_max[k]);
       yaw0 = rng_.uniform(-kPi, kPi);
       const Iso3 X = makePose(p0, rotationFromYawPitch(yaw0, pitch0));
-      if (!hullInCollision(X) &&
+      if (!hullInCollision(X) && !collision_->underSeabed(p0, s.workspace.max.z()) &&
           collision_->surroundings(SceneAssets::kHullQuery, hullPose(X), 2.0, 1).clearance() > 2.0)
         break;
     }

@@ -11,7 +11,8 @@ double pathLength(const std::vector<Vec3>& path) {
   return length;
 }
 
-double pathClearance(const CollisionWorld& world, int query, const std::vector<Vec3>& path, double resolution) {
+double pathClearance(const CollisionWorld& world, int query, const std::vector<Vec3>& path,
+                     double resolution) {
   double clearance = std::numeric_limits<double>::infinity();
   auto at = [&](const Vec3& p) {
     const Iso3 X{Eigen::Translation3d(p)};

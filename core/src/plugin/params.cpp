@@ -20,26 +20,33 @@ ParamDecl ParamDecl::real(std::string name, double def, double lo, double hi, st
   return {std::move(name), Type::Real, number(def), lo, hi, {}, std::move(doc)};
 }
 ParamDecl ParamDecl::integer(std::string name, long def, long lo, long hi, std::string doc) {
-  return {std::move(name), Type::Int, std::to_string(def), static_cast<double>(lo), static_cast<double>(hi), {}, std::move(doc)};
+  return {std::move(name),         Type::Int, std::to_string(def), static_cast<double>(lo),
+          static_cast<double>(hi), {},        std::move(doc)};
 }
 ParamDecl ParamDecl::flag(std::string name, bool def, std::string doc) {
   return {std::move(name), Type::Bool, def ? "true" : "false", 0, 1, {}, std::move(doc)};
 }
-ParamDecl ParamDecl::text(std::string name, std::string def, std::vector<std::string> choices, std::string doc) {
+ParamDecl ParamDecl::text(std::string name, std::string def, std::vector<std::string> choices,
+                          std::string doc) {
   return {std::move(name), Type::String, std::move(def), 0, 0, std::move(choices), std::move(doc)};
 }
 
 const char* ParamDecl::typeName() const {
   switch (type) {
-    case Type::Real: return "real";
-    case Type::Int: return "int";
-    case Type::Bool: return "bool";
-    case Type::String: return "string";
+    case Type::Real:
+      return "real";
+    case Type::Int:
+      return "int";
+    case Type::Bool:
+      return "bool";
+    case Type::String:
+      return "string";
   }
   return "?";
 }
 
-ParamSet::ParamSet(const std::vector<ParamDecl>& decls, const std::vector<ParamValue>& given, const std::string& owner) {
+ParamSet::ParamSet(const std::vector<ParamDecl>& decls, const std::vector<ParamValue>& given,
+                   const std::string& owner) {
   for (const auto& d : decls) values_[d.name] = d.default_value;
   for (const auto& g : given) {
     auto it = std::find_if(decls.begin(), decls.end(), [&](const ParamDecl& d) { return d.name == g.key; });
@@ -63,13 +70,16 @@ ParamSet::ParamSet(const std::vector<ParamDecl>& decls, const std::vector<ParamV
         bad("expected a number, got '" + value + "'");
       }
       if (used != value.size() || !std::isfinite(v)) bad("expected a number, got '" + value + "'");
-      if (d.type == ParamDecl::Type::Int && v != std::floor(v)) bad("expected an integer, got '" + value + "'");
-      if (v < d.min || v > d.max) bad("= " + value + " is out of range [" + number(d.min) + ", " + number(d.max) + "]");
+      if (d.type == ParamDecl::Type::Int && v != std::floor(v))
+        bad("expected an integer, got '" + value + "'");
+      if (v < d.min || v > d.max)
+        bad("= " + value + " is out of range [" + number(d.min) + ", " + number(d.max) + "]");
     } else if (d.type == ParamDecl::Type::Bool) {
       if (value == "1" || value == "yes" || value == "on") value = "true";
       if (value == "0" || value == "no" || value == "off") value = "false";
       if (value != "true" && value != "false") bad("expected true or false, got '" + value + "'");
-    } else if (!d.choices.empty() && std::find(d.choices.begin(), d.choices.end(), value) == d.choices.end()) {
+    } else if (!d.choices.empty() &&
+               std::find(d.choices.begin(), d.choices.end(), value) == d.choices.end()) {
       std::string list;
       for (const auto& c : d.choices) list += (list.empty() ? "" : ", ") + c;
       bad("'" + value + "' is not one of: " + list);
@@ -83,9 +93,17 @@ const std::string& ParamSet::raw(const std::string& name) const {
   if (it == values_.end()) throw std::logic_error("undeclared parameter '" + name + "'");
   return it->second;
 }
-double ParamSet::real(const std::string& name) const { return std::stod(raw(name)); }
-long ParamSet::integer(const std::string& name) const { return std::lround(std::stod(raw(name))); }
-bool ParamSet::flag(const std::string& name) const { return raw(name) == "true"; }
-const std::string& ParamSet::text(const std::string& name) const { return raw(name); }
+double ParamSet::real(const std::string& name) const {
+  return std::stod(raw(name));
+}
+long ParamSet::integer(const std::string& name) const {
+  return std::lround(std::stod(raw(name)));
+}
+bool ParamSet::flag(const std::string& name) const {
+  return raw(name) == "true";
+}
+const std::string& ParamSet::text(const std::string& name) const {
+  return raw(name);
+}
 
 }  // namespace auvlab

@@ -25,9 +25,12 @@ namespace fs = std::filesystem;
 
 const char* kindName(PluginKind kind) {
   switch (kind) {
-    case PluginKind::Agent: return "agent";
-    case PluginKind::Planner: return "planner";
-    case PluginKind::CollisionBackend: return "collision";
+    case PluginKind::Agent:
+      return "agent";
+    case PluginKind::Planner:
+      return "planner";
+    case PluginKind::CollisionBackend:
+      return "collision";
   }
   return "?";
 }
@@ -97,8 +100,8 @@ PluginRegistry::~PluginRegistry() = default;  // libraries stay loaded: objects 
 void PluginRegistry::add(PluginInfo info) {
   for (const auto& e : entries_)
     if (e->alias == info.alias && e->kind == info.kind) {
-      spdlog::warn("plugin alias '{}' ({}) from {} is already registered by {}; keeping the first", info.alias,
-                   kindName(info.kind), info.library, e->library);
+      spdlog::warn("plugin alias '{}' ({}) from {} is already registered by {}; keeping the first",
+                   info.alias, kindName(info.kind), info.library, e->library);
       return;
     }
   entries_.push_back(std::make_unique<PluginInfo>(std::move(info)));
@@ -174,8 +177,9 @@ const PluginInfo& PluginRegistry::require(const std::string& alias, PluginKind k
   for (const auto& e : entries_)
     if (e->kind == kind) known += (known.empty() ? "" : ", ") + e->alias;
   for (const auto& d : search_path_) dirs += "\n  " + d;
-  throw ConfigError("unknown " + std::string(kindName(kind)) + " '" + alias + "'; known: " +
-                    (known.empty() ? "(none)" : known) + "; plugin paths searched:" + (dirs.empty() ? " (none)" : dirs));
+  throw ConfigError("unknown " + std::string(kindName(kind)) + " '" + alias +
+                    "'; known: " + (known.empty() ? "(none)" : known) +
+                    "; plugin paths searched:" + (dirs.empty() ? " (none)" : dirs));
 }
 
 std::vector<const PluginInfo*> PluginRegistry::all() const {
@@ -212,18 +216,23 @@ std::unique_ptr<Agent> PluginRegistry::makeAgent(const AgentConfig& config,
     for (const auto& v : config.params)
       if (std::any_of(p.params.begin(), p.params.end(), [&](const ParamDecl& d) { return d.name == v.key; }))
         planner_values.push_back(v);
-    auto planner = p.make_planner(PlannerContext{assets, ParamSet(p.params, planner_values, "planner '" + p.alias + "'")});
-    agent = std::make_unique<PlannerTrackingAgent>(std::move(planner), PlannerTrackingAgent::fromParams(params));
+    auto planner = p.make_planner(
+        PlannerContext{assets, ParamSet(p.params, planner_values, "planner '" + p.alias + "'")});
+    agent =
+        std::make_unique<PlannerTrackingAgent>(std::move(planner), PlannerTrackingAgent::fromParams(params));
   }
   const SupervisorConfig& sup = assets->scene().supervisor;
-  if (sup.enabled) agent = std::make_unique<SupervisedAgent>(std::move(agent), makePlanner(sup.planner, {}, assets), assets);
+  if (sup.enabled)
+    agent = std::make_unique<SupervisedAgent>(std::move(agent), makePlanner(sup.planner, {}, assets), assets);
   return agent;
 }
 
-std::unique_ptr<Planner> PluginRegistry::makePlanner(const std::string& alias, const std::vector<ParamValue>& params,
+std::unique_ptr<Planner> PluginRegistry::makePlanner(const std::string& alias,
+                                                     const std::vector<ParamValue>& params,
                                                      std::shared_ptr<const SceneAssets> assets) const {
   const PluginInfo& p = require(alias, PluginKind::Planner);
-  return p.make_planner(PlannerContext{std::move(assets), ParamSet(p.params, params, "planner '" + alias + "'")});
+  return p.make_planner(
+      PlannerContext{std::move(assets), ParamSet(p.params, params, "planner '" + alias + "'")});
 }
 
 CollisionWorldFactory PluginRegistry::collisionFactory(const std::string& alias) const {

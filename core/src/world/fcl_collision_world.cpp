@@ -75,6 +75,23 @@ bool collideCallback(Object* a, Object* b, void* data) {
   return d->hit;  // stop at the first contact
 }
 
+struct SeabedHitData {
+  const Object* probe = nullptr;
+  const std::vector<ObjectKind>* kinds = nullptr;
+  bool hit = false;
+};
+
+bool seabedHitCallback(Object* a, Object* b, void* data) {
+  auto* d = static_cast<SeabedHitData*>(data);
+  const Object* other = (a == d->probe) ? b : a;
+  if ((*d->kinds)[static_cast<std::size_t>(userDataToId(other))] != ObjectKind::Seabed) return false;
+  fcl::CollisionRequestd request;
+  fcl::CollisionResultd result;
+  fcl::collide(a, b, request, result);
+  d->hit = result.isCollision();
+  return d->hit;
+}
+
 struct CandidateData {
   const Object* range_sphere = nullptr;
   std::vector<Object*> candidates;
@@ -189,6 +206,18 @@ class FclCollisionWorld final : public CollisionWorld {
     CollideData data{&swept, false};
     static_manager_->collide(&swept, &data, collideCallback);
     if (!data.hit) moving_manager_->collide(&swept, &data, collideCallback);
+    return data.hit;
+  }
+
+  bool underSeabed(const Vec3& p_W, double top_z) const override {
+    if (p_W.z() >= top_z) return false;
+    const double length = top_z - p_W.z();
+    Iso3 X = Iso3::Identity();
+    X.translation() = p_W + Vec3(0, 0, 0.5 * length);
+    Object probe(std::make_shared<fcl::Capsuled>(1e-3, length), X);
+    probe.computeAABB();
+    SeabedHitData data{&probe, &kinds_, false};
+    static_manager_->collide(&probe, &data, seabedHitCallback);
     return data.hit;
   }
 

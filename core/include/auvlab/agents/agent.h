@@ -52,5 +52,4 @@ class RandomAgent final : public Agent {
   Rng rng_;
 };
 
-
 }  // namespace auvlab

@@ -12,7 +12,7 @@
 namespace auvlab {
 
 struct PathFollowerParams {
-  double lookahead_m = 6.0;       // pursue the path point this far ahead of the closest point
+  double lookahead_m = 6.0;        // pursue the path point this far ahead of the closest point
   double replan_distance_m = 8.0;  // replan when the target is this far from the path's end
   double plan_time_s = 0.1;
   int validity_check_interval = 5;  // steps between re-checks of the remaining path

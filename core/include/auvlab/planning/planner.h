@@ -26,7 +26,7 @@ struct PlanningRequest {
 };
 
 struct PlanResult {
-  bool solved = false;   // an exact solution reaching the goal
+  bool solved = false;  // an exact solution reaching the goal
   std::vector<Vec3> path_W;
   double planning_time_s = 0.0;
   double first_solution_time_s = -1.0;  // -1: none found
@@ -55,6 +55,7 @@ struct PlannerContext {
 double pathLength(const std::vector<Vec3>& path);
 /// Smallest clearance of a sphere of `radius` along `path`, sampled every `resolution` metres, by FCL
 /// queries on `world` (query `query` must be that sphere). Used for stats and by the tests.
-double pathClearance(const CollisionWorld& world, int query, const std::vector<Vec3>& path, double resolution);
+double pathClearance(const CollisionWorld& world, int query, const std::vector<Vec3>& path,
+                     double resolution);
 
 }  // namespace auvlab

@@ -42,7 +42,8 @@ class ParamSet {
  public:
   ParamSet() = default;
   /// Checks `given` against `decls` (unknown names, types, ranges) and fills in defaults.
-  ParamSet(const std::vector<ParamDecl>& decls, const std::vector<ParamValue>& given, const std::string& owner);
+  ParamSet(const std::vector<ParamDecl>& decls, const std::vector<ParamValue>& given,
+           const std::string& owner);
 
   double real(const std::string& name) const;
   long integer(const std::string& name) const;

@@ -57,9 +57,11 @@ struct PluginInfo {
 class PluginRegistrar {
  public:
   explicit PluginRegistrar(std::string library) : library_(std::move(library)) {}
-  void addAgent(std::string alias, std::string version, std::string description, std::vector<ParamDecl> params,
+  void addAgent(std::string alias, std::string version, std::string description,
+                std::vector<ParamDecl> params,
                 std::function<std::unique_ptr<Agent>(const AgentContext&)> factory);
-  void addPlanner(std::string alias, std::string version, std::string description, std::vector<ParamDecl> params,
+  void addPlanner(std::string alias, std::string version, std::string description,
+                  std::vector<ParamDecl> params,
                   std::function<std::unique_ptr<Planner>(const PlannerContext&)> factory);
   void addCollisionBackend(std::string alias, std::string version, std::string description,
                            std::function<std::unique_ptr<CollisionWorld>()> factory);
@@ -93,7 +95,8 @@ class PluginRegistry {
   std::vector<const PluginInfo*> all() const;
 
   /// An agent by alias: a built-in or agent plugin, or a planner wrapped as a tracking agent.
-  std::unique_ptr<Agent> makeAgent(const AgentConfig& config, std::shared_ptr<const SceneAssets> assets) const;
+  std::unique_ptr<Agent> makeAgent(const AgentConfig& config,
+                                   std::shared_ptr<const SceneAssets> assets) const;
   /// The declared parameters of what makeAgent() would create.
   std::vector<ParamDecl> agentParams(const std::string& alias) const;
   std::unique_ptr<Planner> makePlanner(const std::string& alias, const std::vector<ParamValue>& params,
@@ -116,8 +119,12 @@ class PluginRegistry {
 
 /// Defines a plugin library's entry points: its ABI version and the function that registers its
 /// factories under aliases. Follow it with the body of that function.
-#define AUVLAB_PLUGIN_LIBRARY(registrar)                                                                   \
-  static void auvlabRegisterPlugins(::auvlab::PluginRegistrar& registrar);                                 \
-  AUVLAB_PLUGIN_EXPORT int auvlab_plugin_abi_version() { return ::auvlab::kPluginAbiVersion; }              \
-  AUVLAB_PLUGIN_EXPORT void auvlab_plugin_register(::auvlab::PluginRegistrar* r) { auvlabRegisterPlugins(*r); } \
+#define AUVLAB_PLUGIN_LIBRARY(registrar)                                           \
+  static void auvlabRegisterPlugins(::auvlab::PluginRegistrar& registrar);         \
+  AUVLAB_PLUGIN_EXPORT int auvlab_plugin_abi_version() {                           \
+    return ::auvlab::kPluginAbiVersion;                                            \
+  }                                                                                \
+  AUVLAB_PLUGIN_EXPORT void auvlab_plugin_register(::auvlab::PluginRegistrar* r) { \
+    auvlabRegisterPlugins(*r);                                                     \
+  }                                                                                \
   static void auvlabRegisterPlugins(::auvlab::PluginRegistrar& registrar)

@@ -20,8 +20,8 @@ namespace auvlab {
 struct RunOptions {
   std::string scene_file;
   std::vector<std::string> overrides;
-  std::string agent;             // empty: the scene's agent.name
-  std::string supervisor;        // non-empty: turn the supervisor on with this planner
+  std::string agent;       // empty: the scene's agent.name
+  std::string supervisor;  // non-empty: turn the supervisor on with this planner
   int episodes = 10;
   std::uint64_t seed = 1;
   std::string out_dir;

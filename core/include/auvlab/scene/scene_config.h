@@ -189,8 +189,8 @@ struct AgentConfig {
 struct SupervisorConfig {
   bool enabled = false;
   std::string planner = "rrtconnect";
-  double margin_m = 1.5;    // clearance the predicted hull must keep
-  double horizon_s = 4.0;   // prediction horizon (covers stopping from top speed)
+  double margin_m = 1.5;   // clearance the predicted hull must keep
+  double horizon_s = 4.0;  // prediction horizon (covers stopping from top speed)
   double plan_time_s = 0.05;
 };
 
@@ -469,16 +469,21 @@ void describe(V& v, AgentConfig& c) {
 
 template <class V>
 void describe(V& v, SupervisorConfig& c) {
-  v.field("enabled", c.enabled, {.doc = "on for deployment runs; --supervisor PLANNER turns it on for one run"});
+  v.field("enabled", c.enabled,
+          {.doc = "on for deployment runs; --supervisor PLANNER turns it on for one run"});
   v.field("planner", c.planner, {.doc = "planner alias for escape plans"});
-  v.field("margin_m", c.margin_m, {.min = 0, .max = 100, .unit = "m", .doc = "clearance the predicted hull must keep"});
-  v.field("horizon_s", c.horizon_s, {.min = 0, .max = 120, .unit = "s", .doc = "prediction horizon", .exclusive_min = true});
-  v.field("plan_time_s", c.plan_time_s, {.min = 0.001, .max = 60, .unit = "s", .doc = "time budget of an escape plan"});
+  v.field("margin_m", c.margin_m,
+          {.min = 0, .max = 100, .unit = "m", .doc = "clearance the predicted hull must keep"});
+  v.field("horizon_s", c.horizon_s,
+          {.min = 0, .max = 120, .unit = "s", .doc = "prediction horizon", .exclusive_min = true});
+  v.field("plan_time_s", c.plan_time_s,
+          {.min = 0.001, .max = 60, .unit = "s", .doc = "time budget of an escape plan"});
 }
 
 template <class V>
 void describe(V& v, CollisionConfig& c) {
-  v.field("backend", c.backend, {.doc = "collision backend: fcl (built in) or a plugin alias such as bullet"});
+  v.field("backend", c.backend,
+          {.doc = "collision backend: fcl (built in) or a plugin alias such as bullet"});
 }
 
 template <class V>

@@ -83,6 +83,9 @@ class CollisionWorld {
   /// True when a sphere of `radius` swept from a to b (a capsule) touches anything: the continuous check
   /// that catches a hull tunnelling through a thin obstacle or the seabed within one step.
   virtual bool sweptSphereInCollision(const Vec3& a_W, const Vec3& b_W, double radius) const = 0;
+  /// True when p_W lies beneath the seabed: the vertical segment from p_W up to top_z crosses a seabed
+  /// object. (Collision and mesh distances cannot tell: a point fully under a surface touches nothing.)
+  virtual bool underSeabed(const Vec3& p_W, double top_z) const = 0;
   /// The nearest object overall (no range limit).
   virtual Proximity nearest(int query, const Iso3& X_WQ) const = 0;
   /// The seabed and up to `max_obstacles` nearest obstacles within `range` metres.

@@ -1,0 +1,120 @@
+// OMPL planner plugins: every state and motion segment of every solution keeps the clearance margin
+// by an independent FCL query, and success rates over seeded runs on the shipped scenes (OMPL style).
+#include <gtest/gtest.h>
+
+#include "auvlab/common/rng.h"
+#include "auvlab/planning/planner.h"
+#include "auvlab/plugin/registry.h"
+#include "auvlab/scene/scene_loader.h"
+#include "test_support.h"
+
+using namespace auvlab;
+using namespace auvlab::test;
+
+namespace {
+struct Case {
+  std::string planner;
+  std::string scene;
+  double budget_s;  // time to the first solution allowed per run
+};
+
+std::shared_ptr<const SceneAssets> assets(const std::string& scene) {
+  static std::map<std::string, std::shared_ptr<const SceneAssets>> cache;
+  auto& a = cache[scene];
+  if (!a) a = SceneAssets::build(loadScene(sourcePath("scenes/" + scene + ".yaml")));
+  return a;
+}
+
+/// Free start and goal pairs far apart, drawn once per scene from a fixed seed.
+std::vector<std::pair<Vec3, Vec3>> queries(const SceneAssets& a, int n, double radius) {
+  auto world = a.makeCollisionWorld();
+  const int q = world->addQuery(CollisionShape::sphere(radius + 0.5));
+  world->update();
+  const WorkspaceConfig& ws = a.scene().workspace;
+  Rng rng(99);
+  auto sample = [&] {
+    for (;;) {
+      Vec3 p;
+      for (int k = 0; k < 3; ++k) p[k] = rng.uniform(ws.min[k] + 3, ws.max[k] - 3);
+      if (!world->inCollision(q, Iso3(Eigen::Translation3d(p))) && !world->underSeabed(p, ws.max.z()))
+        return p;
+    }
+  };
+  std::vector<std::pair<Vec3, Vec3>> out;
+  while (static_cast<int>(out.size()) < n) {
+    const Vec3 s = sample(), g = sample();
+    if ((s - g).norm() > 0.5 * (ws.max - ws.min).head<2>().norm()) out.emplace_back(s, g);
+  }
+  return out;
+}
+}  // namespace
+
+class PlannerSuite : public testing::TestWithParam<Case> {};
+
+TEST_P(PlannerSuite, SolutionsKeepTheMarginAndSucceedAtLeast95PercentOf50Runs) {
+  const Case& c = GetParam();
+  auto a = assets(c.scene);
+  PluginRegistry registry;
+  const double margin = 1.0;
+  auto planner = registry.makePlanner(c.planner, {{"margin_m", "1.0", {}}}, a);
+  const double half_length = 0.5 * a->scene().auv.shape.length_m;
+  // The independent check: a fresh FCL world and a sphere of the hull's half-length.
+  auto world = makeFclCollisionWorld();
+  if (a->seabed())
+    world->addObject(CollisionShape::triangles(a->seabed()), Iso3::Identity(), ObjectKind::Seabed, "seabed",
+                     false);
+  for (const auto& o : a->obstacles()) world->addObject(o.shape, o.X_WO, ObjectKind::Obstacle, o.name, false);
+  const int hull = world->addQuery(CollisionShape::sphere(half_length));
+  world->update();
+
+  const auto pairs = queries(*a, 50, planner->clearanceRadius());
+  int solved = 0;
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    PlanningRequest r;
+    r.start_W = pairs[i].first;
+    r.goal_W = pairs[i].second;
+    r.time_budget_s = c.budget_s;
+    r.seed = i + 1;
+    r.stop_at_first_solution = true;
+    const PlanResult result = planner->plan(r);
+    if (!result.solved) continue;
+    ++solved;
+    EXPECT_NEAR(result.path_W.front().x(), r.start_W.x(), 1e-9);
+    EXPECT_NEAR(result.path_W.back().x(), r.goal_W.x(), 1e-9);
+    // Every state and every segment, sampled at a quarter of the margin.
+    const double clearance = pathClearance(*world, hull, result.path_W, margin / 4);
+    EXPECT_GE(clearance, margin - margin / 4 - 1e-6) << c.planner << " run " << i;
+    EXPECT_NEAR(result.length_m, pathLength(result.path_W), 1e-9);
+    EXPECT_GT(result.validity_checks, 0);
+  }
+  EXPECT_GE(solved, 48) << c.planner << " on " << c.scene << ": " << solved << "/50 solved within "
+                        << c.budget_s << " s";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    ShippedScenes, PlannerSuite,
+    testing::Values(Case{"rrtconnect", "default", 0.5}, Case{"rrtconnect", "tracking_9d", 0.5},
+                    Case{"rrtstar", "tracking_9d", 1.5}, Case{"informed_rrtstar", "default", 1.5},
+                    Case{"bitstar", "default", 0.5}, Case{"prmstar", "tracking_9d", 0.5}),
+    [](const testing::TestParamInfo<Case>& param_info) {
+      return param_info.param.planner + "_" + param_info.param.scene;
+    });
+
+TEST(Planner, OptimizingPlannersImproveWithTime) {
+  auto a = assets("default");
+  PluginRegistry registry;
+  auto planner = registry.makePlanner("rrtstar", {}, a);
+  PlanningRequest r;
+  r.start_W = Vec3(-110, -110, -22);
+  r.goal_W = Vec3(100, 90, -20);
+  r.time_budget_s = 1.0;
+  r.stop_at_first_solution = true;
+  const PlanResult first = planner->plan(r);
+  r.stop_at_first_solution = false;
+  r.time_budget_s = 2.0;
+  const PlanResult longer = planner->plan(r);
+  ASSERT_TRUE(first.solved);
+  ASSERT_TRUE(longer.solved);
+  EXPECT_LE(longer.length_m, first.length_m + 1e-6);
+  EXPECT_GE(longer.length_m, (r.goal_W - r.start_W).norm() - 1e-6);  // never shorter than the straight line
+}

@@ -1,0 +1,133 @@
+// The plugin system: loading, swapping by name, declared parameters, and every failure's error.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "auvlab/agents/agent.h"
+#include "auvlab/plugin/registry.h"
+#include "auvlab/run/episode_runner.h"
+#include "auvlab/scene/scene_loader.h"
+#include "test_support.h"
+
+using namespace auvlab;
+using namespace auvlab::test;
+
+namespace {
+const std::string kTestPlugins = AUVLAB_TEST_PLUGIN_DIR;
+
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::pair<int, std::string> cli(const std::string& args) {
+  FILE* p = popen((binaryPath("bin/auvlab") + " " + args + " 2>&1").c_str(), "r");
+  std::string out;
+  char buf[512];
+  while (fgets(buf, sizeof buf, p)) out += buf;
+  return {WEXITSTATUS(pclose(p)), out};
+}
+}  // namespace
+
+TEST(Plugins, BuiltinsAndOmplPlannersAreListed) {
+  PluginRegistry registry;
+  registry.loadAll();
+  for (const char* alias : {"rrtconnect", "rrtstar", "prmstar", "bitstar", "informed_rrtstar"})
+    EXPECT_NE(registry.find(alias, PluginKind::Planner), nullptr) << alias;
+  EXPECT_EQ(registry.find("greedy", PluginKind::Agent)->library, "built-in");
+  EXPECT_NE(registry.find("fcl", PluginKind::CollisionBackend), nullptr);
+}
+
+TEST(Plugins, LoadsAnAgentPluginFromAPathAndChecksItsParameters) {
+  PluginRegistry registry({kTestPlugins});
+  registry.loadLibrary("libauvlab_plugin_test_agent_plugin.so");
+  const PluginInfo& info = registry.require("test_hold", PluginKind::Agent);
+  EXPECT_EQ(info.version, "0.1");
+  ASSERT_EQ(info.params.size(), 1u);
+  auto assets = SceneAssets::build(loadScene(sourcePath("scenes/small_open.yaml")));
+  AgentConfig config;
+  config.name = "test_hold";
+  config.params = {{"level", "0.7", {"x.yaml", 3, 5}}};
+  EXPECT_NE(registry.makeAgent(config, assets), nullptr);
+  config.params = {{"level", "3", {"x.yaml", 3, 5}}};
+  EXPECT_NE(errorOf([&] { registry.makeAgent(config, assets); }).find("x.yaml:3:5: parameter 'level'"),
+            std::string::npos);
+  config.params = {{"lvl", "0.1", {"x.yaml", 4, 5}}};
+  const std::string unknown = errorOf([&] { registry.makeAgent(config, assets); });
+  EXPECT_NE(unknown.find("x.yaml:4:5: unknown parameter 'lvl'"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("known: level"), std::string::npos) << unknown;
+}
+
+TEST(Plugins, EveryFailureNamesWhatWentWrong) {
+  PluginRegistry registry({kTestPlugins});
+  const std::string abi =
+      errorOf([&] { registry.loadLibrary(kTestPlugins + "/libauvlab_plugin_bad_abi.so"); });
+  EXPECT_NE(abi.find("ABI version 999"), std::string::npos) << abi;
+  const std::string sym =
+      errorOf([&] { registry.loadLibrary(kTestPlugins + "/libauvlab_plugin_no_symbols.so"); });
+  EXPECT_NE(sym.find("lacks the entry symbols"), std::string::npos) << sym;
+  const std::string missing = errorOf([&] { registry.loadLibrary("libauvlab_plugin_nowhere.so"); });
+  EXPECT_NE(missing.find("not found; searched:"), std::string::npos) << missing;
+  EXPECT_NE(missing.find(kTestPlugins), std::string::npos) << missing;
+  PluginRegistry plain;
+  const std::string alias = errorOf([&] { plain.require("dreamer", PluginKind::Agent); });
+  EXPECT_NE(alias.find("unknown agent 'dreamer'"), std::string::npos) << alias;
+  EXPECT_NE(alias.find("greedy"), std::string::npos) << alias;
+  EXPECT_NE(alias.find("plugin paths searched"), std::string::npos) << alias;
+}
+
+TEST(Plugins, CommandLineListsPluginsAsJsonAndRejectsBadOnesWithExitTwo) {
+  auto [code, out] = cli("plugins --json");
+  ASSERT_EQ(code, 0) << out;
+  const auto j = nlohmann::json::parse(out);
+  std::set<std::string> aliases;
+  for (const auto& p : j["plugins"]) {
+    aliases.insert(p["alias"]);
+    for (const char* key : {"alias", "kind", "library", "version", "params"})
+      EXPECT_TRUE(p.contains(key)) << key;
+  }
+  for (const char* a :
+       {"greedy", "random", "fcl", "rrtconnect", "rrtstar", "prmstar", "bitstar", "informed_rrtstar"})
+    EXPECT_TRUE(aliases.count(a)) << a;
+  std::tie(code, out) = cli("--plugin " + kTestPlugins + "/libauvlab_plugin_bad_abi.so plugins");
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(out.find("ABI version 999"), std::string::npos) << out;
+}
+
+TEST(Plugins, SameSceneRunsWithPlannersAndControllersSwappedByName) {
+  PluginRegistry registry;
+  auto assets = SceneAssets::build(loadScene(sourcePath("scenes/small_open.yaml")));
+  TrackingEnv env(assets);
+  std::map<std::string, EpisodeRecord> records;
+  for (const char* name : {"greedy", "random", "rrtconnect", "rrtstar"}) {
+    AgentConfig config;
+    config.name = name;
+    auto agent = registry.makeAgent(config, assets);
+    ASSERT_NE(agent, nullptr) << name;
+    records[name] = runEpisode(env, *agent, 5, 0);
+    EXPECT_GT(records[name].steps, 0) << name;
+  }
+  EXPECT_TRUE(records["rrtconnect"].success);
+  EXPECT_TRUE(records["rrtstar"].success);
+}
+
+TEST(Plugins, SceneAgentParametersComeFromTheFileWithLocations) {
+  const auto dir = tempDir("agent-params");
+  const std::string scene =
+      writeFile(dir / "s.yaml", "include: " + sourcePath("scenes/small_open.yaml") +
+                                    "\nagent:\n  name: rrtconnect\n  params: {margin_m: 99}\n");
+  auto [code, out] = cli("validate " + scene);
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(out.find(scene + ":4:22: parameter 'margin_m'"), std::string::npos) << out;
+  std::tie(code, out) = cli("validate " + scene + " --set agent.params.margin_m=2");
+  EXPECT_EQ(code, 0) << out;
+  std::tie(code, out) = cli("validate " + scene + " --set agent.params.bogus=2");
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(out.find("unknown parameter 'bogus'"), std::string::npos) << out;
+}
