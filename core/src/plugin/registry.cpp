@@ -35,44 +35,41 @@ const char* kindName(PluginKind kind) {
   return "?";
 }
 
+namespace {
+PluginInfo describePlugin(std::string alias, PluginKind kind, std::string version, std::string library,
+                          std::string description, std::vector<ParamDecl> params) {
+  PluginInfo info;
+  info.alias = std::move(alias);
+  info.kind = kind;
+  info.version = std::move(version);
+  info.library = std::move(library);
+  info.description = std::move(description);
+  info.params = std::move(params);
+  return info;
+}
+}  // namespace
+
 void PluginRegistrar::addAgent(std::string alias, std::string version, std::string description,
                                std::vector<ParamDecl> params,
                                std::function<std::unique_ptr<Agent>(const AgentContext&)> factory) {
-  PluginInfo info;
-  info.alias = std::move(alias);
-  info.kind = PluginKind::Agent;
-  info.version = std::move(version);
-  info.library = library_;
-  info.description = std::move(description);
-  info.params = std::move(params);
-  info.make_agent = std::move(factory);
-  entries_.push_back(std::move(info));
+  entries_.push_back(describePlugin(std::move(alias), PluginKind::Agent, std::move(version), library_,
+                                    std::move(description), std::move(params)));
+  entries_.back().make_agent = std::move(factory);
 }
 
 void PluginRegistrar::addPlanner(std::string alias, std::string version, std::string description,
                                  std::vector<ParamDecl> params,
                                  std::function<std::unique_ptr<Planner>(const PlannerContext&)> factory) {
-  PluginInfo info;
-  info.alias = std::move(alias);
-  info.kind = PluginKind::Planner;
-  info.version = std::move(version);
-  info.library = library_;
-  info.description = std::move(description);
-  info.params = std::move(params);
-  info.make_planner = std::move(factory);
-  entries_.push_back(std::move(info));
+  entries_.push_back(describePlugin(std::move(alias), PluginKind::Planner, std::move(version), library_,
+                                    std::move(description), std::move(params)));
+  entries_.back().make_planner = std::move(factory);
 }
 
 void PluginRegistrar::addCollisionBackend(std::string alias, std::string version, std::string description,
                                           std::function<std::unique_ptr<CollisionWorld>()> factory) {
-  PluginInfo info;
-  info.alias = std::move(alias);
-  info.kind = PluginKind::CollisionBackend;
-  info.version = std::move(version);
-  info.library = library_;
-  info.description = std::move(description);
-  info.make_collision = std::move(factory);
-  entries_.push_back(std::move(info));
+  entries_.push_back(describePlugin(std::move(alias), PluginKind::CollisionBackend, std::move(version),
+                                    library_, std::move(description), {}));
+  entries_.back().make_collision = std::move(factory);
 }
 
 PluginRegistry::PluginRegistry(std::vector<std::string> extra_paths) : search_path_(std::move(extra_paths)) {
