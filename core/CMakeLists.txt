@@ -22,6 +22,7 @@ add_library(auvlab_core SHARED
   src/agents/planner_agent.cpp
   src/agents/supervisor.cpp
   src/planning/planner.cpp
+  src/planning/planner_benchmark.cpp
   src/plugin/params.cpp
   src/plugin/registry.cpp
   src/run/episode_runner.cpp

@@ -10,6 +10,8 @@ PACKAGES=(
   libopenblas0-pthread
   # OMPL 1.5.2's CMake config names these boost libraries (see docs/dependencies.md).
   libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
+  # OMPL's ompl_benchmark_statistics reads `auvlab bench-planners` logs (the format test uses it).
+  ompl-demos
   # Report figures (issue 5) are drawn by matplotlib, called by `auvlab report`.
   python3-matplotlib python3-numpy
 )

@@ -24,6 +24,7 @@ auvlab_test(test_env unit unit/test_env.cpp)
 auvlab_test(test_cli unit unit/test_cli.cpp)
 add_dependencies(test_cli auvlab)
 auvlab_test(test_collision collision collision/test_collision.cpp LIBS fcl ccd auvlab::bullet)
+add_dependencies(test_collision auvlab_plugin_collision_bullet)
 auvlab_test(test_regression regression regression/test_regression.cpp)
 
 # Plugin libraries for the loader's tests (a good one, a wrong ABI, no entry symbols), kept out of the
@@ -39,6 +40,8 @@ auvlab_test(test_plugins unit plugins/test_plugins.cpp)
 target_compile_definitions(test_plugins PRIVATE AUVLAB_TEST_PLUGIN_DIR="${AUVLAB_TEST_PLUGIN_DIR}")
 add_dependencies(test_plugins auvlab_plugin_test_agent_plugin auvlab_plugin_bad_abi auvlab_plugin_no_symbols auvlab auvlab_plugin_ompl)
 auvlab_test(test_planners unit planning/test_planners.cpp)
-add_dependencies(test_planners auvlab_plugin_ompl)
+# Time-bounded planning: run alone so a concurrent test does not steal its budget.
+set_property(TARGET test_planners APPEND PROPERTY CTEST_DISCOVERED_TEST_PROPERTIES RUN_SERIAL TRUE)
+add_dependencies(test_planners auvlab_plugin_ompl auvlab)
 auvlab_test(test_supervisor unit planning/test_supervisor.cpp)
 add_dependencies(test_supervisor auvlab_plugin_ompl)

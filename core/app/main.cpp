@@ -12,6 +12,7 @@
 
 #include "auvlab/common/error.h"
 #include "auvlab/planning/planner.h"
+#include "auvlab/planning/planner_benchmark.h"
 #include "auvlab/plugin/registry.h"
 #include "auvlab/run/episode_runner.h"
 #include "auvlab/scene/scene_loader.h"
@@ -179,6 +180,24 @@ int main(int argc, char** argv) {
   plan_cmd->add_option("--out", plan_options.out, "output directory")->required();
   plan_cmd->add_option("--set", overrides, "override KEY.PATH=VALUE (repeatable)");
 
+  auto* bench_cmd =
+      app.add_subcommand("bench-planners", "benchmark planners on one query; write OMPL's log format");
+  std::string bench_scene, bench_planners = "rrtconnect,rrtstar,prmstar,bitstar,informed_rrtstar", bench_out;
+  std::string bench_start, bench_goal;
+  auvlab::PlannerBenchmarkOptions bench;
+  bench_cmd->add_option("scene", bench_scene, "scene file")->required();
+  bench_cmd->add_option("--planners", bench_planners, "comma-separated planner aliases")
+      ->capture_default_str();
+  bench_cmd->add_option("--runs", bench.runs, "runs per planner")->capture_default_str();
+  bench_cmd->add_option("--time", bench.time_s, "time budget per run (s)")->capture_default_str();
+  bench_cmd->add_option("--start", bench_start, "X,Y,Z (default: the AUV's start)");
+  bench_cmd->add_option("--goal", bench_goal, "X,Y,Z (default: the far corner of the target spawn box)");
+  bench_cmd->add_option("--seed", bench.seed, "seed of the first run")->capture_default_str();
+  bench_cmd->add_flag("--first-solution", bench.stop_at_first_solution,
+                      "stop each run at its first solution");
+  bench_cmd->add_option("--out", bench_out, "log file (FILE.log)")->required();
+  bench_cmd->add_option("--set", overrides, "override KEY.PATH=VALUE (repeatable)");
+
   auto* schema_cmd =
       app.add_subcommand("schema", "print the scene file reference (Markdown table of every key)");
 
@@ -201,6 +220,34 @@ int main(int argc, char** argv) {
     }
     if (*plugins_cmd) return listPlugins(registry, plugins_json);
     if (*plan_cmd) return plan(plan_options, overrides, registry);
+    if (*bench_cmd) {
+      const auvlab::SceneConfig scene = auvlab::loadScene(bench_scene, overrides);
+      auto assets = auvlab::SceneAssets::build(scene, registry.collisionFactory(scene.collision.backend));
+      std::stringstream list(bench_planners);
+      for (std::string p; std::getline(list, p, ',');)
+        if (!p.empty()) bench.planners.push_back(p);
+      for (const auto& p : bench.planners) registry.require(p, auvlab::PluginKind::Planner);
+      bench.start_W = bench_start.empty() ? scene.auv.start.position : parsePoint(bench_start, "--start");
+      bench.goal_W = bench_goal.empty()
+                         ? auvlab::Vec3(scene.targets.spawn_max.x(), scene.targets.spawn_max.y(),
+                                        0.5 * (scene.targets.spawn_min.z() + scene.targets.spawn_max.z()))
+                         : parsePoint(bench_goal, "--goal");
+      bench.experiment = scene.name;
+      const auto results = auvlab::benchmarkPlanners(registry, assets, bench, bench_out);
+      for (std::size_t i = 0; i < results.size(); ++i) {
+        int solved = 0;
+        double time = 0;
+        for (const auto& r : results[i]) {
+          solved += r.solved;
+          time += r.planning_time_s;
+        }
+        std::cout << bench.planners[i] << ": solved " << solved << "/" << results[i].size() << ", mean time "
+                  << time / static_cast<double>(results[i].size()) << " s\n";
+      }
+      std::cout << "wrote " << bench_out << " (read it with ompl_benchmark_statistics " << bench_out
+                << " -d FILE.db)\n";
+      return 0;
+    }
     if (*run_cmd) {
       run.overrides = overrides;
       run.trajectories = !no_trajectories;

@@ -282,7 +282,8 @@ PlanResult OmplPlanner::plan(const PlanningRequest& request) {
   // stops them at the first solution when the request asks for that.
   std::atomic<bool> found{false};
   ss.getProblemDefinition()->setIntermediateSolutionCallback(
-      [&](const ob::Planner*, const std::vector<const ob::State*>&, const ob::Cost) {
+      [&](const ob::Planner*, const std::vector<const ob::State*>&, const ob::Cost cost) {
+        result.solution_costs.push_back(cost.value());
         if (result.first_solution_time_s < 0)
           result.first_solution_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
         found = true;

@@ -2,6 +2,7 @@
 // agrees with the untiled mesh, and Bullet's contact agrees with FCL's collision on the same poses.
 #include <gtest/gtest.h>
 
+#include "auvlab/plugin/registry.h"
 #include "auvlab/scene/scene_loader.h"
 #include "auvlab/world/scene_assets.h"
 #include "auvlab/world/vehicle.h"
@@ -11,7 +12,17 @@
 using namespace auvlab;
 using namespace auvlab::test;
 
-INSTANTIATE_TEST_SUITE_P(Backends, CollisionSuite, testing::Values(Backend{"fcl", &makeFclCollisionWorld}),
+namespace {
+/// The bullet backend comes from its plugin, loaded by name as users load it.
+std::unique_ptr<CollisionWorld> makeBulletFromPlugin() {
+  static PluginRegistry registry;
+  return registry.collisionFactory("bullet")();
+}
+}  // namespace
+
+INSTANTIATE_TEST_SUITE_P(Backends, CollisionSuite,
+                         testing::Values(Backend{"fcl", &makeFclCollisionWorld},
+                                         Backend{"bullet", &makeBulletFromPlugin}),
                          backendName);
 
 TEST(SeabedTiles, TiledDistanceEqualsWholeMeshDistance) {

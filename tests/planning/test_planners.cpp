@@ -2,6 +2,8 @@
 // by an independent FCL query, and success rates over seeded runs on the shipped scenes (OMPL style).
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include "auvlab/common/rng.h"
 #include "auvlab/planning/planner.h"
 #include "auvlab/plugin/registry.h"
@@ -101,20 +103,42 @@ INSTANTIATE_TEST_SUITE_P(
     });
 
 TEST(Planner, OptimizingPlannersImproveWithTime) {
+  // Within one run, every solution an optimizing planner reports costs no more than the one before,
+  // and given time it finds several.
   auto a = assets("default");
   PluginRegistry registry;
-  auto planner = registry.makePlanner("rrtstar", {}, a);
-  PlanningRequest r;
-  r.start_W = Vec3(-110, -110, -22);
-  r.goal_W = Vec3(100, 90, -20);
-  r.time_budget_s = 1.0;
-  r.stop_at_first_solution = true;
-  const PlanResult first = planner->plan(r);
-  r.stop_at_first_solution = false;
-  r.time_budget_s = 2.0;
-  const PlanResult longer = planner->plan(r);
-  ASSERT_TRUE(first.solved);
-  ASSERT_TRUE(longer.solved);
-  EXPECT_LE(longer.length_m, first.length_m + 1e-6);
-  EXPECT_GE(longer.length_m, (r.goal_W - r.start_W).norm() - 1e-6);  // never shorter than the straight line
+  for (const char* name : {"rrtstar", "informed_rrtstar"}) {
+    auto planner = registry.makePlanner(name, {}, a);
+    PlanningRequest r;
+    r.start_W = Vec3(-110, -110, -22);
+    r.goal_W = Vec3(100, 90, -20);
+    r.time_budget_s = 2.0;
+    const PlanResult result = planner->plan(r);
+    ASSERT_TRUE(result.solved) << name;
+    ASSERT_GE(result.solution_costs.size(), 2u) << name;
+    for (std::size_t i = 1; i < result.solution_costs.size(); ++i)
+      EXPECT_LE(result.solution_costs[i], result.solution_costs[i - 1] + 1e-9) << name;
+    EXPECT_LT(result.solution_costs.back(), result.solution_costs.front()) << name;
+    EXPECT_GE(result.length_m, (r.goal_W - r.start_W).norm() - 1e-6);  // never shorter than the straight line
+  }
+}
+
+TEST(PlannerBenchmark, WritesALogThatOmplsOwnStatisticsToolReads) {
+  const auto dir = tempDir("bench-planners");
+  const std::string log = (dir / "planners.log").string(), db = (dir / "planners.db").string();
+  const std::string cmd = binaryPath("bin/auvlab") + " bench-planners " +
+                          sourcePath("scenes/tracking_9d.yaml") +
+                          " --planners rrtconnect,bitstar --runs 3 --time 0.2 --out " + log + " > /dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const std::string text = readFile(log);
+  EXPECT_NE(text.find("3 runs per planner"), std::string::npos);
+  EXPECT_NE(text.find("geometric_rrtconnect"), std::string::npos);
+  // OMPL's ompl_benchmark_statistics (package ompl-demos) turns the log into its SQLite database.
+  ASSERT_EQ(std::system(("ompl_benchmark_statistics " + log + " -d " + db + " > /dev/null").c_str()), 0);
+  const std::string count = dir / "count.txt";
+  ASSERT_EQ(std::system(("python3 -c \"import sqlite3; c = sqlite3.connect('" + db +
+                         "'); print(c.execute('select count(*) from runs').fetchone()[0])\" > " + count)
+                            .c_str()),
+            0);
+  EXPECT_EQ(std::stoi(readFile(count)), 6);
 }

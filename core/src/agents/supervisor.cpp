@@ -6,7 +6,10 @@ namespace auvlab {
 
 struct SupervisedAgent::Predictor {
   Predictor(const SceneAssets& assets)
-      : dynamics(assets.scene().auv, nullptr, assets.scene().episode.physics_dt_s),
+      // A coarser sub-step than the environment's (at most two per decision step) halves the cost of a
+      // prediction; the margin absorbs the difference.
+      : dynamics(assets.scene().auv, nullptr,
+                 std::max(assets.scene().episode.physics_dt_s, 0.5 * assets.scene().episode.dt_s)),
         execution(assets.scene().auv),
         world(assets.makeCollisionWorld()) {
     const SceneConfig& s = assets.scene();
@@ -173,6 +176,7 @@ HybridAction SupervisedAgent::act(const TrackingEnv& env) {
   HybridAction brake;
   brake.d = static_cast<int>(Maneuver::Brake);
   brake.c[3] = 1.0;
+  candidates.push_back({brake, Continuation::Flee});  // shed speed while turning away
   candidates.push_back({brake, Continuation::Hold});
   // The first candidate predicted safe over the whole horizon; otherwise the one safe the longest.
   const int horizon = horizonSteps(env);

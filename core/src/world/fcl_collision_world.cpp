@@ -17,6 +17,7 @@
 #include <stdexcept>
 
 #include "auvlab/world/collision_world.h"
+#include "auvlab/world/surroundings_search.h"
 
 namespace auvlab {
 namespace {
@@ -246,41 +247,16 @@ class FclCollisionWorld final : public CollisionWorld {
     static_manager_->collide(range_sphere_.get(), &data, candidateCallback);
     moving_manager_->collide(range_sphere_.get(), &data, candidateCallback);
 
-    // Branch and bound: visit candidates by the lower bound their boxes give, and stop computing exact
-    // distances once no remaining box can beat the worst result we still need.
-    std::vector<std::pair<double, Object*>> order;
-    order.reserve(data.candidates.size());
-    for (Object* o : data.candidates) order.emplace_back(qbox.distance(o->getAABB()), o);
-    std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) {
-      return a.first < b.first || (a.first == b.first && userDataToId(a.second) < userDataToId(b.second));
-    });
-
-    Surroundings out;
-    for (const auto& [bound, o] : order) {
-      if (bound > range) break;
-      const ObjectKind kind = kinds_[static_cast<std::size_t>(userDataToId(o))];
-      if (kind == ObjectKind::Seabed) {
-        const double limit = std::min(range, out.seabed.distance);
-        if (bound >= limit) continue;
-        Proximity p = exactDistance(q, o, kind, limit);
-        ++out.candidates_tested;
-        if (p.found() && p.distance < out.seabed.distance) out.seabed = p;
-      } else {
-        if (max_obstacles <= 0) continue;
-        const bool full = static_cast<int>(out.obstacles.size()) == max_obstacles;
-        const double limit = full ? std::min(range, out.obstacles.back().distance) : range;
-        if (bound >= limit) continue;
-        Proximity p = exactDistance(q, o, kind, limit);
-        ++out.candidates_tested;
-        if (!p.found() || p.distance > range) continue;
-        auto at =
-            std::upper_bound(out.obstacles.begin(), out.obstacles.end(), p,
-                             [](const Proximity& a, const Proximity& b) { return a.distance < b.distance; });
-        out.obstacles.insert(at, p);
-        if (static_cast<int>(out.obstacles.size()) > max_obstacles) out.obstacles.pop_back();
-      }
+    std::vector<SurroundingsCandidate> candidates;
+    candidates.reserve(data.candidates.size());
+    for (Object* o : data.candidates) {
+      const int id = userDataToId(o);
+      candidates.push_back({qbox.distance(o->getAABB()), id, kinds_[static_cast<std::size_t>(id)]});
     }
-    return out;
+    return searchSurroundings(std::move(candidates), range, max_obstacles, [&](int id, double limit) {
+      return exactDistance(q, entries_[static_cast<std::size_t>(id)].object.get(),
+                           kinds_[static_cast<std::size_t>(id)], limit);
+    });
   }
 
   std::unique_ptr<CollisionWorld> clone() const override {

@@ -34,6 +34,7 @@ struct PlanResult {
   double min_clearance_m = 0.0;  // of the hull sphere along the path (sampled finer than the margin)
   long validity_checks = 0;
   std::string status;
+  std::vector<double> solution_costs;  // objective cost of each improved solution, in order (optimizers)
 };
 
 class Planner {

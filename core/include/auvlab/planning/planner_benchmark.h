@@ -1,0 +1,32 @@
+#pragma once
+// Benchmarks planners on one query and writes OMPL's benchmark log format, so OMPL's own
+// ompl_benchmark_statistics (and Planner Arena) read it. Works for any Planner, OMPL or not.
+
+#include <string>
+#include <vector>
+
+#include "auvlab/planning/planner.h"
+
+namespace auvlab {
+
+class PluginRegistry;
+
+struct PlannerBenchmarkOptions {
+  std::vector<std::string> planners;
+  int runs = 10;
+  double time_s = 1.0;
+  Vec3 start_W = Vec3::Zero();
+  Vec3 goal_W = Vec3::Zero();
+  std::uint64_t seed = 1;
+  bool stop_at_first_solution = false;
+  std::string experiment = "auvlab";
+};
+
+/// Runs every planner `runs` times (seeds seed, seed+1, ...) and writes the log to `file`.
+/// Returns the results per planner, in the order given.
+std::vector<std::vector<PlanResult>> benchmarkPlanners(const PluginRegistry& registry,
+                                                       std::shared_ptr<const SceneAssets> assets,
+                                                       const PlannerBenchmarkOptions& options,
+                                                       const std::string& file);
+
+}  // namespace auvlab
