@@ -33,6 +33,7 @@ add_subdirectory(core)
 add_subdirectory(tools)
 add_subdirectory(plugins)
 add_subdirectory(planners)
+add_subdirectory(learners)
 
 if(AUVLAB_BUILD_TESTS)
   enable_testing()

@@ -37,6 +37,10 @@ if(ompl_FOUND AND NOT TARGET auvlab_ompl)
   target_link_libraries(auvlab_ompl INTERFACE ${OMPL_LIBRARIES})
 endif()
 
+# LibTorch: only learner plugins (learners/) and their tests link it. Found here so its imported
+# targets are visible to tests/ too.
+find_package(Torch QUIET)
+
 if(AUVLAB_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()

@@ -45,3 +45,9 @@ set_property(TARGET test_planners APPEND PROPERTY CTEST_DISCOVERED_TEST_PROPERTI
 add_dependencies(test_planners auvlab_plugin_ompl auvlab)
 auvlab_test(test_supervisor unit planning/test_supervisor.cpp)
 add_dependencies(test_supervisor auvlab_plugin_ompl)
+
+# Learner tests (LibTorch): only when the learners are built.
+if(TARGET auvlab_dhea_network)
+  auvlab_test(test_sum_tree unit learning/test_sum_tree.cpp LIBS auvlab_learning_common)
+  auvlab_test(test_dhea_network unit learning/test_dhea_network.cpp LIBS auvlab_dhea_network)
+endif()

@@ -1,0 +1,17 @@
+# Learner plugins (LibTorch). Only files here include <torch/torch.h>.
+if(NOT Torch_FOUND)
+  message(WARNING "LibTorch not found: learner plugins are not built")
+  return()
+endif()
+
+# Torch-free pieces shared by every learner (replay, sum tree).
+add_library(auvlab_learning_common STATIC common/sum_tree.cpp)
+target_include_directories(auvlab_learning_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
+set_target_properties(auvlab_learning_common PROPERTIES POSITION_INDEPENDENT_CODE ON)
+auvlab_warnings(auvlab_learning_common)
+
+# The DHEA-MECD networks as a static library, so the tests can use them directly.
+add_library(auvlab_dhea_network STATIC dhea_mecd/network.cpp)
+target_include_directories(auvlab_dhea_network PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/dhea_mecd)
+target_link_libraries(auvlab_dhea_network PUBLIC ${TORCH_LIBRARIES})
+set_target_properties(auvlab_dhea_network PROPERTIES POSITION_INDEPENDENT_CODE ON)

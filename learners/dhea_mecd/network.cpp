@@ -1,0 +1,198 @@
+#include "network.h"
+
+#include <cmath>
+
+namespace auvlab::dhea {
+namespace F = torch::nn::functional;
+
+ResidualEncoderImpl::ResidualEncoderImpl(int in, int width, int n_layers, bool use_gelu) : gelu(use_gelu) {
+  input = register_module("input", torch::nn::Linear(in, width));
+  layers = register_module("layers", torch::nn::ModuleList());
+  norms = register_module("norms", torch::nn::ModuleList());
+  for (int l = 0; l < n_layers; ++l) {
+    layers->push_back(torch::nn::Linear(width, width));
+    norms->push_back(torch::nn::LayerNorm(torch::nn::LayerNormOptions({width})));
+  }
+}
+
+torch::Tensor ResidualEncoderImpl::forward(const torch::Tensor& x) {
+  torch::Tensor h = input(x);
+  for (std::size_t l = 0; l < layers->size(); ++l) {
+    torch::Tensor pre = layers[l]->as<torch::nn::Linear>()->forward(h);
+    torch::Tensor act = gelu ? F::gelu(pre) : torch::relu(pre);
+    h = norms[l]->as<torch::nn::LayerNorm>()->forward(h + act);  // Eq. 12 / 14
+  }
+  return h;
+}
+
+MotionEncoderImpl::MotionEncoderImpl(int in, int width, int n_layers) {
+  linears = register_module("linears", torch::nn::ModuleList());
+  norms = register_module("norms", torch::nn::ModuleList());
+  for (int l = 0; l < n_layers; ++l) {
+    linears->push_back(torch::nn::Linear(l == 0 ? in : width, width));
+    norms->push_back(torch::nn::GroupNorm(torch::nn::GroupNormOptions(8, width)));
+  }
+}
+
+torch::Tensor MotionEncoderImpl::forward(torch::Tensor x) {
+  for (std::size_t l = 0; l < linears->size(); ++l) {
+    torch::Tensor pre = linears[l]->as<torch::nn::Linear>()->forward(x);
+    x = norms[l]->as<torch::nn::GroupNorm>()->forward(pre * torch::sigmoid(pre));  // Swish, Eq. 13
+  }
+  return x;
+}
+
+NoiseEncoderImpl::NoiseEncoderImpl(int in, int width, int n_layers) {
+  linears = register_module("linears", torch::nn::ModuleList());
+  norms = register_module("norms", torch::nn::ModuleList());
+  for (int l = 0; l < n_layers; ++l) {
+    linears->push_back(torch::nn::Linear(l == 0 ? in : width, width));
+    norms->push_back(torch::nn::BatchNorm1d(width));
+  }
+}
+
+torch::Tensor NoiseEncoderImpl::forward(torch::Tensor x) {
+  for (std::size_t l = 0; l < linears->size(); ++l)
+    x = norms[l]->as<torch::nn::BatchNorm1d>()->forward(
+        torch::relu(linears[l]->as<torch::nn::Linear>()->forward(x)));
+  return x;  // Eq. 15
+}
+
+EncoderImpl::EncoderImpl(const NetworkConfig& config) : c(config) {
+  if (c.flat_encoder) {
+    flat = register_module(
+        "flat",
+        torch::nn::Sequential(torch::nn::Linear(c.observationDim(), c.projection_width), torch::nn::ReLU(),
+                              torch::nn::Linear(c.projection_width, c.projection_width), torch::nn::ReLU(),
+                              torch::nn::Linear(c.projection_width, c.z_dim)));
+    return;
+  }
+  const int d = c.encoder_width;
+  space = register_module("space", ResidualEncoder(c.group_sizes[0], d, c.encoder_layers, true));
+  motion = register_module("motion", MotionEncoder(c.group_sizes[1], d, c.encoder_layers));
+  barrier = register_module("barrier", ResidualEncoder(c.group_sizes[2], d, c.encoder_layers, false));
+  noise = register_module("noise", NoiseEncoder(c.group_sizes[3], d, c.encoder_layers));
+  token_projections = register_module("tokens", torch::nn::ModuleList());
+  for (int i = 0; i < 4; ++i) token_projections->push_back(torch::nn::Linear(d, c.token_dim));
+  attention = register_module(
+      "attention", torch::nn::MultiheadAttention(torch::nn::MultiheadAttentionOptions(c.token_dim, c.heads)));
+  ffn1 = register_module("ffn1", torch::nn::Linear(c.token_dim, c.ffn_width));
+  ffn2 = register_module("ffn2", torch::nn::Linear(c.ffn_width, c.ffn_width));
+  ffn3 = register_module("ffn3", torch::nn::Linear(c.ffn_width, c.token_dim));
+  ffn_norm = register_module("ffn_norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({c.token_dim})));
+  ffn_dropout = register_module("ffn_dropout", torch::nn::Dropout(c.dropout));
+  proj1 = register_module("proj1", torch::nn::Linear(4 * c.token_dim, c.projection_width));
+  proj2 = register_module("proj2", torch::nn::Linear(c.projection_width, c.projection_width));
+  proj3 = register_module("proj3", torch::nn::Linear(c.projection_width, c.z_dim));
+  proj_norm1 =
+      register_module("proj_norm1", torch::nn::LayerNorm(torch::nn::LayerNormOptions({c.projection_width})));
+  proj_norm2 =
+      register_module("proj_norm2", torch::nn::LayerNorm(torch::nn::LayerNormOptions({c.projection_width})));
+  proj_dropout = register_module("proj_dropout", torch::nn::Dropout(c.dropout));
+}
+
+torch::Tensor EncoderImpl::tokens(const torch::Tensor& s) {
+  // Semantic decomposition (Sec. 5.1 Step 2): the environment orders s as [s_sp; s_mot; s_bar; s_noise].
+  const auto parts =
+      s.split_with_sizes({c.group_sizes[0], c.group_sizes[1], c.group_sizes[2], c.group_sizes[3]}, 1);
+  const torch::Tensor h[4] = {space(parts[0]), motion(parts[1]), barrier(parts[2]), noise(parts[3])};
+  std::vector<torch::Tensor> t;
+  for (int i = 0; i < 4; ++i)
+    t.push_back(token_projections[static_cast<std::size_t>(i)]->as<torch::nn::Linear>()->forward(h[i]));
+  return torch::stack(
+      t, 0);  // T = [t_s; t_m; t_b; t_n], sequence first (LibTorch's attention has no batch_first)
+}
+
+torch::Tensor EncoderImpl::forward(const torch::Tensor& s) {
+  if (c.flat_encoder) return flat->forward(s);
+  const torch::Tensor T = tokens(s);
+  const torch::Tensor M = std::get<0>(attention(T, T, T));  // Eq. 18-20
+  const torch::Tensor z1 = F::gelu(ffn1(M));                // Eq. 21
+  const torch::Tensor z2 = ffn_dropout(F::gelu(ffn2(z1)));
+  const torch::Tensor Z = ffn_norm(ffn3(z2)) + M;
+  const torch::Tensor zf = Z.permute({1, 0, 2}).reshape({s.size(0), 4 * c.token_dim});  // flatten per sample
+  const torch::Tensor h1 = proj_norm1(F::gelu(proj1(zf)));                              // Eq. 22
+  const torch::Tensor h2 = proj_norm2(proj_dropout(F::gelu(proj2(h1))));
+  return proj3(h2);  // Eq. 23
+}
+
+ActorImpl::ActorImpl(const NetworkConfig& c) : hidden(c.actor_hidden) {
+  gru = register_module("gru", torch::nn::GRUCell(c.z_dim, c.actor_hidden));
+  fc1 = register_module("fc1", torch::nn::Linear(c.actor_hidden, c.actor_hidden));
+  fc2 = register_module("fc2", torch::nn::Linear(c.actor_hidden, c.actor_hidden));
+  out = register_module("out", torch::nn::Linear(c.actor_hidden, c.action_params));
+}
+
+torch::Tensor ActorImpl::forward(const torch::Tensor& z) {
+  const torch::Tensor h = gru(z, torch::zeros({z.size(0), hidden}, z.options()));  // Eq. 24, zero state
+  return torch::tanh(out(torch::relu(fc2(torch::relu(fc1(h))))));                  // Eq. 25
+}
+
+namespace {
+torch::Tensor uniformInit(std::vector<int64_t> shape, double fan_in) {
+  const double bound = 1.0 / std::sqrt(fan_in);
+  return torch::empty(shape).uniform_(-bound, bound);
+}
+}  // namespace
+
+ExpertsImpl::ExpertsImpl(const NetworkConfig& config) : c(config) {
+  const int64_t N = c.experts, H = c.expert_hidden, D = c.discrete_actions, in = c.z_dim + c.action_params;
+  w_ih = register_parameter("w_ih", uniformInit({N, in, 3 * H}, static_cast<double>(H)));
+  b_ih = register_parameter("b_ih", uniformInit({N, 3 * H}, static_cast<double>(H)));
+  b_hh = register_parameter("b_hh", uniformInit({N, 3 * H}, static_cast<double>(H)));
+  w1 = register_parameter("w1", uniformInit({N, H, H}, static_cast<double>(H)));
+  b1 = register_parameter("b1", uniformInit({N, H}, static_cast<double>(H)));
+  w2 = register_parameter("w2", uniformInit({N, H, D}, static_cast<double>(H)));
+  b2 = register_parameter("b2", uniformInit({N, D}, static_cast<double>(H)));
+  p_scale = register_parameter("p_scale", torch::ones({N, c.z_dim}));
+  p_shift = register_parameter("p_shift", torch::zeros({N, c.z_dim}));
+  p_w = register_parameter("p_w", uniformInit({N, c.z_dim, D}, static_cast<double>(c.z_dim)));
+  bias = register_parameter("bias", torch::zeros({N, D}));
+  gate_w = register_parameter("gate_w", uniformInit({c.z_dim, c.key_dim}, static_cast<double>(c.z_dim)));
+  keys = register_parameter("keys", torch::randn({N, c.key_dim}));
+  gate_b = register_parameter("gate_b", torch::zeros({N}));
+}
+
+torch::Tensor ExpertsImpl::expertValues(const torch::Tensor& z, const torch::Tensor& action) {
+  const int64_t H = c.expert_hidden;
+  const torch::Tensor x = torch::cat({z, action}, 1).unsqueeze(0);  // [1, B, in]
+  // GRU_i with h_{t-1} = 0: gates from the input only (W_hh h = 0, its bias remains).
+  const torch::Tensor gi = torch::matmul(x, w_ih) + b_ih.unsqueeze(1);  // [N, B, 3H]
+  const torch::Tensor gh = b_hh.unsqueeze(1).expand_as(gi);
+  const auto gis = gi.split(H, 2), ghs = gh.split(H, 2);
+  const torch::Tensor r = torch::sigmoid(gis[0] + ghs[0]);
+  const torch::Tensor u = torch::sigmoid(gis[1] + ghs[1]);
+  const torch::Tensor n = torch::tanh(gis[2] + r * ghs[2]);
+  const torch::Tensor h = (1 - u) * n;  // + u * h_{t-1} = 0
+  const torch::Tensor mlp =
+      torch::matmul(torch::relu(torch::matmul(h, w1) + b1.unsqueeze(1)), w2) + b2.unsqueeze(1);
+  // P_i(z) = sum_j w_ij f_ij(z_j), f_ij(u) = tanh(a_ij u + b_ij) (Eq. 28's perception module).
+  const torch::Tensor f =
+      torch::tanh(z.unsqueeze(0) * p_scale.unsqueeze(1) + p_shift.unsqueeze(1));  // [N, B, z]
+  const torch::Tensor perception = torch::matmul(f, p_w);                         // [N, B, D]
+  return mlp + perception + bias.unsqueeze(1);                                    // Eq. 28
+}
+
+torch::Tensor ExpertsImpl::scores(const torch::Tensor& z) {
+  return torch::matmul(torch::matmul(z, gate_w), keys.t()) + gate_b;  // Eq. 26
+}
+
+torch::Tensor ExpertsImpl::weights(const torch::Tensor& z) {
+  const torch::Tensor g = scores(z);
+  const auto top = g.topk(c.top_k, 1);  // Omega_t
+  const torch::Tensor masked = torch::full_like(g, -std::numeric_limits<float>::infinity())
+                                   .scatter(1, std::get<1>(top), std::get<0>(top));
+  return torch::softmax(masked,
+                        1);  // Eq. 27: exactly zero outside Omega_t, so no gradient reaches those experts
+}
+
+torch::Tensor ExpertsImpl::forward(const torch::Tensor& z, const torch::Tensor& action,
+                                   torch::Tensor* alpha_out) {
+  const torch::Tensor alpha = weights(z);                             // [B, N]
+  const torch::Tensor q = expertValues(z, action);                    // [N, B, D]
+  const torch::Tensor q_final = (alpha.t().unsqueeze(2) * q).sum(0);  // Eq. 29
+  if (alpha_out) *alpha_out = alpha;
+  return q_final;
+}
+
+}  // namespace auvlab::dhea

@@ -1,0 +1,124 @@
+#pragma once
+// The DHEA-MECD networks (paper Sec. 5.1-5.2), in LibTorch. Equation numbers follow the paper's
+// numbered equations in order (Eq. 12 is the space encoder, ..., Eq. 29 is Q_final).
+//
+//   encoder  (Sec. 5.1): four encoders -> four tokens -> 6-head self-attention -> feed-forward block
+//                        -> flatten -> policy embedding z                      (Eq. 12-23)
+//   actor    (Step 2):   GRU(z) -> 2-layer ReLU MLP -> tanh -> c in (-1, 1)^4  (Eq. 24-25)
+//   experts  (Step 3-4): N experts, each GRU-MLP backbone + motion-stage-aware perception P_i,
+//                        giving Q_i(z, d, c) for every d; computed batched, all N at once (Eq. 28)
+//   gate:                g_i = z^T W_g k_i + b_i, Top-k, sparse softmax       (Eq. 26-27)
+//   Q_final = sum_{i in Omega} alpha_i Q_i                                     (Eq. 29)
+//
+// Choices where the paper is silent (docs/dhea-mecd.md): the first layer of each encoder projects the
+// sub-vector to the encoder width; GRUs start from a zero state at every step (the recurrent state is
+// not kept in replay: with h_{t-1} = 0 the GRU is a gated transform of its input, and every
+// transition is independent); P_i gives one value per discrete action (W_i^P tanh(a_i * z + b_i)).
+
+#include <torch/torch.h>
+
+#include <array>
+
+namespace auvlab::dhea {
+
+struct NetworkConfig {
+  std::array<int, 4> group_sizes{3, 2, 2, 2};  // |s_sp|, |s_mot|, |s_bar|, |s_noise| from the environment
+  int encoder_width = 64;                      // d (and m for the motion encoder)
+  int encoder_layers = 2;
+  int token_dim = 48;  // n, divisible by the 6 heads
+  int heads = 6;
+  int ffn_width = 96;
+  double dropout = 0.1;
+  int projection_width = 128;
+  int z_dim = 64;
+  int actor_hidden = 64;
+  int experts = 5;  // N
+  int top_k = 2;    // k
+  int expert_hidden = 64;
+  int key_dim = 16;
+  int discrete_actions = 5;   // |D|
+  int action_params = 4;      // |c|
+  bool flat_encoder = false;  // ablation: a plain MLP on the flat observation, no encoders or attention
+  int observationDim() const { return group_sizes[0] + group_sizes[1] + group_sizes[2] + group_sizes[3]; }
+};
+
+/// Residual feed-forward encoder, h = LayerNorm(h + act(W h + b)): space (GELU, Eq. 12) and barrier
+/// (ReLU, Eq. 14).
+struct ResidualEncoderImpl : torch::nn::Module {
+  ResidualEncoderImpl(int in, int width, int layers, bool gelu);
+  torch::Tensor forward(const torch::Tensor& x);
+  torch::nn::Linear input{nullptr};
+  torch::nn::ModuleList layers, norms;
+  bool gelu;
+};
+TORCH_MODULE(ResidualEncoder);
+
+/// Motion encoder, h = GroupNorm(Swish(W h + b)) (Eq. 13).
+struct MotionEncoderImpl : torch::nn::Module {
+  MotionEncoderImpl(int in, int width, int layers);
+  torch::Tensor forward(torch::Tensor x);
+  torch::nn::ModuleList linears, norms;
+};
+TORCH_MODULE(MotionEncoder);
+
+/// Noise encoder, h = BatchNorm(ReLU(W h + b)) (Eq. 15).
+struct NoiseEncoderImpl : torch::nn::Module {
+  NoiseEncoderImpl(int in, int width, int layers);
+  torch::Tensor forward(torch::Tensor x);
+  torch::nn::ModuleList linears, norms;
+};
+TORCH_MODULE(NoiseEncoder);
+
+/// The information extraction framework of Sec. 5.1 (or the flat ablation): observation -> z.
+struct EncoderImpl : torch::nn::Module {
+  explicit EncoderImpl(const NetworkConfig& c);
+  torch::Tensor forward(const torch::Tensor& s);
+  /// The token sequence T (Eq. 17), [4, batch, n], for tests.
+  torch::Tensor tokens(const torch::Tensor& s);
+  NetworkConfig c;
+  ResidualEncoder space{nullptr}, barrier{nullptr};
+  MotionEncoder motion{nullptr};
+  NoiseEncoder noise{nullptr};
+  torch::nn::ModuleList token_projections;                        // t_i = W_i h_i + b_i (Eq. 16)
+  torch::nn::MultiheadAttention attention{nullptr};               // Eq. 18-20
+  torch::nn::Linear ffn1{nullptr}, ffn2{nullptr}, ffn3{nullptr};  // Eq. 21
+  torch::nn::LayerNorm ffn_norm{nullptr};
+  torch::nn::Dropout ffn_dropout{nullptr}, proj_dropout{nullptr};
+  torch::nn::Linear proj1{nullptr}, proj2{nullptr}, proj3{nullptr};  // Eq. 22-23
+  torch::nn::LayerNorm proj_norm1{nullptr}, proj_norm2{nullptr};
+  torch::nn::Sequential flat{nullptr};
+};
+TORCH_MODULE(Encoder);
+
+/// The continuous action network (Eq. 24-25).
+struct ActorImpl : torch::nn::Module {
+  explicit ActorImpl(const NetworkConfig& c);
+  torch::Tensor forward(const torch::Tensor& z);
+  torch::nn::GRUCell gru{nullptr};
+  torch::nn::Linear fc1{nullptr}, fc2{nullptr}, out{nullptr};
+  int hidden;
+};
+TORCH_MODULE(Actor);
+
+/// Gating and experts: Q_i for all N experts in one batched pass, and Q_final (Eq. 26-29).
+struct ExpertsImpl : torch::nn::Module {
+  explicit ExpertsImpl(const NetworkConfig& c);
+  /// Q_i(z, d, c) for every expert and discrete action: [N, batch, |D|].
+  torch::Tensor expertValues(const torch::Tensor& z, const torch::Tensor& c);
+  /// Gate scores g (Eq. 26): [batch, N].
+  torch::Tensor scores(const torch::Tensor& z);
+  /// Sparse softmax weights alpha over the Top-k set (Eq. 27): [batch, N], zero outside Omega.
+  torch::Tensor weights(const torch::Tensor& z);
+  /// Q_final(z, d, c) for every d (Eq. 29): [batch, |D|]; `alpha_out` receives the weights.
+  torch::Tensor forward(const torch::Tensor& z, const torch::Tensor& c, torch::Tensor* alpha_out = nullptr);
+  NetworkConfig c;
+  // Batched GRU cell per expert (zero initial state): input weights [N, in, 3H], biases [N, 3H].
+  torch::Tensor w_ih, b_ih, b_hh;
+  torch::Tensor w1, b1, w2, b2;         // MLP_i: [N, H, H], [N, H], [N, H, |D|], [N, |D|]
+  torch::Tensor p_scale, p_shift, p_w;  // P_i: tanh(a_i * z + b_i) -> W_i^P [N, z, |D|]
+  torch::Tensor bias;                   // b_i^E [N, |D|]
+  torch::Tensor gate_w, keys, gate_b;   // W_g [z, key], k_i [N, key], b_i [N]
+};
+TORCH_MODULE(Experts);
+
+}  // namespace auvlab::dhea

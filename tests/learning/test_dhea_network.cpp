@@ -1,0 +1,112 @@
+// The DHEA-MECD networks (paper Sec. 5.1-5.2): shapes for every feature preset, 6 heads over 4 tokens,
+// Top-k gating, and the gradient masking of Eq. 34. LibTorch on CPU, no mocks.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include "auvlab/env/observation.h"
+#include "network.h"
+
+using namespace auvlab;
+using namespace auvlab::dhea;
+
+namespace {
+NetworkConfig configFor(int preset) {
+  const ObservationLayout layout = presetLayout(preset);
+  NetworkConfig c;
+  for (int g = 0; g < 4; ++g)
+    c.group_sizes[static_cast<std::size_t>(g)] = layout.size[static_cast<std::size_t>(g)];
+  return c;
+}
+}  // namespace
+
+class PresetShapes : public testing::TestWithParam<int> {};
+
+TEST_P(PresetShapes, EveryStageHasItsShape) {
+  torch::manual_seed(1);
+  const NetworkConfig c = configFor(GetParam());
+  Encoder encoder(c);
+  Actor actor(c);
+  Experts experts(c);
+  const int B = 7;
+  const torch::Tensor s = torch::rand({B, c.observationDim()});
+  const torch::Tensor T = encoder->tokens(s);
+  EXPECT_EQ(T.sizes(), (std::vector<int64_t>{4, B, c.token_dim}));  // 4 tokens
+  EXPECT_EQ(encoder->attention->options.num_heads(), 6);
+  const torch::Tensor z = encoder(s);
+  EXPECT_EQ(z.sizes(), (std::vector<int64_t>{B, c.z_dim}));
+  const torch::Tensor a = actor(z);
+  EXPECT_EQ(a.sizes(), (std::vector<int64_t>{B, 4}));
+  EXPECT_LT(a.abs().max().item<double>(), 1.0);  // tanh output in (-1, 1)
+  EXPECT_EQ(experts->expertValues(z, a).sizes(), (std::vector<int64_t>{c.experts, B, c.discrete_actions}));
+  torch::Tensor alpha;
+  EXPECT_EQ(experts(z, a, &alpha).sizes(), (std::vector<int64_t>{B, c.discrete_actions}));
+  EXPECT_EQ(alpha.sizes(), (std::vector<int64_t>{B, c.experts}));
+}
+
+INSTANTIATE_TEST_SUITE_P(Presets, PresetShapes, testing::Values(9, 18, 27, 36));
+
+TEST(Gating, ExactlyKExpertsCarryWeightAndWeightsSumToOne) {
+  torch::manual_seed(2);
+  for (int k : {1, 2, 3}) {
+    NetworkConfig c = configFor(36);
+    c.top_k = k;
+    Experts experts(c);
+    const torch::Tensor z = torch::randn({64, c.z_dim});
+    const torch::Tensor alpha = experts->weights(z);
+    EXPECT_TRUE(torch::equal((alpha > 0).sum(1), torch::full({64}, k, torch::kLong))) << "k " << k;
+    EXPECT_TRUE(torch::allclose(alpha.sum(1), torch::ones({64}), 1e-6, 1e-6));
+    // The selected experts are those with the k highest scores (Eq. 26).
+    const auto top = experts->scores(z).topk(k, 1);
+    EXPECT_TRUE(torch::all(alpha.gather(1, std::get<1>(top)) > 0).item<bool>());
+    // Q_final is the alpha-weighted sum of the expert values (Eq. 29).
+    const torch::Tensor a = torch::rand({64, 4}) * 2 - 1;
+    torch::Tensor w;
+    const torch::Tensor q = experts(z, a, &w);
+    const torch::Tensor manual = torch::einsum("bn,nbd->bd", {w, experts->expertValues(z, a)});
+    EXPECT_TRUE(torch::allclose(q, manual, 1e-5, 1e-5));
+  }
+}
+
+TEST(Gating, GradientsReachOnlyTheSelectedExperts) {
+  // Eq. 34: after a backward pass of the TD loss, an expert selected for no sample of the batch has
+  // exactly zero gradient in every parameter of its own.
+  torch::manual_seed(3);
+  NetworkConfig c = configFor(18);
+  c.experts = 6;
+  c.top_k = 2;
+  Experts experts(c);
+  // A batch of one sample: exactly two experts are selected.
+  const torch::Tensor z = torch::randn({1, c.z_dim});
+  const torch::Tensor a = torch::rand({1, 4});
+  const torch::Tensor q = experts(z, a).index({torch::indexing::Slice(), 2});
+  (q - 1.0).pow(2).mean().backward();
+  const torch::Tensor selected = experts->weights(z).squeeze(0) > 0;
+  ASSERT_EQ(selected.sum().item<int64_t>(), 2);
+  for (const auto* name :
+       {"w_ih", "b_ih", "b_hh", "w1", "b1", "w2", "b2", "p_scale", "p_shift", "p_w", "bias"}) {
+    const torch::Tensor grad = experts->named_parameters()[name].grad();
+    ASSERT_TRUE(grad.defined()) << name;
+    for (int i = 0; i < c.experts; ++i) {
+      const double norm = grad[i].abs().sum().item<double>();
+      if (selected[i].item<bool>())
+        EXPECT_GT(norm, 0.0) << name << " expert " << i;
+      else
+        EXPECT_EQ(norm, 0.0) << name << " expert " << i;
+    }
+  }
+  // Unselected experts' keys get no gradient either (the sparse softmax is over Omega only).
+  const torch::Tensor key_grad = experts->keys.grad();
+  for (int i = 0; i < c.experts; ++i) {
+    if (!selected[i].item<bool>()) {
+      EXPECT_EQ(key_grad[i].abs().sum().item<double>(), 0.0) << "key " << i;
+    }
+  }
+}
+
+TEST(Encoder, FlatAblationSkipsEncodersAndAttention) {
+  NetworkConfig c = configFor(36);
+  c.flat_encoder = true;
+  Encoder encoder(c);
+  EXPECT_EQ(encoder(torch::rand({3, 36})).sizes(), (std::vector<int64_t>{3, c.z_dim}));
+  for (const auto& p : encoder->named_parameters()) EXPECT_EQ(p.key().rfind("flat", 0), 0u) << p.key();
+}
