@@ -26,6 +26,7 @@ add_library(auvlab_core SHARED
   src/plugin/params.cpp
   src/plugin/registry.cpp
   src/run/episode_runner.cpp
+  src/run/trainer.cpp
 )
 add_library(auvlab::core ALIAS auvlab_core)
 target_include_directories(auvlab_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -5,8 +5,9 @@ if(NOT Torch_FOUND)
 endif()
 
 # Torch-free pieces shared by every learner (replay, sum tree).
-add_library(auvlab_learning_common STATIC common/sum_tree.cpp)
+add_library(auvlab_learning_common STATIC common/sum_tree.cpp common/replay_buffer.cpp)
 target_include_directories(auvlab_learning_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_link_libraries(auvlab_learning_common PUBLIC auvlab::core)
 set_target_properties(auvlab_learning_common PROPERTIES POSITION_INDEPENDENT_CODE ON)
 auvlab_warnings(auvlab_learning_common)
 
@@ -15,3 +16,10 @@ add_library(auvlab_dhea_network STATIC dhea_mecd/network.cpp)
 target_include_directories(auvlab_dhea_network PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/dhea_mecd)
 target_link_libraries(auvlab_dhea_network PUBLIC ${TORCH_LIBRARIES})
 set_target_properties(auvlab_dhea_network PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# The dhea_mecd learner plugin.
+add_library(auvlab_plugin_dhea_mecd MODULE dhea_mecd/dhea_mecd_learner.cpp)
+target_link_libraries(auvlab_plugin_dhea_mecd PRIVATE auvlab_dhea_network auvlab_learning_common auvlab::core
+                      nlohmann_json::nlohmann_json)
+set_target_properties(auvlab_plugin_dhea_mecd PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AUVLAB_PLUGIN_OUTPUT_DIR}
+                      CXX_VISIBILITY_PRESET hidden)

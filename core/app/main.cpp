@@ -15,6 +15,7 @@
 #include "auvlab/planning/planner_benchmark.h"
 #include "auvlab/plugin/registry.h"
 #include "auvlab/run/episode_runner.h"
+#include "auvlab/run/trainer.h"
 #include "auvlab/scene/scene_loader.h"
 
 namespace {
@@ -157,6 +158,8 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--out", run.out_dir, "run directory")->required();
   run_cmd->add_option("--set", overrides, "override KEY.PATH=VALUE (repeatable)");
   run_cmd->add_option("--supervisor", run.supervisor, "turn the fallback supervisor on with this planner");
+  run_cmd->add_option("--checkpoint", run.checkpoint,
+                      "evaluate a learner checkpoint (folder or checkpoints/)");
   run_cmd->add_flag("--resume", run.resume, "continue a run directory that holds fewer episodes");
   run_cmd->add_flag("--overwrite", run.overwrite, "replace the results in the run directory");
   bool no_trajectories = false;
@@ -179,6 +182,23 @@ int main(int argc, char** argv) {
   plan_cmd->add_option("--seed", plan_options.seed, "seed")->capture_default_str();
   plan_cmd->add_option("--out", plan_options.out, "output directory")->required();
   plan_cmd->add_option("--set", overrides, "override KEY.PATH=VALUE (repeatable)");
+
+  auto* train_cmd = app.add_subcommand("train", "train a learner agent; write episodes.csv and checkpoints");
+  auvlab::TrainOptions train;
+  train_cmd->add_option("scene", train.scene_file, "scene file")->required();
+  train_cmd->add_option("--agent", train.agent, "learner plugin alias (default: the scene's agent)");
+  train_cmd
+      ->add_option("--episodes", train.episodes,
+                   "episodes in all (with --resume: until the run holds this many)")
+      ->capture_default_str();
+  train_cmd->add_option("--seed", train.seed, "run seed")->capture_default_str();
+  train_cmd->add_option("--out", train.out_dir, "run directory")->required();
+  train_cmd->add_option("--checkpoint-every", train.checkpoint_every, "episodes between checkpoints")
+      ->capture_default_str();
+  train_cmd->add_flag("--resume", train.resume, "continue from the latest checkpoint");
+  train_cmd->add_option("--set", overrides, "override KEY.PATH=VALUE (repeatable)");
+  bool train_quiet = false;
+  train_cmd->add_flag("--quiet", train_quiet, "no progress lines");
 
   auto* bench_cmd =
       app.add_subcommand("bench-planners", "benchmark planners on one query; write OMPL's log format");
@@ -220,6 +240,15 @@ int main(int argc, char** argv) {
     }
     if (*plugins_cmd) return listPlugins(registry, plugins_json);
     if (*plan_cmd) return plan(plan_options, overrides, registry);
+    if (*train_cmd) {
+      train.overrides = overrides;
+      train.progress = !train_quiet;
+      const auvlab::TrainSummary s = auvlab::trainJob(train, registry);
+      std::cout << "episodes " << s.episodes << "  success_rate_last100 " << s.success_rate_last100
+                << "  env_steps_per_second " << s.env_steps_per_second << "  updates_per_second "
+                << s.updates_per_second << "\n";
+      return 0;
+    }
     if (*bench_cmd) {
       const auvlab::SceneConfig scene = auvlab::loadScene(bench_scene, overrides);
       auto assets = auvlab::SceneAssets::build(scene, registry.collisionFactory(scene.collision.backend));

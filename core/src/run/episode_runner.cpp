@@ -9,6 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "auvlab/agents/supervisor.h"
+#include "auvlab/learning/learner.h"
 #include "auvlab/scene/scene_loader.h"
 
 #ifndef AUVLAB_SOURCE_DIR
@@ -209,6 +211,19 @@ RunSummary runJob(const RunOptions& o, const PluginRegistry& registry) {
   const SceneConfig scene = jobScene(o);
   auto assets = SceneAssets::build(scene, registry.collisionFactory(scene.collision.backend));
   std::unique_ptr<Agent> agent = registry.makeAgent(scene.agent, assets);
+  if (!o.checkpoint.empty()) {
+    Agent* inner = agent.get();
+    if (auto* supervised = dynamic_cast<SupervisedAgent*>(inner)) inner = &supervised->inner();
+    auto* learner = dynamic_cast<Learner*>(inner);
+    if (!learner) throw ConfigError("--checkpoint: agent '" + scene.agent.name + "' is not a learner");
+    fs::path path(o.checkpoint);
+    if (fs::exists(path / "latest"))
+      path = path / readFile((path / "latest").string());  // a checkpoints folder
+    if (fs::exists(path / "learner")) path = path / "learner";
+    if (!fs::exists(path)) throw ConfigError(SourceLocation{o.checkpoint, 0, 0}, "checkpoint not found");
+    learner->load(path.string());
+    learner->setTraining(false);
+  }
   if (o.episodes < 1) throw ConfigError("--episodes must be at least 1");
   if (o.out_dir.empty()) throw ConfigError("--out DIR is required");
 
@@ -224,6 +239,7 @@ RunSummary runJob(const RunOptions& o, const PluginRegistry& registry) {
   YAML::Node overrides(YAML::NodeType::Sequence);
   for (const auto& s : o.overrides) overrides.push_back(s);
   run["overrides"] = overrides;
+  run["checkpoint"] = o.checkpoint;
   config["run"] = run;
   const std::string identity = emitYaml(config);
   config["run"]["episodes"] = o.episodes;

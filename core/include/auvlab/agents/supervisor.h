@@ -21,6 +21,7 @@ class SupervisedAgent final : public Agent {
                   std::shared_ptr<const SceneAssets> assets);
   ~SupervisedAgent() override;
   std::string name() const override { return inner_->name() + "+supervisor"; }
+  Agent& inner() { return *inner_; }
   void beginEpisode(const TrackingEnv& env, std::uint64_t seed) override;
   HybridAction act(const TrackingEnv& env) override;
   void fillRecord(EpisodeRecord& record) const override;

@@ -29,6 +29,7 @@ struct RunOptions {
   bool resume = false;     // continue a run directory that holds fewer episodes
   bool overwrite = false;  // replace a run directory's results
   bool progress = true;
+  std::string checkpoint;  // a learner checkpoint to evaluate greedily (epsilon 0, no noise)
 };
 
 /// The columns every episodes.csv starts with.

@@ -1,0 +1,35 @@
+#pragma once
+// The `auvlab train` job: episodes of a Learner with updates, a progress line, per-episode rows in
+// DIR/episodes.csv (the episode record plus the learner's statistics), and checkpoints in
+// DIR/checkpoints/ckpt-NNNNNN written to a temporary folder and renamed, with DIR/checkpoints/latest
+// naming the newest (written atomically), so a crash never leaves a broken latest checkpoint.
+// --resume continues from the latest checkpoint until the run holds --episodes episodes.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "auvlab/plugin/registry.h"
+
+namespace auvlab {
+
+struct TrainOptions {
+  std::string scene_file;
+  std::vector<std::string> overrides;
+  std::string agent;
+  int episodes = 100;
+  std::uint64_t seed = 1;
+  std::string out_dir;
+  int checkpoint_every = 10;  // episodes
+  bool resume = false;
+  bool progress = true;
+};
+
+struct TrainSummary {
+  int episodes = 0;
+  double success_rate_last100 = 0, env_steps_per_second = 0, updates_per_second = 0, wall_time_s = 0;
+};
+
+TrainSummary trainJob(const TrainOptions& options, const PluginRegistry& registry);
+
+}  // namespace auvlab

@@ -1,0 +1,179 @@
+#include "auvlab/run/trainer.h"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "auvlab/learning/learner.h"
+#include "auvlab/run/episode_runner.h"
+#include "auvlab/scene/scene_loader.h"
+
+namespace auvlab {
+namespace fs = std::filesystem;
+
+namespace {
+std::string readText(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+std::string checkpointName(int episodes) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "ckpt-%06d", episodes);
+  return buf;
+}
+}  // namespace
+
+TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
+  RunOptions as_run;
+  as_run.scene_file = o.scene_file;
+  as_run.overrides = o.overrides;
+  as_run.agent = o.agent;
+  const SceneConfig scene = jobScene(as_run);
+  if (o.episodes < 1) throw ConfigError("--episodes must be at least 1");
+  auto assets = SceneAssets::build(scene, registry.collisionFactory(scene.collision.backend));
+  std::unique_ptr<Agent> agent = registry.makeAgent(scene.agent, assets);
+  auto* learner = dynamic_cast<Learner*>(agent.get());
+  if (!learner) throw ConfigError("agent '" + scene.agent.name + "' is not a learner: it cannot be trained");
+
+  const fs::path dir(o.out_dir), ckpt_dir = dir / "checkpoints", csv = dir / "episodes.csv";
+  YAML::Node config(YAML::NodeType::Map);
+  config["scene"] = writeConfig(scene);
+  config["train"]["agent"] = scene.agent.name;
+  config["train"]["seed"] = o.seed;
+  const std::string identity = emitYaml(config);
+  config["train"]["episodes"] = o.episodes;
+  config["train"]["git_revision"] = gitRevision();
+
+  int done = 0;
+  std::vector<EpisodeRecord> records;
+  std::string header;
+  if (fs::exists(csv)) {
+    if (!o.resume)
+      throw ConfigError(SourceLocation{csv.string(), 0, 0},
+                        "the run directory already holds a training run; pass --resume");
+    if (readText(dir / ".train-identity.yaml") != identity)
+      throw ConfigError(SourceLocation{(dir / "config.yaml").string(), 0, 0},
+                        "--resume: scene, agent or seed differ from the run being resumed");
+    const std::string latest = readText(ckpt_dir / "latest");
+    if (!latest.empty()) {
+      learner->load((ckpt_dir / latest / "learner").string());
+      done = std::stoi(latest.substr(5));
+    }
+    // Keep the header and the rows the checkpoint covers; later rows are rerun identically.
+    std::stringstream ss(readText(csv));
+    std::string line, kept;
+    std::getline(ss, header);
+    kept = header + "\n";
+    for (int i = 0; i < done && std::getline(ss, line); ++i) kept += line + "\n";
+    writeFileAtomic(csv.string(), kept);
+    spdlog::info("resuming {} from checkpoint {} ({} episodes done)", dir.string(),
+                 latest.empty() ? "-" : latest, done);
+  } else {
+    fs::create_directories(ckpt_dir);
+  }
+  writeFileAtomic((dir / "config.yaml").string(), emitYaml(config));
+  writeFileAtomic((dir / ".train-identity.yaml").string(), identity);
+
+  TrackingEnv env(assets);
+  learner->setTraining(true);
+  std::ofstream rows(csv, std::ios::app);
+  std::vector<int> recent_success;
+  const auto start = std::chrono::steady_clock::now();
+  auto last_report = start;
+  long steps = 0, updates = 0;
+  std::vector<double> obs_before;
+  for (int i = done; i < o.episodes; ++i) {
+    const std::uint64_t s = episodeSeed(o.seed, i);
+    env.reset(s);
+    learner->beginEpisode(env, s);
+    while (!env.done()) {
+      obs_before = env.observation();
+      const HybridAction a = learner->act(env);
+      const StepResult r = env.step(a);
+      Transition t;
+      t.observation = &obs_before;
+      t.action = a;
+      t.reward = r.reward.total();
+      t.next_observation = r.observation;
+      t.truncated = r.termination == Termination::StepLimit;
+      t.terminal = r.done && !t.truncated;
+      learner->observe(t);
+      updates += learner->update();
+      ++steps;
+    }
+    EpisodeRecord rec = env.record();
+    rec.episode = i;
+    learner->fillRecord(rec);
+    const LearnerStats stats = learner->episodeStats();
+    learner->endEpisode(rec);
+    if (i == 0 || (header.empty() && i == done)) {
+      header = "";
+      for (const auto& c : episodeCsvColumns()) header += (header.empty() ? "" : ",") + c;
+      for (const auto& [k, v] : stats) header += "," + k;
+      if (done == 0) rows << header << "\n";
+    }
+    std::string row = episodeCsvRow(rec);
+    char buf[64];
+    for (const auto& [k, v] : stats) {
+      std::snprintf(buf, sizeof buf, ",%.6g", v);
+      row += buf;
+    }
+    rows << row << "\n";
+    rows.flush();
+    recent_success.push_back(rec.success);
+    if (recent_success.size() > 100) recent_success.erase(recent_success.begin());
+    if ((i + 1) % o.checkpoint_every == 0 || i + 1 == o.episodes) {
+      const std::string name = checkpointName(i + 1);
+      const fs::path tmp = ckpt_dir / (name + ".tmp");
+      fs::remove_all(tmp);
+      learner->save((tmp / "learner").string());
+      std::ofstream(tmp / "manifest.json") << nlohmann::json{{"format", "auvlab-checkpoint"},
+                                                             {"version", 1},
+                                                             {"episodes", i + 1},
+                                                             {"agent", scene.agent.name}}
+                                                  .dump(2)
+                                           << "\n";
+      fs::remove_all(ckpt_dir / name);
+      fs::rename(tmp, ckpt_dir / name);
+      writeFileAtomic((ckpt_dir / "latest").string(), name);
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (o.progress && (now - last_report > std::chrono::seconds(2) || i + 1 == o.episodes)) {
+      last_report = now;
+      const double elapsed = std::chrono::duration<double>(now - start).count();
+      double sr = 0;
+      for (int v : recent_success) sr += v;
+      sr /= static_cast<double>(recent_success.size());
+      const double eps_per_s = (i + 1 - done) / std::max(1e-9, elapsed);
+      spdlog::info(
+          "episode {}/{}  return {:.1f}  success(last 100) {:.0f}%  {:.0f} env steps/s  {:.1f} updates/s  "
+          "ETA {:.0f} s",
+          i + 1, o.episodes, rec.ret, 100 * sr, steps / std::max(1e-9, elapsed),
+          updates / std::max(1e-9, elapsed), (o.episodes - i - 1) / eps_per_s);
+    }
+  }
+  TrainSummary summary;
+  summary.episodes = o.episodes;
+  summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary.env_steps_per_second = steps / std::max(1e-9, summary.wall_time_s);
+  summary.updates_per_second = updates / std::max(1e-9, summary.wall_time_s);
+  for (int v : recent_success) summary.success_rate_last100 += v;
+  if (!recent_success.empty()) summary.success_rate_last100 /= static_cast<double>(recent_success.size());
+  nlohmann::json j = {{"episodes", summary.episodes},
+                      {"agent", scene.agent.name},
+                      {"success_rate_last100", summary.success_rate_last100},
+                      {"env_steps_per_second", summary.env_steps_per_second},
+                      {"updates_per_second", summary.updates_per_second},
+                      {"wall_time_s", summary.wall_time_s},
+                      {"git_revision", gitRevision()}};
+  writeFileAtomic((dir / "summary.json").string(), j.dump(2) + "\n");
+  return summary;
+}
+
+}  // namespace auvlab

@@ -1,0 +1,53 @@
+#pragma once
+// Prioritized experience replay (Schaul et al. 2016, proportional variant) for hybrid actions:
+// transitions (s, d, c, r, s', done) in flat float arrays, a sum tree over priorities^alpha,
+// stratified sampling, importance-sampling weights (N P(i))^-beta / max, beta annealed to 1, and new
+// transitions at the largest priority seen. The sampling generator is part of the saved state.
+//
+// Thread safety: one thread at a time.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "auvlab/common/rng.h"
+#include "sum_tree.h"
+
+namespace auvlab::learning {
+
+struct ReplayBatch {
+  std::vector<std::size_t> indices;
+  std::vector<float> obs, next_obs, action_params, reward, done, weights;
+  std::vector<int64_t> discrete;
+};
+
+class PrioritizedReplay {
+ public:
+  PrioritizedReplay(std::size_t capacity, int obs_dim, int action_params, double alpha, std::uint64_t seed);
+
+  void add(const std::vector<double>& obs, int d, const double* c, double reward,
+           const std::vector<double>& next_obs, bool done);
+  /// A stratified prioritized batch with IS weights for exponent beta.
+  ReplayBatch sample(std::size_t batch, double beta);
+  /// New priorities from absolute TD errors: (|delta| + eps)^alpha.
+  void updatePriorities(const std::vector<std::size_t>& indices, const std::vector<float>& td_errors);
+
+  std::size_t size() const { return size_; }
+  std::size_t capacity() const { return capacity_; }
+  const SumTree& tree() const { return tree_; }
+
+  void save(const std::string& file) const;
+  void load(const std::string& file);
+
+ private:
+  std::size_t capacity_;
+  int obs_dim_, params_;
+  double alpha_;
+  std::size_t next_ = 0, size_ = 0;
+  std::vector<float> obs_, next_obs_, params_data_, reward_, done_;
+  std::vector<int64_t> discrete_;
+  SumTree tree_;
+  Rng rng_;
+};
+
+}  // namespace auvlab::learning

@@ -1,0 +1,327 @@
+#include "dhea_mecd_learner.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "auvlab/plugin/registry.h"
+
+namespace auvlab::dhea {
+namespace fs = std::filesystem;
+
+std::vector<ParamDecl> declaredParams() {
+  return {
+      ParamDecl::integer("experts", 5, 1, 64, "N, number of experts (Table 1)"),
+      ParamDecl::integer("top_k", 2, 1, 64, "k, experts selected per step (Table 1)"),
+      ParamDecl::real("lr_experts", 1e-3, 1e-7, 1.0, "alpha, expert (and encoder) learning rate (Table 1)"),
+      ParamDecl::real("lr_actor", 1e-3, 1e-7, 1.0, "beta, continuous network learning rate (Table 1)"),
+      ParamDecl::real("gamma", 0.95, 0.0, 0.9999, "discount factor (Table 1)"),
+      ParamDecl::integer("target_update_interval", 200, 1, 1000000,
+                         "T_update, updates between hard target copies"),
+      ParamDecl::real("tau", 0.005, 0.0, 1.0, "soft target update rate"),
+      ParamDecl::text("target_update", "both", {"soft", "hard", "both"},
+                      "how targets follow the online networks"),
+      ParamDecl::integer("batch_size", 64, 1, 4096, "B_batch (Table 1)"),
+      ParamDecl::integer("buffer_size", 200000, 100, 10000000, "M, replay capacity (Table 1)"),
+      ParamDecl::real("grad_clip", 1.0, 0.0, 1000.0, "gradient-norm clipping (Table 1)"),
+      ParamDecl::real("epsilon_start", 1.0, 0.0, 1.0, "epsilon_0 (Table 1)"),
+      ParamDecl::real("epsilon_decay", 0.0002, 0.0, 1.0, "lambda_epsilon per environment step (Table 1)"),
+      ParamDecl::real("epsilon_min", 0.05, 0.0, 1.0, "floor of epsilon"),
+      ParamDecl::real("action_noise", 0.1, 0.0, 2.0, "std of the Gaussian exploration noise on c"),
+      ParamDecl::integer("warmup_steps", 1000, 1, 10000000, "transitions collected before the first update"),
+      ParamDecl::integer("update_every", 1, 1, 1000, "environment steps per gradient update"),
+      ParamDecl::real("per_alpha", 0.6, 0.0, 1.0, "prioritization exponent"),
+      ParamDecl::real("per_beta", 0.4, 0.0, 1.0, "initial importance-sampling exponent, annealed to 1"),
+      ParamDecl::integer("per_beta_steps", 100000, 1, 100000000, "updates over which beta reaches 1"),
+      ParamDecl::text("encoder", "dhea", {"dhea", "flat"}, "ablation: dhea (Sec. 5.1) or a flat MLP"),
+      ParamDecl::text("decision", "mecd", {"mecd", "single"}, "ablation: mecd (Sec. 5.2) or one expert"),
+      ParamDecl::integer("encoder_width", 64, 8, 4096, "d, encoder width"),
+      ParamDecl::integer("token_dim", 48, 6, 4096, "n, token width (divisible by the 6 heads)"),
+      ParamDecl::integer("z_dim", 64, 4, 4096, "policy embedding width"),
+      ParamDecl::integer("expert_hidden", 64, 4, 4096, "expert GRU-MLP width"),
+      ParamDecl::real("dropout", 0.1, 0.0, 0.9, "dropout in the feed-forward and projection blocks"),
+      ParamDecl::integer("threads", 1, 1, 64, "torch CPU threads"),
+      ParamDecl::integer("seed", 1, 0, 2000000000, "network initialization and sampling seed"),
+  };
+}
+
+namespace {
+torch::Tensor tensorOf(const std::vector<float>& v, int64_t rows, int64_t cols) {
+  return torch::from_blob(const_cast<float*>(v.data()), {rows, cols}, torch::kFloat32).clone();
+}
+void copyParameters(torch::nn::Module& to, const torch::nn::Module& from) {
+  torch::NoGradGuard guard;
+  auto dst = to.named_parameters(), src = from.named_parameters();
+  for (auto& p : dst) p.value().copy_(src[p.key()]);
+  auto dst_b = to.named_buffers(), src_b = from.named_buffers();
+  for (auto& b : dst_b) b.value().copy_(src_b[b.key()]);
+}
+void softUpdate(torch::nn::Module& to, const torch::nn::Module& from, double tau) {
+  torch::NoGradGuard guard;
+  auto dst = to.named_parameters(), src = from.named_parameters();
+  for (auto& p : dst) p.value().mul_(1.0 - tau).add_(src[p.key()], tau);
+  auto dst_b = to.named_buffers(), src_b = from.named_buffers();
+  for (auto& b : dst_b)
+    if (b.value().is_floating_point()) b.value().copy_(src_b[b.key()]);
+}
+std::vector<torch::Tensor> concat(std::vector<torch::Tensor> a, const std::vector<torch::Tensor>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+}  // namespace
+
+DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet& p) : params_(p) {
+  for (int g = 0; g < 4; ++g)
+    net_.group_sizes[static_cast<std::size_t>(g)] = layout.size[static_cast<std::size_t>(g)];
+  const bool single = p.text("decision") == "single";  // ablation: one expert, no gating
+  net_.experts = single ? 1 : static_cast<int>(p.integer("experts"));
+  net_.top_k = single ? 1 : static_cast<int>(std::min(p.integer("top_k"), p.integer("experts")));
+  net_.flat_encoder = p.text("encoder") == "flat";
+  net_.encoder_width = static_cast<int>(p.integer("encoder_width"));
+  net_.token_dim = static_cast<int>(p.integer("token_dim"));
+  net_.z_dim = static_cast<int>(p.integer("z_dim"));
+  net_.expert_hidden = static_cast<int>(p.integer("expert_hidden"));
+  net_.dropout = p.real("dropout");
+  if (net_.token_dim % net_.heads != 0)
+    throw ConfigError("dhea_mecd: token_dim " + std::to_string(net_.token_dim) +
+                      " must be divisible by 6 heads");
+  torch::set_num_threads(static_cast<int>(p.integer("threads")));
+  torch::manual_seed(static_cast<std::uint64_t>(p.integer("seed")));
+  encoder_ = Encoder(net_);
+  actor_ = Actor(net_);
+  experts_ = Experts(net_);
+  target_encoder_ = Encoder(net_);
+  target_actor_ = Actor(net_);
+  target_experts_ = Experts(net_);
+  hardUpdateTargets();
+  target_encoder_->eval();
+  target_actor_->eval();
+  target_experts_->eval();
+  critic_opt_ = std::make_unique<torch::optim::Adam>(concat(encoder_->parameters(), experts_->parameters()),
+                                                     torch::optim::AdamOptions(p.real("lr_experts")));
+  actor_opt_ = std::make_unique<torch::optim::Adam>(actor_->parameters(),
+                                                    torch::optim::AdamOptions(p.real("lr_actor")));
+  replay_ = std::make_unique<learning::PrioritizedReplay>(
+      static_cast<std::size_t>(p.integer("buffer_size")), layout.dim(), kActionParams, p.real("per_alpha"),
+      Rng::derive(static_cast<std::uint64_t>(p.integer("seed")), "replay"));
+  rng_.reseed(Rng::derive(static_cast<std::uint64_t>(p.integer("seed")), "explore"));
+  expert_counts_.assign(static_cast<std::size_t>(net_.experts), 0);
+}
+
+void DheaMecdLearner::hardUpdateTargets() {
+  copyParameters(*target_encoder_, *encoder_);
+  copyParameters(*target_actor_, *actor_);
+  copyParameters(*target_experts_, *experts_);
+}
+
+void DheaMecdLearner::softUpdateTargets(double tau) {
+  softUpdate(*target_encoder_, *encoder_, tau);
+  softUpdate(*target_actor_, *actor_, tau);
+  softUpdate(*target_experts_, *experts_, tau);
+}
+
+double DheaMecdLearner::epsilon() const {
+  const double e0 = params_.real("epsilon_start"), emin = std::min(params_.real("epsilon_min"), e0);
+  return emin + (e0 - emin) * std::exp(-params_.real("epsilon_decay") * static_cast<double>(env_steps_));
+}
+
+void DheaMecdLearner::beginEpisode(const TrackingEnv&, std::uint64_t) {
+  sum_q_loss_ = sum_actor_loss_ = sum_q_ = sum_entropy_ = 0;
+  episode_updates_ = episode_acts_ = 0;
+  std::fill(expert_counts_.begin(), expert_counts_.end(), 0);
+}
+
+HybridAction DheaMecdLearner::greedy(const std::vector<double>& obs, torch::Tensor* alpha_out) {
+  torch::NoGradGuard guard;
+  encoder_->eval();
+  actor_->eval();
+  experts_->eval();
+  std::vector<float> f(obs.begin(), obs.end());
+  const torch::Tensor s = torch::from_blob(f.data(), {1, static_cast<int64_t>(f.size())}, torch::kFloat32);
+  const torch::Tensor z = encoder_(s);
+  const torch::Tensor c = actor_(z);  // Eq. 25
+  torch::Tensor alpha;
+  const torch::Tensor q = experts_(z, c, &alpha);  // Eq. 29
+  HybridAction a;
+  a.d = static_cast<int>(q.argmax(1).item<int64_t>());  // Eq. 30
+  const auto acc = c.accessor<float, 2>();
+  for (int k = 0; k < kActionParams; ++k) a.c[static_cast<std::size_t>(k)] = acc[0][k];
+  if (alpha_out) *alpha_out = alpha;
+  return a;
+}
+
+HybridAction DheaMecdLearner::act(const TrackingEnv& env) {
+  torch::Tensor alpha;
+  HybridAction a = greedy(env.observation(), &alpha);
+  ++episode_acts_;
+  const auto w = alpha.accessor<float, 2>();
+  double entropy = 0;
+  for (int i = 0; i < net_.experts; ++i) {
+    if (w[0][i] > 0) {
+      ++expert_counts_[static_cast<std::size_t>(i)];
+      entropy -= w[0][i] * std::log(w[0][i]);
+    }
+  }
+  sum_entropy_ += entropy;
+  if (!training_) return a;
+  for (auto& c : a.c) c = std::clamp(c + params_.real("action_noise") * rng_.normal(), -1.0, 1.0);
+  if (rng_.uniform() < epsilon()) a.d = static_cast<int>(rng_.below(kManeuvers));
+  return a;
+}
+
+void DheaMecdLearner::observe(const Transition& t) {
+  if (!training_) return;
+  // A step-limit end is not terminal: the target still bootstraps from s'.
+  replay_->add(*t.observation, t.action.d, t.action.c.data(), t.reward, *t.next_observation, t.terminal);
+  ++env_steps_;
+}
+
+int DheaMecdLearner::update() {
+  if (!training_ || static_cast<long>(replay_->size()) < params_.integer("warmup_steps") ||
+      env_steps_ % params_.integer("update_every") != 0)
+    return 0;
+  const int64_t B = params_.integer("batch_size");
+  const int64_t S = net_.observationDim();
+  const double beta = std::min(
+      1.0, params_.real("per_beta") + (1.0 - params_.real("per_beta")) * static_cast<double>(updates_) /
+                                          static_cast<double>(params_.integer("per_beta_steps")));
+  const learning::ReplayBatch b = replay_->sample(static_cast<std::size_t>(B), beta);
+  const torch::Tensor s = tensorOf(b.obs, B, S), s2 = tensorOf(b.next_obs, B, S);
+  const torch::Tensor c = tensorOf(b.action_params, B, kActionParams);
+  const torch::Tensor r = tensorOf(b.reward, B, 1).squeeze(1), done = tensorOf(b.done, B, 1).squeeze(1);
+  const torch::Tensor w = tensorOf(b.weights, B, 1).squeeze(1);
+  const torch::Tensor d =
+      torch::from_blob(const_cast<int64_t*>(b.discrete.data()), {B}, torch::kInt64).clone();
+
+  // TD target with the target networks (Eq. 32).
+  torch::Tensor y;
+  {
+    torch::NoGradGuard guard;
+    const torch::Tensor z2 = target_encoder_(s2);
+    const torch::Tensor q2 = target_experts_(z2, target_actor_(z2));
+    y = r + params_.real("gamma") * (1.0 - done) * std::get<0>(q2.max(1));
+  }
+  // Expert (critic) update: weighted MSE (Eq. 33); gradients reach only selected experts (Eq. 34).
+  encoder_->train();
+  experts_->train();
+  actor_->train();
+  const torch::Tensor z = encoder_(s);
+  torch::Tensor alpha;
+  const torch::Tensor q_all = experts_(z, c, &alpha);
+  const torch::Tensor q = q_all.gather(1, d.unsqueeze(1)).squeeze(1);
+  const torch::Tensor td = y - q;
+  const torch::Tensor q_loss = (w * td.pow(2)).mean();
+  critic_opt_->zero_grad();
+  q_loss.backward();
+  const double clip = params_.real("grad_clip");
+  if (clip > 0)
+    torch::nn::utils::clip_grad_norm_(concat(encoder_->parameters(), experts_->parameters()), clip);
+  critic_opt_->step();
+
+  // Continuous action network: deterministic policy gradient through the fixed critic (Eq. 35).
+  const torch::Tensor z_fixed = z.detach();
+  const torch::Tensor q_mu = experts_(z_fixed, actor_(z_fixed)).gather(1, d.unsqueeze(1)).squeeze(1);
+  const torch::Tensor actor_loss = -q_mu.mean();
+  actor_opt_->zero_grad();
+  actor_loss.backward();
+  if (clip > 0) torch::nn::utils::clip_grad_norm_(actor_->parameters(), clip);
+  actor_opt_->step();
+  critic_opt_->zero_grad();  // the actor's backward pass left gradients on the experts; they are not used
+
+  const double ql = q_loss.item<double>(), al = actor_loss.item<double>();
+  if (!std::isfinite(ql) || !std::isfinite(al))
+    throw std::runtime_error("dhea_mecd: non-finite loss at update " + std::to_string(updates_) +
+                             " (q_loss " + std::to_string(ql) + ", actor_loss " + std::to_string(al) + ")");
+  ++updates_;
+  const std::string& mode = params_.text("target_update");
+  if (mode != "hard") softUpdateTargets(params_.real("tau"));
+  if (mode != "soft" && updates_ % params_.integer("target_update_interval") == 0) hardUpdateTargets();
+
+  // New priorities from the TD errors (Eq. 31).
+  const torch::Tensor abs_td = td.detach().abs().contiguous();
+  std::vector<float> td_errors(abs_td.data_ptr<float>(), abs_td.data_ptr<float>() + B);
+  replay_->updatePriorities(b.indices, td_errors);
+
+  sum_q_loss_ += ql;
+  sum_actor_loss_ += al;
+  sum_q_ += q.detach().mean().item<double>();
+  ++episode_updates_;
+  return 1;
+}
+
+LearnerStats DheaMecdLearner::episodeStats() {
+  LearnerStats s;
+  const double u = std::max<long>(1, episode_updates_);
+  s["epsilon"] = epsilon();
+  s["q_loss"] = sum_q_loss_ / u;
+  s["actor_loss"] = sum_actor_loss_ / u;
+  s["mean_q"] = sum_q_ / u;
+  s["updates"] = static_cast<double>(episode_updates_);
+  s["gate_entropy"] = sum_entropy_ / static_cast<double>(std::max<long>(1, episode_acts_));
+  for (int i = 0; i < net_.experts; ++i)
+    s["expert_" + std::to_string(i)] = static_cast<double>(expert_counts_[static_cast<std::size_t>(i)]) /
+                                       static_cast<double>(std::max<long>(1, episode_acts_));
+  return s;
+}
+
+void DheaMecdLearner::save(const std::string& dir) const {
+  fs::create_directories(dir);
+  torch::serialize::OutputArchive nets;
+  const std::pair<const char*, const torch::nn::Module*> modules[] = {
+      {"encoder", encoder_.get()},           {"actor", actor_.get()},
+      {"experts", experts_.get()},           {"target_encoder", target_encoder_.get()},
+      {"target_actor", target_actor_.get()}, {"target_experts", target_experts_.get()}};
+  for (const auto& [name, m] : modules) {
+    torch::serialize::OutputArchive sub;
+    m->save(sub);
+    nets.write(name, sub);
+  }
+  nets.save_to(dir + "/networks.pt");
+  torch::save(*critic_opt_, dir + "/critic_optimizer.pt");
+  torch::save(*actor_opt_, dir + "/actor_optimizer.pt");
+  replay_->save(dir + "/replay.bin");
+  torch::save(at::detail::getDefaultCPUGenerator().get_state(), dir + "/torch_rng.pt");
+  nlohmann::json state = {{"env_steps", env_steps_},
+                          {"updates", updates_},
+                          {"rng", rng_.serialize()},
+                          {"params", params_.values()}};
+  std::ofstream(dir + "/learner.json") << state.dump(2) << "\n";
+}
+
+void DheaMecdLearner::load(const std::string& dir) {
+  torch::serialize::InputArchive nets;
+  nets.load_from(dir + "/networks.pt");
+  const std::pair<const char*, torch::nn::Module*> modules[] = {
+      {"encoder", encoder_.get()},           {"actor", actor_.get()},
+      {"experts", experts_.get()},           {"target_encoder", target_encoder_.get()},
+      {"target_actor", target_actor_.get()}, {"target_experts", target_experts_.get()}};
+  for (const auto& [name, m] : modules) {
+    torch::serialize::InputArchive sub;
+    nets.read(name, sub);
+    m->load(sub);
+  }
+  torch::load(*critic_opt_, dir + "/critic_optimizer.pt");
+  torch::load(*actor_opt_, dir + "/actor_optimizer.pt");
+  replay_->load(dir + "/replay.bin");
+  torch::Tensor gen;
+  torch::load(gen, dir + "/torch_rng.pt");
+  at::Generator generator = at::detail::getDefaultCPUGenerator();
+  generator.set_state(gen);
+  std::ifstream in(dir + "/learner.json");
+  const nlohmann::json state = nlohmann::json::parse(in);
+  env_steps_ = state["env_steps"].get<long>();
+  updates_ = state["updates"].get<long>();
+  rng_.deserialize(state["rng"].get<std::string>());
+}
+
+}  // namespace auvlab::dhea
+
+AUVLAB_PLUGIN_LIBRARY(registrar) {
+  registrar.addAgent(
+      "dhea_mecd", "0.1", "DHEA-MECD (double-head encoder-attention, multi-expert decision)",
+      auvlab::dhea::declaredParams(), [](const auvlab::AgentContext& ctx) -> std::unique_ptr<auvlab::Agent> {
+        const auvlab::ObservationLayout layout = auvlab::presetLayout(ctx.assets->scene().observation.preset);
+        return std::make_unique<auvlab::dhea::DheaMecdLearner>(layout, ctx.params);
+      });
+}

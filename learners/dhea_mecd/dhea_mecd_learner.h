@@ -1,0 +1,66 @@
+#pragma once
+// The DHEA-MECD learner (paper Sec. 5-6, Algorithm 1), registered as the learner plugin `dhea_mecd`.
+// Defaults are the paper's Table 1: 5 experts, k = 2, learning rates 1e-3, gamma 0.95, T_update 200,
+// batch 64, buffer 200,000, gradient clip 1.0, epsilon_0 = 1.0 with decay 0.0002.
+//
+// Choices where the paper is silent (all parameters; docs/dhea-mecd.md): epsilon decays per
+// environment step as eps_min + (eps_0 - eps_min) exp(-decay t); target networks are updated softly
+// (tau) every update and copied hard every T_update updates (`target_update: soft|hard|both`); the
+// encoder is trained by the critic loss only (the actor sees z detached, as the "fixed critic" of
+// Eq. 35 suggests); Gaussian noise of `action_noise` explores c.
+//
+// Thread safety: one instance per thread; it sets torch's thread count to `threads` when it acts and
+// updates.
+
+#include <memory>
+
+#include "auvlab/learning/learner.h"
+#include "auvlab/plugin/params.h"
+#include "network.h"
+#include "replay_buffer.h"
+
+namespace auvlab::dhea {
+
+std::vector<ParamDecl> declaredParams();
+
+class DheaMecdLearner final : public Learner {
+ public:
+  DheaMecdLearner(const ObservationLayout& layout, const ParamSet& params);
+  std::string name() const override { return "dhea_mecd"; }
+
+  void beginEpisode(const TrackingEnv& env, std::uint64_t seed) override;
+  HybridAction act(const TrackingEnv& env) override;
+  void setTraining(bool training) override { training_ = training; }
+  void observe(const Transition& t) override;
+  int update() override;
+  LearnerStats episodeStats() override;
+  void save(const std::string& directory) const override;
+  void load(const std::string& directory) override;
+
+  /// The greedy hybrid action for an observation, and the gate weights used (for tests).
+  HybridAction greedy(const std::vector<double>& obs, torch::Tensor* alpha = nullptr);
+  double epsilon() const;
+  long environmentSteps() const { return env_steps_; }
+  long updates() const { return updates_; }
+
+ private:
+  void hardUpdateTargets();
+  void softUpdateTargets(double tau);
+
+  NetworkConfig net_;
+  ParamSet params_;
+  Encoder encoder_{nullptr}, target_encoder_{nullptr};
+  Actor actor_{nullptr}, target_actor_{nullptr};
+  Experts experts_{nullptr}, target_experts_{nullptr};
+  std::unique_ptr<torch::optim::Adam> critic_opt_, actor_opt_;
+  std::unique_ptr<learning::PrioritizedReplay> replay_;
+  Rng rng_;
+  bool training_ = true;
+  long env_steps_ = 0, updates_ = 0;
+  // Episode statistics.
+  double sum_q_loss_ = 0, sum_actor_loss_ = 0, sum_q_ = 0, sum_entropy_ = 0;
+  long episode_updates_ = 0, episode_acts_ = 0;
+  std::vector<long> expert_counts_;
+};
+
+}  // namespace auvlab::dhea

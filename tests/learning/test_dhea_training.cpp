@@ -1,0 +1,86 @@
+// Training through the command line: checkpoints, exact resume, greedy evaluation of a checkpoint, and
+// the per-episode learner statistics. Small and fast (a few seconds on 2 cores), seeded.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <sstream>
+
+#include "test_support.h"
+
+using namespace auvlab::test;
+
+namespace {
+int run(const std::string& args) {
+  const std::string cmd = binaryPath("bin/auvlab") + " " + args + " > /dev/null 2>&1";
+  return WEXITSTATUS(std::system(cmd.c_str()));
+}
+const std::string kSmall =
+    " --set agent.params.warmup_steps=100 --set agent.params.batch_size=16"
+    " --set agent.params.buffer_size=5000 --set episode.max_steps=60 --quiet";
+}  // namespace
+
+TEST(DheaMecdTraining, ResumeEqualsAnUninterruptedRunBitForBit) {
+  const auto dir = tempDir("dhea-resume");
+  const std::string scene = sourcePath("scenes/small_open.yaml");
+  const std::string whole = (dir / "whole").string(), split = (dir / "split").string();
+  ASSERT_EQ(run("train " + scene + " --agent dhea_mecd --episodes 4 --seed 3 --checkpoint-every 2 --out " +
+                whole + kSmall),
+            0);
+  ASSERT_EQ(run("train " + scene + " --agent dhea_mecd --episodes 2 --seed 3 --checkpoint-every 2 --out " +
+                split + kSmall),
+            0);
+  ASSERT_EQ(
+      run("train " + scene + " --agent dhea_mecd --episodes 4 --seed 3 --checkpoint-every 2 --resume --out " +
+          split + kSmall),
+      0);
+  const std::string a = readFile(whole + "/episodes.csv"), b = readFile(split + "/episodes.csv");
+  EXPECT_EQ(a, b);
+  // 4 rows plus the header, with the learner's statistics as columns.
+  EXPECT_EQ(std::count(a.begin(), a.end(), '\n'), 5);
+  for (const char* column :
+       {"epsilon", "q_loss", "actor_loss", "mean_q", "gate_entropy", "expert_0", "expert_4"})
+    EXPECT_NE(a.find(column), std::string::npos) << column;
+  // The checkpoint folder: the latest pointer, a manifest, every piece of learner state.
+  EXPECT_EQ(readFile(whole + "/checkpoints/latest"), "ckpt-000004");
+  for (const char* f :
+       {"manifest.json", "learner/networks.pt", "learner/critic_optimizer.pt", "learner/actor_optimizer.pt",
+        "learner/replay.bin", "learner/torch_rng.pt", "learner/learner.json"})
+    EXPECT_TRUE(std::filesystem::exists(whole + "/checkpoints/ckpt-000004/" + f)) << f;
+  // Resuming with another seed is refused and leaves the results alone.
+  EXPECT_EQ(
+      run("train " + scene + " --agent dhea_mecd --episodes 6 --seed 4 --resume --out " + split + kSmall), 2);
+  EXPECT_EQ(readFile(split + "/episodes.csv"), b);
+}
+
+TEST(DheaMecdTraining, ExpertUsageSumsToKAndCheckpointsEvaluateGreedily) {
+  const auto dir = tempDir("dhea-eval");
+  const std::string scene = sourcePath("scenes/small_open.yaml");
+  const std::string out = (dir / "train").string();
+  ASSERT_EQ(run("train " + scene + " --agent dhea_mecd --episodes 2 --seed 5 --out " + out + kSmall), 0);
+  std::istringstream csv(readFile(out + "/episodes.csv"));
+  std::string header, row;
+  std::getline(csv, header);
+  std::getline(csv, row);
+  std::vector<std::string> names, values;
+  for (std::stringstream h(header); h.good();) names.emplace_back(), std::getline(h, names.back(), ',');
+  for (std::stringstream r(row); r.good();) values.emplace_back(), std::getline(r, values.back(), ',');
+  ASSERT_EQ(names.size(), values.size());
+  double usage = 0;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i].rfind("expert_", 0) == 0) usage += std::stod(values[i]);
+  EXPECT_NEAR(usage, 2.0, 1e-4) << "each step selects exactly k = 2 experts";
+
+  const std::string eval_a = (dir / "eval_a").string(), eval_b = (dir / "eval_b").string();
+  ASSERT_EQ(run("run " + scene + " --agent dhea_mecd --checkpoint " + out +
+                "/checkpoints --episodes 2 --seed 9 --out " + eval_a + kSmall),
+            0);
+  ASSERT_EQ(run("run " + scene + " --agent dhea_mecd --checkpoint " + out +
+                "/checkpoints --episodes 2 --seed 9 --out " + eval_b + kSmall),
+            0);
+  EXPECT_EQ(readFile(eval_a + "/episodes.csv"), readFile(eval_b + "/episodes.csv"))
+      << "greedy evaluation is deterministic";
+  EXPECT_EQ(run("run " + scene + " --agent greedy --checkpoint " + out + "/checkpoints --episodes 1 --out " +
+                (dir / "bad").string()),
+            2);
+}
