@@ -17,9 +17,12 @@ target_include_directories(auvlab_dhea_network PUBLIC ${CMAKE_CURRENT_SOURCE_DIR
 target_link_libraries(auvlab_dhea_network PUBLIC ${TORCH_LIBRARIES})
 set_target_properties(auvlab_dhea_network PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-# The dhea_mecd learner plugin.
-add_library(auvlab_plugin_dhea_mecd MODULE dhea_mecd/dhea_mecd_learner.cpp)
-target_link_libraries(auvlab_plugin_dhea_mecd PRIVATE auvlab_dhea_network auvlab_learning_common auvlab::core
-                      nlohmann_json::nlohmann_json)
+# The learner as a static library (the plugin and the benchmarks link it), and the plugin.
+add_library(auvlab_dhea_learner STATIC dhea_mecd/dhea_mecd_learner.cpp)
+target_link_libraries(auvlab_dhea_learner PUBLIC auvlab_dhea_network auvlab_learning_common auvlab::core
+                      PRIVATE nlohmann_json::nlohmann_json)
+set_target_properties(auvlab_dhea_learner PROPERTIES POSITION_INDEPENDENT_CODE ON)
+add_library(auvlab_plugin_dhea_mecd MODULE dhea_mecd/plugin.cpp)
+target_link_libraries(auvlab_plugin_dhea_mecd PRIVATE auvlab_dhea_learner)
 set_target_properties(auvlab_plugin_dhea_mecd PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AUVLAB_PLUGIN_OUTPUT_DIR}
                       CXX_VISIBILITY_PRESET hidden)
