@@ -23,6 +23,8 @@ obstacles:
   - {name: pillar_a, type: cylinder, radius_m: 2.0, length_m: 40, pose: {position: [25, 15, -20]}}
   - {name: pillar_b, type: cylinder, radius_m: 2.0, length_m: 40, pose: {position: [-20, 25, -20]}}
   - {name: pillar_c, type: cylinder, radius_m: 2.0, length_m: 40, pose: {position: [15, -25, -20]}}
+sensing:
+  target_range_m: 80   # the workspace is 100 m across: scale target positions to it
 observation:
   preset: 18
 episode:
