@@ -34,6 +34,9 @@ std::vector<ParamDecl> declaredParams() {
       ParamDecl::real("per_alpha", 0.6, 0.0, 1.0, "prioritization exponent"),
       ParamDecl::real("per_beta", 0.4, 0.0, 1.0, "initial importance-sampling exponent, annealed to 1"),
       ParamDecl::integer("per_beta_steps", 100000, 1, 100000000, "updates over which beta reaches 1"),
+      ParamDecl::real(
+          "balance_weight", 0.01, 0.0, 10.0,
+          "weight of the load-balancing loss (squared coefficient of variation of expert importance)"),
       ParamDecl::text("encoder", "dhea", {"dhea", "flat"}, "ablation: dhea (Sec. 5.1) or a flat MLP"),
       ParamDecl::text("decision", "mecd", {"mecd", "single"}, "ablation: mecd (Sec. 5.2) or one expert"),
       ParamDecl::integer("encoder_width", 64, 8, 4096, "d, encoder width"),
@@ -212,8 +215,15 @@ int DheaMecdLearner::update() {
   const torch::Tensor q = q_all.gather(1, d.unsqueeze(1)).squeeze(1);
   const torch::Tensor td = y - q;
   const torch::Tensor q_loss = (w * td.pow(2)).mean();
+  // Load balancing (Shazeer et al. 2017; the paper is silent): the squared coefficient of variation of
+  // each expert's total gate weight over the batch keeps the router from collapsing onto one expert.
+  torch::Tensor loss = q_loss;
+  if (net_.experts > 1 && params_.real("balance_weight") > 0) {
+    const torch::Tensor importance = alpha.sum(0);
+    loss = loss + params_.real("balance_weight") * importance.var(false) / (importance.mean().pow(2) + 1e-9);
+  }
   critic_opt_->zero_grad();
-  q_loss.backward();
+  loss.backward();
   const double clip = params_.real("grad_clip");
   if (clip > 0)
     torch::nn::utils::clip_grad_norm_(concat(encoder_->parameters(), experts_->parameters()), clip);

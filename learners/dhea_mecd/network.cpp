@@ -174,7 +174,12 @@ torch::Tensor ExpertsImpl::expertValues(const torch::Tensor& z, const torch::Ten
 }
 
 torch::Tensor ExpertsImpl::scores(const torch::Tensor& z) {
-  return torch::matmul(torch::matmul(z, gate_w), keys.t()) + gate_b;  // Eq. 26
+  // Eq. 26, with z layer-normalized and the product scaled by 1/sqrt(key_dim): the paper is silent on
+  // scale, and unscaled scores grew with z until the sparse softmax saturated at (1, 0) and one expert
+  // took every step (router collapse, measured: gate entropy 1e-22 after 40 episodes).
+  const torch::Tensor zn = F::layer_norm(z, F::LayerNormFuncOptions({c.z_dim}));
+  return torch::matmul(torch::matmul(zn, gate_w), keys.t()) / std::sqrt(static_cast<double>(c.key_dim)) +
+         gate_b;
 }
 
 torch::Tensor ExpertsImpl::weights(const torch::Tensor& z) {

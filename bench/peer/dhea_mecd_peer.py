@@ -1,0 +1,193 @@
+#!/usr/bin/env python3
+"""The DHEA-MECD networks in Python PyTorch, computing the same things the same way as the C++ plugin
+(learners/dhea_mecd/network.cpp, same widths and layer order, same batched experts), so the speed ratio
+measures the framework, not the algorithm. Prints the median greedy-action latency (batch 1) and the
+median training update (batch 64: target pass, critic loss and step, actor loss and step) per preset.
+
+Run with Debian's python3-torch:  OPENBLAS_NUM_THREADS=1 /usr/bin/python3 bench/peer/dhea_mecd_peer.py
+"""
+import math
+import statistics
+import time
+
+import torch
+import torch.nn as nn
+import torch.nn.functional as F
+
+PRESETS = {9: (3, 2, 2, 2), 18: (5, 4, 5, 4), 27: (9, 5, 9, 4), 36: (12, 8, 12, 4)}
+D, TOK, HEADS, FFN, PROJ, Z, ACT_H, N, K, EH, KEY, ND, NC = 64, 48, 6, 96, 128, 64, 64, 5, 2, 64, 16, 5, 4
+
+
+class Residual(nn.Module):
+    def __init__(self, n_in, gelu):
+        super().__init__()
+        self.input = nn.Linear(n_in, D)
+        self.layers = nn.ModuleList([nn.Linear(D, D) for _ in range(2)])
+        self.norms = nn.ModuleList([nn.LayerNorm(D) for _ in range(2)])
+        self.gelu = gelu
+
+    def forward(self, x):
+        h = self.input(x)
+        for lin, norm in zip(self.layers, self.norms):
+            pre = lin(h)
+            h = norm(h + (F.gelu(pre) if self.gelu else F.relu(pre)))
+        return h
+
+
+class Motion(nn.Module):
+    def __init__(self, n_in):
+        super().__init__()
+        self.lins = nn.ModuleList([nn.Linear(n_in if i == 0 else D, D) for i in range(2)])
+        self.norms = nn.ModuleList([nn.GroupNorm(8, D) for _ in range(2)])
+
+    def forward(self, x):
+        for lin, norm in zip(self.lins, self.norms):
+            pre = lin(x)
+            x = norm(pre * torch.sigmoid(pre))
+        return x
+
+
+class Noise(nn.Module):
+    def __init__(self, n_in):
+        super().__init__()
+        self.lins = nn.ModuleList([nn.Linear(n_in if i == 0 else D, D) for i in range(2)])
+        self.norms = nn.ModuleList([nn.BatchNorm1d(D) for _ in range(2)])
+
+    def forward(self, x):
+        for lin, norm in zip(self.lins, self.norms):
+            x = norm(F.relu(lin(x)))
+        return x
+
+
+class Encoder(nn.Module):
+    def __init__(self, groups):
+        super().__init__()
+        self.groups = list(groups)
+        self.space, self.motion = Residual(groups[0], True), Motion(groups[1])
+        self.barrier, self.noise = Residual(groups[2], False), Noise(groups[3])
+        self.tokens = nn.ModuleList([nn.Linear(D, TOK) for _ in range(4)])
+        self.attention = nn.MultiheadAttention(TOK, HEADS)
+        self.ffn1, self.ffn2, self.ffn3 = nn.Linear(TOK, FFN), nn.Linear(FFN, FFN), nn.Linear(FFN, TOK)
+        self.ffn_norm, self.drop = nn.LayerNorm(TOK), nn.Dropout(0.1)
+        self.p1, self.p2, self.p3 = nn.Linear(4 * TOK, PROJ), nn.Linear(PROJ, PROJ), nn.Linear(PROJ, Z)
+        self.n1, self.n2, self.pdrop = nn.LayerNorm(PROJ), nn.LayerNorm(PROJ), nn.Dropout(0.1)
+
+    def forward(self, s):
+        parts = torch.split(s, self.groups, 1)
+        h = [self.space(parts[0]), self.motion(parts[1]), self.barrier(parts[2]), self.noise(parts[3])]
+        T = torch.stack([t(x) for t, x in zip(self.tokens, h)], 0)
+        M = self.attention(T, T, T)[0]
+        Zt = self.ffn_norm(self.ffn3(self.drop(F.gelu(self.ffn2(F.gelu(self.ffn1(M))))))) + M
+        zf = Zt.permute(1, 0, 2).reshape(s.shape[0], 4 * TOK)
+        h1 = self.n1(F.gelu(self.p1(zf)))
+        h2 = self.n2(self.pdrop(F.gelu(self.p2(h1))))
+        return self.p3(h2)
+
+
+class Actor(nn.Module):
+    def __init__(self):
+        super().__init__()
+        self.gru = nn.GRUCell(Z, ACT_H)
+        self.fc1, self.fc2, self.out = nn.Linear(ACT_H, ACT_H), nn.Linear(ACT_H, ACT_H), nn.Linear(ACT_H, NC)
+
+    def forward(self, z):
+        h = self.gru(z, torch.zeros(z.shape[0], ACT_H))
+        return torch.tanh(self.out(F.relu(self.fc2(F.relu(self.fc1(h))))))
+
+
+class Experts(nn.Module):
+    def __init__(self):
+        super().__init__()
+        b = 1 / math.sqrt(EH)
+        u = lambda *shape: nn.Parameter(torch.empty(*shape).uniform_(-b, b))
+        self.w_ih, self.b_ih, self.b_hh = u(N, Z + NC, 3 * EH), u(N, 3 * EH), u(N, 3 * EH)
+        self.w1, self.b1, self.w2, self.b2 = u(N, EH, EH), u(N, EH), u(N, EH, ND), u(N, ND)
+        self.p_scale, self.p_shift = nn.Parameter(torch.ones(N, Z)), nn.Parameter(torch.zeros(N, Z))
+        self.p_w, self.bias = u(N, Z, ND), nn.Parameter(torch.zeros(N, ND))
+        self.gate_w, self.keys, self.gate_b = u(Z, KEY), nn.Parameter(torch.randn(N, KEY)), nn.Parameter(torch.zeros(N))
+
+    def forward(self, z, c):
+        x = torch.cat([z, c], 1).unsqueeze(0)
+        gi = torch.matmul(x, self.w_ih) + self.b_ih.unsqueeze(1)
+        gh = self.b_hh.unsqueeze(1).expand_as(gi)
+        i_r, i_u, i_n = gi.split(EH, 2)
+        h_r, h_u, h_n = gh.split(EH, 2)
+        r, u = torch.sigmoid(i_r + h_r), torch.sigmoid(i_u + h_u)
+        h = (1 - u) * torch.tanh(i_n + r * h_n)
+        mlp = torch.matmul(F.relu(torch.matmul(h, self.w1) + self.b1.unsqueeze(1)), self.w2) + self.b2.unsqueeze(1)
+        f = torch.tanh(z.unsqueeze(0) * self.p_scale.unsqueeze(1) + self.p_shift.unsqueeze(1))
+        q = mlp + torch.matmul(f, self.p_w) + self.bias.unsqueeze(1)
+        zn = F.layer_norm(z, (Z,))
+        g = torch.matmul(torch.matmul(zn, self.gate_w), self.keys.t()) / math.sqrt(KEY) + self.gate_b
+        vals, idx = g.topk(K, 1)
+        alpha = torch.softmax(torch.full_like(g, float("-inf")).scatter(1, idx, vals), 1)
+        return (alpha.t().unsqueeze(2) * q).sum(0), alpha
+
+
+def median_ms(fn, repeats):
+    fn()
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(1e3 * (time.perf_counter() - t0))
+    return statistics.median(times)
+
+
+def main():
+    torch.set_num_threads(1)
+    torch.manual_seed(1)
+    print("preset  action_ms  update_ms  (Python PyTorch %s, 1 thread)" % torch.__version__)
+    for preset, groups in PRESETS.items():
+        enc, act, exp = Encoder(groups), Actor(), Experts()
+        tenc, tact, texp = Encoder(groups), Actor(), Experts()
+        for t in (tenc, tact, texp):
+            t.eval()
+        critic_opt = torch.optim.Adam(list(enc.parameters()) + list(exp.parameters()), 1e-3)
+        actor_opt = torch.optim.Adam(act.parameters(), 1e-3)
+        S = sum(groups)
+        s1 = torch.rand(1, S)
+
+        def action():
+            with torch.no_grad():
+                enc.eval(); act.eval(); exp.eval()
+                z = enc(s1)
+                c = act(z)
+                q, _ = exp(z, c)
+                return int(q.argmax(1)), c
+
+        s, s2, c = torch.rand(64, S), torch.rand(64, S), torch.rand(64, NC) * 2 - 1
+        d, r, done, w = torch.randint(0, ND, (64,)), torch.randn(64), torch.zeros(64), torch.ones(64)
+
+        def update():
+            with torch.no_grad():
+                z2 = tenc(s2)
+                q2, _ = texp(z2, tact(z2))
+                y = r + 0.95 * (1 - done) * q2.max(1).values
+            enc.train(); exp.train(); act.train()
+            z = enc(s)
+            q_all, alpha = exp(z, c)
+            q = q_all.gather(1, d.unsqueeze(1)).squeeze(1)
+            td = y - q
+            loss = (w * td.pow(2)).mean()
+            imp = alpha.sum(0)
+            loss = loss + 0.01 * imp.var(unbiased=False) / (imp.mean().pow(2) + 1e-9)
+            critic_opt.zero_grad()
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(list(enc.parameters()) + list(exp.parameters()), 1.0)
+            critic_opt.step()
+            zf = z.detach()
+            qm = exp(zf, act(zf))[0].gather(1, d.unsqueeze(1)).squeeze(1)
+            al = -qm.mean()
+            actor_opt.zero_grad()
+            al.backward()
+            torch.nn.utils.clip_grad_norm_(act.parameters(), 1.0)
+            actor_opt.step()
+            critic_opt.zero_grad()
+            return td.detach().abs()
+
+        print("%6d  %9.3f  %9.3f" % (preset, median_ms(action, 300), median_ms(update, 60)))
+
+
+if __name__ == "__main__":
+    main()
