@@ -28,7 +28,7 @@ std::vector<ParamDecl> declaredParams() {
       ParamDecl::real("epsilon_start", 1.0, 0.0, 1.0, "epsilon_0 (Table 1)"),
       ParamDecl::real("epsilon_decay", 0.0002, 0.0, 1.0, "lambda_epsilon per environment step (Table 1)"),
       ParamDecl::real("epsilon_min", 0.05, 0.0, 1.0, "floor of epsilon"),
-      ParamDecl::real("action_noise", 0.1, 0.0, 2.0, "std of the Gaussian exploration noise on c"),
+      ParamDecl::real("action_noise", 0.2, 0.0, 2.0, "std of the Gaussian exploration noise on c (greedy steps)"),
       ParamDecl::integer("warmup_steps", 1000, 1, 10000000, "transitions collected before the first update"),
       ParamDecl::integer("update_every", 1, 1, 1000, "environment steps per gradient update"),
       ParamDecl::real("per_alpha", 0.6, 0.0, 1.0, "prioritization exponent"),
@@ -168,8 +168,15 @@ HybridAction DheaMecdLearner::act(const TrackingEnv& env) {
   }
   sum_entropy_ += entropy;
   if (!training_) return a;
-  for (auto& c : a.c) c = std::clamp(c + params_.real("action_noise") * rng_.normal(), -1.0, 1.0);
-  if (rng_.uniform() < epsilon()) a.d = static_cast<int>(rng_.below(kManeuvers));
+  if (rng_.uniform() < epsilon()) {
+    // An exploratory step is a uniform hybrid action: with the actor's c plus small noise a random
+    // "yaw" would barely turn, and early episodes would never see the target (the paper only says
+    // epsilon-greedy on d; this is our reading for the parameters).
+    a.d = static_cast<int>(rng_.below(kManeuvers));
+    for (auto& c : a.c) c = rng_.uniform(-1.0, 1.0);
+  } else {
+    for (auto& c : a.c) c = std::clamp(c + params_.real("action_noise") * rng_.normal(), -1.0, 1.0);
+  }
   return a;
 }
 

@@ -7,7 +7,8 @@
 // environment step as eps_min + (eps_0 - eps_min) exp(-decay t); target networks are updated softly
 // (tau) every update and copied hard every T_update updates (`target_update: soft|hard|both`); the
 // encoder is trained by the critic loss only (the actor sees z detached, as the "fixed critic" of
-// Eq. 35 suggests); Gaussian noise of `action_noise` explores c.
+// Eq. 35 suggests); an exploratory (epsilon) step is a uniform hybrid action, and greedy steps add
+// Gaussian noise of `action_noise` to c.
 //
 // Thread safety: one instance per thread; it sets torch's thread count to `threads` when it acts and
 // updates.
