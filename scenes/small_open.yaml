@@ -10,7 +10,10 @@ seabed:
   mesh: ../meshes/seabed_flat.obj
   tile_size_m: 80
 auv:
-  start: {position: [0, 0, -20], yaw_deg: 0, sample: true, region_min: [-10, -10, -25], region_max: [10, 10, -15]}
+  # Under way at 1 m/s from the start, so that random exploration moves (a set-point random walk from
+  # rest stays near zero speed and never meets the target).
+  start: {position: [0, 0, -20], yaw_deg: 0, speed_mps: 1.0, sample: true, region_min: [-10, -10, -25],
+          region_max: [10, 10, -15]}
 targets:
   count: 1
   spawn_min: [-40, -40, -30]

@@ -127,7 +127,12 @@ const std::vector<double>& TrackingEnv::reset(std::uint64_t seed) {
     }
   }
   vehicle_.reset(p0, yaw0, pitch0);
-  execution_.reset();
+  if (s.auv.start.speed_mps > 0) {
+    VehicleState x = vehicle_.state();
+    x.v_W = x.R_WB() * Vec3(s.auv.start.speed_mps, 0, 0);
+    vehicle_.setState(x);
+  }
+  execution_.reset(std::min(s.auv.start.speed_mps, s.auv.max_speed_mps));
   targets_ = target_motion_.spawn(rng_, p0, [this](const Vec3& p) { return targetFree(p); });
 
   record_ = EpisodeRecord{};
