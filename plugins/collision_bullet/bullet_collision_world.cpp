@@ -17,21 +17,13 @@
 #include <limits>
 
 #include "auvlab/plugin/registry.h"
+#include "auvlab/world/bullet_conversions.h"
 #include "auvlab/world/surroundings_search.h"
 
 namespace auvlab {
 namespace {
-
-btVector3 toBt(const Vec3& v) {
-  return {v.x(), v.y(), v.z()};
-}
-Vec3 fromBt(const btVector3& v) {
-  return {v.x(), v.y(), v.z()};
-}
-btTransform toBt(const Iso3& X) {
-  const Quat q(X.linear());
-  return btTransform(btQuaternion(q.x(), q.y(), q.z(), q.w()), toBt(X.translation()));
-}
+using bullet::fromBt;
+using bullet::toBt;
 
 /// A shape and what keeps its data alive (meshes reference their vertex arrays).
 struct ShapeHolder {
@@ -199,13 +191,8 @@ class BulletCollisionWorld final : public CollisionWorld {
   std::unique_ptr<CollisionWorld> clone() const override {
     auto copy = std::make_unique<BulletCollisionWorld>();
     for (std::size_t i = 0; i < entries_.size(); ++i) {
-      Iso3 X = Iso3::Identity();
-      const btTransform& T = entries_[i].object->getWorldTransform();
-      X.translation() = fromBt(T.getOrigin());
-      const btQuaternion r = T.getRotation();
-      X.linear() = Quat(r.w(), r.x(), r.y(), r.z()).toRotationMatrix();
-      copy->addHolder(entries_[i].holder, X, objectKind(static_cast<int>(i)), objectName(static_cast<int>(i)),
-                      entries_[i].moving);
+      copy->addHolder(entries_[i].holder, fromBt(entries_[i].object->getWorldTransform()),
+                      objectKind(static_cast<int>(i)), objectName(static_cast<int>(i)), entries_[i].moving);
     }
     copy->queries_ = queries_;
     copy->update();

@@ -5,18 +5,13 @@
 
 #include <cmath>
 
+#include "auvlab/world/bullet_conversions.h"
+
 namespace auvlab {
 
 namespace {
-btVector3 toBt(const Vec3& v) {
-  return {v.x(), v.y(), v.z()};
-}
-Vec3 fromBt(const btVector3& v) {
-  return {v.x(), v.y(), v.z()};
-}
-btQuaternion toBt(const Quat& q) {
-  return {q.x(), q.y(), q.z(), q.w()};
-}
+using bullet::fromBt;
+using bullet::toBt;
 constexpr double kGravity = 9.81;
 }  // namespace
 
