@@ -68,6 +68,12 @@ void softUpdate(torch::nn::Module& to, const torch::nn::Module& from, double tau
   for (auto& b : dst_b)
     if (b.value().is_floating_point()) b.value().copy_(src_b[b.key()]);
 }
+/// Drops gradients instead of zeroing them (LibTorch 1.13's zero_grad() fills them with zeros, a memset
+/// per parameter per step; an undefined gradient is simply overwritten by the next backward pass).
+void clearGradients(torch::optim::Optimizer& optimizer) {
+  for (auto& group : optimizer.param_groups())
+    for (auto& p : group.params()) p.mutable_grad() = torch::Tensor();
+}
 std::vector<torch::Tensor> concat(std::vector<torch::Tensor> a, const std::vector<torch::Tensor>& b) {
   a.insert(a.end(), b.begin(), b.end());
   return a;
@@ -229,7 +235,7 @@ int DheaMecdLearner::update() {
     const torch::Tensor importance = alpha.sum(0);
     loss = loss + params_.real("balance_weight") * importance.var(false) / (importance.mean().pow(2) + 1e-9);
   }
-  critic_opt_->zero_grad();
+  clearGradients(*critic_opt_);
   loss.backward();
   const double clip = params_.real("grad_clip");
   if (clip > 0)
@@ -240,11 +246,11 @@ int DheaMecdLearner::update() {
   const torch::Tensor z_fixed = z.detach();
   const torch::Tensor q_mu = experts_(z_fixed, actor_(z_fixed)).gather(1, d.unsqueeze(1)).squeeze(1);
   const torch::Tensor actor_loss = -q_mu.mean();
-  actor_opt_->zero_grad();
+  clearGradients(*actor_opt_);
   actor_loss.backward();
   if (clip > 0) torch::nn::utils::clip_grad_norm_(actor_->parameters(), clip);
   actor_opt_->step();
-  critic_opt_->zero_grad();  // the actor's backward pass left gradients on the experts; they are not used
+  clearGradients(*critic_opt_);  // the actor's backward pass left gradients on the experts; they are not used
 
   const double ql = q_loss.item<double>(), al = actor_loss.item<double>();
   if (!std::isfinite(ql) || !std::isfinite(al))
