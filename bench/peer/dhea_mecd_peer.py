@@ -59,6 +59,24 @@ class Noise(nn.Module):
         return x
 
 
+class SelfAttention(nn.Module):
+    """Eq. 18-20 exactly as learners/dhea_mecd/network.cpp computes them (one in-projection, per-head
+    softmax, out-projection), so both sides run the same operations."""
+
+    def __init__(self, dim, heads):
+        super().__init__()
+        self.in_proj, self.out_proj, self.heads, self.dim = nn.Linear(dim, 3 * dim), nn.Linear(dim, dim), heads, dim
+
+    def forward(self, T):
+        L, B = T.shape[0], T.shape[1]
+        dh = self.dim // self.heads
+        q, k, v = self.in_proj(T).chunk(3, 2)
+        split = lambda x: x.reshape(L, B * self.heads, dh).transpose(0, 1)
+        q, k, v = split(q), split(k), split(v)
+        a = torch.softmax(torch.bmm(q, k.transpose(1, 2)) / math.sqrt(dh), 2)
+        return self.out_proj(torch.bmm(a, v).transpose(0, 1).reshape(L, B, self.dim))
+
+
 class Encoder(nn.Module):
     def __init__(self, groups):
         super().__init__()
@@ -66,7 +84,7 @@ class Encoder(nn.Module):
         self.space, self.motion = Residual(groups[0], True), Motion(groups[1])
         self.barrier, self.noise = Residual(groups[2], False), Noise(groups[3])
         self.tokens = nn.ModuleList([nn.Linear(D, TOK) for _ in range(4)])
-        self.attention = nn.MultiheadAttention(TOK, HEADS)
+        self.attention = SelfAttention(TOK, HEADS)
         self.ffn1, self.ffn2, self.ffn3 = nn.Linear(TOK, FFN), nn.Linear(FFN, FFN), nn.Linear(FFN, TOK)
         self.ffn_norm, self.drop = nn.LayerNorm(TOK), nn.Dropout(0.1)
         self.p1, self.p2, self.p3 = nn.Linear(4 * TOK, PROJ), nn.Linear(PROJ, PROJ), nn.Linear(PROJ, Z)
@@ -76,7 +94,7 @@ class Encoder(nn.Module):
         parts = torch.split(s, self.groups, 1)
         h = [self.space(parts[0]), self.motion(parts[1]), self.barrier(parts[2]), self.noise(parts[3])]
         T = torch.stack([t(x) for t, x in zip(self.tokens, h)], 0)
-        M = self.attention(T, T, T)[0]
+        M = self.attention(T)
         Zt = self.ffn_norm(self.ffn3(self.drop(F.gelu(self.ffn2(F.gelu(self.ffn1(M))))))) + M
         zf = Zt.permute(1, 0, 2).reshape(s.shape[0], 4 * TOK)
         h1 = self.n1(F.gelu(self.p1(zf)))

@@ -58,6 +58,22 @@ torch::Tensor NoiseEncoderImpl::forward(torch::Tensor x) {
   return x;  // Eq. 15
 }
 
+SelfAttentionImpl::SelfAttentionImpl(int d, int h) : dim(d), heads(h) {
+  in_proj = register_module("in_proj", torch::nn::Linear(d, 3 * d));
+  out_proj = register_module("out_proj", torch::nn::Linear(d, d));
+}
+
+torch::Tensor SelfAttentionImpl::forward(const torch::Tensor& T) {
+  const int64_t L = T.size(0), B = T.size(1), dh = dim / heads;
+  const auto qkv = in_proj(T).chunk(3, 2);  // Eq. 18
+  auto split = [&](const torch::Tensor& x) { return x.reshape({L, B * heads, dh}).transpose(0, 1); };
+  const torch::Tensor q = split(qkv[0]), k = split(qkv[1]), v = split(qkv[2]);
+  const torch::Tensor a =
+      torch::softmax(torch::bmm(q, k.transpose(1, 2)) / std::sqrt(static_cast<double>(dh)), 2);
+  const torch::Tensor heads_out = torch::bmm(a, v);                 // Eq. 19, per head
+  return out_proj(heads_out.transpose(0, 1).reshape({L, B, dim}));  // Eq. 20: concat and W_O
+}
+
 EncoderImpl::EncoderImpl(const NetworkConfig& config) : c(config) {
   if (c.flat_encoder) {
     flat = register_module(
@@ -74,8 +90,7 @@ EncoderImpl::EncoderImpl(const NetworkConfig& config) : c(config) {
   noise = register_module("noise", NoiseEncoder(c.group_sizes[3], d, c.encoder_layers));
   token_projections = register_module("tokens", torch::nn::ModuleList());
   for (int i = 0; i < 4; ++i) token_projections->push_back(torch::nn::Linear(d, c.token_dim));
-  attention = register_module(
-      "attention", torch::nn::MultiheadAttention(torch::nn::MultiheadAttentionOptions(c.token_dim, c.heads)));
+  attention = register_module("attention", SelfAttention(c.token_dim, c.heads));
   ffn1 = register_module("ffn1", torch::nn::Linear(c.token_dim, c.ffn_width));
   ffn2 = register_module("ffn2", torch::nn::Linear(c.ffn_width, c.ffn_width));
   ffn3 = register_module("ffn3", torch::nn::Linear(c.ffn_width, c.token_dim));
@@ -106,8 +121,8 @@ torch::Tensor EncoderImpl::tokens(const torch::Tensor& s) {
 torch::Tensor EncoderImpl::forward(const torch::Tensor& s) {
   if (c.flat_encoder) return flat->forward(s);
   const torch::Tensor T = tokens(s);
-  const torch::Tensor M = std::get<0>(attention(T, T, T));  // Eq. 18-20
-  const torch::Tensor z1 = F::gelu(ffn1(M));                // Eq. 21
+  const torch::Tensor M = attention(T);       // Eq. 18-20
+  const torch::Tensor z1 = F::gelu(ffn1(M));  // Eq. 21
   const torch::Tensor z2 = ffn_dropout(F::gelu(ffn2(z1)));
   const torch::Tensor Z = ffn_norm(ffn3(z2)) + M;
   const torch::Tensor zf = Z.permute({1, 0, 2}).reshape({s.size(0), 4 * c.token_dim});  // flatten per sample

@@ -69,6 +69,18 @@ struct NoiseEncoderImpl : torch::nn::Module {
 };
 TORCH_MODULE(NoiseEncoder);
 
+/// Multi-head self-attention over the token sequence (Eq. 18-20): Q = T W_Q, K = T W_K, V = T W_V with
+/// the three projections in one matrix, per-head softmax(Q_h K_h^T / sqrt(d_h)) V_h, concatenation and
+/// W_O. The same computation as torch::nn::MultiheadAttention without its generic checks and masks
+/// (measured: fewer small ops per update). Input and output are [tokens, batch, n].
+struct SelfAttentionImpl : torch::nn::Module {
+  SelfAttentionImpl(int dim, int heads);
+  torch::Tensor forward(const torch::Tensor& T);
+  torch::nn::Linear in_proj{nullptr}, out_proj{nullptr};
+  int dim, heads;
+};
+TORCH_MODULE(SelfAttention);
+
 /// The information extraction framework of Sec. 5.1 (or the flat ablation): observation -> z.
 struct EncoderImpl : torch::nn::Module {
   explicit EncoderImpl(const NetworkConfig& c);
@@ -80,7 +92,7 @@ struct EncoderImpl : torch::nn::Module {
   MotionEncoder motion{nullptr};
   NoiseEncoder noise{nullptr};
   torch::nn::ModuleList token_projections;                        // t_i = W_i h_i + b_i (Eq. 16)
-  torch::nn::MultiheadAttention attention{nullptr};               // Eq. 18-20
+  SelfAttention attention{nullptr};                               // Eq. 18-20
   torch::nn::Linear ffn1{nullptr}, ffn2{nullptr}, ffn3{nullptr};  // Eq. 21
   torch::nn::LayerNorm ffn_norm{nullptr};
   torch::nn::Dropout ffn_dropout{nullptr}, proj_dropout{nullptr};

@@ -31,7 +31,7 @@ TEST_P(PresetShapes, EveryStageHasItsShape) {
   const torch::Tensor s = torch::rand({B, c.observationDim()});
   const torch::Tensor T = encoder->tokens(s);
   EXPECT_EQ(T.sizes(), (std::vector<int64_t>{4, B, c.token_dim}));  // 4 tokens
-  EXPECT_EQ(encoder->attention->options.num_heads(), 6);
+  EXPECT_EQ(encoder->attention->heads, 6);
   const torch::Tensor z = encoder(s);
   EXPECT_EQ(z.sizes(), (std::vector<int64_t>{B, c.z_dim}));
   const torch::Tensor a = actor(z);
@@ -101,6 +101,22 @@ TEST(Gating, GradientsReachOnlyTheSelectedExperts) {
       EXPECT_EQ(key_grad[i].abs().sum().item<double>(), 0.0) << "key " << i;
     }
   }
+}
+
+TEST(Encoder, SelfAttentionComputesWhatTorchsMultiheadAttentionComputes) {
+  // Our attention (Eq. 18-20) against LibTorch's reference implementation with the same weights.
+  torch::manual_seed(4);
+  SelfAttention ours(48, 6);
+  torch::nn::MultiheadAttention reference(torch::nn::MultiheadAttentionOptions(48, 6));
+  {
+    torch::NoGradGuard guard;
+    reference->in_proj_weight.copy_(ours->in_proj->weight);
+    reference->in_proj_bias.copy_(ours->in_proj->bias);
+    reference->out_proj->weight.copy_(ours->out_proj->weight);
+    reference->out_proj->bias.copy_(ours->out_proj->bias);
+  }
+  const torch::Tensor T = torch::randn({4, 5, 48});
+  EXPECT_TRUE(torch::allclose(ours(T), std::get<0>(reference(T, T, T)), 1e-5, 1e-5));
 }
 
 TEST(Encoder, FlatAblationSkipsEncodersAndAttention) {
