@@ -7,7 +7,9 @@ OUT="${1:-$ROOT/runs/demo}"
 AUVLAB="$BUILD_DIR/bin/auvlab"
 "$AUVLAB" validate "$ROOT"/scenes/*.yaml
 "$AUVLAB" run "$ROOT/scenes/default.yaml" --agent greedy --episodes 20 --seed 1 --overwrite --out "$OUT/greedy"
+"$AUVLAB" run "$ROOT/scenes/default.yaml" --agent greedy --supervisor rrtconnect --episodes 20 --seed 1 --overwrite \
+  --out "$OUT/greedy-supervised"
 "$AUVLAB" run "$ROOT/scenes/default.yaml" --agent random --episodes 20 --seed 1 --overwrite --out "$OUT/random"
 echo
 echo "summaries:"
-for agent in greedy random; do echo "== $agent"; cat "$OUT/$agent/summary.json"; done
+for agent in greedy greedy-supervised random; do echo "== $agent"; cat "$OUT/$agent/summary.json"; done
