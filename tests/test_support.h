@@ -1,6 +1,9 @@
 #pragma once
 // Helpers shared by the test suites: paths to the source tree and small scenes written on the fly.
 
+#include <sys/wait.h>
+
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -26,6 +29,15 @@ inline std::filesystem::path tempDir(const std::string& name) {
 inline std::string writeFile(const std::filesystem::path& path, const std::string& text) {
   std::ofstream(path) << text;
   return path.string();
+}
+
+/// Runs the built `auvlab` with `args`; returns its exit code and its merged stdout and stderr.
+inline std::pair<int, std::string> runAuvlab(const std::string& args) {
+  FILE* p = popen((binaryPath("bin/auvlab") + " " + args + " 2>&1").c_str(), "r");
+  std::string out;
+  char buf[512];
+  while (fgets(buf, sizeof buf, p)) out += buf;
+  return {WEXITSTATUS(pclose(p)), out};
 }
 
 inline std::string readFile(const std::string& path) {

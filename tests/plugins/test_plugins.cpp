@@ -26,13 +26,6 @@ std::string errorOf(const std::function<void()>& f) {
   return "";
 }
 
-std::pair<int, std::string> cli(const std::string& args) {
-  FILE* p = popen((binaryPath("bin/auvlab") + " " + args + " 2>&1").c_str(), "r");
-  std::string out;
-  char buf[512];
-  while (fgets(buf, sizeof buf, p)) out += buf;
-  return {WEXITSTATUS(pclose(p)), out};
-}
 }  // namespace
 
 TEST(Plugins, BuiltinsAndOmplPlannersAreListed) {
@@ -83,7 +76,7 @@ TEST(Plugins, EveryFailureNamesWhatWentWrong) {
 }
 
 TEST(Plugins, CommandLineListsPluginsAsJsonAndRejectsBadOnesWithExitTwo) {
-  auto [code, out] = cli("plugins --json");
+  auto [code, out] = runAuvlab("plugins --json");
   ASSERT_EQ(code, 0) << out;
   const auto j = nlohmann::json::parse(out);
   std::set<std::string> aliases;
@@ -95,7 +88,7 @@ TEST(Plugins, CommandLineListsPluginsAsJsonAndRejectsBadOnesWithExitTwo) {
   for (const char* a :
        {"greedy", "random", "fcl", "rrtconnect", "rrtstar", "prmstar", "bitstar", "informed_rrtstar"})
     EXPECT_TRUE(aliases.count(a)) << a;
-  std::tie(code, out) = cli("--plugin " + kTestPlugins + "/libauvlab_plugin_bad_abi.so plugins");
+  std::tie(code, out) = runAuvlab("--plugin " + kTestPlugins + "/libauvlab_plugin_bad_abi.so plugins");
   EXPECT_EQ(code, 2);
   EXPECT_NE(out.find("ABI version 999"), std::string::npos) << out;
 }
@@ -122,12 +115,12 @@ TEST(Plugins, SceneAgentParametersComeFromTheFileWithLocations) {
   const std::string scene =
       writeFile(dir / "s.yaml", "include: " + sourcePath("scenes/small_open.yaml") +
                                     "\nagent:\n  name: rrtconnect\n  params: {margin_m: 99}\n");
-  auto [code, out] = cli("validate " + scene);
+  auto [code, out] = runAuvlab("validate " + scene);
   EXPECT_EQ(code, 2);
   EXPECT_NE(out.find(scene + ":4:22: parameter 'margin_m'"), std::string::npos) << out;
-  std::tie(code, out) = cli("validate " + scene + " --set agent.params.margin_m=2");
+  std::tie(code, out) = runAuvlab("validate " + scene + " --set agent.params.margin_m=2");
   EXPECT_EQ(code, 0) << out;
-  std::tie(code, out) = cli("validate " + scene + " --set agent.params.bogus=2");
+  std::tie(code, out) = runAuvlab("validate " + scene + " --set agent.params.bogus=2");
   EXPECT_EQ(code, 2);
   EXPECT_NE(out.find("unknown parameter 'bogus'"), std::string::npos) << out;
 }

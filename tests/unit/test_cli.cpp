@@ -16,13 +16,8 @@ struct Result {
   std::string output;
 };
 Result run(const std::string& args) {
-  const std::string cmd = binaryPath("bin/auvlab") + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[512];
-  while (fgets(buf, sizeof buf, p)) out += buf;
-  const int status = pclose(p);
-  return {WEXITSTATUS(status), out};
+  auto [code, output] = runAuvlab(args);
+  return {code, output};
 }
 }  // namespace
 
