@@ -83,15 +83,7 @@ class SphereChecker {
     const Surroundings s = world_->surroundings(query_, Iso3(Eigen::Translation3d(p)), cap, 1);
     return std::min(cap, s.clearance());
   }
-  void placeMovingObstacles(const SceneAssets& assets, double t) {
-    bool moved = false;
-    for (const auto& o : assets.obstacles())
-      if (o.motion.type != "static") {
-        world_->setPose(o.object_id, obstaclePoseAt(o, t, assets.scene().workspace));
-        moved = true;
-      }
-    if (moved) world_->update();
-  }
+  void placeMovingObstacles(const SceneAssets& assets, double t) { assets.placeMovingObstacles(*world_, t); }
   const CollisionWorld& world() const { return *world_; }
   int query() const { return query_; }
   long checks() const { return checks_; }
@@ -178,7 +170,7 @@ OmplPlanner::OmplPlanner(std::shared_ptr<const SceneAssets> assets, OmplPlannerP
   }();
   (void)quiet;
   const AuvShapeConfig& hull = assets_->scene().auv.shape;
-  const double half_length = hull.type == "capsule" ? 0.5 * hull.length_m : 0.5 * hull.size.norm();
+  const double half_length = hullHalfLength(hull);
   radius_ = half_length + params_.margin_m;
   impl_ = std::make_unique<Impl>(*assets_, radius_);
 }

@@ -83,7 +83,7 @@ HybridAction PlannerTrackingAgent::act(const TrackingEnv& env) {
   bool replan = follower_.empty() || (follower_.path().back() - goal).norm() > params_.replan_distance_m;
   if (!replan && ++steps_since_check_ >= params_.validity_check_interval) {
     steps_since_check_ = 0;
-    replan = follower_.blocked(env.collision(), p, env.scene().auv.shape.radius_m);
+    replan = follower_.blocked(env.collision(), p, hullSweptRadius(env.scene().auv.shape));
   }
   if (replan) {
     PlanningRequest request;

@@ -62,8 +62,7 @@ int SupervisedAgent::predictedSafeSteps(const TrackingEnv& env, const HybridActi
   const SupervisorConfig& sup = s.supervisor;
   const VehicleState& x0 = env.vehicle();
   const int steps = horizonSteps(env);
-  const double half_length =
-      s.auv.shape.type == "capsule" ? 0.5 * s.auv.shape.length_m : 0.5 * s.auv.shape.size.norm();
+  const double half_length = hullHalfLength(s.auv.shape);
   // Nothing within reach over the horizon: the prediction cannot fail (a conservative shortcut that
   // makes supervision nearly free in open water).
   const double reach = (s.auv.max_speed_mps + 1.0) * sup.horizon_s + half_length + sup.margin_m;
@@ -75,9 +74,7 @@ int SupervisedAgent::predictedSafeSteps(const TrackingEnv& env, const HybridActi
   }
 
   Predictor& pr = *predictor_;
-  for (const auto& o : assets_->obstacles())
-    if (o.motion.type != "static") pr.world->setPose(o.object_id, obstaclePoseAt(o, env.time(), s.workspace));
-  pr.world->update();
+  assets_->placeMovingObstacles(*pr.world, env.time());
   pr.dynamics.setState(x0);
   pr.execution = env.execution();
   PathFollower escape = escape_;                    // a copy: predicting must not advance the real follower
@@ -102,7 +99,8 @@ int SupervisedAgent::predictedSafeSteps(const TrackingEnv& env, const HybridActi
     const VehicleState& y = pr.dynamics.state();
     if ((y.p_W.array() < lo.array()).any() || (y.p_W.array() > hi.array()).any()) return k;
     if (pr.world->inCollision(pr.inflated_hull, y.X_WB() * assets_->X_BS())) return k;
-    if (pr.world->sweptSphereInCollision(previous, y.p_W, s.auv.shape.radius_m + sup.margin_m)) return k;
+    if (pr.world->sweptSphereInCollision(previous, y.p_W, hullSweptRadius(s.auv.shape) + sup.margin_m))
+      return k;
     previous = y.p_W;
   }
   return steps;
@@ -126,7 +124,7 @@ HybridAction SupervisedAgent::act(const TrackingEnv& env) {
   const double dt = s.episode.dt_s;
   // Escape and rejoin: a plan toward the nearest target (or up, when none is left).
   if (planner_ && (escape_.empty() || escape_.finished(p, 2.0) ||
-                   escape_.blocked(env.collision(), p, s.auv.shape.radius_m))) {
+                   escape_.blocked(env.collision(), p, hullSweptRadius(s.auv.shape)))) {
     const int j = env.nearestTarget();
     PlanningRequest request;
     request.start_W = p;

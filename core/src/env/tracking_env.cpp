@@ -89,13 +89,7 @@ int TrackingEnv::nearestTarget() const {
 }
 
 void TrackingEnv::updateObstacles() {
-  bool moved = false;
-  for (const auto& o : assets_->obstacles()) {
-    if (o.motion.type == "static") continue;
-    collision_->setPose(o.object_id, obstaclePoseAt(o, time_s_, scene().workspace));
-    moved = true;
-  }
-  if (moved) collision_->update();
+  assets_->placeMovingObstacles(*collision_, time_s_);
 }
 
 const std::vector<double>& TrackingEnv::reset(std::uint64_t seed) {
@@ -208,10 +202,11 @@ StepResult TrackingEnv::step(const HybridAction& action) {
 
   // Execution layer -> actuation, with the disturbance f_d from the actuation noise channels.
   const VehicleState& x0 = vehicle_.state();
-  const double u_r = (x0.R_WB().transpose() * (x0.v_W - current_.velocity(x0.p_W))).x();
+  const Vec3 c0_W = current_.velocity(x0.p_W);
+  const double u_r = (x0.R_WB().transpose() * (x0.v_W - c0_W)).x();
   const ActuatorCommand command = execution_.apply(action, u_r, vehicle_, dt);
   Vec3 f_d_W = Vec3::Zero();
-  const double c_speed = current_.velocity(x0.p_W).norm();
+  const double c_speed = c0_W.norm();
   for (int k = 0; k < 3; ++k)
     f_d_W[k] = s.noise.actuation_gain_n *
                std::clamp(actuation_noise_[static_cast<std::size_t>(k)].sample(x0.v_W.norm(), c_speed).sum(),
@@ -229,8 +224,7 @@ StepResult TrackingEnv::step(const HybridAction& action) {
   StepResult result;
   // FCL decides collision: the hull where the step ends, and the swept centre line of the step (a hull
   // moving 1 m per step could otherwise pass through a thin obstacle or dip under the seabed unseen).
-  const double hull_radius =
-      s.auv.shape.type == "capsule" ? s.auv.shape.radius_m : 0.5 * s.auv.shape.size.minCoeff();
+  const double hull_radius = hullSweptRadius(s.auv.shape);
   const bool collided = hullInCollision(vehicle_.state().X_WB()) ||
                         collision_->sweptSphereInCollision(p_before, p_auv, hull_radius);
   const bool outside = !insideWorkspace(p_auv);

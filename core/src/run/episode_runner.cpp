@@ -81,13 +81,6 @@ EpisodeRecord parseRow(const std::string& line, const std::string& file, int lin
   return r;
 }
 
-std::string readFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 /// Trajectory CSV of one episode.
 class TrajectoryWriter {
  public:
@@ -185,6 +178,13 @@ std::string gitRevision() {
   return out.empty() ? "unknown" : out;
 }
 
+std::string readTextFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
 void writeFileAtomic(const std::string& path, const std::string& content) {
   const std::string tmp = path + ".tmp";
   {
@@ -218,7 +218,7 @@ RunSummary runJob(const RunOptions& o, const PluginRegistry& registry) {
     if (!learner) throw ConfigError("--checkpoint: agent '" + scene.agent.name + "' is not a learner");
     fs::path path(o.checkpoint);
     if (fs::exists(path / "latest"))
-      path = path / readFile((path / "latest").string());  // a checkpoints folder
+      path = path / readTextFile((path / "latest").string());  // a checkpoints folder
     if (fs::exists(path / "learner")) path = path / "learner";
     if (!fs::exists(path)) throw ConfigError(SourceLocation{o.checkpoint, 0, 0}, "checkpoint not found");
     learner->load(path.string());
@@ -255,11 +255,11 @@ RunSummary runJob(const RunOptions& o, const PluginRegistry& registry) {
       throw ConfigError(
           SourceLocation{csv.string(), 0, 0},
           "the run directory already holds results; pass --resume to continue it or --overwrite");
-    if (!fs::exists(identity_file) || readFile(identity_file.string()) != identity)
+    if (!fs::exists(identity_file) || readTextFile(identity_file.string()) != identity)
       throw ConfigError(SourceLocation{(dir / "config.yaml").string(), 0, 0},
                         "--resume: scene, agent, seed or overrides differ from the run being resumed");
     // Keep every complete row; a row cut by a crash (no newline) is dropped and rerun.
-    const std::string text = readFile(csv.string());
+    const std::string text = readTextFile(csv.string());
     std::stringstream ss(text);
     std::string line;
     std::getline(ss, line);  // header

@@ -16,12 +16,6 @@ namespace auvlab {
 namespace fs = std::filesystem;
 
 namespace {
-std::string readText(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 std::string checkpointName(int episodes) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "ckpt-%06d", episodes);
@@ -57,16 +51,16 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
     if (!o.resume)
       throw ConfigError(SourceLocation{csv.string(), 0, 0},
                         "the run directory already holds a training run; pass --resume");
-    if (readText(dir / ".train-identity.yaml") != identity)
+    if (readTextFile((dir / ".train-identity.yaml").string()) != identity)
       throw ConfigError(SourceLocation{(dir / "config.yaml").string(), 0, 0},
                         "--resume: scene, agent or seed differ from the run being resumed");
-    const std::string latest = readText(ckpt_dir / "latest");
+    const std::string latest = readTextFile((ckpt_dir / "latest").string());
     if (!latest.empty()) {
       learner->load((ckpt_dir / latest / "learner").string());
       done = std::stoi(latest.substr(5));
     }
     // Keep the header and the rows the checkpoint covers; later rows are rerun identically.
-    std::stringstream ss(readText(csv));
+    std::stringstream ss(readTextFile(csv.string()));
     std::string line, kept;
     std::getline(ss, header);
     kept = header + "\n";

@@ -16,6 +16,24 @@ CollisionShape hullCollisionShape(const AuvShapeConfig& shape, Iso3* X_BS) {
   return CollisionShape::box(shape.size);
 }
 
+double hullHalfLength(const AuvShapeConfig& shape) {
+  return shape.type == "capsule" ? 0.5 * shape.length_m : 0.5 * shape.size.norm();
+}
+
+double hullSweptRadius(const AuvShapeConfig& shape) {
+  return shape.type == "capsule" ? shape.radius_m : 0.5 * shape.size.minCoeff();
+}
+
+void SceneAssets::placeMovingObstacles(CollisionWorld& world, double t) const {
+  bool moved = false;
+  for (const auto& o : obstacles_) {
+    if (o.motion.type == "static") continue;
+    world.setPose(o.object_id, obstaclePoseAt(o, t, scene_.workspace));
+    moved = true;
+  }
+  if (moved) world.update();
+}
+
 std::shared_ptr<const SceneAssets> SceneAssets::build(const SceneConfig& scene,
                                                       CollisionWorldFactory factory) {
   auto assets = std::shared_ptr<SceneAssets>(new SceneAssets());

@@ -62,6 +62,9 @@ SceneConfig jobScene(const RunOptions& options);
 /// The source tree's git revision ("unknown" outside a checkout), with "-dirty" for local changes.
 std::string gitRevision();
 
+/// The whole content of a text file ("" when it cannot be read).
+std::string readTextFile(const std::string& path);
+
 /// Writes `content` to `path` atomically (temporary file, then rename).
 void writeFileAtomic(const std::string& path, const std::string& content);
 

@@ -44,6 +44,8 @@ class SceneAssets {
   /// Pose of the hull's collision shape in the body frame (capsules lie along z in collision shapes).
   const Iso3& X_BS() const { return X_BS_; }
   const CollisionShape& hullShape() const { return hull_; }
+  /// Puts the moving obstacles of a world made by makeCollisionWorld() where they are at time t.
+  void placeMovingObstacles(CollisionWorld& world, double t) const;
 
   static constexpr int kHullQuery = 0;
   static constexpr int kTargetQuery = 1;
@@ -61,6 +63,11 @@ class SceneAssets {
 
 /// The shape of the AUV hull from its configuration, and its pose in the body frame.
 CollisionShape hullCollisionShape(const AuvShapeConfig& shape, Iso3* X_BS);
+/// Distance from the hull's centre to its farthest point along its length (a bound for predictions
+/// and the planners' sphere).
+double hullHalfLength(const AuvShapeConfig& shape);
+/// Radius of the sphere swept along the hull's centre line in the continuous collision checks.
+double hullSweptRadius(const AuvShapeConfig& shape);
 
 }  // namespace auvlab
 
