@@ -289,14 +289,17 @@ LearnerStats DheaMecdLearner::episodeStats() {
   return s;
 }
 
+std::vector<std::pair<std::string, torch::nn::Module*>> DheaMecdLearner::namedModules() const {
+  // ptr() hands out the modules themselves; save() only reads them.
+  return {{"encoder", encoder_.ptr().get()},           {"actor", actor_.ptr().get()},
+          {"experts", experts_.ptr().get()},           {"target_encoder", target_encoder_.ptr().get()},
+          {"target_actor", target_actor_.ptr().get()}, {"target_experts", target_experts_.ptr().get()}};
+}
+
 void DheaMecdLearner::save(const std::string& dir) const {
   fs::create_directories(dir);
   torch::serialize::OutputArchive nets;
-  const std::pair<const char*, const torch::nn::Module*> modules[] = {
-      {"encoder", encoder_.get()},           {"actor", actor_.get()},
-      {"experts", experts_.get()},           {"target_encoder", target_encoder_.get()},
-      {"target_actor", target_actor_.get()}, {"target_experts", target_experts_.get()}};
-  for (const auto& [name, m] : modules) {
+  for (const auto& [name, m] : namedModules()) {
     torch::serialize::OutputArchive sub;
     m->save(sub);
     nets.write(name, sub);
@@ -316,11 +319,7 @@ void DheaMecdLearner::save(const std::string& dir) const {
 void DheaMecdLearner::load(const std::string& dir) {
   torch::serialize::InputArchive nets;
   nets.load_from(dir + "/networks.pt");
-  const std::pair<const char*, torch::nn::Module*> modules[] = {
-      {"encoder", encoder_.get()},           {"actor", actor_.get()},
-      {"experts", experts_.get()},           {"target_encoder", target_encoder_.get()},
-      {"target_actor", target_actor_.get()}, {"target_experts", target_experts_.get()}};
-  for (const auto& [name, m] : modules) {
+  for (const auto& [name, m] : namedModules()) {
     torch::serialize::InputArchive sub;
     nets.read(name, sub);
     m->load(sub);

@@ -45,6 +45,8 @@ class DheaMecdLearner final : public Learner {
   long updates() const { return updates_; }
 
  private:
+  /// The networks and target networks under their checkpoint names (one list for save and load).
+  std::vector<std::pair<std::string, torch::nn::Module*>> namedModules() const;
   void hardUpdateTargets();
   void softUpdateTargets(double tau);
 
