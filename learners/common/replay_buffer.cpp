@@ -17,13 +17,13 @@ PrioritizedReplay::PrioritizedReplay(std::size_t capacity, int obs_dim, int acti
       next_obs_(capacity * static_cast<std::size_t>(obs_dim)),
       params_data_(capacity * static_cast<std::size_t>(action_params)),
       reward_(capacity),
-      done_(capacity),
+      discount_(capacity),
       discrete_(capacity),
       tree_(capacity),
       rng_(seed) {}
 
 void PrioritizedReplay::add(const std::vector<double>& obs, int d, const double* c, double reward,
-                            const std::vector<double>& next_obs, bool done) {
+                            const std::vector<double>& next_obs, double discount) {
   const std::size_t i = next_;
   const std::size_t o = i * static_cast<std::size_t>(obs_dim_);
   for (int k = 0; k < obs_dim_; ++k) {
@@ -34,7 +34,7 @@ void PrioritizedReplay::add(const std::vector<double>& obs, int d, const double*
     params_data_[i * static_cast<std::size_t>(params_) + static_cast<std::size_t>(k)] =
         static_cast<float>(c[k]);
   reward_[i] = static_cast<float>(reward);
-  done_[i] = done ? 1.0f : 0.0f;
+  discount_[i] = static_cast<float>(discount);
   discrete_[i] = d;
   tree_.set(i, tree_.maxPriority());  // new transitions at the largest priority seen
   next_ = (next_ + 1) % capacity_;
@@ -62,7 +62,7 @@ ReplayBatch PrioritizedReplay::sample(std::size_t batch, double beta) {
   b.next_obs.resize(batch * od);
   b.action_params.resize(batch * pd);
   b.reward.resize(batch);
-  b.done.resize(batch);
+  b.discount.resize(batch);
   b.weights.resize(batch);
   b.discrete.resize(batch);
   for (std::size_t j = 0; j < batch; ++j) {
@@ -74,7 +74,7 @@ ReplayBatch PrioritizedReplay::sample(std::size_t batch, double beta) {
     std::copy_n(params_data_.begin() + static_cast<std::ptrdiff_t>(i * pd), pd,
                 b.action_params.begin() + static_cast<std::ptrdiff_t>(j * pd));
     b.reward[j] = reward_[i];
-    b.done[j] = done_[i];
+    b.discount[j] = discount_[i];
     b.discrete[j] = discrete_[i];
     b.weights[j] = static_cast<float>(w[j] / max_weight);
   }
@@ -111,7 +111,7 @@ void PrioritizedReplay::save(const std::string& file) const {
   writeVec(out, next_obs_);
   writeVec(out, params_data_);
   writeVec(out, reward_);
-  writeVec(out, done_);
+  writeVec(out, discount_);
   writeVec(out, discrete_);
   writeVec(out, tree_.nodes());
   const double max_priority = tree_.maxPriority();
@@ -136,7 +136,7 @@ void PrioritizedReplay::load(const std::string& file) {
   readVec(in, next_obs_);
   readVec(in, params_data_);
   readVec(in, reward_);
-  readVec(in, done_);
+  readVec(in, discount_);
   readVec(in, discrete_);
   std::vector<double> nodes(tree_.nodes().size());
   readVec(in, nodes);

@@ -1,8 +1,9 @@
 #pragma once
 // Prioritized experience replay (Schaul et al. 2016, proportional variant) for hybrid actions:
-// transitions (s, d, c, r, s', done) in flat float arrays, a sum tree over priorities^alpha,
-// stratified sampling, importance-sampling weights (N P(i))^-beta / max, beta annealed to 1, and new
-// transitions at the largest priority seen. The sampling generator is part of the saved state.
+// transitions (s, d, c, r, s', discount) in flat float arrays (discount: what multiplies the
+// bootstrap value of s' in the TD target; 0 for a terminal s', gamma^n for an n-step transition), a sum tree
+// over priorities^alpha, stratified sampling, importance-sampling weights (N P(i))^-beta / max, beta annealed
+// to 1, and new transitions at the largest priority seen. The sampling generator is part of the saved state.
 //
 // Thread safety: one thread at a time.
 
@@ -17,7 +18,7 @@ namespace auvlab::learning {
 
 struct ReplayBatch {
   std::vector<std::size_t> indices;
-  std::vector<float> obs, next_obs, action_params, reward, done, weights;
+  std::vector<float> obs, next_obs, action_params, reward, discount, weights;
   std::vector<int64_t> discrete;
 };
 
@@ -26,7 +27,7 @@ class PrioritizedReplay {
   PrioritizedReplay(std::size_t capacity, int obs_dim, int action_params, double alpha, std::uint64_t seed);
 
   void add(const std::vector<double>& obs, int d, const double* c, double reward,
-           const std::vector<double>& next_obs, bool done);
+           const std::vector<double>& next_obs, double discount);
   /// A stratified prioritized batch with IS weights for exponent beta.
   ReplayBatch sample(std::size_t batch, double beta);
   /// New priorities from absolute TD errors: (|delta| + eps)^alpha.
@@ -44,7 +45,7 @@ class PrioritizedReplay {
   int obs_dim_, params_;
   double alpha_;
   std::size_t next_ = 0, size_ = 0;
-  std::vector<float> obs_, next_obs_, params_data_, reward_, done_;
+  std::vector<float> obs_, next_obs_, params_data_, reward_, discount_;
   std::vector<int64_t> discrete_;
   SumTree tree_;
   Rng rng_;

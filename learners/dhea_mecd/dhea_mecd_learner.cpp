@@ -30,6 +30,8 @@ std::vector<ParamDecl> declaredParams() {
       ParamDecl::real("epsilon_min", 0.05, 0.0, 1.0, "floor of epsilon"),
       ParamDecl::real("action_noise", 0.2, 0.0, 2.0,
                       "std of the Gaussian exploration noise on c (greedy steps)"),
+      ParamDecl::integer("n_step", 3, 1, 100,
+                         "n of the n-step TD target (1: Eq. 32's one-step target; learners/common/n_step.h)"),
       ParamDecl::integer("warmup_steps", 1000, 1, 10000000, "transitions collected before the first update"),
       ParamDecl::integer("update_every", 1, 1, 1000, "environment steps per gradient update"),
       ParamDecl::real("per_alpha", 0.6, 0.0, 1.0, "prioritization exponent"),
@@ -40,6 +42,12 @@ std::vector<ParamDecl> declaredParams() {
           "weight of the load-balancing loss (squared coefficient of variation of expert importance)"),
       ParamDecl::text("encoder", "dhea", {"dhea", "flat"}, "ablation: dhea (Sec. 5.1) or a flat MLP"),
       ParamDecl::text("decision", "mecd", {"mecd", "single"}, "ablation: mecd (Sec. 5.2) or one expert"),
+      ParamDecl::flag("param_masking", true,
+                      "Q(z, d, c) sees only maneuver d's parameter (MP-DQN's multi-pass; off: all of c)"),
+      ParamDecl::text("actor_output", "inverting_gradients", {"tanh", "inverting_gradients"},
+                      "bound c by tanh (Eq. 25) or by inverting gradients (Hausknecht and Stone 2016)"),
+      ParamDecl::text("actor_objective", "replay_action", {"replay_action", "all_actions"},
+                      "Eq. 35 with the replayed d_j, or summed over every d (P-DQN)"),
       ParamDecl::integer("encoder_width", 64, 8, 4096, "d, encoder width"),
       ParamDecl::integer("token_dim", 48, 6, 4096, "n, token width (divisible by the 6 heads)"),
       ParamDecl::integer("z_dim", 64, 4, 4096, "policy embedding width"),
@@ -54,26 +62,13 @@ namespace {
 torch::Tensor tensorOf(const std::vector<float>& v, int64_t rows, int64_t cols) {
   return torch::from_blob(const_cast<float*>(v.data()), {rows, cols}, torch::kFloat32).clone();
 }
-void copyParameters(torch::nn::Module& to, const torch::nn::Module& from) {
+/// Buffers (BatchNorm running statistics) follow the online networks exactly; parameters are copied or
+/// blended through their flat views (learners/common/flat_parameters.h).
+void copyFloatingBuffers(torch::nn::Module& to, const torch::nn::Module& from) {
   torch::NoGradGuard guard;
-  auto dst = to.named_parameters(), src = from.named_parameters();
-  for (auto& p : dst) p.value().copy_(src[p.key()]);
-  auto dst_b = to.named_buffers(), src_b = from.named_buffers();
-  for (auto& b : dst_b) b.value().copy_(src_b[b.key()]);
-}
-void softUpdate(torch::nn::Module& to, const torch::nn::Module& from, double tau) {
-  torch::NoGradGuard guard;
-  auto dst = to.named_parameters(), src = from.named_parameters();
-  for (auto& p : dst) p.value().mul_(1.0 - tau).add_(src[p.key()], tau);
   auto dst_b = to.named_buffers(), src_b = from.named_buffers();
   for (auto& b : dst_b)
     if (b.value().is_floating_point()) b.value().copy_(src_b[b.key()]);
-}
-/// Drops gradients instead of zeroing them (LibTorch 1.13's zero_grad() fills them with zeros, a memset
-/// per parameter per step; an undefined gradient is simply overwritten by the next backward pass).
-void clearGradients(torch::optim::Optimizer& optimizer) {
-  for (auto& group : optimizer.param_groups())
-    for (auto& p : group.params()) p.mutable_grad() = torch::Tensor();
 }
 std::vector<torch::Tensor> concat(std::vector<torch::Tensor> a, const std::vector<torch::Tensor>& b) {
   a.insert(a.end(), b.begin(), b.end());
@@ -93,10 +88,12 @@ DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet
   net_.z_dim = static_cast<int>(p.integer("z_dim"));
   net_.expert_hidden = static_cast<int>(p.integer("expert_hidden"));
   net_.dropout = p.real("dropout");
+  net_.tanh_actor = p.text("actor_output") == "tanh";
   if (net_.token_dim % net_.heads != 0)
     throw ConfigError("dhea_mecd: token_dim " + std::to_string(net_.token_dim) +
                       " must be divisible by 6 heads");
   torch::set_num_threads(static_cast<int>(p.integer("threads")));
+  at::globalContext().setFlushDenormal(true);
   torch::manual_seed(static_cast<std::uint64_t>(p.integer("seed")));
   encoder_ = Encoder(net_);
   actor_ = Actor(net_);
@@ -104,31 +101,40 @@ DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet
   target_encoder_ = Encoder(net_);
   target_actor_ = Actor(net_);
   target_experts_ = Experts(net_);
+  critic_params_ = learning::FlatParameters(concat(encoder_->parameters(), experts_->parameters()));
+  actor_params_ = learning::FlatParameters(actor_->parameters());
+  target_critic_params_ =
+      learning::FlatParameters(concat(target_encoder_->parameters(), target_experts_->parameters()));
+  target_actor_params_ = learning::FlatParameters(target_actor_->parameters());
   hardUpdateTargets();
   target_encoder_->eval();
   target_actor_->eval();
   target_experts_->eval();
-  critic_opt_ = std::make_unique<torch::optim::Adam>(concat(encoder_->parameters(), experts_->parameters()),
+  critic_opt_ = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{critic_params_.tensor()},
                                                      torch::optim::AdamOptions(p.real("lr_experts")));
-  actor_opt_ = std::make_unique<torch::optim::Adam>(actor_->parameters(),
+  actor_opt_ = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{actor_params_.tensor()},
                                                     torch::optim::AdamOptions(p.real("lr_actor")));
   replay_ = std::make_unique<learning::PrioritizedReplay>(
       static_cast<std::size_t>(p.integer("buffer_size")), layout.dim(), kActionParams, p.real("per_alpha"),
       Rng::derive(static_cast<std::uint64_t>(p.integer("seed")), "replay"));
+  n_step_ =
+      std::make_unique<learning::NStepAccumulator>(static_cast<int>(p.integer("n_step")), p.real("gamma"));
   rng_.reseed(Rng::derive(static_cast<std::uint64_t>(p.integer("seed")), "explore"));
   expert_counts_.assign(static_cast<std::size_t>(net_.experts), 0);
 }
 
 void DheaMecdLearner::hardUpdateTargets() {
-  copyParameters(*target_encoder_, *encoder_);
-  copyParameters(*target_actor_, *actor_);
-  copyParameters(*target_experts_, *experts_);
+  target_critic_params_.copyFrom(critic_params_);
+  target_actor_params_.copyFrom(actor_params_);
+  copyFloatingBuffers(*target_encoder_, *encoder_);
+  copyFloatingBuffers(*target_experts_, *experts_);
 }
 
 void DheaMecdLearner::softUpdateTargets(double tau) {
-  softUpdate(*target_encoder_, *encoder_, tau);
-  softUpdate(*target_actor_, *actor_, tau);
-  softUpdate(*target_experts_, *experts_, tau);
+  target_critic_params_.lerpTowards(critic_params_, tau);
+  target_actor_params_.lerpTowards(actor_params_, tau);
+  copyFloatingBuffers(*target_encoder_, *encoder_);
+  copyFloatingBuffers(*target_experts_, *experts_);
 }
 
 double DheaMecdLearner::epsilon() const {
@@ -143,7 +149,7 @@ void DheaMecdLearner::beginEpisode(const TrackingEnv&, std::uint64_t) {
 }
 
 HybridAction DheaMecdLearner::greedy(const std::vector<double>& obs, torch::Tensor* alpha_out) {
-  torch::NoGradGuard guard;
+  c10::InferenceMode guard;
   encoder_->eval();
   actor_->eval();
   experts_->eval();
@@ -152,11 +158,12 @@ HybridAction DheaMecdLearner::greedy(const std::vector<double>& obs, torch::Tens
   const torch::Tensor z = encoder_(s);
   const torch::Tensor c = actor_(z);  // Eq. 25
   torch::Tensor alpha;
-  const torch::Tensor q = experts_(z, c, &alpha);  // Eq. 29
+  const torch::Tensor q = allManeuvers(*experts_, z, c, &alpha);  // Eq. 29
   HybridAction a;
   a.d = static_cast<int>(q.argmax(1).item<int64_t>());  // Eq. 30
   const auto acc = c.accessor<float, 2>();
-  for (int k = 0; k < kActionParams; ++k) a.c[static_cast<std::size_t>(k)] = acc[0][k];
+  for (int k = 0; k < kActionParams; ++k)
+    a.c[static_cast<std::size_t>(k)] = std::clamp(static_cast<double>(acc[0][k]), -1.0, 1.0);
   if (alpha_out) *alpha_out = alpha;
   return a;
 }
@@ -190,8 +197,30 @@ HybridAction DheaMecdLearner::act(const TrackingEnv& env) {
 void DheaMecdLearner::observe(const Transition& t) {
   if (!training_) return;
   // A step-limit end is not terminal: the target still bootstraps from s'.
-  replay_->add(*t.observation, t.action.d, t.action.c.data(), t.reward, *t.next_observation, t.terminal);
+  n_step_->push(
+      t, [&](const std::vector<double>& s, const HybridAction& a, double ret, const std::vector<double>& s_n,
+             double discount) { replay_->add(s, a.d, a.c.data(), ret, s_n, discount); });
   ++env_steps_;
+}
+
+torch::Tensor DheaMecdLearner::allManeuvers(ExpertsImpl& experts, const torch::Tensor& z,
+                                            const torch::Tensor& c, torch::Tensor* alpha) const {
+  return params_.flag("param_masking") ? experts.maskedQ(z, c, alpha) : experts.forward(z, c, alpha);
+}
+
+torch::Tensor DheaMecdLearner::taken(ExpertsImpl& experts, const torch::Tensor& z, const torch::Tensor& c,
+                                     const torch::Tensor& d, torch::Tensor* alpha) const {
+  // One pass: with masking, row j sees only c_{d_j}, which is what Q(z_j, d_j, .) depends on.
+  const torch::Tensor input = params_.flag("param_masking") ? maskParameters(c, d) : c;
+  return experts.forward(z, input, alpha).gather(1, d.unsqueeze(1)).squeeze(1);
+}
+
+torch::Tensor DheaMecdLearner::actorObjective(const torch::Tensor& z, const torch::Tensor& c,
+                                              const torch::Tensor& d) {
+  // Eq. 35 averages Q_final(z_j, d_j, c) over the batch with the replayed d_j; P-DQN sums over every d,
+  // so each maneuver's parameter learns from the whole batch, not the fifth that chose it.
+  if (params_.text("actor_objective") == "all_actions") return allManeuvers(*experts_, z, c).sum(1).mean();
+  return taken(*experts_, z, c, d).mean();
 }
 
 int DheaMecdLearner::update() {
@@ -206,7 +235,8 @@ int DheaMecdLearner::update() {
   const learning::ReplayBatch b = replay_->sample(static_cast<std::size_t>(B), beta);
   const torch::Tensor s = tensorOf(b.obs, B, S), s2 = tensorOf(b.next_obs, B, S);
   const torch::Tensor c = tensorOf(b.action_params, B, kActionParams);
-  const torch::Tensor r = tensorOf(b.reward, B, 1).squeeze(1), done = tensorOf(b.done, B, 1).squeeze(1);
+  const torch::Tensor r = tensorOf(b.reward, B, 1).squeeze(1),
+                      discount = tensorOf(b.discount, B, 1).squeeze(1);
   const torch::Tensor w = tensorOf(b.weights, B, 1).squeeze(1);
   const torch::Tensor d =
       torch::from_blob(const_cast<int64_t*>(b.discrete.data()), {B}, torch::kInt64).clone();
@@ -214,19 +244,19 @@ int DheaMecdLearner::update() {
   // TD target with the target networks (Eq. 32).
   torch::Tensor y;
   {
-    torch::NoGradGuard guard;
+    c10::InferenceMode guard;  // cheaper than NoGradGuard: no autograd bookkeeping at all
     const torch::Tensor z2 = target_encoder_(s2);
-    const torch::Tensor q2 = target_experts_(z2, target_actor_(z2));
-    y = r + params_.real("gamma") * (1.0 - done) * std::get<0>(q2.max(1));
+    const torch::Tensor q2 = allManeuvers(*target_experts_, z2, target_actor_(z2).clamp(-1.0, 1.0));
+    y = r + discount * std::get<0>(q2.max(1));  // discount = gamma^n, 0 after a terminal state
   }
+  y = y.clone();  // a normal tensor again, usable in the autograd graph below
   // Expert (critic) update: weighted MSE (Eq. 33); gradients reach only selected experts (Eq. 34).
   encoder_->train();
   experts_->train();
   actor_->train();
   const torch::Tensor z = encoder_(s);
   torch::Tensor alpha;
-  const torch::Tensor q_all = experts_(z, c, &alpha);
-  const torch::Tensor q = q_all.gather(1, d.unsqueeze(1)).squeeze(1);
+  const torch::Tensor q = taken(*experts_, z, c, d, &alpha);
   const torch::Tensor td = y - q;
   const torch::Tensor q_loss = (w * td.pow(2)).mean();
   // Load balancing (Shazeer et al. 2017; the paper is silent): the squared coefficient of variation of
@@ -236,22 +266,33 @@ int DheaMecdLearner::update() {
     const torch::Tensor importance = alpha.sum(0);
     loss = loss + params_.real("balance_weight") * importance.var(false) / (importance.mean().pow(2) + 1e-9);
   }
-  clearGradients(*critic_opt_);
+  critic_params_.zeroGrad();
   loss.backward();
   const double clip = params_.real("grad_clip");
-  if (clip > 0)
-    torch::nn::utils::clip_grad_norm_(concat(encoder_->parameters(), experts_->parameters()), clip);
+  if (clip > 0) torch::nn::utils::clip_grad_norm_(critic_params_.tensor(), clip);
   critic_opt_->step();
 
   // Continuous action network: deterministic policy gradient through the fixed critic (Eq. 35).
   const torch::Tensor z_fixed = z.detach();
-  const torch::Tensor q_mu = experts_(z_fixed, actor_(z_fixed)).gather(1, d.unsqueeze(1)).squeeze(1);
-  const torch::Tensor actor_loss = -q_mu.mean();
-  clearGradients(*actor_opt_);
-  actor_loss.backward();
-  if (clip > 0) torch::nn::utils::clip_grad_norm_(actor_->parameters(), clip);
+  const torch::Tensor c_mu = actor_(z_fixed);
+  torch::Tensor actor_loss;
+  if (net_.tanh_actor) {
+    actor_loss = -actorObjective(z_fixed, c_mu, d);
+    actor_params_.zeroGrad();
+    actor_loss.backward();
+  } else {
+    // Inverting gradients: dQ/dc is scaled by the room left towards the bound it pushes to, so c
+    // approaches +-1 but never passes it and never saturates the way tanh does.
+    const torch::Tensor c_leaf = c_mu.detach().requires_grad_(true);
+    actor_loss = -actorObjective(z_fixed, c_leaf, d);
+    const torch::Tensor dq_dc = -torch::autograd::grad({actor_loss}, {c_leaf})[0];
+    const torch::Tensor room =
+        torch::where(dq_dc > 0, (1.0 - c_leaf.detach()) / 2.0, (c_leaf.detach() + 1.0) / 2.0);
+    actor_params_.zeroGrad();
+    c_mu.backward(-dq_dc * room);
+  }
+  if (clip > 0) torch::nn::utils::clip_grad_norm_(actor_params_.tensor(), clip);
   actor_opt_->step();
-  clearGradients(*critic_opt_);  // the actor's backward pass left gradients on the experts; they are not used
 
   const double ql = q_loss.item<double>(), al = actor_loss.item<double>();
   if (!std::isfinite(ql) || !std::isfinite(al))
@@ -324,6 +365,9 @@ void DheaMecdLearner::load(const std::string& dir) {
     nets.read(name, sub);
     m->load(sub);
   }
+  // Module::load() replaced the parameters' storage: point them at the flat buffers again.
+  for (auto* flat : {&critic_params_, &actor_params_, &target_critic_params_, &target_actor_params_})
+    flat->rebind();
   torch::load(*critic_opt_, dir + "/critic_optimizer.pt");
   torch::load(*actor_opt_, dir + "/actor_optimizer.pt");
   replay_->load(dir + "/replay.bin");

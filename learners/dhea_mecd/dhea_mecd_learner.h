@@ -10,6 +10,12 @@
 // Eq. 35 suggests); an exploratory (epsilon) step is a uniform hybrid action, and greedy steps add
 // Gaussian noise of `action_noise` to c.
 //
+// Departures from the paper, each a parameter, measured in docs/dhea-mecd.md (the algorithm as written
+// did not learn here): Q sees only the chosen maneuver's parameter (`param_masking`, MP-DQN), the actor
+// output is bounded by inverting gradients instead of tanh (`actor_output`), and the TD target is
+// n-step (`n_step` 3). Parameters live in flat buffers (learners/common/flat_parameters.h) so that
+// Adam, clipping and target updates are a few large ops.
+//
 // Thread safety: one instance per thread; it sets torch's thread count to `threads` when it acts and
 // updates.
 
@@ -17,6 +23,8 @@
 
 #include "auvlab/learning/learner.h"
 #include "auvlab/plugin/params.h"
+#include "flat_parameters.h"
+#include "n_step.h"
 #include "network.h"
 #include "replay_buffer.h"
 
@@ -49,14 +57,25 @@ class DheaMecdLearner final : public Learner {
   std::vector<std::pair<std::string, torch::nn::Module*>> namedModules() const;
   void hardUpdateTargets();
   void softUpdateTargets(double tau);
+  /// Q_final(z, d, c) for every maneuver d: [batch, |D|] (masked per maneuver when `param_masking`).
+  torch::Tensor allManeuvers(ExpertsImpl& experts, const torch::Tensor& z, const torch::Tensor& c,
+                             torch::Tensor* alpha = nullptr) const;
+  /// Q_final(z_j, d_j, c_j) for the given maneuvers only: [batch].
+  torch::Tensor taken(ExpertsImpl& experts, const torch::Tensor& z, const torch::Tensor& c,
+                      const torch::Tensor& d, torch::Tensor* alpha = nullptr) const;
+  /// The mean over the batch that the actor maximizes (Eq. 35, or its all-maneuver variant).
+  torch::Tensor actorObjective(const torch::Tensor& z, const torch::Tensor& c, const torch::Tensor& d);
 
   NetworkConfig net_;
   ParamSet params_;
   Encoder encoder_{nullptr}, target_encoder_{nullptr};
   Actor actor_{nullptr}, target_actor_{nullptr};
   Experts experts_{nullptr}, target_experts_{nullptr};
+  // Encoder + experts (the critic) and actor parameters, online and target, each in one flat tensor.
+  learning::FlatParameters critic_params_, actor_params_, target_critic_params_, target_actor_params_;
   std::unique_ptr<torch::optim::Adam> critic_opt_, actor_opt_;
   std::unique_ptr<learning::PrioritizedReplay> replay_;
+  std::unique_ptr<learning::NStepAccumulator> n_step_;
   Rng rng_;
   bool training_ = true;
   long env_steps_ = 0, updates_ = 0;

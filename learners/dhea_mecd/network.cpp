@@ -131,7 +131,7 @@ torch::Tensor EncoderImpl::forward(const torch::Tensor& s) {
   return proj3(h2);  // Eq. 23
 }
 
-ActorImpl::ActorImpl(const NetworkConfig& c) : hidden(c.actor_hidden) {
+ActorImpl::ActorImpl(const NetworkConfig& c) : hidden(c.actor_hidden), tanh_output(c.tanh_actor) {
   gru = register_module("gru", torch::nn::GRUCell(c.z_dim, c.actor_hidden));
   fc1 = register_module("fc1", torch::nn::Linear(c.actor_hidden, c.actor_hidden));
   fc2 = register_module("fc2", torch::nn::Linear(c.actor_hidden, c.actor_hidden));
@@ -140,7 +140,9 @@ ActorImpl::ActorImpl(const NetworkConfig& c) : hidden(c.actor_hidden) {
 
 torch::Tensor ActorImpl::forward(const torch::Tensor& z) {
   const torch::Tensor h = gru(z, torch::zeros({z.size(0), hidden}, z.options()));  // Eq. 24, zero state
-  return torch::tanh(out(torch::relu(fc2(torch::relu(fc1(h))))));                  // Eq. 25
+  const torch::Tensor c = out(torch::relu(fc2(torch::relu(fc1(h)))));
+  // Eq. 25; the linear variant is kept in [-1, 1] by inverting gradients (the learner) and clamping.
+  return tanh_output ? torch::tanh(c) : c;
 }
 
 namespace {
@@ -168,24 +170,55 @@ ExpertsImpl::ExpertsImpl(const NetworkConfig& config) : c(config) {
   gate_b = register_parameter("gate_b", torch::zeros({N}));
 }
 
-torch::Tensor ExpertsImpl::expertValues(const torch::Tensor& z, const torch::Tensor& action) {
+torch::Tensor ExpertsImpl::inputGates(const torch::Tensor& z) const {
+  // W_ih [z; c] = W_ih,z z + W_ih,c c: the z part for every expert in one GEMM, [N, B, 3H].
+  const int64_t N = c.experts, H3 = 3 * c.expert_hidden, Z = c.z_dim;
+  const torch::Tensor w_z = w_ih.narrow(1, 0, Z).permute({1, 0, 2}).reshape({Z, N * H3});
+  return torch::mm(z, w_z).view({-1, N, H3}).permute({1, 0, 2}) + b_ih.unsqueeze(1);
+}
+
+torch::Tensor ExpertsImpl::hiddenFromGates(const torch::Tensor& gi) const {
+  // GRU_i with h_{t-1} = 0: gates from the input only (W_hh h = 0, its bias remains); then the first
+  // MLP layer. gi: [N, R, 3H] -> [N, R, H].
   const int64_t H = c.expert_hidden;
-  const torch::Tensor x = torch::cat({z, action}, 1).unsqueeze(0);  // [1, B, in]
-  // GRU_i with h_{t-1} = 0: gates from the input only (W_hh h = 0, its bias remains).
-  const torch::Tensor gi = torch::matmul(x, w_ih) + b_ih.unsqueeze(1);  // [N, B, 3H]
-  const torch::Tensor gh = b_hh.unsqueeze(1).expand_as(gi);
-  const auto gis = gi.split(H, 2), ghs = gh.split(H, 2);
-  const torch::Tensor r = torch::sigmoid(gis[0] + ghs[0]);
-  const torch::Tensor u = torch::sigmoid(gis[1] + ghs[1]);
-  const torch::Tensor n = torch::tanh(gis[2] + r * ghs[2]);
+  const auto g = gi.split(H, 2);
+  const auto bh = b_hh.unsqueeze(1).split(H, 2);
+  const torch::Tensor r = torch::sigmoid(g[0] + bh[0]);
+  const torch::Tensor u = torch::sigmoid(g[1] + bh[1]);
+  const torch::Tensor n = torch::tanh(g[2] + r * bh[2]);
   const torch::Tensor h = (1 - u) * n;  // + u * h_{t-1} = 0
-  const torch::Tensor mlp =
-      torch::matmul(torch::relu(torch::matmul(h, w1) + b1.unsqueeze(1)), w2) + b2.unsqueeze(1);
-  // P_i(z) = sum_j w_ij f_ij(z_j), f_ij(u) = tanh(a_ij u + b_ij) (Eq. 28's perception module).
-  const torch::Tensor f =
-      torch::tanh(z.unsqueeze(0) * p_scale.unsqueeze(1) + p_shift.unsqueeze(1));  // [N, B, z]
-  const torch::Tensor perception = torch::matmul(f, p_w);                         // [N, B, D]
-  return mlp + perception + bias.unsqueeze(1);                                    // Eq. 28
+  return torch::relu(torch::baddbmm(b1.unsqueeze(1), h, w1));
+}
+
+torch::Tensor ExpertsImpl::perceptionValues(const torch::Tensor& z) const {
+  // P_i(z) = sum_j w_ij f_ij(z_j), f_ij(u) = tanh(a_ij u + b_ij) (Eq. 28's perception module), plus
+  // the expert bias: [N, B, D].
+  const torch::Tensor f = torch::tanh(z.unsqueeze(0) * p_scale.unsqueeze(1) + p_shift.unsqueeze(1));
+  return torch::baddbmm(bias.unsqueeze(1), f, p_w);
+}
+
+torch::Tensor ExpertsImpl::expertValues(const torch::Tensor& z, const torch::Tensor& action) {
+  const torch::Tensor w_c = w_ih.narrow(1, c.z_dim, c.action_params);  // [N, |c|, 3H]
+  const torch::Tensor gi = inputGates(z) + torch::matmul(action.unsqueeze(0), w_c);
+  const torch::Tensor mlp = torch::baddbmm(b2.unsqueeze(1), hiddenFromGates(gi), w2);  // [N, B, D]
+  return mlp + perceptionValues(z);                                                    // Eq. 28
+}
+
+torch::Tensor ExpertsImpl::maskedExpertValues(const torch::Tensor& z, const torch::Tensor& action) {
+  // Pass d sees only c_d: its gates are the shared z part plus c_d times row d of W_ih,c (hold: none).
+  // Only the GRU nonlinearity and the first MLP layer are evaluated per pass, and pass d keeps output
+  // column d, so the passes cost far less than |D| full evaluations.
+  const int64_t N = c.experts, B = z.size(0), D = c.discrete_actions, P = c.action_params,
+                H = c.expert_hidden;
+  // Row d of W_ih,c for pass d < |c|, a zero row for hold; c padded with a zero for hold to match.
+  const torch::Tensor w_c = torch::cat({w_ih.narrow(1, c.z_dim, P), torch::zeros({N, D - P, 3 * H})}, 1);
+  const torch::Tensor c_pad = torch::cat({action, torch::zeros({B, D - P})}, 1);    // [B, D]
+  const torch::Tensor gc = c_pad.t().unsqueeze(0).unsqueeze(3) * w_c.unsqueeze(2);  // [N, D, B, 3H]
+  const torch::Tensor gi = (inputGates(z).unsqueeze(1) + gc).reshape({N, D * B, 3 * H});
+  const torch::Tensor hidden = hiddenFromGates(gi).view({N * D, B, H});
+  const torch::Tensor w2_d = w2.permute({0, 2, 1}).reshape({N * D, H, 1});  // column d for pass d
+  const torch::Tensor mlp = torch::bmm(hidden, w2_d).view({N, D, B}).permute({0, 2, 1}) + b2.unsqueeze(1);
+  return mlp + perceptionValues(z);  // [N, B, D]
 }
 
 torch::Tensor ExpertsImpl::scores(const torch::Tensor& z) {
@@ -213,6 +246,19 @@ torch::Tensor ExpertsImpl::forward(const torch::Tensor& z, const torch::Tensor& 
   const torch::Tensor q_final = (alpha.t().unsqueeze(2) * q).sum(0);  // Eq. 29
   if (alpha_out) *alpha_out = alpha;
   return q_final;
+}
+
+torch::Tensor maskParameters(const torch::Tensor& c, const torch::Tensor& d) {
+  // Maneuver d < |c| keeps c_d; hold (d = |c|) keeps nothing.
+  const int64_t P = c.size(1);
+  return c * torch::one_hot(d, P + 1).narrow(1, 0, P).to(c.dtype());
+}
+
+torch::Tensor ExpertsImpl::maskedQ(const torch::Tensor& z, const torch::Tensor& action,
+                                   torch::Tensor* alpha_out) {
+  const torch::Tensor alpha = weights(z);
+  if (alpha_out) *alpha_out = alpha;
+  return (alpha.t().unsqueeze(2) * maskedExpertValues(z, action)).sum(0);  // Eq. 29 per maneuver
 }
 
 }  // namespace auvlab::dhea

@@ -39,6 +39,9 @@ struct NetworkConfig {
   int discrete_actions = 5;   // |D|
   int action_params = 4;      // |c|
   bool flat_encoder = false;  // ablation: a plain MLP on the flat observation, no encoders or attention
+  // Actor output: tanh (Eq. 25) or a linear output bounded by inverting gradients (Hausknecht and
+  // Stone 2016) in the update; tanh saturated at +-1 for every state within a few thousand updates.
+  bool tanh_actor = true;
   int observationDim() const { return group_sizes[0] + group_sizes[1] + group_sizes[2] + group_sizes[3]; }
 };
 
@@ -109,6 +112,7 @@ struct ActorImpl : torch::nn::Module {
   torch::nn::GRUCell gru{nullptr};
   torch::nn::Linear fc1{nullptr}, fc2{nullptr}, out{nullptr};
   int hidden;
+  bool tanh_output;
 };
 TORCH_MODULE(Actor);
 
@@ -117,12 +121,17 @@ struct ExpertsImpl : torch::nn::Module {
   explicit ExpertsImpl(const NetworkConfig& c);
   /// Q_i(z, d, c) for every expert and discrete action: [N, batch, |D|].
   torch::Tensor expertValues(const torch::Tensor& z, const torch::Tensor& c);
+  /// The same with maneuver d's column computed from c_d alone (the others zeroed): [N, batch, |D|].
+  torch::Tensor maskedExpertValues(const torch::Tensor& z, const torch::Tensor& c);
   /// Gate scores g (Eq. 26): [batch, N].
   torch::Tensor scores(const torch::Tensor& z);
   /// Sparse softmax weights alpha over the Top-k set (Eq. 27): [batch, N], zero outside Omega.
   torch::Tensor weights(const torch::Tensor& z);
   /// Q_final(z, d, c) for every d (Eq. 29): [batch, |D|]; `alpha_out` receives the weights.
   torch::Tensor forward(const torch::Tensor& z, const torch::Tensor& c, torch::Tensor* alpha_out = nullptr);
+  /// Q_final(z, d, c) for every d with maneuver d seeing only its own parameter c_d (the others zeroed):
+  /// the multi-pass idea of MP-DQN (Bester et al. 2019), as one batch of |D| * batch rows. [batch, |D|].
+  torch::Tensor maskedQ(const torch::Tensor& z, const torch::Tensor& c, torch::Tensor* alpha_out = nullptr);
   NetworkConfig c;
   // Batched GRU cell per expert (zero initial state): input weights [N, in, 3H], biases [N, 3H].
   torch::Tensor w_ih, b_ih, b_hh;
@@ -130,7 +139,17 @@ struct ExpertsImpl : torch::nn::Module {
   torch::Tensor p_scale, p_shift, p_w;  // P_i: tanh(a_i * z + b_i) -> W_i^P [N, z, |D|]
   torch::Tensor bias;                   // b_i^E [N, |D|]
   torch::Tensor gate_w, keys, gate_b;   // W_g [z, key], k_i [N, key], b_i [N]
+
+ private:
+  torch::Tensor inputGates(const torch::Tensor& z) const;
+  torch::Tensor hiddenFromGates(const torch::Tensor& gi) const;
+  torch::Tensor perceptionValues(const torch::Tensor& z) const;
+
+ public:
 };
 TORCH_MODULE(Experts);
+
+/// c with every entry but maneuver d's parameter zeroed, per row (hold keeps none). [batch, |c|].
+torch::Tensor maskParameters(const torch::Tensor& c, const torch::Tensor& d);
 
 }  // namespace auvlab::dhea

@@ -1,0 +1,54 @@
+#pragma once
+// n-step returns for replay learners (Sutton and Barto 2018, Sec. 7.1; Hessel et al. 2018, Rainbow):
+// consecutive one-step transitions of an episode become (s_t, a_t, R, s_{t+n}, discount) with
+// R = sum_{i<n} gamma^i r_{t+i} and discount gamma^n, or 0 when the episode ended in a terminal state
+// within the n steps. At an episode's end every pending step is emitted with what is left of it.
+// n = 1 gives the one-step target r + gamma (1 - done) max Q(s').
+//
+// Thread safety: one thread at a time. Nothing is pending between episodes, so checkpoints taken at
+// episode boundaries need not save it.
+
+#include <cmath>
+#include <deque>
+#include <vector>
+
+#include "auvlab/learning/learner.h"
+
+namespace auvlab::learning {
+
+class NStepAccumulator {
+ public:
+  NStepAccumulator(int n, double gamma) : n_(n), gamma_(gamma) {}
+
+  /// Adds one environment step; calls emit(obs, action, R, next_obs, discount) for each finished one.
+  template <class Emit>
+  void push(const Transition& t, Emit&& emit) {
+    pending_.push_back({*t.observation, t.action, t.reward});
+    const bool ended = t.terminal || t.truncated;
+    if (!ended && static_cast<int>(pending_.size()) < n_) return;
+    while (!pending_.empty()) {
+      double ret = 0, g = 1;
+      for (const auto& p : pending_) {
+        ret += g * p.reward;
+        g *= gamma_;
+      }
+      const Step& first = pending_.front();
+      emit(first.obs, first.action, ret, *t.next_observation, t.terminal ? 0.0 : g);
+      pending_.pop_front();
+      if (!ended) break;  // mid-episode: one full n-step transition per step
+    }
+  }
+  bool empty() const { return pending_.empty(); }
+
+ private:
+  struct Step {
+    std::vector<double> obs;
+    HybridAction action;
+    double reward;
+  };
+  int n_;
+  double gamma_;
+  std::deque<Step> pending_;
+};
+
+}  // namespace auvlab::learning
