@@ -26,6 +26,8 @@ add_library(auvlab_core SHARED
   src/plugin/params.cpp
   src/plugin/registry.cpp
   src/run/episode_runner.cpp
+  src/run/experiment.cpp
+  src/run/report.cpp
   src/run/trainer.cpp
 )
 add_library(auvlab::core ALIAS auvlab_core)
@@ -36,7 +38,8 @@ target_link_libraries(auvlab_core
 target_compile_definitions(auvlab_core PRIVATE
   AUVLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}" AUVLAB_VERSION="${PROJECT_VERSION}"
   AUVLAB_PLUGIN_BUILD_DIR="${AUVLAB_PLUGIN_OUTPUT_DIR}"
-  AUVLAB_PLUGIN_INSTALL_DIR="${CMAKE_INSTALL_PREFIX}/lib/auvlab/plugins")
+  AUVLAB_PLUGIN_INSTALL_DIR="${CMAKE_INSTALL_PREFIX}/lib/auvlab/plugins"
+  AUVLAB_REPORT_INSTALL_DIR="${CMAKE_INSTALL_PREFIX}/share/auvlab/report")
 target_link_libraries(auvlab_core PRIVATE ${CMAKE_DL_LIBS})
 set_target_properties(auvlab_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 auvlab_warnings(auvlab_core)

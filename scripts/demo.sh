@@ -1,15 +1,14 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds auvlab and runs the main job on the shipped default experiment
-# (scenes/default.yaml). Results go to runs/demo (or $1).
+# Installs what is missing, builds auvlab and runs the main job: experiments/demo.yaml on the shipped
+# default scene (DHEA-MECD trained briefly, greedy, an OMPL tracker), then the report with its figures.
+# Results go to runs/demo (or $1); rerunning continues an interrupted demo. About 5-10 minutes on 2 cores.
 source "$(dirname "$0")/common.sh"
 auvlab_build
 OUT="${1:-$ROOT/runs/demo}"
 AUVLAB="$BUILD_DIR/bin/auvlab"
 "$AUVLAB" validate "$ROOT"/scenes/*.yaml
-"$AUVLAB" run "$ROOT/scenes/default.yaml" --agent greedy --episodes 20 --seed 1 --overwrite --out "$OUT/greedy"
-"$AUVLAB" run "$ROOT/scenes/default.yaml" --agent greedy --supervisor rrtconnect --episodes 20 --seed 1 --overwrite \
-  --out "$OUT/greedy-supervised"
-"$AUVLAB" run "$ROOT/scenes/default.yaml" --agent random --episodes 20 --seed 1 --overwrite --out "$OUT/random"
+"$AUVLAB" experiment "$ROOT/experiments/demo.yaml" --out "$OUT" --jobs "$(nproc)"
+"$AUVLAB" report "$OUT"
 echo
-echo "summaries:"
-for agent in greedy greedy-supervised random; do echo "== $agent"; cat "$OUT/$agent/summary.json"; done
+sed -n '/^## Cells/,/^## Trajectory length/p' "$OUT/report/report.md" | head -n -1
+echo "report: $OUT/report/report.md (and report.html, figures beside it)"

@@ -13,7 +13,7 @@ PACKAGES=(
   # OMPL's ompl_benchmark_statistics reads `auvlab bench-planners` logs (the format test uses it).
   ompl-demos
   # Report figures (issue 5) are drawn by matplotlib, called by `auvlab report`.
-  python3-matplotlib python3-numpy
+  python3-matplotlib python3-numpy python3-yaml
 )
 
 missing=()

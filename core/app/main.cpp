@@ -15,6 +15,8 @@
 #include "auvlab/planning/planner_benchmark.h"
 #include "auvlab/plugin/registry.h"
 #include "auvlab/run/episode_runner.h"
+#include "auvlab/run/experiment.h"
+#include "auvlab/run/report.h"
 #include "auvlab/run/trainer.h"
 #include "auvlab/scene/scene_loader.h"
 
@@ -218,6 +220,22 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--out", bench_out, "log file (FILE.log)")->required();
   bench_cmd->add_option("--set", overrides, "override KEY.PATH=VALUE (repeatable)");
 
+  auto* experiment_cmd = app.add_subcommand(
+      "experiment", "run every cell of an experiment file (scenes x agents x seeds); resumable");
+  auvlab::ExperimentOptions experiment;
+  experiment_cmd->add_option("file", experiment.file, "experiment file (experiments/*.yaml)")->required();
+  experiment_cmd->add_option("--out", experiment.out_dir, "experiment directory")->required();
+  experiment_cmd->add_option("--jobs", experiment.jobs, "cells in parallel (default: the number of cores)");
+  bool experiment_quiet = false;
+  experiment_cmd->add_flag("--quiet", experiment_quiet, "no progress lines");
+  bool experiment_check = false;
+  experiment_cmd->add_flag("--check", experiment_check, "validate the file and list the cells; run nothing");
+
+  auto* report_cmd =
+      app.add_subcommand("report", "write DIR/report/ (figures, report.md, report.html) for an experiment");
+  auvlab::ReportOptions report;
+  report_cmd->add_option("dir", report.experiment_dir, "experiment directory")->required();
+
   auto* schema_cmd =
       app.add_subcommand("schema", "print the scene file reference (Markdown table of every key)");
 
@@ -275,6 +293,25 @@ int main(int argc, char** argv) {
       }
       std::cout << "wrote " << bench_out << " (read it with ompl_benchmark_statistics " << bench_out
                 << " -d FILE.db)\n";
+      return 0;
+    }
+    if (*experiment_cmd) {
+      experiment.progress = !experiment_quiet;
+      experiment.plugin_libraries = plugin_libraries;
+      if (experiment_check) {
+        const auto config = auvlab::loadExperiment(experiment.file, registry);
+        const auto cells = auvlab::experimentCells(config, registry, experiment.out_dir);
+        for (const auto& c : cells)
+          std::cout << c.id() << (c.learner ? "  train " + std::to_string(c.train_episodes) + " + " : "  ")
+                    << "eval " << config.eval_episodes << "\n";
+        std::cout << experiment.file << ": ok (" << cells.size() << " cells)\n";
+        return 0;
+      }
+      const int failed = auvlab::runExperiment(experiment, registry);
+      return failed == 0 ? 0 : 1;
+    }
+    if (*report_cmd) {
+      auvlab::writeReport(report);
       return 0;
     }
     if (*run_cmd) {

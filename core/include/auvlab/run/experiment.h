@@ -1,0 +1,95 @@
+#pragma once
+// Experiments: scenes x agents x seeds, each cell trained (learners) and evaluated, from one YAML file.
+//
+//   name: demo
+//   seeds: [1, 2]
+//   train_episodes: 60          # per learner cell (an agent entry may override it)
+//   eval_episodes: 20           # greedy evaluation episodes per cell
+//   scenes:
+//     - {file: ../scenes/default.yaml, label: default, set: {episode.max_steps: 400}}
+//   agents:
+//     - {label: dhea_mecd, name: dhea_mecd, params: {experts: 5}}
+//     - {label: flat, name: dhea_mecd, params: {encoder: flat}}   # an ablation is an agent too
+//     - {label: greedy, name: greedy}                              # not a learner: evaluated only
+//
+// `auvlab experiment FILE --out DIR [--jobs N]` checks the whole file first (every scene loads, every
+// agent exists with valid parameters) and then runs each cell as child processes of this binary:
+//   DIR/cells/<scene>/<agent>/seed-<S>/train/   `auvlab train` (learners only)
+//   DIR/cells/<scene>/<agent>/seed-<S>/eval/    `auvlab run` (the final checkpoint for learners)
+//   DIR/cells/<scene>/<agent>/seed-<S>/cell.json  written last: the cell is done
+// A cell with cell.json is skipped; an interrupted cell resumes from its checkpoint (train --resume,
+// run --resume), so an interrupted experiment rerun gives the same files as an uninterrupted one.
+// Training uses seed S (and the learner's `seed` parameter S unless set); evaluation uses seed
+// S + kEvalSeedOffset, so evaluation episodes never repeat training episodes.
+//
+// Thread safety: runExperiment() is meant for the main thread of the process (it forks).
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "auvlab/plugin/params.h"
+#include "auvlab/plugin/registry.h"
+
+namespace auvlab {
+
+inline constexpr std::uint64_t kEvalSeedOffset = 100000;
+
+struct ExperimentScene {
+  std::string file;  // resolved against the experiment file
+  std::string label;
+  std::vector<ParamValue> set;  // scene overrides, as with --set
+};
+
+struct ExperimentAgent {
+  std::string label;
+  std::string name;
+  std::vector<ParamValue> params;
+  int train_episodes = -1;  // -1: the experiment's
+  std::string supervisor;   // non-empty: evaluate with the supervisor on with this planner
+};
+
+struct ExperimentConfig {
+  std::string name = "experiment";
+  std::string description;
+  std::string source_file;
+  std::vector<double> seeds{1};
+  int train_episodes = 100;
+  int eval_episodes = 20;
+  int checkpoint_every = 10;
+  std::vector<ExperimentScene> scenes;
+  std::vector<ExperimentAgent> agents;
+};
+
+/// One (scene, agent, seed) of the grid, with what its child processes are given.
+struct ExperimentCell {
+  const ExperimentScene* scene = nullptr;
+  const ExperimentAgent* agent = nullptr;
+  std::uint64_t seed = 1;
+  bool learner = false;
+  int train_episodes = 0;
+  std::string dir;                     // DIR/cells/<scene>/<agent>/seed-<S>
+  std::vector<std::string> overrides;  // --set arguments (scene overrides and agent parameters)
+  std::string id() const;              // <scene>/<agent>/seed-<S>
+};
+
+/// Reads and checks an experiment file (FILE:LINE:COL errors, exit 2): every scene loads with its
+/// overrides, every agent exists with valid parameters, labels are unique.
+ExperimentConfig loadExperiment(const std::string& file, const PluginRegistry& registry);
+
+/// The cells of the grid in a fixed order: scenes, then agents, then seeds.
+std::vector<ExperimentCell> experimentCells(const ExperimentConfig& config, const PluginRegistry& registry,
+                                            const std::string& out_dir);
+
+struct ExperimentOptions {
+  std::string file;
+  std::string out_dir;
+  int jobs = 0;  // 0: the number of cores
+  bool progress = true;
+  std::vector<std::string> plugin_libraries;  // passed on to the child processes
+};
+
+/// Runs every cell not yet done; returns the number of cells that failed (their logs say why).
+int runExperiment(const ExperimentOptions& options, const PluginRegistry& registry);
+
+}  // namespace auvlab

@@ -1,0 +1,438 @@
+#!/usr/bin/python3
+"""The report of an auvlab experiment directory (called by `auvlab report DIR`).
+
+Reads DIR/experiment.json (written by `auvlab experiment`) and every finished cell's files, and writes
+DIR/report/: the figures of the paper's evaluation (Sec. 7) as PNG and SVG, cells.csv, report.md and
+report.html. Plots are matplotlib (Debian's python3-matplotlib); nothing here is drawn by hand.
+
+  convergence   training return per episode, smoothed, mean over seeds with a 96% band (Fig. 4)
+  path_length   share of successful evaluation episodes per path-length bin (Table 2)
+  rates         success and collision rate against feature dimension with 95% intervals (Figs. 6-7)
+  ablation      convergence of DHEA-MECD, encoder: flat and decision: single at 18 and 36 features (Fig. 8)
+  trajectories  top and two side views of seabed, obstacles, targets and the AUV (Fig. 10)
+"""
+
+import csv
+import html
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import yaml  # noqa: E402
+
+# Metres: the paper's Table 2 bins, with the lengths outside them (small scenes) in the two end bins.
+PATH_BINS = [(0, 200), (200, 300), (300, 350), (350, 400), (400, 500), (500, math.inf)]
+Z96 = 2.054  # two-sided 96% normal quantile (the paper's band)
+
+
+def bin_label(lo, hi):
+    return f"< {hi}" if lo == 0 else f">= {lo}" if math.isinf(hi) else f"{lo}-{hi}"
+
+
+def read_csv(path):
+    if not os.path.exists(path):
+        return []
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def smooth(values, window):
+    if len(values) == 0:
+        return np.array([])
+    w = max(1, min(window, len(values)))
+    kernel = np.ones(w) / w
+    padded = np.concatenate([np.full(w - 1, values[0]), values])
+    return np.convolve(padded, kernel, mode="valid")
+
+
+def wilson(successes, n, z=1.96):
+    """95% Wilson score interval of a rate."""
+    if n == 0:
+        return (float("nan"), float("nan"))
+    p = successes / n
+    denom = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+class Experiment:
+    def __init__(self, root):
+        self.root = root
+        with open(os.path.join(root, "experiment.json")) as f:
+            self.grid = json.load(f)
+        self.cells = []
+        for c in self.grid["cells"]:
+            d = os.path.join(root, c["dir"])
+            cell = dict(c)
+            cell["path"] = d
+            cell["done"] = os.path.exists(os.path.join(d, "cell.json"))
+            cell["train"] = read_csv(os.path.join(d, "train", "episodes.csv"))
+            cell["eval"] = read_csv(os.path.join(d, "eval", "episodes.csv"))
+            summary = os.path.join(d, "eval", "summary.json")
+            cell["summary"] = json.load(open(summary)) if os.path.exists(summary) else None
+            train_summary = os.path.join(d, "train", "summary.json")
+            cell["train_summary"] = json.load(open(train_summary)) if os.path.exists(train_summary) else None
+            self.cells.append(cell)
+        self.scenes = list(dict.fromkeys(c["scene"] for c in self.cells))
+        self.agents = list(dict.fromkeys(c["agent"] for c in self.cells))
+
+    def dim(self, scene):
+        for c in self.cells:
+            if c["scene"] == scene and c["summary"]:
+                return int(c["summary"]["observation_dim"])
+        return None
+
+    def of(self, scene=None, agent=None):
+        return [c for c in self.cells if (scene is None or c["scene"] == scene) and (agent is None or c["agent"] == agent)]
+
+
+def save(fig, out, name):
+    fig.tight_layout()
+    for ext in ("png", "svg"):
+        fig.savefig(os.path.join(out, f"{name}.{ext}"), dpi=110)
+    plt.close(fig)
+    return f"{name}.png"
+
+
+def colours(agents):
+    cmap = plt.get_cmap("tab10")
+    return {a: cmap(i % 10) for i, a in enumerate(agents)}
+
+
+def convergence_axes(ax, exp, scene, agents, colour, window):
+    drawn = False
+    for agent in agents:
+        runs = [np.array([float(r["return"]) for r in c["train"]]) for c in exp.of(scene, agent) if c["train"]]
+        if not runs:
+            continue
+        n = min(len(r) for r in runs)
+        curves = np.stack([smooth(r[:n], window) for r in runs])
+        mean = curves.mean(axis=0)
+        x = np.arange(1, n + 1)
+        ax.plot(x, mean, color=colour[agent], label=f"{agent} ({len(runs)} seeds)")
+        if len(runs) > 1:
+            half = Z96 * curves.std(axis=0, ddof=1) / math.sqrt(len(runs))
+            ax.fill_between(x, mean - half, mean + half, color=colour[agent], alpha=0.2)
+        drawn = True
+    dim = exp.dim(scene)
+    ax.set_title(f"{scene}" + (f" ({dim} features)" if dim else ""))
+    ax.set_xlabel("training episode")
+    ax.set_ylabel(f"return (moving average of {window})")
+    ax.grid(alpha=0.3)
+    if drawn:
+        ax.legend(fontsize=8)
+    return drawn
+
+
+def figure_convergence(exp, out, colour):
+    learners = [a for a in exp.agents if any(c["learner"] for c in exp.of(agent=a))]
+    if not learners:
+        return None
+    n = len(exp.scenes)
+    cols = min(2, n)
+    rows = math.ceil(n / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(6.5 * cols, 4.2 * rows), squeeze=False)
+    for i, scene in enumerate(exp.scenes):
+        convergence_axes(axes[i // cols][i % cols], exp, scene, learners, colour, window=20)
+    for j in range(n, rows * cols):
+        axes[j // cols][j % cols].axis("off")
+    fig.suptitle("Convergence: training return, mean over seeds, 96% band")
+    return save(fig, out, "convergence")
+
+
+def ablation_agents(exp):
+    """Labels of the full DHEA-MECD and its two ablations, by their parameters."""
+    found = {}
+    for c in exp.cells:
+        if c.get("agent_name") != "dhea_mecd":
+            continue
+        p = c.get("params", {})
+        kind = "flat encoder" if p.get("encoder") == "flat" else "single expert" if p.get("decision") == "single" else "full"
+        found.setdefault(kind, c["agent"])
+    return found
+
+
+def figure_ablation(exp, out, colour):
+    found = ablation_agents(exp)
+    if len(found) < 2:
+        return None
+    wanted = [s for s in exp.scenes if exp.dim(s) in (18, 36)] or exp.scenes
+    fig, axes = plt.subplots(1, len(wanted), figsize=(6.5 * len(wanted), 4.2), squeeze=False)
+    for i, scene in enumerate(wanted):
+        convergence_axes(axes[0][i], exp, scene, list(found.values()), colour, window=20)
+    fig.suptitle("Ablation: full DHEA-MECD, encoder: flat, decision: single")
+    return save(fig, out, "ablation")
+
+
+def path_length_table(exp):
+    rows = []
+    for scene in exp.scenes:
+        for agent in exp.agents:
+            lengths = [float(r["path_length_m"]) for c in exp.of(scene, agent) for r in c["eval"] if r["success"] == "1"]
+            shares = [sum(lo <= v < hi for v in lengths) / len(lengths) if lengths else float("nan") for lo, hi in PATH_BINS]
+            rows.append({"scene": scene, "agent": agent, "successes": len(lengths), "shares": shares,
+                         "median_m": float(np.median(lengths)) if lengths else float("nan")})
+    return rows
+
+
+def figure_path_length(exp, out, colour, table):
+    fig, axes = plt.subplots(1, len(exp.scenes), figsize=(5.5 * len(exp.scenes), 4), squeeze=False)
+    width = 0.8 / max(1, len(exp.agents))
+    labels = [bin_label(lo, hi) for lo, hi in PATH_BINS]
+    for i, scene in enumerate(exp.scenes):
+        ax = axes[0][i]
+        for k, agent in enumerate(exp.agents):
+            row = next(r for r in table if r["scene"] == scene and r["agent"] == agent)
+            shares = [0 if math.isnan(s) else 100 * s for s in row["shares"]]
+            ax.bar(np.arange(len(PATH_BINS)) + k * width, shares, width, color=colour[agent],
+                   label=f"{agent} (n={row['successes']})")
+        ax.set_xticks(np.arange(len(PATH_BINS)) + 0.4 - width / 2)
+        ax.set_xticklabels(labels)
+        ax.set_xlabel("path length of successful episodes (m)")
+        ax.set_ylabel("share of successes (%)")
+        ax.set_title(scene)
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3, axis="y")
+    return save(fig, out, "path_length")
+
+
+def figure_rates(exp, out, colour):
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
+    for agent in exp.agents:
+        xs, rates = [], {"success": [], "collision": []}
+        for scene in exp.scenes:
+            eps = [r for c in exp.of(scene, agent) for r in c["eval"]]
+            if not eps:
+                continue
+            xs.append(exp.dim(scene))
+            for key in rates:
+                k = sum(r[key] == "1" for r in eps)
+                lo, hi = wilson(k, len(eps))
+                rates[key].append((k / len(eps), lo, hi))
+        order = np.argsort(xs)
+        for ax, key in zip(axes, ("success", "collision")):
+            pts = [rates[key][i] for i in order]
+            x = [xs[i] for i in order]
+            y = [100 * p[0] for p in pts]
+            err = [[max(0.0, 100 * (p[0] - p[1])) for p in pts], [max(0.0, 100 * (p[2] - p[0])) for p in pts]]
+            ax.errorbar(x, y, yerr=err, marker="o", capsize=3, color=colour[agent], label=agent)
+    for ax, key in zip(axes, ("success", "collision")):
+        ax.set_xlabel("observation features")
+        ax.set_ylabel(f"{key} rate (%)")
+        ax.set_title(f"{key.capitalize()} rate over evaluation episodes (95% Wilson interval)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    return save(fig, out, "rates")
+
+
+def load_scene(cell):
+    path = os.path.join(cell["path"], "eval", "config.yaml")
+    with open(path) as f:
+        return yaml.safe_load(f)["scene"]
+
+
+def seabed_vertices(scene):
+    mesh = scene["seabed"]["mesh"]
+    if not mesh.endswith(".obj") or not os.path.exists(mesh):
+        return None
+    verts = []
+    with open(mesh) as f:
+        for line in f:
+            if line.startswith("v "):
+                verts.append([float(v) for v in line.split()[1:4]])
+    v = np.array(verts)
+    scale = np.array(scene["seabed"].get("scale", [1, 1, 1]))
+    offset = np.array(scene["seabed"]["pose"]["position"])
+    v = v * scale + offset  # the shipped seabeds carry no rotation
+    lo, hi = np.array(scene["workspace"]["min"]), np.array(scene["workspace"]["max"])
+    keep = np.all((v[:, :2] >= lo[:2]) & (v[:, :2] <= hi[:2]), axis=1)
+    return v[keep]
+
+
+def draw_obstacles(ax, scene, a, b):
+    for o in scene.get("obstacles", []):
+        p = o["pose"]["position"]
+        if o["type"] in ("sphere", "cylinder", "capsule"):
+            r = o["radius_m"]
+            if (a, b) == (0, 1) or o["type"] == "sphere":
+                ax.add_patch(plt.Circle((p[a], p[b]), r, color="0.35", alpha=0.7))
+            else:
+                h = o.get("length_m", 2 * r) / 2
+                ax.add_patch(plt.Rectangle((p[a] - r, p[b] - h), 2 * r, 2 * h, color="0.35", alpha=0.7))
+        else:
+            size = o.get("size_m", [2, 2, 2])
+            ax.add_patch(plt.Rectangle((p[a] - size[a] / 2, p[b] - size[b] / 2), size[a], size[b], color="0.35", alpha=0.7))
+
+
+def figure_trajectory(exp, out, cell, episode):
+    traj = read_csv(os.path.join(cell["path"], "eval", "trajectories", f"episode_{episode:05d}.csv"))
+    if not traj:
+        return None
+    scene = load_scene(cell)
+    lo, hi = scene["workspace"]["min"], scene["workspace"]["max"]
+    seabed = seabed_vertices(scene)
+    fig, axes = plt.subplots(1, 3, figsize=(16, 4.8))
+    views = [(0, 1, "top view", "x east (m)", "y north (m)"), (0, 2, "side view (x-z)", "x east (m)", "z up (m)"),
+             (1, 2, "side view (y-z)", "y north (m)", "z up (m)")]
+    auv = np.array([[float(r["x"]), float(r["y"]), float(r["z"])] for r in traj])
+    targets = sorted({k.split("_")[0] for k in traj[0] if k.startswith("t") and k.endswith("_x")})
+    for ax, (a, b, title, xl, yl) in zip(axes, views):
+        if seabed is not None and len(seabed):
+            if (a, b) == (0, 1):
+                tc = ax.tricontourf(seabed[:, 0], seabed[:, 1], seabed[:, 2], levels=14, cmap="Blues_r", alpha=0.6)
+                fig.colorbar(tc, ax=ax, label="seabed z (m)")
+            else:
+                bins = np.linspace(lo[a], hi[a], 80)
+                idx = np.digitize(seabed[:, a], bins)
+                top = [seabed[idx == i, 2].max() for i in range(1, len(bins)) if np.any(idx == i)]
+                xs = [0.5 * (bins[i - 1] + bins[i]) for i in range(1, len(bins)) if np.any(idx == i)]
+                ax.fill_between(xs, lo[2], top, color="tan", alpha=0.6, label="seabed (highest)")
+        draw_obstacles(ax, scene, a, b)
+        for t in targets:
+            p = np.array([[float(r[f"{t}_x"]), float(r[f"{t}_y"]), float(r[f"{t}_z"])] for r in traj])
+            ax.plot(p[:, a], p[:, b], "--", color="tab:red", lw=1.2)
+            ax.plot(p[-1, a], p[-1, b], "x", color="tab:red")
+        ax.plot(auv[:, a], auv[:, b], color="tab:blue", lw=1.6, label="AUV")
+        ax.plot(auv[0, a], auv[0, b], "o", color="tab:blue")
+        ax.set_xlim(lo[a], hi[a])
+        ax.set_ylim(lo[b], hi[b])
+        ax.set_xlabel(xl)
+        ax.set_ylabel(yl)
+        ax.set_title(title)
+        if (a, b) == (0, 1):
+            ax.set_aspect("equal")
+    axes[0].plot([], [], "--", color="tab:red", label="targets")
+    axes[0].legend(fontsize=8, loc="upper left")
+    result = cell["eval"][episode] if episode < len(cell["eval"]) else {}
+    fig.suptitle(f"{cell['scene']} / {cell['agent']} / seed {cell['seed']}, evaluation episode {episode}: "
+                 f"{result.get('termination', '?')}, path {float(result.get('path_length_m', 'nan')):.0f} m")
+    name = f"trajectories_{cell['scene']}_{cell['agent']}".replace("/", "_")
+    return save(fig, out, name)
+
+
+def cell_rows(exp):
+    rows = []
+    for c in exp.cells:
+        s = c["summary"] or {}
+        t = c["train_summary"] or {}
+        rows.append({
+            "scene": c["scene"], "agent": c["agent"], "seed": c["seed"], "features": s.get("observation_dim", ""),
+            "done": int(c["done"]), "eval_episodes": s.get("episodes", 0),
+            "success_rate": s.get("success_rate", float("nan")),
+            "collision_rate": s.get("collision_rate", float("nan")),
+            "out_of_bounds_rate": s.get("out_of_bounds_rate", float("nan")),
+            "mean_path_length_m": s.get("mean_path_length_m", float("nan")),
+            "mean_return": s.get("mean_return", float("nan")),
+            "train_episodes": len(c["train"]),
+            "train_env_steps": sum(int(r["steps"]) for r in c["train"]),
+            "wall_time_s": float(t.get("wall_time_s", 0.0)) + float(s.get("wall_time_s", 0.0)),
+        })
+    return rows
+
+
+def fmt(v):
+    if isinstance(v, float):
+        return "-" if math.isnan(v) else f"{v:.3g}"
+    return str(v)
+
+
+def markdown_table(header, rows):
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(fmt(v) for v in r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def main():
+    root = sys.argv[1]
+    exp = Experiment(root)
+    out = os.path.join(root, "report")
+    os.makedirs(out, exist_ok=True)
+    colour = colours(exp.agents)
+    figures = []
+    for title, fig in (("Convergence (Fig. 4)", figure_convergence(exp, out, colour)),
+                       ("Ablation (Fig. 8)", figure_ablation(exp, out, colour))):
+        if fig:
+            figures.append((title, fig))
+    table = path_length_table(exp)
+    figures.append(("Trajectory length distribution (Table 2)", figure_path_length(exp, out, colour, table)))
+    figures.append(("Success and collision rate against feature dimension (Figs. 6-7)", figure_rates(exp, out, colour)))
+    # Trajectory views: per scene, the first successful evaluation episode of each agent's first seed.
+    for scene in exp.scenes:
+        for agent in exp.agents:
+            cells = [c for c in exp.of(scene, agent) if c["eval"]]
+            if not cells:
+                continue
+            c = cells[0]
+            ep = next((i for i, r in enumerate(c["eval"]) if r["success"] == "1"), 0)
+            fig = figure_trajectory(exp, out, c, ep)
+            if fig:
+                figures.append((f"Trajectories: {scene}, {agent} (Fig. 10)", fig))
+
+    rows = cell_rows(exp)
+    keys = list(rows[0].keys()) if rows else []
+    with open(os.path.join(out, "cells.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        w.writerows(rows)
+
+    done = sum(c["done"] for c in exp.cells)
+    md = [f"# Report: {exp.grid['name']}", "", exp.grid.get("description", ""), "",
+          f"{done} of {len(exp.cells)} cells done; git revision {exp.grid.get('git_revision', '?')}; "
+          f"{exp.grid.get('eval_episodes', '?')} greedy evaluation episodes per cell.", ""]
+    md += ["## Cells", "", markdown_table(
+        ["scene", "agent", "seed", "features", "success", "collision", "out of bounds", "path (m)", "return",
+         "train episodes", "train env steps", "wall time (s)"],
+        [[r["scene"], r["agent"], r["seed"], r["features"], r["success_rate"], r["collision_rate"],
+          r["out_of_bounds_rate"], r["mean_path_length_m"], r["mean_return"], r["train_episodes"],
+          r["train_env_steps"], r["wall_time_s"]] for r in rows]), ""]
+    md += ["## Trajectory length of successful evaluation episodes (share per bin, Table 2)", "", markdown_table(
+        ["scene", "agent", "successes"] + [bin_label(lo, hi) + " m" for lo, hi in PATH_BINS] + ["median (m)"],
+        [[r["scene"], r["agent"], r["successes"]] + [s * 100 if not math.isnan(s) else float("nan") for s in r["shares"]]
+         + [r["median_m"]] for r in table]), "", "(shares in %)", ""]
+    for title, fig in figures:
+        md += [f"## {title}", "", f"![{title}]({fig})", ""]
+    with open(os.path.join(out, "report.md"), "w") as f:
+        f.write("\n".join(md) + "\n")
+
+    body = []
+    for line in md:
+        if line.startswith("# "):
+            body.append(f"<h1>{html.escape(line[2:])}</h1>")
+        elif line.startswith("## "):
+            body.append(f"<h2>{html.escape(line[3:])}</h2>")
+        elif line.startswith("!["):
+            src = line[line.rindex("](") + 2:-1]
+            body.append(f'<img src="{html.escape(src)}" style="max-width:100%">')
+        elif line.startswith("|"):
+            if line.startswith("|---"):
+                continue
+            cells = [html.escape(x.strip()) for x in line.strip("|").split("|")]
+            body.append("<tr>" + "".join(f"<td>{x}</td>" for x in cells) + "</tr>")
+        elif line:
+            body.append(f"<p>{html.escape(line)}</p>")
+    page, in_table = [], False
+    for b in body:
+        if b.startswith("<tr>") and not in_table:
+            page.append('<table border="1" cellspacing="0" cellpadding="3">')
+            in_table = True
+        if not b.startswith("<tr>") and in_table:
+            page.append("</table>")
+            in_table = False
+        page.append(b)
+    if in_table:
+        page.append("</table>")
+    with open(os.path.join(out, "report.html"), "w") as f:
+        f.write("<!doctype html><html><head><meta charset='utf-8'><title>auvlab report</title></head><body>\n"
+                + "\n".join(page) + "\n</body></html>\n")
+    print(f"wrote {out}/report.md, report.html, cells.csv and {len(figures)} figures")
+
+
+if __name__ == "__main__":
+    main()
