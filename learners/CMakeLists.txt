@@ -26,3 +26,21 @@ add_library(auvlab_plugin_dhea_mecd MODULE dhea_mecd/plugin.cpp)
 target_link_libraries(auvlab_plugin_dhea_mecd PRIVATE auvlab_dhea_learner)
 set_target_properties(auvlab_plugin_dhea_mecd PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AUVLAB_PLUGIN_OUTPUT_DIR}
                       CXX_VISIBILITY_PRESET hidden)
+
+# The baseline learners (learners/baselines): one static library (tests link it) and one plugin.
+add_library(auvlab_torch_learner STATIC common/torch_learner.cpp baselines/replay_learner.cpp)
+target_include_directories(auvlab_torch_learner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common
+                           ${CMAKE_CURRENT_SOURCE_DIR}/baselines)
+target_link_libraries(auvlab_torch_learner PUBLIC auvlab_learning_common ${TORCH_LIBRARIES}
+                      PRIVATE nlohmann_json::nlohmann_json)
+set_target_properties(auvlab_torch_learner PROPERTIES POSITION_INDEPENDENT_CODE ON)
+auvlab_warnings(auvlab_torch_learner)
+add_library(auvlab_baselines STATIC baselines/dqn.cpp baselines/pdqn.cpp baselines/ddpg.cpp baselines/sac.cpp
+                                    baselines/on_policy.cpp baselines/baselines.cpp)
+target_link_libraries(auvlab_baselines PUBLIC auvlab_torch_learner)
+set_target_properties(auvlab_baselines PROPERTIES POSITION_INDEPENDENT_CODE ON)
+auvlab_warnings(auvlab_baselines)
+add_library(auvlab_plugin_baselines MODULE baselines/plugin.cpp)
+target_link_libraries(auvlab_plugin_baselines PRIVATE auvlab_baselines)
+set_target_properties(auvlab_plugin_baselines PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AUVLAB_PLUGIN_OUTPUT_DIR}
+                      CXX_VISIBILITY_PRESET hidden)

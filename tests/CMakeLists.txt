@@ -56,6 +56,10 @@ if(TARGET auvlab_dhea_network)
   auvlab_test(test_dhea_learning unit learning/test_dhea_learning.cpp)
   target_link_libraries(test_dhea_learning PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(test_dhea_learning auvlab auvlab_plugin_dhea_mecd)
+  auvlab_test(test_baselines unit learning/test_baselines.cpp LIBS auvlab_baselines)
+  auvlab_test(test_baseline_learning unit learning/test_baseline_learning.cpp)
+  target_link_libraries(test_baseline_learning PRIVATE nlohmann_json::nlohmann_json)
+  add_dependencies(test_baseline_learning auvlab auvlab_plugin_baselines)
 endif()
 
 # The experiment runner and the report (drives the binary; trains tiny DHEA-MECD cells).

@@ -20,10 +20,11 @@ class NStepAccumulator {
  public:
   NStepAccumulator(int n, double gamma) : n_(n), gamma_(gamma) {}
 
-  /// Adds one environment step; calls emit(obs, action, R, next_obs, discount) for each finished one.
+  /// Adds one environment step; calls emit(obs, action, stored, R, next_obs, discount) for each
+  /// finished one. `stored` is what the learner keeps of the action (its c, or a continuous vector).
   template <class Emit>
-  void push(const Transition& t, Emit&& emit) {
-    pending_.push_back({*t.observation, t.action, t.reward});
+  void push(const Transition& t, std::vector<double> stored, Emit&& emit) {
+    pending_.push_back({*t.observation, t.action, std::move(stored), t.reward});
     const bool ended = t.terminal || t.truncated;
     if (!ended && static_cast<int>(pending_.size()) < n_) return;
     while (!pending_.empty()) {
@@ -33,7 +34,7 @@ class NStepAccumulator {
         g *= gamma_;
       }
       const Step& first = pending_.front();
-      emit(first.obs, first.action, ret, *t.next_observation, t.terminal ? 0.0 : g);
+      emit(first.obs, first.action, first.stored, ret, *t.next_observation, t.terminal ? 0.0 : g);
       pending_.pop_front();
       if (!ended) break;  // mid-episode: one full n-step transition per step
     }
@@ -44,6 +45,7 @@ class NStepAccumulator {
   struct Step {
     std::vector<double> obs;
     HybridAction action;
+    std::vector<double> stored;
     double reward;
   };
   int n_;

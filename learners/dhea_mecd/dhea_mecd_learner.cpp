@@ -197,9 +197,11 @@ HybridAction DheaMecdLearner::act(const TrackingEnv& env) {
 void DheaMecdLearner::observe(const Transition& t) {
   if (!training_) return;
   // A step-limit end is not terminal: the target still bootstraps from s'.
-  n_step_->push(
-      t, [&](const std::vector<double>& s, const HybridAction& a, double ret, const std::vector<double>& s_n,
-             double discount) { replay_->add(s, a.d, a.c.data(), ret, s_n, discount); });
+  n_step_->push(t, {},
+                [&](const std::vector<double>& s, const HybridAction& a, const std::vector<double>&, double ret,
+                    const std::vector<double>& s_n, double discount) {
+                  replay_->add(s, a.d, a.c.data(), ret, s_n, discount);
+                });
   ++env_steps_;
 }
 

@@ -1,0 +1,114 @@
+// DDPG (Lillicrap et al. 2016) on the continuous relaxation of the hybrid action (Hausknecht and
+// Stone 2016; hybrid_codec.h): the actor outputs a in [-1, 1]^9 (tanh), d = argmax of the first five,
+// c the last four; the critic is Q(s, a). Gaussian exploration noise on a, n-step targets, soft targets.
+#include "baselines.h"
+#include "hybrid_codec.h"
+#include "replay_learner.h"
+
+namespace auvlab::learning {
+namespace {
+
+class DdpgLearner final : public ReplayLearner {
+ public:
+  DdpgLearner(const ObservationLayout& layout, const ParamSet& p)
+      : ReplayLearner("ddpg", layout, p, {"q_loss", "actor_loss", "mean_q"}, kContinuousDim) {
+    const int64_t h = p.integer("hidden");
+    actor_ = mlp(layout.dim(), {h, h}, kContinuousDim);
+    actor_target_ = mlp(layout.dim(), {h, h}, kContinuousDim);
+    critic_ = mlp(layout.dim() + kContinuousDim, {h, h}, 1);
+    critic_target_ = mlp(layout.dim() + kContinuousDim, {h, h}, 1);
+    hardUpdate(*actor_target_, *actor_);
+    hardUpdate(*critic_target_, *critic_);
+    actor_opt_ = std::make_unique<torch::optim::Adam>(actor_->parameters(),
+                                                      torch::optim::AdamOptions(p.real("lr_actor")));
+    critic_opt_ =
+        std::make_unique<torch::optim::Adam>(critic_->parameters(), torch::optim::AdamOptions(p.real("lr")));
+    addModule("actor", *actor_);
+    addModule("actor_target", *actor_target_);
+    addModule("critic", *critic_);
+    addModule("critic_target", *critic_target_);
+    addOptimizer("actor_optimizer", *actor_opt_);
+    addOptimizer("critic_optimizer", *critic_opt_);
+  }
+
+  HybridAction act(const TrackingEnv& env) override {
+    torch::Tensor a;
+    {
+      c10::InferenceMode guard;
+      a = torch::tanh(actor_->forward(observationTensor(env.observation()))).reshape({kContinuousDim});
+    }
+    a = a.clone();  // a normal tensor again (inference tensors cannot be written outside InferenceMode)
+    if (training_) {
+      // Uniform actions during warm-up, then Gaussian noise around the actor's.
+      if (env_steps_ < params_.integer("warmup_steps")) {
+        for (int i = 0; i < kContinuousDim; ++i) a[i] = rng_.uniform(-1.0, 1.0);
+      } else {
+        for (int i = 0; i < kContinuousDim; ++i)
+          a[i] = std::clamp(a[i].item<double>() + params_.real("action_noise") * rng_.normal(), -1.0, 1.0);
+      }
+    }
+    last_ = a;
+    return fromContinuous(a);
+  }
+
+  int update() override {
+    if (!updateDue()) return 0;
+    const TensorBatch b = sample();
+    torch::Tensor y;
+    {
+      torch::NoGradGuard guard;
+      const torch::Tensor a2 = torch::tanh(actor_target_->forward(b.s2));
+      y = b.r + b.discount * critic_target_->forward(torch::cat({b.s2, a2}, 1)).squeeze(1);
+    }
+    const torch::Tensor q = critic_->forward(torch::cat({b.s, b.a}, 1)).squeeze(1);
+    const torch::Tensor q_loss = (b.weights * (y - q).pow(2)).mean();
+    critic_opt_->zero_grad();
+    q_loss.backward();
+    clip(*critic_);
+    critic_opt_->step();
+    const torch::Tensor actor_loss =
+        -critic_->forward(torch::cat({b.s, torch::tanh(actor_->forward(b.s))}, 1)).mean();
+    actor_opt_->zero_grad();
+    actor_loss.backward();
+    clip(*actor_);
+    actor_opt_->step();
+    softUpdate(*actor_target_, *actor_, params_.real("tau"));
+    softUpdate(*critic_target_, *critic_, params_.real("tau"));
+    reprioritize(b, y - q);
+    const double ql = q_loss.item<double>(), al = actor_loss.item<double>();
+    checkFinite("q_loss", ql);
+    checkFinite("actor_loss", al);
+    addStat("q_loss", ql);
+    addStat("actor_loss", al);
+    addStat("mean_q", q.mean().item<double>());
+    ++updates_;
+    return 1;
+  }
+
+ private:
+  std::vector<double> storedAction(const HybridAction&) const override {
+    const torch::Tensor v = last_.contiguous();
+    return {v.data_ptr<float>(), v.data_ptr<float>() + kContinuousDim};
+  }
+  void clip(torch::nn::Module& m) {
+    if (params_.real("grad_clip") > 0)
+      torch::nn::utils::clip_grad_norm_(m.parameters(), params_.real("grad_clip"));
+  }
+
+  torch::nn::Sequential actor_{nullptr}, actor_target_{nullptr}, critic_{nullptr}, critic_target_{nullptr};
+  std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_;
+  torch::Tensor last_ = torch::zeros({kContinuousDim});
+};
+
+}  // namespace
+
+std::vector<ParamDecl> ddpgParams() {
+  return join(join(commonParams(1e-3, 0.95, 128), replayParams(1000, 64)),
+              {ParamDecl::real("lr_actor", 1e-4, 1e-7, 1.0, "actor learning rate"),
+               ParamDecl::real("action_noise", 0.3, 0.0, 2.0, "std of the Gaussian noise on a")});
+}
+std::unique_ptr<Learner> makeDdpg(const ObservationLayout& layout, const ParamSet& p) {
+  return std::make_unique<DdpgLearner>(layout, p);
+}
+
+}  // namespace auvlab::learning

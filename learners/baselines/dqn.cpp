@@ -1,0 +1,81 @@
+// DQN (Mnih et al. 2015) with double-Q targets (van Hasselt et al. 2016) over a discretized hybrid
+// action (hybrid_codec.h: 13 maneuver-parameter pairs), n-step returns, Huber loss, soft targets.
+#include "baselines.h"
+#include "hybrid_codec.h"
+#include "replay_learner.h"
+
+namespace auvlab::learning {
+namespace {
+
+class DqnLearner final : public ReplayLearner {
+ public:
+  DqnLearner(const ObservationLayout& layout, const ParamSet& p)
+      : ReplayLearner("dqn", layout, p, {"epsilon", "q_loss", "mean_q"}, 1) {
+    const int64_t h = p.integer("hidden"), n = static_cast<int64_t>(discreteTable().size());
+    q_ = mlp(layout.dim(), {h, h}, n);
+    target_ = mlp(layout.dim(), {h, h}, n);
+    hardUpdate(*target_, *q_);
+    opt_ = std::make_unique<torch::optim::Adam>(q_->parameters(), torch::optim::AdamOptions(p.real("lr")));
+    addModule("q", *q_);
+    addModule("target_q", *target_);
+    addOptimizer("optimizer", *opt_);
+  }
+
+  HybridAction act(const TrackingEnv& env) override {
+    last_index_ = greedyIndex(env.observation());
+    if (training_) {
+      addStat("epsilon", epsilon());
+      if (rng_.uniform() < epsilon()) last_index_ = static_cast<int>(rng_.below(discreteTable().size()));
+    }
+    return discreteTable()[static_cast<std::size_t>(last_index_)];
+  }
+
+  int update() override {
+    if (!updateDue()) return 0;
+    const TensorBatch b = sample();
+    const torch::Tensor index = b.a.select(1, 0).to(torch::kLong);
+    torch::Tensor y;
+    {
+      torch::NoGradGuard guard;
+      const torch::Tensor next = q_->forward(b.s2).argmax(1, true);  // double Q: online picks
+      y = b.r + b.discount * target_->forward(b.s2).gather(1, next).squeeze(1);
+    }
+    const torch::Tensor q = q_->forward(b.s).gather(1, index.unsqueeze(1)).squeeze(1);
+    const torch::Tensor loss = (b.weights * torch::smooth_l1_loss(q, y, at::Reduction::None)).mean();
+    opt_->zero_grad();
+    loss.backward();
+    if (params_.real("grad_clip") > 0)
+      torch::nn::utils::clip_grad_norm_(q_->parameters(), params_.real("grad_clip"));
+    opt_->step();
+    softUpdate(*target_, *q_, params_.real("tau"));
+    reprioritize(b, y - q);
+    const double l = loss.item<double>();
+    checkFinite("q_loss", l);
+    addStat("q_loss", l);
+    addStat("mean_q", q.mean().item<double>());
+    ++updates_;
+    return 1;
+  }
+
+ private:
+  std::vector<double> storedAction(const HybridAction&) const override { return {double(last_index_)}; }
+  int greedyIndex(const std::vector<double>& obs) {
+    c10::InferenceMode guard;
+    return static_cast<int>(q_->forward(observationTensor(obs)).argmax(1).item<int64_t>());
+  }
+
+  torch::nn::Sequential q_{nullptr}, target_{nullptr};
+  std::unique_ptr<torch::optim::Adam> opt_;
+  int last_index_ = 0;
+};
+
+}  // namespace
+
+std::vector<ParamDecl> dqnParams() {
+  return join(join(commonParams(1e-3, 0.95, 128), epsilonParams()), replayParams(1000, 64));
+}
+std::unique_ptr<Learner> makeDqn(const ObservationLayout& layout, const ParamSet& p) {
+  return std::make_unique<DqnLearner>(layout, p);
+}
+
+}  // namespace auvlab::learning

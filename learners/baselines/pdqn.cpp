@@ -1,0 +1,137 @@
+// P-DQN (Xiong et al. 2018, "Parametrized Deep Q-Networks Learning: RL with Discrete-Continuous
+// Hybrid Action Space"): a parameter network x(s) gives every maneuver's parameter, a Q network
+// Q(s, x) gives a value per maneuver, d = argmax_d Q(s, x(s))_d. The parameter network maximizes
+// sum_d Q(s, d, x(s)); bounded parameters use inverting gradients (Hausknecht and Stone 2016), as in
+// the reference code (cycraig/MP-DQN). MP-DQN (Bester et al. 2019; alias `mpdqn`) feeds Q one pass
+// per maneuver with only that maneuver's parameter, removing P-DQN's false gradients.
+#include "baselines.h"
+#include "hybrid_codec.h"
+#include "replay_learner.h"
+
+namespace auvlab::learning {
+namespace {
+
+class PdqnLearner final : public ReplayLearner {
+ public:
+  PdqnLearner(std::string alias, const ObservationLayout& layout, const ParamSet& p, bool multipass)
+      : ReplayLearner(std::move(alias), layout, p, {"epsilon", "q_loss", "actor_loss", "mean_q"},
+                      kActionParams),
+        multipass_(multipass) {
+    const int64_t h = p.integer("hidden"), in = layout.dim() + kActionParams;
+    q_ = mlp(in, {h, h}, kManeuvers);
+    q_target_ = mlp(in, {h, h}, kManeuvers);
+    x_ = mlp(layout.dim(), {h, h}, kActionParams);
+    x_target_ = mlp(layout.dim(), {h, h}, kActionParams);
+    hardUpdate(*q_target_, *q_);
+    hardUpdate(*x_target_, *x_);
+    q_opt_ = std::make_unique<torch::optim::Adam>(q_->parameters(), torch::optim::AdamOptions(p.real("lr")));
+    x_opt_ =
+        std::make_unique<torch::optim::Adam>(x_->parameters(), torch::optim::AdamOptions(p.real("lr_actor")));
+    addModule("q", *q_);
+    addModule("q_target", *q_target_);
+    addModule("x", *x_);
+    addModule("x_target", *x_target_);
+    addOptimizer("q_optimizer", *q_opt_);
+    addOptimizer("x_optimizer", *x_opt_);
+  }
+
+  HybridAction act(const TrackingEnv& env) override {
+    HybridAction a;
+    {
+      c10::InferenceMode guard;
+      const torch::Tensor s = observationTensor(env.observation());
+      const torch::Tensor x = x_->forward(s).clamp(-1.0, 1.0);
+      a.d = static_cast<int>(allQ(*q_, s, x).argmax(1).item<int64_t>());
+      for (int k = 0; k < kActionParams; ++k) a.c[static_cast<std::size_t>(k)] = x[0][k].item<double>();
+    }
+    if (!training_) return a;
+    addStat("epsilon", epsilon());
+    if (rng_.uniform() < epsilon()) {
+      a.d = static_cast<int>(rng_.below(kManeuvers));
+      for (auto& c : a.c) c = rng_.uniform(-1.0, 1.0);
+    } else {
+      for (auto& c : a.c) c = std::clamp(c + params_.real("action_noise") * rng_.normal(), -1.0, 1.0);
+    }
+    return a;
+  }
+
+  int update() override {
+    if (!updateDue()) return 0;
+    const TensorBatch b = sample();
+    torch::Tensor y;
+    {
+      torch::NoGradGuard guard;
+      const torch::Tensor q2 = allQ(*q_target_, b.s2, x_target_->forward(b.s2).clamp(-1.0, 1.0));
+      y = b.r + b.discount * std::get<0>(q2.max(1));
+    }
+    const torch::Tensor c = multipass_ ? maskOthers(b.a, b.d) : b.a;
+    const torch::Tensor q = q_->forward(torch::cat({b.s, c}, 1)).gather(1, b.d.unsqueeze(1)).squeeze(1);
+    const torch::Tensor q_loss = (b.weights * (y - q).pow(2)).mean();
+    q_opt_->zero_grad();
+    q_loss.backward();
+    clip(*q_);
+    q_opt_->step();
+
+    // Parameter network: inverting gradients of sum_d Q(s, d, x(s)) with respect to x.
+    const torch::Tensor x = x_->forward(b.s);
+    const torch::Tensor x_leaf = x.detach().requires_grad_(true);
+    const torch::Tensor objective = allQ(*q_, b.s, x_leaf).sum(1).mean();
+    const torch::Tensor dq_dx = torch::autograd::grad({objective}, {x_leaf})[0];
+    const torch::Tensor room =
+        torch::where(dq_dx > 0, (1.0 - x_leaf.detach()) / 2.0, (x_leaf.detach() + 1.0) / 2.0);
+    x_opt_->zero_grad();
+    x.backward(-dq_dx * room);
+    clip(*x_);
+    x_opt_->step();
+    softUpdate(*q_target_, *q_, params_.real("tau"));
+    softUpdate(*x_target_, *x_, params_.real("tau_actor"));
+    reprioritize(b, y - q);
+
+    const double ql = q_loss.item<double>(), al = -objective.item<double>();
+    checkFinite("q_loss", ql);
+    checkFinite("actor_loss", al);
+    addStat("q_loss", ql);
+    addStat("actor_loss", al);
+    addStat("mean_q", q.mean().item<double>());
+    ++updates_;
+    return 1;
+  }
+
+ private:
+  /// Keeps parameter d of each row (hold keeps none).
+  static torch::Tensor maskOthers(const torch::Tensor& c, const torch::Tensor& d) {
+    return c * torch::one_hot(d, kManeuvers).narrow(1, 0, kActionParams).to(c.dtype());
+  }
+  /// Q(s, d, x) for every d: [B, |D|]. P-DQN: one pass with all of x; MP-DQN: pass d sees x_d only.
+  torch::Tensor allQ(torch::nn::SequentialImpl& q, const torch::Tensor& s, const torch::Tensor& x) const {
+    if (!multipass_) return q.forward(torch::cat({s, x}, 1));
+    const int64_t B = s.size(0);
+    const torch::Tensor d = torch::arange(kManeuvers, torch::kLong).repeat_interleave(B);
+    const torch::Tensor out =
+        q.forward(torch::cat({s.repeat({kManeuvers, 1}), maskOthers(x.repeat({kManeuvers, 1}), d)}, 1));
+    return out.view({kManeuvers, B, kManeuvers}).diagonal(0, 0, 2);
+  }
+  void clip(torch::nn::Module& m) {
+    if (params_.real("grad_clip") > 0)
+      torch::nn::utils::clip_grad_norm_(m.parameters(), params_.real("grad_clip"));
+  }
+
+  const bool multipass_;
+  torch::nn::Sequential q_{nullptr}, q_target_{nullptr}, x_{nullptr}, x_target_{nullptr};
+  std::unique_ptr<torch::optim::Adam> q_opt_, x_opt_;
+};
+
+}  // namespace
+
+std::vector<ParamDecl> pdqnParams() {
+  return join(
+      join(join(commonParams(1e-3, 0.95, 128), epsilonParams()), replayParams(1000, 64)),
+      {ParamDecl::real("lr_actor", 1e-4, 1e-7, 1.0, "parameter network learning rate"),
+       ParamDecl::real("tau_actor", 0.001, 0.0, 1.0, "parameter network soft target rate"),
+       ParamDecl::real("action_noise", 0.2, 0.0, 2.0, "Gaussian noise on the parameters (greedy steps)")});
+}
+std::unique_ptr<Learner> makePdqn(const ObservationLayout& layout, const ParamSet& p, bool multipass) {
+  return std::make_unique<PdqnLearner>(multipass ? "mpdqn" : "pdqn", layout, p, multipass);
+}
+
+}  // namespace auvlab::learning

@@ -1,0 +1,58 @@
+#include "replay_learner.h"
+
+namespace auvlab::learning {
+
+ReplayLearner::ReplayLearner(std::string name, const ObservationLayout& layout, const ParamSet& params,
+                             std::vector<std::string> stat_keys, int stored_params)
+    : TorchLearner(std::move(name), layout, params, std::move(stat_keys)), stored_params_(stored_params) {
+  replay_ = std::make_unique<PrioritizedReplay>(
+      static_cast<std::size_t>(params.integer("buffer_size")), layout.dim(), stored_params,
+      params.real("per_alpha"),
+      Rng::derive(static_cast<std::uint64_t>(params.integer("seed")), name_ + "/replay"));
+  n_step_ =
+      std::make_unique<NStepAccumulator>(static_cast<int>(params.integer("n_step")), params.real("gamma"));
+}
+
+void ReplayLearner::observe(const Transition& t) {
+  if (!training_) return;
+  n_step_->push(t, storedAction(t.action),
+                [&](const std::vector<double>& s, const HybridAction& a, const std::vector<double>& stored,
+                    double ret, const std::vector<double>& s_n,
+                    double discount) { replay_->add(s, a.d, stored.data(), ret, s_n, discount); });
+  ++env_steps_;
+}
+
+bool ReplayLearner::updateDue() const {
+  return training_ && static_cast<long>(replay_->size()) >= params_.integer("warmup_steps");
+}
+
+TensorBatch ReplayLearner::sample() {
+  const int64_t B = params_.integer("batch_size");
+  const ReplayBatch b = replay_->sample(static_cast<std::size_t>(B), 1.0);
+  TensorBatch t;
+  t.s = rows(b.obs, B, obs_dim_);
+  t.s2 = rows(b.next_obs, B, obs_dim_);
+  t.a = rows(b.action_params, B, stored_params_);
+  t.r = rows(b.reward, B, 1).squeeze(1);
+  t.discount = rows(b.discount, B, 1).squeeze(1);
+  t.weights = rows(b.weights, B, 1).squeeze(1);
+  t.d = torch::from_blob(const_cast<int64_t*>(b.discrete.data()), {B}, torch::kInt64).clone();
+  t.indices = b.indices;
+  return t;
+}
+
+void ReplayLearner::reprioritize(const TensorBatch& b, const torch::Tensor& td) {
+  if (params_.real("per_alpha") <= 0) return;
+  const torch::Tensor e = td.detach().abs().contiguous();
+  replay_->updatePriorities(b.indices,
+                            std::vector<float>(e.data_ptr<float>(), e.data_ptr<float>() + e.numel()));
+}
+
+void ReplayLearner::saveExtra(const std::string& dir) const {
+  replay_->save(dir + "/replay.bin");
+}
+void ReplayLearner::loadExtra(const std::string& dir) {
+  replay_->load(dir + "/replay.bin");
+}
+
+}  // namespace auvlab::learning

@@ -1,0 +1,135 @@
+// SAC (Haarnoja et al. 2018, "Soft Actor-Critic Algorithms and Applications": twin critics, target
+// critics, the entropy temperature learned towards a target entropy of -dim(a)) on the continuous
+// relaxation of the hybrid action (hybrid_codec.h): a tanh-squashed Gaussian over [-1, 1]^9,
+// d = argmax of the first five entries, c the last four. Greedy evaluation uses the mean.
+#include "baselines.h"
+#include "hybrid_codec.h"
+#include "replay_learner.h"
+
+namespace auvlab::learning {
+namespace {
+
+class SacLearner final : public ReplayLearner {
+ public:
+  SacLearner(const ObservationLayout& layout, const ParamSet& p)
+      : ReplayLearner("sac", layout, p, {"q_loss", "actor_loss", "alpha", "entropy"}, kContinuousDim) {
+    const int64_t h = p.integer("hidden"), in_q = layout.dim() + kContinuousDim;
+    policy_ = mlp(layout.dim(), {h, h}, 2 * kContinuousDim);
+    for (auto* q : {&q1_, &q2_, &q1_target_, &q2_target_}) *q = mlp(in_q, {h, h}, 1);
+    hardUpdate(*q1_target_, *q1_);
+    hardUpdate(*q2_target_, *q2_);
+    log_alpha_ = torch::zeros({1}, torch::requires_grad());
+    temperature_ = std::make_shared<torch::nn::Module>();
+    log_alpha_ = temperature_->register_parameter("log_alpha", log_alpha_);
+    std::vector<torch::Tensor> q_params = q1_->parameters();
+    for (const auto& t : q2_->parameters()) q_params.push_back(t);
+    const auto lr = torch::optim::AdamOptions(p.real("lr"));
+    policy_opt_ = std::make_unique<torch::optim::Adam>(policy_->parameters(), lr);
+    q_opt_ = std::make_unique<torch::optim::Adam>(q_params, lr);
+    alpha_opt_ = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{log_alpha_}, lr);
+    addModule("policy", *policy_);
+    addModule("q1", *q1_);
+    addModule("q2", *q2_);
+    addModule("q1_target", *q1_target_);
+    addModule("q2_target", *q2_target_);
+    addModule("temperature", *temperature_);
+    addOptimizer("policy_optimizer", *policy_opt_);
+    addOptimizer("q_optimizer", *q_opt_);
+    addOptimizer("alpha_optimizer", *alpha_opt_);
+  }
+
+  HybridAction act(const TrackingEnv& env) override {
+    c10::InferenceMode guard;
+    const torch::Tensor s = observationTensor(env.observation());
+    torch::Tensor a;
+    if (!training_) {
+      a = torch::tanh(policy_->forward(s).narrow(1, 0, kContinuousDim));
+    } else if (env_steps_ < params_.integer("warmup_steps")) {
+      a = torch::empty({1, kContinuousDim});
+      for (int i = 0; i < kContinuousDim; ++i) a[0][i] = rng_.uniform(-1.0, 1.0);
+    } else {
+      a = std::get<0>(sampleAction(s));
+    }
+    last_ = a.reshape({kContinuousDim}).clone();
+    return fromContinuous(last_);
+  }
+
+  int update() override {
+    if (!updateDue()) return 0;
+    const TensorBatch b = sample();
+    const torch::Tensor alpha = log_alpha_.exp().detach();
+    torch::Tensor y;
+    {
+      torch::NoGradGuard guard;
+      auto [a2, logp2] = sampleAction(b.s2);
+      const torch::Tensor sa2 = torch::cat({b.s2, a2}, 1);
+      const torch::Tensor q_next = torch::min(q1_target_->forward(sa2), q2_target_->forward(sa2)).squeeze(1);
+      y = b.r + b.discount * (q_next - alpha * logp2);
+    }
+    const torch::Tensor sa = torch::cat({b.s, b.a}, 1);
+    const torch::Tensor q1 = q1_->forward(sa).squeeze(1), q2 = q2_->forward(sa).squeeze(1);
+    const torch::Tensor q_loss = (b.weights * ((y - q1).pow(2) + (y - q2).pow(2))).mean();
+    q_opt_->zero_grad();
+    q_loss.backward();
+    q_opt_->step();
+
+    auto [a, logp] = sampleAction(b.s);
+    const torch::Tensor sa_pi = torch::cat({b.s, a}, 1);
+    const torch::Tensor q_pi = torch::min(q1_->forward(sa_pi), q2_->forward(sa_pi)).squeeze(1);
+    const torch::Tensor actor_loss = (alpha * logp - q_pi).mean();
+    policy_opt_->zero_grad();
+    actor_loss.backward();
+    policy_opt_->step();
+    const torch::Tensor alpha_loss = -(log_alpha_ * (logp.detach() - double(kContinuousDim))).mean();
+    alpha_opt_->zero_grad();
+    alpha_loss.backward();
+    alpha_opt_->step();
+    softUpdate(*q1_target_, *q1_, params_.real("tau"));
+    softUpdate(*q2_target_, *q2_, params_.real("tau"));
+    reprioritize(b, y - q1);
+    const double ql = q_loss.item<double>(), al = actor_loss.item<double>();
+    checkFinite("q_loss", ql);
+    checkFinite("actor_loss", al);
+    addStat("q_loss", ql);
+    addStat("actor_loss", al);
+    addStat("alpha", alpha.item<double>());
+    addStat("entropy", -logp.mean().item<double>());
+    ++updates_;
+    return 1;
+  }
+
+ private:
+  /// A reparameterized tanh-Gaussian sample and its log-density (with the tanh correction).
+  std::pair<torch::Tensor, torch::Tensor> sampleAction(const torch::Tensor& s) {
+    const torch::Tensor out = policy_->forward(s);
+    const torch::Tensor mean = out.narrow(1, 0, kContinuousDim);
+    const torch::Tensor log_std = out.narrow(1, kContinuousDim, kContinuousDim).clamp(-5.0, 2.0);
+    const torch::Tensor eps = torch::randn_like(mean);
+    const torch::Tensor u = mean + log_std.exp() * eps;
+    const torch::Tensor a = torch::tanh(u);
+    const torch::Tensor logp = (-0.5 * eps.pow(2) - log_std - 0.5 * std::log(2 * M_PI)).sum(1) -
+                               torch::log(1 - a.pow(2) + 1e-6).sum(1);
+    return {a, logp};
+  }
+  std::vector<double> storedAction(const HybridAction&) const override {
+    return {last_.data_ptr<float>(), last_.data_ptr<float>() + kContinuousDim};
+  }
+
+  torch::nn::Sequential policy_{nullptr}, q1_{nullptr}, q2_{nullptr}, q1_target_{nullptr},
+      q2_target_{nullptr};
+  std::shared_ptr<torch::nn::Module> temperature_;
+  torch::Tensor log_alpha_;
+  std::unique_ptr<torch::optim::Adam> policy_opt_, q_opt_, alpha_opt_;
+  torch::Tensor last_ = torch::zeros({kContinuousDim});
+};
+
+}  // namespace
+
+std::vector<ParamDecl> sacParams() {
+  return join(commonParams(3e-4, 0.95, 128), replayParams(1000, 64));
+}
+std::unique_ptr<Learner> makeSac(const ObservationLayout& layout, const ParamSet& p) {
+  return std::make_unique<SacLearner>(layout, p);
+}
+
+}  // namespace auvlab::learning

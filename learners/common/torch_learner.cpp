@@ -1,0 +1,160 @@
+#include "torch_learner.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "auvlab/env/observation.h"
+
+namespace auvlab::learning {
+namespace fs = std::filesystem;
+
+std::vector<ParamDecl> commonParams(double lr, double gamma, int hidden) {
+  return {
+      ParamDecl::real("lr", lr, 1e-7, 1.0, "Adam learning rate"),
+      ParamDecl::real("gamma", gamma, 0.0, 0.9999, "discount factor"),
+      ParamDecl::integer("hidden", hidden, 4, 4096, "width of the two hidden layers of every network"),
+      ParamDecl::real("grad_clip", 1.0, 0.0, 1000.0, "gradient-norm clipping (0: off)"),
+      ParamDecl::integer("threads", 1, 1, 64, "torch CPU threads"),
+      ParamDecl::integer("seed", 1, 0, 2000000000, "network initialization and exploration seed"),
+  };
+}
+
+std::vector<ParamDecl> epsilonParams() {
+  return {
+      ParamDecl::real("epsilon_start", 1.0, 0.0, 1.0, "epsilon_0"),
+      ParamDecl::real("epsilon_decay", 0.0002, 0.0, 1.0, "per environment step"),
+      ParamDecl::real("epsilon_min", 0.05, 0.0, 1.0, "floor of epsilon"),
+  };
+}
+
+std::vector<ParamDecl> replayParams(int warmup, int batch) {
+  return {
+      ParamDecl::integer("buffer_size", 200000, 100, 10000000, "replay capacity"),
+      ParamDecl::integer("batch_size", batch, 1, 4096, "minibatch size"),
+      ParamDecl::integer("warmup_steps", warmup, 1, 10000000, "transitions before the first update"),
+      ParamDecl::integer("n_step", 3, 1, 100, "n of the n-step TD target (learners/common/n_step.h)"),
+      ParamDecl::real("per_alpha", 0.0, 0.0, 1.0, "prioritization exponent (0: uniform replay)"),
+      ParamDecl::real("tau", 0.005, 0.0, 1.0, "soft target update rate"),
+  };
+}
+
+std::vector<ParamDecl> join(std::vector<ParamDecl> decls, const std::vector<ParamDecl>& more) {
+  decls.insert(decls.end(), more.begin(), more.end());
+  return decls;
+}
+
+torch::nn::Sequential mlp(int64_t in, const std::vector<int64_t>& hidden, int64_t out) {
+  torch::nn::Sequential net;
+  int64_t width = in;
+  for (int64_t h : hidden) {
+    net->push_back(torch::nn::Linear(width, h));
+    net->push_back(torch::nn::ReLU());
+    width = h;
+  }
+  net->push_back(torch::nn::Linear(width, out));
+  return net;
+}
+
+void softUpdate(torch::nn::Module& target, const torch::nn::Module& online, double tau) {
+  torch::NoGradGuard guard;
+  auto dst = target.parameters(), src = online.parameters();
+  for (std::size_t i = 0; i < dst.size(); ++i) dst[i].lerp_(src[i], tau);
+}
+
+void hardUpdate(torch::nn::Module& target, const torch::nn::Module& online) {
+  torch::NoGradGuard guard;
+  auto dst = target.parameters(), src = online.parameters();
+  for (std::size_t i = 0; i < dst.size(); ++i) dst[i].copy_(src[i]);
+}
+
+TorchLearner::TorchLearner(std::string name, const ObservationLayout& layout, const ParamSet& params,
+                           std::vector<std::string> stat_keys)
+    : name_(std::move(name)), obs_dim_(layout.dim()), params_(params), stat_keys_(std::move(stat_keys)) {
+  torch::set_num_threads(static_cast<int>(params.integer("threads")));
+  torch::manual_seed(static_cast<std::uint64_t>(params.integer("seed")));
+  rng_.reseed(Rng::derive(static_cast<std::uint64_t>(params.integer("seed")), name_ + "/explore"));
+}
+
+void TorchLearner::beginEpisode(const TrackingEnv&, std::uint64_t) {
+  stats_.clear();
+}
+
+double TorchLearner::epsilon() const {
+  const double e0 = params_.real("epsilon_start"), emin = std::min(params_.real("epsilon_min"), e0);
+  return emin + (e0 - emin) * std::exp(-params_.real("epsilon_decay") * static_cast<double>(env_steps_));
+}
+
+void TorchLearner::addStat(const std::string& key, double value) {
+  auto& [sum, n] = stats_[key];
+  sum += value;
+  ++n;
+}
+
+LearnerStats TorchLearner::episodeStats() {
+  LearnerStats s;
+  for (const auto& key : stat_keys_) {
+    const auto it = stats_.find(key);
+    s[key] = it == stats_.end() ? 0.0 : it->second.first / static_cast<double>(it->second.second);
+  }
+  s["updates_total"] = static_cast<double>(updates_);
+  return s;
+}
+
+torch::Tensor TorchLearner::observationTensor(const std::vector<double>& obs) const {
+  std::vector<float> f(obs.begin(), obs.end());
+  return torch::from_blob(f.data(), {1, static_cast<int64_t>(f.size())}, torch::kFloat32).clone();
+}
+
+torch::Tensor TorchLearner::rows(const std::vector<float>& data, int64_t n, int64_t cols) {
+  return torch::from_blob(const_cast<float*>(data.data()), {n, cols}, torch::kFloat32).clone();
+}
+
+void TorchLearner::checkFinite(const std::string& what, double value) const {
+  if (!std::isfinite(value))
+    throw std::runtime_error(name_ + ": non-finite " + what + " at update " + std::to_string(updates_));
+}
+
+void TorchLearner::save(const std::string& dir) const {
+  fs::create_directories(dir);
+  torch::serialize::OutputArchive nets;
+  for (const auto& [name, m] : modules_) {
+    torch::serialize::OutputArchive sub;
+    m->save(sub);
+    nets.write(name, sub);
+  }
+  nets.save_to(dir + "/networks.pt");
+  for (const auto& [name, opt] : optimizers_) torch::save(*opt, dir + "/" + name + ".pt");
+  torch::save(at::detail::getDefaultCPUGenerator().get_state(), dir + "/torch_rng.pt");
+  saveExtra(dir);
+  const nlohmann::json state = {{"learner", name_},
+                                {"env_steps", env_steps_},
+                                {"updates", updates_},
+                                {"rng", rng_.serialize()},
+                                {"params", params_.values()}};
+  std::ofstream(dir + "/learner.json") << state.dump(2) << "\n";
+}
+
+void TorchLearner::load(const std::string& dir) {
+  torch::serialize::InputArchive nets;
+  nets.load_from(dir + "/networks.pt");
+  for (const auto& [name, m] : modules_) {
+    torch::serialize::InputArchive sub;
+    nets.read(name, sub);
+    m->load(sub);
+  }
+  for (const auto& [name, opt] : optimizers_) torch::load(*opt, dir + "/" + name + ".pt");
+  torch::Tensor gen;
+  torch::load(gen, dir + "/torch_rng.pt");
+  at::Generator generator = at::detail::getDefaultCPUGenerator();
+  generator.set_state(gen);
+  loadExtra(dir);
+  std::ifstream in(dir + "/learner.json");
+  const nlohmann::json state = nlohmann::json::parse(in);
+  env_steps_ = state["env_steps"].get<long>();
+  updates_ = state["updates"].get<long>();
+  rng_.deserialize(state["rng"].get<std::string>());
+}
+
+}  // namespace auvlab::learning

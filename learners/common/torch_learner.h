@@ -1,0 +1,85 @@
+#pragma once
+// What every LibTorch learner shares: the training flag, step and update counters, the epsilon
+// schedule, per-episode statistics with fixed keys, tensor conversion, and checkpoints (named modules,
+// optimizers, torch's generator, the exploration generator, counters and parameters, plus whatever
+// the learner adds through saveExtra/loadExtra). A learner declares its state once in its constructor
+// (addModule, addOptimizer) and save/load follow from it.
+//
+// Thread safety: one instance per thread (each sets torch's thread count from its `threads`).
+
+#include <torch/torch.h>
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "auvlab/learning/learner.h"
+#include "auvlab/plugin/params.h"
+
+namespace auvlab::learning {
+
+/// Parameters every baseline declares with the same meaning (gamma, learning rates, threads, seed, ...).
+std::vector<ParamDecl> commonParams(double lr, double gamma, int hidden);
+/// The epsilon-greedy parameters of the value-based learners (the paper's Table 1 schedule).
+std::vector<ParamDecl> epsilonParams();
+/// Replay parameters of the off-policy learners (uniform replay unless per_alpha > 0).
+std::vector<ParamDecl> replayParams(int warmup, int batch);
+/// decls + more.
+std::vector<ParamDecl> join(std::vector<ParamDecl> decls, const std::vector<ParamDecl>& more);
+
+/// An MLP: Linear-activation pairs for each hidden width, then a Linear to `out`.
+torch::nn::Sequential mlp(int64_t in, const std::vector<int64_t>& hidden, int64_t out);
+
+/// this <- (1 - tau) this + tau other, for every parameter of two modules of the same structure.
+void softUpdate(torch::nn::Module& target, const torch::nn::Module& online, double tau);
+void hardUpdate(torch::nn::Module& target, const torch::nn::Module& online);
+
+class TorchLearner : public Learner {
+ public:
+  TorchLearner(std::string name, const ObservationLayout& layout, const ParamSet& params,
+               std::vector<std::string> stat_keys);
+
+  std::string name() const override { return name_; }
+  void beginEpisode(const TrackingEnv& env, std::uint64_t seed) override;
+  void setTraining(bool training) override { training_ = training; }
+  LearnerStats episodeStats() override;
+  void save(const std::string& directory) const override;
+  void load(const std::string& directory) override;
+
+  long environmentSteps() const { return env_steps_; }
+  long updates() const { return updates_; }
+  /// eps_min + (eps_0 - eps_min) exp(-decay t), t = environment steps (needs epsilonParams()).
+  double epsilon() const;
+
+ protected:
+  void addModule(const std::string& name, torch::nn::Module& module) { modules_.emplace_back(name, &module); }
+  void addOptimizer(const std::string& name, torch::optim::Optimizer& opt) {
+    optimizers_.emplace_back(name, &opt);
+  }
+  /// Extra state (replay, rollouts): written to and read from the checkpoint directory.
+  virtual void saveExtra(const std::string& /*directory*/) const {}
+  virtual void loadExtra(const std::string& /*directory*/) {}
+
+  /// Adds to this episode's mean of `key` (one of the declared stat keys).
+  void addStat(const std::string& key, double value);
+  /// One observation as a [1, dim] tensor; many as [n, dim].
+  torch::Tensor observationTensor(const std::vector<double>& obs) const;
+  static torch::Tensor rows(const std::vector<float>& data, int64_t n, int64_t cols);
+  /// Throws when a loss is not finite (training stops; the last checkpoint stays good).
+  void checkFinite(const std::string& what, double value) const;
+
+  const std::string name_;
+  const int obs_dim_;
+  ParamSet params_;
+  Rng rng_;  // exploration
+  bool training_ = true;
+  long env_steps_ = 0, updates_ = 0;
+
+ private:
+  std::vector<std::pair<std::string, torch::nn::Module*>> modules_;
+  std::vector<std::pair<std::string, torch::optim::Optimizer*>> optimizers_;
+  std::vector<std::string> stat_keys_;
+  std::map<std::string, std::pair<double, long>> stats_;
+};
+
+}  // namespace auvlab::learning
