@@ -109,8 +109,9 @@ class Actor(nn.Module):
         self.fc1, self.fc2, self.out = nn.Linear(ACT_H, ACT_H), nn.Linear(ACT_H, ACT_H), nn.Linear(ACT_H, NC)
 
     def forward(self, z):
+        # Linear output bounded by inverting gradients in the update (actor_output: inverting_gradients).
         h = self.gru(z, torch.zeros(z.shape[0], ACT_H))
-        return torch.tanh(self.out(F.relu(self.fc2(F.relu(self.fc1(h))))))
+        return self.out(F.relu(self.fc2(F.relu(self.fc1(h)))))
 
 
 class Experts(nn.Module):
@@ -124,22 +125,51 @@ class Experts(nn.Module):
         self.p_w, self.bias = u(N, Z, ND), nn.Parameter(torch.zeros(N, ND))
         self.gate_w, self.keys, self.gate_b = u(Z, KEY), nn.Parameter(torch.randn(N, KEY)), nn.Parameter(torch.zeros(N))
 
-    def forward(self, z, c):
-        x = torch.cat([z, c], 1).unsqueeze(0)
-        gi = torch.matmul(x, self.w_ih) + self.b_ih.unsqueeze(1)
-        gh = self.b_hh.unsqueeze(1).expand_as(gi)
+    def gates_z(self, z):
+        w_z = self.w_ih[:, :Z].permute(1, 0, 2).reshape(Z, N * 3 * EH)
+        return torch.mm(z, w_z).view(-1, N, 3 * EH).permute(1, 0, 2) + self.b_ih.unsqueeze(1)
+
+    def hidden(self, gi):
         i_r, i_u, i_n = gi.split(EH, 2)
-        h_r, h_u, h_n = gh.split(EH, 2)
+        h_r, h_u, h_n = self.b_hh.unsqueeze(1).split(EH, 2)
         r, u = torch.sigmoid(i_r + h_r), torch.sigmoid(i_u + h_u)
         h = (1 - u) * torch.tanh(i_n + r * h_n)
-        mlp = torch.matmul(F.relu(torch.matmul(h, self.w1) + self.b1.unsqueeze(1)), self.w2) + self.b2.unsqueeze(1)
+        return F.relu(torch.baddbmm(self.b1.unsqueeze(1), h, self.w1))
+
+    def perception(self, z):
         f = torch.tanh(z.unsqueeze(0) * self.p_scale.unsqueeze(1) + self.p_shift.unsqueeze(1))
-        q = mlp + torch.matmul(f, self.p_w) + self.bias.unsqueeze(1)
+        return torch.baddbmm(self.bias.unsqueeze(1), f, self.p_w)
+
+    def weights(self, z):
         zn = F.layer_norm(z, (Z,))
         g = torch.matmul(torch.matmul(zn, self.gate_w), self.keys.t()) / math.sqrt(KEY) + self.gate_b
         vals, idx = g.topk(K, 1)
-        alpha = torch.softmax(torch.full_like(g, float("-inf")).scatter(1, idx, vals), 1)
+        return torch.softmax(torch.full_like(g, float("-inf")).scatter(1, idx, vals), 1)
+
+    def forward(self, z, c):
+        """Q_final(z, d, c) for every d from one pass over all of c."""
+        gi = self.gates_z(z) + torch.matmul(c.unsqueeze(0), self.w_ih[:, Z:])
+        q = torch.baddbmm(self.b2.unsqueeze(1), self.hidden(gi), self.w2) + self.perception(z)
+        alpha = self.weights(z)
         return (alpha.t().unsqueeze(2) * q).sum(0), alpha
+
+    def masked(self, z, c):
+        """Q_final(z, d, c_d) for every d: pass d sees only its own parameter (param_masking)."""
+        B = z.shape[0]
+        w_c = torch.cat([self.w_ih[:, Z:], torch.zeros(N, ND - NC, 3 * EH)], 1)
+        c_pad = torch.cat([c, torch.zeros(B, ND - NC)], 1)
+        gc = c_pad.t().unsqueeze(0).unsqueeze(3) * w_c.unsqueeze(2)
+        gi = (self.gates_z(z).unsqueeze(1) + gc).reshape(N, ND * B, 3 * EH)
+        h = self.hidden(gi).view(N * ND, B, EH)
+        w2_d = self.w2.permute(0, 2, 1).reshape(N * ND, EH, 1)
+        mlp = torch.bmm(h, w2_d).view(N, ND, B).permute(0, 2, 1) + self.b2.unsqueeze(1)
+        q = mlp + self.perception(z)
+        alpha = self.weights(z)
+        return (alpha.t().unsqueeze(2) * q).sum(0), alpha
+
+
+def mask_others(c, d):
+    return c * F.one_hot(d, ND)[:, :NC].to(c.dtype)
 
 
 def median_ms(fn, repeats):
@@ -167,24 +197,28 @@ def main():
         s1 = torch.rand(1, S)
 
         def action():
-            with torch.no_grad():
+            with torch.inference_mode():
                 enc.eval(); act.eval(); exp.eval()
                 z = enc(s1)
-                c = act(z)
-                q, _ = exp(z, c)
+                c = act(z).clamp(-1, 1)
+                q, _ = exp.masked(z, c)
                 return int(q.argmax(1)), c
 
         s, s2, c = torch.rand(64, S), torch.rand(64, S), torch.rand(64, NC) * 2 - 1
-        d, r, done, w = torch.randint(0, ND, (64,)), torch.randn(64), torch.zeros(64), torch.ones(64)
+        d, r, disc, w = torch.randint(0, ND, (64,)), torch.randn(64), torch.full((64,), 0.95**3), torch.ones(64)
+        critic_params = list(enc.parameters()) + list(exp.parameters())
+        target_params = list(tenc.parameters()) + list(texp.parameters())
+        online_actor, target_actor = list(act.parameters()), list(tact.parameters())
 
         def update():
-            with torch.no_grad():
+            with torch.inference_mode():
                 z2 = tenc(s2)
-                q2, _ = texp(z2, tact(z2))
-                y = r + 0.95 * (1 - done) * q2.max(1).values
+                q2, _ = texp.masked(z2, tact(z2).clamp(-1, 1))
+                y = r + disc * q2.max(1).values
+            y = y.clone()
             enc.train(); exp.train(); act.train()
             z = enc(s)
-            q_all, alpha = exp(z, c)
+            q_all, alpha = exp(z, mask_others(c, d))
             q = q_all.gather(1, d.unsqueeze(1)).squeeze(1)
             td = y - q
             loss = (w * td.pow(2)).mean()
@@ -192,16 +226,24 @@ def main():
             loss = loss + 0.01 * imp.var(unbiased=False) / (imp.mean().pow(2) + 1e-9)
             critic_opt.zero_grad()
             loss.backward()
-            torch.nn.utils.clip_grad_norm_(list(enc.parameters()) + list(exp.parameters()), 1.0)
+            torch.nn.utils.clip_grad_norm_(critic_params, 1.0)
             critic_opt.step()
+            # Actor: Eq. 35 with the replayed d, bounded by inverting gradients.
             zf = z.detach()
-            qm = exp(zf, act(zf))[0].gather(1, d.unsqueeze(1)).squeeze(1)
-            al = -qm.mean()
+            c_mu = act(zf)
+            c_leaf = c_mu.detach().requires_grad_(True)
+            obj = exp(zf, mask_others(c_leaf, d))[0].gather(1, d.unsqueeze(1)).squeeze(1).mean()
+            (dq,) = torch.autograd.grad(obj, c_leaf)
+            room = torch.where(dq > 0, (1 - c_leaf.detach()) / 2, (c_leaf.detach() + 1) / 2)
             actor_opt.zero_grad()
-            al.backward()
-            torch.nn.utils.clip_grad_norm_(act.parameters(), 1.0)
+            c_mu.backward(-dq * room)
+            torch.nn.utils.clip_grad_norm_(online_actor, 1.0)
             actor_opt.step()
-            critic_opt.zero_grad()
+            with torch.no_grad():  # soft target updates, tau 0.005
+                for t, o in zip(target_params, critic_params):
+                    t.lerp_(o, 0.005)
+                for t, o in zip(target_actor, online_actor):
+                    t.lerp_(o, 0.005)
             return td.detach().abs()
 
         print("%6d  %9.3f  %9.3f" % (preset, median_ms(action, 300), median_ms(update, 60)))

@@ -343,7 +343,7 @@ class OnPolicyLearner final : public TorchLearner {
   std::vector<int64_t> d_;
 };
 
-std::vector<ParamDecl> onPolicyParams(double lr, int rollout, int epochs, double entropy) {
+std::vector<ParamDecl> onPolicyParams(double lr, int rollout, int epochs, double entropy, double max_kl = 0.01) {
   return join(commonParams(lr, 0.95, 128),
               {ParamDecl::integer("rollout_steps", rollout, 2, 1000000, "transitions per update"),
                ParamDecl::real("gae_lambda", 0.95, 0.0, 1.0, "GAE lambda (1: Monte Carlo returns)"),
@@ -352,7 +352,7 @@ std::vector<ParamDecl> onPolicyParams(double lr, int rollout, int epochs, double
                ParamDecl::real("clip", 0.2, 0.0, 1.0, "PPO clip range"),
                ParamDecl::real("value_coef", 0.5, 0.0, 100.0, "weight of the value loss"),
                ParamDecl::real("entropy_coef", entropy, 0.0, 10.0, "weight of the entropy bonus"),
-               ParamDecl::real("max_kl", 0.01, 1e-6, 1.0, "TRPO trust region (mean KL)"),
+               ParamDecl::real("max_kl", max_kl, 1e-6, 1.0, "TRPO trust region (mean KL)"),
                ParamDecl::real("cg_damping", 0.1, 0.0, 10.0, "TRPO Fisher damping"),
                ParamDecl::integer("cg_iterations", 10, 1, 100, "TRPO conjugate-gradient iterations")});
 }

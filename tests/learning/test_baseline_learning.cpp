@@ -2,7 +2,7 @@
 // greedy policy's mean return over 50 evaluation episodes (seed 100001) is at least 20 above the random
 // agent's on the same episodes (random: about -1, with 6% success). The budgets fit CI on 2 cores
 // (each cell takes 10-60 s; PPO's cheap updates buy it 1,000 episodes); the README lists the
-// measured figures. sac, trpo and ac are not here: they do not yet learn within such a budget.
+// measured figures. ac is not here: it does not yet learn within such a budget.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -48,5 +48,6 @@ TEST_P(BaselineLearning, BeatsTheRandomAgentClearly) {
 INSTANTIATE_TEST_SUITE_P(Learners, BaselineLearning,
                          ::testing::Values(Budget{"dqn", 200, ""}, Budget{"mpdqn", 200, ""},
                                            Budget{"pdqn", 200, ""}, Budget{"ddpg", 200, ""},
-                                           Budget{"ppo", 1000, ""}),
+                                           Budget{"ppo", 1000, ""}, Budget{"trpo", 1000, ""},
+                                           Budget{"sac", 400, ""}),
                          [](const auto& p) { return std::string(p.param.alias); });

@@ -137,3 +137,15 @@ TEST(Experiment, BadFilesFailBeforeAnyCellRunsWithTheirLocation) {
   EXPECT_NE(out.find("m.yaml:3:"), std::string::npos) << out;
   fs::remove_all(dir);
 }
+
+TEST(Experiment, ShippedExperimentFilesValidate) {
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(sourcePath("experiments"))) {
+    if (e.path().extension() != ".yaml") continue;
+    ++files;
+    auto [rc, out] = runAuvlab("experiment " + e.path().string() + " --check --out " +
+                               tempDir("experiment-check").string());
+    EXPECT_EQ(rc, 0) << e.path() << "\n" << out;
+  }
+  EXPECT_GE(files, 3);  // demo, paper, paper-small
+}

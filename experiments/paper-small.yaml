@@ -1,0 +1,29 @@
+# paper.yaml reduced to finish in under 90 minutes on 2 cores (estimated from the measured training
+# speeds: DHEA-MECD and its ablations 8-12 ms per step, the off-policy baselines 2-4 ms, the on-policy
+# ones well under 1 ms): 3 seeds, 30 training episodes of at most 300 steps, 10 evaluation episodes.
+# Thirty short episodes are far from the paper's 10,000: expect the learners near the random agent.
+#   auvlab experiment experiments/paper-small.yaml --out runs/paper-small --jobs 2
+#   auvlab report runs/paper-small
+name: paper-small
+description: the paper's grid reduced for 2 cores, 4 presets x 11 agents x 3 seeds x 30 episodes
+seeds: [1, 2, 3]
+train_episodes: 30
+eval_episodes: 10
+checkpoint_every: 5
+scenes:
+  - {file: ../scenes/tracking_9d.yaml, label: f9, set: {episode.max_steps: 300}}
+  - {file: ../scenes/tracking_18d.yaml, label: f18, set: {episode.max_steps: 300}}
+  - {file: ../scenes/tracking_27d.yaml, label: f27, set: {episode.max_steps: 300}}
+  - {file: ../scenes/tracking_36d.yaml, label: f36, set: {episode.max_steps: 300}}
+agents:
+  - {name: dhea_mecd}
+  - {name: ppo}
+  - {name: pdqn}
+  - {name: sac}
+  - {name: ddpg}
+  - {name: trpo}
+  - {name: ac}
+  - {name: dqn}
+  - {name: mpdqn}
+  - {label: dhea_flat, name: dhea_mecd, params: {encoder: flat}}
+  - {label: dhea_single, name: dhea_mecd, params: {decision: single}}
