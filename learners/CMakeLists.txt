@@ -19,7 +19,7 @@ set_target_properties(auvlab_dhea_network PROPERTIES POSITION_INDEPENDENT_CODE O
 
 # The learner as a static library (the plugin and the benchmarks link it), and the plugin.
 add_library(auvlab_dhea_learner STATIC dhea_mecd/dhea_mecd_learner.cpp)
-target_link_libraries(auvlab_dhea_learner PUBLIC auvlab_dhea_network auvlab_learning_common auvlab::core
+target_link_libraries(auvlab_dhea_learner PUBLIC auvlab_dhea_network auvlab_learning_common auvlab_torch_learner auvlab::core
                       PRIVATE nlohmann_json::nlohmann_json)
 set_target_properties(auvlab_dhea_learner PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_library(auvlab_plugin_dhea_mecd MODULE dhea_mecd/plugin.cpp)

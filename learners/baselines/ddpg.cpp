@@ -17,16 +17,12 @@ class DdpgLearner final : public ReplayLearner {
     actor_target_ = mlp(layout.dim(), {h, h}, kContinuousDim);
     critic_ = mlp(layout.dim() + kContinuousDim, {h, h}, 1);
     critic_target_ = mlp(layout.dim() + kContinuousDim, {h, h}, 1);
-    hardUpdate(*actor_target_, *actor_);
-    hardUpdate(*critic_target_, *critic_);
     actor_opt_ = std::make_unique<torch::optim::Adam>(actor_->parameters(),
                                                       torch::optim::AdamOptions(p.real("lr_actor")));
     critic_opt_ =
         std::make_unique<torch::optim::Adam>(critic_->parameters(), torch::optim::AdamOptions(p.real("lr")));
-    addModule("actor", *actor_);
-    addModule("actor_target", *actor_target_);
-    addModule("critic", *critic_);
-    addModule("critic_target", *critic_target_);
+    addWithTarget("actor", *actor_, *actor_target_);
+    addWithTarget("critic", *critic_, *critic_target_);
     addOptimizer("actor_optimizer", *actor_opt_);
     addOptimizer("critic_optimizer", *critic_opt_);
   }
@@ -64,22 +60,19 @@ class DdpgLearner final : public ReplayLearner {
     const torch::Tensor q_loss = (b.weights * (y - q).pow(2)).mean();
     critic_opt_->zero_grad();
     q_loss.backward();
-    clip(*critic_);
+    clipGradients(*critic_, params_.real("grad_clip"));
     critic_opt_->step();
     const torch::Tensor actor_loss =
         -critic_->forward(torch::cat({b.s, torch::tanh(actor_->forward(b.s))}, 1)).mean();
     actor_opt_->zero_grad();
     actor_loss.backward();
-    clip(*actor_);
+    clipGradients(*actor_, params_.real("grad_clip"));
     actor_opt_->step();
     softUpdate(*actor_target_, *actor_, params_.real("tau"));
     softUpdate(*critic_target_, *critic_, params_.real("tau"));
     reprioritize(b, y - q);
-    const double ql = q_loss.item<double>(), al = actor_loss.item<double>();
-    checkFinite("q_loss", ql);
-    checkFinite("actor_loss", al);
-    addStat("q_loss", ql);
-    addStat("actor_loss", al);
+    recordLoss("q_loss", q_loss.item<double>());
+    recordLoss("actor_loss", actor_loss.item<double>());
     addStat("mean_q", q.mean().item<double>());
     ++updates_;
     return 1;
@@ -89,10 +82,6 @@ class DdpgLearner final : public ReplayLearner {
   std::vector<double> storedAction(const HybridAction&) const override {
     const torch::Tensor v = last_.contiguous();
     return {v.data_ptr<float>(), v.data_ptr<float>() + kContinuousDim};
-  }
-  void clip(torch::nn::Module& m) {
-    if (params_.real("grad_clip") > 0)
-      torch::nn::utils::clip_grad_norm_(m.parameters(), params_.real("grad_clip"));
   }
 
   torch::nn::Sequential actor_{nullptr}, actor_target_{nullptr}, critic_{nullptr}, critic_target_{nullptr};

@@ -14,10 +14,8 @@ class DqnLearner final : public ReplayLearner {
     const int64_t h = p.integer("hidden"), n = static_cast<int64_t>(discreteTable().size());
     q_ = mlp(layout.dim(), {h, h}, n);
     target_ = mlp(layout.dim(), {h, h}, n);
-    hardUpdate(*target_, *q_);
     opt_ = std::make_unique<torch::optim::Adam>(q_->parameters(), torch::optim::AdamOptions(p.real("lr")));
-    addModule("q", *q_);
-    addModule("target_q", *target_);
+    addWithTarget("q", *q_, *target_);
     addOptimizer("optimizer", *opt_);
   }
 
@@ -44,14 +42,11 @@ class DqnLearner final : public ReplayLearner {
     const torch::Tensor loss = (b.weights * torch::smooth_l1_loss(q, y, at::Reduction::None)).mean();
     opt_->zero_grad();
     loss.backward();
-    if (params_.real("grad_clip") > 0)
-      torch::nn::utils::clip_grad_norm_(q_->parameters(), params_.real("grad_clip"));
+    clipGradients(*q_, params_.real("grad_clip"));
     opt_->step();
     softUpdate(*target_, *q_, params_.real("tau"));
     reprioritize(b, y - q);
-    const double l = loss.item<double>();
-    checkFinite("q_loss", l);
-    addStat("q_loss", l);
+    recordLoss("q_loss", loss.item<double>());
     addStat("mean_q", q.mean().item<double>());
     ++updates_;
     return 1;

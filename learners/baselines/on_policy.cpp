@@ -194,10 +194,8 @@ class OnPolicyLearner final : public TorchLearner {
                                    params_.real("entropy_coef") * entropy.mean();
         opt_->zero_grad();
         loss.backward();
-        if (params_.real("grad_clip") > 0) {
-          torch::nn::utils::clip_grad_norm_(policy_->parameters(), params_.real("grad_clip"));
-          torch::nn::utils::clip_grad_norm_(value_->parameters(), params_.real("grad_clip"));
-        }
+        clipGradients(*policy_, params_.real("grad_clip"));
+        clipGradients(*value_, params_.real("grad_clip"));
         opt_->step();
         record(policy_loss.item<double>(), value_loss.item<double>(), entropy.mean().item<double>());
       }
@@ -294,15 +292,13 @@ class OnPolicyLearner final : public TorchLearner {
       opt_->zero_grad();
       value_loss.backward();
       opt_->step();
-      addStat("value_loss", value_loss.item<double>());
+      recordLoss("value_loss", value_loss.item<double>());
     }
   }
 
   void record(double policy_loss, double value_loss, double entropy) {
-    checkFinite("policy_loss", policy_loss);
-    checkFinite("value_loss", value_loss);
-    addStat("policy_loss", policy_loss);
-    if (kind_ != Update::TRPO) addStat("value_loss", value_loss);
+    recordLoss("policy_loss", policy_loss);
+    if (kind_ != Update::TRPO) recordLoss("value_loss", value_loss);
     addStat("entropy", entropy);
   }
 
@@ -343,7 +339,8 @@ class OnPolicyLearner final : public TorchLearner {
   std::vector<int64_t> d_;
 };
 
-std::vector<ParamDecl> onPolicyParams(double lr, int rollout, int epochs, double entropy, double max_kl = 0.01) {
+std::vector<ParamDecl> onPolicyParams(double lr, int rollout, int epochs, double entropy,
+                                      double max_kl = 0.01) {
   return join(commonParams(lr, 0.95, 128),
               {ParamDecl::integer("rollout_steps", rollout, 2, 1000000, "transitions per update"),
                ParamDecl::real("gae_lambda", 0.95, 0.0, 1.0, "GAE lambda (1: Monte Carlo returns)"),

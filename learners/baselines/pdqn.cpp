@@ -5,6 +5,7 @@
 // the reference code (cycraig/MP-DQN). MP-DQN (Bester et al. 2019; alias `mpdqn`) feeds Q one pass
 // per maneuver with only that maneuver's parameter, removing P-DQN's false gradients.
 #include "baselines.h"
+#include "exploration.h"
 #include "hybrid_codec.h"
 #include "replay_learner.h"
 
@@ -22,15 +23,11 @@ class PdqnLearner final : public ReplayLearner {
     q_target_ = mlp(in, {h, h}, kManeuvers);
     x_ = mlp(layout.dim(), {h, h}, kActionParams);
     x_target_ = mlp(layout.dim(), {h, h}, kActionParams);
-    hardUpdate(*q_target_, *q_);
-    hardUpdate(*x_target_, *x_);
     q_opt_ = std::make_unique<torch::optim::Adam>(q_->parameters(), torch::optim::AdamOptions(p.real("lr")));
     x_opt_ =
         std::make_unique<torch::optim::Adam>(x_->parameters(), torch::optim::AdamOptions(p.real("lr_actor")));
-    addModule("q", *q_);
-    addModule("q_target", *q_target_);
-    addModule("x", *x_);
-    addModule("x_target", *x_target_);
+    addWithTarget("q", *q_, *q_target_);
+    addWithTarget("x", *x_, *x_target_);
     addOptimizer("q_optimizer", *q_opt_);
     addOptimizer("x_optimizer", *x_opt_);
   }
@@ -46,13 +43,7 @@ class PdqnLearner final : public ReplayLearner {
     }
     if (!training_) return a;
     addStat("epsilon", epsilon());
-    if (rng_.uniform() < epsilon()) {
-      a.d = static_cast<int>(rng_.below(kManeuvers));
-      for (auto& c : a.c) c = rng_.uniform(-1.0, 1.0);
-    } else {
-      for (auto& c : a.c) c = std::clamp(c + params_.real("action_noise") * rng_.normal(), -1.0, 1.0);
-    }
-    return a;
+    return explore(a, rng_, epsilon(), params_.real("action_noise"));
   }
 
   int update() override {
@@ -69,7 +60,7 @@ class PdqnLearner final : public ReplayLearner {
     const torch::Tensor q_loss = (b.weights * (y - q).pow(2)).mean();
     q_opt_->zero_grad();
     q_loss.backward();
-    clip(*q_);
+    clipGradients(*q_, params_.real("grad_clip"));
     q_opt_->step();
 
     // Parameter network: inverting gradients of sum_d Q(s, d, x(s)) with respect to x.
@@ -81,17 +72,14 @@ class PdqnLearner final : public ReplayLearner {
         torch::where(dq_dx > 0, (1.0 - x_leaf.detach()) / 2.0, (x_leaf.detach() + 1.0) / 2.0);
     x_opt_->zero_grad();
     x.backward(-dq_dx * room);
-    clip(*x_);
+    clipGradients(*x_, params_.real("grad_clip"));
     x_opt_->step();
     softUpdate(*q_target_, *q_, params_.real("tau"));
     softUpdate(*x_target_, *x_, params_.real("tau_actor"));
     reprioritize(b, y - q);
 
-    const double ql = q_loss.item<double>(), al = -objective.item<double>();
-    checkFinite("q_loss", ql);
-    checkFinite("actor_loss", al);
-    addStat("q_loss", ql);
-    addStat("actor_loss", al);
+    recordLoss("q_loss", q_loss.item<double>());
+    recordLoss("actor_loss", -objective.item<double>());
     addStat("mean_q", q.mean().item<double>());
     ++updates_;
     return 1;
@@ -110,10 +98,6 @@ class PdqnLearner final : public ReplayLearner {
     const torch::Tensor out =
         q.forward(torch::cat({s.repeat({kManeuvers, 1}), maskOthers(x.repeat({kManeuvers, 1}), d)}, 1));
     return out.view({kManeuvers, B, kManeuvers}).diagonal(0, 0, 2);
-  }
-  void clip(torch::nn::Module& m) {
-    if (params_.real("grad_clip") > 0)
-      torch::nn::utils::clip_grad_norm_(m.parameters(), params_.real("grad_clip"));
   }
 
   const bool multipass_;

@@ -16,8 +16,6 @@ class SacLearner final : public ReplayLearner {
     const int64_t h = p.integer("hidden"), in_q = layout.dim() + kContinuousDim;
     policy_ = mlp(layout.dim(), {h, h}, 2 * kContinuousDim);
     for (auto* q : {&q1_, &q2_, &q1_target_, &q2_target_}) *q = mlp(in_q, {h, h}, 1);
-    hardUpdate(*q1_target_, *q1_);
-    hardUpdate(*q2_target_, *q2_);
     log_alpha_ = torch::zeros({1}, torch::requires_grad());
     temperature_ = std::make_shared<torch::nn::Module>();
     log_alpha_ = temperature_->register_parameter("log_alpha", log_alpha_);
@@ -28,10 +26,8 @@ class SacLearner final : public ReplayLearner {
     q_opt_ = std::make_unique<torch::optim::Adam>(q_params, lr);
     alpha_opt_ = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{log_alpha_}, lr);
     addModule("policy", *policy_);
-    addModule("q1", *q1_);
-    addModule("q2", *q2_);
-    addModule("q1_target", *q1_target_);
-    addModule("q2_target", *q2_target_);
+    addWithTarget("q1", *q1_, *q1_target_);
+    addWithTarget("q2", *q2_, *q2_target_);
     addModule("temperature", *temperature_);
     addOptimizer("policy_optimizer", *policy_opt_);
     addOptimizer("q_optimizer", *q_opt_);
@@ -87,11 +83,8 @@ class SacLearner final : public ReplayLearner {
     softUpdate(*q1_target_, *q1_, params_.real("tau"));
     softUpdate(*q2_target_, *q2_, params_.real("tau"));
     reprioritize(b, y - q1);
-    const double ql = q_loss.item<double>(), al = actor_loss.item<double>();
-    checkFinite("q_loss", ql);
-    checkFinite("actor_loss", al);
-    addStat("q_loss", ql);
-    addStat("actor_loss", al);
+    recordLoss("q_loss", q_loss.item<double>());
+    recordLoss("actor_loss", actor_loss.item<double>());
     addStat("alpha", alpha.item<double>());
     addStat("entropy", -logp.mean().item<double>());
     ++updates_;

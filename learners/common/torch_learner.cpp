@@ -69,6 +69,41 @@ void hardUpdate(torch::nn::Module& target, const torch::nn::Module& online) {
   for (std::size_t i = 0; i < dst.size(); ++i) dst[i].copy_(src[i]);
 }
 
+void saveNetworks(const std::string& file, const NamedModules& modules) {
+  torch::serialize::OutputArchive nets;
+  for (const auto& [name, m] : modules) {
+    torch::serialize::OutputArchive sub;
+    m->save(sub);
+    nets.write(name, sub);
+  }
+  nets.save_to(file);
+}
+
+void loadNetworks(const std::string& file, const NamedModules& modules) {
+  torch::serialize::InputArchive nets;
+  nets.load_from(file);
+  for (const auto& [name, m] : modules) {
+    torch::serialize::InputArchive sub;
+    nets.read(name, sub);
+    m->load(sub);
+  }
+}
+
+void saveTorchGenerator(const std::string& file) {
+  torch::save(at::detail::getDefaultCPUGenerator().get_state(), file);
+}
+
+void loadTorchGenerator(const std::string& file) {
+  torch::Tensor state;
+  torch::load(state, file);
+  at::Generator generator = at::detail::getDefaultCPUGenerator();
+  generator.set_state(state);
+}
+
+void clipGradients(torch::nn::Module& module, double max_norm) {
+  if (max_norm > 0) torch::nn::utils::clip_grad_norm_(module.parameters(), max_norm);
+}
+
 TorchLearner::TorchLearner(std::string name, const ObservationLayout& layout, const ParamSet& params,
                            std::vector<std::string> stat_keys)
     : name_(std::move(name)), obs_dim_(layout.dim()), params_(params), stat_keys_(std::move(stat_keys)) {
@@ -118,15 +153,9 @@ void TorchLearner::checkFinite(const std::string& what, double value) const {
 
 void TorchLearner::save(const std::string& dir) const {
   fs::create_directories(dir);
-  torch::serialize::OutputArchive nets;
-  for (const auto& [name, m] : modules_) {
-    torch::serialize::OutputArchive sub;
-    m->save(sub);
-    nets.write(name, sub);
-  }
-  nets.save_to(dir + "/networks.pt");
+  saveNetworks(dir + "/networks.pt", modules_);
   for (const auto& [name, opt] : optimizers_) torch::save(*opt, dir + "/" + name + ".pt");
-  torch::save(at::detail::getDefaultCPUGenerator().get_state(), dir + "/torch_rng.pt");
+  saveTorchGenerator(dir + "/torch_rng.pt");
   saveExtra(dir);
   const nlohmann::json state = {{"learner", name_},
                                 {"env_steps", env_steps_},
@@ -137,18 +166,9 @@ void TorchLearner::save(const std::string& dir) const {
 }
 
 void TorchLearner::load(const std::string& dir) {
-  torch::serialize::InputArchive nets;
-  nets.load_from(dir + "/networks.pt");
-  for (const auto& [name, m] : modules_) {
-    torch::serialize::InputArchive sub;
-    nets.read(name, sub);
-    m->load(sub);
-  }
+  loadNetworks(dir + "/networks.pt", modules_);
   for (const auto& [name, opt] : optimizers_) torch::load(*opt, dir + "/" + name + ".pt");
-  torch::Tensor gen;
-  torch::load(gen, dir + "/torch_rng.pt");
-  at::Generator generator = at::detail::getDefaultCPUGenerator();
-  generator.set_state(gen);
+  loadTorchGenerator(dir + "/torch_rng.pt");
   loadExtra(dir);
   std::ifstream in(dir + "/learner.json");
   const nlohmann::json state = nlohmann::json::parse(in);

@@ -34,6 +34,16 @@ torch::nn::Sequential mlp(int64_t in, const std::vector<int64_t>& hidden, int64_
 void softUpdate(torch::nn::Module& target, const torch::nn::Module& online, double tau);
 void hardUpdate(torch::nn::Module& target, const torch::nn::Module& online);
 
+using NamedModules = std::vector<std::pair<std::string, torch::nn::Module*>>;
+/// Several modules in one archive under their names (a checkpoint's networks.pt), and back.
+void saveNetworks(const std::string& file, const NamedModules& modules);
+void loadNetworks(const std::string& file, const NamedModules& modules);
+/// torch's default CPU generator (dropout, sampling) to and from a file.
+void saveTorchGenerator(const std::string& file);
+void loadTorchGenerator(const std::string& file);
+/// Gradient-norm clipping of a module's parameters (max_norm 0: off).
+void clipGradients(torch::nn::Module& module, double max_norm);
+
 class TorchLearner : public Learner {
  public:
   TorchLearner(std::string name, const ObservationLayout& layout, const ParamSet& params,
@@ -56,6 +66,12 @@ class TorchLearner : public Learner {
   void addOptimizer(const std::string& name, torch::optim::Optimizer& opt) {
     optimizers_.emplace_back(name, &opt);
   }
+  /// An online network and its target: the target starts as a copy; both are checkpointed.
+  void addWithTarget(const std::string& name, torch::nn::Module& online, torch::nn::Module& target) {
+    hardUpdate(target, online);
+    addModule(name, online);
+    addModule(name + "_target", target);
+  }
   /// Extra state (replay, rollouts): written to and read from the checkpoint directory.
   virtual void saveExtra(const std::string& /*directory*/) const {}
   virtual void loadExtra(const std::string& /*directory*/) {}
@@ -67,6 +83,11 @@ class TorchLearner : public Learner {
   static torch::Tensor rows(const std::vector<float>& data, int64_t n, int64_t cols);
   /// Throws when a loss is not finite (training stops; the last checkpoint stays good).
   void checkFinite(const std::string& what, double value) const;
+  /// A loss of this update: checked to be finite, then added to the episode's mean.
+  void recordLoss(const std::string& key, double value) {
+    checkFinite(key, value);
+    addStat(key, value);
+  }
 
   const std::string name_;
   const int obs_dim_;
@@ -76,7 +97,7 @@ class TorchLearner : public Learner {
   long env_steps_ = 0, updates_ = 0;
 
  private:
-  std::vector<std::pair<std::string, torch::nn::Module*>> modules_;
+  NamedModules modules_;
   std::vector<std::pair<std::string, torch::optim::Optimizer*>> optimizers_;
   std::vector<std::string> stat_keys_;
   std::map<std::string, std::pair<double, long>> stats_;

@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 
 #include "auvlab/plugin/registry.h"
+#include "exploration.h"
+#include "torch_learner.h"
 
 namespace auvlab::dhea {
 namespace fs = std::filesystem;
@@ -182,26 +184,16 @@ HybridAction DheaMecdLearner::act(const TrackingEnv& env) {
   }
   sum_entropy_ += entropy;
   if (!training_) return a;
-  if (rng_.uniform() < epsilon()) {
-    // An exploratory step is a uniform hybrid action: with the actor's c plus small noise a random
-    // "yaw" would barely turn, and early episodes would never see the target (the paper only says
-    // epsilon-greedy on d; this is our reading for the parameters).
-    a.d = static_cast<int>(rng_.below(kManeuvers));
-    for (auto& c : a.c) c = rng_.uniform(-1.0, 1.0);
-  } else {
-    for (auto& c : a.c) c = std::clamp(c + params_.real("action_noise") * rng_.normal(), -1.0, 1.0);
-  }
-  return a;
+  return learning::explore(a, rng_, epsilon(), params_.real("action_noise"));
 }
 
 void DheaMecdLearner::observe(const Transition& t) {
   if (!training_) return;
   // A step-limit end is not terminal: the target still bootstraps from s'.
   n_step_->push(t, {},
-                [&](const std::vector<double>& s, const HybridAction& a, const std::vector<double>&, double ret,
-                    const std::vector<double>& s_n, double discount) {
-                  replay_->add(s, a.d, a.c.data(), ret, s_n, discount);
-                });
+                [&](const std::vector<double>& s, const HybridAction& a, const std::vector<double>&,
+                    double ret, const std::vector<double>& s_n,
+                    double discount) { replay_->add(s, a.d, a.c.data(), ret, s_n, discount); });
   ++env_steps_;
 }
 
@@ -341,17 +333,11 @@ std::vector<std::pair<std::string, torch::nn::Module*>> DheaMecdLearner::namedMo
 
 void DheaMecdLearner::save(const std::string& dir) const {
   fs::create_directories(dir);
-  torch::serialize::OutputArchive nets;
-  for (const auto& [name, m] : namedModules()) {
-    torch::serialize::OutputArchive sub;
-    m->save(sub);
-    nets.write(name, sub);
-  }
-  nets.save_to(dir + "/networks.pt");
+  learning::saveNetworks(dir + "/networks.pt", namedModules());
   torch::save(*critic_opt_, dir + "/critic_optimizer.pt");
   torch::save(*actor_opt_, dir + "/actor_optimizer.pt");
   replay_->save(dir + "/replay.bin");
-  torch::save(at::detail::getDefaultCPUGenerator().get_state(), dir + "/torch_rng.pt");
+  learning::saveTorchGenerator(dir + "/torch_rng.pt");
   nlohmann::json state = {{"env_steps", env_steps_},
                           {"updates", updates_},
                           {"rng", rng_.serialize()},
@@ -360,23 +346,14 @@ void DheaMecdLearner::save(const std::string& dir) const {
 }
 
 void DheaMecdLearner::load(const std::string& dir) {
-  torch::serialize::InputArchive nets;
-  nets.load_from(dir + "/networks.pt");
-  for (const auto& [name, m] : namedModules()) {
-    torch::serialize::InputArchive sub;
-    nets.read(name, sub);
-    m->load(sub);
-  }
+  learning::loadNetworks(dir + "/networks.pt", namedModules());
   // Module::load() replaced the parameters' storage: point them at the flat buffers again.
   for (auto* flat : {&critic_params_, &actor_params_, &target_critic_params_, &target_actor_params_})
     flat->rebind();
   torch::load(*critic_opt_, dir + "/critic_optimizer.pt");
   torch::load(*actor_opt_, dir + "/actor_optimizer.pt");
   replay_->load(dir + "/replay.bin");
-  torch::Tensor gen;
-  torch::load(gen, dir + "/torch_rng.pt");
-  at::Generator generator = at::detail::getDefaultCPUGenerator();
-  generator.set_state(gen);
+  learning::loadTorchGenerator(dir + "/torch_rng.pt");
   std::ifstream in(dir + "/learner.json");
   const nlohmann::json state = nlohmann::json::parse(in);
   env_steps_ = state["env_steps"].get<long>();

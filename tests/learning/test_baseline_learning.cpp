@@ -18,6 +18,10 @@ struct Budget {
   const char* params;  // extra --set arguments
 };
 
+void PrintTo(const Budget& b, std::ostream* os) {
+  *os << b.alias << ", " << b.episodes << " episodes";
+}
+
 double meanReturn(const std::string& args, const std::filesystem::path& out) {
   auto [rc, text] =
       runAuvlab(args + " --episodes 50 --seed 100001 --no-trajectories --quiet --out " + out.string());
