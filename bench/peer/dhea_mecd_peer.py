@@ -191,8 +191,9 @@ def main():
         tenc, tact, texp = Encoder(groups), Actor(), Experts()
         for t in (tenc, tact, texp):
             t.eval()
-        critic_opt = torch.optim.Adam(list(enc.parameters()) + list(exp.parameters()), 1e-3)
-        actor_opt = torch.optim.Adam(act.parameters(), 1e-3)
+        # foreach Adam: Python's multi-tensor optimizer, the counterpart of the C++ flat buffers.
+        critic_opt = torch.optim.Adam(list(enc.parameters()) + list(exp.parameters()), 1e-3, foreach=True)
+        actor_opt = torch.optim.Adam(act.parameters(), 1e-3, foreach=True)
         S = sum(groups)
         s1 = torch.rand(1, S)
 
@@ -239,11 +240,10 @@ def main():
             c_mu.backward(-dq * room)
             torch.nn.utils.clip_grad_norm_(online_actor, 1.0)
             actor_opt.step()
-            with torch.no_grad():  # soft target updates, tau 0.005
-                for t, o in zip(target_params, critic_params):
-                    t.lerp_(o, 0.005)
-                for t, o in zip(target_actor, online_actor):
-                    t.lerp_(o, 0.005)
+            with torch.no_grad():  # soft target updates, tau 0.005, as fused multi-tensor ops
+                for tp, op in ((target_params, critic_params), (target_actor, online_actor)):
+                    torch._foreach_mul_(tp, 0.995)
+                    torch._foreach_add_(tp, op, alpha=0.005)
             return td.detach().abs()
 
         print("%6d  %9.3f  %9.3f" % (preset, median_ms(action, 300), median_ms(update, 60)))
