@@ -151,7 +151,17 @@ void TorchLearner::checkFinite(const std::string& what, double value) const {
     throw std::runtime_error(name_ + ": non-finite " + what + " at update " + std::to_string(updates_));
 }
 
+void ensureFinite(const std::string& owner, const NamedModules& modules) {
+  torch::NoGradGuard guard;
+  for (const auto& [name, m] : modules)
+    for (const auto& p : m->named_parameters())
+      if (!torch::isfinite(p.value()).all().item<bool>())
+        throw std::runtime_error(owner + ": non-finite parameter " + name + "." + p.key() +
+                                 "; not writing a checkpoint of it");
+}
+
 void TorchLearner::save(const std::string& dir) const {
+  ensureFinite(name_, modules_);
   fs::create_directories(dir);
   saveNetworks(dir + "/networks.pt", modules_);
   for (const auto& [name, opt] : optimizers_) torch::save(*opt, dir + "/" + name + ".pt");

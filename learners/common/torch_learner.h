@@ -41,6 +41,9 @@ void loadNetworks(const std::string& file, const NamedModules& modules);
 /// torch's default CPU generator (dropout, sampling) to and from a file.
 void saveTorchGenerator(const std::string& file);
 void loadTorchGenerator(const std::string& file);
+/// Throws (naming the parameter) when any parameter of the modules is NaN or infinite: a checkpoint
+/// is never written from a diverged learner.
+void ensureFinite(const std::string& owner, const NamedModules& modules);
 /// Gradient-norm clipping of a module's parameters (max_norm 0: off).
 void clipGradients(torch::nn::Module& module, double max_norm);
 

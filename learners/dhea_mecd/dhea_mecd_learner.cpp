@@ -332,6 +332,7 @@ std::vector<std::pair<std::string, torch::nn::Module*>> DheaMecdLearner::namedMo
 }
 
 void DheaMecdLearner::save(const std::string& dir) const {
+  learning::ensureFinite("dhea_mecd", namedModules());
   fs::create_directories(dir);
   learning::saveNetworks(dir + "/networks.pt", namedModules());
   torch::save(*critic_opt_, dir + "/critic_optimizer.pt");

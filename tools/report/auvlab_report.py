@@ -5,7 +5,7 @@ Reads DIR/experiment.json (written by `auvlab experiment`) and every finished ce
 DIR/report/: the figures of the paper's evaluation (Sec. 7) as PNG and SVG, cells.csv, report.md and
 report.html. Plots are matplotlib (Debian's python3-matplotlib); nothing here is drawn by hand.
 
-  convergence   training return per episode, smoothed, mean over seeds with a 96% band (Fig. 4)
+  convergence   training return per episode, smoothed, mean over seeds with a 96% t-interval band (Fig. 4)
   path_length   share of successful evaluation episodes per path-length bin (Table 2)
   rates         success and collision rate against feature dimension with 95% intervals (Figs. 6-7)
   ablation      convergence of DHEA-MECD, encoder: flat and decision: single at 18 and 36 features (Fig. 8)
@@ -28,7 +28,14 @@ import yaml  # noqa: E402
 
 # Metres: the paper's Table 2 bins, with the lengths outside them (small scenes) in the two end bins.
 PATH_BINS = [(0, 200), (200, 300), (300, 350), (350, 400), (400, 500), (500, math.inf)]
-Z96 = 2.054  # two-sided 96% normal quantile (the paper's band)
+# Two-sided 96% Student-t quantiles (the paper's band) by degrees of freedom; the normal 2.054 beyond.
+T96 = {1: 15.895, 2: 4.849, 3: 3.482, 4: 2.999, 5: 2.757, 6: 2.612, 7: 2.517, 8: 2.449, 9: 2.398, 10: 2.359,
+       15: 2.249, 20: 2.197, 30: 2.147}
+
+
+def t96(df):
+    known = [k for k in T96 if k <= df]
+    return T96[max(known)] if df <= 30 else 2.054
 
 
 def bin_label(lo, hi):
@@ -118,7 +125,7 @@ def convergence_axes(ax, exp, scene, agents, colour, window):
         x = np.arange(1, n + 1)
         ax.plot(x, mean, color=colour[agent], label=f"{agent} ({len(runs)} seeds)")
         if len(runs) > 1:
-            half = Z96 * curves.std(axis=0, ddof=1) / math.sqrt(len(runs))
+            half = t96(len(runs) - 1) * curves.std(axis=0, ddof=1) / math.sqrt(len(runs))
             ax.fill_between(x, mean - half, mean + half, color=colour[agent], alpha=0.2)
         drawn = True
     dim = exp.dim(scene)
@@ -205,7 +212,9 @@ def figure_path_length(exp, out, colour, table):
 
 def figure_rates(exp, out, colour):
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
-    for agent in exp.agents:
+    dims = sorted({exp.dim(s) for s in exp.scenes if exp.dim(s)})
+    for rank, agent in enumerate(exp.agents):
+        dodge = 0.5 * (rank - (len(exp.agents) - 1) / 2)  # side by side at each feature count
         xs, rates = [], {"success": [], "collision": []}
         for scene in exp.scenes:
             eps = [r for c in exp.of(scene, agent) for r in c["eval"]]
@@ -219,11 +228,12 @@ def figure_rates(exp, out, colour):
         order = np.argsort(xs)
         for ax, key in zip(axes, ("success", "collision")):
             pts = [rates[key][i] for i in order]
-            x = [xs[i] for i in order]
+            x = [xs[i] + dodge for i in order]
             y = [100 * p[0] for p in pts]
             err = [[max(0.0, 100 * (p[0] - p[1])) for p in pts], [max(0.0, 100 * (p[2] - p[0])) for p in pts]]
             ax.errorbar(x, y, yerr=err, marker="o", capsize=3, color=colour[agent], label=agent)
     for ax, key in zip(axes, ("success", "collision")):
+        ax.set_xticks(dims)
         ax.set_xlabel("observation features")
         ax.set_ylabel(f"{key} rate (%)")
         ax.set_title(f"{key.capitalize()} rate over evaluation episodes (95% Wilson interval)")

@@ -83,73 +83,83 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
   long steps = 0, updates = 0;
   std::vector<double> obs_before;
   for (int i = done; i < o.episodes; ++i) {
-    const std::uint64_t s = episodeSeed(o.seed, i);
-    env.reset(s);
-    learner->beginEpisode(env, s);
-    while (!env.done()) {
-      obs_before = env.observation();
-      const HybridAction a = learner->act(env);
-      const StepResult r = env.step(a);
-      Transition t;
-      t.observation = &obs_before;
-      t.action = a;
-      t.reward = r.reward.total();
-      t.next_observation = r.observation;
-      t.truncated = r.termination == Termination::StepLimit;
-      t.terminal = r.done && !t.truncated;
-      learner->observe(t);
-      updates += learner->update();
-      ++steps;
-    }
-    EpisodeRecord rec = env.record();
-    rec.episode = i;
-    learner->fillRecord(rec);
-    const LearnerStats stats = learner->episodeStats();
-    learner->endEpisode(rec);
-    if (i == 0 || (header.empty() && i == done)) {
-      header = "";
-      for (const auto& c : episodeCsvColumns()) header += (header.empty() ? "" : ",") + c;
-      for (const auto& [k, v] : stats) header += "," + k;
-      if (done == 0) rows << header << "\n";
-    }
-    std::string row = episodeCsvRow(rec);
-    char buf[64];
-    for (const auto& [k, v] : stats) {
-      std::snprintf(buf, sizeof buf, ",%.6g", v);
-      row += buf;
-    }
-    rows << row << "\n";
-    rows.flush();
-    recent_success.push_back(rec.success);
-    if (recent_success.size() > 100) recent_success.erase(recent_success.begin());
-    if ((i + 1) % o.checkpoint_every == 0 || i + 1 == o.episodes) {
-      const std::string name = checkpointName(i + 1);
-      const fs::path tmp = ckpt_dir / (name + ".tmp");
-      fs::remove_all(tmp);
-      learner->save((tmp / "learner").string());
-      std::ofstream(tmp / "manifest.json") << nlohmann::json{{"format", "auvlab-checkpoint"},
-                                                             {"version", 1},
-                                                             {"episodes", i + 1},
-                                                             {"agent", scene.agent.name}}
-                                                  .dump(2)
-                                           << "\n";
-      fs::remove_all(ckpt_dir / name);
-      fs::rename(tmp, ckpt_dir / name);
-      writeFileAtomic((ckpt_dir / "latest").string(), name);
-    }
-    const auto now = std::chrono::steady_clock::now();
-    if (o.progress && (now - last_report > std::chrono::seconds(2) || i + 1 == o.episodes)) {
-      last_report = now;
-      const double elapsed = std::chrono::duration<double>(now - start).count();
-      double sr = 0;
-      for (int v : recent_success) sr += v;
-      sr /= static_cast<double>(recent_success.size());
-      const double eps_per_s = (i + 1 - done) / std::max(1e-9, elapsed);
-      spdlog::info(
-          "episode {}/{}  return {:.1f}  success(last 100) {:.0f}%  {:.0f} env steps/s  {:.1f} updates/s  "
-          "ETA {:.0f} s",
-          i + 1, o.episodes, rec.ret, 100 * sr, steps / std::max(1e-9, elapsed),
-          updates / std::max(1e-9, elapsed), (o.episodes - i - 1) / eps_per_s);
+    try {
+      const std::uint64_t s = episodeSeed(o.seed, i);
+      env.reset(s);
+      learner->beginEpisode(env, s);
+      while (!env.done()) {
+        obs_before = env.observation();
+        const HybridAction a = learner->act(env);
+        const StepResult r = env.step(a);
+        Transition t;
+        t.observation = &obs_before;
+        t.action = a;
+        t.reward = r.reward.total();
+        t.next_observation = r.observation;
+        t.truncated = r.termination == Termination::StepLimit;
+        t.terminal = r.done && !t.truncated;
+        learner->observe(t);
+        updates += learner->update();
+        ++steps;
+      }
+      EpisodeRecord rec = env.record();
+      rec.episode = i;
+      learner->fillRecord(rec);
+      const LearnerStats stats = learner->episodeStats();
+      learner->endEpisode(rec);
+      if (i == 0 || (header.empty() && i == done)) {
+        header = "";
+        for (const auto& c : episodeCsvColumns()) header += (header.empty() ? "" : ",") + c;
+        for (const auto& [k, v] : stats) header += "," + k;
+        if (done == 0) rows << header << "\n";
+      }
+      std::string row = episodeCsvRow(rec);
+      char buf[64];
+      for (const auto& [k, v] : stats) {
+        std::snprintf(buf, sizeof buf, ",%.6g", v);
+        row += buf;
+      }
+      rows << row << "\n";
+      rows.flush();
+      recent_success.push_back(rec.success);
+      if (recent_success.size() > 100) recent_success.erase(recent_success.begin());
+      if ((i + 1) % o.checkpoint_every == 0 || i + 1 == o.episodes) {
+        const std::string name = checkpointName(i + 1);
+        const fs::path tmp = ckpt_dir / (name + ".tmp");
+        fs::remove_all(tmp);
+        learner->save((tmp / "learner").string());
+        std::ofstream(tmp / "manifest.json") << nlohmann::json{{"format", "auvlab-checkpoint"},
+                                                               {"version", 1},
+                                                               {"episodes", i + 1},
+                                                               {"agent", scene.agent.name}}
+                                                    .dump(2)
+                                             << "\n";
+        fs::remove_all(ckpt_dir / name);
+        fs::rename(tmp, ckpt_dir / name);
+        writeFileAtomic((ckpt_dir / "latest").string(), name);
+      }
+      const auto now = std::chrono::steady_clock::now();
+      if (o.progress && (now - last_report > std::chrono::seconds(2) || i + 1 == o.episodes)) {
+        last_report = now;
+        const double elapsed = std::chrono::duration<double>(now - start).count();
+        double sr = 0;
+        for (int v : recent_success) sr += v;
+        sr /= static_cast<double>(recent_success.size());
+        const double eps_per_s = (i + 1 - done) / std::max(1e-9, elapsed);
+        spdlog::info(
+            "episode {}/{}  return {:.1f}  success(last 100) {:.0f}%  {:.0f} env steps/s  {:.1f} updates/s  "
+            "ETA {:.0f} s",
+            i + 1, o.episodes, rec.ret, 100 * sr, steps / std::max(1e-9, elapsed),
+            updates / std::max(1e-9, elapsed), (o.episodes - i - 1) / eps_per_s);
+      }
+    } catch (const ConfigError&) {
+      throw;
+    } catch (const std::exception& e) {
+      // A diverged learner (non-finite loss or parameters): stop; the checkpoints written so far stay.
+      const std::string latest = readTextFile((ckpt_dir / "latest").string());
+      throw std::runtime_error("training stopped in episode " + std::to_string(i) + ": " + e.what() +
+                               "; the latest good checkpoint is " +
+                               (latest.empty() ? std::string("none") : (ckpt_dir / latest).string()));
     }
   }
   TrainSummary summary;
