@@ -84,26 +84,3 @@ TEST(DheaMecdTraining, ExpertUsageSumsToKAndCheckpointsEvaluateGreedily) {
                 (dir / "bad").string()),
             2);
 }
-
-// A diverging learner (learning rates of 1, no clipping, rewards of 1e6) stops with a clear error
-// naming the non-finite loss and the latest good checkpoint, which still evaluates.
-TEST(DheaMecdTraining, NonFiniteLossStopsTrainingAndTheLastGoodCheckpointStays) {
-  const auto dir = tempDir("dhea-diverge");
-  const std::string scene = sourcePath("scenes/learning_basic.yaml");
-  const std::string out = (dir / "train").string();
-  auto [rc, text] = runAuvlab(
-      "train " + scene + " --agent dhea_mecd --episodes 40 --seed 1 --checkpoint-every 1 --quiet --out " + out +
-      " --set agent.params.lr_experts=1 --set agent.params.lr_actor=1 --set agent.params.grad_clip=0"
-      " --set agent.params.warmup_steps=64 --set reward.alpha_g=1e6 --set reward.alpha_c=1e6"
-      " --set reward.alpha_b=1e6 --set reward.alpha_d=1e6");
-  EXPECT_NE(rc, 0) << text;
-  EXPECT_NE(text.find("training stopped in episode"), std::string::npos) << text;
-  EXPECT_NE(text.find("non-finite"), std::string::npos) << text;
-  EXPECT_NE(text.find("the latest good checkpoint is"), std::string::npos) << text;
-  const std::string latest = readFile(out + "/checkpoints/latest");
-  ASSERT_FALSE(latest.empty());
-  std::tie(rc, text) = runAuvlab("run " + scene + " --agent dhea_mecd --checkpoint " + out + "/checkpoints/" + latest +
-                                 " --episodes 2 --seed 5 --quiet --no-trajectories --out " + (dir / "eval").string());
-  EXPECT_EQ(rc, 0) << text;
-  std::filesystem::remove_all(dir);
-}

@@ -2,6 +2,10 @@
 // greedy discrete action follows the reward.
 #include <gtest/gtest.h>
 #include <torch/torch.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
 
 #include "auvlab/env/observation.h"
 #include "dhea_mecd_learner.h"
@@ -76,4 +80,35 @@ TEST(DheaMecdUpdate, ActorLearnsAStateDependentParameter) {
     agree += (a.c[1] > 0) == (obs[0] > 0.5);
   }
   EXPECT_GE(agree, yaw * 9 / 10) << "the yaw parameter should follow the side of feature 0";
+}
+
+// A non-finite loss (here a NaN reward) stops the update with an error naming it, and a learner whose
+// parameters went non-finite refuses to write a checkpoint (the trainer keeps the last good one).
+TEST(DheaMecdUpdate, NonFiniteLossStopsTheUpdateAndNoCheckpointIsWrittenOfIt) {
+  auto learner =
+      quietLearner({{"buffer_size", "500", {}}, {"warmup_steps", "16", {}}, {"batch_size", "16", {}}});
+  Rng rng(9);
+  feedOneStepEpisodes(*learner, rng, 40, 0.0, 1.0,
+                      [](const std::vector<double>&, const HybridAction&) { return 0.5; });
+  const auto good =
+      std::filesystem::temp_directory_path() / ("auvlab-nan-good-" + std::to_string(::getpid()));
+  learner->save(good.string());  // finite so far
+  EXPECT_TRUE(std::filesystem::exists(good / "networks.pt"));
+  try {
+    feedOneStepEpisodes(*learner, rng, 40, 0.0, 1.0,
+                        [](const std::vector<double>&, const HybridAction&) { return std::nan(""); });
+    FAIL() << "a NaN reward must stop training";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("non-finite loss"), std::string::npos) << e.what();
+  }
+  const auto bad = std::filesystem::temp_directory_path() / ("auvlab-nan-bad-" + std::to_string(::getpid()));
+  try {
+    learner->save(bad.string());
+    FAIL() << "non-finite parameters must not be checkpointed";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("non-finite parameter"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(bad / "networks.pt"));
+  std::filesystem::remove_all(good);
+  std::filesystem::remove_all(bad);
 }
