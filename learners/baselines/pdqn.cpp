@@ -55,7 +55,7 @@ class PdqnLearner final : public ReplayLearner {
       const torch::Tensor q2 = allQ(*q_target_, b.s2, x_target_->forward(b.s2).clamp(-1.0, 1.0));
       y = b.r + b.discount * std::get<0>(q2.max(1));
     }
-    const torch::Tensor c = multipass_ ? maskOthers(b.a, b.d) : b.a;
+    const torch::Tensor c = multipass_ ? maskParameters(b.a, b.d) : b.a;
     const torch::Tensor q = q_->forward(torch::cat({b.s, c}, 1)).gather(1, b.d.unsqueeze(1)).squeeze(1);
     const torch::Tensor q_loss = (b.weights * (y - q).pow(2)).mean();
     q_opt_->zero_grad();
@@ -86,17 +86,13 @@ class PdqnLearner final : public ReplayLearner {
   }
 
  private:
-  /// Keeps parameter d of each row (hold keeps none).
-  static torch::Tensor maskOthers(const torch::Tensor& c, const torch::Tensor& d) {
-    return c * torch::one_hot(d, kManeuvers).narrow(1, 0, kActionParams).to(c.dtype());
-  }
   /// Q(s, d, x) for every d: [B, |D|]. P-DQN: one pass with all of x; MP-DQN: pass d sees x_d only.
   torch::Tensor allQ(torch::nn::SequentialImpl& q, const torch::Tensor& s, const torch::Tensor& x) const {
     if (!multipass_) return q.forward(torch::cat({s, x}, 1));
     const int64_t B = s.size(0);
     const torch::Tensor d = torch::arange(kManeuvers, torch::kLong).repeat_interleave(B);
     const torch::Tensor out =
-        q.forward(torch::cat({s.repeat({kManeuvers, 1}), maskOthers(x.repeat({kManeuvers, 1}), d)}, 1));
+        q.forward(torch::cat({s.repeat({kManeuvers, 1}), maskParameters(x.repeat({kManeuvers, 1}), d)}, 1));
     return out.view({kManeuvers, B, kManeuvers}).diagonal(0, 0, 2);
   }
 

@@ -142,7 +142,12 @@ torch::Tensor TorchLearner::observationTensor(const std::vector<double>& obs) co
   return torch::from_blob(f.data(), {1, static_cast<int64_t>(f.size())}, torch::kFloat32).clone();
 }
 
-torch::Tensor TorchLearner::rows(const std::vector<float>& data, int64_t n, int64_t cols) {
+torch::Tensor maskParameters(const torch::Tensor& c, const torch::Tensor& d) {
+  const int64_t P = c.size(1);
+  return c * torch::one_hot(d, P + 1).narrow(1, 0, P).to(c.dtype());
+}
+
+torch::Tensor rows(const std::vector<float>& data, int64_t n, int64_t cols) {
   return torch::from_blob(const_cast<float*>(data.data()), {n, cols}, torch::kFloat32).clone();
 }
 

@@ -44,6 +44,11 @@ void loadTorchGenerator(const std::string& file);
 /// Throws (naming the parameter) when any parameter of the modules is NaN or infinite: a checkpoint
 /// is never written from a diverged learner.
 void ensureFinite(const std::string& owner, const NamedModules& modules);
+/// `n` rows of `cols` floats as an [n, cols] tensor (a copy).
+torch::Tensor rows(const std::vector<float>& data, int64_t n, int64_t cols);
+/// c with every entry but maneuver d's parameter zeroed, per row (hold keeps none): what a
+/// multi-pass Q (MP-DQN, DHEA-MECD's param_masking) feeds pass d. c: [B, |c|], d: [B].
+torch::Tensor maskParameters(const torch::Tensor& c, const torch::Tensor& d);
 /// Gradient-norm clipping of a module's parameters (max_norm 0: off).
 void clipGradients(torch::nn::Module& module, double max_norm);
 
@@ -83,7 +88,6 @@ class TorchLearner : public Learner {
   void addStat(const std::string& key, double value);
   /// One observation as a [1, dim] tensor; many as [n, dim].
   torch::Tensor observationTensor(const std::vector<double>& obs) const;
-  static torch::Tensor rows(const std::vector<float>& data, int64_t n, int64_t cols);
   /// Throws when a loss is not finite (training stops; the last checkpoint stays good).
   void checkFinite(const std::string& what, double value) const;
   /// A loss of this update: checked to be finite, then added to the episode's mean.

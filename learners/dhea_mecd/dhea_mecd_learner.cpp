@@ -61,9 +61,6 @@ std::vector<ParamDecl> declaredParams() {
 }
 
 namespace {
-torch::Tensor tensorOf(const std::vector<float>& v, int64_t rows, int64_t cols) {
-  return torch::from_blob(const_cast<float*>(v.data()), {rows, cols}, torch::kFloat32).clone();
-}
 /// Buffers (BatchNorm running statistics) follow the online networks exactly; parameters are copied or
 /// blended through their flat views (learners/common/flat_parameters.h).
 void copyFloatingBuffers(torch::nn::Module& to, const torch::nn::Module& from) {
@@ -205,7 +202,7 @@ torch::Tensor DheaMecdLearner::allManeuvers(ExpertsImpl& experts, const torch::T
 torch::Tensor DheaMecdLearner::taken(ExpertsImpl& experts, const torch::Tensor& z, const torch::Tensor& c,
                                      const torch::Tensor& d, torch::Tensor* alpha) const {
   // One pass: with masking, row j sees only c_{d_j}, which is what Q(z_j, d_j, .) depends on.
-  const torch::Tensor input = params_.flag("param_masking") ? maskParameters(c, d) : c;
+  const torch::Tensor input = params_.flag("param_masking") ? learning::maskParameters(c, d) : c;
   return experts.forward(z, input, alpha).gather(1, d.unsqueeze(1)).squeeze(1);
 }
 
@@ -227,11 +224,11 @@ int DheaMecdLearner::update() {
       1.0, params_.real("per_beta") + (1.0 - params_.real("per_beta")) * static_cast<double>(updates_) /
                                           static_cast<double>(params_.integer("per_beta_steps")));
   const learning::ReplayBatch b = replay_->sample(static_cast<std::size_t>(B), beta);
-  const torch::Tensor s = tensorOf(b.obs, B, S), s2 = tensorOf(b.next_obs, B, S);
-  const torch::Tensor c = tensorOf(b.action_params, B, kActionParams);
-  const torch::Tensor r = tensorOf(b.reward, B, 1).squeeze(1),
-                      discount = tensorOf(b.discount, B, 1).squeeze(1);
-  const torch::Tensor w = tensorOf(b.weights, B, 1).squeeze(1);
+  const torch::Tensor s = learning::rows(b.obs, B, S), s2 = learning::rows(b.next_obs, B, S);
+  const torch::Tensor c = learning::rows(b.action_params, B, kActionParams);
+  const torch::Tensor r = learning::rows(b.reward, B, 1).squeeze(1),
+                      discount = learning::rows(b.discount, B, 1).squeeze(1);
+  const torch::Tensor w = learning::rows(b.weights, B, 1).squeeze(1);
   const torch::Tensor d =
       torch::from_blob(const_cast<int64_t*>(b.discrete.data()), {B}, torch::kInt64).clone();
 

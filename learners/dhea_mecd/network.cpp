@@ -248,12 +248,6 @@ torch::Tensor ExpertsImpl::forward(const torch::Tensor& z, const torch::Tensor& 
   return q_final;
 }
 
-torch::Tensor maskParameters(const torch::Tensor& c, const torch::Tensor& d) {
-  // Maneuver d < |c| keeps c_d; hold (d = |c|) keeps nothing.
-  const int64_t P = c.size(1);
-  return c * torch::one_hot(d, P + 1).narrow(1, 0, P).to(c.dtype());
-}
-
 torch::Tensor ExpertsImpl::maskedQ(const torch::Tensor& z, const torch::Tensor& action,
                                    torch::Tensor* alpha_out) {
   const torch::Tensor alpha = weights(z);

@@ -149,7 +149,4 @@ struct ExpertsImpl : torch::nn::Module {
 };
 TORCH_MODULE(Experts);
 
-/// c with every entry but maneuver d's parameter zeroed, per row (hold keeps none). [batch, |c|].
-torch::Tensor maskParameters(const torch::Tensor& c, const torch::Tensor& d);
-
 }  // namespace auvlab::dhea
