@@ -2,10 +2,12 @@
 // preset, on one and two torch threads. Run with OPENBLAS_NUM_THREADS=1 (scripts/bench.sh sets it).
 // AUVLAB_BENCH_PARAMS="key=value,key=value" sets learner parameters (e.g. to time an ablation).
 #include <benchmark/benchmark.h>
+#include <torch/csrc/autograd/profiler_legacy.h>
 #include <torch/torch.h>
 
 #include <algorithm>
 #include <cstdlib>
+#include <functional>
 #include <sstream>
 
 #include "auvlab/env/observation.h"
@@ -42,9 +44,20 @@ std::unique_ptr<dhea::DheaMecdLearner> makeLearner(int preset, int threads, std:
   return learner;
 }
 
+/// With AUVLAB_BENCH_TRACE=PREFIX, records 20 calls of `step` (after 5 warm-up calls) as a Chrome
+/// trace PREFIX-<what>.json (chrome://tracing; per-op times, see docs/dhea-mecd.md).
+void traced(const std::string& what, const std::function<void()>& step) {
+  const char* prefix = std::getenv("AUVLAB_BENCH_TRACE");
+  if (!prefix) return;
+  for (int i = 0; i < 5; ++i) step();
+  torch::autograd::profiler::RecordProfile trace(std::string(prefix) + "-" + what + ".json");
+  for (int i = 0; i < 20; ++i) step();
+}
+
 void BM_GreedyAction(benchmark::State& state) {
   std::vector<double> obs;
   auto learner = makeLearner(static_cast<int>(state.range(0)), 1, &obs);
+  traced("action", [&] { learner->greedy(obs); });
   for (auto _ : state) benchmark::DoNotOptimize(learner->greedy(obs));
 }
 // The machine's timings swing by tens of percent between runs (shared host): run with
@@ -64,6 +77,7 @@ BENCHMARK(BM_GreedyAction)
 void BM_TrainingUpdate(benchmark::State& state) {
   std::vector<double> obs;
   auto learner = makeLearner(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), &obs);
+  traced("update", [&] { learner->update(); });
   for (auto _ : state) benchmark::DoNotOptimize(learner->update());
 }
 BENCHMARK(BM_TrainingUpdate)
@@ -75,6 +89,20 @@ BENCHMARK(BM_TrainingUpdate)
     ->Args({36, 1})
     ->Args({36, 2})
     ->Unit(benchmark::kMillisecond);
+
+// The experts' Q_final for every maneuver with parameter masking at batch 64 (the target pass's largest
+// part), inference mode.
+void BM_MaskedExperts(benchmark::State& state) {
+  torch::manual_seed(1);
+  torch::set_num_threads(1);
+  dhea::NetworkConfig config;
+  dhea::Experts experts(config);
+  const torch::Tensor z = torch::randn({64, config.z_dim}), c = torch::rand({64, config.action_params});
+  c10::InferenceMode guard;
+  for (int i = 0; i < 3; ++i) experts->maskedQ(z, c);
+  for (auto _ : state) benchmark::DoNotOptimize(experts->maskedQ(z, c));
+}
+BENCHMARK(BM_MaskedExperts)->ComputeStatistics("min", minimum)->Unit(benchmark::kMillisecond);
 }  // namespace
 
 BENCHMARK_MAIN();

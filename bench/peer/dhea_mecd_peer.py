@@ -18,6 +18,25 @@ PRESETS = {9: (3, 2, 2, 2), 18: (5, 4, 5, 4), 27: (9, 5, 9, 4), 36: (12, 8, 12, 
 D, TOK, HEADS, FFN, PROJ, Z, ACT_H, N, K, EH, KEY, ND, NC = 64, 48, 6, 96, 128, 64, 64, 5, 2, 64, 16, 5, 4
 
 
+def fast_tanh(x):
+    """tanh as 2 sigmoid(2x) - 1 on large tensors, as the C++ fastTanh (this build's tanh is slow)."""
+    return torch.tanh(x) if x.numel() < 8192 else torch.sigmoid(x * 2).mul(2).sub_(1)
+
+
+def zero_state_gru(gates, b_hn, H, t_gates=None):
+    """GRU cell from h = 0 with folded r/u biases; with t_gates also the forward-mode tangent."""
+    ru = torch.sigmoid(gates[..., : 2 * H])
+    r, u = ru[..., :H], ru[..., H:]
+    n = fast_tanh(torch.addcmul(gates[..., 2 * H :], r, b_hn))
+    h = torch.addcmul(n, u, n, value=-1)
+    if t_gates is None:
+        return h, None
+    t_ru = ru * (1 - ru) * t_gates[..., : 2 * H]
+    t_r, t_u = t_ru[..., :H], t_ru[..., H:]
+    t_n = (1 - n * n) * torch.addcmul(t_gates[..., 2 * H :], t_r, b_hn)
+    return h, t_n * (1 - u) - t_u * n
+
+
 class Residual(nn.Module):
     def __init__(self, n_in, gelu):
         super().__init__()
@@ -107,10 +126,13 @@ class Actor(nn.Module):
         super().__init__()
         self.gru = nn.GRUCell(Z, ACT_H)
         self.fc1, self.fc2, self.out = nn.Linear(ACT_H, ACT_H), nn.Linear(ACT_H, ACT_H), nn.Linear(ACT_H, NC)
+        self.mask = torch.cat([torch.ones(2 * ACT_H), torch.zeros(ACT_H)])
 
     def forward(self, z):
         # Linear output bounded by inverting gradients in the update (actor_output: inverting_gradients).
-        h = self.gru(z, torch.zeros(z.shape[0], ACT_H))
+        g = self.gru
+        bias = torch.addcmul(g.bias_ih, g.bias_hh, self.mask)
+        h, _ = zero_state_gru(torch.addmm(bias, z, g.weight_ih.t()), g.bias_hh[2 * ACT_H :], ACT_H)
         return self.out(F.relu(self.fc2(F.relu(self.fc1(h)))))
 
 
@@ -124,20 +146,19 @@ class Experts(nn.Module):
         self.p_scale, self.p_shift = nn.Parameter(torch.ones(N, Z)), nn.Parameter(torch.zeros(N, Z))
         self.p_w, self.bias = u(N, Z, ND), nn.Parameter(torch.zeros(N, ND))
         self.gate_w, self.keys, self.gate_b = u(Z, KEY), nn.Parameter(torch.randn(N, KEY)), nn.Parameter(torch.zeros(N))
+        self.mask = torch.cat([torch.ones(2 * EH), torch.zeros(EH)])
 
     def gates_z(self, z):
         w_z = self.w_ih[:, :Z].permute(1, 0, 2).reshape(Z, N * 3 * EH)
-        return torch.mm(z, w_z).view(-1, N, 3 * EH).permute(1, 0, 2) + self.b_ih.unsqueeze(1)
+        bias = torch.addcmul(self.b_ih, self.b_hh, self.mask)
+        return torch.mm(z, w_z).view(-1, N, 3 * EH).permute(1, 0, 2) + bias.unsqueeze(1)
 
     def hidden(self, gi):
-        i_r, i_u, i_n = gi.split(EH, 2)
-        h_r, h_u, h_n = self.b_hh.unsqueeze(1).split(EH, 2)
-        r, u = torch.sigmoid(i_r + h_r), torch.sigmoid(i_u + h_u)
-        h = (1 - u) * torch.tanh(i_n + r * h_n)
+        h, _ = zero_state_gru(gi, self.b_hh[:, 2 * EH :].unsqueeze(1), EH)
         return F.relu(torch.baddbmm(self.b1.unsqueeze(1), h, self.w1))
 
     def perception(self, z):
-        f = torch.tanh(z.unsqueeze(0) * self.p_scale.unsqueeze(1) + self.p_shift.unsqueeze(1))
+        f = fast_tanh(torch.addcmul(self.p_shift.unsqueeze(1), z.unsqueeze(0), self.p_scale.unsqueeze(1)))
         return torch.baddbmm(self.bias.unsqueeze(1), f, self.p_w)
 
     def weights(self, z):
@@ -156,16 +177,33 @@ class Experts(nn.Module):
     def masked(self, z, c):
         """Q_final(z, d, c_d) for every d: pass d sees only its own parameter (param_masking)."""
         B = z.shape[0]
-        w_c = torch.cat([self.w_ih[:, Z:], torch.zeros(N, ND - NC, 3 * EH)], 1)
-        c_pad = torch.cat([c, torch.zeros(B, ND - NC)], 1)
-        gc = c_pad.t().unsqueeze(0).unsqueeze(3) * w_c.unsqueeze(2)
-        gi = (self.gates_z(z).unsqueeze(1) + gc).reshape(N, ND * B, 3 * EH)
+        w_c = F.pad(self.w_ih[:, Z:], (0, 0, 0, ND - NC))
+        c_pad = F.pad(c, (0, ND - NC))
+        gi = torch.addcmul(self.gates_z(z).unsqueeze(1), c_pad.t().unsqueeze(0).unsqueeze(3), w_c.unsqueeze(2))
+        gi = gi.reshape(N, ND * B, 3 * EH)
         h = self.hidden(gi).view(N * ND, B, EH)
         w2_d = self.w2.permute(0, 2, 1).reshape(N * ND, EH, 1)
         mlp = torch.bmm(h, w2_d).view(N, ND, B).permute(0, 2, 1) + self.b2.unsqueeze(1)
         q = mlp + self.perception(z)
         alpha = self.weights(z)
         return (alpha.t().unsqueeze(2) * q).sum(0), alpha
+
+
+    @torch.no_grad()
+    def taken_with_gradient(self, z, c, d):
+        """Q_final(z_j, d_j, c_{j,d_j}) and dQ/dc by the same written-out forward mode as the C++."""
+        pick = F.one_hot(d, ND)[:, :NC].to(c.dtype)
+        w_c = self.w_ih[:, Z:]
+        gi = self.gates_z(z) + torch.matmul((c * pick).unsqueeze(0), w_c)
+        h, t_h = zero_state_gru(gi, self.b_hh[:, 2 * EH :].unsqueeze(1), EH, torch.matmul(pick.unsqueeze(0), w_c))
+        pre1 = torch.baddbmm(self.b1.unsqueeze(1), h, self.w1)
+        t_a1 = torch.bmm(t_h, self.w1) * (pre1 > 0)
+        q_i = torch.baddbmm(self.b2.unsqueeze(1), F.relu(pre1), self.w2) + self.perception(z)
+        alpha = self.weights(z).t().unsqueeze(2)
+        col = d.unsqueeze(1)
+        q = (alpha * q_i).sum(0).gather(1, col).squeeze(1)
+        t_q = (alpha * torch.bmm(t_a1, self.w2)).sum(0).gather(1, col)
+        return q, pick * t_q
 
 
 def mask_others(c, d):
@@ -229,13 +267,13 @@ def main():
             loss.backward()
             torch.nn.utils.clip_grad_norm_(critic_params, 1.0)
             critic_opt.step()
-            # Actor: Eq. 35 with the replayed d, bounded by inverting gradients.
+            # Actor: Eq. 35 with the replayed d, dQ/dc in forward mode, bounded by inverting gradients.
             zf = z.detach()
             c_mu = act(zf)
-            c_leaf = c_mu.detach().requires_grad_(True)
-            obj = exp(zf, mask_others(c_leaf, d))[0].gather(1, d.unsqueeze(1)).squeeze(1).mean()
-            (dq,) = torch.autograd.grad(obj, c_leaf)
-            room = torch.where(dq > 0, (1 - c_leaf.detach()) / 2, (c_leaf.detach() + 1) / 2)
+            c_now = c_mu.detach()
+            q_mu, dq = exp.taken_with_gradient(zf, c_now, d)
+            dq = dq / 64
+            room = torch.where(dq > 0, (1 - c_now) / 2, (c_now + 1) / 2)
             actor_opt.zero_grad()
             c_mu.backward(-dq * room)
             torch.nn.utils.clip_grad_norm_(online_actor, 1.0)

@@ -1,5 +1,7 @@
 #include "torch_learner.h"
 
+#include <dlfcn.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -107,7 +109,7 @@ void clipGradients(torch::nn::Module& module, double max_norm) {
 TorchLearner::TorchLearner(std::string name, const ObservationLayout& layout, const ParamSet& params,
                            std::vector<std::string> stat_keys)
     : name_(std::move(name)), obs_dim_(layout.dim()), params_(params), stat_keys_(std::move(stat_keys)) {
-  torch::set_num_threads(static_cast<int>(params.integer("threads")));
+  setComputeThreads(static_cast<int>(params.integer("threads")));
   torch::manual_seed(static_cast<std::uint64_t>(params.integer("seed")));
   rng_.reseed(Rng::derive(static_cast<std::uint64_t>(params.integer("seed")), name_ + "/explore"));
 }
@@ -140,6 +142,17 @@ LearnerStats TorchLearner::episodeStats() {
 torch::Tensor TorchLearner::observationTensor(const std::vector<double>& obs) const {
   std::vector<float> f(obs.begin(), obs.end());
   return torch::from_blob(f.data(), {1, static_cast<int64_t>(f.size())}, torch::kFloat32).clone();
+}
+
+void setComputeThreads(int n) {
+  torch::set_num_threads(n);
+  // Debian's LibTorch uses OpenBLAS through libblas.so.3; its thread count is set through
+  // libopenblas.so.0 (already loaded with torch). Another BLAS: nothing to pin.
+  if (void* blas = dlopen("libopenblas.so.0", RTLD_LAZY | RTLD_NOLOAD)) {
+    using SetThreads = void (*)(int);
+    if (auto* set = reinterpret_cast<SetThreads>(dlsym(blas, "openblas_set_num_threads"))) set(n);
+    dlclose(blas);
+  }
 }
 
 torch::Tensor maskParameters(const torch::Tensor& c, const torch::Tensor& d) {

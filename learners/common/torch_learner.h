@@ -27,6 +27,11 @@ std::vector<ParamDecl> replayParams(int warmup, int batch);
 /// decls + more.
 std::vector<ParamDecl> join(std::vector<ParamDecl> decls, const std::vector<ParamDecl>& more);
 
+/// torch's intra-op threads and OpenBLAS's threads, both `n`. OpenBLAS reads OPENBLAS_NUM_THREADS
+/// when it loads and splits each GEMM over that many threads, and the split changes the rounding, so
+/// a seeded run would give different results on differently configured machines: the learner pins it.
+/// Process-wide.
+void setComputeThreads(int n);
 /// An MLP: Linear-activation pairs for each hidden width, then a Linear to `out`.
 torch::nn::Sequential mlp(int64_t in, const std::vector<int64_t>& hidden, int64_t out);
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <nlohmann/json.hpp>
 
 #include "auvlab/plugin/registry.h"
@@ -55,7 +56,9 @@ std::vector<ParamDecl> declaredParams() {
       ParamDecl::integer("z_dim", 64, 4, 4096, "policy embedding width"),
       ParamDecl::integer("expert_hidden", 64, 4, 4096, "expert GRU-MLP width"),
       ParamDecl::real("dropout", 0.1, 0.0, 0.9, "dropout in the feed-forward and projection blocks"),
-      ParamDecl::integer("threads", 1, 1, 64, "torch CPU threads"),
+      ParamDecl::integer("threads", 1, 1, 2,
+                         "CPU threads of an update: 1 in sequence, 2 with the target pass beside the "
+                         "online pass (torch's intra-op threads stay 1)"),
       ParamDecl::integer("seed", 1, 0, 2000000000, "network initialization and sampling seed"),
   };
 }
@@ -91,7 +94,9 @@ DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet
   if (net_.token_dim % net_.heads != 0)
     throw ConfigError("dhea_mecd: token_dim " + std::to_string(net_.token_dim) +
                       " must be divisible by 6 heads");
-  torch::set_num_threads(static_cast<int>(p.integer("threads")));
+  // Splitting single ops of a batch-64 network over threads cost more than it saved (measured:
+  // 13 ms per update on two intra-op threads, 9.6 ms on one); a second thread runs the target pass.
+  learning::setComputeThreads(1);
   at::globalContext().setFlushDenormal(true);
   torch::manual_seed(static_cast<std::uint64_t>(p.integer("seed")));
   encoder_ = Encoder(net_);
@@ -214,6 +219,18 @@ torch::Tensor DheaMecdLearner::actorObjective(const torch::Tensor& z, const torc
   return taken(*experts_, z, c, d).mean();
 }
 
+torch::Tensor DheaMecdLearner::tdTarget(const torch::Tensor& s2, const torch::Tensor& r,
+                                        const torch::Tensor& discount) {
+  torch::Tensor y;
+  {
+    c10::InferenceMode guard;  // cheaper than NoGradGuard: no autograd bookkeeping at all
+    const torch::Tensor z2 = target_encoder_(s2);
+    const torch::Tensor q2 = allManeuvers(*target_experts_, z2, target_actor_(z2).clamp(-1.0, 1.0));
+    y = r + discount * std::get<0>(q2.max(1));  // discount = gamma^n, 0 after a terminal state
+  }
+  return y.clone();  // a normal tensor again, usable in the autograd graph of the update
+}
+
 int DheaMecdLearner::update() {
   if (!training_ || static_cast<long>(replay_->size()) < params_.integer("warmup_steps") ||
       env_steps_ % params_.integer("update_every") != 0)
@@ -232,15 +249,22 @@ int DheaMecdLearner::update() {
   const torch::Tensor d =
       torch::from_blob(const_cast<int64_t*>(b.discrete.data()), {B}, torch::kInt64).clone();
 
-  // TD target with the target networks (Eq. 32).
-  torch::Tensor y;
-  {
-    c10::InferenceMode guard;  // cheaper than NoGradGuard: no autograd bookkeeping at all
-    const torch::Tensor z2 = target_encoder_(s2);
-    const torch::Tensor q2 = allManeuvers(*target_experts_, z2, target_actor_(z2).clamp(-1.0, 1.0));
-    y = r + discount * std::get<0>(q2.max(1));  // discount = gamma^n, 0 after a terminal state
-  }
-  y = y.clone();  // a normal tensor again, usable in the autograd graph below
+  // TD target with the target networks (Eq. 32). It reads only the target networks, so with two
+  // threads it runs on the inter-op pool beside the online forward pass below (same ops, same
+  // results: neither side draws random numbers that the other does).
+  std::promise<torch::Tensor> target_promise;
+  std::future<torch::Tensor> target = target_promise.get_future();
+  const auto target_pass = [&] {
+    try {
+      target_promise.set_value(tdTarget(s2, r, discount));
+    } catch (...) {
+      target_promise.set_exception(std::current_exception());
+    }
+  };
+  if (params_.integer("threads") > 1)
+    at::launch(target_pass);
+  else
+    target_pass();
   // Expert (critic) update: weighted MSE (Eq. 33); gradients reach only selected experts (Eq. 34).
   encoder_->train();
   experts_->train();
@@ -248,7 +272,7 @@ int DheaMecdLearner::update() {
   const torch::Tensor z = encoder_(s);
   torch::Tensor alpha;
   const torch::Tensor q = taken(*experts_, z, c, d, &alpha);
-  const torch::Tensor td = y - q;
+  const torch::Tensor td = target.get() - q;
   const torch::Tensor q_loss = (w * td.pow(2)).mean();
   // Load balancing (Shazeer et al. 2017; the paper is silent): the squared coefficient of variation of
   // each expert's total gate weight over the batch keeps the router from collapsing onto one expert.
@@ -263,25 +287,30 @@ int DheaMecdLearner::update() {
   if (clip > 0) torch::nn::utils::clip_grad_norm_(critic_params_.tensor(), clip);
   critic_opt_->step();
 
-  // Continuous action network: deterministic policy gradient through the fixed critic (Eq. 35).
+  // Continuous action network: deterministic policy gradient through the fixed critic (Eq. 35):
+  // dJ/dtheta = dQ/dc * dc/dtheta, with dQ/dc taken at c = mu(z) and pushed back through the actor.
   const torch::Tensor z_fixed = z.detach();
   const torch::Tensor c_mu = actor_(z_fixed);
-  torch::Tensor actor_loss;
-  if (net_.tanh_actor) {
-    actor_loss = -actorObjective(z_fixed, c_mu, d);
-    actor_params_.zeroGrad();
-    actor_loss.backward();
+  torch::Tensor objective, dq_dc;  // the batch mean that the actor maximizes, and its gradient in c
+  if (params_.flag("param_masking") && params_.text("actor_objective") == "replay_action") {
+    auto [q_mu, dq] = experts_->takenWithParameterGradient(z_fixed, c_mu.detach(), d);
+    objective = q_mu.mean();
+    dq_dc = dq / static_cast<double>(B);
   } else {
+    const torch::Tensor c_leaf = c_mu.detach().requires_grad_(true);
+    objective = actorObjective(z_fixed, c_leaf, d);
+    dq_dc = torch::autograd::grad({objective}, {c_leaf})[0];
+  }
+  torch::Tensor grad_c = -dq_dc;  // of the actor loss, -objective
+  if (!net_.tanh_actor) {
     // Inverting gradients: dQ/dc is scaled by the room left towards the bound it pushes to, so c
     // approaches +-1 but never passes it and never saturates the way tanh does.
-    const torch::Tensor c_leaf = c_mu.detach().requires_grad_(true);
-    actor_loss = -actorObjective(z_fixed, c_leaf, d);
-    const torch::Tensor dq_dc = -torch::autograd::grad({actor_loss}, {c_leaf})[0];
-    const torch::Tensor room =
-        torch::where(dq_dc > 0, (1.0 - c_leaf.detach()) / 2.0, (c_leaf.detach() + 1.0) / 2.0);
-    actor_params_.zeroGrad();
-    c_mu.backward(-dq_dc * room);
+    const torch::Tensor c_now = c_mu.detach();
+    grad_c = grad_c * torch::where(dq_dc > 0, (1.0 - c_now) / 2.0, (c_now + 1.0) / 2.0);
   }
+  actor_params_.zeroGrad();
+  c_mu.backward(grad_c);
+  const torch::Tensor actor_loss = -objective;
   if (clip > 0) torch::nn::utils::clip_grad_norm_(actor_params_.tensor(), clip);
   actor_opt_->step();
 

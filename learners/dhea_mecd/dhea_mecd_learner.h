@@ -16,8 +16,9 @@
 // n-step (`n_step` 3). Parameters live in flat buffers (learners/common/flat_parameters.h) so that
 // Adam, clipping and target updates are a few large ops.
 //
-// Thread safety: one instance per thread; it sets torch's thread count to `threads` when it acts and
-// updates.
+// Thread safety: one instance per thread. With `threads: 2` an update runs its target pass on torch's
+// inter-op pool while the calling thread runs the online pass; torch's intra-op thread count is set
+// to 1 (process-wide) by the constructor.
 
 #include <memory>
 
@@ -63,6 +64,9 @@ class DheaMecdLearner final : public Learner {
   /// Q_final(z_j, d_j, c_j) for the given maneuvers only: [batch].
   torch::Tensor taken(ExpertsImpl& experts, const torch::Tensor& z, const torch::Tensor& c,
                       const torch::Tensor& d, torch::Tensor* alpha = nullptr) const;
+  /// The TD target y = r + gamma^n max_d Q'(s', d, c'(s')) from the target networks (Eq. 32); reads
+  /// only the target networks, so it may run beside the online pass.
+  torch::Tensor tdTarget(const torch::Tensor& s2, const torch::Tensor& r, const torch::Tensor& discount);
   /// The mean over the batch that the actor maximizes (Eq. 35, or its all-maneuver variant).
   torch::Tensor actorObjective(const torch::Tensor& z, const torch::Tensor& c, const torch::Tensor& d);
 

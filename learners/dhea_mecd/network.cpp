@@ -5,6 +5,43 @@
 namespace auvlab::dhea {
 namespace F = torch::nn::functional;
 
+torch::Tensor fastTanh(const torch::Tensor& x) {
+  // tanh(x) = 2 sigmoid(2x) - 1. Debian's LibTorch 1.13 has no vectorized tanh kernel: 245 us against
+  // 54 us for sigmoid on 100,000 floats (measured), and the GRUs' candidate gate is the largest
+  // elementwise op of an update. Small tensors (an action) keep the one-op tanh: there the number of
+  // ops costs more than the arithmetic.
+  if (x.numel() < 8192) return torch::tanh(x);
+  return torch::sigmoid(x * 2.0).mul(2.0).sub_(1.0);
+}
+
+torch::Tensor recurrentBiasMask(int64_t hidden) {
+  return torch::cat({torch::ones({2 * hidden}), torch::zeros({hidden})});
+}
+
+torch::Tensor foldRecurrentBias(const torch::Tensor& b_ih, const torch::Tensor& b_hh,
+                                const torch::Tensor& mask) {
+  // With h_{t-1} = 0 the reset and update gates see b_ih + b_hh; the candidate gate keeps b_hh apart
+  // because it is scaled by r.
+  return torch::addcmul(b_ih, b_hh, mask);
+}
+
+torch::Tensor zeroStateGru(const torch::Tensor& gates, const torch::Tensor& b_hn, int64_t hidden,
+                           const torch::Tensor* t_gates, torch::Tensor* t_h) {
+  // PyTorch's GRU cell (r, u, n gate order) with h_{t-1} = 0: r = sigma(g_r), u = sigma(g_u),
+  // n = tanh(g_n + r * b_hn), h = (1 - u) n + u h_{t-1} = n - u n.
+  const torch::Tensor ru = torch::sigmoid(gates.narrow(-1, 0, 2 * hidden));
+  const torch::Tensor r = ru.narrow(-1, 0, hidden), u = ru.narrow(-1, hidden, hidden);
+  const torch::Tensor n = fastTanh(torch::addcmul(gates.narrow(-1, 2 * hidden, hidden), r, b_hn));
+  if (t_gates) {  // the same chain differentiated forward: t_x is the derivative of x along the tangent
+    const torch::Tensor t_ru = ru * (1.0 - ru) * t_gates->narrow(-1, 0, 2 * hidden);
+    const torch::Tensor t_r = t_ru.narrow(-1, 0, hidden), t_u = t_ru.narrow(-1, hidden, hidden);
+    const torch::Tensor t_n =
+        (1.0 - n * n) * torch::addcmul(t_gates->narrow(-1, 2 * hidden, hidden), t_r, b_hn);
+    *t_h = t_n * (1.0 - u) - t_u * n;
+  }
+  return torch::addcmul(n, u, n, -1.0);
+}
+
 ResidualEncoderImpl::ResidualEncoderImpl(int in, int width, int n_layers, bool use_gelu) : gelu(use_gelu) {
   input = register_module("input", torch::nn::Linear(in, width));
   layers = register_module("layers", torch::nn::ModuleList());
@@ -133,13 +170,17 @@ torch::Tensor EncoderImpl::forward(const torch::Tensor& s) {
 
 ActorImpl::ActorImpl(const NetworkConfig& c) : hidden(c.actor_hidden), tanh_output(c.tanh_actor) {
   gru = register_module("gru", torch::nn::GRUCell(c.z_dim, c.actor_hidden));
+  bias_mask = recurrentBiasMask(c.actor_hidden);
   fc1 = register_module("fc1", torch::nn::Linear(c.actor_hidden, c.actor_hidden));
   fc2 = register_module("fc2", torch::nn::Linear(c.actor_hidden, c.actor_hidden));
   out = register_module("out", torch::nn::Linear(c.actor_hidden, c.action_params));
 }
 
 torch::Tensor ActorImpl::forward(const torch::Tensor& z) {
-  const torch::Tensor h = gru(z, torch::zeros({z.size(0), hidden}, z.options()));  // Eq. 24, zero state
+  // Eq. 24 with a zero state: the GRU cell's own parameters, without its W_hh h = 0 product.
+  const torch::Tensor gates =
+      torch::addmm(foldRecurrentBias(gru->bias_ih, gru->bias_hh, bias_mask), z, gru->weight_ih.t());
+  const torch::Tensor h = zeroStateGru(gates, gru->bias_hh.narrow(0, 2 * hidden, hidden), hidden);
   const torch::Tensor c = out(torch::relu(fc2(torch::relu(fc1(h)))));
   // Eq. 25; the linear variant is kept in [-1, 1] by inverting gradients (the learner) and clamping.
   return tanh_output ? torch::tanh(c) : c;
@@ -168,32 +209,57 @@ ExpertsImpl::ExpertsImpl(const NetworkConfig& config) : c(config) {
   gate_w = register_parameter("gate_w", uniformInit({c.z_dim, c.key_dim}, static_cast<double>(c.z_dim)));
   keys = register_parameter("keys", torch::randn({N, c.key_dim}));
   gate_b = register_parameter("gate_b", torch::zeros({N}));
+  bias_mask = recurrentBiasMask(H);
 }
 
 torch::Tensor ExpertsImpl::inputGates(const torch::Tensor& z) const {
   // W_ih [z; c] = W_ih,z z + W_ih,c c: the z part for every expert in one GEMM, [N, B, 3H].
+  // The reset and update gates' recurrent biases are folded in (zeroStateGru).
   const int64_t N = c.experts, H3 = 3 * c.expert_hidden, Z = c.z_dim;
   const torch::Tensor w_z = w_ih.narrow(1, 0, Z).permute({1, 0, 2}).reshape({Z, N * H3});
-  return torch::mm(z, w_z).view({-1, N, H3}).permute({1, 0, 2}) + b_ih.unsqueeze(1);
+  return torch::mm(z, w_z).view({-1, N, H3}).permute({1, 0, 2}) +
+         foldRecurrentBias(b_ih, b_hh, bias_mask).unsqueeze(1);
 }
 
 torch::Tensor ExpertsImpl::hiddenFromGates(const torch::Tensor& gi) const {
-  // GRU_i with h_{t-1} = 0: gates from the input only (W_hh h = 0, its bias remains); then the first
-  // MLP layer. gi: [N, R, 3H] -> [N, R, H].
+  // GRU_i with h_{t-1} = 0 (W_hh h = 0, its biases remain), then the first MLP layer.
+  // gi: [N, R, 3H] from inputGates -> [N, R, H].
   const int64_t H = c.expert_hidden;
-  const auto g = gi.split(H, 2);
-  const auto bh = b_hh.unsqueeze(1).split(H, 2);
-  const torch::Tensor r = torch::sigmoid(g[0] + bh[0]);
-  const torch::Tensor u = torch::sigmoid(g[1] + bh[1]);
-  const torch::Tensor n = torch::tanh(g[2] + r * bh[2]);
-  const torch::Tensor h = (1 - u) * n;  // + u * h_{t-1} = 0
+  const torch::Tensor h = zeroStateGru(gi, b_hh.narrow(1, 2 * H, H).unsqueeze(1), H);
   return torch::relu(torch::baddbmm(b1.unsqueeze(1), h, w1));
+}
+
+std::pair<torch::Tensor, torch::Tensor> ExpertsImpl::takenWithParameterGradient(const torch::Tensor& z,
+                                                                                const torch::Tensor& action,
+                                                                                const torch::Tensor& d) {
+  // Row j sees only c_{j,d_j} (param_masking), so Q_final(z_j, d_j, .) is a function of one scalar and
+  // its derivative is one forward-mode pass along the unit tangent e_{d_j}: the gates move by row d_j
+  // of W_ih,c, and the chain rule runs through the GRU, the first MLP layer and column d_j of W_2.
+  // Written out, it costs a fraction of recording the pass for autograd and differentiating backwards
+  // (measured: the actor step of an update 1.3 -> 0.6 ms). Hold rows (no parameter) get zero.
+  torch::NoGradGuard no_grad;
+  const int64_t H = c.expert_hidden, P = c.action_params;
+  const torch::Tensor pick = torch::one_hot(d, P + 1).narrow(1, 0, P).to(action.dtype());  // e_{d_j}
+  const torch::Tensor w_c = w_ih.narrow(1, c.z_dim, P);                                    // [N, |c|, 3H]
+  const torch::Tensor gi = inputGates(z) + torch::matmul((action * pick).unsqueeze(0), w_c);
+  const torch::Tensor t_gi = torch::matmul(pick.unsqueeze(0), w_c);
+  torch::Tensor t_h;
+  const torch::Tensor h = zeroStateGru(gi, b_hh.narrow(1, 2 * H, H).unsqueeze(1), H, &t_gi, &t_h);
+  const torch::Tensor pre1 = torch::baddbmm(b1.unsqueeze(1), h, w1);
+  const torch::Tensor t_a1 = torch::bmm(t_h, w1) * (pre1 > 0);
+  const torch::Tensor q_i = torch::baddbmm(b2.unsqueeze(1), torch::relu(pre1), w2) + perceptionValues(z);
+  const torch::Tensor alpha = weights(z).t().unsqueeze(2);  // [N, B, 1]
+  const torch::Tensor column = d.unsqueeze(1);
+  const torch::Tensor q = (alpha * q_i).sum(0).gather(1, column).squeeze(1);
+  const torch::Tensor t_q = (alpha * torch::bmm(t_a1, w2)).sum(0).gather(1, column);
+  return {q, pick * t_q};
 }
 
 torch::Tensor ExpertsImpl::perceptionValues(const torch::Tensor& z) const {
   // P_i(z) = sum_j w_ij f_ij(z_j), f_ij(u) = tanh(a_ij u + b_ij) (Eq. 28's perception module), plus
   // the expert bias: [N, B, D].
-  const torch::Tensor f = torch::tanh(z.unsqueeze(0) * p_scale.unsqueeze(1) + p_shift.unsqueeze(1));
+  const torch::Tensor f =
+      fastTanh(torch::addcmul(p_shift.unsqueeze(1), z.unsqueeze(0), p_scale.unsqueeze(1)));
   return torch::baddbmm(bias.unsqueeze(1), f, p_w);
 }
 
@@ -211,10 +277,11 @@ torch::Tensor ExpertsImpl::maskedExpertValues(const torch::Tensor& z, const torc
   const int64_t N = c.experts, B = z.size(0), D = c.discrete_actions, P = c.action_params,
                 H = c.expert_hidden;
   // Row d of W_ih,c for pass d < |c|, a zero row for hold; c padded with a zero for hold to match.
-  const torch::Tensor w_c = torch::cat({w_ih.narrow(1, c.z_dim, P), torch::zeros({N, D - P, 3 * H})}, 1);
-  const torch::Tensor c_pad = torch::cat({action, torch::zeros({B, D - P})}, 1);    // [B, D]
-  const torch::Tensor gc = c_pad.t().unsqueeze(0).unsqueeze(3) * w_c.unsqueeze(2);  // [N, D, B, 3H]
-  const torch::Tensor gi = (inputGates(z).unsqueeze(1) + gc).reshape({N, D * B, 3 * H});
+  const torch::Tensor w_c = F::pad(w_ih.narrow(1, c.z_dim, P), F::PadFuncOptions({0, 0, 0, D - P}));
+  const torch::Tensor c_pad = F::pad(action, F::PadFuncOptions({0, D - P}));  // [B, D]
+  const torch::Tensor gi =  // [N, D, B, 3H] -> [N, D * B, 3H]
+      torch::addcmul(inputGates(z).unsqueeze(1), c_pad.t().unsqueeze(0).unsqueeze(3), w_c.unsqueeze(2))
+          .reshape({N, D * B, 3 * H});
   const torch::Tensor hidden = hiddenFromGates(gi).view({N * D, B, H});
   const torch::Tensor w2_d = w2.permute({0, 2, 1}).reshape({N * D, H, 1});  // column d for pass d
   const torch::Tensor mlp = torch::bmm(hidden, w2_d).view({N, D, B}).permute({0, 2, 1}) + b2.unsqueeze(1);

@@ -21,6 +21,20 @@
 
 namespace auvlab::dhea {
 
+/// tanh(x) computed as 2 sigmoid(2x) - 1 (faster in this LibTorch build; same function).
+torch::Tensor fastTanh(const torch::Tensor& x);
+/// [1 x 2H, 0 x H]: selects the reset and update gates' part of a GRU bias.
+torch::Tensor recurrentBiasMask(int64_t hidden);
+/// The gate biases of a zero-state GRU cell: b_ih + b_hh for the reset and update gates, b_ih for the
+/// candidate. b_ih, b_hh: [..., 3H]; mask from recurrentBiasMask.
+torch::Tensor foldRecurrentBias(const torch::Tensor& b_ih, const torch::Tensor& b_hh,
+                                const torch::Tensor& mask);
+/// A GRU cell's new state from a zero state (PyTorch's r, u, n order): gates = W_ih x + the folded
+/// biases, [..., 3H]; b_hn = the candidate gate's recurrent bias. Returns [..., H]. Given the gates'
+/// derivative along some direction (t_gates), also writes the state's (t_h): forward-mode.
+torch::Tensor zeroStateGru(const torch::Tensor& gates, const torch::Tensor& b_hn, int64_t hidden,
+                           const torch::Tensor* t_gates = nullptr, torch::Tensor* t_h = nullptr);
+
 struct NetworkConfig {
   std::array<int, 4> group_sizes{3, 2, 2, 2};  // |s_sp|, |s_mot|, |s_bar|, |s_noise| from the environment
   int encoder_width = 64;                      // d (and m for the motion encoder)
@@ -111,6 +125,7 @@ struct ActorImpl : torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& z);
   torch::nn::GRUCell gru{nullptr};
   torch::nn::Linear fc1{nullptr}, fc2{nullptr}, out{nullptr};
+  torch::Tensor bias_mask;  // recurrentBiasMask, a constant (not a parameter or buffer)
   int hidden;
   bool tanh_output;
 };
@@ -132,6 +147,12 @@ struct ExpertsImpl : torch::nn::Module {
   /// Q_final(z, d, c) for every d with maneuver d seeing only its own parameter c_d (the others zeroed):
   /// the multi-pass idea of MP-DQN (Bester et al. 2019), as one batch of |D| * batch rows. [batch, |D|].
   torch::Tensor maskedQ(const torch::Tensor& z, const torch::Tensor& c, torch::Tensor* alpha_out = nullptr);
+  /// Q_final(z_j, d_j, c_j) with row j seeing only c_{j,d_j} (as maskParameters), and dQ/dc: [B] and
+  /// [B, |c|] (zero except column d_j). Computed without autograd, by forward-mode differentiation
+  /// written out; tests compare it with autograd.
+  std::pair<torch::Tensor, torch::Tensor> takenWithParameterGradient(const torch::Tensor& z,
+                                                                     const torch::Tensor& c,
+                                                                     const torch::Tensor& d);
   NetworkConfig c;
   // Batched GRU cell per expert (zero initial state): input weights [N, in, 3H], biases [N, 3H].
   torch::Tensor w_ih, b_ih, b_hh;
@@ -139,6 +160,7 @@ struct ExpertsImpl : torch::nn::Module {
   torch::Tensor p_scale, p_shift, p_w;  // P_i: tanh(a_i * z + b_i) -> W_i^P [N, z, |D|]
   torch::Tensor bias;                   // b_i^E [N, |D|]
   torch::Tensor gate_w, keys, gate_b;   // W_g [z, key], k_i [N, key], b_i [N]
+  torch::Tensor bias_mask;              // recurrentBiasMask, a constant (not a parameter or buffer)
 
  private:
   torch::Tensor inputGates(const torch::Tensor& z) const;

@@ -126,3 +126,41 @@ TEST(Encoder, FlatAblationSkipsEncodersAndAttention) {
   EXPECT_EQ(encoder(torch::rand({3, 36})).sizes(), (std::vector<int64_t>{3, c.z_dim}));
   for (const auto& p : encoder->named_parameters()) EXPECT_EQ(p.key().rfind("flat", 0), 0u) << p.key();
 }
+
+TEST(Experts, ZeroStateGruComputesWhatTorchsGruCellComputes) {
+  // The experts' and the actor's GRUs skip W_hh h for h = 0 and compute tanh through a sigmoid; the
+  // result must be LibTorch's GRU cell with a zero state, on small (one-op tanh) and large inputs.
+  torch::manual_seed(5);
+  const int64_t H = 64;
+  torch::nn::GRUCell reference(68, H);
+  for (const int64_t rows : {3, 400}) {
+    const torch::Tensor x = 3.0 * torch::randn({rows, 68});
+    const torch::Tensor gates =
+        torch::addmm(foldRecurrentBias(reference->bias_ih, reference->bias_hh, recurrentBiasMask(H)), x,
+                     reference->weight_ih.t());
+    const torch::Tensor ours = zeroStateGru(gates, reference->bias_hh.narrow(0, 2 * H, H), H);
+    EXPECT_TRUE(torch::allclose(ours, reference(x, torch::zeros({rows, H})), 1e-5, 1e-6)) << rows;
+  }
+  const torch::Tensor wide = 10.0 * torch::randn({100000});
+  EXPECT_LT((fastTanh(wide) - torch::tanh(wide)).abs().max().item<double>(), 1e-6);
+}
+
+TEST(Experts, ForwardModeParameterGradientEqualsAutograd) {
+  // The actor's dQ/dc (Eq. 35) is written out in forward mode; it must equal what autograd computes
+  // through the same masked Q_final, for every maneuver including hold.
+  torch::manual_seed(6);
+  NetworkConfig c = configFor(18);
+  Experts experts(c);
+  const int64_t B = 40;
+  const torch::Tensor z = torch::randn({B, c.z_dim});
+  const torch::Tensor action = (2.0 * torch::rand({B, c.action_params}) - 1.0).requires_grad_(true);
+  const torch::Tensor d = torch::arange(B) % c.discrete_actions;
+  const torch::Tensor masked = action * torch::one_hot(d, c.discrete_actions).narrow(1, 0, c.action_params);
+  const torch::Tensor q_ref = experts->forward(z, masked).gather(1, d.unsqueeze(1)).squeeze(1);
+  const torch::Tensor grad_ref = torch::autograd::grad({q_ref.sum()}, {action})[0];
+  const auto [q, grad] = experts->takenWithParameterGradient(z, action.detach(), d);
+  EXPECT_TRUE(torch::allclose(q, q_ref, 1e-5, 1e-5));
+  EXPECT_TRUE(torch::allclose(grad, grad_ref, 1e-4, 1e-6)) << (grad - grad_ref).abs().max();
+  EXPECT_GT(grad.abs().sum().item<double>(), 0.0);                                       // not trivially zero
+  EXPECT_EQ(grad.index({d == c.discrete_actions - 1}).abs().sum().item<double>(), 0.0);  // hold: no c
+}
