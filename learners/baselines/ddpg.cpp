@@ -1,6 +1,9 @@
-// DDPG (Lillicrap et al. 2016) on the continuous relaxation of the hybrid action (Hausknecht and
-// Stone 2016; hybrid_codec.h): the actor outputs a in [-1, 1]^9 (tanh), d = argmax of the first five,
-// c the last four; the critic is Q(s, a). Gaussian exploration noise on a, n-step targets, soft targets.
+// DDPG (Lillicrap et al. 2016) on the continuous relaxation of the hybrid action, as Hausknecht and
+// Stone 2016 ("Deep reinforcement learning in parameterized action space") ran it (hybrid_codec.h):
+// the actor outputs a in [-1, 1]^9, d = argmax of the first five, c the last four; the critic is
+// Q(s, a). The bound is kept by their inverting gradients (default; `actor_output: tanh` squashes
+// instead: with tanh the actor saturated at +-1 and learned nothing, 6% success after 200 episodes).
+// Gaussian exploration noise on a, n-step targets, soft targets.
 #include "baselines.h"
 #include "hybrid_codec.h"
 #include "replay_learner.h"
@@ -31,7 +34,7 @@ class DdpgLearner final : public ReplayLearner {
     torch::Tensor a;
     {
       c10::InferenceMode guard;
-      a = torch::tanh(actor_->forward(observationTensor(env.observation()))).reshape({kContinuousDim});
+      a = bounded(actor_->forward(observationTensor(env.observation()))).reshape({kContinuousDim});
     }
     a = a.clone();  // a normal tensor again (inference tensors cannot be written outside InferenceMode)
     if (training_) {
@@ -53,7 +56,7 @@ class DdpgLearner final : public ReplayLearner {
     torch::Tensor y;
     {
       torch::NoGradGuard guard;
-      const torch::Tensor a2 = torch::tanh(actor_target_->forward(b.s2));
+      const torch::Tensor a2 = bounded(actor_target_->forward(b.s2));
       y = b.r + b.discount * critic_target_->forward(torch::cat({b.s2, a2}, 1)).squeeze(1);
     }
     const torch::Tensor q = critic_->forward(torch::cat({b.s, b.a}, 1)).squeeze(1);
@@ -62,10 +65,18 @@ class DdpgLearner final : public ReplayLearner {
     q_loss.backward();
     clipGradients(*critic_, params_.real("grad_clip"));
     critic_opt_->step();
-    const torch::Tensor actor_loss =
-        -critic_->forward(torch::cat({b.s, torch::tanh(actor_->forward(b.s))}, 1)).mean();
+    const torch::Tensor a = actor_->forward(b.s);
+    torch::Tensor actor_loss;
     actor_opt_->zero_grad();
-    actor_loss.backward();
+    if (tanh_) {
+      actor_loss = -critic_->forward(torch::cat({b.s, torch::tanh(a)}, 1)).mean();
+      actor_loss.backward();
+    } else {
+      const torch::Tensor a_leaf = a.detach().requires_grad_(true);
+      const torch::Tensor objective = critic_->forward(torch::cat({b.s, a_leaf}, 1)).mean();
+      a.backward(invertedGradient(torch::autograd::grad({objective}, {a_leaf})[0], a));
+      actor_loss = -objective;
+    }
     clipGradients(*actor_, params_.real("grad_clip"));
     actor_opt_->step();
     softUpdate(*actor_target_, *actor_, params_.real("tau"));
@@ -84,6 +95,12 @@ class DdpgLearner final : public ReplayLearner {
     return {v.data_ptr<float>(), v.data_ptr<float>() + kContinuousDim};
   }
 
+  /// The actor's output as an action in [-1, 1]: tanh, or clamped (inverting gradients keep it inside).
+  torch::Tensor bounded(const torch::Tensor& out) const {
+    return tanh_ ? torch::tanh(out) : out.clamp(-1.0, 1.0);
+  }
+
+  bool tanh_ = params_.text("actor_output") == "tanh";
   torch::nn::Sequential actor_{nullptr}, actor_target_{nullptr}, critic_{nullptr}, critic_target_{nullptr};
   std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_;
   torch::Tensor last_ = torch::zeros({kContinuousDim});
@@ -94,7 +111,9 @@ class DdpgLearner final : public ReplayLearner {
 std::vector<ParamDecl> ddpgParams() {
   return join(join(commonParams(1e-3, 0.95, 128), replayParams(1000, 64)),
               {ParamDecl::real("lr_actor", 1e-4, 1e-7, 1.0, "actor learning rate"),
-               ParamDecl::real("action_noise", 0.3, 0.0, 2.0, "std of the Gaussian noise on a")});
+               ParamDecl::real("action_noise", 0.3, 0.0, 2.0, "std of the Gaussian noise on a"),
+               ParamDecl::text("actor_output", "inverting_gradients", {"tanh", "inverting_gradients"},
+                               "bound a by tanh or by inverting gradients (Hausknecht and Stone 2016)")});
 }
 std::unique_ptr<Learner> makeDdpg(const ObservationLayout& layout, const ParamSet& p) {
   return std::make_unique<DdpgLearner>(layout, p);

@@ -340,8 +340,8 @@ class OnPolicyLearner final : public TorchLearner {
 };
 
 std::vector<ParamDecl> onPolicyParams(double lr, int rollout, int epochs, double entropy,
-                                      double max_kl = 0.01) {
-  return join(commonParams(lr, 0.95, 128),
+                                      double max_kl = 0.01, double gamma = 0.95) {
+  return join(commonParams(lr, gamma, 128),
               {ParamDecl::integer("rollout_steps", rollout, 2, 1000000, "transitions per update"),
                ParamDecl::real("gae_lambda", 0.95, 0.0, 1.0, "GAE lambda (1: Monte Carlo returns)"),
                ParamDecl::integer("epochs", epochs, 1, 1000, "passes over a rollout (PPO; TRPO's value fit)"),
@@ -364,8 +364,11 @@ std::vector<ParamDecl> ppoParams() {
 std::vector<ParamDecl> a2cParams() {
   return onPolicyParams(7e-4, 32, 1, 0.01);
 }
+// TRPO: 256-step rollouts, a 0.05 trust region and gamma 0.99 (measured on learning_basic, 2,000
+// episodes: with gamma 0.95 seeds 2-4 stayed at 2-10% success, with 0.99 seeds 2-5 reached 94-100%;
+// 1024 steps and max_kl 0.01 reached 4% in 1,000 episodes).
 std::vector<ParamDecl> trpoParams() {
-  return onPolicyParams(1e-3, 1024, 5, 0.0);
+  return onPolicyParams(1e-3, 256, 5, 0.0, 0.05, 0.99);
 }
 std::unique_ptr<Learner> makePpo(const ObservationLayout& l, const ParamSet& p) {
   return std::make_unique<OnPolicyLearner>("ppo", Update::PPO, l, p);

@@ -68,10 +68,8 @@ class PdqnLearner final : public ReplayLearner {
     const torch::Tensor x_leaf = x.detach().requires_grad_(true);
     const torch::Tensor objective = allQ(*q_, b.s, x_leaf).sum(1).mean();
     const torch::Tensor dq_dx = torch::autograd::grad({objective}, {x_leaf})[0];
-    const torch::Tensor room =
-        torch::where(dq_dx > 0, (1.0 - x_leaf.detach()) / 2.0, (x_leaf.detach() + 1.0) / 2.0);
     x_opt_->zero_grad();
-    x.backward(-dq_dx * room);
+    x.backward(invertedGradient(dq_dx, x));
     clipGradients(*x_, params_.real("grad_clip"));
     x_opt_->step();
     softUpdate(*q_target_, *q_, params_.real("tau"));

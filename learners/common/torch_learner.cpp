@@ -155,6 +155,11 @@ void setComputeThreads(int n) {
   }
 }
 
+torch::Tensor invertedGradient(const torch::Tensor& dobjective_dp, const torch::Tensor& p) {
+  const torch::Tensor value = p.detach();
+  return -dobjective_dp * torch::where(dobjective_dp > 0, (1.0 - value) / 2.0, (value + 1.0) / 2.0);
+}
+
 torch::Tensor maskParameters(const torch::Tensor& c, const torch::Tensor& d) {
   const int64_t P = c.size(1);
   return c * torch::one_hot(d, P + 1).narrow(1, 0, P).to(c.dtype());

@@ -54,6 +54,11 @@ torch::Tensor rows(const std::vector<float>& data, int64_t n, int64_t cols);
 /// c with every entry but maneuver d's parameter zeroed, per row (hold keeps none): what a
 /// multi-pass Q (MP-DQN, DHEA-MECD's param_masking) feeds pass d. c: [B, |c|], d: [B].
 torch::Tensor maskParameters(const torch::Tensor& c, const torch::Tensor& d);
+/// Inverting gradients (Hausknecht and Stone 2016) for an output p bounded to [-1, 1]: the gradient of
+/// a maximized objective, dJ/dp, scaled by the room left towards the bound it pushes to, so p
+/// approaches +-1 but never passes it and never saturates the way tanh does. Returns the gradient of
+/// the loss (-J) to pass to p.backward().
+torch::Tensor invertedGradient(const torch::Tensor& dobjective_dp, const torch::Tensor& p);
 /// Gradient-norm clipping of a module's parameters (max_norm 0: off).
 void clipGradients(torch::nn::Module& module, double max_norm);
 

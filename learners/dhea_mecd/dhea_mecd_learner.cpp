@@ -301,15 +301,9 @@ int DheaMecdLearner::update() {
     objective = actorObjective(z_fixed, c_leaf, d);
     dq_dc = torch::autograd::grad({objective}, {c_leaf})[0];
   }
-  torch::Tensor grad_c = -dq_dc;  // of the actor loss, -objective
-  if (!net_.tanh_actor) {
-    // Inverting gradients: dQ/dc is scaled by the room left towards the bound it pushes to, so c
-    // approaches +-1 but never passes it and never saturates the way tanh does.
-    const torch::Tensor c_now = c_mu.detach();
-    grad_c = grad_c * torch::where(dq_dc > 0, (1.0 - c_now) / 2.0, (c_now + 1.0) / 2.0);
-  }
   actor_params_.zeroGrad();
-  c_mu.backward(grad_c);
+  // The gradient of the actor loss (-objective) at c; bounded by inverting gradients unless tanh is.
+  c_mu.backward(net_.tanh_actor ? -dq_dc : learning::invertedGradient(dq_dc, c_mu));
   const torch::Tensor actor_loss = -objective;
   if (clip > 0) torch::nn::utils::clip_grad_norm_(actor_params_.tensor(), clip);
   actor_opt_->step();
