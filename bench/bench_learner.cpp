@@ -11,6 +11,8 @@
 #include <sstream>
 
 #include "auvlab/env/observation.h"
+#include "auvlab/run/episode_runner.h"
+#include "auvlab/run/trainer.h"
 #include "auvlab/scene/scene_loader.h"
 #include "dhea_mecd_learner.h"
 
@@ -103,6 +105,72 @@ void BM_MaskedExperts(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(experts->maskedQ(z, c));
 }
 BENCHMARK(BM_MaskedExperts)->ComputeStatistics("min", minimum)->Unit(benchmark::kMillisecond);
+
+// The encoder alone at batch 64 (preset 18): Arg 0 = forward in inference mode (the target pass's
+// part), 1 = forward and backward in training mode (the online pass's part).
+void BM_EncoderPass(benchmark::State& state) {
+  torch::manual_seed(1);
+  torch::set_num_threads(1);
+  dhea::NetworkConfig config;
+  config.group_sizes = {5, 4, 5, 4};
+  dhea::Encoder encoder(config);
+  const torch::Tensor s = torch::randn({64, config.observationDim()});
+  const bool train = state.range(0) == 1;
+  const auto pass = [&] {
+    if (!train) {
+      c10::InferenceMode guard;
+      return encoder(s);
+    }
+    torch::Tensor z = encoder(s);
+    z.sum().backward();
+    return z;
+  };
+  encoder->train(train);
+  for (int i = 0; i < 3; ++i) pass();
+  for (auto _ : state) benchmark::DoNotOptimize(pass());
+}
+BENCHMARK(BM_EncoderPass)->ComputeStatistics("min", minimum)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// Training throughput on the default scene: environment steps per second, each followed by one update
+// (update_every 1, the default), as `auvlab train` runs them (auvlab::trainingStep), from a replay
+// filled past warmup_steps. Default learner parameters; Arg = threads.
+void BM_TrainingThroughput(benchmark::State& state) {
+  static const auto scene_assets =
+      SceneAssets::build(loadScene(std::string(AUVLAB_SOURCE_DIR) + "/scenes/default.yaml"));
+  TrackingEnv env(scene_assets);
+  dhea::DheaMecdLearner learner(
+      env.layout(),
+      ParamSet(dhea::declaredParams(), {{"threads", std::to_string(state.range(0)), {}}}, "bench"));
+  learner.setTraining(true);
+  int episode = 0;
+  std::vector<double> scratch;
+  long updates = 0;
+  const auto step = [&] {
+    if (env.done() || episode == 0) {
+      if (episode > 0) {
+        EpisodeRecord record = env.record();
+        learner.fillRecord(record);
+        learner.endEpisode(record);
+      }
+      const std::uint64_t seed = episodeSeed(1, episode++);
+      env.reset(seed);
+      learner.beginEpisode(env, seed);
+    }
+    return trainingStep(env, learner, scratch);
+  };
+  while (step() == 0) {
+  }  // warm-up: until the replay holds warmup_steps transitions
+  for (auto _ : state) updates += step();
+  state.counters["env_steps/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["updates/s"] = benchmark::Counter(static_cast<double>(updates), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_TrainingThroughput)
+    ->ComputeStatistics("min", minimum)
+    ->Arg(1)
+    ->Arg(2)
+    ->MinTime(3.0)
+    ->Unit(benchmark::kMillisecond);
 }  // namespace
 
 BENCHMARK_MAIN();

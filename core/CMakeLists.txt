@@ -3,6 +3,7 @@
 
 # Shared, so the executable and every plugin use one copy of the core (one registry, one typeinfo).
 add_library(auvlab_core SHARED
+  src/common/compute.cpp
   src/common/error.cpp
   src/common/rng.cpp
   src/config/config_node.cpp

@@ -78,22 +78,56 @@ class Noise(nn.Module):
         return x
 
 
+class TokenAttention(torch.autograd.Function):
+    """softmax(Q K^T / sqrt(d_h)) V on [L, d_h, rows] operands with the backward written out, as the
+    C++ TokenAttention (broadcast products summed over an outer dimension instead of a bmm per row)."""
+
+    @staticmethod
+    def forward(ctx, q, k, v, scale):
+        a = torch.softmax((q.unsqueeze(1) * k.unsqueeze(0)).sum(2).mul_(scale), 1)
+        ctx.save_for_backward(q, k, v, a)
+        ctx.scale = scale
+        return (a.unsqueeze(2) * v.unsqueeze(0)).sum(1)
+
+    @staticmethod
+    def backward(ctx, d_o):
+        q, k, v, a = ctx.saved_tensors
+        d_a = (d_o.unsqueeze(1) * v.unsqueeze(0)).sum(2)
+        d_v = (a.unsqueeze(2) * d_o.unsqueeze(1)).sum(0)
+        d_s = (a * (d_a - (d_a * a).sum(1, keepdim=True))).mul_(ctx.scale)
+        return (d_s.unsqueeze(2) * k.unsqueeze(0)).sum(1), (d_s.unsqueeze(2) * q.unsqueeze(1)).sum(0), d_v, None
+
+
 class SelfAttention(nn.Module):
     """Eq. 18-20 exactly as learners/dhea_mecd/network.cpp computes them (one in-projection, per-head
-    softmax, out-projection), so both sides run the same operations."""
+    softmax on the [L, d_h, batch x heads] layout, out-projection), so both sides run the same operations."""
 
     def __init__(self, dim, heads):
         super().__init__()
         self.in_proj, self.out_proj, self.heads, self.dim = nn.Linear(dim, 3 * dim), nn.Linear(dim, dim), heads, dim
 
     def forward(self, T):
-        L, B = T.shape[0], T.shape[1]
-        dh = self.dim // self.heads
-        q, k, v = self.in_proj(T).chunk(3, 2)
-        split = lambda x: x.reshape(L, B * self.heads, dh).transpose(0, 1)
-        q, k, v = split(q), split(k), split(v)
-        a = torch.softmax(torch.bmm(q, k.transpose(1, 2)) / math.sqrt(dh), 2)
-        return self.out_proj(torch.bmm(a, v).transpose(0, 1).reshape(L, B, self.dim))
+        L, B, H = T.shape[0], T.shape[1], self.heads
+        dh = self.dim // H
+        qkv = self.in_proj(T).view(L, B, 3, H, dh).permute(2, 0, 4, 1, 3).reshape(3, L, dh, B * H)
+        o = TokenAttention.apply(qkv[0], qkv[1], qkv[2], 1 / math.sqrt(dh))
+        return self.out_proj(o.view(L, dh, B, H).permute(0, 2, 3, 1).reshape(L, B, self.dim))
+
+
+def fast_dropout(x, p, training):
+    """Inverted dropout with a splitmix64 mask seeded by one draw from torch's generator, as the C++
+    fastDropout (bernoulli_ draws element by element); the stream is computed with int64 tensor ops."""
+    if not training or p <= 0:
+        return x
+    n = x.numel()
+    seed = int(torch.randint(-(2**63), 2**63 - 1, (1,), dtype=torch.int64))
+    r = seed + torch.arange((n + 3) // 4, dtype=torch.int64) * -7046029254386353131  # 0x9E3779B97F4A7C15
+    r = (r ^ ((r >> 30) & 0x3FFFFFFFF)) * -4658895280553007687  # 0xBF58476D1CE4E5B9
+    r = (r ^ ((r >> 27) & 0x1FFFFFFFFF)) * -7723592293110705685  # 0x94D049BB133111EB
+    r = r ^ ((r >> 31) & 0x1FFFFFFFF)
+    u = torch.stack([(r >> (16 * j)) & 0xFFFF for j in range(4)], 1).reshape(-1)[:n]
+    mask = (u >= round(p * 65536)).to(x.dtype).mul_(1 / (1 - p))
+    return x * mask.view(x.shape)
 
 
 class Encoder(nn.Module):
@@ -105,19 +139,19 @@ class Encoder(nn.Module):
         self.tokens = nn.ModuleList([nn.Linear(D, TOK) for _ in range(4)])
         self.attention = SelfAttention(TOK, HEADS)
         self.ffn1, self.ffn2, self.ffn3 = nn.Linear(TOK, FFN), nn.Linear(FFN, FFN), nn.Linear(FFN, TOK)
-        self.ffn_norm, self.drop = nn.LayerNorm(TOK), nn.Dropout(0.1)
+        self.ffn_norm = nn.LayerNorm(TOK)
         self.p1, self.p2, self.p3 = nn.Linear(4 * TOK, PROJ), nn.Linear(PROJ, PROJ), nn.Linear(PROJ, Z)
-        self.n1, self.n2, self.pdrop = nn.LayerNorm(PROJ), nn.LayerNorm(PROJ), nn.Dropout(0.1)
+        self.n1, self.n2 = nn.LayerNorm(PROJ), nn.LayerNorm(PROJ)
 
     def forward(self, s):
         parts = torch.split(s, self.groups, 1)
         h = [self.space(parts[0]), self.motion(parts[1]), self.barrier(parts[2]), self.noise(parts[3])]
         T = torch.stack([t(x) for t, x in zip(self.tokens, h)], 0)
         M = self.attention(T)
-        Zt = self.ffn_norm(self.ffn3(self.drop(F.gelu(self.ffn2(F.gelu(self.ffn1(M))))))) + M
+        Zt = self.ffn_norm(self.ffn3(fast_dropout(F.gelu(self.ffn2(F.gelu(self.ffn1(M)))), 0.1, self.training))) + M
         zf = Zt.permute(1, 0, 2).reshape(s.shape[0], 4 * TOK)
         h1 = self.n1(F.gelu(self.p1(zf)))
-        h2 = self.n2(self.pdrop(F.gelu(self.p2(h1))))
+        h2 = self.n2(fast_dropout(F.gelu(self.p2(h1)), 0.1, self.training))
         return self.p3(h2)
 
 

@@ -1,6 +1,11 @@
 #include "network.h"
 
+#include <ATen/CPUGeneratorImpl.h>
+
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <mutex>
 
 namespace auvlab::dhea {
 namespace F = torch::nn::functional;
@@ -12,6 +17,33 @@ torch::Tensor fastTanh(const torch::Tensor& x) {
   // ops costs more than the arithmetic.
   if (x.numel() < 8192) return torch::tanh(x);
   return torch::sigmoid(x * 2.0).mul(2.0).sub_(1.0);
+}
+
+torch::Tensor fastDropout(const torch::Tensor& x, double p, bool training) {
+  if (!training || p <= 0.0) return x;
+  // One 64-bit draw from torch's generator (saved in checkpoints) seeds a counter-based stream:
+  // splitmix64 of (seed + i) gives four 16-bit uniforms for elements 4i..4i+3. bernoulli_ in this
+  // LibTorch draws element by element: 150 us for 25,000 floats, against about 20 us here.
+  std::uint64_t seed;
+  {
+    at::Generator generator = at::detail::getDefaultCPUGenerator();
+    std::lock_guard<std::mutex> lock(generator.mutex());
+    seed = generator.get<at::CPUGeneratorImpl>()->random64();
+  }
+  const auto drop_below = static_cast<std::uint32_t>(std::lround(p * 65536.0));
+  const float keep = static_cast<float>(1.0 / (1.0 - p));
+  torch::Tensor mask = torch::empty(x.sizes(), x.options().requires_grad(false));
+  float* m = mask.data_ptr<float>();
+  const int64_t n = mask.numel();
+  for (int64_t i = 0; 4 * i < n; ++i) {
+    std::uint64_t r = seed + static_cast<std::uint64_t>(i) * 0x9E3779B97F4A7C15ull;  // splitmix64
+    r = (r ^ (r >> 30)) * 0xBF58476D1CE4E5B9ull;
+    r = (r ^ (r >> 27)) * 0x94D049BB133111EBull;
+    r ^= r >> 31;
+    for (int64_t j = 4 * i; j < std::min(n, 4 * i + 4); ++j, r >>= 16)
+      m[j] = (r & 0xFFFFu) < drop_below ? 0.0f : keep;
+  }
+  return x * mask;
 }
 
 torch::Tensor recurrentBiasMask(int64_t hidden) {
@@ -100,15 +132,45 @@ SelfAttentionImpl::SelfAttentionImpl(int d, int h) : dim(d), heads(h) {
   out_proj = register_module("out_proj", torch::nn::Linear(d, d));
 }
 
+namespace {
+// softmax(Q K^T / sqrt(d_h)) V for every (sample, head) at once, with its backward written out. The
+// operands are laid out [L, d_h, rows] (rows = batch x heads): with 4 tokens and d_h = 8 each product
+// is a broadcast multiply and a sum over an outer dimension, vectorized over the rows, where bmm would
+// run a 4 x 8 matrix product per row (measured: the attention took a third of the encoder).
+struct TokenAttention : torch::autograd::Function<TokenAttention> {
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& q,
+                               const torch::Tensor& k, const torch::Tensor& v, double scale) {
+    const torch::Tensor a =
+        torch::softmax((q.unsqueeze(1) * k.unsqueeze(0)).sum(2).mul_(scale), 1);  // [L, L, rows]
+    ctx->save_for_backward({q, k, v, a});
+    ctx->saved_data["scale"] = scale;
+    return (a.unsqueeze(2) * v.unsqueeze(0)).sum(1);  // [L, d_h, rows]
+  }
+  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
+                                                 torch::autograd::variable_list grads) {
+    const auto saved = ctx->get_saved_variables();
+    const torch::Tensor &q = saved[0], &k = saved[1], &v = saved[2], &a = saved[3];
+    const double scale = ctx->saved_data["scale"].toDouble();
+    const torch::Tensor& d_o = grads[0];
+    const torch::Tensor d_a = (d_o.unsqueeze(1) * v.unsqueeze(0)).sum(2);  // dL/dA [i, j, rows]
+    const torch::Tensor d_v = (a.unsqueeze(2) * d_o.unsqueeze(1)).sum(0);  // sum_i A_ij dO_i
+    // softmax backward over j, with the 1/sqrt(d_h) of the scores folded in
+    const torch::Tensor d_s = (a * (d_a - (d_a * a).sum(1, true))).mul_(scale);
+    const torch::Tensor d_q = (d_s.unsqueeze(2) * k.unsqueeze(0)).sum(1);  // sum_j dS_ij K_j
+    const torch::Tensor d_k = (d_s.unsqueeze(2) * q.unsqueeze(1)).sum(0);  // sum_i dS_ij Q_i
+    return {d_q, d_k, d_v, torch::Tensor()};
+  }
+};
+}  // namespace
+
 torch::Tensor SelfAttentionImpl::forward(const torch::Tensor& T) {
   const int64_t L = T.size(0), B = T.size(1), dh = dim / heads;
-  const auto qkv = in_proj(T).chunk(3, 2);  // Eq. 18
-  auto split = [&](const torch::Tensor& x) { return x.reshape({L, B * heads, dh}).transpose(0, 1); };
-  const torch::Tensor q = split(qkv[0]), k = split(qkv[1]), v = split(qkv[2]);
-  const torch::Tensor a =
-      torch::softmax(torch::bmm(q, k.transpose(1, 2)) / std::sqrt(static_cast<double>(dh)), 2);
-  const torch::Tensor heads_out = torch::bmm(a, v);                 // Eq. 19, per head
-  return out_proj(heads_out.transpose(0, 1).reshape({L, B, dim}));  // Eq. 20: concat and W_O
+  // Eq. 18: [L, B, 3n] -> [3, L, d_h, B x heads]
+  const torch::Tensor qkv =
+      in_proj(T).view({L, B, 3, heads, dh}).permute({2, 0, 4, 1, 3}).reshape({3, L, dh, B * heads});
+  const torch::Tensor o =
+      TokenAttention::apply(qkv[0], qkv[1], qkv[2], 1.0 / std::sqrt(static_cast<double>(dh)));  // Eq. 19
+  return out_proj(o.view({L, dh, B, heads}).permute({0, 2, 3, 1}).reshape({L, B, dim}));        // Eq. 20
 }
 
 EncoderImpl::EncoderImpl(const NetworkConfig& config) : c(config) {
@@ -132,7 +194,6 @@ EncoderImpl::EncoderImpl(const NetworkConfig& config) : c(config) {
   ffn2 = register_module("ffn2", torch::nn::Linear(c.ffn_width, c.ffn_width));
   ffn3 = register_module("ffn3", torch::nn::Linear(c.ffn_width, c.token_dim));
   ffn_norm = register_module("ffn_norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({c.token_dim})));
-  ffn_dropout = register_module("ffn_dropout", torch::nn::Dropout(c.dropout));
   proj1 = register_module("proj1", torch::nn::Linear(4 * c.token_dim, c.projection_width));
   proj2 = register_module("proj2", torch::nn::Linear(c.projection_width, c.projection_width));
   proj3 = register_module("proj3", torch::nn::Linear(c.projection_width, c.z_dim));
@@ -140,7 +201,6 @@ EncoderImpl::EncoderImpl(const NetworkConfig& config) : c(config) {
       register_module("proj_norm1", torch::nn::LayerNorm(torch::nn::LayerNormOptions({c.projection_width})));
   proj_norm2 =
       register_module("proj_norm2", torch::nn::LayerNorm(torch::nn::LayerNormOptions({c.projection_width})));
-  proj_dropout = register_module("proj_dropout", torch::nn::Dropout(c.dropout));
 }
 
 torch::Tensor EncoderImpl::tokens(const torch::Tensor& s) {
@@ -160,11 +220,11 @@ torch::Tensor EncoderImpl::forward(const torch::Tensor& s) {
   const torch::Tensor T = tokens(s);
   const torch::Tensor M = attention(T);       // Eq. 18-20
   const torch::Tensor z1 = F::gelu(ffn1(M));  // Eq. 21
-  const torch::Tensor z2 = ffn_dropout(F::gelu(ffn2(z1)));
+  const torch::Tensor z2 = fastDropout(F::gelu(ffn2(z1)), c.dropout, is_training());
   const torch::Tensor Z = ffn_norm(ffn3(z2)) + M;
   const torch::Tensor zf = Z.permute({1, 0, 2}).reshape({s.size(0), 4 * c.token_dim});  // flatten per sample
   const torch::Tensor h1 = proj_norm1(F::gelu(proj1(zf)));                              // Eq. 22
-  const torch::Tensor h2 = proj_norm2(proj_dropout(F::gelu(proj2(h1))));
+  const torch::Tensor h2 = proj_norm2(fastDropout(F::gelu(proj2(h1)), c.dropout, is_training()));
   return proj3(h2);  // Eq. 23
 }
 

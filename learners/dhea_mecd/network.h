@@ -23,6 +23,10 @@ namespace auvlab::dhea {
 
 /// tanh(x) computed as 2 sigmoid(2x) - 1 (faster in this LibTorch build; same function).
 torch::Tensor fastTanh(const torch::Tensor& x);
+/// Inverted dropout (keep with probability 1 - p, scaled by 1 / (1 - p)); the identity when not
+/// training. Draws one number from torch's default generator per call, so seeded runs and resumes stay
+/// exact. Thread safety: as torch's generator (locked).
+torch::Tensor fastDropout(const torch::Tensor& x, double p, bool training);
 /// [1 x 2H, 0 x H]: selects the reset and update gates' part of a GRU bias.
 torch::Tensor recurrentBiasMask(int64_t hidden);
 /// The gate biases of a zero-state GRU cell: b_ih + b_hh for the reset and update gates, b_ih for the
@@ -88,8 +92,9 @@ TORCH_MODULE(NoiseEncoder);
 
 /// Multi-head self-attention over the token sequence (Eq. 18-20): Q = T W_Q, K = T W_K, V = T W_V with
 /// the three projections in one matrix, per-head softmax(Q_h K_h^T / sqrt(d_h)) V_h, concatenation and
-/// W_O. The same computation as torch::nn::MultiheadAttention without its generic checks and masks
-/// (measured: fewer small ops per update). Input and output are [tokens, batch, n].
+/// W_O. The same computation as torch::nn::MultiheadAttention without its generic checks and masks;
+/// the per-head part is a custom autograd function over all rows at once (network.cpp, TokenAttention).
+/// Input and output are [tokens, batch, n].
 struct SelfAttentionImpl : torch::nn::Module {
   SelfAttentionImpl(int dim, int heads);
   torch::Tensor forward(const torch::Tensor& T);
@@ -112,7 +117,6 @@ struct EncoderImpl : torch::nn::Module {
   SelfAttention attention{nullptr};                               // Eq. 18-20
   torch::nn::Linear ffn1{nullptr}, ffn2{nullptr}, ffn3{nullptr};  // Eq. 21
   torch::nn::LayerNorm ffn_norm{nullptr};
-  torch::nn::Dropout ffn_dropout{nullptr}, proj_dropout{nullptr};
   torch::nn::Linear proj1{nullptr}, proj2{nullptr}, proj3{nullptr};  // Eq. 22-23
   torch::nn::LayerNorm proj_norm1{nullptr}, proj_norm2{nullptr};
   torch::nn::Sequential flat{nullptr};

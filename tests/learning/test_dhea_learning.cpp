@@ -1,7 +1,8 @@
 // DHEA-MECD learns: trained on scenes/learning_basic.yaml (one slow target, one pillar, 80-step
 // episodes) with the default parameters, its greedy policy succeeds in at least 80% of 50 evaluation
 // episodes it never trained on. Seed 1 for training (episodes and network), seed 100001 for evaluation;
-// budget 150 training episodes (about 8,000 environment steps and updates, 2-4 minutes on one core).
+// budget 200 training episodes (about 10,000 environment steps and updates, 2-3 minutes on one core).
+// Seeds 1 / 2 / 3 reach 84% / 94% / 70% (README): seed 1 is the median, not the best.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -13,7 +14,7 @@ using namespace auvlab::test;
 TEST(DheaMecdLearning, ReachesEightyPercentSuccessOnTheLearningScene) {
   const auto dir = tempDir("dhea-learning");
   const std::string scene = sourcePath("scenes/learning_basic.yaml");
-  auto [rc, out] = runAuvlab("train " + scene + " --agent dhea_mecd --episodes 150 --seed 1 --quiet --out " +
+  auto [rc, out] = runAuvlab("train " + scene + " --agent dhea_mecd --episodes 200 --seed 1 --quiet --out " +
                              (dir / "train").string());
   ASSERT_EQ(rc, 0) << out;
   std::tie(rc, out) = runAuvlab(

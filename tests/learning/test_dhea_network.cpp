@@ -2,6 +2,7 @@
 // Top-k gating, and the gradient masking of Eq. 34. LibTorch on CPU, no mocks.
 #include <gtest/gtest.h>
 #include <torch/torch.h>
+#include <cmath>
 
 #include "auvlab/env/observation.h"
 #include "network.h"
@@ -104,7 +105,8 @@ TEST(Gating, GradientsReachOnlyTheSelectedExperts) {
 }
 
 TEST(Encoder, SelfAttentionComputesWhatTorchsMultiheadAttentionComputes) {
-  // Our attention (Eq. 18-20) against LibTorch's reference implementation with the same weights.
+  // Our attention (Eq. 18-20) against LibTorch's reference implementation with the same weights: the
+  // output, and the gradients of our hand-written backward against autograd through the reference.
   torch::manual_seed(4);
   SelfAttention ours(48, 6);
   torch::nn::MultiheadAttention reference(torch::nn::MultiheadAttentionOptions(48, 6));
@@ -116,7 +118,39 @@ TEST(Encoder, SelfAttentionComputesWhatTorchsMultiheadAttentionComputes) {
     reference->out_proj->bias.copy_(ours->out_proj->bias);
   }
   const torch::Tensor T = torch::randn({4, 5, 48});
-  EXPECT_TRUE(torch::allclose(ours(T), std::get<0>(reference(T, T, T)), 1e-5, 1e-5));
+  const torch::Tensor T_ours = T.clone().requires_grad_(true), T_ref = T.clone().requires_grad_(true);
+  const torch::Tensor y = ours(T_ours), y_ref = std::get<0>(reference(T_ref, T_ref, T_ref));
+  EXPECT_TRUE(torch::allclose(y, y_ref, 1e-5, 1e-5));
+  const torch::Tensor upstream = torch::randn(y.sizes());
+  (y * upstream).sum().backward();
+  (y_ref * upstream).sum().backward();
+  EXPECT_TRUE(torch::allclose(T_ours.grad(), T_ref.grad(), 1e-4, 1e-5));
+  EXPECT_TRUE(torch::allclose(ours->in_proj->weight.grad(), reference->in_proj_weight.grad(), 1e-4, 1e-5));
+  EXPECT_TRUE(torch::allclose(ours->in_proj->bias.grad(), reference->in_proj_bias.grad(), 1e-4, 1e-5));
+}
+
+TEST(Encoder, DropoutKeepsOneMinusPScaledAndIsSeeded) {
+  const torch::Tensor x = torch::ones({4, 64, 96}, torch::requires_grad());
+  torch::manual_seed(9);
+  const torch::Tensor y = fastDropout(x, 0.1, true);
+  // Kept elements are scaled by 1 / (1 - p), dropped ones are zero.
+  const torch::Tensor kept = y.detach() != 0;
+  EXPECT_TRUE(torch::allclose(y.detach().masked_select(kept), torch::full({1}, 1.0 / 0.9), 1e-6, 0));
+  // The kept share is Binomial(n, 0.9): within 5 standard deviations of 0.9 n.
+  const double n = static_cast<double>(x.numel()), n_kept = kept.sum().item<double>();
+  EXPECT_NEAR(n_kept, 0.9 * n, 5.0 * std::sqrt(n * 0.9 * 0.1));
+  // Neighbouring elements are independent: dropped pairs occur as often as p^2 says.
+  const torch::Tensor dropped = ~kept.flatten();
+  const double pairs =
+      (dropped.narrow(0, 0, x.numel() - 1) & dropped.narrow(0, 1, x.numel() - 1)).sum().item<double>();
+  EXPECT_NEAR(pairs, 0.01 * n, 5.0 * std::sqrt(n * 0.01));
+  // The gradient is the mask; the same torch seed gives the same mask, another seed another mask.
+  y.sum().backward();
+  EXPECT_TRUE(torch::equal(x.grad(), y.detach()));
+  torch::manual_seed(9);
+  EXPECT_TRUE(torch::equal(fastDropout(x, 0.1, true), y));
+  EXPECT_FALSE(torch::equal(fastDropout(x, 0.1, true), y));
+  EXPECT_TRUE(torch::equal(fastDropout(x, 0.1, false), x));
 }
 
 TEST(Encoder, FlatAblationSkipsEncodersAndAttention) {

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "auvlab/agents/supervisor.h"
+#include "auvlab/common/compute.h"
 #include "auvlab/learning/learner.h"
 #include "auvlab/scene/scene_loader.h"
 
@@ -244,6 +245,7 @@ RunSummary runJob(const RunOptions& o, const PluginRegistry& registry) {
   const std::string identity = emitYaml(config);
   config["run"]["episodes"] = o.episodes;
   config["run"]["git_revision"] = gitRevision();
+  config["run"]["openblas_coretype"] = blasKernels();
   config["run"]["auvlab_version"] = AUVLAB_VERSION;
 
   const fs::path dir(o.out_dir);

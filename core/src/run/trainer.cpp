@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "auvlab/common/compute.h"
 #include "auvlab/learning/learner.h"
 #include "auvlab/run/episode_runner.h"
 #include "auvlab/scene/scene_loader.h"
@@ -22,6 +23,21 @@ std::string checkpointName(int episodes) {
   return buf;
 }
 }  // namespace
+
+int trainingStep(TrackingEnv& env, Learner& learner, std::vector<double>& scratch) {
+  scratch = env.observation();
+  const HybridAction a = learner.act(env);
+  const StepResult r = env.step(a);
+  Transition t;
+  t.observation = &scratch;
+  t.action = a;
+  t.reward = r.reward.total();
+  t.next_observation = r.observation;
+  t.truncated = r.termination == Termination::StepLimit;
+  t.terminal = r.done && !t.truncated;
+  learner.observe(t);
+  return learner.update();
+}
 
 TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
   RunOptions as_run;
@@ -43,6 +59,7 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
   const std::string identity = emitYaml(config);
   config["train"]["episodes"] = o.episodes;
   config["train"]["git_revision"] = gitRevision();
+  config["train"]["openblas_coretype"] = blasKernels();
 
   int done = 0;
   std::vector<EpisodeRecord> records;
@@ -88,18 +105,7 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
       env.reset(s);
       learner->beginEpisode(env, s);
       while (!env.done()) {
-        obs_before = env.observation();
-        const HybridAction a = learner->act(env);
-        const StepResult r = env.step(a);
-        Transition t;
-        t.observation = &obs_before;
-        t.action = a;
-        t.reward = r.reward.total();
-        t.next_observation = r.observation;
-        t.truncated = r.termination == Termination::StepLimit;
-        t.terminal = r.done && !t.truncated;
-        learner->observe(t);
-        updates += learner->update();
+        updates += trainingStep(env, *learner, obs_before);
         ++steps;
       }
       EpisodeRecord rec = env.record();

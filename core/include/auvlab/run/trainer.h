@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "auvlab/env/tracking_env.h"
+#include "auvlab/learning/learner.h"
 #include "auvlab/plugin/registry.h"
 
 namespace auvlab {
@@ -29,6 +31,11 @@ struct TrainSummary {
   int episodes = 0;
   double success_rate_last100 = 0, env_steps_per_second = 0, updates_per_second = 0, wall_time_s = 0;
 };
+
+/// One step of training, as `auvlab train` runs it: the learner acts, the environment steps, the
+/// learner observes the transition and updates. `scratch` holds the observation before the step (kept
+/// by the caller to reuse its storage). Returns the number of gradient updates done.
+int trainingStep(TrackingEnv& env, Learner& learner, std::vector<double>& scratch);
 
 TrainSummary trainJob(const TrainOptions& options, const PluginRegistry& registry);
 
