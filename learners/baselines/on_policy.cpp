@@ -141,7 +141,7 @@ class OnPolicyLearner final : public TorchLearner {
   }
 
  private:
-  /// GAE(lambda) advantages (normalized) and the value targets.
+  /// GAE(lambda) advantages (normalized over the rollout if `normalize_advantages`) and the value targets.
   std::pair<torch::Tensor, torch::Tensor> advantages(const torch::Tensor& s, const torch::Tensor& s2) {
     torch::NoGradGuard guard;
     const torch::Tensor v = value_->forward(s).squeeze(1).contiguous();
@@ -160,6 +160,7 @@ class OnPolicyLearner final : public TorchLearner {
     }
     const torch::Tensor a = torch::tensor(adv);
     const torch::Tensor ret = a + v;
+    if (!params_.flag("normalize_advantages")) return {a, ret};
     return {(a - a.mean()) / (a.std() + 1e-8), ret};
   }
 
@@ -340,7 +341,7 @@ class OnPolicyLearner final : public TorchLearner {
 };
 
 std::vector<ParamDecl> onPolicyParams(double lr, int rollout, int epochs, double entropy,
-                                      double max_kl = 0.01, double gamma = 0.95) {
+                                      double max_kl = 0.01, double gamma = 0.95, bool normalize = true) {
   return join(commonParams(lr, gamma, 128),
               {ParamDecl::integer("rollout_steps", rollout, 2, 1000000, "transitions per update"),
                ParamDecl::real("gae_lambda", 0.95, 0.0, 1.0, "GAE lambda (1: Monte Carlo returns)"),
@@ -351,7 +352,9 @@ std::vector<ParamDecl> onPolicyParams(double lr, int rollout, int epochs, double
                ParamDecl::real("entropy_coef", entropy, 0.0, 10.0, "weight of the entropy bonus"),
                ParamDecl::real("max_kl", max_kl, 1e-6, 1.0, "TRPO trust region (mean KL)"),
                ParamDecl::real("cg_damping", 0.1, 0.0, 10.0, "TRPO Fisher damping"),
-               ParamDecl::integer("cg_iterations", 10, 1, 100, "TRPO conjugate-gradient iterations")});
+               ParamDecl::integer("cg_iterations", 10, 1, 100, "TRPO conjugate-gradient iterations"),
+               ParamDecl::flag("normalize_advantages", normalize,
+                               "scale the rollout's advantages to zero mean, unit variance")});
 }
 
 }  // namespace

@@ -109,8 +109,23 @@ def save(fig, out, name):
 
 
 def colours(agents):
-    cmap = plt.get_cmap("tab10")
-    return {a: cmap(i % 10) for i, a in enumerate(agents)}
+    """Distinct colours for up to 20 agents: tab10's ten, then tab20's lighter shades (an 11th agent on
+    tab10 would repeat the first one's colour)."""
+    tab20 = plt.get_cmap("tab20")
+    order = list(range(0, 20, 2)) + list(range(1, 20, 2))
+    return {a: tab20(order[i % 20]) for i, a in enumerate(agents)}
+
+
+MARKERS = "osD^vP*X<>ph"
+
+
+def marker(agents, agent):
+    return MARKERS[agents.index(agent) % len(MARKERS)]
+
+
+def line_style(agents, agent):
+    """Solid for the first ten agents, dashed after: lighter colours then differ in shape too."""
+    return "-" if agents.index(agent) < 10 else "--"
 
 
 def convergence_axes(ax, exp, scene, agents, colour, window):
@@ -123,7 +138,7 @@ def convergence_axes(ax, exp, scene, agents, colour, window):
         curves = np.stack([smooth(r[:n], window) for r in runs])
         mean = curves.mean(axis=0)
         x = np.arange(1, n + 1)
-        ax.plot(x, mean, color=colour[agent], label=f"{agent} ({len(runs)} seeds)")
+        ax.plot(x, mean, color=colour[agent], ls=line_style(list(colour), agent), label=f"{agent} ({len(runs)} seeds)")
         if len(runs) > 1:
             half = t96(len(runs) - 1) * curves.std(axis=0, ddof=1) / math.sqrt(len(runs))
             ax.fill_between(x, mean - half, mean + half, color=colour[agent], alpha=0.2)
@@ -231,7 +246,8 @@ def figure_rates(exp, out, colour):
             x = [xs[i] + dodge for i in order]
             y = [100 * p[0] for p in pts]
             err = [[max(0.0, 100 * (p[0] - p[1])) for p in pts], [max(0.0, 100 * (p[2] - p[0])) for p in pts]]
-            ax.errorbar(x, y, yerr=err, marker="o", capsize=3, color=colour[agent], label=agent)
+            ax.errorbar(x, y, yerr=err, marker=marker(list(colour), agent), ls=line_style(list(colour), agent),
+                        capsize=3, color=colour[agent], label=agent)
     for ax, key in zip(axes, ("success", "collision")):
         ax.set_xticks(dims)
         ax.set_xlabel("observation features")
