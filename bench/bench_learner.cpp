@@ -85,9 +85,11 @@ void BM_TrainingUpdate(benchmark::State& state) {
 BENCHMARK(BM_TrainingUpdate)
     ->ComputeStatistics("min", minimum)
     ->Args({9, 1})
+    ->Args({9, 2})
     ->Args({18, 1})
     ->Args({18, 2})
     ->Args({27, 1})
+    ->Args({27, 2})
     ->Args({36, 1})
     ->Args({36, 2})
     ->Unit(benchmark::kMillisecond);
