@@ -1,13 +1,17 @@
-// The sum tree behind prioritized replay: sums, proportional sampling (chi-square), updates.
+// The sum tree behind prioritized replay: sums, proportional sampling (chi-square), updates; and the
+// replay's priority updates and importance-sampling weights.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 
 #include "auvlab/common/rng.h"
+#include "replay_buffer.h"
 #include "sum_tree.h"
 
 using auvlab::Rng;
+using auvlab::learning::PrioritizedReplay;
 using auvlab::learning::SumTree;
 
 TEST(SumTree, TotalsFollowEveryUpdate) {
@@ -66,4 +70,41 @@ TEST(SumTree, ManyUpdatesDoNotDrift) {
     t.set(i, p[i]);
   }
   EXPECT_NEAR(t.total(), std::accumulate(p.begin(), p.end(), 0.0), 1e-9);
+}
+
+TEST(PrioritizedReplay, PrioritiesFollowTdErrorsAndWeightsAreNormalizedImportanceRatios) {
+  const double alpha = 0.6;
+  PrioritizedReplay replay(8, 2, 4, alpha, 7);
+  const double c[4] = {0, 0, 0, 0};
+  for (int i = 0; i < 4; ++i) {
+    const std::vector<double> s = {static_cast<double>(i), 0.0};
+    replay.add(s, i % 5, c, /*reward=*/i, s, 0.9);
+  }
+  const std::vector<float> td = {0.5f, -2.0f, 0.1f, 1.0f};
+  replay.updatePriorities({0, 1, 2, 3}, td);
+  for (std::size_t i = 0; i < 4; ++i)  // (|delta| + eps)^alpha (Eq. 31)
+    EXPECT_NEAR(replay.tree().priority(i), std::pow(std::abs(td[i]) + 1e-6, alpha), 1e-9) << i;
+
+  for (const double beta : {0.0, 0.4, 1.0}) {
+    const auto b = replay.sample(64, beta);
+    // w_j = (N P(i_j))^-beta / max_k (N P(i_k))^-beta over the batch.
+    std::vector<double> raw;
+    for (const std::size_t i : b.indices)
+      raw.push_back(std::pow(4.0 * replay.tree().priority(i) / replay.tree().total(), -beta));
+    const double max_raw = *std::max_element(raw.begin(), raw.end());
+    float max_w = 0;
+    for (std::size_t j = 0; j < b.indices.size(); ++j) {
+      EXPECT_NEAR(b.weights[j], raw[j] / max_raw, 1e-6) << "beta " << beta;
+      EXPECT_EQ(b.reward[j], static_cast<float>(b.indices[j]));  // the row is the sampled transition
+      max_w = std::max(max_w, b.weights[j]);
+    }
+    EXPECT_FLOAT_EQ(max_w, 1.0f);
+    // The least likely transition (index 2) is sampled (stratified) and, for beta > 0, weighs most.
+    const auto at2 = std::find(b.indices.begin(), b.indices.end(), std::size_t{2});
+    ASSERT_NE(at2, b.indices.end());
+    EXPECT_FLOAT_EQ(b.weights[static_cast<std::size_t>(at2 - b.indices.begin())], 1.0f);
+    if (beta == 0.0) {
+      for (const float w : b.weights) EXPECT_FLOAT_EQ(w, 1.0f);
+    }
+  }
 }
