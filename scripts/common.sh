@@ -6,14 +6,6 @@ BUILD_DIR="${BUILD_DIR:-$ROOT/build}"
 JOBS="${JOBS:-$(nproc)}"
 # One BLAS thread: with 2 torch threads on 2 cores more threads make updates slower (docs/dependencies.md).
 export OPENBLAS_NUM_THREADS="${OPENBLAS_NUM_THREADS:-1}"
-# Debian 12's OpenBLAS 0.3.21 falls back to Haswell kernels on AMD Zen 4/5; its AVX-512 SkylakeX kernels
-# are faster there. The same rule as auvlab::chooseBlasKernels (core/src/common/compute.cpp), here for
-# the tests and benchmarks, which load OpenBLAS before main runs.
-if [ -z "${OPENBLAS_CORETYPE:-}" ] && grep -q AuthenticAMD /proc/cpuinfo &&
-  grep -m1 '^flags' /proc/cpuinfo | grep -qw avx512bw && grep -m1 '^flags' /proc/cpuinfo | grep -qw avx512vl &&
-  grep -m1 '^flags' /proc/cpuinfo | grep -qw avx512dq && grep -m1 '^flags' /proc/cpuinfo | grep -qw avx512cd; then
-  export OPENBLAS_CORETYPE=SkylakeX
-fi
 
 auvlab_build() {
   bash "$ROOT/scripts/install-deps.sh"

@@ -10,7 +10,6 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "auvlab/common/compute.h"
 #include "auvlab/common/error.h"
 #include "auvlab/planning/planner.h"
 #include "auvlab/planning/planner_benchmark.h"
@@ -137,7 +136,6 @@ int plan(const PlanOptions& o, const std::vector<std::string>& overrides,
 }  // namespace
 
 int main(int argc, char** argv) {
-  auvlab::chooseBlasKernels();  // before any learner plugin loads OpenBLAS
   CLI::App app{"auvlab: collision-aware planning and learning for AUVs"};
   app.require_subcommand(1);
   std::string log_level = "info";

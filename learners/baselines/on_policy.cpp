@@ -364,8 +364,12 @@ std::vector<ParamDecl> onPolicyParams(double lr, int rollout, int epochs, double
 std::vector<ParamDecl> ppoParams() {
   return onPolicyParams(3e-4, 256, 10, 0.001);
 }
+// A2C: Mnih et al. 2016's t_max = 5 steps per update, gamma 0.99, and no advantage normalization (A3C
+// has none). Measured on learning_basic: rollouts of 16-256 steps (gamma 0.95 or 0.99, entropy 0-0.1,
+// normalized or not) stayed at 4-8% success after 2,000-3,000 episodes, the greedy policy stopping
+// and drifting; 5 steps with gamma 0.99 reached 92-96% (seeds 1, 2) after 3,000.
 std::vector<ParamDecl> a2cParams() {
-  return onPolicyParams(7e-4, 32, 1, 0.01);
+  return onPolicyParams(7e-4, 5, 1, 0.01, 0.01, 0.99, false);
 }
 // TRPO: 256-step rollouts, a 0.05 trust region and gamma 0.99 (measured on learning_basic, 2,000
 // episodes: with gamma 0.95 seeds 2-4 stayed at 2-10% success, with 0.99 seeds 2-5 reached 94-100%;

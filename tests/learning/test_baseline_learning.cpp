@@ -3,8 +3,8 @@
 // agent's on the same episodes (random: about -1, with 6% success). The budgets fit CI on 2 cores
 // (each cell takes 10-60 s; PPO's cheap updates buy it 1,000 episodes); the README lists the
 // measured figures, over several seeds. Seed 1 for all but trpo, which learns with seeds 2-5 and not
-// with seed 1 within 2,000 episodes (README): its test runs seed 2. Not here: ac, which does not learn
-// within 3,000 episodes.
+// with seed 1 within 2,000 episodes (README): its test runs seed 2. ac (A2C) with 1,000 episodes: it
+// learns between episodes 500 and 1,000 (seeds 1-3, README).
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -56,5 +56,5 @@ INSTANTIATE_TEST_SUITE_P(Learners, BaselineLearning,
                          ::testing::Values(Budget{"dqn", 200, ""}, Budget{"mpdqn", 200, ""},
                                            Budget{"pdqn", 200, ""}, Budget{"ppo", 1000, ""},
                                            Budget{"sac", 400, ""}, Budget{"ddpg", 400, ""},
-                                           Budget{"trpo", 2000, "", 2}),
+                                           Budget{"trpo", 2000, "", 2}, Budget{"ac", 1000, ""}),
                          [](const auto& p) { return std::string(p.param.alias); });

@@ -1,24 +1,22 @@
 #include "auvlab/common/compute.h"
 
+#include <dlfcn.h>
+
 #include <cstdlib>
 
 namespace auvlab {
 
-void chooseBlasKernels() {
-  if (std::getenv("OPENBLAS_CORETYPE")) return;  // the user's choice
-#if defined(__x86_64__)
-  __builtin_cpu_init();
-  const bool avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-                      __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl") &&
-                      __builtin_cpu_supports("avx512cd");
-  // Intel CPUs with AVX-512 are recognized by OpenBLAS 0.3.21 itself.
-  if (avx512 && __builtin_cpu_is("amd")) setenv("OPENBLAS_CORETYPE", "SkylakeX", 0);
-#endif
-}
-
 std::string blasKernels() {
-  const char* core = std::getenv("OPENBLAS_CORETYPE");
-  return core ? core : "auto";
+  std::string core = "not loaded";
+  // RTLD_NOLOAD: only asks about an OpenBLAS already in the process (a learner plugin's), never loads it.
+  if (void* blas = dlopen("libopenblas.so.0", RTLD_NOW | RTLD_NOLOAD)) {
+    using CoreName = char* (*)();
+    if (auto name = reinterpret_cast<CoreName>(dlsym(blas, "openblas_get_corename"))) core = name();
+    dlclose(blas);
+  }
+  if (const char* forced = std::getenv("OPENBLAS_CORETYPE"))
+    core += std::string(" (OPENBLAS_CORETYPE=") + forced + ")";
+  return core;
 }
 
 }  // namespace auvlab

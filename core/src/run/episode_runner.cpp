@@ -245,7 +245,7 @@ RunSummary runJob(const RunOptions& o, const PluginRegistry& registry) {
   const std::string identity = emitYaml(config);
   config["run"]["episodes"] = o.episodes;
   config["run"]["git_revision"] = gitRevision();
-  config["run"]["openblas_coretype"] = blasKernels();
+  config["run"]["openblas_kernels"] = blasKernels();
   config["run"]["auvlab_version"] = AUVLAB_VERSION;
 
   const fs::path dir(o.out_dir);

@@ -59,7 +59,7 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
   const std::string identity = emitYaml(config);
   config["train"]["episodes"] = o.episodes;
   config["train"]["git_revision"] = gitRevision();
-  config["train"]["openblas_coretype"] = blasKernels();
+  config["train"]["openblas_kernels"] = blasKernels();
 
   int done = 0;
   std::vector<EpisodeRecord> records;
