@@ -367,7 +367,8 @@ std::vector<ParamDecl> ppoParams() {
 // A2C: Mnih et al. 2016's t_max = 5 steps per update, gamma 0.99, and no advantage normalization (A3C
 // has none). Measured on learning_basic: rollouts of 16-256 steps (gamma 0.95 or 0.99, entropy 0-0.1,
 // normalized or not) stayed at 4-8% success after 2,000-3,000 episodes, the greedy policy stopping
-// and drifting; 5 steps with gamma 0.99 reached 92-96% (seeds 1, 2) after 3,000.
+// and drifting; 5 steps with gamma 0.99 reached 82% after 1,000 (seed 1) and 92-96% after 3,000
+// (seeds 1-3).
 std::vector<ParamDecl> a2cParams() {
   return onPolicyParams(7e-4, 5, 1, 0.01, 0.01, 0.99, false);
 }

@@ -1,12 +1,11 @@
 #include "torch_learner.h"
 
-#include <dlfcn.h>
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "auvlab/common/compute.h"
 #include "auvlab/env/observation.h"
 
 namespace auvlab::learning {
@@ -148,11 +147,8 @@ void setComputeThreads(int n) {
   torch::set_num_threads(n);
   // Debian's LibTorch uses OpenBLAS through libblas.so.3; its thread count is set through
   // libopenblas.so.0 (already loaded with torch). Another BLAS: nothing to pin.
-  if (void* blas = dlopen("libopenblas.so.0", RTLD_LAZY | RTLD_NOLOAD)) {
-    using SetThreads = void (*)(int);
-    if (auto* set = reinterpret_cast<SetThreads>(dlsym(blas, "openblas_set_num_threads"))) set(n);
-    dlclose(blas);
-  }
+  using SetThreads = void (*)(int);
+  if (auto set = reinterpret_cast<SetThreads>(loadedOpenBlasSymbol("openblas_set_num_threads"))) set(n);
 }
 
 torch::Tensor invertedGradient(const torch::Tensor& dobjective_dp, const torch::Tensor& p) {
