@@ -40,6 +40,14 @@ endif()
 # LibTorch: only learner plugins (learners/) and their tests link it. Found here so its imported
 # targets are visible to tests/ too.
 find_package(Torch QUIET)
+# oneDNN (libdnnl-dev): the learners' GEMMs (learners/common/dnnl_gemm.h). Debian's LibTorch already
+# loads the same libdnnl.so.2; the -dev package adds its header and CMake config.
+if(Torch_FOUND)
+  find_package(dnnl CONFIG QUIET)
+  if(NOT dnnl_FOUND)
+    message(FATAL_ERROR "oneDNN not found: install libdnnl-dev (scripts/install-deps.sh does)")
+  endif()
+endif()
 
 if(AUVLAB_BUILD_TESTS)
   find_package(GTest REQUIRED)

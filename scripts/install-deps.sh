@@ -8,6 +8,8 @@ PACKAGES=(
   libbullet-dev libfcl-dev libccd-dev libompl-dev libeigen3-dev libassimp-dev libtorch-dev
   libgtest-dev libgmock-dev libbenchmark-dev libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev
   libopenblas0-pthread
+  # oneDNN's header and CMake config: the learners' GEMMs call it (docs/dependencies.md).
+  libdnnl-dev
   # OMPL 1.5.2's CMake config names these boost libraries (see docs/dependencies.md).
   libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   # OMPL's ompl_benchmark_statistics reads `auvlab bench-planners` logs (the format test uses it).

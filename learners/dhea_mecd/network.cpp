@@ -7,8 +7,13 @@
 #include <cstdint>
 #include <mutex>
 
+#include "dnnl_gemm.h"
+
 namespace auvlab::dhea {
 namespace F = torch::nn::functional;
+using learning::applyLinear;
+using learning::batchedMatmul;
+using learning::linear;
 
 torch::Tensor fastTanh(const torch::Tensor& x) {
   // tanh(x) = 2 sigmoid(2x) - 1. Debian's LibTorch 1.13 has no vectorized tanh kernel: 245 us against
@@ -57,10 +62,52 @@ torch::Tensor foldRecurrentBias(const torch::Tensor& b_ih, const torch::Tensor& 
   return torch::addcmul(b_ih, b_hh, mask);
 }
 
+namespace {
+// The zero-state GRU cell as one autograd node with its backward written out: recorded op by op it was
+// about twenty nodes (three narrows whose backward each zero-fills a [..., 3H] tensor, the gates'
+// sigmoids, the candidate's tanh as a sigmoid, two addcmuls), for the experts' and the actor's GRUs.
+struct ZeroStateGruFunction : torch::autograd::Function<ZeroStateGruFunction> {
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& gates,
+                               const torch::Tensor& b_hn, int64_t hidden) {
+    const torch::Tensor ru = torch::sigmoid(gates.narrow(-1, 0, 2 * hidden));
+    const torch::Tensor r = ru.narrow(-1, 0, hidden), u = ru.narrow(-1, hidden, hidden);
+    const torch::Tensor n = fastTanh(torch::addcmul(gates.narrow(-1, 2 * hidden, hidden), r, b_hn));
+    ctx->save_for_backward({ru, n, b_hn});
+    ctx->saved_data["hidden"] = hidden;
+    return torch::addcmul(n, u, n, -1.0);
+  }
+  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
+                                                 torch::autograd::variable_list grads) {
+    const auto saved = ctx->get_saved_variables();
+    const torch::Tensor &ru = saved[0], &n = saved[1], &b_hn = saved[2];
+    const int64_t H = ctx->saved_data["hidden"].toInt();
+    const torch::Tensor r = ru.narrow(-1, 0, H), u = ru.narrow(-1, H, H);
+    const torch::Tensor& d_h = grads[0];
+    std::vector<int64_t> shape = ru.sizes().vec();
+    shape.back() = 3 * H;
+    torch::Tensor d_gates = torch::empty(shape, ru.options());
+    // h = (1 - u) n: dn = dh (1 - u), du = -dh n; n = tanh(g_n + r b_hn): d(pre) = dn (1 - n^2).
+    const torch::Tensor d_n = torch::addcmul(d_h, d_h, u, -1.0);
+    torch::Tensor d_pre = d_gates.narrow(-1, 2 * H, H);
+    at::addcmul_out(d_pre, d_n, d_n, n * n, -1.0);
+    // r and u are sigmoids: d(g) = d(r or u) * s (1 - s); dr = d(pre) b_hn.
+    const torch::Tensor ru_slope = torch::addcmul(ru, ru, ru, -1.0);
+    torch::Tensor d_r = d_gates.narrow(-1, 0, H), d_u = d_gates.narrow(-1, H, H);
+    at::mul_out(d_r, d_pre * b_hn, ru_slope.narrow(-1, 0, H));
+    at::mul_out(d_u, d_h * n, ru_slope.narrow(-1, H, H).neg());
+    torch::Tensor d_b_hn;
+    if (ctx->needs_input_grad(1)) d_b_hn = (d_pre * r).sum_to_size(b_hn.sizes());
+    return {d_gates, d_b_hn, torch::Tensor()};
+  }
+};
+}  // namespace
+
 torch::Tensor zeroStateGru(const torch::Tensor& gates, const torch::Tensor& b_hn, int64_t hidden,
                            const torch::Tensor* t_gates, torch::Tensor* t_h) {
   // PyTorch's GRU cell (r, u, n gate order) with h_{t-1} = 0: r = sigma(g_r), u = sigma(g_u),
   // n = tanh(g_n + r * b_hn), h = (1 - u) n + u h_{t-1} = n - u n.
+  if (!t_gates && torch::GradMode::is_enabled() && (gates.requires_grad() || b_hn.requires_grad()))
+    return ZeroStateGruFunction::apply(gates, b_hn, hidden);
   const torch::Tensor ru = torch::sigmoid(gates.narrow(-1, 0, 2 * hidden));
   const torch::Tensor r = ru.narrow(-1, 0, hidden), u = ru.narrow(-1, hidden, hidden);
   const torch::Tensor n = fastTanh(torch::addcmul(gates.narrow(-1, 2 * hidden, hidden), r, b_hn));
@@ -85,9 +132,9 @@ ResidualEncoderImpl::ResidualEncoderImpl(int in, int width, int n_layers, bool u
 }
 
 torch::Tensor ResidualEncoderImpl::forward(const torch::Tensor& x) {
-  torch::Tensor h = input(x);
+  torch::Tensor h = applyLinear(*input, x);
   for (std::size_t l = 0; l < layers->size(); ++l) {
-    torch::Tensor pre = layers[l]->as<torch::nn::Linear>()->forward(h);
+    torch::Tensor pre = applyLinear(*layers[l]->as<torch::nn::Linear>(), h);
     torch::Tensor act = gelu ? F::gelu(pre) : torch::relu(pre);
     h = norms[l]->as<torch::nn::LayerNorm>()->forward(h + act);  // Eq. 12 / 14
   }
@@ -105,7 +152,7 @@ MotionEncoderImpl::MotionEncoderImpl(int in, int width, int n_layers) {
 
 torch::Tensor MotionEncoderImpl::forward(torch::Tensor x) {
   for (std::size_t l = 0; l < linears->size(); ++l) {
-    torch::Tensor pre = linears[l]->as<torch::nn::Linear>()->forward(x);
+    torch::Tensor pre = applyLinear(*linears[l]->as<torch::nn::Linear>(), x);
     x = norms[l]->as<torch::nn::GroupNorm>()->forward(pre * torch::sigmoid(pre));  // Swish, Eq. 13
   }
   return x;
@@ -123,7 +170,7 @@ NoiseEncoderImpl::NoiseEncoderImpl(int in, int width, int n_layers) {
 torch::Tensor NoiseEncoderImpl::forward(torch::Tensor x) {
   for (std::size_t l = 0; l < linears->size(); ++l)
     x = norms[l]->as<torch::nn::BatchNorm1d>()->forward(
-        torch::relu(linears[l]->as<torch::nn::Linear>()->forward(x)));
+        torch::relu(applyLinear(*linears[l]->as<torch::nn::Linear>(), x)));
   return x;  // Eq. 15
 }
 
@@ -134,43 +181,49 @@ SelfAttentionImpl::SelfAttentionImpl(int d, int h) : dim(d), heads(h) {
 
 namespace {
 // softmax(Q K^T / sqrt(d_h)) V for every (sample, head) at once, with its backward written out. The
-// operands are laid out [L, d_h, rows] (rows = batch x heads): with 4 tokens and d_h = 8 each product
-// is a broadcast multiply and a sum over an outer dimension, vectorized over the rows, where bmm would
-// run a 4 x 8 matrix product per row (measured: the attention took a third of the encoder).
+// operands are the in-projection's output held transposed, [3, heads, d_h, L, B] (rows q/k/v, head,
+// channel; columns token, sample): with 4 tokens and d_h = 8 each product is a broadcast multiply and a
+// sum over an outer dimension, vectorized over the batch, where bmm would run a 4 x 8 matrix product
+// per (sample, head) (measured: the attention took a third of the encoder). The output [n, L * B] is
+// the out-projection's input, transposed: no permuted copies on either side, forward or backward.
 struct TokenAttention : torch::autograd::Function<TokenAttention> {
-  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& q,
-                               const torch::Tensor& k, const torch::Tensor& v, double scale) {
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& qkv_t,
+                               int64_t heads, int64_t L, double scale) {
+    const int64_t dh = qkv_t.size(0) / 3 / heads, B = qkv_t.size(1) / L;
+    const torch::Tensor x = qkv_t.view({3, heads, dh, L, B});
+    const torch::Tensor q = x[0], k = x[1], v = x[2];
     const torch::Tensor a =
-        torch::softmax((q.unsqueeze(1) * k.unsqueeze(0)).sum(2).mul_(scale), 1);  // [L, L, rows]
-    ctx->save_for_backward({q, k, v, a});
+        torch::softmax((q.unsqueeze(3) * k.unsqueeze(2)).sum(1).mul_(scale), 2);  // [heads, i, j, B]
+    ctx->save_for_backward({x, a});
     ctx->saved_data["scale"] = scale;
-    return (a.unsqueeze(2) * v.unsqueeze(0)).sum(1);  // [L, d_h, rows]
+    return (a.unsqueeze(1) * v.unsqueeze(2)).sum(3).view({heads * dh, L * B});  // [heads, d_h, i, B]
   }
   static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
                                                  torch::autograd::variable_list grads) {
     const auto saved = ctx->get_saved_variables();
-    const torch::Tensor &q = saved[0], &k = saved[1], &v = saved[2], &a = saved[3];
+    const torch::Tensor &x = saved[0], &a = saved[1];
+    const torch::Tensor q = x[0], k = x[1], v = x[2];
     const double scale = ctx->saved_data["scale"].toDouble();
-    const torch::Tensor& d_o = grads[0];
-    const torch::Tensor d_a = (d_o.unsqueeze(1) * v.unsqueeze(0)).sum(2);  // dL/dA [i, j, rows]
-    const torch::Tensor d_v = (a.unsqueeze(2) * d_o.unsqueeze(1)).sum(0);  // sum_i A_ij dO_i
+    const torch::Tensor d_o = grads[0].contiguous().view(q.sizes());
+    torch::Tensor d_x = torch::empty(x.sizes(), x.options());
+    torch::Tensor d_q = d_x[0], d_k = d_x[1], d_v = d_x[2];
+    const torch::Tensor d_a = (d_o.unsqueeze(3) * v.unsqueeze(2)).sum(1);  // dL/dA [heads, i, j, B]
+    at::sum_out(d_v, a.unsqueeze(1) * d_o.unsqueeze(3), {2});              // dV_j = sum_i A_ij dO_i
     // softmax backward over j, with the 1/sqrt(d_h) of the scores folded in
-    const torch::Tensor d_s = (a * (d_a - (d_a * a).sum(1, true))).mul_(scale);
-    const torch::Tensor d_q = (d_s.unsqueeze(2) * k.unsqueeze(0)).sum(1);  // sum_j dS_ij K_j
-    const torch::Tensor d_k = (d_s.unsqueeze(2) * q.unsqueeze(1)).sum(0);  // sum_i dS_ij Q_i
-    return {d_q, d_k, d_v, torch::Tensor()};
+    const torch::Tensor d_s = (a * (d_a - (d_a * a).sum(2, true))).mul_(scale);
+    at::sum_out(d_q, d_s.unsqueeze(1) * k.unsqueeze(2), {3});  // dQ_i = sum_j dS_ij K_j
+    at::sum_out(d_k, d_s.unsqueeze(1) * q.unsqueeze(3), {2});  // dK_j = sum_i dS_ij Q_i
+    return {d_x.view({-1, x.size(3) * x.size(4)}), torch::Tensor(), torch::Tensor(), torch::Tensor()};
   }
 };
 }  // namespace
 
 torch::Tensor SelfAttentionImpl::forward(const torch::Tensor& T) {
   const int64_t L = T.size(0), B = T.size(1), dh = dim / heads;
-  // Eq. 18: [L, B, 3n] -> [3, L, d_h, B x heads]
-  const torch::Tensor qkv =
-      in_proj(T).view({L, B, 3, heads, dh}).permute({2, 0, 4, 1, 3}).reshape({3, L, dh, B * heads});
-  const torch::Tensor o =
-      TokenAttention::apply(qkv[0], qkv[1], qkv[2], 1.0 / std::sqrt(static_cast<double>(dh)));  // Eq. 19
-  return out_proj(o.view({L, dh, B, heads}).permute({0, 2, 3, 1}).reshape({L, B, dim}));        // Eq. 20
+  const torch::Tensor qkv_t = learning::linearToColumns(T, in_proj->weight, in_proj->bias);  // Eq. 18
+  const torch::Tensor o_t =
+      TokenAttention::apply(qkv_t, heads, L, 1.0 / std::sqrt(static_cast<double>(dh)));         // Eq. 19
+  return learning::linearFromColumns(o_t, out_proj->weight, out_proj->bias).view({L, B, dim});  // Eq. 20
 }
 
 EncoderImpl::EncoderImpl(const NetworkConfig& config) : c(config) {
@@ -210,7 +263,7 @@ torch::Tensor EncoderImpl::tokens(const torch::Tensor& s) {
   const torch::Tensor h[4] = {space(parts[0]), motion(parts[1]), barrier(parts[2]), noise(parts[3])};
   std::vector<torch::Tensor> t;
   for (int i = 0; i < 4; ++i)
-    t.push_back(token_projections[static_cast<std::size_t>(i)]->as<torch::nn::Linear>()->forward(h[i]));
+    t.push_back(applyLinear(*token_projections[static_cast<std::size_t>(i)]->as<torch::nn::Linear>(), h[i]));
   return torch::stack(
       t, 0);  // T = [t_s; t_m; t_b; t_n], sequence first (LibTorch's attention has no batch_first)
 }
@@ -218,14 +271,15 @@ torch::Tensor EncoderImpl::tokens(const torch::Tensor& s) {
 torch::Tensor EncoderImpl::forward(const torch::Tensor& s) {
   if (c.flat_encoder) return flat->forward(s);
   const torch::Tensor T = tokens(s);
-  const torch::Tensor M = attention(T);       // Eq. 18-20
-  const torch::Tensor z1 = F::gelu(ffn1(M));  // Eq. 21
-  const torch::Tensor z2 = fastDropout(F::gelu(ffn2(z1)), c.dropout, is_training());
-  const torch::Tensor Z = ffn_norm(ffn3(z2)) + M;
+  const torch::Tensor M = attention(T);                     // Eq. 18-20
+  const torch::Tensor z1 = F::gelu(applyLinear(*ffn1, M));  // Eq. 21
+  const torch::Tensor z2 = fastDropout(F::gelu(applyLinear(*ffn2, z1)), c.dropout, is_training());
+  const torch::Tensor Z = ffn_norm(applyLinear(*ffn3, z2)) + M;
   const torch::Tensor zf = Z.permute({1, 0, 2}).reshape({s.size(0), 4 * c.token_dim});  // flatten per sample
-  const torch::Tensor h1 = proj_norm1(F::gelu(proj1(zf)));                              // Eq. 22
-  const torch::Tensor h2 = proj_norm2(fastDropout(F::gelu(proj2(h1)), c.dropout, is_training()));
-  return proj3(h2);  // Eq. 23
+  const torch::Tensor h1 = proj_norm1(F::gelu(applyLinear(*proj1, zf)));                // Eq. 22
+  const torch::Tensor h2 =
+      proj_norm2(fastDropout(F::gelu(applyLinear(*proj2, h1)), c.dropout, is_training()));
+  return applyLinear(*proj3, h2);  // Eq. 23
 }
 
 ActorImpl::ActorImpl(const NetworkConfig& c) : hidden(c.actor_hidden), tanh_output(c.tanh_actor) {
@@ -239,9 +293,10 @@ ActorImpl::ActorImpl(const NetworkConfig& c) : hidden(c.actor_hidden), tanh_outp
 torch::Tensor ActorImpl::forward(const torch::Tensor& z) {
   // Eq. 24 with a zero state: the GRU cell's own parameters, without its W_hh h = 0 product.
   const torch::Tensor gates =
-      torch::addmm(foldRecurrentBias(gru->bias_ih, gru->bias_hh, bias_mask), z, gru->weight_ih.t());
+      linear(z, gru->weight_ih, foldRecurrentBias(gru->bias_ih, gru->bias_hh, bias_mask));
   const torch::Tensor h = zeroStateGru(gates, gru->bias_hh.narrow(0, 2 * hidden, hidden), hidden);
-  const torch::Tensor c = out(torch::relu(fc2(torch::relu(fc1(h)))));
+  const torch::Tensor c =
+      applyLinear(*out, torch::relu(applyLinear(*fc2, torch::relu(applyLinear(*fc1, h)))));
   // Eq. 25; the linear variant is kept in [-1, 1] by inverting gradients (the learner) and clamping.
   return tanh_output ? torch::tanh(c) : c;
 }
@@ -273,12 +328,9 @@ ExpertsImpl::ExpertsImpl(const NetworkConfig& config) : c(config) {
 }
 
 torch::Tensor ExpertsImpl::inputGates(const torch::Tensor& z) const {
-  // W_ih [z; c] = W_ih,z z + W_ih,c c: the z part for every expert in one GEMM, [N, B, 3H].
+  // W_ih [z; c] = W_ih,z z + W_ih,c c: the z part for every expert, [N, B, 3H], read from w_ih in place.
   // The reset and update gates' recurrent biases are folded in (zeroStateGru).
-  const int64_t N = c.experts, H3 = 3 * c.expert_hidden, Z = c.z_dim;
-  const torch::Tensor w_z = w_ih.narrow(1, 0, Z).permute({1, 0, 2}).reshape({Z, N * H3});
-  return torch::mm(z, w_z).view({-1, N, H3}).permute({1, 0, 2}) +
-         foldRecurrentBias(b_ih, b_hh, bias_mask).unsqueeze(1);
+  return batchedMatmul(z, w_ih.narrow(1, 0, c.z_dim), foldRecurrentBias(b_ih, b_hh, bias_mask));
 }
 
 torch::Tensor ExpertsImpl::hiddenFromGates(const torch::Tensor& gi) const {
@@ -286,7 +338,7 @@ torch::Tensor ExpertsImpl::hiddenFromGates(const torch::Tensor& gi) const {
   // gi: [N, R, 3H] from inputGates -> [N, R, H].
   const int64_t H = c.expert_hidden;
   const torch::Tensor h = zeroStateGru(gi, b_hh.narrow(1, 2 * H, H).unsqueeze(1), H);
-  return torch::relu(torch::baddbmm(b1.unsqueeze(1), h, w1));
+  return torch::relu(batchedMatmul(h, w1, b1));
 }
 
 std::pair<torch::Tensor, torch::Tensor> ExpertsImpl::takenWithParameterGradient(const torch::Tensor& z,
@@ -301,17 +353,17 @@ std::pair<torch::Tensor, torch::Tensor> ExpertsImpl::takenWithParameterGradient(
   const int64_t H = c.expert_hidden, P = c.action_params;
   const torch::Tensor pick = torch::one_hot(d, P + 1).narrow(1, 0, P).to(action.dtype());  // e_{d_j}
   const torch::Tensor w_c = w_ih.narrow(1, c.z_dim, P);                                    // [N, |c|, 3H]
-  const torch::Tensor gi = inputGates(z) + torch::matmul((action * pick).unsqueeze(0), w_c);
-  const torch::Tensor t_gi = torch::matmul(pick.unsqueeze(0), w_c);
+  const torch::Tensor gi = inputGates(z) + batchedMatmul(action * pick, w_c);
+  const torch::Tensor t_gi = batchedMatmul(pick, w_c);
   torch::Tensor t_h;
   const torch::Tensor h = zeroStateGru(gi, b_hh.narrow(1, 2 * H, H).unsqueeze(1), H, &t_gi, &t_h);
-  const torch::Tensor pre1 = torch::baddbmm(b1.unsqueeze(1), h, w1);
-  const torch::Tensor t_a1 = torch::bmm(t_h, w1) * (pre1 > 0);
-  const torch::Tensor q_i = torch::baddbmm(b2.unsqueeze(1), torch::relu(pre1), w2) + perceptionValues(z);
+  const torch::Tensor pre1 = batchedMatmul(h, w1, b1);
+  const torch::Tensor t_a1 = batchedMatmul(t_h, w1) * (pre1 > 0);
+  const torch::Tensor q_i = batchedMatmul(torch::relu(pre1), w2, b2) + perceptionValues(z);
   const torch::Tensor alpha = weights(z).t().unsqueeze(2);  // [N, B, 1]
   const torch::Tensor column = d.unsqueeze(1);
   const torch::Tensor q = (alpha * q_i).sum(0).gather(1, column).squeeze(1);
-  const torch::Tensor t_q = (alpha * torch::bmm(t_a1, w2)).sum(0).gather(1, column);
+  const torch::Tensor t_q = (alpha * batchedMatmul(t_a1, w2)).sum(0).gather(1, column);
   return {q, pick * t_q};
 }
 
@@ -320,14 +372,14 @@ torch::Tensor ExpertsImpl::perceptionValues(const torch::Tensor& z) const {
   // the expert bias: [N, B, D].
   const torch::Tensor f =
       fastTanh(torch::addcmul(p_shift.unsqueeze(1), z.unsqueeze(0), p_scale.unsqueeze(1)));
-  return torch::baddbmm(bias.unsqueeze(1), f, p_w);
+  return batchedMatmul(f, p_w, bias);
 }
 
 torch::Tensor ExpertsImpl::expertValues(const torch::Tensor& z, const torch::Tensor& action) {
   const torch::Tensor w_c = w_ih.narrow(1, c.z_dim, c.action_params);  // [N, |c|, 3H]
-  const torch::Tensor gi = inputGates(z) + torch::matmul(action.unsqueeze(0), w_c);
-  const torch::Tensor mlp = torch::baddbmm(b2.unsqueeze(1), hiddenFromGates(gi), w2);  // [N, B, D]
-  return mlp + perceptionValues(z);                                                    // Eq. 28
+  const torch::Tensor gi = inputGates(z) + batchedMatmul(action, w_c);
+  const torch::Tensor mlp = batchedMatmul(hiddenFromGates(gi), w2, b2);  // [N, B, D]
+  return mlp + perceptionValues(z);                                      // Eq. 28
 }
 
 torch::Tensor ExpertsImpl::maskedExpertValues(const torch::Tensor& z, const torch::Tensor& action) {
@@ -344,7 +396,7 @@ torch::Tensor ExpertsImpl::maskedExpertValues(const torch::Tensor& z, const torc
           .reshape({N, D * B, 3 * H});
   const torch::Tensor hidden = hiddenFromGates(gi).view({N * D, B, H});
   const torch::Tensor w2_d = w2.permute({0, 2, 1}).reshape({N * D, H, 1});  // column d for pass d
-  const torch::Tensor mlp = torch::bmm(hidden, w2_d).view({N, D, B}).permute({0, 2, 1}) + b2.unsqueeze(1);
+  const torch::Tensor mlp = batchedMatmul(hidden, w2_d).view({N, D, B}).permute({0, 2, 1}) + b2.unsqueeze(1);
   return mlp + perceptionValues(z);  // [N, B, D]
 }
 

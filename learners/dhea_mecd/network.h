@@ -14,6 +14,9 @@
 // sub-vector to the encoder width; GRUs start from a zero state at every step (the recurrent state is
 // not kept in replay: with h_{t-1} = 0 the GRU is a gated transform of its input, and every
 // transition is independent); P_i gives one value per discrete action (W_i^P tanh(a_i * z + b_i)).
+//
+// Speed (docs/dhea-mecd.md): every matrix product runs in oneDNN (learners/common/dnnl_gemm.h); the
+// attention and the zero-state GRU are single autograd nodes with their backward written out.
 
 #include <torch/torch.h>
 

@@ -175,6 +175,20 @@ TEST(Experts, ZeroStateGruComputesWhatTorchsGruCellComputes) {
     const torch::Tensor ours = zeroStateGru(gates, reference->bias_hh.narrow(0, 2 * H, H), H);
     EXPECT_TRUE(torch::allclose(ours, reference(x, torch::zeros({rows, H})), 1e-5, 1e-6)) << rows;
   }
+  // Its backward is written out (one autograd node): the gradients of the input, the input weights and
+  // both biases must be autograd's through LibTorch's GRU cell.
+  const torch::Tensor x = (3.0 * torch::randn({50, 68})).requires_grad_(true);
+  const torch::Tensor gates =
+      torch::addmm(foldRecurrentBias(reference->bias_ih, reference->bias_hh, recurrentBiasMask(H)), x,
+                   reference->weight_ih.t());
+  const torch::Tensor ours = zeroStateGru(gates, reference->bias_hh.narrow(0, 2 * H, H), H);
+  const torch::Tensor upstream = torch::randn(ours.sizes());
+  const std::vector<torch::Tensor> wrt = {x, reference->weight_ih, reference->bias_ih, reference->bias_hh};
+  const auto grads = torch::autograd::grad({(ours * upstream).sum()}, wrt);
+  const auto grads_ref = torch::autograd::grad({(reference(x, torch::zeros({50, H})) * upstream).sum()}, wrt);
+  for (std::size_t i = 0; i < wrt.size(); ++i)
+    EXPECT_TRUE(torch::allclose(grads[i], grads_ref[i], 1e-4, 1e-5))
+        << "input " << i << ": " << (grads[i] - grads_ref[i]).abs().max();
   const torch::Tensor wide = 10.0 * torch::randn({100000});
   EXPECT_LT((fastTanh(wide) - torch::tanh(wide)).abs().max().item<double>(), 1e-6);
 }

@@ -112,3 +112,25 @@ TEST(DheaMecdUpdate, NonFiniteLossStopsTheUpdateAndNoCheckpointIsWrittenOfIt) {
   std::filesystem::remove_all(good);
   std::filesystem::remove_all(bad);
 }
+
+// threads = 2 runs the target pass on LibTorch's inter-op pool beside the online pass; it must compute
+// exactly what one thread computes (oneDNN's GEMMs run on each thread's own OpenMP thread count).
+TEST(DheaMecdUpdate, TwoThreadsUpdateBitForBitAsOne) {
+  std::vector<std::unique_ptr<dhea::DheaMecdLearner>> learners;
+  for (const char* threads : {"1", "2"}) {
+    learners.push_back(quietLearner({{"buffer_size", "1000", {}}, {"threads", threads, {}}}));
+    Rng rng(11);
+    feedOneStepEpisodes(*learners.back(), rng, 200, 0.0, 1.0,
+                        [](const std::vector<double>& o, const HybridAction& a) { return o[0] * a.c[0]; });
+  }
+  Rng rng(12);
+  std::vector<double> obs(9);
+  for (int i = 0; i < 20; ++i) {
+    for (auto& v : obs) v = rng.uniform(0.0, 1.0);
+    const HybridAction one = learners[0]->greedy(obs), two = learners[1]->greedy(obs);
+    EXPECT_EQ(one.d, two.d);
+    for (int k = 0; k < kActionParams; ++k)
+      EXPECT_EQ(one.c[k], two.c[k]) << "observation " << i << ", c" << k;
+  }
+  EXPECT_EQ(learners[0]->episodeStats().at("q_loss"), learners[1]->episodeStats().at("q_loss"));
+}
