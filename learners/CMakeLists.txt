@@ -11,17 +11,20 @@ target_link_libraries(auvlab_learning_common PUBLIC auvlab::core)
 set_target_properties(auvlab_learning_common PROPERTIES POSITION_INDEPENDENT_CODE ON)
 auvlab_warnings(auvlab_learning_common)
 
-# Dense layers and batched products on oneDNN's sgemm, for every torch learner (common/dnnl_gemm.h).
-add_library(auvlab_torch_gemm STATIC common/dnnl_gemm.cpp)
-target_include_directories(auvlab_torch_gemm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
-target_link_libraries(auvlab_torch_gemm PUBLIC ${TORCH_LIBRARIES} PRIVATE DNNL::dnnl)
-set_target_properties(auvlab_torch_gemm PROPERTIES POSITION_INDEPENDENT_CODE ON)
-auvlab_warnings(auvlab_torch_gemm)
+# Dense layers and batched products on oneDNN's sgemm (common/dnnl_gemm.h) and the one-pass Adam on
+# flat parameters (common/flat_adam.h), for every torch learner.
+add_library(auvlab_torch_kernels STATIC common/dnnl_gemm.cpp common/flat_adam.cpp)
+target_include_directories(auvlab_torch_kernels PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_link_libraries(auvlab_torch_kernels PUBLIC ${TORCH_LIBRARIES} PRIVATE DNNL::dnnl)
+set_target_properties(auvlab_torch_kernels PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# sqrt without errno, so the Adam loop vectorizes (LibTorch itself is built with it).
+set_source_files_properties(common/flat_adam.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+auvlab_warnings(auvlab_torch_kernels)
 
 # The DHEA-MECD networks as a static library, so the tests can use them directly.
 add_library(auvlab_dhea_network STATIC dhea_mecd/network.cpp)
 target_include_directories(auvlab_dhea_network PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/dhea_mecd)
-target_link_libraries(auvlab_dhea_network PUBLIC auvlab_torch_gemm ${TORCH_LIBRARIES})
+target_link_libraries(auvlab_dhea_network PUBLIC auvlab_torch_kernels ${TORCH_LIBRARIES})
 set_target_properties(auvlab_dhea_network PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The learner as a static library (the plugin and the benchmarks link it), and the plugin.

@@ -7,7 +7,7 @@
 // stay defined (zero them with zeroGrad(), never reset them).
 //
 // Two FlatParameters built from identically structured modules (online and target networks) share
-// one layout, so a soft target update is one lerp.
+// one layout, so a soft target update is one pass over one buffer (FlatAdam::step does it).
 //
 // Thread safety: one thread at a time.
 
@@ -50,11 +50,6 @@ class FlatParameters {
     }
   }
 
-  /// this <- (1 - tau) this + tau other (same layout).
-  void lerpTowards(const FlatParameters& other, double tau) {
-    torch::NoGradGuard guard;
-    flat_.detach().lerp_(other.flat_.detach(), tau);
-  }
   void copyFrom(const FlatParameters& other) {
     torch::NoGradGuard guard;
     flat_.detach().copy_(other.flat_.detach());

@@ -114,10 +114,8 @@ DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet
   target_encoder_->eval();
   target_actor_->eval();
   target_experts_->eval();
-  critic_opt_ = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{critic_params_.tensor()},
-                                                     torch::optim::AdamOptions(p.real("lr_experts")));
-  actor_opt_ = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{actor_params_.tensor()},
-                                                    torch::optim::AdamOptions(p.real("lr_actor")));
+  critic_opt_ = std::make_unique<learning::FlatAdam>(critic_params_, p.real("lr_experts"));
+  actor_opt_ = std::make_unique<learning::FlatAdam>(actor_params_, p.real("lr_actor"));
   replay_ = std::make_unique<learning::PrioritizedReplay>(
       static_cast<std::size_t>(p.integer("buffer_size")), layout.dim(), kActionParams, p.real("per_alpha"),
       Rng::derive(static_cast<std::uint64_t>(p.integer("seed")), "replay"));
@@ -130,13 +128,6 @@ DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet
 void DheaMecdLearner::hardUpdateTargets() {
   target_critic_params_.copyFrom(critic_params_);
   target_actor_params_.copyFrom(actor_params_);
-  copyFloatingBuffers(*target_encoder_, *encoder_);
-  copyFloatingBuffers(*target_experts_, *experts_);
-}
-
-void DheaMecdLearner::softUpdateTargets(double tau) {
-  target_critic_params_.lerpTowards(critic_params_, tau);
-  target_actor_params_.lerpTowards(actor_params_, tau);
   copyFloatingBuffers(*target_encoder_, *encoder_);
   copyFloatingBuffers(*target_experts_, *experts_);
 }
@@ -283,9 +274,11 @@ int DheaMecdLearner::update() {
   }
   critic_params_.zeroGrad();
   loss.backward();
-  const double clip = params_.real("grad_clip");
-  if (clip > 0) torch::nn::utils::clip_grad_norm_(critic_params_.tensor(), clip);
-  critic_opt_->step();
+  // Clipping, Adam and the soft target update (tau) in one pass over the parameters (FlatAdam).
+  const double clip = params_.real("grad_clip"), tau = params_.real("tau");
+  const bool soft = params_.text("target_update") != "hard";
+  critic_opt_->step(clip > 0 ? learning::FlatAdam::clipScale(critic_params_.grad(), clip) : 1.0,
+                    soft ? &target_critic_params_ : nullptr, tau);
 
   // Continuous action network: deterministic policy gradient through the fixed critic (Eq. 35):
   // dJ/dtheta = dQ/dc * dc/dtheta, with dQ/dc taken at c = mu(z) and pushed back through the actor.
@@ -305,17 +298,20 @@ int DheaMecdLearner::update() {
   // The gradient of the actor loss (-objective) at c; bounded by inverting gradients unless tanh is.
   c_mu.backward(net_.tanh_actor ? -dq_dc : learning::invertedGradient(dq_dc, c_mu));
   const torch::Tensor actor_loss = -objective;
-  if (clip > 0) torch::nn::utils::clip_grad_norm_(actor_params_.tensor(), clip);
-  actor_opt_->step();
+  actor_opt_->step(clip > 0 ? learning::FlatAdam::clipScale(actor_params_.grad(), clip) : 1.0,
+                   soft ? &target_actor_params_ : nullptr, tau);
 
   const double ql = q_loss.item<double>(), al = actor_loss.item<double>();
   if (!std::isfinite(ql) || !std::isfinite(al))
     throw std::runtime_error("dhea_mecd: non-finite loss at update " + std::to_string(updates_) +
                              " (q_loss " + std::to_string(ql) + ", actor_loss " + std::to_string(al) + ")");
   ++updates_;
-  const std::string& mode = params_.text("target_update");
-  if (mode != "hard") softUpdateTargets(params_.real("tau"));
-  if (mode != "soft" && updates_ % params_.integer("target_update_interval") == 0) hardUpdateTargets();
+  if (soft) {  // the parameters followed in the optimizer steps; the BatchNorm statistics follow here
+    copyFloatingBuffers(*target_encoder_, *encoder_);
+    copyFloatingBuffers(*target_experts_, *experts_);
+  }
+  if (params_.text("target_update") != "soft" && updates_ % params_.integer("target_update_interval") == 0)
+    hardUpdateTargets();
 
   // New priorities from the TD errors (Eq. 31).
   const torch::Tensor abs_td = td.detach().abs().contiguous();
@@ -355,8 +351,8 @@ void DheaMecdLearner::save(const std::string& dir) const {
   learning::ensureFinite("dhea_mecd", namedModules());
   fs::create_directories(dir);
   learning::saveNetworks(dir + "/networks.pt", namedModules());
-  torch::save(*critic_opt_, dir + "/critic_optimizer.pt");
-  torch::save(*actor_opt_, dir + "/actor_optimizer.pt");
+  critic_opt_->save(dir + "/critic_adam.pt");
+  actor_opt_->save(dir + "/actor_adam.pt");
   replay_->save(dir + "/replay.bin");
   learning::saveTorchGenerator(dir + "/torch_rng.pt");
   nlohmann::json state = {{"env_steps", env_steps_},
@@ -371,8 +367,12 @@ void DheaMecdLearner::load(const std::string& dir) {
   // Module::load() replaced the parameters' storage: point them at the flat buffers again.
   for (auto* flat : {&critic_params_, &actor_params_, &target_critic_params_, &target_actor_params_})
     flat->rebind();
-  torch::load(*critic_opt_, dir + "/critic_optimizer.pt");
-  torch::load(*actor_opt_, dir + "/actor_optimizer.pt");
+  if (!fs::exists(dir + "/critic_adam.pt"))
+    throw std::runtime_error(dir +
+                             ": no critic_adam.pt (a checkpoint of an auvlab before the fused Adam "
+                             "optimizer; retrain)");
+  critic_opt_->load(dir + "/critic_adam.pt");
+  actor_opt_->load(dir + "/actor_adam.pt");
   replay_->load(dir + "/replay.bin");
   learning::loadTorchGenerator(dir + "/torch_rng.pt");
   std::ifstream in(dir + "/learner.json");

@@ -24,6 +24,7 @@
 
 #include "auvlab/learning/learner.h"
 #include "auvlab/plugin/params.h"
+#include "flat_adam.h"
 #include "flat_parameters.h"
 #include "n_step.h"
 #include "network.h"
@@ -57,7 +58,6 @@ class DheaMecdLearner final : public Learner {
   /// The networks and target networks under their checkpoint names (one list for save and load).
   std::vector<std::pair<std::string, torch::nn::Module*>> namedModules() const;
   void hardUpdateTargets();
-  void softUpdateTargets(double tau);
   /// Q_final(z, d, c) for every maneuver d: [batch, |D|] (masked per maneuver when `param_masking`).
   torch::Tensor allManeuvers(ExpertsImpl& experts, const torch::Tensor& z, const torch::Tensor& c,
                              torch::Tensor* alpha = nullptr) const;
@@ -77,7 +77,7 @@ class DheaMecdLearner final : public Learner {
   Experts experts_{nullptr}, target_experts_{nullptr};
   // Encoder + experts (the critic) and actor parameters, online and target, each in one flat tensor.
   learning::FlatParameters critic_params_, actor_params_, target_critic_params_, target_actor_params_;
-  std::unique_ptr<torch::optim::Adam> critic_opt_, actor_opt_;
+  std::unique_ptr<learning::FlatAdam> critic_opt_, actor_opt_;
   std::unique_ptr<learning::PrioritizedReplay> replay_;
   std::unique_ptr<learning::NStepAccumulator> n_step_;
   Rng rng_;

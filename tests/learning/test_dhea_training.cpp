@@ -41,10 +41,16 @@ TEST(DheaMecdTraining, ResumeEqualsAnUninterruptedRunBitForBit) {
   for (const char* column :
        {"epsilon", "q_loss", "actor_loss", "mean_q", "gate_entropy", "expert_0", "expert_4"})
     EXPECT_NE(a.find(column), std::string::npos) << column;
+  // The run record names the kernels that decided the rounding (docs/dependencies.md).
+  const std::string config = readFile(whole + "/config.yaml");
+  EXPECT_NE(config.find("openblas_kernels"), std::string::npos);
+  EXPECT_NE(config.find("dnnl_kernels"), std::string::npos);
+  EXPECT_EQ(config.find("not loaded"), std::string::npos)
+      << "the learner's libraries are loaded when recorded";
   // The checkpoint folder: the latest pointer, a manifest, every piece of learner state.
   EXPECT_EQ(readFile(whole + "/checkpoints/latest"), "ckpt-000004");
   for (const char* f :
-       {"manifest.json", "learner/networks.pt", "learner/critic_optimizer.pt", "learner/actor_optimizer.pt",
+       {"manifest.json", "learner/networks.pt", "learner/critic_adam.pt", "learner/actor_adam.pt",
         "learner/replay.bin", "learner/torch_rng.pt", "learner/learner.json"})
     EXPECT_TRUE(std::filesystem::exists(whole + "/checkpoints/ckpt-000004/" + f)) << f;
   // Resuming with another seed is refused and leaves the results alone.

@@ -3,16 +3,21 @@
 #include <dlfcn.h>
 
 #include <cstdlib>
+#include <utility>
 
 namespace auvlab {
 
-void* loadedOpenBlasSymbol(const char* name) {
-  // RTLD_NOLOAD: only a handle to an OpenBLAS already in the process (a learner plugin's torch).
-  void* blas = dlopen("libopenblas.so.0", RTLD_LAZY | RTLD_NOLOAD);
-  if (!blas) return nullptr;
-  void* symbol = dlsym(blas, name);
-  dlclose(blas);  // drops only our reference; torch's keeps the library (and the symbol) in place
+void* loadedLibrarySymbol(const char* library, const char* name) {
+  // RTLD_NOLOAD: only a handle to a library already in the process (a learner plugin's torch).
+  void* handle = dlopen(library, RTLD_LAZY | RTLD_NOLOAD);
+  if (!handle) return nullptr;
+  void* symbol = dlsym(handle, name);
+  dlclose(handle);  // drops only our reference; torch's keeps the library (and the symbol) in place
   return symbol;
+}
+
+void* loadedOpenBlasSymbol(const char* name) {
+  return loadedLibrarySymbol("libopenblas.so.0", name);
 }
 
 std::string blasKernels() {
@@ -22,6 +27,29 @@ std::string blasKernels() {
   if (const char* forced = std::getenv("OPENBLAS_CORETYPE"))
     core += std::string(" (OPENBLAS_CORETYPE=") + forced + ")";
   return core;
+}
+
+std::string dnnlKernels() {
+  std::string isa = "not loaded";
+  using EffectiveIsa = int (*)();  // dnnl_cpu_isa_t, values from oneDNN 2.6's dnnl_types.h
+  if (auto get =
+          reinterpret_cast<EffectiveIsa>(loadedLibrarySymbol("libdnnl.so.2", "dnnl_get_effective_cpu_isa"))) {
+    const int value = get();
+    const std::pair<int, const char*> names[] = {{0x1, "sse41"},
+                                                 {0x3, "avx"},
+                                                 {0x7, "avx2"},
+                                                 {0x407, "avx2_vnni"},
+                                                 {0x27, "avx512_core"},
+                                                 {0x67, "avx512_core_vnni"},
+                                                 {0xe7, "avx512_core_bf16"},
+                                                 {0x3e7, "avx512_core_amx"}};
+    isa = "isa " + std::to_string(value);
+    for (const auto& [v, name] : names)
+      if (v == value) isa = name;
+  }
+  if (const char* forced = std::getenv("ONEDNN_MAX_CPU_ISA"))
+    isa += std::string(" (ONEDNN_MAX_CPU_ISA=") + forced + ")";
+  return isa;
 }
 
 }  // namespace auvlab

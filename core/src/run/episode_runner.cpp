@@ -246,6 +246,7 @@ RunSummary runJob(const RunOptions& o, const PluginRegistry& registry) {
   config["run"]["episodes"] = o.episodes;
   config["run"]["git_revision"] = gitRevision();
   config["run"]["openblas_kernels"] = blasKernels();
+  config["run"]["dnnl_kernels"] = dnnlKernels();
   config["run"]["auvlab_version"] = AUVLAB_VERSION;
 
   const fs::path dir(o.out_dir);

@@ -60,6 +60,7 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
   config["train"]["episodes"] = o.episodes;
   config["train"]["git_revision"] = gitRevision();
   config["train"]["openblas_kernels"] = blasKernels();
+  config["train"]["dnnl_kernels"] = dnnlKernels();
 
   int done = 0;
   std::vector<EpisodeRecord> records;

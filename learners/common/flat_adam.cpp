@@ -1,0 +1,75 @@
+#include "flat_adam.h"
+
+#include <cmath>
+
+namespace auvlab::learning {
+
+FlatAdam::FlatAdam(FlatParameters& params, double lr, double beta1, double beta2, double eps)
+    : params_(params),
+      lr_(lr),
+      beta1_(beta1),
+      beta2_(beta2),
+      eps_(eps),
+      exp_avg_(torch::zeros_like(params.tensor().detach())),
+      exp_avg_sq_(torch::zeros_like(params.tensor().detach())) {}
+
+double FlatAdam::clipScale(const torch::Tensor& grad, double max_norm) {
+  const double norm = grad.norm().item<double>();
+  const double coef = max_norm / (norm + 1e-6);
+  return coef < 1.0 ? coef : 1.0;
+}
+
+void FlatAdam::step(double grad_scale, FlatParameters* target, double tau) {
+  torch::NoGradGuard guard;
+  ++step_;
+  const double bias1 = 1.0 - std::pow(beta1_, static_cast<double>(step_));
+  const double bias2 = 1.0 - std::pow(beta2_, static_cast<double>(step_));
+  const auto b1 = static_cast<float>(beta1_), b2 = static_cast<float>(beta2_);
+  const auto one_b1 = static_cast<float>(1.0 - beta1_), one_b2 = static_cast<float>(1.0 - beta2_);
+  const auto inv_sqrt_bias2 = static_cast<float>(1.0 / std::sqrt(bias2));
+  const auto step_size = static_cast<float>(lr_ / bias1), eps = static_cast<float>(eps_);
+  const auto scale = static_cast<float>(grad_scale), t = static_cast<float>(tau);
+  torch::Tensor p_t = params_.tensor().detach();
+  float* __restrict p = p_t.data_ptr<float>();
+  const float* __restrict g = params_.grad().data_ptr<float>();
+  float* __restrict m = exp_avg_.data_ptr<float>();
+  float* __restrict v = exp_avg_sq_.data_ptr<float>();
+  float* __restrict q = target ? target->tensor().detach().data_ptr<float>() : nullptr;
+  const int64_t n = p_t.numel();
+  for (int64_t i = 0; i < n; ++i) {
+    const float gi = g[i] * scale;
+    m[i] = b1 * m[i] + one_b1 * gi;
+    v[i] = b2 * v[i] + one_b2 * gi * gi;
+    p[i] -= step_size * m[i] / (std::sqrt(v[i]) * inv_sqrt_bias2 + eps);
+  }
+  if (q)
+    for (int64_t i = 0; i < n; ++i) q[i] += t * (p[i] - q[i]);
+  // The values changed behind LibTorch's back: bump the version counters, so a graph that saved these
+  // tensors refuses to backpropagate through the old values instead of using the new ones silently.
+  torch::autograd::impl::bump_version(params_.tensor());
+  if (target) torch::autograd::impl::bump_version(target->tensor());
+}
+
+void FlatAdam::save(const std::string& path) const {
+  torch::serialize::OutputArchive archive;
+  archive.write("exp_avg", exp_avg_);
+  archive.write("exp_avg_sq", exp_avg_sq_);
+  archive.write("step", torch::tensor(static_cast<int64_t>(step_)));
+  archive.save_to(path);
+}
+
+void FlatAdam::load(const std::string& path) {
+  torch::serialize::InputArchive archive;
+  archive.load_from(path);
+  torch::Tensor m, v, s;
+  archive.read("exp_avg", m);
+  archive.read("exp_avg_sq", v);
+  archive.read("step", s);
+  TORCH_CHECK(m.sizes() == exp_avg_.sizes() && v.sizes() == exp_avg_sq_.sizes(), path,
+              ": optimizer state of ", m.numel(), " parameters, the network has ", exp_avg_.numel());
+  exp_avg_.copy_(m);
+  exp_avg_sq_.copy_(v);
+  step_ = static_cast<long>(s.item<int64_t>());
+}
+
+}  // namespace auvlab::learning
