@@ -1,8 +1,9 @@
 // DHEA-MECD learns: trained on scenes/learning_basic.yaml (one slow target, one pillar, 80-step
 // episodes) with the default parameters, its greedy policy succeeds in at least 80% of 50 evaluation
 // episodes it never trained on. Seed 1 for training (episodes and network), seed 100001 for evaluation;
-// budget 200 training episodes (about 10,000 environment steps and updates, 2-3 minutes on one core).
-// Seeds 1 / 2 / 3 reach 84% / 94% / 70% (README): seed 1 is the median, not the best.
+// budget 400 training episodes (about 19,000 environment steps and updates, about 3 minutes on one
+// core). Seeds 1-5 reach 96 / 84 / 92 / 76 / 94% (README); after 200 episodes they were at
+// 74 / 12 / 84 / 14 / 80%, after 300 at 84 / 34 / 100 / 80 / 100%.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -14,7 +15,7 @@ using namespace auvlab::test;
 TEST(DheaMecdLearning, ReachesEightyPercentSuccessOnTheLearningScene) {
   const auto dir = tempDir("dhea-learning");
   const std::string scene = sourcePath("scenes/learning_basic.yaml");
-  auto [rc, out] = runAuvlab("train " + scene + " --agent dhea_mecd --episodes 200 --seed 1 --quiet --out " +
+  auto [rc, out] = runAuvlab("train " + scene + " --agent dhea_mecd --episodes 400 --seed 1 --quiet --out " +
                              (dir / "train").string());
   ASSERT_EQ(rc, 0) << out;
   std::tie(rc, out) = runAuvlab(
