@@ -15,6 +15,7 @@
 #include "auvlab/run/trainer.h"
 #include "auvlab/scene/scene_loader.h"
 #include "dhea_mecd_learner.h"
+#include "dnnl_gemm.h"
 
 using namespace auvlab;
 
@@ -107,6 +108,29 @@ void BM_MaskedExperts(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(experts->maskedQ(z, c));
 }
 BENCHMARK(BM_MaskedExperts)->ComputeStatistics("min", minimum)->Unit(benchmark::kMillisecond);
+
+// One matrix product Y = X W^T of the update's shapes (rows x in x out), in LibTorch (at::linear: the BLAS
+// it links, OpenBLAS here, kernels per OPENBLAS_CORETYPE) and in oneDNN (learning::linear, the networks'
+// path). Arg 0 = shape, Arg 1 = 0 LibTorch / 1 oneDNN; the counter is GFLOP/s.
+void BM_Gemm(benchmark::State& state) {
+  static const int64_t shapes[][3] = {{64, 64, 960}, {256, 48, 144}, {256, 96, 96},
+                                      {64, 64, 64},  {64, 192, 128}, {1600, 64, 64}};
+  const auto& shape = shapes[state.range(0)];
+  torch::set_num_threads(1);
+  const torch::Tensor x = torch::randn({shape[0], shape[1]}), w = torch::randn({shape[2], shape[1]});
+  c10::InferenceMode guard;
+  const bool dnnl = state.range(1) == 1;
+  for (auto _ : state) benchmark::DoNotOptimize(dnnl ? learning::linear(x, w) : at::linear(x, w));
+  state.SetLabel(std::to_string(shape[0]) + "x" + std::to_string(shape[1]) + "x" + std::to_string(shape[2]) +
+                 (dnnl ? " oneDNN" : " LibTorch"));
+  state.counters["GFLOP/s"] = benchmark::Counter(
+      2e-9 * static_cast<double>(shape[0] * shape[1] * shape[2]) * static_cast<double>(state.iterations()),
+      benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_Gemm)
+    ->ComputeStatistics("min", minimum)
+    ->ArgsProduct({{0, 1, 2, 3, 4, 5}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond);
 
 // The encoder alone at batch 64 (preset 18): Arg 0 = forward in inference mode (the target pass's
 // part), 1 = forward and backward in training mode (the online pass's part).
