@@ -14,7 +14,7 @@
 // did not learn here): Q sees only the chosen maneuver's parameter (`param_masking`, MP-DQN), the actor
 // output is bounded by inverting gradients instead of tanh (`actor_output`), and the TD target is
 // n-step (`n_step` 3). Parameters live in flat buffers (learners/common/flat_parameters.h) so that
-// Adam, clipping and target updates are a few large ops.
+// Adam, clipping and the soft target update are one pass over them (learners/common/flat_adam.h).
 //
 // Thread safety: one instance per thread. With `threads: 2` an update runs its target pass on torch's
 // inter-op pool while the calling thread runs the online pass; torch's intra-op thread count is set
