@@ -276,7 +276,8 @@ int DheaMecdLearner::update() {
   loss.backward();
   // Clipping, Adam and the soft target update (tau) in one pass over the parameters (FlatAdam).
   const double clip = params_.real("grad_clip"), tau = params_.real("tau");
-  const bool soft = params_.text("target_update") != "hard";
+  const std::string& target_mode = params_.text("target_update");
+  const bool soft = target_mode != "hard";
   critic_opt_->step(clip > 0 ? learning::FlatAdam::clipScale(critic_params_.grad(), clip) : 1.0,
                     soft ? &target_critic_params_ : nullptr, tau);
 
@@ -310,8 +311,7 @@ int DheaMecdLearner::update() {
     copyFloatingBuffers(*target_encoder_, *encoder_);
     copyFloatingBuffers(*target_experts_, *experts_);
   }
-  if (params_.text("target_update") != "soft" && updates_ % params_.integer("target_update_interval") == 0)
-    hardUpdateTargets();
+  if (target_mode != "soft" && updates_ % params_.integer("target_update_interval") == 0) hardUpdateTargets();
 
   // New priorities from the TD errors (Eq. 31).
   const torch::Tensor abs_td = td.detach().abs().contiguous();
@@ -363,14 +363,15 @@ void DheaMecdLearner::save(const std::string& dir) const {
 }
 
 void DheaMecdLearner::load(const std::string& dir) {
-  learning::loadNetworks(dir + "/networks.pt", namedModules());
-  // Module::load() replaced the parameters' storage: point them at the flat buffers again.
-  for (auto* flat : {&critic_params_, &actor_params_, &target_critic_params_, &target_actor_params_})
-    flat->rebind();
+  // Checked before anything is read, so a refused checkpoint leaves the learner as it was.
   if (!fs::exists(dir + "/critic_adam.pt"))
     throw std::runtime_error(dir +
                              ": no critic_adam.pt (a checkpoint of an auvlab before the fused Adam "
                              "optimizer; retrain)");
+  learning::loadNetworks(dir + "/networks.pt", namedModules());
+  // Module::load() replaced the parameters' storage: point them at the flat buffers again.
+  for (auto* flat : {&critic_params_, &actor_params_, &target_critic_params_, &target_actor_params_})
+    flat->rebind();
   critic_opt_->load(dir + "/critic_adam.pt");
   actor_opt_->load(dir + "/actor_adam.pt");
   replay_->load(dir + "/replay.bin");

@@ -63,18 +63,29 @@ torch::Tensor foldRecurrentBias(const torch::Tensor& b_ih, const torch::Tensor& 
 }
 
 namespace {
+/// A zero-state GRU cell's activations (PyTorch's r, u, n order): ru = sigma(g_r, g_u) [..., 2H] and
+/// n = tanh(g_n + r b_hn) [..., H]; the new state is n - u n. One piece for the autograd node, the
+/// inference path and the forward-mode derivative.
+struct ZeroStateActivations {
+  torch::Tensor ru, n;
+  ZeroStateActivations(const torch::Tensor& gates, const torch::Tensor& b_hn, int64_t hidden)
+      : ru(torch::sigmoid(gates.narrow(-1, 0, 2 * hidden))),
+        n(fastTanh(torch::addcmul(gates.narrow(-1, 2 * hidden, hidden), ru.narrow(-1, 0, hidden), b_hn))) {}
+  torch::Tensor state(int64_t hidden) const {
+    return torch::addcmul(n, ru.narrow(-1, hidden, hidden), n, -1.0);
+  }
+};
+
 // The zero-state GRU cell as one autograd node with its backward written out: recorded op by op it was
 // about twenty nodes (three narrows whose backward each zero-fills a [..., 3H] tensor, the gates'
 // sigmoids, the candidate's tanh as a sigmoid, two addcmuls), for the experts' and the actor's GRUs.
 struct ZeroStateGruFunction : torch::autograd::Function<ZeroStateGruFunction> {
   static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& gates,
                                const torch::Tensor& b_hn, int64_t hidden) {
-    const torch::Tensor ru = torch::sigmoid(gates.narrow(-1, 0, 2 * hidden));
-    const torch::Tensor r = ru.narrow(-1, 0, hidden), u = ru.narrow(-1, hidden, hidden);
-    const torch::Tensor n = fastTanh(torch::addcmul(gates.narrow(-1, 2 * hidden, hidden), r, b_hn));
-    ctx->save_for_backward({ru, n, b_hn});
+    const ZeroStateActivations act(gates, b_hn, hidden);
+    ctx->save_for_backward({act.ru, act.n, b_hn});
     ctx->saved_data["hidden"] = hidden;
-    return torch::addcmul(n, u, n, -1.0);
+    return act.state(hidden);
   }
   static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
                                                  torch::autograd::variable_list grads) {
@@ -108,17 +119,16 @@ torch::Tensor zeroStateGru(const torch::Tensor& gates, const torch::Tensor& b_hn
   // n = tanh(g_n + r * b_hn), h = (1 - u) n + u h_{t-1} = n - u n.
   if (!t_gates && torch::GradMode::is_enabled() && (gates.requires_grad() || b_hn.requires_grad()))
     return ZeroStateGruFunction::apply(gates, b_hn, hidden);
-  const torch::Tensor ru = torch::sigmoid(gates.narrow(-1, 0, 2 * hidden));
-  const torch::Tensor r = ru.narrow(-1, 0, hidden), u = ru.narrow(-1, hidden, hidden);
-  const torch::Tensor n = fastTanh(torch::addcmul(gates.narrow(-1, 2 * hidden, hidden), r, b_hn));
+  const ZeroStateActivations act(gates, b_hn, hidden);
   if (t_gates) {  // the same chain differentiated forward: t_x is the derivative of x along the tangent
+    const torch::Tensor &ru = act.ru, &n = act.n;
     const torch::Tensor t_ru = ru * (1.0 - ru) * t_gates->narrow(-1, 0, 2 * hidden);
     const torch::Tensor t_r = t_ru.narrow(-1, 0, hidden), t_u = t_ru.narrow(-1, hidden, hidden);
     const torch::Tensor t_n =
         (1.0 - n * n) * torch::addcmul(t_gates->narrow(-1, 2 * hidden, hidden), t_r, b_hn);
-    *t_h = t_n * (1.0 - u) - t_u * n;
+    *t_h = t_n * (1.0 - ru.narrow(-1, hidden, hidden)) - t_u * n;
   }
-  return torch::addcmul(n, u, n, -1.0);
+  return act.state(hidden);
 }
 
 ResidualEncoderImpl::ResidualEncoderImpl(int in, int width, int n_layers, bool use_gelu) : gelu(use_gelu) {
