@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs auvlab's build and test dependencies from Debian 12 packages. Idempotent: packages that are
 # already installed are skipped, and apt-get runs only when something is missing.
+# `install-deps.sh --list` prints the package names and installs nothing (scripts/audit-deps.py reads it).
 set -euo pipefail
 
 PACKAGES=(
@@ -10,6 +11,9 @@ PACKAGES=(
   libopenblas0-pthread
   # oneDNN's header and CMake config: the learners' GEMMs call it (docs/dependencies.md).
   libdnnl-dev
+  # libdnnl-dev's CMake config requires OpenCL (Debian builds oneDNN with an OpenCL GPU runtime) but the
+  # package only Recommends this one, which --no-install-recommends skips (issue 11).
+  ocl-icd-opencl-dev
   # OMPL 1.5.2's CMake config names these boost libraries (see docs/dependencies.md).
   libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   # OMPL's ompl_benchmark_statistics reads `auvlab bench-planners` logs (the format test uses it).
@@ -17,6 +21,11 @@ PACKAGES=(
   # Report figures (issue 5) are drawn by matplotlib, called by `auvlab report`.
   python3-matplotlib python3-numpy python3-yaml
 )
+
+if [ "${1:-}" = "--list" ]; then
+  printf '%s\n' "${PACKAGES[@]}"
+  exit 0
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do
