@@ -8,11 +8,12 @@ What "uses" means, from four sources (each can be switched off for a partial tre
           absolute path in CMakeCache.txt (libraries, include directories, config files);
   headers every header the compiler read (ninja's dependency log, `ninja -t deps`);
   ldd     every shared library the built binaries and plugins load;
-  python  every module file the report's interpreter loads for the report's imports.
+  python  every module file the report's interpreter loads for the report's imports;
+  tools   the programs the scripts and tests run (cmake, ninja, ccache, OMPL's log reader, ...).
 Files inside the source or build tree are the project's own and skipped. Essential and
 priority-required packages count as present (every Debian system has them).
 
-Usage: scripts/audit-deps.py [--build-dir DIR] [--skip cmake,headers,ldd,python] [--verbose]
+Usage: scripts/audit-deps.py [--build-dir DIR] [--skip cmake,headers,ldd,python,tools] [--verbose]
 Exit 0 when every file is accounted for, 1 with one line per offending file (and its owner), 2 on
 bad usage or a build tree that is not there.
 """
@@ -21,11 +22,15 @@ import collections
 import glob
 import os
 import re
+import shutil
 import subprocess
 import sys
 
+SOURCES = {"cmake", "headers", "ldd", "python", "tools"}
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 REPORT_IMPORTS = ["matplotlib", "matplotlib.pyplot", "numpy", "yaml"]
+# Programs the scripts and tests run (the build itself, the report's interpreter, OMPL's log reader).
+TOOLS = ["cmake", "ninja", "ccache", "ctest", "g++", "git", "/usr/bin/python3", "ompl_benchmark_statistics"]
 
 
 def run(cmd, **kw):
@@ -88,17 +93,28 @@ def file_owners():
     return owners
 
 
-def candidates(path):
-    """The names dpkg may list a file under: as given, resolved, and either side of the /usr merge."""
-    out = []
-    for p in (os.path.normpath(path), os.path.realpath(path)):
-        out.append(p)
-        for a, b in (("/usr/lib/", "/lib/"), ("/usr/bin/", "/bin/"), ("/usr/sbin/", "/sbin/")):
-            if p.startswith(a):
-                out.append(b + p[len(a):])
-            elif p.startswith(b):
-                out.append(a + p[len(b):])
+def aliases(path):
+    """The names dpkg may list a file under: as given and either side of the /usr merge."""
+    out = [path]
+    for a, b in (("/usr/lib/", "/lib/"), ("/usr/bin/", "/bin/"), ("/usr/sbin/", "/sbin/")):
+        if path.startswith(a):
+            out.append(b + path[len(a):])
+        elif path.startswith(b):
+            out.append(a + path[len(b):])
     return out
+
+
+def owners_of(path, owners):
+    """Packages that must be installed for `path` to resolve, as a list of owner sets: the path as named
+    (a symlink such as libfoo.so belongs to the -dev package) and, when it is a link, the file it
+    resolves to. A path found only through a linked directory is looked up resolved."""
+    path = os.path.normpath(path)
+    named = set().union(*(owners.get(a, set()) for a in aliases(path)))
+    real = os.path.realpath(path)
+    resolved = set().union(*(owners.get(a, set()) for a in aliases(real)))
+    if not named:
+        return [resolved]
+    return [named, resolved] if real != path and os.path.islink(path) else [named]
 
 
 def cmake_files(build):
@@ -115,9 +131,9 @@ def cmake_files(build):
         m = cache_line.match(line.strip())
         if not m:
             continue
-        for value in m.group(3).split(";"):
-            if value.startswith("/") and os.path.isfile(value):
-                files.add(value)
+        # Paths are either the value (lists split at ';') or bracketed in find_package's details.
+        values = m.group(3).split(";") + re.findall(r"\[(/[^\]]+)\]", m.group(3))
+        files.update(v for v in values if v.startswith("/") and os.path.isfile(v))
     return files
 
 
@@ -149,33 +165,46 @@ def loaded_libraries(build):
 
 
 def python_files():
-    code = ("import importlib, sys, matplotlib; matplotlib.use('Agg')\n"
+    # Only what the imports load: modules that site's .pth hooks load at start-up (setuptools'
+    # _distutils_hack, say) are there only when their package happens to be installed.
+    code = ("import importlib, sys; before = set(sys.modules)\n"
+            "import matplotlib; matplotlib.use('Agg')\n"
             "for m in sys.argv[1:]: importlib.import_module(m)\n"
             "print(sys.executable)\n"
-            "for m in list(sys.modules.values()):\n"
+            "for n, m in list(sys.modules.items()):\n"
+            "    if n in before: continue\n"
             "    f = getattr(m, '__file__', None)\n"
             "    if f: print(f)\n")
     out = run(["/usr/bin/python3", "-c", code] + REPORT_IMPORTS)
     return {os.path.abspath(p) for p in out.split("\n") if p}
 
 
+def tool_files():
+    files = set()
+    for tool in TOOLS:
+        path = shutil.which(tool, path="/usr/bin:/bin")
+        files.add(path if path else f"/usr/bin/{os.path.basename(tool)}")
+    return files
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--build-dir", default=os.environ.get("BUILD_DIR", os.path.join(ROOT, "build")))
-    ap.add_argument("--skip", default="", help="comma-separated sources to skip: cmake,headers,ldd,python")
+    ap.add_argument("--skip", default="", help="comma-separated sources to skip: cmake,headers,ldd,python,tools")
     ap.add_argument("--verbose", action="store_true", help="also print the count of files per package")
     args = ap.parse_args()
     build = os.path.abspath(args.build_dir)
     skip = set(filter(None, args.skip.split(",")))
-    if not skip <= {"cmake", "headers", "ldd", "python"}:
-        sys.exit(f"audit-deps: --skip: unknown source(s) {sorted(skip - {'cmake', 'headers', 'ldd', 'python'})}")
+    if not skip <= SOURCES:
+        print(f"audit-deps: --skip: unknown source(s) {sorted(skip - SOURCES)}", file=sys.stderr)
+        return 2
     if not os.path.isfile(os.path.join(build, "CMakeCache.txt")):
         print(f"audit-deps: {build}: not a configured build directory (no CMakeCache.txt)", file=sys.stderr)
         return 2
 
     used, problems = {}, []
     sources = {"cmake": lambda: cmake_files(build), "headers": lambda: header_files(build),
-               "python": python_files}
+               "python": python_files, "tools": tool_files}
     for name, collect in sources.items():
         if name not in skip:
             for f in collect():
@@ -198,20 +227,20 @@ def main():
     for f in sorted(used):
         if f.startswith(project) or os.path.realpath(f).startswith(project):
             continue
-        pkgs = set().union(*(owners.get(c, set()) for c in candidates(f)))
-        if pkgs & allowed:
-            per_package[sorted(pkgs & allowed)[0]] += 1
-        elif pkgs:
-            problems.append(f"{used[f]}: {f}: from package {', '.join(sorted(pkgs))}, which "
-                            "scripts/install-deps.sh neither names nor pulls in through Depends")
-        else:
-            problems.append(f"{used[f]}: {f}: belongs to no Debian package")
+        for pkgs in owners_of(f, owners):
+            if pkgs & allowed:
+                per_package[sorted(pkgs & allowed)[0]] += 1
+            elif pkgs:
+                problems.append(f"{used[f]}: {f}: from package {', '.join(sorted(pkgs))}, which "
+                                "scripts/install-deps.sh neither names nor pulls in through Depends")
+            else:
+                problems.append(f"{used[f]}: {f}: belongs to no Debian package")
 
     if args.verbose:
         for pkg, n in sorted(per_package.items()):
             print(f"  {pkg}: {n} files")
     counts = collections.Counter(used.values())
-    summary = ", ".join(f"{counts[s]} {s}" for s in ("cmake", "headers", "ldd", "python") if s not in skip)
+    summary = ", ".join(f"{counts[s]} {s}" for s in sorted(SOURCES) if s not in skip)
     if problems:
         print(f"audit-deps: FAILED: {len(problems)} file(s) outside the declared dependencies ({summary} checked)")
         for p in problems:
