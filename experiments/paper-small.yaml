@@ -5,7 +5,7 @@
 #   auvlab experiment experiments/paper-small.yaml --out runs/paper-small --jobs 2
 #   auvlab report runs/paper-small
 name: paper-small
-description: the paper's grid reduced for 2 cores, 4 presets x 11 agents x 3 seeds x 30 episodes
+description: the paper's grid reduced for 2 cores, 4 presets x 14 agents x 3 seeds x 30 episodes
 seeds: [1, 2, 3]
 train_episodes: 30
 eval_episodes: 10
@@ -27,3 +27,7 @@ agents:
   - {name: mpdqn}
   - {label: dhea_flat, name: dhea_mecd, params: {encoder: flat}}
   - {label: dhea_single, name: dhea_mecd, params: {decision: single}}
+  # The paper's algorithm as written (docs/dhea-mecd.md), and its ablations with its other choices.
+  - {name: dhea_mecd_paper}
+  - {label: dhea_paper_flat, name: dhea_mecd_paper, params: {encoder: flat}}
+  - {label: dhea_paper_single, name: dhea_mecd_paper, params: {decision: single}}

@@ -4,7 +4,7 @@
 # cores it would take months (DHEA-MECD trains at about 80-100 environment steps/s per core here).
 #   auvlab experiment experiments/paper.yaml --out runs/paper --jobs 32 && auvlab report runs/paper
 name: paper
-description: the paper's protocol, 4 presets x 11 agents x 5 seeds x 10,000 episodes
+description: the paper's protocol, 4 presets x 14 agents x 5 seeds x 10,000 episodes
 seeds: [1, 2, 3, 4, 5]
 train_episodes: 10000
 eval_episodes: 100
@@ -26,3 +26,7 @@ agents:
   - {name: mpdqn}
   - {label: dhea_flat, name: dhea_mecd, params: {encoder: flat}}
   - {label: dhea_single, name: dhea_mecd, params: {decision: single}}
+  # The paper's algorithm as written (docs/dhea-mecd.md), and its ablations with its other choices.
+  - {name: dhea_mecd_paper}
+  - {label: dhea_paper_flat, name: dhea_mecd_paper, params: {encoder: flat}}
+  - {label: dhea_paper_single, name: dhea_mecd_paper, params: {decision: single}}

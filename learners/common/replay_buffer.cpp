@@ -8,22 +8,26 @@
 namespace auvlab::learning {
 
 PrioritizedReplay::PrioritizedReplay(std::size_t capacity, int obs_dim, int action_params, double alpha,
-                                     std::uint64_t seed)
+                                     std::uint64_t seed, int state_dim)
     : capacity_(capacity),
       obs_dim_(obs_dim),
       params_(action_params),
+      state_dim_(state_dim),
       alpha_(alpha),
       obs_(capacity * static_cast<std::size_t>(obs_dim)),
       next_obs_(capacity * static_cast<std::size_t>(obs_dim)),
       params_data_(capacity * static_cast<std::size_t>(action_params)),
       reward_(capacity),
       discount_(capacity),
+      state_(capacity * static_cast<std::size_t>(state_dim)),
+      next_state_(capacity * static_cast<std::size_t>(state_dim)),
       discrete_(capacity),
       tree_(capacity),
       rng_(seed) {}
 
 void PrioritizedReplay::add(const std::vector<double>& obs, int d, const double* c, double reward,
-                            const std::vector<double>& next_obs, double discount) {
+                            const std::vector<double>& next_obs, double discount, const float* state,
+                            const float* next_state) {
   const std::size_t i = next_;
   const std::size_t o = i * static_cast<std::size_t>(obs_dim_);
   for (int k = 0; k < obs_dim_; ++k) {
@@ -36,6 +40,12 @@ void PrioritizedReplay::add(const std::vector<double>& obs, int d, const double*
   reward_[i] = static_cast<float>(reward);
   discount_[i] = static_cast<float>(discount);
   discrete_[i] = d;
+  if (state_dim_ > 0) {
+    if (!state || !next_state) throw std::logic_error("replay: a transition without its recurrent state");
+    const auto sd = static_cast<std::size_t>(state_dim_);
+    std::copy_n(state, sd, state_.begin() + static_cast<std::ptrdiff_t>(i * sd));
+    std::copy_n(next_state, sd, next_state_.begin() + static_cast<std::ptrdiff_t>(i * sd));
+  }
   tree_.set(i, tree_.maxPriority());  // new transitions at the largest priority seen
   next_ = (next_ + 1) % capacity_;
   size_ = std::min(size_ + 1, capacity_);
@@ -65,6 +75,9 @@ ReplayBatch PrioritizedReplay::sample(std::size_t batch, double beta) {
   b.discount.resize(batch);
   b.weights.resize(batch);
   b.discrete.resize(batch);
+  const auto sd = static_cast<std::size_t>(state_dim_);
+  b.state.resize(batch * sd);
+  b.next_state.resize(batch * sd);
   for (std::size_t j = 0; j < batch; ++j) {
     const std::size_t i = b.indices[j];
     std::copy_n(obs_.begin() + static_cast<std::ptrdiff_t>(i * od), od,
@@ -76,6 +89,10 @@ ReplayBatch PrioritizedReplay::sample(std::size_t batch, double beta) {
     b.reward[j] = reward_[i];
     b.discount[j] = discount_[i];
     b.discrete[j] = discrete_[i];
+    std::copy_n(state_.begin() + static_cast<std::ptrdiff_t>(i * sd), sd,
+                b.state.begin() + static_cast<std::ptrdiff_t>(j * sd));
+    std::copy_n(next_state_.begin() + static_cast<std::ptrdiff_t>(i * sd), sd,
+                b.next_state.begin() + static_cast<std::ptrdiff_t>(j * sd));
     b.weights[j] = static_cast<float>(w[j] / max_weight);
   }
   return b;
@@ -113,6 +130,10 @@ void PrioritizedReplay::save(const std::string& file) const {
   writeVec(out, reward_);
   writeVec(out, discount_);
   writeVec(out, discrete_);
+  if (state_dim_ > 0) {  // (a replay without state keeps the format it had)
+    writeVec(out, state_);
+    writeVec(out, next_state_);
+  }
   writeVec(out, tree_.nodes());
   const double max_priority = tree_.maxPriority();
   out.write(reinterpret_cast<const char*>(&max_priority), sizeof max_priority);
@@ -138,6 +159,13 @@ void PrioritizedReplay::load(const std::string& file) {
   readVec(in, reward_);
   readVec(in, discount_);
   readVec(in, discrete_);
+  if (state_dim_ > 0) {
+    readVec(in, state_);
+    readVec(in, next_state_);
+    if (state_.size() != capacity_ * static_cast<std::size_t>(state_dim_) ||
+        next_state_.size() != state_.size())
+      throw std::runtime_error("replay checkpoint " + file + " has another recurrent state size");
+  }
   std::vector<double> nodes(tree_.nodes().size());
   readVec(in, nodes);
   double max_priority = 1.0;

@@ -4,6 +4,8 @@
 // bootstrap value of s' in the TD target; 0 for a terminal s', gamma^n for an n-step transition), a sum tree
 // over priorities^alpha, stratified sampling, importance-sampling weights (N P(i))^-beta / max, beta annealed
 // to 1, and new transitions at the largest priority seen. The sampling generator is part of the saved state.
+// A recurrent learner may keep `state_dim` floats of recurrent state per transition, at s and at s'
+// (R2D2's "stored state", Kapturowski et al. 2019); with state_dim 0 nothing is kept or saved.
 //
 // Thread safety: one thread at a time.
 
@@ -19,15 +21,20 @@ namespace auvlab::learning {
 struct ReplayBatch {
   std::vector<std::size_t> indices;
   std::vector<float> obs, next_obs, action_params, reward, discount, weights;
+  std::vector<float> state, next_state;  // [batch * state_dim] each, when the replay keeps state
   std::vector<int64_t> discrete;
 };
 
 class PrioritizedReplay {
  public:
-  PrioritizedReplay(std::size_t capacity, int obs_dim, int action_params, double alpha, std::uint64_t seed);
+  PrioritizedReplay(std::size_t capacity, int obs_dim, int action_params, double alpha, std::uint64_t seed,
+                    int state_dim = 0);
 
+  /// state, next_state: state_dim floats each (the recurrent state at s and at s'), or null when
+  /// state_dim is 0.
   void add(const std::vector<double>& obs, int d, const double* c, double reward,
-           const std::vector<double>& next_obs, double discount);
+           const std::vector<double>& next_obs, double discount, const float* state = nullptr,
+           const float* next_state = nullptr);
   /// A stratified prioritized batch with IS weights for exponent beta.
   ReplayBatch sample(std::size_t batch, double beta);
   /// New priorities from absolute TD errors: (|delta| + eps)^alpha.
@@ -35,6 +42,7 @@ class PrioritizedReplay {
 
   std::size_t size() const { return size_; }
   std::size_t capacity() const { return capacity_; }
+  int stateDim() const { return state_dim_; }
   const SumTree& tree() const { return tree_; }
 
   void save(const std::string& file) const;
@@ -42,10 +50,10 @@ class PrioritizedReplay {
 
  private:
   std::size_t capacity_;
-  int obs_dim_, params_;
+  int obs_dim_, params_, state_dim_;
   double alpha_;
   std::size_t next_ = 0, size_ = 0;
-  std::vector<float> obs_, next_obs_, params_data_, reward_, discount_;
+  std::vector<float> obs_, next_obs_, params_data_, reward_, discount_, state_, next_state_;
   std::vector<int64_t> discrete_;
   SumTree tree_;
   Rng rng_;

@@ -13,7 +13,11 @@
 namespace auvlab::dhea {
 namespace fs = std::filesystem;
 
-std::vector<ParamDecl> declaredParams() {
+std::vector<ParamDecl> declaredParams(Variant variant) {
+  // One list for both registered variants; where the defaults differ, the paper's is the second
+  // (docs/dhea-mecd.md has the table of departures with their measured effect).
+  const bool paper = variant == Variant::Paper;
+  const auto pick = [paper](const char* tuned, const char* as_written) { return paper ? as_written : tuned; };
   return {
       ParamDecl::integer("experts", 5, 1, 64, "N, number of experts (Table 1)"),
       ParamDecl::integer("top_k", 2, 1, 64, "k, experts selected per step (Table 1)"),
@@ -21,33 +25,49 @@ std::vector<ParamDecl> declaredParams() {
       ParamDecl::real("lr_actor", 1e-3, 1e-7, 1.0, "beta, continuous network learning rate (Table 1)"),
       ParamDecl::real("gamma", 0.95, 0.0, 0.9999, "discount factor (Table 1)"),
       ParamDecl::integer("target_update_interval", 200, 1, 1000000,
-                         "T_update, updates between hard target copies"),
-      ParamDecl::real("tau", 0.005, 0.0, 1.0, "soft target update rate"),
-      ParamDecl::text("target_update", "both", {"soft", "hard", "both"},
-                      "how targets follow the online networks"),
+                         "T_update, updates between hard target copies (target_update hard or both)"),
+      ParamDecl::real("tau", 0.005, 0.0, 1.0,
+                      "soft target update rate (Algorithm 1; the paper gives no value)"),
+      ParamDecl::text("target_update", pick("both", "soft"), {"soft", "hard", "both"},
+                      "how targets follow the online networks (Algorithm 1: soft, every update)"),
       ParamDecl::integer("batch_size", 64, 1, 4096, "B_batch (Table 1)"),
       ParamDecl::integer("buffer_size", 200000, 100, 10000000, "M, replay capacity (Table 1)"),
       ParamDecl::real("grad_clip", 1.0, 0.0, 1000.0, "gradient-norm clipping (Table 1)"),
       ParamDecl::real("epsilon_start", 1.0, 0.0, 1.0, "epsilon_0 (Table 1)"),
-      ParamDecl::real("epsilon_decay", 0.0002, 0.0, 1.0, "lambda_epsilon per environment step (Table 1)"),
-      ParamDecl::real("epsilon_min", 0.05, 0.0, 1.0, "floor of epsilon"),
+      ParamDecl::real("epsilon_decay", 0.0002, 0.0, 1.0,
+                      "lambda_epsilon (Table 1): epsilon = eps_min + (eps_0 - eps_min) exp(-lambda n)"),
+      ParamDecl::text("epsilon_unit", pick("step", "episode"), {"step", "episode"},
+                      "what n counts in the epsilon decay: environment steps or training episodes"),
+      ParamDecl::real("epsilon_min", paper ? 0.0 : 0.05, 0.0, 1.0, "floor of epsilon (the paper gives none)"),
+      ParamDecl::text("exploration_params", "uniform", {"uniform", "actor"},
+                      "an exploratory step's c: uniform in [-1, 1]^4, or the actor's c with action_noise"),
       ParamDecl::real("action_noise", 0.2, 0.0, 2.0,
                       "std of the Gaussian exploration noise on c (greedy steps)"),
-      ParamDecl::integer("n_step", 3, 1, 100,
+      ParamDecl::flag("hold_maneuver", !paper,
+                      "a fifth maneuver, hold (keep the set-point); Sec. 3.3 has four: accelerate, yaw, "
+                      "turn, brake"),
+      ParamDecl::text("recurrent_state", pick("zero", "stored"), {"zero", "stored"},
+                      "GRUs start each step from zero, or are recurrent (Eq. 24, 28) with the state stored "
+                      "in replay (R2D2)"),
+      ParamDecl::text("gate_score", pick("normalized", "paper"), {"normalized", "paper"},
+                      "Eq. 26 on layer-normalized z / sqrt(key_dim), or as written"),
+      ParamDecl::integer("n_step", paper ? 1 : 3, 1, 100,
                          "n of the n-step TD target (1: Eq. 32's one-step target; learners/common/n_step.h)"),
+      ParamDecl::text("truncation", "bootstrap", {"bootstrap", "terminal"},
+                      "a step-limit end bootstraps from s', or is treated as terminal"),
       ParamDecl::integer("warmup_steps", 1000, 1, 10000000, "transitions collected before the first update"),
       ParamDecl::integer("update_every", 1, 1, 1000, "environment steps per gradient update"),
       ParamDecl::real("per_alpha", 0.6, 0.0, 1.0, "prioritization exponent"),
       ParamDecl::real("per_beta", 0.4, 0.0, 1.0, "initial importance-sampling exponent, annealed to 1"),
       ParamDecl::integer("per_beta_steps", 100000, 1, 100000000, "updates over which beta reaches 1"),
       ParamDecl::real(
-          "balance_weight", 0.01, 0.0, 10.0,
+          "balance_weight", paper ? 0.0 : 0.01, 0.0, 10.0,
           "weight of the load-balancing loss (squared coefficient of variation of expert importance)"),
       ParamDecl::text("encoder", "dhea", {"dhea", "flat"}, "ablation: dhea (Sec. 5.1) or a flat MLP"),
       ParamDecl::text("decision", "mecd", {"mecd", "single"}, "ablation: mecd (Sec. 5.2) or one expert"),
-      ParamDecl::flag("param_masking", true,
+      ParamDecl::flag("param_masking", !paper,
                       "Q(z, d, c) sees only maneuver d's parameter (MP-DQN's multi-pass; off: all of c)"),
-      ParamDecl::text("actor_output", "inverting_gradients", {"tanh", "inverting_gradients"},
+      ParamDecl::text("actor_output", pick("inverting_gradients", "tanh"), {"tanh", "inverting_gradients"},
                       "bound c by tanh (Eq. 25) or by inverting gradients (Hausknecht and Stone 2016)"),
       ParamDecl::text("actor_objective", "replay_action", {"replay_action", "all_actions"},
                       "Eq. 35 with the replayed d_j, or summed over every d (P-DQN)"),
@@ -76,9 +96,14 @@ std::vector<torch::Tensor> concat(std::vector<torch::Tensor> a, const std::vecto
   a.insert(a.end(), b.begin(), b.end());
   return a;
 }
+std::vector<float> toFloats(const torch::Tensor& t) {
+  const torch::Tensor c = t.contiguous();
+  return {c.data_ptr<float>(), c.data_ptr<float>() + c.numel()};
+}
 }  // namespace
 
-DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet& p) : params_(p) {
+DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet& p, std::string alias)
+    : alias_(std::move(alias)), params_(p) {
   for (int g = 0; g < 4; ++g)
     net_.group_sizes[static_cast<std::size_t>(g)] = layout.size[static_cast<std::size_t>(g)];
   const bool single = p.text("decision") == "single";  // ablation: one expert, no gating
@@ -91,6 +116,9 @@ DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet
   net_.expert_hidden = static_cast<int>(p.integer("expert_hidden"));
   net_.dropout = p.real("dropout");
   net_.tanh_actor = p.text("actor_output") == "tanh";
+  net_.stored_state = p.text("recurrent_state") == "stored";
+  net_.normalized_gate = p.text("gate_score") == "normalized";
+  net_.discrete_actions = p.flag("hold_maneuver") ? kManeuvers : kManeuvers - 1;
   if (net_.token_dim % net_.heads != 0)
     throw ConfigError("dhea_mecd: token_dim " + std::to_string(net_.token_dim) +
                       " must be divisible by 6 heads");
@@ -118,11 +146,37 @@ DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet
   actor_opt_ = std::make_unique<learning::FlatAdam>(actor_params_, p.real("lr_actor"));
   replay_ = std::make_unique<learning::PrioritizedReplay>(
       static_cast<std::size_t>(p.integer("buffer_size")), layout.dim(), kActionParams, p.real("per_alpha"),
-      Rng::derive(static_cast<std::uint64_t>(p.integer("seed")), "replay"));
+      Rng::derive(static_cast<std::uint64_t>(p.integer("seed")), "replay"), stateDim());
   n_step_ =
       std::make_unique<learning::NStepAccumulator>(static_cast<int>(p.integer("n_step")), p.real("gamma"));
   rng_.reseed(Rng::derive(static_cast<std::uint64_t>(p.integer("seed")), "explore"));
   expert_counts_.assign(static_cast<std::size_t>(net_.experts), 0);
+  resetState();
+}
+
+int DheaMecdLearner::stateDim() const {
+  return net_.stored_state ? net_.actor_hidden + net_.experts * net_.expert_hidden : 0;
+}
+
+void DheaMecdLearner::resetState() {
+  if (!net_.stored_state) return;
+  h_actor_ = torch::zeros({1, net_.actor_hidden});
+  h_experts_ = torch::zeros({net_.experts, 1, net_.expert_hidden});
+  state_before_ = flatState();
+}
+
+std::vector<float> DheaMecdLearner::flatState() const {
+  std::vector<float> v = toFloats(h_actor_), e = toFloats(h_experts_);
+  v.insert(v.end(), e.begin(), e.end());
+  return v;
+}
+
+DheaMecdLearner::BatchState DheaMecdLearner::batchState(const std::vector<float>& flat, int64_t B) const {
+  if (!net_.stored_state) return {};
+  const torch::Tensor x = learning::rows(flat, B, stateDim());
+  const int64_t Ha = net_.actor_hidden, N = net_.experts, H = net_.expert_hidden;
+  return {x.narrow(1, 0, Ha).contiguous(),
+          x.narrow(1, Ha, N * H).reshape({B, N, H}).permute({1, 0, 2}).contiguous()};
 }
 
 void DheaMecdLearner::hardUpdateTargets() {
@@ -134,38 +188,91 @@ void DheaMecdLearner::hardUpdateTargets() {
 
 double DheaMecdLearner::epsilon() const {
   const double e0 = params_.real("epsilon_start"), emin = std::min(params_.real("epsilon_min"), e0);
-  return emin + (e0 - emin) * std::exp(-params_.real("epsilon_decay") * static_cast<double>(env_steps_));
+  const long n = params_.text("epsilon_unit") == "episode" ? episodes_ : env_steps_;
+  return emin + (e0 - emin) * std::exp(-params_.real("epsilon_decay") * static_cast<double>(n));
 }
 
 void DheaMecdLearner::beginEpisode(const TrackingEnv&, std::uint64_t) {
+  resetState();  // Eq. 24 and 28: h starts from zero at each episode
   sum_q_loss_ = sum_actor_loss_ = sum_q_ = sum_entropy_ = 0;
   episode_updates_ = episode_acts_ = 0;
   std::fill(expert_counts_.begin(), expert_counts_.end(), 0);
 }
 
-HybridAction DheaMecdLearner::greedy(const std::vector<double>& obs, torch::Tensor* alpha_out) {
+DheaMecdLearner::Decision DheaMecdLearner::decide(const std::vector<double>& obs) {
   c10::InferenceMode guard;
   encoder_->eval();
   actor_->eval();
   experts_->eval();
   std::vector<float> f(obs.begin(), obs.end());
   const torch::Tensor s = torch::from_blob(f.data(), {1, static_cast<int64_t>(f.size())}, torch::kFloat32);
-  const torch::Tensor z = encoder_(s);
-  const torch::Tensor c = actor_(z);  // Eq. 25
-  torch::Tensor alpha;
-  const torch::Tensor q = allManeuvers(*experts_, z, c, &alpha);  // Eq. 29
-  HybridAction a;
-  a.d = static_cast<int>(q.argmax(1).item<int64_t>());  // Eq. 30
+  Decision out;
+  out.z = encoder_(s);
+  const torch::Tensor c = actor_(out.z, h_actor_, &out.h_actor);  // Eq. 24-25
+  const ExpertState state{h_experts_};
+  const torch::Tensor q = allManeuvers(*experts_, out.z, c, &out.alpha, net_.stored_state ? &state : nullptr);
+  out.action.d = static_cast<int>(q.argmax(1).item<int64_t>());  // Eq. 29-30
   const auto acc = c.accessor<float, 2>();
   for (int k = 0; k < kActionParams; ++k)
-    a.c[static_cast<std::size_t>(k)] = std::clamp(static_cast<double>(acc[0][k]), -1.0, 1.0);
-  if (alpha_out) *alpha_out = alpha;
-  return a;
+    out.action.c[static_cast<std::size_t>(k)] = std::clamp(static_cast<double>(acc[0][k]), -1.0, 1.0);
+  return out;
+}
+
+HybridAction DheaMecdLearner::greedy(const std::vector<double>& obs, torch::Tensor* alpha_out) {
+  Decision decision = decide(obs);
+  if (alpha_out) *alpha_out = decision.alpha;
+  return decision.action;
+}
+
+void DheaMecdLearner::advanceState(const Decision& decision, const HybridAction& executed) {
+  // h_t of the actor depends on z_t only; the experts' GRUs read [z_t; c_t], so their h_t is computed
+  // for the action executed (after exploration), from that maneuver's pass when masking.
+  if (!net_.stored_state) return;
+  c10::InferenceMode guard;
+  std::array<float, kActionParams> c{};
+  for (int k = 0; k < kActionParams; ++k)
+    c[static_cast<std::size_t>(k)] = static_cast<float>(executed.c[static_cast<std::size_t>(k)]);
+  const torch::Tensor c_t = torch::from_blob(c.data(), {1, kActionParams}, torch::kFloat32);
+  torch::Tensor h_next;
+  const ExpertState state{h_experts_, &h_next};
+  if (params_.flag("param_masking")) {
+    experts_->maskedExpertValues(decision.z, c_t, &state);
+    h_next = h_next.select(1, executed.d);
+  } else {
+    experts_->expertValues(decision.z, c_t, &state);
+  }
+  state_before_ = flatState();
+  h_actor_ = decision.h_actor.clone();
+  h_experts_ = h_next.clone();
+}
+
+std::vector<double> DheaMecdLearner::qValues(const std::vector<double>& obs) {
+  c10::InferenceMode guard;
+  const Decision decision = decide(obs);
+  const torch::Tensor c = actor_(decision.z, h_actor_);
+  const ExpertState state{h_experts_};
+  const torch::Tensor q =
+      allManeuvers(*experts_, decision.z, c, nullptr, net_.stored_state ? &state : nullptr);
+  return {q.data_ptr<float>(), q.data_ptr<float>() + q.numel()};
+}
+
+double DheaMecdLearner::tdTarget(const std::vector<double>& next_obs, double reward, double discount) {
+  std::vector<float> f(next_obs.begin(), next_obs.end());
+  const torch::Tensor s2 = torch::from_blob(f.data(), {1, static_cast<int64_t>(f.size())}, torch::kFloat32);
+  const BatchState zero = net_.stored_state
+                              ? batchState(std::vector<float>(static_cast<std::size_t>(stateDim())), 1)
+                              : BatchState{};
+  return tdTarget(s2, torch::full({1}, reward), torch::full({1}, discount), zero).item<double>();
 }
 
 HybridAction DheaMecdLearner::act(const TrackingEnv& env) {
-  torch::Tensor alpha;
-  HybridAction a = greedy(env.observation(), &alpha);
+  return actOn(env.observation());
+}
+
+HybridAction DheaMecdLearner::actOn(const std::vector<double>& obs) {
+  const Decision decision = decide(obs);
+  const torch::Tensor& alpha = decision.alpha;
+  HybridAction a = decision.action;
   ++episode_acts_;
   const auto w = alpha.accessor<float, 2>();
   double entropy = 0;
@@ -176,47 +283,65 @@ HybridAction DheaMecdLearner::act(const TrackingEnv& env) {
     }
   }
   sum_entropy_ += entropy;
-  if (!training_) return a;
-  return learning::explore(a, rng_, epsilon(), params_.real("action_noise"));
+  if (training_)
+    a = learning::explore(a, rng_, epsilon(), params_.real("action_noise"), net_.discrete_actions,
+                          params_.text("exploration_params") == "uniform");
+  advanceState(decision, a);
+  return a;
 }
 
-void DheaMecdLearner::observe(const Transition& t) {
+void DheaMecdLearner::observe(const Transition& transition) {
   if (!training_) return;
-  // A step-limit end is not terminal: the target still bootstraps from s'.
-  n_step_->push(t, {},
-                [&](const std::vector<double>& s, const HybridAction& a, const std::vector<double>&,
-                    double ret, const std::vector<double>& s_n,
-                    double discount) { replay_->add(s, a.d, a.c.data(), ret, s_n, discount); });
+  // A step-limit end bootstraps from s' (it is not terminal), unless `truncation: terminal`.
+  Transition t = transition;
+  if (t.truncated && params_.text("truncation") == "terminal") t.terminal = true;
+  // Stored state: h_{t-1} rides with the step through the n-step accumulator; the state at s_{t+n} is
+  // the learner's current one (h_{t+n-1}, advanced when acting).
+  const std::vector<float> state_now = net_.stored_state ? flatState() : std::vector<float>();
+  n_step_->push(t, std::vector<double>(state_before_.begin(), state_before_.end()),
+                [&](const std::vector<double>& s, const HybridAction& a, const std::vector<double>& h,
+                    double ret, const std::vector<double>& s_n, double discount) {
+                  const std::vector<float> h_in(h.begin(), h.end());
+                  replay_->add(s, a.d, a.c.data(), ret, s_n, discount, h_in.empty() ? nullptr : h_in.data(),
+                               state_now.empty() ? nullptr : state_now.data());
+                });
   ++env_steps_;
 }
 
 torch::Tensor DheaMecdLearner::allManeuvers(ExpertsImpl& experts, const torch::Tensor& z,
-                                            const torch::Tensor& c, torch::Tensor* alpha) const {
-  return params_.flag("param_masking") ? experts.maskedQ(z, c, alpha) : experts.forward(z, c, alpha);
+                                            const torch::Tensor& c, torch::Tensor* alpha,
+                                            const ExpertState* state) const {
+  return params_.flag("param_masking") ? experts.maskedQ(z, c, alpha, state)
+                                       : experts.forward(z, c, alpha, state);
 }
 
 torch::Tensor DheaMecdLearner::taken(ExpertsImpl& experts, const torch::Tensor& z, const torch::Tensor& c,
-                                     const torch::Tensor& d, torch::Tensor* alpha) const {
+                                     const torch::Tensor& d, torch::Tensor* alpha,
+                                     const ExpertState* state) const {
   // One pass: with masking, row j sees only c_{d_j}, which is what Q(z_j, d_j, .) depends on.
   const torch::Tensor input = params_.flag("param_masking") ? learning::maskParameters(c, d) : c;
-  return experts.forward(z, input, alpha).gather(1, d.unsqueeze(1)).squeeze(1);
+  return experts.forward(z, input, alpha, state).gather(1, d.unsqueeze(1)).squeeze(1);
 }
 
 torch::Tensor DheaMecdLearner::actorObjective(const torch::Tensor& z, const torch::Tensor& c,
-                                              const torch::Tensor& d) {
+                                              const torch::Tensor& d, const ExpertState* state) {
   // Eq. 35 averages Q_final(z_j, d_j, c) over the batch with the replayed d_j; P-DQN sums over every d,
   // so each maneuver's parameter learns from the whole batch, not the fifth that chose it.
-  if (params_.text("actor_objective") == "all_actions") return allManeuvers(*experts_, z, c).sum(1).mean();
-  return taken(*experts_, z, c, d).mean();
+  if (params_.text("actor_objective") == "all_actions")
+    return allManeuvers(*experts_, z, c, nullptr, state).sum(1).mean();
+  return taken(*experts_, z, c, d, nullptr, state).mean();
 }
 
 torch::Tensor DheaMecdLearner::tdTarget(const torch::Tensor& s2, const torch::Tensor& r,
-                                        const torch::Tensor& discount) {
+                                        const torch::Tensor& discount, const BatchState& state) {
   torch::Tensor y;
   {
     c10::InferenceMode guard;  // cheaper than NoGradGuard: no autograd bookkeeping at all
     const torch::Tensor z2 = target_encoder_(s2);
-    const torch::Tensor q2 = allManeuvers(*target_experts_, z2, target_actor_(z2).clamp(-1.0, 1.0));
+    const ExpertState experts_state{state.experts};
+    const torch::Tensor c2 = target_actor_(z2, state.actor).clamp(-1.0, 1.0);
+    const torch::Tensor q2 =
+        allManeuvers(*target_experts_, z2, c2, nullptr, net_.stored_state ? &experts_state : nullptr);
     y = r + discount * std::get<0>(q2.max(1));  // discount = gamma^n, 0 after a terminal state
   }
   return y.clone();  // a normal tensor again, usable in the autograd graph of the update
@@ -239,6 +364,10 @@ int DheaMecdLearner::update() {
   const torch::Tensor w = learning::rows(b.weights, B, 1).squeeze(1);
   const torch::Tensor d =
       torch::from_blob(const_cast<int64_t*>(b.discrete.data()), {B}, torch::kInt64).clone();
+  // Stored state (R2D2): the recurrent state recorded when acting, at s and at s'.
+  const BatchState state = batchState(b.state, B), next_state = batchState(b.next_state, B);
+  const ExpertState experts_state{state.experts};
+  const ExpertState* experts_in = net_.stored_state ? &experts_state : nullptr;
 
   // TD target with the target networks (Eq. 32). It reads only the target networks, so with two
   // threads it runs on the inter-op pool beside the online forward pass below (same ops, same
@@ -247,7 +376,7 @@ int DheaMecdLearner::update() {
   std::future<torch::Tensor> target = target_promise.get_future();
   const auto target_pass = [&] {
     try {
-      target_promise.set_value(tdTarget(s2, r, discount));
+      target_promise.set_value(tdTarget(s2, r, discount, next_state));
     } catch (...) {
       target_promise.set_exception(std::current_exception());
     }
@@ -262,7 +391,7 @@ int DheaMecdLearner::update() {
   actor_->train();
   const torch::Tensor z = encoder_(s);
   torch::Tensor alpha;
-  const torch::Tensor q = taken(*experts_, z, c, d, &alpha);
+  const torch::Tensor q = taken(*experts_, z, c, d, &alpha, experts_in);
   const torch::Tensor td = target.get() - q;
   const torch::Tensor q_loss = (w * td.pow(2)).mean();
   // Load balancing (Shazeer et al. 2017; the paper is silent): the squared coefficient of variation of
@@ -284,15 +413,16 @@ int DheaMecdLearner::update() {
   // Continuous action network: deterministic policy gradient through the fixed critic (Eq. 35):
   // dJ/dtheta = dQ/dc * dc/dtheta, with dQ/dc taken at c = mu(z) and pushed back through the actor.
   const torch::Tensor z_fixed = z.detach();
-  const torch::Tensor c_mu = actor_(z_fixed);
+  const torch::Tensor c_mu = actor_(z_fixed, state.actor);
   torch::Tensor objective, dq_dc;  // the batch mean that the actor maximizes, and its gradient in c
-  if (params_.flag("param_masking") && params_.text("actor_objective") == "replay_action") {
+  if (params_.flag("param_masking") && params_.text("actor_objective") == "replay_action" &&
+      !net_.stored_state) {
     auto [q_mu, dq] = experts_->takenWithParameterGradient(z_fixed, c_mu.detach(), d);
     objective = q_mu.mean();
     dq_dc = dq / static_cast<double>(B);
   } else {
     const torch::Tensor c_leaf = c_mu.detach().requires_grad_(true);
-    objective = actorObjective(z_fixed, c_leaf, d);
+    objective = actorObjective(z_fixed, c_leaf, d, experts_in);
     dq_dc = torch::autograd::grad({objective}, {c_leaf})[0];
   }
   actor_params_.zeroGrad();
@@ -329,6 +459,7 @@ LearnerStats DheaMecdLearner::episodeStats() {
   LearnerStats s;
   const double u = std::max<long>(1, episode_updates_);
   s["epsilon"] = epsilon();
+  if (training_) ++episodes_;  // called once per training episode, before its checkpoint
   s["q_loss"] = sum_q_loss_ / u;
   s["actor_loss"] = sum_actor_loss_ / u;
   s["mean_q"] = sum_q_ / u;
@@ -357,6 +488,7 @@ void DheaMecdLearner::save(const std::string& dir) const {
   learning::saveTorchGenerator(dir + "/torch_rng.pt");
   nlohmann::json state = {{"env_steps", env_steps_},
                           {"updates", updates_},
+                          {"episodes", episodes_},
                           {"rng", rng_.serialize()},
                           {"params", params_.values()}};
   std::ofstream(dir + "/learner.json") << state.dump(2) << "\n";
@@ -380,6 +512,7 @@ void DheaMecdLearner::load(const std::string& dir) {
   const nlohmann::json state = nlohmann::json::parse(in);
   env_steps_ = state["env_steps"].get<long>();
   updates_ = state["updates"].get<long>();
+  episodes_ = state.value("episodes", 0L);  // (absent before the per-episode epsilon)
   rng_.deserialize(state["rng"].get<std::string>());
 }
 

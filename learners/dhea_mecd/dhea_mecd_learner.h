@@ -1,20 +1,20 @@
 #pragma once
-// The DHEA-MECD learner (paper Sec. 5-6, Algorithm 1), registered as the learner plugin `dhea_mecd`.
-// Defaults are the paper's Table 1: 5 experts, k = 2, learning rates 1e-3, gamma 0.95, T_update 200,
-// batch 64, buffer 200,000, gradient clip 1.0, epsilon_0 = 1.0 with decay 0.0002.
+// The DHEA-MECD learner (paper Sec. 5-6, Algorithm 1), registered as the learner plugin under two
+// aliases: `dhea_mecd_paper`, every element as the paper writes it, and `dhea_mecd`, the tuned default.
+// Both take the paper's Table 1: 5 experts, k = 2, learning rates 1e-3, gamma 0.95, batch 64, buffer
+// 200,000, gradient clip 1.0, epsilon_0 = 1.0 with decay 0.0002.
 //
-// Choices where the paper is silent (all parameters; docs/dhea-mecd.md): epsilon decays per
-// environment step as eps_min + (eps_0 - eps_min) exp(-decay t); target networks are updated softly
-// (tau) every update and copied hard every T_update updates (`target_update: soft|hard|both`); the
-// encoder is trained by the critic loss only (the actor sees z detached, as the "fixed critic" of
-// Eq. 35 suggests); an exploratory (epsilon) step is a uniform hybrid action, and greedy steps add
-// Gaussian noise of `action_noise` to c.
-//
-// Departures from the paper, each a parameter, measured in docs/dhea-mecd.md (the algorithm as written
-// did not learn here): Q sees only the chosen maneuver's parameter (`param_masking`, MP-DQN), the actor
-// output is bounded by inverting gradients instead of tanh (`actor_output`), and the TD target is
-// n-step (`n_step` 3). Parameters live in flat buffers (learners/common/flat_parameters.h) so that
-// Adam, clipping and the soft target update are one pass over them (learners/common/flat_adam.h).
+// The paper configuration: recurrent GRUs (Eq. 24, 28) whose state is stored with each transition
+// (R2D2's stored state, Kapturowski et al. 2019), Eq. 26's gate score as written, four maneuvers, tanh
+// actor (Eq. 25), one-step target (Eq. 32), Q over the whole c, soft target updates (Algorithm 1),
+// epsilon decaying per training episode.
+// The tuned default departs with a switch each (docs/dhea-mecd.md, measured): zero-state GRUs, a
+// normalized gate with a load-balancing loss, a hold maneuver, Q seeing only the chosen maneuver's
+// parameter (`param_masking`, MP-DQN), an actor bounded by inverting gradients, a 3-step target, a hard
+// target copy every T_update updates, epsilon per environment step with a floor.
+// Open choices are parameters too (exploration's c, tau, PER, step-limit bootstrapping). Parameters
+// live in flat buffers (learners/common/flat_parameters.h) so that Adam, clipping and the soft target
+// update are one pass over them (learners/common/flat_adam.h).
 //
 // Thread safety: one instance per thread. With `threads: 2` an update runs its target pass on torch's
 // inter-op pool while the calling thread runs the online pass; torch's intra-op thread count is set
@@ -32,12 +32,16 @@
 
 namespace auvlab::dhea {
 
-std::vector<ParamDecl> declaredParams();
+/// The two registered configurations: `dhea_mecd`, the tuned default, and `dhea_mecd_paper`, every
+/// element as the paper writes it (docs/dhea-mecd.md). They share one parameter list and differ in the
+/// defaults of the switches.
+enum class Variant { Tuned, Paper };
+std::vector<ParamDecl> declaredParams(Variant variant = Variant::Tuned);
 
 class DheaMecdLearner final : public Learner {
  public:
-  DheaMecdLearner(const ObservationLayout& layout, const ParamSet& params);
-  std::string name() const override { return "dhea_mecd"; }
+  DheaMecdLearner(const ObservationLayout& layout, const ParamSet& params, std::string alias = "dhea_mecd");
+  std::string name() const override { return alias_; }
 
   void beginEpisode(const TrackingEnv& env, std::uint64_t seed) override;
   HybridAction act(const TrackingEnv& env) override;
@@ -48,28 +52,59 @@ class DheaMecdLearner final : public Learner {
   void save(const std::string& directory) const override;
   void load(const std::string& directory) override;
 
-  /// The greedy hybrid action for an observation, and the gate weights used (for tests).
+  /// The greedy hybrid action for an observation from the current recurrent state, and the gate
+  /// weights used (for tests). Does not advance the state; act() does.
   HybridAction greedy(const std::vector<double>& obs, torch::Tensor* alpha = nullptr);
+  /// act() on an observation: decide (exploring when training), then advance the recurrent state.
+  HybridAction actOn(const std::vector<double>& obs);
+  /// Q_final(z, d, c(z)) for every maneuver d from the current state (tests).
+  std::vector<double> qValues(const std::vector<double>& obs);
+  /// The TD target of Eq. 32 for one transition ending in `next_obs`, from zero recurrent state:
+  /// reward + discount * max_d Q'(s', d, c'(s')) with the target networks (tests).
+  double tdTarget(const std::vector<double>& next_obs, double reward, double discount);
+  /// Zero recurrent state, as at an episode's start (beginEpisode calls it).
+  void resetState();
   double epsilon() const;
   long environmentSteps() const { return env_steps_; }
   long updates() const { return updates_; }
+  long trainingEpisodes() const { return episodes_; }
+  /// Floats of recurrent state kept per transition (0 with zero-state GRUs).
+  int stateDim() const;
 
  private:
+  /// One greedy decision and what advancing the recurrent state needs.
+  struct Decision {
+    HybridAction action;
+    torch::Tensor z, alpha, h_actor;
+  };
+  /// A batch's stored state: the actor's [B, H_a] and the experts' [N, B, H] (undefined: zero-state).
+  struct BatchState {
+    torch::Tensor actor, experts;
+  };
+  Decision decide(const std::vector<double>& obs);
+  /// h_t from h_{t-1}, z_t and the executed action; keeps h_{t-1} for observe().
+  void advanceState(const Decision& decision, const HybridAction& executed);
+  std::vector<float> flatState() const;
+  BatchState batchState(const std::vector<float>& flat, int64_t batch) const;
   /// The networks and target networks under their checkpoint names (one list for save and load).
   std::vector<std::pair<std::string, torch::nn::Module*>> namedModules() const;
   void hardUpdateTargets();
   /// Q_final(z, d, c) for every maneuver d: [batch, |D|] (masked per maneuver when `param_masking`).
   torch::Tensor allManeuvers(ExpertsImpl& experts, const torch::Tensor& z, const torch::Tensor& c,
-                             torch::Tensor* alpha = nullptr) const;
+                             torch::Tensor* alpha = nullptr, const ExpertState* state = nullptr) const;
   /// Q_final(z_j, d_j, c_j) for the given maneuvers only: [batch].
   torch::Tensor taken(ExpertsImpl& experts, const torch::Tensor& z, const torch::Tensor& c,
-                      const torch::Tensor& d, torch::Tensor* alpha = nullptr) const;
+                      const torch::Tensor& d, torch::Tensor* alpha = nullptr,
+                      const ExpertState* state = nullptr) const;
   /// The TD target y = r + gamma^n max_d Q'(s', d, c'(s')) from the target networks (Eq. 32); reads
   /// only the target networks, so it may run beside the online pass.
-  torch::Tensor tdTarget(const torch::Tensor& s2, const torch::Tensor& r, const torch::Tensor& discount);
+  torch::Tensor tdTarget(const torch::Tensor& s2, const torch::Tensor& r, const torch::Tensor& discount,
+                         const BatchState& state);
   /// The mean over the batch that the actor maximizes (Eq. 35, or its all-maneuver variant).
-  torch::Tensor actorObjective(const torch::Tensor& z, const torch::Tensor& c, const torch::Tensor& d);
+  torch::Tensor actorObjective(const torch::Tensor& z, const torch::Tensor& c, const torch::Tensor& d,
+                               const ExpertState* state);
 
+  std::string alias_;
   NetworkConfig net_;
   ParamSet params_;
   Encoder encoder_{nullptr}, target_encoder_{nullptr};
@@ -82,7 +117,11 @@ class DheaMecdLearner final : public Learner {
   std::unique_ptr<learning::NStepAccumulator> n_step_;
   Rng rng_;
   bool training_ = true;
-  long env_steps_ = 0, updates_ = 0;
+  long env_steps_ = 0, updates_ = 0, episodes_ = 0;
+  // Recurrent state (stored-state mode): h of the actor [1, H_a] and of every expert [N, 1, H], and
+  // the flat state before the last action (h_{t-1}), which observe() stores with the transition.
+  torch::Tensor h_actor_, h_experts_;
+  std::vector<float> state_before_;
   // Episode statistics.
   double sum_q_loss_ = 0, sum_actor_loss_ = 0, sum_q_ = 0, sum_entropy_ = 0;
   long episode_updates_ = 0, episode_acts_ = 0;

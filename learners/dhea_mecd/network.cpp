@@ -131,6 +131,15 @@ torch::Tensor zeroStateGru(const torch::Tensor& gates, const torch::Tensor& b_hn
   return act.state(hidden);
 }
 
+torch::Tensor recurrentGru(const torch::Tensor& gi, const torch::Tensor& gh, const torch::Tensor& h_prev,
+                           int64_t hidden) {
+  // r = sigma(gi_r + gh_r), u = sigma(gi_u + gh_u), n = tanh(gi_n + r gh_n), h = (1 - u) n + u h_prev.
+  const torch::Tensor ru = torch::sigmoid(gi.narrow(-1, 0, 2 * hidden) + gh.narrow(-1, 0, 2 * hidden));
+  const torch::Tensor n = fastTanh(torch::addcmul(gi.narrow(-1, 2 * hidden, hidden), ru.narrow(-1, 0, hidden),
+                                                  gh.narrow(-1, 2 * hidden, hidden)));
+  return torch::addcmul(n, ru.narrow(-1, hidden, hidden), h_prev - n);
+}
+
 ResidualEncoderImpl::ResidualEncoderImpl(int in, int width, int n_layers, bool use_gelu) : gelu(use_gelu) {
   input = register_module("input", torch::nn::Linear(in, width));
   layers = register_module("layers", torch::nn::ModuleList());
@@ -300,11 +309,17 @@ ActorImpl::ActorImpl(const NetworkConfig& c) : hidden(c.actor_hidden), tanh_outp
   out = register_module("out", torch::nn::Linear(c.actor_hidden, c.action_params));
 }
 
-torch::Tensor ActorImpl::forward(const torch::Tensor& z) {
-  // Eq. 24 with a zero state: the GRU cell's own parameters, without its W_hh h = 0 product.
-  const torch::Tensor gates =
-      linear(z, gru->weight_ih, foldRecurrentBias(gru->bias_ih, gru->bias_hh, bias_mask));
-  const torch::Tensor h = zeroStateGru(gates, gru->bias_hh.narrow(0, 2 * hidden, hidden), hidden);
+torch::Tensor ActorImpl::forward(const torch::Tensor& z, const torch::Tensor& h_prev, torch::Tensor* h_out) {
+  torch::Tensor h;
+  if (h_prev.defined()) {  // Eq. 24: h_t = GRU(z_t, h_{t-1})
+    h = recurrentGru(linear(z, gru->weight_ih, gru->bias_ih), linear(h_prev, gru->weight_hh, gru->bias_hh),
+                     h_prev, hidden);
+  } else {  // a zero state: the GRU cell's own parameters, without its W_hh h = 0 product
+    const torch::Tensor gates =
+        linear(z, gru->weight_ih, foldRecurrentBias(gru->bias_ih, gru->bias_hh, bias_mask));
+    h = zeroStateGru(gates, gru->bias_hh.narrow(0, 2 * hidden, hidden), hidden);
+  }
+  if (h_out) *h_out = h;
   const torch::Tensor c =
       applyLinear(*out, torch::relu(applyLinear(*fc2, torch::relu(applyLinear(*fc1, h)))));
   // Eq. 25; the linear variant is kept in [-1, 1] by inverting gradients (the learner) and clamping.
@@ -335,19 +350,25 @@ ExpertsImpl::ExpertsImpl(const NetworkConfig& config) : c(config) {
   keys = register_parameter("keys", torch::randn({N, c.key_dim}));
   gate_b = register_parameter("gate_b", torch::zeros({N}));
   bias_mask = recurrentBiasMask(H);
+  // Registered last, so that the zero-state networks draw the same initial values as before.
+  if (c.stored_state) w_hh = register_parameter("w_hh", uniformInit({N, H, 3 * H}, static_cast<double>(H)));
 }
 
 torch::Tensor ExpertsImpl::inputGates(const torch::Tensor& z) const {
   // W_ih [z; c] = W_ih,z z + W_ih,c c: the z part for every expert, [N, B, 3H], read from w_ih in place.
-  // The reset and update gates' recurrent biases are folded in (zeroStateGru).
-  return batchedMatmul(z, w_ih.narrow(1, 0, c.z_dim), foldRecurrentBias(b_ih, b_hh, bias_mask));
+  // Zero-state: the reset and update gates' recurrent biases are folded in (zeroStateGru).
+  return batchedMatmul(z, w_ih.narrow(1, 0, c.z_dim),
+                       c.stored_state ? b_ih : foldRecurrentBias(b_ih, b_hh, bias_mask));
 }
 
-torch::Tensor ExpertsImpl::hiddenFromGates(const torch::Tensor& gi) const {
-  // GRU_i with h_{t-1} = 0 (W_hh h = 0, its biases remain), then the first MLP layer.
-  // gi: [N, R, 3H] from inputGates -> [N, R, H].
+torch::Tensor ExpertsImpl::gruState(const torch::Tensor& gi, const torch::Tensor& h_prev) const {
+  // GRU_i of Eq. 28 from h_{t-1}, or from zero (W_hh h = 0, its biases remain). gi: [N, R, 3H].
   const int64_t H = c.expert_hidden;
-  const torch::Tensor h = zeroStateGru(gi, b_hh.narrow(1, 2 * H, H).unsqueeze(1), H);
+  if (h_prev.defined()) return recurrentGru(gi, batchedMatmul(h_prev, w_hh, b_hh), h_prev, H);
+  return zeroStateGru(gi, b_hh.narrow(1, 2 * H, H).unsqueeze(1), H);
+}
+
+torch::Tensor ExpertsImpl::firstLayer(const torch::Tensor& h) const {
   return torch::relu(batchedMatmul(h, w1, b1));
 }
 
@@ -366,6 +387,7 @@ std::pair<torch::Tensor, torch::Tensor> ExpertsImpl::takenWithParameterGradient(
   const torch::Tensor gi = inputGates(z) + batchedMatmul(action * pick, w_c);
   const torch::Tensor t_gi = batchedMatmul(pick, w_c);
   torch::Tensor t_h;
+  TORCH_CHECK(!c.stored_state, "takenWithParameterGradient: zero-state GRUs only");
   const torch::Tensor h = zeroStateGru(gi, b_hh.narrow(1, 2 * H, H).unsqueeze(1), H, &t_gi, &t_h);
   const torch::Tensor pre1 = batchedMatmul(h, w1, b1);
   const torch::Tensor t_a1 = batchedMatmul(t_h, w1) * (pre1 > 0);
@@ -385,14 +407,18 @@ torch::Tensor ExpertsImpl::perceptionValues(const torch::Tensor& z) const {
   return batchedMatmul(f, p_w, bias);
 }
 
-torch::Tensor ExpertsImpl::expertValues(const torch::Tensor& z, const torch::Tensor& action) {
+torch::Tensor ExpertsImpl::expertValues(const torch::Tensor& z, const torch::Tensor& action,
+                                        const ExpertState* state) {
   const torch::Tensor w_c = w_ih.narrow(1, c.z_dim, c.action_params);  // [N, |c|, 3H]
   const torch::Tensor gi = inputGates(z) + batchedMatmul(action, w_c);
-  const torch::Tensor mlp = batchedMatmul(hiddenFromGates(gi), w2, b2);  // [N, B, D]
-  return mlp + perceptionValues(z);                                      // Eq. 28
+  const torch::Tensor h = gruState(gi, state ? state->in : torch::Tensor());
+  if (state && state->out) *state->out = h;
+  const torch::Tensor mlp = batchedMatmul(firstLayer(h), w2, b2);  // [N, B, D]
+  return mlp + perceptionValues(z);                                // Eq. 28
 }
 
-torch::Tensor ExpertsImpl::maskedExpertValues(const torch::Tensor& z, const torch::Tensor& action) {
+torch::Tensor ExpertsImpl::maskedExpertValues(const torch::Tensor& z, const torch::Tensor& action,
+                                              const ExpertState* state) {
   // Pass d sees only c_d: its gates are the shared z part plus c_d times row d of W_ih,c (hold: none).
   // Only the GRU nonlinearity and the first MLP layer are evaluated per pass, and pass d keeps output
   // column d, so the passes cost far less than |D| full evaluations.
@@ -404,16 +430,22 @@ torch::Tensor ExpertsImpl::maskedExpertValues(const torch::Tensor& z, const torc
   const torch::Tensor gi =  // [N, D, B, 3H] -> [N, D * B, 3H]
       torch::addcmul(inputGates(z).unsqueeze(1), c_pad.t().unsqueeze(0).unsqueeze(3), w_c.unsqueeze(2))
           .reshape({N, D * B, 3 * H});
-  const torch::Tensor hidden = hiddenFromGates(gi).view({N * D, B, H});
+  torch::Tensor h_prev;  // every pass starts from the same h_{t-1}
+  if (state) h_prev = state->in.unsqueeze(1).expand({N, D, B, H}).reshape({N, D * B, H});
+  const torch::Tensor h = gruState(gi, h_prev);
+  if (state && state->out) *state->out = h.view({N, D, B, H});
+  const torch::Tensor hidden = firstLayer(h).view({N * D, B, H});
   const torch::Tensor w2_d = w2.permute({0, 2, 1}).reshape({N * D, H, 1});  // column d for pass d
   const torch::Tensor mlp = batchedMatmul(hidden, w2_d).view({N, D, B}).permute({0, 2, 1}) + b2.unsqueeze(1);
   return mlp + perceptionValues(z);  // [N, B, D]
 }
 
 torch::Tensor ExpertsImpl::scores(const torch::Tensor& z) {
-  // Eq. 26, with z layer-normalized and the product scaled by 1/sqrt(key_dim): the paper is silent on
-  // scale, and unscaled scores grew with z until the sparse softmax saturated at (1, 0) and one expert
-  // took every step (router collapse, measured: gate entropy 1e-22 after 40 episodes).
+  // Eq. 26 as written: g_i = z^T W_g k_i + b_i.
+  if (!c.normalized_gate) return torch::matmul(torch::matmul(z, gate_w), keys.t()) + gate_b;
+  // The tuned default: z layer-normalized and the product scaled by 1/sqrt(key_dim). Unscaled scores
+  // grew with z until the sparse softmax saturated at (1, 0) and one expert took every step (router
+  // collapse, measured: gate entropy 1e-22 after 40 episodes).
   const torch::Tensor zn = F::layer_norm(z, F::LayerNormFuncOptions({c.z_dim}));
   return torch::matmul(torch::matmul(zn, gate_w), keys.t()) / std::sqrt(static_cast<double>(c.key_dim)) +
          gate_b;
@@ -429,19 +461,19 @@ torch::Tensor ExpertsImpl::weights(const torch::Tensor& z) {
 }
 
 torch::Tensor ExpertsImpl::forward(const torch::Tensor& z, const torch::Tensor& action,
-                                   torch::Tensor* alpha_out) {
+                                   torch::Tensor* alpha_out, const ExpertState* state) {
   const torch::Tensor alpha = weights(z);                             // [B, N]
-  const torch::Tensor q = expertValues(z, action);                    // [N, B, D]
+  const torch::Tensor q = expertValues(z, action, state);             // [N, B, D]
   const torch::Tensor q_final = (alpha.t().unsqueeze(2) * q).sum(0);  // Eq. 29
   if (alpha_out) *alpha_out = alpha;
   return q_final;
 }
 
 torch::Tensor ExpertsImpl::maskedQ(const torch::Tensor& z, const torch::Tensor& action,
-                                   torch::Tensor* alpha_out) {
+                                   torch::Tensor* alpha_out, const ExpertState* state) {
   const torch::Tensor alpha = weights(z);
   if (alpha_out) *alpha_out = alpha;
-  return (alpha.t().unsqueeze(2) * maskedExpertValues(z, action)).sum(0);  // Eq. 29 per maneuver
+  return (alpha.t().unsqueeze(2) * maskedExpertValues(z, action, state)).sum(0);  // Eq. 29 per maneuver
 }
 
 }  // namespace auvlab::dhea

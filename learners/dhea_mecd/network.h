@@ -10,10 +10,13 @@
 //   gate:                g_i = z^T W_g k_i + b_i, Top-k, sparse softmax       (Eq. 26-27)
 //   Q_final = sum_{i in Omega} alpha_i Q_i                                     (Eq. 29)
 //
-// Choices where the paper is silent (docs/dhea-mecd.md): the first layer of each encoder projects the
-// sub-vector to the encoder width; GRUs start from a zero state at every step (the recurrent state is
-// not kept in replay: with h_{t-1} = 0 the GRU is a gated transform of its input, and every
-// transition is independent); P_i gives one value per discrete action (W_i^P tanh(a_i * z + b_i)).
+// Open choices (docs/dhea-mecd.md): the first layer of each encoder projects the sub-vector to the
+// encoder width; P_i gives one value per discrete action (W_i^P tanh(a_i * z + b_i)).
+// The GRUs are recurrent as Eq. 24 and 28 write them (h_t = GRU(x_t, h_{t-1}), `stored_state`), with
+// the state kept in replay as R2D2's "stored state" (Kapturowski et al. 2019); or, the tuned default,
+// zero-state: every step starts from h_{t-1} = 0, a gated transform of the input without W_hh.
+// The gate score is Eq. 26 as written, or (the tuned default) on layer-normalized z scaled by
+// 1/sqrt(key_dim) (`normalized_gate`).
 //
 // Speed (docs/dhea-mecd.md): every matrix product runs in oneDNN (learners/common/dnnl_gemm.h); the
 // attention and the zero-state GRU are single autograd nodes with their backward written out.
@@ -41,6 +44,10 @@ torch::Tensor foldRecurrentBias(const torch::Tensor& b_ih, const torch::Tensor& 
 /// derivative along some direction (t_gates), also writes the state's (t_h): forward-mode.
 torch::Tensor zeroStateGru(const torch::Tensor& gates, const torch::Tensor& b_hn, int64_t hidden,
                            const torch::Tensor* t_gates = nullptr, torch::Tensor* t_h = nullptr);
+/// A GRU cell's step from h_prev (PyTorch's r, u, n order and formulas, as torch::nn::GRUCell):
+/// gi = W_ih x + b_ih and gh = W_hh h_prev + b_hh, [..., 3H]; returns h = (1 - u) n + u h_prev.
+torch::Tensor recurrentGru(const torch::Tensor& gi, const torch::Tensor& gh, const torch::Tensor& h_prev,
+                           int64_t hidden);
 
 struct NetworkConfig {
   std::array<int, 4> group_sizes{3, 2, 2, 2};  // |s_sp|, |s_mot|, |s_bar|, |s_noise| from the environment
@@ -63,6 +70,10 @@ struct NetworkConfig {
   // Actor output: tanh (Eq. 25) or a linear output bounded by inverting gradients (Hausknecht and
   // Stone 2016) in the update; tanh saturated at +-1 for every state within a few thousand updates.
   bool tanh_actor = true;
+  // Eq. 24 and 28 as written: recurrent GRUs, h_{t-1} given by the caller (else zero-state, no W_hh).
+  bool stored_state = false;
+  // Eq. 26 on layer-normalized z, divided by sqrt(key_dim) (the tuned default), or as written.
+  bool normalized_gate = true;
   int observationDim() const { return group_sizes[0] + group_sizes[1] + group_sizes[2] + group_sizes[3]; }
 };
 
@@ -126,10 +137,12 @@ struct EncoderImpl : torch::nn::Module {
 };
 TORCH_MODULE(Encoder);
 
-/// The continuous action network (Eq. 24-25).
+/// The continuous action network (Eq. 24-25). With h_prev [B, H] the GRU steps from it (Eq. 24) and
+/// `h_out` receives h_t; without, it starts from zero.
 struct ActorImpl : torch::nn::Module {
   explicit ActorImpl(const NetworkConfig& c);
-  torch::Tensor forward(const torch::Tensor& z);
+  torch::Tensor forward(const torch::Tensor& z, const torch::Tensor& h_prev = {},
+                        torch::Tensor* h_out = nullptr);
   torch::nn::GRUCell gru{nullptr};
   torch::nn::Linear fc1{nullptr}, fc2{nullptr}, out{nullptr};
   torch::Tensor bias_mask;  // recurrentBiasMask, a constant (not a parameter or buffer)
@@ -138,31 +151,44 @@ struct ActorImpl : torch::nn::Module {
 };
 TORCH_MODULE(Actor);
 
+/// The experts' GRU states (stored-state mode): `in` is h_{t-1}, [N, batch, H]; `out`, when set,
+/// receives h_t: [N, batch, H] from the unmasked pass, [N, |D|, batch, H] (one per maneuver's pass)
+/// from the masked one. Without a state the GRUs start from zero.
+struct ExpertState {
+  torch::Tensor in;
+  torch::Tensor* out = nullptr;
+};
+
 /// Gating and experts: Q_i for all N experts in one batched pass, and Q_final (Eq. 26-29).
 struct ExpertsImpl : torch::nn::Module {
   explicit ExpertsImpl(const NetworkConfig& c);
   /// Q_i(z, d, c) for every expert and discrete action: [N, batch, |D|].
-  torch::Tensor expertValues(const torch::Tensor& z, const torch::Tensor& c);
+  torch::Tensor expertValues(const torch::Tensor& z, const torch::Tensor& c,
+                             const ExpertState* state = nullptr);
   /// The same with maneuver d's column computed from c_d alone (the others zeroed): [N, batch, |D|].
-  torch::Tensor maskedExpertValues(const torch::Tensor& z, const torch::Tensor& c);
+  torch::Tensor maskedExpertValues(const torch::Tensor& z, const torch::Tensor& c,
+                                   const ExpertState* state = nullptr);
   /// Gate scores g (Eq. 26): [batch, N].
   torch::Tensor scores(const torch::Tensor& z);
   /// Sparse softmax weights alpha over the Top-k set (Eq. 27): [batch, N], zero outside Omega.
   torch::Tensor weights(const torch::Tensor& z);
   /// Q_final(z, d, c) for every d (Eq. 29): [batch, |D|]; `alpha_out` receives the weights.
-  torch::Tensor forward(const torch::Tensor& z, const torch::Tensor& c, torch::Tensor* alpha_out = nullptr);
+  torch::Tensor forward(const torch::Tensor& z, const torch::Tensor& c, torch::Tensor* alpha_out = nullptr,
+                        const ExpertState* state = nullptr);
   /// Q_final(z, d, c) for every d with maneuver d seeing only its own parameter c_d (the others zeroed):
   /// the multi-pass idea of MP-DQN (Bester et al. 2019), as one batch of |D| * batch rows. [batch, |D|].
-  torch::Tensor maskedQ(const torch::Tensor& z, const torch::Tensor& c, torch::Tensor* alpha_out = nullptr);
+  torch::Tensor maskedQ(const torch::Tensor& z, const torch::Tensor& c, torch::Tensor* alpha_out = nullptr,
+                        const ExpertState* state = nullptr);
   /// Q_final(z_j, d_j, c_j) with row j seeing only c_{j,d_j} (as maskParameters), and dQ/dc: [B] and
   /// [B, |c|] (zero except column d_j). Computed without autograd, by forward-mode differentiation
-  /// written out; tests compare it with autograd.
+  /// written out; tests compare it with autograd. Zero-state GRUs only.
   std::pair<torch::Tensor, torch::Tensor> takenWithParameterGradient(const torch::Tensor& z,
                                                                      const torch::Tensor& c,
                                                                      const torch::Tensor& d);
   NetworkConfig c;
   // Batched GRU cell per expert (zero initial state): input weights [N, in, 3H], biases [N, 3H].
   torch::Tensor w_ih, b_ih, b_hh;
+  torch::Tensor w_hh;                   // [N, H, 3H], stored-state mode only
   torch::Tensor w1, b1, w2, b2;         // MLP_i: [N, H, H], [N, H], [N, H, |D|], [N, |D|]
   torch::Tensor p_scale, p_shift, p_w;  // P_i: tanh(a_i * z + b_i) -> W_i^P [N, z, |D|]
   torch::Tensor bias;                   // b_i^E [N, |D|]
@@ -171,7 +197,10 @@ struct ExpertsImpl : torch::nn::Module {
 
  private:
   torch::Tensor inputGates(const torch::Tensor& z) const;
-  torch::Tensor hiddenFromGates(const torch::Tensor& gi) const;
+  /// The GRU state h_t from the input gates [N, R, 3H] and h_{t-1} [N, R, H] (undefined: zero).
+  torch::Tensor gruState(const torch::Tensor& gi, const torch::Tensor& h_prev) const;
+  /// The first MLP layer on h_t: relu(W_1 h + b_1).
+  torch::Tensor firstLayer(const torch::Tensor& h) const;
   torch::Tensor perceptionValues(const torch::Tensor& z) const;
 
  public:

@@ -59,6 +59,25 @@ TEST(DheaMecdTraining, ResumeEqualsAnUninterruptedRunBitForBit) {
   EXPECT_EQ(readFile(split + "/episodes.csv"), b);
 }
 
+TEST(DheaMecdTraining, PaperVariantWithStoredStateResumesBitForBit) {
+  // The recurrent state rides in replay (R2D2's stored state) and the epsilon counts episodes: both
+  // must survive a checkpoint so that a resumed run equals an uninterrupted one.
+  const auto dir = tempDir("dhea-paper-resume");
+  const std::string scene = sourcePath("scenes/small_open.yaml");
+  const std::string whole = (dir / "whole").string(), split = (dir / "split").string();
+  const std::string train = "train " + scene + " --agent dhea_mecd_paper --seed 3 --checkpoint-every 2 ";
+  ASSERT_EQ(run(train + "--episodes 4 --out " + whole + kSmall), 0);
+  ASSERT_EQ(run(train + "--episodes 2 --out " + split + kSmall), 0);
+  ASSERT_EQ(run(train + "--episodes 4 --resume --out " + split + kSmall), 0);
+  const std::string a = readFile(whole + "/episodes.csv"), b = readFile(split + "/episodes.csv");
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(std::count(a.begin(), a.end(), '\n'), 5);
+  // The checkpoint records the resolved parameters: the paper's defaults.
+  const std::string learner = readFile(whole + "/checkpoints/ckpt-000004/learner/learner.json");
+  EXPECT_NE(learner.find("\"recurrent_state\": \"stored\""), std::string::npos) << learner;
+  EXPECT_NE(learner.find("\"episodes\": 4"), std::string::npos);
+}
+
 TEST(DheaMecdTraining, ExpertUsageSumsToKAndCheckpointsEvaluateGreedily) {
   const auto dir = tempDir("dhea-eval");
   const std::string scene = sourcePath("scenes/small_open.yaml");
