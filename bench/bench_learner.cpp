@@ -29,8 +29,12 @@ std::unique_ptr<dhea::DheaMecdLearner> makeLearner(int preset, int threads, std:
       if (const auto eq = kv.find('='); eq != std::string::npos)
         values.push_back({kv.substr(0, eq), kv.substr(eq + 1), {}});
   }
-  auto learner =
-      std::make_unique<dhea::DheaMecdLearner>(layout, ParamSet(dhea::declaredParams(), values, "bench"));
+  // AUVLAB_BENCH_VARIANT=paper measures dhea_mecd_paper (stored-state GRUs, Q over the whole c, ...).
+  const char* variant = std::getenv("AUVLAB_BENCH_VARIANT");
+  const bool paper = variant && std::string(variant) == "paper";
+  auto learner = std::make_unique<dhea::DheaMecdLearner>(
+      layout,
+      ParamSet(dhea::declaredParams(paper ? dhea::Variant::Paper : dhea::Variant::Tuned), values, "bench"));
   Rng rng(1);
   obs->assign(static_cast<std::size_t>(layout.dim()), 0.0);
   std::vector<double> next(obs->size());
@@ -40,7 +44,7 @@ std::unique_ptr<dhea::DheaMecdLearner> makeLearner(int preset, int threads, std:
     Transition t;
     t.observation = obs;
     t.next_observation = &next;
-    t.action.d = static_cast<int>(rng.below(kManeuvers));
+    t.action.d = static_cast<int>(rng.below(static_cast<std::uint64_t>(learner->maneuvers())));
     t.reward = rng.normal();
     learner->observe(t);
   }

@@ -292,6 +292,10 @@ HybridAction DheaMecdLearner::actOn(const std::vector<double>& obs) {
 
 void DheaMecdLearner::observe(const Transition& transition) {
   if (!training_) return;
+  if (transition.action.d < 0 || transition.action.d >= net_.discrete_actions)
+    throw std::invalid_argument("dhea_mecd: maneuver " + std::to_string(transition.action.d) +
+                                " outside this learner's " + std::to_string(net_.discrete_actions) +
+                                " (hold_maneuver is " + (params_.flag("hold_maneuver") ? "on)" : "off)"));
   // A step-limit end bootstraps from s' (it is not terminal), unless `truncation: terminal`.
   Transition t = transition;
   if (t.truncated && params_.text("truncation") == "terminal") t.terminal = true;

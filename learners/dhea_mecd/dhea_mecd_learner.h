@@ -68,6 +68,8 @@ class DheaMecdLearner final : public Learner {
   long environmentSteps() const { return env_steps_; }
   long updates() const { return updates_; }
   long trainingEpisodes() const { return episodes_; }
+  /// How many maneuvers the learner chooses among (4, or 5 with hold).
+  int maneuvers() const { return net_.discrete_actions; }
   /// Floats of recurrent state kept per transition (0 with zero-state GRUs).
   int stateDim() const;
 

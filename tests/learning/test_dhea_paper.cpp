@@ -150,6 +150,19 @@ TEST(DheaMecdPaper, TdTargetIsRewardPlusDiscountedMaxOfTargetQ) {
   EXPECT_NEAR(learner->tdTarget(next, -1.0, 0.0), -1.0, 1e-6) << "terminal: y = r";
 }
 
+TEST(DheaMecdPaper, RefusesAManeuverOutsideItsFour) {
+  auto learner = paperLearner();
+  learner->setTraining(true);
+  std::vector<double> obs(9, 0.5);
+  Transition t;
+  t.observation = &obs;
+  t.next_observation = &obs;
+  t.action.d = static_cast<int>(Maneuver::Hold);
+  EXPECT_THROW(learner->observe(t), std::invalid_argument);
+  t.action.d = static_cast<int>(Maneuver::Brake);
+  EXPECT_NO_THROW(learner->observe(t));
+}
+
 TEST(DheaMecdPaper, EpsilonDecaysPerTrainingEpisode) {
   auto learner = paperLearner();
   learner->setTraining(true);
