@@ -34,7 +34,7 @@ void BM_EnvStepGreedy(benchmark::State& state, const std::string& scene) {
 BENCHMARK_CAPTURE(BM_EnvStepGreedy, tracking_9d, std::string("tracking_9d"))->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_EnvStepGreedy, tracking_18d, std::string("tracking_18d"))->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_EnvStepGreedy, tracking_27d, std::string("tracking_27d"))->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_EnvStepGreedy, tracking_36d, std::string("tracking_36d"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_EnvStepGreedy, tracking_dense, std::string("tracking_dense"))->Unit(benchmark::kMicrosecond);
 
 /// Hull poses at a given height band above the seabed.
 std::vector<Iso3> posesAbove(double lo, double hi) {
@@ -78,7 +78,7 @@ void BM_SeabedDistanceWholeMesh(benchmark::State& state) {
 BENCHMARK(BM_SeabedDistanceWholeMesh)->Args({0, 6})->Args({5, 50})->Unit(benchmark::kMicrosecond);
 
 void BM_HullCollide(benchmark::State& state) {
-  auto world = assets("tracking_36d")->makeCollisionWorld();
+  auto world = assets("tracking_dense")->makeCollisionWorld();
   const auto poses = posesAbove(0.5, 30);
   std::size_t i = 0;
   for (auto _ : state)

@@ -5,7 +5,7 @@
 #   auvlab experiment experiments/paper-small.yaml --out runs/paper-small --jobs 2
 #   auvlab report runs/paper-small
 name: paper-small
-description: the paper's grid reduced for 2 cores, 4 presets x 14 agents x 3 seeds x 30 episodes
+description: the paper's grid reduced for 2 cores, 4 presets and the dense field x 14 agents x 3 seeds x 30 episodes
 seeds: [1, 2, 3]
 train_episodes: 30
 eval_episodes: 10
@@ -15,6 +15,8 @@ scenes:
   - {file: ../scenes/tracking_18d.yaml, label: f18, set: {episode.max_steps: 300}}
   - {file: ../scenes/tracking_27d.yaml, label: f27, set: {episode.max_steps: 300}}
   - {file: ../scenes/tracking_36d.yaml, label: f36, set: {episode.max_steps: 300}}
+  # The obstacle-dense field, its own axis (the f* axis keeps one world).
+  - {file: ../scenes/tracking_dense.yaml, label: dense, set: {episode.max_steps: 300}}
 agents:
   - {name: dhea_mecd}
   - {name: ppo}

@@ -4,7 +4,7 @@
 # cores it would take months (DHEA-MECD trains at about 80-100 environment steps/s per core here).
 #   auvlab experiment experiments/paper.yaml --out runs/paper --jobs 32 && auvlab report runs/paper
 name: paper
-description: the paper's protocol, 4 presets x 14 agents x 5 seeds x 10,000 episodes
+description: the paper's protocol, 4 presets and the dense field x 14 agents x 5 seeds x 10,000 episodes
 seeds: [1, 2, 3, 4, 5]
 train_episodes: 10000
 eval_episodes: 100
@@ -14,6 +14,8 @@ scenes:
   - {file: ../scenes/tracking_18d.yaml, label: f18}
   - {file: ../scenes/tracking_27d.yaml, label: f27}
   - {file: ../scenes/tracking_36d.yaml, label: f36}
+  # The obstacle-dense field, its own axis (the f* axis keeps one world).
+  - {file: ../scenes/tracking_dense.yaml, label: dense}
 agents:
   - {name: dhea_mecd}
   - {name: ppo}

@@ -197,6 +197,11 @@ int main(int argc, char** argv) {
   train_cmd->add_option("--out", train.out_dir, "run directory")->required();
   train_cmd->add_option("--checkpoint-every", train.checkpoint_every, "episodes between checkpoints")
       ->capture_default_str();
+  train_cmd
+      ->add_option("--keep-checkpoints", train.keep_checkpoints,
+                   "checkpoints kept, newest first (older ones are removed once a newer one is in place)")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
   train_cmd->add_flag("--resume", train.resume, "continue from the latest checkpoint");
   train_cmd->add_option("--set", overrides, "override KEY.PATH=VALUE (repeatable)");
   bool train_quiet = false;

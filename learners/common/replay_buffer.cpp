@@ -120,20 +120,55 @@ void readVec(std::ifstream& in, std::vector<T>& v) {
 }
 }  // namespace
 
+namespace {
+constexpr char kMagic[8] = {'A', 'U', 'V', 'L', 'R', 'P', 'L', 'Y'};
+constexpr std::uint64_t kVersion = 2;
+
+/// The first `rows` rows of `width` values: a buffer that is not full stores only what it holds.
+template <class T>
+void writeRows(std::ofstream& out, const std::vector<T>& v, std::size_t rows, std::size_t width) {
+  const std::uint64_t n = rows * width;
+  out.write(reinterpret_cast<const char*>(&n), sizeof n);
+  out.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
+}
+template <class T>
+void readRows(std::ifstream& in, std::vector<T>& v, std::size_t rows, std::size_t width) {
+  std::uint64_t n = 0;
+  in.read(reinterpret_cast<char*>(&n), sizeof n);
+  if (n != rows * width || n > v.size())
+    throw std::runtime_error("replay checkpoint does not match the buffer's shape");
+  in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
+}
+}  // namespace
+
 void PrioritizedReplay::save(const std::string& file) const {
+  // Version 2: a magic, the sizes, then only the rows the buffer holds (a version 1 file held the whole
+  // capacity: 0.6 GB at M = 200,000 with stored recurrent state, however few transitions there were).
   std::ofstream out(file, std::ios::binary);
-  const std::uint64_t header[4] = {capacity_, next_, size_, static_cast<std::uint64_t>(obs_dim_)};
+  out.write(kMagic, sizeof kMagic);
+  const std::uint64_t header[7] = {kVersion,
+                                   capacity_,
+                                   next_,
+                                   size_,
+                                   static_cast<std::uint64_t>(obs_dim_),
+                                   static_cast<std::uint64_t>(params_),
+                                   static_cast<std::uint64_t>(state_dim_)};
   out.write(reinterpret_cast<const char*>(header), sizeof header);
-  writeVec(out, obs_);
-  writeVec(out, next_obs_);
-  writeVec(out, params_data_);
-  writeVec(out, reward_);
-  writeVec(out, discount_);
-  writeVec(out, discrete_);
-  if (state_dim_ > 0) {  // (a replay without state keeps the format it had)
-    writeVec(out, state_);
-    writeVec(out, next_state_);
-  }
+  const auto od = static_cast<std::size_t>(obs_dim_), pd = static_cast<std::size_t>(params_),
+             sd = static_cast<std::size_t>(state_dim_);
+  writeRows(out, obs_, size_, od);
+  writeRows(out, next_obs_, size_, od);
+  writeRows(out, params_data_, size_, pd);
+  writeRows(out, reward_, size_, 1);
+  writeRows(out, discount_, size_, 1);
+  writeRows(out, discrete_, size_, 1);
+  writeRows(out, state_, size_, sd);
+  writeRows(out, next_state_, size_, sd);
+  writeTail(out);
+  if (!out) throw std::runtime_error("cannot write replay checkpoint " + file);
+}
+
+void PrioritizedReplay::writeTail(std::ofstream& out) const {
   writeVec(out, tree_.nodes());
   const double max_priority = tree_.maxPriority();
   out.write(reinterpret_cast<const char*>(&max_priority), sizeof max_priority);
@@ -141,18 +176,63 @@ void PrioritizedReplay::save(const std::string& file) const {
   const std::uint64_t len = rng.size();
   out.write(reinterpret_cast<const char*>(&len), sizeof len);
   out.write(rng.data(), static_cast<std::streamsize>(len));
-  if (!out) throw std::runtime_error("cannot write replay checkpoint " + file);
+}
+
+void PrioritizedReplay::readTail(std::ifstream& in, const std::string& file) {
+  std::vector<double> nodes(tree_.nodes().size());
+  readVec(in, nodes);
+  double max_priority = 1.0;
+  in.read(reinterpret_cast<char*>(&max_priority), sizeof max_priority);
+  std::uint64_t len = 0;
+  in.read(reinterpret_cast<char*>(&len), sizeof len);
+  if (!in || len > 1000000) throw std::runtime_error("truncated replay checkpoint " + file);
+  std::string rng(len, '\0');
+  in.read(rng.data(), static_cast<std::streamsize>(len));
+  if (!in) throw std::runtime_error("truncated replay checkpoint " + file);
+  tree_.restore(std::move(nodes), max_priority);
+  rng_.deserialize(rng);
 }
 
 void PrioritizedReplay::load(const std::string& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw std::runtime_error("cannot read replay checkpoint " + file);
+  char magic[sizeof kMagic] = {};
+  in.read(magic, sizeof magic);
+  if (!std::equal(magic, magic + sizeof magic, kMagic)) {
+    in.seekg(0);
+    loadVersion1(in, file);
+    return;
+  }
+  std::uint64_t header[7] = {};
+  in.read(reinterpret_cast<char*>(header), sizeof header);
+  if (!in || header[0] != kVersion)
+    throw std::runtime_error("replay checkpoint " + file + ": unknown version");
+  if (header[1] != capacity_ || header[4] != static_cast<std::uint64_t>(obs_dim_) ||
+      header[5] != static_cast<std::uint64_t>(params_) ||
+      header[6] != static_cast<std::uint64_t>(state_dim_) || header[3] > capacity_ || header[2] >= capacity_)
+    throw std::runtime_error("replay checkpoint " + file +
+                             " has another capacity, observation, action or recurrent state size");
+  const std::size_t rows = header[3];
+  const auto od = static_cast<std::size_t>(obs_dim_), pd = static_cast<std::size_t>(params_),
+             sd = static_cast<std::size_t>(state_dim_);
+  readRows(in, obs_, rows, od);
+  readRows(in, next_obs_, rows, od);
+  readRows(in, params_data_, rows, pd);
+  readRows(in, reward_, rows, 1);
+  readRows(in, discount_, rows, 1);
+  readRows(in, discrete_, rows, 1);
+  readRows(in, state_, rows, sd);
+  readRows(in, next_state_, rows, sd);
+  readTail(in, file);
+  next_ = header[2];
+  size_ = rows;
+}
+
+void PrioritizedReplay::loadVersion1(std::ifstream& in, const std::string& file) {
   std::uint64_t header[4];
   in.read(reinterpret_cast<char*>(header), sizeof header);
   if (header[0] != capacity_ || header[3] != static_cast<std::uint64_t>(obs_dim_))
     throw std::runtime_error("replay checkpoint has another capacity or observation size");
-  next_ = header[1];
-  size_ = header[2];
   readVec(in, obs_);
   readVec(in, next_obs_);
   readVec(in, params_data_);
@@ -162,21 +242,10 @@ void PrioritizedReplay::load(const std::string& file) {
   if (state_dim_ > 0) {
     readVec(in, state_);
     readVec(in, next_state_);
-    if (state_.size() != capacity_ * static_cast<std::size_t>(state_dim_) ||
-        next_state_.size() != state_.size())
-      throw std::runtime_error("replay checkpoint " + file + " has another recurrent state size");
   }
-  std::vector<double> nodes(tree_.nodes().size());
-  readVec(in, nodes);
-  double max_priority = 1.0;
-  in.read(reinterpret_cast<char*>(&max_priority), sizeof max_priority);
-  tree_.restore(std::move(nodes), max_priority);
-  std::uint64_t len = 0;
-  in.read(reinterpret_cast<char*>(&len), sizeof len);
-  std::string rng(len, '\0');
-  in.read(rng.data(), static_cast<std::streamsize>(len));
-  if (!in) throw std::runtime_error("truncated replay checkpoint " + file);
-  rng_.deserialize(rng);
+  readTail(in, file);
+  next_ = header[1];
+  size_ = header[2];
 }
 
 }  // namespace auvlab::learning

@@ -10,6 +10,7 @@
 // Thread safety: one thread at a time.
 
 #include <cstdint>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -45,10 +46,15 @@ class PrioritizedReplay {
   int stateDim() const { return state_dim_; }
   const SumTree& tree() const { return tree_; }
 
+  /// The transitions held (not the whole capacity), priorities and the generator, under a versioned
+  /// header; load() also reads the version 1 files of earlier auvlab versions.
   void save(const std::string& file) const;
   void load(const std::string& file);
 
  private:
+  void writeTail(std::ofstream& out) const;
+  void readTail(std::ifstream& in, const std::string& file);
+  void loadVersion1(std::ifstream& in, const std::string& file);
   std::size_t capacity_;
   int obs_dim_, params_, state_dim_;
   double alpha_;

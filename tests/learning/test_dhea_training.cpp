@@ -4,6 +4,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <filesystem>
 #include <sstream>
 
 #include "test_support.h"
@@ -76,6 +78,26 @@ TEST(DheaMecdTraining, PaperVariantWithStoredStateResumesBitForBit) {
   const std::string learner = readFile(whole + "/checkpoints/ckpt-000004/learner/learner.json");
   EXPECT_NE(learner.find("\"recurrent_state\": \"stored\""), std::string::npos) << learner;
   EXPECT_NE(learner.find("\"episodes\": 4"), std::string::npos);
+}
+
+TEST(DheaMecdTraining, OldCheckpointsArePrunedToTheKeepCount) {
+  const auto dir = tempDir("dhea-prune");
+  const std::string out = (dir / "run").string();
+  ASSERT_EQ(run("train " + sourcePath("scenes/small_open.yaml") +
+                " --agent dhea_mecd --episodes 4 --seed 2 --checkpoint-every 1 --keep-checkpoints 2 --out " +
+                out + kSmall),
+            0);
+  std::vector<std::string> kept;
+  for (const auto& e : std::filesystem::directory_iterator(out + "/checkpoints"))
+    if (e.is_directory()) kept.push_back(e.path().filename().string());
+  std::sort(kept.begin(), kept.end());
+  EXPECT_EQ(kept, (std::vector<std::string>{"ckpt-000003", "ckpt-000004"}));
+  EXPECT_EQ(readFile(out + "/checkpoints/latest"), "ckpt-000004");
+  EXPECT_EQ(
+      run("train " + sourcePath("scenes/small_open.yaml") +
+          " --agent dhea_mecd --episodes 4 --keep-checkpoints 0 --out " + (dir / "bad").string() + kSmall),
+      2)
+      << "a keep count below 1 is refused";
 }
 
 TEST(DheaMecdTraining, ExpertUsageSumsToKAndCheckpointsEvaluateGreedily) {

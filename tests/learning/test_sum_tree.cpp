@@ -4,14 +4,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <numeric>
 
 #include "auvlab/common/rng.h"
 #include "replay_buffer.h"
 #include "sum_tree.h"
+#include "test_support.h"
 
-using auvlab::Rng;
 using auvlab::learning::PrioritizedReplay;
+using auvlab::Rng;
 using auvlab::learning::SumTree;
 
 TEST(SumTree, TotalsFollowEveryUpdate) {
@@ -107,4 +109,42 @@ TEST(PrioritizedReplay, PrioritiesFollowTdErrorsAndWeightsAreNormalizedImportanc
       for (const float w : b.weights) EXPECT_FLOAT_EQ(w, 1.0f);
     }
   }
+}
+
+TEST(PrioritizedReplay, SavesOnlyWhatItHoldsAndResumesSamplingBitForBit) {
+  // A buffer of capacity 10,000 holding 300 transitions with 6 floats of recurrent state each: the
+  // file holds the 300 (plus the sum tree), and a loaded copy samples exactly what the original does.
+  const int obs_dim = 5, params = 4, state_dim = 6;
+  PrioritizedReplay a(10000, obs_dim, params, 0.6, 7, state_dim);
+  Rng rng(8);
+  std::vector<double> s(obs_dim), s2(obs_dim);
+  std::vector<float> h(state_dim), h2(state_dim);
+  double c[4];
+  for (int i = 0; i < 300; ++i) {
+    for (auto& v : s) v = rng.uniform();
+    for (auto& v : s2) v = rng.uniform();
+    for (auto& v : h) v = static_cast<float>(rng.normal());
+    for (auto& v : h2) v = static_cast<float>(rng.normal());
+    for (double& v : c) v = rng.uniform(-1, 1);
+    a.add(s, static_cast<int>(rng.below(5)), c, rng.normal(), s2, 0.95, h.data(), h2.data());
+  }
+  a.updatePriorities({3, 4, 5}, {2.0f, 0.1f, 7.0f});
+  const auto file = auvlab::test::tempDir("replay") / "replay.bin";
+  a.save(file.string());
+  const auto per_row = (2 * obs_dim + params + 3 + 2 * state_dim) * sizeof(float);
+  const auto tree_bytes = a.tree().nodes().size() * sizeof(double);
+  EXPECT_LT(std::filesystem::file_size(file), 300 * per_row + tree_bytes + 4096);
+  PrioritizedReplay b(10000, obs_dim, params, 0.6, 99, state_dim);
+  b.load(file.string());
+  EXPECT_EQ(b.size(), 300u);
+  const auvlab::learning::ReplayBatch x = a.sample(32, 0.5), y = b.sample(32, 0.5);
+  EXPECT_EQ(x.indices, y.indices);
+  EXPECT_EQ(x.obs, y.obs);
+  EXPECT_EQ(x.state, y.state);
+  EXPECT_EQ(x.next_state, y.next_state);
+  EXPECT_EQ(x.weights, y.weights);
+  // Another shape is refused before anything changes.
+  PrioritizedReplay other(10000, obs_dim, params, 0.6, 1, 0);
+  EXPECT_THROW(other.load(file.string()), std::runtime_error);
+  EXPECT_EQ(other.size(), 0u);
 }

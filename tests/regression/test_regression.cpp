@@ -19,8 +19,8 @@ using namespace auvlab;
 using namespace auvlab::test;
 
 namespace {
-const std::vector<std::string> kScenes = {"default",      "tracking_9d",  "tracking_18d",
-                                          "tracking_27d", "tracking_36d", "small_open"};
+const std::vector<std::string> kScenes = {"default",      "tracking_9d",  "tracking_18d",  "tracking_27d",
+                                          "tracking_36d", "tracking_dense", "small_open"};
 
 bool updating() {
   return std::getenv("AUVLAB_UPDATE_GOLDEN") != nullptr;

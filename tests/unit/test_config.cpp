@@ -33,12 +33,21 @@ ConfigError loadError(const std::string& file, const std::vector<std::string>& o
 
 TEST(SceneConfig, ShippedScenesLoad) {
   for (const char* name :
-       {"default", "tracking_9d", "tracking_18d", "tracking_27d", "tracking_36d", "small_open"}) {
+       {"default", "tracking_9d", "tracking_18d", "tracking_27d", "tracking_36d", "tracking_dense", "small_open"}) {
     const SceneConfig s = loadScene(sourcePath(std::string("scenes/") + name + ".yaml"));
     EXPECT_EQ(s.name, name);
     EXPECT_FALSE(s.seabed.mesh.empty());
   }
-  EXPECT_GE(loadScene(sourcePath("scenes/tracking_36d.yaml")).obstacles.size(), 40u);
+  EXPECT_GE(loadScene(sourcePath("scenes/tracking_dense.yaml")).obstacles.size(), 40u);
+  // The feature-dimension axis keeps one world: the four preset scenes differ only in the preset.
+  const SceneConfig f9 = loadScene(sourcePath("scenes/tracking_9d.yaml"));
+  for (const char* name : {"tracking_18d", "tracking_27d", "tracking_36d"}) {
+    const SceneConfig s = loadScene(sourcePath(std::string("scenes/") + name + ".yaml"));
+    EXPECT_EQ(s.obstacles.size(), f9.obstacles.size()) << name;
+    EXPECT_EQ(s.seabed.mesh, f9.seabed.mesh) << name;
+    for (std::size_t i = 0; i < s.obstacles.size() && i < f9.obstacles.size(); ++i)
+      EXPECT_EQ(s.obstacles[i].name, f9.obstacles[i].name) << name;
+  }
 }
 
 TEST(SceneConfig, UnknownKeyNamesFileLineColumn) {

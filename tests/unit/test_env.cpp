@@ -154,7 +154,7 @@ TEST(TrackingEnv, StepLimitEndsTheEpisode) {
 }
 
 TEST(TrackingEnv, SameSeedSameEpisodeAndSeedsDiffer) {
-  auto assets = assetsFor("tracking_36d");
+  auto assets = assetsFor("tracking_dense");
   TrackingEnv a(assets), b(assets);
   RandomAgent ra, rb;
   const EpisodeRecord x = runEpisode(a, ra, 42, 0);
@@ -166,7 +166,7 @@ TEST(TrackingEnv, SameSeedSameEpisodeAndSeedsDiffer) {
 }
 
 TEST(TrackingEnv, MovingObstaclesMove) {
-  auto assets = assetsFor("tracking_36d");
+  auto assets = assetsFor("tracking_dense");
   const ObstacleAsset* drifter = nullptr;
   for (const auto& o : assets->obstacles())
     if (o.motion.type == "drift") drifter = &o;

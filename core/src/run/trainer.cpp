@@ -22,6 +22,20 @@ std::string checkpointName(int episodes) {
   std::snprintf(buf, sizeof buf, "ckpt-%06d", episodes);
   return buf;
 }
+
+/// Removes all but the newest `keep` checkpoints (by name: ckpt-NNNNNN sorts by episode). Called after
+/// `latest` names the new one, so a stop at any moment leaves the latest checkpoint in place.
+void pruneCheckpoints(const fs::path& ckpt_dir, int keep) {
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(ckpt_dir)) {
+    const std::string n = entry.path().filename().string();
+    if (entry.is_directory() && n.rfind("ckpt-", 0) == 0 && n.find(".tmp") == std::string::npos)
+      names.push_back(n);
+  }
+  std::sort(names.begin(), names.end());
+  for (std::size_t k = 0; k + static_cast<std::size_t>(keep) < names.size(); ++k)
+    fs::remove_all(ckpt_dir / names[k]);
+}
 }  // namespace
 
 int trainingStep(TrackingEnv& env, Learner& learner, std::vector<double>& scratch) {
@@ -144,6 +158,7 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
         fs::remove_all(ckpt_dir / name);
         fs::rename(tmp, ckpt_dir / name);
         writeFileAtomic((ckpt_dir / "latest").string(), name);
+        pruneCheckpoints(ckpt_dir, o.keep_checkpoints);
       }
       const auto now = std::chrono::steady_clock::now();
       if (o.progress && (now - last_report > std::chrono::seconds(2) || i + 1 == o.episodes)) {

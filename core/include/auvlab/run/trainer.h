@@ -23,6 +23,7 @@ struct TrainOptions {
   std::uint64_t seed = 1;
   std::string out_dir;
   int checkpoint_every = 10;  // episodes
+  int keep_checkpoints = 2;   // the newest N are kept (the final one is the newest); older ones removed
   bool resume = false;
   bool progress = true;
 };
