@@ -26,6 +26,7 @@ add_library(auvlab_core SHARED
   src/planning/planner_benchmark.cpp
   src/plugin/params.cpp
   src/plugin/registry.cpp
+  src/run/checkpoint.cpp
   src/run/episode_runner.cpp
   src/run/experiment.cpp
   src/run/report.cpp

@@ -6,7 +6,9 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
+#include <tuple>
 
 #include "test_support.h"
 
@@ -98,6 +100,51 @@ TEST(DheaMecdTraining, OldCheckpointsArePrunedToTheKeepCount) {
           " --agent dhea_mecd --episodes 4 --keep-checkpoints 0 --out " + (dir / "bad").string() + kSmall),
       2)
       << "a keep count below 1 is refused";
+}
+
+TEST(DheaMecdTraining, DamagedOrForeignCheckpointsAreRefusedNamingTheFile) {
+  // manifest.json lists every file's size and checksum; --checkpoint and --resume verify them before
+  // the learner loads anything, and a refusal is exit 2 naming the bad file.
+  const auto dir = tempDir("dhea-damaged");
+  const std::string scene = sourcePath("scenes/small_open.yaml"), out = (dir / "run").string();
+  ASSERT_EQ(run("train " + scene + " --agent dhea_mecd --episodes 2 --seed 6 --checkpoint-every 2 --out " +
+                out + kSmall),
+            0);
+  const std::string ckpt = out + "/checkpoints/ckpt-000002";
+  const std::string manifest = readFile(ckpt + "/manifest.json");
+  EXPECT_NE(manifest.find("\"learner/networks.pt\""), std::string::npos);
+  EXPECT_NE(manifest.find("\"version\": 2"), std::string::npos);
+  const std::string eval =
+      "run " + scene + " --agent dhea_mecd --episodes 1 --out " + (dir / "eval").string();
+  const auto output = [&](const std::string& args) {
+    const std::string log = (dir / "log.txt").string();
+    const int code =
+        WEXITSTATUS(std::system((binaryPath("bin/auvlab") + " " + args + " > " + log + " 2>&1").c_str()));
+    return std::make_pair(code, readFile(log));
+  };
+  // A byte changed in the replay: refused, naming replay.bin.
+  const std::string replay = ckpt + "/learner/replay.bin";
+  {
+    std::fstream f(replay, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(100);
+    f.put('\x5a');
+  }
+  auto [code, text] = output(eval + " --checkpoint " + out + "/checkpoints");
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(text.find("replay.bin"), std::string::npos) << text;
+  EXPECT_NE(text.find("checksum"), std::string::npos) << text;
+  EXPECT_EQ(text.find("internal error"), std::string::npos) << text;
+  // Truncated networks: refused, naming the file, on --resume too.
+  std::filesystem::resize_file(ckpt + "/learner/networks.pt", 1000);
+  std::tie(code, text) =
+      output("train " + scene + " --agent dhea_mecd --episodes 4 --seed 6 --resume --out " + out + kSmall);
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(text.find("networks.pt"), std::string::npos) << text;
+  // A folder that is no checkpoint, and a plain file.
+  std::tie(code, text) = output(eval + " --checkpoint " + dir.string());
+  EXPECT_EQ(code, 2) << text;
+  std::tie(code, text) = output(eval + " --checkpoint " + ckpt + "/manifest.json");
+  EXPECT_EQ(code, 2) << text;
 }
 
 TEST(DheaMecdTraining, ExpertUsageSumsToKAndCheckpointsEvaluateGreedily) {

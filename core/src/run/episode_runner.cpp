@@ -1,5 +1,7 @@
 #include "auvlab/run/episode_runner.h"
 
+#include "auvlab/run/checkpoint.h"
+
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -217,12 +219,9 @@ RunSummary runJob(const RunOptions& o, const PluginRegistry& registry) {
     if (auto* supervised = dynamic_cast<SupervisedAgent*>(inner)) inner = &supervised->inner();
     auto* learner = dynamic_cast<Learner*>(inner);
     if (!learner) throw ConfigError("--checkpoint: agent '" + scene.agent.name + "' is not a learner");
-    fs::path path(o.checkpoint);
-    if (fs::exists(path / "latest"))
-      path = path / readTextFile((path / "latest").string());  // a checkpoints folder
-    if (fs::exists(path / "learner")) path = path / "learner";
-    if (!fs::exists(path)) throw ConfigError(SourceLocation{o.checkpoint, 0, 0}, "checkpoint not found");
-    learner->load(path.string());
+    const fs::path path = resolveCheckpoint(o.checkpoint);
+    verifyCheckpoint(path);  // before any learner state changes
+    learner->load((path / "learner").string());
     learner->setTraining(false);
   }
   if (o.episodes < 1) throw ConfigError("--episodes must be at least 1");

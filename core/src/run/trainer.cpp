@@ -1,5 +1,7 @@
 #include "auvlab/run/trainer.h"
 
+#include "auvlab/run/checkpoint.h"
+
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -88,8 +90,8 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
                         "--resume: scene, agent or seed differ from the run being resumed");
     const std::string latest = readTextFile((ckpt_dir / "latest").string());
     if (!latest.empty()) {
+      done = verifyCheckpoint(ckpt_dir / latest);  // before any learner state changes
       learner->load((ckpt_dir / latest / "learner").string());
-      done = std::stoi(latest.substr(5));
     }
     // Keep the header and the rows the checkpoint covers; later rows are rerun identically.
     std::stringstream ss(readTextFile(csv.string()));
@@ -149,12 +151,7 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
         const fs::path tmp = ckpt_dir / (name + ".tmp");
         fs::remove_all(tmp);
         learner->save((tmp / "learner").string());
-        std::ofstream(tmp / "manifest.json") << nlohmann::json{{"format", "auvlab-checkpoint"},
-                                                               {"version", 1},
-                                                               {"episodes", i + 1},
-                                                               {"agent", scene.agent.name}}
-                                                    .dump(2)
-                                             << "\n";
+        sealCheckpoint(tmp, i + 1, scene.agent.name);  // manifest.json with every file's checksum
         fs::remove_all(ckpt_dir / name);
         fs::rename(tmp, ckpt_dir / name);
         writeFileAtomic((ckpt_dir / "latest").string(), name);

@@ -1,0 +1,98 @@
+#include "auvlab/run/checkpoint.h"
+
+#include <spdlog/spdlog.h>
+
+#include <array>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "auvlab/common/error.h"
+#include "auvlab/run/episode_runner.h"
+
+namespace auvlab {
+namespace fs = std::filesystem;
+
+namespace {
+ConfigError badCheckpoint(const fs::path& file, const std::string& what) {
+  return ConfigError(SourceLocation{file.string(), 0, 0}, "not a usable checkpoint: " + what);
+}
+}  // namespace
+
+std::string fileChecksum(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw badCheckpoint(file, "cannot be read");
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  std::array<char, 1 << 16> buf{};
+  while (in) {
+    in.read(buf.data(), buf.size());
+    for (std::streamsize i = 0; i < in.gcount(); ++i) {
+      h ^= static_cast<unsigned char>(buf[static_cast<std::size_t>(i)]);
+      h *= 0x100000001b3ull;
+    }
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
+void sealCheckpoint(const fs::path& dir, int episodes, const std::string& agent) {
+  nlohmann::json files = nlohmann::json::object();
+  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
+    if (!entry.is_regular_file() || entry.path().filename() == "manifest.json") continue;
+    files[fs::relative(entry.path(), dir).generic_string()] = {{"bytes", entry.file_size()},
+                                                               {"fnv1a64", fileChecksum(entry.path())}};
+  }
+  const nlohmann::json manifest = {{"format", "auvlab-checkpoint"},
+                                   {"version", kCheckpointVersion},
+                                   {"episodes", episodes},
+                                   {"agent", agent},
+                                   {"files", files}};
+  writeFileAtomic((dir / "manifest.json").string(), manifest.dump(2) + "\n");
+}
+
+fs::path resolveCheckpoint(const std::string& given) {
+  fs::path path(given);
+  if (fs::exists(path / "latest")) path = path / readTextFile((path / "latest").string());  // a run's folder
+  if (path.filename() == "learner") path = path.parent_path();
+  if (!fs::is_directory(path) || !fs::exists(path / "manifest.json"))
+    throw ConfigError(SourceLocation{given, 0, 0},
+                      "checkpoint not found (expected a checkpoints folder, ckpt-NNNNNN or its learner/, "
+                      "with manifest.json)");
+  return path;
+}
+
+int verifyCheckpoint(const fs::path& dir) {
+  const fs::path manifest_file = dir / "manifest.json";
+  nlohmann::json m;
+  try {
+    m = nlohmann::json::parse(readTextFile(manifest_file.string()));
+  } catch (const nlohmann::json::exception& e) {
+    throw badCheckpoint(manifest_file, std::string("manifest is not JSON (") + e.what() + ")");
+  }
+  if (!m.is_object() || m.value("format", "") != "auvlab-checkpoint" || !m.contains("episodes") ||
+      !m["episodes"].is_number_integer())
+    throw badCheckpoint(manifest_file, "no auvlab-checkpoint manifest with the episodes done");
+  const int version = m.value("version", 0);
+  if (version == 1) {
+    spdlog::warn("{}: a version 1 checkpoint, without checksums: loaded unchecked", dir.string());
+  } else if (version != kCheckpointVersion) {
+    throw badCheckpoint(manifest_file, "format version " + std::to_string(version) +
+                                           ", this auvlab reads 1 and " + std::to_string(kCheckpointVersion));
+  } else {
+    if (!m.contains("files") || !m["files"].is_object() || m["files"].empty())
+      throw badCheckpoint(manifest_file, "the manifest lists no files");
+    for (const auto& [name, info] : m["files"].items()) {
+      const fs::path file = dir / name;
+      if (!fs::is_regular_file(file)) throw badCheckpoint(file, "missing (listed in manifest.json)");
+      if (fs::file_size(file) != info.value("bytes", std::uintmax_t{0}))
+        throw badCheckpoint(file,
+                            "size " + std::to_string(fs::file_size(file)) + " bytes, the manifest says " +
+                                std::to_string(info.value("bytes", std::uintmax_t{0})) + " (truncated?)");
+      if (fileChecksum(file) != info.value("fnv1a64", std::string()))
+        throw badCheckpoint(file, "checksum differs from manifest.json (the file was changed)");
+    }
+  }
+  return m["episodes"].get<int>();
+}
+
+}  // namespace auvlab
