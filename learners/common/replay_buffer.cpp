@@ -154,16 +154,7 @@ void PrioritizedReplay::save(const std::string& file) const {
                                    static_cast<std::uint64_t>(params_),
                                    static_cast<std::uint64_t>(state_dim_)};
   out.write(reinterpret_cast<const char*>(header), sizeof header);
-  const auto od = static_cast<std::size_t>(obs_dim_), pd = static_cast<std::size_t>(params_),
-             sd = static_cast<std::size_t>(state_dim_);
-  writeRows(out, obs_, size_, od);
-  writeRows(out, next_obs_, size_, od);
-  writeRows(out, params_data_, size_, pd);
-  writeRows(out, reward_, size_, 1);
-  writeRows(out, discount_, size_, 1);
-  writeRows(out, discrete_, size_, 1);
-  writeRows(out, state_, size_, sd);
-  writeRows(out, next_state_, size_, sd);
+  forEachColumn(*this, [&](const auto& column, std::size_t width) { writeRows(out, column, size_, width); });
   writeTail(out);
   if (!out) throw std::runtime_error("cannot write replay checkpoint " + file);
 }
@@ -213,16 +204,7 @@ void PrioritizedReplay::load(const std::string& file) {
     throw std::runtime_error("replay checkpoint " + file +
                              " has another capacity, observation, action or recurrent state size");
   const std::size_t rows = header[3];
-  const auto od = static_cast<std::size_t>(obs_dim_), pd = static_cast<std::size_t>(params_),
-             sd = static_cast<std::size_t>(state_dim_);
-  readRows(in, obs_, rows, od);
-  readRows(in, next_obs_, rows, od);
-  readRows(in, params_data_, rows, pd);
-  readRows(in, reward_, rows, 1);
-  readRows(in, discount_, rows, 1);
-  readRows(in, discrete_, rows, 1);
-  readRows(in, state_, rows, sd);
-  readRows(in, next_state_, rows, sd);
+  forEachColumn(*this, [&](auto& column, std::size_t width) { readRows(in, column, rows, width); });
   readTail(in, file);
   next_ = header[2];
   size_ = rows;

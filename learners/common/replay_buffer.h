@@ -52,6 +52,20 @@ class PrioritizedReplay {
   void load(const std::string& file);
 
  private:
+  /// The stored columns in file order with their width per transition: one list for save and load.
+  template <class Self, class F>
+  static void forEachColumn(Self& self, F&& f) {
+    const auto od = static_cast<std::size_t>(self.obs_dim_), pd = static_cast<std::size_t>(self.params_),
+               sd = static_cast<std::size_t>(self.state_dim_);
+    f(self.obs_, od);
+    f(self.next_obs_, od);
+    f(self.params_data_, pd);
+    f(self.reward_, 1);
+    f(self.discount_, 1);
+    f(self.discrete_, 1);
+    f(self.state_, sd);
+    f(self.next_state_, sd);
+  }
   void writeTail(std::ofstream& out) const;
   void readTail(std::ifstream& in, const std::string& file);
   void loadVersion1(std::ifstream& in, const std::string& file);
