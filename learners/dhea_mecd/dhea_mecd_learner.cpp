@@ -210,8 +210,8 @@ DheaMecdLearner::Decision DheaMecdLearner::decide(const std::vector<double>& obs
   out.z = encoder_(s);
   const torch::Tensor c = actor_(out.z, h_actor_, &out.h_actor);  // Eq. 24-25
   const ExpertState state{h_experts_};
-  const torch::Tensor q = allManeuvers(*experts_, out.z, c, &out.alpha, net_.stored_state ? &state : nullptr);
-  out.action.d = static_cast<int>(q.argmax(1).item<int64_t>());  // Eq. 29-30
+  out.q = allManeuvers(*experts_, out.z, c, &out.alpha, net_.stored_state ? &state : nullptr);
+  out.action.d = static_cast<int>(out.q.argmax(1).item<int64_t>());  // Eq. 29-30
   const auto acc = c.accessor<float, 2>();
   for (int k = 0; k < kActionParams; ++k)
     out.action.c[static_cast<std::size_t>(k)] = std::clamp(static_cast<double>(acc[0][k]), -1.0, 1.0);
@@ -247,12 +247,8 @@ void DheaMecdLearner::advanceState(const Decision& decision, const HybridAction&
 }
 
 std::vector<double> DheaMecdLearner::qValues(const std::vector<double>& obs) {
-  c10::InferenceMode guard;
-  const Decision decision = decide(obs);
-  const torch::Tensor c = actor_(decision.z, h_actor_);
-  const ExpertState state{h_experts_};
-  const torch::Tensor q =
-      allManeuvers(*experts_, decision.z, c, nullptr, net_.stored_state ? &state : nullptr);
+  // The decision already evaluated Q for every maneuver (Eq. 29); no second pass.
+  const torch::Tensor q = decide(obs).q.contiguous();
   return {q.data_ptr<float>(), q.data_ptr<float>() + q.numel()};
 }
 

@@ -78,6 +78,7 @@ class DheaMecdLearner final : public Learner {
   struct Decision {
     HybridAction action;
     torch::Tensor z, alpha, h_actor;
+    torch::Tensor q;  // Q_final(z, d, c) for every maneuver, [1, |D|]
   };
   /// A batch's stored state: the actor's [B, H_a] and the experts' [N, B, H] (undefined: zero-state).
   struct BatchState {
