@@ -50,8 +50,7 @@ class DdpgLearner final : public ReplayLearner {
     return fromContinuous(a);
   }
 
-  int update() override {
-    if (!updateDue()) return 0;
+  void gradientStep() override {
     const TensorBatch b = sample();
     torch::Tensor y;
     {
@@ -85,8 +84,6 @@ class DdpgLearner final : public ReplayLearner {
     recordLoss("q_loss", q_loss.item<double>());
     recordLoss("actor_loss", actor_loss.item<double>());
     addStat("mean_q", q.mean().item<double>());
-    ++updates_;
-    return 1;
   }
 
  private:

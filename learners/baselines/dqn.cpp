@@ -28,8 +28,7 @@ class DqnLearner final : public ReplayLearner {
     return discreteTable()[static_cast<std::size_t>(last_index_)];
   }
 
-  int update() override {
-    if (!updateDue()) return 0;
+  void gradientStep() override {
     const TensorBatch b = sample();
     const torch::Tensor index = b.a.select(1, 0).to(torch::kLong);
     torch::Tensor y;
@@ -48,8 +47,6 @@ class DqnLearner final : public ReplayLearner {
     reprioritize(b, y - q);
     recordLoss("q_loss", loss.item<double>());
     addStat("mean_q", q.mean().item<double>());
-    ++updates_;
-    return 1;
   }
 
  private:

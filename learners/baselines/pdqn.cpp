@@ -46,8 +46,7 @@ class PdqnLearner final : public ReplayLearner {
     return explore(a, rng_, epsilon(), params_.real("action_noise"));
   }
 
-  int update() override {
-    if (!updateDue()) return 0;
+  void gradientStep() override {
     const TensorBatch b = sample();
     torch::Tensor y;
     {
@@ -79,8 +78,6 @@ class PdqnLearner final : public ReplayLearner {
     recordLoss("q_loss", q_loss.item<double>());
     recordLoss("actor_loss", -objective.item<double>());
     addStat("mean_q", q.mean().item<double>());
-    ++updates_;
-    return 1;
   }
 
  private:

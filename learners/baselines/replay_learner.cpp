@@ -4,7 +4,9 @@ namespace auvlab::learning {
 
 ReplayLearner::ReplayLearner(std::string name, const ObservationLayout& layout, const ParamSet& params,
                              std::vector<std::string> stat_keys, int stored_params)
-    : TorchLearner(std::move(name), layout, params, std::move(stat_keys)), stored_params_(stored_params) {
+    : TorchLearner(std::move(name), layout, params, std::move(stat_keys)),
+      stored_params_(stored_params),
+      schedule_(UpdateSchedule::from(params)) {
   replay_ = std::make_unique<PrioritizedReplay>(
       static_cast<std::size_t>(params.integer("buffer_size")), layout.dim(), stored_params,
       params.real("per_alpha"),
@@ -22,8 +24,13 @@ void ReplayLearner::observe(const Transition& t) {
   ++env_steps_;
 }
 
-bool ReplayLearner::updateDue() const {
-  return training_ && static_cast<long>(replay_->size()) >= params_.integer("warmup_steps");
+int ReplayLearner::update() {
+  const int due = training_ ? schedule_.due(env_steps_, static_cast<long>(replay_->size())) : 0;
+  for (int k = 0; k < due; ++k) {
+    gradientStep();
+    ++updates_;
+  }
+  return due;
 }
 
 TensorBatch ReplayLearner::sample() {

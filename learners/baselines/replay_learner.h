@@ -1,8 +1,9 @@
 #pragma once
 // The off-policy half of the baselines (DQN, P-DQN / MP-DQN, DDPG, SAC): n-step transitions into a
 // replay buffer (uniform unless per_alpha > 0), warm-up, minibatches as tensors, and the buffer in the
-// checkpoint. `stored_params` is how many action numbers a learner keeps per transition (4 for the
-// hybrid c; DDPG and SAC keep their 9-dimensional continuous action).
+// checkpoint, and the update schedule (update_schedule.h: `train_every`, `gradient_steps`).
+// `stored_params` is how many action numbers a learner keeps per transition (4 for the hybrid c; DDPG
+// and SAC keep their 9-dimensional continuous action).
 //
 // Thread safety: one instance per thread.
 
@@ -11,6 +12,7 @@
 #include "n_step.h"
 #include "replay_buffer.h"
 #include "torch_learner.h"
+#include "update_schedule.h"
 
 namespace auvlab::learning {
 
@@ -25,12 +27,14 @@ class ReplayLearner : public TorchLearner {
                 std::vector<std::string> stat_keys, int stored_params);
 
   void observe(const Transition& t) override;
+  /// The gradient steps the schedule says are due (none while evaluating).
+  int update() final;
 
  protected:
   /// The numbers stored for an executed action (default: its c).
   virtual std::vector<double> storedAction(const HybridAction& a) const { return {a.c.begin(), a.c.end()}; }
-  /// True when a gradient update is due (training, past warm-up).
-  bool updateDue() const;
+  /// One gradient update from one minibatch.
+  virtual void gradientStep() = 0;
   TensorBatch sample();
   /// New priorities from |TD errors| (a no-op for uniform replay).
   void reprioritize(const TensorBatch& b, const torch::Tensor& td);
@@ -42,6 +46,7 @@ class ReplayLearner : public TorchLearner {
  private:
   std::unique_ptr<PrioritizedReplay> replay_;
   std::unique_ptr<NStepAccumulator> n_step_;
+  const UpdateSchedule schedule_;
   std::vector<double> stored_;  // the stored action of the step being observed
 };
 

@@ -50,8 +50,7 @@ class SacLearner final : public ReplayLearner {
     return fromContinuous(last_);
   }
 
-  int update() override {
-    if (!updateDue()) return 0;
+  void gradientStep() override {
     const TensorBatch b = sample();
     const torch::Tensor alpha = log_alpha_.exp().detach();
     torch::Tensor y;
@@ -87,8 +86,6 @@ class SacLearner final : public ReplayLearner {
     recordLoss("actor_loss", actor_loss.item<double>());
     addStat("alpha", alpha.item<double>());
     addStat("entropy", -logp.mean().item<double>());
-    ++updates_;
-    return 1;
   }
 
  private:

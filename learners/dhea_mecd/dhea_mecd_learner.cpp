@@ -18,7 +18,7 @@ std::vector<ParamDecl> declaredParams(Variant variant) {
   // (docs/dhea-mecd.md has the table of departures with their measured effect).
   const bool paper = variant == Variant::Paper;
   const auto pick = [paper](const char* tuned, const char* as_written) { return paper ? as_written : tuned; };
-  return {
+  std::vector<ParamDecl> decls{
       ParamDecl::integer("experts", 5, 1, 64, "N, number of experts (Table 1)"),
       ParamDecl::integer("top_k", 2, 1, 64, "k, experts selected per step (Table 1)"),
       ParamDecl::real("lr_experts", 1e-3, 1e-7, 1.0, "alpha, expert (and encoder) learning rate (Table 1)"),
@@ -56,7 +56,6 @@ std::vector<ParamDecl> declaredParams(Variant variant) {
       ParamDecl::text("truncation", "bootstrap", {"bootstrap", "terminal"},
                       "a step-limit end bootstraps from s', or is treated as terminal"),
       ParamDecl::integer("warmup_steps", 1000, 1, 10000000, "transitions collected before the first update"),
-      ParamDecl::integer("update_every", 1, 1, 1000, "environment steps per gradient update"),
       ParamDecl::real("per_alpha", 0.6, 0.0, 1.0, "prioritization exponent"),
       ParamDecl::real("per_beta", 0.4, 0.0, 1.0, "initial importance-sampling exponent, annealed to 1"),
       ParamDecl::integer("per_beta_steps", 100000, 1, 100000000, "updates over which beta reaches 1"),
@@ -81,6 +80,9 @@ std::vector<ParamDecl> declaredParams(Variant variant) {
                          "online pass (torch's intra-op threads stay 1)"),
       ParamDecl::integer("seed", 1, 0, 2000000000, "network initialization and sampling seed"),
   };
+  const std::vector<ParamDecl> schedule = learning::UpdateSchedule::params();  // Algorithm 1: 1/1
+  decls.insert(decls.end(), schedule.begin(), schedule.end());
+  return decls;
 }
 
 namespace {
@@ -103,7 +105,7 @@ std::vector<float> toFloats(const torch::Tensor& t) {
 }  // namespace
 
 DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet& p, std::string alias)
-    : alias_(std::move(alias)), params_(p) {
+    : alias_(std::move(alias)), params_(p), schedule_(learning::UpdateSchedule::from(p)) {
   for (int g = 0; g < 4; ++g)
     net_.group_sizes[static_cast<std::size_t>(g)] = layout.size[static_cast<std::size_t>(g)];
   const bool single = p.text("decision") == "single";  // ablation: one expert, no gating
@@ -348,9 +350,12 @@ torch::Tensor DheaMecdLearner::tdTarget(const torch::Tensor& s2, const torch::Te
 }
 
 int DheaMecdLearner::update() {
-  if (!training_ || static_cast<long>(replay_->size()) < params_.integer("warmup_steps") ||
-      env_steps_ % params_.integer("update_every") != 0)
-    return 0;
+  const int due = training_ ? schedule_.due(env_steps_, static_cast<long>(replay_->size())) : 0;
+  for (int k = 0; k < due; ++k) gradientStep();
+  return due;
+}
+
+void DheaMecdLearner::gradientStep() {
   const int64_t B = params_.integer("batch_size");
   const int64_t S = net_.observationDim();
   const double beta = std::min(
@@ -452,7 +457,6 @@ int DheaMecdLearner::update() {
   sum_actor_loss_ += al;
   sum_q_ += q.detach().mean().item<double>();
   ++episode_updates_;
-  return 1;
 }
 
 LearnerStats DheaMecdLearner::episodeStats() {

@@ -29,6 +29,7 @@
 #include "n_step.h"
 #include "network.h"
 #include "replay_buffer.h"
+#include "update_schedule.h"
 
 namespace auvlab::dhea {
 
@@ -47,6 +48,7 @@ class DheaMecdLearner final : public Learner {
   HybridAction act(const TrackingEnv& env) override;
   void setTraining(bool training) override { training_ = training; }
   void observe(const Transition& t) override;
+  /// The gradient steps the schedule (`train_every`, `gradient_steps`) says are due.
   int update() override;
   LearnerStats episodeStats() override;
   void save(const std::string& directory) const override;
@@ -74,6 +76,8 @@ class DheaMecdLearner final : public Learner {
   int stateDim() const;
 
  private:
+  /// One gradient update from one minibatch (Algorithm 1's inner step).
+  void gradientStep();
   /// One greedy decision and what advancing the recurrent state needs.
   struct Decision {
     HybridAction action;
@@ -110,6 +114,7 @@ class DheaMecdLearner final : public Learner {
   std::string alias_;
   NetworkConfig net_;
   ParamSet params_;
+  learning::UpdateSchedule schedule_;
   Encoder encoder_{nullptr}, target_encoder_{nullptr};
   Actor actor_{nullptr}, target_actor_{nullptr};
   Experts experts_{nullptr}, target_experts_{nullptr};

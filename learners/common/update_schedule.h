@@ -1,0 +1,38 @@
+#pragma once
+// When an off-policy learner trains, as Stable-Baselines3 spells it (`train_freq`, `gradient_steps`):
+// after `warmup_steps` transitions are in the replay, `gradient_steps` gradient updates every
+// `train_every` environment steps. The paper's Algorithm 1 (and the default) is 1/1: one update of one
+// minibatch per environment step. Larger `train_every` trades sample efficiency for wall time; the
+// measured effect is in docs/baselines.md ("Update-to-data ratio").
+//
+// Thread safety: a value type, immutable once built.
+
+#include <vector>
+
+#include "auvlab/plugin/params.h"
+
+namespace auvlab::learning {
+
+struct UpdateSchedule {
+  long warmup_steps = 1;
+  long train_every = 1;
+  long gradient_steps = 1;
+
+  /// The two schedule parameters (warm-up is declared with the replay's).
+  static std::vector<ParamDecl> params() {
+    return {
+        ParamDecl::integer("train_every", 1, 1, 1000, "environment steps between training rounds"),
+        ParamDecl::integer("gradient_steps", 1, 1, 1000, "gradient updates per training round"),
+    };
+  }
+  static UpdateSchedule from(const ParamSet& p) {
+    return {p.integer("warmup_steps"), p.integer("train_every"), p.integer("gradient_steps")};
+  }
+  /// Updates due now, after the `env_steps`-th environment step, with `held` transitions in the replay.
+  int due(long env_steps, long held) const {
+    if (held < warmup_steps || env_steps % train_every != 0) return 0;
+    return static_cast<int>(gradient_steps);
+  }
+};
+
+}  // namespace auvlab::learning
