@@ -31,6 +31,7 @@ add_library(auvlab_core SHARED
   src/run/experiment.cpp
   src/run/report.cpp
   src/run/trainer.cpp
+  src/run/run_lock.cpp
 )
 add_library(auvlab::core ALIAS auvlab_core)
 target_include_directories(auvlab_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -34,6 +34,8 @@ int validate(const std::vector<std::string>& files, const std::vector<std::strin
                        "agent '" + scene.agent.name + "'");
       registry.require(scene.collision.backend, auvlab::PluginKind::CollisionBackend);
       if (scene.supervisor.enabled) registry.require(scene.supervisor.planner, auvlab::PluginKind::Planner);
+      // Every mesh loads and is usable (finite, valid indices, a surface, sane bounds).
+      auvlab::SceneAssets::build(scene, registry.collisionFactory(scene.collision.backend));
       std::cout << f << ": ok (" << scene.name << ", " << scene.obstacles.size() << " obstacles, "
                 << scene.targets.count << " targets, " << scene.observation.preset << " features)\n";
     } catch (const auvlab::ConfigError& e) {

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <yaml-cpp/eventhandler.h>
 
 namespace auvlab {
 namespace fs = std::filesystem;
@@ -14,6 +15,91 @@ namespace {
 SourceLocation markLocation(const YAML::Mark& mark, const std::string& file) {
   if (mark.is_null()) return {file, 0, 0};
   return {file, mark.line + 1, mark.column + 1};
+}
+
+/// Walks a document's parse events (no tree is built) and refuses one whose expansion would be too big:
+/// an alias counts every node of what it refers to, so a "billion laughs" document of a few hundred
+/// bytes is refused at its first alias past the budget, in microseconds, before yaml-cpp's tree and
+/// our recursive checks would spend minutes on it.
+class BoundsCheck final : public YAML::EventHandler {
+ public:
+  explicit BoundsCheck(std::string file) : file_(std::move(file)) {}
+
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override { leaf(mark, anchor); }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                const std::string&) override {
+    leaf(mark, anchor);
+  }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    add(mark, anchor < sizes_.size() ? sizes_[anchor] : 1);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                       YAML::EmitterStyle::value) override {
+    open(mark, anchor);
+  }
+  void OnSequenceEnd() override { close(); }
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                  YAML::EmitterStyle::value) override {
+    open(mark, anchor);
+  }
+  void OnMapEnd() override { close(); }
+
+ private:
+  struct Open {
+    YAML::anchor_t anchor;
+    std::uint64_t start;  // expanded node count when it opened
+  };
+  void add(const YAML::Mark& mark, std::uint64_t nodes) {
+    total_ += nodes;
+    if (total_ > kMaxYamlNodes)
+      throw ConfigError(markLocation(mark, file_), "the document expands to more than " +
+                                                       std::to_string(kMaxYamlNodes) +
+                                                       " nodes (aliases repeat what they refer to)");
+  }
+  void remember(YAML::anchor_t anchor, std::uint64_t size) {
+    if (anchor == YAML::NullAnchor) return;
+    if (sizes_.size() <= anchor) sizes_.resize(anchor + 1, 1);
+    sizes_[anchor] = size;
+  }
+  void leaf(const YAML::Mark& mark, YAML::anchor_t anchor) {
+    add(mark, 1);
+    remember(anchor, 1);
+  }
+  void open(const YAML::Mark& mark, YAML::anchor_t anchor) {
+    if (open_.size() >= kMaxYamlDepth)
+      throw ConfigError(markLocation(mark, file_),
+                        "the document nests deeper than " + std::to_string(kMaxYamlDepth) + " levels");
+    add(mark, 1);
+    open_.push_back({anchor, total_ - 1});
+  }
+  void close() {
+    remember(open_.back().anchor, total_ - open_.back().start);
+    open_.pop_back();
+  }
+
+  std::string file_;
+  std::vector<std::uint64_t> sizes_;  // expanded size per anchor id
+  std::vector<Open> open_;
+  std::uint64_t total_ = 0;
+};
+
+/// Parses YAML text after checking its size, nesting and alias expansion (kMaxYaml*).
+YAML::Node loadBounded(const std::string& text, const std::string& file) {
+  if (text.size() > kMaxYamlBytes)
+    throw ConfigError(SourceLocation{file, 0, 0}, "the file is larger than " +
+                                                      std::to_string(kMaxYamlBytes / (1 << 20)) + " MiB");
+  try {
+    std::istringstream events(text);
+    YAML::Parser parser(events);
+    BoundsCheck bounds(file);
+    while (parser.HandleNextDocument(bounds)) {
+    }
+    return YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(markLocation(e.mark, file), "YAML syntax error: " + e.msg);
+  }
 }
 
 /// yaml-cpp keeps the first of two equal keys silently; a scene with a repeated key is an error.
@@ -33,17 +119,22 @@ void rejectDuplicateKeys(const YAML::Node& node, const std::string& file) {
 }
 
 YAML::Node parseFile(const std::string& file) {
+  std::error_code ec;
+  if (fs::is_directory(file, ec)) throw ConfigError(SourceLocation{file, 0, 0}, "is a directory, not a file");
+  const auto bytes = fs::file_size(file, ec);
+  if (!ec && bytes > kMaxYamlBytes)
+    throw ConfigError(SourceLocation{file, 0, 0}, "the file is larger than " +
+                                                      std::to_string(kMaxYamlBytes / (1 << 20)) + " MiB");
   std::ifstream in(file);
   if (!in) throw ConfigError(SourceLocation{file, 0, 0}, "cannot open file");
-  try {
-    YAML::Node root = YAML::Load(in);
-    if (root.IsNull()) return YAML::Node(YAML::NodeType::Map);
-    if (!root.IsMap()) throw ConfigError(markLocation(root.Mark(), file), "the document must be a mapping");
-    rejectDuplicateKeys(root, file);
-    return root;
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(markLocation(e.mark, file), "YAML syntax error: " + e.msg);
-  }
+  std::stringstream text;
+  text << in.rdbuf();
+  YAML::Node root = loadBounded(text.str(), file);
+  if (root.IsNull())
+    throw ConfigError(SourceLocation{file, 0, 0}, "the file is empty (it must be a YAML mapping of keys)");
+  if (!root.IsMap()) throw ConfigError(markLocation(root.Mark(), file), "the document must be a mapping");
+  rejectDuplicateKeys(root, file);
+  return root;
 }
 
 /// Builds {a: {b: {c: VALUE}}} from "a.b.c=VALUE".
@@ -55,9 +146,9 @@ SourcedNode overrideLayer(const std::string& assignment) {
   const std::string key_path = assignment.substr(0, eq);
   YAML::Node value;
   try {
-    value = YAML::Load(assignment.substr(eq + 1));
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(SourceLocation{name, 0, 0}, "the value is not valid YAML: " + e.msg);
+    value = loadBounded(assignment.substr(eq + 1), name);
+  } catch (const ConfigError& e) {
+    throw ConfigError(SourceLocation{name, 0, 0}, "the value is not valid YAML: " + e.message());
   }
   std::vector<std::string> keys;
   std::stringstream ss(key_path);
@@ -133,12 +224,7 @@ ConfigNode ConfigNode::loadFile(const std::string& file, const std::vector<std::
 }
 
 ConfigNode ConfigNode::loadString(const std::string& text, const std::string& name) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(markLocation(e.mark, name), "YAML syntax error: " + e.msg);
-  }
+  YAML::Node root = loadBounded(text, name);
   if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   if (!root.IsMap()) throw ConfigError(markLocation(root.Mark(), name), "the document must be a mapping");
   rejectDuplicateKeys(root, name);

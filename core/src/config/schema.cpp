@@ -105,6 +105,7 @@ void YamlReader::field(const char* key, std::string& value, const Spec& spec) {
   }
   if (!hit->node.IsScalar()) fail(*hit, key, "must be a string");
   value = hit->node.Scalar();
+  if (spec.at) *spec.at = hit->location();
   if (!spec.choices.empty() &&
       std::find(spec.choices.begin(), spec.choices.end(), value) == spec.choices.end()) {
     std::string list;

@@ -170,13 +170,21 @@ const PluginInfo& PluginRegistry::require(const std::string& alias, PluginKind k
   if (const PluginInfo* p = find(alias, kind)) return *p;
   const_cast<PluginRegistry*>(this)->loadAll();
   if (const PluginInfo* p = find(alias, kind)) return *p;
-  std::string known, dirs;
+  throw ConfigError("unknown " + std::string(kindName(kind)) + " '" + alias + "'; known: " + aliases(kind) +
+                    searched());
+}
+
+std::string PluginRegistry::aliases(PluginKind kind) const {
+  std::string known;
   for (const auto& e : entries_)
     if (e->kind == kind) known += (known.empty() ? "" : ", ") + e->alias;
+  return known.empty() ? "(none)" : known;
+}
+
+std::string PluginRegistry::searched() const {
+  std::string dirs;
   for (const auto& d : search_path_) dirs += "\n  " + d;
-  throw ConfigError("unknown " + std::string(kindName(kind)) + " '" + alias +
-                    "'; known: " + (known.empty() ? "(none)" : known) +
-                    "; plugin paths searched:" + (dirs.empty() ? " (none)" : dirs));
+  return "; plugin paths searched:" + (dirs.empty() ? std::string(" (none)") : dirs);
 }
 
 std::vector<const PluginInfo*> PluginRegistry::all() const {
@@ -193,7 +201,9 @@ std::vector<ParamDecl> PluginRegistry::agentParams(const std::string& alias) con
     if (const PluginInfo* a = find(alias, PluginKind::Agent)) return a->params;
     planner = find(alias, PluginKind::Planner);
   }
-  if (!planner) return require(alias, PluginKind::Agent).params;  // throws with the known aliases
+  if (!planner)  // planners are agents too (they track the targets along their paths): list both
+    throw ConfigError("unknown agent '" + alias + "'; known: " + aliases(PluginKind::Agent) +
+                      "; planners (agents too): " + aliases(PluginKind::Planner) + searched());
   std::vector<ParamDecl> params = planner->params;
   for (auto& d : PlannerTrackingAgent::declaredParams()) params.push_back(d);
   return params;

@@ -14,6 +14,7 @@
 #include "auvlab/agents/supervisor.h"
 #include "auvlab/common/compute.h"
 #include "auvlab/learning/learner.h"
+#include "auvlab/run/run_lock.h"
 #include "auvlab/scene/scene_loader.h"
 
 #ifndef AUVLAB_SOURCE_DIR
@@ -250,6 +251,7 @@ RunSummary runJob(const RunOptions& o, const PluginRegistry& registry) {
 
   const fs::path dir(o.out_dir);
   const fs::path csv = dir / "episodes.csv";
+  const RunDirectoryLock lock(dir);  // held until the job returns
   const fs::path identity_file = dir / ".run-identity.yaml";
   std::vector<EpisodeRecord> records;
   if (fs::exists(csv) && !o.overwrite) {

@@ -13,6 +13,7 @@
 #include "auvlab/common/compute.h"
 #include "auvlab/learning/learner.h"
 #include "auvlab/run/episode_runner.h"
+#include "auvlab/run/run_lock.h"
 #include "auvlab/scene/scene_loader.h"
 
 namespace auvlab {
@@ -68,6 +69,7 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
   if (!learner) throw ConfigError("agent '" + scene.agent.name + "' is not a learner: it cannot be trained");
 
   const fs::path dir(o.out_dir), ckpt_dir = dir / "checkpoints", csv = dir / "episodes.csv";
+  const RunDirectoryLock lock(dir);  // held until the job returns
   YAML::Node config(YAML::NodeType::Map);
   config["scene"] = writeConfig(scene);
   config["train"]["agent"] = scene.agent.name;

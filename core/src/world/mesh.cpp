@@ -5,6 +5,7 @@
 
 #include <assimp/Importer.hpp>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 
@@ -42,16 +43,52 @@ void appendNode(const aiScene* scene, const aiNode* node, const aiMatrix4x4& par
 }
 }  // namespace
 
+std::string meshProblem(const TriangleMesh& mesh) {
+  const long n = static_cast<long>(mesh.vertices.size());
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i)
+    if (!mesh.vertices[i].allFinite()) return "vertex " + std::to_string(i) + " is not finite";
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k)
+      if (mesh.triangles[t][k] < 0 || mesh.triangles[t][k] >= n)
+        return "triangle " + std::to_string(t) + " indexes vertex " + std::to_string(mesh.triangles[t][k]) +
+               " of " + std::to_string(n);
+  bool surface = false;
+  for (const auto& t : mesh.triangles) {
+    const Vec3 &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
+    surface = surface || (b - a).cross(c - a).norm() > 1e-12;
+  }
+  if (!surface) return mesh.triangles.empty() ? "has no triangles" : "every triangle is degenerate (zero area)";
+  const Aabb box = mesh.bounds();
+  if (box.min.cwiseAbs().maxCoeff() > kMaxMeshCoordinate || box.max.cwiseAbs().maxCoeff() > kMaxMeshCoordinate)
+    return "extends beyond +-" + std::to_string(static_cast<long>(kMaxMeshCoordinate)) +
+           " m (scale or units wrong?)";
+  return {};
+}
+
 TriangleMesh loadMesh(const std::string& file, const Vec3& scale) {
+  const SourceLocation at{file, 0, 0};
+  if (std::filesystem::is_directory(file)) throw ConfigError(at, "cannot load mesh: is a directory");
   Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFile(
-      file, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+  // ValidateDataStructure rejects out-of-range face indices and similar damage before we read it.
+  const aiScene* scene =
+      importer.ReadFile(file, aiProcess_ValidateDataStructure | aiProcess_Triangulate | aiProcess_SortByPType);
   if (!scene || !scene->mRootNode)
-    throw ConfigError(SourceLocation{file, 0, 0},
-                      std::string("cannot load mesh: ") + importer.GetErrorString());
+    throw ConfigError(at, std::string("cannot load mesh: ") + importer.GetErrorString());
+  // Non-finite vertices are refused before joining: the join compares positions, and a NaN one would be
+  // merged into some other vertex and go unseen.
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m)
+    for (unsigned i = 0; i < scene->mMeshes[m]->mNumVertices; ++i) {
+      const aiVector3D& v = scene->mMeshes[m]->mVertices[i];
+      if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
+        throw ConfigError(at, "bad mesh: vertex " + std::to_string(i) + " of mesh " + std::to_string(m) +
+                                  " is not finite");
+    }
+  scene = importer.ApplyPostProcessing(aiProcess_JoinIdenticalVertices);
+  if (!scene) throw ConfigError(at, std::string("cannot load mesh: ") + importer.GetErrorString());
   TriangleMesh out;
   appendNode(scene, scene->mRootNode, aiMatrix4x4(), scale, out);
-  if (out.triangles.empty()) throw ConfigError(SourceLocation{file, 0, 0}, "mesh has no triangles");
+  if (const std::string problem = meshProblem(out); !problem.empty())
+    throw ConfigError(at, "bad mesh: " + problem);
   return out;
 }
 

@@ -4,6 +4,8 @@
 
 #include <map>
 
+#include "auvlab/common/error.h"
+
 namespace auvlab {
 
 CollisionShape hullCollisionShape(const AuvShapeConfig& shape, Iso3* X_BS) {
@@ -34,6 +36,18 @@ void SceneAssets::placeMovingObstacles(CollisionWorld& world, double t) const {
   if (moved) world.update();
 }
 
+namespace {
+/// loadMesh, with an error that starts at the scene entry naming the mesh.
+TriangleMesh loadSceneMesh(const std::string& file, const Vec3& scale, const SourceLocation& named_at) {
+  try {
+    return loadMesh(file, scale);
+  } catch (const ConfigError& e) {
+    if (named_at.file.empty()) throw;
+    throw ConfigError(named_at, "mesh " + file + ": " + e.message());
+  }
+}
+}  // namespace
+
 std::shared_ptr<const SceneAssets> SceneAssets::build(const SceneConfig& scene,
                                                       CollisionWorldFactory factory) {
   auto assets = std::shared_ptr<SceneAssets>(new SceneAssets());
@@ -44,7 +58,7 @@ std::shared_ptr<const SceneAssets> SceneAssets::build(const SceneConfig& scene,
   if (!scene.seabed.mesh.empty()) {
     const Iso3 X_WS = makePose(scene.seabed.pose.position, rotationFromRpyDeg(scene.seabed.pose.rpy_deg));
     auto mesh =
-        std::make_shared<TriangleMesh>(transformMesh(loadMesh(scene.seabed.mesh, scene.seabed.scale), X_WS));
+        std::make_shared<TriangleMesh>(transformMesh(loadSceneMesh(scene.seabed.mesh, scene.seabed.scale, scene.seabed.mesh_at), X_WS));
     const auto tiles = tileMesh(*mesh, scene.seabed.tile_size_m);
     for (std::size_t i = 0; i < tiles.size(); ++i)
       world.addObject(CollisionShape::triangles(std::make_shared<const TriangleMesh>(tiles[i])),
@@ -65,7 +79,7 @@ std::shared_ptr<const SceneAssets> SceneAssets::build(const SceneConfig& scene,
       const std::string key = c.mesh + "|" + std::to_string(c.scale.x()) + "," + std::to_string(c.scale.y()) +
                               "," + std::to_string(c.scale.z());
       auto& cached = mesh_cache[key];
-      if (!cached) cached = std::make_shared<const TriangleMesh>(loadMesh(c.mesh, c.scale));
+      if (!cached) cached = std::make_shared<const TriangleMesh>(loadSceneMesh(c.mesh, c.scale, c.mesh_at));
       a.shape = CollisionShape::triangles(cached);
     } else if (c.type == "box") {
       a.shape = CollisionShape::box(c.size);

@@ -8,6 +8,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <set>
@@ -17,6 +18,13 @@
 #include "auvlab/common/error.h"
 
 namespace auvlab {
+
+/// Bounds on every YAML document auvlab reads (files and --set values), checked before the document is
+/// built, so that no input of a few kilobytes can take long or use much memory: its size, how deep
+/// mappings and lists nest, and how many nodes it holds once every alias is expanded.
+inline constexpr std::size_t kMaxYamlBytes = std::size_t{4} << 20;
+inline constexpr std::size_t kMaxYamlDepth = 64;
+inline constexpr std::uint64_t kMaxYamlNodes = 200'000;
 
 /// One YAML node with the file it was read from.
 struct SourcedNode {

@@ -33,6 +33,7 @@ struct Spec {
   bool required = false;
   bool path = false;           // a file path: resolved against the file that wrote it, must exist
   bool exclusive_min = false;  // min itself is not allowed (for "> 0")
+  SourceLocation* at = nullptr;  // the reader records here where the key was read (for later checks)
 };
 
 // ---------------------------------------------------------------------------------------------------
@@ -73,10 +74,8 @@ class YamlReader {
       const std::string path = node_.keyPath(key) + "[" + std::to_string(i) + "]";
       if (!element.IsMap()) fail({element, hit->file}, key, "entries must be mappings");
       YamlReader sub(ConfigNode({{element, hit->file}}, path));
-      T item{};
-      describe(sub, item);
+      describe(sub, items.emplace_back());  // in place: no moved-from copy (and no GCC 12 false warning)
       sub.finish();
-      items.push_back(std::move(item));
     }
   }
 
@@ -171,8 +170,8 @@ class DocWriter {
   template <class T>
   void list(const char* key, std::vector<T>&, const Spec& = {}) {
     DocWriter sub(path(key) + "[]");
-    T item{};
-    describe(sub, item);
+    std::vector<T> item(1);  // on the heap: a stack T here trips GCC 12's -Wmaybe-uninitialized
+    describe(sub, item.front());
     rows_ += sub.rows_;
   }
   void check(bool, const char*, const std::string&) {}
@@ -191,8 +190,8 @@ class DocWriter {
 template <class T>
 std::string markdownReference() {
   DocWriter w;
-  T value{};
-  describe(w, value);
+  std::vector<T> value(1);  // on the heap, as in DocWriter::list
+  describe(w, value.front());
   return "| key | default | accepted | unit | meaning |\n|---|---|---|---|---|\n" + w.rows();
 }
 

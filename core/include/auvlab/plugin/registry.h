@@ -106,6 +106,9 @@ class PluginRegistry {
 
  private:
   void add(PluginInfo info);
+  /// "a, b, c" of the known aliases of a kind ("(none)"), and the search path for messages.
+  std::string aliases(PluginKind kind) const;
+  std::string searched() const;
   std::vector<std::string> search_path_;
   mutable std::vector<std::unique_ptr<PluginInfo>> entries_;
   mutable std::vector<void*> handles_;

@@ -24,6 +24,7 @@ struct WorkspaceConfig {
 
 struct SeabedConfig {
   std::string mesh;  // empty: no seabed (open water)
+  SourceLocation mesh_at{};  // where the scene names it (errors about the mesh's content point there)
   Vec3 scale{1, 1, 1};
   Pose3Config pose;
   double tile_size_m = 80.0;  // the mesh is cut into tiles so distance queries visit only nearby ones
@@ -40,6 +41,7 @@ struct ObstacleConfig {
   std::string name;
   std::string type = "box";  // mesh | box | sphere | cylinder
   std::string mesh;          // type mesh
+  SourceLocation mesh_at{};  // where the scene names it
   Vec3 scale{1, 1, 1};       // type mesh
   Vec3 size{1, 1, 1};        // type box: edge lengths, m
   double radius_m = 1.0;     // sphere, cylinder
@@ -237,7 +239,7 @@ void describe(V& v, WorkspaceConfig& c) {
 
 template <class V>
 void describe(V& v, SeabedConfig& c) {
-  v.field("mesh", c.mesh, {.doc = "terrain mesh (OBJ, STL, PLY, glTF)", .path = true});
+  v.field("mesh", c.mesh, {.doc = "terrain mesh (OBJ, STL, PLY, glTF)", .path = true, .at = &c.mesh_at});
   v.field("scale", c.scale, {.min = 0, .exclusive_min = true});
   v.section("pose", c.pose);
   v.field("tile_size_m", c.tile_size_m,
@@ -266,7 +268,7 @@ void describe(V& v, ObstacleConfig& c) {
            .choices = {"mesh", "box", "sphere", "cylinder"},
            .required = true});
   if (c.type == "mesh") {
-    v.field("mesh", c.mesh, {.required = true, .path = true});
+    v.field("mesh", c.mesh, {.required = true, .path = true, .at = &c.mesh_at});
     v.field("scale", c.scale, {.min = 0, .exclusive_min = true});
   }
   if (c.type == "box") v.field("size", c.size, {.min = 0, .unit = "m", .exclusive_min = true});

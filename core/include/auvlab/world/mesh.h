@@ -31,9 +31,16 @@ struct TriangleMesh {
   std::size_t size() const { return triangles.size(); }
 };
 
+/// Meshes larger than this (m, any coordinate after scaling) are refused as a units or scale mistake.
+inline constexpr double kMaxMeshCoordinate = 1e5;
+
+/// What makes a mesh unusable, or "" when it is fine: a non-finite vertex, a face index out of range,
+/// no triangle with non-zero area, or a bounding box beyond +-kMaxMeshCoordinate.
+std::string meshProblem(const TriangleMesh& mesh);
+
 /// Loads every mesh in FILE (OBJ, STL, PLY, glTF, ...) into one triangle mesh, scaled per axis.
 /// Identical vertices are joined (assimp otherwise triples an OBJ grid's vertices).
-/// Throws ConfigError naming the file on failure.
+/// Throws ConfigError naming the file and what is wrong (unreadable, or meshProblem()).
 TriangleMesh loadMesh(const std::string& file, const Vec3& scale = Vec3::Ones());
 
 /// The mesh with every vertex mapped by X (p_W = X * p_M).

@@ -1,0 +1,152 @@
+// The input contract (issue 15): every bad input a user can hand auvlab is refused before anything
+// runs, with exit code 2 and one message naming the file (for YAML the line and column; for a mesh the
+// scene line that names it, then the mesh and what is wrong with it). One test per input class.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+#include "auvlab/run/run_lock.h"
+#include "test_support.h"
+
+using namespace auvlab::test;
+namespace fs = std::filesystem;
+
+namespace {
+/// A scene on small_open with one mesh rock read from `mesh`; the rock's entry is on line 3.
+std::string sceneWithMesh(const fs::path& dir, const std::string& mesh) {
+  return writeFile(dir / "scene.yaml", "include: " + sourcePath("scenes/small_open.yaml") +
+                                           "\nobstacles:\n  - {name: rock, type: mesh, mesh: " + mesh +
+                                           ", pose: {position: [0, 30, -20]}}\n");
+}
+
+struct BadMesh {
+  const char* name;
+  const char* content;  // nullptr: a directory
+  const char* problem;  // part of the message
+};
+}  // namespace
+
+TEST(InputContract, ValidateRefusesEveryBrokenMeshNamingTheSceneLineAndTheMesh) {
+  const BadMesh cases[] = {
+      {"garbage.obj", "\x01\x02 not a mesh \xff\xfe\n", ""},
+      {"empty.obj", "", ""},
+      {"folder.obj", nullptr, "is a directory"},
+      {"index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", ""},
+      {"flat.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n", "degenerate"},
+      {"huge.obj", "v 0 0 0\nv 1e7 0 0\nv 0 1 0\nf 1 2 3\n", "extends beyond"},
+  };
+  for (const auto& c : cases) {
+    const auto dir = tempDir(std::string("contract-mesh-") + c.name);
+    const fs::path mesh = dir / c.name;
+    if (c.content)
+      writeFile(mesh, c.content);
+    else
+      fs::create_directories(mesh);
+    const std::string scene = sceneWithMesh(dir, mesh.string());
+    const auto [code, output] = runAuvlab("validate " + scene);
+    EXPECT_EQ(code, 2) << c.name << ": " << output;
+    EXPECT_NE(output.find(scene + ":3:"), std::string::npos) << c.name << ": " << output;
+    EXPECT_NE(output.find("mesh " + mesh.string() + ": "), std::string::npos) << c.name << ": " << output;
+    EXPECT_NE(output.find(c.problem), std::string::npos) << c.name << ": " << output;
+    EXPECT_EQ(output.find("internal error"), std::string::npos) << output;
+  }
+}
+
+TEST(InputContract, ABinaryStlWithANanVertexIsRefused) {
+  // Binary STL: 80-byte header, triangle count, then per triangle a normal, 3 vertices, 2 spare bytes.
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float triangle[12] = {0, 0, 1, 0, 0, 0, 1, 0, 0, nan, 1, 0};
+  std::string bytes(80, 'x');
+  const std::uint32_t count = 1;
+  bytes.append(reinterpret_cast<const char*>(&count), 4);
+  bytes.append(reinterpret_cast<const char*>(triangle), sizeof triangle);
+  bytes.append(2, '\0');
+  const auto dir = tempDir("contract-mesh-nan");
+  const fs::path mesh = dir / "nan.stl";
+  std::ofstream(mesh, std::ios::binary) << bytes;
+  const std::string scene = sceneWithMesh(dir, mesh.string());
+  const auto [code, output] = runAuvlab("validate " + scene);
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_NE(output.find(scene + ":3:"), std::string::npos) << output;
+  EXPECT_NE(output.find("mesh " + mesh.string() + ": bad mesh: vertex"), std::string::npos) << output;
+  EXPECT_NE(output.find("is not finite"), std::string::npos) << output;
+}
+
+TEST(InputContract, AGoodMeshStillLoads) {
+  const auto dir = tempDir("contract-mesh-good");
+  const std::string scene = sceneWithMesh(dir, sourcePath("meshes/rock_a.obj"));
+  const auto [code, output] = runAuvlab("validate " + scene);
+  EXPECT_EQ(code, 0) << output;
+}
+
+TEST(InputContract, AliasBombIsRefusedAtTheAliasThatExceedsTheBudget) {
+  // Nine levels of nine aliases: 9^9 (387 million) scalars from 400 bytes.
+  std::string text = "a0: &a0 [x, x, x, x, x, x, x, x, x]\n";
+  for (int level = 1; level <= 9; ++level) {
+    const std::string prev = "*a" + std::to_string(level - 1);
+    text += "a" + std::to_string(level) + ": &a" + std::to_string(level) + " [";
+    for (int k = 0; k < 9; ++k) text += (k ? ", " : "") + prev;
+    text += "]\n";
+  }
+  const auto dir = tempDir("contract-bomb");
+  const std::string f = writeFile(dir / "bomb.yaml", text);
+  const auto [code, output] = runAuvlab("validate " + f);
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_NE(output.find(f + ":"), std::string::npos) << output;
+  EXPECT_NE(output.find("expands to more than"), std::string::npos) << output;
+}
+
+TEST(InputContract, DeepNestingIsRefused) {
+  const auto dir = tempDir("contract-deep");
+  const std::string f = writeFile(dir / "deep.yaml", "a: " + std::string(200, '[') + std::string(200, ']') + "\n");
+  const auto [code, output] = runAuvlab("validate " + f);
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_NE(output.find(f + ":1:"), std::string::npos) << output;
+  EXPECT_NE(output.find("nests deeper"), std::string::npos) << output;
+}
+
+TEST(InputContract, EmptySceneFileIsNamed) {
+  const auto dir = tempDir("contract-empty");
+  const std::string f = writeFile(dir / "empty.yaml", "# nothing but a comment\n");
+  const auto [code, output] = runAuvlab("validate " + f);
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_NE(output.find(f + ": the file is empty"), std::string::npos) << output;
+}
+
+TEST(InputContract, UnknownAgentListsPlannersToo) {
+  const auto dir = tempDir("contract-agent");
+  const auto [code, output] = runAuvlab("run " + sourcePath("scenes/small_open.yaml") +
+                                        " --agent nobody --episodes 1 --quiet --out " + (dir / "r").string());
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_NE(output.find("unknown agent 'nobody'"), std::string::npos) << output;
+  EXPECT_NE(output.find("greedy"), std::string::npos) << output;
+  EXPECT_NE(output.find("planners (agents too): "), std::string::npos) << output;
+  EXPECT_NE(output.find("rrtconnect"), std::string::npos) << output;
+}
+
+TEST(InputContract, ASecondProcessOnARunDirectoryIsRefusedAndAStaleLockFileIsNot) {
+  const auto dir = tempDir("contract-lock");
+  const fs::path out = dir / "r";
+  const std::string args =
+      "run " + sourcePath("scenes/small_open.yaml") + " --agent greedy --episodes 1 --quiet --out " + out.string();
+  {
+    const auvlab::RunDirectoryLock held(out);  // this test process is the "other" auvlab
+    const auto [code, output] = runAuvlab(args);
+    EXPECT_EQ(code, 2) << output;
+    EXPECT_NE(output.find(out.string() + ": the run directory is in use by another auvlab process (pid " +
+                          std::to_string(::getpid()) + ")"),
+              std::string::npos)
+        << output;
+    EXPECT_FALSE(fs::exists(out / "episodes.csv")) << "nothing written by the refused process";
+  }
+  // The holder is gone (the kernel dropped its flock); the .lock file it left blocks nothing.
+  ASSERT_TRUE(fs::exists(out / ".lock"));
+  const auto [code, output] = runAuvlab(args);
+  EXPECT_EQ(code, 0) << output;
+  EXPECT_TRUE(fs::exists(out / "episodes.csv"));
+}
