@@ -32,8 +32,20 @@ add_library(auvlab_core SHARED
   src/run/report.cpp
   src/run/trainer.cpp
   src/run/run_lock.cpp
+  src/run/revision.cpp
 )
 add_library(auvlab::core ALIAS auvlab_core)
+
+# The binary's own revision, fixed when it is built (not read from whatever tree is current when it
+# runs): regenerated at every build, rewritten only when it changes (only src/run/revision.cpp reads it).
+set(AUVLAB_REVISION_HEADER ${CMAKE_BINARY_DIR}/generated/auvlab_revision.h)
+add_custom_target(auvlab_revision
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${AUVLAB_REVISION_HEADER}
+          -P ${PROJECT_SOURCE_DIR}/cmake/AuvlabRevision.cmake
+  BYPRODUCTS ${AUVLAB_REVISION_HEADER}
+  COMMENT "git revision" VERBATIM)
+add_dependencies(auvlab_core auvlab_revision)
+target_include_directories(auvlab_core PRIVATE ${CMAKE_BINARY_DIR}/generated)
 target_include_directories(auvlab_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(auvlab_core
   PUBLIC Eigen3::Eigen yaml-cpp

@@ -59,6 +59,11 @@ TEST(Cli, RunWritesTheRunDirectoryDeterministically) {
   EXPECT_EQ(summary["episodes"], 3);
   const std::string config = readFile((dir / "a" / "config.yaml").string());
   EXPECT_NE(config.find("git_revision"), std::string::npos);
+  // The binary's own revision, from the build: a 40-digit commit (this test runs in a git checkout).
+  const auto at = config.find("git_revision: ");
+  ASSERT_NE(at, std::string::npos) << config;
+  const std::string revision = config.substr(at + 14, config.find('\n', at) - at - 14);
+  EXPECT_TRUE(revision.size() >= 40 && revision.find_first_not_of("0123456789abcdef") >= 40) << revision;
   EXPECT_NE(config.find("seed: 7"), std::string::npos);
   EXPECT_TRUE(std::filesystem::exists(dir / "a" / "trajectories" / "episode_00002.csv"));
 

@@ -169,19 +169,6 @@ RunSummary summarize(const std::vector<EpisodeRecord>& records) {
   return s;
 }
 
-std::string gitRevision() {
-  const std::string cmd = std::string("git -C \"") + AUVLAB_SOURCE_DIR +
-                          "\" describe --always --dirty --abbrev=40 --match=NOT-A-TAG 2>/dev/null";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return "unknown";
-  char buf[128] = {0};
-  std::string out;
-  while (fgets(buf, sizeof buf, pipe)) out += buf;
-  pclose(pipe);
-  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
-  return out.empty() ? "unknown" : out;
-}
-
 std::string readTextFile(const std::string& path) {
   std::ifstream in(path);
   std::stringstream ss;

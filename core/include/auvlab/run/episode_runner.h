@@ -59,7 +59,8 @@ RunSummary runJob(const RunOptions& options, const PluginRegistry& registry);
 /// The scene of a job with the command line's agent and supervisor choices applied.
 SceneConfig jobScene(const RunOptions& options);
 
-/// The source tree's git revision ("unknown" outside a checkout), with "-dirty" for local changes.
+/// The git revision this binary was built from ("-dirty" with uncommitted changes, "unknown" outside a
+/// checkout), fixed at build time: a run records the code that ran, not the tree that is current.
 std::string gitRevision();
 
 /// The whole content of a text file ("" when it cannot be read).
