@@ -162,8 +162,8 @@ void BM_EncoderPass(benchmark::State& state) {
 BENCHMARK(BM_EncoderPass)->ComputeStatistics("min", minimum)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // Training throughput on the default scene: environment steps per second, each followed by one update
-// (train_every 1, gradient_steps 1: the defaults), as `auvlab train` runs them (auvlab::trainingStep), from a replay
-// filled past warmup_steps. Default learner parameters; Arg = threads.
+// (train_every 1, gradient_steps 1: the defaults), as `auvlab train` runs them (auvlab::trainingStep), from a
+// replay filled past warmup_steps. Default learner parameters; Arg = threads.
 void BM_TrainingThroughput(benchmark::State& state) {
   static const auto scene_assets =
       SceneAssets::build(loadScene(std::string(AUVLAB_SOURCE_DIR) + "/scenes/default.yaml"));

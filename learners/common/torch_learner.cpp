@@ -32,14 +32,16 @@ std::vector<ParamDecl> epsilonParams() {
 }
 
 std::vector<ParamDecl> replayParams(int warmup, int batch) {
-  return join({
-      ParamDecl::integer("buffer_size", 200000, 100, 10000000, "replay capacity"),
-      ParamDecl::integer("batch_size", batch, 1, 4096, "minibatch size"),
-      ParamDecl::integer("warmup_steps", warmup, 1, 10000000, "transitions before the first update"),
-      ParamDecl::integer("n_step", 3, 1, 100, "n of the n-step TD target (learners/common/n_step.h)"),
-      ParamDecl::real("per_alpha", 0.0, 0.0, 1.0, "prioritization exponent (0: uniform replay)"),
-      ParamDecl::real("tau", 0.005, 0.0, 1.0, "soft target update rate"),
-  }, UpdateSchedule::params());
+  return join(
+      {
+          ParamDecl::integer("buffer_size", 200000, 100, 10000000, "replay capacity"),
+          ParamDecl::integer("batch_size", batch, 1, 4096, "minibatch size"),
+          ParamDecl::integer("warmup_steps", warmup, 1, 10000000, "transitions before the first update"),
+          ParamDecl::integer("n_step", 3, 1, 100, "n of the n-step TD target (learners/common/n_step.h)"),
+          ParamDecl::real("per_alpha", 0.0, 0.0, 1.0, "prioritization exponent (0: uniform replay)"),
+          ParamDecl::real("tau", 0.005, 0.0, 1.0, "soft target update rate"),
+      },
+      UpdateSchedule::params());
 }
 
 std::vector<ParamDecl> join(std::vector<ParamDecl> decls, const std::vector<ParamDecl>& more) {

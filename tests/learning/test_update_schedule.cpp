@@ -60,8 +60,10 @@ TEST_P(UpdateScheduleSuite, GradientStepsFallOnEveryTrainEveryStepAfterWarmup) {
   TrackingEnv env(assets);
   const int warmup = 20, every = 4, gradient_steps = 3, steps = 60;
   auto learner = make(GetParam(), env.layout(),
-                      {{"warmup_steps", std::to_string(warmup), {}}, {"batch_size", "8", {}},
-                       {"buffer_size", "1000", {}}, {"n_step", "1", {}},
+                      {{"warmup_steps", std::to_string(warmup), {}},
+                       {"batch_size", "8", {}},
+                       {"buffer_size", "1000", {}},
+                       {"n_step", "1", {}},
                        {"train_every", std::to_string(every), {}},
                        {"gradient_steps", std::to_string(gradient_steps), {}}});
   const std::vector<int> counts = updatesPerStep(*learner, env, steps);
@@ -81,7 +83,9 @@ TEST_P(UpdateScheduleSuite, DefaultIsOneUpdatePerStepAsInAlgorithm1) {
       SceneAssets::build(loadScene(sourcePath("scenes/learning_basic.yaml"), {"episode.max_steps=25"}));
   TrackingEnv env(assets);
   auto learner = make(GetParam(), env.layout(),
-                      {{"warmup_steps", "10", {}}, {"batch_size", "8", {}}, {"buffer_size", "1000", {}},
+                      {{"warmup_steps", "10", {}},
+                       {"batch_size", "8", {}},
+                       {"buffer_size", "1000", {}},
                        {"n_step", "1", {}}});
   const std::vector<int> counts = updatesPerStep(*learner, env, 30);
   for (int k = 0; k < 30; ++k) EXPECT_EQ(counts[static_cast<std::size_t>(k)], k + 1 >= 10 ? 1 : 0) << k;

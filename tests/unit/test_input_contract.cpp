@@ -103,7 +103,8 @@ TEST(InputContract, AliasBombIsRefusedAtTheAliasThatExceedsTheBudget) {
 
 TEST(InputContract, DeepNestingIsRefused) {
   const auto dir = tempDir("contract-deep");
-  const std::string f = writeFile(dir / "deep.yaml", "a: " + std::string(200, '[') + std::string(200, ']') + "\n");
+  const std::string f =
+      writeFile(dir / "deep.yaml", "a: " + std::string(200, '[') + std::string(200, ']') + "\n");
   const auto [code, output] = runAuvlab("validate " + f);
   EXPECT_EQ(code, 2) << output;
   EXPECT_NE(output.find(f + ":1:"), std::string::npos) << output;
@@ -132,8 +133,8 @@ TEST(InputContract, UnknownAgentListsPlannersToo) {
 TEST(InputContract, ASecondProcessOnARunDirectoryIsRefusedAndAStaleLockFileIsNot) {
   const auto dir = tempDir("contract-lock");
   const fs::path out = dir / "r";
-  const std::string args =
-      "run " + sourcePath("scenes/small_open.yaml") + " --agent greedy --episodes 1 --quiet --out " + out.string();
+  const std::string args = "run " + sourcePath("scenes/small_open.yaml") +
+                           " --agent greedy --episodes 1 --quiet --out " + out.string();
   {
     const auvlab::RunDirectoryLock held(out);  // this test process is the "other" auvlab
     const auto [code, output] = runAuvlab(args);

@@ -1,11 +1,12 @@
 #include "auvlab/config/config_node.h"
 
+#include <yaml-cpp/eventhandler.h>
+
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
-#include <yaml-cpp/eventhandler.h>
 
 namespace auvlab {
 namespace fs = std::filesystem;
@@ -85,11 +86,15 @@ class BoundsCheck final : public YAML::EventHandler {
   std::uint64_t total_ = 0;
 };
 
+ConfigError tooLarge(const std::string& file) {
+  return ConfigError(SourceLocation{file, 0, 0},
+                     "the file is larger than " + std::to_string(kMaxYamlBytes / (1 << 20)) + " MiB");
+}
+
 /// Parses YAML text after checking its size, nesting and alias expansion (kMaxYaml*).
 YAML::Node loadBounded(const std::string& text, const std::string& file) {
   if (text.size() > kMaxYamlBytes)
-    throw ConfigError(SourceLocation{file, 0, 0}, "the file is larger than " +
-                                                      std::to_string(kMaxYamlBytes / (1 << 20)) + " MiB");
+    throw tooLarge(file);
   try {
     std::istringstream events(text);
     YAML::Parser parser(events);
@@ -123,8 +128,7 @@ YAML::Node parseFile(const std::string& file) {
   if (fs::is_directory(file, ec)) throw ConfigError(SourceLocation{file, 0, 0}, "is a directory, not a file");
   const auto bytes = fs::file_size(file, ec);
   if (!ec && bytes > kMaxYamlBytes)
-    throw ConfigError(SourceLocation{file, 0, 0}, "the file is larger than " +
-                                                      std::to_string(kMaxYamlBytes / (1 << 20)) + " MiB");
+    throw tooLarge(file);
   std::ifstream in(file);
   if (!in) throw ConfigError(SourceLocation{file, 0, 0}, "cannot open file");
   std::stringstream text;

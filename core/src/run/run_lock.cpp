@@ -16,19 +16,22 @@ namespace fs = std::filesystem;
 RunDirectoryLock::RunDirectoryLock(const fs::path& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec) throw ConfigError(SourceLocation{dir.string(), 0, 0}, "cannot create the run directory: " + ec.message());
+  if (ec)
+    throw ConfigError(SourceLocation{dir.string(), 0, 0}, "cannot create the run directory: " + ec.message());
   const std::string file = (dir / ".lock").string();
   fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw ConfigError(SourceLocation{file, 0, 0}, std::string("cannot open: ") + std::strerror(errno));
+  if (fd_ < 0)
+    throw ConfigError(SourceLocation{file, 0, 0}, std::string("cannot open: ") + std::strerror(errno));
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     char holder[32] = {};
     const ssize_t n = ::pread(fd_, holder, sizeof holder - 1, 0);
     ::close(fd_);
     fd_ = -1;
-    throw ConfigError(SourceLocation{dir.string(), 0, 0},
-                      "the run directory is in use by another auvlab process" +
-                          (n > 0 ? " (pid " + std::string(holder, static_cast<std::size_t>(n)) + ")" : std::string()) +
-                          "; wait for it to finish or stop it");
+    throw ConfigError(
+        SourceLocation{dir.string(), 0, 0},
+        "the run directory is in use by another auvlab process" +
+            (n > 0 ? " (pid " + std::string(holder, static_cast<std::size_t>(n)) + ")" : std::string()) +
+            "; wait for it to finish or stop it");
   }
   const std::string pid = std::to_string(::getpid());
   if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, pid.data(), pid.size(), 0) < 0) {

@@ -57,9 +57,11 @@ std::string meshProblem(const TriangleMesh& mesh) {
     const Vec3 &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
     surface = surface || (b - a).cross(c - a).norm() > 1e-12;
   }
-  if (!surface) return mesh.triangles.empty() ? "has no triangles" : "every triangle is degenerate (zero area)";
+  if (!surface)
+    return mesh.triangles.empty() ? "has no triangles" : "every triangle is degenerate (zero area)";
   const Aabb box = mesh.bounds();
-  if (box.min.cwiseAbs().maxCoeff() > kMaxMeshCoordinate || box.max.cwiseAbs().maxCoeff() > kMaxMeshCoordinate)
+  if (box.min.cwiseAbs().maxCoeff() > kMaxMeshCoordinate ||
+      box.max.cwiseAbs().maxCoeff() > kMaxMeshCoordinate)
     return "extends beyond +-" + std::to_string(static_cast<long>(kMaxMeshCoordinate)) +
            " m (scale or units wrong?)";
   return {};
@@ -70,8 +72,8 @@ TriangleMesh loadMesh(const std::string& file, const Vec3& scale) {
   if (std::filesystem::is_directory(file)) throw ConfigError(at, "cannot load mesh: is a directory");
   Assimp::Importer importer;
   // ValidateDataStructure rejects out-of-range face indices and similar damage before we read it.
-  const aiScene* scene =
-      importer.ReadFile(file, aiProcess_ValidateDataStructure | aiProcess_Triangulate | aiProcess_SortByPType);
+  const aiScene* scene = importer.ReadFile(
+      file, aiProcess_ValidateDataStructure | aiProcess_Triangulate | aiProcess_SortByPType);
   if (!scene || !scene->mRootNode)
     throw ConfigError(at, std::string("cannot load mesh: ") + importer.GetErrorString());
   // Non-finite vertices are refused before joining: the join compares positions, and a NaN one would be
@@ -80,8 +82,8 @@ TriangleMesh loadMesh(const std::string& file, const Vec3& scale) {
     for (unsigned i = 0; i < scene->mMeshes[m]->mNumVertices; ++i) {
       const aiVector3D& v = scene->mMeshes[m]->mVertices[i];
       if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
-        throw ConfigError(at, "bad mesh: vertex " + std::to_string(i) + " of mesh " + std::to_string(m) +
-                                  " is not finite");
+        throw ConfigError(
+            at, "bad mesh: vertex " + std::to_string(i) + " of mesh " + std::to_string(m) + " is not finite");
     }
   scene = importer.ApplyPostProcessing(aiProcess_JoinIdenticalVertices);
   if (!scene) throw ConfigError(at, std::string("cannot load mesh: ") + importer.GetErrorString());

@@ -57,8 +57,8 @@ std::shared_ptr<const SceneAssets> SceneAssets::build(const SceneConfig& scene,
 
   if (!scene.seabed.mesh.empty()) {
     const Iso3 X_WS = makePose(scene.seabed.pose.position, rotationFromRpyDeg(scene.seabed.pose.rpy_deg));
-    auto mesh =
-        std::make_shared<TriangleMesh>(transformMesh(loadSceneMesh(scene.seabed.mesh, scene.seabed.scale, scene.seabed.mesh_at), X_WS));
+    auto mesh = std::make_shared<TriangleMesh>(
+        transformMesh(loadSceneMesh(scene.seabed.mesh, scene.seabed.scale, scene.seabed.mesh_at), X_WS));
     const auto tiles = tileMesh(*mesh, scene.seabed.tile_size_m);
     for (std::size_t i = 0; i < tiles.size(); ++i)
       world.addObject(CollisionShape::triangles(std::make_shared<const TriangleMesh>(tiles[i])),
