@@ -3,6 +3,10 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cstdio>
+#include <random>
 #include <set>
 
 #include "auvlab/agents/agent.h"
@@ -17,6 +21,16 @@ namespace {
 std::shared_ptr<const SceneAssets> assetsFor(const std::string& scene,
                                              const std::vector<std::string>& overrides = {}) {
   return SceneAssets::build(loadScene(sourcePath("scenes/" + scene + ".yaml"), overrides));
+}
+
+/// R^2 of the least-squares fit y ~ [1, X].
+double linearFitR2(const Eigen::MatrixXd& X, const Eigen::VectorXd& y) {
+  Eigen::MatrixXd A(X.rows(), X.cols() + 1);
+  A << Eigen::VectorXd::Ones(X.rows()), X;
+  const Eigen::VectorXd beta = A.colPivHouseholderQr().solve(y);
+  const double ss_res = (y - A * beta).squaredNorm();
+  const double ss_tot = (y.array() - y.mean()).matrix().squaredNorm();
+  return 1.0 - ss_res / ss_tot;
 }
 
 /// A small open-water scene (no seabed) written for one test, with one obstacle wall ahead.
@@ -189,4 +203,60 @@ TEST(TrackingEnv, TargetsNeverEnterObstacles) {
             env.collision().inCollision(SceneAssets::kTargetQuery, Iso3(Eigen::Translation3d(t.p_W))));
     }
   }
+}
+
+// Sec. 5.1: s_noise "captures stochastic disturbances affecting sensing". The four n_* features are the
+// sources of the same n(t) that perturbs every sensed range, so a linear map from them predicts the
+// range error; the same map fitted to shuffled errors predicts nothing.
+TEST(TrackingEnv, NoiseFeaturesPredictTheRealizedRangeError) {
+  TrackingEnv env(assetsFor("tracking_18d"));
+  const ObservationLayout& layout = env.layout();
+  const int noise = static_cast<int>(FeatureGroup::Noise);
+  ASSERT_EQ(layout.size[noise], 4);
+  std::vector<std::array<double, 4>> features;
+  std::vector<double> errors;
+  RandomAgent random;
+  GreedyAgent greedy;
+  for (std::uint64_t seed = 1; features.size() < 4000; ++seed) {
+    Agent& agent = seed % 2 ? static_cast<Agent&>(greedy) : static_cast<Agent&>(random);
+    env.reset(seed);
+    agent.beginEpisode(env, seed);
+    while (!env.done()) {
+      std::array<double, 4> f;
+      for (int i = 0; i < 4; ++i) f[i] = env.observation()[layout.offset[noise] + i];
+      features.push_back(f);
+      errors.push_back(env.rangeError());
+      env.step(agent.act(env));
+    }
+  }
+  Eigen::MatrixXd X(features.size(), 4);
+  Eigen::VectorXd y(errors.size());
+  for (std::size_t i = 0; i < features.size(); ++i) {
+    for (int k = 0; k < 4; ++k) X(i, k) = features[i][k];
+    y(i) = errors[i];
+  }
+  EXPECT_GT(y.array().abs().maxCoeff(), 0.1) << "the scene has sensing noise";
+  const double r2 = linearFitR2(X, y);
+  std::printf("R^2 of the range error on the 4 noise features over %zu steps: %.3f\n", errors.size(), r2);
+  EXPECT_GE(r2, 0.8);
+  std::mt19937 shuffle(7);
+  std::shuffle(errors.begin(), errors.end(), shuffle);
+  for (std::size_t i = 0; i < errors.size(); ++i) y(i) = errors[i];
+  const double r2_shuffled = linearFitR2(X, y);
+  std::printf("R^2 with the errors shuffled: %.4f\n", r2_shuffled);
+  EXPECT_LT(r2_shuffled, 0.01);
+}
+
+TEST(TrackingEnv, SensedPositionsLieOnTheLineOfSightAtTheNoisyRange) {
+  TrackingEnv env(assetsFor("tracking_9d"));
+  env.reset(3);
+  for (int i = 0; i < 50 && !env.done(); ++i) env.step(HybridAction{});
+  const Vec3 p_WA = env.vehicle().p_W;
+  const int j = env.nearestTarget();
+  ASSERT_GE(j, 0);
+  const Vec3 p_WT = env.targets()[static_cast<std::size_t>(j)].p_W;
+  const Vec3 p_WS = env.sensedTarget(j);
+  ASSERT_NE(env.rangeError(), 0.0);
+  EXPECT_NEAR((p_WS - p_WA).norm(), (p_WT - p_WA).norm() + env.rangeError(), 1e-9);
+  EXPECT_NEAR((p_WS - p_WA).normalized().dot((p_WT - p_WA).normalized()), 1.0, 1e-12);
 }

@@ -56,10 +56,11 @@ const std::vector<FeatureInfo>& allFeatures() {
       {F::O2Bz, G::Barrier, "obs2_bz", "second nearest obstacle, body z"},
       {F::O2Dist, G::Barrier, "obs2_dist", "clearance to it / sensing range (1: none)"},
       {F::SeabedDist, G::Barrier, "seabed_dist", "clearance to the seabed / sensing range (1: out of range)"},
-      {F::NoiseVeh, G::Noise, "n_veh", "vehicle noise, 0.5 + 0.5 tanh(n / sigma_veh0)"},
-      {F::NoiseBio, G::Noise, "n_bio", "biological noise, 0.5 + 0.5 tanh(n / gamma)"},
-      {F::NoiseGeo, G::Noise, "n_geo", "geological noise, 0.5 + 0.5 tanh(n / its stationary std)"},
-      {F::NoiseTurb, G::Noise, "n_turb", "turbulence noise, 0.5 + 0.5 tanh(n / its stationary std at U0)"},
+      {F::NoiseVeh, G::Noise, "n_veh", "vehicle noise, 0.5 + 0.5 tanh(n / (2 sigma_veh0))"},
+      {F::NoiseBio, G::Noise, "n_bio", "biological noise, 0.5 + 0.5 tanh(n / (2 gamma))"},
+      {F::NoiseGeo, G::Noise, "n_geo", "geological noise, 0.5 + 0.5 tanh(n / (2 x its stationary std))"},
+      {F::NoiseTurb, G::Noise, "n_turb",
+       "turbulence noise, 0.5 + 0.5 tanh(n / (2 x its stationary std at U0))"},
   };
   return table;
 }

@@ -43,8 +43,7 @@ TrackingEnv::TrackingEnv(std::shared_ptr<const SceneAssets> assets)
       execution_(assets_->scene().auv),
       current_(assets_->scene().current, assets_->scene().workspace),
       target_motion_(assets_->scene().targets),
-      noise_monitor_channel_(assets_->scene().noise),
-      sensing_noise_(channels(assets_->scene().noise)),
+      acoustic_channel_(assets_->scene().noise),
       actuation_noise_(channels(assets_->scene().noise)) {
   const SceneConfig& s = assets_->scene();
   scales_.workspace_min = s.workspace.min;
@@ -53,10 +52,15 @@ TrackingEnv::TrackingEnv(std::shared_ptr<const SceneAssets> assets)
   scales_.sensing_range_m = s.sensing.range_m;
   scales_.speed_mps = 1.5 * s.auv.max_speed_mps;
   scales_.current_mps = 1.0;
+  // Each n_* feature is 0.5 + 0.5 tanh(n / (2 s)), s the source's nominal scale: twice the scale keeps
+  // tanh nearly linear where the source spends its time (faster vehicles, stronger current and the
+  // alpha-stable tails go beyond s), so the features stay a linear read-out of the range error.
+  constexpr double kNoiseFeatureSpan = 2.0;
   scales_.noise = {std::max(1e-9, s.noise.vehicle.sigma0), s.noise.biological.gamma,
                    geologicalStd(s.noise.geological),
                    std::max(1e-9, s.noise.turbulence.sigma0 /
                                       std::sqrt(1 - s.noise.turbulence.rho * s.noise.turbulence.rho))};
+  for (double& scale : scales_.noise) scale *= kNoiseFeatureSpan;
   observation_.assign(static_cast<std::size_t>(layout_.dim()), 0.0);
 }
 
@@ -96,11 +100,9 @@ const std::vector<double>& TrackingEnv::reset(std::uint64_t seed) {
   const SceneConfig& s = scene();
   rng_.reseed(Rng::derive(seed, "env"));
   current_.reset(seed);
-  noise_monitor_channel_.reset(seed, "noise/monitor");
-  for (int k = 0; k < 3; ++k) {
-    sensing_noise_[static_cast<std::size_t>(k)].reset(seed, "noise/sensing/" + std::to_string(k));
+  acoustic_channel_.reset(seed, "noise/acoustic");
+  for (int k = 0; k < 3; ++k)
     actuation_noise_[static_cast<std::size_t>(k)].reset(seed, "noise/actuation/" + std::to_string(k));
-  }
   time_s_ = 0.0;
   steps_ = 0;
   done_ = false;
@@ -136,6 +138,13 @@ const std::vector<double>& TrackingEnv::reset(std::uint64_t seed) {
   return observation_;
 }
 
+Vec3 TrackingEnv::sensedPoint(const Vec3& p_W) const {
+  const Vec3 d_W = p_W - vehicle_.state().p_W;
+  const double range = d_W.norm();
+  if (range < 1e-9) return p_W;
+  return vehicle_.state().p_W + (std::max(0.0, range + range_error_m_) / range) * d_W;
+}
+
 void TrackingEnv::perceive() {
   const SceneConfig& s = scene();
   const VehicleState& x = vehicle_.state();
@@ -144,12 +153,10 @@ void TrackingEnv::perceive() {
 
   surroundings_ = collision_->surroundings(SceneAssets::kHullQuery, hullPose(x.X_WB()), s.sensing.range_m, 2);
   const Vec3 c_W = current_.velocity(x.p_W);
-  noise_monitor_ = noise_monitor_channel_.sample(x.v_W.norm(), c_W.norm());
-  Vec3 e_W = Vec3::Zero();
-  for (int k = 0; k < 3; ++k)
-    e_W[k] = std::clamp(sensing_noise_[static_cast<std::size_t>(k)].sample(x.v_W.norm(), c_W.norm()).sum(),
-                        -s.noise.clip, s.noise.clip);
-  sensing_error_W_ = s.noise.sensing_gain_m * e_W;
+  // One acoustic noise n(t) per step (Eq. 4): the sonar's every range carries it, and the vehicle
+  // observes its four sources (s_noise), so the noise features say how far to trust this step's ranges.
+  acoustic_noise_ = acoustic_channel_.sample(x.v_W.norm(), c_W.norm());
+  range_error_m_ = s.noise.sensing_gain_m * std::clamp(acoustic_noise_.sum(), -s.noise.clip, s.noise.clip);
 
   PerceptionInput in;
   in.p_W = x.p_W;
@@ -177,15 +184,15 @@ void TrackingEnv::perceive() {
   in.current_B = R_BW * c_W;
   for (std::size_t k = 0; k < 2 && k < surroundings_.obstacles.size(); ++k) {
     const Proximity& p = surroundings_.obstacles[k];
-    in.obstacle_B[k] = R_BW * (p.p_W_object + sensing_error_W_ - x.p_W);
-    in.obstacle_distance[k] = std::max(0.0, p.distance + sensing_error_W_.x());
+    in.obstacle_B[k] = R_BW * (sensedPoint(p.p_W_object) - x.p_W);
+    in.obstacle_distance[k] = std::max(0.0, p.distance + range_error_m_);
     in.obstacle_valid[k] = true;
   }
   if (surroundings_.seabed.found()) {
     in.seabed_valid = true;
-    in.seabed_distance = std::max(0.0, surroundings_.seabed.distance + sensing_error_W_.z());
+    in.seabed_distance = std::max(0.0, surroundings_.seabed.distance + range_error_m_);
   }
-  in.noise = {noise_monitor_.veh, noise_monitor_.bio, noise_monitor_.geo, noise_monitor_.turb};
+  in.noise = {acoustic_noise_.veh, acoustic_noise_.bio, acoustic_noise_.geo, acoustic_noise_.turb};
   buildObservation(layout_, scales_, in, observation_.data());
 }
 

@@ -75,12 +75,19 @@ class TrackingEnv {
   const std::vector<Target>& targets() const { return targets_; }
   /// Index of the nearest uncaptured target (true positions), -1 when all are captured.
   int nearestTarget() const;
-  /// The sensed position of target i (true position plus this step's sensing error).
-  Vec3 sensedTarget(int i) const { return targets_[static_cast<std::size_t>(i)].p_W + sensing_error_W_; }
+  /// The sensed position of target i: its true position moved along the line of sight by this step's
+  /// range error.
+  Vec3 sensedTarget(int i) const { return sensedPoint(targets_[static_cast<std::size_t>(i)].p_W); }
+  /// A world point as the vehicle's sonar senses it this step: the range from the AUV to p_W plus the
+  /// range error (floored at zero), along the same line of sight.
+  Vec3 sensedPoint(const Vec3& p_W) const;
+  /// This step's acoustic noise n(t) of Eq. 4, per source: the observation's s_noise.
+  const NoiseSample& noise() const { return acoustic_noise_; }
+  /// This step's range error, sensing_gain_m x clip(n(t)): what n(t) does to every sensed range.
+  double rangeError() const { return range_error_m_; }
   const OceanCurrent& current() const { return current_; }
   const CollisionWorld& collision() const { return *collision_; }
   const Surroundings& surroundings() const { return surroundings_; }
-  const NoiseSample& noise() const { return noise_monitor_; }
   const ExecutionLayer& execution() const { return execution_; }
   double time() const { return time_s_; }
   int stepCount() const { return steps_; }
@@ -107,11 +114,10 @@ class TrackingEnv {
   OceanCurrent current_;
   TargetMotion target_motion_;
   std::vector<Target> targets_;
-  NoiseChannel noise_monitor_channel_;
-  std::array<NoiseChannel, 3> sensing_noise_;
+  NoiseChannel acoustic_channel_;  // n(t): observed, and the error of every sensed range
   std::array<NoiseChannel, 3> actuation_noise_;
-  NoiseSample noise_monitor_;
-  Vec3 sensing_error_W_ = Vec3::Zero();
+  NoiseSample acoustic_noise_;
+  double range_error_m_ = 0.0;
   Surroundings surroundings_;
   Rng rng_;
   std::vector<double> observation_;

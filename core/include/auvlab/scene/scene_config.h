@@ -153,7 +153,7 @@ struct NoiseConfig {
   BiologicalNoiseConfig biological;
   GeologicalNoiseConfig geological;
   TurbulenceNoiseConfig turbulence;
-  double sensing_gain_m = 1.0;    // metres of position error per unit of summed noise
+  double sensing_gain_m = 1.0;    // metres of range error per unit of the acoustic noise n(t)
   double actuation_gain_n = 2.0;  // newtons of f_d per unit of summed noise
   double clip = 5.0;              // each summed noise channel is clipped to +-clip (alpha-stable tails)
 };
@@ -428,8 +428,11 @@ void describe(V& v, NoiseConfig& c) {
   v.section("biological", c.biological);
   v.section("geological", c.geological);
   v.section("turbulence", c.turbulence);
-  v.field("sensing_gain_m", c.sensing_gain_m, {.min = 0, .max = 100, .unit = "m"});
-  v.field("actuation_gain_n", c.actuation_gain_n, {.min = 0, .max = 1e4, .unit = "N"});
+  v.field(
+      "sensing_gain_m", c.sensing_gain_m,
+      {.min = 0, .max = 100, .unit = "m", .doc = "range error of every sensed distance per unit of n(t)"});
+  v.field("actuation_gain_n", c.actuation_gain_n,
+          {.min = 0, .max = 1e4, .unit = "N", .doc = "disturbance force per unit of each actuation channel"});
   v.field("clip", c.clip, {.min = 0, .max = 1e6, .exclusive_min = true});
 }
 
