@@ -85,7 +85,13 @@ void BM_TrainingUpdate(benchmark::State& state) {
   std::vector<double> obs;
   auto learner = makeLearner(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), &obs);
   traced("update", [&] { learner->update(); });
+  const std::uint64_t flops_before = learning::gemmFlops();
   for (auto _ : state) benchmark::DoNotOptimize(learner->update());
+  // The update's matrix products (forward and backward): their size per update, and the rate they run
+  // at inside the whole update, against BM_Gemm's rate for the same shapes alone.
+  const auto flops = static_cast<double>(learning::gemmFlops() - flops_before);
+  state.counters["GEMM_MFLOP/update"] = 1e-6 * flops / static_cast<double>(state.iterations());
+  state.counters["GEMM_GFLOP/s"] = benchmark::Counter(1e-9 * flops, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_TrainingUpdate)
     ->ComputeStatistics("min", minimum)

@@ -4,6 +4,8 @@
 # Shared, so the executable and every plugin use one copy of the core (one registry, one typeinfo).
 add_library(auvlab_core SHARED
   src/common/compute.cpp
+  src/common/file_io.cpp
+  src/common/revision.cpp
   src/common/error.cpp
   src/common/rng.cpp
   src/config/config_node.cpp
@@ -32,12 +34,11 @@ add_library(auvlab_core SHARED
   src/run/report.cpp
   src/run/trainer.cpp
   src/run/run_lock.cpp
-  src/run/revision.cpp
 )
 add_library(auvlab::core ALIAS auvlab_core)
 
 # The binary's own revision, fixed when it is built (not read from whatever tree is current when it
-# runs): regenerated at every build, rewritten only when it changes (only src/run/revision.cpp reads it).
+# runs): regenerated at every build, rewritten only when it changes (only src/common/revision.cpp reads it).
 set(AUVLAB_REVISION_HEADER ${CMAKE_BINARY_DIR}/generated/auvlab_revision.h)
 add_custom_target(auvlab_revision
   COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${AUVLAB_REVISION_HEADER}

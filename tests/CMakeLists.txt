@@ -1,4 +1,5 @@
-# GoogleTest suites, run through ctest. Labels: unit, collision, regression (ctest -L LABEL).
+# GoogleTest suites, run through ctest. Labels: unit, collision, regression, learning (the seeded learning
+# tests, minutes each), integration (ctest -L LABEL).
 include(GoogleTest)
 
 add_library(auvlab_test_support INTERFACE)
@@ -58,12 +59,12 @@ if(TARGET auvlab_dhea_network)
   auvlab_test(test_dhea_paper unit learning/test_dhea_paper.cpp LIBS auvlab_dhea_learner)
   auvlab_test(test_dhea_training unit learning/test_dhea_training.cpp)
   add_dependencies(test_dhea_training auvlab auvlab_plugin_dhea_mecd)
-  auvlab_test(test_dhea_learning unit learning/test_dhea_learning.cpp)
+  auvlab_test(test_dhea_learning learning learning/test_dhea_learning.cpp)
   target_link_libraries(test_dhea_learning PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(test_dhea_learning auvlab auvlab_plugin_dhea_mecd)
   auvlab_test(test_baselines unit learning/test_baselines.cpp LIBS auvlab_baselines)
   auvlab_test(test_update_schedule unit learning/test_update_schedule.cpp LIBS auvlab_baselines auvlab_dhea_learner)
-  auvlab_test(test_baseline_learning unit learning/test_baseline_learning.cpp)
+  auvlab_test(test_baseline_learning learning learning/test_baseline_learning.cpp)
   target_link_libraries(test_baseline_learning PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(test_baseline_learning auvlab auvlab_plugin_baselines)
 endif()
@@ -78,3 +79,9 @@ endif()
 # The dependency audit (scripts/audit-deps.py) flags a file from no package and passes packaged ones.
 add_test(NAME AuditDeps.FlagsUnpackagedFiles COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_audit_deps.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(AuditDeps.FlagsUnpackagedFiles PROPERTIES LABELS unit)
+
+# Hard stops lose nothing: kill -9 of train, run and experiment at seeded random moments, then resume,
+# byte-identical to an uninterrupted run (scripts/crash-test.sh; CI runs 3 trials, one per command).
+add_test(NAME CrashSafety.KillNineThenResumeIsByteIdentical COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/crash-test.sh 3 1)
+set_tests_properties(CrashSafety.KillNineThenResumeIsByteIdentical PROPERTIES
+  LABELS integration ENVIRONMENT "BUILD_DIR=${CMAKE_BINARY_DIR}" TIMEOUT 600 RUN_SERIAL TRUE)

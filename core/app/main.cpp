@@ -1,5 +1,6 @@
 // The `auvlab` command line. CLI11 is included only here (it costs seconds per file that includes it).
-// Exit codes: 0 success, 2 bad input (file:line:col named), 1 internal error.
+// Exit codes: common/error.h (0 ok, 1 internal error, 2 bad input, 3 `plan` found no path, 4 an
+// experiment cell failed).
 
 #include <spdlog/spdlog.h>
 
@@ -11,6 +12,7 @@
 #include <sstream>
 
 #include "auvlab/common/error.h"
+#include "auvlab/common/file_io.h"
 #include "auvlab/planning/planner.h"
 #include "auvlab/planning/planner_benchmark.h"
 #include "auvlab/plugin/registry.h"
@@ -132,7 +134,7 @@ int plan(const PlanOptions& o, const std::vector<std::string>& overrides,
                           {"git_revision", auvlab::gitRevision()}};
   auvlab::writeFileAtomic((fs::path(o.out) / "stats.json").string(), stats.dump(2) + "\n");
   std::cout << stats.dump() << "\n";
-  return r.solved ? 0 : 3;
+  return r.solved ? auvlab::kExitOk : auvlab::kExitNoSolution;
 }
 
 }  // namespace
@@ -315,7 +317,7 @@ int main(int argc, char** argv) {
         return 0;
       }
       const int failed = auvlab::runExperiment(experiment, registry);
-      return failed == 0 ? 0 : 1;
+      return failed == 0 ? auvlab::kExitOk : auvlab::kExitCellsFailed;
     }
     if (*report_cmd) {
       auvlab::writeReport(report);
@@ -337,7 +339,7 @@ int main(int argc, char** argv) {
     return auvlab::kExitBadInput;
   } catch (const std::exception& e) {
     std::cerr << "internal error: " << e.what() << "\n";
-    return 1;
+    return auvlab::kExitInternalError;
   }
-  return 0;
+  return auvlab::kExitOk;
 }

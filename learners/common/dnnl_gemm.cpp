@@ -3,12 +3,14 @@
 #include <oneapi/dnnl/dnnl.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstring>
 #include <stdexcept>
 #include <string>
 
 namespace auvlab::learning {
 namespace {
+std::atomic<std::uint64_t> g_gemm_flops{0};
 using torch::autograd::AutogradContext;
 using torch::autograd::variable_list;
 
@@ -21,11 +23,20 @@ void sgemm(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, const fl
       for (int64_t j = 0; j < N; ++j) C[i * ldc + j] = beta == 0.0f ? 0.0f : beta * C[i * ldc + j];
     return;
   }
+  g_gemm_flops.fetch_add(static_cast<std::uint64_t>(2 * M * N * K), std::memory_order_relaxed);
   const dnnl_status_t status =
       dnnl_sgemm(trans_a ? 'T' : 'N', trans_b ? 'T' : 'N', M, N, K, 1.0f, A, lda, B, ldb, beta, C, ldc);
   if (status != dnnl_success)
     throw std::runtime_error("dnnl_sgemm failed (status " + std::to_string(static_cast<int>(status)) + ")");
 }
+
+}  // namespace
+
+std::uint64_t gemmFlops() {
+  return g_gemm_flops.load(std::memory_order_relaxed);
+}
+
+namespace {
 
 void checkFloat(const torch::Tensor& t, const char* what) {
   TORCH_CHECK(t.scalar_type() == torch::kFloat32 && t.device().is_cpu(), "auvlab::learning::", what,

@@ -21,7 +21,14 @@
 
 #include <torch/torch.h>
 
+#include <cstdint>
+
 namespace auvlab::learning {
+
+/// Floating-point operations (2 M N K per product) of every GEMM these functions ran in this process,
+/// forward and backward: what bench_learner divides by an update's time to say how close the update
+/// runs to the machine's GEMM throughput. A relaxed atomic counter (safe from any thread).
+std::uint64_t gemmFlops();
 
 /// y = x W^T + b, as torch::linear: x [..., in], weight [out, in], bias [out] or undefined.
 torch::Tensor linear(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias = {});

@@ -68,10 +68,8 @@ int SupervisedAgent::predictedSafeSteps(const TrackingEnv& env, const HybridActi
   const double reach = (s.auv.max_speed_mps + 1.0) * sup.horizon_s + half_length + sup.margin_m;
   const Vec3 to_min = x0.p_W - s.workspace.min, to_max = s.workspace.max - x0.p_W;
   const double bounds_distance = std::min(to_min.minCoeff(), to_max.minCoeff());
-  if (env.surroundings().clearance() > reach && bounds_distance > reach && s.sensing.range_m > reach) {
-    ++skipped_;
+  if (env.surroundings().clearance() > reach && bounds_distance > reach && s.sensing.range_m > reach)
     return steps;
-  }
 
   Predictor& pr = *predictor_;
   assets_->placeMovingObstacles(*pr.world, env.time());

@@ -227,14 +227,6 @@ ConfigNode ConfigNode::loadFile(const std::string& file, const std::vector<std::
   return node;
 }
 
-ConfigNode ConfigNode::loadString(const std::string& text, const std::string& name) {
-  YAML::Node root = loadBounded(text, name);
-  if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
-  if (!root.IsMap()) throw ConfigError(markLocation(root.Mark(), name), "the document must be a mapping");
-  rejectDuplicateKeys(root, name);
-  return ConfigNode({{root, name}}, "");
-}
-
 bool ConfigNode::has(const std::string& key) const {
   return std::any_of(layers_.begin(), layers_.end(), [&](const SourcedNode& l) { return bool(l.node[key]); });
 }

@@ -6,8 +6,8 @@
 #include <ctime>
 #include <sstream>
 
+#include "auvlab/common/file_io.h"
 #include "auvlab/plugin/registry.h"
-#include "auvlab/run/episode_runner.h"
 
 namespace auvlab {
 

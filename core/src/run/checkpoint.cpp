@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "auvlab/common/error.h"
+#include "auvlab/common/file_io.h"
 #include "auvlab/run/episode_runner.h"
 
 namespace auvlab {

@@ -1,5 +1,6 @@
 #include "auvlab/run/episode_runner.h"
 
+#include "auvlab/common/file_io.h"
 #include "auvlab/run/checkpoint.h"
 
 #include <spdlog/spdlog.h>
@@ -169,25 +170,6 @@ RunSummary summarize(const std::vector<EpisodeRecord>& records) {
   return s;
 }
 
-std::string readTextFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void writeFileAtomic(const std::string& path, const std::string& content) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw ConfigError(SourceLocation{path, 0, 0}, "cannot write file");
-    out << content;
-    out.flush();
-    if (!out) throw ConfigError(SourceLocation{path, 0, 0}, "write failed");
-  }
-  fs::rename(tmp, path);
-}
-
 SceneConfig jobScene(const RunOptions& o) {
   SceneConfig scene = loadScene(o.scene_file, o.overrides);
   if (!o.agent.empty()) scene.agent.name = o.agent;
@@ -266,11 +248,12 @@ RunSummary runJob(const RunOptions& o, const PluginRegistry& registry) {
     writeFileAtomic(csv.string(), kept);
   } else {
     fs::create_directories(dir);
-    writeFileAtomic(csv.string(), joinColumns(episodeCsvColumns()) + "\n");
   }
   if (o.trajectories) fs::create_directories(dir / "trajectories");
+  // The identity before the first row: a run stopped in between must still resume.
   writeFileAtomic((dir / "config.yaml").string(), emitYaml(config));
   writeFileAtomic(identity_file.string(), identity);
+  if (records.empty()) writeFileAtomic(csv.string(), joinColumns(episodeCsvColumns()) + "\n");
 
   TrackingEnv env(assets);
   std::ofstream rows(csv, std::ios::app);

@@ -15,6 +15,7 @@
 #include <set>
 #include <thread>
 
+#include "auvlab/common/file_io.h"
 #include "auvlab/config/schema.h"
 #include "auvlab/learning/learner.h"
 #include "auvlab/run/episode_runner.h"

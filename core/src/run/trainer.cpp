@@ -1,5 +1,6 @@
 #include "auvlab/run/trainer.h"
 
+#include "auvlab/common/file_io.h"
 #include "auvlab/run/checkpoint.h"
 
 #include <spdlog/spdlog.h>
@@ -95,12 +96,15 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
       done = verifyCheckpoint(ckpt_dir / latest);  // before any learner state changes
       learner->load((ckpt_dir / latest / "learner").string());
     }
-    // Keep the header and the rows the checkpoint covers; later rows are rerun identically.
+    // Keep the header and the rows the checkpoint covers; later rows are rerun identically. Before the
+    // first checkpoint nothing is kept: episode 0 writes the header again (a kill may have cut it).
     std::stringstream ss(readTextFile(csv.string()));
     std::string line, kept;
-    std::getline(ss, header);
-    kept = header + "\n";
-    for (int i = 0; i < done && std::getline(ss, line); ++i) kept += line + "\n";
+    if (done > 0) {
+      std::getline(ss, header);
+      kept = header + "\n";
+      for (int i = 0; i < done && std::getline(ss, line); ++i) kept += line + "\n";
+    }
     writeFileAtomic(csv.string(), kept);
     spdlog::info("resuming {} from checkpoint {} ({} episodes done)", dir.string(),
                  latest.empty() ? "-" : latest, done);
@@ -154,8 +158,10 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
         fs::remove_all(tmp);
         learner->save((tmp / "learner").string());
         sealCheckpoint(tmp, i + 1, scene.agent.name);  // manifest.json with every file's checksum
+        syncTree(tmp);  // on disk before it is renamed into place and named by `latest`
         fs::remove_all(ckpt_dir / name);
         fs::rename(tmp, ckpt_dir / name);
+        syncDirectory(ckpt_dir);
         writeFileAtomic((ckpt_dir / "latest").string(), name);
         pruneCheckpoints(ckpt_dir, o.keep_checkpoints);
       }

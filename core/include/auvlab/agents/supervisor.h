@@ -38,7 +38,6 @@ class SupervisedAgent final : public Agent {
     return predictedSafeSteps(env, action, Continuation::Hold) >= horizonSteps(env);
   }
   /// Predictions skipped because the vehicle was provably far from everything (for benchmarks).
-  long skippedPredictions() const { return skipped_; }
 
  private:
   struct Predictor;
@@ -53,7 +52,6 @@ class SupervisedAgent final : public Agent {
   int steps_overridden_ = 0;
   std::uint64_t seed_ = 0;
   int plans_ = 0;
-  long skipped_ = 0;
 };
 
 }  // namespace auvlab

@@ -32,7 +32,11 @@ class ConfigError : public std::runtime_error {
   std::string message_;
 };
 
-/// The exit code the command line uses for bad input.
-inline constexpr int kExitBadInput = 2;
+/// The command line's exit codes, the one place they are defined (docs/scenes.md lists them too).
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitInternalError = 1;  // a bug: anything not foreseen as a user's mistake
+inline constexpr int kExitBadInput = 2;       // bad input, the message names file, line and field
+inline constexpr int kExitNoSolution = 3;     // `plan`: the planner found no path within its time
+inline constexpr int kExitCellsFailed = 4;    // `experiment`: a cell failed (its log is named); rerun resumes
 
 }  // namespace auvlab

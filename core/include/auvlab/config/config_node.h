@@ -42,8 +42,6 @@ class ConfigNode {
   /// Loads FILE, follows its `include:` entries (a path or a list; later entries override earlier ones;
   /// the including file overrides all), and puts each `KEY.PATH=VALUE` override on top.
   static ConfigNode loadFile(const std::string& file, const std::vector<std::string>& overrides = {});
-  /// The same for YAML text (tests, generated configs); `name` stands for the file in messages.
-  static ConfigNode loadString(const std::string& text, const std::string& name);
 
   /// The value of `key` from the highest layer that has it; marks the key as used.
   std::optional<SourcedNode> get(const std::string& key);

@@ -93,7 +93,6 @@ class TrackingEnv {
   int stepCount() const { return steps_; }
   bool done() const { return done_; }
   const EpisodeRecord& record() const { return record_; }
-  EpisodeRecord& mutableRecord() { return record_; }
   /// Pose of the hull's collision shape for a body pose.
   Iso3 hullPose(const Iso3& X_WB) const { return X_WB * assets_->X_BS(); }
   /// True when a hull at X_WB would touch anything (no side effects; the supervisor uses it).

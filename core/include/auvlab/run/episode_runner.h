@@ -59,14 +59,4 @@ RunSummary runJob(const RunOptions& options, const PluginRegistry& registry);
 /// The scene of a job with the command line's agent and supervisor choices applied.
 SceneConfig jobScene(const RunOptions& options);
 
-/// The git revision this binary was built from ("-dirty" with uncommitted changes, "unknown" outside a
-/// checkout), fixed at build time: a run records the code that ran, not the tree that is current.
-std::string gitRevision();
-
-/// The whole content of a text file ("" when it cannot be read).
-std::string readTextFile(const std::string& path);
-
-/// Writes `content` to `path` atomically (temporary file, then rename).
-void writeFileAtomic(const std::string& path, const std::string& content);
-
 }  // namespace auvlab

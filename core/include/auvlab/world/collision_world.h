@@ -94,7 +94,6 @@ class CollisionWorld {
   virtual std::unique_ptr<CollisionWorld> clone() const = 0;
   virtual std::string backendName() const = 0;
 
-  int objectCount() const { return static_cast<int>(names_.size()); }
   const std::string& objectName(int id) const { return names_.at(static_cast<std::size_t>(id)); }
   ObjectKind objectKind(int id) const { return kinds_.at(static_cast<std::size_t>(id)); }
 

@@ -35,7 +35,6 @@ class OceanCurrent {
   const std::vector<Vec3>& centres() const { return centres_; }
   const std::vector<double>& scales() const { return scales_; }
   const Eigen::VectorXd& weights() const { return theta_; }
-  void setWeights(const Eigen::VectorXd& theta) { theta_ = theta; }
   bool enabled() const { return config_.enabled; }
 
  private:

@@ -1,0 +1,34 @@
+#pragma once
+// Small file helpers every layer uses: read a text file, write one durably, the binary's revision.
+//
+// A durable write survives `kill -9` and power loss at any moment: the content goes to a temporary file
+// with a name no other writer uses (path, pid, a per-process counter), is fsync'ed, renamed over the
+// target (atomic on POSIX) and the directory is fsync'ed, so the target always holds the old or the new
+// content, never neither nor a mix.
+//
+// Thread safety: the functions are safe to call from several threads on different paths.
+
+#include <filesystem>
+#include <string>
+
+namespace auvlab {
+
+/// The whole content of a text file ("" when it cannot be read).
+std::string readTextFile(const std::string& path);
+
+/// Writes `content` to `path` durably and atomically (see above). ConfigError naming `path` when the
+/// file cannot be written (a missing folder, a full disk); the old content is then left as it was.
+void writeFileAtomic(const std::string& path, const std::string& content);
+
+/// fsync of every regular file under `dir` and of every folder in it, `dir` included: what a folder
+/// that is about to be renamed into place needs.
+void syncTree(const std::filesystem::path& dir);
+
+/// fsync of one folder (after a rename into it).
+void syncDirectory(const std::filesystem::path& dir);
+
+/// The git revision this binary was built from ("-dirty" with uncommitted changes, "unknown" outside a
+/// checkout), fixed at build time: a run records the code that ran, not the tree that is current.
+std::string gitRevision();
+
+}  // namespace auvlab
