@@ -24,6 +24,17 @@ std::string sceneWithMesh(const fs::path& dir, const std::string& mesh) {
                                            ", pose: {position: [0, 30, -20]}}\n");
 }
 
+/// `auvlab validate` of a file holding `text`: exit 2, the message names the file followed by
+/// `after_name` (its location) and says `phrase`.
+void expectValidateRefuses(const std::string& tag, const std::string& file, const std::string& text,
+                           const std::string& after_name, const std::string& phrase) {
+  const std::string f = writeFile(tempDir(tag) / file, text);
+  const auto [code, output] = runAuvlab("validate " + f);
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_NE(output.find(f + after_name), std::string::npos) << output;
+  EXPECT_NE(output.find(phrase), std::string::npos) << output;
+}
+
 struct BadMesh {
   const char* name;
   const char* content;  // nullptr: a directory
@@ -93,30 +104,17 @@ TEST(InputContract, AliasBombIsRefusedAtTheAliasThatExceedsTheBudget) {
     for (int k = 0; k < 9; ++k) text += (k ? ", " : "") + prev;
     text += "]\n";
   }
-  const auto dir = tempDir("contract-bomb");
-  const std::string f = writeFile(dir / "bomb.yaml", text);
-  const auto [code, output] = runAuvlab("validate " + f);
-  EXPECT_EQ(code, 2) << output;
-  EXPECT_NE(output.find(f + ":"), std::string::npos) << output;
-  EXPECT_NE(output.find("expands to more than"), std::string::npos) << output;
+  expectValidateRefuses("contract-bomb", "bomb.yaml", text, ":", "expands to more than");
 }
 
 TEST(InputContract, DeepNestingIsRefused) {
-  const auto dir = tempDir("contract-deep");
-  const std::string f =
-      writeFile(dir / "deep.yaml", "a: " + std::string(200, '[') + std::string(200, ']') + "\n");
-  const auto [code, output] = runAuvlab("validate " + f);
-  EXPECT_EQ(code, 2) << output;
-  EXPECT_NE(output.find(f + ":1:"), std::string::npos) << output;
-  EXPECT_NE(output.find("nests deeper"), std::string::npos) << output;
+  expectValidateRefuses("contract-deep", "deep.yaml",
+                        "a: " + std::string(200, '[') + std::string(200, ']') + "\n", ":1:", "nests deeper");
 }
 
 TEST(InputContract, EmptySceneFileIsNamed) {
-  const auto dir = tempDir("contract-empty");
-  const std::string f = writeFile(dir / "empty.yaml", "# nothing but a comment\n");
-  const auto [code, output] = runAuvlab("validate " + f);
-  EXPECT_EQ(code, 2) << output;
-  EXPECT_NE(output.find(f + ": the file is empty"), std::string::npos) << output;
+  expectValidateRefuses("contract-empty", "empty.yaml", "# nothing but a comment\n", ": the file is empty",
+                        "the file is empty");
 }
 
 TEST(InputContract, UnknownAgentListsPlannersToo) {

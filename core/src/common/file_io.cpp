@@ -44,33 +44,26 @@ void writeFileAtomic(const std::string& path, const std::string& content) {
       path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter.fetch_add(1));
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) writeError(path, "cannot write file");
+  // On any failure below: drop the temporary (keeping the failing call's errno), leave `path` as it was.
+  auto fail = [&](const std::string& what, bool close_fd) {
+    const int saved = errno;
+    if (close_fd) ::close(fd);
+    ::unlink(tmp.c_str());
+    errno = saved;
+    writeError(path, what);
+  };
   const char* data = content.data();
   std::size_t left = content.size();
   while (left > 0) {
     const ssize_t n = ::write(fd, data, left);
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const int saved = errno;
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      errno = saved;
-      writeError(path, "write failed");
-    }
+    if (n <= 0) fail("write failed", true);
     data += n;
     left -= static_cast<std::size_t>(n);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    const int saved = errno;
-    ::unlink(tmp.c_str());
-    errno = saved;
-    writeError(path, "write failed");
-  }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int saved = errno;
-    ::unlink(tmp.c_str());
-    errno = saved;
-    writeError(path, "cannot replace file");
-  }
+  if (::fsync(fd) != 0) fail("write failed", true);
+  if (::close(fd) != 0) fail("write failed", false);
+  if (::rename(tmp.c_str(), path.c_str()) != 0) fail("cannot replace file", false);
   syncDirectory(fs::path(path).parent_path());
 }
 
