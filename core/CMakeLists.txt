@@ -7,7 +7,9 @@ add_library(auvlab_core SHARED
   src/common/file_io.cpp
   src/common/revision.cpp
   src/common/error.cpp
+  src/common/process.cpp
   src/common/rng.cpp
+  src/common/stop_signal.cpp
   src/config/config_node.cpp
   src/config/schema.cpp
   src/scene/scene_loader.cpp
@@ -31,6 +33,8 @@ add_library(auvlab_core SHARED
   src/run/checkpoint.cpp
   src/run/episode_runner.cpp
   src/run/experiment.cpp
+  src/run/experiment_status.cpp
+  src/run/slurm_backend.cpp
   src/run/report.cpp
   src/run/trainer.cpp
   src/run/run_lock.cpp

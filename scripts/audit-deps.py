@@ -30,7 +30,10 @@ SOURCES = {"cmake", "headers", "ldd", "python", "tools"}
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 REPORT_IMPORTS = ["matplotlib", "matplotlib.pyplot", "numpy", "yaml"]
 # Programs the scripts and tests run (the build itself, the report's interpreter, OMPL's log reader).
-TOOLS = ["cmake", "ninja", "ccache", "ctest", "g++", "git", "/usr/bin/python3", "ompl_benchmark_statistics"]
+TOOLS = ["cmake", "ninja", "ccache", "ctest", "g++", "git", "/usr/bin/python3", "ompl_benchmark_statistics",
+         # the single-node Slurm of the `slurm` tests (scripts/slurm-local.sh)
+         "sbatch", "squeue", "scontrol", "sinfo", "/usr/sbin/slurmctld", "/usr/sbin/slurmd", "/usr/sbin/munged",
+         "/usr/sbin/mungekey"]
 
 
 def run(cmd, **kw):

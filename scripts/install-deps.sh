@@ -20,6 +20,9 @@ PACKAGES=(
   ompl-demos
   # Report figures (issue 5) are drawn by matplotlib, called by `auvlab report`.
   python3-matplotlib python3-numpy python3-yaml
+  # `auvlab experiment --backend slurm` is tested against a real single-node Slurm (issue 16,
+  # scripts/slurm-local.sh): the controller, the node daemon, the client commands and munge's auth.
+  slurm-wlm munge
 )
 
 if [ "${1:-}" = "--list" ]; then

@@ -1,5 +1,5 @@
 # GoogleTest suites, run through ctest. Labels: unit, collision, regression, learning (the seeded learning
-# tests, minutes each), integration (ctest -L LABEL).
+# tests, minutes each), integration, slurm (against a real single-node Slurm) (ctest -L LABEL).
 include(GoogleTest)
 
 add_library(auvlab_test_support INTERFACE)
@@ -74,6 +74,22 @@ if(TARGET auvlab_plugin_dhea_mecd)
   auvlab_test(test_experiment unit run/test_experiment.cpp)
   target_link_libraries(test_experiment PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(test_experiment auvlab auvlab_plugin_dhea_mecd)
+endif()
+
+# The Slurm backend against a real single-node Slurm, started for these tests and stopped after them
+# (scripts/slurm-local.sh; the stop fails if a daemon is left running).
+if(TARGET auvlab_plugin_dhea_mecd)
+  set(AUVLAB_SLURM_TEST_DIR ${CMAKE_BINARY_DIR}/slurm-test-cluster)
+  add_test(NAME SlurmCluster.Start COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slurm-local.sh start ${AUVLAB_SLURM_TEST_DIR})
+  add_test(NAME SlurmCluster.StopLeavesNothingRunning COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slurm-local.sh stop ${AUVLAB_SLURM_TEST_DIR})
+  set_tests_properties(SlurmCluster.Start PROPERTIES FIXTURES_SETUP slurm_cluster LABELS slurm)
+  set_tests_properties(SlurmCluster.StopLeavesNothingRunning PROPERTIES FIXTURES_CLEANUP slurm_cluster LABELS slurm)
+  add_executable(test_slurm run/test_slurm.cpp)
+  target_link_libraries(test_slurm PRIVATE auvlab_test_support nlohmann_json::nlohmann_json)
+  auvlab_warnings(test_slurm)
+  add_dependencies(test_slurm auvlab auvlab_plugin_dhea_mecd)
+  gtest_discover_tests(test_slurm DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slurm FIXTURES_REQUIRED slurm_cluster
+    ENVIRONMENT "SLURM_CONF=${AUVLAB_SLURM_TEST_DIR}/slurm.conf" TIMEOUT 900)
 endif()
 
 # The dependency audit (scripts/audit-deps.py) flags a file from no package and passes packaged ones.

@@ -2,6 +2,7 @@
 // Helpers shared by the test suites: paths to the source tree and small scenes written on the fly.
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -38,6 +39,42 @@ inline std::pair<int, std::string> runAuvlab(const std::string& args) {
   char buf[512];
   while (fgets(buf, sizeof buf, p)) out += buf;
   return {WEXITSTATUS(pclose(p)), out};
+}
+
+/// Starts the built `auvlab` with `args` in the background, output to `log`; returns its pid.
+inline pid_t startAuvlab(const std::string& args, const std::string& log) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const std::string cmd = "exec " + binaryPath("bin/auvlab") + " " + args + " > " + log + " 2>&1";
+    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  return pid;
+}
+
+/// Waits for a child started by startAuvlab; returns its exit code (-signal when a signal ended it).
+inline int waitExit(pid_t pid) {
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+}
+
+/// Polls `done` every 100 ms for at most `seconds`; returns whether it became true.
+template <class F>
+bool waitUntil(F done, double seconds) {
+  for (int i = 0; i < static_cast<int>(seconds * 10); ++i) {
+    if (done()) return true;
+    ::usleep(100000);
+  }
+  return done();
+}
+
+/// Rows of a CSV file without its header (0 when it does not exist).
+inline int csvRows(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  int n = -1;
+  for (std::string line; std::getline(in, line);) ++n;
+  return n < 0 ? 0 : n;
 }
 
 inline std::string readFile(const std::string& path) {

@@ -1,6 +1,6 @@
 // The `auvlab` command line. CLI11 is included only here (it costs seconds per file that includes it).
 // Exit codes: common/error.h (0 ok, 1 internal error, 2 bad input, 3 `plan` found no path, 4 an
-// experiment cell failed).
+// experiment cell failed, 5 stopped by a signal at a resumable point).
 
 #include <spdlog/spdlog.h>
 
@@ -13,12 +13,15 @@
 
 #include "auvlab/common/error.h"
 #include "auvlab/common/file_io.h"
+#include "auvlab/common/stop_signal.h"
 #include "auvlab/planning/planner.h"
 #include "auvlab/planning/planner_benchmark.h"
 #include "auvlab/plugin/registry.h"
 #include "auvlab/run/episode_runner.h"
 #include "auvlab/run/experiment.h"
+#include "auvlab/run/experiment_status.h"
 #include "auvlab/run/report.h"
+#include "auvlab/run/slurm_backend.h"
 #include "auvlab/run/trainer.h"
 #include "auvlab/scene/scene_loader.h"
 
@@ -139,6 +142,34 @@ int plan(const PlanOptions& o, const std::vector<std::string>& overrides,
 
 }  // namespace
 
+int experimentCommand(auvlab::ExperimentOptions& o, const auvlab::SlurmOptions& slurm,
+                      const std::string& backend, const std::string& cell, bool status, bool json, bool check,
+                      bool quiet, const std::vector<std::string>& plugin_libraries,
+                      const auvlab::PluginRegistry& registry) {
+  if (status) {
+    std::cout << auvlab::formatExperimentStatus(o.file, auvlab::experimentStatus(o.file), json);
+    return auvlab::kExitOk;
+  }
+  if (o.out_dir.empty()) throw auvlab::ConfigError("experiment: --out DIR is required");
+  o.progress = !quiet;
+  o.plugin_libraries = plugin_libraries;
+  if (check) {
+    const auto config = auvlab::loadExperiment(o.file, registry);
+    const auto cells = auvlab::experimentCells(config, registry, o.out_dir);
+    for (const auto& c : cells)
+      std::cout << c.id() << (c.learner ? "  train " + std::to_string(c.train_episodes) + " + " : "  ")
+                << "eval " << config.eval_episodes << "\n";
+    std::cout << o.file << ": ok (" << cells.size() << " cells)\n";
+    return auvlab::kExitOk;
+  }
+  if (!cell.empty()) {
+    auvlab::installStopSignalHandlers();
+    return auvlab::runExperimentCell(o, cell, registry);
+  }
+  if (backend == "slurm") return auvlab::submitExperimentToSlurm(o, slurm, registry);
+  return auvlab::runExperiment(o, registry) == 0 ? auvlab::kExitOk : auvlab::kExitCellsFailed;
+}
+
 int main(int argc, char** argv) {
   CLI::App app{"auvlab: collision-aware planning and learning for AUVs"};
   app.require_subcommand(1);
@@ -232,9 +263,29 @@ int main(int argc, char** argv) {
   auto* experiment_cmd = app.add_subcommand(
       "experiment", "run every cell of an experiment file (scenes x agents x seeds); resumable");
   auvlab::ExperimentOptions experiment;
-  experiment_cmd->add_option("file", experiment.file, "experiment file (experiments/*.yaml)")->required();
-  experiment_cmd->add_option("--out", experiment.out_dir, "experiment directory")->required();
-  experiment_cmd->add_option("--jobs", experiment.jobs, "cells in parallel (default: the number of cores)");
+  experiment_cmd
+      ->add_option("file", experiment.file, "experiment file (experiments/*.yaml); with --status, DIR")
+      ->required();
+  experiment_cmd->add_option("--out", experiment.out_dir, "experiment directory");
+  experiment_cmd->add_option("--jobs", experiment.jobs, "local backend: cells in parallel (default: cores)");
+  std::string experiment_backend = "local";
+  experiment_cmd
+      ->add_option("--backend", experiment_backend, "local (child processes) or slurm (a job array)")
+      ->check(CLI::IsMember({"local", "slurm"}))
+      ->capture_default_str();
+  auvlab::SlurmOptions slurm;
+  experiment_cmd->add_option("--slurm-arg", slurm.sbatch_args,
+                             "an sbatch option for every job, as --slurm-arg=--partition=P (repeatable)");
+  experiment_cmd->add_option("--max-parallel", slurm.max_parallel, "slurm: array tasks at once (0: no limit)")
+      ->check(CLI::NonNegativeNumber);
+  experiment_cmd->add_flag("--dry-run", slurm.dry_run,
+                           "slurm: print the batch scripts and sbatch commands only");
+  std::string experiment_cell;
+  experiment_cmd->add_option("--cell", experiment_cell,
+                             "run this one cell (the entry point both backends start)");
+  bool experiment_status = false, experiment_json = false;
+  experiment_cmd->add_flag("--status", experiment_status, "show the cells of the experiment directory FILE");
+  experiment_cmd->add_flag("--json", experiment_json, "with --status: machine-readable output");
   bool experiment_quiet = false;
   experiment_cmd->add_flag("--quiet", experiment_quiet, "no progress lines");
   bool experiment_check = false;
@@ -268,6 +319,7 @@ int main(int argc, char** argv) {
     if (*plugins_cmd) return listPlugins(registry, plugins_json);
     if (*plan_cmd) return plan(plan_options, overrides, registry);
     if (*train_cmd) {
+      auvlab::installStopSignalHandlers();
       train.overrides = overrides;
       train.progress = !train_quiet;
       const auvlab::TrainSummary s = auvlab::trainJob(train, registry);
@@ -304,26 +356,16 @@ int main(int argc, char** argv) {
                 << " -d FILE.db)\n";
       return 0;
     }
-    if (*experiment_cmd) {
-      experiment.progress = !experiment_quiet;
-      experiment.plugin_libraries = plugin_libraries;
-      if (experiment_check) {
-        const auto config = auvlab::loadExperiment(experiment.file, registry);
-        const auto cells = auvlab::experimentCells(config, registry, experiment.out_dir);
-        for (const auto& c : cells)
-          std::cout << c.id() << (c.learner ? "  train " + std::to_string(c.train_episodes) + " + " : "  ")
-                    << "eval " << config.eval_episodes << "\n";
-        std::cout << experiment.file << ": ok (" << cells.size() << " cells)\n";
-        return 0;
-      }
-      const int failed = auvlab::runExperiment(experiment, registry);
-      return failed == 0 ? auvlab::kExitOk : auvlab::kExitCellsFailed;
-    }
+    if (*experiment_cmd)
+      return experimentCommand(experiment, slurm, experiment_backend, experiment_cell, experiment_status,
+                               experiment_json, experiment_check, experiment_quiet, plugin_libraries,
+                               registry);
     if (*report_cmd) {
       auvlab::writeReport(report);
       return 0;
     }
     if (*run_cmd) {
+      auvlab::installStopSignalHandlers();
       run.overrides = overrides;
       run.trajectories = !no_trajectories;
       run.progress = !quiet;
@@ -337,6 +379,9 @@ int main(int argc, char** argv) {
   } catch (const auvlab::ConfigError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return auvlab::kExitBadInput;
+  } catch (const auvlab::Interrupted& e) {
+    std::cerr << "stopped: " << e.what() << "\n";
+    return auvlab::kExitInterrupted;
   } catch (const std::exception& e) {
     std::cerr << "internal error: " << e.what() << "\n";
     return auvlab::kExitInternalError;

@@ -149,3 +149,148 @@ TEST(Experiment, ShippedExperimentFilesValidate) {
   }
   EXPECT_GE(files, 3);  // demo, paper, paper-small
 }
+
+namespace {
+/// summary.json or cell.json without the fields that measure time, which no two runs share.
+nlohmann::json withoutTimings(nlohmann::json j) {
+  if (j.is_object()) {
+    for (const char* key : {"wall_time_s", "env_steps_per_second", "updates_per_second"}) j.erase(key);
+    for (auto& [k, v] : j.items()) v = withoutTimings(v);
+  }
+  return j;
+}
+}  // namespace
+
+TEST(Experiment, SigtermStopsTrainingAtACheckpointAndResumeEqualsAnUninterruptedRun) {
+  const fs::path dir = tempDir("train-sigterm");
+  const std::string scene = sourcePath("scenes/learning_basic.yaml");
+  const std::string args = "train " + scene +
+                           " --agent dhea_mecd --episodes 24 --seed 3 --checkpoint-every 10 --quiet"
+                           " --set episode.max_steps=40 --set agent.params.warmup_steps=40"
+                           " --set agent.params.batch_size=16 --out ";
+  auto [rc, out] = runAuvlab(args + (dir / "whole").string());
+  ASSERT_EQ(rc, 0) << out;
+
+  const fs::path cut = dir / "cut";
+  const pid_t pid = startAuvlab(args + cut.string(), (dir / "cut.log").string());
+  ASSERT_TRUE(waitUntil([&] { return csvRows(cut / "episodes.csv") >= 3; }, 120));
+  ::kill(pid, SIGTERM);
+  EXPECT_EQ(waitExit(pid), 5) << readFile((dir / "cut.log").string());  // kExitInterrupted
+  const int rows = csvRows(cut / "episodes.csv");
+  ASSERT_LT(rows, 24) << "training ended before the signal";
+  // The stop wrote a checkpoint at the episode it stopped after, between the periodic ones.
+  char name[32];
+  std::snprintf(name, sizeof name, "ckpt-%06d", rows);
+  EXPECT_EQ(readFile((cut / "checkpoints" / "latest").string()), name);
+  EXPECT_NE(readFile((dir / "cut.log").string()).find("--resume continues"), std::string::npos);
+
+  std::tie(rc, out) = runAuvlab(args + cut.string() + " --resume");
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_EQ(readFile((cut / "episodes.csv").string()), readFile((dir / "whole" / "episodes.csv").string()));
+  EXPECT_EQ(withoutTimings(nlohmann::json::parse(readFile((cut / "summary.json").string()))),
+            withoutTimings(nlohmann::json::parse(readFile((dir / "whole" / "summary.json").string()))));
+  fs::remove_all(dir);
+}
+
+TEST(Experiment, StatusNamesDoneFailedAndPendingCellsAndAFailedCellsLog) {
+  const fs::path dir = tempDir("experiment-status");
+  const std::string file = tinyExperiment(dir);
+  const fs::path out_dir = dir / "x";
+  auto [rc, out] = runAuvlab("experiment " + file + " --out " + out_dir.string() + " --check");
+  ASSERT_EQ(rc, 0) << out;
+  std::tie(rc, out) = runAuvlab("experiment " + out_dir.string() + " --status");
+  EXPECT_EQ(rc, 2) << out;  // no experiment.json yet
+  EXPECT_NE(out.find("not an experiment directory"), std::string::npos) << out;
+
+  // An unknown cell id is refused; later, a learner cell whose checkpoint is broken fails in its train
+  // stage (train --resume verifies the checkpoint it continues from) and says where.
+  const std::string cell_cmd = "experiment " + file + " --out " + out_dir.string() + " --cell ";
+  std::tie(rc, out) = runAuvlab(cell_cmd + "nowhere/greedy/seed-1");
+  EXPECT_EQ(rc, 2) << out;
+  EXPECT_NE(out.find("no such cell"), std::string::npos) << out;
+  // The grid is written by a backend run; an experiment with no cells run yet is all pending.
+  std::tie(rc, out) =
+      runAuvlab("experiment " + file + " --out " + out_dir.string() + " --backend slurm --dry-run");
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_FALSE(fs::exists(out_dir / "experiment.json")) << "--dry-run wrote files";
+  std::tie(rc, out) = runAuvlab("experiment " + file + " --out " + out_dir.string() + " --jobs 2 --quiet");
+  ASSERT_EQ(rc, 0) << out;
+  const fs::path learner = out_dir / "cells" / "s18" / "dhea_mecd" / "seed-1";
+  const fs::path pending = out_dir / "cells" / "s9" / "greedy" / "seed-2";
+  fs::remove(learner / "cell.json");
+  fs::remove_all(learner / "eval");
+  fs::remove_all(pending);
+  const std::string latest = readFile((learner / "train" / "checkpoints" / "latest").string());
+  writeFile(learner / "train" / "checkpoints" / latest / "manifest.json", "{}");
+  std::tie(rc, out) = runAuvlab(cell_cmd + "s18/dhea_mecd/seed-1");
+  EXPECT_EQ(rc, 4) << out;  // kExitCellsFailed
+  const auto failed = nlohmann::json::parse(readFile((learner / "failed.json").string()));
+  EXPECT_EQ(failed["stage"], "train");
+  EXPECT_EQ(failed["exit_code"], 2);
+
+  std::tie(rc, out) = runAuvlab("experiment " + out_dir.string() + " --status --json");
+  ASSERT_EQ(rc, 0) << out;
+  const auto status = nlohmann::json::parse(out);
+  EXPECT_EQ(status["counts"]["done"], 6);
+  EXPECT_EQ(status["counts"]["failed"], 1);
+  EXPECT_EQ(status["counts"]["pending"], 1);
+  for (const auto& c : status["cells"]) {
+    if (c["id"] == "s18/dhea_mecd/seed-1") {
+      EXPECT_EQ(c["state"], "failed");
+      EXPECT_NE(c["detail"].get<std::string>().find((learner / "log.txt").string()), std::string::npos) << c;
+    }
+    if (c["id"] == "s9/greedy/seed-2") {
+      EXPECT_EQ(c["state"], "pending");
+    }
+  }
+  std::tie(rc, out) = runAuvlab("experiment " + out_dir.string() + " --status");
+  EXPECT_NE(out.find("8 cells: 6 done, 0 running, 0 queued, 1 pending, 1 failed"), std::string::npos) << out;
+  fs::remove_all(dir);
+}
+
+TEST(Experiment, SlurmDryRunPrintsOneArrayOverTheUnfinishedCellsAndRefusesBadArguments) {
+  const fs::path dir = tempDir("experiment-dry-run");
+  const std::string file = tinyExperiment(dir);
+  const fs::path out_dir = dir / "x";
+  // Two greedy cells done; the dry run covers the other six.
+  for (const char* id : {"s18/greedy/seed-1", "s9/greedy/seed-2"}) {
+    auto [rc, out] = runAuvlab("experiment " + file + " --out " + out_dir.string() + " --cell " + id);
+    ASSERT_EQ(rc, 0) << out;
+  }
+  const std::string submit = "experiment " + file + " --out " + out_dir.string() + " --backend slurm ";
+  auto [rc, out] = runAuvlab(submit +
+                             "--dry-run --max-parallel 2 --slurm-arg=--partition=debug "
+                             "--slurm-arg=--time=01:00:00");
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("#SBATCH --array=0-5%2\n"), std::string::npos) << out;
+  EXPECT_NE(out.find("#SBATCH --signal=B:TERM@120\n#SBATCH --requeue\n#SBATCH --partition=debug\n"
+                     "#SBATCH --time=01:00:00\n"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("cells=(\n  s18/dhea_mecd/seed-1\n  s18/dhea_mecd/seed-2\n  s18/greedy/seed-2\n"
+                     "  s9/dhea_mecd/seed-1\n  s9/dhea_mecd/seed-2\n  s9/greedy/seed-1\n)\n"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("'--cell' \"${cells[$SLURM_ARRAY_TASK_ID]}\""), std::string::npos) << out;
+  EXPECT_NE(out.find("sbatch --parsable --dependency=afterany:<array job id>"), std::string::npos) << out;
+  EXPECT_NE(out.find("'report' '" + fs::absolute(out_dir).string() + "'"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(out_dir / "slurm")) << "--dry-run wrote files";
+
+  std::tie(rc, out) = runAuvlab(submit + "--dry-run --slurm-arg=partition=debug");
+  EXPECT_EQ(rc, 2) << out;
+  EXPECT_NE(out.find("--slurm-arg 'partition=debug'"), std::string::npos) << out;
+  std::tie(rc, out) = runAuvlab(submit + "--dry-run --max-parallel -1");
+  EXPECT_EQ(rc, 2) << out;
+  fs::remove_all(dir);
+}
+
+TEST(Experiment, LabelsThatCannotNameAFolderAreRefused) {
+  const fs::path dir = tempDir("experiment-labels");
+  const std::string scene = sourcePath("scenes/learning_basic.yaml");
+  const std::string bad = writeFile(dir / "l.yaml", "seeds: [1]\nscenes:\n  - {file: " + scene +
+                                                        "}\nagents:\n  - {name: greedy, label: \"a/b\"}\n");
+  auto [rc, out] = runAuvlab("experiment " + bad + " --out " + (dir / "o").string() + " --check");
+  EXPECT_EQ(rc, 2) << out;
+  EXPECT_NE(out.find("label 'a/b' may hold only"), std::string::npos) << out;
+  fs::remove_all(dir);
+}

@@ -1,6 +1,7 @@
 #include "auvlab/run/episode_runner.h"
 
 #include "auvlab/common/file_io.h"
+#include "auvlab/common/stop_signal.h"
 #include "auvlab/run/checkpoint.h"
 
 #include <spdlog/spdlog.h>
@@ -275,6 +276,10 @@ RunSummary runJob(const RunOptions& o, const PluginRegistry& registry) {
     records.push_back(rec);
     rows << episodeCsvRow(rec) << '\n';
     rows.flush();
+    if (stopRequested() && i + 1 < o.episodes)
+      throw Interrupted("run stopped by a signal after episode " + std::to_string(i + 1) + " of " +
+                        std::to_string(o.episodes) + "; its rows are in " + csv.string() +
+                        ", --resume continues");
     const auto now = std::chrono::steady_clock::now();
     if (o.progress && (now - last_report > std::chrono::seconds(2) || i + 1 == o.episodes)) {
       last_report = now;

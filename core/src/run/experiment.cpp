@@ -1,11 +1,11 @@
 #include "auvlab/run/experiment.h"
 
-#include <fcntl.h>
-#include <spawn.h>
 #include <spdlog/spdlog.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <csignal>
 #include <filesystem>
@@ -16,12 +16,13 @@
 #include <thread>
 
 #include "auvlab/common/file_io.h"
+#include "auvlab/common/process.h"
+#include "auvlab/common/stop_signal.h"
 #include "auvlab/config/schema.h"
 #include "auvlab/learning/learner.h"
 #include "auvlab/run/episode_runner.h"
+#include "auvlab/run/run_lock.h"
 #include "auvlab/scene/scene_loader.h"
-
-extern char** environ;
 
 namespace auvlab {
 namespace fs = std::filesystem;
@@ -77,6 +78,17 @@ bool gives(const std::vector<ParamValue>& params, const std::string& name) {
     if (p.key == name) return true;
   return false;
 }
+
+/// Labels name folders, cell ids and entries of a Slurm script: letters, digits, '.', '_', '-' only.
+void checkLabel(const std::string& file, const std::string& what, const std::string& label) {
+  const bool ok =
+      !label.empty() && label != "." && label != ".." && std::all_of(label.begin(), label.end(), [](char ch) {
+        return std::isalnum(static_cast<unsigned char>(ch)) || ch == '.' || ch == '_' || ch == '-';
+      });
+  if (!ok)
+    throw ConfigError(SourceLocation{file, 0, 0},
+                      what + ": label '" + label + "' may hold only letters, digits, '.', '_' and '-'");
+}
 }  // namespace
 
 ExperimentConfig loadExperiment(const std::string& file, const PluginRegistry& registry) {
@@ -89,12 +101,14 @@ ExperimentConfig loadExperiment(const std::string& file, const PluginRegistry& r
   for (auto& s : c.scenes) {
     const SceneConfig scene = loadScene(s.file, sceneOverrides(s));
     if (s.label.empty()) s.label = scene.name;
+    checkLabel(file, "scenes", s.label);
     if (!labels.insert("scene/" + s.label).second)
       throw ConfigError(SourceLocation{file, 0, 0}, "scenes: label '" + s.label + "' is used twice");
     registry.require(scene.collision.backend, PluginKind::CollisionBackend);
   }
   for (auto& a : c.agents) {
     if (a.label.empty()) a.label = a.name;
+    checkLabel(file, "agents", a.label);
     if (!labels.insert("agent/" + a.label).second)
       throw ConfigError(SourceLocation{file, 0, 0},
                         "agents: label '" + a.label + "' is used twice (give each entry a label)");
@@ -105,9 +119,10 @@ ExperimentConfig loadExperiment(const std::string& file, const PluginRegistry& r
 }
 
 std::vector<ExperimentCell> experimentCells(const ExperimentConfig& c, const PluginRegistry& registry,
-                                            const std::string& out_dir) {
+                                            const std::string& out_dir, const std::string& only_scene) {
   std::vector<ExperimentCell> cells;
   for (const auto& s : c.scenes) {
+    if (!only_scene.empty() && s.label != only_scene) continue;
     // Whether an agent is a learner, asked of the agent itself on this scene (one build per scene).
     const SceneConfig scene = loadScene(s.file, sceneOverrides(s));
     auto assets = SceneAssets::build(scene, registry.collisionFactory(scene.collision.backend));
@@ -136,29 +151,6 @@ std::vector<ExperimentCell> experimentCells(const ExperimentConfig& c, const Plu
 }
 
 namespace {
-volatile std::sig_atomic_t g_stop = 0;
-extern "C" void onStopSignal(int) {
-  g_stop = 1;
-}
-
-/// A child process of this binary with stdout and stderr appended to `log`.
-pid_t spawnSelf(const std::vector<std::string>& args, const std::string& log) {
-  const std::string exe = fs::read_symlink("/proc/self/exe").string();
-  std::vector<char*> argv;
-  argv.push_back(const_cast<char*>(exe.c_str()));
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) throw std::runtime_error("experiment: cannot start " + exe + ": " + std::strerror(rc));
-  return pid;
-}
-
 int countLines(const fs::path& file) {
   std::ifstream in(file);
   int n = 0;
@@ -172,19 +164,75 @@ std::string latestCheckpoint(const fs::path& train_dir) {
   return name.empty() ? "" : (train_dir / "checkpoints" / name).string();
 }
 
-struct RunningCell {
-  const ExperimentCell* cell = nullptr;
-  std::string stage;  // "train" or "eval"
-  pid_t pid = 0;
-  std::chrono::steady_clock::time_point started;
-};
+/// The command line of one stage of a cell ("train" or "eval"), without the executable.
+std::vector<std::string> stageArgs(const ExperimentConfig& config, const ExperimentCell& c,
+                                   const std::vector<std::string>& plugin_args, const std::string& stage) {
+  std::vector<std::string> args = plugin_args;
+  const fs::path dir(c.dir);
+  if (stage == "train") {
+    args.insert(args.end(), {"train", c.scene->file, "--episodes", std::to_string(c.train_episodes), "--seed",
+                             std::to_string(c.seed), "--out", (dir / "train").string(), "--checkpoint-every",
+                             std::to_string(config.checkpoint_every), "--quiet"});
+    if (fs::exists(dir / "train" / "episodes.csv")) args.push_back("--resume");
+  } else {
+    args.insert(args.end(),
+                {"run", c.scene->file, "--episodes", std::to_string(config.eval_episodes), "--seed",
+                 std::to_string(c.seed + kEvalSeedOffset), "--out", (dir / "eval").string(), "--quiet"});
+    if (c.learner) args.insert(args.end(), {"--checkpoint", latestCheckpoint(dir / "train")});
+    if (!c.agent->supervisor.empty()) args.insert(args.end(), {"--supervisor", c.agent->supervisor});
+    if (fs::exists(dir / "eval" / "episodes.csv")) args.push_back("--resume");
+  }
+  for (const auto& ov : c.overrides) args.insert(args.end(), {"--set", ov});
+  return args;
+}
+
+std::vector<std::string> pluginArgs(const ExperimentOptions& o) {
+  std::vector<std::string> out;
+  for (const auto& lib : o.plugin_libraries) out.insert(out.end(), {"--plugin", fs::absolute(lib).string()});
+  return out;
+}
+
+/// Waits for a child; a stop signal arriving meanwhile is passed on to it (once). Returns its exit
+/// code, or 128 + the signal that ended it.
+int waitForwardingStop(pid_t pid) {
+  bool forwarded = false;
+  for (;;) {
+    int status = 0;
+    const pid_t r = waitpid(pid, &status, WNOHANG);
+    if (r == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    if (r < 0 && errno != EINTR) return kExitInternalError;
+    if (stopRequested() && !forwarded) {
+      kill(pid, stopSignal());
+      forwarded = true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+}
+
+nlohmann::json cellRecord(const ExperimentCell& c) {
+  const fs::path dir(c.dir);
+  nlohmann::json cell = {{"id", c.id()},   {"scene", c.scene->label}, {"agent", c.agent->label},
+                         {"seed", c.seed}, {"learner", c.learner},    {"status", "done"}};
+  if (c.learner)
+    cell["train_summary"] = nlohmann::json::parse(readTextFile((dir / "train" / "summary.json").string()));
+  cell["eval_summary"] = nlohmann::json::parse(readTextFile((dir / "eval" / "summary.json").string()));
+  return cell;
+}
 }  // namespace
 
-int runExperiment(const ExperimentOptions& o, const PluginRegistry& registry) {
-  const ExperimentConfig config = loadExperiment(o.file, registry);
-  const std::vector<ExperimentCell> cells = experimentCells(config, registry, o.out_dir);
+std::vector<std::string> cellCommand(const ExperimentOptions& o) {
+  std::vector<std::string> argv{selfExecutable()};
+  for (const auto& a : pluginArgs(o)) argv.push_back(a);
+  argv.insert(argv.end(), {"experiment", fs::absolute(o.file).string(), "--out",
+                           fs::absolute(o.out_dir).string(), "--quiet", "--cell"});
+  return argv;
+}
+
+std::vector<ExperimentCell> prepareExperiment(const ExperimentOptions& o, const PluginRegistry& registry,
+                                              ExperimentConfig& config) {
+  config = loadExperiment(o.file, registry);
+  std::vector<ExperimentCell> cells = experimentCells(config, registry, o.out_dir);
   fs::create_directories(o.out_dir);
-  // The experiment as resolved, and the grid for the report.
   nlohmann::json grid = {{"name", config.name},
                          {"description", config.description},
                          {"file", fs::absolute(o.file).string()},
@@ -207,8 +255,67 @@ int runExperiment(const ExperimentOptions& o, const PluginRegistry& registry) {
                              {"dir", fs::relative(c.dir, o.out_dir).string()}});
   }
   writeFileAtomic((fs::path(o.out_dir) / "experiment.json").string(), grid.dump(2) + "\n");
-  fs::copy_file(o.file, fs::path(o.out_dir) / "experiment.yaml", fs::copy_options::overwrite_existing);
+  writeFileAtomic((fs::path(o.out_dir) / "experiment.yaml").string(), readTextFile(o.file));
+  return cells;
+}
 
+int runExperimentCell(const ExperimentOptions& o, const std::string& cell_id,
+                      const PluginRegistry& registry) {
+  const ExperimentConfig config = loadExperiment(o.file, registry);
+  const std::string scene_label = cell_id.substr(0, cell_id.find('/'));
+  const std::vector<ExperimentCell> cells = experimentCells(config, registry, o.out_dir, scene_label);
+  const auto it = std::find_if(cells.begin(), cells.end(), [&](const auto& c) { return c.id() == cell_id; });
+  if (it == cells.end())
+    throw ConfigError(SourceLocation{o.file, 0, 0},
+                      "--cell " + cell_id + ": no such cell (`auvlab experiment FILE --check` lists them)");
+  const ExperimentCell& cell = *it;
+  const fs::path dir(cell.dir);
+  const RunDirectoryLock lock(dir);  // one process per cell, whichever backend started it
+  if (fs::exists(dir / "cell.json")) return kExitOk;
+  fs::remove(dir / "failed.json");
+  const std::string log = (dir / "log.txt").string();
+  const std::string exe = selfExecutable();
+  for (const std::string stage : {"train", "eval"}) {
+    if (stage == "train" && !cell.learner) continue;
+    std::vector<std::string> argv{exe};
+    for (const auto& a : stageArgs(config, cell, pluginArgs(o), stage)) argv.push_back(a);
+    const int code = waitForwardingStop(spawnLogged(argv, log));
+    if (stopRequested()) return kExitInterrupted;  // the stage checkpointed; the next start resumes
+    if (code != kExitOk) {
+      const nlohmann::json failed = {{"id", cell.id()}, {"stage", stage}, {"exit_code", code}, {"log", log}};
+      writeFileAtomic((dir / "failed.json").string(), failed.dump(2) + "\n");
+      spdlog::error("cell {} failed in {} with exit code {} (see {})", cell.id(), stage, code, log);
+      return kExitCellsFailed;
+    }
+  }
+  writeFileAtomic((dir / "cell.json").string(), cellRecord(cell).dump(2) + "\n");
+  return kExitOk;
+}
+
+namespace {
+struct RunningCell {
+  const ExperimentCell* cell = nullptr;
+  pid_t pid = 0;
+};
+
+/// "  <id> train 12/60" for each running cell: the stage is the newest one with a table.
+std::string runningCells(const ExperimentConfig& config, const std::vector<RunningCell>& running) {
+  std::string what;
+  for (const auto& rc : running) {
+    const fs::path dir(rc.cell->dir);
+    const bool eval = fs::exists(dir / "eval" / "episodes.csv") || !rc.cell->learner;
+    const int rows = std::max(0, countLines(dir / (eval ? "eval" : "train") / "episodes.csv") - 1);
+    const int of = eval ? config.eval_episodes : rc.cell->train_episodes;
+    what += "  " + rc.cell->id() + (eval ? " eval " : " train ") + std::to_string(rows) + "/" +
+            std::to_string(of);
+  }
+  return what;
+}
+}  // namespace
+
+int runExperiment(const ExperimentOptions& o, const PluginRegistry& registry) {
+  ExperimentConfig config;
+  const std::vector<ExperimentCell> cells = prepareExperiment(o, registry, config);
   const int jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::vector<const ExperimentCell*> todo;
   int done = 0;
@@ -221,43 +328,19 @@ int runExperiment(const ExperimentOptions& o, const PluginRegistry& registry) {
   spdlog::info("experiment {}: {} cells, {} done, {} to run on {} jobs", config.name, cells.size(), done,
                todo.size(), jobs);
 
-  std::vector<std::string> plugin_args;
-  for (const auto& lib : o.plugin_libraries) plugin_args.insert(plugin_args.end(), {"--plugin", lib});
-  auto startStage = [&](const ExperimentCell& c, const std::string& stage) {
-    fs::create_directories(c.dir);
-    std::vector<std::string> args = plugin_args;
-    const fs::path dir(c.dir);
-    if (stage == "train") {
-      args.insert(args.end(), {"train", c.scene->file, "--episodes", std::to_string(c.train_episodes),
-                               "--seed", std::to_string(c.seed), "--out", (dir / "train").string(),
-                               "--checkpoint-every", std::to_string(config.checkpoint_every), "--quiet"});
-      if (fs::exists(dir / "train" / "episodes.csv")) args.push_back("--resume");
-    } else {
-      args.insert(args.end(),
-                  {"run", c.scene->file, "--episodes", std::to_string(config.eval_episodes), "--seed",
-                   std::to_string(c.seed + kEvalSeedOffset), "--out", (dir / "eval").string(), "--quiet"});
-      if (c.learner) args.insert(args.end(), {"--checkpoint", latestCheckpoint(dir / "train")});
-      if (!c.agent->supervisor.empty()) args.insert(args.end(), {"--supervisor", c.agent->supervisor});
-      if (fs::exists(dir / "eval" / "episodes.csv")) args.push_back("--resume");
-    }
-    for (const auto& ov : c.overrides) args.insert(args.end(), {"--set", ov});
-    return RunningCell{&c, stage, spawnSelf(args, (dir / "log.txt").string()),
-                       std::chrono::steady_clock::now()};
-  };
-
-  g_stop = 0;
-  auto old_int = std::signal(SIGINT, onStopSignal);
-  auto old_term = std::signal(SIGTERM, onStopSignal);
+  installStopSignalHandlers();
   std::vector<RunningCell> running;
   std::size_t next = 0;
   int failed = 0;
   const auto start = std::chrono::steady_clock::now();
   auto last_report = start - std::chrono::seconds(10);
-  const std::size_t total_todo = todo.size();
-  while ((next < todo.size() || !running.empty()) && !g_stop) {
+  while ((next < todo.size() || !running.empty()) && !stopRequested()) {
     while (running.size() < static_cast<std::size_t>(jobs) && next < todo.size()) {
       const ExperimentCell& c = *todo[next++];
-      running.push_back(startStage(c, c.learner ? "train" : "eval"));
+      fs::create_directories(c.dir);
+      std::vector<std::string> argv = cellCommand(o);
+      argv.push_back(c.id());
+      running.push_back({&c, spawnLogged(argv, (fs::path(c.dir) / "log.txt").string())});
     }
     for (std::size_t i = 0; i < running.size();) {
       int status = 0;
@@ -266,60 +349,36 @@ int runExperiment(const ExperimentOptions& o, const PluginRegistry& registry) {
         ++i;
         continue;
       }
-      RunningCell rc = running[i];
+      const ExperimentCell& c = *running[i].cell;
       running.erase(running.begin() + static_cast<long>(i));
-      const bool ok = r > 0 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
-      if (g_stop) break;
-      if (!ok) {
+      if (stopRequested()) break;
+      if (r > 0 && WIFEXITED(status) && WEXITSTATUS(status) == kExitOk) {
+        ++done;
+      } else {
         ++failed;
-        spdlog::error("cell {} failed in {} (see {}/log.txt)", rc.cell->id(), rc.stage, rc.cell->dir);
-        continue;
+        spdlog::error("cell {} failed (see {}/log.txt)", c.id(), c.dir);
       }
-      if (rc.stage == "train") {
-        running.push_back(startStage(*rc.cell, "eval"));
-        continue;
-      }
-      const fs::path dir(rc.cell->dir);
-      nlohmann::json cell = {
-          {"id", rc.cell->id()},   {"scene", rc.cell->scene->label}, {"agent", rc.cell->agent->label},
-          {"seed", rc.cell->seed}, {"learner", rc.cell->learner},    {"status", "done"}};
-      if (rc.cell->learner)
-        cell["train_summary"] =
-            nlohmann::json::parse(readTextFile((dir / "train" / "summary.json").string()));
-      cell["eval_summary"] = nlohmann::json::parse(readTextFile((dir / "eval" / "summary.json").string()));
-      writeFileAtomic((dir / "cell.json").string(), cell.dump(2) + "\n");
-      ++done;
     }
     const auto now = std::chrono::steady_clock::now();
     if (o.progress && now - last_report > std::chrono::seconds(5)) {
       last_report = now;
       const double elapsed = std::chrono::duration<double>(now - start).count();
       const std::size_t finished = next - running.size();
-      std::string what;
-      for (const auto& rc : running) {
-        const fs::path csv = fs::path(rc.cell->dir) / rc.stage / "episodes.csv";
-        const int rows = std::max(0, countLines(csv) - 1);
-        const int of = rc.stage == "train" ? rc.cell->train_episodes : config.eval_episodes;
-        what += "  " + rc.cell->id() + " " + rc.stage + " " + std::to_string(rows) + "/" + std::to_string(of);
-      }
       const double eta =
-          finished > 0 ? elapsed / static_cast<double>(finished) * static_cast<double>(total_todo - finished)
+          finished > 0 ? elapsed / static_cast<double>(finished) * static_cast<double>(todo.size() - finished)
                        : 0;
       spdlog::info("cells done {}/{}, running {}, failed {}, ETA {}{}", done, cells.size(), running.size(),
-                   failed, finished > 0 ? std::to_string(static_cast<long>(eta)) + " s" : "-", what);
+                   failed, finished > 0 ? std::to_string(static_cast<long>(eta)) + " s" : "-",
+                   runningCells(config, running));
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
-  if (g_stop) {
-    // Interrupted: stop the children; their checkpoints let the next invocation resume.
-    for (const auto& rc : running) kill(rc.pid, SIGTERM);
+  if (stopRequested()) {
+    // Interrupted: pass the signal on; each cell's stage checkpoints, and the next invocation resumes.
+    for (const auto& rc : running) kill(rc.pid, stopSignal());
     for (const auto& rc : running) waitpid(rc.pid, nullptr, 0);
-    std::signal(SIGINT, old_int);
-    std::signal(SIGTERM, old_term);
-    throw std::runtime_error("experiment interrupted; run the same command again to resume");
+    throw Interrupted("experiment stopped by a signal; run the same command again to resume");
   }
-  std::signal(SIGINT, old_int);
-  std::signal(SIGTERM, old_term);
   spdlog::info("experiment {}: {}/{} cells done, {} failed, {:.0f} s", config.name, done, cells.size(),
                failed, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   return failed;

@@ -2,10 +2,15 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "auvlab/common/error.h"
@@ -37,6 +42,26 @@ RunDirectoryLock::RunDirectoryLock(const fs::path& dir) {
   if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, pid.data(), pid.size(), 0) < 0) {
     // The lock holds without the pid; the pid only improves the message of a refused second process.
   }
+}
+
+long RunDirectoryLock::holder(const fs::path& dir) {
+  // Read from /proc/locks rather than probed with flock: a probe would hold the lock for a moment and
+  // could refuse a process starting on the directory just then.
+  struct stat st = {};
+  if (::stat((dir / ".lock").c_str(), &st) != 0) return 0;
+  char id[64];
+  std::snprintf(id, sizeof id, "%02x:%02x:%llu", major(st.st_dev), minor(st.st_dev),
+                static_cast<unsigned long long>(st.st_ino));
+  std::ifstream locks("/proc/locks");
+  for (std::string line; std::getline(locks, line);) {
+    std::istringstream fields(line);
+    std::string n, kind, mode, access, pid, where;
+    fields >> n >> kind;
+    if (kind == "->") fields >> kind;  // a waiter
+    fields >> mode >> access >> pid >> where;
+    if (kind == "FLOCK" && where == id) return std::strtol(pid.c_str(), nullptr, 10);
+  }
+  return 0;
 }
 
 RunDirectoryLock::~RunDirectoryLock() {

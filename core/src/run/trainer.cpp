@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "auvlab/common/compute.h"
+#include "auvlab/common/stop_signal.h"
 #include "auvlab/learning/learner.h"
 #include "auvlab/run/episode_runner.h"
 #include "auvlab/run/run_lock.h"
@@ -39,6 +40,42 @@ void pruneCheckpoints(const fs::path& ckpt_dir, int keep) {
   std::sort(names.begin(), names.end());
   for (std::size_t k = 0; k + static_cast<std::size_t>(keep) < names.size(); ++k)
     fs::remove_all(ckpt_dir / names[k]);
+}
+
+/// Writes DIR/checkpoints/ckpt-<episodes> (in a temporary folder, synced, renamed) and names it latest.
+void writeCheckpoint(const Learner& learner, const fs::path& ckpt_dir, int episodes,
+                     const std::string& agent_name, int keep) {
+  const std::string name = checkpointName(episodes);
+  const fs::path tmp = ckpt_dir / (name + ".tmp");
+  fs::remove_all(tmp);
+  learner.save((tmp / "learner").string());
+  sealCheckpoint(tmp, episodes, agent_name);  // manifest.json with every file's checksum
+  syncTree(tmp);                              // on disk before it is renamed into place and named by `latest`
+  fs::remove_all(ckpt_dir / name);
+  fs::rename(tmp, ckpt_dir / name);
+  syncDirectory(ckpt_dir);
+  writeFileAtomic((ckpt_dir / "latest").string(), name);
+  pruneCheckpoints(ckpt_dir, keep);
+}
+
+/// The success column of the last (up to) 100 rows of an episodes.csv text, oldest first: a resumed
+/// run's "success over the last 100 episodes" then counts the episodes before the resume too.
+std::vector<int> recentSuccess(const std::string& csv_text) {
+  std::stringstream ss(csv_text);
+  std::string line, cell;
+  std::getline(ss, line);
+  int column = -1;
+  std::stringstream header(line);
+  for (int k = 0; std::getline(header, cell, ','); ++k)
+    if (cell == "success") column = k;
+  std::vector<int> out;
+  while (column >= 0 && std::getline(ss, line)) {
+    std::stringstream row(line);
+    for (int k = 0; std::getline(row, cell, ','); ++k)
+      if (k == column) out.push_back(cell == "1" ? 1 : 0);
+  }
+  if (out.size() > 100) out.erase(out.begin(), out.end() - 100);
+  return out;
 }
 }  // namespace
 
@@ -82,8 +119,8 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
   config["train"]["dnnl_kernels"] = dnnlKernels();
 
   int done = 0;
-  std::vector<EpisodeRecord> records;
   std::string header;
+  std::vector<int> recent_success;
   if (fs::exists(csv)) {
     if (!o.resume)
       throw ConfigError(SourceLocation{csv.string(), 0, 0},
@@ -106,6 +143,7 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
       for (int i = 0; i < done && std::getline(ss, line); ++i) kept += line + "\n";
     }
     writeFileAtomic(csv.string(), kept);
+    recent_success = recentSuccess(kept);
     spdlog::info("resuming {} from checkpoint {} ({} episodes done)", dir.string(),
                  latest.empty() ? "-" : latest, done);
   } else {
@@ -117,7 +155,6 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
   TrackingEnv env(assets);
   learner->setTraining(true);
   std::ofstream rows(csv, std::ios::app);
-  std::vector<int> recent_success;
   const auto start = std::chrono::steady_clock::now();
   auto last_report = start;
   long steps = 0, updates = 0;
@@ -152,19 +189,13 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
       rows.flush();
       recent_success.push_back(rec.success);
       if (recent_success.size() > 100) recent_success.erase(recent_success.begin());
-      if ((i + 1) % o.checkpoint_every == 0 || i + 1 == o.episodes) {
-        const std::string name = checkpointName(i + 1);
-        const fs::path tmp = ckpt_dir / (name + ".tmp");
-        fs::remove_all(tmp);
-        learner->save((tmp / "learner").string());
-        sealCheckpoint(tmp, i + 1, scene.agent.name);  // manifest.json with every file's checksum
-        syncTree(tmp);  // on disk before it is renamed into place and named by `latest`
-        fs::remove_all(ckpt_dir / name);
-        fs::rename(tmp, ckpt_dir / name);
-        syncDirectory(ckpt_dir);
-        writeFileAtomic((ckpt_dir / "latest").string(), name);
-        pruneCheckpoints(ckpt_dir, o.keep_checkpoints);
-      }
+      const bool last = i + 1 == o.episodes;
+      if ((i + 1) % o.checkpoint_every == 0 || last || stopRequested())
+        writeCheckpoint(*learner, ckpt_dir, i + 1, scene.agent.name, o.keep_checkpoints);
+      if (stopRequested() && !last)
+        throw Interrupted("training stopped by a signal after episode " + std::to_string(i + 1) + " of " +
+                          std::to_string(o.episodes) + "; checkpoint " +
+                          (ckpt_dir / checkpointName(i + 1)).string() + " is in place, --resume continues");
       const auto now = std::chrono::steady_clock::now();
       if (o.progress && (now - last_report > std::chrono::seconds(2) || i + 1 == o.episodes)) {
         last_report = now;
@@ -180,6 +211,8 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
             updates / std::max(1e-9, elapsed), (o.episodes - i - 1) / eps_per_s);
       }
     } catch (const ConfigError&) {
+      throw;
+    } catch (const Interrupted&) {
       throw;
     } catch (const std::exception& e) {
       // A diverged learner (non-finite loss or parameters): stop; the checkpoints written so far stay.

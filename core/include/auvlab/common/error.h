@@ -38,5 +38,12 @@ inline constexpr int kExitInternalError = 1;  // a bug: anything not foreseen as
 inline constexpr int kExitBadInput = 2;       // bad input, the message names file, line and field
 inline constexpr int kExitNoSolution = 3;     // `plan`: the planner found no path within its time
 inline constexpr int kExitCellsFailed = 4;    // `experiment`: a cell failed (its log is named); rerun resumes
+inline constexpr int kExitInterrupted = 5;    // stopped by SIGTERM/SIGINT at a safe point; --resume continues
+
+/// A job stopped by a stop signal (common/stop_signal.h) after leaving a resumable state on disk.
+class Interrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 }  // namespace auvlab

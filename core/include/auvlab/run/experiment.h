@@ -12,15 +12,22 @@
 //     - {label: flat, name: dhea_mecd, params: {encoder: flat}}   # an ablation is an agent too
 //     - {label: greedy, name: greedy}                              # not a learner: evaluated only
 //
-// `auvlab experiment FILE --out DIR [--jobs N]` checks the whole file first (every scene loads, every
-// agent exists with valid parameters) and then runs each cell as child processes of this binary:
-//   DIR/cells/<scene>/<agent>/seed-<S>/train/   `auvlab train` (learners only)
-//   DIR/cells/<scene>/<agent>/seed-<S>/eval/    `auvlab run` (the final checkpoint for learners)
-//   DIR/cells/<scene>/<agent>/seed-<S>/cell.json  written last: the cell is done
-// A cell with cell.json is skipped; an interrupted cell resumes from its checkpoint (train --resume,
-// run --resume), so an interrupted experiment rerun gives the same files as an uninterrupted one.
-// Training uses seed S (and the learner's `seed` parameter S unless set); evaluation uses seed
-// S + kEvalSeedOffset, so evaluation episodes never repeat training episodes.
+// `auvlab experiment FILE --out DIR` checks the whole file first (every scene loads, every agent exists
+// with valid parameters), writes DIR/experiment.json (the grid) and runs each cell not yet done through
+// the per-cell entry point `auvlab experiment FILE --out DIR --cell ID`, which both backends start:
+//   --backend local (default)  child processes of this binary, --jobs N cells at a time;
+//   --backend slurm            one Slurm job array, one task per cell (run/slurm_backend.h).
+// A cell runs its stages as child processes and writes into DIR/cells/<scene>/<agent>/seed-<S>/:
+//   train/      `auvlab train` (learners only)
+//   eval/       `auvlab run` (the final checkpoint for learners)
+//   log.txt     both stages' output
+//   cell.json   written last: the cell is done (a cell with cell.json is skipped)
+//   failed.json the stage that failed, its exit code and log (removed when the cell starts again)
+// An interrupted cell resumes from its checkpoint (train --resume, run --resume), so an interrupted
+// experiment rerun gives the same files as an uninterrupted one. On SIGTERM a cell passes the signal to
+// its stage, which finishes its episode and checkpoints (common/stop_signal.h); the cell exits with
+// kExitInterrupted. Training uses seed S (and the learner's `seed` parameter S unless set); evaluation
+// uses seed S + kEvalSeedOffset, so evaluation episodes never repeat training episodes.
 //
 // Thread safety: runExperiment() is meant for the main thread of the process (it forks).
 
@@ -77,9 +84,10 @@ struct ExperimentCell {
 /// overrides, every agent exists with valid parameters, labels are unique.
 ExperimentConfig loadExperiment(const std::string& file, const PluginRegistry& registry);
 
-/// The cells of the grid in a fixed order: scenes, then agents, then seeds.
+/// The cells of the grid in a fixed order: scenes, then agents, then seeds. With `only_scene` set, the
+/// cells of that scene label only (a cell's process builds its own scene, not the whole grid's).
 std::vector<ExperimentCell> experimentCells(const ExperimentConfig& config, const PluginRegistry& registry,
-                                            const std::string& out_dir);
+                                            const std::string& out_dir, const std::string& only_scene = "");
 
 struct ExperimentOptions {
   std::string file;
@@ -89,7 +97,23 @@ struct ExperimentOptions {
   std::vector<std::string> plugin_libraries;  // passed on to the child processes
 };
 
-/// Runs every cell not yet done; returns the number of cells that failed (their logs say why).
+/// The command line of the per-cell entry point without the cell id, which comes last: this binary, the
+/// plugin libraries, `experiment FILE --out DIR --quiet --cell`, with absolute paths (a Slurm task may
+/// start in another directory).
+std::vector<std::string> cellCommand(const ExperimentOptions& options);
+
+/// Checks the file, writes DIR/experiment.json (the resolved grid) and DIR/experiment.yaml, and returns
+/// the cells. Both backends start with it.
+std::vector<ExperimentCell> prepareExperiment(const ExperimentOptions& options,
+                                              const PluginRegistry& registry, ExperimentConfig& config);
+
+/// The per-cell entry point: runs the cell `cell_id` (its stages as child processes, then cell.json) and
+/// returns kExitOk, kExitCellsFailed (failed.json names the stage and log) or kExitInterrupted.
+/// Throws ConfigError for an unknown cell id or a cell another process is running.
+int runExperimentCell(const ExperimentOptions& options, const std::string& cell_id,
+                      const PluginRegistry& registry);
+
+/// The local backend: runs every cell not yet done, --jobs at a time; returns the number that failed.
 int runExperiment(const ExperimentOptions& options, const PluginRegistry& registry);
 
 }  // namespace auvlab

@@ -17,6 +17,9 @@ class RunDirectoryLock {
   /// Creates DIR if needed and takes its lock; throws ConfigError when another process holds it.
   explicit RunDirectoryLock(const std::filesystem::path& dir);
   ~RunDirectoryLock();
+
+  /// The pid of the process holding DIR's lock, or 0 when none does (`experiment --status` asks).
+  static long holder(const std::filesystem::path& dir);
   RunDirectoryLock(const RunDirectoryLock&) = delete;
   RunDirectoryLock& operator=(const RunDirectoryLock&) = delete;
 

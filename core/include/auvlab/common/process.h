@@ -1,0 +1,32 @@
+#pragma once
+// Child processes, as the experiment backends start them: this binary again (a cell, a stage) with its
+// output appended to a log, and short external commands (sbatch, squeue) whose output is read.
+//
+// Thread safety: each call is independent; call from the thread that reaps the children.
+
+#include <sys/types.h>
+
+#include <string>
+#include <vector>
+
+namespace auvlab {
+
+/// The absolute path of the running executable (/proc/self/exe).
+std::string selfExecutable();
+
+/// Starts argv[0] (a path) with stdout and stderr appended to `log`; throws when it cannot start.
+pid_t spawnLogged(const std::vector<std::string>& argv, const std::string& log);
+
+struct CommandResult {
+  int exit_code = -1;  // -1: could not start (not on PATH) or killed by a signal
+  std::string out;     // stdout
+  std::string err;     // stderr
+};
+
+/// Runs argv[0] (looked up on PATH) to completion and returns its exit code and output.
+CommandResult runCommand(const std::vector<std::string>& argv);
+
+/// `text` quoted for a POSIX shell: 'text' with each ' written as '\''.
+std::string shellQuote(const std::string& text);
+
+}  // namespace auvlab

@@ -1,0 +1,62 @@
+#pragma once
+// The Slurm backend of `auvlab experiment`: the same cells, files and numbers as the local backend, run
+// as one Slurm job array instead of child processes.
+//
+//   auvlab experiment FILE --out DIR --backend slurm [--slurm-arg=ARG ...] [--max-parallel N] [--dry-run]
+//
+// checks the whole file (as the local backend does), writes DIR/experiment.json and two batch scripts,
+//   DIR/slurm/array-K.sbatch   one array task per cell not done and not already queued or running;
+//                              task i runs cell i of its list through `auvlab experiment FILE --out DIR
+//                              --cell ID`, with --signal=B:TERM@120 and --requeue, so a task told to stop
+//                              (time limit, preemption) checkpoints and a requeued task resumes exactly;
+//   DIR/slurm/report-K.sbatch  `auvlab report DIR`, submitted with --dependency=afterany on the array,
+// submits both with sbatch and records the job ids in DIR/slurm/submissions.json (K counts submissions).
+// Task output goes to DIR/slurm/logs/<array job>_<task>.out; each cell's own log is its log.txt.
+// DIR, FILE, the binary and its plugins must be reachable at the same paths from every node.
+//
+// Thread safety: functions of the main thread (they run sbatch and squeue as child processes).
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "auvlab/run/experiment.h"
+
+namespace auvlab {
+
+struct SlurmOptions {
+  std::vector<std::string> sbatch_args;  // --slurm-arg: one #SBATCH line each (partition, account, time)
+  int max_parallel = 0;                  // --max-parallel: array tasks running at once (%N); 0: no limit
+  bool dry_run = false;                  // print the scripts and sbatch commands, submit nothing
+};
+
+/// Seconds between Slurm's warning signal and the end of a task's time (--signal=B:TERM@...).
+inline constexpr int kSlurmGraceSeconds = 120;
+
+/// The batch script of one array submission over `cell_ids` (task i runs cell_ids[i]).
+std::string slurmArrayScript(const ExperimentOptions& options, const SlurmOptions& slurm,
+                             const std::string& name, const std::vector<std::string>& cell_ids,
+                             const std::string& plugin_path);
+
+/// The batch script of the report job.
+std::string slurmReportScript(const ExperimentOptions& options, const SlurmOptions& slurm,
+                              const std::string& name);
+
+/// Checks the experiment, writes the scripts and submits them (or prints them with dry_run). Returns
+/// the process exit code; throws ConfigError for a bad file or argument, and when sbatch refuses.
+int submitExperimentToSlurm(const ExperimentOptions& options, const SlurmOptions& slurm,
+                            const PluginRegistry& registry);
+
+/// A cell's task as squeue (and sacct, where accounting is on) reports it.
+struct SlurmTaskState {
+  std::string job;     // <array job>_<task>
+  std::string state;   // PENDING, RUNNING, ... (squeue), or FAILED, TIMEOUT, ... (sacct)
+  std::string reason;  // squeue's reason for a pending task
+  std::string log;     // DIR/slurm/logs/<array job>_<task>.out
+};
+
+/// The tasks Slurm knows of for the submissions recorded in DIR, by cell id (the newest submission
+/// wins). Empty when DIR was never submitted or squeue is not available (`available` says which).
+std::map<std::string, SlurmTaskState> slurmTaskStates(const std::string& out_dir, bool* available = nullptr);
+
+}  // namespace auvlab
