@@ -18,22 +18,50 @@ option(AUVLAB_WERROR "Treat warnings in auvlab's own code as errors (CI builds)"
 option(AUVLAB_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(AUVLAB_BUILD_BENCH "Build the Google Benchmark programs" ON)
 
+# No path of the source or build folder in the binaries (__FILE__ in LibTorch's checks, for one): an
+# installed tree must not point back at where it was built.
+add_compile_options("-ffile-prefix-map=${CMAKE_SOURCE_DIR}/=" "-ffile-prefix-map=${CMAKE_BINARY_DIR}/=")
+
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
 endif()
 
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(AuvlabDependencies)
 include(AuvlabWarnings)
 
 set(AUVLAB_PLUGIN_OUTPUT_DIR "${CMAKE_BINARY_DIR}/plugins")
+set(AUVLAB_PLUGIN_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/auvlab/plugins")
+set(AUVLAB_DATA_INSTALL_DIR "${CMAKE_INSTALL_DATADIR}/auvlab")
 
 add_subdirectory(core)
 add_subdirectory(tools)
 add_subdirectory(plugins)
 add_subdirectory(planners)
 add_subdirectory(learners)
+
+# Installed tree (cmake --install build --prefix P): bin/auvlab, lib/libauvlab_core.so,
+# lib/auvlab/plugins/, include/auvlab/ (the public headers), share/auvlab/{scenes,meshes,experiments,
+# report}, lib/cmake/auvlab/ (auvlabConfig.cmake exporting auvlab::core). Paths are found at run time
+# relative to the core library (core/include/auvlab/common/install_layout.h).
+foreach(plugin auvlab_plugin_collision_bullet auvlab_plugin_ompl auvlab_plugin_dhea_mecd auvlab_plugin_baselines)
+  if(TARGET ${plugin})
+    set_target_properties(${plugin} PROPERTIES INSTALL_RPATH "$ORIGIN/../..")
+    install(TARGETS ${plugin} LIBRARY DESTINATION ${AUVLAB_PLUGIN_INSTALL_DIR})
+  endif()
+endforeach()
+install(DIRECTORY scenes meshes experiments DESTINATION ${AUVLAB_DATA_INSTALL_DIR})
+install(FILES tools/report/auvlab_report.py DESTINATION ${AUVLAB_DATA_INSTALL_DIR}/report)
+set(AUVLAB_CMAKE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/auvlab)
+install(EXPORT auvlabTargets NAMESPACE auvlab:: DESTINATION ${AUVLAB_CMAKE_INSTALL_DIR})
+configure_package_config_file(cmake/auvlabConfig.cmake.in ${CMAKE_BINARY_DIR}/auvlabConfig.cmake
+  INSTALL_DESTINATION ${AUVLAB_CMAKE_INSTALL_DIR} PATH_VARS AUVLAB_PLUGIN_INSTALL_DIR AUVLAB_DATA_INSTALL_DIR)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/auvlabConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/auvlabConfig.cmake ${CMAKE_BINARY_DIR}/auvlabConfigVersion.cmake
+  DESTINATION ${AUVLAB_CMAKE_INSTALL_DIR})
 
 if(AUVLAB_BUILD_TESTS)
   enable_testing()

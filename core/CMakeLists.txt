@@ -5,6 +5,7 @@
 add_library(auvlab_core SHARED
   src/common/compute.cpp
   src/common/file_io.cpp
+  src/common/install_layout.cpp
   src/common/revision.cpp
   src/common/error.cpp
   src/common/process.cpp
@@ -51,20 +52,54 @@ add_custom_target(auvlab_revision
   COMMENT "git revision" VERBATIM)
 add_dependencies(auvlab_core auvlab_revision)
 target_include_directories(auvlab_core PRIVATE ${CMAKE_BINARY_DIR}/generated)
-target_include_directories(auvlab_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+
+# The public headers: what a plugin built outside the tree includes (agent, learner, planner and
+# collision interfaces and what they include). They are installed; the other headers stay private.
+set(AUVLAB_PUBLIC_HEADERS
+  auvlab/agents/agent.h auvlab/common/error.h auvlab/common/math.h auvlab/common/rng.h
+  auvlab/config/config_node.h auvlab/config/schema.h auvlab/env/execution.h auvlab/env/observation.h
+  auvlab/env/tracking_env.h auvlab/learning/learner.h auvlab/planning/planner.h auvlab/plugin/params.h
+  auvlab/plugin/registry.h auvlab/scene/scene_config.h auvlab/world/collision_world.h auvlab/world/mesh.h
+  auvlab/world/noise.h auvlab/world/ocean_current.h auvlab/world/scene_assets.h auvlab/world/targets.h
+  auvlab/world/vehicle.h)
+# Their ABI tag (auvlab/plugin/abi_tag.h): regenerated when a public header changes.
+set(AUVLAB_GENERATED_INCLUDE ${CMAKE_BINARY_DIR}/generated/include)
+set(AUVLAB_ABI_HEADER ${AUVLAB_GENERATED_INCLUDE}/auvlab/plugin/abi_tag.h)
+list(TRANSFORM AUVLAB_PUBLIC_HEADERS PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/include/ OUTPUT_VARIABLE public_header_files)
+string(REPLACE ";" "\\;" public_header_arg "${AUVLAB_PUBLIC_HEADERS}")
+add_custom_command(OUTPUT ${AUVLAB_ABI_HEADER}
+  COMMAND ${CMAKE_COMMAND} -DINCLUDE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/include "-DHEADERS=${public_header_arg}"
+          -DVERSION=${PROJECT_VERSION} -DOUT=${AUVLAB_ABI_HEADER} -P ${PROJECT_SOURCE_DIR}/cmake/AuvlabAbiTag.cmake
+  DEPENDS ${public_header_files} ${PROJECT_SOURCE_DIR}/cmake/AuvlabAbiTag.cmake
+  COMMENT "plugin ABI tag" VERBATIM)
+add_custom_target(auvlab_abi_tag DEPENDS ${AUVLAB_ABI_HEADER})
+add_dependencies(auvlab_core auvlab_abi_tag)
+target_include_directories(auvlab_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<BUILD_INTERFACE:${AUVLAB_GENERATED_INCLUDE}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(auvlab_core
   PUBLIC Eigen3::Eigen yaml-cpp
   PRIVATE fcl ccd assimp::assimp auvlab::bullet spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads)
-target_compile_definitions(auvlab_core PRIVATE
-  AUVLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}" AUVLAB_VERSION="${PROJECT_VERSION}"
-  AUVLAB_PLUGIN_BUILD_DIR="${AUVLAB_PLUGIN_OUTPUT_DIR}"
-  AUVLAB_PLUGIN_INSTALL_DIR="${CMAKE_INSTALL_PREFIX}/lib/auvlab/plugins"
-  AUVLAB_REPORT_INSTALL_DIR="${CMAKE_INSTALL_PREFIX}/share/auvlab/report")
+file(RELATIVE_PATH lib_to_data ${CMAKE_INSTALL_FULL_LIBDIR} ${CMAKE_INSTALL_FULL_DATADIR}/auvlab)
+target_compile_definitions(auvlab_core PRIVATE AUVLAB_VERSION="${PROJECT_VERSION}" AUVLAB_LIB_TO_DATA="${lib_to_data}")
 target_link_libraries(auvlab_core PRIVATE ${CMAKE_DL_LIBS})
-set_target_properties(auvlab_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set_target_properties(auvlab_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib EXPORT_NAME core)
 auvlab_warnings(auvlab_core)
 
 add_executable(auvlab app/main.cpp)
 target_link_libraries(auvlab PRIVATE auvlab::core CLI11::CLI11 spdlog::spdlog)
 auvlab_warnings(auvlab)
-set_target_properties(auvlab PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set_target_properties(auvlab PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
+  INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+
+# The report script where the core looks for it (common/install_layout.h): BUILD/share/auvlab/report.
+configure_file(${PROJECT_SOURCE_DIR}/tools/report/auvlab_report.py
+  ${CMAKE_BINARY_DIR}/share/auvlab/report/auvlab_report.py COPYONLY)
+
+install(TARGETS auvlab_core EXPORT auvlabTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS auvlab RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+foreach(h IN LISTS AUVLAB_PUBLIC_HEADERS)
+  get_filename_component(dir ${h} DIRECTORY)
+  install(FILES include/${h} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/${dir})
+endforeach()
+install(FILES ${AUVLAB_ABI_HEADER} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/auvlab/plugin)

@@ -92,6 +92,12 @@ if(TARGET auvlab_plugin_dhea_mecd)
     ENVIRONMENT "SLURM_CONF=${AUVLAB_SLURM_TEST_DIR}/slurm.conf" TIMEOUT 900)
 endif()
 
+# The installed package: install, build examples/agent_plugin against it, run it (issue 17).
+add_test(NAME Install.AnOutOfTreePluginBuildsAgainstTheInstalledPackageAndRuns
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_install.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(Install.AnOutOfTreePluginBuildsAgainstTheInstalledPackageAndRuns PROPERTIES
+  LABELS integration TIMEOUT 600)
+
 # The dependency audit (scripts/audit-deps.py) flags a file from no package and passes packaged ones.
 add_test(NAME AuditDeps.FlagsUnpackagedFiles COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_audit_deps.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(AuditDeps.FlagsUnpackagedFiles PROPERTIES LABELS unit)

@@ -15,7 +15,7 @@ void addVariant(auvlab::PluginRegistrar& registrar, const std::string& alias, co
 }
 }  // namespace
 
-AUVLAB_PLUGIN_LIBRARY(registrar) {
+AUVLAB_PLUGIN_LIBRARY(registrar, "agent:dhea_mecd agent:dhea_mecd_paper") {
   addVariant(registrar, "dhea_mecd",
              "DHEA-MECD, tuned (double-head encoder-attention, multi-expert decision)",
              auvlab::dhea::Variant::Tuned);

@@ -4,7 +4,9 @@
 
 using namespace auvlab;
 
-AUVLAB_PLUGIN_LIBRARY(registrar) {
+AUVLAB_PLUGIN_LIBRARY(
+    registrar,
+    "planner:rrtconnect planner:rrtstar planner:prmstar planner:bitstar planner:informed_rrtstar") {
   const struct {
     const char* alias;
     const char* description;

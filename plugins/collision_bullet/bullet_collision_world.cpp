@@ -286,7 +286,7 @@ class BulletCollisionWorld final : public CollisionWorld {
 }  // namespace
 }  // namespace auvlab
 
-AUVLAB_PLUGIN_LIBRARY(registrar) {
+AUVLAB_PLUGIN_LIBRARY(registrar, "collision:bullet") {
   registrar.addCollisionBackend("bullet", "3.24",
                                 "Bullet: contact tests and GJK distances (cross-check of fcl)",
                                 [] { return std::make_unique<auvlab::BulletCollisionWorld>(); });

@@ -18,7 +18,7 @@ class HoldAgent final : public auvlab::Agent {
 };
 }  // namespace
 
-AUVLAB_PLUGIN_LIBRARY(registrar) {
+AUVLAB_PLUGIN_LIBRARY(registrar, "agent:test_hold") {
   registrar.addAgent("test_hold", "0.1", "holds course (plugin test)",
                      {auvlab::ParamDecl::real("level", 0.5, 0.0, 1.0, "an unused level")},
                      [](const auvlab::AgentContext& ctx) -> std::unique_ptr<auvlab::Agent> {

@@ -61,7 +61,8 @@ TEST(Plugins, EveryFailureNamesWhatWentWrong) {
   PluginRegistry registry({kTestPlugins});
   const std::string abi =
       errorOf([&] { registry.loadLibrary(kTestPlugins + "/libauvlab_plugin_bad_abi.so"); });
-  EXPECT_NE(abi.find("ABI version 999"), std::string::npos) << abi;
+  EXPECT_NE(abi.find("its ABI tag is 'auvlab 0.0.9; headers 0123456789abcdef"), std::string::npos) << abi;
+  EXPECT_NE(abi.find(std::string("this auvlab's is '") + AUVLAB_ABI_TAG + "'"), std::string::npos) << abi;
   const std::string sym =
       errorOf([&] { registry.loadLibrary(kTestPlugins + "/libauvlab_plugin_no_symbols.so"); });
   EXPECT_NE(sym.find("lacks the entry symbols"), std::string::npos) << sym;
@@ -90,7 +91,8 @@ TEST(Plugins, CommandLineListsPluginsAsJsonAndRejectsBadOnesWithExitTwo) {
     EXPECT_TRUE(aliases.count(a)) << a;
   std::tie(code, out) = runAuvlab("--plugin " + kTestPlugins + "/libauvlab_plugin_bad_abi.so plugins");
   EXPECT_EQ(code, 2);
-  EXPECT_NE(out.find("ABI version 999"), std::string::npos) << out;
+  EXPECT_NE(out.find("was built against another auvlab: its ABI tag is 'auvlab 0.0.9"), std::string::npos)
+      << out;
 }
 
 TEST(Plugins, SameSceneRunsWithPlannersAndControllersSwappedByName) {
@@ -123,4 +125,26 @@ TEST(Plugins, SceneAgentParametersComeFromTheFileWithLocations) {
   std::tie(code, out) = runAuvlab("validate " + scene + " --set agent.params.bogus=2");
   EXPECT_EQ(code, 2);
   EXPECT_NE(out.find("unknown parameter 'bogus'"), std::string::npos) << out;
+}
+
+TEST(Plugins, AnAliasLoadsOnlyTheLibraryDeclaringItAndAnUnknownOneLoadsNothing) {
+  // The test folder holds a good library and two broken ones (another ABI, no entry symbols).
+  PluginRegistry registry({kTestPlugins});
+  const std::size_t builtins = registry.all().size();
+  const std::string unknown = errorOf([&] { registry.require("nope", PluginKind::Agent); });
+  EXPECT_NE(unknown.find("unknown agent 'nope'"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("test_hold"), std::string::npos) << "declared aliases are listed: " << unknown;
+  EXPECT_EQ(unknown.find("refused"), std::string::npos) << "no library was loaded: " << unknown;
+  EXPECT_EQ(registry.all().size(), builtins);
+
+  const PluginInfo& hold = registry.require("test_hold", PluginKind::Agent);
+  EXPECT_NE(hold.library.find("libauvlab_plugin_test_agent_plugin.so"), std::string::npos);
+  EXPECT_EQ(registry.all().size(), builtins + 1);  // the broken libraries were never opened
+
+  // Listing everything opens every library; the broken ones are skipped, the good one stays.
+  registry.loadAll();
+  EXPECT_NE(registry.find("test_hold", PluginKind::Agent), nullptr);
+  const std::string after = errorOf([&] { registry.require("nope", PluginKind::Agent); });
+  EXPECT_NE(after.find("plugin libraries refused:"), std::string::npos) << after;
+  EXPECT_NE(after.find("libauvlab_plugin_bad_abi.so"), std::string::npos) << after;
 }

@@ -1,11 +1,17 @@
 #include "auvlab/plugin/registry.h"
 
+#include "auvlab/common/install_layout.h"
+
 #include <dlfcn.h>
+#include <elf.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "auvlab/agents/agent.h"
@@ -13,15 +19,46 @@
 #include "auvlab/agents/supervisor.h"
 #include "auvlab/planning/planner.h"
 
-#ifndef AUVLAB_PLUGIN_BUILD_DIR
-#define AUVLAB_PLUGIN_BUILD_DIR ""
-#endif
-#ifndef AUVLAB_PLUGIN_INSTALL_DIR
-#define AUVLAB_PLUGIN_INSTALL_DIR ""
-#endif
-
 namespace auvlab {
 namespace fs = std::filesystem;
+
+namespace {
+/// The words of a plugin file's .auvlab_aliases section (AUVLAB_PLUGIN_LIBRARY), read from its ELF
+/// section headers without loading it; nullopt when it is not a 64-bit ELF file or has no such section.
+std::optional<std::vector<std::string>> declaredAliases(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  Elf64_Ehdr eh{};
+  if (!in.read(reinterpret_cast<char*>(&eh), sizeof eh) || std::memcmp(eh.e_ident, ELFMAG, SELFMAG) != 0 ||
+      eh.e_ident[EI_CLASS] != ELFCLASS64 || eh.e_shentsize != sizeof(Elf64_Shdr) || eh.e_shnum == 0 ||
+      eh.e_shstrndx >= eh.e_shnum)
+    return std::nullopt;
+  std::vector<Elf64_Shdr> sections(eh.e_shnum);
+  in.seekg(static_cast<std::streamoff>(eh.e_shoff));
+  if (!in.read(reinterpret_cast<char*>(sections.data()),
+               static_cast<std::streamsize>(sizeof(Elf64_Shdr) * sections.size())))
+    return std::nullopt;
+  auto contents = [&](const Elf64_Shdr& sh, std::size_t limit) -> std::optional<std::string> {
+    if (sh.sh_size > limit) return std::nullopt;
+    std::string bytes(sh.sh_size, '\0');
+    in.seekg(static_cast<std::streamoff>(sh.sh_offset));
+    if (!in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()))) return std::nullopt;
+    return bytes;
+  };
+  const auto names = contents(sections[eh.e_shstrndx], 1 << 20);
+  if (!names) return std::nullopt;
+  for (const auto& sh : sections) {
+    if (sh.sh_name >= names->size() || std::strcmp(names->c_str() + sh.sh_name, ".auvlab_aliases") != 0)
+      continue;
+    const auto text = contents(sh, 1 << 16);
+    if (!text) return std::nullopt;
+    std::stringstream words(std::string(text->c_str()));  // up to the terminating NUL
+    std::vector<std::string> out;
+    for (std::string w; words >> w;) out.push_back(w);
+    return out;
+  }
+  return std::nullopt;
+}
+}  // namespace
 
 const char* kindName(PluginKind kind) {
   switch (kind) {
@@ -78,8 +115,7 @@ PluginRegistry::PluginRegistry(std::vector<std::string> extra_paths) : search_pa
     for (std::string dir; std::getline(ss, dir, ':');)
       if (!dir.empty()) search_path_.push_back(dir);
   }
-  for (const char* dir : {AUVLAB_PLUGIN_BUILD_DIR, AUVLAB_PLUGIN_INSTALL_DIR})
-    if (*dir) search_path_.emplace_back(dir);
+  for (const auto& dir : defaultPluginDirs()) search_path_.push_back(dir);
 
   PluginRegistrar builtin("built-in");
   const std::string version = "1.0";
@@ -122,41 +158,91 @@ void PluginRegistry::loadLibrary(const std::string& path_or_name) {
   if (std::find(loaded_files_.begin(), loaded_files_.end(), canonical) != loaded_files_.end()) return;
   void* handle = dlopen(canonical.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!handle) throw ConfigError("cannot load plugin library '" + canonical + "': " + dlerror());
-  using AbiFn = int (*)();
+  using AbiFn = const char* (*)();
   using RegisterFn = void (*)(PluginRegistrar*);
-  auto abi = reinterpret_cast<AbiFn>(dlsym(handle, "auvlab_plugin_abi_version"));
+  auto abi = reinterpret_cast<AbiFn>(dlsym(handle, "auvlab_plugin_abi_tag"));
   auto reg = reinterpret_cast<RegisterFn>(dlsym(handle, "auvlab_plugin_register"));
   if (!abi || !reg) {
     dlclose(handle);
     throw ConfigError("plugin library '" + canonical +
-                      "' lacks the entry symbols auvlab_plugin_abi_version / auvlab_plugin_register "
+                      "' lacks the entry symbols auvlab_plugin_abi_tag / auvlab_plugin_register "
                       "(was it built with AUVLAB_PLUGIN_LIBRARY?)");
   }
-  if (abi() != kPluginAbiVersion) {
-    const int found = abi();
+  if (const std::string tag = abi(); tag != AUVLAB_ABI_TAG) {
     dlclose(handle);
-    throw ConfigError("plugin library '" + canonical + "' has ABI version " + std::to_string(found) +
-                      ", this auvlab needs " + std::to_string(kPluginAbiVersion) + "; rebuild the plugin");
+    throw ConfigError("plugin library '" + canonical +
+                      "' was built against another auvlab: its ABI tag is '" + tag + "', this auvlab's is '" +
+                      AUVLAB_ABI_TAG + "'; rebuild the plugin against this one");
   }
-  PluginRegistrar registrar(canonical);
-  reg(&registrar);
-  for (auto& e : registrar.entries()) add(std::move(e));
+  const auto declared = declaredAliases(canonical);
+  if (!declared) {
+    dlclose(handle);
+    throw ConfigError(
+        "plugin library '" + canonical +
+        "' declares no aliases (build it with AUVLAB_PLUGIN_LIBRARY(registrar, \"KIND:ALIAS ...\"))");
+  }
+  std::vector<PluginInfo> entries;
+  {
+    PluginRegistrar registrar(canonical);
+    reg(&registrar);
+    entries = std::move(registrar.entries());
+  }
+  for (const auto& e : entries)
+    if (std::find(declared->begin(), declared->end(), std::string(kindName(e.kind)) + ":" + e.alias) ==
+        declared->end()) {
+      const std::string what = std::string(kindName(e.kind)) + ":" + e.alias;
+      entries.clear();
+      dlclose(handle);
+      throw ConfigError("plugin library '" + canonical + "' registers " + what +
+                        ", which its AUVLAB_PLUGIN_LIBRARY aliases do not declare");
+    }
+  for (auto& e : entries) add(std::move(e));
   handles_.push_back(handle);
   loaded_files_.push_back(canonical);
+}
+
+std::vector<std::string> PluginRegistry::pluginFiles() const {
+  std::vector<std::string> out;
+  for (const auto& dir : search_path_) {
+    if (!fs::is_directory(dir)) continue;
+    std::vector<std::string> files;
+    for (const auto& f : fs::directory_iterator(dir)) {
+      const std::string name = f.path().filename().string();
+      if (name.rfind("libauvlab_plugin_", 0) == 0 && f.path().extension() == ".so")
+        files.push_back(f.path().string());
+    }
+    std::sort(files.begin(), files.end());
+    out.insert(out.end(), files.begin(), files.end());
+  }
+  return out;
+}
+
+void PluginRegistry::tryLoad(const std::string& file) const {
+  // One broken library must not stop the others: warn, name it, and keep the reason for the error
+  // an unknown alias gives (the alias may be in the library that was refused).
+  try {
+    const_cast<PluginRegistry*>(this)->loadLibrary(file);
+  } catch (const ConfigError& e) {
+    if (refused_.find("\n  " + file + ":") != std::string::npos) return;
+    spdlog::warn("skipping plugin library {}: {}", file, e.message());
+    refused_ += "\n  " + file + ": " + e.message();
+  }
 }
 
 void PluginRegistry::loadAll() {
   if (loaded_all_) return;
   loaded_all_ = true;
-  for (const auto& dir : search_path_) {
-    if (!fs::is_directory(dir)) continue;
-    std::vector<fs::path> files;
-    for (const auto& f : fs::directory_iterator(dir)) {
-      const std::string name = f.path().filename().string();
-      if (name.rfind("libauvlab_plugin_", 0) == 0 && f.path().extension() == ".so") files.push_back(f.path());
+  for (const auto& f : pluginFiles()) tryLoad(f);
+}
+
+void PluginRegistry::loadProviderOf(const std::string& alias, PluginKind kind) const {
+  const std::string wanted = std::string(kindName(kind)) + ":" + alias;
+  for (const auto& f : pluginFiles()) {
+    const auto declared = declaredAliases(f);
+    if (declared && std::find(declared->begin(), declared->end(), wanted) != declared->end()) {
+      tryLoad(f);
+      if (find(alias, kind)) return;
     }
-    std::sort(files.begin(), files.end());
-    for (const auto& f : files) const_cast<PluginRegistry*>(this)->loadLibrary(f.string());
   }
 }
 
@@ -168,23 +254,33 @@ const PluginInfo* PluginRegistry::find(const std::string& alias, PluginKind kind
 
 const PluginInfo& PluginRegistry::require(const std::string& alias, PluginKind kind) const {
   if (const PluginInfo* p = find(alias, kind)) return *p;
-  const_cast<PluginRegistry*>(this)->loadAll();
+  loadProviderOf(alias, kind);
   if (const PluginInfo* p = find(alias, kind)) return *p;
   throw ConfigError("unknown " + std::string(kindName(kind)) + " '" + alias + "'; known: " + aliases(kind) +
                     searched());
 }
 
 std::string PluginRegistry::aliases(PluginKind kind) const {
-  std::string known;
+  std::vector<std::string> known;
   for (const auto& e : entries_)
-    if (e->kind == kind) known += (known.empty() ? "" : ", ") + e->alias;
-  return known.empty() ? "(none)" : known;
+    if (e->kind == kind) known.push_back(e->alias);
+  // And those the libraries on the path declare, read from the files without loading them.
+  const std::string prefix = std::string(kindName(kind)) + ":";
+  for (const auto& f : pluginFiles())
+    for (const auto& word : declaredAliases(f).value_or(std::vector<std::string>{}))
+      if (word.rfind(prefix, 0) == 0 &&
+          std::find(known.begin(), known.end(), word.substr(prefix.size())) == known.end())
+        known.push_back(word.substr(prefix.size()));
+  std::string out;
+  for (const auto& k : known) out += (out.empty() ? "" : ", ") + k;
+  return out.empty() ? "(none)" : out;
 }
 
 std::string PluginRegistry::searched() const {
   std::string dirs;
   for (const auto& d : search_path_) dirs += "\n  " + d;
-  return "; plugin paths searched:" + (dirs.empty() ? std::string(" (none)") : dirs);
+  return "; plugin paths searched:" + (dirs.empty() ? std::string(" (none)") : dirs) +
+         (refused_.empty() ? std::string() : "\nplugin libraries refused:" + refused_);
 }
 
 std::vector<const PluginInfo*> PluginRegistry::all() const {
@@ -197,8 +293,9 @@ std::vector<ParamDecl> PluginRegistry::agentParams(const std::string& alias) con
   if (const PluginInfo* a = find(alias, PluginKind::Agent)) return a->params;
   const PluginInfo* planner = find(alias, PluginKind::Planner);
   if (!planner) {
-    const_cast<PluginRegistry*>(this)->loadAll();
+    loadProviderOf(alias, PluginKind::Agent);
     if (const PluginInfo* a = find(alias, PluginKind::Agent)) return a->params;
+    loadProviderOf(alias, PluginKind::Planner);
     planner = find(alias, PluginKind::Planner);
   }
   if (!planner)  // planners are agents too (they track the targets along their paths): list both

@@ -19,9 +19,6 @@
 #include "auvlab/run/run_lock.h"
 #include "auvlab/scene/scene_loader.h"
 
-#ifndef AUVLAB_SOURCE_DIR
-#define AUVLAB_SOURCE_DIR "."
-#endif
 #ifndef AUVLAB_VERSION
 #define AUVLAB_VERSION "0.0.0"
 #endif

@@ -4,16 +4,16 @@
 #include <filesystem>
 
 #include "auvlab/common/error.h"
+#include "auvlab/common/install_layout.h"
 
 namespace auvlab {
 namespace fs = std::filesystem;
 
 std::string reportScript() {
   if (const char* env = std::getenv("AUVLAB_REPORT_SCRIPT")) return env;
-  for (const fs::path& p : {fs::path(AUVLAB_SOURCE_DIR) / "tools/report/auvlab_report.py",
-                            fs::path(AUVLAB_REPORT_INSTALL_DIR) / "auvlab_report.py"})
-    if (fs::exists(p)) return p.string();
-  throw std::runtime_error("report: auvlab_report.py not found (set AUVLAB_REPORT_SCRIPT)");
+  const fs::path script = fs::path(dataDir()) / "report" / "auvlab_report.py";
+  if (fs::exists(script)) return script.string();
+  throw std::runtime_error("report: " + script.string() + " not found (set AUVLAB_REPORT_SCRIPT)");
 }
 
 namespace {

@@ -1,13 +1,15 @@
 #pragma once
 // Plugins: learners, planners and world-side backends are shared libraries (CMake MODULE) that
-// register factories under aliases with one macro, AUVLAB_PLUGIN_LIBRARY, plus an ABI version. The
-// registry finds them on a search path (the build's plugin folder, the install folder, and
-// AUVLAB_PLUGIN_PATH), loads them on demand, and creates objects by alias. Built-in agents (greedy,
-// random) and the built-in collision backend (fcl) are in the same registry.
+// register factories under aliases with one macro, AUVLAB_PLUGIN_LIBRARY, which also records the
+// plugin's ABI tag. The registry finds them on a search path (AUVLAB_PLUGIN_PATH, then the plugin
+// folder beside the core library: common/install_layout.h), loads them on demand, and creates objects
+// by alias. Built-in agents (greedy, random) and the built-in collision backend (fcl) are in the same
+// registry. A library whose ABI tag differs from the core's (another auvlab version, other public
+// headers, another compiler or standard library) is refused, naming both tags.
 //
 // A plugin library:
 //   #include "auvlab/plugin/registry.h"
-//   AUVLAB_PLUGIN_LIBRARY(registrar) {
+//   AUVLAB_PLUGIN_LIBRARY(registrar, "planner:rrtconnect") {
 //     registrar.addPlanner("rrtconnect", "1.0", "OMPL RRT-Connect", {ParamDecl::real(...)}, factory);
 //   }
 //
@@ -18,13 +20,25 @@
 #include <string>
 #include <vector>
 
+#include "auvlab/plugin/abi_tag.h"  // generated: auvlab's version and the public headers' hash
 #include "auvlab/plugin/params.h"
 #include "auvlab/world/scene_assets.h"
 
 namespace auvlab {
 
-/// Bumped whenever an interface a plugin implements changes layout or meaning.
-inline constexpr int kPluginAbiVersion = 1;
+#define AUVLAB_ABI_STR2(x) #x
+#define AUVLAB_ABI_STR(x) AUVLAB_ABI_STR2(x)
+#if defined(__clang__)
+#define AUVLAB_ABI_COMPILER "clang " __clang_version__
+#elif defined(__GNUC__)
+#define AUVLAB_ABI_COMPILER "gcc " __VERSION__
+#else
+#define AUVLAB_ABI_COMPILER "unknown compiler"
+#endif
+/// The ABI tag of the code that expands it: what a plugin and the auvlab loading it must share.
+#define AUVLAB_ABI_TAG                                                                         \
+  "auvlab " AUVLAB_ABI_VERSION "; headers " AUVLAB_ABI_HEADERS_SHA256 "; " AUVLAB_ABI_COMPILER \
+  "; libstdc++ " AUVLAB_ABI_STR(_GLIBCXX_RELEASE) "." AUVLAB_ABI_STR(__GLIBCXX__)
 
 class Agent;
 class Planner;
@@ -114,20 +128,33 @@ class PluginRegistry {
   mutable std::vector<void*> handles_;
   mutable std::vector<std::string> loaded_files_;
   mutable bool loaded_all_ = false;
+  mutable std::string refused_;  // "\n  FILE: reason" of each library that could not be loaded
+  /// loadLibrary(), turning a failure into a warning and a line of refused_.
+  void tryLoad(const std::string& file) const;
+  /// Loads the library on the search path that declares `kind:alias` (nothing when none does).
+  void loadProviderOf(const std::string& alias, PluginKind kind) const;
+  /// The libauvlab_plugin_*.so files on the search path, in search order.
+  std::vector<std::string> pluginFiles() const;
 };
 
 }  // namespace auvlab
 
 #define AUVLAB_PLUGIN_EXPORT extern "C" __attribute__((visibility("default")))
 
-/// Defines a plugin library's entry points: its ABI version and the function that registers its
-/// factories under aliases. Follow it with the body of that function.
-#define AUVLAB_PLUGIN_LIBRARY(registrar)                                           \
-  static void auvlabRegisterPlugins(::auvlab::PluginRegistrar& registrar);         \
-  AUVLAB_PLUGIN_EXPORT int auvlab_plugin_abi_version() {                           \
-    return ::auvlab::kPluginAbiVersion;                                            \
-  }                                                                                \
-  AUVLAB_PLUGIN_EXPORT void auvlab_plugin_register(::auvlab::PluginRegistrar* r) { \
-    auvlabRegisterPlugins(*r);                                                     \
-  }                                                                                \
+/// Defines a plugin library's entry points, its ABI tag and the aliases it registers, then the function
+/// that registers its factories (follow the macro with its body). `aliases` lists "KIND:ALIAS" words
+/// (kinds: agent, planner, collision), e.g. "planner:rrtconnect planner:rrtstar". They are stored in an
+/// ELF section the registry reads from the file without loading it, so that asking for an alias loads
+/// only the library that declares it, and an unknown alias loads nothing; a library that registers an
+/// alias it did not declare is refused.
+#define AUVLAB_PLUGIN_LIBRARY(registrar, aliases)                                     \
+  extern "C" __attribute__((visibility("default"), used, section(".auvlab_aliases"))) \
+  const char auvlab_plugin_aliases[] = aliases;                                       \
+  static void auvlabRegisterPlugins(::auvlab::PluginRegistrar& registrar);            \
+  AUVLAB_PLUGIN_EXPORT const char* auvlab_plugin_abi_tag() {                          \
+    return AUVLAB_ABI_TAG;                                                            \
+  }                                                                                   \
+  AUVLAB_PLUGIN_EXPORT void auvlab_plugin_register(::auvlab::PluginRegistrar* r) {    \
+    auvlabRegisterPlugins(*r);                                                        \
+  }                                                                                   \
   static void auvlabRegisterPlugins(::auvlab::PluginRegistrar& registrar)
