@@ -17,6 +17,7 @@ endif()
 option(AUVLAB_WERROR "Treat warnings in auvlab's own code as errors (CI builds)" OFF)
 option(AUVLAB_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(AUVLAB_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(AUVLAB_BUILD_PYTHON "Build the Python module (pybind11)" ON)
 
 # No path of the source or build folder in the binaries (__FILE__ in LibTorch's checks, for one): an
 # installed tree must not point back at where it was built.
@@ -42,6 +43,9 @@ add_subdirectory(tools)
 add_subdirectory(plugins)
 add_subdirectory(planners)
 add_subdirectory(learners)
+if(AUVLAB_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # Installed tree (cmake --install build --prefix P): bin/auvlab, lib/libauvlab_core.so,
 # lib/auvlab/plugins/, include/auvlab/ (the public headers), share/auvlab/{scenes,meshes,experiments,

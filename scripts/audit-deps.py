@@ -28,7 +28,8 @@ import sys
 
 SOURCES = {"cmake", "headers", "ldd", "python", "tools"}
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-REPORT_IMPORTS = ["matplotlib", "matplotlib.pyplot", "numpy", "yaml"]
+REPORT_IMPORTS = ["matplotlib", "matplotlib.pyplot", "numpy", "yaml",
+                  "pytest"]  # the Python module's tests (tests/python/)
 # Programs the scripts and tests run (the build itself, the report's interpreter, OMPL's log reader).
 TOOLS = ["cmake", "ninja", "ccache", "ctest", "g++", "git", "/usr/bin/python3", "ompl_benchmark_statistics",
          # the single-node Slurm of the `slurm` tests (scripts/slurm-local.sh)

@@ -23,6 +23,8 @@ PACKAGES=(
   # `auvlab experiment --backend slurm` is tested against a real single-node Slurm (issue 16,
   # scripts/slurm-local.sh): the controller, the node daemon, the client commands and munge's auth.
   slurm-wlm munge
+  # The Python module (python/, issue 17): pybind11's headers and CMake config; its tests run on pytest.
+  pybind11-dev python3-dev python3-pytest
 )
 
 if [ "${1:-}" = "--list" ]; then

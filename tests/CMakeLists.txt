@@ -98,6 +98,13 @@ add_test(NAME Install.AnOutOfTreePluginBuildsAgainstTheInstalledPackageAndRuns
 set_tests_properties(Install.AnOutOfTreePluginBuildsAgainstTheInstalledPackageAndRuns PROPERTIES
   LABELS integration TIMEOUT 600)
 
+# The Python module's tests (pytest, Debian's python3-pytest), against the built module and binary.
+if(TARGET _auvlab)
+  add_test(NAME Python.Pytest COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(Python.Pytest PROPERTIES LABELS unit TIMEOUT 600 ENVIRONMENT
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;AUVLAB_BINARY=${CMAKE_BINARY_DIR}/bin/auvlab;PYTHONDONTWRITEBYTECODE=1")
+endif()
+
 # The dependency audit (scripts/audit-deps.py) flags a file from no package and passes packaged ones.
 add_test(NAME AuditDeps.FlagsUnpackagedFiles COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_audit_deps.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(AuditDeps.FlagsUnpackagedFiles PROPERTIES LABELS unit)

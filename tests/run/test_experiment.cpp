@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "run_json.h"
 #include "test_support.h"
 
 using namespace auvlab::test;
@@ -149,17 +150,6 @@ TEST(Experiment, ShippedExperimentFilesValidate) {
   }
   EXPECT_GE(files, 3);  // demo, paper, paper-small
 }
-
-namespace {
-/// summary.json or cell.json without the fields that measure time, which no two runs share.
-nlohmann::json withoutTimings(nlohmann::json j) {
-  if (j.is_object()) {
-    for (const char* key : {"wall_time_s", "env_steps_per_second", "updates_per_second"}) j.erase(key);
-    for (auto& [k, v] : j.items()) v = withoutTimings(v);
-  }
-  return j;
-}
-}  // namespace
 
 TEST(Experiment, SigtermStopsTrainingAtACheckpointAndResumeEqualsAnUninterruptedRun) {
   const fs::path dir = tempDir("train-sigterm");

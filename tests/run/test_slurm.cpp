@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "run_json.h"
 #include "test_support.h"
 
 using namespace auvlab::test;
@@ -37,14 +38,6 @@ int doneCells(const fs::path& out_dir) {
 
 nlohmann::json submissions(const fs::path& out_dir) {
   return nlohmann::json::parse(readFile((out_dir / "slurm" / "submissions.json").string()));
-}
-
-nlohmann::json withoutTimings(nlohmann::json j) {
-  if (j.is_object()) {
-    for (const char* key : {"wall_time_s", "env_steps_per_second", "updates_per_second"}) j.erase(key);
-    for (auto& [k, v] : j.items()) v = withoutTimings(v);
-  }
-  return j;
 }
 
 /// Every cell's episodes.csv byte for byte, and its cell.json and summary.json files without timings.

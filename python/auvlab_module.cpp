@@ -1,0 +1,188 @@
+// auvlab._auvlab: the C++ tracking environment from Python, with the Gymnasium API's semantics (reset
+// returns (obs, info); step returns (obs, reward, terminated, truncated, info)) without depending on the
+// gymnasium package, plus the built-in and plugin agents and a checkpointed learner's greedy action.
+// Observations are numpy float64 arrays; the action is (d, c): a maneuver index and 4 parameters.
+//
+// Thread safety: an Env and its Agents belong to one Python thread; the GIL is held throughout.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <memory>
+
+#include "auvlab/agents/agent.h"
+#include "auvlab/env/tracking_env.h"
+#include "auvlab/learning/learner.h"
+#include "auvlab/plugin/registry.h"
+#include "auvlab/run/checkpoint.h"
+#include "auvlab/run/episode_runner.h"
+#include "auvlab/scene/scene_loader.h"
+
+namespace py = pybind11;
+
+namespace {
+using auvlab::HybridAction;
+using auvlab::TrackingEnv;
+
+/// One registry per process: plugins are shared libraries, loaded once.
+const auvlab::PluginRegistry& registry() {
+  static const auvlab::PluginRegistry instance;
+  return instance;
+}
+
+std::vector<std::string> overrideArgs(const py::dict& overrides) {
+  std::vector<std::string> out;
+  for (const auto& [k, v] : overrides)
+    out.push_back(py::str(k).cast<std::string>() + "=" + py::str(v).cast<std::string>());
+  return out;
+}
+
+py::array_t<double> toArray(const std::vector<double>& v) {
+  return py::array_t<double>(static_cast<py::ssize_t>(v.size()), v.data());
+}
+
+HybridAction toAction(const py::tuple& action) {
+  if (action.size() != 2) throw py::value_error("action must be (d, c): a maneuver index and 4 parameters");
+  HybridAction a;
+  a.d = action[0].cast<int>();
+  if (a.d < 0 || a.d >= auvlab::kManeuvers)
+    throw py::value_error("maneuver d must be in [0, " + std::to_string(auvlab::kManeuvers) + ")");
+  const auto c = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(action[1]);
+  if (!c || c.size() != auvlab::kActionParams)
+    throw py::value_error("c must hold " + std::to_string(auvlab::kActionParams) + " parameters in [-1, 1]");
+  for (int k = 0; k < auvlab::kActionParams; ++k) a.c[static_cast<std::size_t>(k)] = c.at(k);
+  return a;
+}
+
+py::tuple fromAction(const HybridAction& a) {
+  return py::make_tuple(a.d, py::array_t<double>(auvlab::kActionParams, a.c.data()));
+}
+
+py::dict recordDict(const auvlab::EpisodeRecord& r) {
+  py::dict d;
+  d["return"] = r.ret;
+  d["steps"] = r.steps;
+  d["success"] = r.success;
+  d["collision"] = r.collision;
+  d["out_of_bounds"] = r.out_of_bounds;
+  d["targets_captured"] = r.targets_captured;
+  d["path_length_m"] = r.path_length_m;
+  d["min_clearance_m"] = r.min_clearance_m;
+  d["termination"] = auvlab::terminationName(r.termination);
+  return d;
+}
+
+/// The environment of one scene file (with --set style overrides).
+class Env {
+ public:
+  Env(const std::string& scene_file, const py::dict& overrides)
+      : scene_(auvlab::loadScene(scene_file, overrideArgs(overrides))),
+        assets_(auvlab::SceneAssets::build(scene_, registry().collisionFactory(scene_.collision.backend))),
+        env_(std::make_unique<TrackingEnv>(assets_)) {}
+
+  py::tuple reset(std::uint64_t seed) {
+    const auto& obs = env_->reset(seed);
+    py::dict info;
+    info["seed"] = seed;
+    return py::make_tuple(toArray(obs), info);
+  }
+
+  py::tuple step(const py::tuple& action) {
+    if (env_->done()) throw py::value_error("the episode has ended: call reset() first");
+    const auvlab::StepResult r = env_->step(toAction(action));
+    const bool truncated = r.termination == auvlab::Termination::StepLimit;
+    const bool terminated = r.done && !truncated;
+    py::dict terms;
+    terms["distance"] = r.reward.distance;
+    terms["goal"] = r.reward.goal;
+    terms["collision"] = r.reward.collision;
+    terms["boundary"] = r.reward.boundary;
+    py::dict info;
+    info["reward_terms"] = terms;
+    info["termination"] = auvlab::terminationName(r.termination);
+    info["clearance_m"] = r.clearance_m;
+    info["captured_now"] = r.captured_now;
+    info["step"] = env_->stepCount();
+    info["time_s"] = env_->time();
+    return py::make_tuple(toArray(*r.observation), r.reward.total(), terminated, truncated, info);
+  }
+
+  py::dict observationSpace() const {
+    py::dict d;
+    d["shape"] = py::make_tuple(env_->layout().dim());
+    d["low"] = -1.0;
+    d["high"] = 1.0;
+    d["names"] = env_->layout().names();
+    return d;
+  }
+
+  static py::dict actionSpace() {
+    std::vector<std::string> maneuvers;
+    for (int i = 0; i < auvlab::kManeuvers; ++i) maneuvers.emplace_back(auvlab::maneuverName(i));
+    py::dict d;
+    d["n"] = auvlab::kManeuvers;
+    d["maneuvers"] = maneuvers;
+    d["c_shape"] = py::make_tuple(auvlab::kActionParams);
+    d["c_low"] = -1.0;
+    d["c_high"] = 1.0;
+    return d;
+  }
+
+  TrackingEnv& env() { return *env_; }
+  std::shared_ptr<const auvlab::SceneAssets> assets() const { return assets_; }
+
+ private:
+  auvlab::SceneConfig scene_;
+  std::shared_ptr<const auvlab::SceneAssets> assets_;
+  std::unique_ptr<TrackingEnv> env_;
+};
+
+/// A built-in, planner or plugin agent by alias; with `checkpoint`, a learner acting greedily.
+class PyAgent {
+ public:
+  PyAgent(const std::string& name, const Env& env, const py::dict& params, const std::string& checkpoint) {
+    auvlab::AgentConfig config;
+    config.name = name;
+    for (const auto& [k, v] : params)
+      config.params.push_back({py::str(k).cast<std::string>(), py::str(v).cast<std::string>(), {}});
+    agent_ = registry().makeAgent(config, env.assets());
+    if (!checkpoint.empty()) {
+      auto* learner = dynamic_cast<auvlab::Learner*>(agent_.get());
+      if (!learner) throw py::value_error("checkpoint given, but agent '" + name + "' is not a learner");
+      const auto path = auvlab::resolveCheckpoint(checkpoint);
+      auvlab::verifyCheckpoint(path);
+      learner->load((path / "learner").string());
+      learner->setTraining(false);
+    }
+  }
+  void beginEpisode(Env& env, std::uint64_t seed) { agent_->beginEpisode(env.env(), seed); }
+  py::tuple act(Env& env) { return fromAction(agent_->act(env.env())); }
+
+ private:
+  std::unique_ptr<auvlab::Agent> agent_;
+};
+}  // namespace
+
+PYBIND11_MODULE(_auvlab, m) {
+  m.doc() = "auvlab: collision-aware AUV tracking environment (C++), with Gymnasium-style semantics";
+  py::register_exception<auvlab::ConfigError>(m, "ConfigError", PyExc_ValueError);
+  m.def("episode_seed", &auvlab::episodeSeed, py::arg("seed"), py::arg("index"),
+        "the seed `auvlab run --seed SEED` gives episode INDEX");
+  py::class_<Env>(m, "Env")
+      .def(py::init<const std::string&, const py::dict&>(), py::arg("scene"),
+           py::arg("overrides") = py::dict())
+      .def("reset", &Env::reset, py::arg("seed"), "start an episode; returns (obs, info)")
+      .def("step", &Env::step, py::arg("action"),
+           "apply (d, c); returns (obs, reward, terminated, truncated, info)")
+      .def_property_readonly("observation_space", &Env::observationSpace)
+      .def_property_readonly_static("action_space", [](const py::object&) { return Env::actionSpace(); })
+      .def(
+          "record", [](Env& e) { return recordDict(e.env().record()); },
+          "the episode so far, as episodes.csv")
+      .def_property_readonly("done", [](Env& e) { return e.env().done(); });
+  py::class_<PyAgent>(m, "Agent")
+      .def(py::init<const std::string&, const Env&, const py::dict&, const std::string&>(), py::arg("name"),
+           py::arg("env"), py::arg("params") = py::dict(), py::arg("checkpoint") = "")
+      .def("begin_episode", &PyAgent::beginEpisode, py::arg("env"), py::arg("seed"))
+      .def("act", &PyAgent::act, py::arg("env"), "the agent's action (d, c) in env's current state");
+}
