@@ -49,7 +49,7 @@ endif()
 
 # Installed tree (cmake --install build --prefix P): bin/auvlab, lib/libauvlab_core.so,
 # lib/auvlab/plugins/, include/auvlab/ (the public headers), share/auvlab/{scenes,meshes,experiments,
-# report}, lib/cmake/auvlab/ (auvlabConfig.cmake exporting auvlab::core). Paths are found at run time
+# report,view}, lib/cmake/auvlab/ (auvlabConfig.cmake exporting auvlab::core). Paths are found at run time
 # relative to the core library (core/include/auvlab/common/install_layout.h).
 foreach(plugin auvlab_plugin_collision_bullet auvlab_plugin_ompl auvlab_plugin_dhea_mecd auvlab_plugin_baselines)
   if(TARGET ${plugin})
@@ -59,6 +59,7 @@ foreach(plugin auvlab_plugin_collision_bullet auvlab_plugin_ompl auvlab_plugin_d
 endforeach()
 install(DIRECTORY scenes meshes experiments DESTINATION ${AUVLAB_DATA_INSTALL_DIR})
 install(FILES tools/report/auvlab_report.py DESTINATION ${AUVLAB_DATA_INSTALL_DIR}/report)
+install(FILES tools/view/episode_view.html tools/view/episode_view.js DESTINATION ${AUVLAB_DATA_INSTALL_DIR}/view)
 set(AUVLAB_CMAKE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/auvlab)
 install(EXPORT auvlabTargets NAMESPACE auvlab:: DESTINATION ${AUVLAB_CMAKE_INSTALL_DIR})
 configure_package_config_file(cmake/auvlabConfig.cmake.in ${CMAKE_BINARY_DIR}/auvlabConfig.cmake

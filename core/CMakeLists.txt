@@ -37,6 +37,7 @@ add_library(auvlab_core SHARED
   src/run/experiment_status.cpp
   src/run/slurm_backend.cpp
   src/run/report.cpp
+  src/run/episode_view.cpp
   src/run/trainer.cpp
   src/run/run_lock.cpp
 )
@@ -92,9 +93,13 @@ auvlab_warnings(auvlab)
 set_target_properties(auvlab PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
-# The report script where the core looks for it (common/install_layout.h): BUILD/share/auvlab/report.
+# The report script and the viewer's page where the core looks for them (common/install_layout.h):
+# BUILD/share/auvlab/{report,view}.
 configure_file(${PROJECT_SOURCE_DIR}/tools/report/auvlab_report.py
   ${CMAKE_BINARY_DIR}/share/auvlab/report/auvlab_report.py COPYONLY)
+foreach(file episode_view.html episode_view.js)
+  configure_file(${PROJECT_SOURCE_DIR}/tools/view/${file} ${CMAKE_BINARY_DIR}/share/auvlab/view/${file} COPYONLY)
+endforeach()
 
 install(TARGETS auvlab_core EXPORT auvlabTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS auvlab RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -9,7 +9,8 @@ What "uses" means, from four sources (each can be switched off for a partial tre
   headers every header the compiler read (ninja's dependency log, `ninja -t deps`);
   ldd     every shared library the built binaries and plugins load;
   python  every module file the report's interpreter loads for the report's imports;
-  tools   the programs the scripts and tests run (cmake, ninja, ccache, OMPL's log reader, ...).
+  tools   the programs the scripts and tests run (cmake, ninja, ccache, OMPL's log reader, ...) and the
+          data files the binaries read (three.js for `auvlab view`).
 Files inside the source or build tree are the project's own and skipped. Essential and
 priority-required packages count as present (every Debian system has them).
 
@@ -28,13 +29,18 @@ import sys
 
 SOURCES = {"cmake", "headers", "ldd", "python", "tools"}
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-REPORT_IMPORTS = ["matplotlib", "matplotlib.pyplot", "numpy", "yaml",
+REPORT_IMPORTS = ["matplotlib", "matplotlib.pyplot", "mpl_toolkits.mplot3d", "numpy",
                   "pytest"]  # the Python module's tests (tests/python/)
 # Programs the scripts and tests run (the build itself, the report's interpreter, OMPL's log reader).
 TOOLS = ["cmake", "ninja", "ccache", "ctest", "g++", "git", "/usr/bin/python3", "ompl_benchmark_statistics",
          # the single-node Slurm of the `slurm` tests (scripts/slurm-local.sh)
          "sbatch", "squeue", "scontrol", "sinfo", "/usr/sbin/slurmctld", "/usr/sbin/slurmd", "/usr/sbin/munged",
-         "/usr/sbin/mungekey"]
+         "/usr/sbin/mungekey",
+         # the replay page's test (tests/scripts/test_view.sh)
+         "chromium"]
+# Data files the binaries read at run time: three.js, which `auvlab view` inlines into its pages.
+DATA_FILES = ["/usr/share/javascript/three/three.min.js",
+              "/usr/share/javascript/three/examples/js/controls/OrbitControls.js"]
 
 
 def run(cmd, **kw):
@@ -188,7 +194,7 @@ def tool_files():
     for tool in TOOLS:
         path = shutil.which(tool, path="/usr/bin:/bin")
         files.add(path if path else f"/usr/bin/{os.path.basename(tool)}")
-    return files
+    return files | set(DATA_FILES)
 
 
 def main():

@@ -19,12 +19,15 @@ PACKAGES=(
   # OMPL's ompl_benchmark_statistics reads `auvlab bench-planners` logs (the format test uses it).
   ompl-demos
   # Report figures (issue 5) are drawn by matplotlib, called by `auvlab report`.
-  python3-matplotlib python3-numpy python3-yaml
+  python3-matplotlib python3-numpy
   # `auvlab experiment --backend slurm` is tested against a real single-node Slurm (issue 16,
   # scripts/slurm-local.sh): the controller, the node daemon, the client commands and munge's auth.
   slurm-wlm munge
   # The Python module (python/, issue 17): pybind11's headers and CMake config; its tests run on pytest.
   pybind11-dev python3-dev python3-pytest
+  # `auvlab view` copies three.js into its self-contained 3-D replay page (issue 17); the page's test
+  # loads it in headless Chromium.
+  libjs-three chromium
 )
 
 if [ "${1:-}" = "--list" ]; then

@@ -75,6 +75,14 @@ if(TARGET auvlab_plugin_dhea_mecd)
   target_link_libraries(test_experiment PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(test_experiment auvlab auvlab_plugin_dhea_mecd)
 endif()
+auvlab_test(test_episode_view unit run/test_episode_view.cpp)
+target_link_libraries(test_episode_view PRIVATE nlohmann_json::nlohmann_json)
+
+# `auvlab view`'s page in headless Chromium (Debian's chromium, software WebGL): it loads without a
+# console error, the canvas is drawn, and the time slider moves the vehicle (issue 17).
+add_test(NAME View.ThePageLoadsDrawsAndReplaysInHeadlessChromium
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_view.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(View.ThePageLoadsDrawsAndReplaysInHeadlessChromium PROPERTIES LABELS integration TIMEOUT 300)
 
 # The Slurm backend against a real single-node Slurm, started for these tests and stopped after them
 # (scripts/slurm-local.sh; the stop fails if a daemon is left running).

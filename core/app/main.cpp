@@ -18,6 +18,7 @@
 #include "auvlab/planning/planner_benchmark.h"
 #include "auvlab/plugin/registry.h"
 #include "auvlab/run/episode_runner.h"
+#include "auvlab/run/episode_view.h"
 #include "auvlab/run/experiment.h"
 #include "auvlab/run/experiment_status.h"
 #include "auvlab/run/report.h"
@@ -296,6 +297,18 @@ int main(int argc, char** argv) {
   auvlab::ReportOptions report;
   report_cmd->add_option("dir", report.experiment_dir, "experiment directory")->required();
 
+  auto* view_cmd = app.add_subcommand(
+      "view", "write a self-contained 3-D replay page (HTML) of one episode of a run directory");
+  auvlab::EpisodeViewOptions view;
+  view_cmd->add_option("dir", view.run_dir, "run directory (of `auvlab run`)")->required();
+  view_cmd->add_option("--episode", view.episode, "episode index")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  view_cmd->add_option("--out", view.html_out, "page to write (default: DIR/views/episode_NNNNN.html)");
+  view_cmd->add_option("--json", view.json_out, "also write the episode's data (the page's input) as JSON");
+  bool view_json_only = false;
+  view_cmd->add_flag("--json-only", view_json_only, "with --json: write no page");
+
   auto* schema_cmd =
       app.add_subcommand("schema", "print the scene file reference (Markdown table of every key)");
 
@@ -362,6 +375,13 @@ int main(int argc, char** argv) {
                                registry);
     if (*report_cmd) {
       auvlab::writeReport(report);
+      return 0;
+    }
+    if (*view_cmd) {
+      if (view_json_only && view.json_out.empty())
+        throw auvlab::ConfigError("view: --json-only needs --json FILE");
+      view.html = !view_json_only;
+      for (const auto& path : auvlab::writeEpisodeView(view)) std::cout << "wrote " << path << "\n";
       return 0;
     }
     if (*run_cmd) {

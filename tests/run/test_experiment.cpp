@@ -41,11 +41,13 @@ std::vector<fs::path> episodeFiles(const fs::path& root) {
   return out;
 }
 
+// Counts cells/<scene>/<agent>/seed-<S>/cell.json while cells are being written: the atomic writes'
+// temporary files appear and are renamed away under the iterator, so a vanished entry must not throw.
 int doneCells(const fs::path& root) {
   int n = 0;
-  if (!fs::exists(root / "cells")) return 0;
-  for (const auto& e : fs::recursive_directory_iterator(root / "cells"))
-    n += e.path().filename() == "cell.json";
+  std::error_code ec;
+  for (fs::recursive_directory_iterator it(root / "cells", ec), end; !ec && it != end; it.increment(ec))
+    n += it->path().filename() == "cell.json";
   return n;
 }
 }  // namespace

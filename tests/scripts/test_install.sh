@@ -27,7 +27,7 @@ hits=$(grep -rlF -e "$SRC" -e "$BUILD" "$P" || true)
 [ ! -e "$P/include/auvlab/run" ] || fail "internal headers (run/) installed"
 for f in bin/auvlab lib/libauvlab_core.so lib/auvlab/plugins/libauvlab_plugin_ompl.so \
   share/auvlab/scenes/default.yaml share/auvlab/meshes/rock_a.obj share/auvlab/experiments/demo.yaml \
-  share/auvlab/report/auvlab_report.py; do
+  share/auvlab/report/auvlab_report.py share/auvlab/view/episode_view.html share/auvlab/view/episode_view.js; do
   [ -e "$P/$f" ] || fail "$f not installed"
 done
 

@@ -9,7 +9,10 @@ report.html. Plots are matplotlib (Debian's python3-matplotlib); nothing here is
   path_length   share of successful evaluation episodes per path-length bin (Table 2)
   rates         success and collision rate against feature dimension with 95% intervals (Figs. 6-7)
   ablation      convergence of DHEA-MECD, encoder: flat and decision: single at 18 and 36 features (Fig. 8)
-  trajectories  top and two side views of seabed, obstacles, targets and the AUV (Fig. 10)
+  trajectories  top and two side views of seabed, obstacles (their real footprints), targets and the AUV
+  trajectories3d the same episode in 3-D: seabed surface, obstacles in their real shapes (Fig. 10)
+The trajectory views read `auvlab view --json` (the binary in $AUVLAB_BINARY), the data the 3-D page of
+`auvlab view` draws, so the shapes are the collision shapes and moving obstacles move as they did.
 """
 
 import csv
@@ -17,14 +20,17 @@ import html
 import json
 import math
 import os
+import subprocess
 import sys
+import tempfile
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.collections import PolyCollection  # noqa: E402
+from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 import numpy as np  # noqa: E402
-import yaml  # noqa: E402
 
 # Metres: the paper's Table 2 bins, with the lengths outside them (small scenes) in the two end bins.
 PATH_BINS = [(0, 200), (200, 300), (300, 350), (350, 400), (400, 500), (500, math.inf)]
@@ -258,75 +264,113 @@ def figure_rates(exp, out, colour):
     return save(fig, out, "rates")
 
 
-def load_scene(cell):
-    path = os.path.join(cell["path"], "eval", "config.yaml")
-    with open(path) as f:
-        return yaml.safe_load(f)["scene"]
+def episode_view(cell, episode):
+    """The episode's world and motion as `auvlab view --json` gives them (the 3-D page's data): obstacles
+    in their real shapes (moving ones posed per frame), the seabed, the trajectories and the events."""
+    binary = os.environ.get("AUVLAB_BINARY", "auvlab")
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "view.json")
+        subprocess.run([binary, "view", os.path.join(cell["path"], "eval"), "--episode", str(episode),
+                        "--json", path, "--json-only"], check=True, stdout=subprocess.DEVNULL)
+        with open(path) as f:
+            return json.load(f)
 
 
-def seabed_vertices(scene):
-    mesh = scene["seabed"]["mesh"]
-    if not mesh.endswith(".obj") or not os.path.exists(mesh):
-        return None
-    verts = []
-    with open(mesh) as f:
-        for line in f:
-            if line.startswith("v "):
-                verts.append([float(v) for v in line.split()[1:4]])
-    v = np.array(verts)
-    scale = np.array(scene["seabed"].get("scale", [1, 1, 1]))
-    offset = np.array(scene["seabed"]["pose"]["position"])
-    v = v * scale + offset  # the shipped seabeds carry no rotation
-    lo, hi = np.array(scene["workspace"]["min"]), np.array(scene["workspace"]["max"])
-    keep = np.all((v[:, :2] >= lo[:2]) & (v[:, :2] <= hi[:2]), axis=1)
-    return v[keep]
+def triangles_at(mesh, pose):
+    """The mesh's triangles (n x 3 x 3) in the world frame at pose [x, y, z, qw, qx, qy, qz]."""
+    v = np.asarray(mesh["vertices"], float).reshape(-1, 3)
+    w, x, y, z = pose[3:]
+    rot = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                    [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                    [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+    v = v @ rot.T + np.asarray(pose[:3])
+    return v[np.asarray(mesh["triangles"], int).reshape(-1, 3)]
 
 
-def draw_obstacles(ax, scene, a, b):
-    for o in scene.get("obstacles", []):
-        p = o["pose"]["position"]
-        if o["type"] in ("sphere", "cylinder", "capsule"):
-            r = o["radius_m"]
-            if (a, b) == (0, 1) or o["type"] == "sphere":
-                ax.add_patch(plt.Circle((p[a], p[b]), r, color="0.35", alpha=0.7))
-            else:
-                h = o.get("length_m", 2 * r) / 2
-                ax.add_patch(plt.Rectangle((p[a] - r, p[b] - h), 2 * r, 2 * h, color="0.35", alpha=0.7))
-        else:
-            size = o.get("size_m", [2, 2, 2])
-            ax.add_patch(plt.Rectangle((p[a] - size[a] / 2, p[b] - size[b] / 2), size[a], size[b], color="0.35", alpha=0.7))
+def obstacle_poses(o, samples=5):
+    """A static obstacle's one pose; a moving one's pose at `samples` frames spread over the episode."""
+    poses = o["poses"]
+    if len(poses) == 1:
+        return [(poses[0], 0.7)]
+    idx = np.linspace(0, len(poses) - 1, samples).round().astype(int)
+    return [(poses[i], 0.15 + 0.55 * k / (samples - 1)) for k, i in enumerate(idx)]
+
+
+def draw_footprints(ax, view, a, b):
+    """Every obstacle's real footprint on the (a, b) plane: its triangles projected (rasterized, so the
+    SVG stays small); moving obstacles at several frames, fading in with time, along their paths."""
+    for o in view["obstacles"]:
+        for pose, alpha in obstacle_poses(o):
+            tris = triangles_at(o, pose)[:, :, [a, b]]
+            ax.add_collection(PolyCollection(tris, facecolor="0.35", edgecolor="none", alpha=alpha, rasterized=True))
+        if o["moving"]:
+            path = np.asarray(o["poses"])[:, :3]
+            ax.plot(path[:, a], path[:, b], ":", color="0.35", lw=1)
+
+
+def seabed_grid(view, n=60):
+    """The seabed's highest point per cell of an n x n grid over the workspace (NaN where it has none)."""
+    seabed = view["seabed"]
+    lo, hi = view["workspace"]["min"], view["workspace"]["max"]
+    v = np.asarray(seabed["vertices"], float).reshape(-1, 3)
+    ix = np.clip(((v[:, 0] - lo[0]) / (hi[0] - lo[0]) * n).astype(int), 0, n - 1)
+    iy = np.clip(((v[:, 1] - lo[1]) / (hi[1] - lo[1]) * n).astype(int), 0, n - 1)
+    z = np.full((n, n), -np.inf)
+    np.maximum.at(z, (iy, ix), v[:, 2])
+    z[np.isinf(z)] = np.nan
+    xs = lo[0] + (np.arange(n) + 0.5) * (hi[0] - lo[0]) / n
+    ys = lo[1] + (np.arange(n) + 0.5) * (hi[1] - lo[1]) / n
+    return xs, ys, z
+
+
+def paths(view):
+    auv = np.asarray(view["frames"]["vehicle"], float)[:, :3]
+    targets = np.asarray(view["frames"]["targets"], float)  # frames x targets x (x, y, z, captured)
+    return auv, targets
+
+
+def episode_title(cell, view):
+    r = view["result"]
+    return (f"{cell['scene']} / {cell['agent']} / seed {cell['seed']}, evaluation episode {view['episode']}: "
+            f"{r['termination']}, {r['targets_captured']} captured, path {r['path_length_m']:.0f} m")
+
+
+def mark_events(ax, view, auv, a=None, b=None):
+    """Captures (green circles) and a collision or boundary exit (red cross) where the AUV was."""
+    for e in view["events"]:
+        p = auv[e["frame"]]
+        style = {"capture": ("o", "tab:green"), "collision": ("X", "red"), "out_of_bounds": ("X", "red")}.get(e["type"])
+        if not style:
+            continue
+        coords = (p[0], p[1], p[2]) if a is None else (p[a], p[b])
+        ax.scatter(*coords, marker=style[0], s=70, facecolors="none" if style[0] == "o" else style[1],
+                   edgecolors=style[1], linewidths=2, zorder=5)
 
 
 def figure_trajectory(exp, out, cell, episode):
-    traj = read_csv(os.path.join(cell["path"], "eval", "trajectories", f"episode_{episode:05d}.csv"))
-    if not traj:
-        return None
-    scene = load_scene(cell)
-    lo, hi = scene["workspace"]["min"], scene["workspace"]["max"]
-    seabed = seabed_vertices(scene)
+    view = episode_view(cell, episode)
+    lo, hi = view["workspace"]["min"], view["workspace"]["max"]
+    auv, targets = paths(view)
     fig, axes = plt.subplots(1, 3, figsize=(16, 4.8))
     views = [(0, 1, "top view", "x east (m)", "y north (m)"), (0, 2, "side view (x-z)", "x east (m)", "z up (m)"),
              (1, 2, "side view (y-z)", "y north (m)", "z up (m)")]
-    auv = np.array([[float(r["x"]), float(r["y"]), float(r["z"])] for r in traj])
-    targets = sorted({k.split("_")[0] for k in traj[0] if k.startswith("t") and k.endswith("_x")})
+    grid = seabed_grid(view) if view["seabed"] else None
     for ax, (a, b, title, xl, yl) in zip(axes, views):
-        if seabed is not None and len(seabed):
+        if grid is not None:
+            xs, ys, z = grid
             if (a, b) == (0, 1):
-                tc = ax.tricontourf(seabed[:, 0], seabed[:, 1], seabed[:, 2], levels=14, cmap="Blues_r", alpha=0.6)
+                tc = ax.contourf(xs, ys, z, levels=14, cmap="Blues_r", alpha=0.6)
                 fig.colorbar(tc, ax=ax, label="seabed z (m)")
             else:
-                bins = np.linspace(lo[a], hi[a], 80)
-                idx = np.digitize(seabed[:, a], bins)
-                top = [seabed[idx == i, 2].max() for i in range(1, len(bins)) if np.any(idx == i)]
-                xs = [0.5 * (bins[i - 1] + bins[i]) for i in range(1, len(bins)) if np.any(idx == i)]
-                ax.fill_between(xs, lo[2], top, color="tan", alpha=0.6, label="seabed (highest)")
-        draw_obstacles(ax, scene, a, b)
-        for t in targets:
-            p = np.array([[float(r[f"{t}_x"]), float(r[f"{t}_y"]), float(r[f"{t}_z"])] for r in traj])
-            ax.plot(p[:, a], p[:, b], "--", color="tab:red", lw=1.2)
-            ax.plot(p[-1, a], p[-1, b], "x", color="tab:red")
+                top = np.nanmax(z, axis=0 if a == 0 else 1)
+                ax.fill_between(xs if a == 0 else ys, lo[2], top, color="tan", alpha=0.6, label="seabed (highest)")
+        draw_footprints(ax, view, a, b)
+        for i in range(targets.shape[1]):
+            ax.plot(targets[:, i, a], targets[:, i, b], "--", color="tab:red", lw=1.2)
+            ax.plot(targets[-1, i, a], targets[-1, i, b], "x", color="tab:red")
         ax.plot(auv[:, a], auv[:, b], color="tab:blue", lw=1.6, label="AUV")
         ax.plot(auv[0, a], auv[0, b], "o", color="tab:blue")
+        mark_events(ax, view, auv, a, b)
         ax.set_xlim(lo[a], hi[a])
         ax.set_ylim(lo[b], hi[b])
         ax.set_xlabel(xl)
@@ -336,10 +380,54 @@ def figure_trajectory(exp, out, cell, episode):
             ax.set_aspect("equal")
     axes[0].plot([], [], "--", color="tab:red", label="targets")
     axes[0].legend(fontsize=8, loc="upper left")
-    result = cell["eval"][episode] if episode < len(cell["eval"]) else {}
-    fig.suptitle(f"{cell['scene']} / {cell['agent']} / seed {cell['seed']}, evaluation episode {episode}: "
-                 f"{result.get('termination', '?')}, path {float(result.get('path_length_m', 'nan')):.0f} m")
+    fig.suptitle(episode_title(cell, view))
     name = f"trajectories_{cell['scene']}_{cell['agent']}".replace("/", "_")
+    return save(fig, out, name), view
+
+
+def figure_trajectory_3d(out, cell, view):
+    """The episode in 3-D (the paper's Fig. 10): seabed surface, obstacles in their real shapes (moving
+    ones at several frames), the targets' and the AUV's paths, captures and collisions."""
+    lo, hi = view["workspace"]["min"], view["workspace"]["max"]
+    auv, targets = paths(view)
+    fig = plt.figure(figsize=(10, 8))
+    # Drawn in order (seabed, obstacles, paths) rather than by mplot3d's depth sort, which puts paths
+    # behind a transparent surface they are above.
+    ax = fig.add_subplot(projection="3d", computed_zorder=False)
+    if view["seabed"]:
+        xs, ys, z = seabed_grid(view)
+        gx, gy = np.meshgrid(xs, ys)
+        ax.plot_surface(gx, gy, np.ma.masked_invalid(z), cmap="Blues_r", alpha=0.45, linewidth=0, antialiased=False,
+                        rasterized=True, zorder=1)
+    polys, alphas = [], []
+    for o in view["obstacles"]:
+        for pose, alpha in obstacle_poses(o, samples=3):
+            tris = triangles_at(o, pose)
+            polys.append(tris)
+            alphas += [alpha] * len(tris)
+    if polys:
+        tris = np.concatenate(polys)
+        shade = 0.35 + 0.4 * np.abs(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])[:, 2]) / (
+            np.linalg.norm(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]), axis=1) + 1e-12)
+        colours = np.column_stack([shade, shade, shade, alphas])
+        ax.add_collection3d(Poly3DCollection(tris, facecolors=colours, edgecolors="none", rasterized=True, zorder=2))
+    for i in range(targets.shape[1]):
+        ax.plot(targets[:, i, 0], targets[:, i, 1], targets[:, i, 2], "--", color="tab:red", lw=1.2,
+                label="targets" if i == 0 else None, zorder=3)
+    ax.plot(auv[:, 0], auv[:, 1], auv[:, 2], color="tab:blue", lw=2, label="AUV", zorder=4)
+    ax.scatter(*auv[0], color="tab:blue", s=30, zorder=4)
+    mark_events(ax, view, auv)
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_zlim(lo[2], hi[2])
+    ax.set_box_aspect((hi[0] - lo[0], hi[1] - lo[1], max(hi[2] - lo[2], 0.25 * (hi[0] - lo[0]))))
+    ax.set_xlabel("x east (m)")
+    ax.set_ylabel("y north (m)")
+    ax.set_zlabel("z up (m)")
+    ax.view_init(elev=28, azim=-60)
+    ax.legend(fontsize=8, loc="upper left")
+    ax.set_title(episode_title(cell, view), fontsize=10)
+    name = f"trajectories3d_{cell['scene']}_{cell['agent']}".replace("/", "_")
     return save(fig, out, name)
 
 
@@ -397,9 +485,9 @@ def main():
                 continue
             c = cells[0]
             ep = next((i for i, r in enumerate(c["eval"]) if r["success"] == "1"), 0)
-            fig = figure_trajectory(exp, out, c, ep)
-            if fig:
-                figures.append((f"Trajectories: {scene}, {agent} (Fig. 10)", fig))
+            fig, view = figure_trajectory(exp, out, c, ep)
+            figures.append((f"Trajectories: {scene}, {agent} (Fig. 10)", fig))
+            figures.append((f"Trajectories in 3-D: {scene}, {agent} (Fig. 10)", figure_trajectory_3d(out, c, view)))
 
     rows = cell_rows(exp)
     keys = list(rows[0].keys()) if rows else []

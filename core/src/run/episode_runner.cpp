@@ -57,33 +57,6 @@ Termination terminationFromName(const std::string& s) {
   return Termination::None;
 }
 
-EpisodeRecord parseRow(const std::string& line, const std::string& file, int line_no) {
-  std::vector<std::string> f;
-  std::stringstream ss(line);
-  for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
-  if (f.size() < episodeCsvColumns().size())
-    throw ConfigError(SourceLocation{file, line_no, 1},
-                      "malformed row (" + std::to_string(f.size()) + " fields)");
-  EpisodeRecord r;
-  try {
-    r.episode = std::stoi(f[0]);
-    r.ret = std::stod(f[1]);
-    r.steps = std::stoi(f[2]);
-    r.success = f[3] == "1";
-    r.collision = f[4] == "1";
-    r.out_of_bounds = f[5] == "1";
-    r.targets_captured = std::stoi(f[6]);
-    r.path_length_m = std::stod(f[7]);
-    r.min_clearance_m = std::stod(f[8]);
-    r.interventions = std::stoi(f[9]);
-    r.steps_overridden = std::stoi(f[10]);
-    r.termination = terminationFromName(f[11]);
-  } catch (const std::exception&) {
-    throw ConfigError(SourceLocation{file, line_no, 1}, "malformed row");
-  }
-  return r;
-}
-
 /// Trajectory CSV of one episode.
 class TrajectoryWriter {
  public:
@@ -121,6 +94,33 @@ class TrajectoryWriter {
 };
 
 }  // namespace
+
+EpisodeRecord parseEpisodeCsvRow(const std::string& line, const std::string& file, int line_no) {
+  std::vector<std::string> f;
+  std::stringstream ss(line);
+  for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+  if (f.size() < episodeCsvColumns().size())
+    throw ConfigError(SourceLocation{file, line_no, 1},
+                      "malformed row (" + std::to_string(f.size()) + " fields)");
+  EpisodeRecord r;
+  try {
+    r.episode = std::stoi(f[0]);
+    r.ret = std::stod(f[1]);
+    r.steps = std::stoi(f[2]);
+    r.success = f[3] == "1";
+    r.collision = f[4] == "1";
+    r.out_of_bounds = f[5] == "1";
+    r.targets_captured = std::stoi(f[6]);
+    r.path_length_m = std::stod(f[7]);
+    r.min_clearance_m = std::stod(f[8]);
+    r.interventions = std::stoi(f[9]);
+    r.steps_overridden = std::stoi(f[10]);
+    r.termination = terminationFromName(f[11]);
+  } catch (const std::exception&) {
+    throw ConfigError(SourceLocation{file, line_no, 1}, "malformed row");
+  }
+  return r;
+}
 
 std::uint64_t episodeSeed(std::uint64_t seed, int index) {
   return Rng::derive(seed, "episode/" + std::to_string(index));
@@ -240,7 +240,7 @@ RunSummary runJob(const RunOptions& o, const PluginRegistry& registry) {
       ++line_no;
       if (consumed + line.size() >= text.size() && text.back() != '\n') break;
       consumed += line.size() + 1;
-      if (!line.empty()) records.push_back(parseRow(line, csv.string(), line_no));
+      if (!line.empty()) records.push_back(parseEpisodeCsvRow(line, csv.string(), line_no));
     }
     std::string kept = text.substr(0, std::min(consumed, text.size()));
     writeFileAtomic(csv.string(), kept);

@@ -151,13 +151,6 @@ std::vector<ExperimentCell> experimentCells(const ExperimentConfig& c, const Plu
 }
 
 namespace {
-int countLines(const fs::path& file) {
-  std::ifstream in(file);
-  int n = 0;
-  for (std::string line; std::getline(in, line);) ++n;
-  return n;
-}
-
 /// The newest checkpoint of a training run ("" when none).
 std::string latestCheckpoint(const fs::path& train_dir) {
   const std::string name = readTextFile((train_dir / "checkpoints" / "latest").string());
@@ -292,23 +285,32 @@ int runExperimentCell(const ExperimentOptions& o, const std::string& cell_id,
   return kExitOk;
 }
 
+CellProgress cellProgress(const std::string& cell_dir, bool learner, int train_episodes, int eval_episodes) {
+  const fs::path dir(cell_dir);
+  CellProgress p;
+  const bool eval = !learner || fs::exists(dir / "eval" / "episodes.csv");
+  p.stage = eval ? "eval" : "train";
+  p.of = eval ? eval_episodes : train_episodes;
+  std::ifstream table(dir / p.stage / "episodes.csv");
+  p.started = static_cast<bool>(table);
+  for (std::string line; std::getline(table, line);) ++p.rows;
+  p.rows = std::max(0, p.rows - 1);  // the header
+  return p;
+}
+
 namespace {
 struct RunningCell {
   const ExperimentCell* cell = nullptr;
   pid_t pid = 0;
 };
 
-/// "  <id> train 12/60" for each running cell: the stage is the newest one with a table.
+/// "  <id> train 12/60" for each running cell.
 std::string runningCells(const ExperimentConfig& config, const std::vector<RunningCell>& running) {
   std::string what;
-  for (const auto& rc : running) {
-    const fs::path dir(rc.cell->dir);
-    const bool eval = fs::exists(dir / "eval" / "episodes.csv") || !rc.cell->learner;
-    const int rows = std::max(0, countLines(dir / (eval ? "eval" : "train") / "episodes.csv") - 1);
-    const int of = eval ? config.eval_episodes : rc.cell->train_episodes;
-    what += "  " + rc.cell->id() + (eval ? " eval " : " train ") + std::to_string(rows) + "/" +
-            std::to_string(of);
-  }
+  for (const auto& rc : running)
+    what +=
+        "  " + rc.cell->id() + " " +
+        cellProgress(rc.cell->dir, rc.cell->learner, rc.cell->train_episodes, config.eval_episodes).text();
   return what;
 }
 }  // namespace

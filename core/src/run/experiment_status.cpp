@@ -1,38 +1,18 @@
 #include "auvlab/run/experiment_status.h"
 
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "auvlab/common/error.h"
 #include "auvlab/common/file_io.h"
+#include "auvlab/run/experiment.h"
 #include "auvlab/run/run_lock.h"
 #include "auvlab/run/slurm_backend.h"
 
 namespace auvlab {
 namespace fs = std::filesystem;
-
-namespace {
-int tableRows(const fs::path& csv) {
-  std::ifstream in(csv);
-  int n = -1;  // the header
-  for (std::string line; std::getline(in, line);) ++n;
-  return std::max(n, 0);
-}
-
-/// "train 40/60" or "eval 12/20" from the stage folders; empty before the first row.
-std::string progressOf(const fs::path& dir, const nlohmann::json& cell, int eval_episodes) {
-  const fs::path eval = dir / "eval" / "episodes.csv", train = dir / "train" / "episodes.csv";
-  if (fs::exists(eval))
-    return "eval " + std::to_string(tableRows(eval)) + "/" + std::to_string(eval_episodes);
-  if (fs::exists(train))
-    return "train " + std::to_string(tableRows(train)) + "/" +
-           std::to_string(cell.value("train_episodes", 0));
-  return "";
-}
-}  // namespace
 
 const char* cellStateName(CellState state) {
   switch (state) {
@@ -63,30 +43,34 @@ std::vector<CellStatus> experimentStatus(const std::string& out_dir) {
     CellStatus st;
     st.id = cell["id"];
     const fs::path dir = root / cell["dir"].get<std::string>();
-    st.progress = progressOf(dir, cell, grid.value("eval_episodes", 0));
     const auto task = tasks.find(st.id);
-    const std::string slurm_state = task == tasks.end() ? "" : task->second.state;
+    const SlurmTaskState slurm = task == tasks.end() ? SlurmTaskState{} : task->second;
     if (fs::exists(dir / "cell.json")) {
       st.state = CellState::Done;
-      st.progress.clear();
-    } else if (const long pid = RunDirectoryLock::holder(dir); pid != 0 || slurm_state == "RUNNING") {
+    } else if (const long pid = RunDirectoryLock::holder(dir); pid != 0 || slurm.running()) {
       st.state = CellState::Running;
       if (pid > 0) st.detail = "pid " + std::to_string(pid);
-    } else if (slurm_state == "PENDING" || slurm_state == "REQUEUED" || slurm_state == "CONFIGURING") {
+    } else if (slurm.queued()) {
       st.state = CellState::Queued;
     } else if (fs::exists(dir / "failed.json")) {
       const nlohmann::json f = nlohmann::json::parse(readTextFile((dir / "failed.json").string()));
       st.state = CellState::Failed;
       st.detail = std::string(f.value("stage", "?")) + " exited with " +
                   std::to_string(f.value("exit_code", -1)) + ", log " + f.value("log", "?");
-    } else if (!slurm_state.empty() && slurm_state != "COMPLETED") {
+    } else if (!slurm.state.empty() && slurm.state != "COMPLETED") {
       st.state = CellState::Failed;  // ended in Slurm without a word of its own (killed, out of memory)
-      st.detail = "slurm " + slurm_state + ", log " + task->second.log;
+      st.detail = "slurm " + slurm.state + ", log " + slurm.log;
     }
-    if (task != tasks.end() && st.state != CellState::Done && st.state != CellState::Failed) {
-      std::string slurm = "slurm " + task->second.job;
-      if (!task->second.reason.empty()) slurm += " (" + task->second.reason + ")";
-      st.detail = st.detail.empty() ? slurm : st.detail + ", " + slurm;
+    if (st.state != CellState::Done) {
+      const CellProgress progress =
+          cellProgress(dir.string(), cell.value("learner", false), cell.value("train_episodes", 0),
+                       grid.value("eval_episodes", 0));
+      if (progress.started) st.progress = progress.text();
+    }
+    if (!slurm.job.empty() && st.state != CellState::Done && st.state != CellState::Failed) {
+      std::string where = "slurm " + slurm.job;
+      if (!slurm.reason.empty()) where += " (" + slurm.reason + ")";
+      st.detail = st.detail.empty() ? where : st.detail + ", " + where;
     }
     out.push_back(st);
   }

@@ -5,6 +5,7 @@
 
 #include "auvlab/common/error.h"
 #include "auvlab/common/install_layout.h"
+#include "auvlab/common/process.h"
 
 namespace auvlab {
 namespace fs = std::filesystem;
@@ -16,20 +17,21 @@ std::string reportScript() {
   throw std::runtime_error("report: " + script.string() + " not found (set AUVLAB_REPORT_SCRIPT)");
 }
 
-namespace {
-std::string quoted(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
+std::string auvlabBinary() {
+  const fs::path self = selfExecutable();
+  if (self.filename() == "auvlab") return self.string();
+  // Called from another program (the Python module): the binary of the same build or installed tree.
+  return (fs::path(coreLibraryDir()).parent_path() / "bin" / "auvlab").string();
 }
-}  // namespace
 
 void writeReport(const ReportOptions& o) {
   const fs::path grid = fs::path(o.experiment_dir) / "experiment.json";
   if (!fs::exists(grid))
     throw ConfigError(SourceLocation{grid.string(), 0, 0},
                       "not an experiment directory (run `auvlab experiment FILE --out DIR` first)");
-  const std::string cmd = quoted(o.python) + " " + quoted(reportScript()) + " " + quoted(o.experiment_dir);
+  // The script asks this binary for the trajectory views' data (`auvlab view --json`).
+  const std::string cmd = "AUVLAB_BINARY=" + shellQuote(auvlabBinary()) + " " + shellQuote(o.python) + " " +
+                          shellQuote(reportScript()) + " " + shellQuote(o.experiment_dir);
   const int rc = std::system(cmd.c_str());
   if (rc != 0) throw std::runtime_error("report: " + cmd + " failed (exit " + std::to_string(rc) + ")");
 }

@@ -112,10 +112,15 @@ std::string slurmReportScript(const ExperimentOptions& o, const SlurmOptions& sl
 int submitExperimentToSlurm(const ExperimentOptions& o, const SlurmOptions& slurm,
                             const PluginRegistry& registry) {
   checkSbatchArgs(slurm);
+  // A dry run writes nothing: it checks the file and lists the cells, as --check does.
   ExperimentConfig config;
-  const std::vector<ExperimentCell> cells =
-      slurm.dry_run ? experimentCells(config = loadExperiment(o.file, registry), registry, o.out_dir)
-                    : prepareExperiment(o, registry, config);
+  std::vector<ExperimentCell> cells;
+  if (slurm.dry_run) {
+    config = loadExperiment(o.file, registry);
+    cells = experimentCells(config, registry, o.out_dir);
+  } else {
+    cells = prepareExperiment(o, registry, config);
+  }
   const auto queued = slurm.dry_run ? std::map<std::string, SlurmTaskState>{} : slurmTaskStates(o.out_dir);
   std::vector<std::string> ids;
   int done = 0, in_slurm = 0;
@@ -123,8 +128,7 @@ int submitExperimentToSlurm(const ExperimentOptions& o, const SlurmOptions& slur
     if (fs::exists(fs::path(c.dir) / "cell.json")) {
       ++done;
     } else if (const auto it = queued.find(c.id());
-               it != queued.end() && (it->second.state == "PENDING" || it->second.state == "RUNNING" ||
-                                      it->second.state == "REQUEUED" || it->second.state == "CONFIGURING")) {
+               it != queued.end() && (it->second.queued() || it->second.running())) {
       ++in_slurm;
     } else {
       ids.push_back(c.id());

@@ -58,22 +58,15 @@ void writeCheckpoint(const Learner& learner, const fs::path& ckpt_dir, int episo
   pruneCheckpoints(ckpt_dir, keep);
 }
 
-/// The success column of the last (up to) 100 rows of an episodes.csv text, oldest first: a resumed
-/// run's "success over the last 100 episodes" then counts the episodes before the resume too.
-std::vector<int> recentSuccess(const std::string& csv_text) {
+/// Success of the last (up to) 100 rows of an episodes.csv text, oldest first: a resumed run's
+/// "success over the last 100 episodes" then counts the episodes before the resume too.
+std::vector<int> recentSuccess(const std::string& csv_text, const std::string& file) {
   std::stringstream ss(csv_text);
-  std::string line, cell;
-  std::getline(ss, line);
-  int column = -1;
-  std::stringstream header(line);
-  for (int k = 0; std::getline(header, cell, ','); ++k)
-    if (cell == "success") column = k;
+  std::string line;
+  std::getline(ss, line);  // header
   std::vector<int> out;
-  while (column >= 0 && std::getline(ss, line)) {
-    std::stringstream row(line);
-    for (int k = 0; std::getline(row, cell, ','); ++k)
-      if (k == column) out.push_back(cell == "1" ? 1 : 0);
-  }
+  for (int line_no = 2; std::getline(ss, line); ++line_no)
+    out.push_back(parseEpisodeCsvRow(line, file, line_no).success);
   if (out.size() > 100) out.erase(out.begin(), out.end() - 100);
   return out;
 }
@@ -143,7 +136,7 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
       for (int i = 0; i < done && std::getline(ss, line); ++i) kept += line + "\n";
     }
     writeFileAtomic(csv.string(), kept);
-    recent_success = recentSuccess(kept);
+    recent_success = recentSuccess(kept, csv.string());
     spdlog::info("resuming {} from checkpoint {} ({} episodes done)", dir.string(),
                  latest.empty() ? "-" : latest, done);
   } else {

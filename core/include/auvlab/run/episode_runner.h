@@ -35,6 +35,9 @@ struct RunOptions {
 /// The columns every episodes.csv starts with.
 const std::vector<std::string>& episodeCsvColumns();
 std::string episodeCsvRow(const EpisodeRecord& r);
+/// A row back from its columns (later columns, as training runs add, are ignored); a malformed row is a
+/// ConfigError at FILE:LINE.
+EpisodeRecord parseEpisodeCsvRow(const std::string& line, const std::string& file, int line_no);
 
 /// Seed of episode `index` of a run seeded with `seed`.
 std::uint64_t episodeSeed(std::uint64_t seed, int index);

@@ -113,6 +113,17 @@ std::vector<ExperimentCell> prepareExperiment(const ExperimentOptions& options,
 int runExperimentCell(const ExperimentOptions& options, const std::string& cell_id,
                       const PluginRegistry& registry);
 
+/// Where a cell stands, from its run directories: the evaluation once its table exists (and always
+/// for a non-learner), the training otherwise. The progress line and `--status` both show it.
+struct CellProgress {
+  std::string stage;     // "train" or "eval"
+  int rows = 0;          // episodes in that stage's episodes.csv
+  int of = 0;            // episodes the stage runs in all
+  bool started = false;  // that stage's episodes.csv exists
+  std::string text() const { return stage + " " + std::to_string(rows) + "/" + std::to_string(of); }
+};
+CellProgress cellProgress(const std::string& cell_dir, bool learner, int train_episodes, int eval_episodes);
+
 /// The local backend: runs every cell not yet done, --jobs at a time; returns the number that failed.
 int runExperiment(const ExperimentOptions& options, const PluginRegistry& registry);
 

@@ -17,6 +17,9 @@ struct ReportOptions {
 
 /// Where the report script is: $AUVLAB_REPORT_SCRIPT, the source tree, or the install tree.
 std::string reportScript();
+/// The `auvlab` binary the report script calls: this process when it is auvlab, else the one of the same
+/// build or installed tree.
+std::string auvlabBinary();
 
 /// Writes DIR/report/. Throws ConfigError when DIR is not an experiment directory, and
 /// std::runtime_error when the script fails.

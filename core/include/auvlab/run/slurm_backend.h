@@ -53,6 +53,9 @@ struct SlurmTaskState {
   std::string state;   // PENDING, RUNNING, ... (squeue), or FAILED, TIMEOUT, ... (sacct)
   std::string reason;  // squeue's reason for a pending task
   std::string log;     // DIR/slurm/logs/<array job>_<task>.out
+  bool running() const { return state == "RUNNING"; }
+  /// Waiting in Slurm's queue (pending, requeued, or being set up on its node).
+  bool queued() const { return state == "PENDING" || state == "REQUEUED" || state == "CONFIGURING"; }
 };
 
 /// The tasks Slurm knows of for the submissions recorded in DIR, by cell id (the newest submission

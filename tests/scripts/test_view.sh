@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# `auvlab view` (issue 17): a greedy episode on tracking_dense (moving obstacles) becomes one HTML page
+# that references nothing outside itself; headless Chromium (software WebGL) opens it from a file:// URL
+# with the page's #selftest, which reports the canvas statistics and the vehicle's screen position at the
+# first and the last slider position. Asserted: no error reached the console, the canvas is drawn (not
+# one colour), and moving the slider moved the vehicle on screen and changed the picture.
+# usage: test_view.sh SOURCE_DIR BUILD_DIR
+set -euo pipefail
+SRC=$(cd "$1" && pwd)
+BUILD=$(cd "$2" && pwd)
+WORK=$(mktemp -d)
+trap 'rm -rf "$WORK"' EXIT
+fail() {
+  echo "FAIL: $*" >&2
+  exit 1
+}
+AUVLAB="$BUILD/bin/auvlab"
+"$AUVLAB" run "$SRC/scenes/tracking_dense.yaml" --agent greedy --episodes 1 --seed 7 --out "$WORK/run" --quiet >/dev/null
+"$AUVLAB" view "$WORK/run" --episode 0 --out "$WORK/page.html"
+
+# Self-contained: no external script, stylesheet or image.
+if grep -Eo '<(script|link|img)[^>]*(src|href)=' "$WORK/page.html" | head -1 | grep -q .; then
+  fail "the page loads something from outside itself"
+fi
+
+# Chromium's sandbox needs user namespaces that containers and root lack; the page is local and trusted.
+timeout 120 chromium --headless --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader \
+  --window-size=1000,700 --enable-logging=stderr --v=0 --virtual-time-budget=10000 \
+  --dump-dom "file://$WORK/page.html#selftest" >"$WORK/dom.html" 2>"$WORK/chromium.log" ||
+  { tail -20 "$WORK/chromium.log"; fail "chromium failed"; }
+uncaught=$(grep 'CONSOLE' "$WORK/chromium.log" | grep -i 'uncaught\|error' || true)
+[ -z "$uncaught" ] || fail "console errors: $uncaught"
+
+/usr/bin/python3 - "$WORK/dom.html" <<'PY'
+import html, json, re, sys
+dom = open(sys.argv[1]).read()
+m = re.search(r'<pre id="selftest">([^<]*)</pre>', dom)
+if not m or not m.group(1):
+    sys.exit("FAIL: the page's self-test did not run (a script error before it?)")
+r = json.loads(html.unescape(m.group(1)))
+print("selftest:", r)
+problems = []
+if r["errors"]:
+    problems.append(f"errors reported in the page: {r['errors']}")
+if r["drawn_fraction"] < 0.05 or r["colours"] < 50:
+    problems.append(f"the canvas looks blank ({r['drawn_fraction']:.3f} drawn, {r['colours']} colours)")
+if r["frames"] < 10:
+    problems.append(f"only {r['frames']} frames")
+if r["vehicle_moved_px"] < 5:
+    problems.append(f"the slider moved the vehicle by {r['vehicle_moved_px']:.1f} px only")
+if r["changed_pixels"] < 100:
+    problems.append(f"the slider changed {r['changed_pixels']} pixels only")
+if problems:
+    sys.exit("FAIL: " + "; ".join(problems))
+PY
+
+# Bad input: not a run directory, an episode the run does not hold (exit 2, naming the file).
+set +e
+out=$("$AUVLAB" view "$WORK/nothing" 2>&1); rc=$?
+[ $rc -eq 2 ] && grep -q "config.yaml" <<<"$out" || fail "a missing run directory: exit $rc, '$out'"
+out=$("$AUVLAB" view "$WORK/run" --episode 5 2>&1); rc=$?
+[ $rc -eq 2 ] && grep -q "episodes.csv" <<<"$out" || fail "a missing episode: exit $rc, '$out'"
+echo "ok"
