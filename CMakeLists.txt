@@ -23,10 +23,24 @@ option(AUVLAB_BUILD_PYTHON "Build the Python module (pybind11)" ON)
 # installed tree must not point back at where it was built.
 add_compile_options("-ffile-prefix-map=${CMAKE_SOURCE_DIR}/=" "-ffile-prefix-map=${CMAKE_BINARY_DIR}/=")
 
+# ccache shares its cache between checkouts (a fresh clone in CI hits what the last build compiled):
+# paths under the source folder are hashed relative to it, the working folder is not hashed, and the
+# prefix maps above are left out of the hash: they map each checkout's own root to "" and so compile
+# every checkout to the same object.
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
-  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${CMAKE_SOURCE_DIR} CCACHE_NOHASHDIR=true
+      "CCACHE_IGNOREOPTIONS=-ffile-prefix-map=*" ${CCACHE_PROGRAM})
 endif()
+
+# AUVLAB_SANITIZE=address,undefined: every target of this tree built with those sanitizers
+# (scripts/sanitize.sh; docs/testing.md). Any finding aborts the test that ran into it.
+set(AUVLAB_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
+if(AUVLAB_SANITIZE)
+  add_compile_options(-fsanitize=${AUVLAB_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${AUVLAB_SANITIZE})
+endif()
+option(AUVLAB_BUILD_FUZZERS "Build the libFuzzer harnesses (needs clang; scripts/fuzz.sh)" OFF)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -74,4 +88,7 @@ if(AUVLAB_BUILD_TESTS)
 endif()
 if(AUVLAB_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(AUVLAB_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -4,7 +4,7 @@ function(auvlab_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
                                            -Wold-style-cast -Wcast-align -Woverloaded-virtual
                                            # g++ 12 false positive on std::string operator+ at -O3 (GCC PR 105329)
-                                           -Wno-restrict)
+                                           $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
   if(AUVLAB_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()

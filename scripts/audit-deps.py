@@ -37,10 +37,14 @@ TOOLS = ["cmake", "ninja", "ccache", "ctest", "g++", "git", "/usr/bin/python3", 
          "sbatch", "squeue", "scontrol", "sinfo", "/usr/sbin/slurmctld", "/usr/sbin/slurmd", "/usr/sbin/munged",
          "/usr/sbin/mungekey",
          # the replay page's test (tests/scripts/test_view.sh)
-         "chromium"]
+         "chromium",
+         # the fuzzing build (scripts/fuzz.sh)
+         "clang++"]
 # Data files the binaries read at run time: three.js, which `auvlab view` inlines into its pages.
 DATA_FILES = ["/usr/share/javascript/three/three.min.js",
-              "/usr/share/javascript/three/examples/js/controls/OrbitControls.js"]
+              "/usr/share/javascript/three/examples/js/controls/OrbitControls.js",
+              # libFuzzer's runtime, linked into the harnesses of scripts/fuzz.sh
+              "/usr/lib/llvm-14/lib/clang/14.0.6/lib/linux/libclang_rt.fuzzer-x86_64.a"]
 
 
 def run(cmd, **kw):

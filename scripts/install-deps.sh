@@ -28,6 +28,8 @@ PACKAGES=(
   # `auvlab view` copies three.js into its self-contained 3-D replay page (issue 17); the page's test
   # loads it in headless Chromium.
   libjs-three chromium
+  # The libFuzzer harnesses (scripts/fuzz.sh, issue 15): clang with libFuzzer and the sanitizer runtimes.
+  clang libclang-rt-14-dev
 )
 
 if [ "${1:-}" = "--list" ]; then

@@ -10,6 +10,8 @@
 #include <fstream>
 #include <limits>
 
+#include "auvlab/common/error.h"
+#include "auvlab/run/checkpoint.h"
 #include "auvlab/run/run_lock.h"
 #include "test_support.h"
 
@@ -50,6 +52,11 @@ TEST(InputContract, ValidateRefusesEveryBrokenMeshNamingTheSceneLineAndTheMesh) 
       {"index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", ""},
       {"flat.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n", "degenerate"},
       {"huge.obj", "v 0 0 0\nv 1e7 0 0\nv 0 1 0\nf 1 2 3\n", "extends beyond"},
+      // A PLY header cut short: assimp 5.2's PLY importer never returns on it (found by fuzz_mesh), so
+      // formats other than OBJ and STL are refused before assimp sees them.
+      {"cut.ply",
+       "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty list uchar int vert 2 3\n",
+       "format '.ply' is not read"},
   };
   for (const auto& c : cases) {
     const auto dir = tempDir(std::string("contract-mesh-") + c.name);
@@ -149,3 +156,24 @@ TEST(InputContract, ASecondProcessOnARunDirectoryIsRefusedAndAStaleLockFileIsNot
   EXPECT_EQ(code, 0) << output;
   EXPECT_TRUE(fs::exists(out / "episodes.csv"));
 }
+
+namespace auvlab {
+// Manifests whose keys have the wrong type, or that name a file outside the checkpoint, are bad input
+// naming manifest.json, not an internal error (the inputs are tests/fuzz/regressions/checkpoint/).
+TEST(InputContract, AMalformedCheckpointManifestIsRefusedNamingIt) {
+  const auto dir = test::tempDir("contract-manifest") / "ckpt-000004";
+  fs::create_directories(dir / "learner");
+  std::ofstream(dir / "learner" / "state.pt") << "learner bytes";
+  for (const auto& input : fs::directory_iterator(test::sourcePath("tests/fuzz/regressions/checkpoint"))) {
+    fs::copy_file(input.path(), dir / "manifest.json", fs::copy_options::overwrite_existing);
+    try {
+      verifyCheckpoint(resolveCheckpoint(dir.string()));
+      ADD_FAILURE() << input.path() << " was accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("manifest.json"), std::string::npos) << e.what();
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << input.path() << ": not a ConfigError: " << e.what();
+    }
+  }
+}
+}  // namespace auvlab

@@ -485,6 +485,8 @@ def main():
                 continue
             c = cells[0]
             ep = next((i for i, r in enumerate(c["eval"]) if r["success"] == "1"), 0)
+            if not os.path.exists(os.path.join(c["path"], "eval", "trajectories", f"episode_{ep:05d}.csv")):
+                continue  # a cell evaluated without trajectories
             fig, view = figure_trajectory(exp, out, c, ep)
             figures.append((f"Trajectories: {scene}, {agent} (Fig. 10)", fig))
             figures.append((f"Trajectories in 3-D: {scene}, {agent} (Fig. 10)", figure_trajectory_3d(out, c, view)))

@@ -62,6 +62,10 @@ fs::path resolveCheckpoint(const std::string& given) {
   return path;
 }
 
+namespace {
+int verifyManifest(const fs::path& dir, const fs::path& manifest_file, const nlohmann::json& m);
+}  // namespace
+
 int verifyCheckpoint(const fs::path& dir) {
   const fs::path manifest_file = dir / "manifest.json";
   nlohmann::json m;
@@ -70,20 +74,34 @@ int verifyCheckpoint(const fs::path& dir) {
   } catch (const nlohmann::json::exception& e) {
     throw badCheckpoint(manifest_file, std::string("manifest is not JSON (") + e.what() + ")");
   }
+  try {
+    return verifyManifest(dir, manifest_file, m);
+  } catch (const nlohmann::json::exception& e) {
+    // A key of the wrong type ("version": "2", a file entry that is not an object).
+    throw badCheckpoint(manifest_file, std::string("malformed manifest (") + e.what() + ")");
+  }
+}
+
+namespace {
+int verifyManifest(const fs::path& dir, const fs::path& manifest_file, const nlohmann::json& m) {
   if (!m.is_object() || m.value("format", "") != "auvlab-checkpoint" || !m.contains("episodes") ||
-      !m["episodes"].is_number_integer())
+      !m.at("episodes").is_number_integer())
     throw badCheckpoint(manifest_file, "no auvlab-checkpoint manifest with the episodes done");
-  const int version = m.value("version", 0);
+  const int version =
+      m.contains("version") && m.at("version").is_number_integer() ? m.at("version").get<int>() : 0;
   if (version == 1) {
     spdlog::warn("{}: a version 1 checkpoint, without checksums: loaded unchecked", dir.string());
   } else if (version != kCheckpointVersion) {
     throw badCheckpoint(manifest_file, "format version " + std::to_string(version) +
                                            ", this auvlab reads 1 and " + std::to_string(kCheckpointVersion));
   } else {
-    if (!m.contains("files") || !m["files"].is_object() || m["files"].empty())
+    if (!m.contains("files") || !m.at("files").is_object() || m.at("files").empty())
       throw badCheckpoint(manifest_file, "the manifest lists no files");
-    for (const auto& [name, info] : m["files"].items()) {
-      const fs::path file = dir / name;
+    for (const auto& [name, info] : m.at("files").items()) {
+      const fs::path relative = fs::path(name).lexically_normal();
+      if (relative.empty() || relative.is_absolute() || *relative.begin() == "..")
+        throw badCheckpoint(manifest_file, "lists '" + name + "', which is not a file inside the checkpoint");
+      const fs::path file = dir / relative;
       if (!fs::is_regular_file(file)) throw badCheckpoint(file, "missing (listed in manifest.json)");
       if (fs::file_size(file) != info.value("bytes", std::uintmax_t{0}))
         throw badCheckpoint(file,
@@ -93,7 +111,8 @@ int verifyCheckpoint(const fs::path& dir) {
         throw badCheckpoint(file, "checksum differs from manifest.json (the file was changed)");
     }
   }
-  return m["episodes"].get<int>();
+  return m.at("episodes").get<int>();
 }
+}  // namespace
 
 }  // namespace auvlab

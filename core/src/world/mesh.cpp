@@ -3,6 +3,7 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <algorithm>
 #include <assimp/Importer.hpp>
 #include <cmath>
 #include <filesystem>
@@ -70,6 +71,13 @@ std::string meshProblem(const TriangleMesh& mesh) {
 TriangleMesh loadMesh(const std::string& file, const Vec3& scale) {
   const SourceLocation at{file, 0, 0};
   if (std::filesystem::is_directory(file)) throw ConfigError(at, "cannot load mesh: is a directory");
+  // Only the formats the shipped scenes use and tests/fuzz/fuzz_mesh.cpp fuzzes. assimp picks its
+  // importer by the extension, so no other importer parses the bytes; PLY in particular is out: assimp
+  // 5.2's PLY importer never returns on some cut headers (tests/fuzz/regressions/mesh/).
+  std::string ext = std::filesystem::path(file).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext != ".obj" && ext != ".stl")
+    throw ConfigError(at, "mesh format '" + ext + "' is not read by auvlab (Wavefront .obj and .stl are)");
   Assimp::Importer importer;
   // ValidateDataStructure rejects out-of-range face indices and similar damage before we read it.
   const aiScene* scene = importer.ReadFile(

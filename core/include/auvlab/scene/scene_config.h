@@ -239,7 +239,7 @@ void describe(V& v, WorkspaceConfig& c) {
 
 template <class V>
 void describe(V& v, SeabedConfig& c) {
-  v.field("mesh", c.mesh, {.doc = "terrain mesh (OBJ, STL, PLY, glTF)", .path = true, .at = &c.mesh_at});
+  v.field("mesh", c.mesh, {.doc = "terrain mesh (Wavefront OBJ or STL)", .path = true, .at = &c.mesh_at});
   v.field("scale", c.scale, {.min = 0, .exclusive_min = true});
   v.section("pose", c.pose);
   v.field("tile_size_m", c.tile_size_m,

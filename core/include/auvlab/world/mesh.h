@@ -38,7 +38,8 @@ inline constexpr double kMaxMeshCoordinate = 1e5;
 /// no triangle with non-zero area, or a bounding box beyond +-kMaxMeshCoordinate.
 std::string meshProblem(const TriangleMesh& mesh);
 
-/// Loads every mesh in FILE (OBJ, STL, PLY, glTF, ...) into one triangle mesh, scaled per axis.
+/// Loads every mesh in FILE (Wavefront OBJ or STL, binary or ASCII; other extensions are refused) into
+/// one triangle mesh, scaled per axis.
 /// Identical vertices are joined (assimp otherwise triples an OBJ grid's vertices).
 /// Throws ConfigError naming the file and what is wrong (unreadable, or meshProblem()).
 TriangleMesh loadMesh(const std::string& file, const Vec3& scale = Vec3::Ones());

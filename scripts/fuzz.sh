@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# libFuzzer harnesses of auvlab's loaders (tests/fuzz/, docs/testing.md "Fuzzing"): scene YAML, --set
+# values, meshes (OBJ, STL, PLY bytes through assimp), experiment files and checkpoint manifests.
+#   scripts/fuzz.sh [--seconds N | --runs N] [HARNESS ...]   fuzz each harness (default: all, 60 s each)
+#   scripts/fuzz.sh --ci                                     replay the regressions, then 15 s per harness
+# Builds $FUZZ_BUILD_DIR (default build-fuzz) with clang: the core with ASan + UBSan and libFuzzer's
+# coverage, the harnesses with libFuzzer's main. Before fuzzing, every input in
+# tests/fuzz/regressions/HARNESS/ (earlier findings) is replayed and must run clean. Corpora grow in
+# $FUZZ_BUILD_DIR/corpus/HARNESS (seeded from the shipped files and tests/fuzz/seeds/). A finding
+# (crash, sanitizer report, an exception other than ConfigError, an input slower than 2 s, more than
+# 2 GB, a leak) is saved to $FUZZ_BUILD_DIR/findings/HARNESS/ and the script exits 1; copy it into
+# tests/fuzz/regressions/HARNESS/ with the fix. The last line per harness gives the executions done.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+B="${FUZZ_BUILD_DIR:-$ROOT/build-fuzz}"
+JOBS="${JOBS:-$(nproc)}"
+ALL=(scene overrides mesh experiment checkpoint)
+mode=time
+amount=60
+harnesses=()
+ci=false
+while (($#)); do
+  case "$1" in
+    --ci) ci=true; amount=15 ;;
+    --seconds) amount="$2"; shift ;;
+    --runs) mode=runs; amount="$2"; shift ;;
+    -h | --help) sed -n '2,14p' "$0"; exit 0 ;;
+    *) harnesses+=("$1") ;;
+  esac
+  shift
+done
+((${#harnesses[@]})) || harnesses=("${ALL[@]}")
+
+bash "$ROOT/scripts/install-deps.sh" >/dev/null
+CC=clang CXX=clang++ cmake -S "$ROOT" -B "$B" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DAUVLAB_SANITIZE=address,undefined,fuzzer-no-link -DAUVLAB_BUILD_FUZZERS=ON -DAUVLAB_BUILD_TESTS=OFF \
+  -DAUVLAB_BUILD_BENCH=OFF -DAUVLAB_BUILD_PYTHON=OFF >/dev/null
+cmake --build "$B" -j "$JOBS" --target $(printf 'fuzz_%s ' "${harnesses[@]}")
+
+max_len() {
+  case "$1" in mesh) echo 65536 ;; scene) echo 16384 ;; overrides) echo 1024 ;; *) echo 8192 ;; esac
+}
+seed() {
+  local h="$1" corpus="$B/corpus/$1"
+  mkdir -p "$corpus"
+  case "$h" in
+    scene) cp "$ROOT"/scenes/*.yaml "$ROOT"/scenes/common/*.yaml "$corpus/" ;;
+    experiment) cp "$ROOT"/experiments/*.yaml "$corpus/" ;;
+    *) cp "$ROOT/tests/fuzz/seeds/$h"/* "$corpus/" ;;
+  esac
+}
+
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:allocator_may_return_null=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+failed=0
+for h in "${harnesses[@]}"; do
+  bin="$B/fuzz/fuzz_$h"
+  regressions=("$ROOT/tests/fuzz/regressions/$h"/*)
+  if [ -e "${regressions[0]}" ]; then
+    "$bin" -timeout=2 -rss_limit_mb=2048 "${regressions[@]}" >"$B/replay-$h.log" 2>&1 ||
+      { tail -30 "$B/replay-$h.log"; echo "fuzz: $h: a regression input fails again"; failed=1; continue; }
+    echo "fuzz: $h: ${#regressions[@]} regression inputs run clean"
+  fi
+  seed "$h"
+  mkdir -p "$B/findings/$h"
+  limit="-max_total_time=$amount"
+  [ "$mode" = runs ] && limit="-runs=$amount"
+  if ! "$bin" "$B/corpus/$h" $limit -timeout=2 -rss_limit_mb=2048 -max_len="$(max_len "$h")" \
+    -artifact_prefix="$B/findings/$h/" -print_final_stats=1 -close_fd_mask=3 >"$B/fuzz-$h.log" 2>&1; then
+    tail -40 "$B/fuzz-$h.log"
+    echo "fuzz: $h: FINDING, saved in $B/findings/$h/"
+    failed=1
+    continue
+  fi
+  execs=$(grep -o 'number_of_executed_units: [0-9]*' "$B/fuzz-$h.log" | grep -o '[0-9]*$' || echo "?")
+  echo "fuzz: $h: $execs inputs, no finding ($(grep -c . <(ls "$B/corpus/$h")) in the corpus)"
+done
+exit $failed
