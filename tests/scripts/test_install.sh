@@ -7,15 +7,7 @@
 #    library and both tags), and a broken library on the path is skipped with a warning while the
 #    shipped plugins still load.
 # usage: test_install.sh SOURCE_DIR BUILD_DIR
-set -euo pipefail
-SRC=$(cd "$1" && pwd)
-BUILD=$(cd "$2" && pwd)
-WORK=$(mktemp -d)
-trap 'rm -rf "$WORK"' EXIT
-fail() {
-  echo "FAIL: $*" >&2
-  exit 1
-}
+source "$(dirname "${BASH_SOURCE[0]}")/script_test.sh"
 P="$WORK/prefix"
 cmake --install "$BUILD" --prefix "$P" >/dev/null
 

@@ -5,15 +5,7 @@
 # first and the last slider position. Asserted: no error reached the console, the canvas is drawn (not
 # one colour), and moving the slider moved the vehicle on screen and changed the picture.
 # usage: test_view.sh SOURCE_DIR BUILD_DIR
-set -euo pipefail
-SRC=$(cd "$1" && pwd)
-BUILD=$(cd "$2" && pwd)
-WORK=$(mktemp -d)
-trap 'rm -rf "$WORK"' EXIT
-fail() {
-  echo "FAIL: $*" >&2
-  exit 1
-}
+source "$(dirname "${BASH_SOURCE[0]}")/script_test.sh"
 AUVLAB="$BUILD/bin/auvlab"
 "$AUVLAB" run "$SRC/scenes/tracking_dense.yaml" --agent greedy --episodes 1 --seed 7 --out "$WORK/run" --quiet >/dev/null
 "$AUVLAB" view "$WORK/run" --episode 0 --out "$WORK/page.html"
