@@ -119,6 +119,13 @@ TEST(InputContract, DeepNestingIsRefused) {
                         "a: " + std::string(200, '[') + std::string(200, ']') + "\n", ":1:", "nests deeper");
 }
 
+// A mapping as a key (here a tagged one in a flow mapping, as fuzz_experiment produced) is refused at
+// its line; it used to escape as yaml-cpp's "bad conversion", an internal error.
+TEST(InputContract, AKeyThatIsNotANameIsRefusedAtItsLine) {
+  expectValidateRefuses("contract-key", "key.yaml", "name: k\nagent: {name: greedy, !params: {a: 1}}\n",
+                        ":2:", "a key must be a plain name");
+}
+
 TEST(InputContract, EmptySceneFileIsNamed) {
   expectValidateRefuses("contract-empty", "empty.yaml", "# nothing but a comment\n", ": the file is empty",
                         "the file is empty");

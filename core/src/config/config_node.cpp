@@ -91,27 +91,16 @@ ConfigError tooLarge(const std::string& file) {
                      "the file is larger than " + std::to_string(kMaxYamlBytes / (1 << 20)) + " MiB");
 }
 
-/// Parses YAML text after checking its size, nesting and alias expansion (kMaxYaml*).
-YAML::Node loadBounded(const std::string& text, const std::string& file) {
-  if (text.size() > kMaxYamlBytes)
-    throw tooLarge(file);
-  try {
-    std::istringstream events(text);
-    YAML::Parser parser(events);
-    BoundsCheck bounds(file);
-    while (parser.HandleNextDocument(bounds)) {
-    }
-    return YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(markLocation(e.mark, file), "YAML syntax error: " + e.msg);
-  }
-}
-
-/// yaml-cpp keeps the first of two equal keys silently; a scene with a repeated key is an error.
+/// yaml-cpp keeps the first of two equal keys silently; a scene with a repeated key is an error. So is
+/// a key that is not a scalar (`{a: 1}: 2`, or a tagged mapping as a key, found by fuzz_experiment):
+/// every reader takes keys as names.
 void rejectDuplicateKeys(const YAML::Node& node, const std::string& file) {
   if (node.IsMap()) {
     std::set<std::string> seen;
     for (auto it = node.begin(); it != node.end(); ++it) {
+      if (!it->first.IsScalar())
+        throw ConfigError(markLocation(it->first.Mark(), file),
+                          "a key must be a plain name, not a mapping or list");
       const std::string key = it->first.Scalar();
       if (!seen.insert(key).second)
         throw ConfigError(markLocation(it->first.Mark(), file),
@@ -120,6 +109,23 @@ void rejectDuplicateKeys(const YAML::Node& node, const std::string& file) {
     }
   } else if (node.IsSequence()) {
     for (const auto& child : node) rejectDuplicateKeys(child, file);
+  }
+}
+
+/// Parses YAML text after checking its size, nesting and alias expansion (kMaxYaml*), then its keys.
+YAML::Node loadBounded(const std::string& text, const std::string& file) {
+  if (text.size() > kMaxYamlBytes) throw tooLarge(file);
+  try {
+    std::istringstream events(text);
+    YAML::Parser parser(events);
+    BoundsCheck bounds(file);
+    while (parser.HandleNextDocument(bounds)) {
+    }
+    YAML::Node root = YAML::Load(text);
+    rejectDuplicateKeys(root, file);
+    return root;
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(markLocation(e.mark, file), "YAML syntax error: " + e.msg);
   }
 }
 
@@ -137,7 +143,6 @@ YAML::Node parseFile(const std::string& file) {
   if (root.IsNull())
     throw ConfigError(SourceLocation{file, 0, 0}, "the file is empty (it must be a YAML mapping of keys)");
   if (!root.IsMap()) throw ConfigError(markLocation(root.Mark(), file), "the document must be a mapping");
-  rejectDuplicateKeys(root, file);
   return root;
 }
 
