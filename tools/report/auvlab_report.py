@@ -407,8 +407,8 @@ def figure_trajectory_3d(out, cell, view):
             alphas += [alpha] * len(tris)
     if polys:
         tris = np.concatenate(polys)
-        shade = 0.35 + 0.4 * np.abs(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])[:, 2]) / (
-            np.linalg.norm(np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0]), axis=1) + 1e-12)
+        normals = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
+        shade = 0.35 + 0.4 * np.abs(normals[:, 2]) / (np.linalg.norm(normals, axis=1) + 1e-12)
         colours = np.column_stack([shade, shade, shade, alphas])
         ax.add_collection3d(Poly3DCollection(tris, facecolors=colours, edgecolors="none", rasterized=True, zorder=2))
     for i in range(targets.shape[1]):
