@@ -100,13 +100,13 @@ void BM_BulletStep(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_BulletStep)->Unit(benchmark::kMicrosecond);
-/// Supervisor overhead per step when no intervention is needed: greedy on an open-water scene (the
-/// small scene without its pillars), with and without the supervisor.
-void BM_StepWithSupervisor(benchmark::State& state) {
+/// Greedy steps with and without the supervisor (range(0)) on a scene, with the overridden steps.
+void stepWithSupervisor(benchmark::State& state, const std::string& scene_name,
+                        const std::vector<std::string>& overrides) {
   static PluginRegistry registry;
   const bool supervised = state.range(0) != 0;
-  SceneConfig scene = loadScene(std::string(AUVLAB_SOURCE_DIR) + "/scenes/small_open.yaml",
-                                {"obstacles=[]", "episode.max_steps=800"});
+  SceneConfig scene =
+      loadScene(std::string(AUVLAB_SOURCE_DIR) + "/scenes/" + scene_name + ".yaml", overrides);
   scene.supervisor.enabled = supervised;
   auto a = SceneAssets::build(scene);
   TrackingEnv env(a);
@@ -114,10 +114,14 @@ void BM_StepWithSupervisor(benchmark::State& state) {
   config.name = "greedy";
   auto agent = registry.makeAgent(config, a);
   std::uint64_t episode = 0;
+  long overridden = 0;
   env.reset(episode);
   agent->beginEpisode(env, episode);
   for (auto _ : state) {
     if (env.done()) {
+      EpisodeRecord r;
+      agent->fillRecord(r);
+      overridden += r.steps_overridden;
       env.reset(++episode);
       agent->beginEpisode(env, episode);
     }
@@ -125,9 +129,20 @@ void BM_StepWithSupervisor(benchmark::State& state) {
   }
   EpisodeRecord r;
   agent->fillRecord(r);
-  state.counters["overridden"] = r.steps_overridden;
+  state.counters["overridden%"] =
+      100.0 * static_cast<double>(overridden + r.steps_overridden) / static_cast<double>(state.iterations());
+}
+/// Supervisor overhead per step when no intervention is needed: greedy on an open-water scene (the
+/// small scene without its pillars).
+void BM_StepWithSupervisor(benchmark::State& state) {
+  stepWithSupervisor(state, "small_open", {"obstacles=[]", "episode.max_steps=800"});
 }
 BENCHMARK(BM_StepWithSupervisor)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+/// The same near obstacles: greedy pursuit across the obstacle-dense field, where it must be stopped.
+void BM_StepWithSupervisorDense(benchmark::State& state) {
+  stepWithSupervisor(state, "tracking_dense", {});
+}
+BENCHMARK(BM_StepWithSupervisorDense)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 /// Time to the first solution and validity checks per second, per planner, on the default scene.
 void BM_PlannerFirstSolution(benchmark::State& state, const std::string& planner_name) {

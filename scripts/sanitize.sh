@@ -4,7 +4,8 @@
 # aborts) and runs, each as a whole, the suites below against it. A report from either sanitizer (or a
 # leak, LeakSanitizer being part of ASan) fails the script.
 #   unit (config, noise, current, dynamics, environment, command line, input contract, plugins,
-#   supervisor, episode view), collision (FCL and Bullet against the brute-force reference), regression
+#   supervisor but its 200-episode safety test, episode view), collision (FCL and Bullet against the
+#   brute-force reference), regression
 #   (the golden episodes) and one short learner test (DHEA-MECD updates: test_dhea_update).
 # Left out, for CI's time: the planners' time-bounded suite, the learning suites (minutes each even
 # without a sanitizer), the experiment runner, Slurm, Python and the install test.
@@ -15,7 +16,8 @@ JOBS="${JOBS:-$(nproc)}"
 # SUITE or SUITE:GTEST_FILTER. The learner test is the update suite's two short tests (the other two
 # train for tens of seconds without a sanitizer).
 SUITES=(test_config test_noise test_current test_dynamics test_env test_cli test_input_contract test_plugins
-  test_supervisor test_episode_view test_collision test_regression
+  "test_supervisor:-Supervisor.NeitherTheAdversaryNorTheRandomAgentCollidesOrLeavesTheWorkspace"
+  test_episode_view test_collision test_regression
   "test_dhea_update:DheaMecdUpdate.ActorLearnsAStateDependentParameter:DheaMecdUpdate.NonFiniteLoss*")
 
 bash "$ROOT/scripts/install-deps.sh" >/dev/null

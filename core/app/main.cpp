@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "auvlab/agents/supervisor.h"
 #include "auvlab/common/error.h"
 #include "auvlab/common/file_io.h"
 #include "auvlab/common/stop_signal.h"
@@ -39,7 +40,10 @@ int validate(const std::vector<std::string>& files, const std::vector<std::strin
       auvlab::ParamSet(registry.agentParams(scene.agent.name), scene.agent.params,
                        "agent '" + scene.agent.name + "'");
       registry.require(scene.collision.backend, auvlab::PluginKind::CollisionBackend);
-      if (scene.supervisor.enabled) registry.require(scene.supervisor.planner, auvlab::PluginKind::Planner);
+      if (scene.supervisor.enabled) {
+        registry.require(scene.supervisor.planner, auvlab::PluginKind::Planner);
+        auvlab::warnSupervisorPreconditions(scene, overrides);
+      }
       // Every mesh loads and is usable (finite, valid indices, a surface, sane bounds).
       auvlab::SceneAssets::build(scene, registry.collisionFactory(scene.collision.backend));
       std::cout << f << ": ok (" << scene.name << ", " << scene.obstacles.size() << " obstacles, "

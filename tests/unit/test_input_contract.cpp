@@ -126,6 +126,25 @@ TEST(InputContract, AKeyThatIsNotANameIsRefusedAtItsLine) {
                         ":2:", "a key must be a plain name");
 }
 
+TEST(InputContract, AControlCharacterIsRefusedAtItsPosition) {
+  // The fuzz_experiment finding: yaml-cpp emits null nodes without end on some control characters.
+  expectValidateRefuses("contract-control", "control.yaml",
+                        std::string("name: k\nagent: {n\x03"
+                                    "ame: x}\n"),
+                        ":2:10:", "control character 0x03");
+  expectValidateRefuses("contract-nul", "nul.yaml", std::string(",e\x03\x01jie\x05b u \0\0ob \0\0", 19),
+                        ":1:3:", "YAML allows only printable characters");
+}
+
+TEST(InputContract, APathThatIsNotARegularFileIsRefused) {
+  // A device or pipe would be read without end (/dev/zero) or has no folder for its includes.
+  for (const char* path : {"/dev/null", "/dev/zero", "/dev/stdin"}) {
+    const auto [code, output] = runAuvlab(std::string("validate ") + path + " < /dev/null");
+    EXPECT_EQ(code, 2) << path << ": " << output;
+    EXPECT_NE(output.find("is not a regular file"), std::string::npos) << output;
+  }
+}
+
 TEST(InputContract, EmptySceneFileIsNamed) {
   expectValidateRefuses("contract-empty", "empty.yaml", "# nothing but a comment\n", ": the file is empty",
                         "the file is empty");

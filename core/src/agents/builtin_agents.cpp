@@ -1,4 +1,5 @@
 #include <cmath>
+#include <limits>
 
 #include "auvlab/agents/agent.h"
 
@@ -31,6 +32,41 @@ HybridAction steerFrom(const VehicleState& x, double speed_setpoint, const AuvCo
     a.c[0] = std::clamp(change, -1.0, 1.0);
   }
   return a;
+}
+
+Vec3 nearestHazard(const TrackingEnv& env, double* distance) {
+  const Vec3 p_W = env.vehicle().p_W;
+  const WorkspaceConfig& ws = env.scene().workspace;
+  // The nearest wall: the smallest of the six distances to the faces of the box.
+  Vec3 p_W_hazard = p_W;
+  double best = std::numeric_limits<double>::infinity();
+  for (int axis = 0; axis < 3; ++axis)
+    for (const double bound : {ws.min[axis], ws.max[axis]})
+      if (std::abs(p_W[axis] - bound) < best) {
+        best = std::abs(p_W[axis] - bound);
+        p_W_hazard = p_W;
+        p_W_hazard[axis] = bound;
+      }
+  const Surroundings& around = env.surroundings();
+  if (around.seabed.found() && around.seabed.distance < best) {
+    best = around.seabed.distance;
+    p_W_hazard = around.seabed.p_W_object;
+  }
+  for (const auto& o : around.obstacles)
+    if (o.distance < best) {
+      best = o.distance;
+      p_W_hazard = o.p_W_object;
+    }
+  if (distance) *distance = best;
+  return p_W_hazard;
+}
+
+HybridAction AdversaryAgent::act(const TrackingEnv& env) {
+  const Vec3 p_W = env.vehicle().p_W, p_W_hazard = nearestHazard(env);
+  // Aim beyond the point, so that the vehicle is still at full speed when it gets there.
+  const Vec3 toward = p_W_hazard - p_W;
+  return steerToward(env,
+                     p_W_hazard + (toward.norm() > 1e-6 ? Vec3(10.0 * toward.normalized()) : Vec3::Zero()));
 }
 
 HybridAction GreedyAgent::act(const TrackingEnv& env) {

@@ -1,8 +1,21 @@
 #include "auvlab/agents/supervisor.h"
 
 #include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include <spdlog/spdlog.h>
+
+#include "auvlab/scene/scene_loader.h"
+#include "auvlab/world/ocean_current.h"
 
 namespace auvlab {
+
+namespace {
+/// The backups that move (turn away, climb, escape) run at this fraction of the top speed: fast enough
+/// to beat the current and moving obstacles (the preconditions), slow enough to turn tightly.
+constexpr double kBackupSpeedFraction = 0.75;
+}  // namespace
 
 struct SupervisedAgent::Predictor {
   Predictor(const SceneAssets& assets)
@@ -19,12 +32,32 @@ struct SupervisedAgent::Predictor {
     if (hull.type == CollisionShape::Type::Box) hull.size += Vec3::Constant(2 * s.supervisor.margin_m);
     inflated_hull = world->addQuery(hull);
     world->update();
+    for (const auto& o : s.obstacles) moving_obstacles = moving_obstacles || o.motion.type != "static";
   }
   VehicleDynamics dynamics;
   ExecutionLayer execution;
   std::unique_ptr<CollisionWorld> world;
   int inflated_hull = -1;
+  bool moving_obstacles = false;
 };
+
+const char* SupervisedAgent::backupName(Backup b) {
+  switch (b) {
+    case Backup::Escape:
+      return "escape";
+    case Backup::TurnAway:
+      return "turn_away";
+    case Backup::Climb:
+      return "climb";
+    case Backup::Station:
+      return "station";
+    case Backup::Brake:
+      return "brake";
+    case Backup::Hold:
+      return "hold";
+  }
+  return "?";
+}
 
 SupervisedAgent::SupervisedAgent(std::unique_ptr<Agent> inner, std::unique_ptr<Planner> escape_planner,
                                  std::shared_ptr<const SceneAssets> assets)
@@ -39,10 +72,34 @@ void SupervisedAgent::beginEpisode(const TrackingEnv& env, std::uint64_t seed) {
   inner_->beginEpisode(env, seed);
   seed_ = seed;
   overriding_ = false;
+  last_overridden_ = false;
+  committed_ = {Backup::Brake, Vec3::Zero()};
   interventions_ = 0;
   steps_overridden_ = 0;
   plans_ = 0;
   escape_.setPath({});
+  drift_W_ = Vec3::Zero();
+  last_step_.reset();
+}
+
+void SupervisedAgent::estimateDrift(const TrackingEnv& env) {
+  const double dt = env.scene().episode.dt_s;
+  if (last_step_ && std::abs(env.time() - (last_step_->time_s + dt)) < 1e-9) {
+    Predictor& pr = *predictor_;
+    pr.dynamics.setState(last_step_->x);
+    pr.execution = last_step_->execution;
+    const Vec3 c_W = env.current().velocity(last_step_->x.p_W) + drift_W_;
+    const double u_r = (last_step_->x.R_WB().transpose() * (last_step_->x.v_W - c_W)).x();
+    pr.dynamics.step(
+        pr.execution.apply(last_step_->action, u_r, pr.dynamics, dt), dt,
+        [&](const Vec3& p_W) -> Vec3 { return env.current().velocity(p_W) + drift_W_; }, Vec3::Zero());
+    // Observer gain 0.5: half of this step's surprise, so one impulsive noise sample fades quickly.
+    drift_W_ += 0.5 * (env.vehicle().p_W - pr.dynamics.state().p_W) / dt;
+  }
+  if (!last_step_) last_step_ = std::make_unique<LastStep>(LastStep{env.vehicle(), env.execution(), {}, 0.0});
+  last_step_->x = env.vehicle();
+  last_step_->execution = env.execution();
+  last_step_->time_s = env.time();
 }
 
 void SupervisedAgent::fillRecord(EpisodeRecord& record) const {
@@ -56,46 +113,147 @@ int SupervisedAgent::horizonSteps(const TrackingEnv& env) const {
                   static_cast<int>(std::ceil(env.scene().supervisor.horizon_s / env.scene().episode.dt_s)));
 }
 
-int SupervisedAgent::predictedSafeSteps(const TrackingEnv& env, const HybridAction& action,
-                                        Continuation then) {
+bool SupervisedAgent::provablyClear(const TrackingEnv& env) const {
+  // Nothing within reach over the prediction: no prediction can fail (a conservative shortcut that
+  // makes supervision nearly free in open water).
+  const SceneConfig& s = env.scene();
+  const double predicted_s = (horizonSteps(env) + 1) * s.episode.dt_s;
+  const double reach =
+      (s.auv.max_speed_mps + 1.0) * predicted_s + hullHalfLength(s.auv.shape) + s.supervisor.margin_m;
+  const Vec3 p_W = env.vehicle().p_W;
+  const double bounds_distance =
+      std::min((p_W - s.workspace.min).minCoeff(), (s.workspace.max - p_W).minCoeff());
+  return env.surroundings().clearance() > reach && bounds_distance > reach && s.sensing.range_m > reach;
+}
+
+std::vector<SupervisedAgent::BackupPlan> SupervisedAgent::freshPlans(const TrackingEnv& env) const {
+  const SceneConfig& s = env.scene();
+  const VehicleState& x = env.vehicle();
+  const Vec3 away = x.p_W - nearestHazard(env);
+  const Vec3 p_W_flee = x.p_W + 30.0 * (away.norm() > 1e-6 ? Vec3(away.normalized()) : Vec3::UnitZ());
+  Vec3 ahead = x.R_WB().col(0);
+  ahead.z() = 0.0;
+  ahead = ahead.norm() > 1e-6 ? Vec3(ahead.normalized()) : Vec3::UnitX();
+  const double top = s.workspace.max.z() - s.supervisor.margin_m - 2.0 * hullHalfLength(s.auv.shape);
+  Vec3 p_W_climb = x.p_W + 20.0 * ahead;
+  p_W_climb.z() = std::min(x.p_W.z() + 20.0, top);
+  std::vector<BackupPlan> plans;
+  if (!escape_.empty()) plans.push_back({Backup::Escape, Vec3::Zero()});
+  plans.push_back({Backup::TurnAway, p_W_flee});
+  plans.push_back({Backup::Climb, p_W_climb});
+  plans.push_back({Backup::Station, Vec3::Zero(), env.current().velocity(x.p_W) + drift_W_});
+  plans.push_back({Backup::Brake, Vec3::Zero()});
+  plans.push_back({Backup::Hold, Vec3::Zero()});
+  return plans;
+}
+
+namespace {
+/// Steer along the world direction `d_W` at `speed_mps`: accelerate first when the vehicle already
+/// points within 60 degrees of it (moving then gets away), otherwise turn first (yaw, then pitch toward
+/// the direction's elevation clamped inside the pitch limit, so a direction straight down is reachable).
+HybridAction headAlong(const VehicleState& x, double speed_setpoint, const AuvConfig& auv, double dt,
+                       const Vec3& d_W, double speed_mps) {
+  HybridAction a;
+  const Vec3 f_W = x.R_WB().col(0);  // the nose
+  const Vec3 d = d_W.normalized();
+  const double horizontal = std::hypot(d.x(), d.y());
+  const double yaw_error =
+      horizontal > 0.3 ? wrapAngle(std::atan2(d.y(), d.x()) - std::atan2(f_W.y(), f_W.x())) : 0.0;
+  const double max_pitch = 0.9 * auv.max_pitch_deg * kDegToRad;
+  const double pitch_error = std::clamp(std::asin(std::clamp(d.z(), -1.0, 1.0)), -max_pitch, max_pitch) -
+                             std::asin(std::clamp(f_W.z(), -1.0, 1.0));
+  const bool speed_up = speed_setpoint < speed_mps - 1e-6;
+  if (speed_up && f_W.dot(d) > 0.5) {
+    a.d = static_cast<int>(Maneuver::Accelerate);
+    a.c[0] = std::clamp((speed_mps - speed_setpoint) / (auv.max_accel_mps2 * dt), -1.0, 1.0);
+  } else if (std::abs(yaw_error) > 10.0 * kDegToRad) {
+    a.d = static_cast<int>(Maneuver::Yaw);
+    a.c[1] = std::clamp(yaw_error / (2.0 * dt) / (auv.max_yaw_rate_dps * kDegToRad), -1.0, 1.0);
+  } else if (std::abs(pitch_error) > 5.0 * kDegToRad) {
+    a.d = static_cast<int>(Maneuver::Pitch);
+    a.c[2] = std::clamp(pitch_error / (2.0 * dt) / (auv.max_pitch_rate_dps * kDegToRad), -1.0, 1.0);
+  } else {
+    a.d = static_cast<int>(Maneuver::Accelerate);
+    a.c[0] = std::clamp((speed_mps - speed_setpoint) / (auv.max_accel_mps2 * dt), -1.0, 1.0);
+  }
+  return a;
+}
+}  // namespace
+
+HybridAction SupervisedAgent::backupAction(const BackupPlan& plan, const VehicleState& x,
+                                           double speed_setpoint, const AuvConfig& auv, double dt,
+                                           const PathFollower& escape) const {
+  const double speed = kBackupSpeedFraction * auv.max_speed_mps;
+  HybridAction a;  // hold
+  switch (plan.kind) {
+    case Backup::Hold:
+      break;
+    case Backup::Brake:
+      a.d = static_cast<int>(Maneuver::Brake);
+      a.c[3] = 1.0;
+      break;
+    case Backup::Station: {
+      // Head into the drift at its speed; under 5 cm/s there is nothing to stem: brake.
+      const double drift = plan.v_W_stem.norm();
+      if (drift < 0.05) {
+        a.d = static_cast<int>(Maneuver::Brake);
+        a.c[3] = 1.0;
+      } else {
+        a = headAlong(x, speed_setpoint, auv, dt, -plan.v_W_stem, std::min(drift, speed));
+      }
+      break;
+    }
+    case Backup::TurnAway:
+    case Backup::Climb:
+      a = headAlong(x, speed_setpoint, auv, dt, plan.p_W_aim - x.p_W, speed);
+      break;
+    case Backup::Escape: {
+      PathFollower probe = escape;  // a copy: predicting must not advance the real follower
+      if (!probe.empty())
+        a = headAlong(x, speed_setpoint, auv, dt, probe.lookahead(x.p_W, 4.0) - x.p_W, speed);
+      break;
+    }
+  }
+  return a;
+}
+
+int SupervisedAgent::predictedSafeSteps(const TrackingEnv& env, const HybridAction& first, Backup backup) {
+  for (const BackupPlan& plan : freshPlans(env))
+    if (plan.kind == backup) return predictedSafeSteps(env, first, plan);
+  return 0;  // an escape without a plan
+}
+
+int SupervisedAgent::predictedSafeSteps(const TrackingEnv& env, const HybridAction& first,
+                                        const BackupPlan& backup) {
+  ++predictions_;
   const SceneConfig& s = env.scene();
   const SupervisorConfig& sup = s.supervisor;
-  const VehicleState& x0 = env.vehicle();
-  const int steps = horizonSteps(env);
-  const double half_length = hullHalfLength(s.auv.shape);
-  // Nothing within reach over the horizon: the prediction cannot fail (a conservative shortcut that
-  // makes supervision nearly free in open water).
-  const double reach = (s.auv.max_speed_mps + 1.0) * sup.horizon_s + half_length + sup.margin_m;
-  const Vec3 to_min = x0.p_W - s.workspace.min, to_max = s.workspace.max - x0.p_W;
-  const double bounds_distance = std::min(to_min.minCoeff(), to_max.minCoeff());
-  if (env.surroundings().clearance() > reach && bounds_distance > reach && s.sensing.range_m > reach)
-    return steps;
-
+  const int steps = 1 + horizonSteps(env);
   Predictor& pr = *predictor_;
-  assets_->placeMovingObstacles(*pr.world, env.time());
-  pr.dynamics.setState(x0);
+  pr.dynamics.setState(env.vehicle());
   pr.execution = env.execution();
-  PathFollower escape = escape_;                    // a copy: predicting must not advance the real follower
-  const Vec3 c_W = env.current().velocity(x0.p_W);  // the current, frozen over the horizon
-  const auto current = [&](const Vec3&) { return c_W; };
+  PathFollower escape = escape_;  // a copy: predicting must not advance the real follower
+  // The current of this moment at each predicted position (its change over a few seconds is small),
+  // plus the observed drift.
+  const auto current = [&](const Vec3& p_W) -> Vec3 { return env.current().velocity(p_W) + drift_W_; };
   const double dt = s.episode.dt_s;
-  const Vec3 lo = s.workspace.min + Vec3::Constant(sup.margin_m),
-             hi = s.workspace.max - Vec3::Constant(sup.margin_m);
-  Vec3 previous = x0.p_W;
+  // The workspace less the margin; where the vehicle already is inside the margin (a disturbance took
+  // it there), no farther out than it is, so that the backups that lead back in are certified.
+  const Vec3 p0_W = env.vehicle().p_W;
+  const Vec3 lo = (s.workspace.min + Vec3::Constant(sup.margin_m)).cwiseMin(p0_W),
+             hi = (s.workspace.max - Vec3::Constant(sup.margin_m)).cwiseMax(p0_W);
+  Vec3 previous = p0_W;
   for (int k = 0; k < steps; ++k) {
     const VehicleState& x = pr.dynamics.state();
-    HybridAction a = action;
-    if (k > 0) {
-      a = HybridAction{};  // hold
-      if (then == Continuation::FollowEscape && !escape.empty())
-        a = steerFrom(x, pr.execution.speedSetpoint(), s.auv, dt, escape.lookahead(x.p_W, 4.0), 0.5);
-      if (then == Continuation::Flee)
-        a = steerFrom(x, pr.execution.speedSetpoint(), s.auv, dt, flee_goal_W_, 0.5);
-    }
+    const HybridAction a =
+        k == 0 ? first : backupAction(backup, x, pr.execution.speedSetpoint(), s.auv, dt, escape);
+    if (backup.kind == Backup::Escape && k > 0 && !escape.empty()) escape.lookahead(x.p_W, 4.0);
+    const Vec3 c_W = current(x.p_W);
     const double u_r = (x.R_WB().transpose() * (x.v_W - c_W)).x();
     pr.dynamics.step(pr.execution.apply(a, u_r, pr.dynamics, dt), dt, current, Vec3::Zero());
     const VehicleState& y = pr.dynamics.state();
     if ((y.p_W.array() < lo.array()).any() || (y.p_W.array() > hi.array()).any()) return k;
+    if (pr.moving_obstacles) assets_->placeMovingObstacles(*pr.world, env.time() + (k + 1) * dt);
     if (pr.world->inCollision(pr.inflated_hull, y.X_WB() * assets_->X_BS())) return k;
     if (pr.world->sweptSphereInCollision(previous, y.p_W, hullSweptRadius(s.auv.shape) + sup.margin_m))
       return k;
@@ -104,93 +262,160 @@ int SupervisedAgent::predictedSafeSteps(const TrackingEnv& env, const HybridActi
   return steps;
 }
 
+bool SupervisedAgent::certified(const TrackingEnv& env, const HybridAction& action) {
+  const int all = 1 + horizonSteps(env);
+  // The backup that certified the last step, with its aim as it was then: the one recursive
+  // feasibility says still works, and the likeliest to certify this step too.
+  if (predictedSafeSteps(env, action, committed_) >= all) return true;
+  for (const BackupPlan& plan : freshPlans(env))
+    if (predictedSafeSteps(env, action, plan) >= all) {
+      committed_ = plan;
+      return true;
+    }
+  return false;
+}
+
+void SupervisedAgent::planEscape(const TrackingEnv& env) {
+  const SceneConfig& s = env.scene();
+  const Vec3 p_W = env.vehicle().p_W;
+  if (!planner_ || !(escape_.empty() || escape_.finished(p_W, 2.0) ||
+                     escape_.blocked(env.collision(), p_W, hullSweptRadius(s.auv.shape))))
+    return;
+  // Escape and rejoin: a plan toward the nearest target (or up, when none is left).
+  const int j = env.nearestTarget();
+  PlanningRequest request;
+  request.start_W = p_W;
+  request.goal_W = j >= 0 ? env.sensedTarget(j) : Vec3(p_W.x(), p_W.y(), s.workspace.max.z() - 5.0);
+  request.time_budget_s = s.supervisor.plan_time_s;
+  request.time_s = env.time();
+  request.seed = Rng::derive(seed_, "escape/" + std::to_string(plans_++));
+  request.stop_at_first_solution = true;
+  const PlanResult result = planner_->plan(request);
+  escape_.setPath(result.solved ? result.path_W : std::vector<Vec3>{});
+}
+
 HybridAction SupervisedAgent::act(const TrackingEnv& env) {
+  estimateDrift(env);
+  const HybridAction chosen = choose(env);
+  last_step_->action = chosen;
+  return chosen;
+}
+
+HybridAction SupervisedAgent::choose(const TrackingEnv& env) {
   const HybridAction proposed = inner_->act(env);
-  if (predictedSafe(env, proposed)) {
-    overriding_ = false;  // hand control back
+  last_overridden_ = false;
+  if (provablyClear(env) || certified(env, proposed)) {
+    overriding_ = false;  // (hand control back)
     return proposed;
   }
+  last_overridden_ = true;
   ++steps_overridden_;
   if (!overriding_) {
     ++interventions_;
     overriding_ = true;
     escape_.setPath({});
   }
+  planEscape(env);
+  // The backups from the present state: the committed one first (so the vehicle does not dither),
+  // then the fresh ones; the first certified over the horizon, else the one predicted safe the longest.
+  // When every one fails at once (a disturbance put the vehicle inside the margin), turn away.
   const SceneConfig& s = env.scene();
   const VehicleState& x = env.vehicle();
-  const Vec3 p = x.p_W;
-  const double dt = s.episode.dt_s;
-  // Escape and rejoin: a plan toward the nearest target (or up, when none is left).
-  if (planner_ && (escape_.empty() || escape_.finished(p, 2.0) ||
-                   escape_.blocked(env.collision(), p, hullSweptRadius(s.auv.shape)))) {
-    const int j = env.nearestTarget();
-    PlanningRequest request;
-    request.start_W = p;
-    request.goal_W = j >= 0 ? env.sensedTarget(j) : Vec3(p.x(), p.y(), s.workspace.max.z() - 5.0);
-    request.time_budget_s = s.supervisor.plan_time_s;
-    request.time_s = env.time();
-    request.seed = Rng::derive(seed_, "escape/" + std::to_string(plans_++));
-    request.stop_at_first_solution = true;
-    const PlanResult result = planner_->plan(request);
-    escape_.setPath(result.solved ? result.path_W : std::vector<Vec3>{});
-  }
-  // Flee: away from the nearest thing sensed.
-  const Surroundings& around = env.surroundings();
-  Vec3 nearest = p - Vec3(0, 0, 10);
-  double best = std::numeric_limits<double>::infinity();
-  if (around.seabed.found()) {
-    best = around.seabed.distance;
-    nearest = around.seabed.p_W_object;
-  }
-  for (const auto& o : around.obstacles)
-    if (o.distance < best) {
-      best = o.distance;
-      nearest = o.p_W_object;
-    }
-  const Vec3 away = (p - nearest).norm() > 1e-6 ? Vec3((p - nearest).normalized()) : Vec3::UnitZ();
-  flee_goal_W_ = p + 20.0 * away;
-
-  struct Candidate {
-    HybridAction action;
-    Continuation then;
-  };
-  std::vector<Candidate> candidates;
-  if (!escape_.empty()) {
-    PathFollower probe = escape_;
-    candidates.push_back(
-        {steerFrom(x, env.execution().speedSetpoint(), s.auv, dt, probe.lookahead(p, 4.0), 0.5),
-         Continuation::FollowEscape});
-  }
-  candidates.push_back(
-      {steerFrom(x, env.execution().speedSetpoint(), s.auv, dt, flee_goal_W_, 0.5), Continuation::Flee});
-  // Slow and drifting with the current, a turn alone does not get away: speed up first.
-  HybridAction accelerate;
-  accelerate.d = static_cast<int>(Maneuver::Accelerate);
-  accelerate.c[0] = 1.0;
-  if (!escape_.empty()) candidates.push_back({accelerate, Continuation::FollowEscape});
-  candidates.push_back({accelerate, Continuation::Flee});
-  HybridAction brake;
-  brake.d = static_cast<int>(Maneuver::Brake);
-  brake.c[3] = 1.0;
-  candidates.push_back({brake, Continuation::Flee});  // shed speed while turning away
-  candidates.push_back({brake, Continuation::Hold});
-  // The first candidate predicted safe over the whole horizon; otherwise the one safe the longest.
-  const int horizon = horizonSteps(env);
+  const int all = 1 + horizonSteps(env);
+  std::vector<BackupPlan> plans = freshPlans(env);
+  const BackupPlan fresh_turn_away = plans[escape_.empty() ? 0 : 1];
+  if (committed_.kind != Backup::Escape || !escape_.empty()) plans.insert(plans.begin(), committed_);
   int best_steps = -1;
-  HybridAction choice = brake;
-  for (const auto& c : candidates) {
-    const int safe_steps = predictedSafeSteps(env, c.action, c.then);
-    if (safe_steps >= horizon) {
-      choice = c.action;
-      break;
-    }
+  BackupPlan best = fresh_turn_away;
+  for (const BackupPlan& plan : plans) {
+    const int safe_steps = predictedSafeSteps(
+        env, backupAction(plan, x, env.execution().speedSetpoint(), s.auv, s.episode.dt_s, escape_), plan);
     if (safe_steps > best_steps) {
       best_steps = safe_steps;
-      choice = c.action;
+      best = plan;
+    }
+    if (safe_steps >= all) break;
+  }
+  committed_ = best_steps > 0 ? best : fresh_turn_away;
+  const HybridAction choice =
+      backupAction(committed_, x, env.execution().speedSetpoint(), s.auv, s.episode.dt_s, escape_);
+  if (!escape_.empty()) escape_.lookahead(x.p_W, 4.0);  // advance the real follower
+  return choice;
+}
+
+// ---------------------------------------------------------------------------------------------------
+double currentSpeedBound(const SceneConfig& scene) {
+  if (!scene.current.enabled) return 0.0;
+  const OceanCurrent field(scene.current, scene.workspace);
+  // v(r) = sum_l phi_l(r) theta_l with independent Gaussian weights (mean m, deviation sigma per
+  // component): each component of v is Gaussian with mean phi_sum(r) m and deviation sigma |phi(r)|_2.
+  // The bound: the mean's speed plus four deviations on each component, at the worst sampled point.
+  const auto bound_at = [&](const Vec3& r_W) {
+    double sum = 0.0, sum_sq = 0.0;
+    for (int l = 0; l < field.basisCount(); ++l) {
+      const double phi = field.basis(l, r_W);
+      sum += phi;
+      sum_sq += phi * phi;
+    }
+    return sum * scene.current.mean_flow_mps.norm() +
+           4.0 * scene.current.ou.sigma_mps * std::sqrt(3.0 * sum_sq);
+  };
+  double peak = 0.0;
+  constexpr int kSamples = 12;
+  const Vec3 extent = scene.workspace.max - scene.workspace.min;
+  for (int i = 0; i <= kSamples; ++i)
+    for (int j = 0; j <= kSamples; ++j)
+      for (int k = 0; k <= kSamples; ++k)
+        peak = std::max(peak, bound_at(scene.workspace.min + extent.cwiseProduct(Vec3(i, j, k) / kSamples)));
+  for (const Vec3& c_W : field.centres()) peak = std::max(peak, bound_at(c_W));  // it peaks near them
+  return peak;
+}
+
+std::vector<SupervisorPreconditionWarning> checkSupervisorPreconditions(
+    const SceneConfig& scene, const std::function<SourceLocation(const std::string&)>& locate) {
+  std::vector<SupervisorPreconditionWarning> out;
+  const AuvConfig& auv = scene.auv;
+  const SupervisorConfig& sup = scene.supervisor;
+  char buf[320];
+  const double stop_s = auv.max_speed_mps / auv.max_brake_mps2 + 2.0 * auv.attitude_time_constant_s;
+  if (sup.horizon_s < stop_s) {
+    std::snprintf(buf, sizeof buf,
+                  "supervisor.horizon_s %.2f s is shorter than stopping from top speed (%.2f s): a backup "
+                  "cannot be certified in time",
+                  sup.horizon_s, stop_s);
+    out.push_back({locate("supervisor.horizon_s"), buf});
+  }
+  // The moving backups must beat the strongest current, and moving obstacles with it.
+  const double backup_speed = kBackupSpeedFraction * auv.max_speed_mps, current = currentSpeedBound(scene);
+  if (current >= backup_speed) {
+    std::snprintf(buf, sizeof buf,
+                  "the current can reach %.2f m/s, not slower than the speed of the backups, %.2f m/s: the "
+                  "vehicle may not get away from what the current pushes it onto",
+                  current, backup_speed);
+    out.push_back({locate("current.mean_flow_mps"), buf});
+  }
+  for (std::size_t i = 0; i < scene.obstacles.size(); ++i) {
+    const ObstacleMotionConfig& m = scene.obstacles[i].motion;
+    const double speed = m.type == "drift"       ? m.velocity_mps.norm()
+                         : m.type == "waypoints" ? m.speed_mps
+                                                 : 0.0;
+    if (speed > 0.0 && speed + current >= backup_speed) {
+      std::snprintf(buf, sizeof buf,
+                    "obstacle '%s' moves at %.2f m/s: with the current (up to %.2f m/s) not slower than "
+                    "the backups' speed %.2f m/s, it can run the vehicle down",
+                    scene.obstacles[i].name.c_str(), speed, current, backup_speed);
+      out.push_back({locate("obstacles[" + std::to_string(i) + "].motion"), buf});
     }
   }
-  if (!escape_.empty()) escape_.lookahead(p, 4.0);  // advance the real follower's progress
-  return choice;
+  return out;
+}
+
+void warnSupervisorPreconditions(const SceneConfig& scene, const std::vector<std::string>& overrides) {
+  const auto locate = [&](const std::string& key) {
+    return locateSceneKey(scene.source_file, overrides, key);
+  };
+  for (const auto& w : checkSupervisorPreconditions(scene, locate))
+    spdlog::warn("{}: the supervisor's guarantee does not hold: {}", w.at.str(), w.message);
 }
 
 }  // namespace auvlab

@@ -3,6 +3,7 @@
 #include <yaml-cpp/eventhandler.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -112,9 +113,33 @@ void rejectDuplicateKeys(const YAML::Node& node, const std::string& file) {
   }
 }
 
-/// Parses YAML text after checking its size, nesting and alias expansion (kMaxYaml*), then its keys.
+/// YAML allows only printable characters (YAML 1.2, c-printable): tab, line breaks and everything from
+/// the space on, except DEL. yaml-cpp 0.7 given some control characters emits null nodes without end
+/// (found by fuzz_experiment: 19 bytes ran until the node bound stopped them), so they are refused first.
+void rejectControlCharacters(const std::string& text, const std::string& file) {
+  int line = 1, column = 1;
+  for (const char ch : text) {
+    const auto byte = static_cast<unsigned char>(ch);
+    if ((byte < 0x20 && byte != '\t' && byte != '\n' && byte != '\r') || byte == 0x7f) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "0x%02x", byte);
+      throw ConfigError(SourceLocation{file, line, column},
+                        std::string("control character ") + hex + " (YAML allows only printable characters)");
+    }
+    if (ch == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
+}
+
+/// Parses YAML text after checking its size, characters, nesting and alias expansion (kMaxYaml*), then
+/// its keys.
 YAML::Node loadBounded(const std::string& text, const std::string& file) {
   if (text.size() > kMaxYamlBytes) throw tooLarge(file);
+  rejectControlCharacters(text, file);
   try {
     std::istringstream events(text);
     YAML::Parser parser(events);
@@ -132,6 +157,10 @@ YAML::Node loadBounded(const std::string& text, const std::string& file) {
 YAML::Node parseFile(const std::string& file) {
   std::error_code ec;
   if (fs::is_directory(file, ec)) throw ConfigError(SourceLocation{file, 0, 0}, "is a directory, not a file");
+  // A device or a pipe would be read without a size bound (/dev/zero never ends) and has no folder to
+  // resolve includes and meshes against.
+  if (fs::exists(file, ec) && !fs::is_regular_file(file, ec))
+    throw ConfigError(SourceLocation{file, 0, 0}, "is not a regular file (a device, pipe or socket)");
   const auto bytes = fs::file_size(file, ec);
   if (!ec && bytes > kMaxYamlBytes)
     throw tooLarge(file);
@@ -194,7 +223,9 @@ ConfigNode::ConfigNode(std::vector<SourcedNode> layers, std::string path)
 
 void ConfigNode::appendFileLayers(const std::string& file, std::vector<std::string>& stack,
                                   std::vector<SourcedNode>& layers) {
-  const std::string canonical = fs::weakly_canonical(file).string();
+  std::error_code ec;
+  std::string canonical = fs::weakly_canonical(file, ec).string();
+  if (ec) canonical = fs::absolute(file).lexically_normal().string();  // (/dev/stdin: parseFile says why)
   if (std::find(stack.begin(), stack.end(), canonical) != stack.end())
     throw ConfigError(SourceLocation{file, 0, 0}, "include cycle through this file");
   stack.push_back(canonical);

@@ -123,6 +123,9 @@ PluginRegistry::PluginRegistry(std::vector<std::string> extra_paths) : search_pa
                    [](const AgentContext&) { return std::make_unique<GreedyAgent>(); });
   builtin.addAgent("random", version, "uniform random hybrid actions", {},
                    [](const AgentContext&) { return std::make_unique<RandomAgent>(); });
+  builtin.addAgent("adversary", version,
+                   "test agent: full speed at the nearest obstacle, seabed or wall (for the supervisor)", {},
+                   [](const AgentContext&) { return std::make_unique<AdversaryAgent>(); });
   builtin.addCollisionBackend("fcl", version, "FCL 0.7: BVH<OBBRSS> meshes, dynamic AABB tree broadphase",
                               [] { return makeFclCollisionWorld(); });
   for (auto& e : builtin.entries()) add(std::move(e));

@@ -175,6 +175,7 @@ SceneConfig jobScene(const RunOptions& o) {
     scene.supervisor.enabled = true;
     scene.supervisor.planner = o.supervisor;
   }
+  if (scene.supervisor.enabled) warnSupervisorPreconditions(scene, o.overrides);
   return scene;
 }
 

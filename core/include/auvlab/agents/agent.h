@@ -33,6 +33,10 @@ HybridAction steerToward(const TrackingEnv& env, const Vec3& p_goal_W, double sp
 HybridAction steerFrom(const VehicleState& x, double speed_setpoint, const AuvConfig& auv, double dt,
                        const Vec3& p_goal_W, double speed_fraction = 1.0);
 
+/// The nearest point of anything the vehicle must not touch: a sensed obstacle, the seabed, or a wall of
+/// the workspace (leaving it ends the episode). `distance` receives the distance to it from p_W.
+Vec3 nearestHazard(const TrackingEnv& env, double* distance = nullptr);
+
 /// Pure pursuit of the nearest uncaptured target (sensed position): turn toward it, yaw first, then
 /// pitch, and run at full speed when it lies ahead. It knows nothing of obstacles.
 class GreedyAgent final : public Agent {
@@ -50,6 +54,14 @@ class RandomAgent final : public Agent {
 
  private:
   Rng rng_;
+};
+
+/// A test agent for the supervisor: it steers at full speed at the nearest hazard (obstacle, seabed or
+/// workspace wall), the worst a policy can do on purpose. Not a tracking agent.
+class AdversaryAgent final : public Agent {
+ public:
+  std::string name() const override { return "adversary"; }
+  HybridAction act(const TrackingEnv& env) override;
 };
 
 }  // namespace auvlab

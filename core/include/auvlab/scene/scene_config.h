@@ -193,7 +193,7 @@ struct SupervisorConfig {
   bool enabled = false;
   std::string planner = "rrtconnect";
   double margin_m = 1.5;   // clearance the predicted hull must keep
-  double horizon_s = 4.0;  // prediction horizon (covers stopping from top speed)
+  double horizon_s = 8.0;  // backup horizon: stopping, turning away and settling (docs/supervisor.md)
   double plan_time_s = 0.05;
 };
 
@@ -482,7 +482,11 @@ void describe(V& v, SupervisorConfig& c) {
   v.field("margin_m", c.margin_m,
           {.min = 0, .max = 100, .unit = "m", .doc = "clearance the predicted hull must keep"});
   v.field("horizon_s", c.horizon_s,
-          {.min = 0, .max = 120, .unit = "s", .doc = "prediction horizon", .exclusive_min = true});
+          {.min = 0,
+           .max = 120,
+           .unit = "s",
+           .doc = "horizon over which a backup must keep the inflated hull clear after an accepted action",
+           .exclusive_min = true});
   v.field("plan_time_s", c.plan_time_s,
           {.min = 0.001, .max = 60, .unit = "s", .doc = "time budget of an escape plan"});
 }

@@ -12,6 +12,11 @@ namespace auvlab {
 /// Reads FILE with its includes and `--set` style overrides ("auv.mass_kg=40"). Throws ConfigError.
 SceneConfig loadScene(const std::string& file, const std::vector<std::string>& overrides = {});
 
+/// Where the scene (FILE with its includes and overrides) sets a dotted key ("current.mean_flow_mps",
+/// "obstacles[2].motion"): the entry itself, else the nearest enclosing one the scene writes, else FILE.
+SourceLocation locateSceneKey(const std::string& file, const std::vector<std::string>& overrides,
+                              const std::string& dotted_key);
+
 /// The resolved scene as YAML text (every default filled in, paths absolute).
 std::string resolvedSceneYaml(const SceneConfig& scene);
 
