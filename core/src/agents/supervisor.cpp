@@ -32,13 +32,22 @@ struct SupervisedAgent::Predictor {
     if (hull.type == CollisionShape::Type::Box) hull.size += Vec3::Constant(2 * s.supervisor.margin_m);
     inflated_hull = world->addQuery(hull);
     world->update();
-    for (const auto& o : s.obstacles) moving_obstacles = moving_obstacles || o.motion.type != "static";
+    for (const auto& o : s.obstacles) {
+      const double speed = o.motion.type == "drift"       ? o.motion.velocity_mps.norm()
+                           : o.motion.type == "waypoints" ? o.motion.speed_mps
+                                                          : 0.0;
+      obstacle_speed = std::max(obstacle_speed, speed);
+      moving_obstacles = moving_obstacles || o.motion.type != "static";
+    }
+    current_bound = currentSpeedBound(s);
   }
   VehicleDynamics dynamics;
   ExecutionLayer execution;
   std::unique_ptr<CollisionWorld> world;
   int inflated_hull = -1;
   bool moving_obstacles = false;
+  double obstacle_speed = 0.0;  // the fastest moving obstacle, m/s
+  double current_bound = 0.0;   // currentSpeedBound() of the scene, m/s
 };
 
 const char* SupervisedAgent::backupName(Backup b) {
@@ -114,16 +123,23 @@ int SupervisedAgent::horizonSteps(const TrackingEnv& env) const {
 }
 
 bool SupervisedAgent::provablyClear(const TrackingEnv& env) const {
-  // Nothing within reach over the prediction: no prediction can fail (a conservative shortcut that
-  // makes supervision nearly free in open water).
+  // Brake certified in closed form, without predicting: after the action (at most one step of full
+  // acceleration) braking stops the vehicle through the water within u^2 / (2 a) plus the autopilot's
+  // lag, and the current (its bound plus the observed drift) carries it at most |c| T over the whole
+  // prediction. When nothing sensed, no wall and no moving obstacle can come that close, the action is
+  // certified (the supervisor's cost in open water).
   const SceneConfig& s = env.scene();
-  const double predicted_s = (horizonSteps(env) + 1) * s.episode.dt_s;
+  const Predictor& pr = *predictor_;
+  const double dt = s.episode.dt_s, T = (horizonSteps(env) + 1) * dt;
+  const double u = env.vehicle().v_W.norm() + pr.current_bound + s.auv.max_accel_mps2 * dt;
+  const double stop = u * dt + u * u / (2.0 * s.auv.max_brake_mps2) + u / s.auv.speed_gain_per_s;
   const double reach =
-      (s.auv.max_speed_mps + 1.0) * predicted_s + hullHalfLength(s.auv.shape) + s.supervisor.margin_m;
+      stop + (pr.current_bound + drift_W_.norm()) * T + hullHalfLength(s.auv.shape) + s.supervisor.margin_m;
   const Vec3 p_W = env.vehicle().p_W;
   const double bounds_distance =
       std::min((p_W - s.workspace.min).minCoeff(), (s.workspace.max - p_W).minCoeff());
-  return env.surroundings().clearance() > reach && bounds_distance > reach && s.sensing.range_m > reach;
+  return env.surroundings().clearance() > reach + pr.obstacle_speed * T && bounds_distance > reach &&
+         s.sensing.range_m > reach + pr.obstacle_speed * T;
 }
 
 std::vector<SupervisedAgent::BackupPlan> SupervisedAgent::freshPlans(const TrackingEnv& env) const {
