@@ -243,6 +243,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1000000))
       ->capture_default_str();
   train_cmd->add_flag("--resume", train.resume, "continue from the latest checkpoint");
+  train_cmd->add_option("--supervisor", train.supervisor,
+                        "train through the fallback supervisor with this planner (the learner records the "
+                        "executed action)");
   train_cmd->add_option("--set", overrides, "override KEY.PATH=VALUE (repeatable)");
   bool train_quiet = false;
   train_cmd->add_flag("--quiet", train_quiet, "no progress lines");

@@ -178,3 +178,40 @@ TEST(DheaMecdTraining, ExpertUsageSumsToKAndCheckpointsEvaluateGreedily) {
                 (dir / "bad").string()),
             2);
 }
+
+TEST(DheaMecdTraining, ThroughTheShieldNoEpisodeEndsOnAWallAndTheInterventionsAreRecorded) {
+  // The vehicle starts 10 m from a wall, heading at it at top speed, while the learner explores: alone
+  // it leaves the workspace in most episodes; trained through the shield, in none (issue 18).
+  const auto dir = tempDir("dhea-shield");
+  const std::string scene = sourcePath("scenes/tracking_9d.yaml");
+  const std::string start =
+      " --set auv.start.position=[140,0,-22] --set auv.start.yaw_deg=0 --set auv.start.speed_mps=2";
+  const auto ends = [](const std::string& csv, const char* column) {
+    std::stringstream ss(csv);
+    std::string line, cell;
+    std::getline(ss, line);
+    std::vector<std::string> header;
+    for (std::stringstream hs(line); std::getline(hs, cell, ',');) header.push_back(cell);
+    const auto at = std::find(header.begin(), header.end(), column) - header.begin();
+    int sum = 0;
+    while (std::getline(ss, line)) {
+      std::stringstream rs(line);
+      for (long i = 0; std::getline(rs, cell, ','); ++i)
+        if (i == at) sum += std::stoi(cell);
+    }
+    return sum;
+  };
+  ASSERT_EQ(run("train " + scene + " --agent dhea_mecd --episodes 8 --seed 5 --out " +
+                (dir / "alone").string() + start + kSmall),
+            0);
+  ASSERT_EQ(run("train " + scene + " --agent dhea_mecd --episodes 8 --seed 5 --supervisor rrtconnect --out " +
+                (dir / "shielded").string() + start + kSmall),
+            0);
+  const std::string alone = readFile((dir / "alone" / "episodes.csv").string());
+  const std::string shielded = readFile((dir / "shielded" / "episodes.csv").string());
+  EXPECT_GE(ends(alone, "out_of_bounds") + ends(alone, "collision"), 4) << alone;
+  EXPECT_EQ(ends(shielded, "out_of_bounds"), 0) << shielded;
+  EXPECT_EQ(ends(shielded, "collision"), 0) << shielded;
+  EXPECT_GE(ends(shielded, "interventions"), 8) << shielded;  // at least one take-over per episode
+  EXPECT_NE(readFile((dir / "shielded" / "config.yaml").string()).find("enabled: true"), std::string::npos);
+}

@@ -15,6 +15,13 @@ namespace {
 /// The backups that move (turn away, climb, escape) run at this fraction of the top speed: fast enough
 /// to beat the current and moving obstacles (the preconditions), slow enough to turn tightly.
 constexpr double kBackupSpeedFraction = 0.75;
+
+/// How fast an obstacle moves, m/s (0 for a static one).
+double obstacleSpeed(const ObstacleMotionConfig& m) {
+  if (m.type == "drift") return m.velocity_mps.norm();
+  if (m.type == "waypoints") return m.speed_mps;
+  return 0.0;
+}
 }  // namespace
 
 struct SupervisedAgent::Predictor {
@@ -33,10 +40,7 @@ struct SupervisedAgent::Predictor {
     inflated_hull = world->addQuery(hull);
     world->update();
     for (const auto& o : s.obstacles) {
-      const double speed = o.motion.type == "drift"       ? o.motion.velocity_mps.norm()
-                           : o.motion.type == "waypoints" ? o.motion.speed_mps
-                                                          : 0.0;
-      obstacle_speed = std::max(obstacle_speed, speed);
+      obstacle_speed = std::max(obstacle_speed, obstacleSpeed(o.motion));
       moving_obstacles = moving_obstacles || o.motion.type != "static";
     }
     current_bound = currentSpeedBound(s);
@@ -411,10 +415,7 @@ std::vector<SupervisorPreconditionWarning> checkSupervisorPreconditions(
     out.push_back({locate("current.mean_flow_mps"), buf});
   }
   for (std::size_t i = 0; i < scene.obstacles.size(); ++i) {
-    const ObstacleMotionConfig& m = scene.obstacles[i].motion;
-    const double speed = m.type == "drift"       ? m.velocity_mps.norm()
-                         : m.type == "waypoints" ? m.speed_mps
-                                                 : 0.0;
+    const double speed = obstacleSpeed(scene.obstacles[i].motion);
     if (speed > 0.0 && speed + current >= backup_speed) {
       std::snprintf(buf, sizeof buf,
                     "obstacle '%s' moves at %.2f m/s: with the current (up to %.2f m/s) not slower than "

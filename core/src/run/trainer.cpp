@@ -1,5 +1,7 @@
 #include "auvlab/run/trainer.h"
 
+#include "auvlab/agents/supervisor.h"
+
 #include "auvlab/common/file_io.h"
 #include "auvlab/run/checkpoint.h"
 
@@ -73,12 +75,20 @@ std::vector<int> recentSuccess(const std::string& csv_text, const std::string& f
 }  // namespace
 
 int trainingStep(TrackingEnv& env, Learner& learner, std::vector<double>& scratch) {
+  return trainingStep(env, learner, learner, scratch);
+}
+
+int trainingStep(TrackingEnv& env, Agent& actor, Learner& learner, std::vector<double>& scratch) {
   scratch = env.observation();
-  const HybridAction a = learner.act(env);
+  const HybridAction a = actor.act(env);
   const StepResult r = env.step(a);
   Transition t;
   t.observation = &scratch;
   t.action = a;
+  if (auto* shield = dynamic_cast<const SupervisedAgent*>(&actor))
+    t.overridden = shield->lastActionOverridden();
+  if (t.action.d == static_cast<int>(Maneuver::Hold))
+    t.action = HybridAction{static_cast<int>(Maneuver::Accelerate), {}};
   t.reward = r.reward.total();
   t.next_observation = r.observation;
   t.truncated = r.termination == Termination::StepLimit;
@@ -92,11 +102,14 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
   as_run.scene_file = o.scene_file;
   as_run.overrides = o.overrides;
   as_run.agent = o.agent;
+  as_run.supervisor = o.supervisor;
   const SceneConfig scene = jobScene(as_run);
   if (o.episodes < 1) throw ConfigError("--episodes must be at least 1");
   auto assets = SceneAssets::build(scene, registry.collisionFactory(scene.collision.backend));
-  std::unique_ptr<Agent> agent = registry.makeAgent(scene.agent, assets);
-  auto* learner = dynamic_cast<Learner*>(agent.get());
+  std::unique_ptr<Agent> agent = registry.makeAgent(scene.agent, assets);  // the shield, when on, wraps it
+  Agent& actor = *agent;
+  auto* shield = dynamic_cast<SupervisedAgent*>(agent.get());
+  auto* learner = dynamic_cast<Learner*>(shield ? &shield->inner() : agent.get());
   if (!learner) throw ConfigError("agent '" + scene.agent.name + "' is not a learner: it cannot be trained");
 
   const fs::path dir(o.out_dir), ckpt_dir = dir / "checkpoints", csv = dir / "episodes.csv";
@@ -156,16 +169,16 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
     try {
       const std::uint64_t s = episodeSeed(o.seed, i);
       env.reset(s);
-      learner->beginEpisode(env, s);
+      actor.beginEpisode(env, s);
       while (!env.done()) {
-        updates += trainingStep(env, *learner, obs_before);
+        updates += trainingStep(env, actor, *learner, obs_before);
         ++steps;
       }
       EpisodeRecord rec = env.record();
       rec.episode = i;
-      learner->fillRecord(rec);
+      actor.fillRecord(rec);  // the shield's interventions too
       const LearnerStats stats = learner->episodeStats();
-      learner->endEpisode(rec);
+      actor.endEpisode(rec);
       if (i == 0 || (header.empty() && i == done)) {
         header = "";
         for (const auto& c : episodeCsvColumns()) header += (header.empty() ? "" : ",") + c;

@@ -20,6 +20,7 @@ struct Transition {
   const std::vector<double>* next_observation = nullptr;
   bool terminal = false;   // the episode ended in a terminal state (bootstrap with 0)
   bool truncated = false;  // ended by the step limit (bootstrap from next_observation)
+  bool overridden = false;  // the supervisor executed `action` in place of the learner's own
 };
 
 /// What one episode of training produced, for episodes.csv and the progress line.

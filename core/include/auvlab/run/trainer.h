@@ -19,6 +19,7 @@ struct TrainOptions {
   std::string scene_file;
   std::vector<std::string> overrides;
   std::string agent;
+  std::string supervisor;  // a planner alias: train through the shield (the supervisor wraps the learner)
   int episodes = 100;
   std::uint64_t seed = 1;
   std::string out_dir;
@@ -37,6 +38,10 @@ struct TrainSummary {
 /// learner observes the transition and updates. `scratch` holds the observation before the step (kept
 /// by the caller to reuse its storage). Returns the number of gradient updates done.
 int trainingStep(TrackingEnv& env, Learner& learner, std::vector<double>& scratch);
+/// The same through the shield: `actor` (the supervisor wrapping `learner`) chooses the executed
+/// action; the learner observes the executed action, flagged when the supervisor replaced its own, so
+/// that it learns from what happened (shielded RL). Hold is recorded as its equal, accelerate by 0.
+int trainingStep(TrackingEnv& env, Agent& actor, Learner& learner, std::vector<double>& scratch);
 
 TrainSummary trainJob(const TrainOptions& options, const PluginRegistry& registry);
 
