@@ -87,7 +87,9 @@ int trainingStep(TrackingEnv& env, Agent& actor, Learner& learner, std::vector<d
   t.action = a;
   if (auto* shield = dynamic_cast<const SupervisedAgent*>(&actor))
     t.overridden = shield->lastActionOverridden();
-  if (t.action.d == static_cast<int>(Maneuver::Hold))
+  // The supervisor's hold is recorded as its equal, accelerate by 0 (a learner without a hold maneuver
+  // can store that); the learner's own actions are recorded as they are (its policy chose them).
+  if (t.overridden && t.action.d == static_cast<int>(Maneuver::Hold))
     t.action = HybridAction{static_cast<int>(Maneuver::Accelerate), {}};
   t.reward = r.reward.total();
   t.next_observation = r.observation;

@@ -40,7 +40,8 @@ struct TrainSummary {
 int trainingStep(TrackingEnv& env, Learner& learner, std::vector<double>& scratch);
 /// The same through the shield: `actor` (the supervisor wrapping `learner`) chooses the executed
 /// action; the learner observes the executed action, flagged when the supervisor replaced its own, so
-/// that it learns from what happened (shielded RL). Hold is recorded as its equal, accelerate by 0.
+/// that it learns from what happened (shielded RL). The supervisor's hold is recorded as its equal,
+/// accelerate by 0; the learner's own actions exactly as chosen.
 int trainingStep(TrackingEnv& env, Agent& actor, Learner& learner, std::vector<double>& scratch);
 
 TrainSummary trainJob(const TrainOptions& options, const PluginRegistry& registry);
