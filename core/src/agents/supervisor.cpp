@@ -1,5 +1,6 @@
 #include "auvlab/agents/supervisor.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -44,6 +45,12 @@ struct SupervisedAgent::Predictor {
       moving_obstacles = moving_obstacles || o.motion.type != "static";
     }
     current_bound = currentSpeedBound(s);
+  }
+  /// One decision step of `a` through the execution layer and the dynamics, in the current `c_W(p_W)`.
+  void step(const HybridAction& a, double dt, const std::function<Vec3(const Vec3&)>& c_W) {
+    const VehicleState& x = dynamics.state();
+    const double u_r = (x.R_WB().transpose() * (x.v_W - c_W(x.p_W))).x();  // speed through the water
+    dynamics.step(execution.apply(a, u_r, dynamics, dt), dt, c_W, Vec3::Zero());
   }
   VehicleDynamics dynamics;
   ExecutionLayer execution;
@@ -101,11 +108,7 @@ void SupervisedAgent::estimateDrift(const TrackingEnv& env) {
     Predictor& pr = *predictor_;
     pr.dynamics.setState(last_step_->x);
     pr.execution = last_step_->execution;
-    const Vec3 c_W = env.current().velocity(last_step_->x.p_W) + drift_W_;
-    const double u_r = (last_step_->x.R_WB().transpose() * (last_step_->x.v_W - c_W)).x();
-    pr.dynamics.step(
-        pr.execution.apply(last_step_->action, u_r, pr.dynamics, dt), dt,
-        [&](const Vec3& p_W) -> Vec3 { return env.current().velocity(p_W) + drift_W_; }, Vec3::Zero());
+    pr.step(last_step_->action, dt, [&](const Vec3& p_W) -> Vec3 { return env.current().velocity(p_W) + drift_W_; });
     // Observer gain 0.5: half of this step's surprise, so one impulsive noise sample fades quickly.
     drift_W_ += 0.5 * (env.vehicle().p_W - pr.dynamics.state().p_W) / dt;
   }
@@ -183,18 +186,16 @@ HybridAction headAlong(const VehicleState& x, double speed_setpoint, const AuvCo
   const double pitch_error = std::clamp(std::asin(std::clamp(d.z(), -1.0, 1.0)), -max_pitch, max_pitch) -
                              std::asin(std::clamp(f_W.z(), -1.0, 1.0));
   const bool speed_up = speed_setpoint < speed_mps - 1e-6;
-  if (speed_up && f_W.dot(d) > 0.5) {
+  const bool must_yaw = std::abs(yaw_error) > 10.0 * kDegToRad, must_pitch = std::abs(pitch_error) > 5.0 * kDegToRad;
+  if ((speed_up && f_W.dot(d) > 0.5) || (!must_yaw && !must_pitch)) {
     a.d = static_cast<int>(Maneuver::Accelerate);
     a.c[0] = std::clamp((speed_mps - speed_setpoint) / (auv.max_accel_mps2 * dt), -1.0, 1.0);
-  } else if (std::abs(yaw_error) > 10.0 * kDegToRad) {
+  } else if (must_yaw) {
     a.d = static_cast<int>(Maneuver::Yaw);
     a.c[1] = std::clamp(yaw_error / (2.0 * dt) / (auv.max_yaw_rate_dps * kDegToRad), -1.0, 1.0);
-  } else if (std::abs(pitch_error) > 5.0 * kDegToRad) {
+  } else {
     a.d = static_cast<int>(Maneuver::Pitch);
     a.c[2] = std::clamp(pitch_error / (2.0 * dt) / (auv.max_pitch_rate_dps * kDegToRad), -1.0, 1.0);
-  } else {
-    a.d = static_cast<int>(Maneuver::Accelerate);
-    a.c[0] = std::clamp((speed_mps - speed_setpoint) / (auv.max_accel_mps2 * dt), -1.0, 1.0);
   }
   return a;
 }
@@ -202,39 +203,28 @@ HybridAction headAlong(const VehicleState& x, double speed_setpoint, const AuvCo
 
 HybridAction SupervisedAgent::backupAction(const BackupPlan& plan, const VehicleState& x,
                                            double speed_setpoint, const AuvConfig& auv, double dt,
-                                           const PathFollower& escape) const {
+                                           PathFollower& escape) const {
   const double speed = kBackupSpeedFraction * auv.max_speed_mps;
-  HybridAction a;  // hold
+  HybridAction full_brake;
+  full_brake.d = static_cast<int>(Maneuver::Brake);
+  full_brake.c[3] = 1.0;
   switch (plan.kind) {
     case Backup::Hold:
-      break;
+      return {};
     case Backup::Brake:
-      a.d = static_cast<int>(Maneuver::Brake);
-      a.c[3] = 1.0;
-      break;
-    case Backup::Station: {
+      return full_brake;
+    case Backup::Station:
       // Head into the drift at its speed; under 5 cm/s there is nothing to stem: brake.
-      const double drift = plan.v_W_stem.norm();
-      if (drift < 0.05) {
-        a.d = static_cast<int>(Maneuver::Brake);
-        a.c[3] = 1.0;
-      } else {
-        a = headAlong(x, speed_setpoint, auv, dt, -plan.v_W_stem, std::min(drift, speed));
-      }
-      break;
-    }
+      if (plan.v_W_stem.norm() < 0.05) return full_brake;
+      return headAlong(x, speed_setpoint, auv, dt, -plan.v_W_stem, std::min(plan.v_W_stem.norm(), speed));
     case Backup::TurnAway:
     case Backup::Climb:
-      a = headAlong(x, speed_setpoint, auv, dt, plan.p_W_aim - x.p_W, speed);
-      break;
-    case Backup::Escape: {
-      PathFollower probe = escape;  // a copy: predicting must not advance the real follower
-      if (!probe.empty())
-        a = headAlong(x, speed_setpoint, auv, dt, probe.lookahead(x.p_W, 4.0) - x.p_W, speed);
-      break;
-    }
+      return headAlong(x, speed_setpoint, auv, dt, plan.p_W_aim - x.p_W, speed);
+    case Backup::Escape:
+      if (escape.empty()) return {};
+      return headAlong(x, speed_setpoint, auv, dt, escape.lookahead(x.p_W, 4.0) - x.p_W, speed);
   }
-  return a;
+  return {};
 }
 
 int SupervisedAgent::predictedSafeSteps(const TrackingEnv& env, const HybridAction& first, Backup backup) {
@@ -265,12 +255,8 @@ int SupervisedAgent::predictedSafeSteps(const TrackingEnv& env, const HybridActi
   Vec3 previous = p0_W;
   for (int k = 0; k < steps; ++k) {
     const VehicleState& x = pr.dynamics.state();
-    const HybridAction a =
-        k == 0 ? first : backupAction(backup, x, pr.execution.speedSetpoint(), s.auv, dt, escape);
-    if (backup.kind == Backup::Escape && k > 0 && !escape.empty()) escape.lookahead(x.p_W, 4.0);
-    const Vec3 c_W = current(x.p_W);
-    const double u_r = (x.R_WB().transpose() * (x.v_W - c_W)).x();
-    pr.dynamics.step(pr.execution.apply(a, u_r, pr.dynamics, dt), dt, current, Vec3::Zero());
+    pr.step(k == 0 ? first : backupAction(backup, x, pr.execution.speedSetpoint(), s.auv, dt, escape), dt,
+            current);
     const VehicleState& y = pr.dynamics.state();
     if ((y.p_W.array() < lo.array()).any() || (y.p_W.array() > hi.array()).any()) return k;
     if (pr.moving_obstacles) assets_->placeMovingObstacles(*pr.world, env.time() + (k + 1) * dt);
@@ -288,7 +274,7 @@ bool SupervisedAgent::certified(const TrackingEnv& env, const HybridAction& acti
   // feasibility says still works, and the likeliest to certify this step too.
   if (predictedSafeSteps(env, action, committed_) >= all) return true;
   for (const BackupPlan& plan : freshPlans(env))
-    if (predictedSafeSteps(env, action, plan) >= all) {
+    if (!(plan == committed_) && predictedSafeSteps(env, action, plan) >= all) {
       committed_ = plan;
       return true;
     }
@@ -344,12 +330,16 @@ HybridAction SupervisedAgent::choose(const TrackingEnv& env) {
   const int all = 1 + horizonSteps(env);
   std::vector<BackupPlan> plans = freshPlans(env);
   const BackupPlan fresh_turn_away = plans[escape_.empty() ? 0 : 1];
-  if (committed_.kind != Backup::Escape || !escape_.empty()) plans.insert(plans.begin(), committed_);
+  if (committed_.kind != Backup::Escape || !escape_.empty()) {
+    plans.erase(std::remove(plans.begin(), plans.end(), committed_), plans.end());  // predicted once
+    plans.insert(plans.begin(), committed_);
+  }
   int best_steps = -1;
   BackupPlan best = fresh_turn_away;
   for (const BackupPlan& plan : plans) {
+    PathFollower probe = escape_;  // a copy: predicting must not advance the real follower
     const int safe_steps = predictedSafeSteps(
-        env, backupAction(plan, x, env.execution().speedSetpoint(), s.auv, s.episode.dt_s, escape_), plan);
+        env, backupAction(plan, x, env.execution().speedSetpoint(), s.auv, s.episode.dt_s, probe), plan);
     if (safe_steps > best_steps) {
       best_steps = safe_steps;
       best = plan;
@@ -357,10 +347,8 @@ HybridAction SupervisedAgent::choose(const TrackingEnv& env) {
     if (safe_steps >= all) break;
   }
   committed_ = best_steps > 0 ? best : fresh_turn_away;
-  const HybridAction choice =
-      backupAction(committed_, x, env.execution().speedSetpoint(), s.auv, s.episode.dt_s, escape_);
-  if (!escape_.empty()) escape_.lookahead(x.p_W, 4.0);  // advance the real follower
-  return choice;
+  if (!escape_.empty()) escape_.lookahead(x.p_W, 4.0);  // advance the real follower, whatever the backup
+  return backupAction(committed_, x, env.execution().speedSetpoint(), s.auv, s.episode.dt_s, escape_);
 }
 
 // ---------------------------------------------------------------------------------------------------

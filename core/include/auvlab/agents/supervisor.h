@@ -86,14 +86,19 @@ class SupervisedAgent final : public Agent {
     Backup kind = Backup::Brake;
     Vec3 p_W_aim = Vec3::Zero();
     Vec3 v_W_stem = Vec3::Zero();  // station keeping: the drift (current and observed) to stem
+    bool operator==(const BackupPlan& o) const {
+      return kind == o.kind && p_W_aim == o.p_W_aim && v_W_stem == o.v_W_stem;
+    }
   };
   HybridAction choose(const TrackingEnv& env);
   /// The backups aimed from the present state (turn away from the nearest hazard, climb ahead).
   std::vector<BackupPlan> freshPlans(const TrackingEnv& env) const;
   int predictedSafeSteps(const TrackingEnv& env, const HybridAction& first, const BackupPlan& backup);
   void planEscape(const TrackingEnv& env);
+  /// The backup's action from state `x`; an escape advances `escape` along its path (pass a copy to
+  /// predict without moving the real follower).
   HybridAction backupAction(const BackupPlan& plan, const VehicleState& x, double speed_setpoint,
-                            const AuvConfig& auv, double dt, const PathFollower& escape) const;
+                            const AuvConfig& auv, double dt, PathFollower& escape) const;
   bool provablyClear(const TrackingEnv& env) const;
   void estimateDrift(const TrackingEnv& env);
 
