@@ -2,7 +2,7 @@
 # libFuzzer harnesses of auvlab's loaders (tests/fuzz/, docs/testing.md "Fuzzing"): scene YAML, --set
 # values, meshes (OBJ, STL, PLY bytes through assimp), experiment files and checkpoint manifests.
 #   scripts/fuzz.sh [--seconds N | --runs N] [HARNESS ...]   fuzz each harness (default: all, 60 s each)
-#   scripts/fuzz.sh --ci                                     replay the regressions, then 15 s per harness
+#   scripts/fuzz.sh --ci                                     replay the regressions, then a fixed smoke run
 # Builds $FUZZ_BUILD_DIR (default build-fuzz) with clang: the core with ASan + UBSan and libFuzzer's
 # coverage, the harnesses with libFuzzer's main. Before fuzzing, every input in
 # tests/fuzz/regressions/HARNESS/ (earlier findings) is replayed and must run clean. Corpora grow in
@@ -10,6 +10,8 @@
 # (crash, sanitizer report, an exception other than ConfigError, an input slower than 2 s, more than
 # 2 GB, a leak) is saved to $FUZZ_BUILD_DIR/findings/HARNESS/ and the script exits 1; copy it into
 # tests/fuzz/regressions/HARNESS/ with the fix. The last line per harness gives the executions done.
+# --ci is deterministic (seed 1, a fixed number of inputs per harness, about 15 s each on a CI core), so
+# CI fails on a regression, never on the luck of a random seed; exploring is the long runs' job.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 B="${FUZZ_BUILD_DIR:-$ROOT/build-fuzz}"
@@ -18,10 +20,9 @@ ALL=(scene overrides mesh experiment checkpoint)
 mode=time
 amount=60
 harnesses=()
-ci=false
 while (($#)); do
   case "$1" in
-    --ci) ci=true; amount=15 ;;
+    --ci) mode=ci ;;
     --seconds) amount="$2"; shift ;;
     --runs) mode=runs; amount="$2"; shift ;;
     -h | --help) sed -n '2,14p' "$0"; exit 0 ;;
@@ -40,6 +41,10 @@ cmake --build "$B" -j "$JOBS" --target $(printf 'fuzz_%s ' "${harnesses[@]}")
 max_len() {
   case "$1" in mesh) echo 65536 ;; scene) echo 16384 ;; overrides) echo 1024 ;; *) echo 8192 ;; esac
 }
+# Inputs per harness in --ci: about 15 s each on one core of the CI machine (measured 2026-12-17).
+ci_runs() {
+  case "$1" in mesh) echo 400 ;; overrides) echo 2000 ;; checkpoint) echo 30000 ;; *) echo 8000 ;; esac
+}
 seed() {
   local h="$1" corpus="$B/corpus/$1"
   mkdir -p "$corpus"
@@ -52,6 +57,8 @@ seed() {
 
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:allocator_may_return_null=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+# Leaks inside third-party libraries that auvlab cannot mend, each with its reason (shared with sanitize.sh).
+export LSAN_OPTIONS="suppressions=$ROOT/tests/sanitizers/lsan.supp:print_suppressions=0"
 failed=0
 for h in "${harnesses[@]}"; do
   bin="$B/fuzz/fuzz_$h"
@@ -65,6 +72,8 @@ for h in "${harnesses[@]}"; do
   mkdir -p "$B/findings/$h"
   limit="-max_total_time=$amount"
   [ "$mode" = runs ] && limit="-runs=$amount"
+  [ "$mode" = ci ] && limit="-runs=$(ci_runs "$h") -seed=1"
+  t0=$(date +%s)
   if ! "$bin" "$B/corpus/$h" $limit -timeout=2 -rss_limit_mb=2048 -max_len="$(max_len "$h")" \
     -artifact_prefix="$B/findings/$h/" -print_final_stats=1 -close_fd_mask=3 >"$B/fuzz-$h.log" 2>&1; then
     tail -40 "$B/fuzz-$h.log"
@@ -73,6 +82,6 @@ for h in "${harnesses[@]}"; do
     continue
   fi
   execs=$(grep -o 'number_of_executed_units: [0-9]*' "$B/fuzz-$h.log" | grep -o '[0-9]*$' || echo "?")
-  echo "fuzz: $h: $execs inputs, no finding ($(grep -c . <(ls "$B/corpus/$h")) in the corpus)"
+  echo "fuzz: $h: $execs inputs in $(($(date +%s) - t0)) s, no finding ($(grep -c . <(ls "$B/corpus/$h")) in the corpus)"
 done
 exit $failed
