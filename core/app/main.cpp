@@ -5,9 +5,12 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <array>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -56,8 +59,8 @@ int validate(const std::vector<std::string>& files, const std::vector<std::strin
   return bad ? auvlab::kExitBadInput : 0;
 }
 
-int listPlugins(const auvlab::PluginRegistry& registry, bool json) {
-  const_cast<auvlab::PluginRegistry&>(registry).loadAll();
+int listPlugins(auvlab::PluginRegistry& registry, bool json) {
+  registry.loadAll();
   nlohmann::json out;
   out["plugins"] = nlohmann::json::array();
   for (const auvlab::PluginInfo* p : registry.all()) {
@@ -145,264 +148,282 @@ int plan(const PlanOptions& o, const std::vector<std::string>& overrides,
   return r.solved ? auvlab::kExitOk : auvlab::kExitNoSolution;
 }
 
-}  // namespace
+/// One subcommand: its options (owned by the closure) and what it does when given.
+struct Command {
+  CLI::App* cli = nullptr;
+  std::function<int(auvlab::PluginRegistry&)> run;
+};
 
-int experimentCommand(auvlab::ExperimentOptions& o, const auvlab::SlurmOptions& slurm,
-                      const std::string& backend, const std::string& cell, bool status, bool json, bool check,
-                      bool quiet, const std::vector<std::string>& plugin_libraries,
-                      const auvlab::PluginRegistry& registry) {
-  if (status) {
-    std::cout << auvlab::formatExperimentStatus(o.file, auvlab::experimentStatus(o.file), json);
-    return auvlab::kExitOk;
-  }
-  if (o.out_dir.empty()) throw auvlab::ConfigError("experiment: --out DIR is required");
-  o.progress = !quiet;
-  o.plugin_libraries = plugin_libraries;
-  if (check) {
-    const auto config = auvlab::loadExperiment(o.file, registry);
-    const auto cells = auvlab::experimentCells(config, registry, o.out_dir);
-    for (const auto& c : cells)
-      std::cout << c.id() << (c.learner ? "  train " + std::to_string(c.train_episodes) + " + " : "  ")
-                << "eval " << config.eval_episodes << "\n";
-    std::cout << o.file << ": ok (" << cells.size() << " cells)\n";
-    return auvlab::kExitOk;
-  }
-  if (!cell.empty()) {
-    auvlab::installStopSignalHandlers();
-    return auvlab::runExperimentCell(o, cell, registry);
-  }
-  if (backend == "slurm") return auvlab::submitExperimentToSlurm(o, slurm, registry);
-  return auvlab::runExperiment(o, registry) == 0 ? auvlab::kExitOk : auvlab::kExitCellsFailed;
+/// Options shared by the subcommands (`--set` is repeated per subcommand, all into one list).
+struct Common {
+  std::vector<std::string> overrides;
+  std::vector<std::string> plugin_libraries;
+};
+
+void addOverrides(CLI::App* cmd, Common& common) {
+  cmd->add_option("--set", common.overrides, "override KEY.PATH=VALUE (repeatable)");
 }
+
+Command validateCommand(CLI::App& app, Common& common) {
+  auto* cmd = app.add_subcommand("validate", "check scene files without running anything");
+  auto files = std::make_shared<std::vector<std::string>>();
+  cmd->add_option("scenes", *files, "scene files")->required();
+  addOverrides(cmd, common);
+  return {cmd, [files, &common](auvlab::PluginRegistry& r) { return validate(*files, common.overrides, r); }};
+}
+
+Command runCommand(CLI::App& app, Common& common) {
+  auto* cmd = app.add_subcommand("run", "run episodes of an agent and write a run directory");
+  auto run = std::make_shared<auvlab::RunOptions>();
+  auto flags = std::make_shared<std::array<bool, 2>>();  // --no-trajectories, --quiet
+  cmd->add_option("scene", run->scene_file, "scene file")->required();
+  cmd->add_option("--agent", run->agent,
+                  "agent: greedy, random, a planner alias or a plugin (default: the scene's)");
+  cmd->add_option("--episodes", run->episodes, "number of episodes")->capture_default_str();
+  cmd->add_option("--seed", run->seed, "run seed")->capture_default_str();
+  cmd->add_option("--out", run->out_dir, "run directory")->required();
+  addOverrides(cmd, common);
+  cmd->add_option("--supervisor", run->supervisor, "turn the fallback supervisor on with this planner");
+  cmd->add_option("--checkpoint", run->checkpoint, "evaluate a learner checkpoint (folder or checkpoints/)");
+  cmd->add_flag("--resume", run->resume, "continue a run directory that holds fewer episodes");
+  cmd->add_flag("--overwrite", run->overwrite, "replace the results in the run directory");
+  cmd->add_flag("--no-trajectories", (*flags)[0], "do not write per-step trajectories");
+  cmd->add_flag("--quiet", (*flags)[1], "no progress lines");
+  return {cmd, [run, flags, &common](auvlab::PluginRegistry& registry) {
+            auvlab::installStopSignalHandlers();
+            run->overrides = common.overrides;
+            run->trajectories = !(*flags)[0];
+            run->progress = !(*flags)[1];
+            const auvlab::RunSummary s = auvlab::runJob(*run, registry);
+            std::cout << "episodes " << s.episodes << "  success_rate " << s.success_rate
+                      << "  collision_rate " << s.collision_rate << "  out_of_bounds_rate "
+                      << s.out_of_bounds_rate << "  mean_return " << s.mean_return << "  mean_path_length_m "
+                      << s.mean_path_length_m << "  intervention_rate " << s.intervention_rate
+                      << "  env_steps_per_second " << s.env_steps_per_second << "\n";
+            return auvlab::kExitOk;
+          }};
+}
+
+Command trainCommand(CLI::App& app, Common& common) {
+  auto* cmd = app.add_subcommand("train", "train a learner agent; write episodes.csv and checkpoints");
+  auto train = std::make_shared<auvlab::TrainOptions>();
+  auto quiet = std::make_shared<bool>(false);
+  cmd->add_option("scene", train->scene_file, "scene file")->required();
+  cmd->add_option("--agent", train->agent, "learner plugin alias (default: the scene's agent)");
+  cmd->add_option("--episodes", train->episodes,
+                  "episodes in all (with --resume: until the run holds this many)")
+      ->capture_default_str();
+  cmd->add_option("--seed", train->seed, "run seed")->capture_default_str();
+  cmd->add_option("--out", train->out_dir, "run directory")->required();
+  cmd->add_option("--checkpoint-every", train->checkpoint_every, "episodes between checkpoints")
+      ->capture_default_str();
+  cmd->add_option("--keep-checkpoints", train->keep_checkpoints,
+                  "checkpoints kept, newest first (older ones are removed once a newer one is in place)")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  cmd->add_flag("--resume", train->resume, "continue from the latest checkpoint");
+  cmd->add_option("--supervisor", train->supervisor,
+                  "train through the fallback supervisor with this planner (the learner records the "
+                  "executed action)");
+  addOverrides(cmd, common);
+  cmd->add_flag("--quiet", *quiet, "no progress lines");
+  return {cmd, [train, quiet, &common](auvlab::PluginRegistry& registry) {
+            auvlab::installStopSignalHandlers();
+            train->overrides = common.overrides;
+            train->progress = !*quiet;
+            const auvlab::TrainSummary s = auvlab::trainJob(*train, registry);
+            std::cout << "episodes " << s.episodes << "  success_rate_last100 " << s.success_rate_last100
+                      << "  env_steps_per_second " << s.env_steps_per_second << "  updates_per_second "
+                      << s.updates_per_second << "\n";
+            return auvlab::kExitOk;
+          }};
+}
+
+Command pluginsCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("plugins", "list plugins and built-in agents with their parameters");
+  auto json = std::make_shared<bool>(false);
+  cmd->add_flag("--json", *json, "machine-readable output");
+  return {cmd, [json](auvlab::PluginRegistry& registry) { return listPlugins(registry, *json); }};
+}
+
+Command planCommand(CLI::App& app, Common& common) {
+  auto* cmd = app.add_subcommand("plan", "plan a path between two points and write path.csv, stats.json");
+  auto o = std::make_shared<PlanOptions>();
+  cmd->add_option("scene", o->scene, "scene file")->required();
+  cmd->add_option("--planner", o->planner, "planner alias")->capture_default_str();
+  cmd->add_option("--start", o->start, "X,Y,Z (m, world)")->required();
+  cmd->add_option("--goal", o->goal, "X,Y,Z (m, world)")->required();
+  cmd->add_option("--time", o->time_s, "time budget (s)")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "seed")->capture_default_str();
+  cmd->add_option("--out", o->out, "output directory")->required();
+  addOverrides(cmd, common);
+  return {cmd,
+          [o, &common](auvlab::PluginRegistry& registry) { return plan(*o, common.overrides, registry); }};
+}
+
+/// bench-planners' options as given on the command line (the query defaults come from the scene).
+struct BenchOptions {
+  std::string scene, planners = "rrtconnect,rrtstar,prmstar,bitstar,informed_rrtstar", out, start, goal;
+  auvlab::PlannerBenchmarkOptions bench;
+};
+
+Command benchPlannersCommand(CLI::App& app, Common& common) {
+  auto* cmd =
+      app.add_subcommand("bench-planners", "benchmark planners on one query; write OMPL's log format");
+  auto o = std::make_shared<BenchOptions>();
+  cmd->add_option("scene", o->scene, "scene file")->required();
+  cmd->add_option("--planners", o->planners, "comma-separated planner aliases")->capture_default_str();
+  cmd->add_option("--runs", o->bench.runs, "runs per planner")->capture_default_str();
+  cmd->add_option("--time", o->bench.time_s, "time budget per run (s)")->capture_default_str();
+  cmd->add_option("--start", o->start, "X,Y,Z (default: the AUV's start)");
+  cmd->add_option("--goal", o->goal, "X,Y,Z (default: the far corner of the target spawn box)");
+  cmd->add_option("--seed", o->bench.seed, "seed of the first run")->capture_default_str();
+  cmd->add_flag("--first-solution", o->bench.stop_at_first_solution, "stop each run at its first solution");
+  cmd->add_option("--out", o->out, "log file (FILE.log)")->required();
+  addOverrides(cmd, common);
+  return {cmd, [o, &common](auvlab::PluginRegistry& registry) {
+            const auvlab::SceneConfig scene = auvlab::loadScene(o->scene, common.overrides);
+            auvlab::PlannerBenchmarkOptions bench = o->bench;
+            std::stringstream list(o->planners);
+            for (std::string p; std::getline(list, p, ',');)
+              if (!p.empty()) bench.planners.push_back(p);
+            bench.start_W =
+                o->start.empty() ? auvlab::defaultBenchmarkStart(scene) : parsePoint(o->start, "--start");
+            bench.goal_W =
+                o->goal.empty() ? auvlab::defaultBenchmarkGoal(scene) : parsePoint(o->goal, "--goal");
+            std::cout << auvlab::benchmarkPlannersOnScene(scene, registry, bench, o->out);
+            return auvlab::kExitOk;
+          }};
+}
+
+Command experimentCommand(CLI::App& app, Common& common) {
+  auto* cmd = app.add_subcommand("experiment",
+                                 "run every cell of an experiment file (scenes x agents x seeds); resumable");
+  struct Options {
+    auvlab::ExperimentOptions experiment;
+    auvlab::SlurmOptions slurm;
+    std::string backend = "local", cell;
+    bool status = false, json = false, quiet = false, check = false;
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("file", o->experiment.file, "experiment file (experiments/*.yaml); with --status, DIR")
+      ->required();
+  cmd->add_option("--out", o->experiment.out_dir, "experiment directory");
+  cmd->add_option("--jobs", o->experiment.jobs, "local backend: cells in parallel (default: cores)");
+  cmd->add_option("--backend", o->backend, "local (child processes) or slurm (a job array)")
+      ->check(CLI::IsMember({"local", "slurm"}))
+      ->capture_default_str();
+  cmd->add_option("--slurm-arg", o->slurm.sbatch_args,
+                  "an sbatch option for every job, as --slurm-arg=--partition=P (repeatable)");
+  cmd->add_option("--max-parallel", o->slurm.max_parallel, "slurm: array tasks at once (0: no limit)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--dry-run", o->slurm.dry_run, "slurm: print the batch scripts and sbatch commands only");
+  cmd->add_option("--cell", o->cell, "run this one cell (the entry point both backends start)");
+  cmd->add_flag("--status", o->status, "show the cells of the experiment directory FILE");
+  cmd->add_flag("--json", o->json, "with --status: machine-readable output");
+  cmd->add_flag("--quiet", o->quiet, "no progress lines");
+  cmd->add_flag("--check", o->check, "validate the file and list the cells; run nothing");
+  return {cmd, [o, &common](auvlab::PluginRegistry& registry) {
+            auvlab::ExperimentOptions& e = o->experiment;
+            if (o->status) {
+              std::cout << auvlab::formatExperimentStatus(e.file, auvlab::experimentStatus(e.file), o->json);
+              return auvlab::kExitOk;
+            }
+            if (e.out_dir.empty()) throw auvlab::ConfigError("experiment: --out DIR is required");
+            e.progress = !o->quiet;
+            e.plugin_libraries = common.plugin_libraries;
+            if (o->check) {
+              const auto config = auvlab::loadExperiment(e.file, registry);
+              const auto cells = auvlab::experimentCells(config, registry, e.out_dir);
+              for (const auto& c : cells)
+                std::cout << c.id()
+                          << (c.learner ? "  train " + std::to_string(c.train_episodes) + " + " : "  ")
+                          << "eval " << config.eval_episodes << "\n";
+              std::cout << e.file << ": ok (" << cells.size() << " cells)\n";
+              return auvlab::kExitOk;
+            }
+            if (!o->cell.empty()) {
+              auvlab::installStopSignalHandlers();
+              return auvlab::runExperimentCell(e, o->cell, registry);
+            }
+            if (o->backend == "slurm") return auvlab::submitExperimentToSlurm(e, o->slurm, registry);
+            return auvlab::runExperiment(e, registry) == 0 ? auvlab::kExitOk : auvlab::kExitCellsFailed;
+          }};
+}
+
+Command reportCommand(CLI::App& app) {
+  auto* cmd =
+      app.add_subcommand("report", "write DIR/report/ (figures, report.md, report.html) for an experiment");
+  auto report = std::make_shared<auvlab::ReportOptions>();
+  cmd->add_option("dir", report->experiment_dir, "experiment directory")->required();
+  return {cmd, [report](auvlab::PluginRegistry&) {
+            auvlab::writeReport(*report);
+            return auvlab::kExitOk;
+          }};
+}
+
+Command viewCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "view", "write a self-contained 3-D replay page (HTML) of one episode of a run directory");
+  auto view = std::make_shared<auvlab::EpisodeViewOptions>();
+  auto json_only = std::make_shared<bool>(false);
+  cmd->add_option("dir", view->run_dir, "run directory (of `auvlab run`)")->required();
+  cmd->add_option("--episode", view->episode, "episode index")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--out", view->html_out, "page to write (default: DIR/views/episode_NNNNN.html)");
+  cmd->add_option("--json", view->json_out, "also write the episode's data (the page's input) as JSON");
+  cmd->add_flag("--json-only", *json_only, "with --json: write no page");
+  return {cmd, [view, json_only](auvlab::PluginRegistry&) {
+            if (*json_only && view->json_out.empty())
+              throw auvlab::ConfigError("view: --json-only needs --json FILE");
+            view->html = !*json_only;
+            for (const auto& path : auvlab::writeEpisodeView(*view)) std::cout << "wrote " << path << "\n";
+            return auvlab::kExitOk;
+          }};
+}
+
+Command schemaCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("schema", "print the scene file reference (Markdown table of every key)");
+  return {cmd, [](auvlab::PluginRegistry&) {
+            std::cout << auvlab::markdownReference<auvlab::SceneConfig>();
+            return auvlab::kExitOk;
+          }};
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"auvlab: collision-aware planning and learning for AUVs"};
   app.require_subcommand(1);
   std::string log_level = "info";
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")->capture_default_str();
-  std::vector<std::string> plugin_libraries;
-  app.add_option("--plugin", plugin_libraries, "load this plugin library first (repeatable)");
-
-  std::vector<std::string> overrides;
-
-  auto* validate_cmd = app.add_subcommand("validate", "check scene files without running anything");
-  std::vector<std::string> validate_files;
-  validate_cmd->add_option("scenes", validate_files, "scene files")->required();
-  validate_cmd->add_option("--set", overrides, "override KEY.PATH=VALUE (repeatable)");
-
-  auto* run_cmd = app.add_subcommand("run", "run episodes of an agent and write a run directory");
-  auvlab::RunOptions run;
-  run_cmd->add_option("scene", run.scene_file, "scene file")->required();
-  run_cmd->add_option("--agent", run.agent,
-                      "agent: greedy, random, a planner alias or a plugin (default: the scene's)");
-  run_cmd->add_option("--episodes", run.episodes, "number of episodes")->capture_default_str();
-  run_cmd->add_option("--seed", run.seed, "run seed")->capture_default_str();
-  run_cmd->add_option("--out", run.out_dir, "run directory")->required();
-  run_cmd->add_option("--set", overrides, "override KEY.PATH=VALUE (repeatable)");
-  run_cmd->add_option("--supervisor", run.supervisor, "turn the fallback supervisor on with this planner");
-  run_cmd->add_option("--checkpoint", run.checkpoint,
-                      "evaluate a learner checkpoint (folder or checkpoints/)");
-  run_cmd->add_flag("--resume", run.resume, "continue a run directory that holds fewer episodes");
-  run_cmd->add_flag("--overwrite", run.overwrite, "replace the results in the run directory");
-  bool no_trajectories = false;
-  run_cmd->add_flag("--no-trajectories", no_trajectories, "do not write per-step trajectories");
-  bool quiet = false;
-  run_cmd->add_flag("--quiet", quiet, "no progress lines");
-
-  auto* plugins_cmd = app.add_subcommand("plugins", "list plugins and built-in agents with their parameters");
-  bool plugins_json = false;
-  plugins_cmd->add_flag("--json", plugins_json, "machine-readable output");
-
-  auto* plan_cmd =
-      app.add_subcommand("plan", "plan a path between two points and write path.csv, stats.json");
-  PlanOptions plan_options;
-  plan_cmd->add_option("scene", plan_options.scene, "scene file")->required();
-  plan_cmd->add_option("--planner", plan_options.planner, "planner alias")->capture_default_str();
-  plan_cmd->add_option("--start", plan_options.start, "X,Y,Z (m, world)")->required();
-  plan_cmd->add_option("--goal", plan_options.goal, "X,Y,Z (m, world)")->required();
-  plan_cmd->add_option("--time", plan_options.time_s, "time budget (s)")->capture_default_str();
-  plan_cmd->add_option("--seed", plan_options.seed, "seed")->capture_default_str();
-  plan_cmd->add_option("--out", plan_options.out, "output directory")->required();
-  plan_cmd->add_option("--set", overrides, "override KEY.PATH=VALUE (repeatable)");
-
-  auto* train_cmd = app.add_subcommand("train", "train a learner agent; write episodes.csv and checkpoints");
-  auvlab::TrainOptions train;
-  train_cmd->add_option("scene", train.scene_file, "scene file")->required();
-  train_cmd->add_option("--agent", train.agent, "learner plugin alias (default: the scene's agent)");
-  train_cmd
-      ->add_option("--episodes", train.episodes,
-                   "episodes in all (with --resume: until the run holds this many)")
-      ->capture_default_str();
-  train_cmd->add_option("--seed", train.seed, "run seed")->capture_default_str();
-  train_cmd->add_option("--out", train.out_dir, "run directory")->required();
-  train_cmd->add_option("--checkpoint-every", train.checkpoint_every, "episodes between checkpoints")
-      ->capture_default_str();
-  train_cmd
-      ->add_option("--keep-checkpoints", train.keep_checkpoints,
-                   "checkpoints kept, newest first (older ones are removed once a newer one is in place)")
-      ->check(CLI::Range(1, 1000000))
-      ->capture_default_str();
-  train_cmd->add_flag("--resume", train.resume, "continue from the latest checkpoint");
-  train_cmd->add_option("--supervisor", train.supervisor,
-                        "train through the fallback supervisor with this planner (the learner records the "
-                        "executed action)");
-  train_cmd->add_option("--set", overrides, "override KEY.PATH=VALUE (repeatable)");
-  bool train_quiet = false;
-  train_cmd->add_flag("--quiet", train_quiet, "no progress lines");
-
-  auto* bench_cmd =
-      app.add_subcommand("bench-planners", "benchmark planners on one query; write OMPL's log format");
-  std::string bench_scene, bench_planners = "rrtconnect,rrtstar,prmstar,bitstar,informed_rrtstar", bench_out;
-  std::string bench_start, bench_goal;
-  auvlab::PlannerBenchmarkOptions bench;
-  bench_cmd->add_option("scene", bench_scene, "scene file")->required();
-  bench_cmd->add_option("--planners", bench_planners, "comma-separated planner aliases")
-      ->capture_default_str();
-  bench_cmd->add_option("--runs", bench.runs, "runs per planner")->capture_default_str();
-  bench_cmd->add_option("--time", bench.time_s, "time budget per run (s)")->capture_default_str();
-  bench_cmd->add_option("--start", bench_start, "X,Y,Z (default: the AUV's start)");
-  bench_cmd->add_option("--goal", bench_goal, "X,Y,Z (default: the far corner of the target spawn box)");
-  bench_cmd->add_option("--seed", bench.seed, "seed of the first run")->capture_default_str();
-  bench_cmd->add_flag("--first-solution", bench.stop_at_first_solution,
-                      "stop each run at its first solution");
-  bench_cmd->add_option("--out", bench_out, "log file (FILE.log)")->required();
-  bench_cmd->add_option("--set", overrides, "override KEY.PATH=VALUE (repeatable)");
-
-  auto* experiment_cmd = app.add_subcommand(
-      "experiment", "run every cell of an experiment file (scenes x agents x seeds); resumable");
-  auvlab::ExperimentOptions experiment;
-  experiment_cmd
-      ->add_option("file", experiment.file, "experiment file (experiments/*.yaml); with --status, DIR")
-      ->required();
-  experiment_cmd->add_option("--out", experiment.out_dir, "experiment directory");
-  experiment_cmd->add_option("--jobs", experiment.jobs, "local backend: cells in parallel (default: cores)");
-  std::string experiment_backend = "local";
-  experiment_cmd
-      ->add_option("--backend", experiment_backend, "local (child processes) or slurm (a job array)")
-      ->check(CLI::IsMember({"local", "slurm"}))
-      ->capture_default_str();
-  auvlab::SlurmOptions slurm;
-  experiment_cmd->add_option("--slurm-arg", slurm.sbatch_args,
-                             "an sbatch option for every job, as --slurm-arg=--partition=P (repeatable)");
-  experiment_cmd->add_option("--max-parallel", slurm.max_parallel, "slurm: array tasks at once (0: no limit)")
-      ->check(CLI::NonNegativeNumber);
-  experiment_cmd->add_flag("--dry-run", slurm.dry_run,
-                           "slurm: print the batch scripts and sbatch commands only");
-  std::string experiment_cell;
-  experiment_cmd->add_option("--cell", experiment_cell,
-                             "run this one cell (the entry point both backends start)");
-  bool experiment_status = false, experiment_json = false;
-  experiment_cmd->add_flag("--status", experiment_status, "show the cells of the experiment directory FILE");
-  experiment_cmd->add_flag("--json", experiment_json, "with --status: machine-readable output");
-  bool experiment_quiet = false;
-  experiment_cmd->add_flag("--quiet", experiment_quiet, "no progress lines");
-  bool experiment_check = false;
-  experiment_cmd->add_flag("--check", experiment_check, "validate the file and list the cells; run nothing");
-
-  auto* report_cmd =
-      app.add_subcommand("report", "write DIR/report/ (figures, report.md, report.html) for an experiment");
-  auvlab::ReportOptions report;
-  report_cmd->add_option("dir", report.experiment_dir, "experiment directory")->required();
-
-  auto* view_cmd = app.add_subcommand(
-      "view", "write a self-contained 3-D replay page (HTML) of one episode of a run directory");
-  auvlab::EpisodeViewOptions view;
-  view_cmd->add_option("dir", view.run_dir, "run directory (of `auvlab run`)")->required();
-  view_cmd->add_option("--episode", view.episode, "episode index")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  view_cmd->add_option("--out", view.html_out, "page to write (default: DIR/views/episode_NNNNN.html)");
-  view_cmd->add_option("--json", view.json_out, "also write the episode's data (the page's input) as JSON");
-  bool view_json_only = false;
-  view_cmd->add_flag("--json-only", view_json_only, "with --json: write no page");
-
-  auto* schema_cmd =
-      app.add_subcommand("schema", "print the scene file reference (Markdown table of every key)");
-
+  Common common;
+  app.add_option("--plugin", common.plugin_libraries, "load this plugin library first (repeatable)");
+  const std::vector<Command> commands = {validateCommand(app, common),
+                                         runCommand(app, common),
+                                         pluginsCommand(app),
+                                         planCommand(app, common),
+                                         trainCommand(app, common),
+                                         benchPlannersCommand(app, common),
+                                         experimentCommand(app, common),
+                                         reportCommand(app),
+                                         viewCommand(app),
+                                         schemaCommand(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
-    return code == 0 ? 0 : auvlab::kExitBadInput;
+    return code == 0 ? auvlab::kExitOk : auvlab::kExitBadInput;
   }
   spdlog::set_level(spdlog::level::from_str(log_level));
   spdlog::set_pattern("[%H:%M:%S] %v");
 
   try {
     auvlab::PluginRegistry registry;
-    for (const auto& lib : plugin_libraries) registry.loadLibrary(lib);
-    if (*validate_cmd) return validate(validate_files, overrides, registry);
-    if (*schema_cmd) {
-      std::cout << auvlab::markdownReference<auvlab::SceneConfig>();
-      return 0;
-    }
-    if (*plugins_cmd) return listPlugins(registry, plugins_json);
-    if (*plan_cmd) return plan(plan_options, overrides, registry);
-    if (*train_cmd) {
-      auvlab::installStopSignalHandlers();
-      train.overrides = overrides;
-      train.progress = !train_quiet;
-      const auvlab::TrainSummary s = auvlab::trainJob(train, registry);
-      std::cout << "episodes " << s.episodes << "  success_rate_last100 " << s.success_rate_last100
-                << "  env_steps_per_second " << s.env_steps_per_second << "  updates_per_second "
-                << s.updates_per_second << "\n";
-      return 0;
-    }
-    if (*bench_cmd) {
-      const auvlab::SceneConfig scene = auvlab::loadScene(bench_scene, overrides);
-      auto assets = auvlab::SceneAssets::build(scene, registry.collisionFactory(scene.collision.backend));
-      std::stringstream list(bench_planners);
-      for (std::string p; std::getline(list, p, ',');)
-        if (!p.empty()) bench.planners.push_back(p);
-      for (const auto& p : bench.planners) registry.require(p, auvlab::PluginKind::Planner);
-      bench.start_W = bench_start.empty() ? scene.auv.start.position : parsePoint(bench_start, "--start");
-      bench.goal_W = bench_goal.empty()
-                         ? auvlab::Vec3(scene.targets.spawn_max.x(), scene.targets.spawn_max.y(),
-                                        0.5 * (scene.targets.spawn_min.z() + scene.targets.spawn_max.z()))
-                         : parsePoint(bench_goal, "--goal");
-      bench.experiment = scene.name;
-      const auto results = auvlab::benchmarkPlanners(registry, assets, bench, bench_out);
-      for (std::size_t i = 0; i < results.size(); ++i) {
-        int solved = 0;
-        double time = 0;
-        for (const auto& r : results[i]) {
-          solved += r.solved;
-          time += r.planning_time_s;
-        }
-        std::cout << bench.planners[i] << ": solved " << solved << "/" << results[i].size() << ", mean time "
-                  << time / static_cast<double>(results[i].size()) << " s\n";
-      }
-      std::cout << "wrote " << bench_out << " (read it with ompl_benchmark_statistics " << bench_out
-                << " -d FILE.db)\n";
-      return 0;
-    }
-    if (*experiment_cmd)
-      return experimentCommand(experiment, slurm, experiment_backend, experiment_cell, experiment_status,
-                               experiment_json, experiment_check, experiment_quiet, plugin_libraries,
-                               registry);
-    if (*report_cmd) {
-      auvlab::writeReport(report);
-      return 0;
-    }
-    if (*view_cmd) {
-      if (view_json_only && view.json_out.empty())
-        throw auvlab::ConfigError("view: --json-only needs --json FILE");
-      view.html = !view_json_only;
-      for (const auto& path : auvlab::writeEpisodeView(view)) std::cout << "wrote " << path << "\n";
-      return 0;
-    }
-    if (*run_cmd) {
-      auvlab::installStopSignalHandlers();
-      run.overrides = overrides;
-      run.trajectories = !no_trajectories;
-      run.progress = !quiet;
-      const auvlab::RunSummary s = auvlab::runJob(run, registry);
-      std::cout << "episodes " << s.episodes << "  success_rate " << s.success_rate << "  collision_rate "
-                << s.collision_rate << "  out_of_bounds_rate " << s.out_of_bounds_rate << "  mean_return "
-                << s.mean_return << "  mean_path_length_m " << s.mean_path_length_m << "  intervention_rate "
-                << s.intervention_rate << "  env_steps_per_second " << s.env_steps_per_second << "\n";
-      return 0;
-    }
+    for (const auto& lib : common.plugin_libraries) registry.loadLibrary(lib);
+    for (const Command& c : commands)
+      if (*c.cli) return c.run(registry);
   } catch (const auvlab::ConfigError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return auvlab::kExitBadInput;

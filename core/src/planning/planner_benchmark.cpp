@@ -84,4 +84,34 @@ std::vector<std::vector<PlanResult>> benchmarkPlanners(const PluginRegistry& reg
   return all;
 }
 
+Vec3 defaultBenchmarkStart(const SceneConfig& scene) {
+  return scene.auv.start.position;
+}
+
+Vec3 defaultBenchmarkGoal(const SceneConfig& scene) {
+  const TargetsConfig& t = scene.targets;
+  return {t.spawn_max.x(), t.spawn_max.y(), 0.5 * (t.spawn_min.z() + t.spawn_max.z())};
+}
+
+std::string benchmarkPlannersOnScene(const SceneConfig& scene, const PluginRegistry& registry,
+                                     PlannerBenchmarkOptions options, const std::string& file) {
+  for (const auto& p : options.planners) registry.require(p, PluginKind::Planner);
+  options.experiment = scene.name;
+  const auto assets = SceneAssets::build(scene, registry.collisionFactory(scene.collision.backend));
+  const auto results = benchmarkPlanners(registry, assets, options, file);
+  std::ostringstream out;
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    int solved = 0;
+    double time = 0;
+    for (const auto& r : results[i]) {
+      solved += r.solved;
+      time += r.planning_time_s;
+    }
+    out << options.planners[i] << ": solved " << solved << "/" << results[i].size() << ", mean time "
+        << time / static_cast<double>(results[i].size()) << " s\n";
+  }
+  out << "wrote " << file << " (read it with ompl_benchmark_statistics " << file << " -d FILE.db)\n";
+  return out.str();
+}
+
 }  // namespace auvlab

@@ -29,4 +29,15 @@ std::vector<std::vector<PlanResult>> benchmarkPlanners(const PluginRegistry& reg
                                                        const PlannerBenchmarkOptions& options,
                                                        const std::string& file);
 
+/// The query `auvlab bench-planners` uses by default: from the AUV's start to the far corner of the
+/// target spawn box, at the box's middle depth (world frame, m).
+Vec3 defaultBenchmarkStart(const SceneConfig& scene);
+Vec3 defaultBenchmarkGoal(const SceneConfig& scene);
+
+/// `auvlab bench-planners`: checks that every planner exists, builds the scene's assets, benchmarks
+/// (benchmarkPlanners, the scene's name as the experiment) and returns the summary it prints: solved
+/// runs and mean time per planner, and how to read the log.
+std::string benchmarkPlannersOnScene(const SceneConfig& scene, const PluginRegistry& registry,
+                                     PlannerBenchmarkOptions options, const std::string& file);
+
 }  // namespace auvlab
