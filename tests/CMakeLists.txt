@@ -1,5 +1,12 @@
-# GoogleTest suites, run through ctest. Labels: unit, collision, regression, learning (the seeded learning
-# tests, minutes each), integration, slurm (against a real single-node Slurm) (ctest -L LABEL).
+# GoogleTest suites, run through ctest (ctest -L LABEL; docs/testing.md lists them with their times):
+#   unit         each test a few seconds at most, in-process (scripts/test.sh -L unit: the fast loop)
+#   collision    FCL and Bullet against the brute-force reference
+#   regression   golden poses and episodes of the shipped scenes
+#   planning     the OMPL planners (time-bounded) and the supervisor
+#   learning     the learners' updates, training, checkpoints and seeded learning tests (minutes each)
+#   integration  what drives the `auvlab` binary or another program: command line, experiments, view
+#                page, install, crash test, Python
+#   slurm        against a real single-node Slurm
 include(GoogleTest)
 
 add_library(auvlab_test_support INTERFACE)
@@ -22,7 +29,7 @@ auvlab_test(test_noise unit unit/test_noise.cpp)
 auvlab_test(test_current unit unit/test_current.cpp)
 auvlab_test(test_dynamics unit unit/test_dynamics.cpp)
 auvlab_test(test_env unit unit/test_env.cpp)
-auvlab_test(test_cli unit unit/test_cli.cpp)
+auvlab_test(test_cli integration unit/test_cli.cpp)
 add_dependencies(test_cli auvlab)
 auvlab_test(test_input_contract unit unit/test_input_contract.cpp)
 add_dependencies(test_input_contract auvlab auvlab_plugin_ompl)
@@ -42,11 +49,11 @@ endforeach()
 auvlab_test(test_plugins unit plugins/test_plugins.cpp)
 target_compile_definitions(test_plugins PRIVATE AUVLAB_TEST_PLUGIN_DIR="${AUVLAB_TEST_PLUGIN_DIR}")
 add_dependencies(test_plugins auvlab_plugin_test_agent_plugin auvlab_plugin_bad_abi auvlab_plugin_no_symbols auvlab auvlab_plugin_ompl)
-auvlab_test(test_planners unit planning/test_planners.cpp)
+auvlab_test(test_planners planning planning/test_planners.cpp)
 # Time-bounded planning: run alone so a concurrent test does not steal its budget.
 set_property(TARGET test_planners APPEND PROPERTY CTEST_DISCOVERED_TEST_PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(test_planners auvlab_plugin_ompl auvlab)
-auvlab_test(test_supervisor unit planning/test_supervisor.cpp)
+auvlab_test(test_supervisor planning planning/test_supervisor.cpp)
 add_dependencies(test_supervisor auvlab_plugin_ompl)
 
 # Learner tests (LibTorch): only when the learners are built.
@@ -55,9 +62,9 @@ if(TARGET auvlab_dhea_network)
   auvlab_test(test_dhea_network unit learning/test_dhea_network.cpp LIBS auvlab_dhea_network)
   auvlab_test(test_dnnl_gemm unit learning/test_dnnl_gemm.cpp LIBS auvlab_torch_kernels)
   auvlab_test(test_flat_adam unit learning/test_flat_adam.cpp LIBS auvlab_torch_kernels)
-  auvlab_test(test_dhea_update unit learning/test_dhea_update.cpp LIBS auvlab_dhea_learner)
-  auvlab_test(test_dhea_paper unit learning/test_dhea_paper.cpp LIBS auvlab_dhea_learner)
-  auvlab_test(test_dhea_training unit learning/test_dhea_training.cpp)
+  auvlab_test(test_dhea_update learning learning/test_dhea_update.cpp LIBS auvlab_dhea_learner)
+  auvlab_test(test_dhea_paper learning learning/test_dhea_paper.cpp LIBS auvlab_dhea_learner)
+  auvlab_test(test_dhea_training learning learning/test_dhea_training.cpp)
   add_dependencies(test_dhea_training auvlab auvlab_plugin_dhea_mecd)
   auvlab_test(test_dhea_learning learning learning/test_dhea_learning.cpp)
   target_link_libraries(test_dhea_learning PRIVATE nlohmann_json::nlohmann_json)
@@ -71,7 +78,7 @@ endif()
 
 # The experiment runner and the report (drives the binary; trains tiny DHEA-MECD cells).
 if(TARGET auvlab_plugin_dhea_mecd)
-  auvlab_test(test_experiment unit run/test_experiment.cpp)
+  auvlab_test(test_experiment integration run/test_experiment.cpp)
   target_link_libraries(test_experiment PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(test_experiment auvlab auvlab_plugin_dhea_mecd)
 endif()
@@ -109,7 +116,7 @@ set_tests_properties(Install.AnOutOfTreePluginBuildsAgainstTheInstalledPackageAn
 # The Python module's tests (pytest, Debian's python3-pytest), against the built module and binary.
 if(TARGET _auvlab)
   add_test(NAME Python.Pytest COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
-  set_tests_properties(Python.Pytest PROPERTIES LABELS unit TIMEOUT 600 ENVIRONMENT
+  set_tests_properties(Python.Pytest PROPERTIES LABELS integration TIMEOUT 600 ENVIRONMENT
     "PYTHONPATH=${CMAKE_BINARY_DIR}/python;AUVLAB_BINARY=${CMAKE_BINARY_DIR}/bin/auvlab;PYTHONDONTWRITEBYTECODE=1")
 endif()
 
