@@ -30,6 +30,8 @@ PACKAGES=(
   libjs-three chromium
   # The libFuzzer harnesses (scripts/fuzz.sh, issue 15): clang with libFuzzer and the sanitizer runtimes.
   clang libclang-rt-14-dev
+  # CI checks that the C++ sources are formatted (scripts/check-format.sh, .clang-format).
+  clang-format
 )
 
 if [ "${1:-}" = "--list" ]; then

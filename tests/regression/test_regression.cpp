@@ -19,7 +19,7 @@ using namespace auvlab;
 using namespace auvlab::test;
 
 namespace {
-const std::vector<std::string> kScenes = {"default",      "tracking_9d",  "tracking_18d",  "tracking_27d",
+const std::vector<std::string> kScenes = {"default",      "tracking_9d",    "tracking_18d", "tracking_27d",
                                           "tracking_36d", "tracking_dense", "small_open"};
 
 bool updating() {

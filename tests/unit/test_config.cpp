@@ -32,8 +32,8 @@ ConfigError loadError(const std::string& file, const std::vector<std::string>& o
 }  // namespace
 
 TEST(SceneConfig, ShippedScenesLoad) {
-  for (const char* name :
-       {"default", "tracking_9d", "tracking_18d", "tracking_27d", "tracking_36d", "tracking_dense", "small_open"}) {
+  for (const char* name : {"default", "tracking_9d", "tracking_18d", "tracking_27d", "tracking_36d",
+                           "tracking_dense", "small_open"}) {
     const SceneConfig s = loadScene(sourcePath(std::string("scenes/") + name + ".yaml"));
     EXPECT_EQ(s.name, name);
     EXPECT_FALSE(s.seabed.mesh.empty());

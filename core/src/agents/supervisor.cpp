@@ -108,7 +108,8 @@ void SupervisedAgent::estimateDrift(const TrackingEnv& env) {
     Predictor& pr = *predictor_;
     pr.dynamics.setState(last_step_->x);
     pr.execution = last_step_->execution;
-    pr.step(last_step_->action, dt, [&](const Vec3& p_W) -> Vec3 { return env.current().velocity(p_W) + drift_W_; });
+    pr.step(last_step_->action, dt,
+            [&](const Vec3& p_W) -> Vec3 { return env.current().velocity(p_W) + drift_W_; });
     // Observer gain 0.5: half of this step's surprise, so one impulsive noise sample fades quickly.
     drift_W_ += 0.5 * (env.vehicle().p_W - pr.dynamics.state().p_W) / dt;
   }
@@ -186,7 +187,8 @@ HybridAction headAlong(const VehicleState& x, double speed_setpoint, const AuvCo
   const double pitch_error = std::clamp(std::asin(std::clamp(d.z(), -1.0, 1.0)), -max_pitch, max_pitch) -
                              std::asin(std::clamp(f_W.z(), -1.0, 1.0));
   const bool speed_up = speed_setpoint < speed_mps - 1e-6;
-  const bool must_yaw = std::abs(yaw_error) > 10.0 * kDegToRad, must_pitch = std::abs(pitch_error) > 5.0 * kDegToRad;
+  const bool must_yaw = std::abs(yaw_error) > 10.0 * kDegToRad,
+             must_pitch = std::abs(pitch_error) > 5.0 * kDegToRad;
   if ((speed_up && f_W.dot(d) > 0.5) || (!must_yaw && !must_pitch)) {
     a.d = static_cast<int>(Maneuver::Accelerate);
     a.c[0] = std::clamp((speed_mps - speed_setpoint) / (auv.max_accel_mps2 * dt), -1.0, 1.0);

@@ -31,8 +31,8 @@ struct Spec {
   const char* doc = "";
   std::vector<std::string> choices = {};  // for strings: the accepted values
   bool required = false;
-  bool path = false;           // a file path: resolved against the file that wrote it, must exist
-  bool exclusive_min = false;  // min itself is not allowed (for "> 0")
+  bool path = false;             // a file path: resolved against the file that wrote it, must exist
+  bool exclusive_min = false;    // min itself is not allowed (for "> 0")
   SourceLocation* at = nullptr;  // the reader records here where the key was read (for later checks)
 };
 

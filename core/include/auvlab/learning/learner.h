@@ -18,8 +18,8 @@ struct Transition {
   HybridAction action;
   double reward = 0.0;
   const std::vector<double>* next_observation = nullptr;
-  bool terminal = false;   // the episode ended in a terminal state (bootstrap with 0)
-  bool truncated = false;  // ended by the step limit (bootstrap from next_observation)
+  bool terminal = false;    // the episode ended in a terminal state (bootstrap with 0)
+  bool truncated = false;   // ended by the step limit (bootstrap from next_observation)
   bool overridden = false;  // the supervisor executed `action` in place of the learner's own
 };
 

@@ -23,7 +23,7 @@ struct WorkspaceConfig {
 };
 
 struct SeabedConfig {
-  std::string mesh;  // empty: no seabed (open water)
+  std::string mesh;          // empty: no seabed (open water)
   SourceLocation mesh_at{};  // where the scene names it (errors about the mesh's content point there)
   Vec3 scale{1, 1, 1};
   Pose3Config pose;
@@ -62,7 +62,7 @@ struct AuvStartConfig {
   double yaw_deg = 0.0;
   double pitch_deg = 0.0;
   double speed_mps = 0.0;  // initial surge speed (and speed set-point): a mission already under way
-  bool sample = false;  // true: uniform in [region_min, region_max] and yaw in [-180, 180)
+  bool sample = false;     // true: uniform in [region_min, region_max] and yaw in [-180, 180)
   Vec3 region_min{0, 0, 0};
   Vec3 region_max{0, 0, 0};
 };
@@ -297,7 +297,8 @@ void describe(V& v, AuvStartConfig& c) {
   v.field("position", c.position, {.unit = "m"});
   v.field("yaw_deg", c.yaw_deg, {.min = -360, .max = 360, .unit = "deg"});
   v.field("pitch_deg", c.pitch_deg, {.min = -60, .max = 60, .unit = "deg"});
-  v.field("speed_mps", c.speed_mps, {.min = 0, .max = 20, .unit = "m/s", .doc = "initial surge speed and set-point"});
+  v.field("speed_mps", c.speed_mps,
+          {.min = 0, .max = 20, .unit = "m/s", .doc = "initial surge speed and set-point"});
   v.field("sample", c.sample, {.doc = "sample the start uniformly in [region_min, region_max]"});
   if (c.sample) {
     v.field("region_min", c.region_min, {.unit = "m", .required = true});
