@@ -136,6 +136,14 @@ TEST(InputContract, AControlCharacterIsRefusedAtItsPosition) {
                         ":1:3:", "YAML allows only printable characters");
 }
 
+TEST(InputContract, MoreThanOneYamlDocumentIsRefusedWhereTheSecondStarts) {
+  // The second fuzz_experiment finding: yaml-cpp reads a lone ',' (here ",#") as empty documents
+  // without end, which only the node bound stopped (3 s under ASan); a '---' line starts a real second.
+  expectValidateRefuses("contract-comma", "comma.yaml", ",#", ":1:1:", "more than one YAML document");
+  expectValidateRefuses("contract-documents", "two.yaml", "name: a\n---\nname: b\n",
+                        ":2:1:", "more than one YAML document");
+}
+
 TEST(InputContract, APathThatIsNotARegularFileIsRefused) {
   // A device or pipe would be read without end (/dev/zero) or has no folder for its includes.
   for (const char* path : {"/dev/null", "/dev/zero", "/dev/stdin"}) {

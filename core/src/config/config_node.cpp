@@ -27,7 +27,14 @@ class BoundsCheck final : public YAML::EventHandler {
  public:
   explicit BoundsCheck(std::string file) : file_(std::move(file)) {}
 
-  void OnDocumentStart(const YAML::Mark&) override {}
+  // yaml-cpp 0.7 reads some malformed text (a lone ',', found by fuzz_experiment) as empty documents
+  // without end; every document auvlab reads is one, so a second is refused where it starts.
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    if (++documents_ > 1)
+      throw ConfigError(markLocation(mark, file_),
+                        "the text holds more than one YAML document (a '---' line, or text yaml-cpp "
+                        "cannot read, such as a stray ','); it must be one mapping");
+  }
   void OnDocumentEnd() override {}
   void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override { leaf(mark, anchor); }
   void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
@@ -85,6 +92,7 @@ class BoundsCheck final : public YAML::EventHandler {
   std::vector<std::uint64_t> sizes_;  // expanded size per anchor id
   std::vector<Open> open_;
   std::uint64_t total_ = 0;
+  int documents_ = 0;
 };
 
 ConfigError tooLarge(const std::string& file) {
@@ -162,8 +170,7 @@ YAML::Node parseFile(const std::string& file) {
   if (fs::exists(file, ec) && !fs::is_regular_file(file, ec))
     throw ConfigError(SourceLocation{file, 0, 0}, "is not a regular file (a device, pipe or socket)");
   const auto bytes = fs::file_size(file, ec);
-  if (!ec && bytes > kMaxYamlBytes)
-    throw tooLarge(file);
+  if (!ec && bytes > kMaxYamlBytes) throw tooLarge(file);
   std::ifstream in(file);
   if (!in) throw ConfigError(SourceLocation{file, 0, 0}, "cannot open file");
   std::stringstream text;
