@@ -7,6 +7,7 @@
 #include "auvlab/agents/agent.h"
 #include "auvlab/planning/planner.h"
 #include "auvlab/plugin/registry.h"
+#include "auvlab/run/job_agent.h"
 #include "auvlab/scene/scene_loader.h"
 
 using namespace auvlab;
@@ -34,7 +35,8 @@ void BM_EnvStepGreedy(benchmark::State& state, const std::string& scene) {
 BENCHMARK_CAPTURE(BM_EnvStepGreedy, tracking_9d, std::string("tracking_9d"))->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_EnvStepGreedy, tracking_18d, std::string("tracking_18d"))->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_EnvStepGreedy, tracking_27d, std::string("tracking_27d"))->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_EnvStepGreedy, tracking_dense, std::string("tracking_dense"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_EnvStepGreedy, tracking_dense, std::string("tracking_dense"))
+    ->Unit(benchmark::kMicrosecond);
 
 /// Hull poses at a given height band above the seabed.
 std::vector<Iso3> posesAbove(double lo, double hi) {
@@ -112,7 +114,7 @@ void stepWithSupervisor(benchmark::State& state, const std::string& scene_name,
   TrackingEnv env(a);
   AgentConfig config;
   config.name = "greedy";
-  auto agent = registry.makeAgent(config, a);
+  auto agent = makeJobAgent(registry, config, a);  // supervised when the scene turns it on
   std::uint64_t episode = 0;
   long overridden = 0;
   env.reset(episode);

@@ -39,6 +39,7 @@ add_library(auvlab_core SHARED
   src/run/report.cpp
   src/run/episode_view.cpp
   src/run/trainer.cpp
+  src/run/job_agent.cpp
   src/run/run_lock.cpp
 )
 add_library(auvlab::core ALIAS auvlab_core)

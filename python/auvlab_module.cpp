@@ -14,8 +14,8 @@
 #include "auvlab/env/tracking_env.h"
 #include "auvlab/learning/learner.h"
 #include "auvlab/plugin/registry.h"
-#include "auvlab/run/checkpoint.h"
 #include "auvlab/run/episode_runner.h"
+#include "auvlab/run/job_agent.h"
 #include "auvlab/scene/scene_loader.h"
 
 namespace py = pybind11;
@@ -145,15 +145,7 @@ class PyAgent {
     config.name = name;
     for (const auto& [k, v] : params)
       config.params.push_back({py::str(k).cast<std::string>(), py::str(v).cast<std::string>(), {}});
-    agent_ = registry().makeAgent(config, env.assets());
-    if (!checkpoint.empty()) {
-      auto* learner = dynamic_cast<auvlab::Learner*>(agent_.get());
-      if (!learner) throw py::value_error("checkpoint given, but agent '" + name + "' is not a learner");
-      const auto path = auvlab::resolveCheckpoint(checkpoint);
-      auvlab::verifyCheckpoint(path);
-      learner->load((path / "learner").string());
-      learner->setTraining(false);
-    }
+    agent_ = auvlab::makeJobAgent(registry(), config, env.assets(), checkpoint);
   }
   void beginEpisode(Env& env, std::uint64_t seed) { agent_->beginEpisode(env.env(), seed); }
   py::tuple act(Env& env) { return fromAction(agent_->act(env.env())); }

@@ -2,14 +2,15 @@
 #include "auvlab/plugin/registry.h"
 #include "baselines.h"
 
-AUVLAB_PLUGIN_LIBRARY(registrar,
-                      "agent:dqn agent:mpdqn agent:pdqn agent:ddpg agent:ppo agent:sac agent:trpo agent:ac") {
+AUVLAB_PLUGIN_LIBRARY(
+    registrar,
+    "learner:dqn learner:mpdqn learner:pdqn learner:ddpg learner:ppo learner:sac learner:trpo "
+    "learner:ac") {
   for (const auto& b : auvlab::learning::baselines()) {
     auto make = b.make;
-    registrar.addAgent(b.alias, "0.1", b.description, b.params(),
-                       [make](const auvlab::AgentContext& ctx) -> std::unique_ptr<auvlab::Agent> {
-                         return make(auvlab::presetLayout(ctx.assets->scene().observation.preset),
-                                     ctx.params);
-                       });
+    registrar.addLearner(b.alias, "0.1", b.description, b.params(),
+                         [make](const auvlab::AgentContext& ctx) -> std::unique_ptr<auvlab::Learner> {
+                           return make(ctx.layout, ctx.params);
+                         });
   }
 }

@@ -6,16 +6,15 @@
 namespace {
 void addVariant(auvlab::PluginRegistrar& registrar, const std::string& alias, const std::string& description,
                 auvlab::dhea::Variant variant) {
-  registrar.addAgent(alias, "0.2", description, auvlab::dhea::declaredParams(variant),
-                     [alias](const auvlab::AgentContext& ctx) -> std::unique_ptr<auvlab::Agent> {
-                       const auvlab::ObservationLayout layout =
-                           auvlab::presetLayout(ctx.assets->scene().observation.preset);
-                       return std::make_unique<auvlab::dhea::DheaMecdLearner>(layout, ctx.params, alias);
-                     });
+  registrar.addLearner(alias, "0.2", description, auvlab::dhea::declaredParams(variant),
+                       [alias](const auvlab::AgentContext& ctx) -> std::unique_ptr<auvlab::Learner> {
+                         return std::make_unique<auvlab::dhea::DheaMecdLearner>(ctx.layout, ctx.params,
+                                                                                alias);
+                       });
 }
 }  // namespace
 
-AUVLAB_PLUGIN_LIBRARY(registrar, "agent:dhea_mecd agent:dhea_mecd_paper") {
+AUVLAB_PLUGIN_LIBRARY(registrar, "learner:dhea_mecd learner:dhea_mecd_paper") {
   addVariant(registrar, "dhea_mecd",
              "DHEA-MECD, tuned (double-head encoder-attention, multi-expert decision)",
              auvlab::dhea::Variant::Tuned);

@@ -8,6 +8,7 @@
 #include "auvlab/agents/supervisor.h"
 #include "auvlab/plugin/registry.h"
 #include "auvlab/run/episode_runner.h"
+#include "auvlab/run/job_agent.h"
 #include "auvlab/scene/scene_loader.h"
 #include "test_support.h"
 
@@ -95,7 +96,7 @@ TEST(Supervisor, NeverTakesOverInOpenWaterAndIsEnabledFromTheScene) {
   PluginRegistry registry;
   AgentConfig config;
   config.name = "greedy";
-  auto agent = registry.makeAgent(config, assets);  // wrapped because the scene enables the supervisor
+  auto agent = makeJobAgent(registry, config, assets);  // supervised because the scene enables it
   EXPECT_EQ(agent->name(), "greedy+supervisor");
   TrackingEnv env(assets);
   const EpisodeRecord r = runEpisode(env, *agent, 2, 0);
@@ -138,7 +139,7 @@ TEST(Supervisor, NeitherTheAdversaryNorTheRandomAgentCollidesOrLeavesTheWorkspac
   for (const char* name : {"adversary", "random"}) {
     AgentConfig config;
     config.name = name;
-    auto agent = registry.makeAgent(config, assets);
+    auto agent = makeJobAgent(registry, config, assets);
     int collisions = 0, exits = 0, interventions = 0;
     constexpr int kEpisodes = 100;
     for (int episode = 0; episode < kEpisodes; ++episode) {
@@ -161,7 +162,7 @@ TEST(Supervisor, WithoutItTheAdversaryCollidesOnTheSameField) {
   TrackingEnv env(assets);
   AgentConfig config;
   config.name = "adversary";
-  auto agent = registry.makeAgent(config, assets);
+  auto agent = makeJobAgent(registry, config, assets);
   int ended_badly = 0;
   for (int episode = 0; episode < 10; ++episode) {
     const EpisodeRecord r = runEpisode(env, *agent, 11, episode);

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "auvlab/agents/agent.h"
+#include "auvlab/learning/learner.h"
 #include "auvlab/plugin/registry.h"
 #include "auvlab/run/episode_runner.h"
 #include "auvlab/scene/scene_loader.h"
@@ -36,6 +37,31 @@ TEST(Plugins, BuiltinsAndOmplPlannersAreListed) {
   EXPECT_EQ(registry.find("greedy", PluginKind::Agent)->library, "built-in");
   EXPECT_NE(registry.find("fcl", PluginKind::CollisionBackend), nullptr);
 }
+
+#ifdef AUVLAB_HAVE_LEARNERS
+// "Can this be trained?" is a registry question: learners are their own kind, answered from the
+// aliases the libraries declare, before any network is built; a learner still acts as an agent.
+TEST(Plugins, LearnersAreTheirOwnKindAndStillAgents) {
+  PluginRegistry registry;
+  for (const char* learner : {"dhea_mecd", "dhea_mecd_paper", "mpdqn", "ppo"})
+    EXPECT_TRUE(registry.isLearner(learner));
+  for (const char* other : {"greedy", "random", "rrtconnect", "nobody"})
+    EXPECT_FALSE(registry.isLearner(other));
+  EXPECT_EQ(registry.find("dhea_mecd", PluginKind::Agent), nullptr);
+  ASSERT_NE(registry.find("dhea_mecd", PluginKind::Learner), nullptr);
+  EXPECT_STREQ(kindName(PluginKind::Learner), "learner");
+
+  auto assets = SceneAssets::build(loadScene(sourcePath("scenes/learning_basic.yaml")));
+  AgentConfig config;
+  config.name = "mpdqn";
+  EXPECT_NE(registry.makeLearner(config, assets), nullptr);
+  EXPECT_EQ(registry.makeAgent(config, assets)->name(), "mpdqn");
+  config.name = "greedy";
+  const std::string refused = errorOf([&] { registry.makeLearner(config, assets); });
+  EXPECT_NE(refused.find("agent 'greedy' is not a learner (learners: "), std::string::npos) << refused;
+  EXPECT_NE(refused.find("dhea_mecd"), std::string::npos) << refused;
+}
+#endif
 
 TEST(Plugins, LoadsAnAgentPluginFromAPathAndChecksItsParameters) {
   PluginRegistry registry({kTestPlugins});

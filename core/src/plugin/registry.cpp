@@ -16,7 +16,7 @@
 
 #include "auvlab/agents/agent.h"
 #include "auvlab/agents/planner_agent.h"
-#include "auvlab/agents/supervisor.h"
+#include "auvlab/learning/learner.h"
 #include "auvlab/planning/planner.h"
 
 namespace auvlab {
@@ -64,6 +64,8 @@ const char* kindName(PluginKind kind) {
   switch (kind) {
     case PluginKind::Agent:
       return "agent";
+    case PluginKind::Learner:
+      return "learner";
     case PluginKind::Planner:
       return "planner";
     case PluginKind::CollisionBackend:
@@ -92,6 +94,14 @@ void PluginRegistrar::addAgent(std::string alias, std::string version, std::stri
   entries_.push_back(describePlugin(std::move(alias), PluginKind::Agent, std::move(version), library_,
                                     std::move(description), std::move(params)));
   entries_.back().make_agent = std::move(factory);
+}
+
+void PluginRegistrar::addLearner(std::string alias, std::string version, std::string description,
+                                 std::vector<ParamDecl> params,
+                                 std::function<std::unique_ptr<Learner>(const AgentContext&)> factory) {
+  entries_.push_back(describePlugin(std::move(alias), PluginKind::Learner, std::move(version), library_,
+                                    std::move(description), std::move(params)));
+  entries_.back().make_learner = std::move(factory);
 }
 
 void PluginRegistrar::addPlanner(std::string alias, std::string version, std::string description,
@@ -292,46 +302,66 @@ std::vector<const PluginInfo*> PluginRegistry::all() const {
   return out;
 }
 
-std::vector<ParamDecl> PluginRegistry::agentParams(const std::string& alias) const {
-  if (const PluginInfo* a = find(alias, PluginKind::Agent)) return a->params;
-  const PluginInfo* planner = find(alias, PluginKind::Planner);
-  if (!planner) {
-    loadProviderOf(alias, PluginKind::Agent);
-    if (const PluginInfo* a = find(alias, PluginKind::Agent)) return a->params;
-    loadProviderOf(alias, PluginKind::Planner);
-    planner = find(alias, PluginKind::Planner);
+const PluginInfo* PluginRegistry::findAgentLike(const std::string& alias) const {
+  constexpr PluginKind kKinds[] = {PluginKind::Agent, PluginKind::Learner, PluginKind::Planner};
+  for (PluginKind kind : kKinds)
+    if (const PluginInfo* p = find(alias, kind)) return p;
+  for (PluginKind kind : kKinds) {
+    loadProviderOf(alias, kind);
+    if (const PluginInfo* p = find(alias, kind)) return p;
   }
-  if (!planner)  // planners are agents too (they track the targets along their paths): list both
+  return nullptr;
+}
+
+std::vector<ParamDecl> PluginRegistry::agentParams(const std::string& alias) const {
+  const PluginInfo* p = findAgentLike(alias);
+  if (!p)  // planners are agents too (they track the targets along their paths): list every kind
     throw ConfigError("unknown agent '" + alias + "'; known: " + aliases(PluginKind::Agent) +
+                      "; learners: " + aliases(PluginKind::Learner) +
                       "; planners (agents too): " + aliases(PluginKind::Planner) + searched());
-  std::vector<ParamDecl> params = planner->params;
+  if (p->kind != PluginKind::Planner) return p->params;
+  std::vector<ParamDecl> params = p->params;
   for (auto& d : PlannerTrackingAgent::declaredParams()) params.push_back(d);
   return params;
 }
 
+AgentContext PluginRegistry::agentContext(const AgentConfig& config,
+                                          std::shared_ptr<const SceneAssets> assets) const {
+  ParamSet params(agentParams(config.name), config.params, "agent '" + config.name + "'");
+  ObservationLayout layout = presetLayout(assets->scene().observation.preset);
+  return AgentContext{std::move(assets), std::move(params), this, std::move(layout)};
+}
+
 std::unique_ptr<Agent> PluginRegistry::makeAgent(const AgentConfig& config,
                                                  std::shared_ptr<const SceneAssets> assets) const {
-  const std::vector<ParamDecl> decls = agentParams(config.name);
-  ParamSet params(decls, config.params, "agent '" + config.name + "'");
-  std::unique_ptr<Agent> agent;
-  if (const PluginInfo* a = find(config.name, PluginKind::Agent)) {
-    agent = a->make_agent(AgentContext{assets, params, this});
-  } else {
-    // A planner as a tracking agent: the planner's parameters plus the path follower's.
-    const PluginInfo& p = require(config.name, PluginKind::Planner);
-    std::vector<ParamValue> planner_values;
-    for (const auto& v : config.params)
-      if (std::any_of(p.params.begin(), p.params.end(), [&](const ParamDecl& d) { return d.name == v.key; }))
-        planner_values.push_back(v);
-    auto planner = p.make_planner(
-        PlannerContext{assets, ParamSet(p.params, planner_values, "planner '" + p.alias + "'")});
-    agent =
-        std::make_unique<PlannerTrackingAgent>(std::move(planner), PlannerTrackingAgent::fromParams(params));
-  }
-  const SupervisorConfig& sup = assets->scene().supervisor;
-  if (sup.enabled)
-    agent = std::make_unique<SupervisedAgent>(std::move(agent), makePlanner(sup.planner, {}, assets), assets);
-  return agent;
+  const AgentContext ctx = agentContext(config, assets);  // throws for an unknown alias
+  const PluginInfo& p = *findAgentLike(config.name);
+  if (p.kind == PluginKind::Agent) return p.make_agent(ctx);
+  if (p.kind == PluginKind::Learner) return p.make_learner(ctx);
+  // A planner as a tracking agent: the planner's parameters plus the path follower's.
+  std::vector<ParamValue> planner_values;
+  for (const auto& v : config.params)
+    if (std::any_of(p.params.begin(), p.params.end(), [&](const ParamDecl& d) { return d.name == v.key; }))
+      planner_values.push_back(v);
+  auto planner =
+      p.make_planner(PlannerContext{assets, ParamSet(p.params, planner_values, "planner '" + p.alias + "'")});
+  return std::make_unique<PlannerTrackingAgent>(std::move(planner),
+                                                PlannerTrackingAgent::fromParams(ctx.params));
+}
+
+bool PluginRegistry::isLearner(const std::string& alias) const {
+  const PluginInfo* p = findAgentLike(alias);
+  return p && p->kind == PluginKind::Learner;
+}
+
+std::unique_ptr<Learner> PluginRegistry::makeLearner(const AgentConfig& config,
+                                                     std::shared_ptr<const SceneAssets> assets) const {
+  const AgentContext ctx = agentContext(config, std::move(assets));  // throws for an unknown alias
+  const PluginInfo& p = *findAgentLike(config.name);
+  if (p.kind != PluginKind::Learner)
+    throw ConfigError("agent '" + config.name +
+                      "' is not a learner (learners: " + aliases(PluginKind::Learner) + ")");
+  return p.make_learner(ctx);
 }
 
 std::unique_ptr<Planner> PluginRegistry::makePlanner(const std::string& alias,

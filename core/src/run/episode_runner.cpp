@@ -3,6 +3,7 @@
 #include "auvlab/common/file_io.h"
 #include "auvlab/common/stop_signal.h"
 #include "auvlab/run/checkpoint.h"
+#include "auvlab/run/job_agent.h"
 
 #include <spdlog/spdlog.h>
 
@@ -182,17 +183,7 @@ SceneConfig jobScene(const RunOptions& o) {
 RunSummary runJob(const RunOptions& o, const PluginRegistry& registry) {
   const SceneConfig scene = jobScene(o);
   auto assets = SceneAssets::build(scene, registry.collisionFactory(scene.collision.backend));
-  std::unique_ptr<Agent> agent = registry.makeAgent(scene.agent, assets);
-  if (!o.checkpoint.empty()) {
-    Agent* inner = agent.get();
-    if (auto* supervised = dynamic_cast<SupervisedAgent*>(inner)) inner = &supervised->inner();
-    auto* learner = dynamic_cast<Learner*>(inner);
-    if (!learner) throw ConfigError("--checkpoint: agent '" + scene.agent.name + "' is not a learner");
-    const fs::path path = resolveCheckpoint(o.checkpoint);
-    verifyCheckpoint(path);  // before any learner state changes
-    learner->load((path / "learner").string());
-    learner->setTraining(false);
-  }
+  std::unique_ptr<Agent> agent = makeJobAgent(registry, scene.agent, assets, o.checkpoint);
   if (o.episodes < 1) throw ConfigError("--episodes must be at least 1");
   if (o.out_dir.empty()) throw ConfigError("--out DIR is required");
 

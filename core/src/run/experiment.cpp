@@ -123,12 +123,8 @@ std::vector<ExperimentCell> experimentCells(const ExperimentConfig& c, const Plu
   std::vector<ExperimentCell> cells;
   for (const auto& s : c.scenes) {
     if (!only_scene.empty() && s.label != only_scene) continue;
-    // Whether an agent is a learner, asked of the agent itself on this scene (one build per scene).
-    const SceneConfig scene = loadScene(s.file, sceneOverrides(s));
-    auto assets = SceneAssets::build(scene, registry.collisionFactory(scene.collision.backend));
     for (const auto& a : c.agents) {
-      AgentConfig ac{a.name, a.params};
-      const bool learner = dynamic_cast<Learner*>(registry.makeAgent(ac, assets).get()) != nullptr;
+      const bool learner = registry.isLearner(a.name);
       const bool seeded = declares(registry.agentParams(a.name), "seed") && !gives(a.params, "seed");
       for (double sd : c.seeds) {
         ExperimentCell cell;

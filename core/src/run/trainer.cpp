@@ -4,6 +4,7 @@
 
 #include "auvlab/common/file_io.h"
 #include "auvlab/run/checkpoint.h"
+#include "auvlab/run/job_agent.h"
 
 #include <spdlog/spdlog.h>
 
@@ -108,11 +109,11 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
   const SceneConfig scene = jobScene(as_run);
   if (o.episodes < 1) throw ConfigError("--episodes must be at least 1");
   auto assets = SceneAssets::build(scene, registry.collisionFactory(scene.collision.backend));
-  std::unique_ptr<Agent> agent = registry.makeAgent(scene.agent, assets);  // the shield, when on, wraps it
+  std::unique_ptr<Learner> owned_learner = registry.makeLearner(scene.agent, assets);
+  Learner* learner = owned_learner.get();
+  // What acts: the learner, or the supervisor over it when the scene turns the supervisor on.
+  const std::unique_ptr<Agent> agent = superviseIfEnabled(std::move(owned_learner), registry, assets);
   Agent& actor = *agent;
-  auto* shield = dynamic_cast<SupervisedAgent*>(agent.get());
-  auto* learner = dynamic_cast<Learner*>(shield ? &shield->inner() : agent.get());
-  if (!learner) throw ConfigError("agent '" + scene.agent.name + "' is not a learner: it cannot be trained");
 
   const fs::path dir(o.out_dir), ckpt_dir = dir / "checkpoints", csv = dir / "episodes.csv";
   const RunDirectoryLock lock(dir);  // held until the job returns

@@ -1,5 +1,5 @@
 #pragma once
-// Plugins: learners, planners and world-side backends are shared libraries (CMake MODULE) that
+// Plugins: agents, learners, planners and world-side backends are shared libraries (CMake MODULE) that
 // register factories under aliases with one macro, AUVLAB_PLUGIN_LIBRARY, which also records the
 // plugin's ABI tag. The registry finds them on a search path (AUVLAB_PLUGIN_PATH, then the plugin
 // folder beside the core library: common/install_layout.h), loads them on demand, and creates objects
@@ -11,6 +11,7 @@
 //   #include "auvlab/plugin/registry.h"
 //   AUVLAB_PLUGIN_LIBRARY(registrar, "planner:rrtconnect") {
 //     registrar.addPlanner("rrtconnect", "1.0", "OMPL RRT-Connect", {ParamDecl::real(...)}, factory);
+//     // addAgent, addLearner (a Learner, learning/learner.h), addCollisionBackend likewise
 //   }
 //
 // Thread safety: load and look up from one thread; created objects follow their own rules.
@@ -20,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "auvlab/env/observation.h"
 #include "auvlab/plugin/abi_tag.h"  // generated: auvlab's version and the public headers' hash
 #include "auvlab/plugin/params.h"
 #include "auvlab/world/scene_assets.h"
@@ -41,18 +43,25 @@ namespace auvlab {
   "; libstdc++ " AUVLAB_ABI_STR(_GLIBCXX_RELEASE) "." AUVLAB_ABI_STR(__GLIBCXX__)
 
 class Agent;
+class Learner;
 class Planner;
 struct PlannerContext;
 struct AgentConfig;
 class PluginRegistry;
 
-enum class PluginKind { Agent, Planner, CollisionBackend };
+/// What a plugin provides. A learner is an agent that also trains (learning/learner.h): its own kind, so
+/// "can this be trained?" is a registry question, answered without building its networks.
+enum class PluginKind { Agent, Learner, Planner, CollisionBackend };
 const char* kindName(PluginKind kind);
 
+/// What an agent or learner factory receives.
 struct AgentContext {
   std::shared_ptr<const SceneAssets> assets;
   ParamSet params;
   const PluginRegistry* registry = nullptr;  // for agents that build on other plugins (trackers)
+  /// The observation the scene's preset gives (what a learner's networks take); the action is the
+  /// hybrid action of env/execution.h (kManeuvers maneuvers, kActionParams parameters in [-1, 1]).
+  ObservationLayout layout;
 };
 
 struct PluginInfo {
@@ -63,6 +72,7 @@ struct PluginInfo {
   std::string description;
   std::vector<ParamDecl> params;
   std::function<std::unique_ptr<Agent>(const AgentContext&)> make_agent;
+  std::function<std::unique_ptr<Learner>(const AgentContext&)> make_learner;
   std::function<std::unique_ptr<Planner>(const PlannerContext&)> make_planner;
   std::function<std::unique_ptr<CollisionWorld>()> make_collision;
 };
@@ -74,6 +84,9 @@ class PluginRegistrar {
   void addAgent(std::string alias, std::string version, std::string description,
                 std::vector<ParamDecl> params,
                 std::function<std::unique_ptr<Agent>(const AgentContext&)> factory);
+  void addLearner(std::string alias, std::string version, std::string description,
+                  std::vector<ParamDecl> params,
+                  std::function<std::unique_ptr<Learner>(const AgentContext&)> factory);
   void addPlanner(std::string alias, std::string version, std::string description,
                   std::vector<ParamDecl> params,
                   std::function<std::unique_ptr<Planner>(const PlannerContext&)> factory);
@@ -108,9 +121,16 @@ class PluginRegistry {
   const PluginInfo* find(const std::string& alias, PluginKind kind) const;
   std::vector<const PluginInfo*> all() const;
 
-  /// An agent by alias: a built-in or agent plugin, or a planner wrapped as a tracking agent.
+  /// An agent by alias: a built-in, an agent or learner plugin, or a planner wrapped as a tracking
+  /// agent. The fallback supervisor is not applied here but by the job that runs the agent
+  /// (run/job_agent.h).
   std::unique_ptr<Agent> makeAgent(const AgentConfig& config,
                                    std::shared_ptr<const SceneAssets> assets) const;
+  /// Whether `alias` names a learner (loading the library that declares it, if any).
+  bool isLearner(const std::string& alias) const;
+  /// A learner by alias; a ConfigError naming the learners known when `config.name` is not one.
+  std::unique_ptr<Learner> makeLearner(const AgentConfig& config,
+                                       std::shared_ptr<const SceneAssets> assets) const;
   /// The declared parameters of what makeAgent() would create.
   std::vector<ParamDecl> agentParams(const std::string& alias) const;
   std::unique_ptr<Planner> makePlanner(const std::string& alias, const std::vector<ParamValue>& params,
@@ -120,6 +140,9 @@ class PluginRegistry {
 
  private:
   void add(PluginInfo info);
+  /// The agent, learner or planner (an agent too) named `alias`, loading its library when needed.
+  const PluginInfo* findAgentLike(const std::string& alias) const;
+  AgentContext agentContext(const AgentConfig& config, std::shared_ptr<const SceneAssets> assets) const;
   /// "a, b, c" of the known aliases of a kind ("(none)"), and the search path for messages.
   std::string aliases(PluginKind kind) const;
   std::string searched() const;
@@ -143,10 +166,10 @@ class PluginRegistry {
 
 /// Defines a plugin library's entry points, its ABI tag and the aliases it registers, then the function
 /// that registers its factories (follow the macro with its body). `aliases` lists "KIND:ALIAS" words
-/// (kinds: agent, planner, collision), e.g. "planner:rrtconnect planner:rrtstar". They are stored in an
-/// ELF section the registry reads from the file without loading it, so that asking for an alias loads
-/// only the library that declares it, and an unknown alias loads nothing; a library that registers an
-/// alias it did not declare is refused.
+/// (kinds: agent, learner, planner, collision), e.g. "planner:rrtconnect planner:rrtstar". They are stored in
+/// an ELF section the registry reads from the file without loading it, so that asking for an alias loads only
+/// the library that declares it, and an unknown alias loads nothing; a library that registers an alias it did
+/// not declare is refused.
 #define AUVLAB_PLUGIN_LIBRARY(registrar, aliases)                                     \
   extern "C" __attribute__((visibility("default"), used, section(".auvlab_aliases"))) \
   const char auvlab_plugin_aliases[] = aliases;                                       \

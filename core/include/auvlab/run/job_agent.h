@@ -1,0 +1,28 @@
+#pragma once
+// The agent a job runs (`auvlab run`, `train`, an experiment cell, the Python module): made by the
+// registry by alias, loaded from a checkpoint when one is given, and put under the fallback supervisor
+// when the scene turns it on. The supervisor is the job's choice, not the agent's: the registry's
+// makeAgent never wraps.
+//
+// Thread safety: as the registry (create from one thread).
+
+#include <memory>
+#include <string>
+
+#include "auvlab/plugin/registry.h"
+
+namespace auvlab {
+
+/// `agent` under the supervisor (agents/supervisor.h, its escape planner `supervisor.planner`) when
+/// the scene sets `supervisor.enabled` (`--supervisor PLANNER` does), else `agent` itself.
+std::unique_ptr<Agent> superviseIfEnabled(std::unique_ptr<Agent> agent, const PluginRegistry& registry,
+                                          std::shared_ptr<const SceneAssets> assets);
+
+/// The agent `config` names; with `checkpoint` (a checkpoint folder, or a checkpoints/ folder for its
+/// latest), the learner it names with that checkpoint verified and loaded before it acts, evaluating
+/// greedily; then superviseIfEnabled().
+std::unique_ptr<Agent> makeJobAgent(const PluginRegistry& registry, const AgentConfig& config,
+                                    const std::shared_ptr<const SceneAssets>& assets,
+                                    const std::string& checkpoint = {});
+
+}  // namespace auvlab

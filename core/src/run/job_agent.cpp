@@ -1,0 +1,31 @@
+#include "auvlab/run/job_agent.h"
+
+#include <filesystem>
+
+#include "auvlab/agents/supervisor.h"
+#include "auvlab/learning/learner.h"
+#include "auvlab/run/checkpoint.h"
+
+namespace auvlab {
+
+std::unique_ptr<Agent> superviseIfEnabled(std::unique_ptr<Agent> agent, const PluginRegistry& registry,
+                                          std::shared_ptr<const SceneAssets> assets) {
+  const SupervisorConfig& sup = assets->scene().supervisor;
+  if (!sup.enabled) return agent;
+  auto escape_planner = registry.makePlanner(sup.planner, {}, assets);
+  return std::make_unique<SupervisedAgent>(std::move(agent), std::move(escape_planner), std::move(assets));
+}
+
+std::unique_ptr<Agent> makeJobAgent(const PluginRegistry& registry, const AgentConfig& config,
+                                    const std::shared_ptr<const SceneAssets>& assets,
+                                    const std::string& checkpoint) {
+  if (checkpoint.empty()) return superviseIfEnabled(registry.makeAgent(config, assets), registry, assets);
+  std::unique_ptr<Learner> learner = registry.makeLearner(config, assets);
+  const std::filesystem::path path = resolveCheckpoint(checkpoint);
+  verifyCheckpoint(path);  // before any learner state changes
+  learner->load((path / "learner").string());
+  learner->setTraining(false);
+  return superviseIfEnabled(std::move(learner), registry, assets);
+}
+
+}  // namespace auvlab
