@@ -19,8 +19,9 @@ void ReplayLearner::observe(const Transition& t) {
   if (!training_) return;
   n_step_->push(t, storedAction(t.action),
                 [&](const std::vector<double>& s, const HybridAction& a, const std::vector<double>& stored,
-                    double ret, const std::vector<double>& s_n,
-                    double discount) { replay_->add(s, a.d, stored.data(), ret, s_n, discount); });
+                    double ret, const std::vector<double>& s_n, double discount, bool overridden) {
+                  replay_->add(s, a.d, stored.data(), ret, s_n, discount, nullptr, nullptr, overridden);
+                });
   ++env_steps_;
 }
 

@@ -20,11 +20,12 @@ class NStepAccumulator {
  public:
   NStepAccumulator(int n, double gamma) : n_(n), gamma_(gamma) {}
 
-  /// Adds one environment step; calls emit(obs, action, stored, R, next_obs, discount) for each
-  /// finished one. `stored` is what the learner keeps of the action (its c, or a continuous vector).
+  /// Adds one environment step; calls emit(obs, action, stored, R, next_obs, discount, overridden) for
+  /// each finished one. `stored` is what the learner keeps of the action (its c, or a continuous
+  /// vector); `overridden` is the first step's (its action is the one stored).
   template <class Emit>
   void push(const Transition& t, std::vector<double> stored, Emit&& emit) {
-    pending_.push_back({*t.observation, t.action, std::move(stored), t.reward});
+    pending_.push_back({*t.observation, t.action, std::move(stored), t.reward, t.overridden});
     const bool ended = t.terminal || t.truncated;
     if (!ended && static_cast<int>(pending_.size()) < n_) return;
     while (!pending_.empty()) {
@@ -34,7 +35,8 @@ class NStepAccumulator {
         g *= gamma_;
       }
       const Step& first = pending_.front();
-      emit(first.obs, first.action, first.stored, ret, *t.next_observation, t.terminal ? 0.0 : g);
+      emit(first.obs, first.action, first.stored, ret, *t.next_observation, t.terminal ? 0.0 : g,
+           first.overridden);
       pending_.pop_front();
       if (!ended) break;  // mid-episode: one full n-step transition per step
     }
@@ -47,6 +49,7 @@ class NStepAccumulator {
     HybridAction action;
     std::vector<double> stored;
     double reward;
+    bool overridden;
   };
   int n_;
   double gamma_;

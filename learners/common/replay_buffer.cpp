@@ -22,12 +22,13 @@ PrioritizedReplay::PrioritizedReplay(std::size_t capacity, int obs_dim, int acti
       state_(capacity * static_cast<std::size_t>(state_dim)),
       next_state_(capacity * static_cast<std::size_t>(state_dim)),
       discrete_(capacity),
+      overridden_(capacity),
       tree_(capacity),
       rng_(seed) {}
 
 void PrioritizedReplay::add(const std::vector<double>& obs, int d, const double* c, double reward,
                             const std::vector<double>& next_obs, double discount, const float* state,
-                            const float* next_state) {
+                            const float* next_state, bool overridden) {
   const std::size_t i = next_;
   const std::size_t o = i * static_cast<std::size_t>(obs_dim_);
   for (int k = 0; k < obs_dim_; ++k) {
@@ -40,6 +41,7 @@ void PrioritizedReplay::add(const std::vector<double>& obs, int d, const double*
   reward_[i] = static_cast<float>(reward);
   discount_[i] = static_cast<float>(discount);
   discrete_[i] = d;
+  overridden_[i] = overridden ? 1 : 0;
   if (state_dim_ > 0) {
     if (!state || !next_state) throw std::logic_error("replay: a transition without its recurrent state");
     const auto sd = static_cast<std::size_t>(state_dim_);
@@ -75,6 +77,7 @@ ReplayBatch PrioritizedReplay::sample(std::size_t batch, double beta) {
   b.discount.resize(batch);
   b.weights.resize(batch);
   b.discrete.resize(batch);
+  b.overridden.resize(batch);
   const auto sd = static_cast<std::size_t>(state_dim_);
   b.state.resize(batch * sd);
   b.next_state.resize(batch * sd);
@@ -89,6 +92,7 @@ ReplayBatch PrioritizedReplay::sample(std::size_t batch, double beta) {
     b.reward[j] = reward_[i];
     b.discount[j] = discount_[i];
     b.discrete[j] = discrete_[i];
+    b.overridden[j] = overridden_[i];
     std::copy_n(state_.begin() + static_cast<std::ptrdiff_t>(i * sd), sd,
                 b.state.begin() + static_cast<std::ptrdiff_t>(j * sd));
     std::copy_n(next_state_.begin() + static_cast<std::ptrdiff_t>(i * sd), sd,
@@ -122,7 +126,7 @@ void readVec(std::ifstream& in, std::vector<T>& v) {
 
 namespace {
 constexpr char kMagic[8] = {'A', 'U', 'V', 'L', 'R', 'P', 'L', 'Y'};
-constexpr std::uint64_t kVersion = 2;
+constexpr std::uint64_t kVersion = 3;
 
 /// The first `rows` rows of `width` values: a buffer that is not full stores only what it holds.
 template <class T>
@@ -144,6 +148,7 @@ void readRows(std::ifstream& in, std::vector<T>& v, std::size_t rows, std::size_
 void PrioritizedReplay::save(const std::string& file) const {
   // Version 2: a magic, the sizes, then only the rows the buffer holds (a version 1 file held the whole
   // capacity: 0.6 GB at M = 200,000 with stored recurrent state, however few transitions there were).
+  // Version 3 adds the override flags.
   std::ofstream out(file, std::ios::binary);
   out.write(kMagic, sizeof kMagic);
   const std::uint64_t header[7] = {kVersion,
@@ -154,7 +159,8 @@ void PrioritizedReplay::save(const std::string& file) const {
                                    static_cast<std::uint64_t>(params_),
                                    static_cast<std::uint64_t>(state_dim_)};
   out.write(reinterpret_cast<const char*>(header), sizeof header);
-  forEachColumn(*this, [&](const auto& column, std::size_t width) { writeRows(out, column, size_, width); });
+  forEachColumn(*this, kVersion,
+                [&](const auto& column, std::size_t width) { writeRows(out, column, size_, width); });
   writeTail(out);
   if (!out) throw std::runtime_error("cannot write replay checkpoint " + file);
 }
@@ -196,7 +202,8 @@ void PrioritizedReplay::load(const std::string& file) {
   }
   std::uint64_t header[7] = {};
   in.read(reinterpret_cast<char*>(header), sizeof header);
-  if (!in || header[0] != kVersion)
+  const std::uint64_t version = header[0];
+  if (!in || version < 2 || version > kVersion)
     throw std::runtime_error("replay checkpoint " + file + ": unknown version");
   if (header[1] != capacity_ || header[4] != static_cast<std::uint64_t>(obs_dim_) ||
       header[5] != static_cast<std::uint64_t>(params_) ||
@@ -204,7 +211,8 @@ void PrioritizedReplay::load(const std::string& file) {
     throw std::runtime_error("replay checkpoint " + file +
                              " has another capacity, observation, action or recurrent state size");
   const std::size_t rows = header[3];
-  forEachColumn(*this, [&](auto& column, std::size_t width) { readRows(in, column, rows, width); });
+  std::fill(overridden_.begin(), overridden_.end(), std::uint8_t{0});  // what a version 2 file lacks
+  forEachColumn(*this, version, [&](auto& column, std::size_t width) { readRows(in, column, rows, width); });
   readTail(in, file);
   next_ = header[2];
   size_ = rows;

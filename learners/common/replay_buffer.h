@@ -6,6 +6,8 @@
 // to 1, and new transitions at the largest priority seen. The sampling generator is part of the saved state.
 // A recurrent learner may keep `state_dim` floats of recurrent state per transition, at s and at s'
 // (R2D2's "stored state", Kapturowski et al. 2019); with state_dim 0 nothing is kept or saved.
+// Each transition carries a flag: its action was the fallback supervisor's, executed in place of the
+// learner's own (training through the shield stores what happened, and says so).
 //
 // Thread safety: one thread at a time.
 
@@ -24,6 +26,7 @@ struct ReplayBatch {
   std::vector<float> obs, next_obs, action_params, reward, discount, weights;
   std::vector<float> state, next_state;  // [batch * state_dim] each, when the replay keeps state
   std::vector<int64_t> discrete;
+  std::vector<std::uint8_t> overridden;  // 1: the supervisor chose the stored action
 };
 
 class PrioritizedReplay {
@@ -32,10 +35,10 @@ class PrioritizedReplay {
                     int state_dim = 0);
 
   /// state, next_state: state_dim floats each (the recurrent state at s and at s'), or null when
-  /// state_dim is 0.
+  /// state_dim is 0. overridden: the action (d, c) was the supervisor's, not the learner's.
   void add(const std::vector<double>& obs, int d, const double* c, double reward,
            const std::vector<double>& next_obs, double discount, const float* state = nullptr,
-           const float* next_state = nullptr);
+           const float* next_state = nullptr, bool overridden = false);
   /// A stratified prioritized batch with IS weights for exponent beta.
   ReplayBatch sample(std::size_t batch, double beta);
   /// New priorities from absolute TD errors: (|delta| + eps)^alpha.
@@ -47,14 +50,16 @@ class PrioritizedReplay {
   const SumTree& tree() const { return tree_; }
 
   /// The transitions held (not the whole capacity), priorities and the generator, under a versioned
-  /// header; load() also reads the version 1 files of earlier auvlab versions.
+  /// header; load() also reads the version 1 and 2 files of earlier auvlab versions (no flags: none
+  /// overridden).
   void save(const std::string& file) const;
   void load(const std::string& file);
 
  private:
-  /// The stored columns in file order with their width per transition: one list for save and load.
+  /// The stored columns in file order with their width per transition: one list for save and load
+  /// (the override flags from version 3 on).
   template <class Self, class F>
-  static void forEachColumn(Self& self, F&& f) {
+  static void forEachColumn(Self& self, std::uint64_t version, F&& f) {
     const auto od = static_cast<std::size_t>(self.obs_dim_), pd = static_cast<std::size_t>(self.params_),
                sd = static_cast<std::size_t>(self.state_dim_);
     f(self.obs_, od);
@@ -65,6 +70,7 @@ class PrioritizedReplay {
     f(self.discrete_, 1);
     f(self.state_, sd);
     f(self.next_state_, sd);
+    if (version >= 3) f(self.overridden_, 1);
   }
   void writeTail(std::ofstream& out) const;
   void readTail(std::ifstream& in, const std::string& file);
@@ -75,6 +81,7 @@ class PrioritizedReplay {
   std::size_t next_ = 0, size_ = 0;
   std::vector<float> obs_, next_obs_, params_data_, reward_, discount_, state_, next_state_;
   std::vector<int64_t> discrete_;
+  std::vector<std::uint8_t> overridden_;
   SumTree tree_;
   Rng rng_;
 };

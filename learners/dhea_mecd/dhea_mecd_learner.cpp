@@ -302,10 +302,10 @@ void DheaMecdLearner::observe(const Transition& transition) {
   const std::vector<float> state_now = net_.stored_state ? flatState() : std::vector<float>();
   n_step_->push(t, std::vector<double>(state_before_.begin(), state_before_.end()),
                 [&](const std::vector<double>& s, const HybridAction& a, const std::vector<double>& h,
-                    double ret, const std::vector<double>& s_n, double discount) {
+                    double ret, const std::vector<double>& s_n, double discount, bool overridden) {
                   const std::vector<float> h_in(h.begin(), h.end());
                   replay_->add(s, a.d, a.c.data(), ret, s_n, discount, h_in.empty() ? nullptr : h_in.data(),
-                               state_now.empty() ? nullptr : state_now.data());
+                               state_now.empty() ? nullptr : state_now.data(), overridden);
                 });
   ++env_steps_;
 }

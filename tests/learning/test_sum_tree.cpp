@@ -1,19 +1,23 @@
-// The sum tree behind prioritized replay: sums, proportional sampling (chi-square), updates; and the
-// replay's priority updates and importance-sampling weights.
+// The sum tree behind prioritized replay: sums, proportional sampling (chi-square), updates; the
+// replay's priority updates and importance-sampling weights, its files, and the supervisor's flags
+// through the n-step accumulator into the replay.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <numeric>
 
 #include "auvlab/common/rng.h"
+#include "n_step.h"
 #include "replay_buffer.h"
 #include "sum_tree.h"
 #include "test_support.h"
 
-using auvlab::learning::PrioritizedReplay;
 using auvlab::Rng;
+using auvlab::learning::PrioritizedReplay;
 using auvlab::learning::SumTree;
 
 TEST(SumTree, TotalsFollowEveryUpdate) {
@@ -126,12 +130,12 @@ TEST(PrioritizedReplay, SavesOnlyWhatItHoldsAndResumesSamplingBitForBit) {
     for (auto& v : h) v = static_cast<float>(rng.normal());
     for (auto& v : h2) v = static_cast<float>(rng.normal());
     for (double& v : c) v = rng.uniform(-1, 1);
-    a.add(s, static_cast<int>(rng.below(5)), c, rng.normal(), s2, 0.95, h.data(), h2.data());
+    a.add(s, static_cast<int>(rng.below(5)), c, rng.normal(), s2, 0.95, h.data(), h2.data(), i % 7 == 0);
   }
   a.updatePriorities({3, 4, 5}, {2.0f, 0.1f, 7.0f});
   const auto file = auvlab::test::tempDir("replay") / "replay.bin";
   a.save(file.string());
-  const auto per_row = (2 * obs_dim + params + 3 + 2 * state_dim) * sizeof(float);
+  const auto per_row = (2 * obs_dim + params + 3 + 2 * state_dim) * sizeof(float) + 1;  // + the flag
   const auto tree_bytes = a.tree().nodes().size() * sizeof(double);
   EXPECT_LT(std::filesystem::file_size(file), 300 * per_row + tree_bytes + 4096);
   PrioritizedReplay b(10000, obs_dim, params, 0.6, 99, state_dim);
@@ -143,8 +147,68 @@ TEST(PrioritizedReplay, SavesOnlyWhatItHoldsAndResumesSamplingBitForBit) {
   EXPECT_EQ(x.state, y.state);
   EXPECT_EQ(x.next_state, y.next_state);
   EXPECT_EQ(x.weights, y.weights);
+  EXPECT_EQ(x.overridden, y.overridden);
+  for (std::size_t j = 0; j < x.indices.size(); ++j)
+    EXPECT_EQ(x.overridden[j], x.indices[j] % 7 == 0 ? 1 : 0);
   // Another shape is refused before anything changes.
   PrioritizedReplay other(10000, obs_dim, params, 0.6, 1, 0);
   EXPECT_THROW(other.load(file.string()), std::runtime_error);
   EXPECT_EQ(other.size(), 0u);
+}
+
+TEST(PrioritizedReplay, AVersionTwoFileWithoutFlagsStillLoads) {
+  // Checkpoints written before the override flags (replay version 2) load, with no transition
+  // flagged: the same file with the flag column cut out and the version set back to 2.
+  const int obs_dim = 3, params = 4;
+  PrioritizedReplay a(100, obs_dim, params, 0.0, 5);
+  std::vector<double> s(obs_dim, 0.5);
+  const double c[4] = {0.1, 0.2, 0.3, 0.4};
+  for (int i = 0; i < 20; ++i) a.add(s, i % 5, c, i, s, 0.9, nullptr, nullptr, true);
+  const auto dir = auvlab::test::tempDir("replay-v2");
+  a.save((dir / "v3.bin").string());
+  std::ifstream in(dir / "v3.bin", std::ios::binary);
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // magic + 7 header words, then per column a length word and its rows: obs, next_obs, params,
+  // reward, discount (float), discrete (int64), state, next_state (empty here), then the flags.
+  std::size_t at = 8 + 7 * 8;
+  for (const std::size_t column_bytes :
+       {20u * obs_dim * 4, 20u * obs_dim * 4, 20u * params * 4, 20u * 4, 20u * 4, 20u * 8, 0u, 0u})
+    at += 8 + column_bytes;
+  std::vector<char> v2(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(at));
+  v2.insert(v2.end(), bytes.begin() + static_cast<std::ptrdiff_t>(at + 8 + 20), bytes.end());
+  const std::uint64_t version = 2;
+  std::copy_n(reinterpret_cast<const char*>(&version), 8, v2.begin() + 8);
+  std::ofstream((dir / "v2.bin").string(), std::ios::binary)
+      .write(v2.data(), static_cast<std::streamsize>(v2.size()));
+  PrioritizedReplay b(100, obs_dim, params, 0.0, 6);
+  b.load((dir / "v2.bin").string());
+  ASSERT_EQ(b.size(), 20u);
+  const auvlab::learning::ReplayBatch x = a.sample(8, 0.0), y = b.sample(8, 0.0);
+  EXPECT_EQ(x.indices, y.indices);
+  EXPECT_EQ(x.reward, y.reward);
+  for (std::size_t j = 0; j < 8; ++j) {
+    EXPECT_EQ(x.overridden[j], 1);
+    EXPECT_EQ(y.overridden[j], 0);
+  }
+}
+
+TEST(NStepAccumulator, ATransitionCarriesTheFlagOfTheStepWhoseActionItStores) {
+  // Steps 0..4 of an episode, steps 1 and 3 executed by the supervisor; n = 3: the transition emitted
+  // for step t stores a_t, so it carries step t's flag, through the end-of-episode flush too.
+  auvlab::learning::NStepAccumulator acc(3, 0.9);
+  std::vector<double> obs(2, 0.0), next(2, 1.0);
+  std::vector<bool> emitted;
+  for (int t = 0; t < 5; ++t) {
+    auvlab::Transition tr;
+    tr.observation = &obs;
+    tr.next_observation = &next;
+    tr.reward = 1.0;
+    tr.terminal = t == 4;
+    tr.overridden = t == 1 || t == 3;
+    acc.push(tr, {},
+             [&](const auto&, const auto&, const auto&, double, const auto&, double, bool overridden) {
+               emitted.push_back(overridden);
+             });
+  }
+  EXPECT_EQ(emitted, (std::vector<bool>{false, true, false, true, false}));
 }
