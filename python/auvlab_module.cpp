@@ -118,6 +118,7 @@ class Env {
 
   static py::dict actionSpace() {
     std::vector<std::string> maneuvers;
+    maneuvers.reserve(auvlab::kManeuvers);
     for (int i = 0; i < auvlab::kManeuvers; ++i) maneuvers.emplace_back(auvlab::maneuverName(i));
     py::dict d;
     d["n"] = auvlab::kManeuvers;

@@ -30,8 +30,9 @@ PACKAGES=(
   libjs-three chromium
   # The libFuzzer harnesses (scripts/fuzz.sh, issue 15): clang with libFuzzer and the sanitizer runtimes.
   clang libclang-rt-14-dev
-  # CI checks that the C++ sources are formatted (scripts/check-format.sh, .clang-format).
-  clang-format
+  # CI checks that the C++ sources are formatted (scripts/check-format.sh, .clang-format) and runs
+  # clang-tidy on the files a change touches (scripts/tidy.sh, .clang-tidy).
+  clang-format clang-tidy
 )
 
 if [ "${1:-}" = "--list" ]; then

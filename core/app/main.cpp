@@ -40,8 +40,9 @@ int validate(const std::vector<std::string>& files, const std::vector<std::strin
     try {
       const auvlab::SceneConfig scene = auvlab::loadScene(f, overrides);
       // The agent and backends a scene names must exist, with valid parameters.
-      auvlab::ParamSet(registry.agentParams(scene.agent.name), scene.agent.params,
-                       "agent '" + scene.agent.name + "'");
+      // Constructing the set checks every value against the declared parameters.
+      const auvlab::ParamSet checked(registry.agentParams(scene.agent.name), scene.agent.params,
+                                     "agent '" + scene.agent.name + "'");
       registry.require(scene.collision.backend, auvlab::PluginKind::CollisionBackend);
       if (scene.supervisor.enabled) {
         registry.require(scene.supervisor.planner, auvlab::PluginKind::Planner);
@@ -391,9 +392,8 @@ Command schemaCommand(CLI::App& app) {
           }};
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+/// The command line: parse, then run the subcommand given; every error it expects becomes its exit code.
+int runCommandLine(int argc, char** argv) {
   CLI::App app{"auvlab: collision-aware planning and learning for AUVs"};
   app.require_subcommand(1);
   std::string log_level = "info";
@@ -435,4 +435,14 @@ int main(int argc, char** argv) {
     return auvlab::kExitInternalError;
   }
   return auvlab::kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return runCommandLine(argc, argv);
+  } catch (...) {  // not a std::exception (runCommandLine reports those): a bug
+    return auvlab::kExitInternalError;
+  }
 }

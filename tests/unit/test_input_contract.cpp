@@ -132,7 +132,10 @@ TEST(InputContract, AControlCharacterIsRefusedAtItsPosition) {
                         std::string("name: k\nagent: {n\x03"
                                     "ame: x}\n"),
                         ":2:10:", "control character 0x03");
-  expectValidateRefuses("contract-nul", "nul.yaml", std::string(",e\x03\x01jie\x05b u \0\0ob \0\0", 19),
+  expectValidateRefuses("contract-nul", "nul.yaml",
+                        std::string(",e\x03\x01jie\x05"
+                                    "b u \0\0ob \0\0",
+                                    19),
                         ":1:3:", "YAML allows only printable characters");
 }
 

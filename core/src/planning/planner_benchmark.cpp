@@ -12,7 +12,7 @@
 namespace auvlab {
 
 std::vector<std::vector<PlanResult>> benchmarkPlanners(const PluginRegistry& registry,
-                                                       std::shared_ptr<const SceneAssets> assets,
+                                                       const std::shared_ptr<const SceneAssets>& assets,
                                                        const PlannerBenchmarkOptions& o,
                                                        const std::string& file) {
   const auto t0 = std::chrono::steady_clock::now();

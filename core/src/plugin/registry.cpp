@@ -333,7 +333,7 @@ AgentContext PluginRegistry::agentContext(const AgentConfig& config,
 }
 
 std::unique_ptr<Agent> PluginRegistry::makeAgent(const AgentConfig& config,
-                                                 std::shared_ptr<const SceneAssets> assets) const {
+                                                 const std::shared_ptr<const SceneAssets>& assets) const {
   const AgentContext ctx = agentContext(config, assets);  // throws for an unknown alias
   const PluginInfo& p = *findAgentLike(config.name);
   if (p.kind == PluginKind::Agent) return p.make_agent(ctx);

@@ -180,6 +180,7 @@ SceneConfig jobScene(const RunOptions& o) {
   return scene;
 }
 
+// NOLINTNEXTLINE(readability-function-size): issue 14's RunDirectory type is to split it (and trainJob)
 RunSummary runJob(const RunOptions& o, const PluginRegistry& registry) {
   const SceneConfig scene = jobScene(o);
   auto assets = SceneAssets::build(scene, registry.collisionFactory(scene.collision.backend));

@@ -112,7 +112,8 @@ ExperimentConfig loadExperiment(const std::string& file, const PluginRegistry& r
     if (!labels.insert("agent/" + a.label).second)
       throw ConfigError(SourceLocation{file, 0, 0},
                         "agents: label '" + a.label + "' is used twice (give each entry a label)");
-    ParamSet(registry.agentParams(a.name), a.params, "agent '" + a.label + "'");
+    // Constructing the set checks every value against the declared parameters.
+    const ParamSet checked(registry.agentParams(a.name), a.params, "agent '" + a.label + "'");
     if (!a.supervisor.empty()) registry.require(a.supervisor, PluginKind::Planner);
   }
   return c;

@@ -100,6 +100,7 @@ int trainingStep(TrackingEnv& env, Agent& actor, Learner& learner, std::vector<d
   return learner.update();
 }
 
+// NOLINTNEXTLINE(readability-function-size): issue 14's RunDirectory type is to split it (and runJob)
 TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
   RunOptions as_run;
   as_run.scene_file = o.scene_file;

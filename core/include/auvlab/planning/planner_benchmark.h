@@ -25,7 +25,7 @@ struct PlannerBenchmarkOptions {
 /// Runs every planner `runs` times (seeds seed, seed+1, ...) and writes the log to `file`.
 /// Returns the results per planner, in the order given.
 std::vector<std::vector<PlanResult>> benchmarkPlanners(const PluginRegistry& registry,
-                                                       std::shared_ptr<const SceneAssets> assets,
+                                                       const std::shared_ptr<const SceneAssets>& assets,
                                                        const PlannerBenchmarkOptions& options,
                                                        const std::string& file);
 

@@ -125,7 +125,7 @@ class PluginRegistry {
   /// agent. The fallback supervisor is not applied here but by the job that runs the agent
   /// (run/job_agent.h).
   std::unique_ptr<Agent> makeAgent(const AgentConfig& config,
-                                   std::shared_ptr<const SceneAssets> assets) const;
+                                   const std::shared_ptr<const SceneAssets>& assets) const;
   /// Whether `alias` names a learner (loading the library that declares it, if any).
   bool isLearner(const std::string& alias) const;
   /// A learner by alias; a ConfigError naming the learners known when `config.name` is not one.
