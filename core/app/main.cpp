@@ -427,6 +427,10 @@ int runCommandLine(int argc, char** argv) {
   } catch (const auvlab::ConfigError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return auvlab::kExitBadInput;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A path the user gave (or one under it, such as --out) that the system refuses: not a bug.
+    std::cerr << "error: " << e.path1().string() << ": " << e.code().message() << "\n";
+    return auvlab::kExitBadInput;
   } catch (const auvlab::Interrupted& e) {
     std::cerr << "stopped: " << e.what() << "\n";
     return auvlab::kExitInterrupted;

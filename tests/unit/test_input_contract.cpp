@@ -156,6 +156,31 @@ TEST(InputContract, APathThatIsNotARegularFileIsRefused) {
   }
 }
 
+TEST(InputContract, APathTheSystemRefusesIsExitTwoNotAnInternalError) {
+  // The third fuzz_experiment finding: a file name over 255 bytes made std::filesystem throw, which
+  // escaped as an internal error. Every input path (scene, include, experiment, checkpoint, --out).
+  const auto dir = tempDir("contract-long");
+  const std::string long_name = std::string(300, 'c') + ".yaml";
+  const std::string scene = writeFile(dir / "inc.yaml", "include: " + long_name + "\n");
+  const std::string experiment =
+      writeFile(dir / "e.yaml",
+                "name: e\nseeds: [1]\nscenes:\n  - {file: " + long_name + "}\nagents:\n  - {name: greedy}\n");
+  const std::string shipped = sourcePath("scenes/small_open.yaml");
+  for (const std::string& args :
+       {"validate " + (dir / long_name).string(), "validate " + scene,
+        "experiment " + experiment + " --check --out " + (dir / "x").string(),
+        "run " + shipped + " --agent dhea_mecd --episodes 1 --out " + (dir / "r").string() +
+            " --checkpoint " + (dir / long_name).string(),
+        "run " + shipped + " --agent greedy --episodes 1 --out " + (dir / long_name).string()}) {
+    const auto [code, output] = runAuvlab(args);
+    EXPECT_EQ(code, 2) << args << ": " << output;
+    EXPECT_EQ(output.find("internal error"), std::string::npos) << output;
+  }
+  const auto [code, output] = runAuvlab("validate " + scene);
+  EXPECT_NE(output.find(scene + ":1:10: included file"), std::string::npos) << output;
+  EXPECT_NE(output.find("File name too long"), std::string::npos) << output;
+}
+
 TEST(InputContract, EmptySceneFileIsNamed) {
   expectValidateRefuses("contract-empty", "empty.yaml", "# nothing but a comment\n", ": the file is empty",
                         "the file is empty");

@@ -31,6 +31,24 @@ bool syncPath(const fs::path& p, int flags) {
 
 }  // namespace
 
+PathKind pathKind(const std::filesystem::path& path, std::string* problem) {
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (st.type() == std::filesystem::file_type::not_found) return PathKind::Missing;
+  if (ec) {
+    if (problem) *problem = ec.message();
+    return PathKind::Unusable;
+  }
+  switch (st.type()) {
+    case std::filesystem::file_type::regular:
+      return PathKind::File;
+    case std::filesystem::file_type::directory:
+      return PathKind::Directory;
+    default:
+      return PathKind::Other;
+  }
+}
+
 std::string readTextFile(const std::string& path) {
   std::ifstream in(path);
   std::stringstream ss;

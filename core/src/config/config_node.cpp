@@ -8,6 +8,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include "auvlab/common/file_io.h"
 
 namespace auvlab {
 namespace fs = std::filesystem;
@@ -252,8 +253,12 @@ void ConfigNode::appendFileLayers(const std::string& file, std::vector<std::stri
       if (!it->IsScalar())
         throw ConfigError(markLocation(it->Mark(), file), "'include' entries must be file names");
       const std::string target = resolveRelativeTo(file, it->as<std::string>());
-      if (!fs::exists(target))
+      std::string problem;
+      const PathKind kind = pathKind(target, &problem);
+      if (kind == PathKind::Missing)
         throw ConfigError(markLocation(it->Mark(), file), "included file '" + target + "' does not exist");
+      if (kind == PathKind::Unusable)
+        throw ConfigError(markLocation(it->Mark(), file), "included file '" + target + "': " + problem);
       appendFileLayers(target, stack, layers);
     }
   }

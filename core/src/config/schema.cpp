@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <set>
 #include <sstream>
+#include "auvlab/common/file_io.h"
 
 namespace auvlab {
 
@@ -114,7 +115,11 @@ void YamlReader::field(const char* key, std::string& value, const Spec& spec) {
   }
   if (spec.path) {
     value = resolveRelativeTo(hit->file, value);
-    if (!std::filesystem::exists(value)) fail(*hit, key, "names a file that does not exist: " + value);
+    std::string problem;
+    const PathKind kind = pathKind(value, &problem);
+    if (kind == PathKind::Missing) fail(*hit, key, "names a file that does not exist: " + value);
+    if (kind == PathKind::Unusable)
+      fail(*hit, key, "names a path the system refuses (" + problem + "): " + value);
   }
 }
 

@@ -53,9 +53,10 @@ void sealCheckpoint(const fs::path& dir, int episodes, const std::string& agent)
 
 fs::path resolveCheckpoint(const std::string& given) {
   fs::path path(given);
-  if (fs::exists(path / "latest")) path = path / readTextFile((path / "latest").string());  // a run's folder
+  if (pathKind(path / "latest") == PathKind::File)  // a run's checkpoints folder
+    path = path / readTextFile((path / "latest").string());
   if (path.filename() == "learner") path = path.parent_path();
-  if (!fs::is_directory(path) || !fs::exists(path / "manifest.json"))
+  if (pathKind(path) != PathKind::Directory || pathKind(path / "manifest.json") != PathKind::File)
     throw ConfigError(SourceLocation{given, 0, 0},
                       "checkpoint not found (expected a checkpoints folder, ckpt-NNNNNN or its learner/, "
                       "with manifest.json)");
@@ -102,7 +103,7 @@ int verifyManifest(const fs::path& dir, const fs::path& manifest_file, const nlo
       if (relative.empty() || relative.is_absolute() || *relative.begin() == "..")
         throw badCheckpoint(manifest_file, "lists '" + name + "', which is not a file inside the checkpoint");
       const fs::path file = dir / relative;
-      if (!fs::is_regular_file(file)) throw badCheckpoint(file, "missing (listed in manifest.json)");
+      if (pathKind(file) != PathKind::File) throw badCheckpoint(file, "missing (listed in manifest.json)");
       if (fs::file_size(file) != info.value("bytes", std::uintmax_t{0}))
         throw badCheckpoint(file,
                             "size " + std::to_string(fs::file_size(file)) + " bytes, the manifest says " +

@@ -92,7 +92,11 @@ void checkLabel(const std::string& file, const std::string& what, const std::str
 }  // namespace
 
 ExperimentConfig loadExperiment(const std::string& file, const PluginRegistry& registry) {
-  if (!fs::exists(file)) throw ConfigError(SourceLocation{file, 0, 0}, "experiment file not found");
+  std::string problem;
+  const PathKind kind = pathKind(file, &problem);
+  if (kind == PathKind::Missing) throw ConfigError(SourceLocation{file, 0, 0}, "experiment file not found");
+  if (kind == PathKind::Unusable)
+    throw ConfigError(SourceLocation{file, 0, 0}, "cannot use this path: " + problem);
   ExperimentConfig c = readConfig<ExperimentConfig>(ConfigNode::loadFile(file));
   c.source_file = file;
   if (c.scenes.empty()) throw ConfigError(SourceLocation{file, 0, 0}, "scenes: the list is empty");

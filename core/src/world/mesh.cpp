@@ -11,6 +11,7 @@
 #include <map>
 
 #include "auvlab/common/error.h"
+#include "auvlab/common/file_io.h"
 
 namespace auvlab {
 
@@ -70,7 +71,10 @@ std::string meshProblem(const TriangleMesh& mesh) {
 
 TriangleMesh loadMesh(const std::string& file, const Vec3& scale) {
   const SourceLocation at{file, 0, 0};
-  if (std::filesystem::is_directory(file)) throw ConfigError(at, "cannot load mesh: is a directory");
+  std::string refused;
+  const PathKind kind = pathKind(file, &refused);
+  if (kind == PathKind::Directory) throw ConfigError(at, "cannot load mesh: is a directory");
+  if (kind == PathKind::Unusable) throw ConfigError(at, "cannot load mesh: " + refused);
   // Only the formats the shipped scenes use and tests/fuzz/fuzz_mesh.cpp fuzzes. assimp picks its
   // importer by the extension, so no other importer parses the bytes; PLY in particular is out: assimp
   // 5.2's PLY importer never returns on some cut headers (tests/fuzz/regressions/mesh/).

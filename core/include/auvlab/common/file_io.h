@@ -13,6 +13,13 @@
 
 namespace auvlab {
 
+/// What a path names, asked without std::filesystem's exceptions: Unusable when the system refuses the
+/// name itself (a component over 255 bytes, a loop of links, no permission to look), with the reason in
+/// `problem` when given. Input paths are asked this way, so that such a name is a clear error (exit 2),
+/// not an exception that escapes as an internal error (found by fuzz_experiment).
+enum class PathKind { Missing, File, Directory, Other, Unusable };
+PathKind pathKind(const std::filesystem::path& path, std::string* problem = nullptr);
+
 /// The whole content of a text file ("" when it cannot be read).
 std::string readTextFile(const std::string& path);
 
