@@ -7,7 +7,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <string>
+
+#include "auvlab/common/error.h"
 
 namespace auvlab::test {
 
@@ -16,6 +19,16 @@ inline std::string sourcePath(const std::string& relative) {
 }
 inline std::string binaryPath(const std::string& relative) {
   return std::string(AUVLAB_BINARY_DIR) + "/" + relative;
+}
+
+/// The message of the ConfigError `f` throws ("" when it throws none).
+inline std::string configErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
 }
 
 /// A fresh temporary directory for one test.

@@ -6,7 +6,6 @@
 #include <nlohmann/json.hpp>
 
 #include "auvlab/agents/agent.h"
-#include "auvlab/learning/learner.h"
 #include "auvlab/plugin/registry.h"
 #include "auvlab/run/episode_runner.h"
 #include "auvlab/scene/scene_loader.h"
@@ -17,16 +16,6 @@ using namespace auvlab::test;
 
 namespace {
 const std::string kTestPlugins = AUVLAB_TEST_PLUGIN_DIR;
-
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
-
 }  // namespace
 
 TEST(Plugins, BuiltinsAndOmplPlannersAreListed) {
@@ -37,31 +26,6 @@ TEST(Plugins, BuiltinsAndOmplPlannersAreListed) {
   EXPECT_EQ(registry.find("greedy", PluginKind::Agent)->library, "built-in");
   EXPECT_NE(registry.find("fcl", PluginKind::CollisionBackend), nullptr);
 }
-
-#ifdef AUVLAB_HAVE_LEARNERS
-// "Can this be trained?" is a registry question: learners are their own kind, answered from the
-// aliases the libraries declare, before any network is built; a learner still acts as an agent.
-TEST(Plugins, LearnersAreTheirOwnKindAndStillAgents) {
-  PluginRegistry registry;
-  for (const char* learner : {"dhea_mecd", "dhea_mecd_paper", "mpdqn", "ppo"})
-    EXPECT_TRUE(registry.isLearner(learner));
-  for (const char* other : {"greedy", "random", "rrtconnect", "nobody"})
-    EXPECT_FALSE(registry.isLearner(other));
-  EXPECT_EQ(registry.find("dhea_mecd", PluginKind::Agent), nullptr);
-  ASSERT_NE(registry.find("dhea_mecd", PluginKind::Learner), nullptr);
-  EXPECT_STREQ(kindName(PluginKind::Learner), "learner");
-
-  auto assets = SceneAssets::build(loadScene(sourcePath("scenes/learning_basic.yaml")));
-  AgentConfig config;
-  config.name = "mpdqn";
-  EXPECT_NE(registry.makeLearner(config, assets), nullptr);
-  EXPECT_EQ(registry.makeAgent(config, assets)->name(), "mpdqn");
-  config.name = "greedy";
-  const std::string refused = errorOf([&] { registry.makeLearner(config, assets); });
-  EXPECT_NE(refused.find("agent 'greedy' is not a learner (learners: "), std::string::npos) << refused;
-  EXPECT_NE(refused.find("dhea_mecd"), std::string::npos) << refused;
-}
-#endif
 
 TEST(Plugins, LoadsAnAgentPluginFromAPathAndChecksItsParameters) {
   PluginRegistry registry({kTestPlugins});
@@ -75,10 +39,10 @@ TEST(Plugins, LoadsAnAgentPluginFromAPathAndChecksItsParameters) {
   config.params = {{"level", "0.7", {"x.yaml", 3, 5}}};
   EXPECT_NE(registry.makeAgent(config, assets), nullptr);
   config.params = {{"level", "3", {"x.yaml", 3, 5}}};
-  EXPECT_NE(errorOf([&] { registry.makeAgent(config, assets); }).find("x.yaml:3:5: parameter 'level'"),
+  EXPECT_NE(configErrorOf([&] { registry.makeAgent(config, assets); }).find("x.yaml:3:5: parameter 'level'"),
             std::string::npos);
   config.params = {{"lvl", "0.1", {"x.yaml", 4, 5}}};
-  const std::string unknown = errorOf([&] { registry.makeAgent(config, assets); });
+  const std::string unknown = configErrorOf([&] { registry.makeAgent(config, assets); });
   EXPECT_NE(unknown.find("x.yaml:4:5: unknown parameter 'lvl'"), std::string::npos) << unknown;
   EXPECT_NE(unknown.find("known: level"), std::string::npos) << unknown;
 }
@@ -86,17 +50,17 @@ TEST(Plugins, LoadsAnAgentPluginFromAPathAndChecksItsParameters) {
 TEST(Plugins, EveryFailureNamesWhatWentWrong) {
   PluginRegistry registry({kTestPlugins});
   const std::string abi =
-      errorOf([&] { registry.loadLibrary(kTestPlugins + "/libauvlab_plugin_bad_abi.so"); });
+      configErrorOf([&] { registry.loadLibrary(kTestPlugins + "/libauvlab_plugin_bad_abi.so"); });
   EXPECT_NE(abi.find("its ABI tag is 'auvlab 0.0.9; headers 0123456789abcdef"), std::string::npos) << abi;
   EXPECT_NE(abi.find(std::string("this auvlab's is '") + AUVLAB_ABI_TAG + "'"), std::string::npos) << abi;
   const std::string sym =
-      errorOf([&] { registry.loadLibrary(kTestPlugins + "/libauvlab_plugin_no_symbols.so"); });
+      configErrorOf([&] { registry.loadLibrary(kTestPlugins + "/libauvlab_plugin_no_symbols.so"); });
   EXPECT_NE(sym.find("lacks the entry symbols"), std::string::npos) << sym;
-  const std::string missing = errorOf([&] { registry.loadLibrary("libauvlab_plugin_nowhere.so"); });
+  const std::string missing = configErrorOf([&] { registry.loadLibrary("libauvlab_plugin_nowhere.so"); });
   EXPECT_NE(missing.find("not found; searched:"), std::string::npos) << missing;
   EXPECT_NE(missing.find(kTestPlugins), std::string::npos) << missing;
   PluginRegistry plain;
-  const std::string alias = errorOf([&] { plain.require("dreamer", PluginKind::Agent); });
+  const std::string alias = configErrorOf([&] { plain.require("dreamer", PluginKind::Agent); });
   EXPECT_NE(alias.find("unknown agent 'dreamer'"), std::string::npos) << alias;
   EXPECT_NE(alias.find("greedy"), std::string::npos) << alias;
   EXPECT_NE(alias.find("plugin paths searched"), std::string::npos) << alias;
@@ -157,7 +121,7 @@ TEST(Plugins, AnAliasLoadsOnlyTheLibraryDeclaringItAndAnUnknownOneLoadsNothing) 
   // The test folder holds a good library and two broken ones (another ABI, no entry symbols).
   PluginRegistry registry({kTestPlugins});
   const std::size_t builtins = registry.all().size();
-  const std::string unknown = errorOf([&] { registry.require("nope", PluginKind::Agent); });
+  const std::string unknown = configErrorOf([&] { registry.require("nope", PluginKind::Agent); });
   EXPECT_NE(unknown.find("unknown agent 'nope'"), std::string::npos) << unknown;
   EXPECT_NE(unknown.find("test_hold"), std::string::npos) << "declared aliases are listed: " << unknown;
   EXPECT_EQ(unknown.find("refused"), std::string::npos) << "no library was loaded: " << unknown;
@@ -170,7 +134,7 @@ TEST(Plugins, AnAliasLoadsOnlyTheLibraryDeclaringItAndAnUnknownOneLoadsNothing) 
   // Listing everything opens every library; the broken ones are skipped, the good one stays.
   registry.loadAll();
   EXPECT_NE(registry.find("test_hold", PluginKind::Agent), nullptr);
-  const std::string after = errorOf([&] { registry.require("nope", PluginKind::Agent); });
+  const std::string after = configErrorOf([&] { registry.require("nope", PluginKind::Agent); });
   EXPECT_NE(after.find("plugin libraries refused:"), std::string::npos) << after;
   EXPECT_NE(after.find("libauvlab_plugin_bad_abi.so"), std::string::npos) << after;
 }

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+
 #include "auvlab/common/file_io.h"
 
 namespace auvlab {
@@ -163,13 +164,30 @@ YAML::Node loadBounded(const std::string& text, const std::string& file) {
   }
 }
 
-YAML::Node parseFile(const std::string& file) {
+/// Why `file` cannot be read as a configuration file ("" when it can): one question to the system.
+std::string fileProblem(const std::string& file, const std::string& noun) {
+  std::string problem;
+  switch (pathKind(file, &problem)) {
+    case PathKind::File:
+      return "";
+    case PathKind::Missing:
+      return noun + " not found";
+    case PathKind::Directory:
+      return "is a directory, not a file";
+    // A device or a pipe would be read without a size bound (/dev/zero never ends) and has no folder to
+    // resolve includes and meshes against.
+    case PathKind::Other:
+      return "is not a regular file (a device, pipe or socket)";
+    case PathKind::Unusable:
+      return "cannot use this path: " + problem;
+  }
+  return "";
+}
+
+YAML::Node parseFile(const std::string& file, const std::string& noun) {
+  if (const std::string problem = fileProblem(file, noun); !problem.empty())
+    throw ConfigError(SourceLocation{file, 0, 0}, problem);
   std::error_code ec;
-  if (fs::is_directory(file, ec)) throw ConfigError(SourceLocation{file, 0, 0}, "is a directory, not a file");
-  // A device or a pipe would be read without a size bound (/dev/zero never ends) and has no folder to
-  // resolve includes and meshes against.
-  if (fs::exists(file, ec) && !fs::is_regular_file(file, ec))
-    throw ConfigError(SourceLocation{file, 0, 0}, "is not a regular file (a device, pipe or socket)");
   const auto bytes = fs::file_size(file, ec);
   if (!ec && bytes > kMaxYamlBytes) throw tooLarge(file);
   std::ifstream in(file);
@@ -229,15 +247,15 @@ std::string resolveRelativeTo(const std::string& file, const std::string& relati
 ConfigNode::ConfigNode(std::vector<SourcedNode> layers, std::string path)
     : layers_(std::move(layers)), path_(std::move(path)) {}
 
-void ConfigNode::appendFileLayers(const std::string& file, std::vector<std::string>& stack,
-                                  std::vector<SourcedNode>& layers) {
+void ConfigNode::appendFileLayers(const std::string& file, const std::string& noun,
+                                  std::vector<std::string>& stack, std::vector<SourcedNode>& layers) {
   std::error_code ec;
   std::string canonical = fs::weakly_canonical(file, ec).string();
   if (ec) canonical = fs::absolute(file).lexically_normal().string();  // (/dev/stdin: parseFile says why)
   if (std::find(stack.begin(), stack.end(), canonical) != stack.end())
     throw ConfigError(SourceLocation{file, 0, 0}, "include cycle through this file");
   stack.push_back(canonical);
-  YAML::Node root = parseFile(file);
+  YAML::Node root = parseFile(file, noun);
   layers.push_back({root, file});
   if (YAML::Node inc = root["include"]) {
     std::vector<YAML::Node> entries;
@@ -253,23 +271,20 @@ void ConfigNode::appendFileLayers(const std::string& file, std::vector<std::stri
       if (!it->IsScalar())
         throw ConfigError(markLocation(it->Mark(), file), "'include' entries must be file names");
       const std::string target = resolveRelativeTo(file, it->as<std::string>());
-      std::string problem;
-      const PathKind kind = pathKind(target, &problem);
-      if (kind == PathKind::Missing)
-        throw ConfigError(markLocation(it->Mark(), file), "included file '" + target + "' does not exist");
-      if (kind == PathKind::Unusable)
+      if (const std::string problem = fileProblem(target, "file"); !problem.empty())
         throw ConfigError(markLocation(it->Mark(), file), "included file '" + target + "': " + problem);
-      appendFileLayers(target, stack, layers);
+      appendFileLayers(target, "included file", stack, layers);
     }
   }
   stack.pop_back();
 }
 
-ConfigNode ConfigNode::loadFile(const std::string& file, const std::vector<std::string>& overrides) {
+ConfigNode ConfigNode::loadFile(const std::string& file, const std::vector<std::string>& overrides,
+                                const std::string& noun) {
   std::vector<SourcedNode> layers;
   for (auto it = overrides.rbegin(); it != overrides.rend(); ++it) layers.push_back(overrideLayer(*it));
   std::vector<std::string> stack;
-  appendFileLayers(file, stack, layers);
+  appendFileLayers(file, noun, stack, layers);
   ConfigNode node(std::move(layers), "");
   node.used_.insert("include");
   return node;

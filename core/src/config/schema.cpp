@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <set>
 #include <sstream>
+
 #include "auvlab/common/file_io.h"
 
 namespace auvlab {

@@ -1,10 +1,5 @@
 #include "auvlab/run/episode_runner.h"
 
-#include "auvlab/common/file_io.h"
-#include "auvlab/common/stop_signal.h"
-#include "auvlab/run/checkpoint.h"
-#include "auvlab/run/job_agent.h"
-
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -16,7 +11,10 @@
 
 #include "auvlab/agents/supervisor.h"
 #include "auvlab/common/compute.h"
-#include "auvlab/learning/learner.h"
+#include "auvlab/common/file_io.h"
+#include "auvlab/common/stop_signal.h"
+#include "auvlab/run/checkpoint.h"
+#include "auvlab/run/job_agent.h"
 #include "auvlab/run/run_lock.h"
 #include "auvlab/scene/scene_loader.h"
 

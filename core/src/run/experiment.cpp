@@ -19,7 +19,6 @@
 #include "auvlab/common/process.h"
 #include "auvlab/common/stop_signal.h"
 #include "auvlab/config/schema.h"
-#include "auvlab/learning/learner.h"
 #include "auvlab/run/episode_runner.h"
 #include "auvlab/run/run_lock.h"
 #include "auvlab/scene/scene_loader.h"
@@ -92,12 +91,7 @@ void checkLabel(const std::string& file, const std::string& what, const std::str
 }  // namespace
 
 ExperimentConfig loadExperiment(const std::string& file, const PluginRegistry& registry) {
-  std::string problem;
-  const PathKind kind = pathKind(file, &problem);
-  if (kind == PathKind::Missing) throw ConfigError(SourceLocation{file, 0, 0}, "experiment file not found");
-  if (kind == PathKind::Unusable)
-    throw ConfigError(SourceLocation{file, 0, 0}, "cannot use this path: " + problem);
-  ExperimentConfig c = readConfig<ExperimentConfig>(ConfigNode::loadFile(file));
+  ExperimentConfig c = readConfig<ExperimentConfig>(ConfigNode::loadFile(file, {}, "experiment file"));
   c.source_file = file;
   if (c.scenes.empty()) throw ConfigError(SourceLocation{file, 0, 0}, "scenes: the list is empty");
   if (c.agents.empty()) throw ConfigError(SourceLocation{file, 0, 0}, "agents: the list is empty");

@@ -8,12 +8,16 @@
 
 namespace auvlab {
 
+std::unique_ptr<SupervisedAgent> supervise(std::unique_ptr<Agent> agent, const PluginRegistry& registry,
+                                           std::shared_ptr<const SceneAssets> assets) {
+  auto escape_planner = registry.makePlanner(assets->scene().supervisor.planner, {}, assets);
+  return std::make_unique<SupervisedAgent>(std::move(agent), std::move(escape_planner), std::move(assets));
+}
+
 std::unique_ptr<Agent> superviseIfEnabled(std::unique_ptr<Agent> agent, const PluginRegistry& registry,
                                           std::shared_ptr<const SceneAssets> assets) {
-  const SupervisorConfig& sup = assets->scene().supervisor;
-  if (!sup.enabled) return agent;
-  auto escape_planner = registry.makePlanner(sup.planner, {}, assets);
-  return std::make_unique<SupervisedAgent>(std::move(agent), std::move(escape_planner), std::move(assets));
+  if (!assets->scene().supervisor.enabled) return agent;
+  return supervise(std::move(agent), registry, std::move(assets));
 }
 
 std::unique_ptr<Agent> makeJobAgent(const PluginRegistry& registry, const AgentConfig& config,

@@ -76,18 +76,18 @@ std::vector<int> recentSuccess(const std::string& csv_text, const std::string& f
 }  // namespace
 
 int trainingStep(TrackingEnv& env, Learner& learner, std::vector<double>& scratch) {
-  return trainingStep(env, learner, learner, scratch);
+  return trainingStep(env, learner, nullptr, scratch);
 }
 
-int trainingStep(TrackingEnv& env, Agent& actor, Learner& learner, std::vector<double>& scratch) {
+int trainingStep(TrackingEnv& env, Learner& learner, SupervisedAgent* shield, std::vector<double>& scratch) {
+  Agent& actor = shield ? static_cast<Agent&>(*shield) : learner;
   scratch = env.observation();
   const HybridAction a = actor.act(env);
   const StepResult r = env.step(a);
   Transition t;
   t.observation = &scratch;
   t.action = a;
-  if (auto* shield = dynamic_cast<const SupervisedAgent*>(&actor))
-    t.overridden = shield->lastActionOverridden();
+  t.overridden = shield && shield->lastActionOverridden();
   // The supervisor's hold is recorded as its equal, accelerate by 0 (a learner without a hold maneuver
   // can store that); the learner's own actions are recorded as they are (its policy chose them).
   if (t.overridden && t.action.d == static_cast<int>(Maneuver::Hold))
@@ -113,8 +113,9 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
   std::unique_ptr<Learner> owned_learner = registry.makeLearner(scene.agent, assets);
   Learner* learner = owned_learner.get();
   // What acts: the learner, or the supervisor over it when the scene turns the supervisor on.
-  const std::unique_ptr<Agent> agent = superviseIfEnabled(std::move(owned_learner), registry, assets);
-  Agent& actor = *agent;
+  const std::unique_ptr<SupervisedAgent> shield =
+      scene.supervisor.enabled ? supervise(std::move(owned_learner), registry, assets) : nullptr;
+  Agent& actor = shield ? static_cast<Agent&>(*shield) : *learner;
 
   const fs::path dir(o.out_dir), ckpt_dir = dir / "checkpoints", csv = dir / "episodes.csv";
   const RunDirectoryLock lock(dir);  // held until the job returns
@@ -175,7 +176,7 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
       env.reset(s);
       actor.beginEpisode(env, s);
       while (!env.done()) {
-        updates += trainingStep(env, actor, *learner, obs_before);
+        updates += trainingStep(env, *learner, shield.get(), obs_before);
         ++steps;
       }
       EpisodeRecord rec = env.record();

@@ -2,19 +2,12 @@
 
 #include <filesystem>
 #include <optional>
-
 #include <sstream>
-#include "auvlab/common/file_io.h"
 
 namespace auvlab {
 
 SceneConfig loadScene(const std::string& file, const std::vector<std::string>& overrides) {
-  std::string problem;
-  const PathKind kind = pathKind(file, &problem);
-  if (kind == PathKind::Missing) throw ConfigError(SourceLocation{file, 0, 0}, "scene file not found");
-  if (kind == PathKind::Unusable)
-    throw ConfigError(SourceLocation{file, 0, 0}, "cannot use this path: " + problem);
-  ConfigNode root = ConfigNode::loadFile(file, overrides);
+  ConfigNode root = ConfigNode::loadFile(file, overrides, "scene file");
   SceneConfig scene = readConfig<SceneConfig>(std::move(root));
   scene.source_file = file;
   return scene;

@@ -40,8 +40,10 @@ class ConfigNode {
   ConfigNode(std::vector<SourcedNode> layers, std::string path);
 
   /// Loads FILE, follows its `include:` entries (a path or a list; later entries override earlier ones;
-  /// the including file overrides all), and puts each `KEY.PATH=VALUE` override on top.
-  static ConfigNode loadFile(const std::string& file, const std::vector<std::string>& overrides = {});
+  /// the including file overrides all), and puts each `KEY.PATH=VALUE` override on top. A FILE that is
+  /// missing is "NOUN not found" (ConfigError); a folder, device or name the system refuses says so.
+  static ConfigNode loadFile(const std::string& file, const std::vector<std::string>& overrides = {},
+                             const std::string& noun = "file");
 
   /// The value of `key` from the highest layer that has it; marks the key as used.
   std::optional<SourcedNode> get(const std::string& key);
@@ -61,8 +63,8 @@ class ConfigNode {
   void rejectUnknownKeys(const std::set<std::string>& also_allowed = {}) const;
 
  private:
-  static void appendFileLayers(const std::string& file, std::vector<std::string>& stack,
-                               std::vector<SourcedNode>& layers);
+  static void appendFileLayers(const std::string& file, const std::string& noun,
+                               std::vector<std::string>& stack, std::vector<SourcedNode>& layers);
 
   std::vector<SourcedNode> layers_;  // highest priority first; each a YAML map
   std::string path_;

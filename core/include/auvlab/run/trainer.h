@@ -15,6 +15,8 @@
 
 namespace auvlab {
 
+class SupervisedAgent;
+
 struct TrainOptions {
   std::string scene_file;
   std::vector<std::string> overrides;
@@ -38,11 +40,11 @@ struct TrainSummary {
 /// learner observes the transition and updates. `scratch` holds the observation before the step (kept
 /// by the caller to reuse its storage). Returns the number of gradient updates done.
 int trainingStep(TrackingEnv& env, Learner& learner, std::vector<double>& scratch);
-/// The same through the shield: `actor` (the supervisor wrapping `learner`) chooses the executed
-/// action; the learner observes the executed action, flagged when the supervisor replaced its own, so
-/// that it learns from what happened (shielded RL). The supervisor's hold is recorded as its equal,
-/// accelerate by 0; the learner's own actions exactly as chosen.
-int trainingStep(TrackingEnv& env, Agent& actor, Learner& learner, std::vector<double>& scratch);
+/// The same through the shield: `shield` (the supervisor wrapping `learner`; null for none) chooses the
+/// executed action; the learner observes the executed action, flagged when the supervisor replaced its
+/// own, so that it learns from what happened (shielded RL). The supervisor's hold is recorded as its
+/// equal, accelerate by 0; the learner's own actions exactly as chosen.
+int trainingStep(TrackingEnv& env, Learner& learner, SupervisedAgent* shield, std::vector<double>& scratch);
 
 TrainSummary trainJob(const TrainOptions& options, const PluginRegistry& registry);
 

@@ -1,0 +1,34 @@
+// The learner plugin kind, against the real LibTorch learner plugins (a suite of its own, so that the
+// sanitized plugin-loader suite does not build LibTorch under ASan).
+#include <gtest/gtest.h>
+
+#include "auvlab/learning/learner.h"
+#include "auvlab/plugin/registry.h"
+#include "auvlab/scene/scene_loader.h"
+#include "test_support.h"
+
+using namespace auvlab;
+using namespace auvlab::test;
+
+// "Can this be trained?" is a registry question: learners are their own kind, answered from the
+// aliases the libraries declare, before any network is built; a learner still acts as an agent.
+TEST(Plugins, LearnersAreTheirOwnKindAndStillAgents) {
+  PluginRegistry registry;
+  for (const char* learner : {"dhea_mecd", "dhea_mecd_paper", "mpdqn", "ppo"})
+    EXPECT_TRUE(registry.isLearner(learner));
+  for (const char* other : {"greedy", "random", "rrtconnect", "nobody"})
+    EXPECT_FALSE(registry.isLearner(other));
+  EXPECT_EQ(registry.find("dhea_mecd", PluginKind::Agent), nullptr);
+  ASSERT_NE(registry.find("dhea_mecd", PluginKind::Learner), nullptr);
+  EXPECT_STREQ(kindName(PluginKind::Learner), "learner");
+
+  auto assets = SceneAssets::build(loadScene(sourcePath("scenes/learning_basic.yaml")));
+  AgentConfig config;
+  config.name = "mpdqn";
+  EXPECT_NE(registry.makeLearner(config, assets), nullptr);
+  EXPECT_EQ(registry.makeAgent(config, assets)->name(), "mpdqn");
+  config.name = "greedy";
+  const std::string refused = configErrorOf([&] { registry.makeLearner(config, assets); });
+  EXPECT_NE(refused.find("agent 'greedy' is not a learner (learners: "), std::string::npos) << refused;
+  EXPECT_NE(refused.find("dhea_mecd"), std::string::npos) << refused;
+}
