@@ -53,7 +53,11 @@ noise:
   clip: 5.0
 sensing:
   range_m: 40
-  target_range_m: 300
+  # Target offsets scale to 60 m, not the workspace's 300: at 300 m a target's bearing reached the
+  # learners as a small deviation from 0.5 and MP-DQN learned to pursue 3-4x more slowly (after 400
+  # episodes on tracking_9d: 30 / 64 / 50% success over seeds 1-3 at 60 m, 14% at 300 m; docs/dhea-mecd.md).
+  # Farther targets clip at the edge of [0, 1] and keep their side.
+  target_range_m: 60
 reward: {alpha_d: 1.0, alpha_g: 50.0, alpha_c: 100.0, alpha_b: 100.0}
 episode:
   dt_s: 0.5

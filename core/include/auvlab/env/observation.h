@@ -104,7 +104,7 @@ struct PerceptionInput {
 /// Scales that map physical values to [0, 1] (documented in docs/observation.md).
 struct FeatureScales {
   Vec3 workspace_min = Vec3::Zero(), workspace_max = Vec3::Ones();
-  double target_range_m = 300.0;
+  double target_range_m = 60.0;
   double sensing_range_m = 40.0;
   double speed_mps = 3.0;  // 1.5 x the vehicle's top speed
   double current_mps = 1.0;

@@ -160,7 +160,7 @@ struct NoiseConfig {
 
 struct SensingConfig {
   double range_m = 40.0;          // obstacles and seabed are sensed within this distance
-  double target_range_m = 300.0;  // scale of target relative positions in the observation
+  double target_range_m = 60.0;   // scale of target relative positions in the observation
 };
 
 struct ObservationConfig {
@@ -442,7 +442,8 @@ void describe(V& v, SensingConfig& c) {
   v.field("range_m", c.range_m,
           {.min = 1, .max = 1e4, .unit = "m", .doc = "obstacles and seabed are sensed within this distance"});
   v.field("target_range_m", c.target_range_m,
-          {.min = 1, .max = 1e5, .unit = "m", .doc = "scale of target positions in the observation"});
+          {.min = 1, .max = 1e5, .unit = "m",
+           .doc = "scale of target positions in the observation (offsets clip at +-scale, keeping their sign)"});
 }
 
 template <class V>

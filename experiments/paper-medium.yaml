@@ -1,0 +1,45 @@
+# The paper's grid at the largest scale that finishes in about 6 hours on 2 cores (issue 13, item 4):
+# the 9- and 36-feature presets (one world), the paper's T_max = 800 steps, 3 seeds, 250 training
+# episodes per learner cell (the same for every learner: the paper compares at equal episodes) and 50
+# greedy evaluation episodes per cell.
+#
+# Budget, from the learning curves of docs/dhea-mecd.md (tracking_9d, 60 m bearing scale): MP-DQN is
+# at 14% training success in episodes 101-200 and 47% in 201-300, the flat DHEA-MECD ablation with
+# MP-DQN's schedule at 11% in 201-300, the full DHEA-MECD at about 0.1-0.7 captures per episode after
+# 100-400 episodes. 250 episodes is where the fast learners have left the random agent behind, and what
+# the slowest cells allow: DHEA-MECD trains at about 105-130 environment steps/s on one core (about
+# 120k steps per cell, 15-20 minutes), the paper configuration (recurrent, stored state) more slowly,
+# the off-policy baselines at 300-500 steps/s, PPO faster still; with a mean early episode of about
+# 480 steps the 54 training cells come to about 5 hours on 2 cores, and the evaluations (the
+# supervised ones plan) to about half an hour more. The measured wall time is in
+# docs/results/paper-medium.md.
+#
+#   auvlab experiment experiments/paper-medium.yaml --out /path/outside/the/tree/paper-medium --jobs 2
+#   auvlab report /path/outside/the/tree/paper-medium      # rerun the first command to resume
+name: paper-medium
+description: the paper's grid at 2-core scale, presets 9 and 36 x 12 agents x 3 seeds x 250 episodes at 800 steps
+seeds: [1, 2, 3]
+train_episodes: 250
+eval_episodes: 50
+checkpoint_every: 25
+scenes:
+  - {file: ../scenes/tracking_9d.yaml, label: f9}
+  - {file: ../scenes/tracking_36d.yaml, label: f36}
+agents:
+  # DHEA-MECD, the tuned default, and its two ablations (Sec. 7 item 5).
+  - {name: dhea_mecd}
+  - {label: dhea_flat, name: dhea_mecd, params: {encoder: flat}}
+  - {label: dhea_single, name: dhea_mecd, params: {decision: single}}
+  # The paper's algorithm as written (docs/dhea-mecd.md, "Two configurations").
+  - {name: dhea_mecd_paper}
+  # Baselines: the strongest public hybrid-action learner, and one of each family.
+  - {name: mpdqn}
+  - {name: dqn}
+  - {name: ddpg}
+  - {name: ppo}
+  # Classical agents: greedy pursuit and an OMPL RRT-Connect tracker.
+  - {name: greedy}
+  - {name: rrtconnect}
+  # Under the fallback supervisor (evaluation; the learner's training is the same as dhea_mecd's).
+  - {label: greedy_supervised, name: greedy, supervisor: rrtconnect}
+  - {label: dhea_supervised, name: dhea_mecd, supervisor: rrtconnect}
