@@ -26,20 +26,22 @@ scenes:
   - {file: ../scenes/tracking_9d.yaml, label: f9}
   - {file: ../scenes/tracking_36d.yaml, label: f36}
 agents:
+  # Listed cheapest first: the runner takes cells in this order within a scene, so an interrupted run
+  # has its baselines and classical agents early.
+  # Classical agents: greedy pursuit and an OMPL RRT-Connect tracker, alone and under the supervisor.
+  - {name: greedy}
+  - {name: rrtconnect}
+  - {label: greedy_supervised, name: greedy, supervisor: rrtconnect}
+  # Baselines: the strongest public hybrid-action learner, and one of each family.
+  - {name: ppo}
+  - {name: dqn}
+  - {name: ddpg}
+  - {name: mpdqn}
   # DHEA-MECD, the tuned default, and its two ablations (Sec. 7 item 5).
   - {name: dhea_mecd}
   - {label: dhea_flat, name: dhea_mecd, params: {encoder: flat}}
   - {label: dhea_single, name: dhea_mecd, params: {decision: single}}
   # The paper's algorithm as written (docs/dhea-mecd.md, "Two configurations").
   - {name: dhea_mecd_paper}
-  # Baselines: the strongest public hybrid-action learner, and one of each family.
-  - {name: mpdqn}
-  - {name: dqn}
-  - {name: ddpg}
-  - {name: ppo}
-  # Classical agents: greedy pursuit and an OMPL RRT-Connect tracker.
-  - {name: greedy}
-  - {name: rrtconnect}
-  # Under the fallback supervisor (evaluation; the learner's training is the same as dhea_mecd's).
-  - {label: greedy_supervised, name: greedy, supervisor: rrtconnect}
+  # DHEA-MECD evaluated under the fallback supervisor (its training is the same as dhea_mecd's).
   - {label: dhea_supervised, name: dhea_mecd, supervisor: rrtconnect}
