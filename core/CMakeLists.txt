@@ -40,6 +40,7 @@ add_library(auvlab_core SHARED
   src/run/episode_view.cpp
   src/run/trainer.cpp
   src/run/job_agent.cpp
+  src/run/run_directory.cpp
   src/run/run_lock.cpp
 )
 add_library(auvlab::core ALIAS auvlab_core)

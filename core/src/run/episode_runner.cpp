@@ -15,7 +15,7 @@
 #include "auvlab/common/stop_signal.h"
 #include "auvlab/run/checkpoint.h"
 #include "auvlab/run/job_agent.h"
-#include "auvlab/run/run_lock.h"
+#include "auvlab/run/run_directory.h"
 #include "auvlab/scene/scene_loader.h"
 
 #ifndef AUVLAB_VERSION
@@ -41,13 +41,13 @@ std::string episodeCsvRow(const EpisodeRecord& r) {
   return buf;
 }
 
-namespace {
-
-std::string joinColumns(const std::vector<std::string>& c) {
+std::string episodeCsvHeader() {
   std::string s;
-  for (const auto& x : c) s += (s.empty() ? "" : ",") + x;
+  for (const auto& x : episodeCsvColumns()) s += (s.empty() ? "" : ",") + x;
   return s;
 }
+
+namespace {
 
 Termination terminationFromName(const std::string& s) {
   for (Termination t : {Termination::None, Termination::Success, Termination::Collision,
@@ -126,14 +126,15 @@ std::uint64_t episodeSeed(std::uint64_t seed, int index) {
 }
 
 EpisodeRecord runEpisode(TrackingEnv& env, Agent& agent, std::uint64_t seed, int index,
-                         const std::function<void(const HybridAction&, const StepResult&)>& on_step) {
+                         const StepHooks& hooks) {
   const std::uint64_t s = episodeSeed(seed, index);
   env.reset(s);
   agent.beginEpisode(env, s);
   while (!env.done()) {
+    if (hooks.before) hooks.before(env);
     const HybridAction a = agent.act(env);
     const StepResult r = env.step(a);
-    if (on_step) on_step(a, r);
+    if (hooks.after) hooks.after(a, r);
   }
   EpisodeRecord rec = env.record();
   rec.episode = index;
@@ -178,15 +179,10 @@ SceneConfig jobScene(const RunOptions& o) {
   return scene;
 }
 
-// NOLINTNEXTLINE(readability-function-size): issue 14's RunDirectory type is to split it (and trainJob)
-RunSummary runJob(const RunOptions& o, const PluginRegistry& registry) {
-  const SceneConfig scene = jobScene(o);
-  auto assets = SceneAssets::build(scene, registry.collisionFactory(scene.collision.backend));
-  std::unique_ptr<Agent> agent = makeJobAgent(registry, scene.agent, assets, o.checkpoint);
-  if (o.episodes < 1) throw ConfigError("--episodes must be at least 1");
-  if (o.out_dir.empty()) throw ConfigError("--out DIR is required");
+namespace {
 
-  // The run's identity: what must match for --resume to continue it.
+/// The identity of a run (what --resume must match): the resolved scene and the run's options.
+YAML::Node runIdentity(const RunOptions& o, const SceneConfig& scene) {
   YAML::Node config(YAML::NodeType::Map);
   config["scene"] = writeConfig(scene);
   YAML::Node run(YAML::NodeType::Map);
@@ -200,97 +196,36 @@ RunSummary runJob(const RunOptions& o, const PluginRegistry& registry) {
   run["overrides"] = overrides;
   run["checkpoint"] = o.checkpoint;
   config["run"] = run;
-  const std::string identity = emitYaml(config);
-  config["run"]["episodes"] = o.episodes;
-  config["run"]["git_revision"] = gitRevision();
-  config["run"]["openblas_kernels"] = blasKernels();
-  config["run"]["dnnl_kernels"] = dnnlKernels();
-  config["run"]["auvlab_version"] = AUVLAB_VERSION;
+  return config;
+}
 
-  const fs::path dir(o.out_dir);
-  const fs::path csv = dir / "episodes.csv";
-  const RunDirectoryLock lock(dir);  // held until the job returns
-  const fs::path identity_file = dir / ".run-identity.yaml";
+/// The rows a resumed run keeps: every complete row of `csv`; a row cut by a crash (no newline) is
+/// dropped, to be rerun, and the file is cut back to the kept rows.
+std::vector<EpisodeRecord> keepCompleteRows(const fs::path& csv) {
   std::vector<EpisodeRecord> records;
-  if (fs::exists(csv) && !o.overwrite) {
-    if (!o.resume)
-      throw ConfigError(
-          SourceLocation{csv.string(), 0, 0},
-          "the run directory already holds results; pass --resume to continue it or --overwrite");
-    if (!fs::exists(identity_file) || readTextFile(identity_file.string()) != identity)
-      throw ConfigError(SourceLocation{(dir / "config.yaml").string(), 0, 0},
-                        "--resume: scene, agent, seed or overrides differ from the run being resumed");
-    // Keep every complete row; a row cut by a crash (no newline) is dropped and rerun.
-    const std::string text = readTextFile(csv.string());
-    std::stringstream ss(text);
-    std::string line;
-    std::getline(ss, line);  // header
-    int line_no = 1;
-    std::size_t consumed = line.size() + 1;
-    while (std::getline(ss, line)) {
-      ++line_no;
-      if (consumed + line.size() >= text.size() && text.back() != '\n') break;
-      consumed += line.size() + 1;
-      if (!line.empty()) records.push_back(parseEpisodeCsvRow(line, csv.string(), line_no));
-    }
-    std::string kept = text.substr(0, std::min(consumed, text.size()));
-    writeFileAtomic(csv.string(), kept);
-  } else {
-    fs::create_directories(dir);
+  const std::string text = readTextFile(csv.string());
+  std::stringstream ss(text);
+  std::string line;
+  std::getline(ss, line);  // header
+  int line_no = 1;
+  std::size_t consumed = line.size() + 1;
+  while (std::getline(ss, line)) {
+    ++line_no;
+    if (consumed + line.size() >= text.size() && text.back() != '\n') break;
+    consumed += line.size() + 1;
+    if (!line.empty()) records.push_back(parseEpisodeCsvRow(line, csv.string(), line_no));
   }
-  if (o.trajectories) fs::create_directories(dir / "trajectories");
-  // The identity before the first row: a run stopped in between must still resume.
-  writeFileAtomic((dir / "config.yaml").string(), emitYaml(config));
-  writeFileAtomic(identity_file.string(), identity);
-  if (records.empty()) writeFileAtomic(csv.string(), joinColumns(episodeCsvColumns()) + "\n");
+  writeFileAtomic(csv.string(), text.substr(0, std::min(consumed, text.size())));
+  return records;
+}
 
-  TrackingEnv env(assets);
-  std::ofstream rows(csv, std::ios::app);
-  const auto start = std::chrono::steady_clock::now();
-  long steps = 0;
-  auto last_report = start;
-  const int first_index = static_cast<int>(records.size());
-  for (int i = first_index; i < o.episodes; ++i) {
-    std::unique_ptr<TrajectoryWriter> traj;
-    if (o.trajectories) {
-      char name[64];
-      std::snprintf(name, sizeof name, "episode_%05d.csv", i);
-      traj = std::make_unique<TrajectoryWriter>((dir / "trajectories" / name).string(), scene.targets.count);
-    }
-    EpisodeRecord rec = runEpisode(env, *agent, o.seed, i, [&](const HybridAction& a, const StepResult& r) {
-      if (traj) traj->write(env, &a, &r);
-    });
-    steps += rec.steps;
-    records.push_back(rec);
-    rows << episodeCsvRow(rec) << '\n';
-    rows.flush();
-    if (stopRequested() && i + 1 < o.episodes)
-      throw Interrupted("run stopped by a signal after episode " + std::to_string(i + 1) + " of " +
-                        std::to_string(o.episodes) + "; its rows are in " + csv.string() +
-                        ", --resume continues");
-    const auto now = std::chrono::steady_clock::now();
-    if (o.progress && (now - last_report > std::chrono::seconds(2) || i + 1 == o.episodes)) {
-      last_report = now;
-      const double elapsed = std::chrono::duration<double>(now - start).count();
-      const RunSummary s = summarize(records);
-      const double rate = elapsed > 0 ? (i + 1 - first_index) / elapsed : 0;  // episodes per second
-      spdlog::info(
-          "episode {}/{}  return {:.1f}  success {:.0f}%  collision {:.0f}%  {:.0f} steps/s  ETA {:.0f} s",
-          i + 1, o.episodes, rec.ret, 100 * s.success_rate, 100 * s.collision_rate,
-          elapsed > 0 ? steps / elapsed : 0.0, rate > 0 ? (o.episodes - i - 1) / rate : 0.0);
-    }
-  }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  RunSummary s = summarize(records);
-  s.wall_time_s = wall;
-  s.env_steps_per_second = wall > 0 ? static_cast<double>(steps) / wall : 0.0;
-
+std::string runSummaryJson(const RunSummary& s, const SceneConfig& scene, std::uint64_t seed, int dim) {
   nlohmann::json j;
   j["episodes"] = s.episodes;
   j["agent"] = scene.agent.name;
   j["supervisor"] = scene.supervisor.enabled ? scene.supervisor.planner : std::string("off");
   j["scene"] = scene.name;
-  j["seed"] = o.seed;
+  j["seed"] = seed;
   j["success_rate"] = s.success_rate;
   j["collision_rate"] = s.collision_rate;
   j["out_of_bounds_rate"] = s.out_of_bounds_rate;
@@ -302,9 +237,104 @@ RunSummary runJob(const RunOptions& o, const PluginRegistry& registry) {
   j["intervention_rate"] = s.intervention_rate;
   j["env_steps_per_second"] = s.env_steps_per_second;
   j["wall_time_s"] = s.wall_time_s;
-  j["observation_dim"] = env.layout().dim();
+  j["observation_dim"] = dim;
   j["git_revision"] = gitRevision();
-  writeFileAtomic((dir / "summary.json").string(), j.dump(2) + "\n");
+  return j.dump(2) + "\n";
+}
+
+/// The episodes of a run after those `records` already holds, each row appended as it ends.
+class RunLoop {
+ public:
+  RunLoop(const RunOptions& o, const RunDirectory& dir, TrackingEnv& env, Agent& agent, int targets)
+      : o_(o), dir_(dir), env_(env), agent_(agent), targets_(targets) {}
+
+  /// Runs episodes records.size() .. o.episodes - 1; returns the environment steps taken.
+  long run(std::vector<EpisodeRecord>& records) {
+    std::ofstream rows(dir_.episodesCsv(), std::ios::app);
+    start_ = last_report_ = std::chrono::steady_clock::now();
+    first_index_ = static_cast<int>(records.size());
+    for (int i = first_index_; i < o_.episodes; ++i) {
+      std::unique_ptr<TrajectoryWriter> traj = trajectoryWriter(i);
+      StepHooks hooks;
+      if (traj) hooks.after = [&](const HybridAction& a, const StepResult& r) { traj->write(env_, &a, &r); };
+      const EpisodeRecord rec = runEpisode(env_, agent_, o_.seed, i, hooks);
+      steps_ += rec.steps;
+      records.push_back(rec);
+      rows << episodeCsvRow(rec) << '\n';
+      rows.flush();
+      if (stopRequested() && i + 1 < o_.episodes)
+        throw Interrupted("run stopped by a signal after episode " + std::to_string(i + 1) + " of " +
+                          std::to_string(o_.episodes) + "; its rows are in " + dir_.episodesCsv().string() +
+                          ", --resume continues");
+      report(i, rec, records);
+    }
+    return steps_;
+  }
+
+ private:
+  std::unique_ptr<TrajectoryWriter> trajectoryWriter(int episode) const {
+    if (!o_.trajectories) return nullptr;
+    char name[64];
+    std::snprintf(name, sizeof name, "episode_%05d.csv", episode);
+    return std::make_unique<TrajectoryWriter>((dir_.path() / "trajectories" / name).string(), targets_);
+  }
+
+  void report(int i, const EpisodeRecord& rec, const std::vector<EpisodeRecord>& records) {
+    const auto now = std::chrono::steady_clock::now();
+    if (!o_.progress || (now - last_report_ <= std::chrono::seconds(2) && i + 1 != o_.episodes)) return;
+    last_report_ = now;
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const RunSummary s = summarize(records);
+    const double rate = elapsed > 0 ? (i + 1 - first_index_) / elapsed : 0;  // episodes per second
+    spdlog::info(
+        "episode {}/{}  return {:.1f}  success {:.0f}%  collision {:.0f}%  {:.0f} steps/s  ETA {:.0f} s",
+        i + 1, o_.episodes, rec.ret, 100 * s.success_rate, 100 * s.collision_rate,
+        elapsed > 0 ? steps_ / elapsed : 0.0, rate > 0 ? (o_.episodes - i - 1) / rate : 0.0);
+  }
+
+  const RunOptions& o_;
+  const RunDirectory& dir_;
+  TrackingEnv& env_;
+  Agent& agent_;
+  int targets_;
+  std::chrono::steady_clock::time_point start_, last_report_;
+  int first_index_ = 0;
+  long steps_ = 0;
+};
+
+}  // namespace
+
+RunSummary runJob(const RunOptions& o, const PluginRegistry& registry) {
+  const SceneConfig scene = jobScene(o);
+  auto assets = SceneAssets::build(scene, registry.collisionFactory(scene.collision.backend));
+  std::unique_ptr<Agent> agent = makeJobAgent(registry, scene.agent, assets, o.checkpoint);
+  if (o.episodes < 1) throw ConfigError("--episodes must be at least 1");
+  if (o.out_dir.empty()) throw ConfigError("--out DIR is required");
+
+  YAML::Node config = runIdentity(o, scene);
+  const std::string identity = emitYaml(config);
+  config["run"]["episodes"] = o.episodes;
+  config["run"]["git_revision"] = gitRevision();
+  config["run"]["openblas_kernels"] = blasKernels();
+  config["run"]["dnnl_kernels"] = dnnlKernels();
+  config["run"]["auvlab_version"] = AUVLAB_VERSION;
+
+  const RunDirectory dir(o.out_dir,
+                         {.kind = "run", .identity = identity, .resume = o.resume, .overwrite = o.overwrite});
+  std::vector<EpisodeRecord> records;
+  if (dir.resuming()) records = keepCompleteRows(dir.episodesCsv());
+  if (o.trajectories) fs::create_directories(dir.path() / "trajectories");
+  dir.writeConfig(emitYaml(config));  // before the first row: a run stopped in between must still resume
+  if (records.empty()) writeFileAtomic(dir.episodesCsv().string(), episodeCsvHeader() + "\n");
+
+  TrackingEnv env(assets);
+  const auto start = std::chrono::steady_clock::now();
+  const long steps = RunLoop(o, dir, env, *agent, scene.targets.count).run(records);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  RunSummary s = summarize(records);
+  s.wall_time_s = wall;
+  s.env_steps_per_second = wall > 0 ? static_cast<double>(steps) / wall : 0.0;
+  dir.write("summary.json", runSummaryJson(s, scene, o.seed, env.layout().dim()));
   return s;
 }
 

@@ -1,11 +1,5 @@
 #include "auvlab/run/trainer.h"
 
-#include "auvlab/agents/supervisor.h"
-
-#include "auvlab/common/file_io.h"
-#include "auvlab/run/checkpoint.h"
-#include "auvlab/run/job_agent.h"
-
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -14,11 +8,15 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "auvlab/agents/supervisor.h"
 #include "auvlab/common/compute.h"
+#include "auvlab/common/file_io.h"
 #include "auvlab/common/stop_signal.h"
 #include "auvlab/learning/learner.h"
+#include "auvlab/run/checkpoint.h"
 #include "auvlab/run/episode_runner.h"
-#include "auvlab/run/run_lock.h"
+#include "auvlab/run/job_agent.h"
+#include "auvlab/run/run_directory.h"
 #include "auvlab/scene/scene_loader.h"
 
 namespace auvlab {
@@ -75,18 +73,14 @@ std::vector<int> recentSuccess(const std::string& csv_text, const std::string& f
 }
 }  // namespace
 
-int trainingStep(TrackingEnv& env, Learner& learner, std::vector<double>& scratch) {
-  return trainingStep(env, learner, nullptr, scratch);
-}
-
-int trainingStep(TrackingEnv& env, Learner& learner, SupervisedAgent* shield, std::vector<double>& scratch) {
-  Agent& actor = shield ? static_cast<Agent&>(*shield) : learner;
-  scratch = env.observation();
-  const HybridAction a = actor.act(env);
-  const StepResult r = env.step(a);
+namespace {
+/// The learner's half of a training step: it observes the executed transition, flagged when the
+/// supervisor replaced its action, then updates. Returns the number of gradient updates done.
+int learnFromStep(Learner& learner, const SupervisedAgent* shield, const std::vector<double>& observation,
+                  const HybridAction& executed, const StepResult& r) {
   Transition t;
-  t.observation = &scratch;
-  t.action = a;
+  t.observation = &observation;
+  t.action = executed;
   t.overridden = shield && shield->lastActionOverridden();
   // The supervisor's hold is recorded as its equal, accelerate by 0 (a learner without a hold maneuver
   // can store that); the learner's own actions are recorded as they are (its policy chose them).
@@ -99,8 +93,179 @@ int trainingStep(TrackingEnv& env, Learner& learner, SupervisedAgent* shield, st
   learner.observe(t);
   return learner.update();
 }
+}  // namespace
 
-// NOLINTNEXTLINE(readability-function-size): issue 14's RunDirectory type is to split it (and runJob)
+int trainingStep(TrackingEnv& env, Learner& learner, std::vector<double>& scratch) {
+  return trainingStep(env, learner, nullptr, scratch);
+}
+
+int trainingStep(TrackingEnv& env, Learner& learner, SupervisedAgent* shield, std::vector<double>& scratch) {
+  Agent& actor = shield ? static_cast<Agent&>(*shield) : learner;
+  scratch = env.observation();
+  const HybridAction a = actor.act(env);
+  const StepResult r = env.step(a);
+  return learnFromStep(learner, shield, scratch, a, r);
+}
+
+namespace {
+
+/// Where a training run starts: the episodes its latest checkpoint covers, and the rows kept.
+struct TrainStart {
+  int done = 0;
+  std::string header;               // episodes.csv's header, when rows are kept
+  std::vector<int> recent_success;  // the kept rows' last 100
+};
+
+/// A resumed run continues from its latest checkpoint (verified, then loaded into `learner`); the table
+/// keeps the header and the rows the checkpoint covers, later rows are rerun identically. Before the
+/// first checkpoint nothing is kept: episode 0 writes the header again (a kill may have cut it).
+TrainStart resumeTraining(const RunDirectory& dir, Learner& learner) {
+  TrainStart start;
+  const fs::path ckpt_dir = dir.path() / "checkpoints", csv = dir.episodesCsv();
+  const std::string latest = readTextFile((ckpt_dir / "latest").string());
+  if (!latest.empty()) {
+    start.done = verifyCheckpoint(ckpt_dir / latest);  // before any learner state changes
+    learner.load((ckpt_dir / latest / "learner").string());
+  }
+  std::stringstream ss(readTextFile(csv.string()));
+  std::string line, kept;
+  if (start.done > 0) {
+    std::getline(ss, start.header);
+    kept = start.header + "\n";
+    for (int i = 0; i < start.done && std::getline(ss, line); ++i) kept += line + "\n";
+  }
+  writeFileAtomic(csv.string(), kept);
+  start.recent_success = recentSuccess(kept, csv.string());
+  spdlog::info("resuming {} from checkpoint {} ({} episodes done)", dir.path().string(),
+               latest.empty() ? "-" : latest, start.done);
+  return start;
+}
+
+/// The episodes of a training run from `start.done` on: each one through runEpisode with the learner
+/// learning from every step, its row appended, a checkpoint at the cadence and when stopped.
+class TrainLoop {
+ public:
+  TrainLoop(const TrainOptions& o, const RunDirectory& dir, const std::string& agent_name, Learner& learner,
+            SupervisedAgent* shield)
+      : o_(o), dir_(dir), agent_name_(agent_name), learner_(learner), shield_(shield) {}
+
+  TrainSummary run(TrackingEnv& env, TrainStart start) {
+    start_ = last_report_ = std::chrono::steady_clock::now();
+    first_ = start.done;
+    header_ = start.header;
+    recent_success_ = std::move(start.recent_success);
+    learner_.setTraining(true);
+    std::ofstream rows(dir_.episodesCsv(), std::ios::app);
+    Agent& actor = shield_ ? static_cast<Agent&>(*shield_) : learner_;
+    std::vector<double> before;
+    StepHooks hooks;
+    hooks.before = [&](const TrackingEnv& e) { before = e.observation(); };
+    hooks.after = [&](const HybridAction& a, const StepResult& r) {
+      updates_ += learnFromStep(learner_, shield_, before, a, r);
+      ++steps_;
+    };
+    for (int i = first_; i < o_.episodes; ++i) {
+      try {
+        const EpisodeRecord rec = runEpisode(env, actor, o_.seed, i, hooks);
+        rows << row(i, rec, learner_.episodeStats()) << "\n";
+        rows.flush();
+        afterEpisode(i, rec);
+      } catch (const ConfigError&) {
+        throw;
+      } catch (const Interrupted&) {
+        throw;
+      } catch (const std::exception& e) {
+        throw diverged(i, e);
+      }
+    }
+    return summary();
+  }
+
+ private:
+  fs::path checkpoints() const { return dir_.path() / "checkpoints"; }
+
+  /// The episode's row (the header first, when this is the table's first row).
+  std::string row(int i, const EpisodeRecord& rec, const LearnerStats& stats) {
+    std::string out;
+    if (i == 0 || (header_.empty() && i == first_)) {
+      header_ = episodeCsvHeader();
+      for (const auto& [k, v] : stats) header_ += "," + k;
+      if (first_ == 0) out = header_ + "\n";
+    }
+    out += episodeCsvRow(rec);
+    char buf[64];
+    for (const auto& [k, v] : stats) {
+      std::snprintf(buf, sizeof buf, ",%.6g", v);
+      out += buf;
+    }
+    return out;
+  }
+
+  void afterEpisode(int i, const EpisodeRecord& rec) {
+    recent_success_.push_back(rec.success);
+    if (recent_success_.size() > 100) recent_success_.erase(recent_success_.begin());
+    const bool last = i + 1 == o_.episodes;
+    if ((i + 1) % o_.checkpoint_every == 0 || last || stopRequested())
+      writeCheckpoint(learner_, checkpoints(), i + 1, agent_name_, o_.keep_checkpoints);
+    if (stopRequested() && !last)
+      throw Interrupted("training stopped by a signal after episode " + std::to_string(i + 1) + " of " +
+                        std::to_string(o_.episodes) + "; checkpoint " +
+                        (checkpoints() / checkpointName(i + 1)).string() +
+                        " is in place, --resume continues");
+    report(i, rec);
+  }
+
+  /// A diverged learner (non-finite loss or parameters): stop; the checkpoints written so far stay.
+  std::runtime_error diverged(int i, const std::exception& e) const {
+    const std::string latest = readTextFile((checkpoints() / "latest").string());
+    return std::runtime_error("training stopped in episode " + std::to_string(i) + ": " + e.what() +
+                              "; the latest good checkpoint is " +
+                              (latest.empty() ? std::string("none") : (checkpoints() / latest).string()));
+  }
+
+  double recentSuccessRate() const {
+    double sr = 0;
+    for (int v : recent_success_) sr += v;
+    return recent_success_.empty() ? 0.0 : sr / static_cast<double>(recent_success_.size());
+  }
+
+  void report(int i, const EpisodeRecord& rec) {
+    const auto now = std::chrono::steady_clock::now();
+    if (!o_.progress || (now - last_report_ <= std::chrono::seconds(2) && i + 1 != o_.episodes)) return;
+    last_report_ = now;
+    const double elapsed = std::max(1e-9, std::chrono::duration<double>(now - start_).count());
+    const double eps_per_s = (i + 1 - first_) / elapsed;
+    spdlog::info(
+        "episode {}/{}  return {:.1f}  success(last 100) {:.0f}%  {:.0f} env steps/s  {:.1f} updates/s  "
+        "ETA {:.0f} s",
+        i + 1, o_.episodes, rec.ret, 100 * recentSuccessRate(), steps_ / elapsed, updates_ / elapsed,
+        (o_.episodes - i - 1) / eps_per_s);
+  }
+
+  TrainSummary summary() const {
+    TrainSummary s;
+    s.episodes = o_.episodes;
+    s.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    s.env_steps_per_second = steps_ / std::max(1e-9, s.wall_time_s);
+    s.updates_per_second = updates_ / std::max(1e-9, s.wall_time_s);
+    s.success_rate_last100 = recentSuccessRate();
+    return s;
+  }
+
+  const TrainOptions& o_;
+  const RunDirectory& dir_;
+  const std::string& agent_name_;
+  Learner& learner_;
+  SupervisedAgent* shield_;
+  std::chrono::steady_clock::time_point start_, last_report_;
+  int first_ = 0;
+  std::string header_;
+  std::vector<int> recent_success_;
+  long steps_ = 0, updates_ = 0;
+};
+
+}  // namespace
+
 TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
   RunOptions as_run;
   as_run.scene_file = o.scene_file;
@@ -115,10 +280,7 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
   // What acts: the learner, or the supervisor over it when the scene turns the supervisor on.
   const std::unique_ptr<SupervisedAgent> shield =
       scene.supervisor.enabled ? supervise(std::move(owned_learner), registry, assets) : nullptr;
-  Agent& actor = shield ? static_cast<Agent&>(*shield) : *learner;
 
-  const fs::path dir(o.out_dir), ckpt_dir = dir / "checkpoints", csv = dir / "episodes.csv";
-  const RunDirectoryLock lock(dir);  // held until the job returns
   YAML::Node config(YAML::NodeType::Map);
   config["scene"] = writeConfig(scene);
   config["train"]["agent"] = scene.agent.name;
@@ -129,117 +291,17 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
   config["train"]["openblas_kernels"] = blasKernels();
   config["train"]["dnnl_kernels"] = dnnlKernels();
 
-  int done = 0;
-  std::string header;
-  std::vector<int> recent_success;
-  if (fs::exists(csv)) {
-    if (!o.resume)
-      throw ConfigError(SourceLocation{csv.string(), 0, 0},
-                        "the run directory already holds a training run; pass --resume");
-    if (readTextFile((dir / ".train-identity.yaml").string()) != identity)
-      throw ConfigError(SourceLocation{(dir / "config.yaml").string(), 0, 0},
-                        "--resume: scene, agent or seed differ from the run being resumed");
-    const std::string latest = readTextFile((ckpt_dir / "latest").string());
-    if (!latest.empty()) {
-      done = verifyCheckpoint(ckpt_dir / latest);  // before any learner state changes
-      learner->load((ckpt_dir / latest / "learner").string());
-    }
-    // Keep the header and the rows the checkpoint covers; later rows are rerun identically. Before the
-    // first checkpoint nothing is kept: episode 0 writes the header again (a kill may have cut it).
-    std::stringstream ss(readTextFile(csv.string()));
-    std::string line, kept;
-    if (done > 0) {
-      std::getline(ss, header);
-      kept = header + "\n";
-      for (int i = 0; i < done && std::getline(ss, line); ++i) kept += line + "\n";
-    }
-    writeFileAtomic(csv.string(), kept);
-    recent_success = recentSuccess(kept, csv.string());
-    spdlog::info("resuming {} from checkpoint {} ({} episodes done)", dir.string(),
-                 latest.empty() ? "-" : latest, done);
-  } else {
-    fs::create_directories(ckpt_dir);
-  }
-  writeFileAtomic((dir / "config.yaml").string(), emitYaml(config));
-  writeFileAtomic((dir / ".train-identity.yaml").string(), identity);
+  const RunDirectory dir(o.out_dir, {.kind = "train", .identity = identity, .resume = o.resume});
+  TrainStart start;
+  if (dir.resuming())
+    start = resumeTraining(dir, *learner);
+  else
+    fs::create_directories(dir.path() / "checkpoints");
+  dir.writeConfig(emitYaml(config));
 
   TrackingEnv env(assets);
-  learner->setTraining(true);
-  std::ofstream rows(csv, std::ios::app);
-  const auto start = std::chrono::steady_clock::now();
-  auto last_report = start;
-  long steps = 0, updates = 0;
-  std::vector<double> obs_before;
-  for (int i = done; i < o.episodes; ++i) {
-    try {
-      const std::uint64_t s = episodeSeed(o.seed, i);
-      env.reset(s);
-      actor.beginEpisode(env, s);
-      while (!env.done()) {
-        updates += trainingStep(env, *learner, shield.get(), obs_before);
-        ++steps;
-      }
-      EpisodeRecord rec = env.record();
-      rec.episode = i;
-      actor.fillRecord(rec);  // the shield's interventions too
-      const LearnerStats stats = learner->episodeStats();
-      actor.endEpisode(rec);
-      if (i == 0 || (header.empty() && i == done)) {
-        header = "";
-        for (const auto& c : episodeCsvColumns()) header += (header.empty() ? "" : ",") + c;
-        for (const auto& [k, v] : stats) header += "," + k;
-        if (done == 0) rows << header << "\n";
-      }
-      std::string row = episodeCsvRow(rec);
-      char buf[64];
-      for (const auto& [k, v] : stats) {
-        std::snprintf(buf, sizeof buf, ",%.6g", v);
-        row += buf;
-      }
-      rows << row << "\n";
-      rows.flush();
-      recent_success.push_back(rec.success);
-      if (recent_success.size() > 100) recent_success.erase(recent_success.begin());
-      const bool last = i + 1 == o.episodes;
-      if ((i + 1) % o.checkpoint_every == 0 || last || stopRequested())
-        writeCheckpoint(*learner, ckpt_dir, i + 1, scene.agent.name, o.keep_checkpoints);
-      if (stopRequested() && !last)
-        throw Interrupted("training stopped by a signal after episode " + std::to_string(i + 1) + " of " +
-                          std::to_string(o.episodes) + "; checkpoint " +
-                          (ckpt_dir / checkpointName(i + 1)).string() + " is in place, --resume continues");
-      const auto now = std::chrono::steady_clock::now();
-      if (o.progress && (now - last_report > std::chrono::seconds(2) || i + 1 == o.episodes)) {
-        last_report = now;
-        const double elapsed = std::chrono::duration<double>(now - start).count();
-        double sr = 0;
-        for (int v : recent_success) sr += v;
-        sr /= static_cast<double>(recent_success.size());
-        const double eps_per_s = (i + 1 - done) / std::max(1e-9, elapsed);
-        spdlog::info(
-            "episode {}/{}  return {:.1f}  success(last 100) {:.0f}%  {:.0f} env steps/s  {:.1f} updates/s  "
-            "ETA {:.0f} s",
-            i + 1, o.episodes, rec.ret, 100 * sr, steps / std::max(1e-9, elapsed),
-            updates / std::max(1e-9, elapsed), (o.episodes - i - 1) / eps_per_s);
-      }
-    } catch (const ConfigError&) {
-      throw;
-    } catch (const Interrupted&) {
-      throw;
-    } catch (const std::exception& e) {
-      // A diverged learner (non-finite loss or parameters): stop; the checkpoints written so far stay.
-      const std::string latest = readTextFile((ckpt_dir / "latest").string());
-      throw std::runtime_error("training stopped in episode " + std::to_string(i) + ": " + e.what() +
-                               "; the latest good checkpoint is " +
-                               (latest.empty() ? std::string("none") : (ckpt_dir / latest).string()));
-    }
-  }
-  TrainSummary summary;
-  summary.episodes = o.episodes;
-  summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  summary.env_steps_per_second = steps / std::max(1e-9, summary.wall_time_s);
-  summary.updates_per_second = updates / std::max(1e-9, summary.wall_time_s);
-  for (int v : recent_success) summary.success_rate_last100 += v;
-  if (!recent_success.empty()) summary.success_rate_last100 /= static_cast<double>(recent_success.size());
+  const TrainSummary summary =
+      TrainLoop(o, dir, scene.agent.name, *learner, shield.get()).run(env, std::move(start));
   nlohmann::json j = {{"episodes", summary.episodes},
                       {"agent", scene.agent.name},
                       {"success_rate_last100", summary.success_rate_last100},
@@ -247,7 +309,7 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
                       {"updates_per_second", summary.updates_per_second},
                       {"wall_time_s", summary.wall_time_s},
                       {"git_revision", gitRevision()}};
-  writeFileAtomic((dir / "summary.json").string(), j.dump(2) + "\n");
+  dir.write("summary.json", j.dump(2) + "\n");
   return summary;
 }
 

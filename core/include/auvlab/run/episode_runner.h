@@ -34,6 +34,8 @@ struct RunOptions {
 
 /// The columns every episodes.csv starts with.
 const std::vector<std::string>& episodeCsvColumns();
+/// Those columns as the header line (without its newline).
+std::string episodeCsvHeader();
 std::string episodeCsvRow(const EpisodeRecord& r);
 /// A row back from its columns (later columns, as training runs add, are ignored); a malformed row is a
 /// ConfigError at FILE:LINE.
@@ -42,9 +44,17 @@ EpisodeRecord parseEpisodeCsvRow(const std::string& line, const std::string& fil
 /// Seed of episode `index` of a run seeded with `seed`.
 std::uint64_t episodeSeed(std::uint64_t seed, int index);
 
-/// Runs one episode; `on_step` (optional) sees the action and result of every step.
+/// What a job does around every step of an episode (either may be empty): a run writes the trajectory
+/// after each step, training keeps the observation before it and learns from the step after it.
+struct StepHooks {
+  std::function<void(const TrackingEnv&)> before;  // the state the agent is about to act in
+  std::function<void(const HybridAction&, const StepResult&)> after;
+};
+
+/// Runs episode `index` of a run seeded with `seed`, the one episode loop of every job: reset, the
+/// agent's beginEpisode, act and step until done (with `hooks`), the record with the agent's fields.
 EpisodeRecord runEpisode(TrackingEnv& env, Agent& agent, std::uint64_t seed, int index,
-                         const std::function<void(const HybridAction&, const StepResult&)>& on_step = {});
+                         const StepHooks& hooks = {});
 
 /// Summary statistics over records, as written to summary.json.
 struct RunSummary {

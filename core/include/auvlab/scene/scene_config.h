@@ -159,8 +159,8 @@ struct NoiseConfig {
 };
 
 struct SensingConfig {
-  double range_m = 40.0;          // obstacles and seabed are sensed within this distance
-  double target_range_m = 60.0;   // scale of target relative positions in the observation
+  double range_m = 40.0;         // obstacles and seabed are sensed within this distance
+  double target_range_m = 60.0;  // scale of target relative positions in the observation
 };
 
 struct ObservationConfig {
@@ -441,9 +441,12 @@ template <class V>
 void describe(V& v, SensingConfig& c) {
   v.field("range_m", c.range_m,
           {.min = 1, .max = 1e4, .unit = "m", .doc = "obstacles and seabed are sensed within this distance"});
-  v.field("target_range_m", c.target_range_m,
-          {.min = 1, .max = 1e5, .unit = "m",
-           .doc = "scale of target positions in the observation (offsets clip at +-scale, keeping their sign)"});
+  v.field(
+      "target_range_m", c.target_range_m,
+      {.min = 1,
+       .max = 1e5,
+       .unit = "m",
+       .doc = "scale of target positions in the observation (offsets clip at +-scale, keeping their sign)"});
 }
 
 template <class V>
