@@ -322,7 +322,7 @@ int runExperiment(const ExperimentOptions& o, const PluginRegistry& registry) {
     else
       todo.push_back(&c);
   }
-  spdlog::info("experiment {}: {} cells, {} done, {} to run on {} jobs", config.name, cells.size(), done,
+  spdlog::info("experiment {}: {} cells, {} done, {} to run, {} at a time", config.name, cells.size(), done,
                todo.size(), jobs);
 
   installStopSignalHandlers();
