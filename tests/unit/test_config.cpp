@@ -131,7 +131,12 @@ TEST(SceneConfig, IncludeCycleIsReported) {
   const auto dir = tempDir("cycle");
   writeFile(dir / "a.yaml", "include: b.yaml\n");
   const std::string b = writeFile(dir / "b.yaml", "include: a.yaml\n");
-  EXPECT_NE(std::string(loadError(b).what()).find("include cycle"), std::string::npos);
+  const ConfigError e = loadError(b);
+  EXPECT_NE(std::string(e.what()).find("include cycle"), std::string::npos);
+  // The error points at the include entry that closes the cycle: a.yaml's, naming b.yaml.
+  EXPECT_EQ(std::filesystem::path(e.where().file).filename(), "a.yaml");
+  EXPECT_EQ(e.where().line, 1);
+  EXPECT_NE(std::string(e.what()).find("b.yaml"), std::string::npos);
 }
 
 TEST(SceneConfig, ResolvedYamlReadsBackIdentically) {

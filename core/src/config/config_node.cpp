@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -184,9 +185,20 @@ std::string fileProblem(const std::string& file, const std::string& noun) {
   return "";
 }
 
-YAML::Node parseFile(const std::string& file, const std::string& noun) {
-  if (const std::string problem = fileProblem(file, noun); !problem.empty())
+/// A configuration file to read: the top-level file of a job, or one that an include entry names.
+struct FileRequest {
+  std::string file;
+  std::string noun;                           // what the file is, for "NOUN not found"
+  std::optional<SourceLocation> included_at;  // the include entry naming it (errors point there)
+};
+
+YAML::Node parseFile(const FileRequest& request) {
+  const std::string& file = request.file;
+  if (const std::string problem = fileProblem(file, request.noun); !problem.empty()) {
+    if (request.included_at)
+      throw ConfigError(*request.included_at, "included file '" + file + "': " + problem);
     throw ConfigError(SourceLocation{file, 0, 0}, problem);
+  }
   std::error_code ec;
   const auto bytes = fs::file_size(file, ec);
   if (!ec && bytes > kMaxYamlBytes) throw tooLarge(file);
@@ -229,6 +241,41 @@ SourcedNode overrideLayer(const std::string& assignment) {
   return {node, name};
 }
 
+/// Appends `request`'s file and, recursively, its includes to `layers` (highest priority first);
+/// `stack` holds the files being read, to refuse include cycles.
+void appendFileLayers(const FileRequest& request, std::vector<std::string>& stack,
+                      std::vector<SourcedNode>& layers) {
+  const std::string& file = request.file;
+  std::error_code ec;
+  std::string canonical = fs::weakly_canonical(file, ec).string();
+  if (ec) canonical = fs::absolute(file).lexically_normal().string();  // (/dev/stdin: parseFile says why)
+  if (std::find(stack.begin(), stack.end(), canonical) != stack.end())
+    throw ConfigError(request.included_at.value_or(SourceLocation{file, 0, 0}),
+                      "include cycle through '" + file + "'");
+  stack.push_back(canonical);
+  YAML::Node root = parseFile(request);
+  layers.push_back({root, file});
+  if (YAML::Node inc = root["include"]) {
+    std::vector<YAML::Node> entries;
+    if (inc.IsScalar()) {
+      entries.push_back(inc);
+    } else if (inc.IsSequence()) {
+      for (const auto& e : inc) entries.push_back(e);
+    } else {
+      throw ConfigError(markLocation(inc.Mark(), file), "'include' must be a file name or a list of them");
+    }
+    // Later includes override earlier ones, so they come first (higher priority) in the layer list.
+    for (auto it = entries.rbegin(); it != entries.rend(); ++it) {
+      if (!it->IsScalar())
+        throw ConfigError(markLocation(it->Mark(), file), "'include' entries must be file names");
+      appendFileLayers(
+          {resolveRelativeTo(file, it->as<std::string>()), "file", markLocation(it->Mark(), file)}, stack,
+          layers);
+    }
+  }
+  stack.pop_back();
+}
+
 }  // namespace
 
 SourceLocation SourcedNode::location() const {
@@ -247,44 +294,12 @@ std::string resolveRelativeTo(const std::string& file, const std::string& relati
 ConfigNode::ConfigNode(std::vector<SourcedNode> layers, std::string path)
     : layers_(std::move(layers)), path_(std::move(path)) {}
 
-void ConfigNode::appendFileLayers(const std::string& file, const std::string& noun,
-                                  std::vector<std::string>& stack, std::vector<SourcedNode>& layers) {
-  std::error_code ec;
-  std::string canonical = fs::weakly_canonical(file, ec).string();
-  if (ec) canonical = fs::absolute(file).lexically_normal().string();  // (/dev/stdin: parseFile says why)
-  if (std::find(stack.begin(), stack.end(), canonical) != stack.end())
-    throw ConfigError(SourceLocation{file, 0, 0}, "include cycle through this file");
-  stack.push_back(canonical);
-  YAML::Node root = parseFile(file, noun);
-  layers.push_back({root, file});
-  if (YAML::Node inc = root["include"]) {
-    std::vector<YAML::Node> entries;
-    if (inc.IsScalar()) {
-      entries.push_back(inc);
-    } else if (inc.IsSequence()) {
-      for (const auto& e : inc) entries.push_back(e);
-    } else {
-      throw ConfigError(markLocation(inc.Mark(), file), "'include' must be a file name or a list of them");
-    }
-    // Later includes override earlier ones, so they come first (higher priority) in the layer list.
-    for (auto it = entries.rbegin(); it != entries.rend(); ++it) {
-      if (!it->IsScalar())
-        throw ConfigError(markLocation(it->Mark(), file), "'include' entries must be file names");
-      const std::string target = resolveRelativeTo(file, it->as<std::string>());
-      if (const std::string problem = fileProblem(target, "file"); !problem.empty())
-        throw ConfigError(markLocation(it->Mark(), file), "included file '" + target + "': " + problem);
-      appendFileLayers(target, "included file", stack, layers);
-    }
-  }
-  stack.pop_back();
-}
-
 ConfigNode ConfigNode::loadFile(const std::string& file, const std::vector<std::string>& overrides,
                                 const std::string& noun) {
   std::vector<SourcedNode> layers;
   for (auto it = overrides.rbegin(); it != overrides.rend(); ++it) layers.push_back(overrideLayer(*it));
   std::vector<std::string> stack;
-  appendFileLayers(file, noun, stack, layers);
+  appendFileLayers({file, noun, std::nullopt}, stack, layers);
   ConfigNode node(std::move(layers), "");
   node.used_.insert("include");
   return node;

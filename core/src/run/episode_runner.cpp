@@ -248,8 +248,12 @@ class RunLoop {
   RunLoop(const RunOptions& o, const RunDirectory& dir, TrackingEnv& env, Agent& agent, int targets)
       : o_(o), dir_(dir), env_(env), agent_(agent), targets_(targets) {}
 
-  /// Runs episodes records.size() .. o.episodes - 1; returns the environment steps taken.
-  long run(std::vector<EpisodeRecord>& records) {
+  struct Work {
+    long steps = 0;     // environment steps taken
+    double wall_s = 0;  // and the time they took
+  };
+  /// Runs episodes records.size() .. o.episodes - 1.
+  Work run(std::vector<EpisodeRecord>& records) {
     std::ofstream rows(dir_.episodesCsv(), std::ios::app);
     start_ = last_report_ = std::chrono::steady_clock::now();
     first_index_ = static_cast<int>(records.size());
@@ -268,7 +272,7 @@ class RunLoop {
                           ", --resume continues");
       report(i, rec, records);
     }
-    return steps_;
+    return {steps_, std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count()};
   }
 
  private:
@@ -328,12 +332,10 @@ RunSummary runJob(const RunOptions& o, const PluginRegistry& registry) {
   if (records.empty()) writeFileAtomic(dir.episodesCsv().string(), episodeCsvHeader() + "\n");
 
   TrackingEnv env(assets);
-  const auto start = std::chrono::steady_clock::now();
-  const long steps = RunLoop(o, dir, env, *agent, scene.targets.count).run(records);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const auto work = RunLoop(o, dir, env, *agent, scene.targets.count).run(records);
   RunSummary s = summarize(records);
-  s.wall_time_s = wall;
-  s.env_steps_per_second = wall > 0 ? static_cast<double>(steps) / wall : 0.0;
+  s.wall_time_s = work.wall_s;
+  s.env_steps_per_second = work.wall_s > 0 ? static_cast<double>(work.steps) / work.wall_s : 0.0;
   dir.write("summary.json", runSummaryJson(s, scene, o.seed, env.layout().dim()));
   return s;
 }

@@ -13,7 +13,7 @@ RunDirectory::RunDirectory(const fs::path& dir, Open open) : dir_(dir), lock_(di
     throw ConfigError(SourceLocation{csv.string(), 0, 0},
                       "the run directory already holds a " + open_.kind + " job's results; pass --resume" +
                           (open_.kind == "run" ? " to continue it or --overwrite" : " to continue it"));
-  if (readTextFile((dir_ / ("." + open_.kind + "-identity.yaml")).string()) != open_.identity)
+  if (readTextFile(identityFile().string()) != open_.identity)
     throw ConfigError(SourceLocation{(dir_ / "config.yaml").string(), 0, 0},
                       "--resume: scene, agent, seed or overrides differ from the run being resumed");
   resuming_ = true;
@@ -21,7 +21,7 @@ RunDirectory::RunDirectory(const fs::path& dir, Open open) : dir_(dir), lock_(di
 
 void RunDirectory::writeConfig(const std::string& config_yaml) const {
   writeFileAtomic((dir_ / "config.yaml").string(), config_yaml);
-  writeFileAtomic((dir_ / ("." + open_.kind + "-identity.yaml")).string(), open_.identity);
+  writeFileAtomic(identityFile().string(), open_.identity);
 }
 
 void RunDirectory::write(const std::string& name, const std::string& content) const {

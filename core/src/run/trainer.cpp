@@ -95,16 +95,37 @@ int learnFromStep(Learner& learner, const SupervisedAgent* shield, const std::ve
 }
 }  // namespace
 
+namespace {
+/// What makes a step a training step, in runEpisode's hooks and in trainingStep alike: the agent that
+/// acts (the supervisor when shielded, else the learner), the observation before the step, and the
+/// learner learning from the step after it. `observation` is the caller's, to reuse its storage.
+class LearningStep {
+ public:
+  LearningStep(Learner& learner, SupervisedAgent* shield, std::vector<double>& observation)
+      : learner_(learner), shield_(shield), observation_(observation) {}
+  Agent& actor() const { return shield_ ? static_cast<Agent&>(*shield_) : learner_; }
+  void before(const TrackingEnv& env) { observation_ = env.observation(); }
+  /// Returns the number of gradient updates done.
+  int after(const HybridAction& executed, const StepResult& r) {
+    return learnFromStep(learner_, shield_, observation_, executed, r);
+  }
+
+ private:
+  Learner& learner_;
+  SupervisedAgent* shield_;
+  std::vector<double>& observation_;
+};
+}  // namespace
+
 int trainingStep(TrackingEnv& env, Learner& learner, std::vector<double>& scratch) {
   return trainingStep(env, learner, nullptr, scratch);
 }
 
 int trainingStep(TrackingEnv& env, Learner& learner, SupervisedAgent* shield, std::vector<double>& scratch) {
-  Agent& actor = shield ? static_cast<Agent&>(*shield) : learner;
-  scratch = env.observation();
-  const HybridAction a = actor.act(env);
-  const StepResult r = env.step(a);
-  return learnFromStep(learner, shield, scratch, a, r);
+  LearningStep step(learner, shield, scratch);
+  step.before(env);
+  const HybridAction a = step.actor().act(env);
+  return step.after(a, env.step(a));
 }
 
 namespace {
@@ -156,17 +177,17 @@ class TrainLoop {
     recent_success_ = std::move(start.recent_success);
     learner_.setTraining(true);
     std::ofstream rows(dir_.episodesCsv(), std::ios::app);
-    Agent& actor = shield_ ? static_cast<Agent&>(*shield_) : learner_;
-    std::vector<double> before;
+    std::vector<double> observation;
+    LearningStep step(learner_, shield_, observation);
     StepHooks hooks;
-    hooks.before = [&](const TrackingEnv& e) { before = e.observation(); };
+    hooks.before = [&](const TrackingEnv& e) { step.before(e); };
     hooks.after = [&](const HybridAction& a, const StepResult& r) {
-      updates_ += learnFromStep(learner_, shield_, before, a, r);
+      updates_ += step.after(a, r);
       ++steps_;
     };
     for (int i = first_; i < o_.episodes; ++i) {
       try {
-        const EpisodeRecord rec = runEpisode(env, actor, o_.seed, i, hooks);
+        const EpisodeRecord rec = runEpisode(env, step.actor(), o_.seed, i, hooks);
         rows << row(i, rec, learner_.episodeStats()) << "\n";
         rows.flush();
         afterEpisode(i, rec);

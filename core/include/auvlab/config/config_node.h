@@ -63,9 +63,6 @@ class ConfigNode {
   void rejectUnknownKeys(const std::set<std::string>& also_allowed = {}) const;
 
  private:
-  static void appendFileLayers(const std::string& file, const std::string& noun,
-                               std::vector<std::string>& stack, std::vector<SourcedNode>& layers);
-
   std::vector<SourcedNode> layers_;  // highest priority first; each a YAML map
   std::string path_;
   std::set<std::string> used_;

@@ -44,6 +44,8 @@ class RunDirectory {
   void write(const std::string& name, const std::string& content) const;
 
  private:
+  std::filesystem::path identityFile() const { return dir_ / ("." + open_.kind + "-identity.yaml"); }
+
   std::filesystem::path dir_;
   RunDirectoryLock lock_;
   Open open_;
