@@ -13,6 +13,12 @@ FlatAdam::FlatAdam(FlatParameters& params, double lr, double beta1, double beta2
       exp_avg_(torch::zeros_like(params.tensor().detach())),
       exp_avg_sq_(torch::zeros_like(params.tensor().detach())) {}
 
+void FlatAdam::setLeadingLearningRate(int64_t count, double lr) {
+  TORCH_CHECK(count >= 0 && count <= params_.tensor().numel(), "FlatAdam: leading count out of range");
+  leading_count_ = count;
+  leading_lr_ = lr;
+}
+
 double FlatAdam::clipScale(const torch::Tensor& grad, double max_norm) {
   const double norm = grad.norm().item<double>();
   const double coef = max_norm / (norm + 1e-6);
@@ -28,6 +34,7 @@ void FlatAdam::step(double grad_scale, FlatParameters* target, double tau) {
   const auto one_b1 = static_cast<float>(1.0 - beta1_), one_b2 = static_cast<float>(1.0 - beta2_);
   const auto inv_sqrt_bias2 = static_cast<float>(1.0 / std::sqrt(bias2));
   const auto step_size = static_cast<float>(lr_ / bias1), eps = static_cast<float>(eps_);
+  const auto leading_step_size = static_cast<float>(leading_lr_ / bias1);
   const auto scale = static_cast<float>(grad_scale), t = static_cast<float>(tau);
   torch::Tensor p_t = params_.tensor().detach();
   float* __restrict p = p_t.data_ptr<float>();
@@ -36,12 +43,16 @@ void FlatAdam::step(double grad_scale, FlatParameters* target, double tau) {
   float* __restrict v = exp_avg_sq_.data_ptr<float>();
   float* __restrict q = target ? target->tensor().detach().data_ptr<float>() : nullptr;
   const int64_t n = p_t.numel();
-  for (int64_t i = 0; i < n; ++i) {
-    const float gi = g[i] * scale;
-    m[i] = b1 * m[i] + one_b1 * gi;
-    v[i] = b2 * v[i] + one_b2 * gi * gi;
-    p[i] -= step_size * m[i] / (std::sqrt(v[i]) * inv_sqrt_bias2 + eps);
-  }
+  const auto adam = [&](int64_t begin, int64_t end, float size) {
+    for (int64_t i = begin; i < end; ++i) {
+      const float gi = g[i] * scale;
+      m[i] = b1 * m[i] + one_b1 * gi;
+      v[i] = b2 * v[i] + one_b2 * gi * gi;
+      p[i] -= size * m[i] / (std::sqrt(v[i]) * inv_sqrt_bias2 + eps);
+    }
+  };
+  adam(0, leading_count_, leading_step_size);
+  adam(leading_count_, n, step_size);
   if (q)
     for (int64_t i = 0; i < n; ++i) q[i] += t * (p[i] - q[i]);
   // The values changed behind LibTorch's back: bump the version counters, so a graph that saved these

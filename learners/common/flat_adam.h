@@ -26,6 +26,10 @@ class FlatAdam {
   /// target <- target + tau (p - target) with the stepped p.
   void step(double grad_scale = 1.0, FlatParameters* target = nullptr, double tau = 0.0);
 
+  /// Elements [0, count) of the flat tensor (the first parameters it was built from) step with `lr`
+  /// instead: a parameter group of torch's Adam with its own learning rate. 0 freezes them.
+  void setLeadingLearningRate(int64_t count, double lr);
+
   /// The factor clip_grad_norm_ applies: max_norm / (||grad|| + 1e-6) when that is below 1, else 1.
   static double clipScale(const torch::Tensor& grad, double max_norm);
 
@@ -36,6 +40,8 @@ class FlatAdam {
  private:
   FlatParameters& params_;
   double lr_, beta1_, beta2_, eps_;
+  int64_t leading_count_ = 0;
+  double leading_lr_ = 0;
   torch::Tensor exp_avg_, exp_avg_sq_;
   long step_ = 0;
 };

@@ -23,6 +23,9 @@ std::vector<ParamDecl> declaredParams(Variant variant) {
       ParamDecl::integer("top_k", 2, 1, 64, "k, experts selected per step (Table 1)"),
       ParamDecl::real("lr_experts", 1e-3, 1e-7, 1.0, "alpha, expert (and encoder) learning rate (Table 1)"),
       ParamDecl::real("lr_actor", 1e-3, 1e-7, 1.0, "beta, continuous network learning rate (Table 1)"),
+      ParamDecl::real("encoder_lr_scale", paper ? 1.0 : 0.01, 0.0, 1.0,
+                      "the encoder's learning rate as a fraction of lr_experts (the paper trains it with the "
+                      "experts at alpha: 1; 0 keeps it as initialized)"),
       ParamDecl::real("gamma", 0.95, 0.0, 0.9999, "discount factor (Table 1)"),
       ParamDecl::integer("target_update_interval", 200, 1, 1000000,
                          "T_update, updates between hard target copies (target_update hard or both)"),
@@ -64,6 +67,12 @@ std::vector<ParamDecl> declaredParams(Variant variant) {
           "weight of the load-balancing loss (squared coefficient of variation of expert importance)"),
       ParamDecl::text("encoder", "dhea", {"dhea", "flat"}, "ablation: dhea (Sec. 5.1) or a flat MLP"),
       ParamDecl::text("decision", "mecd", {"mecd", "single"}, "ablation: mecd (Sec. 5.2) or one expert"),
+      ParamDecl::text(
+          "bias_init", "zero", {"zero", "uniform"},
+          "the DHEA encoder's linear biases at the start: zero, or LibTorch's U(+-1/sqrt(fan_in)) "
+          "(the paper gives no initialization)"),
+      ParamDecl::text("encoder_input", pick("centered", "unit"), {"centered", "unit"},
+                      "the DHEA encoder reads 2 s - 1 (centered), or s in [0, 1] as Sec. 4 gives it"),
       ParamDecl::flag("param_masking", !paper,
                       "Q(z, d, c) sees only maneuver d's parameter (MP-DQN's multi-pass; off: all of c)"),
       ParamDecl::text("actor_output", pick("inverting_gradients", "tanh"), {"tanh", "inverting_gradients"},
@@ -112,6 +121,8 @@ DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet
   net_.experts = single ? 1 : static_cast<int>(p.integer("experts"));
   net_.top_k = single ? 1 : static_cast<int>(std::min(p.integer("top_k"), p.integer("experts")));
   net_.flat_encoder = p.text("encoder") == "flat";
+  net_.zero_bias_init = p.text("bias_init") == "zero";
+  net_.centered_input = p.text("encoder_input") == "centered";
   net_.encoder_width = static_cast<int>(p.integer("encoder_width"));
   net_.token_dim = static_cast<int>(p.integer("token_dim"));
   net_.z_dim = static_cast<int>(p.integer("z_dim"));
@@ -145,6 +156,10 @@ DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet
   target_actor_->eval();
   target_experts_->eval();
   critic_opt_ = std::make_unique<learning::FlatAdam>(critic_params_, p.real("lr_experts"));
+  // The encoder's parameters come first in the critic's flat buffer.
+  int64_t encoder_elements = 0;
+  for (const auto& t : encoder_->parameters()) encoder_elements += t.numel();
+  critic_opt_->setLeadingLearningRate(encoder_elements, p.real("lr_experts") * p.real("encoder_lr_scale"));
   actor_opt_ = std::make_unique<learning::FlatAdam>(actor_params_, p.real("lr_actor"));
   replay_ = std::make_unique<learning::PrioritizedReplay>(
       static_cast<std::size_t>(p.integer("buffer_size")), layout.dim(), kActionParams, p.real("per_alpha"),
@@ -394,7 +409,7 @@ void DheaMecdLearner::gradientStep() {
   encoder_->train();
   experts_->train();
   actor_->train();
-  const torch::Tensor z = encoder_(s);
+  const torch::Tensor z = encodeForUpdate(s);
   torch::Tensor alpha;
   const torch::Tensor q = taken(*experts_, z, c, d, &alpha, experts_in);
   const torch::Tensor td = target.get() - q;
@@ -457,6 +472,13 @@ void DheaMecdLearner::gradientStep() {
   sum_actor_loss_ += al;
   sum_q_ += q.detach().mean().item<double>();
   ++episode_updates_;
+}
+
+torch::Tensor DheaMecdLearner::encodeForUpdate(const torch::Tensor& s) {
+  if (params_.real("encoder_lr_scale") > 0) return encoder_(s);
+  // A frozen encoder needs no graph: its z enters the critic's loss as a constant.
+  torch::NoGradGuard no_grad;
+  return encoder_(s);
 }
 
 LearnerStats DheaMecdLearner::episodeStats() {

@@ -96,6 +96,8 @@ class DheaMecdLearner final : public Learner {
   /// The networks and target networks under their checkpoint names (one list for save and load).
   std::vector<std::pair<std::string, torch::nn::Module*>> namedModules() const;
   void hardUpdateTargets();
+  /// The online encoder's z for an update: with the graph when the encoder learns, without when frozen.
+  torch::Tensor encodeForUpdate(const torch::Tensor& s);
   /// Q_final(z, d, c) for every maneuver d: [batch, |D|] (masked per maneuver when `param_masking`).
   torch::Tensor allManeuvers(ExpertsImpl& experts, const torch::Tensor& z, const torch::Tensor& c,
                              torch::Tensor* alpha = nullptr, const ExpertState* state = nullptr) const;

@@ -245,6 +245,15 @@ torch::Tensor SelfAttentionImpl::forward(const torch::Tensor& T) {
   return learning::linearFromColumns(o_t, out_proj->weight, out_proj->bias).view({L, B, dim});  // Eq. 20
 }
 
+namespace {
+/// Sets every linear layer's bias under `m` to zero (the normalization layers keep theirs).
+void zeroLinearBiases(torch::nn::Module& m) {
+  torch::NoGradGuard no_grad;
+  for (const auto& child : m.modules(/*include_self=*/false))
+    if (auto* linear = child->as<torch::nn::Linear>(); linear && linear->bias.defined()) linear->bias.zero_();
+}
+}  // namespace
+
 EncoderImpl::EncoderImpl(const NetworkConfig& config) : c(config) {
   if (c.flat_encoder) {
     flat = register_module(
@@ -273,12 +282,14 @@ EncoderImpl::EncoderImpl(const NetworkConfig& config) : c(config) {
       register_module("proj_norm1", torch::nn::LayerNorm(torch::nn::LayerNormOptions({c.projection_width})));
   proj_norm2 =
       register_module("proj_norm2", torch::nn::LayerNorm(torch::nn::LayerNormOptions({c.projection_width})));
+  if (c.zero_bias_init) zeroLinearBiases(*this);
 }
 
 torch::Tensor EncoderImpl::tokens(const torch::Tensor& s) {
   // Semantic decomposition (Sec. 5.1 Step 2): the environment orders s as [s_sp; s_mot; s_bar; s_noise].
+  const torch::Tensor input = c.centered_input ? s * 2.0 - 1.0 : s;
   const auto parts =
-      s.split_with_sizes({c.group_sizes[0], c.group_sizes[1], c.group_sizes[2], c.group_sizes[3]}, 1);
+      input.split_with_sizes({c.group_sizes[0], c.group_sizes[1], c.group_sizes[2], c.group_sizes[3]}, 1);
   const torch::Tensor h[4] = {space(parts[0]), motion(parts[1]), barrier(parts[2]), noise(parts[3])};
   std::vector<torch::Tensor> t;
   for (int i = 0; i < 4; ++i)

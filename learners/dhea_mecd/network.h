@@ -67,6 +67,12 @@ struct NetworkConfig {
   int discrete_actions = 5;   // |D|
   int action_params = 4;      // |c|
   bool flat_encoder = false;  // ablation: a plain MLP on the flat observation, no encoders or attention
+  // How the DHEA encoder (not the flat ablation) starts and ends; docs/dhea-mecd.md has the measurements.
+  // The paper gives no initialization: the linear layers' biases start at zero (as torch's
+  // MultiheadAttention starts its projections), or at LibTorch's Linear default U(+-1/sqrt(fan_in)).
+  bool zero_bias_init = true;
+  // The encoders read s in [0, 1] as the environment gives it (Sec. 4), or 2 s - 1 (centered).
+  bool centered_input = true;
   // Actor output: tanh (Eq. 25) or a linear output bounded by inverting gradients (Hausknecht and
   // Stone 2016) in the update; tanh saturated at +-1 for every state within a few thousand updates.
   bool tanh_actor = true;

@@ -161,6 +161,37 @@ TEST(Encoder, FlatAblationSkipsEncodersAndAttention) {
   for (const auto& p : encoder->named_parameters()) EXPECT_EQ(p.key().rfind("flat", 0), 0u) << p.key();
 }
 
+TEST(Encoder, StartsWithZeroLinearBiasesAndReadsTheCenteredObservation) {
+  NetworkConfig c = configFor(18);
+  c.dropout = 0;
+  torch::manual_seed(3);
+  Encoder tuned(c);
+  int linear_biases = 0;
+  for (const auto& m : tuned->modules(false))
+    if (auto* linear = m->as<torch::nn::Linear>()) {
+      EXPECT_EQ(linear->bias.abs().max().item<float>(), 0.0f);
+      ++linear_biases;
+    }
+  EXPECT_GE(linear_biases, 15) << "every encoder, token, attention, feed-forward and projection layer";
+  // The same weights with LibTorch's initial biases and the [0, 1] observation: the tuned encoder on s
+  // is that encoder, its biases zeroed, on 2 s - 1.
+  c.zero_bias_init = false;
+  c.centered_input = false;
+  torch::manual_seed(3);
+  Encoder as_written(c);
+  EXPECT_GT(as_written->ffn1->bias.abs().max().item<float>(), 0.0f);
+  {
+    torch::NoGradGuard no_grad;
+    for (const auto& m : as_written->modules(false))
+      if (auto* linear = m->as<torch::nn::Linear>()) linear->bias.zero_();
+  }
+  tuned->eval();
+  as_written->eval();
+  const torch::Tensor s = torch::rand({5, 18});
+  EXPECT_TRUE(torch::allclose(tuned(s), as_written(s * 2.0 - 1.0), 1e-5, 1e-6));
+  EXPECT_FALSE(torch::allclose(tuned(s), as_written(s), 1e-3, 1e-3));
+}
+
 TEST(Experts, ZeroStateGruComputesWhatTorchsGruCellComputes) {
   // The experts' and the actor's GRUs skip W_hh h for h = 0 and compute tanh through a sigmoid; the
   // result must be LibTorch's GRU cell with a zero state, on small (one-op tanh) and large inputs.

@@ -53,6 +53,40 @@ TEST(FlatAdam, StepsAsTorchAdamWithClippingAndSoftTargets) {
   EXPECT_EQ(FlatAdam::clipScale(torch::full({4}, 0.1), 1.0), 1.0);
 }
 
+TEST(FlatAdam, LeadingElementsStepWithTheirOwnLearningRate) {
+  // Two parameter groups as torch::optim::Adam has them: the first tensor at lr 1e-4, the rest at 1e-2.
+  std::vector<torch::Tensor> ours = parameters(4), reference = parameters(4);
+  FlatParameters flat(ours);
+  FlatAdam adam(flat, 1e-2);
+  adam.setLeadingLearningRate(ours[0].numel(), 1e-4);
+  std::vector<torch::optim::OptimizerParamGroup> groups;
+  groups.emplace_back(std::vector<torch::Tensor>{reference[0]},
+                      std::make_unique<torch::optim::AdamOptions>(1e-4));
+  groups.emplace_back(std::vector<torch::Tensor>{reference[1]},
+                      std::make_unique<torch::optim::AdamOptions>(1e-2));
+  torch::optim::Adam torch_adam(std::move(groups), torch::optim::AdamOptions(1e-2));
+  for (int step = 0; step < 20; ++step) {
+    flat.zeroGrad();
+    loss(ours, step).backward();
+    adam.step();
+    torch_adam.zero_grad();
+    loss(reference, step).backward();
+    torch_adam.step();
+  }
+  for (std::size_t i = 0; i < ours.size(); ++i)
+    EXPECT_TRUE(torch::allclose(ours[i], reference[i], 1e-5, 1e-6)) << (ours[i] - reference[i]).abs().max();
+  // Learning rate 0 freezes the leading elements; the others still move.
+  std::vector<torch::Tensor> frozen = parameters(4);
+  FlatParameters flat_frozen(frozen);
+  FlatAdam frozen_adam(flat_frozen, 1e-2);
+  frozen_adam.setLeadingLearningRate(frozen[0].numel(), 0.0);
+  flat_frozen.zeroGrad();
+  loss(frozen, 0).backward();
+  frozen_adam.step();
+  EXPECT_TRUE(torch::equal(frozen[0], parameters(4)[0]));
+  EXPECT_FALSE(torch::equal(frozen[1], parameters(4)[1]));
+}
+
 TEST(FlatAdam, SavedStateContinuesBitForBit) {
   const auto path =
       std::filesystem::temp_directory_path() / ("auvlab-adam-" + std::to_string(::getpid()) + ".pt");
