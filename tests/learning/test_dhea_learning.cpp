@@ -2,8 +2,8 @@
 // episodes) with the default parameters, its greedy policy succeeds in at least 80% of 50 evaluation
 // episodes it never trained on. Seed 1 for training (episodes and network), seed 100001 for evaluation;
 // budget 400 training episodes (about 19,000 environment steps and updates, about 3 minutes on one
-// core). Seeds 1-5 reach 96 / 84 / 92 / 76 / 94% (README); after 200 episodes they were at
-// 74 / 12 / 84 / 14 / 80%, after 300 at 84 / 34 / 100 / 80 / 100%.
+// core). With the encoder's zero-bias, centered start and its 0.01 learning-rate scale (88d2ffe) seeds
+// 1-3 reach 98 / 98 / 100% (docs/results/learning.md); before it 90 / 80 / 84%.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
