@@ -67,7 +67,8 @@ struct NetworkConfig {
   int discrete_actions = 5;   // |D|
   int action_params = 4;      // |c|
   bool flat_encoder = false;  // ablation: a plain MLP on the flat observation, no encoders or attention
-  // How the DHEA encoder (not the flat ablation) starts and ends; docs/dhea-mecd.md has the measurements.
+  // How the DHEA encoder (not the flat ablation) starts and what it reads; docs/dhea-mecd.md has the
+  // measurements.
   // The paper gives no initialization: the linear layers' biases start at zero (as torch's
   // MultiheadAttention starts its projections), or at LibTorch's Linear default U(+-1/sqrt(fan_in)).
   bool zero_bias_init = true;
