@@ -35,6 +35,7 @@ std::unique_ptr<dhea::DheaMecdLearner> makeLearner(int preset, int threads, std:
   auto learner = std::make_unique<dhea::DheaMecdLearner>(
       layout,
       ParamSet(dhea::declaredParams(paper ? dhea::Variant::Paper : dhea::Variant::Tuned), values, "bench"));
+  learner->applyComputeSettings();  // as a job does
   Rng rng(1);
   obs->assign(static_cast<std::size_t>(layout.dim()), 0.0);
   std::vector<double> next(obs->size());
@@ -177,6 +178,7 @@ void BM_TrainingThroughput(benchmark::State& state) {
   dhea::DheaMecdLearner learner(
       env.layout(),
       ParamSet(dhea::declaredParams(), {{"threads", std::to_string(state.range(0)), {}}}, "bench"));
+  learner.applyComputeSettings();
   learner.setTraining(true);
   int episode = 0;
   std::vector<double> scratch;

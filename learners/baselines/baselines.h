@@ -9,6 +9,7 @@
 #include "auvlab/env/observation.h"
 #include "auvlab/learning/learner.h"
 #include "auvlab/plugin/params.h"
+#include "torch_learner.h"
 
 namespace auvlab::learning {
 
@@ -20,19 +21,20 @@ std::vector<ParamDecl> ppoParams();
 std::vector<ParamDecl> a2cParams();
 std::vector<ParamDecl> trpoParams();
 
-std::unique_ptr<Learner> makeDqn(const ObservationLayout& layout, const ParamSet& params);
-std::unique_ptr<Learner> makePdqn(const ObservationLayout& layout, const ParamSet& params, bool multipass);
-std::unique_ptr<Learner> makeDdpg(const ObservationLayout& layout, const ParamSet& params);
-std::unique_ptr<Learner> makeSac(const ObservationLayout& layout, const ParamSet& params);
-std::unique_ptr<Learner> makePpo(const ObservationLayout& layout, const ParamSet& params);
-std::unique_ptr<Learner> makeA2c(const ObservationLayout& layout, const ParamSet& params);
-std::unique_ptr<Learner> makeTrpo(const ObservationLayout& layout, const ParamSet& params);
+std::unique_ptr<TorchLearner> makeDqn(const ObservationLayout& layout, const ParamSet& params);
+std::unique_ptr<TorchLearner> makePdqn(const ObservationLayout& layout, const ParamSet& params,
+                                       bool multipass);
+std::unique_ptr<TorchLearner> makeDdpg(const ObservationLayout& layout, const ParamSet& params);
+std::unique_ptr<TorchLearner> makeSac(const ObservationLayout& layout, const ParamSet& params);
+std::unique_ptr<TorchLearner> makePpo(const ObservationLayout& layout, const ParamSet& params);
+std::unique_ptr<TorchLearner> makeA2c(const ObservationLayout& layout, const ParamSet& params);
+std::unique_ptr<TorchLearner> makeTrpo(const ObservationLayout& layout, const ParamSet& params);
 
 struct BaselineInfo {
   const char* alias;
   const char* description;
   std::vector<ParamDecl> (*params)();
-  std::unique_ptr<Learner> (*make)(const ObservationLayout&, const ParamSet&);
+  std::unique_ptr<TorchLearner> (*make)(const ObservationLayout&, const ParamSet&);
 };
 /// Every baseline, in the order `auvlab plugins` lists them.
 const std::vector<BaselineInfo>& baselines();

@@ -112,7 +112,7 @@ std::vector<ParamDecl> ddpgParams() {
                ParamDecl::text("actor_output", "inverting_gradients", {"tanh", "inverting_gradients"},
                                "bound a by tanh or by inverting gradients (Hausknecht and Stone 2016)")});
 }
-std::unique_ptr<Learner> makeDdpg(const ObservationLayout& layout, const ParamSet& p) {
+std::unique_ptr<TorchLearner> makeDdpg(const ObservationLayout& layout, const ParamSet& p) {
   return std::make_unique<DdpgLearner>(layout, p);
 }
 

@@ -66,7 +66,7 @@ class DqnLearner final : public ReplayLearner {
 std::vector<ParamDecl> dqnParams() {
   return join(join(commonParams(1e-3, 0.95, 128), epsilonParams()), replayParams(1000, 64));
 }
-std::unique_ptr<Learner> makeDqn(const ObservationLayout& layout, const ParamSet& p) {
+std::unique_ptr<TorchLearner> makeDqn(const ObservationLayout& layout, const ParamSet& p) {
   return std::make_unique<DqnLearner>(layout, p);
 }
 

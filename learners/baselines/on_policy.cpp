@@ -378,13 +378,13 @@ std::vector<ParamDecl> a2cParams() {
 std::vector<ParamDecl> trpoParams() {
   return onPolicyParams(1e-3, 256, 5, 0.0, 0.05, 0.99);
 }
-std::unique_ptr<Learner> makePpo(const ObservationLayout& l, const ParamSet& p) {
+std::unique_ptr<TorchLearner> makePpo(const ObservationLayout& l, const ParamSet& p) {
   return std::make_unique<OnPolicyLearner>("ppo", Update::PPO, l, p);
 }
-std::unique_ptr<Learner> makeA2c(const ObservationLayout& l, const ParamSet& p) {
+std::unique_ptr<TorchLearner> makeA2c(const ObservationLayout& l, const ParamSet& p) {
   return std::make_unique<OnPolicyLearner>("ac", Update::A2C, l, p);
 }
-std::unique_ptr<Learner> makeTrpo(const ObservationLayout& l, const ParamSet& p) {
+std::unique_ptr<TorchLearner> makeTrpo(const ObservationLayout& l, const ParamSet& p) {
   return std::make_unique<OnPolicyLearner>("trpo", Update::TRPO, l, p);
 }
 

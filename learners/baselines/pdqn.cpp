@@ -105,7 +105,7 @@ std::vector<ParamDecl> pdqnParams() {
        ParamDecl::real("tau_actor", 0.001, 0.0, 1.0, "parameter network soft target rate"),
        ParamDecl::real("action_noise", 0.2, 0.0, 2.0, "Gaussian noise on the parameters (greedy steps)")});
 }
-std::unique_ptr<Learner> makePdqn(const ObservationLayout& layout, const ParamSet& p, bool multipass) {
+std::unique_ptr<TorchLearner> makePdqn(const ObservationLayout& layout, const ParamSet& p, bool multipass) {
   return std::make_unique<PdqnLearner>(multipass ? "mpdqn" : "pdqn", layout, p, multipass);
 }
 

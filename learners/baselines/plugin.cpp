@@ -1,6 +1,7 @@
 // Registers the baseline learners: ppo, pdqn, mpdqn, sac, ddpg, trpo, ac, dqn.
 #include "auvlab/plugin/registry.h"
 #include "baselines.h"
+#include "torch_learner.h"
 
 AUVLAB_PLUGIN_LIBRARY(
     registrar,
@@ -10,7 +11,9 @@ AUVLAB_PLUGIN_LIBRARY(
     auto make = b.make;
     registrar.addLearner(b.alias, "0.1", b.description, b.params(),
                          [make](const auvlab::AgentContext& ctx) -> std::unique_ptr<auvlab::Learner> {
-                           return make(ctx.layout, ctx.params);
+                           return auvlab::learning::buildSeeded(
+                               static_cast<std::uint64_t>(ctx.params.integer("seed")),
+                               [&] { return make(ctx.layout, ctx.params); });
                          });
   }
 }

@@ -94,7 +94,7 @@ class SacLearner final : public ReplayLearner {
     const torch::Tensor out = policy_->forward(s);
     const torch::Tensor mean = out.narrow(1, 0, kContinuousDim);
     const torch::Tensor log_std = out.narrow(1, kContinuousDim, kContinuousDim).clamp(-5.0, 2.0);
-    const torch::Tensor eps = torch::randn_like(mean);
+    const torch::Tensor eps = at::randn(mean.sizes(), generator_, mean.options());
     const torch::Tensor u = mean + log_std.exp() * eps;
     const torch::Tensor a = torch::tanh(u);
     const torch::Tensor logp = (-0.5 * eps.pow(2) - log_std - 0.5 * std::log(2 * M_PI)).sum(1) -
@@ -118,7 +118,7 @@ class SacLearner final : public ReplayLearner {
 std::vector<ParamDecl> sacParams() {
   return join(commonParams(3e-4, 0.95, 128), replayParams(1000, 64));
 }
-std::unique_ptr<Learner> makeSac(const ObservationLayout& layout, const ParamSet& p) {
+std::unique_ptr<TorchLearner> makeSac(const ObservationLayout& layout, const ParamSet& p) {
   return std::make_unique<SacLearner>(layout, p);
 }
 

@@ -1,5 +1,7 @@
 #include "torch_learner.h"
 
+#include <ATen/CPUGeneratorImpl.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -36,12 +38,11 @@ std::vector<ParamDecl> replayParams(int warmup, int batch) {
       {
           ParamDecl::integer("buffer_size", 200000, 100, 10000000, "replay capacity"),
           ParamDecl::integer("batch_size", batch, 1, 4096, "minibatch size"),
-          ParamDecl::integer("warmup_steps", warmup, 1, 10000000, "transitions before the first update"),
           ParamDecl::integer("n_step", 3, 1, 100, "n of the n-step TD target (learners/common/n_step.h)"),
           ParamDecl::real("per_alpha", 0.0, 0.0, 1.0, "prioritization exponent (0: uniform replay)"),
           ParamDecl::real("tau", 0.005, 0.0, 1.0, "soft target update rate"),
       },
-      UpdateSchedule::params());
+      UpdateSchedule::params(warmup));
 }
 
 std::vector<ParamDecl> join(std::vector<ParamDecl> decls, const std::vector<ParamDecl>& more) {
@@ -93,15 +94,30 @@ void loadNetworks(const std::string& file, const NamedModules& modules) {
   }
 }
 
-void saveTorchGenerator(const std::string& file) {
-  torch::save(at::detail::getDefaultCPUGenerator().get_state(), file);
+void saveTorchGenerator(const at::Generator& generator, const std::string& file) {
+  torch::save(generator.get_state(), file);
 }
 
-void loadTorchGenerator(const std::string& file) {
+void loadTorchGenerator(at::Generator& generator, const std::string& file) {
   torch::Tensor state;
   torch::load(state, file);
-  at::Generator generator = at::detail::getDefaultCPUGenerator();
   generator.set_state(state);
+}
+
+SeededInit::SeededInit(std::uint64_t seed)
+    : default_(at::detail::getDefaultCPUGenerator()), saved_state_(default_.get_state()) {
+  std::lock_guard<std::mutex> lock(default_.mutex());
+  default_.set_current_seed(seed);
+}
+
+SeededInit::~SeededInit() {
+  std::lock_guard<std::mutex> lock(default_.mutex());
+  default_.set_state(saved_state_);
+}
+
+at::Generator SeededInit::continuation() {
+  std::lock_guard<std::mutex> lock(default_.mutex());
+  return default_.clone();
 }
 
 void clipGradients(torch::nn::Module& module, double max_norm) {
@@ -110,10 +126,18 @@ void clipGradients(torch::nn::Module& module, double max_norm) {
 
 TorchLearner::TorchLearner(std::string name, const ObservationLayout& layout, const ParamSet& params,
                            std::vector<std::string> stat_keys)
-    : name_(std::move(name)), obs_dim_(layout.dim()), params_(params), stat_keys_(std::move(stat_keys)) {
-  setComputeThreads(static_cast<int>(params.integer("threads")));
-  torch::manual_seed(static_cast<std::uint64_t>(params.integer("seed")));
+    : name_(std::move(name)),
+      obs_dim_(layout.dim()),
+      params_(params),
+      // buildSeeded() replaces it with the continuation of the initialization's stream.
+      generator_(
+          at::make_generator<at::CPUGeneratorImpl>(static_cast<std::uint64_t>(params.integer("seed")))),
+      stat_keys_(std::move(stat_keys)) {
   rng_.reseed(Rng::derive(static_cast<std::uint64_t>(params.integer("seed")), name_ + "/explore"));
+}
+
+void TorchLearner::applyComputeSettings() const {
+  setComputeThreads(static_cast<int>(params_.integer("threads")));
 }
 
 void TorchLearner::beginEpisode(const TrackingEnv&, std::uint64_t) {
@@ -187,7 +211,7 @@ void TorchLearner::save(const std::string& dir) const {
   fs::create_directories(dir);
   saveNetworks(dir + "/networks.pt", modules_);
   for (const auto& [name, opt] : optimizers_) torch::save(*opt, dir + "/" + name + ".pt");
-  saveTorchGenerator(dir + "/torch_rng.pt");
+  saveTorchGenerator(generator_, dir + "/torch_rng.pt");
   saveExtra(dir);
   const nlohmann::json state = {{"learner", name_},
                                 {"env_steps", env_steps_},
@@ -200,7 +224,7 @@ void TorchLearner::save(const std::string& dir) const {
 void TorchLearner::load(const std::string& dir) {
   loadNetworks(dir + "/networks.pt", modules_);
   for (const auto& [name, opt] : optimizers_) torch::load(*opt, dir + "/" + name + ".pt");
-  loadTorchGenerator(dir + "/torch_rng.pt");
+  loadTorchGenerator(generator_, dir + "/torch_rng.pt");
   loadExtra(dir);
   std::ifstream in(dir + "/learner.json");
   const nlohmann::json state = nlohmann::json::parse(in);

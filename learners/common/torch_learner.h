@@ -5,7 +5,9 @@
 // the learner adds through saveExtra/loadExtra). A learner declares its state once in its constructor
 // (addModule, addOptimizer) and save/load follow from it.
 //
-// Thread safety: one instance per thread (each sets torch's thread count from its `threads`).
+// Thread safety: one instance per thread; build instances from one thread (buildSeeded). Building a
+// learner changes no process-wide state; applyComputeSettings() sets torch's thread count from
+// `threads` when the job that runs the learner calls it.
 
 #include <torch/torch.h>
 
@@ -43,9 +45,27 @@ using NamedModules = std::vector<std::pair<std::string, torch::nn::Module*>>;
 /// Several modules in one archive under their names (a checkpoint's networks.pt), and back.
 void saveNetworks(const std::string& file, const NamedModules& modules);
 void loadNetworks(const std::string& file, const NamedModules& modules);
-/// torch's default CPU generator (dropout, sampling) to and from a file.
-void saveTorchGenerator(const std::string& file);
-void loadTorchGenerator(const std::string& file);
+/// A learner's torch generator (dropout, sampling) to and from a file.
+void saveTorchGenerator(const at::Generator& generator, const std::string& file);
+void loadTorchGenerator(at::Generator& generator, const std::string& file);
+
+/// While alive, torch's default CPU generator is seeded with `seed`, so the LibTorch modules built in
+/// the scope initialize from it; its previous state is put back at the end, so building a learner
+/// moves no one else's stream. continuation() is a generator that goes on where initialization left
+/// the stream: the learner's own for dropout and sampling (what the default generator gave it when
+/// learners seeded it process-wide, so seeded runs are unchanged).
+class SeededInit {
+ public:
+  explicit SeededInit(std::uint64_t seed);
+  ~SeededInit();
+  SeededInit(const SeededInit&) = delete;
+  SeededInit& operator=(const SeededInit&) = delete;
+  at::Generator continuation();
+
+ private:
+  at::Generator default_;
+  torch::Tensor saved_state_;
+};
 /// Throws (naming the parameter) when any parameter of the modules is NaN or infinite: a checkpoint
 /// is never written from a diverged learner.
 void ensureFinite(const std::string& owner, const NamedModules& modules);
@@ -68,6 +88,10 @@ class TorchLearner : public Learner {
                std::vector<std::string> stat_keys);
 
   std::string name() const override { return name_; }
+  /// torch's and OpenBLAS's threads set to `threads` (process-wide; the job calls it).
+  void applyComputeSettings() const override;
+  /// Hands the learner its torch generator, continued from initialization (buildSeeded()).
+  void adoptGenerator(at::Generator generator) { generator_ = std::move(generator); }
   void beginEpisode(const TrackingEnv& env, std::uint64_t seed) override;
   void setTraining(bool training) override { training_ = training; }
   LearnerStats episodeStats() override;
@@ -109,7 +133,8 @@ class TorchLearner : public Learner {
   const std::string name_;
   const int obs_dim_;
   ParamSet params_;
-  Rng rng_;  // exploration
+  Rng rng_;                  // exploration
+  at::Generator generator_;  // torch's stream of this learner (sampling)
   bool training_ = true;
   long env_steps_ = 0, updates_ = 0;
 
@@ -119,5 +144,15 @@ class TorchLearner : public Learner {
   std::vector<std::string> stat_keys_;
   std::map<std::string, std::pair<double, long>> stats_;
 };
+
+/// `make()` (a factory of a TorchLearner) built under SeededInit(seed), the learner handed the stream's
+/// continuation as its generator.
+template <class Make>
+auto buildSeeded(std::uint64_t seed, Make&& make) {
+  SeededInit init(seed);
+  auto learner = make();
+  learner->adoptGenerator(init.continuation());
+  return learner;
+}
 
 }  // namespace auvlab::learning

@@ -9,7 +9,7 @@
 
 #include <vector>
 
-#include "auvlab/plugin/params.h"
+#include "auvlab/plugin/typed_params.h"
 
 namespace auvlab::learning {
 
@@ -18,21 +18,23 @@ struct UpdateSchedule {
   long train_every = 1;
   long gradient_steps = 1;
 
-  /// The two schedule parameters (warm-up is declared with the replay's).
-  static std::vector<ParamDecl> params() {
-    return {
-        ParamDecl::integer("train_every", 1, 1, 1000, "environment steps between training rounds"),
-        ParamDecl::integer("gradient_steps", 1, 1, 1000, "gradient updates per training round"),
-    };
+  /// The schedule's parameters with `warmup_steps` as the warm-up's default.
+  static std::vector<ParamDecl> params(long warmup_steps) {
+    return declareParams(UpdateSchedule{warmup_steps});
   }
-  static UpdateSchedule from(const ParamSet& p) {
-    return {p.integer("warmup_steps"), p.integer("train_every"), p.integer("gradient_steps")};
-  }
+  static UpdateSchedule from(const ParamSet& p) { return readParams<UpdateSchedule>(p); }
   /// Updates due now, after the `env_steps`-th environment step, with `held` transitions in the replay.
   int due(long env_steps, long held) const {
     if (held < warmup_steps || env_steps % train_every != 0) return 0;
     return static_cast<int>(gradient_steps);
   }
 };
+
+template <class V>
+void describe(V& v, UpdateSchedule& s) {
+  v.field("warmup_steps", s.warmup_steps, {1, 10000000, "transitions collected before the first update"});
+  v.field("train_every", s.train_every, {1, 1000, "environment steps between training rounds"});
+  v.field("gradient_steps", s.gradient_steps, {1, 1000, "gradient updates per training round"});
+}
 
 }  // namespace auvlab::learning

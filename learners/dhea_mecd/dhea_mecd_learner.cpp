@@ -14,84 +14,9 @@ namespace auvlab::dhea {
 namespace fs = std::filesystem;
 
 std::vector<ParamDecl> declaredParams(Variant variant) {
-  // One list for both registered variants; where the defaults differ, the paper's is the second
-  // (docs/dhea-mecd.md has the table of departures with their measured effect).
-  const bool paper = variant == Variant::Paper;
-  const auto pick = [paper](const char* tuned, const char* as_written) { return paper ? as_written : tuned; };
-  std::vector<ParamDecl> decls{
-      ParamDecl::integer("experts", 5, 1, 64, "N, number of experts (Table 1)"),
-      ParamDecl::integer("top_k", 2, 1, 64, "k, experts selected per step (Table 1)"),
-      ParamDecl::real("lr_experts", 1e-3, 1e-7, 1.0, "alpha, expert (and encoder) learning rate (Table 1)"),
-      ParamDecl::real("lr_actor", 1e-3, 1e-7, 1.0, "beta, continuous network learning rate (Table 1)"),
-      ParamDecl::real("encoder_lr_scale", paper ? 1.0 : 0.01, 0.0, 1.0,
-                      "the encoder's learning rate as a fraction of lr_experts (the paper trains it with the "
-                      "experts at alpha: 1; 0 keeps it as initialized)"),
-      ParamDecl::real("gamma", 0.95, 0.0, 0.9999, "discount factor (Table 1)"),
-      ParamDecl::integer("target_update_interval", 200, 1, 1000000,
-                         "T_update, updates between hard target copies (target_update hard or both)"),
-      ParamDecl::real("tau", 0.005, 0.0, 1.0,
-                      "soft target update rate (Algorithm 1; the paper gives no value)"),
-      ParamDecl::text("target_update", pick("both", "soft"), {"soft", "hard", "both"},
-                      "how targets follow the online networks (Algorithm 1: soft, every update)"),
-      ParamDecl::integer("batch_size", 64, 1, 4096, "B_batch (Table 1)"),
-      ParamDecl::integer("buffer_size", 200000, 100, 10000000, "M, replay capacity (Table 1)"),
-      ParamDecl::real("grad_clip", 1.0, 0.0, 1000.0, "gradient-norm clipping (Table 1)"),
-      ParamDecl::real("epsilon_start", 1.0, 0.0, 1.0, "epsilon_0 (Table 1)"),
-      ParamDecl::real("epsilon_decay", 0.0002, 0.0, 1.0,
-                      "lambda_epsilon (Table 1): epsilon = eps_min + (eps_0 - eps_min) exp(-lambda n)"),
-      ParamDecl::text("epsilon_unit", pick("step", "episode"), {"step", "episode"},
-                      "what n counts in the epsilon decay: environment steps or training episodes"),
-      ParamDecl::real("epsilon_min", paper ? 0.0 : 0.05, 0.0, 1.0, "floor of epsilon (the paper gives none)"),
-      ParamDecl::text("exploration_params", "uniform", {"uniform", "actor"},
-                      "an exploratory step's c: uniform in [-1, 1]^4, or the actor's c with action_noise"),
-      ParamDecl::real("action_noise", 0.2, 0.0, 2.0,
-                      "std of the Gaussian exploration noise on c (greedy steps)"),
-      ParamDecl::flag("hold_maneuver", !paper,
-                      "a fifth maneuver, hold (keep the set-point); Sec. 3.3 has four: accelerate, yaw, "
-                      "turn, brake"),
-      ParamDecl::text("recurrent_state", pick("zero", "stored"), {"zero", "stored"},
-                      "GRUs start each step from zero, or are recurrent (Eq. 24, 28) with the state stored "
-                      "in replay (R2D2)"),
-      ParamDecl::text("gate_score", pick("normalized", "paper"), {"normalized", "paper"},
-                      "Eq. 26 on layer-normalized z / sqrt(key_dim), or as written"),
-      ParamDecl::integer("n_step", paper ? 1 : 3, 1, 100,
-                         "n of the n-step TD target (1: Eq. 32's one-step target; learners/common/n_step.h)"),
-      ParamDecl::text("truncation", "bootstrap", {"bootstrap", "terminal"},
-                      "a step-limit end bootstraps from s', or is treated as terminal"),
-      ParamDecl::integer("warmup_steps", 1000, 1, 10000000, "transitions collected before the first update"),
-      ParamDecl::real("per_alpha", 0.6, 0.0, 1.0, "prioritization exponent"),
-      ParamDecl::real("per_beta", 0.4, 0.0, 1.0, "initial importance-sampling exponent, annealed to 1"),
-      ParamDecl::integer("per_beta_steps", 100000, 1, 100000000, "updates over which beta reaches 1"),
-      ParamDecl::real(
-          "balance_weight", paper ? 0.0 : 0.01, 0.0, 10.0,
-          "weight of the load-balancing loss (squared coefficient of variation of expert importance)"),
-      ParamDecl::text("encoder", "dhea", {"dhea", "flat"}, "ablation: dhea (Sec. 5.1) or a flat MLP"),
-      ParamDecl::text("decision", "mecd", {"mecd", "single"}, "ablation: mecd (Sec. 5.2) or one expert"),
-      ParamDecl::text(
-          "bias_init", "zero", {"zero", "uniform"},
-          "the DHEA encoder's linear biases at the start: zero, or LibTorch's U(+-1/sqrt(fan_in)) "
-          "(the paper gives no initialization)"),
-      ParamDecl::text("encoder_input", pick("centered", "unit"), {"centered", "unit"},
-                      "the DHEA encoder reads 2 s - 1 (centered), or s in [0, 1] as Sec. 4 gives it"),
-      ParamDecl::flag("param_masking", !paper,
-                      "Q(z, d, c) sees only maneuver d's parameter (MP-DQN's multi-pass; off: all of c)"),
-      ParamDecl::text("actor_output", pick("inverting_gradients", "tanh"), {"tanh", "inverting_gradients"},
-                      "bound c by tanh (Eq. 25) or by inverting gradients (Hausknecht and Stone 2016)"),
-      ParamDecl::text("actor_objective", "replay_action", {"replay_action", "all_actions"},
-                      "Eq. 35 with the replayed d_j, or summed over every d (P-DQN)"),
-      ParamDecl::integer("encoder_width", 64, 8, 4096, "d, encoder width"),
-      ParamDecl::integer("token_dim", 48, 6, 4096, "n, token width (divisible by the 6 heads)"),
-      ParamDecl::integer("z_dim", 64, 4, 4096, "policy embedding width"),
-      ParamDecl::integer("expert_hidden", 64, 4, 4096, "expert GRU-MLP width"),
-      ParamDecl::real("dropout", 0.1, 0.0, 0.9, "dropout in the feed-forward and projection blocks"),
-      ParamDecl::integer("threads", 1, 1, 2,
-                         "CPU threads of an update: 1 in sequence, 2 with the target pass beside the "
-                         "online pass (torch's intra-op threads stay 1)"),
-      ParamDecl::integer("seed", 1, 0, 2000000000, "network initialization and sampling seed"),
-  };
-  const std::vector<ParamDecl> schedule = learning::UpdateSchedule::params();  // Algorithm 1: 1/1
-  decls.insert(decls.end(), schedule.begin(), schedule.end());
-  return decls;
+  // One list for both registered variants (dhea_params.h); docs/dhea-mecd.md has the table of the
+  // departures with their measured effect.
+  return declareParams(variant == Variant::Paper ? DheaParams::paper() : DheaParams{});
 }
 
 namespace {
@@ -113,39 +38,42 @@ std::vector<float> toFloats(const torch::Tensor& t) {
 }
 }  // namespace
 
-DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet& p, std::string alias)
-    : alias_(std::move(alias)), params_(p), schedule_(learning::UpdateSchedule::from(p)) {
+DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet& given, std::string alias)
+    : alias_(std::move(alias)), params_(readParams<DheaParams>(given)), param_values_(given.values()) {
+  const DheaParams& p = params_;
   for (int g = 0; g < 4; ++g)
     net_.group_sizes[static_cast<std::size_t>(g)] = layout.size[static_cast<std::size_t>(g)];
-  const bool single = p.text("decision") == "single";  // ablation: one expert, no gating
-  net_.experts = single ? 1 : static_cast<int>(p.integer("experts"));
-  net_.top_k = single ? 1 : static_cast<int>(std::min(p.integer("top_k"), p.integer("experts")));
-  net_.flat_encoder = p.text("encoder") == "flat";
-  net_.zero_bias_init = p.text("bias_init") == "zero";
-  net_.centered_input = p.text("encoder_input") == "centered";
-  net_.encoder_width = static_cast<int>(p.integer("encoder_width"));
-  net_.token_dim = static_cast<int>(p.integer("token_dim"));
-  net_.z_dim = static_cast<int>(p.integer("z_dim"));
-  net_.expert_hidden = static_cast<int>(p.integer("expert_hidden"));
-  net_.dropout = p.real("dropout");
-  net_.tanh_actor = p.text("actor_output") == "tanh";
-  net_.stored_state = p.text("recurrent_state") == "stored";
-  net_.normalized_gate = p.text("gate_score") == "normalized";
-  net_.discrete_actions = p.flag("hold_maneuver") ? kManeuvers : kManeuvers - 1;
+  const bool single = p.decision == DecisionKind::Single;  // ablation: one expert, no gating
+  net_.experts = single ? 1 : static_cast<int>(p.experts);
+  net_.top_k = single ? 1 : static_cast<int>(std::min(p.top_k, p.experts));
+  net_.flat_encoder = p.encoder == EncoderKind::Flat;
+  net_.zero_bias_init = p.bias_init == BiasInit::Zero;
+  net_.centered_input = p.encoder_input == EncoderInput::Centered;
+  net_.encoder_width = static_cast<int>(p.encoder_width);
+  net_.token_dim = static_cast<int>(p.token_dim);
+  net_.z_dim = static_cast<int>(p.z_dim);
+  net_.expert_hidden = static_cast<int>(p.expert_hidden);
+  net_.dropout = p.dropout;
+  net_.tanh_actor = p.actor_output == ActorOutput::Tanh;
+  net_.stored_state = p.recurrent_state == RecurrentState::Stored;
+  net_.normalized_gate = p.gate_score == GateScore::Normalized;
+  net_.discrete_actions = p.hold_maneuver ? kManeuvers : kManeuvers - 1;
   if (net_.token_dim % net_.heads != 0)
     throw ConfigError("dhea_mecd: token_dim " + std::to_string(net_.token_dim) +
                       " must be divisible by 6 heads");
-  // Splitting single ops of a batch-64 network over threads cost more than it saved (measured:
-  // 13 ms per update on two intra-op threads, 9.6 ms on one); a second thread runs the target pass.
-  learning::setComputeThreads(1);
-  at::globalContext().setFlushDenormal(true);
-  torch::manual_seed(static_cast<std::uint64_t>(p.integer("seed")));
-  encoder_ = Encoder(net_);
-  actor_ = Actor(net_);
-  experts_ = Experts(net_);
-  target_encoder_ = Encoder(net_);
-  target_actor_ = Actor(net_);
-  target_experts_ = Experts(net_);
+  {
+    // The networks initialize from the learner's seed without moving anyone else's stream of torch's
+    // default generator; the stream's continuation is the learner's own (dropout), saved with it.
+    learning::SeededInit init(static_cast<std::uint64_t>(p.seed));
+    encoder_ = Encoder(net_);
+    actor_ = Actor(net_);
+    experts_ = Experts(net_);
+    target_encoder_ = Encoder(net_);
+    target_actor_ = Actor(net_);
+    target_experts_ = Experts(net_);
+    generator_ = init.continuation();
+  }
+  encoder_->generator = generator_;
   critic_params_ = learning::FlatParameters(concat(encoder_->parameters(), experts_->parameters()));
   actor_params_ = learning::FlatParameters(actor_->parameters());
   target_critic_params_ =
@@ -155,20 +83,26 @@ DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet
   target_encoder_->eval();
   target_actor_->eval();
   target_experts_->eval();
-  critic_opt_ = std::make_unique<learning::FlatAdam>(critic_params_, p.real("lr_experts"));
+  critic_opt_ = std::make_unique<learning::FlatAdam>(critic_params_, p.lr_experts);
   // The encoder's parameters come first in the critic's flat buffer.
   int64_t encoder_elements = 0;
   for (const auto& t : encoder_->parameters()) encoder_elements += t.numel();
-  critic_opt_->setLeadingLearningRate(encoder_elements, p.real("lr_experts") * p.real("encoder_lr_scale"));
-  actor_opt_ = std::make_unique<learning::FlatAdam>(actor_params_, p.real("lr_actor"));
+  critic_opt_->setLeadingLearningRate(encoder_elements, p.lr_experts * p.encoder_lr_scale);
+  actor_opt_ = std::make_unique<learning::FlatAdam>(actor_params_, p.lr_actor);
   replay_ = std::make_unique<learning::PrioritizedReplay>(
-      static_cast<std::size_t>(p.integer("buffer_size")), layout.dim(), kActionParams, p.real("per_alpha"),
-      Rng::derive(static_cast<std::uint64_t>(p.integer("seed")), "replay"), stateDim());
-  n_step_ =
-      std::make_unique<learning::NStepAccumulator>(static_cast<int>(p.integer("n_step")), p.real("gamma"));
-  rng_.reseed(Rng::derive(static_cast<std::uint64_t>(p.integer("seed")), "explore"));
+      static_cast<std::size_t>(p.buffer_size), layout.dim(), kActionParams, p.per_alpha,
+      Rng::derive(static_cast<std::uint64_t>(p.seed), "replay"), stateDim());
+  n_step_ = std::make_unique<learning::NStepAccumulator>(static_cast<int>(p.n_step), p.gamma);
+  rng_.reseed(Rng::derive(static_cast<std::uint64_t>(p.seed), "explore"));
   expert_counts_.assign(static_cast<std::size_t>(net_.experts), 0);
   resetState();
+}
+
+void DheaMecdLearner::applyComputeSettings() const {
+  // Splitting single ops of a batch-64 network over threads cost more than it saved (measured:
+  // 13 ms per update on two intra-op threads, 9.6 ms on one); a second thread runs the target pass.
+  learning::setComputeThreads(1);
+  at::globalContext().setFlushDenormal(true);
 }
 
 int DheaMecdLearner::stateDim() const {
@@ -204,9 +138,9 @@ void DheaMecdLearner::hardUpdateTargets() {
 }
 
 double DheaMecdLearner::epsilon() const {
-  const double e0 = params_.real("epsilon_start"), emin = std::min(params_.real("epsilon_min"), e0);
-  const long n = params_.text("epsilon_unit") == "episode" ? episodes_ : env_steps_;
-  return emin + (e0 - emin) * std::exp(-params_.real("epsilon_decay") * static_cast<double>(n));
+  const double e0 = params_.epsilon_start, emin = std::min(params_.epsilon_min, e0);
+  const long n = params_.epsilon_unit == EpsilonUnit::Episode ? episodes_ : env_steps_;
+  return emin + (e0 - emin) * std::exp(-params_.epsilon_decay * static_cast<double>(n));
 }
 
 void DheaMecdLearner::beginEpisode(const TrackingEnv&, std::uint64_t) {
@@ -252,7 +186,7 @@ void DheaMecdLearner::advanceState(const Decision& decision, const HybridAction&
   const torch::Tensor c_t = torch::from_blob(c.data(), {1, kActionParams}, torch::kFloat32);
   torch::Tensor h_next;
   const ExpertState state{h_experts_, &h_next};
-  if (params_.flag("param_masking")) {
+  if (params_.param_masking) {
     experts_->maskedExpertValues(decision.z, c_t, &state);
     h_next = h_next.select(1, executed.d);
   } else {
@@ -297,8 +231,8 @@ HybridAction DheaMecdLearner::actOn(const std::vector<double>& obs) {
   }
   sum_entropy_ += entropy;
   if (training_)
-    a = learning::explore(a, rng_, epsilon(), params_.real("action_noise"), net_.discrete_actions,
-                          params_.text("exploration_params") == "uniform");
+    a = learning::explore(a, rng_, epsilon(), params_.action_noise, net_.discrete_actions,
+                          params_.exploration_params == ExplorationParams::Uniform);
   advanceState(decision, a);
   return a;
 }
@@ -308,10 +242,10 @@ void DheaMecdLearner::observe(const Transition& transition) {
   if (transition.action.d < 0 || transition.action.d >= net_.discrete_actions)
     throw std::invalid_argument("dhea_mecd: maneuver " + std::to_string(transition.action.d) +
                                 " outside this learner's " + std::to_string(net_.discrete_actions) +
-                                " (hold_maneuver is " + (params_.flag("hold_maneuver") ? "on)" : "off)"));
+                                " (hold_maneuver is " + (params_.hold_maneuver ? "on)" : "off)"));
   // A step-limit end bootstraps from s' (it is not terminal), unless `truncation: terminal`.
   Transition t = transition;
-  if (t.truncated && params_.text("truncation") == "terminal") t.terminal = true;
+  if (t.truncated && params_.truncation == Truncation::Terminal) t.terminal = true;
   // Stored state: h_{t-1} rides with the step through the n-step accumulator; the state at s_{t+n} is
   // the learner's current one (h_{t+n-1}, advanced when acting).
   const std::vector<float> state_now = net_.stored_state ? flatState() : std::vector<float>();
@@ -328,15 +262,14 @@ void DheaMecdLearner::observe(const Transition& transition) {
 torch::Tensor DheaMecdLearner::allManeuvers(ExpertsImpl& experts, const torch::Tensor& z,
                                             const torch::Tensor& c, torch::Tensor* alpha,
                                             const ExpertState* state) const {
-  return params_.flag("param_masking") ? experts.maskedQ(z, c, alpha, state)
-                                       : experts.forward(z, c, alpha, state);
+  return params_.param_masking ? experts.maskedQ(z, c, alpha, state) : experts.forward(z, c, alpha, state);
 }
 
 torch::Tensor DheaMecdLearner::taken(ExpertsImpl& experts, const torch::Tensor& z, const torch::Tensor& c,
                                      const torch::Tensor& d, torch::Tensor* alpha,
                                      const ExpertState* state) const {
   // One pass: with masking, row j sees only c_{d_j}, which is what Q(z_j, d_j, .) depends on.
-  const torch::Tensor input = params_.flag("param_masking") ? learning::maskParameters(c, d) : c;
+  const torch::Tensor input = params_.param_masking ? learning::maskParameters(c, d) : c;
   return experts.forward(z, input, alpha, state).gather(1, d.unsqueeze(1)).squeeze(1);
 }
 
@@ -344,7 +277,7 @@ torch::Tensor DheaMecdLearner::actorObjective(const torch::Tensor& z, const torc
                                               const torch::Tensor& d, const ExpertState* state) {
   // Eq. 35 averages Q_final(z_j, d_j, c) over the batch with the replayed d_j; P-DQN sums over every d,
   // so each maneuver's parameter learns from the whole batch, not the fifth that chose it.
-  if (params_.text("actor_objective") == "all_actions")
+  if (params_.actor_objective == ActorObjective::AllActions)
     return allManeuvers(*experts_, z, c, nullptr, state).sum(1).mean();
   return taken(*experts_, z, c, d, nullptr, state).mean();
 }
@@ -365,17 +298,17 @@ torch::Tensor DheaMecdLearner::tdTarget(const torch::Tensor& s2, const torch::Te
 }
 
 int DheaMecdLearner::update() {
-  const int due = training_ ? schedule_.due(env_steps_, static_cast<long>(replay_->size())) : 0;
+  const int due = training_ ? params_.schedule.due(env_steps_, static_cast<long>(replay_->size())) : 0;
   for (int k = 0; k < due; ++k) gradientStep();
   return due;
 }
 
 void DheaMecdLearner::gradientStep() {
-  const int64_t B = params_.integer("batch_size");
+  const int64_t B = params_.batch_size;
   const int64_t S = net_.observationDim();
-  const double beta = std::min(
-      1.0, params_.real("per_beta") + (1.0 - params_.real("per_beta")) * static_cast<double>(updates_) /
-                                          static_cast<double>(params_.integer("per_beta_steps")));
+  const double beta =
+      std::min(1.0, params_.per_beta + (1.0 - params_.per_beta) * static_cast<double>(updates_) /
+                                           static_cast<double>(params_.per_beta_steps));
   const learning::ReplayBatch b = replay_->sample(static_cast<std::size_t>(B), beta);
   const torch::Tensor s = learning::rows(b.obs, B, S), s2 = learning::rows(b.next_obs, B, S);
   const torch::Tensor c = learning::rows(b.action_params, B, kActionParams);
@@ -401,7 +334,7 @@ void DheaMecdLearner::gradientStep() {
       target_promise.set_exception(std::current_exception());
     }
   };
-  if (params_.integer("threads") > 1)
+  if (params_.threads > 1)
     at::launch(target_pass);
   else
     target_pass();
@@ -417,16 +350,15 @@ void DheaMecdLearner::gradientStep() {
   // Load balancing (Shazeer et al. 2017; the paper is silent): the squared coefficient of variation of
   // each expert's total gate weight over the batch keeps the router from collapsing onto one expert.
   torch::Tensor loss = q_loss;
-  if (net_.experts > 1 && params_.real("balance_weight") > 0) {
+  if (net_.experts > 1 && params_.balance_weight > 0) {
     const torch::Tensor importance = alpha.sum(0);
-    loss = loss + params_.real("balance_weight") * importance.var(false) / (importance.mean().pow(2) + 1e-9);
+    loss = loss + params_.balance_weight * importance.var(false) / (importance.mean().pow(2) + 1e-9);
   }
   critic_params_.zeroGrad();
   loss.backward();
   // Clipping, Adam and the soft target update (tau) in one pass over the parameters (FlatAdam).
-  const double clip = params_.real("grad_clip"), tau = params_.real("tau");
-  const std::string& target_mode = params_.text("target_update");
-  const bool soft = target_mode != "hard";
+  const double clip = params_.grad_clip, tau = params_.tau;
+  const bool soft = params_.target_update != TargetUpdate::Hard;
   critic_opt_->step(clip > 0 ? learning::FlatAdam::clipScale(critic_params_.grad(), clip) : 1.0,
                     soft ? &target_critic_params_ : nullptr, tau);
 
@@ -435,7 +367,7 @@ void DheaMecdLearner::gradientStep() {
   const torch::Tensor z_fixed = z.detach();
   const torch::Tensor c_mu = actor_(z_fixed, state.actor);
   torch::Tensor objective, dq_dc;  // the batch mean that the actor maximizes, and its gradient in c
-  if (params_.flag("param_masking") && params_.text("actor_objective") == "replay_action" &&
+  if (params_.param_masking && params_.actor_objective == ActorObjective::ReplayAction &&
       !net_.stored_state) {
     auto [q_mu, dq] = experts_->takenWithParameterGradient(z_fixed, c_mu.detach(), d);
     objective = q_mu.mean();
@@ -461,7 +393,8 @@ void DheaMecdLearner::gradientStep() {
     copyFloatingBuffers(*target_encoder_, *encoder_);
     copyFloatingBuffers(*target_experts_, *experts_);
   }
-  if (target_mode != "soft" && updates_ % params_.integer("target_update_interval") == 0) hardUpdateTargets();
+  if (params_.target_update != TargetUpdate::Soft && updates_ % params_.target_update_interval == 0)
+    hardUpdateTargets();
 
   // New priorities from the TD errors (Eq. 31).
   const torch::Tensor abs_td = td.detach().abs().contiguous();
@@ -475,7 +408,7 @@ void DheaMecdLearner::gradientStep() {
 }
 
 torch::Tensor DheaMecdLearner::encodeForUpdate(const torch::Tensor& s) {
-  if (params_.real("encoder_lr_scale") > 0) return encoder_(s);
+  if (params_.encoder_lr_scale > 0) return encoder_(s);
   // A frozen encoder needs no graph: its z enters the critic's loss as a constant.
   torch::NoGradGuard no_grad;
   return encoder_(s);
@@ -511,12 +444,12 @@ void DheaMecdLearner::save(const std::string& dir) const {
   critic_opt_->save(dir + "/critic_adam.pt");
   actor_opt_->save(dir + "/actor_adam.pt");
   replay_->save(dir + "/replay.bin");
-  learning::saveTorchGenerator(dir + "/torch_rng.pt");
+  learning::saveTorchGenerator(generator_, dir + "/torch_rng.pt");
   nlohmann::json state = {{"env_steps", env_steps_},
                           {"updates", updates_},
                           {"episodes", episodes_},
                           {"rng", rng_.serialize()},
-                          {"params", params_.values()}};
+                          {"params", param_values_}};
   std::ofstream(dir + "/learner.json") << state.dump(2) << "\n";
 }
 
@@ -533,7 +466,7 @@ void DheaMecdLearner::load(const std::string& dir) {
   critic_opt_->load(dir + "/critic_adam.pt");
   actor_opt_->load(dir + "/actor_adam.pt");
   replay_->load(dir + "/replay.bin");
-  learning::loadTorchGenerator(dir + "/torch_rng.pt");
+  learning::loadTorchGenerator(generator_, dir + "/torch_rng.pt");
   std::ifstream in(dir + "/learner.json");
   const nlohmann::json state = nlohmann::json::parse(in);
   env_steps_ = state["env_steps"].get<long>();

@@ -16,20 +16,23 @@
 // live in flat buffers (learners/common/flat_parameters.h) so that Adam, clipping and the soft target
 // update are one pass over them (learners/common/flat_adam.h).
 //
-// Thread safety: one instance per thread. With `threads: 2` an update runs its target pass on torch's
-// inter-op pool while the calling thread runs the online pass; torch's intra-op thread count is set
-// to 1 (process-wide) by the constructor.
+// Thread safety: one instance per thread; build instances from one thread (the networks initialize
+// from torch's default generator, seeded for the construction and restored after). With `threads: 2`
+// an update runs its target pass on torch's inter-op pool while the calling thread runs the online
+// pass. Constructing a learner changes no process-wide state; applyComputeSettings() does, when the
+// job that runs the learner calls it.
 
+#include <map>
 #include <memory>
 
 #include "auvlab/learning/learner.h"
 #include "auvlab/plugin/params.h"
+#include "dhea_params.h"
 #include "flat_adam.h"
 #include "flat_parameters.h"
 #include "n_step.h"
 #include "network.h"
 #include "replay_buffer.h"
-#include "update_schedule.h"
 
 namespace auvlab::dhea {
 
@@ -43,6 +46,9 @@ class DheaMecdLearner final : public Learner {
  public:
   DheaMecdLearner(const ObservationLayout& layout, const ParamSet& params, std::string alias = "dhea_mecd");
   std::string name() const override { return alias_; }
+  /// One intra-op thread for torch and OpenBLAS, denormals flushed to zero (the settings the update
+  /// was measured with, docs/dhea-mecd.md).
+  void applyComputeSettings() const override;
 
   void beginEpisode(const TrackingEnv& env, std::uint64_t seed) override;
   HybridAction act(const TrackingEnv& env) override;
@@ -114,9 +120,9 @@ class DheaMecdLearner final : public Learner {
                                const ExpertState* state);
 
   std::string alias_;
+  DheaParams params_;
+  std::map<std::string, std::string> param_values_;  // as given and defaulted, for the checkpoint
   NetworkConfig net_;
-  ParamSet params_;
-  learning::UpdateSchedule schedule_;
   Encoder encoder_{nullptr}, target_encoder_{nullptr};
   Actor actor_{nullptr}, target_actor_{nullptr};
   Experts experts_{nullptr}, target_experts_{nullptr};
@@ -126,6 +132,7 @@ class DheaMecdLearner final : public Learner {
   std::unique_ptr<learning::PrioritizedReplay> replay_;
   std::unique_ptr<learning::NStepAccumulator> n_step_;
   Rng rng_;
+  at::Generator generator_;  // torch's stream of this learner (dropout), continued from initialization
   bool training_ = true;
   long env_steps_ = 0, updates_ = 0, episodes_ = 0;
   // Recurrent state (stored-state mode): h of the actor [1, H_a] and of every expert [N, 1, H], and

@@ -24,14 +24,13 @@ torch::Tensor fastTanh(const torch::Tensor& x) {
   return torch::sigmoid(x * 2.0).mul(2.0).sub_(1.0);
 }
 
-torch::Tensor fastDropout(const torch::Tensor& x, double p, bool training) {
+torch::Tensor fastDropout(const torch::Tensor& x, double p, bool training, at::Generator& generator) {
   if (!training || p <= 0.0) return x;
-  // One 64-bit draw from torch's generator (saved in checkpoints) seeds a counter-based stream:
+  // One 64-bit draw from the generator (saved in checkpoints) seeds a counter-based stream:
   // splitmix64 of (seed + i) gives four 16-bit uniforms for elements 4i..4i+3. bernoulli_ in this
   // LibTorch draws element by element: 150 us for 25,000 floats, against about 20 us here.
   std::uint64_t seed;
   {
-    at::Generator generator = at::detail::getDefaultCPUGenerator();
     std::lock_guard<std::mutex> lock(generator.mutex());
     seed = generator.get<at::CPUGeneratorImpl>()->random64();
   }
@@ -303,12 +302,12 @@ torch::Tensor EncoderImpl::forward(const torch::Tensor& s) {
   const torch::Tensor T = tokens(s);
   const torch::Tensor M = attention(T);                     // Eq. 18-20
   const torch::Tensor z1 = F::gelu(applyLinear(*ffn1, M));  // Eq. 21
-  const torch::Tensor z2 = fastDropout(F::gelu(applyLinear(*ffn2, z1)), c.dropout, is_training());
+  const torch::Tensor z2 = fastDropout(F::gelu(applyLinear(*ffn2, z1)), c.dropout, is_training(), generator);
   const torch::Tensor Z = ffn_norm(applyLinear(*ffn3, z2)) + M;
   const torch::Tensor zf = Z.permute({1, 0, 2}).reshape({s.size(0), 4 * c.token_dim});  // flatten per sample
   const torch::Tensor h1 = proj_norm1(F::gelu(applyLinear(*proj1, zf)));                // Eq. 22
   const torch::Tensor h2 =
-      proj_norm2(fastDropout(F::gelu(applyLinear(*proj2, h1)), c.dropout, is_training()));
+      proj_norm2(fastDropout(F::gelu(applyLinear(*proj2, h1)), c.dropout, is_training(), generator));
   return applyLinear(*proj3, h2);  // Eq. 23
 }
 

@@ -30,9 +30,9 @@ namespace auvlab::dhea {
 /// tanh(x) computed as 2 sigmoid(2x) - 1 (faster in this LibTorch build; same function).
 torch::Tensor fastTanh(const torch::Tensor& x);
 /// Inverted dropout (keep with probability 1 - p, scaled by 1 / (1 - p)); the identity when not
-/// training. Draws one number from torch's default generator per call, so seeded runs and resumes stay
-/// exact. Thread safety: as torch's generator (locked).
-torch::Tensor fastDropout(const torch::Tensor& x, double p, bool training);
+/// training. Draws one number from `generator` per call, so seeded runs and resumes stay exact.
+/// Thread safety: as the generator (locked).
+torch::Tensor fastDropout(const torch::Tensor& x, double p, bool training, at::Generator& generator);
 /// [1 x 2H, 0 x H]: selects the reset and update gates' part of a GRU bias.
 torch::Tensor recurrentBiasMask(int64_t hidden);
 /// The gate biases of a zero-state GRU cell: b_ih + b_hh for the reset and update gates, b_ih for the
@@ -141,6 +141,8 @@ struct EncoderImpl : torch::nn::Module {
   torch::nn::Linear proj1{nullptr}, proj2{nullptr}, proj3{nullptr};  // Eq. 22-23
   torch::nn::LayerNorm proj_norm1{nullptr}, proj_norm2{nullptr};
   torch::nn::Sequential flat{nullptr};
+  // Dropout's random stream: torch's default generator unless the owner hands it its own.
+  at::Generator generator = at::detail::getDefaultCPUGenerator();
 };
 TORCH_MODULE(Encoder);
 

@@ -1,5 +1,6 @@
 // The DHEA-MECD networks (paper Sec. 5.1-5.2): shapes for every feature preset, 6 heads over 4 tokens,
 // Top-k gating, and the gradient masking of Eq. 34. LibTorch on CPU, no mocks.
+#include <ATen/CPUGeneratorImpl.h>
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 #include <cmath>
@@ -131,8 +132,8 @@ TEST(Encoder, SelfAttentionComputesWhatTorchsMultiheadAttentionComputes) {
 
 TEST(Encoder, DropoutKeepsOneMinusPScaledAndIsSeeded) {
   const torch::Tensor x = torch::ones({4, 64, 96}, torch::requires_grad());
-  torch::manual_seed(9);
-  const torch::Tensor y = fastDropout(x, 0.1, true);
+  at::Generator generator = at::make_generator<at::CPUGeneratorImpl>(9);
+  const torch::Tensor y = fastDropout(x, 0.1, true, generator);
   // Kept elements are scaled by 1 / (1 - p), dropped ones are zero.
   const torch::Tensor kept = y.detach() != 0;
   EXPECT_TRUE(torch::allclose(y.detach().masked_select(kept), torch::full({1}, 1.0 / 0.9), 1e-6, 0));
@@ -144,13 +145,15 @@ TEST(Encoder, DropoutKeepsOneMinusPScaledAndIsSeeded) {
   const double pairs =
       (dropped.narrow(0, 0, x.numel() - 1) & dropped.narrow(0, 1, x.numel() - 1)).sum().item<double>();
   EXPECT_NEAR(pairs, 0.01 * n, 5.0 * std::sqrt(n * 0.01));
-  // The gradient is the mask; the same torch seed gives the same mask, another seed another mask.
+  // The gradient is the mask; the same seed gives the same mask, the stream's next draw another mask,
+  // and torch's default generator plays no part.
   y.sum().backward();
   EXPECT_TRUE(torch::equal(x.grad(), y.detach()));
-  torch::manual_seed(9);
-  EXPECT_TRUE(torch::equal(fastDropout(x, 0.1, true), y));
-  EXPECT_FALSE(torch::equal(fastDropout(x, 0.1, true), y));
-  EXPECT_TRUE(torch::equal(fastDropout(x, 0.1, false), x));
+  generator.set_current_seed(9);
+  torch::manual_seed(10);
+  EXPECT_TRUE(torch::equal(fastDropout(x, 0.1, true, generator), y));
+  EXPECT_FALSE(torch::equal(fastDropout(x, 0.1, true, generator), y));
+  EXPECT_TRUE(torch::equal(fastDropout(x, 0.1, false, generator), x));
 }
 
 TEST(Encoder, FlatAblationSkipsEncodersAndAttention) {

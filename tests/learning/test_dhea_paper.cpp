@@ -31,8 +31,10 @@ NetworkConfig tinyPaperConfig() {
 std::unique_ptr<DheaMecdLearner> paperLearner(std::vector<ParamValue> extra = {}) {
   std::vector<ParamValue> values = {{"dropout", "0", {}}};
   values.insert(values.end(), extra.begin(), extra.end());
-  return std::make_unique<DheaMecdLearner>(
+  auto learner = std::make_unique<DheaMecdLearner>(
       presetLayout(9), ParamSet(declaredParams(Variant::Paper), values, "test"), "dhea_mecd_paper");
+  learner->applyComputeSettings();  // as a job does
+  return learner;
 }
 }  // namespace
 

@@ -18,8 +18,10 @@ std::unique_ptr<dhea::DheaMecdLearner> quietLearner(std::vector<ParamValue> extr
   std::vector<ParamValue> values = {
       {"warmup_steps", "64", {}}, {"dropout", "0", {}}, {"epsilon_start", "0", {}}, {"epsilon_min", "0", {}}};
   values.insert(values.end(), extra.begin(), extra.end());
-  return std::make_unique<dhea::DheaMecdLearner>(presetLayout(9),
-                                                 ParamSet(dhea::declaredParams(), values, "test"));
+  auto learner = std::make_unique<dhea::DheaMecdLearner>(presetLayout(9),
+                                                         ParamSet(dhea::declaredParams(), values, "test"));
+  learner->applyComputeSettings();  // as a job does: the thread count and denormals it was measured with
+  return learner;
 }
 
 /// Feeds `n` one-step (terminal) transitions with observations uniform in [lo, hi], a uniform
@@ -133,4 +135,31 @@ TEST(DheaMecdUpdate, TwoThreadsUpdateBitForBitAsOne) {
       EXPECT_EQ(one.c[k], two.c[k]) << "observation " << i << ", c" << k;
   }
   EXPECT_EQ(learners[0]->episodeStats().at("q_loss"), learners[1]->episodeStats().at("q_loss"));
+}
+
+// Building a learner changes no process-wide state (issue 14): torch's default generator is left as
+// it was, and a second learner built halfway through the first one's training does not move the
+// first one's streams (dropout draws from the learner's own generator).
+TEST(DheaMecdUpdate, ASecondLearnerLeavesTheFirstOnesStreamsAlone) {
+  const std::vector<ParamValue> with_dropout = {{"buffer_size", "500", {}}, {"dropout", "0.2", {}}};
+  const auto rewardPitch = [](const std::vector<double>&, const HybridAction& a) {
+    return a.d == 2 ? 1.0 : 0.0;
+  };
+  const auto train = [&](bool build_another_halfway) {
+    auto learner = quietLearner(with_dropout);
+    Rng rng(7);
+    feedOneStepEpisodes(*learner, rng, 100, 0.0, 1.0, rewardPitch);
+    if (build_another_halfway) {
+      torch::manual_seed(99);
+      const torch::Tensor before = at::detail::getDefaultCPUGenerator().get_state();
+      quietLearner({{"seed", "5", {}}, {"dropout", "0.2", {}}});
+      EXPECT_TRUE(torch::equal(at::detail::getDefaultCPUGenerator().get_state(), before))
+          << "building a learner moved torch's default generator";
+    }
+    feedOneStepEpisodes(*learner, rng, 100, 0.0, 1.0, rewardPitch);
+    return learner->episodeStats().at("q_loss");
+  };
+  const double alone = train(false), beside_another = train(true);
+  EXPECT_GT(alone, 0.0);
+  EXPECT_EQ(alone, beside_another) << "the second learner changed the first one's training";
 }

@@ -25,10 +25,13 @@ std::vector<ParamDecl> declared(const std::string& alias) {
 std::unique_ptr<Learner> make(const std::string& alias, const ObservationLayout& layout,
                               std::vector<ParamValue> values) {
   const ParamSet p(declared(alias), std::move(values), alias);
-  if (alias == "dhea_mecd") return std::make_unique<dhea::DheaMecdLearner>(layout, p);
+  std::unique_ptr<Learner> learner;
+  if (alias == "dhea_mecd") learner = std::make_unique<dhea::DheaMecdLearner>(layout, p);
   for (const auto& b : learning::baselines())
-    if (b.alias == alias) return b.make(layout, p);
-  throw std::runtime_error("no learner " + alias);
+    if (b.alias == alias) learner = b.make(layout, p);
+  if (!learner) throw std::runtime_error("no learner " + alias);
+  learner->applyComputeSettings();  // as a job does
+  return learner;
 }
 
 /// The update count trainingStep reports at each of `steps` training steps (episodes back to back).

@@ -20,15 +20,25 @@ std::unique_ptr<Agent> superviseIfEnabled(std::unique_ptr<Agent> agent, const Pl
   return supervise(std::move(agent), registry, std::move(assets));
 }
 
+std::unique_ptr<Learner> makeJobLearner(const PluginRegistry& registry, const AgentConfig& config,
+                                        const std::shared_ptr<const SceneAssets>& assets) {
+  std::unique_ptr<Learner> learner = registry.makeLearner(config, assets);
+  learner->applyComputeSettings();
+  return learner;
+}
+
 std::unique_ptr<Agent> makeJobAgent(const PluginRegistry& registry, const AgentConfig& config,
                                     const std::shared_ptr<const SceneAssets>& assets,
                                     const std::string& checkpoint) {
-  if (checkpoint.empty()) return superviseIfEnabled(registry.makeAgent(config, assets), registry, assets);
-  std::unique_ptr<Learner> learner = registry.makeLearner(config, assets);
-  const std::filesystem::path path = resolveCheckpoint(checkpoint);
-  verifyCheckpoint(path);  // before any learner state changes
-  learner->load((path / "learner").string());
-  learner->setTraining(false);
+  if (checkpoint.empty() && !registry.isLearner(config.name))
+    return superviseIfEnabled(registry.makeAgent(config, assets), registry, assets);
+  std::unique_ptr<Learner> learner = makeJobLearner(registry, config, assets);
+  if (!checkpoint.empty()) {
+    const std::filesystem::path path = resolveCheckpoint(checkpoint);
+    verifyCheckpoint(path);  // before any learner state changes
+    learner->load((path / "learner").string());
+    learner->setTraining(false);
+  }
   return superviseIfEnabled(std::move(learner), registry, assets);
 }
 

@@ -296,7 +296,7 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
   const SceneConfig scene = jobScene(as_run);
   if (o.episodes < 1) throw ConfigError("--episodes must be at least 1");
   auto assets = SceneAssets::build(scene, registry.collisionFactory(scene.collision.backend));
-  std::unique_ptr<Learner> owned_learner = registry.makeLearner(scene.agent, assets);
+  std::unique_ptr<Learner> owned_learner = makeJobLearner(registry, scene.agent, assets);
   Learner* learner = owned_learner.get();
   // What acts: the learner, or the supervisor over it when the scene turns the supervisor on.
   const std::unique_ptr<SupervisedAgent> shield =

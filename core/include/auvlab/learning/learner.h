@@ -3,7 +3,8 @@
 // observes transitions, updates itself, and saves and restores everything needed to continue training
 // exactly. Learners are plugins (learners/); `auvlab train` drives them through this interface only.
 //
-// Thread safety: one instance per thread; a learner sets its own compute thread count.
+// Thread safety: one instance per thread. Building a learner changes no process-wide state: the job
+// that runs it calls applyComputeSettings() once, before the learner acts.
 
 #include <map>
 #include <string>
@@ -28,6 +29,10 @@ using LearnerStats = std::map<std::string, double>;
 
 class Learner : public Agent {
  public:
+  /// Sets the process-wide compute state the learner's numbers were measured with (thread counts,
+  /// denormal flushing). Called by the job that runs the learner, not by its constructor, so a second
+  /// learner in the process (a test, the Python module) does not change the first one's.
+  virtual void applyComputeSettings() const {}
   /// Training: explore and learn. Evaluation: greedy (epsilon 0, no action noise), no updates.
   virtual void setTraining(bool training) = 0;
   virtual void observe(const Transition& transition) = 0;

@@ -25,6 +25,11 @@ std::unique_ptr<SupervisedAgent> supervise(std::unique_ptr<Agent> agent, const P
 std::unique_ptr<Agent> superviseIfEnabled(std::unique_ptr<Agent> agent, const PluginRegistry& registry,
                                           std::shared_ptr<const SceneAssets> assets);
 
+/// The learner `config` names, with the process set up as it computes (Learner::applyComputeSettings):
+/// the one place a job makes a learner.
+std::unique_ptr<Learner> makeJobLearner(const PluginRegistry& registry, const AgentConfig& config,
+                                        const std::shared_ptr<const SceneAssets>& assets);
+
 /// The agent `config` names; with `checkpoint` (a checkpoint folder, or a checkpoints/ folder for its
 /// latest), the learner it names with that checkpoint verified and loaded before it acts, evaluating
 /// greedily; then superviseIfEnabled().
