@@ -11,19 +11,41 @@
 namespace auvlab::learning {
 namespace {
 
+enum class ActorOutput { Tanh, InvertingGradients };
+
+struct DdpgParams {
+  CommonParams common;
+  ReplayParams replay;
+  double lr_actor = 1e-4;
+  double action_noise = 0.3;
+  ActorOutput actor_output = ActorOutput::InvertingGradients;
+};
+template <class V>
+void describe(V& v, DdpgParams& p) {
+  describe(v, p.common);
+  describe(v, p.replay);
+  v.field("lr_actor", p.lr_actor, {1e-7, 1.0, "actor learning rate"});
+  v.field("action_noise", p.action_noise, {0.0, 2.0, "std of the Gaussian noise on a"});
+  v.choice("actor_output", p.actor_output,
+           {{"tanh", ActorOutput::Tanh}, {"inverting_gradients", ActorOutput::InvertingGradients}},
+           "bound a by tanh or by inverting gradients (Hausknecht and Stone 2016)");
+}
+
 class DdpgLearner final : public ReplayLearner {
  public:
-  DdpgLearner(const ObservationLayout& layout, const ParamSet& p)
-      : ReplayLearner("ddpg", layout, p, {"q_loss", "actor_loss", "mean_q"}, kContinuousDim) {
-    const int64_t h = p.integer("hidden");
+  DdpgLearner(const ObservationLayout& layout, const ParamSet& given, const DdpgParams& p)
+      : ReplayLearner("ddpg", layout, given, p.common, p.replay, {"q_loss", "actor_loss", "mean_q"},
+                      kContinuousDim),
+        params_(p) {
+    const int64_t h = p.common.hidden;
     actor_ = mlp(layout.dim(), {h, h}, kContinuousDim);
     actor_target_ = mlp(layout.dim(), {h, h}, kContinuousDim);
     critic_ = mlp(layout.dim() + kContinuousDim, {h, h}, 1);
     critic_target_ = mlp(layout.dim() + kContinuousDim, {h, h}, 1);
-    actor_opt_ = std::make_unique<torch::optim::Adam>(actor_->parameters(),
-                                                      torch::optim::AdamOptions(p.real("lr_actor")));
+    actor_opt_ =
+        std::make_unique<torch::optim::Adam>(actor_->parameters(), torch::optim::AdamOptions(p.lr_actor));
     critic_opt_ =
-        std::make_unique<torch::optim::Adam>(critic_->parameters(), torch::optim::AdamOptions(p.real("lr")));
+        std::make_unique<torch::optim::Adam>(critic_->parameters(), torch::optim::AdamOptions(p.common.lr));
     addWithTarget("actor", *actor_, *actor_target_);
     addWithTarget("critic", *critic_, *critic_target_);
     addOptimizer("actor_optimizer", *actor_opt_);
@@ -39,11 +61,11 @@ class DdpgLearner final : public ReplayLearner {
     a = a.clone();  // a normal tensor again (inference tensors cannot be written outside InferenceMode)
     if (training_) {
       // Uniform actions during warm-up, then Gaussian noise around the actor's.
-      if (env_steps_ < params_.integer("warmup_steps")) {
+      if (env_steps_ < params_.replay.schedule.warmup_steps) {
         for (int i = 0; i < kContinuousDim; ++i) a[i] = rng_.uniform(-1.0, 1.0);
       } else {
         for (int i = 0; i < kContinuousDim; ++i)
-          a[i] = std::clamp(a[i].item<double>() + params_.real("action_noise") * rng_.normal(), -1.0, 1.0);
+          a[i] = std::clamp(a[i].item<double>() + params_.action_noise * rng_.normal(), -1.0, 1.0);
       }
     }
     last_ = a;
@@ -62,7 +84,7 @@ class DdpgLearner final : public ReplayLearner {
     const torch::Tensor q_loss = (b.weights * (y - q).pow(2)).mean();
     critic_opt_->zero_grad();
     q_loss.backward();
-    clipGradients(*critic_, params_.real("grad_clip"));
+    clipGradients(*critic_, params_.common.grad_clip);
     critic_opt_->step();
     const torch::Tensor a = actor_->forward(b.s);
     torch::Tensor actor_loss;
@@ -76,10 +98,10 @@ class DdpgLearner final : public ReplayLearner {
       a.backward(invertedGradient(torch::autograd::grad({objective}, {a_leaf})[0], a));
       actor_loss = -objective;
     }
-    clipGradients(*actor_, params_.real("grad_clip"));
+    clipGradients(*actor_, params_.common.grad_clip);
     actor_opt_->step();
-    softUpdate(*actor_target_, *actor_, params_.real("tau"));
-    softUpdate(*critic_target_, *critic_, params_.real("tau"));
+    softUpdate(*actor_target_, *actor_, params_.replay.tau);
+    softUpdate(*critic_target_, *critic_, params_.replay.tau);
     reprioritize(b, y - q);
     recordLoss("q_loss", q_loss.item<double>());
     recordLoss("actor_loss", actor_loss.item<double>());
@@ -97,7 +119,8 @@ class DdpgLearner final : public ReplayLearner {
     return tanh_ ? torch::tanh(out) : out.clamp(-1.0, 1.0);
   }
 
-  bool tanh_ = params_.text("actor_output") == "tanh";
+  const DdpgParams params_;
+  const bool tanh_ = params_.actor_output == ActorOutput::Tanh;
   torch::nn::Sequential actor_{nullptr}, actor_target_{nullptr}, critic_{nullptr}, critic_target_{nullptr};
   std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_;
   torch::Tensor last_ = torch::zeros({kContinuousDim});
@@ -106,14 +129,10 @@ class DdpgLearner final : public ReplayLearner {
 }  // namespace
 
 std::vector<ParamDecl> ddpgParams() {
-  return join(join(commonParams(1e-3, 0.95, 128), replayParams(1000, 64)),
-              {ParamDecl::real("lr_actor", 1e-4, 1e-7, 1.0, "actor learning rate"),
-               ParamDecl::real("action_noise", 0.3, 0.0, 2.0, "std of the Gaussian noise on a"),
-               ParamDecl::text("actor_output", "inverting_gradients", {"tanh", "inverting_gradients"},
-                               "bound a by tanh or by inverting gradients (Hausknecht and Stone 2016)")});
+  return declareParams(DdpgParams{});
 }
 std::unique_ptr<TorchLearner> makeDdpg(const ObservationLayout& layout, const ParamSet& p) {
-  return std::make_unique<DdpgLearner>(layout, p);
+  return std::make_unique<DdpgLearner>(layout, p, readParams<DdpgParams>(p));
 }
 
 }  // namespace auvlab::learning

@@ -7,14 +7,27 @@
 namespace auvlab::learning {
 namespace {
 
+struct DqnParams {
+  CommonParams common;
+  EpsilonSchedule epsilon;
+  ReplayParams replay;
+};
+template <class V>
+void describe(V& v, DqnParams& p) {
+  describe(v, p.common);
+  describe(v, p.epsilon);
+  describe(v, p.replay);
+}
+
 class DqnLearner final : public ReplayLearner {
  public:
-  DqnLearner(const ObservationLayout& layout, const ParamSet& p)
-      : ReplayLearner("dqn", layout, p, {"epsilon", "q_loss", "mean_q"}, 1) {
-    const int64_t h = p.integer("hidden"), n = static_cast<int64_t>(discreteTable().size());
+  DqnLearner(const ObservationLayout& layout, const ParamSet& given, const DqnParams& p)
+      : ReplayLearner("dqn", layout, given, p.common, p.replay, {"epsilon", "q_loss", "mean_q"}, 1),
+        params_(p) {
+    const int64_t h = p.common.hidden, n = static_cast<int64_t>(discreteTable().size());
     q_ = mlp(layout.dim(), {h, h}, n);
     target_ = mlp(layout.dim(), {h, h}, n);
-    opt_ = std::make_unique<torch::optim::Adam>(q_->parameters(), torch::optim::AdamOptions(p.real("lr")));
+    opt_ = std::make_unique<torch::optim::Adam>(q_->parameters(), torch::optim::AdamOptions(p.common.lr));
     addWithTarget("q", *q_, *target_);
     addOptimizer("optimizer", *opt_);
   }
@@ -22,8 +35,9 @@ class DqnLearner final : public ReplayLearner {
   HybridAction act(const TrackingEnv& env) override {
     last_index_ = greedyIndex(env.observation());
     if (training_) {
-      addStat("epsilon", epsilon());
-      if (rng_.uniform() < epsilon()) last_index_ = static_cast<int>(rng_.below(discreteTable().size()));
+      const double epsilon = params_.epsilon.at(env_steps_);
+      addStat("epsilon", epsilon);
+      if (rng_.uniform() < epsilon) last_index_ = static_cast<int>(rng_.below(discreteTable().size()));
     }
     return discreteTable()[static_cast<std::size_t>(last_index_)];
   }
@@ -41,9 +55,9 @@ class DqnLearner final : public ReplayLearner {
     const torch::Tensor loss = (b.weights * torch::smooth_l1_loss(q, y, at::Reduction::None)).mean();
     opt_->zero_grad();
     loss.backward();
-    clipGradients(*q_, params_.real("grad_clip"));
+    clipGradients(*q_, params_.common.grad_clip);
     opt_->step();
-    softUpdate(*target_, *q_, params_.real("tau"));
+    softUpdate(*target_, *q_, params_.replay.tau);
     reprioritize(b, y - q);
     recordLoss("q_loss", loss.item<double>());
     addStat("mean_q", q.mean().item<double>());
@@ -56,6 +70,7 @@ class DqnLearner final : public ReplayLearner {
     return static_cast<int>(q_->forward(observationTensor(obs)).argmax(1).item<int64_t>());
   }
 
+  const DqnParams params_;
   torch::nn::Sequential q_{nullptr}, target_{nullptr};
   std::unique_ptr<torch::optim::Adam> opt_;
   int last_index_ = 0;
@@ -64,10 +79,10 @@ class DqnLearner final : public ReplayLearner {
 }  // namespace
 
 std::vector<ParamDecl> dqnParams() {
-  return join(join(commonParams(1e-3, 0.95, 128), epsilonParams()), replayParams(1000, 64));
+  return declareParams(DqnParams{});
 }
 std::unique_ptr<TorchLearner> makeDqn(const ObservationLayout& layout, const ParamSet& p) {
-  return std::make_unique<DqnLearner>(layout, p);
+  return std::make_unique<DqnLearner>(layout, p, readParams<DqnParams>(p));
 }
 
 }  // namespace auvlab::learning

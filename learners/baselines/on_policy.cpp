@@ -22,6 +22,37 @@ namespace {
 
 enum class Update { A2C, PPO, TRPO };
 
+struct OnPolicyParams {
+  CommonParams common;
+  long rollout_steps = 256;
+  double gae_lambda = 0.95;
+  long epochs = 10;
+  long minibatch = 64;
+  double clip = 0.2;
+  double value_coef = 0.5;
+  double entropy_coef = 0.001;
+  double max_kl = 0.01;
+  double cg_damping = 0.1;
+  long cg_iterations = 10;
+  bool normalize_advantages = true;
+};
+template <class V>
+void describe(V& v, OnPolicyParams& p) {
+  describe(v, p.common);
+  v.field("rollout_steps", p.rollout_steps, {2, 1000000, "transitions per update"});
+  v.field("gae_lambda", p.gae_lambda, {0.0, 1.0, "GAE lambda (1: Monte Carlo returns)"});
+  v.field("epochs", p.epochs, {1, 1000, "passes over a rollout (PPO; TRPO's value fit)"});
+  v.field("minibatch", p.minibatch, {1, 100000, "PPO minibatch size"});
+  v.field("clip", p.clip, {0.0, 1.0, "PPO clip range"});
+  v.field("value_coef", p.value_coef, {0.0, 100.0, "weight of the value loss"});
+  v.field("entropy_coef", p.entropy_coef, {0.0, 10.0, "weight of the entropy bonus"});
+  v.field("max_kl", p.max_kl, {1e-6, 1.0, "TRPO trust region (mean KL)"});
+  v.field("cg_damping", p.cg_damping, {0.0, 10.0, "TRPO Fisher damping"});
+  v.field("cg_iterations", p.cg_iterations, {1, 100, "TRPO conjugate-gradient iterations"});
+  v.flag("normalize_advantages", p.normalize_advantages,
+         "scale the rollout's advantages to zero mean, unit variance");
+}
+
 struct HybridPolicyImpl : torch::nn::Module {
   HybridPolicyImpl(int64_t obs, int64_t hidden) {
     trunk = register_module("trunk", mlp(obs, {hidden}, hidden));
@@ -59,20 +90,23 @@ TORCH_MODULE(HybridPolicy);
 
 class OnPolicyLearner final : public TorchLearner {
  public:
-  OnPolicyLearner(std::string alias, Update kind, const ObservationLayout& layout, const ParamSet& p)
-      : TorchLearner(std::move(alias), layout, p, {"policy_loss", "value_loss", "entropy", "kl"}),
+  OnPolicyLearner(std::string alias, Update kind, const ObservationLayout& layout, const ParamSet& given,
+                  const OnPolicyParams& p)
+      : TorchLearner(std::move(alias), layout, given, p.common,
+                     {"policy_loss", "value_loss", "entropy", "kl"}),
+        params_(p),
         kind_(kind) {
-    const int64_t h = p.integer("hidden");
+    const int64_t h = p.common.hidden;
     policy_ = HybridPolicy(layout.dim(), h);
     value_ = mlp(layout.dim(), {h, h}, 1);
     if (kind_ != Update::TRPO) {
       std::vector<torch::Tensor> all = policy_->parameters();
       for (const auto& t : value_->parameters()) all.push_back(t);
-      opt_ = std::make_unique<torch::optim::Adam>(all, torch::optim::AdamOptions(p.real("lr")));
+      opt_ = std::make_unique<torch::optim::Adam>(all, torch::optim::AdamOptions(p.common.lr));
       addOptimizer("optimizer", *opt_);
     } else {
       opt_ =
-          std::make_unique<torch::optim::Adam>(value_->parameters(), torch::optim::AdamOptions(p.real("lr")));
+          std::make_unique<torch::optim::Adam>(value_->parameters(), torch::optim::AdamOptions(p.common.lr));
       addOptimizer("value_optimizer", *opt_);
     }
     addModule("policy", *policy_);
@@ -118,7 +152,7 @@ class OnPolicyLearner final : public TorchLearner {
   }
 
   int update() override {
-    if (!training_ || static_cast<long>(d_.size()) < params_.integer("rollout_steps")) return 0;
+    if (!training_ || static_cast<long>(d_.size()) < params_.rollout_steps) return 0;
     const int64_t T = static_cast<int64_t>(d_.size());
     const torch::Tensor s = rows(obs_, T, obs_dim_), s2 = rows(next_obs_, T, obs_dim_);
     const torch::Tensor c = rows(c_, T, kActionParams);
@@ -147,7 +181,7 @@ class OnPolicyLearner final : public TorchLearner {
     const torch::Tensor v = value_->forward(s).squeeze(1).contiguous();
     const torch::Tensor v2 = value_->forward(s2).squeeze(1).contiguous();
     const int64_t T = s.size(0);
-    const double gamma = params_.real("gamma"), lambda = params_.real("gae_lambda");
+    const double gamma = params_.common.gamma, lambda = params_.gae_lambda;
     std::vector<float> adv(static_cast<std::size_t>(T));
     double running = 0;
     for (int64_t t = T - 1; t >= 0; --t) {
@@ -160,15 +194,15 @@ class OnPolicyLearner final : public TorchLearner {
     }
     const torch::Tensor a = torch::tensor(adv);
     const torch::Tensor ret = a + v;
-    if (!params_.flag("normalize_advantages")) return {a, ret};
+    if (!params_.normalize_advantages) return {a, ret};
     return {(a - a.mean()) / (a.std() + 1e-8), ret};
   }
 
   void gradientSteps(const torch::Tensor& s, const torch::Tensor& d, const torch::Tensor& c,
                      const torch::Tensor& adv, const torch::Tensor& ret, const torch::Tensor& old_logp) {
     const int64_t T = s.size(0);
-    const int epochs = kind_ == Update::PPO ? static_cast<int>(params_.integer("epochs")) : 1;
-    const int64_t mb = kind_ == Update::PPO ? std::min<int64_t>(params_.integer("minibatch"), T) : T;
+    const int epochs = kind_ == Update::PPO ? static_cast<int>(params_.epochs) : 1;
+    const int64_t mb = kind_ == Update::PPO ? std::min<int64_t>(params_.minibatch, T) : T;
     for (int e = 0; e < epochs; ++e) {
       // A shuffled order from our own generator (part of the checkpointed state).
       std::vector<int64_t> order(static_cast<std::size_t>(T));
@@ -184,19 +218,19 @@ class OnPolicyLearner final : public TorchLearner {
         torch::Tensor policy_loss;
         if (kind_ == Update::PPO) {
           const torch::Tensor ratio = (logp - old_logp.index_select(0, idx)).exp();
-          const double eps = params_.real("clip");
+          const double eps = params_.clip;
           policy_loss = -torch::min(ratio * a, ratio.clamp(1 - eps, 1 + eps) * a).mean();
         } else {
           policy_loss = -(logp * a).mean();
         }
         const torch::Tensor value_loss =
             (value_->forward(s.index_select(0, idx)).squeeze(1) - ret.index_select(0, idx)).pow(2).mean();
-        const torch::Tensor loss = policy_loss + params_.real("value_coef") * value_loss -
-                                   params_.real("entropy_coef") * entropy.mean();
+        const torch::Tensor loss =
+            policy_loss + params_.value_coef * value_loss - params_.entropy_coef * entropy.mean();
         opt_->zero_grad();
         loss.backward();
-        clipGradients(*policy_, params_.real("grad_clip"));
-        clipGradients(*value_, params_.real("grad_clip"));
+        clipGradients(*policy_, params_.common.grad_clip);
+        clipGradients(*value_, params_.common.grad_clip);
         opt_->step();
         record(policy_loss.item<double>(), value_loss.item<double>(), entropy.mean().item<double>());
       }
@@ -237,7 +271,7 @@ class OnPolicyLearner final : public TorchLearner {
     };
     const torch::Tensor loss = surrogate();
     const torch::Tensor g = flatGrad(loss, false).detach();
-    const double damping = params_.real("cg_damping");
+    const double damping = params_.cg_damping;
     auto fisherVector = [&](const torch::Tensor& v) {
       const torch::Tensor kl_grad = flatGrad(meanKl(), true);
       return flatGrad((kl_grad * v).sum(), false).detach() + damping * v;
@@ -245,7 +279,7 @@ class OnPolicyLearner final : public TorchLearner {
     // Conjugate gradient for F x = g.
     torch::Tensor x = torch::zeros_like(g), r = g.clone(), p = g.clone();
     double rr = r.dot(r).item<double>();
-    for (int i = 0; i < params_.integer("cg_iterations") && rr > 1e-10; ++i) {
+    for (int i = 0; i < params_.cg_iterations && rr > 1e-10; ++i) {
       const torch::Tensor Fp = fisherVector(p);
       const double alpha = rr / (p.dot(Fp).item<double>() + 1e-12);
       x += alpha * p;
@@ -255,7 +289,7 @@ class OnPolicyLearner final : public TorchLearner {
       rr = rr_new;
     }
     const double shs = 0.5 * x.dot(fisherVector(x)).item<double>();
-    const double max_kl = params_.real("max_kl");
+    const double max_kl = params_.max_kl;
     const torch::Tensor full_step = x * std::sqrt(max_kl / std::max(shs, 1e-12));
     torch::Tensor old_flat;
     {
@@ -288,7 +322,7 @@ class OnPolicyLearner final : public TorchLearner {
   }
 
   void fitValue(const torch::Tensor& s, const torch::Tensor& ret) {
-    for (int e = 0; e < params_.integer("epochs"); ++e) {
+    for (int e = 0; e < params_.epochs; ++e) {
       const torch::Tensor value_loss = (value_->forward(s).squeeze(1) - ret).pow(2).mean();
       opt_->zero_grad();
       value_loss.backward();
@@ -332,6 +366,7 @@ class OnPolicyLearner final : public TorchLearner {
     d_.assign(d.data_ptr<int64_t>(), d.data_ptr<int64_t>() + d.numel());
   }
 
+  const OnPolicyParams params_;
   const Update kind_;
   HybridPolicy policy_{nullptr};
   torch::nn::Sequential value_{nullptr};
@@ -340,21 +375,26 @@ class OnPolicyLearner final : public TorchLearner {
   std::vector<int64_t> d_;
 };
 
-std::vector<ParamDecl> onPolicyParams(double lr, int rollout, int epochs, double entropy,
-                                      double max_kl = 0.01, double gamma = 0.95, bool normalize = true) {
-  return join(commonParams(lr, gamma, 128),
-              {ParamDecl::integer("rollout_steps", rollout, 2, 1000000, "transitions per update"),
-               ParamDecl::real("gae_lambda", 0.95, 0.0, 1.0, "GAE lambda (1: Monte Carlo returns)"),
-               ParamDecl::integer("epochs", epochs, 1, 1000, "passes over a rollout (PPO; TRPO's value fit)"),
-               ParamDecl::integer("minibatch", 64, 1, 100000, "PPO minibatch size"),
-               ParamDecl::real("clip", 0.2, 0.0, 1.0, "PPO clip range"),
-               ParamDecl::real("value_coef", 0.5, 0.0, 100.0, "weight of the value loss"),
-               ParamDecl::real("entropy_coef", entropy, 0.0, 10.0, "weight of the entropy bonus"),
-               ParamDecl::real("max_kl", max_kl, 1e-6, 1.0, "TRPO trust region (mean KL)"),
-               ParamDecl::real("cg_damping", 0.1, 0.0, 10.0, "TRPO Fisher damping"),
-               ParamDecl::integer("cg_iterations", 10, 1, 100, "TRPO conjugate-gradient iterations"),
-               ParamDecl::flag("normalize_advantages", normalize,
-                               "scale the rollout's advantages to zero mean, unit variance")});
+OnPolicyParams onPolicyDefaults(double lr, long rollout, long epochs, double entropy, double max_kl = 0.01,
+                                double gamma = 0.95, bool normalize = true) {
+  OnPolicyParams p;
+  p.common.lr = lr;
+  p.common.gamma = gamma;
+  p.rollout_steps = rollout;
+  p.epochs = epochs;
+  p.entropy_coef = entropy;
+  p.max_kl = max_kl;
+  p.normalize_advantages = normalize;
+  return p;
+}
+OnPolicyParams ppoDefaults() {
+  return onPolicyDefaults(3e-4, 256, 10, 0.001);
+}
+OnPolicyParams a2cDefaults() {
+  return onPolicyDefaults(7e-4, 5, 1, 0.01, 0.01, 0.99, false);
+}
+OnPolicyParams trpoDefaults() {
+  return onPolicyDefaults(1e-3, 256, 5, 0.0, 0.05, 0.99);
 }
 
 }  // namespace
@@ -362,7 +402,7 @@ std::vector<ParamDecl> onPolicyParams(double lr, int rollout, int epochs, double
 // PPO: 10 epochs as Schulman et al. 2017 (MuJoCo) and SB3; 256-step rollouts (measured on
 // learning_basic: 1024 steps, 4 epochs and entropy 0.01 left the policy near uniform after 200 episodes).
 std::vector<ParamDecl> ppoParams() {
-  return onPolicyParams(3e-4, 256, 10, 0.001);
+  return declareParams(ppoDefaults());
 }
 // A2C: Mnih et al. 2016's t_max = 5 steps per update, gamma 0.99, and no advantage normalization (A3C
 // has none). Measured on learning_basic: rollouts of 16-256 steps (gamma 0.95 or 0.99, entropy 0-0.1,
@@ -370,22 +410,22 @@ std::vector<ParamDecl> ppoParams() {
 // and drifting; 5 steps with gamma 0.99 reached 82% after 1,000 (seed 1) and 92-96% after 3,000
 // (seeds 1-3).
 std::vector<ParamDecl> a2cParams() {
-  return onPolicyParams(7e-4, 5, 1, 0.01, 0.01, 0.99, false);
+  return declareParams(a2cDefaults());
 }
 // TRPO: 256-step rollouts, a 0.05 trust region and gamma 0.99 (measured on learning_basic, 2,000
 // episodes: with gamma 0.95 seeds 2-4 stayed at 2-10% success, with 0.99 seeds 2-5 reached 94-100%;
 // 1024 steps and max_kl 0.01 reached 4% in 1,000 episodes).
 std::vector<ParamDecl> trpoParams() {
-  return onPolicyParams(1e-3, 256, 5, 0.0, 0.05, 0.99);
+  return declareParams(trpoDefaults());
 }
 std::unique_ptr<TorchLearner> makePpo(const ObservationLayout& l, const ParamSet& p) {
-  return std::make_unique<OnPolicyLearner>("ppo", Update::PPO, l, p);
+  return std::make_unique<OnPolicyLearner>("ppo", Update::PPO, l, p, readParams<OnPolicyParams>(p));
 }
 std::unique_ptr<TorchLearner> makeA2c(const ObservationLayout& l, const ParamSet& p) {
-  return std::make_unique<OnPolicyLearner>("ac", Update::A2C, l, p);
+  return std::make_unique<OnPolicyLearner>("ac", Update::A2C, l, p, readParams<OnPolicyParams>(p));
 }
 std::unique_ptr<TorchLearner> makeTrpo(const ObservationLayout& l, const ParamSet& p) {
-  return std::make_unique<OnPolicyLearner>("trpo", Update::TRPO, l, p);
+  return std::make_unique<OnPolicyLearner>("trpo", Update::TRPO, l, p, readParams<OnPolicyParams>(p));
 }
 
 }  // namespace auvlab::learning

@@ -12,20 +12,39 @@
 namespace auvlab::learning {
 namespace {
 
+struct PdqnParams {
+  CommonParams common;
+  EpsilonSchedule epsilon;
+  ReplayParams replay;
+  double lr_actor = 1e-4;
+  double tau_actor = 0.001;
+  double action_noise = 0.2;
+};
+template <class V>
+void describe(V& v, PdqnParams& p) {
+  describe(v, p.common);
+  describe(v, p.epsilon);
+  describe(v, p.replay);
+  v.field("lr_actor", p.lr_actor, {1e-7, 1.0, "parameter network learning rate"});
+  v.field("tau_actor", p.tau_actor, {0.0, 1.0, "parameter network soft target rate"});
+  v.field("action_noise", p.action_noise, {0.0, 2.0, "Gaussian noise on the parameters (greedy steps)"});
+}
+
 class PdqnLearner final : public ReplayLearner {
  public:
-  PdqnLearner(std::string alias, const ObservationLayout& layout, const ParamSet& p, bool multipass)
-      : ReplayLearner(std::move(alias), layout, p, {"epsilon", "q_loss", "actor_loss", "mean_q"},
-                      kActionParams),
+  PdqnLearner(std::string alias, const ObservationLayout& layout, const ParamSet& given, const PdqnParams& p,
+              bool multipass)
+      : ReplayLearner(std::move(alias), layout, given, p.common, p.replay,
+                      {"epsilon", "q_loss", "actor_loss", "mean_q"}, kActionParams),
+        params_(p),
         multipass_(multipass) {
-    const int64_t h = p.integer("hidden"), in = layout.dim() + kActionParams;
+    const int64_t h = p.common.hidden, in = layout.dim() + kActionParams;
     q_ = mlp(in, {h, h}, kManeuvers);
     q_target_ = mlp(in, {h, h}, kManeuvers);
     x_ = mlp(layout.dim(), {h, h}, kActionParams);
     x_target_ = mlp(layout.dim(), {h, h}, kActionParams);
-    q_opt_ = std::make_unique<torch::optim::Adam>(q_->parameters(), torch::optim::AdamOptions(p.real("lr")));
-    x_opt_ =
-        std::make_unique<torch::optim::Adam>(x_->parameters(), torch::optim::AdamOptions(p.real("lr_actor")));
+    q_opt_ = std::make_unique<torch::optim::Adam>(q_->parameters(), torch::optim::AdamOptions(p.common.lr));
+    x_opt_ = std::make_unique<torch::optim::Adam>(x_->parameters(), torch::optim::AdamOptions(p.lr_actor));
     addWithTarget("q", *q_, *q_target_);
     addWithTarget("x", *x_, *x_target_);
     addOptimizer("q_optimizer", *q_opt_);
@@ -42,8 +61,9 @@ class PdqnLearner final : public ReplayLearner {
       for (int k = 0; k < kActionParams; ++k) a.c[static_cast<std::size_t>(k)] = x[0][k].item<double>();
     }
     if (!training_) return a;
-    addStat("epsilon", epsilon());
-    return explore(a, rng_, epsilon(), params_.real("action_noise"));
+    const double epsilon = params_.epsilon.at(env_steps_);
+    addStat("epsilon", epsilon);
+    return explore(a, rng_, epsilon, params_.action_noise);
   }
 
   void gradientStep() override {
@@ -59,7 +79,7 @@ class PdqnLearner final : public ReplayLearner {
     const torch::Tensor q_loss = (b.weights * (y - q).pow(2)).mean();
     q_opt_->zero_grad();
     q_loss.backward();
-    clipGradients(*q_, params_.real("grad_clip"));
+    clipGradients(*q_, params_.common.grad_clip);
     q_opt_->step();
 
     // Parameter network: inverting gradients of sum_d Q(s, d, x(s)) with respect to x.
@@ -69,10 +89,10 @@ class PdqnLearner final : public ReplayLearner {
     const torch::Tensor dq_dx = torch::autograd::grad({objective}, {x_leaf})[0];
     x_opt_->zero_grad();
     x.backward(invertedGradient(dq_dx, x));
-    clipGradients(*x_, params_.real("grad_clip"));
+    clipGradients(*x_, params_.common.grad_clip);
     x_opt_->step();
-    softUpdate(*q_target_, *q_, params_.real("tau"));
-    softUpdate(*x_target_, *x_, params_.real("tau_actor"));
+    softUpdate(*q_target_, *q_, params_.replay.tau);
+    softUpdate(*x_target_, *x_, params_.tau_actor);
     reprioritize(b, y - q);
 
     recordLoss("q_loss", q_loss.item<double>());
@@ -91,6 +111,7 @@ class PdqnLearner final : public ReplayLearner {
     return out.view({kManeuvers, B, kManeuvers}).diagonal(0, 0, 2);
   }
 
+  const PdqnParams params_;
   const bool multipass_;
   torch::nn::Sequential q_{nullptr}, q_target_{nullptr}, x_{nullptr}, x_target_{nullptr};
   std::unique_ptr<torch::optim::Adam> q_opt_, x_opt_;
@@ -99,14 +120,11 @@ class PdqnLearner final : public ReplayLearner {
 }  // namespace
 
 std::vector<ParamDecl> pdqnParams() {
-  return join(
-      join(join(commonParams(1e-3, 0.95, 128), epsilonParams()), replayParams(1000, 64)),
-      {ParamDecl::real("lr_actor", 1e-4, 1e-7, 1.0, "parameter network learning rate"),
-       ParamDecl::real("tau_actor", 0.001, 0.0, 1.0, "parameter network soft target rate"),
-       ParamDecl::real("action_noise", 0.2, 0.0, 2.0, "Gaussian noise on the parameters (greedy steps)")});
+  return declareParams(PdqnParams{});
 }
 std::unique_ptr<TorchLearner> makePdqn(const ObservationLayout& layout, const ParamSet& p, bool multipass) {
-  return std::make_unique<PdqnLearner>(multipass ? "mpdqn" : "pdqn", layout, p, multipass);
+  return std::make_unique<PdqnLearner>(multipass ? "mpdqn" : "pdqn", layout, p, readParams<PdqnParams>(p),
+                                       multipass);
 }
 
 }  // namespace auvlab::learning

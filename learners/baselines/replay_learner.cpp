@@ -2,17 +2,16 @@
 
 namespace auvlab::learning {
 
-ReplayLearner::ReplayLearner(std::string name, const ObservationLayout& layout, const ParamSet& params,
+ReplayLearner::ReplayLearner(std::string name, const ObservationLayout& layout, const ParamSet& given,
+                             const CommonParams& common, const ReplayParams& replay,
                              std::vector<std::string> stat_keys, int stored_params)
-    : TorchLearner(std::move(name), layout, params, std::move(stat_keys)),
+    : TorchLearner(std::move(name), layout, given, common, std::move(stat_keys)),
       stored_params_(stored_params),
-      schedule_(UpdateSchedule::from(params)) {
+      replay_params_(replay) {
   replay_ = std::make_unique<PrioritizedReplay>(
-      static_cast<std::size_t>(params.integer("buffer_size")), layout.dim(), stored_params,
-      params.real("per_alpha"),
-      Rng::derive(static_cast<std::uint64_t>(params.integer("seed")), name_ + "/replay"));
-  n_step_ =
-      std::make_unique<NStepAccumulator>(static_cast<int>(params.integer("n_step")), params.real("gamma"));
+      static_cast<std::size_t>(replay.buffer_size), layout.dim(), stored_params, replay.per_alpha,
+      Rng::derive(static_cast<std::uint64_t>(common.seed), name_ + "/replay"));
+  n_step_ = std::make_unique<NStepAccumulator>(static_cast<int>(replay.n_step), common.gamma);
 }
 
 void ReplayLearner::observe(const Transition& t) {
@@ -26,7 +25,7 @@ void ReplayLearner::observe(const Transition& t) {
 }
 
 int ReplayLearner::update() {
-  const int due = training_ ? schedule_.due(env_steps_, static_cast<long>(replay_->size())) : 0;
+  const int due = training_ ? replay_params_.schedule.due(env_steps_, static_cast<long>(replay_->size())) : 0;
   for (int k = 0; k < due; ++k) {
     gradientStep();
     ++updates_;
@@ -35,7 +34,7 @@ int ReplayLearner::update() {
 }
 
 TensorBatch ReplayLearner::sample() {
-  const int64_t B = params_.integer("batch_size");
+  const int64_t B = replay_params_.batch_size;
   const ReplayBatch b = replay_->sample(static_cast<std::size_t>(B), 1.0);
   TensorBatch t;
   t.s = rows(b.obs, B, obs_dim_);
@@ -50,7 +49,7 @@ TensorBatch ReplayLearner::sample() {
 }
 
 void ReplayLearner::reprioritize(const TensorBatch& b, const torch::Tensor& td) {
-  if (params_.real("per_alpha") <= 0) return;
+  if (replay_params_.per_alpha <= 0) return;
   const torch::Tensor e = td.detach().abs().contiguous();
   replay_->updatePriorities(b.indices,
                             std::vector<float>(e.data_ptr<float>(), e.data_ptr<float>() + e.numel()));

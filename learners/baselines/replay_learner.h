@@ -23,8 +23,9 @@ struct TensorBatch {
 
 class ReplayLearner : public TorchLearner {
  public:
-  ReplayLearner(std::string name, const ObservationLayout& layout, const ParamSet& params,
-                std::vector<std::string> stat_keys, int stored_params);
+  ReplayLearner(std::string name, const ObservationLayout& layout, const ParamSet& given,
+                const CommonParams& common, const ReplayParams& replay, std::vector<std::string> stat_keys,
+                int stored_params);
 
   void observe(const Transition& t) override;
   /// The gradient steps the schedule says are due (none while evaluating).
@@ -42,11 +43,11 @@ class ReplayLearner : public TorchLearner {
   void loadExtra(const std::string& directory) override;
 
   const int stored_params_;
+  const ReplayParams replay_params_;
 
  private:
   std::unique_ptr<PrioritizedReplay> replay_;
   std::unique_ptr<NStepAccumulator> n_step_;
-  const UpdateSchedule schedule_;
   std::vector<double> stored_;  // the stored action of the step being observed
 };
 

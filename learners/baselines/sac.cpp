@@ -9,11 +9,23 @@
 namespace auvlab::learning {
 namespace {
 
+struct SacParams {
+  CommonParams common{.lr = 3e-4};
+  ReplayParams replay;
+};
+template <class V>
+void describe(V& v, SacParams& p) {
+  describe(v, p.common);
+  describe(v, p.replay);
+}
+
 class SacLearner final : public ReplayLearner {
  public:
-  SacLearner(const ObservationLayout& layout, const ParamSet& p)
-      : ReplayLearner("sac", layout, p, {"q_loss", "actor_loss", "alpha", "entropy"}, kContinuousDim) {
-    const int64_t h = p.integer("hidden"), in_q = layout.dim() + kContinuousDim;
+  SacLearner(const ObservationLayout& layout, const ParamSet& given, const SacParams& p)
+      : ReplayLearner("sac", layout, given, p.common, p.replay, {"q_loss", "actor_loss", "alpha", "entropy"},
+                      kContinuousDim),
+        params_(p) {
+    const int64_t h = p.common.hidden, in_q = layout.dim() + kContinuousDim;
     policy_ = mlp(layout.dim(), {h, h}, 2 * kContinuousDim);
     for (auto* q : {&q1_, &q2_, &q1_target_, &q2_target_}) *q = mlp(in_q, {h, h}, 1);
     log_alpha_ = torch::zeros({1}, torch::requires_grad());
@@ -21,7 +33,7 @@ class SacLearner final : public ReplayLearner {
     log_alpha_ = temperature_->register_parameter("log_alpha", log_alpha_);
     std::vector<torch::Tensor> q_params = q1_->parameters();
     for (const auto& t : q2_->parameters()) q_params.push_back(t);
-    const auto lr = torch::optim::AdamOptions(p.real("lr"));
+    const auto lr = torch::optim::AdamOptions(p.common.lr);
     policy_opt_ = std::make_unique<torch::optim::Adam>(policy_->parameters(), lr);
     q_opt_ = std::make_unique<torch::optim::Adam>(q_params, lr);
     alpha_opt_ = std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{log_alpha_}, lr);
@@ -40,7 +52,7 @@ class SacLearner final : public ReplayLearner {
     torch::Tensor a;
     if (!training_) {
       a = torch::tanh(policy_->forward(s).narrow(1, 0, kContinuousDim));
-    } else if (env_steps_ < params_.integer("warmup_steps")) {
+    } else if (env_steps_ < params_.replay.schedule.warmup_steps) {
       a = torch::empty({1, kContinuousDim});
       for (int i = 0; i < kContinuousDim; ++i) a[0][i] = rng_.uniform(-1.0, 1.0);
     } else {
@@ -79,8 +91,8 @@ class SacLearner final : public ReplayLearner {
     alpha_opt_->zero_grad();
     alpha_loss.backward();
     alpha_opt_->step();
-    softUpdate(*q1_target_, *q1_, params_.real("tau"));
-    softUpdate(*q2_target_, *q2_, params_.real("tau"));
+    softUpdate(*q1_target_, *q1_, params_.replay.tau);
+    softUpdate(*q2_target_, *q2_, params_.replay.tau);
     reprioritize(b, y - q1);
     recordLoss("q_loss", q_loss.item<double>());
     recordLoss("actor_loss", actor_loss.item<double>());
@@ -105,6 +117,7 @@ class SacLearner final : public ReplayLearner {
     return {last_.data_ptr<float>(), last_.data_ptr<float>() + kContinuousDim};
   }
 
+  const SacParams params_;
   torch::nn::Sequential policy_{nullptr}, q1_{nullptr}, q2_{nullptr}, q1_target_{nullptr},
       q2_target_{nullptr};
   std::shared_ptr<torch::nn::Module> temperature_;
@@ -116,10 +129,10 @@ class SacLearner final : public ReplayLearner {
 }  // namespace
 
 std::vector<ParamDecl> sacParams() {
-  return join(commonParams(3e-4, 0.95, 128), replayParams(1000, 64));
+  return declareParams(SacParams{});
 }
 std::unique_ptr<TorchLearner> makeSac(const ObservationLayout& layout, const ParamSet& p) {
-  return std::make_unique<SacLearner>(layout, p);
+  return std::make_unique<SacLearner>(layout, p, readParams<SacParams>(p));
 }
 
 }  // namespace auvlab::learning

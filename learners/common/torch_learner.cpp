@@ -14,40 +14,9 @@
 namespace auvlab::learning {
 namespace fs = std::filesystem;
 
-std::vector<ParamDecl> commonParams(double lr, double gamma, int hidden) {
-  return {
-      ParamDecl::real("lr", lr, 1e-7, 1.0, "Adam learning rate"),
-      ParamDecl::real("gamma", gamma, 0.0, 0.9999, "discount factor"),
-      ParamDecl::integer("hidden", hidden, 4, 4096, "width of the two hidden layers of every network"),
-      ParamDecl::real("grad_clip", 1.0, 0.0, 1000.0, "gradient-norm clipping (0: off)"),
-      ParamDecl::integer("threads", 1, 1, 64, "torch CPU threads"),
-      ParamDecl::integer("seed", 1, 0, 2000000000, "network initialization and exploration seed"),
-  };
-}
-
-std::vector<ParamDecl> epsilonParams() {
-  return {
-      ParamDecl::real("epsilon_start", 1.0, 0.0, 1.0, "epsilon_0"),
-      ParamDecl::real("epsilon_decay", 0.0002, 0.0, 1.0, "per environment step"),
-      ParamDecl::real("epsilon_min", 0.05, 0.0, 1.0, "floor of epsilon"),
-  };
-}
-
-std::vector<ParamDecl> replayParams(int warmup, int batch) {
-  return join(
-      {
-          ParamDecl::integer("buffer_size", 200000, 100, 10000000, "replay capacity"),
-          ParamDecl::integer("batch_size", batch, 1, 4096, "minibatch size"),
-          ParamDecl::integer("n_step", 3, 1, 100, "n of the n-step TD target (learners/common/n_step.h)"),
-          ParamDecl::real("per_alpha", 0.0, 0.0, 1.0, "prioritization exponent (0: uniform replay)"),
-          ParamDecl::real("tau", 0.005, 0.0, 1.0, "soft target update rate"),
-      },
-      UpdateSchedule::params(warmup));
-}
-
-std::vector<ParamDecl> join(std::vector<ParamDecl> decls, const std::vector<ParamDecl>& more) {
-  decls.insert(decls.end(), more.begin(), more.end());
-  return decls;
+double EpsilonSchedule::at(long steps) const {
+  const double floor = std::min(min, start);
+  return floor + (start - floor) * std::exp(-decay * static_cast<double>(steps));
 }
 
 torch::nn::Sequential mlp(int64_t in, const std::vector<int64_t>& hidden, int64_t out) {
@@ -124,29 +93,24 @@ void clipGradients(torch::nn::Module& module, double max_norm) {
   if (max_norm > 0) torch::nn::utils::clip_grad_norm_(module.parameters(), max_norm);
 }
 
-TorchLearner::TorchLearner(std::string name, const ObservationLayout& layout, const ParamSet& params,
-                           std::vector<std::string> stat_keys)
+TorchLearner::TorchLearner(std::string name, const ObservationLayout& layout, const ParamSet& given,
+                           const CommonParams& common, std::vector<std::string> stat_keys)
     : name_(std::move(name)),
       obs_dim_(layout.dim()),
-      params_(params),
+      common_(common),
       // buildSeeded() replaces it with the continuation of the initialization's stream.
-      generator_(
-          at::make_generator<at::CPUGeneratorImpl>(static_cast<std::uint64_t>(params.integer("seed")))),
+      generator_(at::make_generator<at::CPUGeneratorImpl>(static_cast<std::uint64_t>(common.seed))),
+      param_values_(given.values()),
       stat_keys_(std::move(stat_keys)) {
-  rng_.reseed(Rng::derive(static_cast<std::uint64_t>(params.integer("seed")), name_ + "/explore"));
+  rng_.reseed(Rng::derive(static_cast<std::uint64_t>(common.seed), name_ + "/explore"));
 }
 
 void TorchLearner::applyComputeSettings() const {
-  setComputeThreads(static_cast<int>(params_.integer("threads")));
+  setComputeThreads(static_cast<int>(common_.threads));
 }
 
 void TorchLearner::beginEpisode(const TrackingEnv&, std::uint64_t) {
   stats_.clear();
-}
-
-double TorchLearner::epsilon() const {
-  const double e0 = params_.real("epsilon_start"), emin = std::min(params_.real("epsilon_min"), e0);
-  return emin + (e0 - emin) * std::exp(-params_.real("epsilon_decay") * static_cast<double>(env_steps_));
 }
 
 void TorchLearner::addStat(const std::string& key, double value) {
@@ -217,7 +181,7 @@ void TorchLearner::save(const std::string& dir) const {
                                 {"env_steps", env_steps_},
                                 {"updates", updates_},
                                 {"rng", rng_.serialize()},
-                                {"params", params_.values()}};
+                                {"params", param_values_}};
   std::ofstream(dir + "/learner.json") << state.dump(2) << "\n";
 }
 

@@ -17,17 +17,63 @@
 
 #include "auvlab/learning/learner.h"
 #include "auvlab/plugin/params.h"
+#include "auvlab/plugin/typed_params.h"
+#include "update_schedule.h"
 
 namespace auvlab::learning {
 
-/// Parameters every baseline declares with the same meaning (gamma, learning rates, threads, seed, ...).
-std::vector<ParamDecl> commonParams(double lr, double gamma, int hidden);
-/// The epsilon-greedy parameters of the value-based learners (the paper's Table 1 schedule).
-std::vector<ParamDecl> epsilonParams();
+/// Parameters every LibTorch baseline declares with the same meaning; the defaults are per learner.
+struct CommonParams {
+  double lr = 1e-3;
+  double gamma = 0.95;
+  long hidden = 128;
+  double grad_clip = 1.0;
+  long threads = 1;
+  long seed = 1;
+};
+template <class V>
+void describe(V& v, CommonParams& p) {
+  v.field("lr", p.lr, {1e-7, 1.0, "Adam learning rate"});
+  v.field("gamma", p.gamma, {0.0, 0.9999, "discount factor"});
+  v.field("hidden", p.hidden, {4, 4096, "width of the two hidden layers of every network"});
+  v.field("grad_clip", p.grad_clip, {0.0, 1000.0, "gradient-norm clipping (0: off)"});
+  v.field("threads", p.threads, {1, 64, "torch CPU threads"});
+  v.field("seed", p.seed, {0, 2000000000, "network initialization and exploration seed"});
+}
+
+/// The epsilon-greedy schedule of the value-based learners (the paper's Table 1 schedule).
+struct EpsilonSchedule {
+  double start = 1.0;
+  double decay = 0.0002;
+  double min = 0.05;
+  /// eps_min + (eps_0 - eps_min) exp(-decay t), t = environment steps.
+  double at(long steps) const;
+};
+template <class V>
+void describe(V& v, EpsilonSchedule& p) {
+  v.field("epsilon_start", p.start, {0.0, 1.0, "epsilon_0"});
+  v.field("epsilon_decay", p.decay, {0.0, 1.0, "per environment step"});
+  v.field("epsilon_min", p.min, {0.0, 1.0, "floor of epsilon"});
+}
+
 /// Replay parameters of the off-policy learners (uniform replay unless per_alpha > 0).
-std::vector<ParamDecl> replayParams(int warmup, int batch);
-/// decls + more.
-std::vector<ParamDecl> join(std::vector<ParamDecl> decls, const std::vector<ParamDecl>& more);
+struct ReplayParams {
+  long buffer_size = 200000;
+  long batch_size = 64;
+  long n_step = 3;
+  double per_alpha = 0.0;
+  double tau = 0.005;
+  UpdateSchedule schedule{1000};
+};
+template <class V>
+void describe(V& v, ReplayParams& p) {
+  v.field("buffer_size", p.buffer_size, {100, 10000000, "replay capacity"});
+  v.field("batch_size", p.batch_size, {1, 4096, "minibatch size"});
+  v.field("n_step", p.n_step, {1, 100, "n of the n-step TD target (learners/common/n_step.h)"});
+  v.field("per_alpha", p.per_alpha, {0.0, 1.0, "prioritization exponent (0: uniform replay)"});
+  v.field("tau", p.tau, {0.0, 1.0, "soft target update rate"});
+  describe(v, p.schedule);
+}
 
 /// torch's intra-op threads and OpenBLAS's threads, both `n`. OpenBLAS reads OPENBLAS_NUM_THREADS
 /// when it loads and splits each GEMM over that many threads, and the split changes the rounding, so
@@ -84,8 +130,10 @@ void clipGradients(torch::nn::Module& module, double max_norm);
 
 class TorchLearner : public Learner {
  public:
-  TorchLearner(std::string name, const ObservationLayout& layout, const ParamSet& params,
-               std::vector<std::string> stat_keys);
+  /// `given`: the checked parameter values (kept for the checkpoint); `common`: the ones read from them
+  /// that every LibTorch learner shares.
+  TorchLearner(std::string name, const ObservationLayout& layout, const ParamSet& given,
+               const CommonParams& common, std::vector<std::string> stat_keys);
 
   std::string name() const override { return name_; }
   /// torch's and OpenBLAS's threads set to `threads` (process-wide; the job calls it).
@@ -100,8 +148,6 @@ class TorchLearner : public Learner {
 
   long environmentSteps() const { return env_steps_; }
   long updates() const { return updates_; }
-  /// eps_min + (eps_0 - eps_min) exp(-decay t), t = environment steps (needs epsilonParams()).
-  double epsilon() const;
 
  protected:
   void addModule(const std::string& name, torch::nn::Module& module) { modules_.emplace_back(name, &module); }
@@ -132,13 +178,14 @@ class TorchLearner : public Learner {
 
   const std::string name_;
   const int obs_dim_;
-  ParamSet params_;
+  const CommonParams common_;
   Rng rng_;                  // exploration
   at::Generator generator_;  // torch's stream of this learner (sampling)
   bool training_ = true;
   long env_steps_ = 0, updates_ = 0;
 
  private:
+  std::map<std::string, std::string> param_values_;  // as given and defaulted, for the checkpoint
   NamedModules modules_;
   std::vector<std::pair<std::string, torch::optim::Optimizer*>> optimizers_;
   std::vector<std::string> stat_keys_;

@@ -48,7 +48,6 @@ struct DheaParams {
   GateScore gate_score = GateScore::Normalized;
   long n_step = 3;
   Truncation truncation = Truncation::Bootstrap;
-  long warmup_steps = 1000;
   double per_alpha = 0.6;
   double per_beta = 0.4;
   long per_beta_steps = 100000;
@@ -67,7 +66,7 @@ struct DheaParams {
   double dropout = 0.1;
   long threads = 1;
   long seed = 1;
-  learning::UpdateSchedule schedule;  // Algorithm 1: one update per environment step
+  learning::UpdateSchedule schedule{1000};  // warm-up; Algorithm 1: one update per environment step
 
   /// Every element as the paper writes it (docs/dhea-mecd.md lists the departures of the tuned one).
   static DheaParams paper();
@@ -117,7 +116,6 @@ void describe(V& v, DheaParams& p) {
   v.choice("truncation", p.truncation,
            {{"bootstrap", Truncation::Bootstrap}, {"terminal", Truncation::Terminal}},
            "a step-limit end bootstraps from s', or is treated as terminal");
-  v.field("warmup_steps", p.warmup_steps, {1, 10000000, "transitions collected before the first update"});
   v.field("per_alpha", p.per_alpha, {0.0, 1.0, "prioritization exponent"});
   v.field("per_beta", p.per_beta, {0.0, 1.0, "initial importance-sampling exponent, annealed to 1"});
   v.field("per_beta_steps", p.per_beta_steps, {1, 100000000, "updates over which beta reaches 1"});

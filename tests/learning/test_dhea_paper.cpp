@@ -119,6 +119,22 @@ TEST(DheaMecdPaper, DefaultsAreThePapersChoices) {
   const ParamSet tuned(declaredParams(Variant::Tuned), {}, "test");
   EXPECT_EQ(tuned.text("recurrent_state"), "zero");
   EXPECT_TRUE(tuned.flag("hold_maneuver"));
+  // Table 1 and the shared choices, in both configurations, each name declared once.
+  for (const Variant variant : {Variant::Paper, Variant::Tuned}) {
+    const std::vector<ParamDecl> decls = declaredParams(variant);
+    for (std::size_t i = 0; i < decls.size(); ++i)
+      for (std::size_t j = 0; j < i; ++j) EXPECT_NE(decls[i].name, decls[j].name);
+    const ParamSet set(decls, {}, "test");
+    EXPECT_EQ(set.integer("warmup_steps"), 1000);
+    EXPECT_EQ(set.integer("train_every"), 1);
+    EXPECT_EQ(set.integer("gradient_steps"), 1);
+    EXPECT_EQ(set.integer("batch_size"), 64);
+    EXPECT_EQ(set.integer("buffer_size"), 200000);
+    EXPECT_EQ(set.real("gamma"), 0.95);
+    EXPECT_EQ(set.real("lr_experts"), 1e-3);
+    EXPECT_EQ(set.integer("experts"), 5);
+    EXPECT_EQ(set.integer("top_k"), 2);
+  }
 }
 
 TEST(DheaMecdPaper, GruStateIsCarriedAcrossStepsAndResetAtEpisodeStart) {

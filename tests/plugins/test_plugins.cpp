@@ -27,6 +27,20 @@ TEST(Plugins, BuiltinsAndOmplPlannersAreListed) {
   EXPECT_NE(registry.find("fcl", PluginKind::CollisionBackend), nullptr);
 }
 
+TEST(Plugins, AParameterDeclaredTwiceIsRefusedAtRegistration) {
+  PluginRegistrar registrar("libduplicate.so");
+  const std::vector<ParamDecl> twice = {ParamDecl::integer("warmup_steps", 1000, 1, 100000, "first"),
+                                        ParamDecl::integer("warmup_steps", 1, 1, 100000, "second")};
+  try {
+    registrar.addAgent("dup", "0.1", "declares warmup_steps twice", twice,
+                       [](const AgentContext&) -> std::unique_ptr<Agent> { return nullptr; });
+    FAIL() << "a parameter declared twice was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'warmup_steps' twice"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("libduplicate.so"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Plugins, LoadsAnAgentPluginFromAPathAndChecksItsParameters) {
   PluginRegistry registry({kTestPlugins});
   registry.loadLibrary("libauvlab_plugin_test_agent_plugin.so");

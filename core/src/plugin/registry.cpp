@@ -13,6 +13,7 @@
 #include <fstream>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 
 #include "auvlab/agents/agent.h"
 #include "auvlab/agents/planner_agent.h"
@@ -83,6 +84,12 @@ PluginInfo describePlugin(std::string alias, PluginKind kind, std::string versio
   info.version = std::move(version);
   info.library = std::move(library);
   info.description = std::move(description);
+  // Two declarations of one name would let one silently shadow the other's default: a plugin's bug.
+  for (std::size_t i = 0; i < params.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (params[i].name == params[j].name)
+        throw std::invalid_argument("plugin '" + info.alias + "' (" + info.library +
+                                    ") declares parameter '" + params[i].name + "' twice");
   info.params = std::move(params);
   return info;
 }
