@@ -74,7 +74,7 @@ TEST_F(EpisodeViewOfARun, FramesObstaclesAndEventsAreTheEpisodes) {
   for (std::size_t i = 0; i < assets->obstacles().size(); ++i) {
     const ObstacleAsset& o = assets->obstacles()[i];
     const auto& poses = view["obstacles"][i]["poses"];
-    if (o.motion.type == "static") {
+    if (o.motion.type == ObstacleMotionType::Static) {
       ASSERT_EQ(poses.size(), 1u);
       continue;
     }

@@ -55,7 +55,7 @@ TEST(VehicleDynamics, DriftsWithTheCurrent) {
   const Vec3 flow(0.3, -0.1, 0.02);
   for (int i = 0; i < 400; ++i)
     v.step(
-        ActuatorCommand{}, 0.5, [&](const Vec3&) { return flow; }, Vec3::Zero());
+        ActuatorCommand{}, 0.5, [&](const Vec3&) -> const Vec3& { return flow; }, Vec3::Zero());
   EXPECT_LT((v.state().v_W - flow).norm(), 1e-4);
 }
 
@@ -83,7 +83,7 @@ TEST(VehicleDynamics, NeutralBuoyancyHoldsDepthAndGravityModeSinksOrRises) {
   neutral.reset(Vec3(0, 0, -20), 0, 0);
   for (int i = 0; i < 100; ++i) neutral.step(ActuatorCommand{}, 0.5, kStill, Vec3::Zero());
   EXPECT_NEAR(neutral.state().p_W.z(), -20.0, 1e-9);
-  c.buoyancy = "gravity";
+  c.buoyancy = Buoyancy::Gravity;
   c.buoyancy_n = 306.0;  // REMUS 100: 6.9 N positively buoyant
   VehicleDynamics heavy(c, nullptr, 0.1);
   heavy.reset(Vec3(0, 0, -20), 0, 0);

@@ -183,7 +183,7 @@ TEST(TrackingEnv, MovingObstaclesMove) {
   auto assets = assetsFor("tracking_dense");
   const ObstacleAsset* drifter = nullptr;
   for (const auto& o : assets->obstacles())
-    if (o.motion.type == "drift") drifter = &o;
+    if (o.motion.type == ObstacleMotionType::Drift) drifter = &o;
   ASSERT_NE(drifter, nullptr);
   const Iso3 X0 = obstaclePoseAt(*drifter, 0, assets->scene().workspace);
   const Iso3 X1 = obstaclePoseAt(*drifter, 10, assets->scene().workspace);

@@ -19,8 +19,8 @@ constexpr double kBackupSpeedFraction = 0.75;
 
 /// How fast an obstacle moves, m/s (0 for a static one).
 double obstacleSpeed(const ObstacleMotionConfig& m) {
-  if (m.type == "drift") return m.velocity_mps.norm();
-  if (m.type == "waypoints") return m.speed_mps;
+  if (m.type == ObstacleMotionType::Drift) return m.velocity_mps.norm();
+  if (m.type == ObstacleMotionType::Waypoints) return m.speed_mps;
   return 0.0;
 }
 }  // namespace
@@ -42,7 +42,7 @@ struct SupervisedAgent::Predictor {
     world->update();
     for (const auto& o : s.obstacles) {
       obstacle_speed = std::max(obstacle_speed, obstacleSpeed(o.motion));
-      moving_obstacles = moving_obstacles || o.motion.type != "static";
+      moving_obstacles = moving_obstacles || o.motion.type != ObstacleMotionType::Static;
     }
     current_bound = currentSpeedBound(s);
   }

@@ -13,6 +13,7 @@
 #include "auvlab/config/schema.h"
 #include "auvlab/env/tracking_env.h"
 #include "auvlab/run/episode_runner.h"
+#include "auvlab/scene/scene_config.h"
 
 namespace auvlab {
 namespace fs = std::filesystem;
@@ -193,6 +194,7 @@ json framesJson(const TrajectoryTable& t, int targets, const std::string& file) 
                  {"targets", json::array()},
                  {"clearance_m", json::array()}};
   std::vector<int> target_x;
+  target_x.reserve(static_cast<std::size_t>(std::max(targets, 0)));
   for (int i = 0; i < targets; ++i) target_x.push_back(t.column("t" + std::to_string(i) + "_x", file));
   for (const auto& r : t.rows) {
     frames["time_s"].push_back(r[time]);
@@ -241,7 +243,7 @@ json obstaclesJson(const SceneAssets& assets, const json& times) {
   static const char* kTypeNames[] = {"sphere", "box", "capsule", "cylinder", "mesh"};
   json out = json::array();
   for (const ObstacleAsset& o : assets.obstacles()) {
-    const bool moving = o.motion.type != "static";
+    const bool moving = o.motion.type != ObstacleMotionType::Static;
     json poses = json::array();
     if (moving)
       for (const auto& t : times) poses.push_back(poseJson(obstaclePoseAt(o, t, assets.scene().workspace)));
@@ -324,7 +326,7 @@ std::string episodeViewJson(const std::string& run_dir, int episode) {
       {"workspace",
        {{"min", flatVertices({scene.workspace.min})}, {"max", flatVertices({scene.workspace.max})}}},
       {"hull",
-       {{"type", scene.auv.shape.type},
+       {{"type", nameOf(scene.auv.shape.type, hullShapeNames())},
         {"radius_m", scene.auv.shape.radius_m},
         {"length_m", scene.auv.shape.length_m},
         {"size_m", flatVertices({scene.auv.shape.size})}}},

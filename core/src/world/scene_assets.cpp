@@ -10,7 +10,7 @@ namespace auvlab {
 
 CollisionShape hullCollisionShape(const AuvShapeConfig& shape, Iso3* X_BS) {
   *X_BS = Iso3::Identity();
-  if (shape.type == "capsule") {
+  if (shape.type == HullShape::Capsule) {
     // Collision capsules lie along their local z; the hull lies along body x.
     X_BS->linear() = Eigen::AngleAxisd(kPi / 2, Vec3::UnitY()).toRotationMatrix();
     return CollisionShape::capsule(shape.radius_m, shape.length_m - 2 * shape.radius_m);
@@ -19,17 +19,17 @@ CollisionShape hullCollisionShape(const AuvShapeConfig& shape, Iso3* X_BS) {
 }
 
 double hullHalfLength(const AuvShapeConfig& shape) {
-  return shape.type == "capsule" ? 0.5 * shape.length_m : 0.5 * shape.size.norm();
+  return shape.type == HullShape::Capsule ? 0.5 * shape.length_m : 0.5 * shape.size.norm();
 }
 
 double hullSweptRadius(const AuvShapeConfig& shape) {
-  return shape.type == "capsule" ? shape.radius_m : 0.5 * shape.size.minCoeff();
+  return shape.type == HullShape::Capsule ? shape.radius_m : 0.5 * shape.size.minCoeff();
 }
 
 void SceneAssets::placeMovingObstacles(CollisionWorld& world, double t) const {
   bool moved = false;
   for (const auto& o : obstacles_) {
-    if (o.motion.type == "static") continue;
+    if (o.motion.type == ObstacleMotionType::Static) continue;
     world.setPose(o.object_id, obstaclePoseAt(o, t, scene_.workspace));
     moved = true;
   }
@@ -49,7 +49,7 @@ TriangleMesh loadSceneMesh(const std::string& file, const Vec3& scale, const Sou
 }  // namespace
 
 std::shared_ptr<const SceneAssets> SceneAssets::build(const SceneConfig& scene,
-                                                      CollisionWorldFactory factory) {
+                                                      const CollisionWorldFactory& factory) {
   auto assets = std::shared_ptr<SceneAssets>(new SceneAssets());
   assets->scene_ = scene;
   assets->prototype_ = factory();
@@ -75,20 +75,21 @@ std::shared_ptr<const SceneAssets> SceneAssets::build(const SceneConfig& scene,
     a.name = c.name.empty() ? "obstacle/" + std::to_string(i) : c.name;
     a.X_WO = makePose(c.pose.position, rotationFromRpyDeg(c.pose.rpy_deg));
     a.motion = c.motion;
-    if (c.type == "mesh") {
+    if (c.type == ObstacleType::Mesh) {
       const std::string key = c.mesh + "|" + std::to_string(c.scale.x()) + "," + std::to_string(c.scale.y()) +
                               "," + std::to_string(c.scale.z());
       auto& cached = mesh_cache[key];
       if (!cached) cached = std::make_shared<const TriangleMesh>(loadSceneMesh(c.mesh, c.scale, c.mesh_at));
       a.shape = CollisionShape::triangles(cached);
-    } else if (c.type == "box") {
+    } else if (c.type == ObstacleType::Box) {
       a.shape = CollisionShape::box(c.size);
-    } else if (c.type == "sphere") {
+    } else if (c.type == ObstacleType::Sphere) {
       a.shape = CollisionShape::sphere(c.radius_m);
     } else {
       a.shape = CollisionShape::cylinder(c.radius_m, c.length_m);
     }
-    a.object_id = world.addObject(a.shape, a.X_WO, ObjectKind::Obstacle, a.name, c.motion.type != "static");
+    a.object_id = world.addObject(a.shape, a.X_WO, ObjectKind::Obstacle, a.name,
+                                  c.motion.type != ObstacleMotionType::Static);
     assets->obstacles_.push_back(std::move(a));
   }
 
@@ -117,11 +118,11 @@ double reflect(double x, double v, double t, double lo, double hi) {
 
 Iso3 obstaclePoseAt(const ObstacleAsset& o, double t, const WorkspaceConfig& ws) {
   Iso3 X = o.X_WO;
-  if (o.motion.type == "drift") {
+  if (o.motion.type == ObstacleMotionType::Drift) {
     for (int k = 0; k < 3; ++k)
       X.translation()[k] =
           reflect(o.X_WO.translation()[k], o.motion.velocity_mps[k], t, ws.min[k], ws.max[k]);
-  } else if (o.motion.type == "waypoints") {
+  } else if (o.motion.type == ObstacleMotionType::Waypoints) {
     const auto& w = o.motion.waypoints;
     double loop = 0.0;
     for (std::size_t i = 0; i < w.size(); ++i) loop += (w[(i + 1) % w.size()] - w[i]).norm();

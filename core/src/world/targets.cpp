@@ -51,7 +51,7 @@ void TargetMotion::step(std::vector<Target>& targets, double dt, const Vec3& p_a
       continue;
     }
     Vec3 velocity = Vec3::Zero();
-    if (m.type == "constant_velocity") {
+    if (m.type == TargetMotionType::ConstantVelocity) {
       t.next_turn_s -= dt;
       if (t.next_turn_s <= 0) {
         t.turn_rate = rng.uniform(-1.0, 1.0) * m.turn_rate_dps * kDegToRad;
@@ -61,7 +61,7 @@ void TargetMotion::step(std::vector<Target>& targets, double dt, const Vec3& p_a
       velocity = m.speed_mps * Vec3(std::cos(t.heading), std::sin(t.heading), 0.0);
     } else {
       const Vec3 away = t.p_W - p_auv_W;
-      if (m.type == "evasive" && away.norm() < m.evade_radius_m && away.norm() > 1e-9) {
+      if (m.type == TargetMotionType::Evasive && away.norm() < m.evade_radius_m && away.norm() > 1e-9) {
         velocity = m.evade_speed_mps * away.normalized();
       } else {
         Vec3 to = t.waypoint_W - t.p_W;
@@ -77,7 +77,8 @@ void TargetMotion::step(std::vector<Target>& targets, double dt, const Vec3& p_a
     for (int k = 0; k < 3; ++k) {
       if (next[k] < c_.spawn_min[k] || next[k] > c_.spawn_max[k]) {
         velocity[k] = -velocity[k];
-        if (k < 2 && m.type == "constant_velocity") t.heading = std::atan2(velocity.y(), velocity.x());
+        if (k < 2 && m.type == TargetMotionType::ConstantVelocity)
+          t.heading = std::atan2(velocity.y(), velocity.x());
       }
     }
     next = clampToSpawn(t.p_W + velocity * dt);

@@ -61,7 +61,7 @@ VehicleDynamics::VehicleDynamics(const AuvConfig& config, std::shared_ptr<const 
       terrain_(std::move(terrain)),
       bt_(std::make_unique<Bullet>()) {
   bt_->world.setGravity(btVector3(0, 0, 0));  // weight and buoyancy are applied with the added-mass scaling
-  if (config.shape.type == "capsule") {
+  if (config.shape.type == HullShape::Capsule) {
     // Bullet's capsule "height" is the cylindrical part; ours is tip to tip.
     bt_->hull = std::make_unique<btCapsuleShapeX>(config.shape.radius_m,
                                                   config.shape.length_m - 2 * config.shape.radius_m);
@@ -147,7 +147,7 @@ void VehicleDynamics::step(const ActuatorCommand& command, double dt,
   const double lag = tau > 0.0 ? 1.0 - std::exp(-h / tau) : 1.0;
   const Vec3 mass_scale = Vec3::Constant(config_.mass_kg).cwiseQuotient(effectiveMass());
   const double net_lift =
-      config_.buoyancy == "gravity" ? config_.buoyancy_n - config_.mass_kg * kGravity : 0.0;
+      config_.buoyancy == Buoyancy::Gravity ? config_.buoyancy_n - config_.mass_kg * kGravity : 0.0;
 
   for (int i = 0; i < substeps; ++i) {
     // Attitude: first-order rate loop, exact for a command held over the sub-step.

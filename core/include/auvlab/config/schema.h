@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "auvlab/common/enum_names.h"
 #include "auvlab/common/math.h"
 #include "auvlab/config/config_node.h"
 #include "auvlab/plugin/params.h"
@@ -185,6 +186,16 @@ class DocWriter {
   std::string prefix_;
   std::string rows_;
 };
+
+/// An enumerated field: the visitor reads and writes its spelling (a string restricted to the table's
+/// spellings, so a wrong one is an error naming the choices), the struct holds the enum.
+template <class V, class E>
+void enumField(V& v, const char* key, E& value, const EnumNames<E>& names, Spec spec = {}) {
+  std::string spelling = nameOf(value, names);
+  spec.choices = spellings(names);
+  v.field(key, spelling, spec);
+  if (v.reading()) valueOf(spelling, names, value);
+}
 
 /// The Markdown reference table of T's keys.
 template <class T>

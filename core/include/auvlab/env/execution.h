@@ -14,7 +14,7 @@
 #include <array>
 #include <string>
 
-#include "auvlab/scene/scene_config.h"
+#include "auvlab/scene/scene_types.h"
 #include "auvlab/world/vehicle.h"
 
 namespace auvlab {

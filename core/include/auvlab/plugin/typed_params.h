@@ -21,6 +21,7 @@
 #include <utility>
 #include <vector>
 
+#include "auvlab/common/enum_names.h"
 #include "auvlab/plugin/params.h"
 
 namespace auvlab {
@@ -34,7 +35,7 @@ struct ParamRange {
 
 /// The spellings of an enumerated parameter, in the order the docs list them.
 template <class E>
-using ParamChoices = std::vector<std::pair<const char*, E>>;
+using ParamChoices = EnumNames<E>;
 
 /// Lists the declarations, taking each default from the struct it visits.
 class ParamDeclarer {
@@ -52,13 +53,7 @@ class ParamDeclarer {
   }
   template <class E>
   void choice(const char* name, E& value, const ParamChoices<E>& choices, const char* doc) {
-    std::vector<std::string> names;
-    std::string current;
-    for (const auto& [spelling, option] : choices) {
-      names.emplace_back(spelling);
-      if (option == value) current = spelling;
-    }
-    decls.push_back(ParamDecl::text(name, current, std::move(names), doc));
+    decls.push_back(ParamDecl::text(name, nameOf(value, choices), spellings(choices), doc));
   }
   std::vector<ParamDecl> decls;
 };
@@ -76,12 +71,8 @@ class ParamReader {
   template <class E>
   void choice(const char* name, E& value, const ParamChoices<E>& choices, const char*) {
     const std::string& given = set_.text(name);
-    for (const auto& [spelling, option] : choices)
-      if (given == spelling) {
-        value = option;
-        return;
-      }
-    throw ConfigError("parameter '" + std::string(name) + "': '" + given + "' is not one of its choices");
+    if (!valueOf(given, choices, value))
+      throw ConfigError("parameter '" + std::string(name) + "': '" + given + "' is not one of its choices");
   }
 
  private:

@@ -1,225 +1,14 @@
 #pragma once
-// The scene file's content: everything about an experiment's world and task. Each struct lists its
-// fields once in describe() (see config/schema.h); docs/scenes.md explains them with examples.
-// Units are SI; positions are in the world frame W (ENU, z up); angles in scene files are degrees.
+// The scene schema: each scene struct (scene/scene_types.h) lists its fields once in describe() (see
+// config/schema.h), which reads them from YAML with FILE:LINE:COL errors, writes the resolved
+// configuration and generates the key reference; docs/scenes.md explains them with examples.
 
-#include <cstdint>
-#include <string>
-#include <vector>
+#include <limits>
 
 #include "auvlab/config/schema.h"
-#include "auvlab/plugin/params.h"
+#include "auvlab/scene/scene_types.h"
 
 namespace auvlab {
-
-struct Pose3Config {
-  Vec3 position = Vec3::Zero();  // m, world frame
-  Vec3 rpy_deg = Vec3::Zero();   // roll, pitch, yaw in degrees
-};
-
-struct WorkspaceConfig {
-  Vec3 min{-150, -150, -80};  // m
-  Vec3 max{150, 150, 0};
-};
-
-struct SeabedConfig {
-  std::string mesh;          // empty: no seabed (open water)
-  SourceLocation mesh_at{};  // where the scene names it (errors about the mesh's content point there)
-  Vec3 scale{1, 1, 1};
-  Pose3Config pose;
-  double tile_size_m = 80.0;  // the mesh is cut into tiles so distance queries visit only nearby ones
-};
-
-struct ObstacleMotionConfig {
-  std::string type = "static";       // static | drift | waypoints
-  Vec3 velocity_mps = Vec3::Zero();  // drift: constant velocity, reflected at the workspace bounds
-  std::vector<Vec3> waypoints;       // waypoints: positions visited in a loop
-  double speed_mps = 0.2;
-};
-
-struct ObstacleConfig {
-  std::string name;
-  std::string type = "box";  // mesh | box | sphere | cylinder
-  std::string mesh;          // type mesh
-  SourceLocation mesh_at{};  // where the scene names it
-  Vec3 scale{1, 1, 1};       // type mesh
-  Vec3 size{1, 1, 1};        // type box: edge lengths, m
-  double radius_m = 1.0;     // sphere, cylinder
-  double length_m = 1.0;     // cylinder, along its local z
-  Pose3Config pose;
-  ObstacleMotionConfig motion;
-};
-
-struct AuvShapeConfig {
-  std::string type = "capsule";  // capsule (axis along body x) | box
-  double radius_m = 0.1;
-  double length_m = 1.33;       // capsule: tip to tip
-  Vec3 size{1.33, 0.19, 0.19};  // box: edge lengths
-};
-
-struct AuvStartConfig {
-  Vec3 position{0, 0, -30};
-  double yaw_deg = 0.0;
-  double pitch_deg = 0.0;
-  double speed_mps = 0.0;  // initial surge speed (and speed set-point): a mission already under way
-  bool sample = false;     // true: uniform in [region_min, region_max] and yaw in [-180, 180)
-  Vec3 region_min{0, 0, 0};
-  Vec3 region_max{0, 0, 0};
-};
-
-struct AuvConfig {
-  double mass_kg = 30.48;
-  Vec3 inertia_kgm2{0.177, 3.45, 3.45};
-  Vec3 added_mass_kg{0.93, 35.5, 35.5};             // body x, y, z (magnitudes of X_udot, Y_vdot, Z_wdot)
-  Vec3 linear_damping_nspm{2.0, 10.0, 10.0};        // N per (m/s), body axes
-  Vec3 quadratic_damping_kgpm{1.62, 131.0, 131.0};  // N per (m/s)^2, body axes
-  double max_thrust_n = 12.0;
-  double max_reverse_thrust_n = 6.0;
-  double max_speed_mps = 2.0;
-  double max_accel_mps2 = 0.4;
-  double max_brake_mps2 = 0.8;
-  double speed_gain_per_s = 2.0;  // surge autopilot: thrust = drag(u_sp) + gain m_eff (u_sp - u)
-  double max_yaw_rate_dps = 25.0;
-  double max_pitch_rate_dps = 15.0;
-  double max_pitch_deg = 40.0;
-  double attitude_time_constant_s = 0.5;  // first-order lag of the attitude rate loop
-  std::string buoyancy = "neutral";       // neutral (zero net weight) | gravity (weight and buoyancy)
-  double buoyancy_n = 306.0;              // buoyancy with mode gravity
-  AuvShapeConfig shape;
-  double capture_radius_m = 5.0;
-  AuvStartConfig start;
-};
-
-struct TargetMotionConfig {
-  std::string type = "random_waypoint";  // random_waypoint | constant_velocity | evasive
-  double speed_mps = 0.4;
-  double turn_rate_dps = 10.0;    // constant_velocity: the largest random turn rate
-  double turn_interval_s = 20.0;  // constant_velocity: mean time between turn-rate changes
-  double evade_radius_m = 25.0;   // evasive: flee when the AUV is closer than this
-  double evade_speed_mps = 0.8;
-};
-
-struct TargetsConfig {
-  int count = 3;
-  double radius_m = 0.5;  // keeps targets this far (plus margin) from obstacles
-  Vec3 spawn_min{-120, -120, -50};
-  Vec3 spawn_max{120, 120, -15};
-  double min_start_distance_m = 60.0;  // from the AUV's start
-  double clearance_margin_m = 2.0;
-  TargetMotionConfig motion;
-};
-
-struct OuConfig {
-  double time_constant_s = 300.0;  // mean reversion time of each weight
-  double sigma_mps = 0.02;         // stationary standard deviation of each weight
-};
-
-struct CurrentConfig {
-  bool enabled = true;
-  std::vector<Vec3> centres;  // RBF centres mu_l; empty: a grid of grid_counts over the workspace
-  Vec3 grid_counts{3, 3, 2};
-  std::vector<double> scales_m;         // lambda_l per centre; empty: the grid spacing
-  Vec3 mean_flow_mps{0.04, 0.02, 0.0};  // mean of each centre's weight triple
-  OuConfig ou;
-};
-
-struct VehicleNoiseConfig {
-  double sigma0 = 0.3;
-  double v0_mps = 1.5;
-  double alpha_v = 1.5;
-  double density = 1.0;
-  double rho0 = 1.0;
-  double alpha_rho = 1.0;
-};
-struct BiologicalNoiseConfig {
-  double alpha = 1.7;   // impulsiveness, (1, 2]
-  double gamma = 0.05;  // scale
-};
-struct GeologicalNoiseConfig {
-  double beta = 1.0;   // PSD ~ omega^-beta, (0, 2]
-  double sigma = 0.1;  // scale of the white excitation
-  int filter_length = 256;
-};
-struct TurbulenceNoiseConfig {
-  double rho = 0.9;
-  double sigma0 = 0.1;
-  double u0_mps = 0.2;
-  double alpha_u = 1.0;
-  double u_min_mps = 0.02;  // floor of the intensity indicator (the local current speed)
-};
-struct NoiseConfig {
-  bool enabled = true;
-  VehicleNoiseConfig vehicle;
-  BiologicalNoiseConfig biological;
-  GeologicalNoiseConfig geological;
-  TurbulenceNoiseConfig turbulence;
-  double sensing_gain_m = 1.0;    // metres of range error per unit of the acoustic noise n(t)
-  double actuation_gain_n = 2.0;  // newtons of f_d per unit of summed noise
-  double clip = 5.0;              // each summed noise channel is clipped to +-clip (alpha-stable tails)
-};
-
-struct SensingConfig {
-  double range_m = 40.0;         // obstacles and seabed are sensed within this distance
-  double target_range_m = 60.0;  // scale of target relative positions in the observation
-};
-
-struct ObservationConfig {
-  int preset = 36;  // 9 | 18 | 27 | 36
-};
-
-struct RewardConfig {
-  double alpha_d = 1.0;    // per metre of approach
-  double alpha_g = 50.0;   // per target captured
-  double alpha_c = 100.0;  // on collision
-  double alpha_b = 100.0;  // on leaving the workspace
-};
-
-struct EpisodeConfig {
-  double dt_s = 0.5;          // decision step
-  double physics_dt_s = 0.1;  // Bullet sub-step
-  int max_steps = 800;
-  std::uint64_t seed = 1;
-};
-
-/// Which agent a scene or experiment runs by default, and its parameters (checked against the agent's
-/// declared parameters when it is created). The command line's --agent wins over `name`.
-struct AgentConfig {
-  std::string name = "greedy";
-  std::vector<ParamValue> params;
-};
-
-/// The execution layer's fallback supervisor (off by default for training comparisons).
-struct SupervisorConfig {
-  bool enabled = false;
-  std::string planner = "rrtconnect";
-  double margin_m = 1.5;   // clearance the predicted hull must keep
-  double horizon_s = 8.0;  // backup horizon: stopping, turning away and settling (docs/supervisor.md)
-  double plan_time_s = 0.05;
-};
-
-struct CollisionConfig {
-  std::string backend = "fcl";  // fcl (built in) or a collision-backend plugin alias (bullet)
-};
-
-struct SceneConfig {
-  std::string name = "unnamed";
-  std::string description;
-  std::string source_file;  // set by the loader (not a key)
-  WorkspaceConfig workspace;
-  SeabedConfig seabed;
-  std::vector<ObstacleConfig> obstacles;
-  AuvConfig auv;
-  TargetsConfig targets;
-  CurrentConfig current;
-  NoiseConfig noise;
-  SensingConfig sensing;
-  ObservationConfig observation;
-  RewardConfig reward;
-  EpisodeConfig episode;
-  CollisionConfig collision;
-  AgentConfig agent;
-  SupervisorConfig supervisor;
-};
 
 // --- descriptions ----------------------------------------------------------------------------------
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -251,9 +40,10 @@ void describe(V& v, SeabedConfig& c) {
 
 template <class V>
 void describe(V& v, ObstacleMotionConfig& c) {
-  v.field("type", c.type, {.choices = {"static", "drift", "waypoints"}});
-  if (c.type == "drift") v.field("velocity_mps", c.velocity_mps, {.min = -5, .max = 5, .unit = "m/s"});
-  if (c.type == "waypoints") {
+  enumField(v, "type", c.type, obstacleMotionNames());
+  if (c.type == ObstacleMotionType::Drift)
+    v.field("velocity_mps", c.velocity_mps, {.min = -5, .max = 5, .unit = "m/s"});
+  if (c.type == ObstacleMotionType::Waypoints) {
     v.field("waypoints", c.waypoints, {.unit = "m", .required = true});
     v.field("speed_mps", c.speed_mps, {.min = 0, .max = 5, .unit = "m/s", .exclusive_min = true});
     v.check(c.waypoints.size() >= 2, "waypoints", "needs at least 2 points");
@@ -263,18 +53,17 @@ void describe(V& v, ObstacleMotionConfig& c) {
 template <class V>
 void describe(V& v, ObstacleConfig& c) {
   v.field("name", c.name, {.doc = "name in logs and golden files"});
-  v.field("type", c.type,
-          {.doc = "mesh needs mesh/scale; box size; sphere radius_m; cylinder radius_m, length_m (axis z)",
-           .choices = {"mesh", "box", "sphere", "cylinder"},
-           .required = true});
-  if (c.type == "mesh") {
+  enumField(v, "type", c.type, obstacleTypeNames(),
+            {.doc = "mesh needs mesh/scale; box size; sphere radius_m; cylinder radius_m, length_m (axis z)",
+             .required = true});
+  if (c.type == ObstacleType::Mesh) {
     v.field("mesh", c.mesh, {.required = true, .path = true, .at = &c.mesh_at});
     v.field("scale", c.scale, {.min = 0, .exclusive_min = true});
   }
-  if (c.type == "box") v.field("size", c.size, {.min = 0, .unit = "m", .exclusive_min = true});
-  if (c.type == "sphere" || c.type == "cylinder")
+  if (c.type == ObstacleType::Box) v.field("size", c.size, {.min = 0, .unit = "m", .exclusive_min = true});
+  if (c.type == ObstacleType::Sphere || c.type == ObstacleType::Cylinder)
     v.field("radius_m", c.radius_m, {.min = 0, .max = 1e3, .unit = "m", .exclusive_min = true});
-  if (c.type == "cylinder")
+  if (c.type == ObstacleType::Cylinder)
     v.field("length_m", c.length_m, {.min = 0, .max = 1e4, .unit = "m", .exclusive_min = true});
   v.section("pose", c.pose);
   v.section("motion", c.motion);
@@ -282,8 +71,8 @@ void describe(V& v, ObstacleConfig& c) {
 
 template <class V>
 void describe(V& v, AuvShapeConfig& c) {
-  v.field("type", c.type, {.choices = {"capsule", "box"}});
-  if (c.type == "capsule") {
+  enumField(v, "type", c.type, hullShapeNames());
+  if (c.type == HullShape::Capsule) {
     v.field("radius_m", c.radius_m, {.min = 0.01, .max = 5, .unit = "m"});
     v.field("length_m", c.length_m, {.min = 0.05, .max = 20, .unit = "m"});
     v.check(c.length_m > 2 * c.radius_m, "length_m", "must exceed twice the radius");
@@ -331,8 +120,9 @@ void describe(V& v, AuvConfig& c) {
           {.min = 0, .max = 360, .unit = "deg/s", .exclusive_min = true});
   v.field("max_pitch_deg", c.max_pitch_deg, {.min = 0, .max = 89, .unit = "deg"});
   v.field("attitude_time_constant_s", c.attitude_time_constant_s, {.min = 0, .max = 100, .unit = "s"});
-  v.field("buoyancy", c.buoyancy, {.choices = {"neutral", "gravity"}});
-  if (c.buoyancy == "gravity") v.field("buoyancy_n", c.buoyancy_n, {.min = 0, .max = 1e6, .unit = "N"});
+  enumField(v, "buoyancy", c.buoyancy, buoyancyNames());
+  if (c.buoyancy == Buoyancy::Gravity)
+    v.field("buoyancy_n", c.buoyancy_n, {.min = 0, .max = 1e6, .unit = "N"});
   v.section("shape", c.shape);
   v.field("capture_radius_m", c.capture_radius_m,
           {.min = 0,
@@ -345,13 +135,13 @@ void describe(V& v, AuvConfig& c) {
 
 template <class V>
 void describe(V& v, TargetMotionConfig& c) {
-  v.field("type", c.type, {.choices = {"random_waypoint", "constant_velocity", "evasive"}});
+  enumField(v, "type", c.type, targetMotionNames());
   v.field("speed_mps", c.speed_mps, {.min = 0, .max = 10, .unit = "m/s"});
-  if (c.type == "constant_velocity") {
+  if (c.type == TargetMotionType::ConstantVelocity) {
     v.field("turn_rate_dps", c.turn_rate_dps, {.min = 0, .max = 180, .unit = "deg/s"});
     v.field("turn_interval_s", c.turn_interval_s, {.min = 0, .max = 1e4, .unit = "s", .exclusive_min = true});
   }
-  if (c.type == "evasive") {
+  if (c.type == TargetMotionType::Evasive) {
     v.field("evade_radius_m", c.evade_radius_m, {.min = 0, .max = 1e4, .unit = "m"});
     v.field("evade_speed_mps", c.evade_speed_mps, {.min = 0, .max = 10, .unit = "m/s"});
   }

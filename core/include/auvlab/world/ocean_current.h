@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "auvlab/common/rng.h"
-#include "auvlab/scene/scene_config.h"
+#include "auvlab/scene/scene_types.h"
 
 namespace auvlab {
 

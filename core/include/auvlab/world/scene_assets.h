@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "auvlab/scene/scene_config.h"
+#include "auvlab/scene/scene_types.h"
 #include "auvlab/world/collision_world.h"
 #include "auvlab/world/vehicle.h"
 
@@ -29,8 +29,8 @@ using CollisionWorldFactory = std::function<std::unique_ptr<CollisionWorld>()>;
 
 class SceneAssets {
  public:
-  static std::shared_ptr<const SceneAssets> build(const SceneConfig& scene,
-                                                  CollisionWorldFactory factory = makeFclCollisionWorld);
+  static std::shared_ptr<const SceneAssets> build(
+      const SceneConfig& scene, const CollisionWorldFactory& factory = makeFclCollisionWorld);
 
   const SceneConfig& scene() const { return scene_; }
   /// The seabed in the world frame (nullptr for open water).

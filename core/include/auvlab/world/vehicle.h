@@ -19,7 +19,7 @@
 #include <memory>
 
 #include "auvlab/common/math.h"
-#include "auvlab/scene/scene_config.h"
+#include "auvlab/scene/scene_types.h"
 #include "auvlab/world/mesh.h"
 
 namespace auvlab {
