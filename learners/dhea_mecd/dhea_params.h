@@ -28,12 +28,12 @@ struct DheaParams {
   long experts = 5;
   long top_k = 2;
   double lr_experts = 1e-3;
-  double lr_actor = 1e-3;
+  double lr_actor = 1e-4;  // Table 1: 1e-3 (docs/dhea-mecd.md, the schedule)
   double encoder_lr_scale = 0.01;
   double gamma = 0.95;
   long target_update_interval = 200;
   double tau = 0.005;
-  TargetUpdate target_update = TargetUpdate::Both;
+  TargetUpdate target_update = TargetUpdate::Soft;
   long batch_size = 64;
   long buffer_size = 200000;
   double grad_clip = 1.0;
@@ -48,10 +48,10 @@ struct DheaParams {
   GateScore gate_score = GateScore::Normalized;
   long n_step = 3;
   Truncation truncation = Truncation::Bootstrap;
-  double per_alpha = 0.6;
+  double per_alpha = 0.0;  // uniform replay; the paper prioritizes (Eq. 31)
   double per_beta = 0.4;
   long per_beta_steps = 100000;
-  double balance_weight = 0.01;
+  double balance_weight = 0.0;
   EncoderKind encoder = EncoderKind::Dhea;
   DecisionKind decision = DecisionKind::Mecd;
   BiasInit bias_init = BiasInit::Zero;
@@ -63,7 +63,7 @@ struct DheaParams {
   long token_dim = 48;
   long z_dim = 64;
   long expert_hidden = 64;
-  double dropout = 0.1;
+  double dropout = 0.0;  // the paper has dropout in Eq. 21-22 (the paper configuration: 0.1)
   long threads = 1;
   long seed = 1;
   learning::UpdateSchedule schedule{1000};  // warm-up; Algorithm 1: one update per environment step
@@ -155,15 +155,16 @@ void describe(V& v, DheaParams& p) {
 
 inline DheaParams DheaParams::paper() {
   DheaParams p;
+  p.lr_actor = 1e-3;
+  p.per_alpha = 0.6;
+  p.dropout = 0.1;
   p.encoder_lr_scale = 1.0;
-  p.target_update = TargetUpdate::Soft;
   p.epsilon_unit = EpsilonUnit::Episode;
   p.epsilon_min = 0.0;
   p.hold_maneuver = false;
   p.recurrent_state = RecurrentState::Stored;
   p.gate_score = GateScore::Paper;
   p.n_step = 1;
-  p.balance_weight = 0.0;
   p.encoder_input = EncoderInput::Unit;
   p.param_masking = false;
   p.actor_output = ActorOutput::Tanh;

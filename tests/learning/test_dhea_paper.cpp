@@ -119,6 +119,16 @@ TEST(DheaMecdPaper, DefaultsAreThePapersChoices) {
   const ParamSet tuned(declaredParams(Variant::Tuned), {}, "test");
   EXPECT_EQ(tuned.text("recurrent_state"), "zero");
   EXPECT_TRUE(tuned.flag("hold_maneuver"));
+  // The paper prioritizes replay (Eq. 31) and has dropout (Eq. 21-22); the tuned default takes MP-DQN's
+  // schedule instead (docs/dhea-mecd.md).
+  EXPECT_EQ(p.real("per_alpha"), 0.6);
+  EXPECT_EQ(p.real("dropout"), 0.1);
+  EXPECT_EQ(p.real("lr_actor"), 1e-3);
+  EXPECT_EQ(tuned.real("per_alpha"), 0.0);
+  EXPECT_EQ(tuned.real("dropout"), 0.0);
+  EXPECT_EQ(tuned.real("lr_actor"), 1e-4);
+  EXPECT_EQ(tuned.text("target_update"), "soft");
+  EXPECT_EQ(tuned.real("balance_weight"), 0.0);
   // Table 1 and the shared choices, in both configurations, each name declared once.
   for (const Variant variant : {Variant::Paper, Variant::Tuned}) {
     const std::vector<ParamDecl> decls = declaredParams(variant);
