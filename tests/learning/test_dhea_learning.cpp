@@ -2,8 +2,9 @@
 // episodes) with the default parameters, its greedy policy succeeds in at least 80% of 50 evaluation
 // episodes it never trained on. Seed 1 for training (episodes and network), seed 100001 for evaluation;
 // budget 400 training episodes (about 19,000 environment steps and updates, about 3 minutes on one
-// core). With the encoder's zero-bias, centered start and its 0.01 learning-rate scale (88d2ffe) seeds
-// 1-3 reach 98 / 98 / 100% (docs/results/learning.md); before it 90 / 80 / 84%.
+// core). With MP-DQN's schedule as the tuned default (6834a26) seeds 1-3 reach 98 / 88 / 96%
+// (docs/results/learning.md); with the round-1 schedule and the new encoder start (88d2ffe) 98 / 98 /
+// 100%, before that 90 / 80 / 84%.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
