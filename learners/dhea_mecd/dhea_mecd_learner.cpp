@@ -138,9 +138,8 @@ void DheaMecdLearner::hardUpdateTargets() {
 }
 
 double DheaMecdLearner::epsilon() const {
-  const double e0 = params_.epsilon_start, emin = std::min(params_.epsilon_min, e0);
   const long n = params_.epsilon_unit == EpsilonUnit::Episode ? episodes_ : env_steps_;
-  return emin + (e0 - emin) * std::exp(-params_.epsilon_decay * static_cast<double>(n));
+  return learning::EpsilonSchedule{params_.epsilon_start, params_.epsilon_decay, params_.epsilon_min}.at(n);
 }
 
 void DheaMecdLearner::beginEpisode(const TrackingEnv&, std::uint64_t) {
