@@ -59,10 +59,11 @@ target_include_directories(auvlab_core PRIVATE ${CMAKE_BINARY_DIR}/generated)
 # The public headers: what a plugin built outside the tree includes (agent, learner, planner and
 # collision interfaces and what they include). They are installed; the other headers stay private.
 set(AUVLAB_PUBLIC_HEADERS
-  auvlab/agents/agent.h auvlab/common/error.h auvlab/common/math.h auvlab/common/rng.h
-  auvlab/config/config_node.h auvlab/config/schema.h auvlab/env/execution.h auvlab/env/observation.h
-  auvlab/env/tracking_env.h auvlab/learning/learner.h auvlab/planning/planner.h auvlab/plugin/params.h
-  auvlab/plugin/registry.h auvlab/scene/scene_config.h auvlab/world/collision_world.h auvlab/world/mesh.h
+  auvlab/agents/agent.h auvlab/common/enum_names.h auvlab/common/error.h auvlab/common/math.h
+  auvlab/common/rng.h auvlab/config/config_node.h auvlab/config/schema.h auvlab/env/execution.h
+  auvlab/env/observation.h auvlab/env/tracking_env.h auvlab/learning/learner.h auvlab/planning/planner.h
+  auvlab/plugin/params.h auvlab/plugin/registry.h auvlab/plugin/typed_params.h auvlab/scene/scene_config.h
+  auvlab/scene/scene_types.h auvlab/world/collision_world.h auvlab/world/mesh.h
   auvlab/world/noise.h auvlab/world/ocean_current.h auvlab/world/scene_assets.h auvlab/world/targets.h
   auvlab/world/vehicle.h)
 # Their ABI tag (auvlab/plugin/abi_tag.h): regenerated when a public header changes.

@@ -73,20 +73,19 @@ void loadTorchGenerator(at::Generator& generator, const std::string& file) {
   generator.set_state(state);
 }
 
-SeededInit::SeededInit(std::uint64_t seed)
-    : default_(at::detail::getDefaultCPUGenerator()), saved_state_(default_.get_state()) {
+SeededInit::SeededInit(std::uint64_t seed) : default_(at::detail::getDefaultCPUGenerator()) {
   std::lock_guard<std::mutex> lock(default_.mutex());
   default_.set_current_seed(seed);
 }
 
-SeededInit::~SeededInit() {
-  std::lock_guard<std::mutex> lock(default_.mutex());
-  default_.set_state(saved_state_);
-}
-
 at::Generator SeededInit::continuation() {
+  // A generator of the learner's own, seeded by the next draw of the initialization's stream. Not
+  // default_.clone() (LibTorch 1.13's clone leaves the copy's weak count at zero, fixed in later
+  // releases), and the default generator is not put back with set_state() afterwards: with that
+  // restore, 2 of 40 `auvlab train` runs stopped by SIGTERM aborted with glibc's "corrupted size vs.
+  // prev_size" (0 of 40 without it, 0 of 105 with the old global seeding).
   std::lock_guard<std::mutex> lock(default_.mutex());
-  return default_.clone();
+  return at::make_generator<at::CPUGeneratorImpl>(default_.get<at::CPUGeneratorImpl>()->random64());
 }
 
 void clipGradients(torch::nn::Module& module, double max_norm) {

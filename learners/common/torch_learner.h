@@ -95,22 +95,18 @@ void loadNetworks(const std::string& file, const NamedModules& modules);
 void saveTorchGenerator(const at::Generator& generator, const std::string& file);
 void loadTorchGenerator(at::Generator& generator, const std::string& file);
 
-/// While alive, torch's default CPU generator is seeded with `seed`, so the LibTorch modules built in
-/// the scope initialize from it; its previous state is put back at the end, so building a learner
-/// moves no one else's stream. continuation() is a generator that goes on where initialization left
-/// the stream: the learner's own for dropout and sampling (what the default generator gave it when
-/// learners seeded it process-wide, so seeded runs are unchanged).
+/// Seeds torch's default CPU generator with `seed`, so the LibTorch modules built next initialize from
+/// it (LibTorch's initializers take no generator). continuation() is then a generator of the
+/// learner's own, seeded from that stream, for dropout and sampling: a learner built later reseeds
+/// the default generator but cannot move this one. The default generator is left as seeded (no
+/// learner draws from it after construction; torch_learner.cpp says why it is not restored).
 class SeededInit {
  public:
   explicit SeededInit(std::uint64_t seed);
-  ~SeededInit();
-  SeededInit(const SeededInit&) = delete;
-  SeededInit& operator=(const SeededInit&) = delete;
   at::Generator continuation();
 
  private:
   at::Generator default_;
-  torch::Tensor saved_state_;
 };
 /// Throws (naming the parameter) when any parameter of the modules is NaN or infinite: a checkpoint
 /// is never written from a diverged learner.

@@ -62,8 +62,8 @@ DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet
     throw ConfigError("dhea_mecd: token_dim " + std::to_string(net_.token_dim) +
                       " must be divisible by 6 heads");
   {
-    // The networks initialize from the learner's seed without moving anyone else's stream of torch's
-    // default generator; the stream's continuation is the learner's own (dropout), saved with it.
+    // The networks initialize from the learner's seed (torch's default generator, seeded here); the
+    // learner's own generator, seeded from that stream, serves dropout and is saved with it.
     learning::SeededInit init(static_cast<std::uint64_t>(p.seed));
     encoder_ = Encoder(net_);
     actor_ = Actor(net_);

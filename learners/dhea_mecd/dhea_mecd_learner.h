@@ -18,7 +18,8 @@
 // update are one pass over them (learners/common/flat_adam.h).
 //
 // Thread safety: one instance per thread; build instances from one thread (the networks initialize
-// from torch's default generator, seeded for the construction and restored after). With `threads: 2`
+// from torch's default generator, seeded for the construction; dropout then draws from the learner's
+// own generator). With `threads: 2`
 // an update runs its target pass on torch's inter-op pool while the calling thread runs the online
 // pass. Constructing a learner changes no process-wide state; applyComputeSettings() does, when the
 // job that runs the learner calls it.
@@ -133,7 +134,7 @@ class DheaMecdLearner final : public Learner {
   std::unique_ptr<learning::PrioritizedReplay> replay_;
   std::unique_ptr<learning::NStepAccumulator> n_step_;
   Rng rng_;
-  at::Generator generator_;  // torch's stream of this learner (dropout), continued from initialization
+  at::Generator generator_;  // torch's stream of this learner (dropout), seeded from initialization's
   bool training_ = true;
   long env_steps_ = 0, updates_ = 0, episodes_ = 0;
   // Recurrent state (stored-state mode): h of the actor [1, H_a] and of every expert [N, 1, H], and
