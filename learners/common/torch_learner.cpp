@@ -79,13 +79,13 @@ SeededInit::SeededInit(std::uint64_t seed) : default_(at::detail::getDefaultCPUG
 }
 
 at::Generator SeededInit::continuation() {
-  // A generator of the learner's own, seeded by the next draw of the initialization's stream. Not
-  // default_.clone() (LibTorch 1.13's clone leaves the copy's weak count at zero, fixed in later
-  // releases), and the default generator is not put back with set_state() afterwards: with that
+  // A copy of the seeded stream as it stands after initialization, the learner's own from here (the
+  // stream the learner drew from when learners seeded the default generator for good, so seeded runs
+  // are unchanged). The default generator is not put back with set_state() afterwards: with that
   // restore, 2 of 40 `auvlab train` runs stopped by SIGTERM aborted with glibc's "corrupted size vs.
   // prev_size" (0 of 40 without it, 0 of 105 with the old global seeding).
   std::lock_guard<std::mutex> lock(default_.mutex());
-  return at::make_generator<at::CPUGeneratorImpl>(default_.get<at::CPUGeneratorImpl>()->random64());
+  return default_.clone();
 }
 
 void clipGradients(torch::nn::Module& module, double max_norm) {

@@ -96,8 +96,8 @@ void saveTorchGenerator(const at::Generator& generator, const std::string& file)
 void loadTorchGenerator(at::Generator& generator, const std::string& file);
 
 /// Seeds torch's default CPU generator with `seed`, so the LibTorch modules built next initialize from
-/// it (LibTorch's initializers take no generator). continuation() is then a generator of the
-/// learner's own, seeded from that stream, for dropout and sampling: a learner built later reseeds
+/// it (LibTorch's initializers take no generator). continuation() is then a copy of that stream as a
+/// generator of the learner's own, for dropout and sampling: a learner built later reseeds
 /// the default generator but cannot move this one. The default generator is left as seeded (no
 /// learner draws from it after construction; torch_learner.cpp says why it is not restored).
 class SeededInit {

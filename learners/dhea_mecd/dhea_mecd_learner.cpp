@@ -63,7 +63,7 @@ DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet
                       " must be divisible by 6 heads");
   {
     // The networks initialize from the learner's seed (torch's default generator, seeded here); the
-    // learner's own generator, seeded from that stream, serves dropout and is saved with it.
+    // learner's own generator, a copy of that stream, serves dropout and is saved with it.
     learning::SeededInit init(static_cast<std::uint64_t>(p.seed));
     encoder_ = Encoder(net_);
     actor_ = Actor(net_);

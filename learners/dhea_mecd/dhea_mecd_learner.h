@@ -134,7 +134,7 @@ class DheaMecdLearner final : public Learner {
   std::unique_ptr<learning::PrioritizedReplay> replay_;
   std::unique_ptr<learning::NStepAccumulator> n_step_;
   Rng rng_;
-  at::Generator generator_;  // torch's stream of this learner (dropout), seeded from initialization's
+  at::Generator generator_;  // torch's stream of this learner (dropout), copied from initialization's
   bool training_ = true;
   long env_steps_ = 0, updates_ = 0, episodes_ = 0;
   // Recurrent state (stored-state mode): h of the actor [1, H_a] and of every expert [N, 1, H], and
