@@ -18,11 +18,6 @@ struct UpdateSchedule {
   long train_every = 1;
   long gradient_steps = 1;
 
-  /// The schedule's parameters with `warmup_steps` as the warm-up's default.
-  static std::vector<ParamDecl> params(long warmup_steps) {
-    return declareParams(UpdateSchedule{warmup_steps});
-  }
-  static UpdateSchedule from(const ParamSet& p) { return readParams<UpdateSchedule>(p); }
   /// Updates due now, after the `env_steps`-th environment step, with `held` transitions in the replay.
   int due(long env_steps, long held) const {
     if (held < warmup_steps || env_steps % train_every != 0) return 0;
