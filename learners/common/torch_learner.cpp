@@ -84,8 +84,17 @@ at::Generator SeededInit::continuation() {
   // are unchanged). The default generator is not put back with set_state() afterwards: with that
   // restore, 2 of 40 `auvlab train` runs stopped by SIGTERM aborted with glibc's "corrupted size vs.
   // prev_size" (0 of 40 without it, 0 of 105 with the old global seeding).
+  // Copied by hand, as CPUGeneratorImpl::clone_impl() does: LibTorch 1.13's Generator::clone() leaks
+  // the copy (it increments the refcount but not the weak count, so the last release never frees it;
+  // LeakSanitizer, test_dhea_update).
   std::lock_guard<std::mutex> lock(default_.mutex());
-  return default_.clone();
+  auto* from = default_.get<at::CPUGeneratorImpl>();
+  at::Generator copy = at::make_generator<at::CPUGeneratorImpl>();
+  auto* to = copy.get<at::CPUGeneratorImpl>();
+  to->set_engine(from->engine());
+  to->set_next_float_normal_sample(from->next_float_normal_sample());
+  to->set_next_double_normal_sample(from->next_double_normal_sample());
+  return copy;
 }
 
 void clipGradients(torch::nn::Module& module, double max_norm) {
