@@ -2,8 +2,8 @@ cmake_minimum_required(VERSION 3.22)
 project(auvlab VERSION 0.1.0 LANGUAGES CXX)
 
 # Collision-aware planning and learning for autonomous underwater vehicles.
-# Layout: core/ (library auvlab::core and the `auvlab` command line), plugins/ (world-side backends),
-# planners/ and learners/ (agent plugins), tests/, bench/, tools/ (generators for shipped assets).
+# Layout: core/ (library auvlab::core and the `auvlab` command line), plugins/ (the backends loaded by
+# name: collision_bullet/, planners/, learners/), tests/, bench/, tools/ (generators for shipped assets).
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -55,8 +55,6 @@ set(AUVLAB_DATA_INSTALL_DIR "${CMAKE_INSTALL_DATADIR}/auvlab")
 add_subdirectory(core)
 add_subdirectory(tools)
 add_subdirectory(plugins)
-add_subdirectory(planners)
-add_subdirectory(learners)
 if(AUVLAB_BUILD_PYTHON)
   add_subdirectory(python)
 endif()

@@ -5,8 +5,8 @@
 #include <map>
 
 #include "auvlab/agents/agent.h"
-#include "auvlab/planning/planner.h"
-#include "auvlab/plugin/registry.h"
+#include "auvlab/plugin_api/planner.h"
+#include "auvlab/plugin_api/registry.h"
 #include "auvlab/run/job_agent.h"
 #include "auvlab/scene/scene_loader.h"
 

@@ -1,4 +1,4 @@
-# Run at build time (cmake -P): writes OUT, the header auvlab/plugin/abi_tag.h that defines
+# Run at build time (cmake -P): writes OUT, the header auvlab/plugin_api/abi_tag.h that defines
 # AUVLAB_ABI_HEADERS_SHA256, the SHA-256 of the public headers HEADERS (a ;-list, relative to
 # INCLUDE_DIR) in their sorted order, and AUVLAB_ABI_VERSION, auvlab's version. A plugin compiled
 # against other headers carries another hash, and the registry refuses it. Rewritten only on change.

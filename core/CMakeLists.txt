@@ -22,15 +22,14 @@ add_library(auvlab_core SHARED
   src/world/scene_assets.cpp
   src/world/targets.cpp
   src/env/observation.cpp
-  src/env/execution.cpp
+  src/execution/execution_layer.cpp
+  src/execution/supervisor.cpp
   src/env/tracking_env.cpp
   src/agents/builtin_agents.cpp
   src/agents/planner_agent.cpp
-  src/agents/supervisor.cpp
-  src/planning/planner.cpp
-  src/planning/planner_benchmark.cpp
-  src/plugin/params.cpp
-  src/plugin/registry.cpp
+  src/plugin_api/params.cpp
+  src/plugin_api/planner.cpp
+  src/plugin_api/registry.cpp
   src/run/checkpoint.cpp
   src/run/episode_runner.cpp
   src/run/experiment.cpp
@@ -42,6 +41,7 @@ add_library(auvlab_core SHARED
   src/run/job_agent.cpp
   src/run/run_directory.cpp
   src/run/run_lock.cpp
+  src/run/planner_benchmark.cpp
 )
 add_library(auvlab::core ALIAS auvlab_core)
 
@@ -54,21 +54,23 @@ add_custom_target(auvlab_revision
   BYPRODUCTS ${AUVLAB_REVISION_HEADER}
   COMMENT "git revision" VERBATIM)
 add_dependencies(auvlab_core auvlab_revision)
-target_include_directories(auvlab_core PRIVATE ${CMAKE_BINARY_DIR}/generated)
+# src/ holds the private headers too: the YAML schema (config/, scene/scene_config.h), so yaml-cpp stays
+# out of every public header and is a private dependency.
+target_include_directories(auvlab_core PRIVATE ${CMAKE_BINARY_DIR}/generated ${CMAKE_CURRENT_SOURCE_DIR}/src)
 
 # The public headers: what a plugin built outside the tree includes (agent, learner, planner and
 # collision interfaces and what they include). They are installed; the other headers stay private.
 set(AUVLAB_PUBLIC_HEADERS
   auvlab/agents/agent.h auvlab/common/enum_names.h auvlab/common/error.h auvlab/common/math.h
-  auvlab/common/rng.h auvlab/config/config_node.h auvlab/config/schema.h auvlab/env/execution.h
-  auvlab/env/observation.h auvlab/env/tracking_env.h auvlab/learning/learner.h auvlab/planning/planner.h
-  auvlab/plugin/params.h auvlab/plugin/registry.h auvlab/plugin/typed_params.h auvlab/scene/scene_config.h
+  auvlab/common/rng.h auvlab/env/observation.h auvlab/env/tracking_env.h
+  auvlab/execution/execution_layer.h auvlab/plugin_api/learner.h auvlab/plugin_api/params.h
+  auvlab/plugin_api/planner.h auvlab/plugin_api/registry.h auvlab/plugin_api/typed_params.h
   auvlab/scene/scene_types.h auvlab/world/collision_world.h auvlab/world/mesh.h
   auvlab/world/noise.h auvlab/world/ocean_current.h auvlab/world/scene_assets.h auvlab/world/targets.h
   auvlab/world/vehicle.h)
-# Their ABI tag (auvlab/plugin/abi_tag.h): regenerated when a public header changes.
+# Their ABI tag (auvlab/plugin_api/abi_tag.h): regenerated when a public header changes.
 set(AUVLAB_GENERATED_INCLUDE ${CMAKE_BINARY_DIR}/generated/include)
-set(AUVLAB_ABI_HEADER ${AUVLAB_GENERATED_INCLUDE}/auvlab/plugin/abi_tag.h)
+set(AUVLAB_ABI_HEADER ${AUVLAB_GENERATED_INCLUDE}/auvlab/plugin_api/abi_tag.h)
 list(TRANSFORM AUVLAB_PUBLIC_HEADERS PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/include/ OUTPUT_VARIABLE public_header_files)
 string(REPLACE ";" "\\;" public_header_arg "${AUVLAB_PUBLIC_HEADERS}")
 add_custom_command(OUTPUT ${AUVLAB_ABI_HEADER}
@@ -82,8 +84,8 @@ target_include_directories(auvlab_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<BUILD_INTERFACE:${AUVLAB_GENERATED_INCLUDE}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(auvlab_core
-  PUBLIC Eigen3::Eigen yaml-cpp
-  PRIVATE fcl ccd assimp::assimp auvlab::bullet spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads)
+  PUBLIC Eigen3::Eigen
+  PRIVATE yaml-cpp fcl ccd assimp::assimp auvlab::bullet spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads)
 file(RELATIVE_PATH lib_to_data ${CMAKE_INSTALL_FULL_LIBDIR} ${CMAKE_INSTALL_FULL_DATADIR}/auvlab)
 target_compile_definitions(auvlab_core PRIVATE AUVLAB_VERSION="${PROJECT_VERSION}" AUVLAB_LIB_TO_DATA="${lib_to_data}")
 target_link_libraries(auvlab_core PRIVATE ${CMAKE_DL_LIBS})
@@ -110,4 +112,4 @@ foreach(h IN LISTS AUVLAB_PUBLIC_HEADERS)
   get_filename_component(dir ${h} DIRECTORY)
   install(FILES include/${h} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/${dir})
 endforeach()
-install(FILES ${AUVLAB_ABI_HEADER} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/auvlab/plugin)
+install(FILES ${AUVLAB_ABI_HEADER} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/auvlab/plugin_api)

@@ -1,7 +1,10 @@
-# World-side backend plugins. collision_bullet/: the Bullet collision backend, an independent
-# cross-check of the built-in FCL backend (the collision suite runs against both).
-add_library(auvlab_plugin_collision_bullet MODULE collision_bullet/bullet_collision_world.cpp)
-target_link_libraries(auvlab_plugin_collision_bullet PRIVATE auvlab::core auvlab::bullet)
-set_target_properties(auvlab_plugin_collision_bullet PROPERTIES
-  LIBRARY_OUTPUT_DIRECTORY ${AUVLAB_PLUGIN_OUTPUT_DIR} CXX_VISIBILITY_PRESET hidden)
-auvlab_warnings(auvlab_plugin_collision_bullet)
+# The backends, one folder per role, each built as a plugin the core loads by name (docs/plugins.md):
+#   collision_bullet/  the Bullet collision world (the built-in one is FCL, in the core)
+#   planners/          OMPL's planners (planners/ompl/)
+#   learners/          the LibTorch learners: DHEA-MECD (learners/dhea_mecd/), the baselines
+#                      (learners/baselines/) and what they share (learners/common/)
+# Their interfaces are the core's public headers under auvlab/plugin_api/ (learner, planner, registry)
+# and auvlab/world/collision_world.h.
+add_subdirectory(collision_bullet)
+add_subdirectory(planners)
+add_subdirectory(learners)

@@ -12,8 +12,8 @@
 
 #include "auvlab/agents/agent.h"
 #include "auvlab/env/tracking_env.h"
-#include "auvlab/learning/learner.h"
-#include "auvlab/plugin/registry.h"
+#include "auvlab/plugin_api/learner.h"
+#include "auvlab/plugin_api/registry.h"
 #include "auvlab/run/episode_runner.h"
 #include "auvlab/run/job_agent.h"
 #include "auvlab/scene/scene_loader.h"

@@ -14,17 +14,17 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "auvlab/agents/supervisor.h"
 #include "auvlab/common/error.h"
 #include "auvlab/common/file_io.h"
 #include "auvlab/common/stop_signal.h"
-#include "auvlab/planning/planner.h"
-#include "auvlab/planning/planner_benchmark.h"
-#include "auvlab/plugin/registry.h"
+#include "auvlab/execution/supervisor.h"
+#include "auvlab/plugin_api/planner.h"
+#include "auvlab/plugin_api/registry.h"
 #include "auvlab/run/episode_runner.h"
 #include "auvlab/run/episode_view.h"
 #include "auvlab/run/experiment.h"
 #include "auvlab/run/experiment_status.h"
+#include "auvlab/run/planner_benchmark.h"
 #include "auvlab/run/report.h"
 #include "auvlab/run/slurm_backend.h"
 #include "auvlab/run/trainer.h"
@@ -387,7 +387,7 @@ Command viewCommand(CLI::App& app) {
 Command schemaCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("schema", "print the scene file reference (Markdown table of every key)");
   return {cmd, [](auvlab::PluginRegistry&) {
-            std::cout << auvlab::markdownReference<auvlab::SceneConfig>();
+            std::cout << auvlab::sceneReferenceMarkdown();
             return auvlab::kExitOk;
           }};
 }

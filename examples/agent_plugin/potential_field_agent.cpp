@@ -12,7 +12,7 @@
 #include <cmath>
 
 #include "auvlab/agents/agent.h"
-#include "auvlab/plugin/registry.h"
+#include "auvlab/plugin_api/registry.h"
 
 namespace {
 using auvlab::Vec3;

@@ -16,7 +16,7 @@
 
 #include <limits>
 
-#include "auvlab/plugin/registry.h"
+#include "auvlab/plugin_api/registry.h"
 #include "auvlab/world/bullet_conversions.h"
 #include "auvlab/world/surroundings_search.h"
 

@@ -2,7 +2,7 @@
 // agrees with the untiled mesh, and Bullet's contact agrees with FCL's collision on the same poses.
 #include <gtest/gtest.h>
 
-#include "auvlab/plugin/registry.h"
+#include "auvlab/plugin_api/registry.h"
 #include "auvlab/scene/scene_loader.h"
 #include "auvlab/world/scene_assets.h"
 #include "auvlab/world/vehicle.h"

@@ -5,8 +5,8 @@
 #include <unistd.h>
 
 #include "auvlab/common/rng.h"
-#include "auvlab/planning/planner.h"
-#include "auvlab/plugin/registry.h"
+#include "auvlab/plugin_api/planner.h"
+#include "auvlab/plugin_api/registry.h"
 #include "auvlab/scene/scene_loader.h"
 #include "test_support.h"
 

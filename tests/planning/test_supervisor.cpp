@@ -5,8 +5,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include "auvlab/agents/supervisor.h"
-#include "auvlab/plugin/registry.h"
+#include "auvlab/execution/supervisor.h"
+#include "auvlab/plugin_api/registry.h"
 #include "auvlab/run/episode_runner.h"
 #include "auvlab/run/job_agent.h"
 #include "auvlab/scene/scene_loader.h"

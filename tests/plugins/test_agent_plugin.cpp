@@ -1,6 +1,6 @@
 // A minimal agent plugin for the plugin tests: always holds, with one declared parameter.
 #include "auvlab/agents/agent.h"
-#include "auvlab/plugin/registry.h"
+#include "auvlab/plugin_api/registry.h"
 
 namespace {
 class HoldAgent final : public auvlab::Agent {

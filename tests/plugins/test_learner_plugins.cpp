@@ -2,8 +2,8 @@
 // sanitized plugin-loader suite does not build LibTorch under ASan).
 #include <gtest/gtest.h>
 
-#include "auvlab/learning/learner.h"
-#include "auvlab/plugin/registry.h"
+#include "auvlab/plugin_api/learner.h"
+#include "auvlab/plugin_api/registry.h"
 #include "auvlab/scene/scene_loader.h"
 #include "test_support.h"
 

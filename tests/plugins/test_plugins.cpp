@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "auvlab/agents/agent.h"
-#include "auvlab/plugin/registry.h"
+#include "auvlab/plugin_api/registry.h"
 #include "auvlab/run/episode_runner.h"
 #include "auvlab/scene/scene_loader.h"
 #include "test_support.h"

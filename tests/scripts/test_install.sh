@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The installed package (issue 17): `cmake --install` of BUILD into a temporary prefix, then
-#  - nothing installed names the source or the build folder, and only the public headers are there;
+#  - nothing installed names the source or the build folder, and only the public headers are there,
+#    none of them (nor the package config) needing yaml-cpp;
 #  - examples/agent_plugin builds against it with find_package(auvlab) alone, is listed by the installed
 #    `auvlab plugins` through AUVLAB_PLUGIN_PATH and completes episodes, from outside both trees;
 #  - the same plugin built against headers with another ABI tag is refused (exit 2, naming the
@@ -15,8 +16,11 @@ hits=$(grep -rlF -e "$SRC" -e "$BUILD" "$P" || true)
 [ -z "$hits" ] || fail "installed files name the source or build folder: $hits"
 [ -f "$P/lib/cmake/auvlab/auvlabConfig.cmake" ] && [ -f "$P/lib/cmake/auvlab/auvlabConfigVersion.cmake" ] ||
   fail "no package config"
-[ -f "$P/include/auvlab/plugin/registry.h" ] && [ -f "$P/include/auvlab/plugin/abi_tag.h" ] || fail "public headers missing"
+[ -f "$P/include/auvlab/plugin_api/registry.h" ] && [ -f "$P/include/auvlab/plugin_api/abi_tag.h" ] || fail "public headers missing"
 [ ! -e "$P/include/auvlab/run" ] || fail "internal headers (run/) installed"
+# yaml-cpp is the core's private dependency: no installed header or package file asks for it.
+yaml=$(grep -rlE 'yaml-cpp|YAML::' "$P/include" "$P/lib/cmake" || true)
+[ -z "$yaml" ] || fail "installed files depend on yaml-cpp: $yaml"
 for f in bin/auvlab lib/libauvlab_core.so lib/auvlab/plugins/libauvlab_plugin_ompl.so \
   share/auvlab/scenes/default.yaml share/auvlab/meshes/rock_a.obj share/auvlab/experiments/demo.yaml \
   share/auvlab/report/auvlab_report.py share/auvlab/view/episode_view.html share/auvlab/view/episode_view.js; do
@@ -41,7 +45,7 @@ rows=$(($(wc -l <"$WORK/run/episodes.csv") - 1))
 # Another ABI: the same plugin against a copy of the headers whose tag differs.
 cp -a "$P" "$WORK/other"
 sed -i 's/AUVLAB_ABI_HEADERS_SHA256 "[0-9a-f]*"/AUVLAB_ABI_HEADERS_SHA256 "0000000000000000"/' \
-  "$WORK/other/include/auvlab/plugin/abi_tag.h"
+  "$WORK/other/include/auvlab/plugin_api/abi_tag.h"
 cmake -S "$SRC/examples/agent_plugin" -B "$WORK/example-other" -G Ninja -DCMAKE_PREFIX_PATH="$WORK/other" >/dev/null 2>&1
 cmake --build "$WORK/example-other" >/dev/null 2>&1 || fail "the example does not build against the copy"
 set +e

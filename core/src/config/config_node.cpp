@@ -1,4 +1,4 @@
-#include "auvlab/config/config_node.h"
+#include "config/config_node.h"
 
 #include <yaml-cpp/eventhandler.h>
 

@@ -1,4 +1,4 @@
-#include "auvlab/config/schema.h"
+#include "config/schema.h"
 
 #include <algorithm>
 #include <cmath>

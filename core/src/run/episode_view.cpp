@@ -10,10 +10,10 @@
 #include "auvlab/common/error.h"
 #include "auvlab/common/file_io.h"
 #include "auvlab/common/install_layout.h"
-#include "auvlab/config/schema.h"
 #include "auvlab/env/tracking_env.h"
 #include "auvlab/run/episode_runner.h"
-#include "auvlab/scene/scene_config.h"
+#include "config/schema.h"
+#include "scene/scene_config.h"
 
 namespace auvlab {
 namespace fs = std::filesystem;

@@ -18,10 +18,10 @@
 #include "auvlab/common/file_io.h"
 #include "auvlab/common/process.h"
 #include "auvlab/common/stop_signal.h"
-#include "auvlab/config/schema.h"
 #include "auvlab/run/episode_runner.h"
 #include "auvlab/run/run_lock.h"
 #include "auvlab/scene/scene_loader.h"
+#include "config/schema.h"
 
 namespace auvlab {
 namespace fs = std::filesystem;

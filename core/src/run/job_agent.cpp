@@ -2,8 +2,8 @@
 
 #include <filesystem>
 
-#include "auvlab/agents/supervisor.h"
-#include "auvlab/learning/learner.h"
+#include "auvlab/execution/supervisor.h"
+#include "auvlab/plugin_api/learner.h"
 #include "auvlab/run/checkpoint.h"
 
 namespace auvlab {

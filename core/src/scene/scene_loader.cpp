@@ -4,6 +4,8 @@
 #include <optional>
 #include <sstream>
 
+#include "scene/scene_config.h"
+
 namespace auvlab {
 
 SceneConfig loadScene(const std::string& file, const std::vector<std::string>& overrides) {
@@ -51,6 +53,10 @@ SourceLocation locateSceneKey(const std::string& file, const std::vector<std::st
 
 std::string resolvedSceneYaml(const SceneConfig& scene) {
   return emitYaml(writeConfig(scene));
+}
+
+std::string sceneReferenceMarkdown() {
+  return markdownReference<SceneConfig>();
 }
 
 }  // namespace auvlab

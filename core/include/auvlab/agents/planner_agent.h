@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "auvlab/agents/agent.h"
-#include "auvlab/planning/planner.h"
+#include "auvlab/plugin_api/planner.h"
 
 namespace auvlab {
 

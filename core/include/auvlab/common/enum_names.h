@@ -1,7 +1,7 @@
 #pragma once
 // The spellings of an enumerated choice, one table per enum, in the order the docs list them. The
 // scene schema reads and writes enum fields through it (config/schema.h, enumField) and plugin
-// parameters their choices (plugin/typed_params.h), so a choice is spelled in one place.
+// parameters their choices (plugin_api/typed_params.h), so a choice is spelled in one place.
 //
 // Thread safety: stateless functions over immutable tables.
 

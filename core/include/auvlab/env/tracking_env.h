@@ -4,7 +4,7 @@
 // SceneAssets, so many environments can run side by side in threads (one thread each).
 //
 // The three layers of Sec. 4 are visible here: perception (observation.h), decision (an Agent, outside),
-// execution (execution.h). reset(seed) fixes every random stream of the episode.
+// execution (execution/execution_layer.h). reset(seed) fixes every random stream of the episode.
 
 #include <array>
 #include <cstdint>
@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "auvlab/common/rng.h"
-#include "auvlab/env/execution.h"
 #include "auvlab/env/observation.h"
+#include "auvlab/execution/execution_layer.h"
 #include "auvlab/world/noise.h"
 #include "auvlab/world/ocean_current.h"
 #include "auvlab/world/scene_assets.h"

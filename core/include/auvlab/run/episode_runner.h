@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "auvlab/agents/agent.h"
-#include "auvlab/plugin/registry.h"
+#include "auvlab/plugin_api/registry.h"
 
 namespace auvlab {
 

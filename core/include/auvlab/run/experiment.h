@@ -35,8 +35,8 @@
 #include <string>
 #include <vector>
 
-#include "auvlab/plugin/params.h"
-#include "auvlab/plugin/registry.h"
+#include "auvlab/plugin_api/params.h"
+#include "auvlab/plugin_api/registry.h"
 
 namespace auvlab {
 

@@ -9,18 +9,18 @@
 #include <memory>
 #include <string>
 
-#include "auvlab/plugin/registry.h"
+#include "auvlab/plugin_api/registry.h"
 
 namespace auvlab {
 
 class SupervisedAgent;
 
-/// `agent` under the supervisor (agents/supervisor.h), its escape planner the scene's
+/// `agent` under the supervisor (execution/supervisor.h), its escape planner the scene's
 /// `supervisor.planner`.
 std::unique_ptr<SupervisedAgent> supervise(std::unique_ptr<Agent> agent, const PluginRegistry& registry,
                                            std::shared_ptr<const SceneAssets> assets);
 
-/// `agent` under the supervisor (agents/supervisor.h, its escape planner `supervisor.planner`) when
+/// `agent` under the supervisor (execution/supervisor.h, its escape planner `supervisor.planner`) when
 /// the scene sets `supervisor.enabled` (`--supervisor PLANNER` does), else `agent` itself.
 std::unique_ptr<Agent> superviseIfEnabled(std::unique_ptr<Agent> agent, const PluginRegistry& registry,
                                           std::shared_ptr<const SceneAssets> assets);

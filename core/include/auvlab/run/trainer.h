@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "auvlab/env/tracking_env.h"
-#include "auvlab/learning/learner.h"
-#include "auvlab/plugin/registry.h"
+#include "auvlab/plugin_api/learner.h"
+#include "auvlab/plugin_api/registry.h"
 
 namespace auvlab {
 

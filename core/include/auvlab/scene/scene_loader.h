@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "auvlab/scene/scene_config.h"
+#include "auvlab/scene/scene_types.h"
 
 namespace auvlab {
 
@@ -19,5 +19,9 @@ SourceLocation locateSceneKey(const std::string& file, const std::vector<std::st
 
 /// The resolved scene as YAML text (every default filled in, paths absolute).
 std::string resolvedSceneYaml(const SceneConfig& scene);
+
+/// The scene file reference: a Markdown table of every key with its type, default, range and meaning,
+/// generated from the schema (`auvlab schema`, docs/scene-reference.md).
+std::string sceneReferenceMarkdown();
 
 }  // namespace auvlab

@@ -1,0 +1,184 @@
+#pragma once
+// Plugins: agents, learners, planners and world-side backends are shared libraries (CMake MODULE) that
+// register factories under aliases with one macro, AUVLAB_PLUGIN_LIBRARY, which also records the
+// plugin's ABI tag. The registry finds them on a search path (AUVLAB_PLUGIN_PATH, then the plugin
+// folder beside the core library: common/install_layout.h), loads them on demand, and creates objects
+// by alias. Built-in agents (greedy, random) and the built-in collision backend (fcl) are in the same
+// registry. A library whose ABI tag differs from the core's (another auvlab version, other public
+// headers, another compiler or standard library) is refused, naming both tags.
+//
+// A plugin library:
+//   #include "auvlab/plugin_api/registry.h"
+//   AUVLAB_PLUGIN_LIBRARY(registrar, "planner:rrtconnect") {
+//     registrar.addPlanner("rrtconnect", "1.0", "OMPL RRT-Connect", {ParamDecl::real(...)}, factory);
+//     // addAgent, addLearner (a Learner, learning/learner.h), addCollisionBackend likewise
+//   }
+//
+// Thread safety: load and look up from one thread; created objects follow their own rules.
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "auvlab/env/observation.h"
+#include "auvlab/plugin_api/abi_tag.h"  // generated: auvlab's version and the public headers' hash
+#include "auvlab/plugin_api/params.h"
+#include "auvlab/world/scene_assets.h"
+
+namespace auvlab {
+
+#define AUVLAB_ABI_STR2(x) #x
+#define AUVLAB_ABI_STR(x) AUVLAB_ABI_STR2(x)
+#if defined(__clang__)
+#define AUVLAB_ABI_COMPILER "clang " __clang_version__
+#elif defined(__GNUC__)
+#define AUVLAB_ABI_COMPILER "gcc " __VERSION__
+#else
+#define AUVLAB_ABI_COMPILER "unknown compiler"
+#endif
+/// The ABI tag of the code that expands it: what a plugin and the auvlab loading it must share.
+#define AUVLAB_ABI_TAG                                                                         \
+  "auvlab " AUVLAB_ABI_VERSION "; headers " AUVLAB_ABI_HEADERS_SHA256 "; " AUVLAB_ABI_COMPILER \
+  "; libstdc++ " AUVLAB_ABI_STR(_GLIBCXX_RELEASE) "." AUVLAB_ABI_STR(__GLIBCXX__)
+
+class Agent;
+class Learner;
+class Planner;
+struct PlannerContext;
+struct AgentConfig;
+class PluginRegistry;
+
+/// What a plugin provides. A learner is an agent that also trains (learning/learner.h): its own kind, so
+/// "can this be trained?" is a registry question, answered without building its networks.
+enum class PluginKind { Agent, Learner, Planner, CollisionBackend };
+const char* kindName(PluginKind kind);
+
+/// What an agent or learner factory receives.
+struct AgentContext {
+  std::shared_ptr<const SceneAssets> assets;
+  ParamSet params;
+  const PluginRegistry* registry = nullptr;  // for agents that build on other plugins (trackers)
+  /// The observation the scene's preset gives (what a learner's networks take); the action is the
+  /// hybrid action of execution/execution_layer.h (kManeuvers maneuvers, kActionParams parameters in [-1,
+  /// 1]).
+  ObservationLayout layout;
+};
+
+struct PluginInfo {
+  std::string alias;
+  PluginKind kind = PluginKind::Agent;
+  std::string version;
+  std::string library;  // "built-in" or the shared library's path
+  std::string description;
+  std::vector<ParamDecl> params;
+  std::function<std::unique_ptr<Agent>(const AgentContext&)> make_agent;
+  std::function<std::unique_ptr<Learner>(const AgentContext&)> make_learner;
+  std::function<std::unique_ptr<Planner>(const PlannerContext&)> make_planner;
+  std::function<std::unique_ptr<CollisionWorld>()> make_collision;
+};
+
+/// What a plugin library's registration function receives.
+class PluginRegistrar {
+ public:
+  explicit PluginRegistrar(std::string library) : library_(std::move(library)) {}
+  void addAgent(std::string alias, std::string version, std::string description,
+                std::vector<ParamDecl> params,
+                std::function<std::unique_ptr<Agent>(const AgentContext&)> factory);
+  void addLearner(std::string alias, std::string version, std::string description,
+                  std::vector<ParamDecl> params,
+                  std::function<std::unique_ptr<Learner>(const AgentContext&)> factory);
+  void addPlanner(std::string alias, std::string version, std::string description,
+                  std::vector<ParamDecl> params,
+                  std::function<std::unique_ptr<Planner>(const PlannerContext&)> factory);
+  void addCollisionBackend(std::string alias, std::string version, std::string description,
+                           std::function<std::unique_ptr<CollisionWorld>()> factory);
+  std::vector<PluginInfo>& entries() { return entries_; }
+
+ private:
+  std::string library_;
+  std::vector<PluginInfo> entries_;
+};
+
+class PluginRegistry {
+ public:
+  /// A registry with the built-ins; `extra_paths` come first on the search path.
+  explicit PluginRegistry(std::vector<std::string> extra_paths = {});
+  ~PluginRegistry();
+  PluginRegistry(const PluginRegistry&) = delete;
+  PluginRegistry& operator=(const PluginRegistry&) = delete;
+
+  /// Directories searched for libauvlab_plugin_*.so, in order.
+  const std::vector<std::string>& searchPath() const { return search_path_; }
+  /// Loads one plugin library (a path, or a file name looked up on the search path). Throws a
+  /// ConfigError for a missing library, a missing entry symbol or an ABI mismatch.
+  void loadLibrary(const std::string& path_or_name);
+  /// Loads every plugin library on the search path (once).
+  void loadAll();
+
+  /// The plugin with this alias and kind; loads the search path when it is not already known.
+  /// Throws a ConfigError naming the alias, the paths searched and the aliases known.
+  const PluginInfo& require(const std::string& alias, PluginKind kind) const;
+  const PluginInfo* find(const std::string& alias, PluginKind kind) const;
+  std::vector<const PluginInfo*> all() const;
+
+  /// An agent by alias: a built-in, an agent or learner plugin, or a planner wrapped as a tracking
+  /// agent. The fallback supervisor is not applied here but by the job that runs the agent
+  /// (run/job_agent.h).
+  std::unique_ptr<Agent> makeAgent(const AgentConfig& config,
+                                   const std::shared_ptr<const SceneAssets>& assets) const;
+  /// Whether `alias` names a learner (loading the library that declares it, if any).
+  bool isLearner(const std::string& alias) const;
+  /// A learner by alias; a ConfigError naming the learners known when `config.name` is not one.
+  std::unique_ptr<Learner> makeLearner(const AgentConfig& config,
+                                       std::shared_ptr<const SceneAssets> assets) const;
+  /// The declared parameters of what makeAgent() would create.
+  std::vector<ParamDecl> agentParams(const std::string& alias) const;
+  std::unique_ptr<Planner> makePlanner(const std::string& alias, const std::vector<ParamValue>& params,
+                                       std::shared_ptr<const SceneAssets> assets) const;
+  /// The collision backend factory for SceneAssets::build.
+  CollisionWorldFactory collisionFactory(const std::string& alias) const;
+
+ private:
+  void add(PluginInfo info);
+  /// The agent, learner or planner (an agent too) named `alias`, loading its library when needed.
+  const PluginInfo* findAgentLike(const std::string& alias) const;
+  AgentContext agentContext(const AgentConfig& config, std::shared_ptr<const SceneAssets> assets) const;
+  /// "a, b, c" of the known aliases of a kind ("(none)"), and the search path for messages.
+  std::string aliases(PluginKind kind) const;
+  std::string searched() const;
+  std::vector<std::string> search_path_;
+  mutable std::vector<std::unique_ptr<PluginInfo>> entries_;
+  mutable std::vector<void*> handles_;
+  mutable std::vector<std::string> loaded_files_;
+  mutable bool loaded_all_ = false;
+  mutable std::string refused_;  // "\n  FILE: reason" of each library that could not be loaded
+  /// loadLibrary(), turning a failure into a warning and a line of refused_.
+  void tryLoad(const std::string& file) const;
+  /// Loads the library on the search path that declares `kind:alias` (nothing when none does).
+  void loadProviderOf(const std::string& alias, PluginKind kind) const;
+  /// The libauvlab_plugin_*.so files on the search path, in search order.
+  std::vector<std::string> pluginFiles() const;
+};
+
+}  // namespace auvlab
+
+#define AUVLAB_PLUGIN_EXPORT extern "C" __attribute__((visibility("default")))
+
+/// Defines a plugin library's entry points, its ABI tag and the aliases it registers, then the function
+/// that registers its factories (follow the macro with its body). `aliases` lists "KIND:ALIAS" words
+/// (kinds: agent, learner, planner, collision), e.g. "planner:rrtconnect planner:rrtstar". They are stored in
+/// an ELF section the registry reads from the file without loading it, so that asking for an alias loads only
+/// the library that declares it, and an unknown alias loads nothing; a library that registers an alias it did
+/// not declare is refused.
+#define AUVLAB_PLUGIN_LIBRARY(registrar, aliases)                                     \
+  extern "C" __attribute__((visibility("default"), used, section(".auvlab_aliases"))) \
+  const char auvlab_plugin_aliases[] = aliases;                                       \
+  static void auvlabRegisterPlugins(::auvlab::PluginRegistrar& registrar);            \
+  AUVLAB_PLUGIN_EXPORT const char* auvlab_plugin_abi_tag() {                          \
+    return AUVLAB_ABI_TAG;                                                            \
+  }                                                                                   \
+  AUVLAB_PLUGIN_EXPORT void auvlab_plugin_register(::auvlab::PluginRegistrar* r) {    \
+    auvlabRegisterPlugins(*r);                                                        \
+  }                                                                                   \
+  static void auvlabRegisterPlugins(::auvlab::PluginRegistrar& registrar)

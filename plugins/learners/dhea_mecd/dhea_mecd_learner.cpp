@@ -1,0 +1,477 @@
+#include "dhea_mecd_learner.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <nlohmann/json.hpp>
+
+#include "auvlab/plugin_api/registry.h"
+#include "exploration.h"
+#include "torch_learner.h"
+
+namespace auvlab::dhea {
+namespace fs = std::filesystem;
+
+std::vector<ParamDecl> declaredParams(Variant variant) {
+  // One list for both registered variants (dhea_params.h); docs/dhea-mecd.md has the table of the
+  // departures with their measured effect.
+  return declareParams(variant == Variant::Paper ? DheaParams::paper() : DheaParams{});
+}
+
+namespace {
+/// Buffers (BatchNorm running statistics) follow the online networks exactly; parameters are copied or
+/// blended through their flat views (plugins/learners/common/flat_parameters.h).
+void copyFloatingBuffers(torch::nn::Module& to, const torch::nn::Module& from) {
+  torch::NoGradGuard guard;
+  auto dst_b = to.named_buffers(), src_b = from.named_buffers();
+  for (auto& b : dst_b)
+    if (b.value().is_floating_point()) b.value().copy_(src_b[b.key()]);
+}
+std::vector<torch::Tensor> concat(std::vector<torch::Tensor> a, const std::vector<torch::Tensor>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+std::vector<float> toFloats(const torch::Tensor& t) {
+  const torch::Tensor c = t.contiguous();
+  return {c.data_ptr<float>(), c.data_ptr<float>() + c.numel()};
+}
+}  // namespace
+
+DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet& given, std::string alias)
+    : alias_(std::move(alias)), params_(readParams<DheaParams>(given)), param_values_(given.values()) {
+  const DheaParams& p = params_;
+  for (int g = 0; g < 4; ++g)
+    net_.group_sizes[static_cast<std::size_t>(g)] = layout.size[static_cast<std::size_t>(g)];
+  const bool single = p.decision == DecisionKind::Single;  // ablation: one expert, no gating
+  net_.experts = single ? 1 : static_cast<int>(p.experts);
+  net_.top_k = single ? 1 : static_cast<int>(std::min(p.top_k, p.experts));
+  net_.flat_encoder = p.encoder == EncoderKind::Flat;
+  net_.zero_bias_init = p.bias_init == BiasInit::Zero;
+  net_.centered_input = p.encoder_input == EncoderInput::Centered;
+  net_.encoder_width = static_cast<int>(p.encoder_width);
+  net_.token_dim = static_cast<int>(p.token_dim);
+  net_.z_dim = static_cast<int>(p.z_dim);
+  net_.expert_hidden = static_cast<int>(p.expert_hidden);
+  net_.dropout = p.dropout;
+  net_.tanh_actor = p.actor_output == ActorOutput::Tanh;
+  net_.stored_state = p.recurrent_state == RecurrentState::Stored;
+  net_.normalized_gate = p.gate_score == GateScore::Normalized;
+  net_.discrete_actions = p.hold_maneuver ? kManeuvers : kManeuvers - 1;
+  if (net_.token_dim % net_.heads != 0)
+    throw ConfigError("dhea_mecd: token_dim " + std::to_string(net_.token_dim) +
+                      " must be divisible by 6 heads");
+  {
+    // The networks initialize from the learner's seed (torch's default generator, seeded here); the
+    // learner's own generator, a copy of that stream, serves dropout and is saved with it.
+    learning::SeededInit init(static_cast<std::uint64_t>(p.seed));
+    encoder_ = Encoder(net_);
+    actor_ = Actor(net_);
+    experts_ = Experts(net_);
+    target_encoder_ = Encoder(net_);
+    target_actor_ = Actor(net_);
+    target_experts_ = Experts(net_);
+    generator_ = init.continuation();
+  }
+  encoder_->generator = generator_;
+  critic_params_ = learning::FlatParameters(concat(encoder_->parameters(), experts_->parameters()));
+  actor_params_ = learning::FlatParameters(actor_->parameters());
+  target_critic_params_ =
+      learning::FlatParameters(concat(target_encoder_->parameters(), target_experts_->parameters()));
+  target_actor_params_ = learning::FlatParameters(target_actor_->parameters());
+  hardUpdateTargets();
+  target_encoder_->eval();
+  target_actor_->eval();
+  target_experts_->eval();
+  critic_opt_ = std::make_unique<learning::FlatAdam>(critic_params_, p.lr_experts);
+  // The encoder's parameters come first in the critic's flat buffer.
+  int64_t encoder_elements = 0;
+  for (const auto& t : encoder_->parameters()) encoder_elements += t.numel();
+  critic_opt_->setLeadingLearningRate(encoder_elements, p.lr_experts * p.encoder_lr_scale);
+  actor_opt_ = std::make_unique<learning::FlatAdam>(actor_params_, p.lr_actor);
+  replay_ = std::make_unique<learning::PrioritizedReplay>(
+      static_cast<std::size_t>(p.buffer_size), layout.dim(), kActionParams, p.per_alpha,
+      Rng::derive(static_cast<std::uint64_t>(p.seed), "replay"), stateDim());
+  n_step_ = std::make_unique<learning::NStepAccumulator>(static_cast<int>(p.n_step), p.gamma);
+  rng_.reseed(Rng::derive(static_cast<std::uint64_t>(p.seed), "explore"));
+  expert_counts_.assign(static_cast<std::size_t>(net_.experts), 0);
+  resetState();
+}
+
+void DheaMecdLearner::applyComputeSettings() const {
+  // Splitting single ops of a batch-64 network over threads cost more than it saved (measured:
+  // 13 ms per update on two intra-op threads, 9.6 ms on one); a second thread runs the target pass.
+  learning::setComputeThreads(1);
+  at::globalContext().setFlushDenormal(true);
+}
+
+int DheaMecdLearner::stateDim() const {
+  return net_.stored_state ? net_.actor_hidden + net_.experts * net_.expert_hidden : 0;
+}
+
+void DheaMecdLearner::resetState() {
+  if (!net_.stored_state) return;
+  h_actor_ = torch::zeros({1, net_.actor_hidden});
+  h_experts_ = torch::zeros({net_.experts, 1, net_.expert_hidden});
+  state_before_ = flatState();
+}
+
+std::vector<float> DheaMecdLearner::flatState() const {
+  std::vector<float> v = toFloats(h_actor_), e = toFloats(h_experts_);
+  v.insert(v.end(), e.begin(), e.end());
+  return v;
+}
+
+DheaMecdLearner::BatchState DheaMecdLearner::batchState(const std::vector<float>& flat, int64_t B) const {
+  if (!net_.stored_state) return {};
+  const torch::Tensor x = learning::rows(flat, B, stateDim());
+  const int64_t Ha = net_.actor_hidden, N = net_.experts, H = net_.expert_hidden;
+  return {x.narrow(1, 0, Ha).contiguous(),
+          x.narrow(1, Ha, N * H).reshape({B, N, H}).permute({1, 0, 2}).contiguous()};
+}
+
+void DheaMecdLearner::hardUpdateTargets() {
+  target_critic_params_.copyFrom(critic_params_);
+  target_actor_params_.copyFrom(actor_params_);
+  copyFloatingBuffers(*target_encoder_, *encoder_);
+  copyFloatingBuffers(*target_experts_, *experts_);
+}
+
+double DheaMecdLearner::epsilon() const {
+  const long n = params_.epsilon_unit == EpsilonUnit::Episode ? episodes_ : env_steps_;
+  return learning::EpsilonSchedule{params_.epsilon_start, params_.epsilon_decay, params_.epsilon_min}.at(n);
+}
+
+void DheaMecdLearner::beginEpisode(const TrackingEnv&, std::uint64_t) {
+  resetState();  // Eq. 24 and 28: h starts from zero at each episode
+  sum_q_loss_ = sum_actor_loss_ = sum_q_ = sum_entropy_ = 0;
+  episode_updates_ = episode_acts_ = 0;
+  std::fill(expert_counts_.begin(), expert_counts_.end(), 0);
+}
+
+DheaMecdLearner::Decision DheaMecdLearner::decide(const std::vector<double>& obs) {
+  c10::InferenceMode guard;
+  encoder_->eval();
+  actor_->eval();
+  experts_->eval();
+  std::vector<float> f(obs.begin(), obs.end());
+  const torch::Tensor s = torch::from_blob(f.data(), {1, static_cast<int64_t>(f.size())}, torch::kFloat32);
+  Decision out;
+  out.z = encoder_(s);
+  const torch::Tensor c = actor_(out.z, h_actor_, &out.h_actor);  // Eq. 24-25
+  const ExpertState state{h_experts_};
+  out.q = allManeuvers(*experts_, out.z, c, &out.alpha, net_.stored_state ? &state : nullptr);
+  out.action.d = static_cast<int>(out.q.argmax(1).item<int64_t>());  // Eq. 29-30
+  const auto acc = c.accessor<float, 2>();
+  for (int k = 0; k < kActionParams; ++k)
+    out.action.c[static_cast<std::size_t>(k)] = std::clamp(static_cast<double>(acc[0][k]), -1.0, 1.0);
+  return out;
+}
+
+HybridAction DheaMecdLearner::greedy(const std::vector<double>& obs, torch::Tensor* alpha_out) {
+  Decision decision = decide(obs);
+  if (alpha_out) *alpha_out = decision.alpha;
+  return decision.action;
+}
+
+void DheaMecdLearner::advanceState(const Decision& decision, const HybridAction& executed) {
+  // h_t of the actor depends on z_t only; the experts' GRUs read [z_t; c_t], so their h_t is computed
+  // for the action executed (after exploration), from that maneuver's pass when masking.
+  if (!net_.stored_state) return;
+  c10::InferenceMode guard;
+  std::array<float, kActionParams> c{};
+  for (int k = 0; k < kActionParams; ++k)
+    c[static_cast<std::size_t>(k)] = static_cast<float>(executed.c[static_cast<std::size_t>(k)]);
+  const torch::Tensor c_t = torch::from_blob(c.data(), {1, kActionParams}, torch::kFloat32);
+  torch::Tensor h_next;
+  const ExpertState state{h_experts_, &h_next};
+  if (params_.param_masking) {
+    experts_->maskedExpertValues(decision.z, c_t, &state);
+    h_next = h_next.select(1, executed.d);
+  } else {
+    experts_->expertValues(decision.z, c_t, &state);
+  }
+  state_before_ = flatState();
+  h_actor_ = decision.h_actor.clone();
+  h_experts_ = h_next.clone();
+}
+
+std::vector<double> DheaMecdLearner::qValues(const std::vector<double>& obs) {
+  // The decision already evaluated Q for every maneuver (Eq. 29); no second pass.
+  const torch::Tensor q = decide(obs).q.contiguous();
+  return {q.data_ptr<float>(), q.data_ptr<float>() + q.numel()};
+}
+
+double DheaMecdLearner::tdTarget(const std::vector<double>& next_obs, double reward, double discount) {
+  std::vector<float> f(next_obs.begin(), next_obs.end());
+  const torch::Tensor s2 = torch::from_blob(f.data(), {1, static_cast<int64_t>(f.size())}, torch::kFloat32);
+  const BatchState zero = net_.stored_state
+                              ? batchState(std::vector<float>(static_cast<std::size_t>(stateDim())), 1)
+                              : BatchState{};
+  return tdTarget(s2, torch::full({1}, reward), torch::full({1}, discount), zero).item<double>();
+}
+
+HybridAction DheaMecdLearner::act(const TrackingEnv& env) {
+  return actOn(env.observation());
+}
+
+HybridAction DheaMecdLearner::actOn(const std::vector<double>& obs) {
+  const Decision decision = decide(obs);
+  const torch::Tensor& alpha = decision.alpha;
+  HybridAction a = decision.action;
+  ++episode_acts_;
+  const auto w = alpha.accessor<float, 2>();
+  double entropy = 0;
+  for (int i = 0; i < net_.experts; ++i) {
+    if (w[0][i] > 0) {
+      ++expert_counts_[static_cast<std::size_t>(i)];
+      entropy -= w[0][i] * std::log(w[0][i]);
+    }
+  }
+  sum_entropy_ += entropy;
+  if (training_)
+    a = learning::explore(a, rng_, epsilon(), params_.action_noise, net_.discrete_actions,
+                          params_.exploration_params == ExplorationParams::Uniform);
+  advanceState(decision, a);
+  return a;
+}
+
+void DheaMecdLearner::observe(const Transition& transition) {
+  if (!training_) return;
+  if (transition.action.d < 0 || transition.action.d >= net_.discrete_actions)
+    throw std::invalid_argument("dhea_mecd: maneuver " + std::to_string(transition.action.d) +
+                                " outside this learner's " + std::to_string(net_.discrete_actions) +
+                                " (hold_maneuver is " + (params_.hold_maneuver ? "on)" : "off)"));
+  // A step-limit end bootstraps from s' (it is not terminal), unless `truncation: terminal`.
+  Transition t = transition;
+  if (t.truncated && params_.truncation == Truncation::Terminal) t.terminal = true;
+  // Stored state: h_{t-1} rides with the step through the n-step accumulator; the state at s_{t+n} is
+  // the learner's current one (h_{t+n-1}, advanced when acting).
+  const std::vector<float> state_now = net_.stored_state ? flatState() : std::vector<float>();
+  n_step_->push(t, std::vector<double>(state_before_.begin(), state_before_.end()),
+                [&](const std::vector<double>& s, const HybridAction& a, const std::vector<double>& h,
+                    double ret, const std::vector<double>& s_n, double discount, bool overridden) {
+                  const std::vector<float> h_in(h.begin(), h.end());
+                  replay_->add(s, a.d, a.c.data(), ret, s_n, discount, h_in.empty() ? nullptr : h_in.data(),
+                               state_now.empty() ? nullptr : state_now.data(), overridden);
+                });
+  ++env_steps_;
+}
+
+torch::Tensor DheaMecdLearner::allManeuvers(ExpertsImpl& experts, const torch::Tensor& z,
+                                            const torch::Tensor& c, torch::Tensor* alpha,
+                                            const ExpertState* state) const {
+  return params_.param_masking ? experts.maskedQ(z, c, alpha, state) : experts.forward(z, c, alpha, state);
+}
+
+torch::Tensor DheaMecdLearner::taken(ExpertsImpl& experts, const torch::Tensor& z, const torch::Tensor& c,
+                                     const torch::Tensor& d, torch::Tensor* alpha,
+                                     const ExpertState* state) const {
+  // One pass: with masking, row j sees only c_{d_j}, which is what Q(z_j, d_j, .) depends on.
+  const torch::Tensor input = params_.param_masking ? learning::maskParameters(c, d) : c;
+  return experts.forward(z, input, alpha, state).gather(1, d.unsqueeze(1)).squeeze(1);
+}
+
+torch::Tensor DheaMecdLearner::actorObjective(const torch::Tensor& z, const torch::Tensor& c,
+                                              const torch::Tensor& d, const ExpertState* state) {
+  // Eq. 35 averages Q_final(z_j, d_j, c) over the batch with the replayed d_j; P-DQN sums over every d,
+  // so each maneuver's parameter learns from the whole batch, not the fifth that chose it.
+  if (params_.actor_objective == ActorObjective::AllActions)
+    return allManeuvers(*experts_, z, c, nullptr, state).sum(1).mean();
+  return taken(*experts_, z, c, d, nullptr, state).mean();
+}
+
+torch::Tensor DheaMecdLearner::tdTarget(const torch::Tensor& s2, const torch::Tensor& r,
+                                        const torch::Tensor& discount, const BatchState& state) {
+  torch::Tensor y;
+  {
+    c10::InferenceMode guard;  // cheaper than NoGradGuard: no autograd bookkeeping at all
+    const torch::Tensor z2 = target_encoder_(s2);
+    const ExpertState experts_state{state.experts};
+    const torch::Tensor c2 = target_actor_(z2, state.actor).clamp(-1.0, 1.0);
+    const torch::Tensor q2 =
+        allManeuvers(*target_experts_, z2, c2, nullptr, net_.stored_state ? &experts_state : nullptr);
+    y = r + discount * std::get<0>(q2.max(1));  // discount = gamma^n, 0 after a terminal state
+  }
+  return y.clone();  // a normal tensor again, usable in the autograd graph of the update
+}
+
+int DheaMecdLearner::update() {
+  const int due = training_ ? params_.schedule.due(env_steps_, static_cast<long>(replay_->size())) : 0;
+  for (int k = 0; k < due; ++k) gradientStep();
+  return due;
+}
+
+void DheaMecdLearner::gradientStep() {
+  const int64_t B = params_.batch_size;
+  const int64_t S = net_.observationDim();
+  const double beta =
+      std::min(1.0, params_.per_beta + (1.0 - params_.per_beta) * static_cast<double>(updates_) /
+                                           static_cast<double>(params_.per_beta_steps));
+  const learning::ReplayBatch b = replay_->sample(static_cast<std::size_t>(B), beta);
+  const torch::Tensor s = learning::rows(b.obs, B, S), s2 = learning::rows(b.next_obs, B, S);
+  const torch::Tensor c = learning::rows(b.action_params, B, kActionParams);
+  const torch::Tensor r = learning::rows(b.reward, B, 1).squeeze(1),
+                      discount = learning::rows(b.discount, B, 1).squeeze(1);
+  const torch::Tensor w = learning::rows(b.weights, B, 1).squeeze(1);
+  const torch::Tensor d =
+      torch::from_blob(const_cast<int64_t*>(b.discrete.data()), {B}, torch::kInt64).clone();
+  // Stored state (R2D2): the recurrent state recorded when acting, at s and at s'.
+  const BatchState state = batchState(b.state, B), next_state = batchState(b.next_state, B);
+  const ExpertState experts_state{state.experts};
+  const ExpertState* experts_in = net_.stored_state ? &experts_state : nullptr;
+
+  // TD target with the target networks (Eq. 32). It reads only the target networks, so with two
+  // threads it runs on the inter-op pool beside the online forward pass below (same ops, same
+  // results: neither side draws random numbers that the other does).
+  std::promise<torch::Tensor> target_promise;
+  std::future<torch::Tensor> target = target_promise.get_future();
+  const auto target_pass = [&] {
+    try {
+      target_promise.set_value(tdTarget(s2, r, discount, next_state));
+    } catch (...) {
+      target_promise.set_exception(std::current_exception());
+    }
+  };
+  if (params_.threads > 1)
+    at::launch(target_pass);
+  else
+    target_pass();
+  // Expert (critic) update: weighted MSE (Eq. 33); gradients reach only selected experts (Eq. 34).
+  encoder_->train();
+  experts_->train();
+  actor_->train();
+  const torch::Tensor z = encodeForUpdate(s);
+  torch::Tensor alpha;
+  const torch::Tensor q = taken(*experts_, z, c, d, &alpha, experts_in);
+  const torch::Tensor td = target.get() - q;
+  const torch::Tensor q_loss = (w * td.pow(2)).mean();
+  // Load balancing (Shazeer et al. 2017; the paper is silent): the squared coefficient of variation of
+  // each expert's total gate weight over the batch keeps the router from collapsing onto one expert.
+  torch::Tensor loss = q_loss;
+  if (net_.experts > 1 && params_.balance_weight > 0) {
+    const torch::Tensor importance = alpha.sum(0);
+    loss = loss + params_.balance_weight * importance.var(false) / (importance.mean().pow(2) + 1e-9);
+  }
+  critic_params_.zeroGrad();
+  loss.backward();
+  // Clipping, Adam and the soft target update (tau) in one pass over the parameters (FlatAdam).
+  const double clip = params_.grad_clip, tau = params_.tau;
+  const bool soft = params_.target_update != TargetUpdate::Hard;
+  critic_opt_->step(clip > 0 ? learning::FlatAdam::clipScale(critic_params_.grad(), clip) : 1.0,
+                    soft ? &target_critic_params_ : nullptr, tau);
+
+  // Continuous action network: deterministic policy gradient through the fixed critic (Eq. 35):
+  // dJ/dtheta = dQ/dc * dc/dtheta, with dQ/dc taken at c = mu(z) and pushed back through the actor.
+  const torch::Tensor z_fixed = z.detach();
+  const torch::Tensor c_mu = actor_(z_fixed, state.actor);
+  torch::Tensor objective, dq_dc;  // the batch mean that the actor maximizes, and its gradient in c
+  if (params_.param_masking && params_.actor_objective == ActorObjective::ReplayAction &&
+      !net_.stored_state) {
+    auto [q_mu, dq] = experts_->takenWithParameterGradient(z_fixed, c_mu.detach(), d);
+    objective = q_mu.mean();
+    dq_dc = dq / static_cast<double>(B);
+  } else {
+    const torch::Tensor c_leaf = c_mu.detach().requires_grad_(true);
+    objective = actorObjective(z_fixed, c_leaf, d, experts_in);
+    dq_dc = torch::autograd::grad({objective}, {c_leaf})[0];
+  }
+  actor_params_.zeroGrad();
+  // The gradient of the actor loss (-objective) at c; bounded by inverting gradients unless tanh is.
+  c_mu.backward(net_.tanh_actor ? -dq_dc : learning::invertedGradient(dq_dc, c_mu));
+  const torch::Tensor actor_loss = -objective;
+  actor_opt_->step(clip > 0 ? learning::FlatAdam::clipScale(actor_params_.grad(), clip) : 1.0,
+                   soft ? &target_actor_params_ : nullptr, tau);
+
+  const double ql = q_loss.item<double>(), al = actor_loss.item<double>();
+  if (!std::isfinite(ql) || !std::isfinite(al))
+    throw std::runtime_error("dhea_mecd: non-finite loss at update " + std::to_string(updates_) +
+                             " (q_loss " + std::to_string(ql) + ", actor_loss " + std::to_string(al) + ")");
+  ++updates_;
+  if (soft) {  // the parameters followed in the optimizer steps; the BatchNorm statistics follow here
+    copyFloatingBuffers(*target_encoder_, *encoder_);
+    copyFloatingBuffers(*target_experts_, *experts_);
+  }
+  if (params_.target_update != TargetUpdate::Soft && updates_ % params_.target_update_interval == 0)
+    hardUpdateTargets();
+
+  // New priorities from the TD errors (Eq. 31).
+  const torch::Tensor abs_td = td.detach().abs().contiguous();
+  std::vector<float> td_errors(abs_td.data_ptr<float>(), abs_td.data_ptr<float>() + B);
+  replay_->updatePriorities(b.indices, td_errors);
+
+  sum_q_loss_ += ql;
+  sum_actor_loss_ += al;
+  sum_q_ += q.detach().mean().item<double>();
+  ++episode_updates_;
+}
+
+torch::Tensor DheaMecdLearner::encodeForUpdate(const torch::Tensor& s) {
+  if (params_.encoder_lr_scale > 0) return encoder_(s);
+  // A frozen encoder needs no graph: its z enters the critic's loss as a constant.
+  torch::NoGradGuard no_grad;
+  return encoder_(s);
+}
+
+LearnerStats DheaMecdLearner::episodeStats() {
+  LearnerStats s;
+  const double u = std::max<long>(1, episode_updates_);
+  s["epsilon"] = epsilon();
+  if (training_) ++episodes_;  // called once per training episode, before its checkpoint
+  s["q_loss"] = sum_q_loss_ / u;
+  s["actor_loss"] = sum_actor_loss_ / u;
+  s["mean_q"] = sum_q_ / u;
+  s["updates"] = static_cast<double>(episode_updates_);
+  s["gate_entropy"] = sum_entropy_ / static_cast<double>(std::max<long>(1, episode_acts_));
+  for (int i = 0; i < net_.experts; ++i)
+    s["expert_" + std::to_string(i)] = static_cast<double>(expert_counts_[static_cast<std::size_t>(i)]) /
+                                       static_cast<double>(std::max<long>(1, episode_acts_));
+  return s;
+}
+
+std::vector<std::pair<std::string, torch::nn::Module*>> DheaMecdLearner::namedModules() const {
+  // ptr() hands out the modules themselves; save() only reads them.
+  return {{"encoder", encoder_.ptr().get()},           {"actor", actor_.ptr().get()},
+          {"experts", experts_.ptr().get()},           {"target_encoder", target_encoder_.ptr().get()},
+          {"target_actor", target_actor_.ptr().get()}, {"target_experts", target_experts_.ptr().get()}};
+}
+
+void DheaMecdLearner::save(const std::string& dir) const {
+  learning::ensureFinite("dhea_mecd", namedModules());
+  fs::create_directories(dir);
+  learning::saveNetworks(dir + "/networks.pt", namedModules());
+  critic_opt_->save(dir + "/critic_adam.pt");
+  actor_opt_->save(dir + "/actor_adam.pt");
+  replay_->save(dir + "/replay.bin");
+  learning::saveTorchGenerator(generator_, dir + "/torch_rng.pt");
+  nlohmann::json state = {{"env_steps", env_steps_},
+                          {"updates", updates_},
+                          {"episodes", episodes_},
+                          {"rng", rng_.serialize()},
+                          {"params", param_values_}};
+  std::ofstream(dir + "/learner.json") << state.dump(2) << "\n";
+}
+
+void DheaMecdLearner::load(const std::string& dir) {
+  // Checked before anything is read, so a refused checkpoint leaves the learner as it was.
+  if (!fs::exists(dir + "/critic_adam.pt"))
+    throw std::runtime_error(dir +
+                             ": no critic_adam.pt (a checkpoint of an auvlab before the fused Adam "
+                             "optimizer; retrain)");
+  learning::loadNetworks(dir + "/networks.pt", namedModules());
+  // Module::load() replaced the parameters' storage: point them at the flat buffers again.
+  for (auto* flat : {&critic_params_, &actor_params_, &target_critic_params_, &target_actor_params_})
+    flat->rebind();
+  critic_opt_->load(dir + "/critic_adam.pt");
+  actor_opt_->load(dir + "/actor_adam.pt");
+  replay_->load(dir + "/replay.bin");
+  learning::loadTorchGenerator(generator_, dir + "/torch_rng.pt");
+  std::ifstream in(dir + "/learner.json");
+  const nlohmann::json state = nlohmann::json::parse(in);
+  env_steps_ = state["env_steps"].get<long>();
+  updates_ = state["updates"].get<long>();
+  episodes_ = state.value("episodes", 0L);  // (absent before the per-episode epsilon)
+  rng_.deserialize(state["rng"].get<std::string>());
+}
+
+}  // namespace auvlab::dhea

@@ -1,0 +1,150 @@
+#pragma once
+// The DHEA-MECD learner (paper Sec. 5-6, Algorithm 1), registered as the learner plugin under two
+// aliases: `dhea_mecd_paper`, every element as the paper writes it, and `dhea_mecd`, the tuned default.
+// Both take the paper's Table 1 (5 experts, k = 2, gamma 0.95, batch 64, buffer 200,000, gradient clip
+// 1.0, epsilon_0 = 1.0 with decay 0.0002) and its learning rates 1e-3, except the tuned actor's (1e-4).
+//
+// The paper configuration: recurrent GRUs (Eq. 24, 28) whose state is stored with each transition
+// (R2D2's stored state, Kapturowski et al. 2019), Eq. 26's gate score as written, four maneuvers, tanh
+// actor (Eq. 25), one-step target (Eq. 32), Q over the whole c, soft target updates (Algorithm 1),
+// epsilon decaying per training episode.
+// The tuned default departs with a switch each (docs/dhea-mecd.md, measured): zero-state GRUs, a
+// normalized gate, a hold maneuver, Q seeing only the chosen maneuver's parameter (`param_masking`,
+// MP-DQN), an actor bounded by inverting gradients, a 3-step target, epsilon per environment step with
+// a floor, an encoder centered and learning at 1/100 of the experts' rate, and MP-DQN's schedule
+// (uniform replay, no dropout, actor learning rate 1e-4; soft targets and no balance loss as the paper).
+// Open choices are parameters too (exploration's c, tau, PER, step-limit bootstrapping). Parameters
+// live in flat buffers (plugins/learners/common/flat_parameters.h) so that Adam, clipping and the soft target
+// update are one pass over them (plugins/learners/common/flat_adam.h).
+//
+// Thread safety: one instance per thread; build instances from one thread (the networks initialize
+// from torch's default generator, seeded for the construction; dropout then draws from the learner's
+// own generator). With `threads: 2`
+// an update runs its target pass on torch's inter-op pool while the calling thread runs the online
+// pass. Constructing a learner changes no process-wide state; applyComputeSettings() does, when the
+// job that runs the learner calls it.
+
+#include <map>
+#include <memory>
+
+#include "auvlab/plugin_api/learner.h"
+#include "auvlab/plugin_api/params.h"
+#include "dhea_params.h"
+#include "flat_adam.h"
+#include "flat_parameters.h"
+#include "n_step.h"
+#include "network.h"
+#include "replay_buffer.h"
+
+namespace auvlab::dhea {
+
+/// The two registered configurations: `dhea_mecd`, the tuned default, and `dhea_mecd_paper`, every
+/// element as the paper writes it (docs/dhea-mecd.md). They share one parameter list and differ in the
+/// defaults of the switches.
+enum class Variant { Tuned, Paper };
+std::vector<ParamDecl> declaredParams(Variant variant = Variant::Tuned);
+
+class DheaMecdLearner final : public Learner {
+ public:
+  DheaMecdLearner(const ObservationLayout& layout, const ParamSet& params, std::string alias = "dhea_mecd");
+  std::string name() const override { return alias_; }
+  /// One intra-op thread for torch and OpenBLAS, denormals flushed to zero (the settings the update
+  /// was measured with, docs/dhea-mecd.md).
+  void applyComputeSettings() const override;
+
+  void beginEpisode(const TrackingEnv& env, std::uint64_t seed) override;
+  HybridAction act(const TrackingEnv& env) override;
+  void setTraining(bool training) override { training_ = training; }
+  void observe(const Transition& t) override;
+  /// The gradient steps the schedule (`train_every`, `gradient_steps`) says are due.
+  int update() override;
+  LearnerStats episodeStats() override;
+  void save(const std::string& directory) const override;
+  void load(const std::string& directory) override;
+
+  /// The greedy hybrid action for an observation from the current recurrent state, and the gate
+  /// weights used (for tests). Does not advance the state; act() does.
+  HybridAction greedy(const std::vector<double>& obs, torch::Tensor* alpha = nullptr);
+  /// act() on an observation: decide (exploring when training), then advance the recurrent state.
+  HybridAction actOn(const std::vector<double>& obs);
+  /// Q_final(z, d, c(z)) for every maneuver d from the current state (tests).
+  std::vector<double> qValues(const std::vector<double>& obs);
+  /// The TD target of Eq. 32 for one transition ending in `next_obs`, from zero recurrent state:
+  /// reward + discount * max_d Q'(s', d, c'(s')) with the target networks (tests).
+  double tdTarget(const std::vector<double>& next_obs, double reward, double discount);
+  /// Zero recurrent state, as at an episode's start (beginEpisode calls it).
+  void resetState();
+  double epsilon() const;
+  long environmentSteps() const { return env_steps_; }
+  long updates() const { return updates_; }
+  long trainingEpisodes() const { return episodes_; }
+  /// How many maneuvers the learner chooses among (4, or 5 with hold).
+  int maneuvers() const { return net_.discrete_actions; }
+  /// Floats of recurrent state kept per transition (0 with zero-state GRUs).
+  int stateDim() const;
+
+ private:
+  /// One gradient update from one minibatch (Algorithm 1's inner step).
+  void gradientStep();
+  /// One greedy decision and what advancing the recurrent state needs.
+  struct Decision {
+    HybridAction action;
+    torch::Tensor z, alpha, h_actor;
+    torch::Tensor q;  // Q_final(z, d, c) for every maneuver, [1, |D|]
+  };
+  /// A batch's stored state: the actor's [B, H_a] and the experts' [N, B, H] (undefined: zero-state).
+  struct BatchState {
+    torch::Tensor actor, experts;
+  };
+  Decision decide(const std::vector<double>& obs);
+  /// h_t from h_{t-1}, z_t and the executed action; keeps h_{t-1} for observe().
+  void advanceState(const Decision& decision, const HybridAction& executed);
+  std::vector<float> flatState() const;
+  BatchState batchState(const std::vector<float>& flat, int64_t batch) const;
+  /// The networks and target networks under their checkpoint names (one list for save and load).
+  std::vector<std::pair<std::string, torch::nn::Module*>> namedModules() const;
+  void hardUpdateTargets();
+  /// The online encoder's z for an update: with the graph when the encoder learns, without when frozen.
+  torch::Tensor encodeForUpdate(const torch::Tensor& s);
+  /// Q_final(z, d, c) for every maneuver d: [batch, |D|] (masked per maneuver when `param_masking`).
+  torch::Tensor allManeuvers(ExpertsImpl& experts, const torch::Tensor& z, const torch::Tensor& c,
+                             torch::Tensor* alpha = nullptr, const ExpertState* state = nullptr) const;
+  /// Q_final(z_j, d_j, c_j) for the given maneuvers only: [batch].
+  torch::Tensor taken(ExpertsImpl& experts, const torch::Tensor& z, const torch::Tensor& c,
+                      const torch::Tensor& d, torch::Tensor* alpha = nullptr,
+                      const ExpertState* state = nullptr) const;
+  /// The TD target y = r + gamma^n max_d Q'(s', d, c'(s')) from the target networks (Eq. 32); reads
+  /// only the target networks, so it may run beside the online pass.
+  torch::Tensor tdTarget(const torch::Tensor& s2, const torch::Tensor& r, const torch::Tensor& discount,
+                         const BatchState& state);
+  /// The mean over the batch that the actor maximizes (Eq. 35, or its all-maneuver variant).
+  torch::Tensor actorObjective(const torch::Tensor& z, const torch::Tensor& c, const torch::Tensor& d,
+                               const ExpertState* state);
+
+  std::string alias_;
+  DheaParams params_;
+  std::map<std::string, std::string> param_values_;  // as given and defaulted, for the checkpoint
+  NetworkConfig net_;
+  Encoder encoder_{nullptr}, target_encoder_{nullptr};
+  Actor actor_{nullptr}, target_actor_{nullptr};
+  Experts experts_{nullptr}, target_experts_{nullptr};
+  // Encoder + experts (the critic) and actor parameters, online and target, each in one flat tensor.
+  learning::FlatParameters critic_params_, actor_params_, target_critic_params_, target_actor_params_;
+  std::unique_ptr<learning::FlatAdam> critic_opt_, actor_opt_;
+  std::unique_ptr<learning::PrioritizedReplay> replay_;
+  std::unique_ptr<learning::NStepAccumulator> n_step_;
+  Rng rng_;
+  at::Generator generator_;  // torch's stream of this learner (dropout), copied from initialization's
+  bool training_ = true;
+  long env_steps_ = 0, updates_ = 0, episodes_ = 0;
+  // Recurrent state (stored-state mode): h of the actor [1, H_a] and of every expert [N, 1, H], and
+  // the flat state before the last action (h_{t-1}), which observe() stores with the transition.
+  torch::Tensor h_actor_, h_experts_;
+  std::vector<float> state_before_;
+  // Episode statistics.
+  double sum_q_loss_ = 0, sum_actor_loss_ = 0, sum_q_ = 0, sum_entropy_ = 0;
+  long episode_updates_ = 0, episode_acts_ = 0;
+  std::vector<long> expert_counts_;
+};
+
+}  // namespace auvlab::dhea

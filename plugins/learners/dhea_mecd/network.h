@@ -1,0 +1,219 @@
+#pragma once
+// The DHEA-MECD networks (paper Sec. 5.1-5.2), in LibTorch. Equation numbers follow the paper's
+// numbered equations in order (Eq. 12 is the space encoder, ..., Eq. 29 is Q_final).
+//
+//   encoder  (Sec. 5.1): four encoders -> four tokens -> 6-head self-attention -> feed-forward block
+//                        -> flatten -> policy embedding z                      (Eq. 12-23)
+//   actor    (Step 2):   GRU(z) -> 2-layer ReLU MLP -> tanh -> c in (-1, 1)^4  (Eq. 24-25)
+//   experts  (Step 3-4): N experts, each GRU-MLP backbone + motion-stage-aware perception P_i,
+//                        giving Q_i(z, d, c) for every d; computed batched, all N at once (Eq. 28)
+//   gate:                g_i = z^T W_g k_i + b_i, Top-k, sparse softmax       (Eq. 26-27)
+//   Q_final = sum_{i in Omega} alpha_i Q_i                                     (Eq. 29)
+//
+// Open choices (docs/dhea-mecd.md): the first layer of each encoder projects the sub-vector to the
+// encoder width; P_i gives one value per discrete action (W_i^P tanh(a_i * z + b_i)).
+// The GRUs are recurrent as Eq. 24 and 28 write them (h_t = GRU(x_t, h_{t-1}), `stored_state`), with
+// the state kept in replay as R2D2's "stored state" (Kapturowski et al. 2019); or, the tuned default,
+// zero-state: every step starts from h_{t-1} = 0, a gated transform of the input without W_hh.
+// The gate score is Eq. 26 as written, or (the tuned default) on layer-normalized z scaled by
+// 1/sqrt(key_dim) (`normalized_gate`).
+//
+// Speed (docs/dhea-mecd.md): every matrix product runs in oneDNN (plugins/learners/common/dnnl_gemm.h); the
+// attention and the zero-state GRU are single autograd nodes with their backward written out.
+
+#include <torch/torch.h>
+
+#include <array>
+
+namespace auvlab::dhea {
+
+/// tanh(x) computed as 2 sigmoid(2x) - 1 (faster in this LibTorch build; same function).
+torch::Tensor fastTanh(const torch::Tensor& x);
+/// Inverted dropout (keep with probability 1 - p, scaled by 1 / (1 - p)); the identity when not
+/// training. Draws one number from `generator` per call, so seeded runs and resumes stay exact.
+/// Thread safety: as the generator (locked).
+torch::Tensor fastDropout(const torch::Tensor& x, double p, bool training, at::Generator& generator);
+/// [1 x 2H, 0 x H]: selects the reset and update gates' part of a GRU bias.
+torch::Tensor recurrentBiasMask(int64_t hidden);
+/// The gate biases of a zero-state GRU cell: b_ih + b_hh for the reset and update gates, b_ih for the
+/// candidate. b_ih, b_hh: [..., 3H]; mask from recurrentBiasMask.
+torch::Tensor foldRecurrentBias(const torch::Tensor& b_ih, const torch::Tensor& b_hh,
+                                const torch::Tensor& mask);
+/// A GRU cell's new state from a zero state (PyTorch's r, u, n order): gates = W_ih x + the folded
+/// biases, [..., 3H]; b_hn = the candidate gate's recurrent bias. Returns [..., H]. Given the gates'
+/// derivative along some direction (t_gates), also writes the state's (t_h): forward-mode.
+torch::Tensor zeroStateGru(const torch::Tensor& gates, const torch::Tensor& b_hn, int64_t hidden,
+                           const torch::Tensor* t_gates = nullptr, torch::Tensor* t_h = nullptr);
+/// A GRU cell's step from h_prev (PyTorch's r, u, n order and formulas, as torch::nn::GRUCell):
+/// gi = W_ih x + b_ih and gh = W_hh h_prev + b_hh, [..., 3H]; returns h = (1 - u) n + u h_prev.
+torch::Tensor recurrentGru(const torch::Tensor& gi, const torch::Tensor& gh, const torch::Tensor& h_prev,
+                           int64_t hidden);
+
+struct NetworkConfig {
+  std::array<int, 4> group_sizes{3, 2, 2, 2};  // |s_sp|, |s_mot|, |s_bar|, |s_noise| from the environment
+  int encoder_width = 64;                      // d (and m for the motion encoder)
+  int encoder_layers = 2;
+  int token_dim = 48;  // n, divisible by the 6 heads
+  int heads = 6;
+  int ffn_width = 96;
+  double dropout = 0.1;
+  int projection_width = 128;
+  int z_dim = 64;
+  int actor_hidden = 64;
+  int experts = 5;  // N
+  int top_k = 2;    // k
+  int expert_hidden = 64;
+  int key_dim = 16;
+  int discrete_actions = 5;   // |D|
+  int action_params = 4;      // |c|
+  bool flat_encoder = false;  // ablation: a plain MLP on the flat observation, no encoders or attention
+  // How the DHEA encoder (not the flat ablation) starts and what it reads; docs/dhea-mecd.md has the
+  // measurements.
+  // The paper gives no initialization: the linear layers' biases start at zero (as torch's
+  // MultiheadAttention starts its projections), or at LibTorch's Linear default U(+-1/sqrt(fan_in)).
+  bool zero_bias_init = true;
+  // The encoders read s in [0, 1] as the environment gives it (Sec. 4), or 2 s - 1 (centered).
+  bool centered_input = true;
+  // Actor output: tanh (Eq. 25) or a linear output bounded by inverting gradients (Hausknecht and
+  // Stone 2016) in the update; tanh saturated at +-1 for every state within a few thousand updates.
+  bool tanh_actor = true;
+  // Eq. 24 and 28 as written: recurrent GRUs, h_{t-1} given by the caller (else zero-state, no W_hh).
+  bool stored_state = false;
+  // Eq. 26 on layer-normalized z, divided by sqrt(key_dim) (the tuned default), or as written.
+  bool normalized_gate = true;
+  int observationDim() const { return group_sizes[0] + group_sizes[1] + group_sizes[2] + group_sizes[3]; }
+};
+
+/// Residual feed-forward encoder, h = LayerNorm(h + act(W h + b)): space (GELU, Eq. 12) and barrier
+/// (ReLU, Eq. 14).
+struct ResidualEncoderImpl : torch::nn::Module {
+  ResidualEncoderImpl(int in, int width, int layers, bool gelu);
+  torch::Tensor forward(const torch::Tensor& x);
+  torch::nn::Linear input{nullptr};
+  torch::nn::ModuleList layers, norms;
+  bool gelu;
+};
+TORCH_MODULE(ResidualEncoder);
+
+/// Motion encoder, h = GroupNorm(Swish(W h + b)) (Eq. 13).
+struct MotionEncoderImpl : torch::nn::Module {
+  MotionEncoderImpl(int in, int width, int layers);
+  torch::Tensor forward(torch::Tensor x);
+  torch::nn::ModuleList linears, norms;
+};
+TORCH_MODULE(MotionEncoder);
+
+/// Noise encoder, h = BatchNorm(ReLU(W h + b)) (Eq. 15).
+struct NoiseEncoderImpl : torch::nn::Module {
+  NoiseEncoderImpl(int in, int width, int layers);
+  torch::Tensor forward(torch::Tensor x);
+  torch::nn::ModuleList linears, norms;
+};
+TORCH_MODULE(NoiseEncoder);
+
+/// Multi-head self-attention over the token sequence (Eq. 18-20): Q = T W_Q, K = T W_K, V = T W_V with
+/// the three projections in one matrix, per-head softmax(Q_h K_h^T / sqrt(d_h)) V_h, concatenation and
+/// W_O. The same computation as torch::nn::MultiheadAttention without its generic checks and masks;
+/// the per-head part is a custom autograd function over all rows at once (network.cpp, TokenAttention).
+/// Input and output are [tokens, batch, n].
+struct SelfAttentionImpl : torch::nn::Module {
+  SelfAttentionImpl(int dim, int heads);
+  torch::Tensor forward(const torch::Tensor& T);
+  torch::nn::Linear in_proj{nullptr}, out_proj{nullptr};
+  int dim, heads;
+};
+TORCH_MODULE(SelfAttention);
+
+/// The information extraction framework of Sec. 5.1 (or the flat ablation): observation -> z.
+struct EncoderImpl : torch::nn::Module {
+  explicit EncoderImpl(const NetworkConfig& c);
+  torch::Tensor forward(const torch::Tensor& s);
+  /// The token sequence T (Eq. 17), [4, batch, n], for tests.
+  torch::Tensor tokens(const torch::Tensor& s);
+  NetworkConfig c;
+  ResidualEncoder space{nullptr}, barrier{nullptr};
+  MotionEncoder motion{nullptr};
+  NoiseEncoder noise{nullptr};
+  torch::nn::ModuleList token_projections;                        // t_i = W_i h_i + b_i (Eq. 16)
+  SelfAttention attention{nullptr};                               // Eq. 18-20
+  torch::nn::Linear ffn1{nullptr}, ffn2{nullptr}, ffn3{nullptr};  // Eq. 21
+  torch::nn::LayerNorm ffn_norm{nullptr};
+  torch::nn::Linear proj1{nullptr}, proj2{nullptr}, proj3{nullptr};  // Eq. 22-23
+  torch::nn::LayerNorm proj_norm1{nullptr}, proj_norm2{nullptr};
+  torch::nn::Sequential flat{nullptr};
+  // Dropout's random stream: torch's default generator unless the owner hands it its own.
+  at::Generator generator = at::detail::getDefaultCPUGenerator();
+};
+TORCH_MODULE(Encoder);
+
+/// The continuous action network (Eq. 24-25). With h_prev [B, H] the GRU steps from it (Eq. 24) and
+/// `h_out` receives h_t; without, it starts from zero.
+struct ActorImpl : torch::nn::Module {
+  explicit ActorImpl(const NetworkConfig& c);
+  torch::Tensor forward(const torch::Tensor& z, const torch::Tensor& h_prev = {},
+                        torch::Tensor* h_out = nullptr);
+  torch::nn::GRUCell gru{nullptr};
+  torch::nn::Linear fc1{nullptr}, fc2{nullptr}, out{nullptr};
+  torch::Tensor bias_mask;  // recurrentBiasMask, a constant (not a parameter or buffer)
+  int hidden;
+  bool tanh_output;
+};
+TORCH_MODULE(Actor);
+
+/// The experts' GRU states (stored-state mode): `in` is h_{t-1}, [N, batch, H]; `out`, when set,
+/// receives h_t: [N, batch, H] from the unmasked pass, [N, |D|, batch, H] (one per maneuver's pass)
+/// from the masked one. Without a state the GRUs start from zero.
+struct ExpertState {
+  torch::Tensor in;
+  torch::Tensor* out = nullptr;
+};
+
+/// Gating and experts: Q_i for all N experts in one batched pass, and Q_final (Eq. 26-29).
+struct ExpertsImpl : torch::nn::Module {
+  explicit ExpertsImpl(const NetworkConfig& c);
+  /// Q_i(z, d, c) for every expert and discrete action: [N, batch, |D|].
+  torch::Tensor expertValues(const torch::Tensor& z, const torch::Tensor& c,
+                             const ExpertState* state = nullptr);
+  /// The same with maneuver d's column computed from c_d alone (the others zeroed): [N, batch, |D|].
+  torch::Tensor maskedExpertValues(const torch::Tensor& z, const torch::Tensor& c,
+                                   const ExpertState* state = nullptr);
+  /// Gate scores g (Eq. 26): [batch, N].
+  torch::Tensor scores(const torch::Tensor& z);
+  /// Sparse softmax weights alpha over the Top-k set (Eq. 27): [batch, N], zero outside Omega.
+  torch::Tensor weights(const torch::Tensor& z);
+  /// Q_final(z, d, c) for every d (Eq. 29): [batch, |D|]; `alpha_out` receives the weights.
+  torch::Tensor forward(const torch::Tensor& z, const torch::Tensor& c, torch::Tensor* alpha_out = nullptr,
+                        const ExpertState* state = nullptr);
+  /// Q_final(z, d, c) for every d with maneuver d seeing only its own parameter c_d (the others zeroed):
+  /// the multi-pass idea of MP-DQN (Bester et al. 2019), as one batch of |D| * batch rows. [batch, |D|].
+  torch::Tensor maskedQ(const torch::Tensor& z, const torch::Tensor& c, torch::Tensor* alpha_out = nullptr,
+                        const ExpertState* state = nullptr);
+  /// Q_final(z_j, d_j, c_j) with row j seeing only c_{j,d_j} (as maskParameters), and dQ/dc: [B] and
+  /// [B, |c|] (zero except column d_j). Computed without autograd, by forward-mode differentiation
+  /// written out; tests compare it with autograd. Zero-state GRUs only.
+  std::pair<torch::Tensor, torch::Tensor> takenWithParameterGradient(const torch::Tensor& z,
+                                                                     const torch::Tensor& c,
+                                                                     const torch::Tensor& d);
+  NetworkConfig c;
+  // Batched GRU cell per expert (zero initial state): input weights [N, in, 3H], biases [N, 3H].
+  torch::Tensor w_ih, b_ih, b_hh;
+  torch::Tensor w_hh;                   // [N, H, 3H], stored-state mode only
+  torch::Tensor w1, b1, w2, b2;         // MLP_i: [N, H, H], [N, H], [N, H, |D|], [N, |D|]
+  torch::Tensor p_scale, p_shift, p_w;  // P_i: tanh(a_i * z + b_i) -> W_i^P [N, z, |D|]
+  torch::Tensor bias;                   // b_i^E [N, |D|]
+  torch::Tensor gate_w, keys, gate_b;   // W_g [z, key], k_i [N, key], b_i [N]
+  torch::Tensor bias_mask;              // recurrentBiasMask, a constant (not a parameter or buffer)
+
+ private:
+  torch::Tensor inputGates(const torch::Tensor& z) const;
+  /// The GRU state h_t from the input gates [N, R, 3H] and h_{t-1} [N, R, H] (undefined: zero).
+  torch::Tensor gruState(const torch::Tensor& gi, const torch::Tensor& h_prev) const;
+  /// The first MLP layer on h_t: relu(W_1 h + b_1).
+  torch::Tensor firstLayer(const torch::Tensor& h) const;
+  torch::Tensor perceptionValues(const torch::Tensor& z) const;
+
+ public:
+};
+TORCH_MODULE(Experts);
+
+}  // namespace auvlab::dhea
