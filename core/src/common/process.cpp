@@ -16,6 +16,7 @@ namespace auvlab {
 namespace {
 std::vector<char*> cArgv(const std::vector<std::string>& argv) {
   std::vector<char*> out;
+  out.reserve(argv.size() + 1);
   for (const auto& a : argv) out.push_back(const_cast<char*>(a.c_str()));
   out.push_back(nullptr);
   return out;

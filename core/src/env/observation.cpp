@@ -129,6 +129,8 @@ double angleUnit(double trig) {
 }
 }  // namespace
 
+// One case per feature of the 36: a table, not logic; split across functions it would read worse.
+// NOLINTNEXTLINE(readability-function-size)
 void buildObservation(const ObservationLayout& layout, const FeatureScales& s, const PerceptionInput& in,
                       double* out) {
   const double tr = s.target_range_m, sr = s.sensing_range_m;

@@ -56,7 +56,8 @@ std::shared_ptr<Geometry> makeGeometry(const CollisionShape& shape) {
 }
 
 void* idToUserData(int id) {
-  return reinterpret_cast<void*>(static_cast<std::intptr_t>(id));
+  // FCL's user data is a void*: the id is stored in it and read back, never dereferenced.
+  return reinterpret_cast<void*>(static_cast<std::intptr_t>(id));  // NOLINT(performance-no-int-to-ptr)
 }
 int userDataToId(const Object* o) {
   return static_cast<int>(reinterpret_cast<std::intptr_t>(o->getUserData()));

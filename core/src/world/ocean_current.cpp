@@ -3,6 +3,12 @@
 #include <cmath>
 
 namespace auvlab {
+namespace {
+/// Index of basis l's first weight in theta (three per basis: x, y, z in the world frame).
+Eigen::Index firstWeight(int l) {
+  return 3 * static_cast<Eigen::Index>(l);
+}
+}  // namespace
 
 OceanCurrent::OceanCurrent(const CurrentConfig& config, const WorkspaceConfig& workspace) : config_(config) {
   centres_ = config.centres;
@@ -28,9 +34,8 @@ OceanCurrent::OceanCurrent(const CurrentConfig& config, const WorkspaceConfig& w
     scales_.push_back(lambda);
     inv_two_lambda_sq_.push_back(1.0 / (2.0 * lambda * lambda));
   }
-  const int L = basisCount();
-  theta_mean_.resize(3 * L);
-  for (int l = 0; l < L; ++l) theta_mean_.segment<3>(3 * l) = config.mean_flow_mps;
+  theta_mean_.resize(3 * static_cast<Eigen::Index>(basisCount()));
+  for (int l = 0; l < basisCount(); ++l) theta_mean_.segment<3>(firstWeight(l)) = config.mean_flow_mps;
   theta_ = theta_mean_;
 }
 
@@ -52,15 +57,16 @@ double OceanCurrent::basis(int l, const Vec3& r_W) const {
 }
 
 Eigen::MatrixXd OceanCurrent::regressionMatrix(const Vec3& r_W) const {
-  Eigen::MatrixXd phi = Eigen::MatrixXd::Zero(3, 3 * basisCount());
-  for (int l = 0; l < basisCount(); ++l) phi.block<3, 3>(0, 3 * l) = basis(l, r_W) * Mat3::Identity();
+  Eigen::MatrixXd phi = Eigen::MatrixXd::Zero(3, 3 * static_cast<Eigen::Index>(basisCount()));
+  for (int l = 0; l < basisCount(); ++l)
+    phi.block<3, 3>(0, firstWeight(l)) = basis(l, r_W) * Mat3::Identity();
   return phi;
 }
 
 Vec3 OceanCurrent::velocity(const Vec3& r_W) const {
   if (!config_.enabled) return Vec3::Zero();
   Vec3 v = Vec3::Zero();
-  for (int l = 0; l < basisCount(); ++l) v += basis(l, r_W) * theta_.segment<3>(3 * l);
+  for (int l = 0; l < basisCount(); ++l) v += basis(l, r_W) * theta_.segment<3>(firstWeight(l));
   return v;
 }
 
