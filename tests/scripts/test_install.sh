@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The installed package (issue 17): `cmake --install` of BUILD into a temporary prefix, then
 #  - nothing installed names the source or the build folder, and only the public headers are there,
-#    none of them (nor the package config) needing yaml-cpp;
+#    none of them including yaml-cpp, nor the package asking its users for it;
 #  - examples/agent_plugin builds against it with find_package(auvlab) alone, is listed by the installed
 #    `auvlab plugins` through AUVLAB_PLUGIN_PATH and completes episodes, from outside both trees;
 #  - the same plugin built against headers with another ABI tag is refused (exit 2, naming the
@@ -18,9 +18,12 @@ hits=$(grep -rlF -e "$SRC" -e "$BUILD" "$P" || true)
   fail "no package config"
 [ -f "$P/include/auvlab/plugin_api/registry.h" ] && [ -f "$P/include/auvlab/plugin_api/abi_tag.h" ] || fail "public headers missing"
 [ ! -e "$P/include/auvlab/run" ] || fail "internal headers (run/) installed"
-# yaml-cpp is the core's private dependency: no installed header or package file asks for it.
-yaml=$(grep -rlE 'yaml-cpp|YAML::' "$P/include" "$P/lib/cmake" || true)
-[ -z "$yaml" ] || fail "installed files depend on yaml-cpp: $yaml"
+# yaml-cpp is the core's private dependency: no installed header includes it and the package does not
+# ask its users for it (it is named only among the core's private runtime dependencies, as FCL is).
+yaml=$(grep -rlE 'yaml-cpp|YAML::' "$P/include" || true)
+[ -z "$yaml" ] || fail "installed headers need yaml-cpp: $yaml"
+! grep -qE 'find_dependency\(yaml-cpp|INTERFACE_LINK_LIBRARIES.*yaml-cpp' "$P"/lib/cmake/auvlab/*.cmake ||
+  fail "the package asks its users for yaml-cpp"
 for f in bin/auvlab lib/libauvlab_core.so lib/auvlab/plugins/libauvlab_plugin_ompl.so \
   share/auvlab/scenes/default.yaml share/auvlab/meshes/rock_a.obj share/auvlab/experiments/demo.yaml \
   share/auvlab/report/auvlab_report.py share/auvlab/view/episode_view.html share/auvlab/view/episode_view.js; do
