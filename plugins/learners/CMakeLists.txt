@@ -37,11 +37,12 @@ target_link_libraries(auvlab_plugin_dhea_mecd PRIVATE auvlab_dhea_learner)
 set_target_properties(auvlab_plugin_dhea_mecd PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AUVLAB_PLUGIN_OUTPUT_DIR}
                       CXX_VISIBILITY_PRESET hidden)
 
-# The baseline learners (baselines/): one static library (tests link it) and one plugin.
+# The base every LibTorch learner shares (common/torch_learner.h), with the baselines' replay learner;
+# then the baseline learners (baselines/): one static library (tests link it) and one plugin.
 add_library(auvlab_torch_learner STATIC common/torch_learner.cpp baselines/replay_learner.cpp)
 target_include_directories(auvlab_torch_learner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common
                            ${CMAKE_CURRENT_SOURCE_DIR}/baselines)
-target_link_libraries(auvlab_torch_learner PUBLIC auvlab_learning_common ${TORCH_LIBRARIES}
+target_link_libraries(auvlab_torch_learner PUBLIC auvlab_learning_common auvlab_torch_kernels ${TORCH_LIBRARIES}
                       PRIVATE nlohmann_json::nlohmann_json)
 set_target_properties(auvlab_torch_learner PROPERTIES POSITION_INDEPENDENT_CODE ON)
 auvlab_warnings(auvlab_torch_learner)

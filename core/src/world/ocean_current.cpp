@@ -8,6 +8,10 @@ namespace {
 Eigen::Index firstWeight(int l) {
   return 3 * static_cast<Eigen::Index>(l);
 }
+/// Length of theta for `bases` bases (one past the last basis' weights).
+Eigen::Index weightCount(int bases) {
+  return firstWeight(bases);
+}
 }  // namespace
 
 OceanCurrent::OceanCurrent(const CurrentConfig& config, const WorkspaceConfig& workspace) : config_(config) {
@@ -34,7 +38,7 @@ OceanCurrent::OceanCurrent(const CurrentConfig& config, const WorkspaceConfig& w
     scales_.push_back(lambda);
     inv_two_lambda_sq_.push_back(1.0 / (2.0 * lambda * lambda));
   }
-  theta_mean_.resize(3 * static_cast<Eigen::Index>(basisCount()));
+  theta_mean_.resize(weightCount(basisCount()));
   for (int l = 0; l < basisCount(); ++l) theta_mean_.segment<3>(firstWeight(l)) = config.mean_flow_mps;
   theta_ = theta_mean_;
 }
@@ -57,7 +61,7 @@ double OceanCurrent::basis(int l, const Vec3& r_W) const {
 }
 
 Eigen::MatrixXd OceanCurrent::regressionMatrix(const Vec3& r_W) const {
-  Eigen::MatrixXd phi = Eigen::MatrixXd::Zero(3, 3 * static_cast<Eigen::Index>(basisCount()));
+  Eigen::MatrixXd phi = Eigen::MatrixXd::Zero(3, weightCount(basisCount()));
   for (int l = 0; l < basisCount(); ++l)
     phi.block<3, 3>(0, firstWeight(l)) = basis(l, r_W) * Mat3::Identity();
   return phi;

@@ -92,7 +92,7 @@ class OnPolicyLearner final : public TorchLearner {
  public:
   OnPolicyLearner(std::string alias, Update kind, const ObservationLayout& layout, const ParamSet& given,
                   const OnPolicyParams& p)
-      : TorchLearner(std::move(alias), layout, given, p.common,
+      : TorchLearner(std::move(alias), layout, given, p.common.seed, p.common.threads,
                      {"policy_loss", "value_loss", "entropy", "kl"}),
         params_(p),
         kind_(kind) {

@@ -5,7 +5,7 @@ namespace auvlab::learning {
 ReplayLearner::ReplayLearner(std::string name, const ObservationLayout& layout, const ParamSet& given,
                              const CommonParams& common, const ReplayParams& replay,
                              std::vector<std::string> stat_keys, int stored_params)
-    : TorchLearner(std::move(name), layout, given, common, std::move(stat_keys)),
+    : TorchLearner(std::move(name), layout, given, common.seed, common.threads, std::move(stat_keys)),
       stored_params_(stored_params),
       replay_params_(replay) {
   replay_ = std::make_unique<PrioritizedReplay>(

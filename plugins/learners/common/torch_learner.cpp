@@ -81,12 +81,11 @@ SeededInit::SeededInit(std::uint64_t seed) : default_(at::detail::getDefaultCPUG
 at::Generator SeededInit::continuation() {
   // A copy of the seeded stream as it stands after initialization, the learner's own from here (the
   // stream the learner drew from when learners seeded the default generator for good, so seeded runs
-  // are unchanged). The default generator is not put back with set_state() afterwards: with that
+  // are unchanged), copied field by field as CPUGeneratorImpl::clone_impl() does: LibTorch 1.13's
+  // Generator::clone() leaks the copy (it increments the refcount but not the weak count; LeakSanitizer,
+  // test_dhea_update). The default generator is not put back with set_state() afterwards: with that
   // restore, 2 of 40 `auvlab train` runs stopped by SIGTERM aborted with glibc's "corrupted size vs.
   // prev_size" (0 of 40 without it, 0 of 105 with the old global seeding).
-  // Copied by hand, as CPUGeneratorImpl::clone_impl() does: LibTorch 1.13's Generator::clone() leaks
-  // the copy (it increments the refcount but not the weak count, so the last release never frees it;
-  // LeakSanitizer, test_dhea_update).
   std::lock_guard<std::mutex> lock(default_.mutex());
   auto* from = default_.get<at::CPUGeneratorImpl>();
   at::Generator copy = at::make_generator<at::CPUGeneratorImpl>();
@@ -102,19 +101,34 @@ void clipGradients(torch::nn::Module& module, double max_norm) {
 }
 
 TorchLearner::TorchLearner(std::string name, const ObservationLayout& layout, const ParamSet& given,
-                           const CommonParams& common, std::vector<std::string> stat_keys)
+                           long seed, long threads, std::vector<std::string> stat_keys)
     : name_(std::move(name)),
       obs_dim_(layout.dim()),
-      common_(common),
+      seed_(seed),
+      threads_(threads),
       // buildSeeded() replaces it with the continuation of the initialization's stream.
-      generator_(at::make_generator<at::CPUGeneratorImpl>(static_cast<std::uint64_t>(common.seed))),
+      generator_(at::make_generator<at::CPUGeneratorImpl>(static_cast<std::uint64_t>(seed))),
       param_values_(given.values()),
       stat_keys_(std::move(stat_keys)) {
-  rng_.reseed(Rng::derive(static_cast<std::uint64_t>(common.seed), name_ + "/explore"));
+  reseedExploration(name_ + "/explore");
+}
+
+void TorchLearner::reseedExploration(const std::string& stream) {
+  rng_.reseed(Rng::derive(static_cast<std::uint64_t>(seed_), stream));
+}
+
+void TorchLearner::addOptimizer(const std::string& name, torch::optim::Optimizer& opt) {
+  optimizers_.push_back({name + ".pt", [&opt](const std::string& f) { torch::save(opt, f); },
+                         [&opt](const std::string& f) { torch::load(opt, f); }});
+}
+
+void TorchLearner::addOptimizer(const std::string& name, FlatAdam& opt) {
+  optimizers_.push_back({name + ".pt", [&opt](const std::string& f) { opt.save(f); },
+                         [&opt](const std::string& f) { opt.load(f); }});
 }
 
 void TorchLearner::applyComputeSettings() const {
-  setComputeThreads(static_cast<int>(common_.threads));
+  setComputeThreads(static_cast<int>(threads_));
 }
 
 void TorchLearner::beginEpisode(const TrackingEnv&, std::uint64_t) {
@@ -182,26 +196,36 @@ void TorchLearner::save(const std::string& dir) const {
   ensureFinite(name_, modules_);
   fs::create_directories(dir);
   saveNetworks(dir + "/networks.pt", modules_);
-  for (const auto& [name, opt] : optimizers_) torch::save(*opt, dir + "/" + name + ".pt");
+  for (const auto& opt : optimizers_) opt.save(dir + "/" + opt.file);
   saveTorchGenerator(generator_, dir + "/torch_rng.pt");
   saveExtra(dir);
-  const nlohmann::json state = {{"learner", name_},
-                                {"env_steps", env_steps_},
-                                {"updates", updates_},
-                                {"rng", rng_.serialize()},
-                                {"params", param_values_}};
+  nlohmann::json state = {{"learner", name_},
+                          {"env_steps", env_steps_},
+                          {"updates", updates_},
+                          {"rng", rng_.serialize()},
+                          {"params", param_values_}};
+  for (const auto& [key, counter] : counters_) state[key] = *counter;
   std::ofstream(dir + "/learner.json") << state.dump(2) << "\n";
 }
 
 void TorchLearner::load(const std::string& dir) {
+  // Checked before anything is read, so a checkpoint of another learner (or of an auvlab before one of
+  // these files) leaves this one as it was.
+  std::vector<std::string> files = {"networks.pt", "torch_rng.pt", "learner.json"};
+  for (const auto& opt : optimizers_) files.push_back(opt.file);
+  for (const auto& f : files)
+    if (!fs::exists(dir + "/" + f))
+      throw std::runtime_error(dir + ": no " + f + " (not a checkpoint of " + name_ + "; retrain)");
   loadNetworks(dir + "/networks.pt", modules_);
-  for (const auto& [name, opt] : optimizers_) torch::load(*opt, dir + "/" + name + ".pt");
+  networksLoaded();
+  for (const auto& opt : optimizers_) opt.load(dir + "/" + opt.file);
   loadTorchGenerator(generator_, dir + "/torch_rng.pt");
   loadExtra(dir);
   std::ifstream in(dir + "/learner.json");
   const nlohmann::json state = nlohmann::json::parse(in);
   env_steps_ = state["env_steps"].get<long>();
   updates_ = state["updates"].get<long>();
+  for (const auto& [key, counter] : counters_) *counter = state.value(key, 0L);
   rng_.deserialize(state["rng"].get<std::string>());
 }
 

@@ -1,9 +1,9 @@
 #pragma once
-// What every LibTorch learner shares: the training flag, step and update counters, the epsilon
-// schedule, per-episode statistics with fixed keys, tensor conversion, and checkpoints (named modules,
-// optimizers, torch's generator, the exploration generator, counters and parameters, plus whatever
-// the learner adds through saveExtra/loadExtra). A learner declares its state once in its constructor
-// (addModule, addOptimizer) and save/load follow from it.
+// What every LibTorch learner shares (the baselines and DHEA-MECD): the training flag, step and update
+// counters, the epsilon schedule, per-episode statistics with fixed keys, tensor conversion, and
+// checkpoints (named modules, optimizers, torch's generator, the exploration generator, counters and
+// parameters, plus whatever the learner adds through saveExtra/loadExtra). A learner declares its state
+// once in its constructor (addModule, addOptimizer, addCounter) and save/load follow from it.
 //
 // Thread safety: one instance per thread; build instances from one thread (buildSeeded). Building a
 // learner changes no process-wide state; applyComputeSettings() sets torch's thread count from
@@ -11,6 +11,7 @@
 
 #include <torch/torch.h>
 
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -18,6 +19,7 @@
 #include "auvlab/plugin_api/learner.h"
 #include "auvlab/plugin_api/params.h"
 #include "auvlab/plugin_api/typed_params.h"
+#include "flat_adam.h"
 #include "update_schedule.h"
 
 namespace auvlab::learning {
@@ -126,10 +128,11 @@ void clipGradients(torch::nn::Module& module, double max_norm);
 
 class TorchLearner : public Learner {
  public:
-  /// `given`: the checked parameter values (kept for the checkpoint); `common`: the ones read from them
-  /// that every LibTorch learner shares.
-  TorchLearner(std::string name, const ObservationLayout& layout, const ParamSet& given,
-               const CommonParams& common, std::vector<std::string> stat_keys);
+  /// `given`: the checked parameter values (kept for the checkpoint); `seed`: of the exploration and
+  /// torch streams; `threads`: torch's and OpenBLAS's (applyComputeSettings); `stat_keys`: the means
+  /// episodeStats() reports.
+  TorchLearner(std::string name, const ObservationLayout& layout, const ParamSet& given, long seed,
+               long threads, std::vector<std::string> stat_keys);
 
   std::string name() const override { return name_; }
   /// torch's and OpenBLAS's threads set to `threads` (process-wide; the job calls it).
@@ -147,9 +150,14 @@ class TorchLearner : public Learner {
 
  protected:
   void addModule(const std::string& name, torch::nn::Module& module) { modules_.emplace_back(name, &module); }
-  void addOptimizer(const std::string& name, torch::optim::Optimizer& opt) {
-    optimizers_.emplace_back(name, &opt);
-  }
+  /// An optimizer's state, checkpointed as `name`.pt.
+  void addOptimizer(const std::string& name, torch::optim::Optimizer& opt);
+  void addOptimizer(const std::string& name, FlatAdam& opt);
+  /// A counter of the learner's own, checkpointed in learner.json under `key` (0 when a checkpoint
+  /// predates it).
+  void addCounter(const std::string& key, long& counter) { counters_.emplace_back(key, &counter); }
+  /// The exploration stream drawn from stream `stream` of the seed instead of `name/explore`.
+  void reseedExploration(const std::string& stream);
   /// An online network and its target: the target starts as a copy; both are checkpointed.
   void addWithTarget(const std::string& name, torch::nn::Module& online, torch::nn::Module& target) {
     hardUpdate(target, online);
@@ -159,6 +167,8 @@ class TorchLearner : public Learner {
   /// Extra state (replay, rollouts): written to and read from the checkpoint directory.
   virtual void saveExtra(const std::string& /*directory*/) const {}
   virtual void loadExtra(const std::string& /*directory*/) {}
+  /// Called by load() once the modules' parameters are read (Module::load() replaces their storage).
+  virtual void networksLoaded() {}
 
   /// Adds to this episode's mean of `key` (one of the declared stat keys).
   void addStat(const std::string& key, double value);
@@ -174,16 +184,22 @@ class TorchLearner : public Learner {
 
   const std::string name_;
   const int obs_dim_;
-  const CommonParams common_;
+  const long seed_, threads_;
   Rng rng_;                  // exploration
   at::Generator generator_;  // torch's stream of this learner (sampling)
   bool training_ = true;
   long env_steps_ = 0, updates_ = 0;
 
  private:
+  /// A file of the checkpoint that one piece of state writes and reads.
+  struct StateFile {
+    std::string file;
+    std::function<void(const std::string&)> save, load;
+  };
   std::map<std::string, std::string> param_values_;  // as given and defaulted, for the checkpoint
   NamedModules modules_;
-  std::vector<std::pair<std::string, torch::optim::Optimizer*>> optimizers_;
+  std::vector<StateFile> optimizers_;
+  std::vector<std::pair<std::string, long*>> counters_;
   std::vector<std::string> stat_keys_;
   std::map<std::string, std::pair<double, long>> stats_;
 };

@@ -1,17 +1,12 @@
 #include "dhea_mecd_learner.h"
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <future>
-#include <nlohmann/json.hpp>
 
 #include "auvlab/plugin_api/registry.h"
 #include "exploration.h"
-#include "torch_learner.h"
 
 namespace auvlab::dhea {
-namespace fs = std::filesystem;
 
 std::vector<ParamDecl> declaredParams(Variant variant) {
   // One list for both registered variants (dhea_params.h); docs/dhea-mecd.md has the table of the
@@ -36,11 +31,28 @@ std::vector<float> toFloats(const torch::Tensor& t) {
   const torch::Tensor c = t.contiguous();
   return {c.data_ptr<float>(), c.data_ptr<float>() + c.numel()};
 }
+std::vector<std::string> expertKeys(const DheaParams& p) {
+  const long n = p.decision == DecisionKind::Single ? 1 : p.experts;  // ablation: one expert
+  std::vector<std::string> keys;
+  for (long i = 0; i < n; ++i) keys.push_back("expert_" + std::to_string(i));
+  return keys;
+}
+std::vector<std::string> statKeys(const DheaParams& p) {
+  std::vector<std::string> keys = {"q_loss", "actor_loss", "mean_q", "gate_entropy"};
+  const std::vector<std::string> experts = expertKeys(p);
+  keys.insert(keys.end(), experts.begin(), experts.end());
+  return keys;
+}
 }  // namespace
 
 DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet& given, std::string alias)
-    : alias_(std::move(alias)), params_(readParams<DheaParams>(given)), param_values_(given.values()) {
-  const DheaParams& p = params_;
+    : DheaMecdLearner(layout, given, std::move(alias), readParams<DheaParams>(given)) {}
+
+DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet& given, std::string alias,
+                                 const DheaParams& p)
+    : TorchLearner(std::move(alias), layout, given, p.seed, p.threads, statKeys(p)),
+      params_(p),
+      expert_keys_(expertKeys(p)) {
   for (int g = 0; g < 4; ++g)
     net_.group_sizes[static_cast<std::size_t>(g)] = layout.size[static_cast<std::size_t>(g)];
   const bool single = p.decision == DecisionKind::Single;  // ablation: one expert, no gating
@@ -74,6 +86,12 @@ DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet
     generator_ = init.continuation();
   }
   encoder_->generator = generator_;
+  addModule("encoder", *encoder_);
+  addModule("actor", *actor_);
+  addModule("experts", *experts_);
+  addModule("target_encoder", *target_encoder_);
+  addModule("target_actor", *target_actor_);
+  addModule("target_experts", *target_experts_);
   critic_params_ = learning::FlatParameters(concat(encoder_->parameters(), experts_->parameters()));
   actor_params_ = learning::FlatParameters(actor_->parameters());
   target_critic_params_ =
@@ -89,12 +107,14 @@ DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet
   for (const auto& t : encoder_->parameters()) encoder_elements += t.numel();
   critic_opt_->setLeadingLearningRate(encoder_elements, p.lr_experts * p.encoder_lr_scale);
   actor_opt_ = std::make_unique<learning::FlatAdam>(actor_params_, p.lr_actor);
+  addOptimizer("critic_adam", *critic_opt_);
+  addOptimizer("actor_adam", *actor_opt_);
+  addCounter("episodes", episodes_);
   replay_ = std::make_unique<learning::PrioritizedReplay>(
       static_cast<std::size_t>(p.buffer_size), layout.dim(), kActionParams, p.per_alpha,
       Rng::derive(static_cast<std::uint64_t>(p.seed), "replay"), stateDim());
   n_step_ = std::make_unique<learning::NStepAccumulator>(static_cast<int>(p.n_step), p.gamma);
-  rng_.reseed(Rng::derive(static_cast<std::uint64_t>(p.seed), "explore"));
-  expert_counts_.assign(static_cast<std::size_t>(net_.experts), 0);
+  reseedExploration("explore");  // the stream's name before the shared base: seeded runs are unchanged
   resetState();
 }
 
@@ -142,11 +162,10 @@ double DheaMecdLearner::epsilon() const {
   return learning::EpsilonSchedule{params_.epsilon_start, params_.epsilon_decay, params_.epsilon_min}.at(n);
 }
 
-void DheaMecdLearner::beginEpisode(const TrackingEnv&, std::uint64_t) {
+void DheaMecdLearner::beginEpisode(const TrackingEnv& env, std::uint64_t seed) {
+  TorchLearner::beginEpisode(env, seed);
   resetState();  // Eq. 24 and 28: h starts from zero at each episode
-  sum_q_loss_ = sum_actor_loss_ = sum_q_ = sum_entropy_ = 0;
-  episode_updates_ = episode_acts_ = 0;
-  std::fill(expert_counts_.begin(), expert_counts_.end(), 0);
+  episode_updates_ = 0;
 }
 
 DheaMecdLearner::Decision DheaMecdLearner::decide(const std::vector<double>& obs) {
@@ -219,16 +238,14 @@ HybridAction DheaMecdLearner::actOn(const std::vector<double>& obs) {
   const Decision decision = decide(obs);
   const torch::Tensor& alpha = decision.alpha;
   HybridAction a = decision.action;
-  ++episode_acts_;
   const auto w = alpha.accessor<float, 2>();
   double entropy = 0;
   for (int i = 0; i < net_.experts; ++i) {
-    if (w[0][i] > 0) {
-      ++expert_counts_[static_cast<std::size_t>(i)];
-      entropy -= w[0][i] * std::log(w[0][i]);
-    }
+    const bool selected = w[0][i] > 0;
+    addStat(expert_keys_[static_cast<std::size_t>(i)], selected ? 1.0 : 0.0);
+    if (selected) entropy -= w[0][i] * std::log(w[0][i]);
   }
-  sum_entropy_ += entropy;
+  addStat("gate_entropy", entropy);
   if (training_)
     a = learning::explore(a, rng_, epsilon(), params_.action_noise, net_.discrete_actions,
                           params_.exploration_params == ExplorationParams::Uniform);
@@ -385,8 +402,8 @@ void DheaMecdLearner::gradientStep() {
 
   const double ql = q_loss.item<double>(), al = actor_loss.item<double>();
   if (!std::isfinite(ql) || !std::isfinite(al))
-    throw std::runtime_error("dhea_mecd: non-finite loss at update " + std::to_string(updates_) +
-                             " (q_loss " + std::to_string(ql) + ", actor_loss " + std::to_string(al) + ")");
+    throw std::runtime_error(name_ + ": non-finite loss at update " + std::to_string(updates_) + " (q_loss " +
+                             std::to_string(ql) + ", actor_loss " + std::to_string(al) + ")");
   ++updates_;
   if (soft) {  // the parameters followed in the optimizer steps; the BatchNorm statistics follow here
     copyFloatingBuffers(*target_encoder_, *encoder_);
@@ -400,9 +417,9 @@ void DheaMecdLearner::gradientStep() {
   std::vector<float> td_errors(abs_td.data_ptr<float>(), abs_td.data_ptr<float>() + B);
   replay_->updatePriorities(b.indices, td_errors);
 
-  sum_q_loss_ += ql;
-  sum_actor_loss_ += al;
-  sum_q_ += q.detach().mean().item<double>();
+  addStat("q_loss", ql);
+  addStat("actor_loss", al);
+  addStat("mean_q", q.detach().mean().item<double>());
   ++episode_updates_;
 }
 
@@ -414,64 +431,24 @@ torch::Tensor DheaMecdLearner::encodeForUpdate(const torch::Tensor& s) {
 }
 
 LearnerStats DheaMecdLearner::episodeStats() {
-  LearnerStats s;
-  const double u = std::max<long>(1, episode_updates_);
+  LearnerStats s = TorchLearner::episodeStats();
   s["epsilon"] = epsilon();
-  if (training_) ++episodes_;  // called once per training episode, before its checkpoint
-  s["q_loss"] = sum_q_loss_ / u;
-  s["actor_loss"] = sum_actor_loss_ / u;
-  s["mean_q"] = sum_q_ / u;
   s["updates"] = static_cast<double>(episode_updates_);
-  s["gate_entropy"] = sum_entropy_ / static_cast<double>(std::max<long>(1, episode_acts_));
-  for (int i = 0; i < net_.experts; ++i)
-    s["expert_" + std::to_string(i)] = static_cast<double>(expert_counts_[static_cast<std::size_t>(i)]) /
-                                       static_cast<double>(std::max<long>(1, episode_acts_));
+  if (training_) ++episodes_;  // called once per training episode, before its checkpoint
   return s;
 }
 
-std::vector<std::pair<std::string, torch::nn::Module*>> DheaMecdLearner::namedModules() const {
-  // ptr() hands out the modules themselves; save() only reads them.
-  return {{"encoder", encoder_.ptr().get()},           {"actor", actor_.ptr().get()},
-          {"experts", experts_.ptr().get()},           {"target_encoder", target_encoder_.ptr().get()},
-          {"target_actor", target_actor_.ptr().get()}, {"target_experts", target_experts_.ptr().get()}};
-}
-
-void DheaMecdLearner::save(const std::string& dir) const {
-  learning::ensureFinite("dhea_mecd", namedModules());
-  fs::create_directories(dir);
-  learning::saveNetworks(dir + "/networks.pt", namedModules());
-  critic_opt_->save(dir + "/critic_adam.pt");
-  actor_opt_->save(dir + "/actor_adam.pt");
+void DheaMecdLearner::saveExtra(const std::string& dir) const {
   replay_->save(dir + "/replay.bin");
-  learning::saveTorchGenerator(generator_, dir + "/torch_rng.pt");
-  nlohmann::json state = {{"env_steps", env_steps_},
-                          {"updates", updates_},
-                          {"episodes", episodes_},
-                          {"rng", rng_.serialize()},
-                          {"params", param_values_}};
-  std::ofstream(dir + "/learner.json") << state.dump(2) << "\n";
 }
 
-void DheaMecdLearner::load(const std::string& dir) {
-  // Checked before anything is read, so a refused checkpoint leaves the learner as it was.
-  if (!fs::exists(dir + "/critic_adam.pt"))
-    throw std::runtime_error(dir +
-                             ": no critic_adam.pt (a checkpoint of an auvlab before the fused Adam "
-                             "optimizer; retrain)");
-  learning::loadNetworks(dir + "/networks.pt", namedModules());
-  // Module::load() replaced the parameters' storage: point them at the flat buffers again.
+void DheaMecdLearner::loadExtra(const std::string& dir) {
+  replay_->load(dir + "/replay.bin");
+}
+
+void DheaMecdLearner::networksLoaded() {
   for (auto* flat : {&critic_params_, &actor_params_, &target_critic_params_, &target_actor_params_})
     flat->rebind();
-  critic_opt_->load(dir + "/critic_adam.pt");
-  actor_opt_->load(dir + "/actor_adam.pt");
-  replay_->load(dir + "/replay.bin");
-  learning::loadTorchGenerator(generator_, dir + "/torch_rng.pt");
-  std::ifstream in(dir + "/learner.json");
-  const nlohmann::json state = nlohmann::json::parse(in);
-  env_steps_ = state["env_steps"].get<long>();
-  updates_ = state["updates"].get<long>();
-  episodes_ = state.value("episodes", 0L);  // (absent before the per-episode epsilon)
-  rng_.deserialize(state["rng"].get<std::string>());
 }
 
 }  // namespace auvlab::dhea

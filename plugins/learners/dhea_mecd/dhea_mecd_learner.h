@@ -17,6 +17,9 @@
 // live in flat buffers (plugins/learners/common/flat_parameters.h) so that Adam, clipping and the soft target
 // update are one pass over them (plugins/learners/common/flat_adam.h).
 //
+// It shares the baselines' base (plugins/learners/common/torch_learner.h): checkpoints, statistics,
+// counters, the exploration and torch streams.
+//
 // Thread safety: one instance per thread; build instances from one thread (the networks initialize
 // from torch's default generator, seeded for the construction; dropout then draws from the learner's
 // own generator). With `threads: 2`
@@ -35,6 +38,7 @@
 #include "n_step.h"
 #include "network.h"
 #include "replay_buffer.h"
+#include "torch_learner.h"
 
 namespace auvlab::dhea {
 
@@ -44,23 +48,21 @@ namespace auvlab::dhea {
 enum class Variant { Tuned, Paper };
 std::vector<ParamDecl> declaredParams(Variant variant = Variant::Tuned);
 
-class DheaMecdLearner final : public Learner {
+class DheaMecdLearner final : public learning::TorchLearner {
  public:
   DheaMecdLearner(const ObservationLayout& layout, const ParamSet& params, std::string alias = "dhea_mecd");
-  std::string name() const override { return alias_; }
   /// One intra-op thread for torch and OpenBLAS, denormals flushed to zero (the settings the update
   /// was measured with, docs/dhea-mecd.md).
   void applyComputeSettings() const override;
 
   void beginEpisode(const TrackingEnv& env, std::uint64_t seed) override;
   HybridAction act(const TrackingEnv& env) override;
-  void setTraining(bool training) override { training_ = training; }
   void observe(const Transition& t) override;
   /// The gradient steps the schedule (`train_every`, `gradient_steps`) says are due.
   int update() override;
+  /// The base's means (losses, mean Q per update; gate entropy and each expert's share of the steps
+  /// per act) with epsilon and this episode's update count; counts a training episode.
   LearnerStats episodeStats() override;
-  void save(const std::string& directory) const override;
-  void load(const std::string& directory) override;
 
   /// The greedy hybrid action for an observation from the current recurrent state, and the gate
   /// weights used (for tests). Does not advance the state; act() does.
@@ -75,8 +77,6 @@ class DheaMecdLearner final : public Learner {
   /// Zero recurrent state, as at an episode's start (beginEpisode calls it).
   void resetState();
   double epsilon() const;
-  long environmentSteps() const { return env_steps_; }
-  long updates() const { return updates_; }
   long trainingEpisodes() const { return episodes_; }
   /// How many maneuvers the learner chooses among (4, or 5 with hold).
   int maneuvers() const { return net_.discrete_actions; }
@@ -84,6 +84,12 @@ class DheaMecdLearner final : public Learner {
   int stateDim() const;
 
  private:
+  DheaMecdLearner(const ObservationLayout& layout, const ParamSet& given, std::string alias,
+                  const DheaParams& params);
+  void saveExtra(const std::string& directory) const override;
+  void loadExtra(const std::string& directory) override;
+  /// Module::load() replaced the parameters' storage: the flat buffers are pointed at again.
+  void networksLoaded() override;
   /// One gradient update from one minibatch (Algorithm 1's inner step).
   void gradientStep();
   /// One greedy decision and what advancing the recurrent state needs.
@@ -101,8 +107,6 @@ class DheaMecdLearner final : public Learner {
   void advanceState(const Decision& decision, const HybridAction& executed);
   std::vector<float> flatState() const;
   BatchState batchState(const std::vector<float>& flat, int64_t batch) const;
-  /// The networks and target networks under their checkpoint names (one list for save and load).
-  std::vector<std::pair<std::string, torch::nn::Module*>> namedModules() const;
   void hardUpdateTargets();
   /// The online encoder's z for an update: with the graph when the encoder learns, without when frozen.
   torch::Tensor encodeForUpdate(const torch::Tensor& s);
@@ -121,9 +125,7 @@ class DheaMecdLearner final : public Learner {
   torch::Tensor actorObjective(const torch::Tensor& z, const torch::Tensor& c, const torch::Tensor& d,
                                const ExpertState* state);
 
-  std::string alias_;
   DheaParams params_;
-  std::map<std::string, std::string> param_values_;  // as given and defaulted, for the checkpoint
   NetworkConfig net_;
   Encoder encoder_{nullptr}, target_encoder_{nullptr};
   Actor actor_{nullptr}, target_actor_{nullptr};
@@ -133,18 +135,13 @@ class DheaMecdLearner final : public Learner {
   std::unique_ptr<learning::FlatAdam> critic_opt_, actor_opt_;
   std::unique_ptr<learning::PrioritizedReplay> replay_;
   std::unique_ptr<learning::NStepAccumulator> n_step_;
-  Rng rng_;
-  at::Generator generator_;  // torch's stream of this learner (dropout), copied from initialization's
-  bool training_ = true;
-  long env_steps_ = 0, updates_ = 0, episodes_ = 0;
+  long episodes_ = 0;  // training episodes (the paper's epsilon counts them)
   // Recurrent state (stored-state mode): h of the actor [1, H_a] and of every expert [N, 1, H], and
   // the flat state before the last action (h_{t-1}), which observe() stores with the transition.
   torch::Tensor h_actor_, h_experts_;
   std::vector<float> state_before_;
-  // Episode statistics.
-  double sum_q_loss_ = 0, sum_actor_loss_ = 0, sum_q_ = 0, sum_entropy_ = 0;
-  long episode_updates_ = 0, episode_acts_ = 0;
-  std::vector<long> expert_counts_;
+  long episode_updates_ = 0;
+  std::vector<std::string> expert_keys_;  // "expert_0" ...: each expert's share of the episode's steps
 };
 
 }  // namespace auvlab::dhea
