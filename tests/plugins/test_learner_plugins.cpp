@@ -2,6 +2,9 @@
 // sanitized plugin-loader suite does not build LibTorch under ASan).
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <tuple>
+
 #include "auvlab/plugin_api/learner.h"
 #include "auvlab/plugin_api/registry.h"
 #include "auvlab/scene/scene_loader.h"
@@ -31,4 +34,38 @@ TEST(Plugins, LearnersAreTheirOwnKindAndStillAgents) {
   const std::string refused = configErrorOf([&] { registry.makeLearner(config, assets); });
   EXPECT_NE(refused.find("agent 'greedy' is not a learner (learners: "), std::string::npos) << refused;
   EXPECT_NE(refused.find("dhea_mecd"), std::string::npos) << refused;
+}
+
+// Every LibTorch learner (the baselines and DHEA-MECD, one base) checks that a checkpoint holds each
+// file it declares before it reads any, so a checkpoint of another learner is refused naming what is
+// missing and leaves the learner as it was.
+TEST(Plugins, ACheckpointOfAnotherLearnerIsRefusedBeforeAnythingIsRead) {
+  PluginRegistry registry;
+  auto assets = SceneAssets::build(loadScene(sourcePath("scenes/learning_basic.yaml")));
+  const auto make = [&](const char* name) {
+    AgentConfig config;
+    config.name = name;
+    return registry.makeLearner(config, assets);
+  };
+  const auto dir = tempDir("learner-foreign-checkpoint");
+  for (const auto& [from, into, missing] : {std::tuple{"mpdqn", "dhea_mecd", "critic_adam.pt"},
+                                            std::tuple{"dhea_mecd", "mpdqn", "q_optimizer.pt"}}) {
+    const std::string foreign = (dir / from).string(), before = (dir / "before").string(),
+                      after = (dir / "after").string();
+    make(from)->save(foreign);
+    auto learner = make(into);
+    learner->save(before);
+    try {
+      learner->load(foreign);
+      ADD_FAILURE() << into << " loaded a checkpoint of " << from;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("no " + std::string(missing)), std::string::npos) << e.what();
+    }
+    learner->save(after);
+    for (const char* file : {"networks.pt", "learner.json", "torch_rng.pt"})
+      EXPECT_EQ(readFile(before + "/" + file), readFile(after + "/" + file)) << into << ": " << file;
+    std::filesystem::remove_all(before);
+    std::filesystem::remove_all(after);
+  }
+  std::filesystem::remove_all(dir);
 }
