@@ -27,7 +27,6 @@
 // pass. Constructing a learner changes no process-wide state; applyComputeSettings() does, when the
 // job that runs the learner calls it.
 
-#include <map>
 #include <memory>
 
 #include "auvlab/plugin_api/learner.h"
