@@ -74,14 +74,23 @@ for h in "${harnesses[@]}"; do
   [ "$mode" = runs ] && limit="-runs=$amount"
   [ "$mode" = ci ] && limit="-runs=$(ci_runs "$h") -seed=1"
   t0=$(date +%s)
-  if ! "$bin" "$B/corpus/$h" $limit -timeout=2 -rss_limit_mb=2048 -max_len="$(max_len "$h")" \
-    -artifact_prefix="$B/findings/$h/" -print_final_stats=1 -close_fd_mask=3 >"$B/fuzz-$h.log" 2>&1; then
+  status=0
+  "$bin" "$B/corpus/$h" $limit -timeout=2 -rss_limit_mb=2048 -max_len="$(max_len "$h")" \
+    -artifact_prefix="$B/findings/$h/" -print_final_stats=1 -close_fd_mask=3 \
+    >"$B/fuzz-$h.log" 2>&1 || status=$?
+  execs=$(grep -o 'number_of_executed_units: [0-9]*' "$B/fuzz-$h.log" | grep -o '[0-9]*$' || echo "?")
+  # libFuzzer stopped by SIGINT exits 72 after "run interrupted": the corpus is kept, a later run
+  # continues it.
+  if [ "$status" = 72 ] && grep -q 'libFuzzer: run interrupted' "$B/fuzz-$h.log"; then
+    echo "fuzz: $h: interrupted after $execs inputs in $(($(date +%s) - t0)) s, no finding"
+    failed=1
+    continue
+  elif [ "$status" != 0 ]; then
     tail -40 "$B/fuzz-$h.log"
     echo "fuzz: $h: FINDING, saved in $B/findings/$h/"
     failed=1
     continue
   fi
-  execs=$(grep -o 'number_of_executed_units: [0-9]*' "$B/fuzz-$h.log" | grep -o '[0-9]*$' || echo "?")
   echo "fuzz: $h: $execs inputs in $(($(date +%s) - t0)) s, no finding ($(grep -c . <(ls "$B/corpus/$h")) in the corpus)"
 done
 exit $failed

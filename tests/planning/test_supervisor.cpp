@@ -171,6 +171,34 @@ TEST(Supervisor, WithoutItTheAdversaryCollidesOnTheSameField) {
   EXPECT_EQ(ended_badly, 10);
 }
 
+TEST(Supervisor, TheShippedScenesEpisodesThatOnceEndedOnAnObstacleNowKeepClear) {
+  // The five episodes of docs/supervisor.md's seed-1 runs that collided (2026-12-17 to -21): on the dense
+  // field the adversary and the random agent were driven or drifted onto a wreck, their committed
+  // backup grazing the margin by centimetres, so a shorter one was run instead; on tracking_36d the
+  // random agent was pushed inside the margin over the seabed. Each is the episode `index` of a run
+  // seeded with 1, as `auvlab run --seed 1` runs it.
+  struct Case {
+    const char* scene;
+    const char* agent;
+    int index;
+  };
+  PluginRegistry registry;
+  for (const Case& c : {Case{"tracking_dense", "adversary", 93}, Case{"tracking_dense", "adversary", 222},
+                        Case{"tracking_dense", "adversary", 268}, Case{"tracking_dense", "random", 93},
+                        Case{"tracking_36d", "random", 742}}) {
+    auto assets = SceneAssets::build(
+        loadScene(sourcePath(std::string("scenes/") + c.scene + ".yaml"), {"supervisor.enabled=true"}));
+    TrackingEnv env(assets);
+    AgentConfig config;
+    config.name = c.agent;
+    auto agent = makeJobAgent(registry, config, assets);
+    const EpisodeRecord r = runEpisode(env, *agent, 1, c.index);
+    EXPECT_FALSE(r.collision) << c.scene << " " << c.agent << " episode " << c.index;
+    EXPECT_FALSE(r.out_of_bounds) << c.scene << " " << c.agent << " episode " << c.index;
+    EXPECT_GT(r.steps_overridden, 0) << "the episode must still make the supervisor work";
+  }
+}
+
 TEST(SupervisorPreconditions, AStrongCurrentAShortHorizonAndAFastObstacleAreNamedAtTheirLines) {
   const auto dir = tempDir("supervisor-pre");
   const std::string file =

@@ -1,6 +1,7 @@
 #include "auvlab/execution/supervisor.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -16,6 +17,9 @@ namespace {
 /// The backups that move (turn away, climb, escape) run at this fraction of the top speed: fast enough
 /// to beat the current and moving obstacles (the preconditions), slow enough to turn tightly.
 constexpr double kBackupSpeedFraction = 0.75;
+/// When no backup keeps the whole margin, the margin given up in steps before none at all: a backup
+/// that grazes the margin by centimetres (the model's error of a step) is still the one to run.
+constexpr std::array<double, 4> kMarginTiers = {1.0, 0.5, 0.25, 0.0};
 
 /// How fast an obstacle moves, m/s (0 for a static one).
 double obstacleSpeed(const ObstacleMotionConfig& m) {
@@ -34,11 +38,14 @@ struct SupervisedAgent::Predictor {
         execution(assets.scene().auv),
         world(assets.makeCollisionWorld()) {
     const SceneConfig& s = assets.scene();
-    Iso3 X_BS;
-    CollisionShape hull = hullCollisionShape(s.auv.shape, &X_BS);
-    hull.radius += s.supervisor.margin_m;
-    if (hull.type == CollisionShape::Type::Box) hull.size += Vec3::Constant(2 * s.supervisor.margin_m);
-    inflated_hull = world->addQuery(hull);
+    for (std::size_t tier = 0; tier < kMarginTiers.size(); ++tier) {
+      const double margin = kMarginTiers[tier] * s.supervisor.margin_m;
+      Iso3 X_BS;
+      CollisionShape hull = hullCollisionShape(s.auv.shape, &X_BS);
+      hull.radius += margin;
+      if (hull.type == CollisionShape::Type::Box) hull.size += Vec3::Constant(2 * margin);
+      inflated_hull[tier] = world->addQuery(hull);
+    }
     world->update();
     for (const auto& o : s.obstacles) {
       obstacle_speed = std::max(obstacle_speed, obstacleSpeed(o.motion));
@@ -55,7 +62,7 @@ struct SupervisedAgent::Predictor {
   VehicleDynamics dynamics;
   ExecutionLayer execution;
   std::unique_ptr<CollisionWorld> world;
-  int inflated_hull = -1;
+  std::array<int, kMarginTiers.size()> inflated_hull{};  // the hull inflated by each tier's margin
   bool moving_obstacles = false;
   double obstacle_speed = 0.0;  // the fastest moving obstacle, m/s
   double current_bound = 0.0;   // currentSpeedBound() of the scene, m/s
@@ -175,14 +182,24 @@ namespace {
 /// Steer along the world direction `d_W` at `speed_mps`: accelerate first when the vehicle already
 /// points within 60 degrees of it (moving then gets away), otherwise turn first (yaw, then pitch toward
 /// the direction's elevation clamped inside the pitch limit, so a direction straight down is reachable).
+/// A turn wider than 90 degrees keeps the sense it started with (`turn_sense`, +1 left, -1 right, 0 not
+/// turning wide): the direction behind the vehicle is reached either way, and a sense picked afresh
+/// each step would flip on a small disturbance, so the policy certified at one step would not be the
+/// one run at the next.
 HybridAction headAlong(const VehicleState& x, double speed_setpoint, const AuvConfig& auv, double dt,
-                       const Vec3& d_W, double speed_mps) {
+                       const Vec3& d_W, double speed_mps, int& turn_sense) {
   HybridAction a;
   const Vec3 f_W = x.R_WB().col(0);  // the nose
   const Vec3 d = d_W.normalized();
   const double horizontal = std::hypot(d.x(), d.y());
-  const double yaw_error =
+  double yaw_error =
       horizontal > 0.3 ? wrapAngle(std::atan2(d.y(), d.x()) - std::atan2(f_W.y(), f_W.x())) : 0.0;
+  if (std::abs(yaw_error) <= 0.5 * kPi) {
+    turn_sense = 0;
+  } else {
+    if (turn_sense == 0) turn_sense = yaw_error > 0 ? 1 : -1;
+    if (yaw_error * turn_sense < 0) yaw_error += turn_sense * 2.0 * kPi;  // the long way round
+  }
   const double max_pitch = 0.9 * auv.max_pitch_deg * kDegToRad;
   const double pitch_error = std::clamp(std::asin(std::clamp(d.z(), -1.0, 1.0)), -max_pitch, max_pitch) -
                              std::asin(std::clamp(f_W.z(), -1.0, 1.0));
@@ -203,9 +220,8 @@ HybridAction headAlong(const VehicleState& x, double speed_setpoint, const AuvCo
 }
 }  // namespace
 
-HybridAction SupervisedAgent::backupAction(const BackupPlan& plan, const VehicleState& x,
-                                           double speed_setpoint, const AuvConfig& auv, double dt,
-                                           PathFollower& escape) const {
+HybridAction SupervisedAgent::backupAction(BackupPlan& plan, const VehicleState& x, double speed_setpoint,
+                                           const AuvConfig& auv, double dt, PathFollower& escape) const {
   const double speed = kBackupSpeedFraction * auv.max_speed_mps;
   HybridAction full_brake;
   full_brake.d = static_cast<int>(Maneuver::Brake);
@@ -218,25 +234,27 @@ HybridAction SupervisedAgent::backupAction(const BackupPlan& plan, const Vehicle
     case Backup::Station:
       // Head into the drift at its speed; under 5 cm/s there is nothing to stem: brake.
       if (plan.v_W_stem.norm() < 0.05) return full_brake;
-      return headAlong(x, speed_setpoint, auv, dt, -plan.v_W_stem, std::min(plan.v_W_stem.norm(), speed));
+      return headAlong(x, speed_setpoint, auv, dt, -plan.v_W_stem, std::min(plan.v_W_stem.norm(), speed),
+                       plan.turn_sense);
     case Backup::TurnAway:
     case Backup::Climb:
-      return headAlong(x, speed_setpoint, auv, dt, plan.p_W_aim - x.p_W, speed);
+      return headAlong(x, speed_setpoint, auv, dt, plan.p_W_aim - x.p_W, speed, plan.turn_sense);
     case Backup::Escape:
       if (escape.empty()) return {};
-      return headAlong(x, speed_setpoint, auv, dt, escape.lookahead(x.p_W, 4.0) - x.p_W, speed);
+      return headAlong(x, speed_setpoint, auv, dt, escape.lookahead(x.p_W, 4.0) - x.p_W, speed,
+                       plan.turn_sense);
   }
   return {};
 }
 
 int SupervisedAgent::predictedSafeSteps(const TrackingEnv& env, const HybridAction& first, Backup backup) {
-  for (const BackupPlan& plan : freshPlans(env))
+  for (BackupPlan& plan : freshPlans(env))
     if (plan.kind == backup) return predictedSafeSteps(env, first, plan);
   return 0;  // an escape without a plan
 }
 
-int SupervisedAgent::predictedSafeSteps(const TrackingEnv& env, const HybridAction& first,
-                                        const BackupPlan& backup) {
+int SupervisedAgent::predictedSafeSteps(const TrackingEnv& env, const HybridAction& first, BackupPlan& backup,
+                                        std::size_t tier) {
   ++predictions_;
   const SceneConfig& s = env.scene();
   const SupervisorConfig& sup = s.supervisor;
@@ -251,20 +269,22 @@ int SupervisedAgent::predictedSafeSteps(const TrackingEnv& env, const HybridActi
   const double dt = s.episode.dt_s;
   // The workspace less the margin; where the vehicle already is inside the margin (a disturbance took
   // it there), no farther out than it is, so that the backups that lead back in are certified.
+  const double margin = kMarginTiers[tier] * sup.margin_m;
   const Vec3 p0_W = env.vehicle().p_W;
-  const Vec3 lo = (s.workspace.min + Vec3::Constant(sup.margin_m)).cwiseMin(p0_W),
-             hi = (s.workspace.max - Vec3::Constant(sup.margin_m)).cwiseMax(p0_W);
+  const Vec3 lo = (s.workspace.min + Vec3::Constant(margin)).cwiseMin(p0_W),
+             hi = (s.workspace.max - Vec3::Constant(margin)).cwiseMax(p0_W);
   Vec3 previous = p0_W;
+  BackupPlan run = backup;  // its turning sense evolves along the prediction
   for (int k = 0; k < steps; ++k) {
     const VehicleState& x = pr.dynamics.state();
-    pr.step(k == 0 ? first : backupAction(backup, x, pr.execution.speedSetpoint(), s.auv, dt, escape), dt,
+    pr.step(k == 0 ? first : backupAction(run, x, pr.execution.speedSetpoint(), s.auv, dt, escape), dt,
             current);
+    if (k == 1) backup.turn_sense = run.turn_sense;  // as the backup starts from the next step's state
     const VehicleState& y = pr.dynamics.state();
     if ((y.p_W.array() < lo.array()).any() || (y.p_W.array() > hi.array()).any()) return k;
     if (pr.moving_obstacles) assets_->placeMovingObstacles(*pr.world, env.time() + (k + 1) * dt);
-    if (pr.world->inCollision(pr.inflated_hull, y.X_WB() * assets_->X_BS())) return k;
-    if (pr.world->sweptSphereInCollision(previous, y.p_W, hullSweptRadius(s.auv.shape) + sup.margin_m))
-      return k;
+    if (pr.world->inCollision(pr.inflated_hull[tier], y.X_WB() * assets_->X_BS())) return k;
+    if (pr.world->sweptSphereInCollision(previous, y.p_W, hullSweptRadius(s.auv.shape) + margin)) return k;
     previous = y.p_W;
   }
   return steps;
@@ -274,8 +294,12 @@ bool SupervisedAgent::certified(const TrackingEnv& env, const HybridAction& acti
   const int all = 1 + horizonSteps(env);
   // The backup that certified the last step, with its aim as it was then: the one recursive
   // feasibility says still works, and the likeliest to certify this step too.
-  if (predictedSafeSteps(env, action, committed_) >= all) return true;
-  for (const BackupPlan& plan : freshPlans(env))
+  BackupPlan committed = committed_;
+  if (predictedSafeSteps(env, action, committed) >= all) {
+    committed_ = committed;  // with the turning sense the prediction fixed
+    return true;
+  }
+  for (BackupPlan& plan : freshPlans(env))
     if (!(plan == committed_) && predictedSafeSteps(env, action, plan) >= all) {
       committed_ = plan;
       return true;
@@ -336,19 +360,29 @@ HybridAction SupervisedAgent::choose(const TrackingEnv& env) {
     plans.erase(std::remove(plans.begin(), plans.end(), committed_), plans.end());  // predicted once
     plans.insert(plans.begin(), committed_);
   }
-  int best_steps = -1;
-  BackupPlan best = fresh_turn_away;
-  for (const BackupPlan& plan : plans) {
-    PathFollower probe = escape_;  // a copy: predicting must not advance the real follower
-    const int safe_steps = predictedSafeSteps(
-        env, backupAction(plan, x, env.execution().speedSetpoint(), s.auv, s.episode.dt_s, probe), plan);
-    if (safe_steps > best_steps) {
-      best_steps = safe_steps;
-      best = plan;
+  // Tier by tier of margin given up, the first backup certified; with none left to give up, the one
+  // predicted safe the longest.
+  BackupPlan chosen = fresh_turn_away;
+  bool found = false;
+  for (std::size_t tier = 0; tier < kMarginTiers.size() && !found; ++tier) {
+    int longest = 0;
+    for (BackupPlan plan : plans) {
+      PathFollower probe = escape_;  // a copy: predicting must not advance the real follower
+      const HybridAction first =
+          backupAction(plan, x, env.execution().speedSetpoint(), s.auv, s.episode.dt_s, probe);
+      const int safe_steps = predictedSafeSteps(env, first, plan, tier);
+      if (safe_steps >= all) {
+        chosen = plan;
+        found = true;
+        break;
+      }
+      if (tier + 1 == kMarginTiers.size() && safe_steps > longest) {
+        longest = safe_steps;
+        chosen = plan;
+      }
     }
-    if (safe_steps >= all) break;
   }
-  committed_ = best_steps > 0 ? best : fresh_turn_away;
+  committed_ = chosen;
   if (!escape_.empty()) escape_.lookahead(x.p_W, 4.0);  // advance the real follower, whatever the backup
   return backupAction(committed_, x, env.execution().speedSetpoint(), s.auv, s.episode.dt_s, escape_);
 }

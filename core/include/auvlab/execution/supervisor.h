@@ -11,8 +11,11 @@
 // vehicle reached, safe over all of the horizon but its last step, as long as the model's error over
 // one step stays inside the margin; the horizon is long enough for every backup to have settled by then
 // (stopped, turned away, climbed clear), so its last step extends. That extension is not proved here but
-// measured (docs/supervisor.md). When no backup is certified the supervisor runs the one predicted safe
-// the longest. Control goes back to the agent as soon as its own action is certified again.
+// measured (docs/supervisor.md). A backup that grazes the margin by the model's error of one step is
+// still the one to run, so when none keeps the whole margin the supervisor gives it up in steps (a half,
+// a quarter, none: kMarginTiers) and runs the first backup certified so; when none is certified even
+// with the bare hull, the one predicted safe the longest. Control goes back to the agent as soon as its
+// own action is certified again, with the whole margin.
 //
 // The model's error is kept small by a disturbance observer: each step the supervisor predicts the
 // step just taken, and the difference from where the vehicle went (the noise forces, which persist
@@ -22,7 +25,8 @@
 // into the drift and stem it: the vehicle has thrust only along its heading, so braking leaves it to
 // the current), turn away from the nearest hazard (obstacle, seabed or wall), climb, and follow an
 // OMPL escape plan toward the nearest target (planned when the supervisor takes over, checked for
-// blockage, replanned when done).
+// blockage, replanned when done). A turn wider than 90 degrees keeps the sense it started in, so that a
+// small disturbance cannot flip it between one step's prediction and the next.
 //
 // What the guarantee assumes (checkSupervisorPreconditions() checks it when a job starts and warns at
 // the scene line that breaks it): the vehicle can stop within the horizon; it makes headway against
@@ -86,6 +90,8 @@ class SupervisedAgent final : public Agent {
     Backup kind = Backup::Brake;
     Vec3 p_W_aim = Vec3::Zero();
     Vec3 v_W_stem = Vec3::Zero();  // station keeping: the drift (current and observed) to stem
+    int turn_sense = 0;            // of a turn wider than 90 degrees under way (headAlong())
+    /// The same maneuver and aim (the turning sense is the policy's memory, not its identity).
     bool operator==(const BackupPlan& o) const {
       return kind == o.kind && p_W_aim == o.p_W_aim && v_W_stem == o.v_W_stem;
     }
@@ -93,11 +99,14 @@ class SupervisedAgent final : public Agent {
   HybridAction choose(const TrackingEnv& env);
   /// The backups aimed from the present state (turn away from the nearest hazard, climb ahead).
   std::vector<BackupPlan> freshPlans(const TrackingEnv& env) const;
-  int predictedSafeSteps(const TrackingEnv& env, const HybridAction& first, const BackupPlan& backup);
+  /// With the margin of `tier` (kMarginTiers, 0: the whole margin). `backup` leaves with the turning
+  /// sense it has in the prediction from the next step's state on.
+  int predictedSafeSteps(const TrackingEnv& env, const HybridAction& first, BackupPlan& backup,
+                         std::size_t tier = 0);
   void planEscape(const TrackingEnv& env);
   /// The backup's action from state `x`; an escape advances `escape` along its path (pass a copy to
   /// predict without moving the real follower).
-  HybridAction backupAction(const BackupPlan& plan, const VehicleState& x, double speed_setpoint,
+  HybridAction backupAction(BackupPlan& plan, const VehicleState& x, double speed_setpoint,
                             const AuvConfig& auv, double dt, PathFollower& escape) const;
   bool provablyClear(const TrackingEnv& env) const;
   void estimateDrift(const TrackingEnv& env);
