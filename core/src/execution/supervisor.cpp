@@ -348,43 +348,41 @@ HybridAction SupervisedAgent::choose(const TrackingEnv& env) {
     escape_.setPath({});
   }
   planEscape(env);
+  committed_ = backupToRun(env);
+  const VehicleState& x = env.vehicle();
+  if (!escape_.empty()) escape_.lookahead(x.p_W, 4.0);  // advance the real follower, whatever the backup
+  return backupAction(committed_, x, env.execution().speedSetpoint(), env.scene().auv,
+                      env.scene().episode.dt_s, escape_);
+}
+
+SupervisedAgent::BackupPlan SupervisedAgent::backupToRun(const TrackingEnv& env) {
   // The backups from the present state: the committed one first (so the vehicle does not dither),
-  // then the fresh ones; the first certified over the horizon, else the one predicted safe the longest.
-  // When every one fails at once (a disturbance put the vehicle inside the margin), turn away.
+  // then the fresh ones. Tier by tier of margin given up, the first certified over the horizon; with
+  // none left to give up, the one predicted safe the longest; when every one fails at once, turn away.
   const SceneConfig& s = env.scene();
   const VehicleState& x = env.vehicle();
   const int all = 1 + horizonSteps(env);
   std::vector<BackupPlan> plans = freshPlans(env);
-  const BackupPlan fresh_turn_away = plans[escape_.empty() ? 0 : 1];
+  BackupPlan chosen = plans[escape_.empty() ? 0 : 1];  // the fresh turn-away
   if (committed_.kind != Backup::Escape || !escape_.empty()) {
     plans.erase(std::remove(plans.begin(), plans.end(), committed_), plans.end());  // predicted once
     plans.insert(plans.begin(), committed_);
   }
-  // Tier by tier of margin given up, the first backup certified; with none left to give up, the one
-  // predicted safe the longest.
-  BackupPlan chosen = fresh_turn_away;
-  bool found = false;
-  for (std::size_t tier = 0; tier < kMarginTiers.size() && !found; ++tier) {
+  for (std::size_t tier = 0; tier < kMarginTiers.size(); ++tier) {
     int longest = 0;
     for (BackupPlan plan : plans) {
       PathFollower probe = escape_;  // a copy: predicting must not advance the real follower
       const HybridAction first =
           backupAction(plan, x, env.execution().speedSetpoint(), s.auv, s.episode.dt_s, probe);
       const int safe_steps = predictedSafeSteps(env, first, plan, tier);
-      if (safe_steps >= all) {
-        chosen = plan;
-        found = true;
-        break;
-      }
+      if (safe_steps >= all) return plan;
       if (tier + 1 == kMarginTiers.size() && safe_steps > longest) {
         longest = safe_steps;
         chosen = plan;
       }
     }
   }
-  committed_ = chosen;
-  if (!escape_.empty()) escape_.lookahead(x.p_W, 4.0);  // advance the real follower, whatever the backup
-  return backupAction(committed_, x, env.execution().speedSetpoint(), s.auv, s.episode.dt_s, escape_);
+  return chosen;
 }
 
 // ---------------------------------------------------------------------------------------------------

@@ -97,6 +97,8 @@ class SupervisedAgent final : public Agent {
     }
   };
   HybridAction choose(const TrackingEnv& env);
+  /// The backup to run when the agent's action is not certified (docs/supervisor.md, "How it decides").
+  BackupPlan backupToRun(const TrackingEnv& env);
   /// The backups aimed from the present state (turn away from the nearest hazard, climb ahead).
   std::vector<BackupPlan> freshPlans(const TrackingEnv& env) const;
   /// With the margin of `tier` (kMarginTiers, 0: the whole margin). `backup` leaves with the turning
