@@ -141,7 +141,7 @@ TEST(Supervisor, NeitherTheAdversaryNorTheRandomAgentCollidesOrLeavesTheWorkspac
     config.name = name;
     auto agent = makeJobAgent(registry, config, assets);
     int collisions = 0, exits = 0, interventions = 0;
-    constexpr int kEpisodes = 100;
+    constexpr int kEpisodes = 150;
     for (int episode = 0; episode < kEpisodes; ++episode) {
       const EpisodeRecord r = runEpisode(env, *agent, 11, episode);
       collisions += r.collision;
