@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <map>
+
 #include "auvlab/execution/supervisor.h"
 #include "auvlab/plugin_api/registry.h"
 #include "auvlab/run/episode_runner.h"
@@ -183,11 +185,14 @@ TEST(Supervisor, TheShippedScenesEpisodesThatOnceEndedOnAnObstacleNowKeepClear) 
     int index;
   };
   PluginRegistry registry;
+  std::map<std::string, std::shared_ptr<const SceneAssets>> built;  // one build per scene, not per case
   for (const Case& c : {Case{"tracking_dense", "adversary", 93}, Case{"tracking_dense", "adversary", 222},
                         Case{"tracking_dense", "adversary", 268}, Case{"tracking_dense", "random", 93},
                         Case{"tracking_36d", "random", 742}}) {
-    auto assets = SceneAssets::build(
-        loadScene(sourcePath(std::string("scenes/") + c.scene + ".yaml"), {"supervisor.enabled=true"}));
+    auto& assets = built[c.scene];
+    if (!assets)
+      assets = SceneAssets::build(
+          loadScene(sourcePath(std::string("scenes/") + c.scene + ".yaml"), {"supervisor.enabled=true"}));
     TrackingEnv env(assets);
     AgentConfig config;
     config.name = c.agent;
