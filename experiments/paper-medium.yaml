@@ -10,9 +10,9 @@
 # the slowest cells allow: DHEA-MECD trains at about 105-130 environment steps/s on one core (about
 # 120k steps per cell, 15-20 minutes), the paper configuration (recurrent, stored state) more slowly,
 # the off-policy baselines at 300-500 steps/s, PPO faster still; with a mean early episode of about
-# 480 steps the 54 training cells come to about 5 hours on 2 cores, and the evaluations (the
-# supervised ones plan) to about half an hour more. The measured wall time is in
-# docs/results/paper-medium.md.
+# 480 steps the 48 training cells (dhea_supervised shares dhea_mecd's training) come to about 4.5
+# hours on 2 cores, and the evaluations (the supervised ones plan) to about half an hour more. The
+# measured wall time is in docs/results/paper-medium.md.
 #
 #   auvlab experiment experiments/paper-medium.yaml --out /path/outside/the/tree/paper-medium --jobs 2
 #   auvlab report /path/outside/the/tree/paper-medium      # rerun the first command to resume
@@ -43,5 +43,6 @@ agents:
   - {label: dhea_single, name: dhea_mecd, params: {decision: single}}
   # The paper's algorithm as written (docs/dhea-mecd.md, "Two configurations").
   - {name: dhea_mecd_paper}
-  # DHEA-MECD evaluated under the fallback supervisor (its training is the same as dhea_mecd's).
+  # DHEA-MECD evaluated under the fallback supervisor: its training is dhea_mecd's (the runner trains it
+  # once and links it, docs/experiments.md "Shared trainings").
   - {label: dhea_supervised, name: dhea_mecd, supervisor: rrtconnect}

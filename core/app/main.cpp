@@ -336,10 +336,16 @@ Command experimentCommand(CLI::App& app, Common& common) {
             if (o->check) {
               const auto config = auvlab::loadExperiment(e.file, registry);
               const auto cells = auvlab::experimentCells(config, registry, e.out_dir);
-              for (const auto& c : cells)
-                std::cout << c.id()
-                          << (c.learner ? "  train " + std::to_string(c.train_episodes) + " + " : "  ")
-                          << "eval " << config.eval_episodes << "\n";
+              for (const auto& c : cells) {
+                std::cout << c.id();
+                if (c.learner && c.trains_with.empty())
+                  std::cout << "  train " << c.train_episodes << " + ";
+                else
+                  std::cout << "  ";
+                std::cout << "eval " << config.eval_episodes;
+                if (!c.trains_with.empty()) std::cout << " (the training of " << c.trains_with << ")";
+                std::cout << "\n";
+              }
               std::cout << e.file << ": ok (" << cells.size() << " cells)\n";
               return auvlab::kExitOk;
             }

@@ -194,8 +194,8 @@ TEST(Experiment, StatusNamesDoneFailedAndPendingCellsAndAFailedCellsLog) {
   EXPECT_EQ(rc, 2) << out;  // no experiment.json yet
   EXPECT_NE(out.find("not an experiment directory"), std::string::npos) << out;
 
-  // An unknown cell id is refused; later, a learner cell whose checkpoint is broken fails in its train
-  // stage (train --resume verifies the checkpoint it continues from) and says where.
+  // An unknown cell id is refused; later, a learner cell whose checkpoint is broken fails in its eval
+  // stage (its training is finished and not started again; --checkpoint verifies it) and says where.
   const std::string cell_cmd = "experiment " + file + " --out " + out_dir.string() + " --cell ";
   std::tie(rc, out) = runAuvlab(cell_cmd + "nowhere/greedy/seed-1");
   EXPECT_EQ(rc, 2) << out;
@@ -217,7 +217,7 @@ TEST(Experiment, StatusNamesDoneFailedAndPendingCellsAndAFailedCellsLog) {
   std::tie(rc, out) = runAuvlab(cell_cmd + "s18/dhea_mecd/seed-1");
   EXPECT_EQ(rc, 4) << out;  // kExitCellsFailed
   const auto failed = nlohmann::json::parse(readFile((learner / "failed.json").string()));
-  EXPECT_EQ(failed["stage"], "train");
+  EXPECT_EQ(failed["stage"], "eval");
   EXPECT_EQ(failed["exit_code"], 2);
 
   std::tie(rc, out) = runAuvlab("experiment " + out_dir.string() + " --status --json");
@@ -273,6 +273,79 @@ TEST(Experiment, SlurmDryRunPrintsOneArrayOverTheUnfinishedCellsAndRefusesBadArg
   EXPECT_NE(out.find("--slurm-arg 'partition=debug'"), std::string::npos) << out;
   std::tie(rc, out) = runAuvlab(submit + "--dry-run --max-parallel -1");
   EXPECT_EQ(rc, 2) << out;
+  fs::remove_all(dir);
+}
+
+TEST(Experiment, ALearnerEvaluatedUnderTheSupervisorSharesTheTrainingOfTheSameLearnerAlone) {
+  // The same learner, parameters and seed twice, once evaluated under the supervisor: one training.
+  const fs::path dir = tempDir("experiment-shared");
+  const std::string file = writeFile(dir / "shared.yaml", R"(name: shared
+seeds: [1]
+train_episodes: 4
+eval_episodes: 3
+checkpoint_every: 2
+scenes:
+  - {file: )" + sourcePath("scenes/learning_basic.yaml") +
+                                                              R"(, label: s18, set: {episode.max_steps: 40}}
+agents:
+  - {name: dhea_mecd, params: {warmup_steps: 40, batch_size: 16, buffer_size: 2000}}
+  - {label: dhea_sup, name: dhea_mecd, params: {warmup_steps: 40, batch_size: 16, buffer_size: 2000},
+     supervisor: rrtconnect}
+  - {label: dhea_other, name: dhea_mecd, params: {warmup_steps: 40, batch_size: 8, buffer_size: 2000}}
+)");
+  const fs::path out_dir = dir / "x";
+  auto [rc, out] = runAuvlab("experiment " + file + " --out " + out_dir.string() + " --check");
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("s18/dhea_mecd/seed-1  train 4 + eval 3\n"), std::string::npos) << out;
+  EXPECT_NE(out.find("s18/dhea_sup/seed-1  eval 3 (the training of s18/dhea_mecd/seed-1)\n"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("s18/dhea_other/seed-1  train 4 + eval 3\n"), std::string::npos) << out;
+
+  // Both cells started at once, as two Slurm tasks would be: one trains, the other waits for it.
+  const std::string cell = binaryPath("bin/auvlab") + " experiment " + file + " --out " + out_dir.string() +
+                           " --quiet --cell s18/";
+  const fs::path sup_log = dir / "sup.log";
+  ASSERT_EQ(std::system((cell + "dhea_sup/seed-1 > " + sup_log.string() + " 2>&1 & " + cell +
+                         "dhea_mecd/seed-1 > " + (dir / "own.log").string() + " 2>&1; wait $!")
+                            .c_str()),
+            0)
+      << readFile(sup_log.string());
+  const fs::path cells = out_dir / "cells" / "s18";
+  for (const char* agent : {"dhea_mecd", "dhea_sup"})
+    EXPECT_TRUE(fs::exists(cells / agent / "seed-1" / "cell.json")) << agent;
+  EXPECT_TRUE(fs::is_symlink(cells / "dhea_sup" / "seed-1" / "train"));
+  EXPECT_EQ(fs::read_symlink(cells / "dhea_sup" / "seed-1" / "train"),
+            fs::path("../../dhea_mecd/seed-1/train"));
+  EXPECT_EQ(readFile((cells / "dhea_mecd" / "seed-1" / "train" / "episodes.csv").string()).size(),
+            readFile((cells / "dhea_sup" / "seed-1" / "train" / "episodes.csv").string()).size());
+  const auto rows = [](const std::string& text) { return std::count(text.begin(), text.end(), '\n') - 1; };
+  EXPECT_EQ(rows(readFile((cells / "dhea_mecd" / "seed-1" / "train" / "episodes.csv").string())), 4)
+      << "trained once, to its budget";
+  const auto record = nlohmann::json::parse(readFile((cells / "dhea_sup" / "seed-1" / "cell.json").string()));
+  EXPECT_EQ(record["trains_with"], "s18/dhea_mecd/seed-1");
+  EXPECT_EQ(record["train_summary"]["episodes"], 4);
+  // The supervised cell evaluated the shared training's checkpoint, with the supervisor on.
+  const std::string sup_eval = readFile((cells / "dhea_sup" / "seed-1" / "eval" / "config.yaml").string());
+  const auto at = sup_eval.find("  checkpoint: ");
+  ASSERT_NE(at, std::string::npos) << sup_eval;
+  const std::string checkpoint = sup_eval.substr(at + 14, sup_eval.find('\n', at) - at - 14);
+  EXPECT_EQ(fs::canonical(checkpoint).parent_path().parent_path(),
+            fs::canonical(cells / "dhea_mecd" / "seed-1" / "train"));
+  EXPECT_NE(sup_eval.find("  supervisor: rrtconnect\n"), std::string::npos) << sup_eval;
+  EXPECT_EQ(readFile((cells / "dhea_mecd" / "seed-1" / "eval" / "config.yaml").string())
+                .find("  supervisor: rrtconnect\n"),
+            std::string::npos);
+
+  // The whole grid afterwards: the third cell (other parameters) trains its own; the report reads all.
+  std::tie(rc, out) = runAuvlab("experiment " + file + " --out " + out_dir.string() + " --jobs 2 --quiet");
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_FALSE(fs::is_symlink(cells / "dhea_other" / "seed-1" / "train"));
+  EXPECT_EQ(rows(readFile((cells / "dhea_other" / "seed-1" / "train" / "episodes.csv").string())), 4);
+  std::tie(rc, out) = runAuvlab("report " + out_dir.string());
+  ASSERT_EQ(rc, 0) << out;
+  const std::string table = readFile((out_dir / "report" / "cells.csv").string());
+  EXPECT_NE(table.find("s18,dhea_sup,1,"), std::string::npos) << table;
   fs::remove_all(dir);
 }
 

@@ -90,6 +90,23 @@ void checkLabel(const std::string& file, const std::string& what, const std::str
 }
 }  // namespace
 
+namespace {
+/// Gives each learner cell whose training command equals an earlier cell's (the supervisor is an
+/// evaluation setting: the training runs the same scene, agent, parameters, seed and budget) that
+/// cell's id in `trains_with`, so the grid trains it once.
+void shareEqualTrainings(std::vector<ExperimentCell>& cells) {
+  std::map<std::string, std::string> owner;  // training key -> the first cell's id
+  for (auto& c : cells) {
+    if (!c.learner) continue;
+    std::string key =
+        c.scene->label + "\n" + std::to_string(c.seed) + "\n" + std::to_string(c.train_episodes);
+    for (const auto& ov : c.overrides) key += "\n" + ov;
+    const auto [it, first] = owner.emplace(key, c.id());
+    if (!first) c.trains_with = it->second;
+  }
+}
+}  // namespace
+
 ExperimentConfig loadExperiment(const std::string& file, const PluginRegistry& registry) {
   ExperimentConfig c = readConfig<ExperimentConfig>(ConfigNode::loadFile(file, {}, "experiment file"));
   c.source_file = file;
@@ -142,6 +159,7 @@ std::vector<ExperimentCell> experimentCells(const ExperimentConfig& c, const Plu
       }
     }
   }
+  shareEqualTrainings(cells);
   return cells;
 }
 
@@ -197,10 +215,67 @@ int waitForwardingStop(pid_t pid) {
   }
 }
 
+/// One stage of a cell as a child process of this binary, its output appended to `log`.
+int runStage(const ExperimentConfig& config, const ExperimentCell& cell, const ExperimentOptions& o,
+             const std::string& stage, const std::string& log) {
+  std::vector<std::string> argv{selfExecutable()};
+  for (const auto& a : stageArgs(config, cell, pluginArgs(o), stage)) argv.push_back(a);
+  return waitForwardingStop(spawnLogged(argv, log));
+}
+
+/// The episodes a training run directory's summary.json says it holds (0 without one): written when
+/// `auvlab train` reaches its --episodes, so a finished training is not started again.
+int trainedEpisodes(const fs::path& train_dir) {
+  const auto summary =
+      nlohmann::json::parse(readTextFile((train_dir / "summary.json").string()), nullptr, false);
+  return summary.is_object() ? summary.value("episodes", 0) : 0;
+}
+
+/// A cell sharing another's training gets DIR/train as a relative symlink to the owner's DIR/train
+/// (created first, empty), so the report, --status and a copied experiment directory read it as its own.
+/// A DIR/train already there (a link, or a training of its own from an older grid) is kept.
+void linkSharedTraining(const ExperimentCell& cell) {
+  const fs::path link = fs::path(cell.dir) / "train";
+  if (fs::exists(fs::symlink_status(link))) return;
+  const fs::path cells_root = fs::path(cell.dir).parent_path().parent_path().parent_path();
+  const fs::path target = cells_root / cell.trains_with / "train";
+  fs::create_directories(target);
+  fs::create_directory_symlink(fs::relative(target, cell.dir), link);
+}
+
+/// The train stage: trains DIR/train to the cell's budget unless its summary says it holds it. A
+/// shared training is run by whichever of its cells gets there first; the other waits for it (the
+/// local scheduler starts such a cell only once no running cell shares its training; Slurm tasks wait).
+int trainStage(const ExperimentConfig& config, const ExperimentCell& cell, const ExperimentOptions& o,
+               const std::string& log) {
+  if (!cell.trains_with.empty()) linkSharedTraining(cell);
+  const fs::path train = fs::path(cell.dir) / "train";
+  bool said = false;
+  for (;;) {
+    if (trainedEpisodes(train) >= cell.train_episodes) return kExitOk;
+    if (const long pid = RunDirectoryLock::holder(train); pid != 0) {
+      if (!said)
+        spdlog::info(
+            "cell {}: its training directory is in use by pid {} (a cell sharing the training); "
+            "waiting for it",
+            cell.id(), pid);
+      said = true;
+      if (stopRequested()) return kExitInterrupted;
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+      continue;
+    }
+    const int code = runStage(config, cell, o, "train", log);
+    // Refused because the other cell took the directory's lock first: wait for it as above.
+    if (code == kExitBadInput && RunDirectoryLock::holder(train) != 0) continue;
+    return code;
+  }
+}
+
 nlohmann::json cellRecord(const ExperimentCell& c) {
   const fs::path dir(c.dir);
   nlohmann::json cell = {{"id", c.id()},   {"scene", c.scene->label}, {"agent", c.agent->label},
                          {"seed", c.seed}, {"learner", c.learner},    {"status", "done"}};
+  if (!c.trains_with.empty()) cell["trains_with"] = c.trains_with;
   if (c.learner)
     cell["train_summary"] = nlohmann::json::parse(readTextFile((dir / "train" / "summary.json").string()));
   cell["eval_summary"] = nlohmann::json::parse(readTextFile((dir / "eval" / "summary.json").string()));
@@ -241,6 +316,7 @@ std::vector<ExperimentCell> prepareExperiment(const ExperimentOptions& o, const 
                              {"train_episodes", c.learner ? c.train_episodes : 0},
                              {"params", params},
                              {"dir", fs::relative(c.dir, o.out_dir).string()}});
+    if (!c.trains_with.empty()) grid["cells"].back()["trains_with"] = c.trains_with;
   }
   writeFileAtomic((fs::path(o.out_dir) / "experiment.json").string(), grid.dump(2) + "\n");
   writeFileAtomic((fs::path(o.out_dir) / "experiment.yaml").string(), readTextFile(o.file));
@@ -262,12 +338,10 @@ int runExperimentCell(const ExperimentOptions& o, const std::string& cell_id,
   if (fs::exists(dir / "cell.json")) return kExitOk;
   fs::remove(dir / "failed.json");
   const std::string log = (dir / "log.txt").string();
-  const std::string exe = selfExecutable();
   for (const std::string stage : {"train", "eval"}) {
     if (stage == "train" && !cell.learner) continue;
-    std::vector<std::string> argv{exe};
-    for (const auto& a : stageArgs(config, cell, pluginArgs(o), stage)) argv.push_back(a);
-    const int code = waitForwardingStop(spawnLogged(argv, log));
+    const int code =
+        stage == "train" ? trainStage(config, cell, o, log) : runStage(config, cell, o, stage, log);
     if (stopRequested()) return kExitInterrupted;  // the stage checkpointed; the next start resumes
     if (code != kExitOk) {
       const nlohmann::json failed = {{"id", cell.id()}, {"stage", stage}, {"exit_code", code}, {"log", log}};
@@ -333,6 +407,15 @@ int runExperiment(const ExperimentOptions& o, const PluginRegistry& registry) {
   auto last_report = start - std::chrono::seconds(10);
   while ((next < todo.size() || !running.empty()) && !stopRequested()) {
     while (running.size() < static_cast<std::size_t>(jobs) && next < todo.size()) {
+      // The first cell in order whose training no running cell is running: a cell sharing a training
+      // waits in the queue, not in a slot, for the cell that trains it.
+      const auto ready = std::find_if(todo.begin() + static_cast<long>(next), todo.end(), [&](const auto* c) {
+        return std::none_of(running.begin(), running.end(), [&](const RunningCell& rc) {
+          return c->learner && rc.cell->learner && rc.cell->trainingOwner() == c->trainingOwner();
+        });
+      });
+      if (ready == todo.end()) break;
+      std::rotate(todo.begin() + static_cast<long>(next), ready, ready + 1);  // keeps the others' order
       const ExperimentCell& c = *todo[next++];
       fs::create_directories(c.dir);
       std::vector<std::string> argv = cellCommand(o);

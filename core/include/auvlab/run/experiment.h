@@ -77,7 +77,13 @@ struct ExperimentCell {
   int train_episodes = 0;
   std::string dir;                     // DIR/cells/<scene>/<agent>/seed-<S>
   std::vector<std::string> overrides;  // --set arguments (scene overrides and agent parameters)
-  std::string id() const;              // <scene>/<agent>/seed-<S>
+  // A learner cell whose training is that of an earlier cell (same scene, agent, parameters, seed and
+  // budget; e.g. the same learner evaluated under the supervisor) shares it: the id of that cell, whose
+  // DIR/train is this cell's too (DIR/train a relative symlink to it). Empty: the cell trains its own.
+  std::string trains_with;
+  std::string id() const;  // <scene>/<agent>/seed-<S>
+  /// The id of the cell that owns this cell's training: trains_with, or the cell itself.
+  std::string trainingOwner() const { return trains_with.empty() ? id() : trains_with; }
 };
 
 /// Reads and checks an experiment file (FILE:LINE:COL errors, exit 2): every scene loads with its
@@ -85,7 +91,8 @@ struct ExperimentCell {
 ExperimentConfig loadExperiment(const std::string& file, const PluginRegistry& registry);
 
 /// The cells of the grid in a fixed order: scenes, then agents, then seeds. With `only_scene` set, the
-/// cells of that scene label only (a cell's process builds its own scene, not the whole grid's).
+/// cells of that scene label only (a cell's process builds its own scene, not the whole grid's). A
+/// learner cell whose training equals an earlier cell's gets that cell's id in `trains_with`.
 std::vector<ExperimentCell> experimentCells(const ExperimentConfig& config, const PluginRegistry& registry,
                                             const std::string& out_dir, const std::string& only_scene = "");
 
