@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "auvlab/common/compute.h"
@@ -288,6 +289,20 @@ class TrainLoop {
 
 }  // namespace
 
+namespace {
+/// A resumed run that already holds `episodes` is left as it is (config.yaml's revision and
+/// summary.json's rates are the training's, not those of a process that trained nothing): its summary,
+/// or nullopt when it must still train or has no summary.json (killed before writing it).
+std::optional<TrainSummary> finishedRun(const RunDirectory& dir, int done, int episodes) {
+  if (!dir.resuming() || done < episodes) return std::nullopt;
+  const auto j = nlohmann::json::parse(readTextFile((dir.path() / "summary.json").string()), nullptr, false);
+  if (!j.is_object() || j.value("episodes", 0) != done) return std::nullopt;
+  spdlog::info("{} holds {} episodes (--episodes {}): nothing to train", dir.path().string(), done, episodes);
+  return TrainSummary{done, j.value("success_rate_last100", 0.0), j.value("env_steps_per_second", 0.0),
+                      j.value("updates_per_second", 0.0), j.value("wall_time_s", 0.0)};
+}
+}  // namespace
+
 TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
   RunOptions as_run;
   as_run.scene_file = o.scene_file;
@@ -319,6 +334,7 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
     start = resumeTraining(dir, *learner);
   else
     fs::create_directories(dir.path() / "checkpoints");
+  if (const auto finished = finishedRun(dir, start.done, o.episodes)) return *finished;
   dir.writeConfig(emitYaml(config));
 
   TrackingEnv env(assets);
