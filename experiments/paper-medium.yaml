@@ -3,10 +3,11 @@
 # episodes per learner cell (the same for every learner: the paper compares at equal episodes) and 50
 # greedy evaluation episodes per cell.
 #
-# Budget, from the learning curves of docs/dhea-mecd.md (tracking_9d, 60 m bearing scale): MP-DQN is
-# at 14% training success in episodes 101-200 and 47% in 201-300, the flat DHEA-MECD ablation with
-# MP-DQN's schedule at 11% in 201-300, the full DHEA-MECD at about 0.1-0.7 captures per episode after
-# 100-400 episodes. 250 episodes is where the fast learners have left the random agent behind, and what
+# Budget, from the learning curves of docs/dhea-mecd.md (tracking_9d, T_max 800, seed 1, measured
+# 2026-12-21): DHEA-MECD (tuned) at 13% / 30% / 39% training success in episodes 1-100 / 101-200 /
+# 201-300 and 14% / 46% / 44% greedy success after 100 / 200 / 300; MP-DQN at 17% / 36% / 43%; on
+# tracking_36d MP-DQN at 0% / 6% / 12% and DHEA-MECD at 0% through 300. 250 episodes is where the
+# learners have left the random agent behind on tracking_9d (not where they converge), and what
 # the slowest cells allow: DHEA-MECD trains at about 105-130 environment steps/s on one core (about
 # 120k steps per cell, 15-20 minutes), the paper configuration (recurrent, stored state) more slowly,
 # the off-policy baselines at 300-500 steps/s, PPO faster still; with a mean early episode of about
