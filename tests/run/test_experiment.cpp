@@ -15,22 +15,24 @@ using namespace auvlab::test;
 namespace fs = std::filesystem;
 
 namespace {
+constexpr const char* kTinyLearner =
+    "{name: dhea_mecd, params: {warmup_steps: 40, batch_size: 16, buffer_size: 2000}}";
+
+/// A grid of 4-episode trainings and 3-episode evaluations on learning_basic cut to 40 steps: the scene
+/// as s18 (and with `s9`, the 9-feature preset as s9), the given seeds and agent entries.
+std::string gridFile(const fs::path& dir, const std::string& seeds, bool s9, const std::string& agents) {
+  const std::string scene = sourcePath("scenes/learning_basic.yaml");
+  std::string text =
+      "name: tiny\ndescription: the runner's test grid\nseeds: " + seeds +
+      "\ntrain_episodes: 4\neval_episodes: 3\ncheckpoint_every: 2\nscenes:\n  - {file: " + scene +
+      ", label: s18, set: {episode.max_steps: 40}}\n";
+  if (s9)
+    text += "  - {file: " + scene + ", label: s9, set: {episode.max_steps: 40, observation.preset: 9}}\n";
+  return writeFile(dir / "tiny.yaml", text + "agents:\n" + agents);
+}
+
 std::string tinyExperiment(const fs::path& dir) {
-  return writeFile(dir / "tiny.yaml", R"(name: tiny
-description: the runner's test grid
-seeds: [1, 2]
-train_episodes: 4
-eval_episodes: 3
-checkpoint_every: 2
-scenes:
-  - {file: )" + sourcePath("scenes/learning_basic.yaml") +
-                                          R"(, label: s18, set: {episode.max_steps: 40}}
-  - {file: )" + sourcePath("scenes/learning_basic.yaml") +
-                                          R"(, label: s9, set: {episode.max_steps: 40, observation.preset: 9}}
-agents:
-  - {name: dhea_mecd, params: {warmup_steps: 40, batch_size: 16, buffer_size: 2000}}
-  - {name: greedy}
-)");
+  return gridFile(dir, "[1, 2]", true, std::string("  - ") + kTinyLearner + "\n  - {name: greedy}\n");
 }
 
 std::vector<fs::path> episodeFiles(const fs::path& root) {
@@ -279,20 +281,12 @@ TEST(Experiment, SlurmDryRunPrintsOneArrayOverTheUnfinishedCellsAndRefusesBadArg
 TEST(Experiment, ALearnerEvaluatedUnderTheSupervisorSharesTheTrainingOfTheSameLearnerAlone) {
   // The same learner, parameters and seed twice, once evaluated under the supervisor: one training.
   const fs::path dir = tempDir("experiment-shared");
-  const std::string file = writeFile(dir / "shared.yaml", R"(name: shared
-seeds: [1]
-train_episodes: 4
-eval_episodes: 3
-checkpoint_every: 2
-scenes:
-  - {file: )" + sourcePath("scenes/learning_basic.yaml") +
-                                                              R"(, label: s18, set: {episode.max_steps: 40}}
-agents:
-  - {name: dhea_mecd, params: {warmup_steps: 40, batch_size: 16, buffer_size: 2000}}
-  - {label: dhea_sup, name: dhea_mecd, params: {warmup_steps: 40, batch_size: 16, buffer_size: 2000},
-     supervisor: rrtconnect}
-  - {label: dhea_other, name: dhea_mecd, params: {warmup_steps: 40, batch_size: 8, buffer_size: 2000}}
-)");
+  const std::string learner = kTinyLearner;
+  const std::string file =
+      gridFile(dir, "[1]", false,
+               "  - " + learner + "\n  - {label: dhea_sup, supervisor: rrtconnect, " + learner.substr(1) +
+                   "\n  - {label: dhea_other, name: dhea_mecd, params: {warmup_steps: 40, batch_size: 8, "
+                   "buffer_size: 2000}}\n");
   const fs::path out_dir = dir / "x";
   auto [rc, out] = runAuvlab("experiment " + file + " --out " + out_dir.string() + " --check");
   ASSERT_EQ(rc, 0) << out;
