@@ -63,6 +63,25 @@ TEST(DheaMecdTraining, ResumeEqualsAnUninterruptedRunBitForBit) {
   EXPECT_EQ(readFile(split + "/episodes.csv"), b);
 }
 
+TEST(DheaMecdTraining, ResumingAFinishedTrainingLeavesItsRunDirectoryAsItIs) {
+  // A resume with nothing left to train used to rewrite summary.json with the rates of a process that
+  // trained nothing (0 steps/s, a wall time of microseconds) and config.yaml with its own revision.
+  const auto dir = tempDir("dhea-train-finished");
+  const std::string train = "train " + sourcePath("scenes/small_open.yaml") +
+                            " --agent dhea_mecd --seed 1 --checkpoint-every 1 --out " + (dir / "t").string() +
+                            kSmall;
+  ASSERT_EQ(run(train + " --episodes 2"), 0);
+  const std::string summary = readFile((dir / "t" / "summary.json").string());
+  const std::string config = readFile((dir / "t" / "config.yaml").string());
+  ASSERT_NE(summary.find("\"env_steps_per_second\""), std::string::npos) << summary;
+  ASSERT_EQ(summary.find("\"env_steps_per_second\": 0.0,"), std::string::npos) << summary;
+  ASSERT_EQ(run(train + " --episodes 2 --resume"), 0);
+  EXPECT_EQ(readFile((dir / "t" / "summary.json").string()), summary);
+  EXPECT_EQ(readFile((dir / "t" / "config.yaml").string()), config);
+  ASSERT_EQ(run(train + " --episodes 3 --resume"), 0);  // a larger budget still continues
+  EXPECT_NE(readFile((dir / "t" / "summary.json").string()).find("\"episodes\": 3"), std::string::npos);
+}
+
 TEST(DheaMecdTraining, PaperVariantWithStoredStateResumesBitForBit) {
   // The recurrent state rides in replay (R2D2's stored state) and the epsilon counts episodes: both
   // must survive a checkpoint so that a resumed run equals an uninterrupted one.

@@ -90,27 +90,6 @@ TEST(Cli, RunRefusesToClobberAndResumesExactly) {
   EXPECT_EQ(readFile(out + "/episodes.csv"), readFile(whole + "/episodes.csv"));
 }
 
-TEST(Cli, ResumingAFinishedTrainingLeavesItsRunDirectoryAsItIs) {
-  // A resume with nothing left to train used to rewrite summary.json with the rates of a process that
-  // trained nothing (0 steps/s, a wall time of microseconds) and config.yaml with its own revision.
-  const auto dir = tempDir("cli-train-finished");
-  const std::string train =
-      "train " + sourcePath("scenes/learning_basic.yaml") +
-      " --agent dhea_mecd --seed 1 --quiet --checkpoint-every 1 --set episode.max_steps=30"
-      " --set agent.params.warmup_steps=20 --set agent.params.batch_size=8 --out " +
-      (dir / "t").string();
-  ASSERT_EQ(run(train + " --episodes 2").code, 0);
-  const std::string summary = readFile((dir / "t" / "summary.json").string());
-  const std::string config = readFile((dir / "t" / "config.yaml").string());
-  ASSERT_GT(nlohmann::json::parse(summary)["env_steps_per_second"].get<double>(), 0.0);
-  const Result again = run(train + " --episodes 2 --resume");
-  ASSERT_EQ(again.code, 0) << again.output;
-  EXPECT_EQ(readFile((dir / "t" / "summary.json").string()), summary);
-  EXPECT_EQ(readFile((dir / "t" / "config.yaml").string()), config);
-  ASSERT_EQ(run(train + " --episodes 3 --resume").code, 0);  // a larger budget still continues
-  EXPECT_EQ(nlohmann::json::parse(readFile((dir / "t" / "summary.json").string()))["episodes"], 3);
-}
-
 TEST(Cli, UnknownAgentAndSetErrorsExitTwo) {
   const auto dir = tempDir("cli-agent");
   const std::string scene = sourcePath("scenes/tracking_9d.yaml");
