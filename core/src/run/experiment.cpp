@@ -20,6 +20,7 @@
 #include "auvlab/common/stop_signal.h"
 #include "auvlab/run/episode_runner.h"
 #include "auvlab/run/run_lock.h"
+#include "auvlab/run/trainer.h"
 #include "auvlab/scene/scene_loader.h"
 #include "config/schema.h"
 
@@ -95,14 +96,16 @@ namespace {
 /// evaluation setting: the training runs the same scene, agent, parameters, seed and budget) that
 /// cell's id in `trains_with`, so the grid trains it once.
 void shareEqualTrainings(std::vector<ExperimentCell>& cells) {
-  std::map<std::string, std::string> owner;  // training key -> the first cell's id
+  std::map<std::string, const ExperimentCell*> owner;  // training key -> the first cell with it
   for (auto& c : cells) {
     if (!c.learner) continue;
     std::string key =
         c.scene->label + "\n" + std::to_string(c.seed) + "\n" + std::to_string(c.train_episodes);
     for (const auto& ov : c.overrides) key += "\n" + ov;
-    const auto [it, first] = owner.emplace(key, c.id());
-    if (!first) c.trains_with = it->second;
+    const auto [it, first] = owner.emplace(key, &c);
+    if (first) continue;
+    c.trains_with = it->second->id();
+    c.trains_with_dir = it->second->dir;
   }
 }
 }  // namespace
@@ -223,22 +226,13 @@ int runStage(const ExperimentConfig& config, const ExperimentCell& cell, const E
   return waitForwardingStop(spawnLogged(argv, log));
 }
 
-/// The episodes a training run directory's summary.json says it holds (0 without one): written when
-/// `auvlab train` reaches its --episodes, so a finished training is not started again.
-int trainedEpisodes(const fs::path& train_dir) {
-  const auto summary =
-      nlohmann::json::parse(readTextFile((train_dir / "summary.json").string()), nullptr, false);
-  return summary.is_object() ? summary.value("episodes", 0) : 0;
-}
-
 /// A cell sharing another's training gets DIR/train as a relative symlink to the owner's DIR/train
 /// (created first, empty), so the report, --status and a copied experiment directory read it as its own.
 /// A DIR/train already there (a link, or a training of its own from an older grid) is kept.
 void linkSharedTraining(const ExperimentCell& cell) {
   const fs::path link = fs::path(cell.dir) / "train";
   if (fs::exists(fs::symlink_status(link))) return;
-  const fs::path cells_root = fs::path(cell.dir).parent_path().parent_path().parent_path();
-  const fs::path target = cells_root / cell.trains_with / "train";
+  const fs::path target = fs::path(cell.trains_with_dir) / "train";
   fs::create_directories(target);
   fs::create_directory_symlink(fs::relative(target, cell.dir), link);
 }
@@ -252,7 +246,8 @@ int trainStage(const ExperimentConfig& config, const ExperimentCell& cell, const
   const fs::path train = fs::path(cell.dir) / "train";
   bool said = false;
   for (;;) {
-    if (trainedEpisodes(train) >= cell.train_episodes) return kExitOk;
+    if (const auto trained = readTrainSummary(train); trained && trained->episodes >= cell.train_episodes)
+      return kExitOk;  // a finished training is not started again
     if (const long pid = RunDirectoryLock::holder(train); pid != 0) {
       if (!said)
         spdlog::info(

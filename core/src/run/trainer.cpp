@@ -295,13 +295,20 @@ namespace {
 /// or nullopt when it must still train or has no summary.json (killed before writing it).
 std::optional<TrainSummary> finishedRun(const RunDirectory& dir, int done, int episodes) {
   if (!dir.resuming() || done < episodes) return std::nullopt;
-  const auto j = nlohmann::json::parse(readTextFile((dir.path() / "summary.json").string()), nullptr, false);
-  if (!j.is_object() || j.value("episodes", 0) != done) return std::nullopt;
+  const auto summary = readTrainSummary(dir.path());
+  if (!summary || summary->episodes != done) return std::nullopt;
   spdlog::info("{} holds {} episodes (--episodes {}): nothing to train", dir.path().string(), done, episodes);
-  return TrainSummary{done, j.value("success_rate_last100", 0.0), j.value("env_steps_per_second", 0.0),
-                      j.value("updates_per_second", 0.0), j.value("wall_time_s", 0.0)};
+  return summary;
 }
 }  // namespace
+
+std::optional<TrainSummary> readTrainSummary(const std::filesystem::path& run_dir) {
+  const auto j = nlohmann::json::parse(readTextFile((run_dir / "summary.json").string()), nullptr, false);
+  if (!j.is_object()) return std::nullopt;
+  return TrainSummary{j.value("episodes", 0), j.value("success_rate_last100", 0.0),
+                      j.value("env_steps_per_second", 0.0), j.value("updates_per_second", 0.0),
+                      j.value("wall_time_s", 0.0)};
+}
 
 TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
   RunOptions as_run;

@@ -81,7 +81,8 @@ struct ExperimentCell {
   // budget; e.g. the same learner evaluated under the supervisor) shares it: the id of that cell, whose
   // DIR/train is this cell's too (DIR/train a relative symlink to it). Empty: the cell trains its own.
   std::string trains_with;
-  std::string id() const;  // <scene>/<agent>/seed-<S>
+  std::string trains_with_dir;  // that cell's DIR (empty when trains_with is)
+  std::string id() const;       // <scene>/<agent>/seed-<S>
   /// The id of the cell that owns this cell's training: trains_with, or the cell itself.
   std::string trainingOwner() const { return trains_with.empty() ? id() : trains_with; }
 };

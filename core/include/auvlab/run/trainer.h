@@ -6,6 +6,8 @@
 // --resume continues from the latest checkpoint until the run holds --episodes episodes.
 
 #include <cstdint>
+#include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,6 +37,11 @@ struct TrainSummary {
   int episodes = 0;
   double success_rate_last100 = 0, env_steps_per_second = 0, updates_per_second = 0, wall_time_s = 0;
 };
+
+/// DIR/summary.json of a training run directory, written when `auvlab train` reaches its --episodes:
+/// nullopt when there is none, or it is unreadable (a run killed before writing it is not finished).
+/// One reader for the trainer's resume and the experiment runner's "already trained" check.
+std::optional<TrainSummary> readTrainSummary(const std::filesystem::path& run_dir);
 
 /// One step of training, as `auvlab train` runs it: the learner acts, the environment steps, the
 /// learner observes the transition and updates. `scratch` holds the observation before the step (kept
