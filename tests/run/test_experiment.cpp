@@ -343,6 +343,45 @@ TEST(Experiment, ALearnerEvaluatedUnderTheSupervisorSharesTheTrainingOfTheSameLe
   fs::remove_all(dir);
 }
 
+TEST(Experiment, APackedExperimentContinuesElsewhereAsTheOriginalDoes) {
+  // scripts/pack-experiment.py keeps a run's results without its checkpoints, except the newest of a
+  // finished training that an unfinished cell still evaluates. Packed with only the first cell done,
+  // unpacked in another directory and continued, the grid ends as the original continued in place does.
+  const fs::path dir = tempDir("experiment-pack");
+  const std::string learner = kTinyLearner;
+  const std::string file = gridFile(dir, "[1]", false,
+                                    "  - " + learner + "\n  - {label: dhea_sup, supervisor: rrtconnect, " +
+                                        learner.substr(1) + "\n  - {name: greedy}\n");
+  const fs::path a = dir / "a", b = dir / "b";
+  auto [rc, out] = runAuvlab("experiment " + file + " --out " + a.string() + " --jobs 2 --quiet");
+  ASSERT_EQ(rc, 0) << out;
+  for (const char* agent : {"dhea_sup", "greedy"}) fs::remove_all(a / "cells" / "s18" / agent);
+  const fs::path archive = dir / "a.tar.xz";
+  ASSERT_EQ(std::system(("python3 " + sourcePath("scripts/pack-experiment.py") + " " + a.string() + " " +
+                         archive.string() + " > /dev/null")
+                            .c_str()),
+            0);
+  fs::create_directories(b);
+  ASSERT_EQ(std::system(("tar -xJf " + archive.string() + " -C " + b.string()).c_str()), 0);
+  fs::rename(b / "a", b / "run");
+  const fs::path packed = b / "run" / "cells" / "s18" / "dhea_mecd" / "seed-1" / "train" / "checkpoints";
+  int kept = 0;
+  for (const auto& e : fs::directory_iterator(packed)) kept += e.is_directory();
+  EXPECT_EQ(kept, 1) << "only the newest checkpoint, which dhea_sup evaluates";
+  EXPECT_FALSE(fs::exists(packed.parent_path() / ".lock"));
+
+  for (const fs::path& root : {a, b / "run"}) {
+    std::tie(rc, out) = runAuvlab("experiment " + file + " --out " + root.string() + " --jobs 2 --quiet");
+    ASSERT_EQ(rc, 0) << root << out;
+    EXPECT_EQ(doneCells(root), 3) << root;
+  }
+  const auto files = episodeFiles(a);
+  EXPECT_EQ(files.size(), 4u);  // dhea_mecd train + eval, dhea_sup eval (its train is a link), greedy eval
+  EXPECT_EQ(files, episodeFiles(b / "run"));
+  for (const auto& f : files) EXPECT_EQ(readFile((a / f).string()), readFile((b / "run" / f).string())) << f;
+  fs::remove_all(dir);
+}
+
 TEST(Experiment, LabelsThatCannotNameAFolderAreRefused) {
   const fs::path dir = tempDir("experiment-labels");
   const std::string scene = sourcePath("scenes/learning_basic.yaml");

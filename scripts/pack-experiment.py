@@ -1,0 +1,124 @@
+#!/usr/bin/env python3
+"""Packs an experiment directory's results into one .tar.xz, without what can be rebuilt or is only
+needed while a cell runs, so that the results can be kept (or moved) and the experiment continued
+elsewhere: unpack the archive where the run directory goes and rerun `auvlab experiment` on it.
+
+Kept: experiment.json and .yaml, and of every finished cell its records (cell.json, log.txt) and its
+run directories' files (config.yaml, episodes.csv, summary.json, ...). Left out:
+  - what an unfinished cell would redo: its evaluation, and its training unless that finished (the
+    cell restarts the stage from the beginning);
+  - checkpoints, except the newest of a finished training that an unfinished cell still evaluates (its
+    own, or one it shares);
+  - evaluation trajectories, except the episode the report draws for each scene and agent (the first
+    seed's first successful episode, or its first);
+  - lock files.
+
+usage: scripts/pack-experiment.py EXPERIMENT_DIR ARCHIVE.tar.xz
+"""
+import csv
+import json
+import os
+import sys
+import tarfile
+
+
+def report_episode(cell_dir):
+    """The evaluation episode the report draws for a cell (tools/report/auvlab_report.py)."""
+    path = os.path.join(cell_dir, "eval", "episodes.csv")
+    if not os.path.exists(path):
+        return None
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    return next((i for i, r in enumerate(rows) if r.get("success") == "1"), 0)
+
+
+def finished(root, cell, what):
+    """Whether a cell is done ("cell.json") or its training finished ("train/summary.json")."""
+    return os.path.exists(os.path.join(root, cell["dir"], what))
+
+
+def needed_checkpoints(root, cells):
+    """The newest checkpoint of each finished training that a cell not yet done still evaluates (its
+    own, or one it shares): the checkpoint's folder and the `latest` file naming it."""
+    by_id = {c["id"]: c for c in cells}
+    keep = set()
+    for c in cells:
+        if finished(root, c, "cell.json") or not c["learner"]:
+            continue
+        train = os.path.join(root, by_id[c.get("trains_with", c["id"])]["dir"], "train")
+        latest = os.path.join(train, "checkpoints", "latest")
+        if os.path.exists(os.path.join(train, "summary.json")) and os.path.exists(latest):
+            keep |= {latest, os.path.join(train, "checkpoints", open(latest).read().strip())}
+    return keep
+
+
+def partial_stages(root, cells):
+    """What an unfinished cell restarts, left out: its evaluation, and its training unless finished."""
+    skip = set()
+    for c in cells:
+        if finished(root, c, "cell.json"):
+            continue
+        d = os.path.join(root, c["dir"])
+        skip |= {os.path.join(d, n) for n in ("eval", "failed.json", "log.txt")}
+        if not c.get("trains_with") and not finished(root, c, "train/summary.json"):
+            skip.add(os.path.join(d, "train"))
+    return skip
+
+
+def drawn_trajectories(root, cells):
+    """The trajectory file the report draws per (scene, agent): that of the lowest seed's cell."""
+    first = {}
+    for c in cells:
+        key = (c["scene"], c["agent"])
+        if key not in first or c["seed"] < first[key]["seed"]:
+            first[key] = c
+    keep = set()
+    for c in first.values():
+        d = os.path.join(root, c["dir"])
+        episode = report_episode(d)
+        if episode is not None:
+            keep.add(os.path.join(d, "eval", "trajectories", f"episode_{episode:05d}.csv"))
+    return keep
+
+
+def main():
+    if len(sys.argv) != 3 or not sys.argv[2].endswith(".tar.xz"):
+        sys.exit(__doc__.strip().splitlines()[-1])
+    root, archive = os.path.abspath(sys.argv[1]), sys.argv[2]
+    manifest = os.path.join(root, "experiment.json")
+    if not os.path.exists(manifest):
+        print(f"{manifest}: not found (not an experiment directory)", file=sys.stderr)
+        sys.exit(2)
+    cells = json.load(open(manifest))["cells"]
+    checkpoints = needed_checkpoints(root, cells)
+    trajectories = drawn_trajectories(root, cells)
+    skip = partial_stages(root, cells)
+
+    def keep(path):
+        if os.path.basename(path) == ".lock" or path in skip:
+            return False
+        parent = os.path.dirname(path)
+        if os.path.basename(parent) == "checkpoints":
+            return path in checkpoints
+        if os.path.basename(parent) == "trajectories":
+            return path in trajectories
+        return True
+
+    def add(tar, path):
+        if not keep(path):
+            return
+        tar.add(path, arcname=os.path.relpath(path, os.path.dirname(root)), recursive=False)
+        if os.path.isdir(path) and not os.path.islink(path):
+            for name in sorted(os.listdir(path)):
+                add(tar, os.path.join(path, name))
+
+    tmp = archive + ".tmp"
+    with tarfile.open(tmp, "w:xz") as tar:
+        add(tar, root)
+    os.replace(tmp, archive)
+    print(f"{archive}: {os.path.getsize(archive) / 1e6:.1f} MB ({len(checkpoints)} checkpoints, "
+          f"{len(trajectories)} trajectories kept)")
+
+
+if __name__ == "__main__":
+    main()
