@@ -195,6 +195,87 @@ TEST(Encoder, StartsWithZeroLinearBiasesAndReadsTheCenteredObservation) {
   EXPECT_FALSE(torch::allclose(tuned(s), as_written(s), 1e-3, 1e-3));
 }
 
+namespace {
+/// One pass of `encoder` on s, its dropout generator reset to a fixed seed, with the loss sum(z * w)
+/// backpropagated when the pass records: z, every parameter's gradient and every buffer afterwards.
+struct EncoderPass {
+  torch::Tensor z;
+  std::vector<torch::Tensor> grads, buffers;
+};
+EncoderPass runEncoder(Encoder& encoder, const torch::Tensor& s, const torch::Tensor& w, bool record) {
+  encoder->generator.set_current_seed(77);
+  for (auto& p : encoder->parameters()) p.mutable_grad() = torch::Tensor();
+  EncoderPass out;
+  if (record) {
+    out.z = encoder(s);
+    (out.z * w).sum().backward();
+    for (const auto& p : encoder->parameters()) out.grads.push_back(p.grad().clone());
+  } else {
+    torch::NoGradGuard no_grad;
+    out.z = encoder(s);
+  }
+  for (const auto& b : encoder->buffers()) out.buffers.push_back(b.clone());
+  return out;
+}
+}  // namespace
+
+class FusedEncoder : public testing::TestWithParam<int> {};
+
+TEST_P(FusedEncoder, ComputesWhatTheOpByOpEncoderComputesWithItsGradientsAndStatistics) {
+  // The encoder as one autograd node (fused_encoder.h) against the same encoder recorded op by op: z,
+  // the gradient of every parameter, BatchNorm's running statistics and batch count, in training mode
+  // (dropout drawn from the encoder's generator, batch statistics) and in evaluation mode, with and
+  // without recording. Random non-zero biases and affine parameters, so that every term is exercised.
+  const NetworkConfig c = configFor(GetParam());
+  torch::manual_seed(5);
+  Encoder encoder(c);
+  encoder->generator = at::make_generator<at::CPUGeneratorImpl>(77);
+  {
+    torch::NoGradGuard no_grad;
+    for (auto& p : encoder->parameters()) p.add_(torch::randn(p.sizes()) * 0.1);
+  }
+  std::vector<torch::Tensor> initial_buffers;
+  for (const auto& b : encoder->buffers()) initial_buffers.push_back(b.clone());
+  const auto restoreBuffers = [&] {
+    torch::NoGradGuard no_grad;
+    const auto buffers = encoder->buffers();
+    for (std::size_t i = 0; i < buffers.size(); ++i) buffers[i].copy_(initial_buffers[i]);
+  };
+  const auto params = encoder->named_parameters();
+  for (const int B : {64, 7}) {
+    const torch::Tensor s = torch::rand({B, c.observationDim()}), w = torch::randn({B, c.z_dim});
+    for (const bool training : {true, false})
+      for (const bool record : {true, false}) {
+        SCOPED_TRACE(testing::Message() << "B " << B << (training ? " training" : " eval")
+                                        << (record ? " recorded" : " not recorded"));
+        training ? encoder->train() : encoder->eval();
+        encoder->c.fused_encoder = true;
+        restoreBuffers();
+        const EncoderPass fused = runEncoder(encoder, s, w, record);
+        encoder->c.fused_encoder = false;
+        restoreBuffers();
+        const EncoderPass reference = runEncoder(encoder, s, w, record);
+        // Equal up to float rounding (the summation orders differ): within 1e-5 of the largest entry.
+        const auto relativeError = [](const torch::Tensor& a, const torch::Tensor& b) {
+          return (a - b).abs().max().item<double>() / std::max(b.abs().max().item<double>(), 1e-6);
+        };
+        EXPECT_LT(relativeError(fused.z, reference.z), 1e-5);
+        ASSERT_EQ(fused.grads.size(), reference.grads.size());
+        for (std::size_t i = 0; i < fused.grads.size(); ++i)
+          EXPECT_LT(relativeError(fused.grads[i], reference.grads[i]), 1e-5) << params[i].key();
+        for (std::size_t i = 0; i < fused.buffers.size(); ++i)
+          EXPECT_TRUE(torch::allclose(fused.buffers[i].to(torch::kDouble),
+                                      reference.buffers[i].to(torch::kDouble), 1e-5, 1e-6))
+              << "buffer " << i;
+        if (training) {
+          EXPECT_FALSE(torch::equal(fused.buffers[0], initial_buffers[0])) << "the running mean moved";
+        }
+      }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Presets, FusedEncoder, testing::Values(9, 36));
+
 TEST(Experts, ZeroStateGruComputesWhatTorchsGruCellComputes) {
   // The experts' and the actor's GRUs skip W_hh h for h = 0 and compute tanh through a sigmoid; the
   // result must be LibTorch's GRU cell with a zero state, on small (one-op tanh) and large inputs.

@@ -14,7 +14,8 @@ std::atomic<std::uint64_t> g_gemm_flops{0};
 using torch::autograd::AutogradContext;
 using torch::autograd::variable_list;
 
-/// Row-major C[M, N] = op(A)[M, K] op(B)[K, N] + beta C (dnnl_sgemm's convention).
+}  // namespace
+
 void sgemm(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, const float* A, int64_t lda,
            const float* B, int64_t ldb, float beta, float* C, int64_t ldc) {
   if (M == 0 || N == 0) return;
@@ -29,8 +30,6 @@ void sgemm(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, const fl
   if (status != dnnl_success)
     throw std::runtime_error("dnnl_sgemm failed (status " + std::to_string(static_cast<int>(status)) + ")");
 }
-
-}  // namespace
 
 std::uint64_t gemmFlops() {
   return g_gemm_flops.load(std::memory_order_relaxed);

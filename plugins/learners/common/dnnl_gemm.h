@@ -30,6 +30,11 @@ namespace auvlab::learning {
 /// runs to the machine's GEMM throughput. A relaxed atomic counter (safe from any thread).
 std::uint64_t gemmFlops();
 
+/// Row-major C[M, N] = op(A)[M, K] op(B)[K, N] + beta C (dnnl_sgemm's convention, alpha 1), counted in
+/// gemmFlops(). For kernels that hold their operands as raw buffers (the fused DHEA encoder).
+void sgemm(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, const float* A, int64_t lda,
+           const float* B, int64_t ldb, float beta, float* C, int64_t ldc);
+
 /// y = x W^T + b, as torch::linear: x [..., in], weight [out, in], bias [out] or undefined.
 torch::Tensor linear(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias = {});
 

@@ -8,6 +8,7 @@
 #include <mutex>
 
 #include "dnnl_gemm.h"
+#include "fused_encoder.h"
 
 namespace auvlab::dhea {
 namespace F = torch::nn::functional;
@@ -24,8 +25,7 @@ torch::Tensor fastTanh(const torch::Tensor& x) {
   return torch::sigmoid(x * 2.0).mul(2.0).sub_(1.0);
 }
 
-torch::Tensor fastDropout(const torch::Tensor& x, double p, bool training, at::Generator& generator) {
-  if (!training || p <= 0.0) return x;
+torch::Tensor dropoutMask(at::IntArrayRef sizes, double p, at::Generator& generator) {
   // One 64-bit draw from the generator (saved in checkpoints) seeds a counter-based stream:
   // splitmix64 of (seed + i) gives four 16-bit uniforms for elements 4i..4i+3. bernoulli_ in this
   // LibTorch draws element by element: 150 us for 25,000 floats, against about 20 us here.
@@ -36,7 +36,7 @@ torch::Tensor fastDropout(const torch::Tensor& x, double p, bool training, at::G
   }
   const auto drop_below = static_cast<std::uint32_t>(std::lround(p * 65536.0));
   const float keep = static_cast<float>(1.0 / (1.0 - p));
-  torch::Tensor mask = torch::empty(x.sizes(), x.options().requires_grad(false));
+  torch::Tensor mask = torch::empty(sizes, torch::kFloat32);
   float* m = mask.data_ptr<float>();
   const int64_t n = mask.numel();
   for (int64_t i = 0; 4 * i < n; ++i) {
@@ -47,7 +47,12 @@ torch::Tensor fastDropout(const torch::Tensor& x, double p, bool training, at::G
     for (int64_t j = 4 * i; j < std::min(n, 4 * i + 4); ++j, r >>= 16)
       m[j] = (r & 0xFFFFu) < drop_below ? 0.0f : keep;
   }
-  return x * mask;
+  return mask;
+}
+
+torch::Tensor fastDropout(const torch::Tensor& x, double p, bool training, at::Generator& generator) {
+  if (!training || p <= 0.0) return x;
+  return x * dropoutMask(x.sizes(), p, generator);
 }
 
 torch::Tensor recurrentBiasMask(int64_t hidden) {
@@ -299,6 +304,10 @@ torch::Tensor EncoderImpl::tokens(const torch::Tensor& s) {
 
 torch::Tensor EncoderImpl::forward(const torch::Tensor& s) {
   if (c.flat_encoder) return flat->forward(s);
+  return c.fused_encoder ? fusedEncoderForward(*this, s) : forwardOpByOp(s);
+}
+
+torch::Tensor EncoderImpl::forwardOpByOp(const torch::Tensor& s) {
   const torch::Tensor T = tokens(s);
   const torch::Tensor M = attention(T);                     // Eq. 18-20
   const torch::Tensor z1 = F::gelu(applyLinear(*ffn1, M));  // Eq. 21

@@ -33,6 +33,9 @@ torch::Tensor fastTanh(const torch::Tensor& x);
 /// training. Draws one number from `generator` per call, so seeded runs and resumes stay exact.
 /// Thread safety: as the generator (locked).
 torch::Tensor fastDropout(const torch::Tensor& x, double p, bool training, at::Generator& generator);
+/// fastDropout's multiplier for a tensor of `sizes`: 0 or 1 / (1 - p) per element, from one draw of
+/// `generator`.
+torch::Tensor dropoutMask(at::IntArrayRef sizes, double p, at::Generator& generator);
 /// [1 x 2H, 0 x H]: selects the reset and update gates' part of a GRU bias.
 torch::Tensor recurrentBiasMask(int64_t hidden);
 /// The gate biases of a zero-state GRU cell: b_ih + b_hh for the reset and update gates, b_ih for the
@@ -81,6 +84,9 @@ struct NetworkConfig {
   bool stored_state = false;
   // Eq. 26 on layer-normalized z, divided by sqrt(key_dim) (the tuned default), or as written.
   bool normalized_gate = true;
+  // The DHEA encoder as one autograd node with its backward written out (fused_encoder.h), or op by
+  // op: the same function, kept as the reference the tests compare the node with.
+  bool fused_encoder = true;
   int observationDim() const { return group_sizes[0] + group_sizes[1] + group_sizes[2] + group_sizes[3]; }
 };
 
@@ -128,6 +134,8 @@ TORCH_MODULE(SelfAttention);
 struct EncoderImpl : torch::nn::Module {
   explicit EncoderImpl(const NetworkConfig& c);
   torch::Tensor forward(const torch::Tensor& s);
+  /// The DHEA encoder recorded op by op (NetworkConfig::fused_encoder false).
+  torch::Tensor forwardOpByOp(const torch::Tensor& s);
   /// The token sequence T (Eq. 17), [4, batch, n], for tests.
   torch::Tensor tokens(const torch::Tensor& s);
   NetworkConfig c;
