@@ -64,10 +64,15 @@ TEST(DheaMecdUpdate, CriticLearnsTerminalRewardsAndGreedyFollowsThem) {
 }
 
 // The actor must learn a parameter that depends on the state: reward c1 * sign(feature 0) for the yaw
-// maneuver (turn towards the side the target is on), one-step episodes.
-TEST(DheaMecdUpdate, ActorLearnsAStateDependentParameter) {
-  auto learner =
-      quietLearner({{"buffer_size", "4000", {}}, {"encoder", "flat", {}}, {"decision", "single", {}}});
+// maneuver (turn towards the side the target is on), one-step episodes; reading the embedding z
+// (Eq. 24) or, with `actor_input: observation`, the observation itself.
+class ActorInputs : public testing::TestWithParam<const char*> {};
+
+TEST_P(ActorInputs, ActorLearnsAStateDependentParameter) {
+  auto learner = quietLearner({{"buffer_size", "4000", {}},
+                               {"encoder", "flat", {}},
+                               {"decision", "single", {}},
+                               {"actor_input", GetParam(), {}}});
   Rng rng(5);
   std::vector<double> obs(9);
   feedOneStepEpisodes(*learner, rng, 3000, 0.0, 1.0, [](const std::vector<double>& o, const HybridAction& a) {
@@ -83,6 +88,8 @@ TEST(DheaMecdUpdate, ActorLearnsAStateDependentParameter) {
   }
   EXPECT_GE(agree, yaw * 9 / 10) << "the yaw parameter should follow the side of feature 0";
 }
+
+INSTANTIATE_TEST_SUITE_P(DheaMecdUpdate, ActorInputs, testing::Values("embedding", "observation"));
 
 // A non-finite loss (here a NaN reward) stops the update with an error naming it, and a learner whose
 // parameters went non-finite refuses to write a checkpoint (the trainer keeps the last good one).

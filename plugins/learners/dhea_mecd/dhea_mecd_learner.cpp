@@ -67,6 +67,7 @@ DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet
   net_.expert_hidden = static_cast<int>(p.expert_hidden);
   net_.dropout = p.dropout;
   net_.tanh_actor = p.actor_output == ActorOutput::Tanh;
+  net_.actor_reads_observation = p.actor_input == ActorInput::Observation;
   net_.stored_state = p.recurrent_state == RecurrentState::Stored;
   net_.normalized_gate = p.gate_score == GateScore::Normalized;
   net_.discrete_actions = p.hold_maneuver ? kManeuvers : kManeuvers - 1;
@@ -177,7 +178,7 @@ DheaMecdLearner::Decision DheaMecdLearner::decide(const std::vector<double>& obs
   const torch::Tensor s = torch::from_blob(f.data(), {1, static_cast<int64_t>(f.size())}, torch::kFloat32);
   Decision out;
   out.z = encoder_(s);
-  const torch::Tensor c = actor_(out.z, h_actor_, &out.h_actor);  // Eq. 24-25
+  const torch::Tensor c = actor_(actorInput(out.z, s), h_actor_, &out.h_actor);  // Eq. 24-25
   const ExpertState state{h_experts_};
   out.q = allManeuvers(*experts_, out.z, c, &out.alpha, net_.stored_state ? &state : nullptr);
   out.action.d = static_cast<int>(out.q.argmax(1).item<int64_t>());  // Eq. 29-30
@@ -305,7 +306,7 @@ torch::Tensor DheaMecdLearner::tdTarget(const torch::Tensor& s2, const torch::Te
     c10::InferenceMode guard;  // cheaper than NoGradGuard: no autograd bookkeeping at all
     const torch::Tensor z2 = target_encoder_(s2);
     const ExpertState experts_state{state.experts};
-    const torch::Tensor c2 = target_actor_(z2, state.actor).clamp(-1.0, 1.0);
+    const torch::Tensor c2 = target_actor_(actorInput(z2, s2), state.actor).clamp(-1.0, 1.0);
     const torch::Tensor q2 =
         allManeuvers(*target_experts_, z2, c2, nullptr, net_.stored_state ? &experts_state : nullptr);
     y = r + discount * std::get<0>(q2.max(1));  // discount = gamma^n, 0 after a terminal state
@@ -381,7 +382,7 @@ void DheaMecdLearner::gradientStep() {
   // Continuous action network: deterministic policy gradient through the fixed critic (Eq. 35):
   // dJ/dtheta = dQ/dc * dc/dtheta, with dQ/dc taken at c = mu(z) and pushed back through the actor.
   const torch::Tensor z_fixed = z.detach();
-  const torch::Tensor c_mu = actor_(z_fixed, state.actor);
+  const torch::Tensor c_mu = actor_(actorInput(z_fixed, s), state.actor);
   torch::Tensor objective, dq_dc;  // the batch mean that the actor maximizes, and its gradient in c
   if (params_.param_masking && params_.actor_objective == ActorObjective::ReplayAction &&
       !net_.stored_state) {

@@ -120,6 +120,10 @@ class DheaMecdLearner final : public learning::TorchLearner {
   /// only the target networks, so it may run beside the online pass.
   torch::Tensor tdTarget(const torch::Tensor& s2, const torch::Tensor& r, const torch::Tensor& discount,
                          const BatchState& state);
+  /// What the actor reads: the embedding z (Eq. 24), or the observation s (`actor_input`).
+  const torch::Tensor& actorInput(const torch::Tensor& z, const torch::Tensor& s) const {
+    return net_.actor_reads_observation ? s : z;
+  }
   /// The mean over the batch that the actor maximizes (Eq. 35, or its all-maneuver variant).
   torch::Tensor actorObjective(const torch::Tensor& z, const torch::Tensor& c, const torch::Tensor& d,
                                const ExpertState* state);

@@ -22,6 +22,7 @@ enum class BiasInit { Zero, Uniform };
 enum class EncoderInput { Centered, Unit };
 enum class ActorOutput { Tanh, InvertingGradients };
 enum class ActorObjective { ReplayAction, AllActions };
+enum class ActorInput { Embedding, Observation };
 
 /// The defaults are the tuned configuration's (`dhea_mecd`); paper() gives `dhea_mecd_paper`'s.
 struct DheaParams {
@@ -59,6 +60,7 @@ struct DheaParams {
   bool param_masking = true;
   ActorOutput actor_output = ActorOutput::InvertingGradients;
   ActorObjective actor_objective = ActorObjective::ReplayAction;
+  ActorInput actor_input = ActorInput::Embedding;
   long encoder_width = 64;
   long token_dim = 48;
   long z_dim = 64;
@@ -141,6 +143,10 @@ void describe(V& v, DheaParams& p) {
   v.choice("actor_objective", p.actor_objective,
            {{"replay_action", ActorObjective::ReplayAction}, {"all_actions", ActorObjective::AllActions}},
            "Eq. 35 with the replayed d_j, or summed over every d (P-DQN)");
+  v.choice("actor_input", p.actor_input,
+           {{"embedding", ActorInput::Embedding}, {"observation", ActorInput::Observation}},
+           "the continuous action network reads the policy embedding z (Eq. 24) or the observation s, as "
+           "MP-DQN's parameter network does");
   v.field("encoder_width", p.encoder_width, {8, 4096, "d, encoder width"});
   v.field("token_dim", p.token_dim, {6, 4096, "n, token width (divisible by the 6 heads)"});
   v.field("z_dim", p.z_dim, {4, 4096, "policy embedding width"});

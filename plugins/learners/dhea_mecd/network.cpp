@@ -321,7 +321,8 @@ torch::Tensor EncoderImpl::forwardOpByOp(const torch::Tensor& s) {
 }
 
 ActorImpl::ActorImpl(const NetworkConfig& c) : hidden(c.actor_hidden), tanh_output(c.tanh_actor) {
-  gru = register_module("gru", torch::nn::GRUCell(c.z_dim, c.actor_hidden));
+  gru = register_module(
+      "gru", torch::nn::GRUCell(c.actor_reads_observation ? c.observationDim() : c.z_dim, c.actor_hidden));
   bias_mask = recurrentBiasMask(c.actor_hidden);
   fc1 = register_module("fc1", torch::nn::Linear(c.actor_hidden, c.actor_hidden));
   fc2 = register_module("fc2", torch::nn::Linear(c.actor_hidden, c.actor_hidden));

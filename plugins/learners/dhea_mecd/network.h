@@ -87,6 +87,8 @@ struct NetworkConfig {
   // The DHEA encoder as one autograd node with its backward written out (fused_encoder.h), or op by
   // op: the same function, kept as the reference the tests compare the node with.
   bool fused_encoder = true;
+  // The actor reads z (Eq. 24) or the observation s itself.
+  bool actor_reads_observation = false;
   int observationDim() const { return group_sizes[0] + group_sizes[1] + group_sizes[2] + group_sizes[3]; }
 };
 
