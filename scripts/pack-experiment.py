@@ -11,7 +11,7 @@ run directories' files (config.yaml, episodes.csv, summary.json, ...). Left out:
     own, or one it shares);
   - evaluation trajectories, except the episode the report draws for each scene and agent (the first
     seed's first successful episode, or its first);
-  - lock files.
+  - lock files, and DIR/report/ (`auvlab report DIR` writes it again).
 
 usage: scripts/pack-experiment.py EXPERIMENT_DIR ARCHIVE.tar.xz
 """
@@ -92,7 +92,7 @@ def main():
     cells = json.load(open(manifest))["cells"]
     checkpoints = needed_checkpoints(root, cells)
     trajectories = drawn_trajectories(root, cells)
-    skip = partial_stages(root, cells)
+    skip = partial_stages(root, cells) | {os.path.join(root, "report")}
 
     def keep(path):
         if os.path.basename(path) == ".lock" or path in skip:
