@@ -113,6 +113,19 @@ TEST(Experiment, InterruptedAndResumedEqualsUninterruptedAndTheReportMatchesTheC
     ++rows;
   }
   EXPECT_EQ(rows, 8);
+
+  // The pooled rates: per scene and agent, the seeds' evaluation episodes together.
+  const std::string md = readFile((report / "report.md").string());
+  const std::string row = "| s18 | greedy | 2 | 6 | ";
+  const auto at = md.find(row);
+  ASSERT_NE(at, std::string::npos) << md;
+  double pooled = 0;
+  for (const char* seed : {"seed-1", "seed-2"})
+    pooled += nlohmann::json::parse(
+                  readFile((a / "cells/s18/greedy" / seed / "eval/summary.json").string()))["success_rate"]
+                  .get<double>() /
+              2;
+  EXPECT_EQ(std::stoi(md.substr(at + row.size())), static_cast<int>(std::lround(100 * pooled))) << md;
   fs::remove_all(dir);
 }
 

@@ -75,6 +75,16 @@ def wilson(successes, n, z=1.96):
     return (max(0.0, centre - half), min(1.0, centre + half))
 
 
+def pooled_rate(episodes, key):
+    """The share of evaluation episodes with `key` (success, collision, ...) set, pooled over cells:
+    (rate, 95% Wilson low, high), or None without episodes."""
+    if not episodes:
+        return None
+    k = sum(r[key] == "1" for r in episodes)
+    lo, hi = wilson(k, len(episodes))
+    return (k / len(episodes), lo, hi)
+
+
 class Experiment:
     def __init__(self, root):
         self.root = root
@@ -243,9 +253,7 @@ def figure_rates(exp, out, colour):
                 continue
             xs.append(exp.dim(scene))
             for key in rates:
-                k = sum(r[key] == "1" for r in eps)
-                lo, hi = wilson(k, len(eps))
-                rates[key].append((k / len(eps), lo, hi))
+                rates[key].append(pooled_rate(eps, key))
         order = np.argsort(xs)
         for ax, key in zip(axes, ("success", "collision")):
             pts = [rates[key][i] for i in order]
@@ -451,6 +459,22 @@ def cell_rows(exp):
     return rows
 
 
+def rates_rows(exp):
+    """Per scene and agent: the cells evaluated and their evaluation episodes pooled, with each rate's
+    95% Wilson interval in percent ("r [lo, hi]")."""
+    rows = []
+    for scene in exp.scenes:
+        for agent in exp.agents:
+            cells = [c for c in exp.of(scene, agent) if c["done"]]
+            eps = [r for c in cells for r in c["eval"]]
+            if not eps:
+                continue
+            rates = [pooled_rate(eps, key) for key in ("success", "collision", "out_of_bounds")]
+            rows.append([scene, agent, len(cells), len(eps)] +
+                        [f"{100 * r:.0f} [{100 * lo:.0f}, {100 * hi:.0f}]" for r, lo, hi in rates])
+    return rows
+
+
 def fmt(v):
     if isinstance(v, float):
         return "-" if math.isnan(v) else f"{v:.3g}"
@@ -502,6 +526,9 @@ def main():
     md = [f"# Report: {exp.grid['name']}", "", exp.grid.get("description", ""), "",
           f"{done} of {len(exp.cells)} cells done; git revision {exp.grid.get('git_revision', '?')}; "
           f"{exp.grid.get('eval_episodes', '?')} greedy evaluation episodes per cell.", ""]
+    md += ["## Rates by scene and agent (finished cells, evaluation episodes pooled over seeds)", "",
+           markdown_table(["scene", "agent", "cells", "episodes", "success % [95% Wilson]",
+                           "collision % [95% Wilson]", "out of bounds % [95% Wilson]"], rates_rows(exp)), ""]
     md += ["## Cells", "", markdown_table(
         ["scene", "agent", "seed", "features", "success", "collision", "out of bounds", "path (m)", "return",
          "train episodes", "train env steps", "wall time (s)"],
