@@ -60,8 +60,8 @@ def partial_stages(root, cells):
             continue
         d = os.path.join(root, c["dir"])
         skip |= {os.path.join(d, n) for n in ("eval", "failed.json", "log.txt")}
-        if not c.get("trains_with") and not finished(root, c, "train/summary.json"):
-            skip.add(os.path.join(d, "train"))
+        if not finished(root, c, "train/summary.json"):
+            skip.add(os.path.join(d, "train"))  # for a shared training, the link to the owner's
     return skip
 
 

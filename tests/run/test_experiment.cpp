@@ -392,6 +392,21 @@ TEST(Experiment, APackedExperimentContinuesElsewhereAsTheOriginalDoes) {
   EXPECT_EQ(files.size(), 4u);  // dhea_mecd train + eval, dhea_sup eval (its train is a link), greedy eval
   EXPECT_EQ(files, episodeFiles(b / "run"));
   for (const auto& f : files) EXPECT_EQ(readFile((a / f).string()), readFile((b / "run" / f).string())) << f;
+
+  // A copy holding the supervised cell's link to a training that is not there (copied without its
+  // owner): the supervised cell, started first (as a Slurm task may be), runs the shared training
+  // through the link, and the grid ends as before.
+  const fs::path c = b / "run" / "cells" / "s18";
+  fs::remove_all(c / "dhea_mecd");
+  for (const char* part : {"cell.json", "eval"}) fs::remove_all(c / "dhea_sup" / "seed-1" / part);
+  ASSERT_TRUE(fs::is_symlink(c / "dhea_sup" / "seed-1" / "train"));
+  std::tie(rc, out) = runAuvlab("experiment " + file + " --out " + (b / "run").string() +
+                                " --quiet --cell s18/dhea_sup/seed-1");
+  ASSERT_EQ(rc, 0) << out;
+  std::tie(rc, out) =
+      runAuvlab("experiment " + file + " --out " + (b / "run").string() + " --jobs 2 --quiet");
+  ASSERT_EQ(rc, 0) << out;
+  for (const auto& f : files) EXPECT_EQ(readFile((a / f).string()), readFile((b / "run" / f).string())) << f;
   fs::remove_all(dir);
 }
 

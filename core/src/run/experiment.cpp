@@ -230,10 +230,11 @@ int runStage(const ExperimentConfig& config, const ExperimentCell& cell, const E
 /// (created first, empty), so the report, --status and a copied experiment directory read it as its own.
 /// A DIR/train already there (a link, or a training of its own from an older grid) is kept.
 void linkSharedTraining(const ExperimentCell& cell) {
-  const fs::path link = fs::path(cell.dir) / "train";
-  if (fs::exists(fs::symlink_status(link))) return;
-  const fs::path target = fs::path(cell.trains_with_dir) / "train";
+  // The target first, also when the link is there: a link copied without its target (a packed or
+  // partly copied experiment directory) must not leave the training's directory missing.
+  const fs::path link = fs::path(cell.dir) / "train", target = fs::path(cell.trains_with_dir) / "train";
   fs::create_directories(target);
+  if (fs::exists(fs::symlink_status(link))) return;
   fs::create_directory_symlink(fs::relative(target, cell.dir), link);
 }
 
