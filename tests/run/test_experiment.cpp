@@ -356,6 +356,28 @@ TEST(Experiment, ALearnerEvaluatedUnderTheSupervisorSharesTheTrainingOfTheSameLe
   fs::remove_all(dir);
 }
 
+TEST(Experiment, ACellSharingAFinishedTrainingIsEvaluatedBeforeTheCellsAfterIt) {
+  // Listed last, the supervised cell has only its evaluation left once the training it shares is
+  // done: the local scheduler runs it next, before the greedy cell listed before it.
+  const fs::path dir = tempDir("experiment-order");
+  const std::string learner = kTinyLearner;
+  const std::string file = gridFile(dir, "[1]", false,
+                                    "  - " + learner +
+                                        "\n  - {name: greedy}\n  - {label: dhea_sup, supervisor: "
+                                        "rrtconnect, " +
+                                        learner.substr(1) + "\n");
+  const fs::path out_dir = dir / "x";
+  auto [rc, out] = runAuvlab("experiment " + file + " --out " + out_dir.string() + " --jobs 1 --quiet");
+  ASSERT_EQ(rc, 0) << out;
+  const fs::path cells = out_dir / "cells" / "s18";
+  const auto finished = [&](const char* agent) {
+    return fs::last_write_time(cells / agent / "seed-1" / "cell.json");
+  };
+  EXPECT_LT(finished("dhea_mecd"), finished("dhea_sup"));
+  EXPECT_LT(finished("dhea_sup"), finished("greedy"));
+  fs::remove_all(dir);
+}
+
 TEST(Experiment, APackedExperimentContinuesElsewhereAsTheOriginalDoes) {
   // scripts/pack-experiment.py keeps a run's results without its checkpoints, except the newest of a
   // finished training that an unfinished cell still evaluates. Packed with only the first cell done,

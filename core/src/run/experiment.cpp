@@ -380,6 +380,29 @@ std::string runningCells(const ExperimentConfig& config, const std::vector<Runni
 }
 }  // namespace
 
+namespace {
+/// The next cell to start from todo[next...]: a cell whose shared training is finished comes first (it
+/// has only its evaluation left, after which nothing needs that training's checkpoints); else the
+/// first in order. Never a cell whose training a running cell is running: it waits in the queue, not
+/// in a slot, for the cell that trains it.
+std::vector<const ExperimentCell*>::iterator nextCell(std::vector<const ExperimentCell*>& todo,
+                                                      std::size_t next,
+                                                      const std::vector<RunningCell>& running) {
+  const auto free = [&](const ExperimentCell* c) {
+    return std::none_of(running.begin(), running.end(), [&](const RunningCell& rc) {
+      return c->learner && rc.cell->learner && rc.cell->trainingOwner() == c->trainingOwner();
+    });
+  };
+  const auto begin = todo.begin() + static_cast<long>(next);
+  const auto evaluation_only = std::find_if(begin, todo.end(), [&](const ExperimentCell* c) {
+    if (c->trains_with.empty() || !free(c)) return false;
+    const auto trained = readTrainSummary(fs::path(c->trains_with_dir) / "train");
+    return trained && trained->episodes >= c->train_episodes;
+  });
+  return evaluation_only != todo.end() ? evaluation_only : std::find_if(begin, todo.end(), free);
+}
+}  // namespace
+
 int runExperiment(const ExperimentOptions& o, const PluginRegistry& registry) {
   ExperimentConfig config;
   const std::vector<ExperimentCell> cells = prepareExperiment(o, registry, config);
@@ -403,13 +426,7 @@ int runExperiment(const ExperimentOptions& o, const PluginRegistry& registry) {
   auto last_report = start - std::chrono::seconds(10);
   while ((next < todo.size() || !running.empty()) && !stopRequested()) {
     while (running.size() < static_cast<std::size_t>(jobs) && next < todo.size()) {
-      // The first cell in order whose training no running cell is running: a cell sharing a training
-      // waits in the queue, not in a slot, for the cell that trains it.
-      const auto ready = std::find_if(todo.begin() + static_cast<long>(next), todo.end(), [&](const auto* c) {
-        return std::none_of(running.begin(), running.end(), [&](const RunningCell& rc) {
-          return c->learner && rc.cell->learner && rc.cell->trainingOwner() == c->trainingOwner();
-        });
-      });
+      const auto ready = nextCell(todo, next, running);
       if (ready == todo.end()) break;
       std::rotate(todo.begin() + static_cast<long>(next), ready, ready + 1);  // keeps the others' order
       const ExperimentCell& c = *todo[next++];
