@@ -18,7 +18,7 @@ JOBS="${JOBS:-$(nproc)}"
 SUITES=(test_config test_noise test_current test_dynamics test_env test_cli test_input_contract test_plugins
   "test_supervisor:-Supervisor.NeitherTheAdversaryNorTheRandomAgentCollidesOrLeavesTheWorkspace"
   test_episode_view test_collision test_regression
-  "test_dhea_update:DheaMecdUpdate.ActorLearnsAStateDependentParameter:DheaMecdUpdate.NonFiniteLoss*")
+  "test_dhea_update:DheaMecdUpdate/ActorInputs.ActorLearnsAStateDependentParameter/0:DheaMecdUpdate.NonFiniteLoss*")
 
 bash "$ROOT/scripts/install-deps.sh" >/dev/null
 cmake -S "$ROOT" -B "$B" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
@@ -37,6 +37,17 @@ for entry in "${SUITES[@]}"; do
   filter="*"
   [[ "$entry" == *:* ]] && filter="${entry#*:}"
   log="$B/sanitize-$s.log"
+  # Every pattern of a filter must name a test: a renamed test would otherwise drop out unnoticed.
+  missing=()
+  IFS=: read -ra patterns <<<"${filter%%-*}"
+  for p in "${patterns[@]}"; do
+    (cd "$B" && "./tests/$s" --gtest_list_tests --gtest_filter="$p" | grep -q '^  ') || missing+=("$p")
+  done
+  if ((${#missing[@]})); then
+    echo "sanitize: $s: the filter pattern(s) ${missing[*]} name no test"
+    failed+=("$s")
+    continue
+  fi
   if (cd "$B" && "./tests/$s" --gtest_brief=1 --gtest_filter="$filter" >"$log" 2>&1); then
     echo "sanitize: $s: $(grep -o '[0-9]* tests\? from [0-9]* test suites\? ran' "$log" | head -1 || true), clean"
   else
