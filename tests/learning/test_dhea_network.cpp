@@ -276,6 +276,100 @@ TEST_P(FusedEncoder, ComputesWhatTheOpByOpEncoderComputesWithItsGradientsAndStat
 
 INSTANTIATE_TEST_SUITE_P(Presets, FusedEncoder, testing::Values(9, 36));
 
+namespace {
+/// Q_final and alpha with their upstream weights' gradients in z and every parameter.
+struct ExpertsPass {
+  torch::Tensor q, alpha, z_grad;
+  std::vector<torch::Tensor> grads;
+};
+
+ExpertsPass runExperts(Experts& experts, const torch::Tensor& z_in, const torch::Tensor& c,
+                       const torch::Tensor& w_q, const torch::Tensor& w_alpha) {
+  for (auto& p : experts->parameters()) p.mutable_grad() = torch::Tensor();
+  const torch::Tensor z = z_in.detach().clone().requires_grad_(true);
+  ExpertsPass out;
+  out.q = experts->forward(z, c, &out.alpha);
+  ((out.q * w_q).sum() + (out.alpha * w_alpha).sum()).backward();
+  out.z_grad = z.grad();
+  for (const auto& p : experts->parameters()) out.grads.push_back(p.grad());
+  return out;
+}
+
+double relativeError(const torch::Tensor& a, const torch::Tensor& b) {
+  return (a - b).abs().max().item<double>() / std::max(b.abs().max().item<double>(), 1e-6);
+}
+}  // namespace
+
+class FusedExperts : public testing::TestWithParam<std::tuple<bool, int, int>> {};
+
+TEST_P(FusedExperts, ComputeWhatTheOpByOpExpertsComputeWithTheirGradients) {
+  // The gate and the experts written out with sparse routing (fused_experts.h) against the op-by-op
+  // forms: Q_final and alpha with the gradients of z and of every parameter (upstream weights on both
+  // outputs, so the balance term's path through alpha is exercised too), MP-DQN's masked Q without
+  // autograd, and Q of the taken maneuver with dQ/dc. Random non-zero biases, parameters given and
+  // masked, batches of 64 and 7; the gate as written or normalized; N experts with k selected.
+  const auto [normalized, N, k] = GetParam();
+  NetworkConfig c = configFor(18);
+  c.normalized_gate = normalized;
+  c.experts = N;
+  c.top_k = k;
+  torch::manual_seed(8);
+  Experts experts(c);
+  {
+    torch::NoGradGuard no_grad;
+    for (auto& p : experts->parameters()) p.add_(torch::randn(p.sizes()) * 0.1);
+  }
+  const auto params = experts->named_parameters();
+  for (const int64_t B : {64, 7}) {
+    const torch::Tensor z = torch::randn({B, c.z_dim}), action = torch::rand({B, c.action_params}) * 2 - 1;
+    const torch::Tensor d = torch::randint(c.discrete_actions, {B}, torch::kInt64);
+    const torch::Tensor masked = action * torch::one_hot(d, c.discrete_actions).narrow(1, 0, c.action_params);
+    const torch::Tensor w_q = torch::randn({B, c.discrete_actions}), w_alpha = torch::randn({B, N});
+    for (const torch::Tensor& input : {action, masked}) {
+      SCOPED_TRACE(testing::Message() << "B " << B << (input.equal(action) ? " given c" : " masked c"));
+      experts->c.fused_experts = true;
+      const ExpertsPass fused = runExperts(experts, z, input, w_q, w_alpha);
+      experts->c.fused_experts = false;
+      const ExpertsPass reference = runExperts(experts, z, input, w_q, w_alpha);
+      EXPECT_LT(relativeError(fused.q, reference.q), 1e-5);
+      EXPECT_LT(relativeError(fused.alpha, reference.alpha), 1e-6);
+      EXPECT_LT(relativeError(fused.z_grad, reference.z_grad), 1e-5);
+      for (std::size_t i = 0; i < fused.grads.size(); ++i) {
+        ASSERT_TRUE(fused.grads[i].defined()) << params[i].key();
+        EXPECT_LT(relativeError(fused.grads[i], reference.grads[i]), 1e-5) << params[i].key();
+      }
+    }
+    // The written-out node adds to .grad in place, as autograd accumulates: a second backward pass (of
+    // Q alone) without clearing leaves the sum of both passes' gradients in the same tensor.
+    experts->c.fused_experts = true;
+    const ExpertsPass once = runExperts(experts, z, masked, w_q, w_alpha);
+    const torch::Tensor w_ih_once = once.grads[0].clone();
+    experts->forward(z, masked).mul(w_q).sum().backward();
+    const ExpertsPass q_only = [&] {
+      experts->c.fused_experts = false;
+      return runExperts(experts, z, masked, w_q, torch::zeros_like(w_alpha));
+    }();
+    EXPECT_LT(relativeError(once.grads[0], w_ih_once + q_only.grads[0]), 1e-5) << "accumulated in place";
+    torch::NoGradGuard no_grad;
+    torch::Tensor alpha_fused, alpha_reference;
+    experts->c.fused_experts = true;
+    const torch::Tensor masked_fused = experts->maskedQ(z, action, &alpha_fused);
+    const auto [q_fused, dq_fused] = experts->takenWithParameterGradient(z, action, d);
+    experts->c.fused_experts = false;
+    const torch::Tensor masked_reference = experts->maskedQ(z, action, &alpha_reference);
+    const auto [q_reference, dq_reference] = experts->takenWithParameterGradient(z, action, d);
+    EXPECT_LT(relativeError(masked_fused, masked_reference), 1e-5);
+    EXPECT_TRUE(torch::equal(alpha_fused > 0, alpha_reference > 0));
+    EXPECT_LT(relativeError(q_fused, q_reference), 1e-5);
+    EXPECT_LT(relativeError(dq_fused, dq_reference), 1e-5);
+    EXPECT_GT(dq_fused.abs().sum().item<double>(), 0.0);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Gates, FusedExperts,
+                         testing::Values(std::make_tuple(true, 5, 2), std::make_tuple(false, 5, 2),
+                                         std::make_tuple(true, 6, 3), std::make_tuple(true, 1, 1)));
+
 TEST(Experts, ZeroStateGruComputesWhatTorchsGruCellComputes) {
   // The experts' and the actor's GRUs skip W_hh h for h = 0 and compute tanh through a sigmoid; the
   // result must be LibTorch's GRU cell with a zero state, on small (one-op tanh) and large inputs.

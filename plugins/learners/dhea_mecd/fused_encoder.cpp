@@ -4,22 +4,20 @@
 #include <array>
 #include <cmath>
 #include <cstring>
-#include <unordered_map>
 #include <utility>
 #include <vector>
 
 #include "dnnl_gemm.h"
+#include "kernel_support.h"
 #include "network.h"
 
 namespace auvlab::dhea {
 namespace {
+using kernels::data;
+using kernels::Gradients;
 using torch::Tensor;
 using torch::autograd::AutogradContext;
 using torch::autograd::variable_list;
-
-float* data(const Tensor& t) {
-  return t.data_ptr<float>();
-}
 
 /// The intermediates the backward pass reads: pushed by the forward stages in order, popped by the
 /// backward stages in reverse. A pass that records no node keeps nothing.
@@ -41,23 +39,6 @@ class Tape {
  private:
   std::vector<Tensor> items_;
   bool recording_;
-};
-
-/// The parameters' gradients, each written whole once by the backward pass.
-class Gradients {
- public:
-  float* of(const Tensor& param) {
-    Tensor& g = grads_[param.unsafeGetTensorImpl()];
-    g = torch::zeros(param.sizes());
-    return data(g);
-  }
-  Tensor take(const Tensor& param) {
-    const auto it = grads_.find(param.unsafeGetTensorImpl());
-    return it == grads_.end() ? Tensor() : std::move(it->second);
-  }
-
- private:
-  std::unordered_map<const c10::TensorImpl*, Tensor> grads_;
 };
 
 // ---- dense layers: Y [rows, out] = X W^T + b, X [rows, in] read with row stride ldx ----
@@ -85,7 +66,7 @@ Tensor dense(const Tensor& x, const torch::nn::LinearImpl& l) {
 void denseBackward(const float* dy, int64_t rows, const float* x, int64_t ldx, const torch::nn::LinearImpl& l,
                    Gradients& g, float* dx, bool accumulate = false) {
   const int64_t out = l.weight.size(0), in = l.weight.size(1);
-  learning::sgemm(true, false, out, in, rows, dy, out, x, ldx, 0.0f, g.of(l.weight), in);
+  learning::sgemm(true, false, out, in, rows, dy, out, x, ldx, 1.0f, g.of(l.weight), in);
   float* db = g.of(l.bias);
   for (int64_t i = 0; i < rows; ++i)
     for (int64_t o = 0; o < out; ++o) db[o] += dy[i * out + o];
@@ -566,7 +547,7 @@ struct FusedEncoderFunction : torch::autograd::Function<FusedEncoderFunction> {
     Gradients g;
     encodeBackward(*e, grads[0].contiguous(), pass, tape, g);
     variable_list out{Tensor()};  // s is an observation: no gradient
-    for (const auto& p : e->parameters()) out.push_back(g.take(p));
+    Gradients::appendNone(e->parameters().size(), out);
     out.emplace_back();  // the module pointer
     return out;
   }

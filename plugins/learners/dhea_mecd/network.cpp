@@ -9,6 +9,7 @@
 
 #include "dnnl_gemm.h"
 #include "fused_encoder.h"
+#include "fused_experts.h"
 
 namespace auvlab::dhea {
 namespace F = torch::nn::functional;
@@ -400,6 +401,7 @@ std::pair<torch::Tensor, torch::Tensor> ExpertsImpl::takenWithParameterGradient(
   // of W_ih,c, and the chain rule runs through the GRU, the first MLP layer and column d_j of W_2.
   // Written out, it costs a fraction of recording the pass for autograd and differentiating backwards
   // (measured: the actor step of an update 1.3 -> 0.6 ms). Hold rows (no parameter) get zero.
+  if (c.fused_experts && !c.stored_state) return fusedTakenWithParameterGradient(*this, z, action, d);
   torch::NoGradGuard no_grad;
   const int64_t H = c.expert_hidden, P = c.action_params;
   const torch::Tensor pick = torch::one_hot(d, P + 1).narrow(1, 0, P).to(action.dtype());  // e_{d_j}
@@ -482,6 +484,11 @@ torch::Tensor ExpertsImpl::weights(const torch::Tensor& z) {
 
 torch::Tensor ExpertsImpl::forward(const torch::Tensor& z, const torch::Tensor& action,
                                    torch::Tensor* alpha_out, const ExpertState* state) {
+  if (c.fused_experts && !c.stored_state && !action.requires_grad()) {
+    auto [q_final, alpha] = fusedExpertsForward(*this, z, action);
+    if (alpha_out) *alpha_out = alpha;
+    return q_final;
+  }
   const torch::Tensor alpha = weights(z);                             // [B, N]
   const torch::Tensor q = expertValues(z, action, state);             // [N, B, D]
   const torch::Tensor q_final = (alpha.t().unsqueeze(2) * q).sum(0);  // Eq. 29
@@ -491,6 +498,11 @@ torch::Tensor ExpertsImpl::forward(const torch::Tensor& z, const torch::Tensor& 
 
 torch::Tensor ExpertsImpl::maskedQ(const torch::Tensor& z, const torch::Tensor& action,
                                    torch::Tensor* alpha_out, const ExpertState* state) {
+  if (c.fused_experts && !c.stored_state && !torch::GradMode::is_enabled()) {  // the target pass and acting
+    auto [q_final, alpha] = fusedMaskedQ(*this, z, action);
+    if (alpha_out) *alpha_out = alpha;
+    return q_final;
+  }
   const torch::Tensor alpha = weights(z);
   if (alpha_out) *alpha_out = alpha;
   return (alpha.t().unsqueeze(2) * maskedExpertValues(z, action, state)).sum(0);  // Eq. 29 per maneuver

@@ -87,6 +87,9 @@ struct NetworkConfig {
   // The DHEA encoder as one autograd node with its backward written out (fused_encoder.h), or op by
   // op: the same function, kept as the reference the tests compare the node with.
   bool fused_encoder = true;
+  // The gate and the experts written out with sparse routing (fused_experts.h), zero-state GRUs only, or
+  // op by op: the same function, kept as the reference the tests compare the kernels with.
+  bool fused_experts = true;
   // The actor reads z (Eq. 24) or the observation s itself.
   bool actor_reads_observation = false;
   int observationDim() const { return group_sizes[0] + group_sizes[1] + group_sizes[2] + group_sizes[3]; }

@@ -1,0 +1,43 @@
+#pragma once
+// The gate and the experts (Sec. 5.2, Eq. 26-29) written out over contiguous buffers, for zero-state
+// GRUs: Q_final for every maneuver with its backward (the online pass of an update), MP-DQN's
+// multi-pass Q without autograd (the target pass and acting), and Q of the replayed maneuver with dQ/dc
+// by forward-mode differentiation (the actor's step). The same functions as ExpertsImpl's op-by-op
+// forms (network.cpp, `NetworkConfig::fused_experts` false), which tests compare them with.
+//
+// Each expert runs only on the rows whose Top-k set holds it (k of N experts per row, as a sparse
+// mixture of experts is meant to run): the op-by-op forms evaluate every expert on every row and give
+// the unselected ones weight 0, which is the same Q and the same gradients. Every product is a oneDNN
+// GEMM on one expert's block of rows; the nonlinearities run once over all blocks (sigmoids as ATen's
+// vectorized kernel, tanh as 2 sigmoid(2x) - 1 as fastTanh computes it).
+//
+// Thread safety: reentrant; the module's parameters are only read.
+
+#include <torch/torch.h>
+
+#include <utility>
+
+namespace auvlab::dhea {
+
+struct ExpertsImpl;
+
+/// Q_final(z, d, c) for every d, [B, |D|], and the gate weights alpha, [B, N] (ExpertsImpl::forward
+/// without a recurrent state). Records one autograd node for z and the parameters when grad mode is on
+/// and one of them requires grad; c gets no gradient (it must not require one). The module must
+/// outlive that node's backward pass.
+std::pair<torch::Tensor, torch::Tensor> fusedExpertsForward(ExpertsImpl& experts, const torch::Tensor& z,
+                                                            const torch::Tensor& c);
+
+/// ExpertsImpl::maskedQ without a recurrent state and without autograd: Q_final(z, d, c) with maneuver
+/// d seeing only c_d, [B, |D|], and alpha, [B, N].
+std::pair<torch::Tensor, torch::Tensor> fusedMaskedQ(const ExpertsImpl& experts, const torch::Tensor& z,
+                                                     const torch::Tensor& c);
+
+/// ExpertsImpl::takenWithParameterGradient: Q_final(z_j, d_j, c_j) with row j seeing only c_{j,d_j},
+/// [B], and dQ/dc, [B, |c|] (zero except column d_j), without autograd.
+std::pair<torch::Tensor, torch::Tensor> fusedTakenWithParameterGradient(const ExpertsImpl& experts,
+                                                                        const torch::Tensor& z,
+                                                                        const torch::Tensor& c,
+                                                                        const torch::Tensor& d);
+
+}  // namespace auvlab::dhea

@@ -1,0 +1,43 @@
+#pragma once
+// What the written-out kernels of the DHEA networks (fused_encoder.cpp, fused_experts.cpp) share: raw
+// access to contiguous float32 tensors, and the parameters' gradients as one backward pass writes them.
+//
+// Thread safety: a Gradients belongs to one backward pass.
+
+#include <torch/torch.h>
+
+#include <vector>
+
+namespace auvlab::dhea::kernels {
+
+inline float* data(const torch::Tensor& t) {
+  return t.data_ptr<float>();
+}
+
+/// Where one backward pass adds the parameters' gradients: into each parameter's .grad in place (as
+/// AccumulateGrad would add a returned gradient; allocated as zeros when undefined), so the written-out
+/// nodes return no gradient for their parameters. The learner's .grad tensors are views of one flat
+/// buffer; returning a gradient per parameter cost a tensor and an accumulation each, 89 per update
+/// (0.25 ms, docs/dhea-mecd.md). So a parameter's gradient reaches .grad through backward() only,
+/// not through torch::autograd::grad().
+class Gradients {
+ public:
+  /// The buffer to add `param`'s gradient to; a scratch buffer when it requires none.
+  float* of(const torch::Tensor& param) {
+    if (!param.requires_grad()) return data(scratch_.emplace_back(torch::zeros(param.sizes())));
+    torch::Tensor& grad = param.mutable_grad();
+    if (!grad.defined()) grad = torch::zeros(param.sizes());
+    TORCH_CHECK(grad.is_contiguous() && grad.scalar_type() == torch::kFloat32,
+                "a written-out node needs contiguous float32 gradients");
+    return data(grad);
+  }
+  /// The gradients the node returns for its parameters: none (they are in .grad already).
+  static void appendNone(std::size_t count, std::vector<torch::Tensor>& out) {
+    out.resize(out.size() + count);
+  }
+
+ private:
+  std::vector<torch::Tensor> scratch_;
+};
+
+}  // namespace auvlab::dhea::kernels
