@@ -303,10 +303,10 @@ double relativeError(const torch::Tensor& a, const torch::Tensor& b) {
 class FusedExperts : public testing::TestWithParam<std::tuple<bool, int, int>> {};
 
 TEST_P(FusedExperts, ComputeWhatTheOpByOpExpertsComputeWithTheirGradients) {
-  // The gate and the experts written out with sparse routing (fused_experts.h) against the op-by-op
-  // forms: Q_final and alpha with the gradients of z and of every parameter (upstream weights on both
-  // outputs, so the balance term's path through alpha is exercised too), MP-DQN's masked Q without
-  // autograd, and Q of the taken maneuver with dQ/dc. Random non-zero biases, parameters given and
+  // The gate and the experts written out with sparse routing (fused_experts.h, NetworkConfig::fused_decision)
+  // against the op-by-op forms: Q_final and alpha with the gradients of z and of every parameter (upstream
+  // weights on both outputs, so the balance term's path through alpha is exercised too), MP-DQN's masked Q
+  // without autograd, and Q of the taken maneuver with dQ/dc. Random non-zero biases, parameters given and
   // masked, batches of 64 and 7; the gate as written or normalized; N experts with k selected.
   const auto [normalized, N, k] = GetParam();
   NetworkConfig c = configFor(18);
@@ -327,9 +327,9 @@ TEST_P(FusedExperts, ComputeWhatTheOpByOpExpertsComputeWithTheirGradients) {
     const torch::Tensor w_q = torch::randn({B, c.discrete_actions}), w_alpha = torch::randn({B, N});
     for (const torch::Tensor& input : {action, masked}) {
       SCOPED_TRACE(testing::Message() << "B " << B << (input.equal(action) ? " given c" : " masked c"));
-      experts->c.fused_experts = true;
+      experts->c.fused_decision = true;
       const ExpertsPass fused = runExperts(experts, z, input, w_q, w_alpha);
-      experts->c.fused_experts = false;
+      experts->c.fused_decision = false;
       const ExpertsPass reference = runExperts(experts, z, input, w_q, w_alpha);
       EXPECT_LT(relativeError(fused.q, reference.q), 1e-5);
       EXPECT_LT(relativeError(fused.alpha, reference.alpha), 1e-6);
@@ -341,21 +341,21 @@ TEST_P(FusedExperts, ComputeWhatTheOpByOpExpertsComputeWithTheirGradients) {
     }
     // The written-out node adds to .grad in place, as autograd accumulates: a second backward pass (of
     // Q alone) without clearing leaves the sum of both passes' gradients in the same tensor.
-    experts->c.fused_experts = true;
+    experts->c.fused_decision = true;
     const ExpertsPass once = runExperts(experts, z, masked, w_q, w_alpha);
     const torch::Tensor w_ih_once = once.grads[0].clone();
     experts->forward(z, masked).mul(w_q).sum().backward();
     const ExpertsPass q_only = [&] {
-      experts->c.fused_experts = false;
+      experts->c.fused_decision = false;
       return runExperts(experts, z, masked, w_q, torch::zeros_like(w_alpha));
     }();
     EXPECT_LT(relativeError(once.grads[0], w_ih_once + q_only.grads[0]), 1e-5) << "accumulated in place";
     torch::NoGradGuard no_grad;
     torch::Tensor alpha_fused, alpha_reference;
-    experts->c.fused_experts = true;
+    experts->c.fused_decision = true;
     const torch::Tensor masked_fused = experts->maskedQ(z, action, &alpha_fused);
     const auto [q_fused, dq_fused] = experts->takenWithParameterGradient(z, action, d);
-    experts->c.fused_experts = false;
+    experts->c.fused_decision = false;
     const torch::Tensor masked_reference = experts->maskedQ(z, action, &alpha_reference);
     const auto [q_reference, dq_reference] = experts->takenWithParameterGradient(z, action, d);
     EXPECT_LT(relativeError(masked_fused, masked_reference), 1e-5);
@@ -369,6 +369,56 @@ TEST_P(FusedExperts, ComputeWhatTheOpByOpExpertsComputeWithTheirGradients) {
 INSTANTIATE_TEST_SUITE_P(Gates, FusedExperts,
                          testing::Values(std::make_tuple(true, 5, 2), std::make_tuple(false, 5, 2),
                                          std::make_tuple(true, 6, 3), std::make_tuple(true, 1, 1)));
+
+class FusedActor : public testing::TestWithParam<std::tuple<bool, bool>> {};
+
+TEST_P(FusedActor, ComputesWhatTheOpByOpActorComputesWithItsGradients) {
+  // The actor written out (fused_actor.h) against its op-by-op form: c and every parameter's gradient
+  // for an upstream weight on c, with tanh (Eq. 25) or the linear output, reading z or the observation.
+  const auto [tanh_output, reads_observation] = GetParam();
+  NetworkConfig c = configFor(36);
+  c.tanh_actor = tanh_output;
+  c.actor_reads_observation = reads_observation;
+  torch::manual_seed(9);
+  Actor actor(c);
+  {
+    torch::NoGradGuard no_grad;
+    for (auto& p : actor->parameters()) p.add_(torch::randn(p.sizes()) * 0.1);
+  }
+  const auto params = actor->named_parameters();
+  for (const int64_t B : {64, 7}) {
+    const torch::Tensor x = torch::randn({B, reads_observation ? c.observationDim() : c.z_dim});
+    const torch::Tensor w = torch::randn({B, c.action_params});
+    const auto run = [&](bool fused) {
+      actor->fused = fused;
+      for (auto& p : actor->parameters()) p.mutable_grad() = torch::Tensor();
+      const torch::Tensor out = actor(x);
+      (out * w).sum().backward();
+      std::vector<torch::Tensor> grads{out.detach()};
+      for (const auto& p : actor->parameters()) grads.push_back(p.grad());
+      return grads;
+    };
+    const std::vector<torch::Tensor> fused = run(true), reference = run(false);
+    SCOPED_TRACE(testing::Message() << "B " << B);
+    EXPECT_LT(relativeError(fused[0], reference[0]), 1e-5) << "c";
+    for (std::size_t i = 1; i < fused.size(); ++i) {
+      const std::string name = params[i - 1].key();
+      if (name == "gru.weight_hh") {  // a zero state never reads W_hh
+        EXPECT_FALSE(reference[i].defined());
+        continue;
+      }
+      ASSERT_TRUE(fused[i].defined()) << name;
+      EXPECT_LT(relativeError(fused[i], reference[i]), 1e-5) << name;
+    }
+    torch::NoGradGuard no_grad;  // and without recording
+    actor->fused = true;
+    const torch::Tensor fused_eval = actor(x);
+    actor->fused = false;
+    EXPECT_LT(relativeError(fused_eval, actor(x)), 1e-5);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Outputs, FusedActor, testing::Combine(testing::Bool(), testing::Bool()));
 
 TEST(Experts, ZeroStateGruComputesWhatTorchsGruCellComputes) {
   // The experts' and the actor's GRUs skip W_hh h for h = 0 and compute tanh through a sigmoid; the

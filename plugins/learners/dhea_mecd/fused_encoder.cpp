@@ -529,8 +529,8 @@ void encodeBackward(EncoderImpl& e, const Tensor& dz, const PassSettings& pass, 
 }
 
 struct FusedEncoderFunction : torch::autograd::Function<FusedEncoderFunction> {
-  static Tensor forward(AutogradContext* ctx, const Tensor& s, at::TensorList parameters, EncoderImpl* e) {
-    (void)parameters;  // inputs of the node, so that autograd routes their gradients; read through e
+  static Tensor forward(AutogradContext* ctx, const Tensor& s, const Tensor& anchor, EncoderImpl* e) {
+    (void)anchor;  // connects the node to the parameters (kernels::gradientAnchor); they are read through e
     const PassSettings pass{e->is_training(), e->c.dropout};
     Tape tape(true);
     Tensor z = encode(*e, s, pass, tape);
@@ -546,21 +546,16 @@ struct FusedEncoderFunction : torch::autograd::Function<FusedEncoderFunction> {
     Tape tape(ctx->saved_data["tape"].toTensorVector());
     Gradients g;
     encodeBackward(*e, grads[0].contiguous(), pass, tape, g);
-    variable_list out{Tensor()};  // s is an observation: no gradient
-    Gradients::appendNone(e->parameters().size(), out);
-    out.emplace_back();  // the module pointer
-    return out;
+    return {Tensor(), Tensor(), Tensor()};  // s is an observation; the parameters' are in .grad
   }
 };
 }  // namespace
 
 torch::Tensor fusedEncoderForward(EncoderImpl& encoder, const torch::Tensor& s) {
   TORCH_CHECK(!encoder.c.flat_encoder, "fusedEncoderForward: the DHEA encoder only");
-  const std::vector<Tensor> parameters = encoder.parameters();
-  const bool record =
-      torch::GradMode::is_enabled() &&
-      std::any_of(parameters.begin(), parameters.end(), [](const Tensor& p) { return p.requires_grad(); });
-  if (record) return FusedEncoderFunction::apply(s, at::TensorList(parameters), &encoder);
+  const Tensor anchor = kernels::gradientAnchor(encoder.parameters());
+  if (torch::GradMode::is_enabled() && anchor.defined())
+    return FusedEncoderFunction::apply(s, anchor, &encoder);
   Tape tape(false);
   return encode(encoder, s, PassSettings{encoder.is_training(), encoder.c.dropout}, tape);
 }

@@ -9,6 +9,7 @@
 #include "dnnl_gemm.h"
 #include "kernel_support.h"
 #include "network.h"
+#include "zero_state_gru_kernel.h"
 
 namespace auvlab::dhea {
 namespace {
@@ -231,26 +232,10 @@ Tensor inputGates(const ExpertsImpl& e, const Dims& s, const Routing& r, const T
   return gi;
 }
 
-/// A zero-state GRU over rows of gates [M, 3H] (r, u, n order; row m is slot m / per_slot's):
-/// ru = sigma(g_r, g_u), n = tanh(g_n + r b_hn), h = n - u n (zeroStateGru's formulas).
-struct GruRows {
-  Tensor ru, n, h;
-};
-
-GruRows gruRows(const ExpertsImpl& e, const Dims& s, const Routing& r, int64_t per_slot, const Tensor& gi) {
-  const int64_t M = gi.size(0), H = s.H;
-  GruRows g{at::sigmoid(gi.narrow(1, 0, 2 * H)).contiguous(), torch::empty({M, H}), torch::empty({M, H})};
-  const float *G = data(gi), *RU = data(g.ru), *b_hh = data(e.b_hh);
-  float *Nn = data(g.n), *Hs = data(g.h);
-  for (int64_t m = 0; m < M; ++m) {
-    const float* b_hn = b_hh + r.expert[m / per_slot] * 3 * H + 2 * H;
-    for (int64_t j = 0; j < H; ++j)
-      Nn[m * H + j] = 2.0f * (G[m * 3 * H + 2 * H + j] + RU[m * 2 * H + j] * b_hn[j]);
-  }
-  tanhFromDoubled(g.n);
-  for (int64_t m = 0; m < M; ++m)
-    for (int64_t j = 0; j < H; ++j) Hs[m * H + j] = Nn[m * H + j] - RU[m * 2 * H + H + j] * Nn[m * H + j];
-  return g;
+/// The experts' zero-state GRU over rows of gates [M, 3H], row m being slot m / per_slot's.
+kernels::ZeroStateGruRows gruRows(const ExpertsImpl& e, const Dims& s, const Routing& r, int64_t per_slot,
+                                  const Tensor& gi) {
+  return kernels::zeroStateGruRows(gi, data(e.b_hh), s.H, kernels::BiasRows{r.expert.data(), per_slot});
 }
 
 /// relu(W_1 h + b_1) per row, [M, H].
@@ -351,7 +336,7 @@ Tensor onlineForward(const ExpertsImpl& e, const Dims& s, const Tensor& z, const
   tp.gate = gateForward(e, s, z);
   const Routing& r = tp.gate.routing;
   tp.x = gatherInputs(s, r, z, &c);
-  GruRows gru = gruRows(e, s, r, 1, inputGates(e, s, r, tp.x));
+  const kernels::ZeroStateGruRows gru = gruRows(e, s, r, 1, inputGates(e, s, r, tp.x));
   tp.ru = gru.ru;
   tp.n = gru.n;
   tp.h = gru.h;
@@ -404,29 +389,6 @@ Tensor headBackward(const ExpertsImpl& e, const Dims& s, const OnlineTape& tp, c
                     s.H);
   });
   return dh;
-}
-
-/// The zero-state GRU's backward from dL/dh: dL/d(gates) [T, 3H]; adds b_hn's gradient to d_b_hh.
-Tensor gruBackward(const ExpertsImpl& e, const Dims& s, const OnlineTape& tp, const Tensor& dh,
-                   float* d_b_hh) {
-  const int64_t H = s.H, T = tp.gate.routing.slots();
-  Tensor d_gates = torch::empty({T, 3 * H});
-  const float *RU = data(tp.ru), *Nn = data(tp.n), *dH = data(dh);
-  float* dG = data(d_gates);
-  for (int64_t t = 0; t < T; ++t) {
-    const int64_t i = tp.gate.routing.expert[t];
-    const float* b_hn = of(e.b_hh, i) + 2 * H;
-    float* d_b_hn = of(d_b_hh, e.b_hh, i) + 2 * H;
-    for (int64_t j = 0; j < H; ++j) {  // h = (1 - u) n, n = tanh(g_n + r b_hn), r and u sigmoids
-      const float r = RU[t * 2 * H + j], u = RU[t * 2 * H + H + j], n = Nn[t * H + j], d = dH[t * H + j];
-      const float d_pre = d * (1.0f - u) * (1.0f - n * n);
-      dG[t * 3 * H + 2 * H + j] = d_pre;
-      dG[t * 3 * H + j] = d_pre * b_hn[j] * r * (1.0f - r);
-      dG[t * 3 * H + H + j] = -d * n * u * (1.0f - u);
-      d_b_hn[j] += d_pre * r;
-    }
-  }
-  return d_gates;
 }
 
 /// The perception module's backward: gradients of a_i, b_i, W_i^P and b_i^E; dL/dz per slot added to
@@ -484,7 +446,9 @@ void onlineBackward(const ExpertsImpl& e, const Dims& s, const OnlineTape& tp, c
   Tensor dx = torch::zeros({r.slots(), s.Z});
   perceptionBackward(e, s, tp, dq, data(dx), g);
   float* d_b_hh = g.of(e.b_hh);
-  const Tensor d_gates = gruBackward(e, s, tp, headBackward(e, s, tp, dq, g), d_b_hh);
+  const kernels::ZeroStateGruRows gru{tp.ru, tp.n, tp.h};
+  const Tensor d_gates = kernels::zeroStateGruBackward(gru, headBackward(e, s, tp, dq, g), data(e.b_hh),
+                                                       d_b_hh, s.H, kernels::BiasRows{r.expert.data(), 1});
   inputGatesBackward(e, s, tp, d_gates, d_b_hh, data(dx), g);
   const float* dX = data(dx);
   for (int64_t t = 0; t < r.slots(); ++t)
@@ -492,9 +456,9 @@ void onlineBackward(const ExpertsImpl& e, const Dims& s, const OnlineTape& tp, c
 }
 
 struct FusedExpertsFunction : torch::autograd::Function<FusedExpertsFunction> {
-  static variable_list forward(AutogradContext* ctx, const Tensor& z, const Tensor& c,
-                               at::TensorList parameters, ExpertsImpl* e) {
-    (void)parameters;  // inputs of the node, so that autograd routes their gradients; read through e
+  static variable_list forward(AutogradContext* ctx, const Tensor& z, const Tensor& c, const Tensor& anchor,
+                               ExpertsImpl* e) {
+    (void)anchor;  // connects the node to the parameters (kernels::gradientAnchor); they are read through e
     const Dims s(*e, z.size(0));
     OnlineTape tp;
     Tensor q_final = onlineForward(*e, s, z.contiguous(), c.contiguous(), tp);
@@ -510,10 +474,7 @@ struct FusedExpertsFunction : torch::autograd::Function<FusedExpertsFunction> {
     Tensor dz = torch::zeros({s.B, s.Z});
     Gradients g;
     onlineBackward(*e, s, tp, grads[0], grads[1], data(dz), g);
-    variable_list out{dz, Tensor()};  // c: no gradient
-    Gradients::appendNone(e->parameters().size(), out);
-    out.emplace_back();  // the module pointer
-    return out;
+    return {dz, Tensor(), Tensor(), Tensor()};  // c gets none; the parameters' are in .grad
   }
 };
 
@@ -523,12 +484,9 @@ std::pair<torch::Tensor, torch::Tensor> fusedExpertsForward(ExpertsImpl& experts
                                                             const torch::Tensor& c) {
   TORCH_CHECK(!experts.c.stored_state, "fusedExpertsForward: zero-state GRUs only");
   TORCH_CHECK(!c.requires_grad(), "fusedExpertsForward: c gets no gradient");
-  const std::vector<Tensor> parameters = experts.parameters();
-  const bool record = torch::GradMode::is_enabled() &&
-                      (z.requires_grad() || std::any_of(parameters.begin(), parameters.end(),
-                                                        [](const Tensor& p) { return p.requires_grad(); }));
-  if (record) {
-    const variable_list out = FusedExpertsFunction::apply(z, c, at::TensorList(parameters), &experts);
+  const Tensor anchor = kernels::gradientAnchor(experts.parameters());
+  if (torch::GradMode::is_enabled() && (z.requires_grad() || anchor.defined())) {
+    const variable_list out = FusedExpertsFunction::apply(z, c, anchor, &experts);
     return {out[0], out[1]};
   }
   const Dims s(experts, z.size(0));
@@ -595,7 +553,7 @@ std::pair<torch::Tensor, torch::Tensor> fusedTakenWithParameterGradient(const Ex
       TG[t * G + j] = w[j];
     }
   }
-  const GruRows gru = gruRows(e, s, r, 1, gi);
+  const kernels::ZeroStateGruRows gru = gruRows(e, s, r, 1, gi);
   Tensor t_h = torch::empty({T, H});
   const float *RU = data(gru.ru), *Nn = data(gru.n);
   float* TH = data(t_h);

@@ -3,7 +3,7 @@
 // GRUs: Q_final for every maneuver with its backward (the online pass of an update), MP-DQN's
 // multi-pass Q without autograd (the target pass and acting), and Q of the replayed maneuver with dQ/dc
 // by forward-mode differentiation (the actor's step). The same functions as ExpertsImpl's op-by-op
-// forms (network.cpp, `NetworkConfig::fused_experts` false), which tests compare them with.
+// forms (network.cpp, `NetworkConfig::fused_decision` false), which tests compare them with.
 //
 // Each expert runs only on the rows whose Top-k set holds it (k of N experts per row, as a sparse
 // mixture of experts is meant to run): the op-by-op forms evaluate every expert on every row and give

@@ -1,6 +1,7 @@
 #pragma once
-// What the written-out kernels of the DHEA networks (fused_encoder.cpp, fused_experts.cpp) share: raw
-// access to contiguous float32 tensors, and the parameters' gradients as one backward pass writes them.
+// What the written-out kernels of the DHEA networks (fused_encoder.cpp, fused_experts.cpp, fused_actor.cpp)
+// share: raw access to contiguous float32 tensors, and the parameters' gradients as one backward pass writes
+// them.
 //
 // Thread safety: a Gradients belongs to one backward pass.
 
@@ -12,6 +13,16 @@ namespace auvlab::dhea::kernels {
 
 inline float* data(const torch::Tensor& t) {
   return t.data_ptr<float>();
+}
+
+/// The input that connects a written-out node to its module's parameters in the autograd graph: the
+/// first parameter that requires grad (undefined when none does). One input rather than every
+/// parameter: Gradients puts the gradients in .grad, so autograd has nothing to route to them, and each
+/// input would cost an AccumulateGrad call (89 per update, 84 us in the profiler).
+inline torch::Tensor gradientAnchor(const std::vector<torch::Tensor>& params) {
+  for (const auto& p : params)
+    if (p.requires_grad()) return p;
+  return {};
 }
 
 /// Where one backward pass adds the parameters' gradients: into each parameter's .grad in place (as

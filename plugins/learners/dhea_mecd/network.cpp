@@ -8,6 +8,7 @@
 #include <mutex>
 
 #include "dnnl_gemm.h"
+#include "fused_actor.h"
 #include "fused_encoder.h"
 #include "fused_experts.h"
 
@@ -321,7 +322,8 @@ torch::Tensor EncoderImpl::forwardOpByOp(const torch::Tensor& s) {
   return applyLinear(*proj3, h2);  // Eq. 23
 }
 
-ActorImpl::ActorImpl(const NetworkConfig& c) : hidden(c.actor_hidden), tanh_output(c.tanh_actor) {
+ActorImpl::ActorImpl(const NetworkConfig& c)
+    : hidden(c.actor_hidden), tanh_output(c.tanh_actor), fused(c.fused_decision) {
   gru = register_module(
       "gru", torch::nn::GRUCell(c.actor_reads_observation ? c.observationDim() : c.z_dim, c.actor_hidden));
   bias_mask = recurrentBiasMask(c.actor_hidden);
@@ -331,6 +333,7 @@ ActorImpl::ActorImpl(const NetworkConfig& c) : hidden(c.actor_hidden), tanh_outp
 }
 
 torch::Tensor ActorImpl::forward(const torch::Tensor& z, const torch::Tensor& h_prev, torch::Tensor* h_out) {
+  if (fused && !h_prev.defined() && !h_out && !z.requires_grad()) return fusedActorForward(*this, z);
   torch::Tensor h;
   if (h_prev.defined()) {  // Eq. 24: h_t = GRU(z_t, h_{t-1})
     h = recurrentGru(linear(z, gru->weight_ih, gru->bias_ih), linear(h_prev, gru->weight_hh, gru->bias_hh),
@@ -401,7 +404,7 @@ std::pair<torch::Tensor, torch::Tensor> ExpertsImpl::takenWithParameterGradient(
   // of W_ih,c, and the chain rule runs through the GRU, the first MLP layer and column d_j of W_2.
   // Written out, it costs a fraction of recording the pass for autograd and differentiating backwards
   // (measured: the actor step of an update 1.3 -> 0.6 ms). Hold rows (no parameter) get zero.
-  if (c.fused_experts && !c.stored_state) return fusedTakenWithParameterGradient(*this, z, action, d);
+  if (c.fused_decision && !c.stored_state) return fusedTakenWithParameterGradient(*this, z, action, d);
   torch::NoGradGuard no_grad;
   const int64_t H = c.expert_hidden, P = c.action_params;
   const torch::Tensor pick = torch::one_hot(d, P + 1).narrow(1, 0, P).to(action.dtype());  // e_{d_j}
@@ -484,7 +487,7 @@ torch::Tensor ExpertsImpl::weights(const torch::Tensor& z) {
 
 torch::Tensor ExpertsImpl::forward(const torch::Tensor& z, const torch::Tensor& action,
                                    torch::Tensor* alpha_out, const ExpertState* state) {
-  if (c.fused_experts && !c.stored_state && !action.requires_grad()) {
+  if (c.fused_decision && !c.stored_state && !action.requires_grad()) {
     auto [q_final, alpha] = fusedExpertsForward(*this, z, action);
     if (alpha_out) *alpha_out = alpha;
     return q_final;
@@ -498,7 +501,7 @@ torch::Tensor ExpertsImpl::forward(const torch::Tensor& z, const torch::Tensor& 
 
 torch::Tensor ExpertsImpl::maskedQ(const torch::Tensor& z, const torch::Tensor& action,
                                    torch::Tensor* alpha_out, const ExpertState* state) {
-  if (c.fused_experts && !c.stored_state && !torch::GradMode::is_enabled()) {  // the target pass and acting
+  if (c.fused_decision && !c.stored_state && !torch::GradMode::is_enabled()) {  // the target pass and acting
     auto [q_final, alpha] = fusedMaskedQ(*this, z, action);
     if (alpha_out) *alpha_out = alpha;
     return q_final;

@@ -87,9 +87,10 @@ struct NetworkConfig {
   // The DHEA encoder as one autograd node with its backward written out (fused_encoder.h), or op by
   // op: the same function, kept as the reference the tests compare the node with.
   bool fused_encoder = true;
-  // The gate and the experts written out with sparse routing (fused_experts.h), zero-state GRUs only, or
-  // op by op: the same function, kept as the reference the tests compare the kernels with.
-  bool fused_experts = true;
+  // The decision side written out, zero-state GRUs only: the gate and the experts with sparse routing
+  // (fused_experts.h) and the actor (fused_actor.h); or op by op: the same functions, kept as the
+  // reference the tests compare the kernels with.
+  bool fused_decision = true;
   // The actor reads z (Eq. 24) or the observation s itself.
   bool actor_reads_observation = false;
   int observationDim() const { return group_sizes[0] + group_sizes[1] + group_sizes[2] + group_sizes[3]; }
@@ -170,6 +171,7 @@ struct ActorImpl : torch::nn::Module {
   torch::Tensor bias_mask;  // recurrentBiasMask, a constant (not a parameter or buffer)
   int hidden;
   bool tanh_output;
+  bool fused;  // NetworkConfig::fused_decision
 };
 TORCH_MODULE(Actor);
 

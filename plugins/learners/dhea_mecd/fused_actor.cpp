@@ -1,0 +1,126 @@
+#include "fused_actor.h"
+
+#include <cstring>
+#include <vector>
+
+#include "dnnl_gemm.h"
+#include "kernel_support.h"
+#include "network.h"
+#include "zero_state_gru_kernel.h"
+
+namespace auvlab::dhea {
+namespace {
+using kernels::data;
+using kernels::Gradients;
+using torch::Tensor;
+using torch::autograd::AutogradContext;
+using torch::autograd::variable_list;
+
+/// y [rows, out] = x W^T + b for a torch-layout weight [out, in]; `bias` of `out` entries.
+Tensor dense(const Tensor& x, const Tensor& weight, const float* bias) {
+  const int64_t rows = x.size(0), out = weight.size(0), in = weight.size(1);
+  Tensor y = torch::empty({rows, out});
+  for (int64_t r = 0; r < rows; ++r)
+    std::memcpy(data(y) + r * out, bias, sizeof(float) * static_cast<std::size_t>(out));
+  learning::sgemm(false, true, rows, out, in, data(x), in, data(weight), in, 1.0f, data(y), out);
+  return y;
+}
+
+/// The backward of dense: adds dW = dY^T X and db = the column sums of dY; returns dX = dY W unless
+/// `need_dx` is false.
+Tensor denseBackward(const Tensor& dy, const Tensor& x, const Tensor& weight, float* d_weight, float* d_bias,
+                     bool need_dx = true) {
+  const int64_t rows = dy.size(0), out = weight.size(0), in = weight.size(1);
+  const float* DY = data(dy);
+  learning::sgemm(true, false, out, in, rows, DY, out, data(x), in, 1.0f, d_weight, in);
+  for (int64_t r = 0; r < rows; ++r)
+    for (int64_t o = 0; o < out; ++o) d_bias[o] += DY[r * out + o];
+  if (!need_dx) return {};
+  Tensor dx = torch::empty({rows, in});
+  learning::sgemm(false, false, rows, in, out, DY, out, data(weight), in, 0.0f, data(dx), in);
+  return dx;
+}
+
+/// The pass's intermediates, for the backward: the input, the GRU's activations, both relu layers and c.
+struct ActorTape {
+  Tensor x, ru, n, h, a1, a2, c;
+  std::vector<Tensor> items() const { return {x, ru, n, h, a1, a2, c}; }
+  static ActorTape fromItems(const std::vector<Tensor>& v) {
+    return {v[0], v[1], v[2], v[3], v[4], v[5], v[6]};
+  }
+};
+
+Tensor actorForward(const ActorImpl& a, const Tensor& x, ActorTape& tp) {
+  const int64_t H = a.hidden;
+  const auto& gru = *a.gru;
+  std::vector<float> fold(static_cast<std::size_t>(3 * H));  // zero state: b_ih + b_hh for r and u
+  for (int64_t j = 0; j < 3 * H; ++j)
+    fold[j] = data(gru.bias_ih)[j] + (j < 2 * H ? data(gru.bias_hh)[j] : 0.0f);
+  const kernels::ZeroStateGruRows g =
+      kernels::zeroStateGruRows(dense(x, gru.weight_ih, fold.data()), data(gru.bias_hh), H, {});
+  tp = {x, g.ru, g.n, g.h, dense(g.h, a.fc1->weight, data(a.fc1->bias)).clamp_min_(0.0), Tensor(), Tensor()};
+  tp.a2 = dense(tp.a1, a.fc2->weight, data(a.fc2->bias)).clamp_min_(0.0);
+  tp.c = dense(tp.a2, a.out->weight, data(a.out->bias));
+  if (a.tanh_output) tp.c.tanh_();  // Eq. 25
+  return tp.c;
+}
+
+/// dL/d(pre-activation) from dL/d(relu output), in place: zero where the layer's output is.
+void reluBackward(Tensor& d, const Tensor& y) {
+  float* D = data(d);
+  const float* Y = data(y);
+  for (int64_t k = 0; k < d.numel(); ++k) D[k] = Y[k] > 0.0f ? D[k] : 0.0f;
+}
+
+void actorBackward(const ActorImpl& a, const ActorTape& tp, const Tensor& dc_in, Gradients& g) {
+  const int64_t H = a.hidden, B = tp.x.size(0);
+  Tensor dc = dc_in.contiguous().clone();
+  if (a.tanh_output) {
+    float* D = data(dc);
+    const float* C = data(tp.c);
+    for (int64_t k = 0; k < dc.numel(); ++k) D[k] *= 1.0f - C[k] * C[k];
+  }
+  Tensor da2 = denseBackward(dc, tp.a2, a.out->weight, g.of(a.out->weight), g.of(a.out->bias));
+  reluBackward(da2, tp.a2);
+  Tensor da1 = denseBackward(da2, tp.a1, a.fc2->weight, g.of(a.fc2->weight), g.of(a.fc2->bias));
+  reluBackward(da1, tp.a1);
+  const Tensor dh = denseBackward(da1, tp.h, a.fc1->weight, g.of(a.fc1->weight), g.of(a.fc1->bias));
+  const auto& gru = *a.gru;
+  float* d_b_hh = g.of(gru.bias_hh);
+  const Tensor d_gates =
+      kernels::zeroStateGruBackward({tp.ru, tp.n, tp.h}, dh, data(gru.bias_hh), d_b_hh, H, {});
+  float* d_b_ih = g.of(gru.bias_ih);
+  denseBackward(d_gates, tp.x, gru.weight_ih, g.of(gru.weight_ih), d_b_ih, false);
+  const float* dG = data(d_gates);
+  for (int64_t r = 0; r < B; ++r)  // r's and u's part of b_hh is folded into their gates' bias
+    for (int64_t j = 0; j < 2 * H; ++j) d_b_hh[j] += dG[r * 3 * H + j];
+}
+
+struct FusedActorFunction : torch::autograd::Function<FusedActorFunction> {
+  static Tensor forward(AutogradContext* ctx, const Tensor& x, const Tensor& anchor, ActorImpl* a) {
+    (void)anchor;  // connects the node to the parameters (kernels::gradientAnchor); they are read through a
+    ActorTape tp;
+    Tensor c = actorForward(*a, x.contiguous(), tp).clone();  // an output of the node: not the tape's own
+    ctx->saved_data["tape"] = tp.items();
+    // The module outlives the node: the learner owns both and runs the backward within its update.
+    ctx->saved_data["actor"] = reinterpret_cast<int64_t>(a);
+    return c;
+  }
+  static variable_list backward(AutogradContext* ctx, variable_list grads) {
+    auto* a = reinterpret_cast<ActorImpl*>(ctx->saved_data["actor"].toInt());
+    Gradients g;
+    actorBackward(*a, ActorTape::fromItems(ctx->saved_data["tape"].toTensorVector()), grads[0], g);
+    return {Tensor(), Tensor(), Tensor()};  // x gets none; the parameters' are in .grad
+  }
+};
+}  // namespace
+
+torch::Tensor fusedActorForward(ActorImpl& actor, const torch::Tensor& x) {
+  TORCH_CHECK(!x.requires_grad(), "fusedActorForward: x gets no gradient");
+  const Tensor anchor = kernels::gradientAnchor(actor.parameters());
+  if (torch::GradMode::is_enabled() && anchor.defined()) return FusedActorFunction::apply(x, anchor, &actor);
+  ActorTape tp;
+  return actorForward(actor, x.contiguous(), tp);
+}
+
+}  // namespace auvlab::dhea

@@ -1,0 +1,21 @@
+#pragma once
+// The continuous action network from a zero state (Eq. 24-25) written out over contiguous buffers, with
+// its backward: c = tanh(W_o relu(W_2 relu(W_1 GRU(x) + b_1) + b_2) + b_o) (or without the tanh), every
+// product a oneDNN GEMM, the GRU as the experts' kernel (zero_state_gru_kernel.h). The same function as
+// ActorImpl's op-by-op form (network.cpp, `NetworkConfig::fused_decision` false), which tests compare
+// it with; recorded op by op it was about 25 autograd nodes and a tenth of an update.
+//
+// Thread safety: reentrant; the module's parameters are only read.
+
+#include <torch/torch.h>
+
+namespace auvlab::dhea {
+
+struct ActorImpl;
+
+/// c [B, |c|] for x [B, in] (the detached z, or s: x gets no gradient and must not require one). Records
+/// one autograd node when grad mode is on and a parameter requires grad; its backward adds the
+/// parameters' gradients to .grad (kernel_support.h). The module must outlive that node's backward.
+torch::Tensor fusedActorForward(ActorImpl& actor, const torch::Tensor& x);
+
+}  // namespace auvlab::dhea

@@ -1,0 +1,50 @@
+#include "zero_state_gru_kernel.h"
+
+#include "kernel_support.h"
+
+namespace auvlab::dhea::kernels {
+
+ZeroStateGruRows zeroStateGruRows(const torch::Tensor& gates, const float* b_hh, int64_t hidden,
+                                  BiasRows rows) {
+  const int64_t M = gates.size(0), H = hidden;
+  ZeroStateGruRows g{at::sigmoid(gates.narrow(1, 0, 2 * H)).contiguous(), torch::empty({M, H}),
+                     torch::empty({M, H})};
+  const float *G = data(gates), *RU = data(g.ru);
+  float *Nn = data(g.n), *Hs = data(g.h);
+  for (int64_t m = 0; m < M; ++m) {  // 2 (g_n + r b_hn), then tanh through one vectorized sigmoid
+    const float* b_hn = b_hh + rows(m) * 3 * H + 2 * H;
+    for (int64_t j = 0; j < H; ++j)
+      Nn[m * H + j] = 2.0f * (G[m * 3 * H + 2 * H + j] + RU[m * 2 * H + j] * b_hn[j]);
+  }
+  g.n.sigmoid_();
+  for (int64_t m = 0; m < M; ++m)
+    for (int64_t j = 0; j < H; ++j) {
+      const float n = 2.0f * Nn[m * H + j] - 1.0f;
+      Nn[m * H + j] = n;
+      Hs[m * H + j] = n - RU[m * 2 * H + H + j] * n;
+    }
+  return g;
+}
+
+torch::Tensor zeroStateGruBackward(const ZeroStateGruRows& act, const torch::Tensor& dh, const float* b_hh,
+                                   float* d_b_hh, int64_t hidden, BiasRows rows) {
+  const int64_t H = hidden, M = dh.size(0);
+  torch::Tensor d_gates = torch::empty({M, 3 * H});
+  const float *RU = data(act.ru), *Nn = data(act.n), *dH = data(dh);
+  float* dG = data(d_gates);
+  for (int64_t m = 0; m < M; ++m) {
+    const float* b_hn = b_hh + rows(m) * 3 * H + 2 * H;
+    float* d_b_hn = d_b_hh + rows(m) * 3 * H + 2 * H;
+    for (int64_t j = 0; j < H; ++j) {  // h = (1 - u) n, n = tanh(g_n + r b_hn), r and u sigmoids
+      const float r = RU[m * 2 * H + j], u = RU[m * 2 * H + H + j], n = Nn[m * H + j], d = dH[m * H + j];
+      const float d_pre = d * (1.0f - u) * (1.0f - n * n);
+      dG[m * 3 * H + 2 * H + j] = d_pre;
+      dG[m * 3 * H + j] = d_pre * b_hn[j] * r * (1.0f - r);
+      dG[m * 3 * H + H + j] = -d * n * u * (1.0f - u);
+      d_b_hn[j] += d_pre * r;
+    }
+  }
+  return d_gates;
+}
+
+}  // namespace auvlab::dhea::kernels

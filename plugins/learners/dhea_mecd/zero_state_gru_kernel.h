@@ -1,0 +1,34 @@
+#pragma once
+// A zero-state GRU cell (PyTorch's r, u, n gate order, h_{t-1} = 0) over rows of precomputed input
+// gates, forward and backward, for the written-out experts (one bias row per expert) and actor (one
+// bias row). The same formulas as zeroStateGru (network.h): r, u = sigma(g_r, g_u),
+// n = tanh(g_n + r b_hn), h = n - u n; sigmoids as ATen's vectorized kernel, tanh as 2 sigmoid(2x) - 1.
+//
+// Thread safety: reentrant.
+
+#include <torch/torch.h>
+
+#include <cstdint>
+
+namespace auvlab::dhea::kernels {
+
+/// Which bias row of b_hh [blocks, 3H] row m of the gates uses: block[m / per], or row 0 without a table.
+struct BiasRows {
+  const int64_t* block = nullptr;
+  int64_t per = 1;
+  int64_t operator()(int64_t m) const { return block ? block[m / per] : 0; }
+};
+
+/// The cell's activations over gates [M, 3H]: ru [M, 2H], n [M, H] and the state h [M, H].
+struct ZeroStateGruRows {
+  torch::Tensor ru, n, h;
+};
+
+ZeroStateGruRows zeroStateGruRows(const torch::Tensor& gates, const float* b_hh, int64_t hidden,
+                                  BiasRows rows);
+
+/// dL/d(gates) [M, 3H] from dL/dh [M, H]; adds b_hn's gradient (the candidate's part of b_hh) to d_b_hh.
+torch::Tensor zeroStateGruBackward(const ZeroStateGruRows& act, const torch::Tensor& dh, const float* b_hh,
+                                   float* d_b_hh, int64_t hidden, BiasRows rows);
+
+}  // namespace auvlab::dhea::kernels
