@@ -339,6 +339,20 @@ TEST_P(FusedExperts, ComputeWhatTheOpByOpExpertsComputeWithTheirGradients) {
         EXPECT_LT(relativeError(fused.grads[i], reference.grads[i]), 1e-5) << params[i].key();
       }
     }
+    // Q of the taken maneuver (the update's critic pass) as the node's own output, with its gradients.
+    const auto takenPass = [&](bool fused) {
+      experts->c.fused_decision = fused;
+      for (auto& p : experts->parameters()) p.mutable_grad() = torch::Tensor();
+      const torch::Tensor zz = z.clone().requires_grad_(true);
+      const torch::Tensor q = experts->takenQ(zz, masked, d);
+      (q * w_q.select(1, 0)).sum().backward();
+      std::vector<torch::Tensor> out{q.detach(), zz.grad()};
+      for (const auto& p : experts->parameters()) out.push_back(p.grad());
+      return out;
+    };
+    const std::vector<torch::Tensor> taken_fused = takenPass(true), taken_reference = takenPass(false);
+    for (std::size_t i = 0; i < taken_fused.size(); ++i)
+      EXPECT_LT(relativeError(taken_fused[i], taken_reference[i]), 1e-5) << "takenQ, item " << i;
     // The written-out node adds to .grad in place, as autograd accumulates: a second backward pass (of
     // Q alone) without clearing leaves the sum of both passes' gradients in the same tensor.
     experts->c.fused_decision = true;

@@ -170,8 +170,18 @@ torch::Tensor invertedGradient(const torch::Tensor& dobjective_dp, const torch::
 }
 
 torch::Tensor maskParameters(const torch::Tensor& c, const torch::Tensor& d) {
-  const int64_t P = c.size(1);
-  return c * torch::one_hot(d, P + 1).narrow(1, 0, P).to(c.dtype());
+  const int64_t P = c.size(1), B = c.size(0);
+  if ((torch::GradMode::is_enabled() && c.requires_grad()) || c.scalar_type() != torch::kFloat32)
+    return c * torch::one_hot(d, P + 1).narrow(1, 0, P).to(c.dtype());
+  // Without a gradient to carry, a copy of one column per row (one_hot and its casts were four ops).
+  const torch::Tensor src = c.contiguous(), pick = d.to(torch::kInt64).contiguous();
+  torch::Tensor out = torch::zeros({B, P});
+  const float* C = src.data_ptr<float>();
+  const int64_t* D = pick.data_ptr<int64_t>();
+  float* O = out.data_ptr<float>();
+  for (int64_t j = 0; j < B; ++j)
+    if (D[j] < P) O[j * P + D[j]] = C[j * P + D[j]];
+  return out;
 }
 
 torch::Tensor rows(const std::vector<float>& data, int64_t n, int64_t cols) {

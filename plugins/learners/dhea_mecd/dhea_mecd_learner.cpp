@@ -287,7 +287,7 @@ torch::Tensor DheaMecdLearner::taken(ExpertsImpl& experts, const torch::Tensor& 
                                      const ExpertState* state) const {
   // One pass: with masking, row j sees only c_{d_j}, which is what Q(z_j, d_j, .) depends on.
   const torch::Tensor input = params_.param_masking ? learning::maskParameters(c, d) : c;
-  return experts.forward(z, input, alpha, state).gather(1, d.unsqueeze(1)).squeeze(1);
+  return experts.takenQ(z, input, d, alpha, state);
 }
 
 torch::Tensor DheaMecdLearner::actorObjective(const torch::Tensor& z, const torch::Tensor& c,

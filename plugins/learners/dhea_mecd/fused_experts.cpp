@@ -455,44 +455,67 @@ void onlineBackward(const ExpertsImpl& e, const Dims& s, const OnlineTape& tp, c
     for (int64_t j = 0; j < s.Z; ++j) dz[r.row[t] * s.Z + j] += dX[t * s.Z + j];
 }
 
+/// Q_final(z_j, d_j, c_j) [B] from Q_final [B, |D|], and the backward's scatter of its gradient.
+Tensor takenColumn(const Tensor& q_final, const Tensor& d) {
+  Tensor q = torch::empty({q_final.size(0)});
+  const int64_t D = q_final.size(1), *pick = d.data_ptr<int64_t>();
+  for (int64_t b = 0; b < q.size(0); ++b) data(q)[b] = data(q_final)[b * D + pick[b]];
+  return q;
+}
+Tensor takenColumnBackward(const Tensor& dq, const Tensor& d, int64_t D) {
+  Tensor dq_final = torch::zeros({dq.size(0), D});
+  const Tensor g = dq.contiguous();
+  const int64_t* pick = d.data_ptr<int64_t>();
+  for (int64_t b = 0; b < dq.size(0); ++b) data(dq_final)[b * D + pick[b]] = data(g)[b];
+  return dq_final;
+}
+
 struct FusedExpertsFunction : torch::autograd::Function<FusedExpertsFunction> {
-  static variable_list forward(AutogradContext* ctx, const Tensor& z, const Tensor& c, const Tensor& anchor,
-                               ExpertsImpl* e) {
+  // d not empty: the output is Q_final's column d_j per row (the taken maneuver), [B]; else all of it.
+  static variable_list forward(AutogradContext* ctx, const Tensor& z, const Tensor& c, const Tensor& d,
+                               const Tensor& anchor, ExpertsImpl* e) {
     (void)anchor;  // connects the node to the parameters (kernels::gradientAnchor); they are read through e
     const Dims s(*e, z.size(0));
     OnlineTape tp;
     Tensor q_final = onlineForward(*e, s, z.contiguous(), c.contiguous(), tp);
     ctx->saved_data["tape"] = tp.items();
+    ctx->saved_data["taken"] = d;
     // The module outlives the node: the learner owns both and runs the backward within its update.
     ctx->saved_data["experts"] = reinterpret_cast<int64_t>(e);
-    return {q_final, tp.gate.alpha.clone()};  // an output of the node: not the tape's own tensor
+    // alpha is an output of the node: a copy, not the tape's own tensor.
+    return {d.numel() > 0 ? takenColumn(q_final, d) : q_final, tp.gate.alpha.clone()};
   }
   static variable_list backward(AutogradContext* ctx, variable_list grads) {
     auto* e = reinterpret_cast<ExpertsImpl*>(ctx->saved_data["experts"].toInt());
     const OnlineTape tp = OnlineTape::fromItems(ctx->saved_data["tape"].toTensorVector());
+    const Tensor d = ctx->saved_data["taken"].toTensor();
     const Dims s(*e, tp.gate.alpha.size(0));
+    const Tensor dq = d.numel() > 0 && grads[0].defined() ? takenColumnBackward(grads[0], d, s.D) : grads[0];
     Tensor dz = torch::zeros({s.B, s.Z});
     Gradients g;
-    onlineBackward(*e, s, tp, grads[0], grads[1], data(dz), g);
-    return {dz, Tensor(), Tensor(), Tensor()};  // c gets none; the parameters' are in .grad
+    onlineBackward(*e, s, tp, dq, grads[1], data(dz), g);
+    return {dz, Tensor(), Tensor(), Tensor(), Tensor()};  // c and d get none; the parameters' are in .grad
   }
 };
 
 }  // namespace
 
 std::pair<torch::Tensor, torch::Tensor> fusedExpertsForward(ExpertsImpl& experts, const torch::Tensor& z,
-                                                            const torch::Tensor& c) {
+                                                            const torch::Tensor& c,
+                                                            const torch::Tensor& d_in) {
   TORCH_CHECK(!experts.c.stored_state, "fusedExpertsForward: zero-state GRUs only");
   TORCH_CHECK(!c.requires_grad(), "fusedExpertsForward: c gets no gradient");
+  // An autograd node's inputs must be defined tensors: "every maneuver" is an empty d.
+  const Tensor d = d_in.defined() ? d_in.to(torch::kInt64).contiguous() : torch::empty({0}, torch::kInt64);
   const Tensor anchor = kernels::gradientAnchor(experts.parameters());
   if (torch::GradMode::is_enabled() && (z.requires_grad() || anchor.defined())) {
-    const variable_list out = FusedExpertsFunction::apply(z, c, anchor, &experts);
+    const variable_list out = FusedExpertsFunction::apply(z, c, d, anchor, &experts);
     return {out[0], out[1]};
   }
   const Dims s(experts, z.size(0));
   OnlineTape tp;
   const Tensor q_final = onlineForward(experts, s, z.contiguous(), c.contiguous(), tp);
-  return {q_final, tp.gate.alpha};
+  return {d.numel() > 0 ? takenColumn(q_final, d) : q_final, tp.gate.alpha};
 }
 
 std::pair<torch::Tensor, torch::Tensor> fusedMaskedQ(const ExpertsImpl& e, const torch::Tensor& z_in,

@@ -22,11 +22,13 @@ namespace auvlab::dhea {
 struct ExpertsImpl;
 
 /// Q_final(z, d, c) for every d, [B, |D|], and the gate weights alpha, [B, N] (ExpertsImpl::forward
-/// without a recurrent state). Records one autograd node for z and the parameters when grad mode is on
-/// and one of them requires grad; c gets no gradient (it must not require one). The module must
-/// outlive that node's backward pass.
+/// without a recurrent state); given `taken` [B], only Q_final(z_j, d_j, c_j), [B]. Records one
+/// autograd node for z and the parameters when grad mode is on and one of them requires grad; its
+/// backward adds the parameters' gradients to .grad (kernel_support.h). c gets no gradient (it must
+/// not require one). The module must outlive that node's backward pass.
 std::pair<torch::Tensor, torch::Tensor> fusedExpertsForward(ExpertsImpl& experts, const torch::Tensor& z,
-                                                            const torch::Tensor& c);
+                                                            const torch::Tensor& c,
+                                                            const torch::Tensor& taken = {});
 
 /// ExpertsImpl::maskedQ without a recurrent state and without autograd: Q_final(z, d, c) with maneuver
 /// d seeing only c_d, [B, |D|], and alpha, [B, N].

@@ -499,6 +499,16 @@ torch::Tensor ExpertsImpl::forward(const torch::Tensor& z, const torch::Tensor& 
   return q_final;
 }
 
+torch::Tensor ExpertsImpl::takenQ(const torch::Tensor& z, const torch::Tensor& action, const torch::Tensor& d,
+                                  torch::Tensor* alpha_out, const ExpertState* state) {
+  if (c.fused_decision && !c.stored_state && !action.requires_grad()) {
+    auto [q, alpha] = fusedExpertsForward(*this, z, action, d);
+    if (alpha_out) *alpha_out = alpha;
+    return q;
+  }
+  return forward(z, action, alpha_out, state).gather(1, d.unsqueeze(1)).squeeze(1);
+}
+
 torch::Tensor ExpertsImpl::maskedQ(const torch::Tensor& z, const torch::Tensor& action,
                                    torch::Tensor* alpha_out, const ExpertState* state) {
   if (c.fused_decision && !c.stored_state && !torch::GradMode::is_enabled()) {  // the target pass and acting

@@ -199,6 +199,10 @@ struct ExpertsImpl : torch::nn::Module {
   /// Q_final(z, d, c) for every d (Eq. 29): [batch, |D|]; `alpha_out` receives the weights.
   torch::Tensor forward(const torch::Tensor& z, const torch::Tensor& c, torch::Tensor* alpha_out = nullptr,
                         const ExpertState* state = nullptr);
+  /// Q_final(z_j, d_j, c_j) for the taken maneuvers d [B]: forward's column d_j per row, [B] (the
+  /// update's critic pass, with c masked by the caller for param_masking).
+  torch::Tensor takenQ(const torch::Tensor& z, const torch::Tensor& c, const torch::Tensor& d,
+                       torch::Tensor* alpha_out = nullptr, const ExpertState* state = nullptr);
   /// Q_final(z, d, c) for every d with maneuver d seeing only its own parameter c_d (the others zeroed):
   /// the multi-pass idea of MP-DQN (Bester et al. 2019), as one batch of |D| * batch rows. [batch, |D|].
   torch::Tensor maskedQ(const torch::Tensor& z, const torch::Tensor& c, torch::Tensor* alpha_out = nullptr,
