@@ -13,7 +13,7 @@ auvlab_warnings(auvlab_learning_common)
 
 # Dense layers and batched products on oneDNN's sgemm (common/dnnl_gemm.h) and the one-pass Adam on
 # flat parameters (common/flat_adam.h), for every torch learner.
-add_library(auvlab_torch_kernels STATIC common/dnnl_gemm.cpp common/flat_adam.cpp)
+add_library(auvlab_torch_kernels STATIC common/dnnl_gemm.cpp common/flat_adam.cpp common/caching_cpu_allocator.cpp)
 target_include_directories(auvlab_torch_kernels PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
 target_link_libraries(auvlab_torch_kernels PUBLIC ${TORCH_LIBRARIES} PRIVATE DNNL::dnnl)
 set_target_properties(auvlab_torch_kernels PROPERTIES POSITION_INDEPENDENT_CODE ON)

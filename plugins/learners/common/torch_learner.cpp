@@ -9,6 +9,7 @@
 
 #include "auvlab/common/compute.h"
 #include "auvlab/env/observation.h"
+#include "caching_cpu_allocator.h"
 #include "update_schedule.h"
 
 namespace auvlab::learning {
@@ -110,6 +111,7 @@ TorchLearner::TorchLearner(std::string name, const ObservationLayout& layout, co
       generator_(at::make_generator<at::CPUGeneratorImpl>(static_cast<std::uint64_t>(seed))),
       param_values_(given.values()),
       stat_keys_(std::move(stat_keys)) {
+  useCachingCpuAllocator();  // the many small tensors of an update (caching_cpu_allocator.h)
   reseedExploration(name_ + "/explore");
 }
 
