@@ -1,6 +1,7 @@
 #include "flat_adam.h"
 
 #include <cmath>
+#include <type_traits>
 
 namespace auvlab::learning {
 
@@ -56,18 +57,24 @@ void FlatAdam::step(double grad_scale, FlatParameters* target, double tau) {
   float* __restrict v = exp_avg_sq_.data_ptr<float>();
   float* __restrict q = target ? target->tensor().detach().data_ptr<float>() : nullptr;
   const int64_t n = p_t.numel();
-  const auto adam = [&](int64_t begin, int64_t end, float size) {
+  // The soft target update in the same pass (one read of p fewer: the step is memory-bound); the two
+  // instantiations keep each loop free of a branch, so both vectorize.
+  const auto adam = [&](auto with_target, int64_t begin, int64_t end, float size) {
     for (int64_t i = begin; i < end; ++i) {
       const float gi = g[i] * scale;
       m[i] = b1 * m[i] + one_b1 * gi;
       v[i] = b2 * v[i] + one_b2 * gi * gi;
       p[i] -= size * m[i] / (std::sqrt(v[i]) * inv_sqrt_bias2 + eps);
+      if constexpr (decltype(with_target)::value) q[i] += t * (p[i] - q[i]);
     }
   };
-  adam(0, leading_count_, leading_step_size);
-  adam(leading_count_, n, step_size);
-  if (q)
-    for (int64_t i = 0; i < n; ++i) q[i] += t * (p[i] - q[i]);
+  if (q) {
+    adam(std::true_type{}, 0, leading_count_, leading_step_size);
+    adam(std::true_type{}, leading_count_, n, step_size);
+  } else {
+    adam(std::false_type{}, 0, leading_count_, leading_step_size);
+    adam(std::false_type{}, leading_count_, n, step_size);
+  }
   // The values changed behind LibTorch's back: bump the version counters, so a graph that saved these
   // tensors refuses to backpropagate through the old values instead of using the new ones silently.
   torch::autograd::impl::bump_version(params_.tensor());
