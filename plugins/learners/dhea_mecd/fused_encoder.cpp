@@ -308,12 +308,12 @@ Tensor attentionForward(const Tensor& qkv, int64_t L, int64_t heads, Tensor& a) 
   a = torch::empty({B, heads, L, L});
   const float* Q = data(qkv);
   float *O = data(o), *A = data(a);
-  for (int64_t b = 0; b < B; ++b)
+  for (int64_t b = 0; b < B; ++b)  // the scores, less each row's largest
     for (int64_t h = 0; h < heads; ++h)
       for (int64_t i = 0; i < L; ++i) {
         float* a_i = A + ((b * heads + h) * L + i) * L;
         const float* q = Q + (i * B + b) * ld + h * dh;
-        float top = -INFINITY, sum = 0.0f;
+        float top = -INFINITY;
         for (int64_t j = 0; j < L; ++j) {
           const float* k = Q + (j * B + b) * ld + n + h * dh;
           float dot = 0.0f;
@@ -321,7 +321,15 @@ Tensor attentionForward(const Tensor& qkv, int64_t L, int64_t heads, Tensor& a) 
           a_i[j] = dot * scale;
           top = std::max(top, a_i[j]);
         }
-        for (int64_t j = 0; j < L; ++j) sum += (a_i[j] = std::exp(a_i[j] - top));
+        for (int64_t j = 0; j < L; ++j) a_i[j] -= top;
+      }
+  a.exp_();  // one vectorized exp over every row (rows of L = 4 left a scalar exp per score)
+  for (int64_t b = 0; b < B; ++b)  // normalized, and the weighted values
+    for (int64_t h = 0; h < heads; ++h)
+      for (int64_t i = 0; i < L; ++i) {
+        float* a_i = A + ((b * heads + h) * L + i) * L;
+        float sum = 0.0f;
+        for (int64_t j = 0; j < L; ++j) sum += a_i[j];
         float* o_i = O + (i * B + b) * n + h * dh;
         for (int64_t j = 0; j < L; ++j) {
           a_i[j] /= sum;
