@@ -564,24 +564,25 @@ std::pair<torch::Tensor, torch::Tensor> fusedTakenWithParameterGradient(const Ex
   const int64_t T = r.slots(), G = 3 * s.H, H = s.H;
   const int64_t* D_of = dsel.data_ptr<int64_t>();
   const Tensor x = gatherInputs(s, r, z, nullptr);
-  Tensor gi = inputGates(e, s, r, x), t_gi = torch::zeros({T, G});
+  Tensor gi = inputGates(e, s, r, x);
+  std::vector<const float*> tangent(static_cast<std::size_t>(T),
+                                    nullptr);  // the gates' tangent: a row of W_ih,c
   const float* C = data(c);
-  float *GI = data(gi), *TG = data(t_gi);
+  float* GI = data(gi);
   for (int64_t t = 0; t < T; ++t) {
     const int64_t d = D_of[r.row[t]];
     if (d >= s.P) continue;  // hold: no parameter
     const float cd = C[r.row[t] * s.P + d], *w = of(e.w_ih, r.expert[t]) + (s.Z + d) * G;
-    for (int64_t j = 0; j < G; ++j) {
-      GI[t * G + j] += cd * w[j];
-      TG[t * G + j] = w[j];
-    }
+    for (int64_t j = 0; j < G; ++j) GI[t * G + j] += cd * w[j];
+    tangent[static_cast<std::size_t>(t)] = w;
   }
   const kernels::ZeroStateGruRows gru = gruRows(e, s, r, 1, gi);
-  Tensor t_h = torch::empty({T, H});
+  Tensor t_h = torch::zeros({T, H});
   const float *RU = data(gru.ru), *Nn = data(gru.n);
   float* TH = data(t_h);
   for (int64_t t = 0; t < T; ++t) {
-    const float *b_hn = of(e.b_hh, r.expert[t]) + 2 * H, *tg = TG + t * G;
+    const float *b_hn = of(e.b_hh, r.expert[t]) + 2 * H, *tg = tangent[static_cast<std::size_t>(t)];
+    if (!tg) continue;
     for (int64_t j = 0; j < H; ++j) {
       const float rr = RU[t * 2 * H + j], u = RU[t * 2 * H + H + j], n = Nn[t * H + j];
       const float t_r = rr * (1.0f - rr) * tg[j], t_u = u * (1.0f - u) * tg[H + j];
