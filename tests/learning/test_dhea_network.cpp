@@ -424,11 +424,13 @@ TEST_P(FusedActor, ComputesWhatTheOpByOpActorComputesWithItsGradients) {
       ASSERT_TRUE(fused[i].defined()) << name;
       EXPECT_LT(relativeError(fused[i], reference[i]), 1e-5) << name;
     }
-    torch::NoGradGuard no_grad;  // and without recording
+    torch::NoGradGuard no_grad;  // and without recording, with the GRU's state as acting reads it
+    torch::Tensor h_fused, h_reference;
     actor->fused = true;
-    const torch::Tensor fused_eval = actor(x);
+    const torch::Tensor fused_eval = actor->forward(x, torch::Tensor(), &h_fused);
     actor->fused = false;
-    EXPECT_LT(relativeError(fused_eval, actor(x)), 1e-5);
+    EXPECT_LT(relativeError(fused_eval, actor->forward(x, torch::Tensor(), &h_reference)), 1e-5);
+    EXPECT_LT(relativeError(h_fused, h_reference), 1e-5);
   }
 }
 

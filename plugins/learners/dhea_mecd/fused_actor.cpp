@@ -115,12 +115,17 @@ struct FusedActorFunction : torch::autograd::Function<FusedActorFunction> {
 };
 }  // namespace
 
-torch::Tensor fusedActorForward(ActorImpl& actor, const torch::Tensor& x) {
+torch::Tensor fusedActorForward(ActorImpl& actor, const torch::Tensor& x, torch::Tensor* h_out) {
   TORCH_CHECK(!x.requires_grad(), "fusedActorForward: x gets no gradient");
   const Tensor anchor = kernels::gradientAnchor(actor.parameters());
-  if (torch::GradMode::is_enabled() && anchor.defined()) return FusedActorFunction::apply(x, anchor, &actor);
+  if (torch::GradMode::is_enabled() && anchor.defined()) {
+    TORCH_CHECK(!h_out, "fusedActorForward: h_t of a recorded pass is not an output");
+    return FusedActorFunction::apply(x, anchor, &actor);
+  }
   ActorTape tp;
-  return actorForward(actor, x.contiguous(), tp);
+  Tensor c = actorForward(actor, x.contiguous(), tp);
+  if (h_out) *h_out = tp.h;
+  return c;
 }
 
 }  // namespace auvlab::dhea

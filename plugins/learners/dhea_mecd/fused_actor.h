@@ -16,6 +16,7 @@ struct ActorImpl;
 /// c [B, |c|] for x [B, in] (the detached z, or s: x gets no gradient and must not require one). Records
 /// one autograd node when grad mode is on and a parameter requires grad; its backward adds the
 /// parameters' gradients to .grad (kernel_support.h). The module must outlive that node's backward.
-torch::Tensor fusedActorForward(ActorImpl& actor, const torch::Tensor& x);
+/// `h_out`, when set, receives the GRU's state h_t (a pass that records nothing only: acting).
+torch::Tensor fusedActorForward(ActorImpl& actor, const torch::Tensor& x, torch::Tensor* h_out = nullptr);
 
 }  // namespace auvlab::dhea

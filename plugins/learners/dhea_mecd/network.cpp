@@ -333,7 +333,9 @@ ActorImpl::ActorImpl(const NetworkConfig& c)
 }
 
 torch::Tensor ActorImpl::forward(const torch::Tensor& z, const torch::Tensor& h_prev, torch::Tensor* h_out) {
-  if (fused && !h_prev.defined() && !h_out && !z.requires_grad()) return fusedActorForward(*this, z);
+  const bool recording = torch::GradMode::is_enabled();
+  if (fused && !h_prev.defined() && !z.requires_grad() && (!h_out || !recording))
+    return fusedActorForward(*this, z, h_out);
   torch::Tensor h;
   if (h_prev.defined()) {  // Eq. 24: h_t = GRU(z_t, h_{t-1})
     h = recurrentGru(linear(z, gru->weight_ih, gru->bias_ih), linear(h_prev, gru->weight_hh, gru->bias_hh),
