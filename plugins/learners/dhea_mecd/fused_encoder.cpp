@@ -89,19 +89,23 @@ Tensor normalizeRows(const Tensor& u, int64_t groups, const Tensor& gamma, const
                      Tape& tape) {
   const int64_t rows = u.size(0), C = u.size(1), w = C / groups;
   Tensor xhat = torch::empty({rows, C}), rstd = torch::empty({rows * groups}), y = torch::empty({rows, C});
-  const float *U = data(u), *G = data(gamma), *Bt = data(beta);
-  float *X = data(xhat), *R = data(rstd), *Y = data(y);
+  // Distinct buffers (__restrict) and 1/std in a local: otherwise GCC must assume that a store to X or
+  // Y may change R[k] or the input, and the last loop stays scalar.
+  const float* __restrict U = data(u), * __restrict G = data(gamma), * __restrict Bt = data(beta);
+  float* __restrict X = data(xhat), * __restrict R = data(rstd), * __restrict Y = data(y);
   for (int64_t k = 0; k < rows * groups; ++k) {
-    const float* uk = U + k * w;
+    const float* __restrict uk = U + k * w;
     float mean = 0.0f, var = 0.0f;
     for (int64_t j = 0; j < w; ++j) mean += uk[j];
     mean /= static_cast<float>(w);
     for (int64_t j = 0; j < w; ++j) var += (uk[j] - mean) * (uk[j] - mean);
-    R[k] = 1.0f / std::sqrt(var / static_cast<float>(w) + static_cast<float>(eps));
+    const float r = 1.0f / std::sqrt(var / static_cast<float>(w) + static_cast<float>(eps));
+    R[k] = r;
     const int64_t c0 = (k % groups) * w;
     for (int64_t j = 0; j < w; ++j) {
-      X[k * w + j] = (uk[j] - mean) * R[k];
-      Y[k * w + j] = X[k * w + j] * G[c0 + j] + Bt[c0 + j];
+      const float x = (uk[j] - mean) * r;
+      X[k * w + j] = x;
+      Y[k * w + j] = x * G[c0 + j] + Bt[c0 + j];
     }
   }
   tape.push(xhat);
@@ -115,8 +119,8 @@ Tensor normalizeRowsBackward(const Tensor& dy, int64_t groups, const Tensor& gam
   const Tensor rstd = tape.pop(), xhat = tape.pop();
   const int64_t rows = dy.size(0), C = dy.size(1), w = C / groups;
   Tensor du = torch::empty({rows, C});
-  const float *DY = data(dy), *X = data(xhat), *R = data(rstd), *G = data(gamma);
-  float *DU = data(du), *dG = g.of(gamma), *dB = g.of(beta);
+  const float* __restrict DY = data(dy), * __restrict X = data(xhat), * __restrict R = data(rstd), * __restrict G = data(gamma);
+  float* __restrict DU = data(du), * __restrict dG = g.of(gamma), * __restrict dB = g.of(beta);
   for (int64_t k = 0; k < rows * groups; ++k) {
     const int64_t c0 = (k % groups) * w, at = k * w;
     float mean_d = 0.0f, mean_dx = 0.0f;
@@ -129,8 +133,8 @@ Tensor normalizeRowsBackward(const Tensor& dy, int64_t groups, const Tensor& gam
     }
     mean_d /= static_cast<float>(w);
     mean_dx /= static_cast<float>(w);
-    for (int64_t j = 0; j < w; ++j)
-      DU[at + j] = R[k] * (DY[at + j] * G[c0 + j] - mean_d - X[at + j] * mean_dx);
+    const float r = R[k];
+    for (int64_t j = 0; j < w; ++j) DU[at + j] = r * (DY[at + j] * G[c0 + j] - mean_d - X[at + j] * mean_dx);
   }
   return du;
 }

@@ -100,8 +100,8 @@ void gateInput(const ExpertsImpl& e, const Dims& s, const Tensor& z, Gate& g) {
   }
   g.zn = torch::empty({s.B, s.Z});
   g.rstd = torch::empty({s.B});
-  const float* Zp = data(z);
-  float *X = data(g.zn), *R = data(g.rstd);
+  const float* __restrict Zp = data(z);
+  float* __restrict X = data(g.zn), * __restrict R = data(g.rstd);
   for (int64_t b = 0; b < s.B; ++b) {
     const float* zb = Zp + b * s.Z;
     float mean = 0.0f, var = 0.0f;
@@ -254,9 +254,9 @@ Tensor firstLayer(const ExpertsImpl& e, const Dims& s, const Routing& r, int64_t
 Tensor perception(const ExpertsImpl& e, const Dims& s, const Routing& r, const Tensor& x, Tensor* f_out) {
   const int64_t T = r.slots(), ld = x.size(1);
   Tensor f = torch::empty({T, s.Z});
-  float* Fp = data(f);
+  float* __restrict Fp = data(f);
   for (int64_t t = 0; t < T; ++t) {
-    const float *a = of(e.p_scale, r.expert[t]), *b = of(e.p_shift, r.expert[t]), *z = data(x) + t * ld;
+    const float* __restrict a = of(e.p_scale, r.expert[t]), * __restrict b = of(e.p_shift, r.expert[t]), * __restrict z = data(x) + t * ld;
     for (int64_t j = 0; j < s.Z; ++j) Fp[t * s.Z + j] = 2.0f * (a[j] * z[j] + b[j]);
   }
   tanhFromDoubled(f);

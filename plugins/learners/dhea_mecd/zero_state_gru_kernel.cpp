@@ -9,10 +9,11 @@ ZeroStateGruRows zeroStateGruRows(const torch::Tensor& gates, const float* b_hh,
   const int64_t M = gates.size(0), H = hidden;
   ZeroStateGruRows g{at::sigmoid(gates.narrow(1, 0, 2 * H)).contiguous(), torch::empty({M, H}),
                      torch::empty({M, H})};
-  const float *G = data(gates), *RU = data(g.ru);
-  float *Nn = data(g.n), *Hs = data(g.h);
+  // Distinct buffers: without __restrict GCC keeps these loops scalar (a store might change an input).
+  const float* __restrict G = data(gates), * __restrict RU = data(g.ru);
+  float* __restrict Nn = data(g.n), * __restrict Hs = data(g.h);
   for (int64_t m = 0; m < M; ++m) {  // 2 (g_n + r b_hn), then tanh through one vectorized sigmoid
-    const float* b_hn = b_hh + rows(m) * 3 * H + 2 * H;
+    const float* __restrict b_hn = b_hh + rows(m) * 3 * H + 2 * H;
     for (int64_t j = 0; j < H; ++j)
       Nn[m * H + j] = 2.0f * (G[m * 3 * H + 2 * H + j] + RU[m * 2 * H + j] * b_hn[j]);
   }
@@ -30,11 +31,11 @@ torch::Tensor zeroStateGruBackward(const ZeroStateGruRows& act, const torch::Ten
                                    float* d_b_hh, int64_t hidden, BiasRows rows) {
   const int64_t H = hidden, M = dh.size(0);
   torch::Tensor d_gates = torch::empty({M, 3 * H});
-  const float *RU = data(act.ru), *Nn = data(act.n), *dH = data(dh);
-  float* dG = data(d_gates);
+  const float* __restrict RU = data(act.ru), * __restrict Nn = data(act.n), * __restrict dH = data(dh);
+  float* __restrict dG = data(d_gates);
   for (int64_t m = 0; m < M; ++m) {
-    const float* b_hn = b_hh + rows(m) * 3 * H + 2 * H;
-    float* d_b_hn = d_b_hh + rows(m) * 3 * H + 2 * H;
+    const float* __restrict b_hn = b_hh + rows(m) * 3 * H + 2 * H;
+    float* __restrict d_b_hn = d_b_hh + rows(m) * 3 * H + 2 * H;
     for (int64_t j = 0; j < H; ++j) {  // h = (1 - u) n, n = tanh(g_n + r b_hn), r and u sigmoids
       const float r = RU[m * 2 * H + j], u = RU[m * 2 * H + H + j], n = Nn[m * H + j], d = dH[m * H + j];
       const float d_pre = d * (1.0f - u) * (1.0f - n * n);
