@@ -238,6 +238,13 @@ void linkSharedTraining(const ExperimentCell& cell) {
   fs::create_directory_symlink(fs::relative(target, cell.dir), link);
 }
 
+/// Whether CELL_DIR/train holds a training of `episodes` (its summary says so): the train stage's skip
+/// and the local scheduler's "only the evaluation is left" ask the same.
+bool trainingFinished(const fs::path& cell_dir, int episodes) {
+  const auto trained = readTrainSummary(cell_dir / "train");
+  return trained && trained->episodes >= episodes;
+}
+
 /// The train stage: trains DIR/train to the cell's budget unless its summary says it holds it. A
 /// shared training is run by whichever of its cells gets there first; the other waits for it (the
 /// local scheduler starts such a cell only once no running cell shares its training; Slurm tasks wait).
@@ -247,8 +254,8 @@ int trainStage(const ExperimentConfig& config, const ExperimentCell& cell, const
   const fs::path train = fs::path(cell.dir) / "train";
   bool said = false;
   for (;;) {
-    if (const auto trained = readTrainSummary(train); trained && trained->episodes >= cell.train_episodes)
-      return kExitOk;  // a finished training is not started again
+    if (trainingFinished(cell.dir, cell.train_episodes))
+      return kExitOk;  // a finished one is not started again
     if (const long pid = RunDirectoryLock::holder(train); pid != 0) {
       if (!said)
         spdlog::info(
@@ -395,9 +402,7 @@ std::vector<const ExperimentCell*>::iterator nextCell(std::vector<const Experime
   };
   const auto begin = todo.begin() + static_cast<long>(next);
   const auto evaluation_only = std::find_if(begin, todo.end(), [&](const ExperimentCell* c) {
-    if (c->trains_with.empty() || !free(c)) return false;
-    const auto trained = readTrainSummary(fs::path(c->trains_with_dir) / "train");
-    return trained && trained->episodes >= c->train_episodes;
+    return !c->trains_with.empty() && free(c) && trainingFinished(c->trains_with_dir, c->train_episodes);
   });
   return evaluation_only != todo.end() ? evaluation_only : std::find_if(begin, todo.end(), free);
 }
