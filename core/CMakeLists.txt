@@ -100,8 +100,9 @@ set_target_properties(auvlab PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_
 
 # The report script and the viewer's page where the core looks for them (common/install_layout.h):
 # BUILD/share/auvlab/{report,view}.
-configure_file(${PROJECT_SOURCE_DIR}/tools/report/auvlab_report.py
-  ${CMAKE_BINARY_DIR}/share/auvlab/report/auvlab_report.py COPYONLY)
+foreach(file auvlab_report.py experiment_files.py)
+  configure_file(${PROJECT_SOURCE_DIR}/tools/report/${file} ${CMAKE_BINARY_DIR}/share/auvlab/report/${file} COPYONLY)
+endforeach()
 foreach(file episode_view.html episode_view.js)
   configure_file(${PROJECT_SOURCE_DIR}/tools/view/${file} ${CMAKE_BINARY_DIR}/share/auvlab/view/${file} COPYONLY)
 endforeach()

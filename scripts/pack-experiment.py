@@ -15,21 +15,10 @@ run directories' files (config.yaml, episodes.csv, summary.json, ...). Left out:
 
 usage: scripts/pack-experiment.py EXPERIMENT_DIR ARCHIVE.tar.xz
 """
-import csv
 import json
 import os
 import sys
 import tarfile
-
-
-def report_episode(cell_dir):
-    """The evaluation episode the report draws for a cell (tools/report/auvlab_report.py)."""
-    path = os.path.join(cell_dir, "eval", "episodes.csv")
-    if not os.path.exists(path):
-        return None
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    return next((i for i, r in enumerate(rows) if r.get("success") == "1"), 0)
 
 
 def finished(root, cell, what):
@@ -65,20 +54,12 @@ def partial_stages(root, cells):
     return skip
 
 
-def drawn_trajectories(root, cells):
-    """The trajectory file the report draws per (scene, agent): that of the lowest seed's cell."""
-    first = {}
-    for c in cells:
-        key = (c["scene"], c["agent"])
-        if key not in first or c["seed"] < first[key]["seed"]:
-            first[key] = c
-    keep = set()
-    for c in first.values():
-        d = os.path.join(root, c["dir"])
-        episode = report_episode(d)
-        if episode is not None:
-            keep.add(os.path.join(d, "eval", "trajectories", f"episode_{episode:05d}.csv"))
-    return keep
+def drawn_trajectories(root):
+    """The trajectory files the report draws (its own choice, tools/report/experiment_files.py)."""
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools", "report"))
+    import experiment_files  # noqa: E402
+
+    return {path for *_, path in experiment_files.drawn_episodes(experiment_files.Experiment(root))}
 
 
 def main():
@@ -91,7 +72,7 @@ def main():
         sys.exit(2)
     cells = json.load(open(manifest))["cells"]
     checkpoints = needed_checkpoints(root, cells)
-    trajectories = drawn_trajectories(root, cells)
+    trajectories = drawn_trajectories(root)
     skip = partial_stages(root, cells) | {os.path.join(root, "report")}
 
     def keep(path):

@@ -32,6 +32,8 @@ from matplotlib.collections import PolyCollection  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 import numpy as np  # noqa: E402
 
+from experiment_files import Experiment, drawn_episodes, read_csv  # noqa: E402
+
 # Metres: the paper's Table 2 bins, with the lengths outside them (small scenes) in the two end bins.
 PATH_BINS = [(0, 200), (200, 300), (300, 350), (350, 400), (400, 500), (500, math.inf)]
 # Two-sided 96% Student-t quantiles (the paper's band) by degrees of freedom; the normal 2.054 beyond.
@@ -46,13 +48,6 @@ def t96(df):
 
 def bin_label(lo, hi):
     return f"< {hi}" if lo == 0 else f">= {lo}" if math.isinf(hi) else f"{lo}-{hi}"
-
-
-def read_csv(path):
-    if not os.path.exists(path):
-        return []
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
 
 
 def smooth(values, window):
@@ -83,37 +78,6 @@ def pooled_rate(episodes, key):
     k = sum(r[key] == "1" for r in episodes)
     lo, hi = wilson(k, len(episodes))
     return (k / len(episodes), lo, hi)
-
-
-class Experiment:
-    def __init__(self, root):
-        self.root = root
-        with open(os.path.join(root, "experiment.json")) as f:
-            self.grid = json.load(f)
-        self.cells = []
-        for c in self.grid["cells"]:
-            d = os.path.join(root, c["dir"])
-            cell = dict(c)
-            cell["path"] = d
-            cell["done"] = os.path.exists(os.path.join(d, "cell.json"))
-            cell["train"] = read_csv(os.path.join(d, "train", "episodes.csv"))
-            cell["eval"] = read_csv(os.path.join(d, "eval", "episodes.csv"))
-            summary = os.path.join(d, "eval", "summary.json")
-            cell["summary"] = json.load(open(summary)) if os.path.exists(summary) else None
-            train_summary = os.path.join(d, "train", "summary.json")
-            cell["train_summary"] = json.load(open(train_summary)) if os.path.exists(train_summary) else None
-            self.cells.append(cell)
-        self.scenes = list(dict.fromkeys(c["scene"] for c in self.cells))
-        self.agents = list(dict.fromkeys(c["agent"] for c in self.cells))
-
-    def dim(self, scene):
-        for c in self.cells:
-            if c["scene"] == scene and c["summary"]:
-                return int(c["summary"]["observation_dim"])
-        return None
-
-    def of(self, scene=None, agent=None):
-        return [c for c in self.cells if (scene is None or c["scene"] == scene) and (agent is None or c["agent"] == agent)]
 
 
 def save(fig, out, name):
@@ -501,19 +465,10 @@ def main():
     table = path_length_table(exp)
     figures.append(("Trajectory length distribution (Table 2)", figure_path_length(exp, out, colour, table)))
     figures.append(("Success and collision rate against feature dimension (Figs. 6-7)", figure_rates(exp, out, colour)))
-    # Trajectory views: per scene, the first successful evaluation episode of each agent's first seed.
-    for scene in exp.scenes:
-        for agent in exp.agents:
-            cells = [c for c in exp.of(scene, agent) if c["eval"]]
-            if not cells:
-                continue
-            c = cells[0]
-            ep = next((i for i, r in enumerate(c["eval"]) if r["success"] == "1"), 0)
-            if not os.path.exists(os.path.join(c["path"], "eval", "trajectories", f"episode_{ep:05d}.csv")):
-                continue  # a cell evaluated without trajectories
-            fig, view = figure_trajectory(exp, out, c, ep)
-            figures.append((f"Trajectories: {scene}, {agent} (Fig. 10)", fig))
-            figures.append((f"Trajectories in 3-D: {scene}, {agent} (Fig. 10)", figure_trajectory_3d(out, c, view)))
+    for scene, agent, c, ep, _ in drawn_episodes(exp):
+        fig, view = figure_trajectory(exp, out, c, ep)
+        figures.append((f"Trajectories: {scene}, {agent} (Fig. 10)", fig))
+        figures.append((f"Trajectories in 3-D: {scene}, {agent} (Fig. 10)", figure_trajectory_3d(out, c, view)))
 
     rows = cell_rows(exp)
     keys = list(rows[0].keys()) if rows else []
