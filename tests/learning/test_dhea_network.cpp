@@ -12,6 +12,13 @@ using namespace auvlab;
 using namespace auvlab::dhea;
 
 namespace {
+/// Random non-zero biases and affine parameters (a module starts with zeros and ones there), so that
+/// every term of a written-out kernel's backward is exercised when it is compared with the op-by-op form.
+void perturbParameters(torch::nn::Module& module) {
+  torch::NoGradGuard no_grad;
+  for (auto& p : module.parameters()) p.add_(torch::randn(p.sizes()) * 0.1);
+}
+
 NetworkConfig configFor(int preset) {
   const ObservationLayout layout = presetLayout(preset);
   NetworkConfig c;
@@ -230,10 +237,7 @@ TEST_P(FusedEncoder, ComputesWhatTheOpByOpEncoderComputesWithItsGradientsAndStat
   torch::manual_seed(5);
   Encoder encoder(c);
   encoder->generator = at::make_generator<at::CPUGeneratorImpl>(77);
-  {
-    torch::NoGradGuard no_grad;
-    for (auto& p : encoder->parameters()) p.add_(torch::randn(p.sizes()) * 0.1);
-  }
+  perturbParameters(*encoder);
   std::vector<torch::Tensor> initial_buffers;
   for (const auto& b : encoder->buffers()) initial_buffers.push_back(b.clone());
   const auto restoreBuffers = [&] {
@@ -315,10 +319,7 @@ TEST_P(FusedExperts, ComputeWhatTheOpByOpExpertsComputeWithTheirGradients) {
   c.top_k = k;
   torch::manual_seed(8);
   Experts experts(c);
-  {
-    torch::NoGradGuard no_grad;
-    for (auto& p : experts->parameters()) p.add_(torch::randn(p.sizes()) * 0.1);
-  }
+  perturbParameters(*experts);
   const auto params = experts->named_parameters();
   for (const int64_t B : {64, 7}) {
     const torch::Tensor z = torch::randn({B, c.z_dim}), action = torch::rand({B, c.action_params}) * 2 - 1;
@@ -395,10 +396,7 @@ TEST_P(FusedActor, ComputesWhatTheOpByOpActorComputesWithItsGradients) {
   c.actor_reads_observation = reads_observation;
   torch::manual_seed(9);
   Actor actor(c);
-  {
-    torch::NoGradGuard no_grad;
-    for (auto& p : actor->parameters()) p.add_(torch::randn(p.sizes()) * 0.1);
-  }
+  perturbParameters(*actor);
   const auto params = actor->named_parameters();
   for (const int64_t B : {64, 7}) {
     const torch::Tensor x = torch::randn({B, reads_observation ? c.observationDim() : c.z_dim});
