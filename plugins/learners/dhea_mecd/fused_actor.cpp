@@ -10,11 +10,7 @@
 
 namespace auvlab::dhea {
 namespace {
-using kernels::data;
-using kernels::Gradients;
-using torch::Tensor;
-using torch::autograd::AutogradContext;
-using torch::autograd::variable_list;
+using namespace kernels;  // data, Gradients, and the torch names below
 
 /// y [rows, out] = x W^T + b for a torch-layout weight [out, in]; `bias` of `out` entries.
 Tensor dense(const Tensor& x, const Tensor& weight, const float* bias) {

@@ -13,11 +13,7 @@
 
 namespace auvlab::dhea {
 namespace {
-using kernels::data;
-using kernels::Gradients;
-using torch::Tensor;
-using torch::autograd::AutogradContext;
-using torch::autograd::variable_list;
+using namespace kernels;  // data, Gradients, and the torch names below
 
 /// The intermediates the backward pass reads: pushed by the forward stages in order, popped by the
 /// backward stages in reverse. A pass that records no node keeps nothing.

@@ -13,11 +13,7 @@
 
 namespace auvlab::dhea {
 namespace {
-using kernels::data;
-using kernels::Gradients;
-using torch::Tensor;
-using torch::autograd::AutogradContext;
-using torch::autograd::variable_list;
+using namespace kernels;  // data, Gradients, and the torch names below
 
 constexpr double kGateNormEps = 1e-5;  // F::layer_norm's default, as ExpertsImpl::scores uses it
 

@@ -11,6 +11,11 @@
 
 namespace auvlab::dhea::kernels {
 
+// The names every written-out kernel's file uses (`using namespace kernels;` in its anonymous namespace).
+using torch::Tensor;
+using torch::autograd::AutogradContext;
+using torch::autograd::variable_list;
+
 inline float* data(const torch::Tensor& t) {
   return t.data_ptr<float>();
 }
