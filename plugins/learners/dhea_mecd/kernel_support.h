@@ -35,7 +35,9 @@ inline torch::Tensor gradientAnchor(const std::vector<torch::Tensor>& params) {
 /// nodes return no gradient for their parameters. The learner's .grad tensors are views of one flat
 /// buffer; returning a gradient per parameter cost a tensor and an accumulation each, 89 per update
 /// (0.25 ms, docs/dhea-mecd.md). So a parameter's gradient reaches .grad through backward() only,
-/// not through torch::autograd::grad().
+/// not through torch::autograd::grad(), and a node's backward adds to .grad whichever call runs it:
+/// the learner differentiates through these nodes only with backward() (dQ/dc is forward-mode, or, in
+/// the settings that need autograd::grad, through the op-by-op forms).
 class Gradients {
  public:
   /// The buffer to add `param`'s gradient to; a scratch buffer when it requires none.
