@@ -41,7 +41,8 @@ for entry in "${SUITES[@]}"; do
   missing=()
   IFS=: read -ra patterns <<<"${filter%%-*}"
   for p in "${patterns[@]}"; do
-    (cd "$B" && "./tests/$s" --gtest_list_tests --gtest_filter="$p" | grep -q '^  ') || missing+=("$p")
+    # Not `list | grep -q`: under pipefail, grep leaving at its first match can SIGPIPE the listing.
+    grep -q '^  ' < <(cd "$B" && "./tests/$s" --gtest_list_tests --gtest_filter="$p") || missing+=("$p")
   done
   if ((${#missing[@]})); then
     echo "sanitize: $s: the filter pattern(s) ${missing[*]} name no test"

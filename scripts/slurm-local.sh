@@ -76,7 +76,7 @@ EOF
   slurmctld -i
   slurmd
   for _ in $(seq 1 60); do
-    if sinfo -h -o %t 2>/dev/null | grep -qE '^(idle|mix|alloc)'; then
+    if grep -qE '^(idle|mix|alloc)' < <(sinfo -h -o %t 2>/dev/null); then
       echo "export SLURM_CONF=$SLURM_CONF"
       return 0
     fi
@@ -97,7 +97,7 @@ stop() {
   sleep 1
   pkill -KILL -f "slurmstepd.*$DIR" 2>/dev/null || true
   for pid in $(pgrep slurmstepd || true); do
-    if tr '\0' '\n' 2>/dev/null <"/proc/$pid/environ" | grep -qx "SLURM_CONF=$SLURM_CONF"; then
+    if grep -qx "SLURM_CONF=$SLURM_CONF" < <(tr '\0' '\n' 2>/dev/null <"/proc/$pid/environ"); then
       pkill -KILL -s "$(ps -o sid= -p "$pid" | tr -d ' ')" 2>/dev/null || true
       kill -KILL "$pid" 2>/dev/null || true
     fi
