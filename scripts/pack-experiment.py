@@ -15,51 +15,45 @@ run directories' files (config.yaml, episodes.csv, summary.json, ...). Left out:
 
 usage: scripts/pack-experiment.py EXPERIMENT_DIR ARCHIVE.tar.xz
 """
-import json
 import os
 import sys
 import tarfile
 
 
-def finished(root, cell, what):
-    """Whether a cell is done ("cell.json") or its training finished ("train/summary.json")."""
-    return os.path.exists(os.path.join(root, cell["dir"], what))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools", "report"))
+import experiment_files  # noqa: E402  (the report's reading of the directory, without matplotlib)
 
 
-def needed_checkpoints(root, cells):
+def needed_checkpoints(exp):
     """The newest checkpoint of each finished training that a cell not yet done still evaluates (its
     own, or one it shares): the checkpoint's folder and the `latest` file naming it."""
-    by_id = {c["id"]: c for c in cells}
+    by_id = {c["id"]: c for c in exp.cells}
     keep = set()
-    for c in cells:
-        if finished(root, c, "cell.json") or not c["learner"]:
+    for c in exp.cells:
+        if c["done"] or not c["learner"]:
             continue
-        train = os.path.join(root, by_id[c.get("trains_with", c["id"])]["dir"], "train")
-        latest = os.path.join(train, "checkpoints", "latest")
-        if os.path.exists(os.path.join(train, "summary.json")) and os.path.exists(latest):
-            keep |= {latest, os.path.join(train, "checkpoints", open(latest).read().strip())}
+        owner = by_id[c.get("trains_with", c["id"])]
+        latest = os.path.join(owner["path"], "train", "checkpoints", "latest")
+        if owner["train_summary"] is not None and os.path.exists(latest):
+            keep |= {latest, os.path.join(os.path.dirname(latest), open(latest).read().strip())}
     return keep
 
 
-def partial_stages(root, cells):
+def partial_stages(exp):
     """What an unfinished cell restarts, left out: its evaluation, and its training unless finished."""
     skip = set()
-    for c in cells:
-        if finished(root, c, "cell.json"):
+    for c in exp.cells:
+        if c["done"]:
             continue
-        d = os.path.join(root, c["dir"])
-        skip |= {os.path.join(d, n) for n in ("eval", "failed.json", "log.txt")}
-        if not finished(root, c, "train/summary.json"):
-            skip.add(os.path.join(d, "train"))  # for a shared training, the link to the owner's
+        skip |= {os.path.join(c["path"], n) for n in ("eval", "failed.json", "log.txt")}
+        if c["train_summary"] is None:
+            skip.add(os.path.join(c["path"], "train"))  # for a shared training, the link to the owner's
     return skip
 
 
-def drawn_trajectories(root):
-    """The trajectory files the report draws (its own choice, tools/report/experiment_files.py)."""
-    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools", "report"))
-    import experiment_files  # noqa: E402
-
-    return {path for *_, path in experiment_files.drawn_episodes(experiment_files.Experiment(root))}
+def drawn_trajectories(exp):
+    """The trajectory files the report draws (its own choice)."""
+    return {path for *_, path in experiment_files.drawn_episodes(exp)}
 
 
 def main():
@@ -70,10 +64,10 @@ def main():
     if not os.path.exists(manifest):
         print(f"{manifest}: not found (not an experiment directory)", file=sys.stderr)
         sys.exit(2)
-    cells = json.load(open(manifest))["cells"]
-    checkpoints = needed_checkpoints(root, cells)
-    trajectories = drawn_trajectories(root)
-    skip = partial_stages(root, cells) | {os.path.join(root, "report")}
+    exp = experiment_files.Experiment(root)
+    checkpoints = needed_checkpoints(exp)
+    trajectories = drawn_trajectories(exp)
+    skip = partial_stages(exp) | {os.path.join(root, "report")}
 
     def keep(path):
         if os.path.basename(path) == ".lock" or path in skip:

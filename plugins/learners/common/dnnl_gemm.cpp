@@ -31,6 +31,16 @@ void sgemm(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, const fl
     throw std::runtime_error("dnnl_sgemm failed (status " + std::to_string(static_cast<int>(status)) + ")");
 }
 
+void fillRows(float* y, int64_t rows, int64_t n, const float* row) {
+  for (int64_t r = 0; r < rows; ++r) std::memcpy(y + r * n, row, sizeof(float) * static_cast<std::size_t>(n));
+}
+
+void addColumnSums(const float* x, int64_t rows, int64_t n, float* out, int64_t ld) {
+  if (ld == 0) ld = n;
+  for (int64_t r = 0; r < rows; ++r)
+    for (int64_t j = 0; j < n; ++j) out[j] += x[r * ld + j];
+}
+
 std::uint64_t gemmFlops() {
   return g_gemm_flops.load(std::memory_order_relaxed);
 }
@@ -40,12 +50,6 @@ namespace {
 void checkFloat(const torch::Tensor& t, const char* what) {
   TORCH_CHECK(t.scalar_type() == torch::kFloat32 && t.device().is_cpu(), "auvlab::learning::", what,
               ": float32 CPU tensors only, got ", t.toString());
-}
-
-/// Every row of the [rows, cols] matrix C starts as `bias` (cols floats).
-void fillRows(float* C, int64_t rows, int64_t cols, const float* bias) {
-  for (int64_t i = 0; i < rows; ++i)
-    std::memcpy(C + i * cols, bias, static_cast<std::size_t>(cols) * sizeof(float));
 }
 
 // ---- linear ----

@@ -35,6 +35,12 @@ std::uint64_t gemmFlops();
 void sgemm(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, const float* A, int64_t lda,
            const float* B, int64_t ldb, float beta, float* C, int64_t ldc);
 
+/// Every row of y [rows, n] set to `row` (n floats): a dense layer's bias before its GEMM adds X W^T.
+void fillRows(float* y, int64_t rows, int64_t n, const float* row);
+
+/// Adds the sums of the first n columns of x [rows, ld] (ld = n when 0) to out: a bias's gradient.
+void addColumnSums(const float* x, int64_t rows, int64_t n, float* out, int64_t ld = 0);
+
 /// y = x W^T + b, as torch::linear: x [..., in], weight [out, in], bias [out] or undefined.
 torch::Tensor linear(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias = {});
 

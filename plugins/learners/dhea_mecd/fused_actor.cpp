@@ -1,9 +1,7 @@
 #include "fused_actor.h"
 
-#include <cstring>
 #include <vector>
 
-#include "dnnl_gemm.h"
 #include "kernel_support.h"
 #include "network.h"
 #include "zero_state_gru_kernel.h"
@@ -12,28 +10,10 @@ namespace auvlab::dhea {
 namespace {
 using namespace kernels;  // data, Gradients, and the torch names below
 
-/// y [rows, out] = x W^T + b for a torch-layout weight [out, in]; `bias` of `out` entries.
-Tensor dense(const Tensor& x, const Tensor& weight, const float* bias) {
-  const int64_t rows = x.size(0), out = weight.size(0), in = weight.size(1);
-  Tensor y = torch::empty({rows, out});
-  for (int64_t r = 0; r < rows; ++r)
-    std::memcpy(data(y) + r * out, bias, sizeof(float) * static_cast<std::size_t>(out));
-  learning::sgemm(false, true, rows, out, in, data(x), in, data(weight), in, 1.0f, data(y), out);
-  return y;
-}
-
-/// The backward of dense: adds dW = dY^T X and db = the column sums of dY; returns dX = dY W unless
-/// `need_dx` is false.
-Tensor denseBackward(const Tensor& dy, const Tensor& x, const Tensor& weight, float* d_weight, float* d_bias,
-                     bool need_dx = true) {
-  const int64_t rows = dy.size(0), out = weight.size(0), in = weight.size(1);
-  const float* DY = data(dy);
-  learning::sgemm(true, false, out, in, rows, DY, out, data(x), in, 1.0f, d_weight, in);
-  for (int64_t r = 0; r < rows; ++r)
-    for (int64_t o = 0; o < out; ++o) d_bias[o] += DY[r * out + o];
-  if (!need_dx) return {};
-  Tensor dx = torch::empty({rows, in});
-  learning::sgemm(false, false, rows, in, out, DY, out, data(weight), in, 0.0f, data(dx), in);
+/// A layer's backward (kernels::denseBackward) on tensors: returns dX [rows, in].
+Tensor layerBackward(const Tensor& dy, const Tensor& x, const torch::nn::LinearImpl& l, Gradients& g) {
+  Tensor dx = torch::empty({dy.size(0), l.weight.size(1)});
+  denseBackward(data(dy), dy.size(0), data(x), x.size(1), l.weight, g.of(l.weight), g.of(l.bias), data(dx));
   return dx;
 }
 
@@ -49,9 +29,8 @@ struct ActorTape {
 Tensor actorForward(const ActorImpl& a, const Tensor& x, ActorTape& tp) {
   const int64_t H = a.hidden;
   const auto& gru = *a.gru;
-  std::vector<float> fold(static_cast<std::size_t>(3 * H));  // zero state: b_ih + b_hh for r and u
-  for (int64_t j = 0; j < 3 * H; ++j)
-    fold[j] = data(gru.bias_ih)[j] + (j < 2 * H ? data(gru.bias_hh)[j] : 0.0f);
+  std::vector<float> fold(static_cast<std::size_t>(3 * H));
+  kernels::foldGateBias(data(gru.bias_ih), data(gru.bias_hh), H, fold.data());
   const kernels::ZeroStateGruRows g =
       kernels::zeroStateGruRows(dense(x, gru.weight_ih, fold.data()), data(gru.bias_hh), H, {});
   tp = {x, g.ru, g.n, g.h, dense(g.h, a.fc1->weight, data(a.fc1->bias)).clamp_min_(0.0), Tensor(), Tensor()};
@@ -76,20 +55,18 @@ void actorBackward(const ActorImpl& a, const ActorTape& tp, const Tensor& dc_in,
     const float* C = data(tp.c);
     for (int64_t k = 0; k < dc.numel(); ++k) D[k] *= 1.0f - C[k] * C[k];
   }
-  Tensor da2 = denseBackward(dc, tp.a2, a.out->weight, g.of(a.out->weight), g.of(a.out->bias));
+  Tensor da2 = layerBackward(dc, tp.a2, *a.out, g);
   reluBackward(da2, tp.a2);
-  Tensor da1 = denseBackward(da2, tp.a1, a.fc2->weight, g.of(a.fc2->weight), g.of(a.fc2->bias));
+  Tensor da1 = layerBackward(da2, tp.a1, *a.fc2, g);
   reluBackward(da1, tp.a1);
-  const Tensor dh = denseBackward(da1, tp.h, a.fc1->weight, g.of(a.fc1->weight), g.of(a.fc1->bias));
+  const Tensor dh = layerBackward(da1, tp.h, *a.fc1, g);
   const auto& gru = *a.gru;
   float* d_b_hh = g.of(gru.bias_hh);
   const Tensor d_gates =
       kernels::zeroStateGruBackward({tp.ru, tp.n, tp.h}, dh, data(gru.bias_hh), d_b_hh, H, {});
-  float* d_b_ih = g.of(gru.bias_ih);
-  denseBackward(d_gates, tp.x, gru.weight_ih, g.of(gru.weight_ih), d_b_ih, false);
-  const float* dG = data(d_gates);
-  for (int64_t r = 0; r < B; ++r)  // r's and u's part of b_hh is folded into their gates' bias
-    for (int64_t j = 0; j < 2 * H; ++j) d_b_hh[j] += dG[r * 3 * H + j];
+  denseBackward(data(d_gates), B, data(tp.x), tp.x.size(1), gru.weight_ih, g.of(gru.weight_ih), nullptr,
+                nullptr);
+  kernels::foldGateBiasBackward(data(d_gates), B, H, g.of(gru.bias_ih), d_b_hh);
 }
 
 struct FusedActorFunction : torch::autograd::Function<FusedActorFunction> {

@@ -37,14 +37,10 @@ class Tape {
   bool recording_;
 };
 
-// ---- dense layers: Y [rows, out] = X W^T + b, X [rows, in] read with row stride ldx ----
+// ---- the dense layers of kernel_support.h on a torch::nn::Linear's parameters ----
 
 void denseInto(const float* x, int64_t ldx, int64_t rows, const torch::nn::LinearImpl& l, float* y) {
-  const int64_t out = l.weight.size(0), in = l.weight.size(1);
-  const float* b = data(l.bias);
-  for (int64_t i = 0; i < rows; ++i)
-    std::memcpy(y + i * out, b, sizeof(float) * static_cast<std::size_t>(out));
-  learning::sgemm(false, true, rows, out, in, x, ldx, data(l.weight), in, 1.0f, y, out);
+  kernels::denseInto(x, ldx, rows, l.weight, data(l.bias), y);
 }
 
 Tensor dense(const float* x, int64_t ldx, int64_t rows, const torch::nn::LinearImpl& l) {
@@ -57,18 +53,10 @@ Tensor dense(const Tensor& x, const torch::nn::LinearImpl& l) {
   return dense(data(x), x.size(1), x.size(0), l);
 }
 
-/// The backward of a dense layer from dY [rows, out]: dW = dY^T X and db = the column sums of dY; and,
-/// unless dx is null, dX = dY W into dx (added to it when `accumulate`).
+/// Adds the layer's gradients to g; dX into dx unless null (kernels::denseBackward).
 void denseBackward(const float* dy, int64_t rows, const float* x, int64_t ldx, const torch::nn::LinearImpl& l,
                    Gradients& g, float* dx, bool accumulate = false) {
-  const int64_t out = l.weight.size(0), in = l.weight.size(1);
-  learning::sgemm(true, false, out, in, rows, dy, out, x, ldx, 1.0f, g.of(l.weight), in);
-  float* db = g.of(l.bias);
-  for (int64_t i = 0; i < rows; ++i)
-    for (int64_t o = 0; o < out; ++o) db[o] += dy[i * out + o];
-  if (dx)
-    learning::sgemm(false, false, rows, in, out, dy, out, data(l.weight), in, accumulate ? 1.0f : 0.0f, dx,
-                    in);
+  kernels::denseBackward(dy, rows, x, ldx, l.weight, g.of(l.weight), g.of(l.bias), dx, accumulate);
 }
 
 void denseBackward(const Tensor& dy, const Tensor& x, const torch::nn::LinearImpl& l, Gradients& g, float* dx,

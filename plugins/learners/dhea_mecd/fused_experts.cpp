@@ -54,18 +54,6 @@ struct Routing {
   }
 };
 
-void fillRows(float* y, int64_t rows, const float* bias, int64_t n) {
-  for (int64_t r = 0; r < rows; ++r)
-    std::memcpy(y + r * n, bias, sizeof(float) * static_cast<std::size_t>(n));
-}
-
-/// Adds the sums of the first n columns of x [rows, ld] to out.
-void addColumnSums(const float* x, int64_t rows, int64_t n, float* out, int64_t ld = 0) {
-  if (ld == 0) ld = n;
-  for (int64_t r = 0; r < rows; ++r)
-    for (int64_t j = 0; j < n; ++j) out[j] += x[r * ld + j];
-}
-
 float dot(const float* a, const float* b, int64_t n, int64_t b_stride = 1) {
   float sum = 0.0f;
   for (int64_t j = 0; j < n; ++j) sum += a[j] * b[j * b_stride];
@@ -219,9 +207,8 @@ Tensor inputGates(const ExpertsImpl& e, const Dims& s, const Routing& r, const T
   Tensor gi = torch::empty({r.slots(), G});
   std::vector<float> fold(static_cast<std::size_t>(G));
   r.forEachBlock(1, [&](int64_t i, int64_t first, int64_t rows) {
-    const float *b_ih = of(e.b_ih, i), *b_hh = of(e.b_hh, i);
-    for (int64_t j = 0; j < G; ++j) fold[j] = b_ih[j] + (j < 2 * s.H ? b_hh[j] : 0.0f);
-    fillRows(data(gi) + first * G, rows, fold.data(), G);
+    kernels::foldGateBias(of(e.b_ih, i), of(e.b_hh, i), s.H, fold.data());
+    learning::fillRows(data(gi) + first * G, rows, G, fold.data());
     learning::sgemm(false, false, rows, G, K, data(x) + first * K, K, of(e.w_ih, i), G, 1.0f,
                     data(gi) + first * G, G);
   });
@@ -238,7 +225,7 @@ kernels::ZeroStateGruRows gruRows(const ExpertsImpl& e, const Dims& s, const Rou
 Tensor firstLayer(const ExpertsImpl& e, const Dims& s, const Routing& r, int64_t per_slot, const Tensor& h) {
   Tensor a1 = torch::empty({h.size(0), s.H});
   r.forEachBlock(per_slot, [&](int64_t i, int64_t first, int64_t rows) {
-    fillRows(data(a1) + first * s.H, rows, of(e.b1, i), s.H);
+    learning::fillRows(data(a1) + first * s.H, rows, s.H, of(e.b1, i));
     learning::sgemm(false, false, rows, s.H, s.H, data(h) + first * s.H, s.H, of(e.w1, i), s.H, 1.0f,
                     data(a1) + first * s.H, s.H);
   });
@@ -258,7 +245,7 @@ Tensor perception(const ExpertsImpl& e, const Dims& s, const Routing& r, const T
   tanhFromDoubled(f);
   Tensor p = torch::empty({T, s.D});
   r.forEachBlock(1, [&](int64_t i, int64_t first, int64_t rows) {
-    fillRows(data(p) + first * s.D, rows, of(e.bias, i), s.D);
+    learning::fillRows(data(p) + first * s.D, rows, s.D, of(e.bias, i));
     learning::sgemm(false, false, rows, s.D, s.Z, Fp + first * s.Z, s.Z, of(e.p_w, i), s.D, 1.0f,
                     data(p) + first * s.D, s.D);
   });
@@ -375,12 +362,12 @@ Tensor headBackward(const ExpertsImpl& e, const Dims& s, const OnlineTape& tp, c
     const float *dq_i = data(dq) + first * s.D, *a1 = data(tp.a1) + first * s.H;
     float* dp = data(d_pre) + first * s.H;
     learning::sgemm(true, false, s.H, s.D, rows, a1, s.H, dq_i, s.D, 1.0f, of(dW2, e.w2, i), s.D);
-    addColumnSums(dq_i, rows, s.D, of(db2, e.b2, i));
+    learning::addColumnSums(dq_i, rows, s.D, of(db2, e.b2, i));
     learning::sgemm(false, true, rows, s.H, s.D, dq_i, s.D, of(e.w2, i), s.D, 0.0f, dp, s.H);
     for (int64_t k = 0; k < rows * s.H; ++k) dp[k] = a1[k] > 0.0f ? dp[k] : 0.0f;
     learning::sgemm(true, false, s.H, s.H, rows, data(tp.h) + first * s.H, s.H, dp, s.H, 1.0f,
                     of(dW1, e.w1, i), s.H);
-    addColumnSums(dp, rows, s.H, of(db1, e.b1, i));
+    learning::addColumnSums(dp, rows, s.H, of(db1, e.b1, i));
     learning::sgemm(false, true, rows, s.H, s.H, dp, s.H, of(e.w1, i), s.H, 0.0f, data(dh) + first * s.H,
                     s.H);
   });
@@ -399,7 +386,7 @@ void perceptionBackward(const ExpertsImpl& e, const Dims& s, const OnlineTape& t
     const float* dq_i = data(dq) + first * s.D;
     learning::sgemm(true, false, s.Z, s.D, rows, data(tp.f) + first * s.Z, s.Z, dq_i, s.D, 1.0f,
                     of(dPw, e.p_w, i), s.D);
-    addColumnSums(dq_i, rows, s.D, of(dBias, e.bias, i));
+    learning::addColumnSums(dq_i, rows, s.D, of(dBias, e.bias, i));
     learning::sgemm(false, true, rows, s.Z, s.D, dq_i, s.D, of(e.p_w, i), s.D, 0.0f, data(df) + first * s.Z,
                     s.Z);
   });
@@ -426,8 +413,7 @@ void inputGatesBackward(const ExpertsImpl& e, const Dims& s, const OnlineTape& t
   tp.gate.routing.forEachBlock(1, [&](int64_t i, int64_t first, int64_t rows) {
     const float* dg = data(d_gates) + first * G;
     learning::sgemm(true, false, K, G, rows, data(tp.x) + first * K, K, dg, G, 1.0f, of(dW, e.w_ih, i), G);
-    addColumnSums(dg, rows, G, of(db_ih, e.b_ih, i));
-    addColumnSums(dg, rows, 2 * s.H, of(d_b_hh, e.b_hh, i), G);  // folded into r's and u's bias
+    kernels::foldGateBiasBackward(dg, rows, s.H, of(db_ih, e.b_ih, i), of(d_b_hh, e.b_hh, i));
     learning::sgemm(false, true, rows, s.Z, G, dg, G, of(e.w_ih, i), G, 1.0f, dx + first * s.Z, s.Z);
   });
 }

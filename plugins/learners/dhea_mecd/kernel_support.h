@@ -1,13 +1,16 @@
 #pragma once
 // What the written-out kernels of the DHEA networks (fused_encoder.cpp, fused_experts.cpp, fused_actor.cpp)
-// share: raw access to contiguous float32 tensors, and the parameters' gradients as one backward pass writes
-// them.
+// share: raw access to contiguous float32 tensors, dense layers on raw rows, and the parameters'
+// gradients as one backward pass writes them.
 //
 // Thread safety: a Gradients belongs to one backward pass.
 
 #include <torch/torch.h>
 
+#include <cstdint>
 #include <vector>
+
+#include "dnnl_gemm.h"
 
 namespace auvlab::dhea::kernels {
 
@@ -18,6 +21,35 @@ using torch::autograd::variable_list;
 
 inline float* data(const torch::Tensor& t) {
   return t.data_ptr<float>();
+}
+
+// ---- dense layers: Y [rows, out] = X W^T + b, W [out, in] in torch's layout (contiguous), b `out`
+// floats, X [rows, in] read with row stride ldx ----
+
+inline void denseInto(const float* x, int64_t ldx, int64_t rows, const torch::Tensor& weight,
+                      const float* bias, float* y) {
+  const int64_t out = weight.size(0), in = weight.size(1);
+  learning::fillRows(y, rows, out, bias);
+  learning::sgemm(false, true, rows, out, in, x, ldx, data(weight), in, 1.0f, y, out);
+}
+
+inline torch::Tensor dense(const torch::Tensor& x, const torch::Tensor& weight, const float* bias) {
+  torch::Tensor y = torch::empty({x.size(0), weight.size(0)});
+  denseInto(data(x), x.size(1), x.size(0), weight, bias, data(y));
+  return y;
+}
+
+/// The backward of a dense layer from dY [rows, out]: adds dY^T X to d_weight and the column sums of dY
+/// to d_bias (unless null: a caller that folded the bias adds its own); unless dx is null, dX = dY W
+/// into dx, added to it when `accumulate`.
+inline void denseBackward(const float* dy, int64_t rows, const float* x, int64_t ldx,
+                          const torch::Tensor& weight, float* d_weight, float* d_bias, float* dx,
+                          bool accumulate = false) {
+  const int64_t out = weight.size(0), in = weight.size(1);
+  learning::sgemm(true, false, out, in, rows, dy, out, x, ldx, 1.0f, d_weight, in);
+  if (d_bias) learning::addColumnSums(dy, rows, out, d_bias);
+  if (dx)
+    learning::sgemm(false, false, rows, in, out, dy, out, data(weight), in, accumulate ? 1.0f : 0.0f, dx, in);
 }
 
 /// The input that connects a written-out node to its module's parameters in the autograd graph: the

@@ -1,8 +1,18 @@
 #include "zero_state_gru_kernel.h"
 
+#include "dnnl_gemm.h"
 #include "kernel_support.h"
 
 namespace auvlab::dhea::kernels {
+
+void foldGateBias(const float* b_ih, const float* b_hh, int64_t hidden, float* fold) {
+  for (int64_t j = 0; j < 3 * hidden; ++j) fold[j] = b_ih[j] + (j < 2 * hidden ? b_hh[j] : 0.0f);
+}
+
+void foldGateBiasBackward(const float* d_gates, int64_t rows, int64_t hidden, float* d_b_ih, float* d_b_hh) {
+  learning::addColumnSums(d_gates, rows, 3 * hidden, d_b_ih);
+  learning::addColumnSums(d_gates, rows, 2 * hidden, d_b_hh, 3 * hidden);
+}
 
 ZeroStateGruRows zeroStateGruRows(const torch::Tensor& gates, const float* b_hh, int64_t hidden,
                                   BiasRows rows) {

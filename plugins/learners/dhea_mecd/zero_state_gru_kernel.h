@@ -24,6 +24,14 @@ struct ZeroStateGruRows {
   torch::Tensor ru, n, h;
 };
 
+/// The gates' bias with h_{t-1} = 0 (foldRecurrentBias in network.h, on raw rows): b_ih + b_hh for r and
+/// u, b_ih alone for n, whose b_hh part is scaled by r in the cell. Writes 3H floats to `fold`.
+void foldGateBias(const float* b_ih, const float* b_hh, int64_t hidden, float* fold);
+
+/// foldGateBias's backward: adds the column sums of d_gates [rows, 3H] to d_b_ih (3H) and those of
+/// its r and u part to d_b_hh (the first 2H).
+void foldGateBiasBackward(const float* d_gates, int64_t rows, int64_t hidden, float* d_b_ih, float* d_b_hh);
+
 ZeroStateGruRows zeroStateGruRows(const torch::Tensor& gates, const float* b_hh, int64_t hidden,
                                   BiasRows rows);
 
