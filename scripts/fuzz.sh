@@ -9,7 +9,9 @@
 # $FUZZ_BUILD_DIR/corpus/HARNESS (seeded from the shipped files and tests/fuzz/seeds/). A finding
 # (crash, sanitizer report, an exception other than ConfigError, an input slower than 2 s, more than
 # 2 GB, a leak) is saved to $FUZZ_BUILD_DIR/findings/HARNESS/ and the script exits 1; copy it into
-# tests/fuzz/regressions/HARNESS/ with the fix. The last line per harness gives the executions done.
+# tests/fuzz/regressions/HARNESS/ with the fix. A timeout that runs clean when replayed alone (libFuzzer's
+# -timeout is wall-clock, so a busy machine can cause it) is no finding: it is kept under
+# findings/HARNESS/under-load/ and fuzzing goes on. The last line per harness gives the executions done.
 # --ci is deterministic (seed 1, a fixed number of inputs per harness, about 15 s each on a CI core), so
 # CI fails on a regression, never on the luck of a random seed; exploring is the long runs' job.
 set -euo pipefail
@@ -25,7 +27,7 @@ while (($#)); do
     --ci) mode=ci ;;
     --seconds) amount="$2"; shift ;;
     --runs) mode=runs; amount="$2"; shift ;;
-    -h | --help) sed -n '2,14p' "$0"; exit 0 ;;
+    -h | --help) sed -n '2,16p' "$0"; exit 0 ;;
     *) harnesses+=("$1") ;;
   esac
   shift
@@ -70,27 +72,59 @@ for h in "${harnesses[@]}"; do
   fi
   seed "$h"
   mkdir -p "$B/findings/$h"
-  limit="-max_total_time=$amount"
-  [ "$mode" = runs ] && limit="-runs=$amount"
-  [ "$mode" = ci ] && limit="-runs=$(ci_runs "$h") -seed=1"
   t0=$(date +%s)
-  status=0
-  "$bin" "$B/corpus/$h" $limit -timeout=2 -rss_limit_mb=2048 -max_len="$(max_len "$h")" \
-    -artifact_prefix="$B/findings/$h/" -print_final_stats=1 -close_fd_mask=3 \
-    >"$B/fuzz-$h.log" 2>&1 || status=$?
-  execs=$(grep -o 'number_of_executed_units: [0-9]*' "$B/fuzz-$h.log" | grep -o '[0-9]*$' || echo "?")
-  # libFuzzer stopped by SIGINT exits 72 after "run interrupted": the corpus is kept, a later run
-  # continues it.
-  if [ "$status" = 72 ] && grep -q 'libFuzzer: run interrupted' "$B/fuzz-$h.log"; then
-    echo "fuzz: $h: interrupted after $execs inputs in $(($(date +%s) - t0)) s, no finding"
-    failed=1
-    continue
-  elif [ "$status" != 0 ]; then
-    tail -40 "$B/fuzz-$h.log"
-    echo "fuzz: $h: FINDING, saved in $B/findings/$h/"
-    failed=1
-    continue
-  fi
-  echo "fuzz: $h: $execs inputs in $(($(date +%s) - t0)) s, no finding ($(grep -c . <(ls "$B/corpus/$h")) in the corpus)"
+  total=0
+  left="$amount"
+  [ "$mode" = ci ] && left="$(ci_runs "$h")"
+  outcome=busy
+  for attempt in 1 2 3 4 5 6; do
+    case "$mode" in
+      time) limit="-max_total_time=$left" ;;
+      runs) limit="-runs=$left" ;;
+      ci) limit="-runs=$left -seed=$attempt" ;;
+    esac
+    status=0
+    "$bin" "$B/corpus/$h" $limit -timeout=2 -rss_limit_mb=2048 -max_len="$(max_len "$h")" \
+      -artifact_prefix="$B/findings/$h/" -print_final_stats=1 -close_fd_mask=3 \
+      >"$B/fuzz-$h.log" 2>&1 || status=$?
+    execs=$(grep -o 'number_of_executed_units: [0-9]*' "$B/fuzz-$h.log" | grep -o '[0-9]*$' || echo 0)
+    total=$((total + execs))
+    if [ "$status" = 0 ]; then outcome=done; break; fi
+    # libFuzzer stopped by SIGINT exits 72 after "run interrupted": the corpus is kept, a later run
+    # continues it.
+    if [ "$status" = 72 ] && grep -q 'libFuzzer: run interrupted' "$B/fuzz-$h.log"; then
+      outcome=interrupted
+      break
+    fi
+    # libFuzzer's -timeout is wall-clock: beside other work an input can pass it without being slow.
+    # Such a timeout is replayed alone (as the regressions are); if it runs clean there, it is kept
+    # under findings/HARNESS/under-load/ and the run goes on with what is left of its budget.
+    unit=$(grep -o 'Test unit written to .*' "$B/fuzz-$h.log" | tail -1 | sed 's/^Test unit written to //' || true)
+    if grep -q 'SUMMARY: libFuzzer: timeout' "$B/fuzz-$h.log" && [ -f "$unit" ] &&
+      "$bin" -timeout=2 -rss_limit_mb=2048 "$unit" >"$B/replay-timeout-$h.log" 2>&1; then
+      mkdir -p "$B/findings/$h/under-load"
+      mv "$unit" "$B/findings/$h/under-load/"
+      echo "fuzz: $h: a timeout after $total inputs runs clean alone (a busy machine, not a slow input); continuing"
+      if [ "$mode" = time ]; then left=$((amount - ($(date +%s) - t0))); else left=$((left - execs)); fi
+      if ((left <= 0)); then outcome=done; break; fi
+      continue
+    fi
+    outcome=finding
+    break
+  done
+  case "$outcome" in
+    done)
+      echo "fuzz: $h: $total inputs in $(($(date +%s) - t0)) s, no finding ($(grep -c . <(ls "$B/corpus/$h")) in the corpus)" ;;
+    interrupted)
+      echo "fuzz: $h: interrupted after $total inputs in $(($(date +%s) - t0)) s, no finding"
+      failed=1 ;;
+    finding)
+      tail -40 "$B/fuzz-$h.log"
+      echo "fuzz: $h: FINDING after $total inputs, saved in $B/findings/$h/"
+      failed=1 ;;
+    busy)
+      echo "fuzz: $h: six timeouts in a row that run clean alone, after $total inputs: run it on a quieter machine"
+      failed=1 ;;
+  esac
 done
 exit $failed
