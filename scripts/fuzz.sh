@@ -9,9 +9,9 @@
 # $FUZZ_BUILD_DIR/corpus/HARNESS (seeded from the shipped files and tests/fuzz/seeds/). A finding
 # (crash, sanitizer report, an exception other than ConfigError, an input slower than 2 s, more than
 # 2 GB, a leak) is saved to $FUZZ_BUILD_DIR/findings/HARNESS/ and the script exits 1; copy it into
-# tests/fuzz/regressions/HARNESS/ with the fix. A timeout that runs clean when replayed alone (libFuzzer's
-# -timeout is wall-clock, so a busy machine can cause it) is no finding: it is kept under
-# findings/HARNESS/under-load/ and fuzzing goes on. The last line per harness gives the executions done.
+# tests/fuzz/regressions/HARNESS/ with the fix. A timeout whose input, replayed in a process of its own,
+# runs clean in under 2 s of CPU time (libFuzzer's -timeout is wall-clock, so a busy machine can cause
+# it) is no finding: it is kept under findings/HARNESS/under-load/ and fuzzing goes on. The last line per harness gives the executions done.
 # --ci is deterministic (seed 1, a fixed number of inputs per harness, about 15 s each on a CI core), so
 # CI fails on a regression, never on the luck of a random seed; exploring is the long runs' job.
 set -euo pipefail
@@ -57,6 +57,14 @@ seed() {
   esac
 }
 
+# The CPU seconds (user + system) that replaying INPUT takes in a process of its own, its output in LOG;
+# fails if the replay does (a crash, a report, or 60 s of wall clock).
+cpu_seconds() {
+  local bin="$1" input="$2" log="$3" TIMEFORMAT='%U %S' times
+  times=$({ time "$bin" -timeout=60 -rss_limit_mb=2048 "$input" >"$log" 2>&1; } 2>&1) || return 1
+  awk '{ print $1 + $2 }' <<<"$times"
+}
+
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:allocator_may_return_null=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 # Leaks inside third-party libraries that auvlab cannot mend, each with its reason (shared with sanitize.sh).
@@ -97,14 +105,15 @@ for h in "${harnesses[@]}"; do
       break
     fi
     # libFuzzer's -timeout is wall-clock: beside other work an input can pass it without being slow.
-    # Such a timeout is replayed alone (as the regressions are); if it runs clean there, it is kept
-    # under findings/HARNESS/under-load/ and the run goes on with what is left of its budget.
+    # Such a timeout is replayed in a process of its own and judged by the CPU time it takes (which
+    # other work does not inflate): under 2 s and clean, it is kept under findings/HARNESS/under-load/
+    # and the run goes on with what is left of its budget.
     unit=$(grep -o 'Test unit written to .*' "$B/fuzz-$h.log" | tail -1 | sed 's/^Test unit written to //' || true)
-    if grep -q 'SUMMARY: libFuzzer: timeout' "$B/fuzz-$h.log" && [ -f "$unit" ] &&
-      "$bin" -timeout=2 -rss_limit_mb=2048 "$unit" >"$B/replay-timeout-$h.log" 2>&1; then
+    if grep -q 'SUMMARY: libFuzzer: timeout' "$B/fuzz-$h.log" && [ -f "$unit" ] && cpu=$(cpu_seconds "$bin" "$unit" "$B/replay-timeout-$h.log") &&
+      awk -v c="$cpu" 'BEGIN { exit !(c < 2) }'; then
       mkdir -p "$B/findings/$h/under-load"
       mv "$unit" "$B/findings/$h/under-load/"
-      echo "fuzz: $h: a timeout after $total inputs runs clean alone (a busy machine, not a slow input); continuing"
+      echo "fuzz: $h: a timeout after $total inputs takes $cpu s of CPU alone (a busy machine, not a slow input); continuing"
       if [ "$mode" = time ]; then left=$((amount - ($(date +%s) - t0))); else left=$((left - execs)); fi
       if ((left <= 0)); then outcome=done; break; fi
       continue

@@ -3,6 +3,10 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <optional>
+#include <string>
+#include <vector>
+
 #include "auvlab/scene/scene_loader.h"
 #include "test_support.h"
 
@@ -125,6 +129,38 @@ TEST(SceneConfig, IncludesAndOverridesLayer) {
   const ConfigError e = loadError(top, {"auv.mass=3"});
   EXPECT_EQ(e.where().file, "--set auv.mass=3");
   EXPECT_NE(std::string(e.what()).find("unknown key 'auv.mass'"), std::string::npos);
+}
+
+// SceneFile parses the file once and reads it under each set of overrides as loadScene does; a load,
+// refused or not, leaves the shared layers as they were (the next load sees the file alone).
+TEST(SceneConfig, ASceneFileLoadsAsLoadSceneDoesUnderEveryOverrideSet) {
+  const std::string file = sourcePath("scenes/tracking_9d.yaml");
+  const SceneFile scene(file);
+  const std::vector<std::vector<std::string>> sets = {
+      {},
+      {"auv.mass_kg=41", "episode.max_steps=123"},
+      {"obstacles=[]"},
+      {"auv.mass=3"},                    // unknown key: refused
+      {"current.mean_flow_mps=[1, 2]"},  // wrong length: refused
+      {"episode: {max_steps: 7}"},
+      {},
+  };
+  for (const auto& set : sets) {
+    std::optional<std::string> expected, got;
+    try {
+      expected = resolvedSceneYaml(loadScene(file, set));
+    } catch (const ConfigError& e) {
+      expected = std::string("error: ") + e.what();
+    }
+    try {
+      got = resolvedSceneYaml(scene.load(set));
+    } catch (const ConfigError& e) {
+      got = std::string("error: ") + e.what();
+    }
+    EXPECT_EQ(*got, *expected) << "overrides: " << ::testing::PrintToString(set);
+  }
+  EXPECT_EQ(scene.load({"episode.max_steps=7"}).episode.max_steps, 7);
+  EXPECT_EQ(scene.load().episode.max_steps, loadScene(file).episode.max_steps);
 }
 
 TEST(SceneConfig, IncludeCycleIsReported) {

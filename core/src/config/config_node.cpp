@@ -294,15 +294,40 @@ std::string resolveRelativeTo(const std::string& file, const std::string& relati
 ConfigNode::ConfigNode(std::vector<SourcedNode> layers, std::string path)
     : layers_(std::move(layers)), path_(std::move(path)) {}
 
-ConfigNode ConfigNode::loadFile(const std::string& file, const std::vector<std::string>& overrides,
-                                const std::string& noun) {
+namespace {
+std::vector<SourcedNode> overrideLayers(const std::vector<std::string>& overrides) {
   std::vector<SourcedNode> layers;
   for (auto it = overrides.rbegin(); it != overrides.rend(); ++it) layers.push_back(overrideLayer(*it));
-  std::vector<std::string> stack;
-  appendFileLayers({file, noun, std::nullopt}, stack, layers);
+  return layers;
+}
+}  // namespace
+
+ConfigNode ConfigNode::root(std::vector<SourcedNode> layers) {
   ConfigNode node(std::move(layers), "");
   node.used_.insert("include");
   return node;
+}
+
+ConfigNode ConfigNode::loadFile(const std::string& file, const std::vector<std::string>& overrides,
+                                const std::string& noun) {
+  std::vector<SourcedNode> layers = overrideLayers(overrides);
+  std::vector<std::string> stack;
+  appendFileLayers({file, noun, std::nullopt}, stack, layers);
+  return root(std::move(layers));
+}
+
+std::vector<SourcedNode> ConfigNode::fileLayers(const std::string& file, const std::string& noun) {
+  std::vector<SourcedNode> layers;
+  std::vector<std::string> stack;
+  appendFileLayers({file, noun, std::nullopt}, stack, layers);
+  return layers;
+}
+
+ConfigNode ConfigNode::withOverrides(const std::vector<SourcedNode>& file_layers,
+                                     const std::vector<std::string>& overrides) {
+  std::vector<SourcedNode> layers = overrideLayers(overrides);
+  layers.insert(layers.end(), file_layers.begin(), file_layers.end());
+  return root(std::move(layers));
 }
 
 bool ConfigNode::has(const std::string& key) const {

@@ -44,6 +44,13 @@ class ConfigNode {
   /// missing is "NOUN not found" (ConfigError); a folder, device or name the system refuses says so.
   static ConfigNode loadFile(const std::string& file, const std::vector<std::string>& overrides = {},
                              const std::string& noun = "file");
+  /// FILE and its includes as layers (highest priority first), parsed once so that withOverrides can
+  /// read them again under other overrides without parsing them again.
+  static std::vector<SourcedNode> fileLayers(const std::string& file, const std::string& noun = "file");
+  /// loadFile from layers fileLayers returned: the overrides on top of them. The YAML nodes are shared,
+  /// not copied; reading a ConfigNode does not change them, so the layers can be read any number of times.
+  static ConfigNode withOverrides(const std::vector<SourcedNode>& file_layers,
+                                  const std::vector<std::string>& overrides);
 
   /// The value of `key` from the highest layer that has it; marks the key as used.
   std::optional<SourcedNode> get(const std::string& key);
@@ -63,6 +70,10 @@ class ConfigNode {
   void rejectUnknownKeys(const std::set<std::string>& also_allowed = {}) const;
 
  private:
+  /// The document's root: the override layers (parsed first, so a bad --set is reported before any file
+  /// is read), then the file layers.
+  static ConfigNode root(std::vector<SourcedNode> layers);
+
   std::vector<SourcedNode> layers_;  // highest priority first; each a YAML map
   std::string path_;
   std::set<std::string> used_;

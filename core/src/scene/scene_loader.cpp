@@ -8,11 +8,25 @@
 
 namespace auvlab {
 
-SceneConfig loadScene(const std::string& file, const std::vector<std::string>& overrides) {
-  ConfigNode root = ConfigNode::loadFile(file, overrides, "scene file");
+namespace {
+SceneConfig readScene(ConfigNode root, const std::string& file) {
   SceneConfig scene = readConfig<SceneConfig>(std::move(root));
   scene.source_file = file;
   return scene;
+}
+}  // namespace
+
+SceneConfig loadScene(const std::string& file, const std::vector<std::string>& overrides) {
+  return readScene(ConfigNode::loadFile(file, overrides, "scene file"), file);
+}
+
+SceneFile::SceneFile(std::string file)
+    : file_(std::move(file)),
+      layers_(std::make_shared<const std::vector<SourcedNode>>(ConfigNode::fileLayers(file_, "scene file"))) {
+}
+
+SceneConfig SceneFile::load(const std::vector<std::string>& overrides) const {
+  return readScene(ConfigNode::withOverrides(*layers_, overrides), file_);
 }
 
 SourceLocation locateSceneKey(const std::string& file, const std::vector<std::string>& overrides,
