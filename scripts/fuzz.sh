@@ -45,7 +45,7 @@ max_len() {
 }
 # Inputs per harness in --ci: about 15 s each on one core of the CI machine (measured 2026-12-17).
 ci_runs() {
-  case "$1" in mesh) echo 400 ;; overrides) echo 2000 ;; checkpoint) echo 30000 ;; *) echo 8000 ;; esac
+  case "$1" in mesh) echo 400 ;; overrides) echo 10000 ;; checkpoint) echo 30000 ;; *) echo 8000 ;; esac
 }
 seed() {
   local h="$1" corpus="$B/corpus/$1"
