@@ -70,7 +70,7 @@ foreach(plugin auvlab_plugin_collision_bullet auvlab_plugin_ompl auvlab_plugin_d
   endif()
 endforeach()
 install(DIRECTORY scenes meshes experiments DESTINATION ${AUVLAB_DATA_INSTALL_DIR})
-install(FILES tools/report/auvlab_report.py tools/report/experiment_files.py
+install(FILES tools/report/auvlab_report.py tools/report/experiment_files.py tools/report/paired.py
         DESTINATION ${AUVLAB_DATA_INSTALL_DIR}/report)
 install(FILES tools/view/episode_view.html tools/view/episode_view.js DESTINATION ${AUVLAB_DATA_INSTALL_DIR}/view)
 set(AUVLAB_CMAKE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/auvlab)

@@ -4,11 +4,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "auvlab/common/error.h"
 
@@ -88,6 +91,29 @@ inline int csvRows(const std::filesystem::path& file) {
   int n = -1;
   for (std::string line; std::getline(in, line);) ++n;
   return n < 0 ? 0 : n;
+}
+
+/// The values of column `name` of a CSV file with a header, row by row (no quoting: auvlab's own files).
+inline std::vector<std::string> csvColumn(const std::filesystem::path& file, const std::string& name) {
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);
+  const auto split = [](const std::string& l) {
+    std::vector<std::string> fields;
+    std::stringstream ss(l);
+    for (std::string f; std::getline(ss, f, ',');) fields.push_back(f);
+    return fields;
+  };
+  const std::vector<std::string> header = split(line);
+  const auto at = std::find(header.begin(), header.end(), name);
+  std::vector<std::string> values;
+  if (at == header.end()) return values;
+  const auto column = static_cast<std::size_t>(at - header.begin());
+  while (std::getline(in, line)) {
+    const std::vector<std::string> fields = split(line);
+    values.push_back(column < fields.size() ? fields[column] : "");
+  }
+  return values;
 }
 
 inline std::string readFile(const std::string& path) {

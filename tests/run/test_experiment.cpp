@@ -126,6 +126,23 @@ TEST(Experiment, InterruptedAndResumedEqualsUninterruptedAndTheReportMatchesTheC
                   .get<double>() /
               2;
   EXPECT_EQ(std::stoi(md.substr(at + row.size())), static_cast<int>(std::lround(100 * pooled))) << md;
+
+  // The paired comparison: dhea_mecd against greedy on the same evaluation episodes, seed by seed.
+  int only_dhea = 0, only_greedy = 0;
+  for (const char* seed : {"seed-1", "seed-2"}) {
+    const auto d = csvColumn(a / "cells/s18/dhea_mecd" / seed / "eval/episodes.csv", "success");
+    const auto g = csvColumn(a / "cells/s18/greedy" / seed / "eval/episodes.csv", "success");
+    ASSERT_EQ(d.size(), 3u);
+    ASSERT_EQ(g.size(), 3u);
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      only_dhea += d[i] == "1" && g[i] != "1";
+      only_greedy += g[i] == "1" && d[i] != "1";
+    }
+  }
+  EXPECT_NE(md.find("| s18 | greedy | 6 | " + std::to_string(only_dhea) + " / " +
+                    std::to_string(only_greedy) + " | "),
+            std::string::npos)
+      << md;
   fs::remove_all(dir);
 }
 

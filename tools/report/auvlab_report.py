@@ -33,6 +33,7 @@ from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 import numpy as np  # noqa: E402
 
 from experiment_files import Experiment, drawn_episodes, read_csv  # noqa: E402
+from paired import paired_rows  # noqa: E402
 
 # Metres: the paper's Table 2 bins, with the lengths outside them (small scenes) in the two end bins.
 PATH_BINS = [(0, 200), (200, 300), (300, 350), (350, 400), (400, 500), (500, math.inf)]
@@ -484,6 +485,16 @@ def main():
     md += ["## Rates by scene and agent (finished cells, evaluation episodes pooled over seeds)", "",
            markdown_table(["scene", "agent", "cells", "episodes", "success % [95% Wilson]",
                            "collision % [95% Wilson]", "out of bounds % [95% Wilson]"], rates_rows(exp)), ""]
+    reference = ablation_agents(exp).get("full")
+    paired = paired_rows(exp, reference) if reference else []
+    if paired:
+        md += [f"## {reference} against each agent, on the same evaluation episodes", "",
+               f"Per scene: the evaluation episodes both ran (same seed and episode: the same start, targets "
+               f"and world); on how many of them only {reference} succeeded (collided) and only the other "
+               f"agent did; p: McNemar's exact test (a two-sided sign test on those episodes); Holm: p adjusted "
+               f"over the scene's comparisons on that metric (read a difference as shown where it is below 0.05).",
+               "", markdown_table(["scene", "agent", "episodes", f"success: {reference} only / agent only", "p",
+                                   "Holm", f"collision: {reference} only / agent only", "p", "Holm"], paired), ""]
     md += ["## Cells", "", markdown_table(
         ["scene", "agent", "seed", "features", "success", "collision", "out of bounds", "path (m)", "return",
          "train episodes", "train env steps", "wall time (s)"],
