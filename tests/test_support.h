@@ -93,12 +93,14 @@ inline int csvRows(const std::filesystem::path& file) {
   return n < 0 ? 0 : n;
 }
 
-/// The values of column `name` of a CSV file with a header, row by row (no quoting: auvlab's own files).
+/// The values of column `name` of a CSV file with a header, row by row (no quoting: auvlab's own files;
+/// lines may end in CRLF, as Python's csv module writes them).
 inline std::vector<std::string> csvColumn(const std::filesystem::path& file, const std::string& name) {
   std::ifstream in(file);
   std::string line;
   std::getline(in, line);
-  const auto split = [](const std::string& l) {
+  const auto split = [](std::string l) {
+    if (!l.empty() && l.back() == '\r') l.pop_back();
     std::vector<std::string> fields;
     std::stringstream ss(l);
     for (std::string f; std::getline(ss, f, ',');) fields.push_back(f);

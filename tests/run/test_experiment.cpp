@@ -370,6 +370,17 @@ TEST(Experiment, ALearnerEvaluatedUnderTheSupervisorSharesTheTrainingOfTheSameLe
   ASSERT_EQ(rc, 0) << out;
   const std::string table = readFile((out_dir / "report" / "cells.csv").string());
   EXPECT_NE(table.find("s18,dhea_sup,1,"), std::string::npos) << table;
+  // The shared training counts once, in its owner's row: the supervised cell's steps are none of it.
+  const fs::path csv = out_dir / "report" / "cells.csv";
+  const auto agents = csvColumn(csv, "agent"), steps = csvColumn(csv, "train_env_steps");
+  const auto shares = csvColumn(csv, "trains_with");
+  ASSERT_EQ(agents.size(), 3u) << table;
+  ASSERT_EQ(steps.size(), 3u) << table;
+  ASSERT_EQ(shares.size(), 3u) << table;
+  for (std::size_t i = 0; i < agents.size(); ++i) {
+    EXPECT_EQ(steps[i] == "0", agents[i] == "dhea_sup") << table;
+    EXPECT_EQ(shares[i], agents[i] == "dhea_sup" ? "s18/dhea_mecd/seed-1" : "") << table;
+  }
   fs::remove_all(dir);
 }
 

@@ -405,10 +405,14 @@ def figure_trajectory_3d(out, cell, view):
 
 
 def cell_rows(exp):
+    """One row per cell. A training shared by several cells (`trains_with`) is counted once, in its
+    owner's row: the others' train_env_steps and wall_time_s are their evaluation's alone."""
     rows = []
     for c in exp.cells:
         s = c["summary"] or {}
-        t = c["train_summary"] or {}
+        shared = bool(c.get("trains_with"))
+        t = {} if shared else c["train_summary"] or {}
+        train = [] if shared else c["train"]
         rows.append({
             "scene": c["scene"], "agent": c["agent"], "seed": c["seed"], "features": s.get("observation_dim", ""),
             "done": int(c["done"]), "eval_episodes": s.get("episodes", 0),
@@ -418,8 +422,9 @@ def cell_rows(exp):
             "mean_path_length_m": s.get("mean_path_length_m", float("nan")),
             "mean_return": s.get("mean_return", float("nan")),
             "train_episodes": len(c["train"]),
-            "train_env_steps": sum(int(r["steps"]) for r in c["train"]),
+            "train_env_steps": sum(int(r["steps"]) for r in train),
             "wall_time_s": float(t.get("wall_time_s", 0.0)) + float(s.get("wall_time_s", 0.0)),
+            "trains_with": c.get("trains_with", ""),
         })
     return rows
 

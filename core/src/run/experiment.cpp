@@ -268,8 +268,11 @@ int trainStage(const ExperimentConfig& config, const ExperimentCell& cell, const
       continue;
     }
     const int code = runStage(config, cell, o, "train", log);
-    // Refused because the other cell took the directory's lock first: wait for it as above.
-    if (code == kExitBadInput && RunDirectoryLock::holder(train) != 0) continue;
+    // Refused because the other cell took the directory's lock first: wait for it as above, or, if it
+    // has finished the training meanwhile (a short one can, between the refusal and this check), done.
+    if (code == kExitBadInput &&
+        (RunDirectoryLock::holder(train) != 0 || trainingFinished(cell.dir, cell.train_episodes)))
+      continue;
     return code;
   }
 }
