@@ -85,7 +85,7 @@ for h in "${harnesses[@]}"; do
   left="$amount"
   [ "$mode" = ci ] && left="$(ci_runs "$h")"
   outcome=busy
-  for attempt in 1 2 3 4 5 6; do
+  for ((attempt = 1; attempt <= 50; ++attempt)); do  # a restart per timeout under load
     case "$mode" in
       time) limit="-max_total_time=$left" ;;
       runs) limit="-runs=$left" ;;
@@ -132,7 +132,7 @@ for h in "${harnesses[@]}"; do
       echo "fuzz: $h: FINDING after $total inputs, saved in $B/findings/$h/"
       failed=1 ;;
     busy)
-      echo "fuzz: $h: six timeouts in a row that run clean alone, after $total inputs: run it on a quieter machine"
+      echo "fuzz: $h: 50 timeouts that run clean alone, after $total inputs: run it on a quieter machine"
       failed=1 ;;
   esac
 done
