@@ -90,7 +90,7 @@ struct FusedActorFunction : torch::autograd::Function<FusedActorFunction> {
 
 torch::Tensor fusedActorForward(ActorImpl& actor, const torch::Tensor& x, torch::Tensor* h_out) {
   TORCH_CHECK(!x.requires_grad(), "fusedActorForward: x gets no gradient");
-  const Tensor anchor = kernels::gradientAnchor(actor.parameters());
+  const Tensor anchor = kernels::gradientAnchor(actor.parameter_list);
   if (torch::GradMode::is_enabled() && anchor.defined()) {
     TORCH_CHECK(!h_out, "fusedActorForward: h_t of a recorded pass is not an output");
     return FusedActorFunction::apply(x, anchor, &actor);

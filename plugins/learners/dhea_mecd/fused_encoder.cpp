@@ -549,7 +549,7 @@ struct FusedEncoderFunction : torch::autograd::Function<FusedEncoderFunction> {
 
 torch::Tensor fusedEncoderForward(EncoderImpl& encoder, const torch::Tensor& s) {
   TORCH_CHECK(!encoder.c.flat_encoder, "fusedEncoderForward: the DHEA encoder only");
-  const Tensor anchor = kernels::gradientAnchor(encoder.parameters());
+  const Tensor anchor = kernels::gradientAnchor(encoder.parameter_list);
   if (torch::GradMode::is_enabled() && anchor.defined())
     return FusedEncoderFunction::apply(s, anchor, &encoder);
   Tape tape(false);

@@ -489,7 +489,7 @@ std::pair<torch::Tensor, torch::Tensor> fusedExpertsForward(ExpertsImpl& experts
   TORCH_CHECK(!c.requires_grad(), "fusedExpertsForward: c gets no gradient");
   // An autograd node's inputs must be defined tensors: "every maneuver" is an empty d.
   const Tensor d = d_in.defined() ? d_in.to(torch::kInt64).contiguous() : torch::empty({0}, torch::kInt64);
-  const Tensor anchor = kernels::gradientAnchor(experts.parameters());
+  const Tensor anchor = kernels::gradientAnchor(experts.parameter_list);
   if (torch::GradMode::is_enabled() && (z.requires_grad() || anchor.defined())) {
     const variable_list out = FusedExpertsFunction::apply(z, c, d, anchor, &experts);
     return {out[0], out[1]};

@@ -267,6 +267,7 @@ EncoderImpl::EncoderImpl(const NetworkConfig& config) : c(config) {
         torch::nn::Sequential(torch::nn::Linear(c.observationDim(), c.projection_width), torch::nn::ReLU(),
                               torch::nn::Linear(c.projection_width, c.projection_width), torch::nn::ReLU(),
                               torch::nn::Linear(c.projection_width, c.z_dim)));
+    parameter_list = parameters();
     return;
   }
   const int d = c.encoder_width;
@@ -289,6 +290,7 @@ EncoderImpl::EncoderImpl(const NetworkConfig& config) : c(config) {
   proj_norm2 =
       register_module("proj_norm2", torch::nn::LayerNorm(torch::nn::LayerNormOptions({c.projection_width})));
   if (c.zero_bias_init) zeroLinearBiases(*this);
+  parameter_list = parameters();
 }
 
 torch::Tensor EncoderImpl::tokens(const torch::Tensor& s) {
@@ -330,6 +332,7 @@ ActorImpl::ActorImpl(const NetworkConfig& c)
   fc1 = register_module("fc1", torch::nn::Linear(c.actor_hidden, c.actor_hidden));
   fc2 = register_module("fc2", torch::nn::Linear(c.actor_hidden, c.actor_hidden));
   out = register_module("out", torch::nn::Linear(c.actor_hidden, c.action_params));
+  parameter_list = parameters();
 }
 
 torch::Tensor ActorImpl::forward(const torch::Tensor& z, const torch::Tensor& h_prev, torch::Tensor* h_out) {
@@ -378,6 +381,7 @@ ExpertsImpl::ExpertsImpl(const NetworkConfig& config) : c(config) {
   bias_mask = recurrentBiasMask(H);
   // Registered last, so that the zero-state networks draw the same initial values as before.
   if (c.stored_state) w_hh = register_parameter("w_hh", uniformInit({N, H, 3 * H}, static_cast<double>(H)));
+  parameter_list = parameters();
 }
 
 torch::Tensor ExpertsImpl::inputGates(const torch::Tensor& z) const {

@@ -157,6 +157,10 @@ struct EncoderImpl : torch::nn::Module {
   torch::nn::Sequential flat{nullptr};
   // Dropout's random stream: torch's default generator unless the owner hands it its own.
   at::Generator generator = at::detail::getDefaultCPUGenerator();
+  /// parameters(), listed once at construction, for the written-out nodes' gradient anchor
+  /// (kernels::gradientAnchor): listing them per call took 2.7% of an update. The handles stay valid:
+  /// FlatParameters (set_data) and loading (set_) change a parameter's storage in place.
+  std::vector<torch::Tensor> parameter_list;
 };
 TORCH_MODULE(Encoder);
 
@@ -172,6 +176,10 @@ struct ActorImpl : torch::nn::Module {
   int hidden;
   bool tanh_output;
   bool fused;  // NetworkConfig::fused_decision
+  /// parameters(), listed once at construction, for the written-out nodes' gradient anchor
+  /// (kernels::gradientAnchor): listing them per call took 2.7% of an update. The handles stay valid:
+  /// FlatParameters (set_data) and loading (set_) change a parameter's storage in place.
+  std::vector<torch::Tensor> parameter_list;
 };
 TORCH_MODULE(Actor);
 
@@ -222,6 +230,10 @@ struct ExpertsImpl : torch::nn::Module {
   torch::Tensor bias;                   // b_i^E [N, |D|]
   torch::Tensor gate_w, keys, gate_b;   // W_g [z, key], k_i [N, key], b_i [N]
   torch::Tensor bias_mask;              // recurrentBiasMask, a constant (not a parameter or buffer)
+  /// parameters(), listed once at construction, for the written-out nodes' gradient anchor
+  /// (kernels::gradientAnchor): listing them per call took 2.7% of an update. The handles stay valid:
+  /// FlatParameters (set_data) and loading (set_) change a parameter's storage in place.
+  std::vector<torch::Tensor> parameter_list;
 
  private:
   torch::Tensor inputGates(const torch::Tensor& z) const;
