@@ -10,10 +10,10 @@ namespace auvlab::dhea {
 namespace {
 using namespace kernels;  // data, Gradients, and the torch names below
 
-/// A layer's backward (kernels::denseBackward) on tensors: returns dX [rows, in].
+/// A layer's backward (kernels::denseBackward): returns dX [rows, in].
 Tensor layerBackward(const Tensor& dy, const Tensor& x, const torch::nn::LinearImpl& l, Gradients& g) {
   Tensor dx = torch::empty({dy.size(0), l.weight.size(1)});
-  denseBackward(data(dy), dy.size(0), data(x), x.size(1), l.weight, g.of(l.weight), g.of(l.bias), data(dx));
+  denseBackward(dy, x, l, g, data(dx));
   return dx;
 }
 
@@ -33,9 +33,9 @@ Tensor actorForward(const ActorImpl& a, const Tensor& x, ActorTape& tp) {
   kernels::foldGateBias(data(gru.bias_ih), data(gru.bias_hh), H, fold.data());
   const kernels::ZeroStateGruRows g =
       kernels::zeroStateGruRows(dense(x, gru.weight_ih, fold.data()), data(gru.bias_hh), H, {});
-  tp = {x, g.ru, g.n, g.h, dense(g.h, a.fc1->weight, data(a.fc1->bias)).clamp_min_(0.0), Tensor(), Tensor()};
-  tp.a2 = dense(tp.a1, a.fc2->weight, data(a.fc2->bias)).clamp_min_(0.0);
-  tp.c = dense(tp.a2, a.out->weight, data(a.out->bias));
+  tp = {x, g.ru, g.n, g.h, dense(g.h, *a.fc1).clamp_min_(0.0), Tensor(), Tensor()};
+  tp.a2 = dense(tp.a1, *a.fc2).clamp_min_(0.0);
+  tp.c = dense(tp.a2, *a.out);
   if (a.tanh_output) tp.c.tanh_();  // Eq. 25
   return tp.c;
 }

@@ -37,33 +37,6 @@ class Tape {
   bool recording_;
 };
 
-// ---- the dense layers of kernel_support.h on a torch::nn::Linear's parameters ----
-
-void denseInto(const float* x, int64_t ldx, int64_t rows, const torch::nn::LinearImpl& l, float* y) {
-  kernels::denseInto(x, ldx, rows, l.weight, data(l.bias), y);
-}
-
-Tensor dense(const float* x, int64_t ldx, int64_t rows, const torch::nn::LinearImpl& l) {
-  Tensor y = torch::empty({rows, l.weight.size(0)});
-  denseInto(x, ldx, rows, l, data(y));
-  return y;
-}
-
-Tensor dense(const Tensor& x, const torch::nn::LinearImpl& l) {
-  return dense(data(x), x.size(1), x.size(0), l);
-}
-
-/// Adds the layer's gradients to g; dX into dx unless null (kernels::denseBackward).
-void denseBackward(const float* dy, int64_t rows, const float* x, int64_t ldx, const torch::nn::LinearImpl& l,
-                   Gradients& g, float* dx, bool accumulate = false) {
-  kernels::denseBackward(dy, rows, x, ldx, l.weight, g.of(l.weight), g.of(l.bias), dx, accumulate);
-}
-
-void denseBackward(const Tensor& dy, const Tensor& x, const torch::nn::LinearImpl& l, Gradients& g, float* dx,
-                   bool accumulate = false) {
-  denseBackward(data(dy), dy.size(0), data(x), x.size(1), l, g, dx, accumulate);
-}
-
 // ---- normalizations ----
 
 /// LayerNorm (groups = 1) or GroupNorm over each row of u [rows, C]: every one of a row's `groups` equal
