@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -73,6 +74,17 @@ inline int waitExit(pid_t pid) {
   int status = 0;
   ::waitpid(pid, &status, 0);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+}
+
+/// Sends `sig` to a child started by startAuvlab every `period_us` until it ends; returns as waitExit.
+inline int signalUntilExit(pid_t pid, int sig, int period_us) {
+  for (;;) {
+    int status = 0;
+    if (::waitpid(pid, &status, WNOHANG) == pid)
+      return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+    ::kill(pid, sig);
+    ::usleep(static_cast<useconds_t>(period_us));
+  }
 }
 
 /// Polls `done` every 100 ms for at most `seconds`; returns whether it became true.

@@ -450,6 +450,7 @@ int runCommandLine(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  auvlab::takeStopSignalsOnOwnThread();  // before any library starts a thread (stop_signal.h says why)
   try {
     return runCommandLine(argc, argv);
   } catch (...) {  // not a std::exception (runCommandLine reports those): a bug

@@ -185,6 +185,9 @@ TEST(Experiment, ShippedExperimentFilesValidate) {
   EXPECT_GE(files, 3);  // demo, paper, paper-small
 }
 
+// A stream of SIGTERM rather than one: further stop signals change nothing (stop_signal.h), and a
+// signal handled on a thread inside oneDNN 2.6's JIT GEMM corrupted the heap (in 8 of 10 such runs
+// before the signals got a thread of their own; one signal did it in about 1 run of 20).
 TEST(Experiment, SigtermStopsTrainingAtACheckpointAndResumeEqualsAnUninterruptedRun) {
   const fs::path dir = tempDir("train-sigterm");
   const std::string scene = sourcePath("scenes/learning_basic.yaml");
@@ -198,8 +201,8 @@ TEST(Experiment, SigtermStopsTrainingAtACheckpointAndResumeEqualsAnUninterrupted
   const fs::path cut = dir / "cut";
   const pid_t pid = startAuvlab(args + cut.string(), (dir / "cut.log").string());
   ASSERT_TRUE(waitUntil([&] { return csvRows(cut / "episodes.csv") >= 3; }, 120));
-  ::kill(pid, SIGTERM);
-  EXPECT_EQ(waitExit(pid), 5) << readFile((dir / "cut.log").string());  // kExitInterrupted
+  EXPECT_EQ(signalUntilExit(pid, SIGTERM, 100), 5)
+      << readFile((dir / "cut.log").string());  // kExitInterrupted
   const int rows = csvRows(cut / "episodes.csv");
   ASSERT_LT(rows, 24) << "training ended before the signal";
   // The stop wrote a checkpoint at the episode it stopped after, between the periodic ones.

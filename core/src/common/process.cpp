@@ -2,10 +2,12 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
@@ -14,6 +16,26 @@ extern char** environ;
 
 namespace auvlab {
 namespace {
+/// Spawn attributes that start the child with no signal blocked: the stop signals are blocked in this
+/// process (stop_signal.h), and a blocked mask is inherited across exec.
+class UnblockedSignals {
+ public:
+  UnblockedSignals() {
+    posix_spawnattr_init(&attr_);
+    sigset_t none;
+    sigemptyset(&none);
+    posix_spawnattr_setsigmask(&attr_, &none);
+    posix_spawnattr_setflags(&attr_, POSIX_SPAWN_SETSIGMASK);
+  }
+  ~UnblockedSignals() { posix_spawnattr_destroy(&attr_); }
+  UnblockedSignals(const UnblockedSignals&) = delete;
+  UnblockedSignals& operator=(const UnblockedSignals&) = delete;
+  const posix_spawnattr_t* get() const { return &attr_; }
+
+ private:
+  posix_spawnattr_t attr_;
+};
+
 std::vector<char*> cArgv(const std::vector<std::string>& argv) {
   std::vector<char*> out;
   out.reserve(argv.size() + 1);
@@ -59,7 +81,8 @@ pid_t spawnLogged(const std::vector<std::string>& argv, const std::string& log) 
   posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
   posix_spawn_file_actions_adddup2(&actions, 1, 2);
   pid_t pid = 0;
-  const int rc = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
+  const UnblockedSignals attr;
+  const int rc = posix_spawn(&pid, args[0], &actions, attr.get(), args.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   if (rc != 0) throw std::runtime_error("cannot start " + argv[0] + ": " + std::strerror(rc));
   return pid;
@@ -80,7 +103,8 @@ CommandResult runCommand(const std::vector<std::string>& argv) {
   posix_spawn_file_actions_adddup2(&actions, err_pipe[1], 2);
   std::vector<char*> args = cArgv(argv);
   pid_t pid = 0;
-  const int rc = posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), environ);
+  const UnblockedSignals attr;
+  const int rc = posix_spawnp(&pid, args[0], &actions, attr.get(), args.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   ::close(out_pipe[1]);
   ::close(err_pipe[1]);
@@ -96,6 +120,26 @@ CommandResult runCommand(const std::vector<std::string>& argv) {
   }
   if (WIFEXITED(status)) result.exit_code = WEXITSTATUS(status);
   return result;
+}
+
+int runAttached(const std::vector<std::string>& argv, const std::vector<std::string>& env) {
+  std::vector<std::string> merged = env;
+  for (char** e = environ; *e; ++e) {
+    const std::string entry = *e;
+    const std::string name = entry.substr(0, entry.find('=') + 1);
+    if (std::none_of(env.begin(), env.end(), [&](const std::string& v) { return v.rfind(name, 0) == 0; }))
+      merged.push_back(entry);
+  }
+  std::vector<char*> args = cArgv(argv);
+  std::vector<char*> envp = cArgv(merged);
+  const UnblockedSignals attr;
+  pid_t pid = 0;
+  const int rc = posix_spawnp(&pid, args[0], nullptr, attr.get(), args.data(), envp.data());
+  if (rc != 0) throw std::runtime_error("cannot start " + argv[0] + ": " + std::strerror(rc));
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
 std::string shellQuote(const std::string& text) {

@@ -1,33 +1,83 @@
 #include "auvlab/common/stop_signal.h"
 
+#include <pthread.h>
+
+#include <atomic>
 #include <csignal>
+#include <mutex>
+#include <thread>
 
 namespace auvlab {
 namespace {
-volatile std::sig_atomic_t g_stop_signal = 0;
+std::atomic<int> g_stop_signal{0};  // lock-free, so the handler below may store to it
+std::atomic<bool> g_stops_at_safe_point{false};
 
 extern "C" void onStopSignal(int sig) {
-  g_stop_signal = sig;
+  g_stop_signal.store(sig);
+}
+
+sigset_t stopSignals() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGTERM);
+  sigaddset(&set, SIGINT);
+  return set;
+}
+
+/// The signal's default action (the process ends by it), as it would be without the signal thread.
+[[noreturn]] void endBySignal(int sig) {
+  std::signal(sig, SIG_DFL);
+  sigset_t one;
+  sigemptyset(&one);
+  sigaddset(&one, sig);
+  pthread_sigmask(SIG_UNBLOCK, &one, nullptr);
+  std::raise(sig);
+  std::_Exit(128 + sig);  // not reached
+}
+
+void watchStopSignals(sigset_t set) {
+  for (;;) {
+    int sig = 0;
+    if (sigwait(&set, &sig) != 0) continue;
+    if (!g_stops_at_safe_point.load()) endBySignal(sig);
+    g_stop_signal.store(sig);
+  }
 }
 }  // namespace
 
+void takeStopSignalsOnOwnThread() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    const sigset_t set = stopSignals();
+    pthread_sigmask(SIG_BLOCK, &set, nullptr);  // inherited by every thread started from here on
+    std::thread(watchStopSignals, set).detach();
+  });
+}
+
 void installStopSignalHandlers() {
-  struct sigaction action = {};
-  action.sa_handler = onStopSignal;
-  // No SA_RESETHAND: a stage is signalled twice when its parent passes a signal on that the stage got
-  // as well (Ctrl-C reaches the whole process group; Slurm signals every process of a job).
-  action.sa_flags = SA_RESTART;
-  sigemptyset(&action.sa_mask);
-  sigaction(SIGTERM, &action, nullptr);
-  sigaction(SIGINT, &action, nullptr);
+  static std::once_flag once;
+  std::call_once(once, [] {
+    // For threads started before takeStopSignalsOnOwnThread() (none in `auvlab`; a library user's),
+    // which may still take the signal. No SA_RESETHAND: a stage is signalled twice when its parent
+    // passes a signal on that the stage got as well (Ctrl-C reaches the whole process group; Slurm
+    // signals every process of a job).
+    struct sigaction action = {};
+    action.sa_handler = onStopSignal;
+    action.sa_flags = SA_RESTART;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGTERM, &action, nullptr);
+    sigaction(SIGINT, &action, nullptr);
+    g_stops_at_safe_point.store(true);
+  });
+  takeStopSignalsOnOwnThread();
 }
 
 bool stopRequested() {
-  return g_stop_signal != 0;
+  return g_stop_signal.load() != 0;
 }
 
 int stopSignal() {
-  return g_stop_signal;
+  return g_stop_signal.load();
 }
 
 }  // namespace auvlab

@@ -1,6 +1,5 @@
 #include "auvlab/run/report.h"
 
-#include <cstdlib>
 #include <filesystem>
 
 #include "auvlab/common/error.h"
@@ -30,10 +29,11 @@ void writeReport(const ReportOptions& o) {
     throw ConfigError(SourceLocation{grid.string(), 0, 0},
                       "not an experiment directory (run `auvlab experiment FILE --out DIR` first)");
   // The script asks this binary for the trajectory views' data (`auvlab view --json`).
-  const std::string cmd = "AUVLAB_BINARY=" + shellQuote(auvlabBinary()) + " " + shellQuote(o.python) + " " +
-                          shellQuote(reportScript()) + " " + shellQuote(o.experiment_dir);
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0) throw std::runtime_error("report: " + cmd + " failed (exit " + std::to_string(rc) + ")");
+  const std::vector<std::string> argv{o.python, reportScript(), o.experiment_dir};
+  const int rc = runAttached(argv, {"AUVLAB_BINARY=" + auvlabBinary()});
+  if (rc != 0)
+    throw std::runtime_error("report: " + o.python + " " + reportScript() + " " + o.experiment_dir +
+                             " failed (exit " + std::to_string(rc) + ")");
 }
 
 }  // namespace auvlab

@@ -84,9 +84,7 @@ at::Generator SeededInit::continuation() {
   // stream the learner drew from when learners seeded the default generator for good, so seeded runs
   // are unchanged), copied field by field as CPUGeneratorImpl::clone_impl() does: LibTorch 1.13's
   // Generator::clone() leaks the copy (it increments the refcount but not the weak count; LeakSanitizer,
-  // test_dhea_update). The default generator is not put back with set_state() afterwards: with that
-  // restore, 2 of 40 `auvlab train` runs stopped by SIGTERM aborted with glibc's "corrupted size vs.
-  // prev_size" (0 of 40 without it, 0 of 105 with the old global seeding).
+  // test_dhea_update). The default generator is not put back afterwards (nothing draws from it).
   std::lock_guard<std::mutex> lock(default_.mutex());
   auto* from = default_.get<at::CPUGeneratorImpl>();
   at::Generator copy = at::make_generator<at::CPUGeneratorImpl>();

@@ -1,6 +1,7 @@
 #pragma once
 // Child processes, as the experiment backends start them: this binary again (a cell, a stage) with its
-// output appended to a log, and short external commands (sbatch, squeue) whose output is read.
+// output appended to a log, short external commands (sbatch, squeue) whose output is read, and a tool
+// that writes to the terminal (the report script).
 //
 // Thread safety: each call is independent; call from the thread that reaps the children.
 
@@ -25,6 +26,11 @@ struct CommandResult {
 
 /// Runs argv[0] (looked up on PATH) to completion and returns its exit code and output.
 CommandResult runCommand(const std::vector<std::string>& argv);
+
+/// Runs argv[0] (looked up on PATH) to completion with this process's stdout and stderr and its
+/// environment plus `env` ("NAME=value" each, replacing the same names); returns its exit code, or
+/// 128 + the signal that ended it; throws when it cannot start.
+int runAttached(const std::vector<std::string>& argv, const std::vector<std::string>& env = {});
 
 /// `text` quoted for a POSIX shell: 'text' with each ' written as '\''.
 std::string shellQuote(const std::string& text);

@@ -6,11 +6,24 @@
 // often gets one from its parent and one from the terminal or Slurm); SIGKILL or SIGQUIT stop at once,
 // and the run directory is crash-safe for that too.
 //
-// Thread safety: the flag is a sig_atomic_t written only by the handler; read it from any thread.
+// The signals are taken by a thread of their own and blocked in the installing thread and in every
+// thread started after it, so no handler ever runs on a thread that computes: Debian 12's oneDNN
+// 2.6 JIT GEMM kernels point the stack pointer into a heap buffer while they run, and a signal
+// handled there writes its frame into the heap (oneDNN issue #4845, fixed in 3.11; under a stream of
+// signals 10 of 10 `auvlab train` runs of DHEA-MECD aborted with "corrupted size vs. prev_size").
+// `auvlab` routes the signals to that thread first thing, before any library starts a thread; until a
+// job installs the stop handling they keep their default action (the process ends). Processes
+// started with process.h's functions begin with nothing blocked.
+//
+// Thread safety: the flag is an atomic set by the signal thread (or a handler); read it from any thread.
 
 namespace auvlab {
 
-/// Installs the handlers for SIGTERM and SIGINT.
+/// Blocks SIGTERM and SIGINT in this thread (and so in every thread it starts later) and has a thread
+/// of their own take them; their action stays the default one (idempotent).
+void takeStopSignalsOnOwnThread();
+
+/// Takes SIGTERM and SIGINT as stop requests from now on (idempotent; routes them first if not yet).
 void installStopSignalHandlers();
 
 /// True once a stop signal arrived.
