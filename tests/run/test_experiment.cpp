@@ -368,6 +368,9 @@ TEST(Experiment, ALearnerEvaluatedUnderTheSupervisorSharesTheTrainingOfTheSameLe
   std::tie(rc, out) = runAuvlab("experiment " + file + " --out " + out_dir.string() + " --jobs 2 --quiet");
   ASSERT_EQ(rc, 0) << out;
   EXPECT_FALSE(fs::is_symlink(cells / "dhea_other" / "seed-1" / "train"));
+  // The grid names the supervisor of the cell that has one (the report tells the variants apart by it).
+  for (const auto& c : nlohmann::json::parse(readFile((out_dir / "experiment.json").string()))["cells"])
+    EXPECT_EQ(c.value("supervisor", ""), c["agent"] == "dhea_sup" ? "rrtconnect" : "") << c["id"];
   EXPECT_EQ(rows(readFile((cells / "dhea_other" / "seed-1" / "train" / "episodes.csv").string())), 4);
   std::tie(rc, out) = runAuvlab("report " + out_dir.string());
   ASSERT_EQ(rc, 0) << out;

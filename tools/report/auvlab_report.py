@@ -151,10 +151,11 @@ def figure_convergence(exp, out, colour):
 
 
 def ablation_agents(exp):
-    """Labels of the full DHEA-MECD and its two ablations, by their parameters."""
+    """Labels of the full DHEA-MECD and its two ablations, by their parameters; a cell evaluated under
+    the supervisor is none of them, wherever the grid lists it."""
     found = {}
     for c in exp.cells:
-        if c.get("agent_name") != "dhea_mecd":
+        if c.get("agent_name") != "dhea_mecd" or c.get("supervisor"):
             continue
         p = c.get("params", {})
         kind = "flat encoder" if p.get("encoder") == "flat" else "single expert" if p.get("decision") == "single" else "full"

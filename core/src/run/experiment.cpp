@@ -323,6 +323,7 @@ std::vector<ExperimentCell> prepareExperiment(const ExperimentOptions& o, const 
                              {"params", params},
                              {"dir", fs::relative(c.dir, o.out_dir).string()}});
     if (!c.trains_with.empty()) grid["cells"].back()["trains_with"] = c.trains_with;
+    if (!c.agent->supervisor.empty()) grid["cells"].back()["supervisor"] = c.agent->supervisor;
   }
   writeFileAtomic((fs::path(o.out_dir) / "experiment.json").string(), grid.dump(2) + "\n");
   writeFileAtomic((fs::path(o.out_dir) / "experiment.yaml").string(), readTextFile(o.file));
