@@ -11,7 +11,8 @@
 # 2 GB, a leak) is saved to $FUZZ_BUILD_DIR/findings/HARNESS/ and the script exits 1; copy it into
 # tests/fuzz/regressions/HARNESS/ with the fix. A timeout whose input, replayed in a process of its own,
 # runs clean in under 2 s of CPU time (libFuzzer's -timeout is wall-clock, so a busy machine can cause
-# it) is no finding: it is kept under findings/HARNESS/under-load/ and fuzzing goes on. The last line per harness gives the executions done.
+# it) is no finding: it is kept under findings/HARNESS/under-load/ and fuzzing goes on. The last line
+# per harness gives the executions done.
 # --ci is deterministic (seed 1, a fixed number of inputs per harness, about 15 s each on a CI core), so
 # CI fails on a regression, never on the luck of a random seed; exploring is the long runs' job.
 set -euo pipefail
@@ -27,7 +28,7 @@ while (($#)); do
     --ci) mode=ci ;;
     --seconds) amount="$2"; shift ;;
     --runs) mode=runs; amount="$2"; shift ;;
-    -h | --help) sed -n '2,16p' "$0"; exit 0 ;;
+    -h | --help) sed -n '2,17p' "$0"; exit 0 ;;
     *) harnesses+=("$1") ;;
   esac
   shift

@@ -310,9 +310,9 @@ ConfigNode ConfigNode::root(std::vector<SourcedNode> layers) {
 
 ConfigNode ConfigNode::loadFile(const std::string& file, const std::vector<std::string>& overrides,
                                 const std::string& noun) {
-  std::vector<SourcedNode> layers = overrideLayers(overrides);
-  std::vector<std::string> stack;
-  appendFileLayers({file, noun, std::nullopt}, stack, layers);
+  std::vector<SourcedNode> layers = overrideLayers(overrides);  // first: a bad --set before any file
+  const std::vector<SourcedNode> files = fileLayers(file, noun);
+  layers.insert(layers.end(), files.begin(), files.end());
   return root(std::move(layers));
 }
 
