@@ -3,9 +3,12 @@
 #include <ATen/CPUGeneratorImpl.h>
 #include <gtest/gtest.h>
 #include <torch/torch.h>
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "auvlab/env/observation.h"
+#include "encoder_grouping.h"
 #include "network.h"
 
 using namespace auvlab;
@@ -200,6 +203,74 @@ TEST(Encoder, StartsWithZeroLinearBiasesAndReadsTheCenteredObservation) {
   const torch::Tensor s = torch::rand({5, 18});
   EXPECT_TRUE(torch::allclose(tuned(s), as_written(s * 2.0 - 1.0), 1e-5, 1e-6));
   EXPECT_FALSE(torch::allclose(tuned(s), as_written(s), 1e-3, 1e-3));
+}
+
+/// The names of the features encoder group g reads under `grouping`.
+std::vector<std::string> groupFeatures(const ObservationLayout& layout, const EncoderGrouping& grouping,
+                                       int g) {
+  std::vector<std::string> names;
+  int first = 0;
+  for (int k = 0; k < g; ++k) first += grouping.sizes[static_cast<std::size_t>(k)];
+  for (int i = first; i < first + grouping.sizes[static_cast<std::size_t>(g)]; ++i) {
+    const int64_t column = grouping.order.empty() ? i : grouping.order[static_cast<std::size_t>(i)];
+    names.emplace_back(featureInfo(layout.features[static_cast<std::size_t>(column)]).name);
+  }
+  return names;
+}
+
+TEST(EncoderGrouping, BearingKeepsTheTargetBearingInTheSpaceGroupAndMovesTheRestToTheBarrierGroup) {
+  using Names = std::vector<std::string>;
+  const ObservationLayout l36 = presetLayout(36);
+  const EncoderGrouping bearing = encoderGrouping(l36, SpaceGroup::Bearing);
+  EXPECT_EQ(bearing.sizes, (std::array<int, 4>{3, 8, 21, 4}));
+  EXPECT_EQ(groupFeatures(l36, bearing, 0), (Names{"tgt1_bx", "tgt1_by", "tgt1_bz"}));
+  Names barrier = groupFeatures(l36, EncoderGrouping{l36.size, {}}, 2);
+  for (const char* moved : {"auv_x", "auv_y", "auv_z", "tgt1_dist", "tgt2_bx", "tgt2_by", "tgt2_bz",
+                            "tgt2_dist", "captured_frac"})
+    barrier.emplace_back(moved);
+  EXPECT_EQ(groupFeatures(l36, bearing, 2), barrier);
+  EXPECT_EQ(groupFeatures(l36, bearing, 1), groupFeatures(l36, EncoderGrouping{l36.size, {}}, 1));
+  EXPECT_EQ(groupFeatures(l36, bearing, 3), groupFeatures(l36, EncoderGrouping{l36.size, {}}, 3));
+  // Every preset: a permutation of the observation's columns, or none where s_sp is the bearing already.
+  for (int preset : {9, 18, 27, 36}) {
+    const ObservationLayout layout = presetLayout(preset);
+    const EncoderGrouping g = encoderGrouping(layout, SpaceGroup::Bearing);
+    EXPECT_EQ(g.sizes[0], 3) << preset;
+    EXPECT_EQ(g.sizes[0] + g.sizes[1] + g.sizes[2] + g.sizes[3], layout.dim()) << preset;
+    std::vector<int64_t> sorted = g.order;
+    std::sort(sorted.begin(), sorted.end());
+    std::vector<int64_t> identity(sorted.size());
+    std::iota(identity.begin(), identity.end(), 0);
+    EXPECT_EQ(sorted, identity) << preset;
+    EXPECT_EQ(g.order.empty(), preset == 9) << preset;
+    const EncoderGrouping as_preset = encoderGrouping(layout, SpaceGroup::Preset);
+    EXPECT_EQ(as_preset.sizes, layout.size) << preset;
+    EXPECT_TRUE(as_preset.order.empty()) << preset;
+  }
+}
+
+TEST(Encoder, ReadsTheObservationInItsInputOrder) {
+  // An encoder with an input order on s is the encoder without one on s's columns in that order, in
+  // both forms (the fused node and op by op).
+  const ObservationLayout layout = presetLayout(36);
+  const EncoderGrouping grouping = encoderGrouping(layout, SpaceGroup::Bearing);
+  for (const bool fused : {true, false}) {
+    NetworkConfig c;
+    c.group_sizes = grouping.sizes;
+    c.dropout = 0;
+    c.fused_encoder = fused;
+    torch::manual_seed(5);
+    Encoder plain(c);
+    c.input_order = grouping.order;
+    torch::manual_seed(5);
+    Encoder ordered(c);
+    plain->eval();
+    ordered->eval();
+    const torch::Tensor s = torch::rand({6, 36});
+    const torch::Tensor reordered = s.index_select(1, torch::tensor(grouping.order, torch::kInt64));
+    EXPECT_TRUE(torch::equal(ordered(s), plain(reordered))) << fused;
+    EXPECT_FALSE(torch::allclose(ordered(s), plain(s), 1e-3, 1e-3)) << fused;
+  }
 }
 
 namespace {

@@ -116,7 +116,9 @@ TEST(DheaMecdPaper, DefaultsAreThePapersChoices) {
   EXPECT_FALSE(p.flag("param_masking"));       // Q over the whole c
   EXPECT_EQ(p.text("target_update"), "soft");  // Algorithm 1
   EXPECT_EQ(p.text("epsilon_unit"), "episode");
+  EXPECT_EQ(p.text("space_group"), "preset");  // Sec. 5.1's s_sp: every space feature of the preset
   const ParamSet tuned(declaredParams(Variant::Tuned), {}, "test");
+  EXPECT_EQ(tuned.text("space_group"), "bearing");
   EXPECT_EQ(tuned.text("recurrent_state"), "zero");
   EXPECT_TRUE(tuned.flag("hold_maneuver"));
   // The paper prioritizes replay (Eq. 31) and has dropout (Eq. 21-22); the tuned default takes MP-DQN's

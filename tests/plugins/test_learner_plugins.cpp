@@ -69,3 +69,44 @@ TEST(Plugins, ACheckpointOfAnotherLearnerIsRefusedBeforeAnythingIsRead) {
   }
   std::filesystem::remove_all(dir);
 }
+
+// A checkpoint of the same learner built with other parameters that shape its networks (the encoder's
+// groups, a width) holds tensors of other shapes; torch would load them as they are. It is refused
+// before any state changes, naming the file, the first tensor and the parameters that differ.
+TEST(Plugins, ACheckpointOfTheSameLearnerWithOtherShapesIsRefusedNamingTheTensorAndTheParameters) {
+  PluginRegistry registry;
+  auto assets = SceneAssets::build(loadScene(sourcePath("scenes/tracking_36d.yaml")));
+  const auto make = [&](const char* name, std::vector<ParamValue> params) {
+    AgentConfig config;
+    config.name = name;
+    config.params = std::move(params);
+    return registry.makeLearner(config, assets);
+  };
+  const auto dir = tempDir("learner-reshaped-checkpoint");
+  struct Case {
+    const char* learner;
+    ParamValue saved;
+    std::string tensor, differs;
+  };
+  for (const Case& c : {Case{"dhea_mecd",
+                             {"space_group", "preset", {}},
+                             "encoder.space.input.weight is [64, 12] in the checkpoint, [64, 3] here",
+                             "space_group preset there, bearing here"},
+                        Case{"mpdqn",
+                             {"hidden", "32", {}},
+                             "q.0.weight is [32, 40] in the checkpoint, [128, 40] here",
+                             "hidden 32 there, 128 here"}}) {
+    const std::string saved = (dir / "saved").string(), before = (dir / "before").string(),
+                      after = (dir / "after").string();
+    make(c.learner, {c.saved})->save(saved);
+    auto learner = make(c.learner, {});
+    learner->save(before);
+    const std::string refused = configErrorOf([&] { learner->load(saved); });
+    for (const std::string& part : {saved + "/networks.pt", c.tensor, c.differs})
+      EXPECT_NE(refused.find(part), std::string::npos) << c.learner << ": " << refused;
+    learner->save(after);
+    for (const char* file : {"networks.pt", "learner.json", "torch_rng.pt"})
+      EXPECT_EQ(readFile(before + "/" + file), readFile(after + "/" + file)) << c.learner << ": " << file;
+    std::filesystem::remove_all(dir);
+  }
+}

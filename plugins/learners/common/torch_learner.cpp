@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "auvlab/common/compute.h"
+#include "auvlab/common/error.h"
 #include "auvlab/env/observation.h"
 #include "caching_cpu_allocator.h"
 #include "update_schedule.h"
@@ -54,14 +55,65 @@ void saveNetworks(const std::string& file, const NamedModules& modules) {
   nets.save_to(file);
 }
 
-void loadNetworks(const std::string& file, const NamedModules& modules) {
+namespace {
+std::string shapeText(at::IntArrayRef sizes) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < sizes.size(); ++i) out += (i ? ", " : "") + std::to_string(sizes[i]);
+  return out + "]";
+}
+
+/// The first parameter or buffer of `m` that `archive` lacks or holds in another shape, described; empty
+/// when every one matches. Torch's loading takes the stored shape (set_), so a checkpoint of the same
+/// learner built with other widths or groups would load and compute nonsense.
+std::string shapeMismatch(torch::serialize::InputArchive& archive, const torch::nn::Module& m,
+                          const std::string& prefix) {
+  auto check = [&](const std::string& key, const torch::Tensor& here, bool buffer) -> std::string {
+    torch::Tensor stored;
+    if (!archive.try_read(key, stored, buffer)) return prefix + key + " is not in the checkpoint";
+    if (stored.sizes() == here.sizes()) return {};
+    return prefix + key + " is " + shapeText(stored.sizes()) + " in the checkpoint, " +
+           shapeText(here.sizes()) + " here";
+  };
+  for (const auto& p : m.named_parameters(false))
+    if (std::string bad = check(p.key(), p.value(), false); !bad.empty()) return bad;
+  for (const auto& b : m.named_buffers(false))
+    if (std::string bad = check(b.key(), b.value(), true); !bad.empty()) return bad;
+  for (const auto& child : m.named_children()) {
+    torch::serialize::InputArchive sub;
+    if (!archive.try_read(child.key(), sub)) return prefix + child.key() + " is not in the checkpoint";
+    if (std::string bad = shapeMismatch(sub, *child.value(), prefix + child.key() + "."); !bad.empty())
+      return bad;
+  }
+  return {};
+}
+
+/// The parameters whose value in the checkpoint's learner.json differs from this learner's, listed.
+std::string differingParams(const nlohmann::json& stored, const std::map<std::string, std::string>& here) {
+  std::string out;
+  for (const auto& [key, value] : here) {
+    const std::string then = !stored.contains(key)     ? "(not recorded)"
+                             : stored[key].is_string() ? stored[key].get<std::string>()
+                                                       : stored[key].dump();
+    if (then != value) out += (out.empty() ? "" : ", ") + key + " " + then + " there, " + value + " here";
+  }
+  return out;
+}
+}  // namespace
+
+void loadNetworks(const std::string& file, const NamedModules& modules, const std::string& params_hint) {
   torch::serialize::InputArchive nets;
   nets.load_from(file);
-  for (const auto& [name, m] : modules) {
-    torch::serialize::InputArchive sub;
-    nets.read(name, sub);
-    m->load(sub);
+  std::vector<torch::serialize::InputArchive> subs(modules.size());
+  for (std::size_t i = 0; i < modules.size(); ++i) {
+    const auto& [name, m] = modules[i];
+    std::string bad = nets.try_read(name, subs[i]) ? shapeMismatch(subs[i], *m, name + ".")
+                                                   : name + " is not in the checkpoint";
+    if (!bad.empty())
+      throw ConfigError(SourceLocation{file},
+                        "not a checkpoint of this network: " + bad +
+                            (params_hint.empty() ? "" : " (parameters: " + params_hint + ")"));
   }
+  for (std::size_t i = 0; i < modules.size(); ++i) modules[i].second->load(subs[i]);
 }
 
 void saveTorchGenerator(const at::Generator& generator, const std::string& file) {
@@ -226,13 +278,14 @@ void TorchLearner::load(const std::string& dir) {
   for (const auto& f : files)
     if (!fs::exists(dir + "/" + f))
       throw std::runtime_error(dir + ": no " + f + " (not a checkpoint of " + name_ + "; retrain)");
-  loadNetworks(dir + "/networks.pt", modules_);
+  std::ifstream in(dir + "/learner.json");
+  const nlohmann::json state = nlohmann::json::parse(in);
+  loadNetworks(dir + "/networks.pt", modules_,
+               differingParams(state.value("params", nlohmann::json::object()), param_values_));
   networksLoaded();
   for (const auto& opt : optimizers_) opt.load(dir + "/" + opt.file);
   loadTorchGenerator(generator_, dir + "/torch_rng.pt");
   loadExtra(dir);
-  std::ifstream in(dir + "/learner.json");
-  const nlohmann::json state = nlohmann::json::parse(in);
   env_steps_ = state["env_steps"].get<long>();
   updates_ = state["updates"].get<long>();
   for (const auto& [key, counter] : counters_) *counter = state.value(key, 0L);

@@ -92,7 +92,9 @@ void hardUpdate(torch::nn::Module& target, const torch::nn::Module& online);
 using NamedModules = std::vector<std::pair<std::string, torch::nn::Module*>>;
 /// Several modules in one archive under their names (a checkpoint's networks.pt), and back.
 void saveNetworks(const std::string& file, const NamedModules& modules);
-void loadNetworks(const std::string& file, const NamedModules& modules);
+/// Loads every module's state from `file` after checking every tensor's shape: on a mismatch nothing
+/// changes and a ConfigError names the file, the first tensor and `params_hint` (what differs).
+void loadNetworks(const std::string& file, const NamedModules& modules, const std::string& params_hint = "");
 /// A learner's torch generator (dropout, sampling) to and from a file.
 void saveTorchGenerator(const at::Generator& generator, const std::string& file);
 void loadTorchGenerator(at::Generator& generator, const std::string& file);

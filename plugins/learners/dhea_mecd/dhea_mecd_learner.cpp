@@ -4,6 +4,7 @@
 #include <future>
 
 #include "auvlab/plugin_api/registry.h"
+#include "encoder_grouping.h"
 #include "exploration.h"
 
 namespace auvlab::dhea {
@@ -53,8 +54,9 @@ DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet
     : TorchLearner(std::move(alias), layout, given, p.seed, p.threads, statKeys(p)),
       params_(p),
       expert_keys_(expertKeys(p)) {
-  for (int g = 0; g < 4; ++g)
-    net_.group_sizes[static_cast<std::size_t>(g)] = layout.size[static_cast<std::size_t>(g)];
+  EncoderGrouping grouping = encoderGrouping(layout, p.space_group);
+  net_.group_sizes = grouping.sizes;
+  net_.input_order = std::move(grouping.order);
   const bool single = p.decision == DecisionKind::Single;  // ablation: one expert, no gating
   net_.experts = single ? 1 : static_cast<int>(p.experts);
   net_.top_k = single ? 1 : static_cast<int>(std::min(p.top_k, p.experts));

@@ -23,6 +23,7 @@ enum class EncoderInput { Centered, Unit };
 enum class ActorOutput { Tanh, InvertingGradients };
 enum class ActorObjective { ReplayAction, AllActions };
 enum class ActorInput { Embedding, Observation };
+enum class SpaceGroup { Bearing, Preset };
 
 /// The defaults are the tuned configuration's (`dhea_mecd`); paper() gives `dhea_mecd_paper`'s.
 struct DheaParams {
@@ -61,6 +62,7 @@ struct DheaParams {
   ActorOutput actor_output = ActorOutput::InvertingGradients;
   ActorObjective actor_objective = ActorObjective::ReplayAction;
   ActorInput actor_input = ActorInput::Embedding;
+  SpaceGroup space_group = SpaceGroup::Bearing;  // encoder_grouping.h
   long encoder_width = 64;
   long token_dim = 48;
   long z_dim = 64;
@@ -147,6 +149,10 @@ void describe(V& v, DheaParams& p) {
            {{"embedding", ActorInput::Embedding}, {"observation", ActorInput::Observation}},
            "the continuous action network reads the policy embedding z (Eq. 24) or the observation s, as "
            "MP-DQN's parameter network does");
+  v.choice("space_group", p.space_group, {{"bearing", SpaceGroup::Bearing}, {"preset", SpaceGroup::Preset}},
+           "what the space encoder reads: the nearest target's bearing, the preset's other space features "
+           "going to the barrier encoder (bearing), or the observation preset's space group (preset, all "
+           "Sec. 5.1 names)");
   v.field("encoder_width", p.encoder_width, {8, 4096, "d, encoder width"});
   v.field("token_dim", p.token_dim, {6, 4096, "n, token width (divisible by the 6 heads)"});
   v.field("z_dim", p.z_dim, {4, 4096, "policy embedding width"});
@@ -175,6 +181,7 @@ inline DheaParams DheaParams::paper() {
   p.encoder_input = EncoderInput::Unit;
   p.param_masking = false;
   p.actor_output = ActorOutput::Tanh;
+  p.space_group = SpaceGroup::Preset;
   return p;
 }
 

@@ -270,6 +270,11 @@ EncoderImpl::EncoderImpl(const NetworkConfig& config) : c(config) {
     parameter_list = parameters();
     return;
   }
+  if (!c.input_order.empty()) {
+    TORCH_CHECK(static_cast<int>(c.input_order.size()) == c.observationDim(),
+                "Encoder: input_order must list every observation column");
+    input_order = torch::tensor(c.input_order, torch::kInt64);
+  }
   const int d = c.encoder_width;
   space = register_module("space", ResidualEncoder(c.group_sizes[0], d, c.encoder_layers, true));
   motion = register_module("motion", MotionEncoder(c.group_sizes[1], d, c.encoder_layers));
@@ -293,9 +298,13 @@ EncoderImpl::EncoderImpl(const NetworkConfig& config) : c(config) {
   parameter_list = parameters();
 }
 
+torch::Tensor EncoderImpl::grouped(const torch::Tensor& s) const {
+  return input_order.defined() ? s.index_select(1, input_order) : s;
+}
+
 torch::Tensor EncoderImpl::tokens(const torch::Tensor& s) {
-  // Semantic decomposition (Sec. 5.1 Step 2): the environment orders s as [s_sp; s_mot; s_bar; s_noise].
-  const torch::Tensor input = c.centered_input ? s * 2.0 - 1.0 : s;
+  // Semantic decomposition (Sec. 5.1 Step 2): the groups [s_sp; s_mot; s_bar; s_noise] in column order.
+  const torch::Tensor input = c.centered_input ? grouped(s) * 2.0 - 1.0 : grouped(s);
   const auto parts =
       input.split_with_sizes({c.group_sizes[0], c.group_sizes[1], c.group_sizes[2], c.group_sizes[3]}, 1);
   const torch::Tensor h[4] = {space(parts[0]), motion(parts[1]), barrier(parts[2]), noise(parts[3])};
@@ -308,7 +317,7 @@ torch::Tensor EncoderImpl::tokens(const torch::Tensor& s) {
 
 torch::Tensor EncoderImpl::forward(const torch::Tensor& s) {
   if (c.flat_encoder) return flat->forward(s);
-  return c.fused_encoder ? fusedEncoderForward(*this, s) : forwardOpByOp(s);
+  return c.fused_encoder ? fusedEncoderForward(*this, grouped(s)) : forwardOpByOp(s);
 }
 
 torch::Tensor EncoderImpl::forwardOpByOp(const torch::Tensor& s) {

@@ -24,6 +24,7 @@
 #include <torch/torch.h>
 
 #include <array>
+#include <vector>
 
 namespace auvlab::dhea {
 
@@ -53,8 +54,10 @@ torch::Tensor recurrentGru(const torch::Tensor& gi, const torch::Tensor& gh, con
                            int64_t hidden);
 
 struct NetworkConfig {
-  std::array<int, 4> group_sizes{3, 2, 2, 2};  // |s_sp|, |s_mot|, |s_bar|, |s_noise| from the environment
-  int encoder_width = 64;                      // d (and m for the motion encoder)
+  std::array<int, 4> group_sizes{3, 2, 2, 2};  // |s_sp|, |s_mot|, |s_bar|, |s_noise| (encoder_grouping.h)
+  // The observation's columns in the encoders' order, s_sp first (empty: the observation's own order).
+  std::vector<int64_t> input_order;
+  int encoder_width = 64;  // d (and m for the motion encoder)
   int encoder_layers = 2;
   int token_dim = 48;  // n, divisible by the 6 heads
   int heads = 6;
@@ -144,7 +147,10 @@ struct EncoderImpl : torch::nn::Module {
   torch::Tensor forwardOpByOp(const torch::Tensor& s);
   /// The token sequence T (Eq. 17), [4, batch, n], for tests.
   torch::Tensor tokens(const torch::Tensor& s);
+  /// s with its columns in the encoders' order (NetworkConfig::input_order): [s_sp; s_mot; s_bar; s_noise].
+  torch::Tensor grouped(const torch::Tensor& s) const;
   NetworkConfig c;
+  torch::Tensor input_order;  // c.input_order as an index tensor (undefined when empty)
   ResidualEncoder space{nullptr}, barrier{nullptr};
   MotionEncoder motion{nullptr};
   NoiseEncoder noise{nullptr};
