@@ -69,19 +69,23 @@ inline pid_t startAuvlab(const std::string& args, const std::string& log) {
   return pid;
 }
 
-/// Waits for a child started by startAuvlab; returns its exit code (-signal when a signal ended it).
+/// A wait status as an exit code, -signal when a signal ended the process.
+inline int exitCodeOf(int status) {
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+}
+
+/// Waits for a child started by startAuvlab; returns its exit code (as exitCodeOf).
 inline int waitExit(pid_t pid) {
   int status = 0;
   ::waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+  return exitCodeOf(status);
 }
 
 /// Sends `sig` to a child started by startAuvlab every `period_us` until it ends; returns as waitExit.
 inline int signalUntilExit(pid_t pid, int sig, int period_us) {
   for (;;) {
     int status = 0;
-    if (::waitpid(pid, &status, WNOHANG) == pid)
-      return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+    if (::waitpid(pid, &status, WNOHANG) == pid) return exitCodeOf(status);
     ::kill(pid, sig);
     ::usleep(static_cast<useconds_t>(period_us));
   }

@@ -5,13 +5,13 @@
 #include <pthread.h>
 #include <unistd.h>
 
-#include <chrono>
 #include <csignal>
 #include <string>
 #include <thread>
 
 #include "auvlab/common/process.h"
 #include "auvlab/common/stop_signal.h"
+#include "test_support.h"
 
 namespace {
 
@@ -19,14 +19,6 @@ bool blocksStopSignals() {
   sigset_t mask;
   pthread_sigmask(SIG_BLOCK, nullptr, &mask);
   return sigismember(&mask, SIGTERM) == 1 && sigismember(&mask, SIGINT) == 1;
-}
-
-template <class F>
-bool within(double seconds, F done) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (!done())
-    if (std::chrono::steady_clock::now() > end) return false;
-  return true;
 }
 
 TEST(StopSignalsDeathTest, RoutedButNotInstalledTheyEndTheProcessAsByDefault) {
@@ -49,7 +41,7 @@ TEST(StopSignalsDeathTest, InstalledTheyAreTakenByTheirOwnThreadAsAStopRequest) 
         if (!blocksStopSignals() || !worker_blocks) std::_Exit(3);
         if (auvlab::stopRequested()) std::_Exit(4);
         for (int i = 0; i < 100; ++i) ::kill(::getpid(), SIGTERM);  // further signals change nothing
-        if (!within(10, [] { return auvlab::stopRequested(); })) std::_Exit(5);
+        if (!auvlab::test::waitUntil([] { return auvlab::stopRequested(); }, 10)) std::_Exit(5);
         std::_Exit(auvlab::stopSignal() == SIGTERM ? 0 : 6);
       },
       ::testing::ExitedWithCode(0), "");

@@ -68,6 +68,14 @@ void drain(int out_fd, int err_fd, std::string& out, std::string& err) {
     }
   }
 }
+
+/// The child's wait status, waiting through interruptions by signals.
+int waitChild(pid_t pid) {
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  return status;
+}
 }  // namespace
 
 std::string selfExecutable() {
@@ -115,9 +123,7 @@ CommandResult runCommand(const std::vector<std::string>& argv) {
     return result;
   }
   drain(out_pipe[0], err_pipe[0], result.out, result.err);
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
+  const int status = waitChild(pid);
   if (WIFEXITED(status)) result.exit_code = WEXITSTATUS(status);
   return result;
 }
@@ -136,9 +142,7 @@ int runAttached(const std::vector<std::string>& argv, const std::vector<std::str
   pid_t pid = 0;
   const int rc = posix_spawnp(&pid, args[0], nullptr, attr.get(), args.data(), envp.data());
   if (rc != 0) throw std::runtime_error("cannot start " + argv[0] + ": " + std::strerror(rc));
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
+  const int status = waitChild(pid);
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
