@@ -129,6 +129,8 @@ TEST(DheaMecdPaper, DefaultsAreThePapersChoices) {
   EXPECT_EQ(tuned.real("per_alpha"), 0.0);
   EXPECT_EQ(tuned.real("dropout"), 0.0);
   EXPECT_EQ(tuned.real("lr_actor"), 1e-4);
+  EXPECT_EQ(p.real("lr_experts"), 1e-3);  // Table 1's alpha
+  EXPECT_EQ(tuned.real("lr_experts"), 3e-4);
   EXPECT_EQ(tuned.text("target_update"), "soft");
   EXPECT_EQ(tuned.real("balance_weight"), 0.0);
   // Table 1 and the shared choices, in both configurations, each name declared once.
@@ -143,7 +145,6 @@ TEST(DheaMecdPaper, DefaultsAreThePapersChoices) {
     EXPECT_EQ(set.integer("batch_size"), 64);
     EXPECT_EQ(set.integer("buffer_size"), 200000);
     EXPECT_EQ(set.real("gamma"), 0.95);
-    EXPECT_EQ(set.real("lr_experts"), 1e-3);
     EXPECT_EQ(set.integer("experts"), 5);
     EXPECT_EQ(set.integer("top_k"), 2);
   }

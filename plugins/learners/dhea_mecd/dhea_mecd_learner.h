@@ -2,7 +2,8 @@
 // The DHEA-MECD learner (paper Sec. 5-6, Algorithm 1), registered as the learner plugin under two
 // aliases: `dhea_mecd_paper`, every element as the paper writes it, and `dhea_mecd`, the tuned default.
 // Both take the paper's Table 1 (5 experts, k = 2, gamma 0.95, batch 64, buffer 200,000, gradient clip
-// 1.0, epsilon_0 = 1.0 with decay 0.0002) and its learning rates 1e-3, except the tuned actor's (1e-4).
+// 1.0, epsilon_0 = 1.0 with decay 0.0002); the paper configuration its learning rates 1e-3, the tuned
+// default 3e-4 for the experts and 1e-4 for the actor.
 //
 // The paper configuration: recurrent GRUs (Eq. 24, 28) whose state is stored with each transition
 // (R2D2's stored state, Kapturowski et al. 2019), Eq. 26's gate score as written, four maneuvers, tanh
@@ -11,8 +12,9 @@
 // The tuned default departs with a switch each (docs/dhea-mecd.md, measured): zero-state GRUs, a
 // normalized gate, a hold maneuver, Q seeing only the chosen maneuver's parameter (`param_masking`,
 // MP-DQN), an actor bounded by inverting gradients, a 3-step target, epsilon per environment step with
-// a floor, an encoder centered and learning at 1/100 of the experts' rate, and MP-DQN's schedule
-// (uniform replay, no dropout, actor learning rate 1e-4; soft targets and no balance loss as the paper).
+// a floor, an encoder centered and learning at 1/100 of the experts' rate, the experts at 3e-4, the
+// space encoder reading the target's bearing only (`space_group`), and MP-DQN's schedule (uniform
+// replay, no dropout, actor learning rate 1e-4; soft targets and no balance loss as the paper).
 // Open choices are parameters too (exploration's c, tau, PER, step-limit bootstrapping). Parameters
 // live in flat buffers (plugins/learners/common/flat_parameters.h) so that Adam, clipping and the soft target
 // update are one pass over them (plugins/learners/common/flat_adam.h).

@@ -29,8 +29,8 @@ enum class SpaceGroup { Bearing, Preset };
 struct DheaParams {
   long experts = 5;
   long top_k = 2;
-  double lr_experts = 1e-3;
-  double lr_actor = 1e-4;  // Table 1: 1e-3 (docs/dhea-mecd.md, the schedule)
+  double lr_experts = 3e-4;  // Table 1: 1e-3 (docs/dhea-mecd.md, the critic's rate)
+  double lr_actor = 1e-4;    // Table 1: 1e-3 (docs/dhea-mecd.md, the schedule)
   double encoder_lr_scale = 0.01;
   double gamma = 0.95;
   long target_update_interval = 200;
@@ -168,6 +168,7 @@ void describe(V& v, DheaParams& p) {
 
 inline DheaParams DheaParams::paper() {
   DheaParams p;
+  p.lr_experts = 1e-3;
   p.lr_actor = 1e-3;
   p.per_alpha = 0.6;
   p.dropout = 0.1;
