@@ -25,8 +25,7 @@ void perturbParameters(torch::nn::Module& module) {
 NetworkConfig configFor(int preset) {
   const ObservationLayout layout = presetLayout(preset);
   NetworkConfig c;
-  for (int g = 0; g < 4; ++g)
-    c.group_sizes[static_cast<std::size_t>(g)] = layout.size[static_cast<std::size_t>(g)];
+  c.group_sizes = encoderGrouping(layout, SpaceGroup::Preset).sizes;
   return c;
 }
 }  // namespace
@@ -222,15 +221,16 @@ TEST(EncoderGrouping, BearingKeepsTheTargetBearingInTheSpaceGroupAndMovesTheRest
   using Names = std::vector<std::string>;
   const ObservationLayout l36 = presetLayout(36);
   const EncoderGrouping bearing = encoderGrouping(l36, SpaceGroup::Bearing);
+  const EncoderGrouping l36_preset = encoderGrouping(l36, SpaceGroup::Preset);
   EXPECT_EQ(bearing.sizes, (std::array<int, 4>{3, 8, 21, 4}));
   EXPECT_EQ(groupFeatures(l36, bearing, 0), (Names{"tgt1_bx", "tgt1_by", "tgt1_bz"}));
-  Names barrier = groupFeatures(l36, EncoderGrouping{l36.size, {}}, 2);
+  Names barrier = groupFeatures(l36, l36_preset, 2);
   for (const char* moved : {"auv_x", "auv_y", "auv_z", "tgt1_dist", "tgt2_bx", "tgt2_by", "tgt2_bz",
                             "tgt2_dist", "captured_frac"})
     barrier.emplace_back(moved);
   EXPECT_EQ(groupFeatures(l36, bearing, 2), barrier);
-  EXPECT_EQ(groupFeatures(l36, bearing, 1), groupFeatures(l36, EncoderGrouping{l36.size, {}}, 1));
-  EXPECT_EQ(groupFeatures(l36, bearing, 3), groupFeatures(l36, EncoderGrouping{l36.size, {}}, 3));
+  EXPECT_EQ(groupFeatures(l36, bearing, 1), groupFeatures(l36, l36_preset, 1));
+  EXPECT_EQ(groupFeatures(l36, bearing, 3), groupFeatures(l36, l36_preset, 3));
   // Every preset: a permutation of the observation's columns, or none where s_sp is the bearing already.
   for (int preset : {9, 18, 27, 36}) {
     const ObservationLayout layout = presetLayout(preset);

@@ -56,12 +56,6 @@ void saveNetworks(const std::string& file, const NamedModules& modules) {
 }
 
 namespace {
-std::string shapeText(at::IntArrayRef sizes) {
-  std::string out = "[";
-  for (std::size_t i = 0; i < sizes.size(); ++i) out += (i ? ", " : "") + std::to_string(sizes[i]);
-  return out + "]";
-}
-
 /// The first parameter or buffer of `m` that `archive` lacks or holds in another shape, described; empty
 /// when every one matches. Torch's loading takes the stored shape (set_), so a checkpoint of the same
 /// learner built with other widths or groups would load and compute nonsense.
@@ -71,8 +65,8 @@ std::string shapeMismatch(torch::serialize::InputArchive& archive, const torch::
     torch::Tensor stored;
     if (!archive.try_read(key, stored, buffer)) return prefix + key + " is not in the checkpoint";
     if (stored.sizes() == here.sizes()) return {};
-    return prefix + key + " is " + shapeText(stored.sizes()) + " in the checkpoint, " +
-           shapeText(here.sizes()) + " here";
+    return prefix + key + " is " + c10::str(stored.sizes()) + " in the checkpoint, " +
+           c10::str(here.sizes()) + " here";
   };
   for (const auto& p : m.named_parameters(false))
     if (std::string bad = check(p.key(), p.value(), false); !bad.empty()) return bad;

@@ -17,10 +17,10 @@ namespace auvlab::dhea {
 struct EncoderImpl;
 
 /// z = encoder(s), [B, z_dim] for s [B, S] in the encoders' column order (EncoderImpl::grouped), for the
-/// DHEA encoder (not the flat ablation). In training
-/// mode with dropout drawn from encoder.generator and BatchNorm on the batch's statistics (updating
-/// the running ones), as the op-by-op form; else neither. Records one autograd node when grad mode is
-/// on and a parameter requires grad. The encoder must outlive that node's backward pass.
+/// DHEA encoder (not the flat ablation). In training mode with dropout drawn from encoder.generator and
+/// BatchNorm on the batch's statistics (updating the running ones), as the op-by-op form; else neither.
+/// Records one autograd node when grad mode is on and a parameter requires grad. The encoder must
+/// outlive that node's backward pass.
 torch::Tensor fusedEncoderForward(EncoderImpl& encoder, const torch::Tensor& s);
 
 }  // namespace auvlab::dhea
