@@ -143,6 +143,26 @@ TEST(Experiment, InterruptedAndResumedEqualsUninterruptedAndTheReportMatchesTheC
                     std::to_string(only_greedy) + " | "),
             std::string::npos)
       << md;
+
+  // A cell whose record names a mesh that is not there (a run unpacked on another machine): exit 2 with
+  // the record's file and line, the report as it was.
+  std::tie(rc, out) = runAuvlab("report " + b.string());
+  ASSERT_EQ(rc, 0) << out;
+  const std::string report_before = readFile((b / "report" / "report.md").string());
+  const fs::path record = b / "cells/s9/greedy/seed-1/eval/config.yaml";
+  std::string text = readFile(record.string());
+  const std::string mesh = "seabed_flat.obj";
+  ASSERT_NE(text.find(mesh), std::string::npos) << text;
+  text.replace(text.find(mesh), mesh.size(), "seabed_gone.obj");
+  writeFile(record, text);
+  std::tie(rc, out) = runAuvlab("report " + b.string());
+  EXPECT_EQ(rc, 2) << out;
+  EXPECT_NE(out.find(record.string() + ":"), std::string::npos) << out;
+  EXPECT_NE(out.find("seabed_gone.obj"), std::string::npos) << out;
+  EXPECT_EQ(out.find("internal error"), std::string::npos) << out;
+  EXPECT_EQ(readFile((b / "report" / "report.md").string()), report_before);
+  for (const auto& e : fs::directory_iterator(b))
+    EXPECT_NE(e.path().filename().string().rfind(".report-", 0), 0u) << e.path();  // no half-written one
   fs::remove_all(dir);
 }
 

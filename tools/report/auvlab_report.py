@@ -20,6 +20,7 @@ import html
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -238,14 +239,24 @@ def figure_rates(exp, out, colour):
     return save(fig, out, "rates")
 
 
+EXIT_BAD_INPUT = 2  # auvlab's exit code for a refused input (common/error.h)
+
+
+class BadInput(Exception):
+    """An input the report reads was refused, and the refusal is already on stderr."""
+
+
 def episode_view(cell, episode):
     """The episode's world and motion as `auvlab view --json` gives them (the 3-D page's data): obstacles
     in their real shapes (moving ones posed per frame), the seabed, the trajectories and the events."""
     binary = os.environ.get("AUVLAB_BINARY", "auvlab")
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, "view.json")
-        subprocess.run([binary, "view", os.path.join(cell["path"], "eval"), "--episode", str(episode),
-                        "--json", path, "--json-only"], check=True, stdout=subprocess.DEVNULL)
+        done = subprocess.run([binary, "view", os.path.join(cell["path"], "eval"), "--episode", str(episode),
+                               "--json", path, "--json-only"], stdout=subprocess.DEVNULL)
+        if done.returncode == EXIT_BAD_INPUT:
+            raise BadInput()  # a record of the cell was refused; `auvlab view` has said which and why
+        done.check_returncode()
         with open(path) as f:
             return json.load(f)
 
@@ -459,10 +470,29 @@ def markdown_table(header, rows):
 
 
 def main():
+    """Writes ROOT/report/ whole or not at all: into a new folder beside it, swapped in when done, so a
+    refused input or a stop midway leaves the previous report as it was."""
     root = sys.argv[1]
+    final = os.path.join(root, "report")
+    out = tempfile.mkdtemp(prefix=".report-new-", dir=root)
+    try:
+        os.chmod(out, 0o755)
+        figures = write_report(root, out)
+    except BaseException:
+        shutil.rmtree(out, ignore_errors=True)
+        raise
+    if os.path.isdir(final):
+        old = tempfile.mkdtemp(prefix=".report-old-", dir=root)
+        os.rename(final, os.path.join(old, "report"))
+        os.rename(out, final)
+        shutil.rmtree(old)
+    else:
+        os.rename(out, final)
+    print(f"wrote {final}/report.md, report.html, cells.csv and {figures} figures")
+
+
+def write_report(root, out):
     exp = Experiment(root)
-    out = os.path.join(root, "report")
-    os.makedirs(out, exist_ok=True)
     colour = colours(exp.agents)
     figures = []
     for title, fig in (("Convergence (Fig. 4)", figure_convergence(exp, out, colour)),
@@ -546,8 +576,11 @@ def main():
     with open(os.path.join(out, "report.html"), "w") as f:
         f.write("<!doctype html><html><head><meta charset='utf-8'><title>auvlab report</title></head><body>\n"
                 + "\n".join(page) + "\n</body></html>\n")
-    print(f"wrote {out}/report.md, report.html, cells.csv and {len(figures)} figures")
+    return len(figures)
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except BadInput:
+        sys.exit(EXIT_BAD_INPUT)

@@ -31,6 +31,12 @@ void writeReport(const ReportOptions& o) {
   // The script asks this binary for the trajectory views' data (`auvlab view --json`).
   const std::vector<std::string> argv{o.python, reportScript(), o.experiment_dir};
   const int rc = runAttached(argv, {"AUVLAB_BINARY=" + auvlabBinary()});
+  // Exit 2: an input the script reads (a cell's records, through `auvlab view`) was refused and the
+  // refusal, naming its file, is already printed; the previous report is left as it was.
+  if (rc == kExitBadInput)
+    throw ConfigError(
+        SourceLocation{o.experiment_dir, 0, 0},
+        "report not written (a cell's record was refused, above); the previous report is unchanged");
   if (rc != 0)
     throw std::runtime_error("report: " + o.python + " " + reportScript() + " " + o.experiment_dir +
                              " failed (exit " + std::to_string(rc) + ")");
