@@ -15,6 +15,12 @@
 # hours on 2 cores, and the evaluations (the supervised ones plan) to about half an hour more. The
 # measured wall time is in docs/results/paper-medium.md.
 #
+# Since then (2026-12-23): DHEA-MECD trains at 350-400 steps/s (issue 13 item 3: 4-8 minutes per cell)
+# and learns tracking_36d (the encoder grouping of 2e75ab9); its learning curves at the experts' rate
+# 3e-4 (docs/dhea-mecd.md) meet greedy pursuit after 300 episodes on tracking_9d (pooled over three
+# seeds), and on tracking_36d reach its level after 450 with the experts at 1e-4. 250 episodes is kept,
+# so that every cell of the grid stays comparable; a larger grid would train 300-450.
+#
 #   auvlab experiment experiments/paper-medium.yaml --out /path/outside/the/tree/paper-medium --jobs 2
 #   auvlab report /path/outside/the/tree/paper-medium      # rerun the first command to resume
 name: paper-medium
