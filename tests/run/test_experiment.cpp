@@ -144,25 +144,36 @@ TEST(Experiment, InterruptedAndResumedEqualsUninterruptedAndTheReportMatchesTheC
             std::string::npos)
       << md;
 
-  // A cell whose record names a mesh that is not there (a run unpacked on another machine): exit 2 with
-  // the record's file and line, the report as it was.
+  // A cell record that is refused gives exit 2 naming the record (and where in it), the report as it
+  // was: a record naming a mesh that is not there (a run unpacked on another machine; `auvlab view`
+  // refuses it), a summary that is not JSON, an episode row with a field that is not a number.
   std::tie(rc, out) = runAuvlab("report " + b.string());
   ASSERT_EQ(rc, 0) << out;
   const std::string report_before = readFile((b / "report" / "report.md").string());
-  const fs::path record = b / "cells/s9/greedy/seed-1/eval/config.yaml";
-  std::string text = readFile(record.string());
-  const std::string mesh = "seabed_flat.obj";
-  ASSERT_NE(text.find(mesh), std::string::npos) << text;
-  text.replace(text.find(mesh), mesh.size(), "seabed_gone.obj");
-  writeFile(record, text);
+  const fs::path cell = b / "cells/s9/greedy/seed-1/eval";
+  const auto expectRefused = [&](const fs::path& record, const std::string& from, const std::string& to,
+                                 const std::string& where, const std::string& what) {
+    const std::string text = readFile(record.string());
+    std::string changed = text;
+    const std::size_t pos = changed.find(from);
+    ASSERT_NE(pos, std::string::npos) << text;
+    writeFile(record, changed.replace(pos, from.size(), to));
+    const auto [code, said] = runAuvlab("report " + b.string());
+    EXPECT_EQ(code, 2) << said;
+    EXPECT_NE(said.find(record.string() + ":" + where), std::string::npos) << said;
+    EXPECT_NE(said.find(what), std::string::npos) << said;
+    EXPECT_EQ(said.find("internal error"), std::string::npos) << said;
+    EXPECT_EQ(said.find("Traceback"), std::string::npos) << said;
+    EXPECT_EQ(readFile((b / "report" / "report.md").string()), report_before);
+    for (const auto& e : fs::directory_iterator(b))
+      EXPECT_NE(e.path().filename().string().rfind(".report-", 0), 0u) << e.path();  // no half-written one
+    writeFile(record, text);
+  };
+  expectRefused(cell / "config.yaml", "seabed_flat.obj", "seabed_gone.obj", "", "seabed_gone.obj");
+  expectRefused(cell / "summary.json", "{", "{{", "1:2:", "not JSON");
+  expectRefused(cell / "episodes.csv", "\n0,", "\n0,x", "2: return: ", "is not a number");
   std::tie(rc, out) = runAuvlab("report " + b.string());
-  EXPECT_EQ(rc, 2) << out;
-  EXPECT_NE(out.find(record.string() + ":"), std::string::npos) << out;
-  EXPECT_NE(out.find("seabed_gone.obj"), std::string::npos) << out;
-  EXPECT_EQ(out.find("internal error"), std::string::npos) << out;
-  EXPECT_EQ(readFile((b / "report" / "report.md").string()), report_before);
-  for (const auto& e : fs::directory_iterator(b))
-    EXPECT_NE(e.path().filename().string().rfind(".report-", 0), 0u) << e.path();  // no half-written one
+  EXPECT_EQ(rc, 0) << out;  // the records restored, the report is written again
   fs::remove_all(dir);
 }
 

@@ -33,7 +33,7 @@ from matplotlib.collections import PolyCollection  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 import numpy as np  # noqa: E402
 
-from experiment_files import Experiment, drawn_episodes, read_csv  # noqa: E402
+from experiment_files import EXIT_BAD_INPUT, BadInput, Experiment, drawn_episodes, exit_on_bad_input  # noqa: E402
 from paired import paired_rows  # noqa: E402
 
 # Metres: the paper's Table 2 bins, with the lengths outside them (small scenes) in the two end bins.
@@ -237,13 +237,6 @@ def figure_rates(exp, out, colour):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     return save(fig, out, "rates")
-
-
-EXIT_BAD_INPUT = 2  # auvlab's exit code for a refused input (common/error.h)
-
-
-class BadInput(Exception):
-    """An input the report reads was refused, and the refusal is already on stderr."""
 
 
 def episode_view(cell, episode):
@@ -481,13 +474,13 @@ def main():
     except BaseException:
         shutil.rmtree(out, ignore_errors=True)
         raise
+    old = None
     if os.path.isdir(final):
         old = tempfile.mkdtemp(prefix=".report-old-", dir=root)
         os.rename(final, os.path.join(old, "report"))
-        os.rename(out, final)
+    os.rename(out, final)
+    if old:
         shutil.rmtree(old)
-    else:
-        os.rename(out, final)
     print(f"wrote {final}/report.md, report.html, cells.csv and {figures} figures")
 
 
@@ -580,7 +573,4 @@ def write_report(root, out):
 
 
 if __name__ == "__main__":
-    try:
-        main()
-    except BadInput:
-        sys.exit(EXIT_BAD_INPUT)
+    exit_on_bad_input(main)

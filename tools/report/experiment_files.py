@@ -1,47 +1,134 @@
 """An auvlab experiment directory's files as the report reads them: DIR/experiment.json and every
 cell's records, and which evaluation episode the report draws per scene and agent. Without plotting, so
-that scripts/pack-experiment.py reads the same choice without matplotlib."""
+that scripts/pack-experiment.py reads the same choice without matplotlib.
+
+Every record is checked as it is read: a file that is not what auvlab writes raises BadInput naming the
+file (and the line and field), which the scripts turn into auvlab's exit 2 for a refused input."""
 import csv
 import json
+import math
 import os
+import sys
+
+EXIT_BAD_INPUT = 2  # auvlab's exit code for a refused input (common/error.h)
+
+# What the report reads of the records: the grid's keys per cell, and the numeric columns of a cell's
+# train/ and eval/ episodes.csv.
+CELL_KEYS = ("id", "dir", "scene", "agent", "seed", "learner")
+EPISODE_COLUMNS = ("episode", "return", "steps", "success", "path_length_m")
+SUMMARY_NUMBERS = ("observation_dim", "episodes", "success_rate", "collision_rate", "out_of_bounds_rate",
+                   "mean_path_length_m", "mean_return", "wall_time_s")
 
 
-def read_csv(path):
+class BadInput(Exception):
+    """A record was refused. The message names the file, line and field; an empty one means that the
+    refusal is already on stderr (`auvlab view` printed it)."""
+
+
+def exit_on_bad_input(main):
+    """Runs main(); a refused record is its message on stderr and exit 2."""
+    try:
+        main()
+    except BadInput as e:
+        if str(e):
+            print(f"error: {e}", file=sys.stderr)
+        sys.exit(EXIT_BAD_INPUT)
+
+
+def read_json(path):
+    """The JSON object in PATH."""
+    try:
+        with open(path) as f:
+            value = json.load(f)
+    except json.JSONDecodeError as e:
+        raise BadInput(f"{path}:{e.lineno}:{e.colno}: not JSON: {e.msg}") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise BadInput(f"{path}: cannot be read: {getattr(e, 'strerror', None) or e}") from None
+    if not isinstance(value, dict):
+        raise BadInput(f"{path}:1:1: not a JSON object")
+    return value
+
+
+def read_summary(path):
+    """A summary.json (None if absent) whose fields that the report reads are numbers."""
+    if not os.path.exists(path):
+        return None
+    summary = read_json(path)
+    for key in SUMMARY_NUMBERS:
+        value = summary.get(key, 0)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise BadInput(f"{path}: {key}: {json.dumps(value)} is not a number")
+    return summary
+
+
+def read_csv(path, numeric=()):
+    """The rows of PATH as dicts (none if it is absent); every row must have all the header's fields and
+    the NUMERIC columns numbers."""
     if not os.path.exists(path):
         return []
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
+    try:
+        with open(path, newline="") as f:
+            reader = csv.DictReader(f)
+            missing = [c for c in numeric if c not in (reader.fieldnames or [])]
+            if missing:
+                raise BadInput(f"{path}:1: no column '{missing[0]}'")
+            rows = []
+            for row in reader:
+                check_row(path, reader.line_num, row, numeric)
+                rows.append(row)
+            return rows
+    except (OSError, UnicodeDecodeError, csv.Error) as e:
+        raise BadInput(f"{path}: cannot be read: {getattr(e, 'strerror', None) or e}") from None
+
+
+def check_row(path, line, row, numeric):
+    if None in row or None in row.values():
+        raise BadInput(f"{path}:{line}: the row has another number of fields than the header")
+    for column in numeric:
+        try:
+            math.isnan(float(row[column]))
+        except ValueError:
+            raise BadInput(f"{path}:{line}: {column}: '{row[column]}' is not a number") from None
 
 
 class Experiment:
     def __init__(self, root):
         self.root = root
-        with open(os.path.join(root, "experiment.json")) as f:
-            self.grid = json.load(f)
-        self.cells = []
-        for c in self.grid["cells"]:
-            d = os.path.join(root, c["dir"])
-            cell = dict(c)
-            cell["path"] = d
-            cell["done"] = os.path.exists(os.path.join(d, "cell.json"))
-            cell["train"] = read_csv(os.path.join(d, "train", "episodes.csv"))
-            cell["eval"] = read_csv(os.path.join(d, "eval", "episodes.csv"))
-            summary = os.path.join(d, "eval", "summary.json")
-            cell["summary"] = json.load(open(summary)) if os.path.exists(summary) else None
-            train_summary = os.path.join(d, "train", "summary.json")
-            cell["train_summary"] = json.load(open(train_summary)) if os.path.exists(train_summary) else None
-            self.cells.append(cell)
+        grid_file = os.path.join(root, "experiment.json")
+        self.grid = read_json(grid_file)
+        self.cells = [self.read_cell(grid_file, i, c) for i, c in enumerate(grid_cells(grid_file, self.grid))]
         self.scenes = list(dict.fromkeys(c["scene"] for c in self.cells))
         self.agents = list(dict.fromkeys(c["agent"] for c in self.cells))
 
+    def read_cell(self, grid_file, index, c):
+        missing = [k for k in CELL_KEYS if k not in c]
+        if missing:
+            raise BadInput(f"{grid_file}: cells[{index}]: no '{missing[0]}'")
+        d = os.path.join(self.root, str(c["dir"]))
+        cell = dict(c)
+        cell["path"] = d
+        cell["done"] = os.path.exists(os.path.join(d, "cell.json"))
+        cell["train"] = read_csv(os.path.join(d, "train", "episodes.csv"), EPISODE_COLUMNS)
+        cell["eval"] = read_csv(os.path.join(d, "eval", "episodes.csv"), EPISODE_COLUMNS)
+        cell["summary"] = read_summary(os.path.join(d, "eval", "summary.json"))
+        cell["train_summary"] = read_summary(os.path.join(d, "train", "summary.json"))
+        return cell
+
     def dim(self, scene):
         for c in self.cells:
-            if c["scene"] == scene and c["summary"]:
+            if c["scene"] == scene and c["summary"] and "observation_dim" in c["summary"]:
                 return int(c["summary"]["observation_dim"])
         return None
 
     def of(self, scene=None, agent=None):
         return [c for c in self.cells if (scene is None or c["scene"] == scene) and (agent is None or c["agent"] == agent)]
+
+
+def grid_cells(grid_file, grid):
+    cells = grid.get("cells")
+    if not isinstance(cells, list) or not all(isinstance(c, dict) for c in cells):
+        raise BadInput(f"{grid_file}: cells: not a list of cells")
+    return cells
 
 
 def drawn_episodes(exp):
