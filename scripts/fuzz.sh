@@ -143,8 +143,11 @@ for h in "${harnesses[@]}"; do
   n="$workers"
   [ "$mode" = ci ] && n=1
   for ((w = 1; w <= n; ++w)); do
-    share="$amount"  # --seconds: each worker for the whole time; --runs: the inputs split between them
-    [ "$mode" = runs ] && share=$((amount / n + (w <= amount % n)))
+    case "$mode" in  # --seconds: each worker for the whole time; --runs: the inputs split between them
+      time) share="$amount" ;;
+      runs) share=$((amount / n + (w <= amount % n))) ;;
+      ci) share="$(ci_runs "$h")" ;;
+    esac
     fuzz_worker "$h" "$w" "$share" &
   done
   wait
@@ -154,6 +157,12 @@ for h in "${harnesses[@]}"; do
     total=$((total + execs))
     outcome=$(worst "$outcome" "$o")
   done
+  # CI's smoke run is a fixed number of inputs; fewer means the script, not the harness, went wrong.
+  if [ "$mode" = ci ] && [ "$outcome" = done ] && ((total < $(ci_runs "$h"))); then
+    echo "fuzz: $h: --ci ran $total inputs of its $(ci_runs "$h")"
+    failed=1
+    continue
+  fi
   case "$outcome" in
     done)
       echo "fuzz: $h: $total inputs in $(($(date +%s) - t0)) s, no finding ($(grep -c . <(ls "$B/corpus/$h")) in the corpus)" ;;
