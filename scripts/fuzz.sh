@@ -57,7 +57,7 @@ seed() {
   local h="$1" corpus="$B/corpus/$1"
   mkdir -p "$corpus"
   case "$h" in
-    scene) cp "$ROOT"/scenes/*.yaml "$ROOT"/scenes/common/*.yaml "$corpus/" ;;
+    scene) cp "$ROOT"/scenes/*.yaml "$ROOT"/scenes/common/*.yaml "$ROOT"/tests/fuzz/seeds/scene/* "$corpus/" ;;
     experiment) cp "$ROOT"/experiments/*.yaml "$corpus/" ;;
     *) cp "$ROOT/tests/fuzz/seeds/$h"/* "$corpus/" ;;
   esac

@@ -6,6 +6,9 @@
 
 #include <CLI/CLI.hpp>
 #include <array>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -49,7 +52,9 @@ int validate(const std::vector<std::string>& files, const std::vector<std::strin
         auvlab::warnSupervisorPreconditions(scene, overrides);
       }
       // Every mesh loads and is usable (finite, valid indices, a surface, sane bounds).
-      auvlab::SceneAssets::build(scene, registry.collisionFactory(scene.collision.backend));
+      const auto assets =
+          auvlab::SceneAssets::build(scene, registry.collisionFactory(scene.collision.backend));
+      for (const auto& w : auvlab::sceneWarnings(*assets)) std::cerr << f << ": warning: " << w << "\n";
       std::cout << f << ": ok (" << scene.name << ", " << scene.obstacles.size() << " obstacles, "
                 << scene.targets.count << " targets, " << scene.observation.preset << " features)\n";
     } catch (const auvlab::ConfigError& e) {
@@ -104,9 +109,52 @@ auvlab::Vec3 parsePoint(const std::string& text, const std::string& flag) {
   std::stringstream ss(text);
   auvlab::Vec3 p;
   char comma = 0;
-  if (!(ss >> p.x() >> comma >> p.y() >> comma >> p.z()) || !ss.eof())
+  if (!(ss >> p.x() >> comma >> p.y() >> comma >> p.z()) || !ss.eof() || !p.allFinite())
     throw auvlab::ConfigError(flag + " must be X,Y,Z in metres, got '" + text + "'");
   return p;
+}
+
+/// A point given on the command line, refused when it is outside the scene's workspace (a planner would
+/// otherwise report a path to it as solved).
+auvlab::Vec3 parseWorkspacePoint(const std::string& text, const std::string& flag,
+                                 const auvlab::SceneConfig& scene) {
+  auvlab::Vec3 p_W = parsePoint(text, flag);
+  const auvlab::WorkspaceConfig& w = scene.workspace;
+  if ((p_W.array() < w.min.array()).any() || (p_W.array() > w.max.array()).any()) {
+    std::ostringstream box;
+    box << "[" << w.min.x() << ", " << w.max.x() << "] x [" << w.min.y() << ", " << w.max.y() << "] x ["
+        << w.min.z() << ", " << w.max.z() << "]";
+    throw auvlab::ConfigError(flag + " " + text + " is outside the workspace of scene '" + scene.name +
+                              "', " + box.str() + " m");
+  }
+  return p_W;
+}
+
+/// A seed: a decimal whole number from 0 to 2^64 - 1. CLI11 would take "-1" and numbers past 64 bits
+/// and wrap or saturate them into another seed; a seed given is the seed used, or an error.
+CLI::Validator seedValidator() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        errno = 0;
+        if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos ||
+            (std::strtoull(text.c_str(), nullptr, 10), errno == ERANGE))
+          return "a seed is a whole number from 0 to 18446744073709551615, got '" + text + "'";
+        return {};
+      },
+      "SEED");
+}
+
+/// A time budget or duration in seconds: finite and above zero.
+CLI::Validator positiveSeconds() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || *end != '\0' || !std::isfinite(v) || v <= 0)
+          return "must be a number of seconds above 0, got '" + text + "'";
+        return {};
+      },
+      "SECONDS");
 }
 
 struct PlanOptions {
@@ -123,8 +171,8 @@ int plan(const PlanOptions& o, const std::vector<std::string>& overrides,
       o.planner, scene.agent.name == o.planner ? scene.agent.params : std::vector<auvlab::ParamValue>{},
       assets);
   auvlab::PlanningRequest request;
-  request.start_W = parsePoint(o.start, "--start");
-  request.goal_W = parsePoint(o.goal, "--goal");
+  request.start_W = parseWorkspacePoint(o.start, "--start", scene);
+  request.goal_W = parseWorkspacePoint(o.goal, "--goal", scene);
   request.time_budget_s = o.time_s;
   request.seed = o.seed;
   const auvlab::PlanResult r = planner->plan(request);
@@ -181,13 +229,13 @@ Command runCommand(CLI::App& app, Common& common) {
   cmd->add_option("--agent", run->agent,
                   "agent: greedy, random, a planner alias or a plugin (default: the scene's)");
   cmd->add_option("--episodes", run->episodes, "number of episodes")->capture_default_str();
-  cmd->add_option("--seed", run->seed, "run seed")->capture_default_str();
+  cmd->add_option("--seed", run->seed, "run seed")->check(seedValidator())->capture_default_str();
   cmd->add_option("--out", run->out_dir, "run directory")->required();
   addOverrides(cmd, common);
   cmd->add_option("--supervisor", run->supervisor, "turn the fallback supervisor on with this planner");
   cmd->add_option("--checkpoint", run->checkpoint, "evaluate a learner checkpoint (folder or checkpoints/)");
-  cmd->add_flag("--resume", run->resume, "continue a run directory that holds fewer episodes");
-  cmd->add_flag("--overwrite", run->overwrite, "replace the results in the run directory");
+  auto* resume = cmd->add_flag("--resume", run->resume, "continue a run directory that holds fewer episodes");
+  cmd->add_flag("--overwrite", run->overwrite, "replace the results in the run directory")->excludes(resume);
   cmd->add_flag("--no-trajectories", (*flags)[0], "do not write per-step trajectories");
   cmd->add_flag("--quiet", (*flags)[1], "no progress lines");
   return {cmd, [run, flags, &common](auvlab::PluginRegistry& registry) {
@@ -214,9 +262,10 @@ Command trainCommand(CLI::App& app, Common& common) {
   cmd->add_option("--episodes", train->episodes,
                   "episodes in all (with --resume: until the run holds this many)")
       ->capture_default_str();
-  cmd->add_option("--seed", train->seed, "run seed")->capture_default_str();
+  cmd->add_option("--seed", train->seed, "run seed")->check(seedValidator())->capture_default_str();
   cmd->add_option("--out", train->out_dir, "run directory")->required();
   cmd->add_option("--checkpoint-every", train->checkpoint_every, "episodes between checkpoints")
+      ->check(CLI::Range(1, 1000000000))
       ->capture_default_str();
   cmd->add_option("--keep-checkpoints", train->keep_checkpoints,
                   "checkpoints kept, newest first (older ones are removed once a newer one is in place)")
@@ -254,8 +303,8 @@ Command planCommand(CLI::App& app, Common& common) {
   cmd->add_option("--planner", o->planner, "planner alias")->capture_default_str();
   cmd->add_option("--start", o->start, "X,Y,Z (m, world)")->required();
   cmd->add_option("--goal", o->goal, "X,Y,Z (m, world)")->required();
-  cmd->add_option("--time", o->time_s, "time budget (s)")->capture_default_str();
-  cmd->add_option("--seed", o->seed, "seed")->capture_default_str();
+  cmd->add_option("--time", o->time_s, "time budget (s)")->check(positiveSeconds())->capture_default_str();
+  cmd->add_option("--seed", o->seed, "seed")->check(seedValidator())->capture_default_str();
   cmd->add_option("--out", o->out, "output directory")->required();
   addOverrides(cmd, common);
   return {cmd,
@@ -274,11 +323,17 @@ Command benchPlannersCommand(CLI::App& app, Common& common) {
   auto o = std::make_shared<BenchOptions>();
   cmd->add_option("scene", o->scene, "scene file")->required();
   cmd->add_option("--planners", o->planners, "comma-separated planner aliases")->capture_default_str();
-  cmd->add_option("--runs", o->bench.runs, "runs per planner")->capture_default_str();
-  cmd->add_option("--time", o->bench.time_s, "time budget per run (s)")->capture_default_str();
+  cmd->add_option("--runs", o->bench.runs, "runs per planner")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  cmd->add_option("--time", o->bench.time_s, "time budget per run (s)")
+      ->check(positiveSeconds())
+      ->capture_default_str();
   cmd->add_option("--start", o->start, "X,Y,Z (default: the AUV's start)");
   cmd->add_option("--goal", o->goal, "X,Y,Z (default: the far corner of the target spawn box)");
-  cmd->add_option("--seed", o->bench.seed, "seed of the first run")->capture_default_str();
+  cmd->add_option("--seed", o->bench.seed, "seed of the first run")
+      ->check(seedValidator())
+      ->capture_default_str();
   cmd->add_flag("--first-solution", o->bench.stop_at_first_solution, "stop each run at its first solution");
   cmd->add_option("--out", o->out, "log file (FILE.log)")->required();
   addOverrides(cmd, common);
@@ -288,10 +343,10 @@ Command benchPlannersCommand(CLI::App& app, Common& common) {
             std::stringstream list(o->planners);
             for (std::string p; std::getline(list, p, ',');)
               if (!p.empty()) bench.planners.push_back(p);
-            bench.start_W =
-                o->start.empty() ? auvlab::defaultBenchmarkStart(scene) : parsePoint(o->start, "--start");
-            bench.goal_W =
-                o->goal.empty() ? auvlab::defaultBenchmarkGoal(scene) : parsePoint(o->goal, "--goal");
+            bench.start_W = o->start.empty() ? auvlab::defaultBenchmarkStart(scene)
+                                             : parseWorkspacePoint(o->start, "--start", scene);
+            bench.goal_W = o->goal.empty() ? auvlab::defaultBenchmarkGoal(scene)
+                                           : parseWorkspacePoint(o->goal, "--goal", scene);
             std::cout << auvlab::benchmarkPlannersOnScene(scene, registry, bench, o->out);
             return auvlab::kExitOk;
           }};
@@ -402,6 +457,8 @@ Command schemaCommand(CLI::App& app) {
 int runCommandLine(int argc, char** argv) {
   CLI::App app{"auvlab: collision-aware planning and learning for AUVs"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("auvlab ") + AUVLAB_ABI_VERSION + " (revision " +
+                                        auvlab::gitRevision() + ")\nplugin ABI tag: " + AUVLAB_ABI_TAG);
   std::string log_level = "info";
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")->capture_default_str();
   Common common;

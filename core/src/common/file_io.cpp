@@ -56,11 +56,29 @@ std::string readTextFile(const std::string& path) {
   return ss.str();
 }
 
-void writeFileAtomic(const std::string& path, const std::string& content) {
+namespace {
+/// Writes all of `data` to `fd`, through interruptions; false (errno set) when a write fails.
+bool writeAll(int fd, const char* data, std::size_t size) {
+  while (size > 0) {
+    const ssize_t n = ::write(fd, data, size);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      if (n == 0) errno = EIO;
+      return false;
+    }
+    data += n;
+    size -= static_cast<std::size_t>(n);
+  }
+  return true;
+}
+}  // namespace
+
+void writeFileAtomic(const std::string& path, const std::string& content, Durability durability) {
   static std::atomic<unsigned long> counter{0};
   const std::string tmp =
       path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter.fetch_add(1));
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  // O_EXCL | O_NOFOLLOW: a file or link planted at the temporary name is an error, never written through.
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
   if (fd < 0) writeError(path, "cannot write file");
   // On any failure below: drop the temporary (keeping the failing call's errno), leave `path` as it was.
   auto fail = [&](const std::string& what, bool close_fd) {
@@ -70,19 +88,48 @@ void writeFileAtomic(const std::string& path, const std::string& content) {
     errno = saved;
     writeError(path, what);
   };
-  const char* data = content.data();
-  std::size_t left = content.size();
-  while (left > 0) {
-    const ssize_t n = ::write(fd, data, left);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) fail("write failed", true);
-    data += n;
-    left -= static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0) fail("write failed", true);
+  if (!writeAll(fd, content.data(), content.size())) fail("write failed", true);
+  const bool synced = durability == Durability::Synced;
+  if (synced && ::fsync(fd) != 0) fail("write failed", true);
   if (::close(fd) != 0) fail("write failed", false);
   if (::rename(tmp.c_str(), path.c_str()) != 0) fail("cannot replace file", false);
-  syncDirectory(fs::path(path).parent_path());
+  if (synced) syncDirectory(fs::path(path).parent_path());
+}
+
+AppendOnlyFile::AppendOnlyFile(const fs::path& path) : path_(path.string()) {
+  fd_ = ::open(path_.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644);
+  if (fd_ < 0)
+    writeError(path_, errno == ELOOP ? "is a symbolic link; refusing to write through it"
+                                     : "cannot open for appending");
+}
+
+AppendOnlyFile::~AppendOnlyFile() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void AppendOnlyFile::append(const std::string& text) {
+  const off_t before = ::lseek(fd_, 0, SEEK_END);
+  if (before < 0) writeError(path_, "cannot append");
+  if (writeAll(fd_, text.data(), text.size())) return;
+  const int saved = errno;
+  // Cut back to the last complete record; if even that fails, the reader drops a row without newline.
+  const bool cut = ::ftruncate(fd_, before) == 0;
+  errno = saved;
+  writeError(path_, cut ? "write failed (the file is left at its last complete record)" : "write failed");
+}
+
+void makeRealDirectory(const fs::path& dir) {
+  const SourceLocation where{dir.string(), 0, 0};
+  std::error_code ec;
+  auto is_link = [&] { return fs::is_symlink(fs::symlink_status(dir, ec)); };
+  if (is_link())
+    throw ConfigError(where,
+                      "is a symbolic link; a run directory's folders must be real folders (refusing "
+                      "to write through a link)");
+  fs::create_directories(dir, ec);
+  if (ec) throw ConfigError(where, "cannot create the folder: " + ec.message());
+  if (is_link() || !fs::is_directory(fs::symlink_status(dir, ec)))
+    throw ConfigError(where, "is not a real folder");
 }
 
 void syncDirectory(const fs::path& dir) {

@@ -220,6 +220,10 @@ SourcedNode overrideLayer(const std::string& assignment) {
   if (eq == std::string::npos || eq == 0)
     throw ConfigError(SourceLocation{name, 0, 0}, "an override must be KEY.PATH=VALUE");
   const std::string key_path = assignment.substr(0, eq);
+  if (key_path == "include" || key_path.rfind("include.", 0) == 0)
+    throw ConfigError(SourceLocation{name, 0, 0},
+                      "'include' cannot be overridden: includes are read from files only (name the file to "
+                      "include in a scene file, or pass that file instead)");
   YAML::Node value;
   try {
     value = loadBounded(assignment.substr(eq + 1), name);
@@ -241,11 +245,21 @@ SourcedNode overrideLayer(const std::string& assignment) {
   return {node, name};
 }
 
+/// How deep includes nest and how many files one configuration reads: limits, so that a chain of
+/// thousands of files is a clear error rather than a stack overflow (found by a hostile-input corpus).
+constexpr std::size_t kMaxIncludeDepth = 64;
+constexpr std::size_t kMaxIncludedFiles = 1000;
+
 /// Appends `request`'s file and, recursively, its includes to `layers` (highest priority first);
 /// `stack` holds the files being read, to refuse include cycles.
 void appendFileLayers(const FileRequest& request, std::vector<std::string>& stack,
                       std::vector<SourcedNode>& layers) {
   const std::string& file = request.file;
+  if (stack.size() >= kMaxIncludeDepth || layers.size() >= kMaxIncludedFiles)
+    throw ConfigError(request.included_at.value_or(SourceLocation{file, 0, 0}),
+                      "includes nest more than " + std::to_string(kMaxIncludeDepth) +
+                          " deep or name more than " + std::to_string(kMaxIncludedFiles) +
+                          " files (the limit of one configuration)");
   std::error_code ec;
   std::string canonical = fs::weakly_canonical(file, ec).string();
   if (ec) canonical = fs::absolute(file).lexically_normal().string();  // (/dev/stdin: parseFile says why)

@@ -1,6 +1,7 @@
 #include "config/schema.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <set>
@@ -221,6 +222,28 @@ void DocWriter::row(const char* key, const std::string& value, const Spec& spec)
   if (spec.required) accepted += accepted.empty() ? "required" : ", required";
   rows_ += "| `" + path(key) + "` | `" + (value.empty() ? "\"\"" : value) + "` | " + accepted + " | " +
            spec.unit + " | " + spec.doc + " |\n";
+}
+
+YAML::Node YamlWriter::shortestNumbers(const YAML::Node& node) {
+  if (node.IsSequence()) {
+    YAML::Node out(YAML::NodeType::Sequence);
+    for (const auto& item : node) out.push_back(shortestNumbers(item));
+    return out;
+  }
+  if (node.IsMap()) {
+    YAML::Node out(YAML::NodeType::Map);
+    for (const auto& kv : node) out[kv.first] = shortestNumbers(kv.second);
+    return out;
+  }
+  if (!node.IsScalar()) return node;
+  const std::string& text = node.Scalar();
+  double v = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec != std::errc() || end != text.data() + text.size() || text.find('.') == std::string::npos)
+    return node;
+  char buf[32];
+  const auto written = std::to_chars(buf, buf + sizeof buf, v);
+  return YAML::Node(std::string(buf, written.ptr));
 }
 
 std::string emitYaml(const YAML::Node& node) {

@@ -132,10 +132,12 @@ class YamlWriter {
   template <class T>
   static std::string encodeForDocs(const T& v) {
     YAML::Emitter out;
-    out.SetDoublePrecision(15);
-    out << YAML::Flow << encode(v);
+    out << YAML::Flow << shortestNumbers(encode(v));
     return out.c_str();
   }
+  /// `node` with every number written in its shortest form that reads back as the same double (0.04,
+  /// not yaml-cpp's 0.040000000000000001): the reference shows the values as a user writes them.
+  static YAML::Node shortestNumbers(const YAML::Node& node);
 
  private:
   static YAML::Node encode(double v) { return YAML::Node(v); }

@@ -216,6 +216,14 @@ void PluginRegistry::loadLibrary(const std::string& path_or_name) {
       throw ConfigError("plugin library '" + canonical + "' registers " + what +
                         ", which its AUVLAB_PLUGIN_LIBRARY aliases do not declare");
     }
+  for (const auto& e : entries)
+    if (const PluginInfo* other = find(e.alias, e.kind)) {
+      const std::string first = other->library;
+      entries.clear();
+      dlclose(handle);
+      throw ConfigError("plugin library '" + canonical + "' registers " + kindName(e.kind) + ":" + e.alias +
+                        ", which " + first + " already registered; one alias, one plugin");
+    }
   for (auto& e : entries) add(std::move(e));
   handles_.push_back(handle);
   loaded_files_.push_back(canonical);
@@ -257,12 +265,21 @@ void PluginRegistry::loadAll() {
 
 void PluginRegistry::loadProviderOf(const std::string& alias, PluginKind kind) const {
   const std::string wanted = std::string(kindName(kind)) + ":" + alias;
+  std::vector<std::string> providers;
   for (const auto& f : pluginFiles()) {
     const auto declared = declaredAliases(f);
-    if (declared && std::find(declared->begin(), declared->end(), wanted) != declared->end()) {
-      tryLoad(f);
-      if (find(alias, kind)) return;
-    }
+    if (declared && std::find(declared->begin(), declared->end(), wanted) != declared->end())
+      providers.push_back(f);
+  }
+  // Two libraries on the search path offering one alias: which one runs would depend on the order of
+  // the path, so neither is taken without the user saying which (--plugin FILE loads it first).
+  if (providers.size() > 1)
+    throw ConfigError("plugin alias '" + alias + "' (" + kindName(kind) + ") is declared by " +
+                      std::to_string(providers.size()) + " libraries: " + providers[0] + " and " +
+                      providers[1] + "; remove one from the search path or choose one with --plugin FILE");
+  for (const auto& f : providers) {
+    tryLoad(f);
+    if (find(alias, kind)) return;
   }
 }
 

@@ -36,7 +36,8 @@ std::string fileChecksum(const fs::path& file) {
   return hex;
 }
 
-void sealCheckpoint(const fs::path& dir, int episodes, const std::string& agent) {
+void sealCheckpoint(const fs::path& dir, int episodes, const std::string& agent,
+                    const std::vector<std::string>& observation_features) {
   nlohmann::json files = nlohmann::json::object();
   for (const auto& entry : fs::recursive_directory_iterator(dir)) {
     if (!entry.is_regular_file() || entry.path().filename() == "manifest.json") continue;
@@ -47,6 +48,7 @@ void sealCheckpoint(const fs::path& dir, int episodes, const std::string& agent)
                                    {"version", kCheckpointVersion},
                                    {"episodes", episodes},
                                    {"agent", agent},
+                                   {"observation_features", observation_features},
                                    {"files", files}};
   writeFileAtomic((dir / "manifest.json").string(), manifest.dump(2) + "\n");
 }
@@ -66,6 +68,18 @@ fs::path resolveCheckpoint(const std::string& given) {
 namespace {
 int verifyManifest(const fs::path& dir, const fs::path& manifest_file, const nlohmann::json& m);
 }  // namespace
+
+CheckpointIdentity checkpointIdentity(const fs::path& dir) {
+  const fs::path file = dir / "manifest.json";
+  const nlohmann::json m = nlohmann::json::parse(readTextFile(file.string()), nullptr, false);
+  CheckpointIdentity id;
+  if (!m.is_object()) throw badCheckpoint(file, "manifest is not JSON");
+  if (m.contains("agent") && m.at("agent").is_string()) id.agent = m.at("agent").get<std::string>();
+  if (m.contains("observation_features") && m.at("observation_features").is_array())
+    for (const auto& f : m.at("observation_features"))
+      if (f.is_string()) id.observation_features.push_back(f.get<std::string>());
+  return id;
+}
 
 int verifyCheckpoint(const fs::path& dir) {
   const fs::path manifest_file = dir / "manifest.json";

@@ -57,11 +57,11 @@ Termination terminationFromName(const std::string& s) {
   return Termination::None;
 }
 
-/// Trajectory CSV of one episode.
+/// Trajectory CSV of one episode, kept in memory and written whole when the episode ends (before its
+/// row), so that every row of episodes.csv names a complete trajectory file.
 class TrajectoryWriter {
  public:
-  TrajectoryWriter(const std::string& path, int targets) : out_(path) {
-    if (!out_) throw ConfigError(SourceLocation{path, 0, 0}, "cannot write trajectory");
+  TrajectoryWriter(std::string path, int targets) : path_(std::move(path)) {
     out_ << "step,time_s,x,y,z,yaw,pitch,vx,vy,vz,speed_setpoint";
     for (int i = 0; i < targets; ++i)
       out_ << ",t" << i << "_x,t" << i << "_y,t" << i << "_z,t" << i << "_captured";
@@ -88,9 +88,13 @@ class TrajectoryWriter {
                   clearance);
     out_ << buf;
   }
+  /// Writes the file (atomically: a stop leaves no file or the whole one; a link at its name is
+  /// replaced, not written through). ConfigError naming it when it cannot be written.
+  void finish() const { writeFileAtomic(path_, out_.str(), Durability::AtomicOnly); }
 
  private:
-  std::ofstream out_;
+  std::string path_;
+  std::ostringstream out_;
 };
 
 }  // namespace
@@ -255,7 +259,7 @@ class RunLoop {
   };
   /// Runs episodes records.size() .. o.episodes - 1.
   Work run(std::vector<EpisodeRecord>& records) {
-    std::ofstream rows(dir_.episodesCsv(), std::ios::app);
+    AppendOnlyFile rows(dir_.episodesCsv());
     start_ = last_report_ = std::chrono::steady_clock::now();
     first_index_ = static_cast<int>(records.size());
     for (int i = first_index_; i < o_.episodes; ++i) {
@@ -263,10 +267,10 @@ class RunLoop {
       StepHooks hooks;
       if (traj) hooks.after = [&](const HybridAction& a, const StepResult& r) { traj->write(env_, &a, &r); };
       const EpisodeRecord rec = runEpisode(env_, agent_, o_.seed, i, hooks);
+      if (traj) traj->finish();  // the trajectory before the row that names it
+      rows.append(episodeCsvRow(rec) + '\n');
       steps_ += rec.steps;
       records.push_back(rec);
-      rows << episodeCsvRow(rec) << '\n';
-      rows.flush();
       if (stopRequested() && i + 1 < o_.episodes)
         throw Interrupted("run stopped by a signal after episode " + std::to_string(i + 1) + " of " +
                           std::to_string(o_.episodes) + "; its rows are in " + dir_.episodesCsv().string() +
@@ -310,7 +314,8 @@ class RunLoop {
 }  // namespace
 
 RunSummary runJob(const RunOptions& o, const PluginRegistry& registry) {
-  const SceneConfig scene = jobScene(o);
+  SceneConfig scene = jobScene(o);
+  if (!o.checkpoint.empty()) adoptCheckpointAgent(scene, o.checkpoint, o.agent);
   auto assets = SceneAssets::build(scene, registry.collisionFactory(scene.collision.backend));
   std::unique_ptr<Agent> agent = makeJobAgent(registry, scene.agent, assets, o.checkpoint);
   if (o.episodes < 1) throw ConfigError("--episodes must be at least 1");
@@ -328,7 +333,7 @@ RunSummary runJob(const RunOptions& o, const PluginRegistry& registry) {
                          {.kind = "run", .identity = identity, .resume = o.resume, .overwrite = o.overwrite});
   std::vector<EpisodeRecord> records;
   if (dir.resuming()) records = keepCompleteRows(dir.episodesCsv());
-  if (o.trajectories) fs::create_directories(dir.path() / "trajectories");
+  if (o.trajectories) makeRealDirectory(dir.path() / "trajectories");
   dir.writeConfig(emitYaml(config));  // before the first row: a run stopped in between must still resume
   if (records.empty()) writeFileAtomic(dir.episodesCsv().string(), episodeCsvHeader() + "\n");
 

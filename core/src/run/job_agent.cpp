@@ -1,7 +1,10 @@
 #include "auvlab/run/job_agent.h"
 
+#include <spdlog/spdlog.h>
+
 #include <filesystem>
 
+#include "auvlab/env/observation.h"
 #include "auvlab/execution/supervisor.h"
 #include "auvlab/plugin_api/learner.h"
 #include "auvlab/run/checkpoint.h"
@@ -27,15 +30,50 @@ std::unique_ptr<Learner> makeJobLearner(const PluginRegistry& registry, const Ag
   return learner;
 }
 
+void adoptCheckpointAgent(SceneConfig& scene, const std::string& checkpoint, const std::string& agent_given) {
+  const std::filesystem::path path = resolveCheckpoint(checkpoint);
+  verifyCheckpoint(path);
+  const std::string trained_by = checkpointIdentity(path).agent;
+  if (trained_by.empty()) return;  // a manifest without its agent: the scene's or --agent's is used
+  if (!agent_given.empty() && agent_given != trained_by)
+    throw ConfigError(SourceLocation{(path / "manifest.json").string(), 0, 0},
+                      "this checkpoint was trained by agent '" + trained_by + "'; --agent " + agent_given +
+                          " cannot load it (leave out --agent: the checkpoint's agent is used)");
+  if (scene.agent.name != trained_by) {
+    spdlog::info("agent '{}' (the checkpoint's)", trained_by);
+    scene.agent.name = trained_by;
+    scene.agent.params.clear();
+  }
+}
+
+namespace {
+/// A checkpoint acts only on the observation it was trained on: the same features in the same order.
+void checkObservationFeatures(const std::filesystem::path& checkpoint, const SceneConfig& scene) {
+  const std::vector<std::string> trained = checkpointIdentity(checkpoint).observation_features;
+  const std::vector<std::string> here = presetLayout(scene.observation.preset).names();
+  if (trained.empty() || trained == here) return;
+  throw ConfigError(SourceLocation{(checkpoint / "manifest.json").string(), 0, 0},
+                    "this checkpoint was trained on a " + std::to_string(trained.size()) +
+                        "-feature observation; scene '" + scene.name + "' has the " +
+                        std::to_string(here.size()) + "-feature preset " +
+                        std::to_string(scene.observation.preset) +
+                        " (evaluate it on a scene of the preset it was trained on)");
+}
+}  // namespace
+
 std::unique_ptr<Agent> makeJobAgent(const PluginRegistry& registry, const AgentConfig& config,
                                     const std::shared_ptr<const SceneAssets>& assets,
                                     const std::string& checkpoint) {
   if (checkpoint.empty() && !registry.isLearner(config.name))
     return superviseIfEnabled(registry.makeAgent(config, assets), registry, assets);
+  if (checkpoint.empty())
+    spdlog::warn("agent '{}' is a learner and no --checkpoint is given: it acts with untrained networks",
+                 config.name);
   std::unique_ptr<Learner> learner = makeJobLearner(registry, config, assets);
   if (!checkpoint.empty()) {
     const std::filesystem::path path = resolveCheckpoint(checkpoint);
     verifyCheckpoint(path);  // before any learner state changes
+    checkObservationFeatures(path, assets->scene());
     learner->load((path / "learner").string());
     learner->setTraining(false);
   }

@@ -1,5 +1,6 @@
 #include "auvlab/run/planner_benchmark.h"
 
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -18,9 +19,12 @@ std::vector<std::vector<PlanResult>> benchmarkPlanners(const PluginRegistry& reg
   const auto t0 = std::chrono::steady_clock::now();
   const std::time_t started = std::time(nullptr);
   std::vector<std::vector<PlanResult>> all;
-  for (const auto& name : o.planners) {
+  auto last_line = t0;
+  for (std::size_t p = 0; p < o.planners.size(); ++p) {
+    const std::string& name = o.planners[p];
     auto planner = registry.makePlanner(name, {}, assets);
     std::vector<PlanResult> results;
+    int solved = 0;
     for (int i = 0; i < o.runs; ++i) {
       PlanningRequest r;
       r.start_W = o.start_W;
@@ -29,6 +33,14 @@ std::vector<std::vector<PlanResult>> benchmarkPlanners(const PluginRegistry& reg
       r.seed = o.seed + static_cast<std::uint64_t>(i);
       r.stop_at_first_solution = o.stop_at_first_solution;
       results.push_back(planner->plan(r));
+      solved += results.back().solved;
+      // Progress on stderr: a line per planner, and every 2 s within a long one.
+      const auto now = std::chrono::steady_clock::now();
+      if (i + 1 == o.runs || now - last_line > std::chrono::seconds(2)) {
+        last_line = now;
+        spdlog::info("bench-planners: planner {}/{} {}: run {}/{}, solved {}", p + 1, o.planners.size(), name,
+                     i + 1, o.runs, solved);
+      }
     }
     all.push_back(std::move(results));
   }

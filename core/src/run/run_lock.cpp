@@ -24,9 +24,12 @@ RunDirectoryLock::RunDirectoryLock(const fs::path& dir) {
   if (ec)
     throw ConfigError(SourceLocation{dir.string(), 0, 0}, "cannot create the run directory: " + ec.message());
   const std::string file = (dir / ".lock").string();
-  fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  // O_NOFOLLOW: a link planted at .lock would otherwise have the pid written over the file it names.
+  fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644);
   if (fd_ < 0)
-    throw ConfigError(SourceLocation{file, 0, 0}, std::string("cannot open: ") + std::strerror(errno));
+    throw ConfigError(SourceLocation{file, 0, 0},
+                      errno == ELOOP ? std::string("is a symbolic link; refusing to open the lock through it")
+                                     : std::string("cannot open: ") + std::strerror(errno));
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     char holder[32] = {};
     const ssize_t n = ::pread(fd_, holder, sizeof holder - 1, 0);

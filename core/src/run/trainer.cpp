@@ -31,34 +31,56 @@ std::string checkpointName(int episodes) {
   return buf;
 }
 
-/// Removes all but the newest `keep` checkpoints (by name: ckpt-NNNNNN sorts by episode). Called after
+/// True for the names this trainer gives its checkpoints (ckpt- and six or more digits), and only those:
+/// a foreign folder in checkpoints/ (ckpt-old, ckpt-000100.bak) is neither counted nor removed.
+bool isCheckpointName(const std::string& n) {
+  return n.size() >= 11 && n.rfind("ckpt-", 0) == 0 &&
+         n.find_first_not_of("0123456789", 5) == std::string::npos;
+}
+
+/// Removes all but the newest `keep` checkpoints (by episode), never `latest` itself. Called after
 /// `latest` names the new one, so a stop at any moment leaves the latest checkpoint in place.
-void pruneCheckpoints(const fs::path& ckpt_dir, int keep) {
-  std::vector<std::string> names;
+void pruneCheckpoints(const fs::path& ckpt_dir, const std::string& latest, int keep) {
+  std::vector<std::pair<long long, std::string>> found;
   for (const auto& entry : fs::directory_iterator(ckpt_dir)) {
     const std::string n = entry.path().filename().string();
-    if (entry.is_directory() && n.rfind("ckpt-", 0) == 0 && n.find(".tmp") == std::string::npos)
-      names.push_back(n);
+    if (entry.is_directory() && !entry.is_symlink() && isCheckpointName(n))
+      found.emplace_back(std::stoll(n.substr(5)), n);
   }
-  std::sort(names.begin(), names.end());
-  for (std::size_t k = 0; k + static_cast<std::size_t>(keep) < names.size(); ++k)
-    fs::remove_all(ckpt_dir / names[k]);
+  std::sort(found.begin(), found.end());
+  for (std::size_t k = 0; k + static_cast<std::size_t>(keep) < found.size(); ++k)
+    if (found[k].second != latest) fs::remove_all(ckpt_dir / found[k].second);
+}
+
+/// The learner's files of a checkpoint, in `dir`: a learner that cannot write them (a full disk) is a
+/// ConfigError naming the folder, not an internal error; the checkpoint named latest stays in place.
+void saveLearner(const Learner& learner, const fs::path& dir) {
+  try {
+    learner.save((dir / "learner").string());
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::exception& e) {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+    throw ConfigError(SourceLocation{dir.string(), 0, 0},
+                      std::string("cannot write the checkpoint: ") + e.what());
+  }
 }
 
 /// Writes DIR/checkpoints/ckpt-<episodes> (in a temporary folder, synced, renamed) and names it latest.
 void writeCheckpoint(const Learner& learner, const fs::path& ckpt_dir, int episodes,
-                     const std::string& agent_name, int keep) {
+                     const std::string& agent_name, const std::vector<std::string>& features, int keep) {
   const std::string name = checkpointName(episodes);
   const fs::path tmp = ckpt_dir / (name + ".tmp");
   fs::remove_all(tmp);
-  learner.save((tmp / "learner").string());
-  sealCheckpoint(tmp, episodes, agent_name);  // manifest.json with every file's checksum
-  syncTree(tmp);                              // on disk before it is renamed into place and named by `latest`
+  saveLearner(learner, tmp);
+  sealCheckpoint(tmp, episodes, agent_name, features);  // manifest.json with every file's checksum
+  syncTree(tmp);  // on disk before it is renamed into place and named by `latest`
   fs::remove_all(ckpt_dir / name);
   fs::rename(tmp, ckpt_dir / name);
   syncDirectory(ckpt_dir);
   writeFileAtomic((ckpt_dir / "latest").string(), name);
-  pruneCheckpoints(ckpt_dir, keep);
+  pruneCheckpoints(ckpt_dir, name, keep);
 }
 
 /// Success of the last (up to) 100 rows of an episodes.csv text, oldest first: a resumed run's
@@ -168,9 +190,14 @@ TrainStart resumeTraining(const RunDirectory& dir, Learner& learner) {
 /// learning from every step, its row appended, a checkpoint at the cadence and when stopped.
 class TrainLoop {
  public:
-  TrainLoop(const TrainOptions& o, const RunDirectory& dir, const std::string& agent_name, Learner& learner,
-            SupervisedAgent* shield)
-      : o_(o), dir_(dir), agent_name_(agent_name), learner_(learner), shield_(shield) {}
+  TrainLoop(const TrainOptions& o, const RunDirectory& dir, const std::string& agent_name,
+            std::vector<std::string> features, Learner& learner, SupervisedAgent* shield)
+      : o_(o),
+        dir_(dir),
+        agent_name_(agent_name),
+        features_(std::move(features)),
+        learner_(learner),
+        shield_(shield) {}
 
   TrainSummary run(TrackingEnv& env, TrainStart start) {
     start_ = last_report_ = std::chrono::steady_clock::now();
@@ -178,7 +205,7 @@ class TrainLoop {
     header_ = start.header;
     recent_success_ = std::move(start.recent_success);
     learner_.setTraining(true);
-    std::ofstream rows(dir_.episodesCsv(), std::ios::app);
+    AppendOnlyFile rows(dir_.episodesCsv());
     std::vector<double> observation;
     LearningStep step(learner_, shield_, observation);
     StepHooks hooks;
@@ -190,8 +217,7 @@ class TrainLoop {
     for (int i = first_; i < o_.episodes; ++i) {
       try {
         const EpisodeRecord rec = runEpisode(env, step.actor(), o_.seed, i, hooks);
-        rows << row(i, rec, learner_.episodeStats()) << "\n";
-        rows.flush();
+        rows.append(row(i, rec, learner_.episodeStats()) + "\n");
         afterEpisode(i, rec);
       } catch (const ConfigError&) {
         throw;
@@ -229,7 +255,7 @@ class TrainLoop {
     if (recent_success_.size() > 100) recent_success_.erase(recent_success_.begin());
     const bool last = i + 1 == o_.episodes;
     if ((i + 1) % o_.checkpoint_every == 0 || last || stopRequested())
-      writeCheckpoint(learner_, checkpoints(), i + 1, agent_name_, o_.keep_checkpoints);
+      writeCheckpoint(learner_, checkpoints(), i + 1, agent_name_, features_, o_.keep_checkpoints);
     if (stopRequested() && !last)
       throw Interrupted("training stopped by a signal after episode " + std::to_string(i + 1) + " of " +
                         std::to_string(o_.episodes) + "; checkpoint " +
@@ -278,6 +304,7 @@ class TrainLoop {
   const TrainOptions& o_;
   const RunDirectory& dir_;
   const std::string& agent_name_;
+  const std::vector<std::string> features_;  // the observation's, recorded in every checkpoint
   Learner& learner_;
   SupervisedAgent* shield_;
   std::chrono::steady_clock::time_point start_, last_report_;
@@ -318,6 +345,8 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
   as_run.supervisor = o.supervisor;
   const SceneConfig scene = jobScene(as_run);
   if (o.episodes < 1) throw ConfigError("--episodes must be at least 1");
+  if (o.checkpoint_every < 1) throw ConfigError("--checkpoint-every must be at least 1");
+  if (o.keep_checkpoints < 1) throw ConfigError("--keep-checkpoints must be at least 1");
   auto assets = SceneAssets::build(scene, registry.collisionFactory(scene.collision.backend));
   std::unique_ptr<Learner> owned_learner = makeJobLearner(registry, scene.agent, assets);
   Learner* learner = owned_learner.get();
@@ -337,16 +366,15 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
 
   const RunDirectory dir(o.out_dir, {.kind = "train", .identity = identity, .resume = o.resume});
   TrainStart start;
-  if (dir.resuming())
-    start = resumeTraining(dir, *learner);
-  else
-    fs::create_directories(dir.path() / "checkpoints");
+  makeRealDirectory(dir.path() / "checkpoints");
+  if (dir.resuming()) start = resumeTraining(dir, *learner);
   if (const auto finished = finishedRun(dir, start.done, o.episodes)) return *finished;
   dir.writeConfig(emitYaml(config));
 
   TrackingEnv env(assets);
   const TrainSummary summary =
-      TrainLoop(o, dir, scene.agent.name, *learner, shield.get()).run(env, std::move(start));
+      TrainLoop(o, dir, scene.agent.name, env.layout().names(), *learner, shield.get())
+          .run(env, std::move(start));
   nlohmann::json j = {{"episodes", summary.episodes},
                       {"agent", scene.agent.name},
                       {"success_rate_last100", summary.success_rate_last100},

@@ -75,6 +75,9 @@ TriangleMesh loadMesh(const std::string& file, const Vec3& scale) {
   const PathKind kind = pathKind(file, &refused);
   if (kind == PathKind::Directory) throw ConfigError(at, "cannot load mesh: is a directory");
   if (kind == PathKind::Unusable) throw ConfigError(at, "cannot load mesh: " + refused);
+  // A pipe would block the reader forever and a device has no end: only regular files are read.
+  if (kind == PathKind::Other)
+    throw ConfigError(at, "cannot load mesh: is not a regular file (a device, pipe or socket)");
   // Only the formats the shipped scenes use and tests/fuzz/fuzz_mesh.cpp fuzzes. assimp picks its
   // importer by the extension, so no other importer parses the bytes; PLY in particular is out: assimp
   // 5.2's PLY importer never returns on some cut headers (tests/fuzz/regressions/mesh/).
@@ -132,6 +135,39 @@ std::vector<TriangleMesh> tileMesh(const TriangleMesh& mesh, double tile_size) {
   out.reserve(tiles.size());
   for (auto& [key, entry] : tiles) out.push_back(std::move(entry.first));
   return out;
+}
+
+bool isClosedMesh(const TriangleMesh& mesh) {
+  std::map<std::pair<int, int>, int> edges;
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) ++edges[std::minmax(t[k], t[(k + 1) % 3])];
+  return !edges.empty() &&
+         std::all_of(edges.begin(), edges.end(), [](const auto& e) { return e.second == 2; });
+}
+
+namespace {
+/// Whether the ray p + s d (s > 0) crosses triangle abc (Moeller-Trumbore).
+bool rayCrosses(const Vec3& p, const Vec3& d, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 e1 = b - a, e2 = c - a, h = d.cross(e2);
+  const double det = e1.dot(h);
+  if (std::abs(det) < 1e-14) return false;
+  const Vec3 s = p - a;
+  const double u = s.dot(h) / det;
+  if (u < 0 || u > 1) return false;
+  const Vec3 q = s.cross(e1);
+  const double v = d.dot(q) / det;
+  return v >= 0 && u + v <= 1 && e2.dot(q) / det > 0;
+}
+}  // namespace
+
+bool pointInsideClosedMesh(const TriangleMesh& mesh, const Vec3& p) {
+  if (!isClosedMesh(mesh) || mesh.bounds().distance(p) > 0) return false;
+  // A direction no axis-aligned mesh edge or face lies along, so the ray does not graze one.
+  const Vec3 d = Vec3(0.5773, 0.4082, 0.7071).normalized();
+  int crossings = 0;
+  for (const auto& t : mesh.triangles)
+    crossings += rayCrosses(p, d, mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]);
+  return crossings % 2 == 1;
 }
 
 void writeObj(const TriangleMesh& mesh, const std::string& file, const std::string& comment) {

@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <map>
 
 #include "auvlab/common/error.h"
@@ -100,6 +102,55 @@ std::shared_ptr<const SceneAssets> SceneAssets::build(const SceneConfig& scene,
   spdlog::debug("scene '{}': {} seabed tiles, {} obstacles, current {}", scene.name, assets->tile_count_,
                 assets->obstacles_.size(), scene.current.enabled ? "on" : "off");
   return assets;
+}
+
+namespace {
+bool insideBox(const Vec3& p, const Vec3& lo, const Vec3& hi) {
+  return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all();
+}
+
+/// The world-frame bounds of an obstacle at its initial pose (of its vertices for a mesh, of a sphere
+/// around it for a primitive).
+Aabb obstacleBounds(const ObstacleAsset& o) {
+  if (o.shape.mesh) return transformMesh(*o.shape.mesh, o.X_WO).bounds();
+  const double r = std::max({o.shape.radius, 0.5 * o.shape.size.norm(), 0.5 * o.shape.length});
+  const Vec3 c = o.X_WO.translation();
+  return Aabb{c - Vec3::Constant(r), c + Vec3::Constant(r)};
+}
+
+std::string formatPoint(const Vec3& p) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "(%g, %g, %g)", p.x(), p.y(), p.z());
+  return buf;
+}
+
+void startPoseWarnings(const SceneAssets& assets, std::vector<std::string>& out) {
+  const SceneConfig& s = assets.scene();
+  const Vec3& p_W = s.auv.start.position;
+  const std::string where = "auv.start.position " + formatPoint(p_W);
+  if (!insideBox(p_W, s.workspace.min, s.workspace.max)) out.push_back(where + " is outside the workspace");
+  const auto world = assets.makeCollisionWorld();
+  const Iso3 X_WB =
+      makePose(p_W, rotationFromYawPitch(s.auv.start.yaw_deg * kDegToRad, s.auv.start.pitch_deg * kDegToRad));
+  if (world->inCollision(SceneAssets::kHullQuery, X_WB * assets.X_BS()))
+    out.push_back(where + ": the hull is in collision there (every episode ends at its first step)");
+  if (world->underSeabed(p_W, s.workspace.max.z())) out.push_back(where + " is below the seabed");
+  for (const auto& o : assets.obstacles())
+    if (o.shape.mesh && pointInsideClosedMesh(*o.shape.mesh, o.X_WO.inverse() * p_W))
+      out.push_back(where + " is inside obstacle '" + o.name + "' (a closed mesh)");
+}
+}  // namespace
+
+std::vector<std::string> sceneWarnings(const SceneAssets& assets) {
+  const SceneConfig& s = assets.scene();
+  std::vector<std::string> out;
+  const Aabb workspace{s.workspace.min, s.workspace.max};
+  for (const auto& o : assets.obstacles())
+    if (obstacleBounds(o).distance(workspace) > 0)
+      out.push_back("obstacle '" + o.name + "' at " + formatPoint(o.X_WO.translation()) +
+                    " lies entirely outside the workspace (nothing can meet it)");
+  if (!s.auv.start.sample) startPoseWarnings(assets, out);
+  return out;
 }
 
 }  // namespace auvlab

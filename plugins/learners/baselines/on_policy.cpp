@@ -15,6 +15,7 @@
 #include <cmath>
 
 #include "baselines.h"
+#include "checked_save.h"
 #include "torch_learner.h"
 
 namespace auvlab::learning {
@@ -347,7 +348,7 @@ class OnPolicyLearner final : public TorchLearner {
                                         torch::tensor(ends_),
                                         torch::tensor(d_, torch::kLong)};
     if (d_.empty()) parts.back() = torch::zeros({0}, torch::kLong);
-    torch::save(parts, dir + "/rollout.pt");
+    saveCheckedFile(dir + "/rollout.pt", [&](std::ostream& out) { torch::save(parts, out); });
   }
   void loadExtra(const std::string& dir) override {
     std::vector<torch::Tensor> parts;

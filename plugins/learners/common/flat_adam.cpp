@@ -1,5 +1,7 @@
 #include "flat_adam.h"
 
+#include "checked_save.h"
+
 #include <cmath>
 #include <type_traits>
 
@@ -86,7 +88,7 @@ void FlatAdam::save(const std::string& path) const {
   archive.write("exp_avg", exp_avg_);
   archive.write("exp_avg_sq", exp_avg_sq_);
   archive.write("step", torch::tensor(static_cast<int64_t>(step_)));
-  archive.save_to(path);
+  saveCheckedFile(path, [&](std::ostream& out) { archive.save_to(out); });
 }
 
 void FlatAdam::load(const std::string& path) {

@@ -1,7 +1,9 @@
 #include "replay_buffer.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <stdexcept>
 
@@ -162,7 +164,8 @@ void PrioritizedReplay::save(const std::string& file) const {
   forEachColumn(*this, kVersion,
                 [&](const auto& column, std::size_t width) { writeRows(out, column, size_, width); });
   writeTail(out);
-  if (!out) throw std::runtime_error("cannot write replay checkpoint " + file);
+  if (out) out.close();  // a full disk may show only when the last buffer is flushed
+  if (!out) throw std::runtime_error("cannot write replay checkpoint " + file + ": " + std::strerror(errno));
 }
 
 void PrioritizedReplay::writeTail(std::ofstream& out) const {

@@ -11,6 +11,7 @@
 #include "auvlab/common/error.h"
 #include "auvlab/env/observation.h"
 #include "caching_cpu_allocator.h"
+#include "checked_save.h"
 #include "update_schedule.h"
 
 namespace auvlab::learning {
@@ -52,7 +53,7 @@ void saveNetworks(const std::string& file, const NamedModules& modules) {
     m->save(sub);
     nets.write(name, sub);
   }
-  nets.save_to(file);
+  saveCheckedFile(file, [&](std::ostream& out) { nets.save_to(out); });
 }
 
 namespace {
@@ -111,7 +112,7 @@ void loadNetworks(const std::string& file, const NamedModules& modules, const st
 }
 
 void saveTorchGenerator(const at::Generator& generator, const std::string& file) {
-  torch::save(generator.get_state(), file);
+  saveCheckedFile(file, [&](std::ostream& out) { torch::save(generator.get_state(), out); });
 }
 
 void loadTorchGenerator(at::Generator& generator, const std::string& file) {
@@ -164,7 +165,10 @@ void TorchLearner::reseedExploration(const std::string& stream) {
 }
 
 void TorchLearner::addOptimizer(const std::string& name, torch::optim::Optimizer& opt) {
-  optimizers_.push_back({name + ".pt", [&opt](const std::string& f) { torch::save(opt, f); },
+  optimizers_.push_back({name + ".pt",
+                         [&opt](const std::string& f) {
+                           saveCheckedFile(f, [&](std::ostream& out) { torch::save(opt, out); });
+                         },
                          [&opt](const std::string& f) { torch::load(opt, f); }});
 }
 
@@ -261,7 +265,7 @@ void TorchLearner::save(const std::string& dir) const {
                           {"rng", rng_.serialize()},
                           {"params", param_values_}};
   for (const auto& [key, counter] : counters_) state[key] = *counter;
-  std::ofstream(dir + "/learner.json") << state.dump(2) << "\n";
+  writeCheckedFile(dir + "/learner.json", state.dump(2) + "\n");
 }
 
 void TorchLearner::load(const std::string& dir) {

@@ -23,9 +23,41 @@ PathKind pathKind(const std::filesystem::path& path, std::string* problem = null
 /// The whole content of a text file ("" when it cannot be read).
 std::string readTextFile(const std::string& path);
 
-/// Writes `content` to `path` durably and atomically (see above). ConfigError naming `path` when the
-/// file cannot be written (a missing folder, a full disk); the old content is then left as it was.
-void writeFileAtomic(const std::string& path, const std::string& content);
+/// How a whole-file write reaches the disk. Both are atomic (the file holds the old or the new content,
+/// whatever stops the process); Synced also survives power loss (fsync of the file and its folder).
+enum class Durability { Synced, AtomicOnly };
+
+/// Writes `content` to `path` atomically (see above). The temporary file is created exclusively and
+/// never through a link, and the rename replaces a link planted at `path` instead of writing through it.
+/// ConfigError naming `path` when the file cannot be written (a missing folder, a full disk); the old
+/// content is then left as it was.
+void writeFileAtomic(const std::string& path, const std::string& content,
+                     Durability durability = Durability::Synced);
+
+/// A file that grows by whole records (a table's rows): opened for appending without following a link
+/// at its name, each append written whole or not at all. A failed append (a full disk) cuts the file
+/// back to its size before it and throws ConfigError naming the file, so the file always ends after a
+/// complete record.
+/// Thread safety: one instance per file; not safe to share between threads.
+class AppendOnlyFile {
+ public:
+  explicit AppendOnlyFile(const std::filesystem::path& path);
+  ~AppendOnlyFile();
+  AppendOnlyFile(const AppendOnlyFile&) = delete;
+  AppendOnlyFile& operator=(const AppendOnlyFile&) = delete;
+
+  void append(const std::string& text);
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+};
+
+/// Creates the folder `dir` (and its parents) for a job to write into and checks that `dir` itself is a
+/// real folder, not a link to one elsewhere: ConfigError naming it otherwise. The folders a run
+/// directory holds (trajectories/, checkpoints/, ...) are made this way, so that a link planted in a
+/// shared run directory cannot send a job's files outside it.
+void makeRealDirectory(const std::filesystem::path& dir);
 
 /// fsync of every regular file under `dir` and of every folder in it, `dir` included: what a folder
 /// that is about to be renamed into place needs.

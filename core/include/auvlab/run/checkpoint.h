@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace auvlab {
 
@@ -20,8 +21,19 @@ inline constexpr int kCheckpointVersion = 2;
 /// against tampering).
 std::string fileChecksum(const std::filesystem::path& file);
 
-/// Writes `manifest.json` into the checkpoint folder `dir`, listing every file already in it.
-void sealCheckpoint(const std::filesystem::path& dir, int episodes, const std::string& agent);
+/// Writes `manifest.json` into the checkpoint folder `dir`, listing every file already in it, with the
+/// agent that trained it and the observation features (by name) it was trained on.
+void sealCheckpoint(const std::filesystem::path& dir, int episodes, const std::string& agent,
+                    const std::vector<std::string>& observation_features = {});
+
+/// What a checkpoint's manifest says it holds: the agent that trained it and the observation features
+/// it was trained on (empty for checkpoints written before the features were recorded). Read after
+/// verifyCheckpoint.
+struct CheckpointIdentity {
+  std::string agent;
+  std::vector<std::string> observation_features;
+};
+CheckpointIdentity checkpointIdentity(const std::filesystem::path& dir);
 
 /// The checkpoint folder a user names: a run's `checkpoints/` (its `latest`), a `ckpt-NNNNNN/`, or its
 /// `learner/`. ConfigError (naming `given`) when there is none.

@@ -30,9 +30,15 @@ std::unique_ptr<Agent> superviseIfEnabled(std::unique_ptr<Agent> agent, const Pl
 std::unique_ptr<Learner> makeJobLearner(const PluginRegistry& registry, const AgentConfig& config,
                                         const std::shared_ptr<const SceneAssets>& assets);
 
+/// The agent that evaluates `checkpoint` (any form resolveCheckpoint reads): the one its manifest names.
+/// `scene`'s agent becomes that one (its parameters kept when the name is the same, else cleared);
+/// ConfigError naming the manifest when `agent_given` (--agent) names another agent.
+void adoptCheckpointAgent(SceneConfig& scene, const std::string& checkpoint, const std::string& agent_given);
+
 /// The agent `config` names; with `checkpoint` (a checkpoint folder, or a checkpoints/ folder for its
 /// latest), the learner it names with that checkpoint verified and loaded before it acts, evaluating
-/// greedily; then superviseIfEnabled().
+/// greedily; then superviseIfEnabled(). A checkpoint trained on other observation features than the
+/// scene's is a ConfigError naming both; a learner without a checkpoint acts untrained, with a warning.
 std::unique_ptr<Agent> makeJobAgent(const PluginRegistry& registry, const AgentConfig& config,
                                     const std::shared_ptr<const SceneAssets>& assets,
                                     const std::string& checkpoint = {});

@@ -29,8 +29,9 @@ class RunDirectory {
   };
 
   /// Takes DIR's lock and checks it against `open`: ConfigError naming episodes.csv when it holds
-  /// rows and neither resume nor overwrite is given, naming config.yaml when resume meets another
-  /// identity. Nothing in DIR is written yet.
+  /// rows and neither resume nor overwrite is given, naming config.yaml and the keys that differ when
+  /// resume meets another identity. With overwrite, the previous results (rows, summary, trajectories,
+  /// views) are removed, so nothing of the old run is taken for the new one's; nothing else is written.
   RunDirectory(const std::filesystem::path& dir, Open open);
 
   const std::filesystem::path& path() const { return dir_; }
@@ -44,6 +45,7 @@ class RunDirectory {
   void write(const std::string& name, const std::string& content) const;
 
  private:
+  void clearResults() const;
   std::filesystem::path identityFile() const { return dir_ / ("." + open_.kind + "-identity.yaml"); }
 
   std::filesystem::path dir_;

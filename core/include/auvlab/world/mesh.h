@@ -52,6 +52,13 @@ TriangleMesh transformMesh(const TriangleMesh& mesh, const Iso3& X);
 /// the tiles near the vehicle instead of one huge BVH.
 std::vector<TriangleMesh> tileMesh(const TriangleMesh& mesh, double tile_size);
 
+/// True when every edge of the mesh is shared by exactly two triangles: the mesh bounds a volume.
+bool isClosedMesh(const TriangleMesh& mesh);
+
+/// True when `p` lies inside the volume a closed mesh bounds (the parity of a ray's crossings); for a
+/// mesh that is not closed, false. A distance query cannot tell: mesh distances are unsigned.
+bool pointInsideClosedMesh(const TriangleMesh& mesh, const Vec3& p);
+
 /// Writes a Wavefront OBJ (used by the asset generator).
 void writeObj(const TriangleMesh& mesh, const std::string& file, const std::string& comment = "");
 

@@ -61,6 +61,12 @@ class SceneAssets {
   Iso3 X_BS_ = Iso3::Identity();
 };
 
+/// What in a scene that loads is still likely a mistake, one sentence each (`validate` prints them as
+/// warnings): an obstacle entirely outside the workspace, a fixed start pose of the AUV in collision,
+/// below the seabed, outside the workspace, or inside a closed obstacle mesh (which a distance query
+/// cannot see: mesh distances are unsigned).
+std::vector<std::string> sceneWarnings(const SceneAssets& assets);
+
 /// The shape of the AUV hull from its configuration, and its pose in the body frame.
 CollisionShape hullCollisionShape(const AuvShapeConfig& shape, Iso3* X_BS);
 /// Distance from the hull's centre to its farthest point along its length (a bound for predictions
