@@ -152,3 +152,23 @@ TEST(Plugins, AnAliasLoadsOnlyTheLibraryDeclaringItAndAnUnknownOneLoadsNothing) 
   EXPECT_NE(after.find("plugin libraries refused:"), std::string::npos) << after;
   EXPECT_NE(after.find("libauvlab_plugin_bad_abi.so"), std::string::npos) << after;
 }
+
+TEST(Plugins, TwoLibrariesDeclaringOneAliasAreRefusedNamingBothUnlessOneIsChosen) {
+  // Two copies of one plugin under two names on the search path: which one ran would depend on the
+  // order of the path, so neither is taken silently.
+  const auto dir = tempDir("duplicate-alias");
+  for (const char* copy : {"libauvlab_plugin_hold_a.so", "libauvlab_plugin_hold_b.so"})
+    std::filesystem::copy_file(kTestPlugins + "/libauvlab_plugin_test_agent_plugin.so", dir / copy);
+  PluginRegistry registry({dir.string()});
+  const std::string refused = configErrorOf([&] { registry.require("test_hold", PluginKind::Agent); });
+  EXPECT_NE(refused.find("declared by 2 libraries"), std::string::npos) << refused;
+  EXPECT_NE(refused.find("libauvlab_plugin_hold_a.so"), std::string::npos) << refused;
+  EXPECT_NE(refused.find("libauvlab_plugin_hold_b.so"), std::string::npos) << refused;
+  // --plugin FILE chooses: that library's alias is taken, and loading the other one as well is refused.
+  PluginRegistry chosen({dir.string()});
+  chosen.loadLibrary((dir / "libauvlab_plugin_hold_b.so").string());
+  EXPECT_NE(chosen.require("test_hold", PluginKind::Agent).library.find("hold_b"), std::string::npos);
+  const std::string twice =
+      configErrorOf([&] { chosen.loadLibrary((dir / "libauvlab_plugin_hold_a.so").string()); });
+  EXPECT_NE(twice.find("already registered"), std::string::npos) << twice;
+}
