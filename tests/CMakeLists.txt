@@ -97,6 +97,12 @@ add_test(NAME View.ThePageLoadsDrawsAndReplaysInHeadlessChromium
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_view.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(View.ThePageLoadsDrawsAndReplaysInHeadlessChromium PROPERTIES LABELS integration TIMEOUT 300)
 
+# `auvlab report`'s page (issue 39): report.html holds report.md's tables, header and rows, cell for cell,
+# and headless Chromium shows them row by row beside the figures; the report says on stderr what it does.
+add_test(NAME Report.ThePageHoldsEveryTableRowByRowAndChromiumShowsIt
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_report_page.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(Report.ThePageHoldsEveryTableRowByRowAndChromiumShowsIt PROPERTIES LABELS integration TIMEOUT 300)
+
 # The Slurm backend against a real single-node Slurm, started for these tests and stopped after them
 # (scripts/slurm-local.sh; the stop fails if a daemon is left running).
 if(TARGET auvlab_plugin_dhea_mecd)

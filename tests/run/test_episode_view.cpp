@@ -41,6 +41,31 @@ TEST(EpisodeView, PrimitivesAreTessellatedFacingOutWithTheirVolume) {
   }
 }
 
+// Every text a run can name (a scene, an agent) is in the page's JSON; none may end or hide its script.
+TEST(EpisodeViewPage, TheEmbeddedJsonHoldsNothingThatEndsOrHidesAScriptAndParsesToTheSameValue) {
+  const std::vector<std::string> hostile = {"</script><script>alert(1)</script>",
+                                            "<!--<script>",
+                                            "a & b > c",
+                                            "line\u2028and\u2029paragraph",
+                                            "\\<\\/",
+                                            "\\u003c",
+                                            "]]> -->"};
+  const nlohmann::json data = {
+      {"scene", hostile[0]}, {"<names>", hostile}, {"nested", {{"a&b", {{"</x>", 1}}}}}};
+  const std::string safe = scriptSafeJson(data.dump());
+  for (const char* bad : {"<", ">", "&", "\u2028", "\u2029"})
+    EXPECT_EQ(safe.find(bad), std::string::npos) << bad << " in " << safe;
+  EXPECT_EQ(nlohmann::json::parse(safe), data);
+
+  // In the page: the data element ends at its own closing tag, and what it holds is the data.
+  const std::string page = episodeViewHtml(data.dump());
+  const std::string open = "<script type=\"application/json\" id=\"episode-data\">";
+  const auto begin = page.find(open);
+  ASSERT_NE(begin, std::string::npos);
+  const auto end = page.find("</script>", begin);
+  EXPECT_EQ(nlohmann::json::parse(page.substr(begin + open.size(), end - begin - open.size())), data);
+}
+
 class EpisodeViewOfARun : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {

@@ -3,11 +3,16 @@
 # that references nothing outside itself; headless Chromium (software WebGL) opens it from a file:// URL
 # with the page's #selftest, which reports the canvas statistics and the vehicle's screen position at the
 # first and the last slider position. Asserted: no error reached the console, the canvas is drawn (not
-# one colour), and moving the slider moved the vehicle on screen and changed the picture.
+# one colour), and moving the slider moved the vehicle on screen and changed the picture. The scene's
+# name is hostile (issue 39): it would end the data's script element, or hide the viewer script behind
+# "<!--<script>", were the page's JSON not escaped; the page's data parses back to the same name, which
+# the viewer shows as its title.
 # usage: test_view.sh SOURCE_DIR BUILD_DIR
 source "$(dirname "${BASH_SOURCE[0]}")/script_test.sh"
 AUVLAB="$BUILD/bin/auvlab"
-"$AUVLAB" run "$SRC/scenes/tracking_dense.yaml" --agent greedy --episodes 1 --seed 7 --out "$WORK/run" --quiet >/dev/null
+NAME="</script><!--<script> & \"q\" \\ </SCRIPT > $(printf '\xe2\x80\xa8') end"
+printf "include: [%s]\nname: '%s'\n" "$SRC/scenes/tracking_dense.yaml" "$NAME" >"$WORK/hostile.yaml"
+"$AUVLAB" run "$WORK/hostile.yaml" --agent greedy --episodes 1 --seed 7 --out "$WORK/run" --quiet >/dev/null
 "$AUVLAB" view "$WORK/run" --episode 0 --out "$WORK/page.html"
 
 # Self-contained: no external script, stylesheet or image.
@@ -23,9 +28,17 @@ timeout 120 chromium --headless --no-sandbox --use-angle=swiftshader --enable-un
 uncaught=$(grep 'CONSOLE' "$WORK/chromium.log" | grep -i 'uncaught\|error' || true)
 [ -z "$uncaught" ] || fail "console errors: $uncaught"
 
-/usr/bin/python3 - "$WORK/dom.html" <<'PY'
+/usr/bin/python3 - "$WORK/dom.html" "$WORK/page.html" "$NAME" <<'PY'
 import html, json, re, sys
-dom = open(sys.argv[1]).read()
+dom, page, name = open(sys.argv[1]).read(), open(sys.argv[2]).read(), sys.argv[3]
+opening = '<script type="application/json" id="episode-data">'
+data = page[page.index(opening) + len(opening):]
+data = json.loads(data[:data.index("</script>")])
+if data["scene"] != name:
+    sys.exit(f"FAIL: the page's data names the scene {data['scene']!r}, not {name!r}")
+title = re.search(r'<div id="title">([^<]*)</div>', dom)
+if not title or not html.unescape(title.group(1)).startswith(name + " / greedy"):
+    sys.exit(f"FAIL: the viewer's title is {title and html.unescape(title.group(1))!r}, not the scene's name")
 m = re.search(r'<pre id="selftest">([^<]*)</pre>', dom)
 if not m or not m.group(1):
     sys.exit("FAIL: the page's self-test did not run (a script error before it?)")

@@ -17,6 +17,7 @@ The trajectory views read `auvlab view --json` (the binary in $AUVLAB_BINARY), t
 
 import csv
 import html
+import itertools
 import json
 import math
 import os
@@ -135,8 +136,12 @@ def convergence_axes(ax, exp, scene, agents, colour, window):
     return drawn
 
 
+def learner_agents(exp):
+    return [a for a in exp.agents if any(c["learner"] for c in exp.of(agent=a))]
+
+
 def figure_convergence(exp, out, colour):
-    learners = [a for a in exp.agents if any(c["learner"] for c in exp.of(agent=a))]
+    learners = learner_agents(exp)
     if not learners:
         return None
     n = len(exp.scenes)
@@ -456,10 +461,111 @@ def fmt(v):
     return str(v)
 
 
+# The report as blocks, rendered once as Markdown and once as HTML (neither is parsed back from the
+# other): ("h1" | "h2" | "p", text), ("table", header, rows), ("img", title, file).
+def md_cell(text):
+    return text.replace("|", "\\|")
+
+
 def markdown_table(header, rows):
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(fmt(v) for v in r) + " |" for r in rows]
+    lines = ["| " + " | ".join(md_cell(h) for h in header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(md_cell(fmt(v)) for v in r) + " |" for r in rows]
     return "\n".join(lines)
+
+
+def md_text(text):
+    """Free text (the grid's description) as text: a line that would start a table, a heading or an
+    image starts with a backslash."""
+    return "\n".join("\\" + line if line[:1] in ("|", "#", "!") else line for line in text.split("\n"))
+
+
+def markdown_block(block):
+    kind = block[0]
+    if kind == "table":
+        return markdown_table(block[1], block[2])
+    if kind == "img":
+        return f"![{block[1]}]({block[2]})"
+    return {"h1": "# ", "h2": "## ", "p": ""}[kind] + (md_text(block[1]) if kind == "p" else block[1])
+
+
+def markdown(blocks):
+    """Every block followed by a blank line."""
+    return "\n".join(line for b in blocks for line in (markdown_block(b), "")) + "\n"
+
+
+def html_table(header, rows):
+    head = "<tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in header) + "</tr>"
+    body = ["<tr>" + "".join(f"<td>{html.escape(fmt(v))}</td>" for v in r) + "</tr>" for r in rows]
+    return "\n".join(["<table>", f"<thead>{head}</thead>", "<tbody>", *body, "</tbody>", "</table>"])
+
+
+def html_block(block):
+    kind = block[0]
+    if kind == "table":
+        return html_table(block[1], block[2])
+    if kind == "img":
+        return f'<img src="{html.escape(block[2])}" alt="{html.escape(block[1])}">'
+    return f"<{kind}>{html.escape(block[1])}</{kind}>" if block[1] else ""
+
+
+HTML_STYLE = ("body { font: 14px sans-serif; margin: 16px; } p { white-space: pre-line; } img { max-width: 100%; } "
+              "table { border-collapse: collapse; margin: 8px 0; } "
+              "th, td { border: 1px solid #888; padding: 3px 6px; } th { background: #e8eef4; text-align: left; }")
+
+
+def html_page(blocks):
+    body = "\n".join(h for h in map(html_block, blocks) if h)
+    return ("<!doctype html><html><head><meta charset='utf-8'><title>auvlab report</title>"
+            f"<style>{HTML_STYLE}</style></head><body>\n{body}\n</body></html>\n")
+
+
+def report_blocks(exp, rows, table, figures):
+    done = sum(c["done"] for c in exp.cells)
+    blocks = [("h1", f"Report: {exp.grid['name']}"), ("p", exp.grid.get("description", "")),
+              ("p", f"{done} of {len(exp.cells)} cells done; git revision {exp.grid.get('git_revision', '?')}; "
+                    f"{exp.grid.get('eval_episodes', '?')} greedy evaluation episodes per cell."),
+              ("h2", "Rates by scene and agent (finished cells, evaluation episodes pooled over seeds)"),
+              ("table", ["scene", "agent", "cells", "episodes", "success % [95% Wilson]",
+                         "collision % [95% Wilson]", "out of bounds % [95% Wilson]"], rates_rows(exp))]
+    blocks += paired_blocks(exp)
+    blocks += [("h2", "Cells"), ("table", [
+        "scene", "agent", "seed", "features", "success", "collision", "out of bounds", "path (m)", "return",
+        "train episodes", "train env steps", "wall time (s)"],
+        [[r["scene"], r["agent"], r["seed"], r["features"], r["success_rate"], r["collision_rate"],
+          r["out_of_bounds_rate"], r["mean_path_length_m"], r["mean_return"], r["train_episodes"],
+          r["train_env_steps"], r["wall_time_s"]] for r in rows])]
+    blocks += [("h2", "Trajectory length of successful evaluation episodes (share per bin, Table 2)"), ("table",
+        ["scene", "agent", "successes"] + [bin_label(lo, hi) + " m" for lo, hi in PATH_BINS] + ["median (m)"],
+        [[r["scene"], r["agent"], r["successes"]] + [s * 100 if not math.isnan(s) else float("nan") for s in r["shares"]]
+         + [r["median_m"]] for r in table]), ("p", "(shares in %)")]
+    for title, fig in figures:
+        blocks += [("h2", title), ("img", title, fig)]
+    return blocks
+
+
+def paired_blocks(exp):
+    reference = ablation_agents(exp).get("full")
+    paired = paired_rows(exp, reference) if reference else []
+    if not paired:
+        return []
+    return [("h2", f"{reference} against each agent, on the same evaluation episodes"),
+            ("p", f"Per scene: the evaluation episodes both ran (same seed and episode: the same start, targets "
+                  f"and world); on how many of them only {reference} succeeded (collided) and only the other "
+                  f"agent did; p: McNemar's exact test (a two-sided sign test on those episodes); Holm: p adjusted "
+                  f"over the scene's comparisons on that metric (read a difference as shown where it is below 0.05)."),
+            ("table", ["scene", "agent", "episodes", f"success: {reference} only / agent only", "p",
+                       "Holm", f"collision: {reference} only / agent only", "p", "Holm"], paired)]
+
+
+def progress(message):
+    """A progress line on stderr (stdout keeps the report's one-line result)."""
+    print(f"report: {message}", file=sys.stderr, flush=True)
+
+
+def cells_read(done, total):
+    """About ten progress lines however many cells the grid has, the last at total/total."""
+    if done == total or done % max(1, total // 10) == 0:
+        progress(f"read {done}/{total} cells")
 
 
 def main():
@@ -484,21 +590,40 @@ def main():
     print(f"wrote {final}/report.md, report.html, cells.csv and {figures} figures")
 
 
-def write_report(root, out):
-    exp = Experiment(root)
-    colour = colours(exp.agents)
+def draw_figures(exp, out, colour, table):
+    """Every figure as (title, PNG file name), each announced on stderr before it is drawn."""
+    drawn = list(drawn_episodes(exp))
+    convergence, ablation = bool(learner_agents(exp)), len(ablation_agents(exp)) >= 2
+    steps, total = itertools.count(1), convergence + ablation + 2 + 2 * len(drawn)
+
+    def announce(name):
+        progress(f"drawing figure {next(steps)}/{total}: {name}")
+
     figures = []
-    for title, fig in (("Convergence (Fig. 4)", figure_convergence(exp, out, colour)),
-                       ("Ablation (Fig. 8)", figure_ablation(exp, out, colour))):
-        if fig:
-            figures.append((title, fig))
-    table = path_length_table(exp)
+    if convergence:
+        announce("convergence")
+        figures.append(("Convergence (Fig. 4)", figure_convergence(exp, out, colour)))
+    if ablation:
+        announce("ablation")
+        figures.append(("Ablation (Fig. 8)", figure_ablation(exp, out, colour)))
+    announce("path_length")
     figures.append(("Trajectory length distribution (Table 2)", figure_path_length(exp, out, colour, table)))
+    announce("rates")
     figures.append(("Success and collision rate against feature dimension (Figs. 6-7)", figure_rates(exp, out, colour)))
-    for scene, agent, c, ep, _ in drawn_episodes(exp):
+    for scene, agent, c, ep, _ in drawn:
+        announce(f"trajectories_{scene}_{agent}")
         fig, view = figure_trajectory(exp, out, c, ep)
         figures.append((f"Trajectories: {scene}, {agent} (Fig. 10)", fig))
+        announce(f"trajectories3d_{scene}_{agent}")
         figures.append((f"Trajectories in 3-D: {scene}, {agent} (Fig. 10)", figure_trajectory_3d(out, c, view)))
+    return figures
+
+
+def write_report(root, out):
+    exp = Experiment(root, progress=cells_read)
+    colour = colours(exp.agents)
+    table = path_length_table(exp)
+    figures = draw_figures(exp, out, colour, table)
 
     rows = cell_rows(exp)
     keys = list(rows[0].keys()) if rows else []
@@ -507,68 +632,12 @@ def write_report(root, out):
         w.writeheader()
         w.writerows(rows)
 
-    done = sum(c["done"] for c in exp.cells)
-    md = [f"# Report: {exp.grid['name']}", "", exp.grid.get("description", ""), "",
-          f"{done} of {len(exp.cells)} cells done; git revision {exp.grid.get('git_revision', '?')}; "
-          f"{exp.grid.get('eval_episodes', '?')} greedy evaluation episodes per cell.", ""]
-    md += ["## Rates by scene and agent (finished cells, evaluation episodes pooled over seeds)", "",
-           markdown_table(["scene", "agent", "cells", "episodes", "success % [95% Wilson]",
-                           "collision % [95% Wilson]", "out of bounds % [95% Wilson]"], rates_rows(exp)), ""]
-    reference = ablation_agents(exp).get("full")
-    paired = paired_rows(exp, reference) if reference else []
-    if paired:
-        md += [f"## {reference} against each agent, on the same evaluation episodes", "",
-               f"Per scene: the evaluation episodes both ran (same seed and episode: the same start, targets "
-               f"and world); on how many of them only {reference} succeeded (collided) and only the other "
-               f"agent did; p: McNemar's exact test (a two-sided sign test on those episodes); Holm: p adjusted "
-               f"over the scene's comparisons on that metric (read a difference as shown where it is below 0.05).",
-               "", markdown_table(["scene", "agent", "episodes", f"success: {reference} only / agent only", "p",
-                                   "Holm", f"collision: {reference} only / agent only", "p", "Holm"], paired), ""]
-    md += ["## Cells", "", markdown_table(
-        ["scene", "agent", "seed", "features", "success", "collision", "out of bounds", "path (m)", "return",
-         "train episodes", "train env steps", "wall time (s)"],
-        [[r["scene"], r["agent"], r["seed"], r["features"], r["success_rate"], r["collision_rate"],
-          r["out_of_bounds_rate"], r["mean_path_length_m"], r["mean_return"], r["train_episodes"],
-          r["train_env_steps"], r["wall_time_s"]] for r in rows]), ""]
-    md += ["## Trajectory length of successful evaluation episodes (share per bin, Table 2)", "", markdown_table(
-        ["scene", "agent", "successes"] + [bin_label(lo, hi) + " m" for lo, hi in PATH_BINS] + ["median (m)"],
-        [[r["scene"], r["agent"], r["successes"]] + [s * 100 if not math.isnan(s) else float("nan") for s in r["shares"]]
-         + [r["median_m"]] for r in table]), "", "(shares in %)", ""]
-    for title, fig in figures:
-        md += [f"## {title}", "", f"![{title}]({fig})", ""]
+    progress("writing report.md and report.html")
+    blocks = report_blocks(exp, rows, table, figures)
     with open(os.path.join(out, "report.md"), "w") as f:
-        f.write("\n".join(md) + "\n")
-
-    body = []
-    for line in md:
-        if line.startswith("# "):
-            body.append(f"<h1>{html.escape(line[2:])}</h1>")
-        elif line.startswith("## "):
-            body.append(f"<h2>{html.escape(line[3:])}</h2>")
-        elif line.startswith("!["):
-            src = line[line.rindex("](") + 2:-1]
-            body.append(f'<img src="{html.escape(src)}" style="max-width:100%">')
-        elif line.startswith("|"):
-            if line.startswith("|---"):
-                continue
-            cells = [html.escape(x.strip()) for x in line.strip("|").split("|")]
-            body.append("<tr>" + "".join(f"<td>{x}</td>" for x in cells) + "</tr>")
-        elif line:
-            body.append(f"<p>{html.escape(line)}</p>")
-    page, in_table = [], False
-    for b in body:
-        if b.startswith("<tr>") and not in_table:
-            page.append('<table border="1" cellspacing="0" cellpadding="3">')
-            in_table = True
-        if not b.startswith("<tr>") and in_table:
-            page.append("</table>")
-            in_table = False
-        page.append(b)
-    if in_table:
-        page.append("</table>")
+        f.write(markdown(blocks))
     with open(os.path.join(out, "report.html"), "w") as f:
-        f.write("<!doctype html><html><head><meta charset='utf-8'><title>auvlab report</title></head><body>\n"
-                + "\n".join(page) + "\n</body></html>\n")
+        f.write(html_page(blocks))
     return len(figures)
 
 

@@ -92,11 +92,17 @@ def check_row(path, line, row, numeric):
 
 
 class Experiment:
-    def __init__(self, root):
+    def __init__(self, root, progress=None):
+        """PROGRESS, when given, is called as progress(cells read, cells) after every cell."""
         self.root = root
         grid_file = os.path.join(root, "experiment.json")
         self.grid = read_json(grid_file)
-        self.cells = [self.read_cell(grid_file, i, c) for i, c in enumerate(grid_cells(grid_file, self.grid))]
+        listed = grid_cells(grid_file, self.grid)
+        self.cells = []
+        for i, c in enumerate(listed):
+            self.cells.append(self.read_cell(grid_file, i, c))
+            if progress:
+                progress(i + 1, len(listed))
         self.scenes = list(dict.fromkeys(c["scene"] for c in self.cells))
         self.agents = list(dict.fromkeys(c["agent"] for c in self.cells))
 

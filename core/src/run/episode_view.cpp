@@ -1,11 +1,14 @@
 #include "auvlab/run/episode_view.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string_view>
+#include <utility>
 
 #include "auvlab/common/error.h"
 #include "auvlab/common/file_io.h"
@@ -357,20 +360,37 @@ void replaceMarker(std::string& page, const std::string& marker, const std::stri
 }
 }  // namespace
 
+std::string scriptSafeJson(const std::string& json_text) {
+  // Outside strings JSON has none of these characters, and inside one each is a character of its own
+  // (never part of an escape sequence), so its escape reads back as the same string.
+  static const std::pair<std::string_view, std::string_view> kEscapes[] = {
+      {"<", "\\u003c"}, {">", "\\u003e"}, {"&", "\\u0026"}, {"\u2028", "\\u2028"}, {"\u2029", "\\u2029"}};
+  std::string out;
+  out.reserve(json_text.size());
+  for (std::size_t i = 0; i < json_text.size();) {
+    const auto* e = std::find_if(std::begin(kEscapes), std::end(kEscapes), [&](const auto& p) {
+      return json_text.compare(i, p.first.size(), p.first) == 0;
+    });
+    if (e == std::end(kEscapes)) {
+      out += json_text[i++];
+    } else {
+      out += e->second;
+      i += e->first.size();
+    }
+  }
+  return out;
+}
+
 std::string episodeViewHtml(const std::string& view_json) {
   const fs::path three(threeJsDir());
   const std::string why = "auvlab view inlines three.js from Debian's libjs-three (scripts/install-deps.sh)";
   std::string page = requiredFile(fs::path(dataDir()) / "view" / "episode_view.html", "the viewer template");
   const std::string script =
       requiredFile(fs::path(dataDir()) / "view" / "episode_view.js", "the viewer script");
-  std::string data = view_json;
-  // The data sits in a <script> element: "</" must not end it early.
-  for (std::size_t at = 0; (at = data.find("</", at)) != std::string::npos; at += 3)
-    data.replace(at, 2, "<\\/");
   replaceMarker(page, "/*AUVLAB_THREE*/", requiredFile(three / "three.min.js", why));
   replaceMarker(page, "/*AUVLAB_ORBIT_CONTROLS*/",
                 requiredFile(three / "examples" / "js" / "controls" / "OrbitControls.js", why));
-  replaceMarker(page, "/*AUVLAB_DATA*/", data);
+  replaceMarker(page, "/*AUVLAB_DATA*/", scriptSafeJson(view_json));
   replaceMarker(page, "/*AUVLAB_VIEWER*/", script);
   return page;
 }

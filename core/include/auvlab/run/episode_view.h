@@ -32,6 +32,11 @@ TriangleMesh displayMesh(const CollisionShape& shape);
 /// a run directory, an episode it does not hold or a trajectory that is cut or malformed.
 std::string episodeViewJson(const std::string& run_dir, int episode);
 
+/// JSON text that is safe inside an HTML <script> element whatever its strings hold: every '<', '>', '&',
+/// U+2028 and U+2029 as its JSON escape (backslash, u, four hex digits), so that no "</script>" or
+/// "<!--" in a name ends or hides the script; it parses to the same value.
+std::string scriptSafeJson(const std::string& json_text);
+
 /// The page: the viewer template with three.js, its orbit controls and the episode's data inlined, so it
 /// opens offline from a file:// URL.
 std::string episodeViewHtml(const std::string& view_json);
