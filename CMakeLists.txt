@@ -47,6 +47,7 @@ include(CMakePackageConfigHelpers)
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(AuvlabDependencies)
 include(AuvlabWarnings)
+include(AuvlabRegression)
 
 set(AUVLAB_PLUGIN_OUTPUT_DIR "${CMAKE_BINARY_DIR}/plugins")
 set(AUVLAB_PLUGIN_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/auvlab/plugins")
@@ -61,7 +62,7 @@ endif()
 
 # Installed tree (cmake --install build --prefix P): bin/auvlab, lib/libauvlab_core.so,
 # lib/auvlab/plugins/, include/auvlab/ (the public headers), share/auvlab/{scenes,meshes,experiments,
-# report,view}, lib/cmake/auvlab/ (auvlabConfig.cmake exporting auvlab::core). Paths are found at run time
+# report,view,tune}, lib/cmake/auvlab/ (auvlabConfig.cmake exporting auvlab::core). Paths are found at run time
 # relative to the core library (core/include/auvlab/common/install_layout.h).
 foreach(plugin auvlab_plugin_collision_bullet auvlab_plugin_ompl auvlab_plugin_dhea_mecd auvlab_plugin_baselines)
   if(TARGET ${plugin})
@@ -71,15 +72,18 @@ foreach(plugin auvlab_plugin_collision_bullet auvlab_plugin_ompl auvlab_plugin_d
 endforeach()
 install(DIRECTORY scenes meshes experiments DESTINATION ${AUVLAB_DATA_INSTALL_DIR})
 install(FILES tools/report/auvlab_report.py tools/report/experiment_files.py tools/report/paired.py
+        tools/report/seed_stats.py tools/report/seed_tables.py
         DESTINATION ${AUVLAB_DATA_INSTALL_DIR}/report)
 install(FILES tools/view/episode_view.html tools/view/episode_view.js DESTINATION ${AUVLAB_DATA_INSTALL_DIR}/view)
+install(FILES tools/tune/auvlab_tune.py DESTINATION ${AUVLAB_DATA_INSTALL_DIR}/tune)
 set(AUVLAB_CMAKE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/auvlab)
 install(EXPORT auvlabTargets NAMESPACE auvlab:: DESTINATION ${AUVLAB_CMAKE_INSTALL_DIR})
 configure_package_config_file(cmake/auvlabConfig.cmake.in ${CMAKE_BINARY_DIR}/auvlabConfig.cmake
-  INSTALL_DESTINATION ${AUVLAB_CMAKE_INSTALL_DIR} PATH_VARS AUVLAB_PLUGIN_INSTALL_DIR AUVLAB_DATA_INSTALL_DIR)
+  INSTALL_DESTINATION ${AUVLAB_CMAKE_INSTALL_DIR}
+  PATH_VARS AUVLAB_PLUGIN_INSTALL_DIR AUVLAB_DATA_INSTALL_DIR CMAKE_INSTALL_BINDIR)
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/auvlabConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/auvlabConfig.cmake ${CMAKE_BINARY_DIR}/auvlabConfigVersion.cmake
-  DESTINATION ${AUVLAB_CMAKE_INSTALL_DIR})
+  cmake/AuvlabRegression.cmake DESTINATION ${AUVLAB_CMAKE_INSTALL_DIR})
 
 if(AUVLAB_BUILD_TESTS)
   enable_testing()

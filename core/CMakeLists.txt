@@ -42,6 +42,8 @@ add_library(auvlab_core SHARED
   src/run/run_directory.cpp
   src/run/run_lock.cpp
   src/run/planner_benchmark.cpp
+  src/run/regress.cpp
+  src/run/regress_compare.cpp
 )
 add_library(auvlab::core ALIAS auvlab_core)
 
@@ -100,12 +102,14 @@ set_target_properties(auvlab PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_
 
 # The report script and the viewer's page where the core looks for them (common/install_layout.h):
 # BUILD/share/auvlab/{report,view}.
-foreach(file auvlab_report.py experiment_files.py paired.py)
+foreach(file auvlab_report.py experiment_files.py paired.py seed_stats.py seed_tables.py)
   configure_file(${PROJECT_SOURCE_DIR}/tools/report/${file} ${CMAKE_BINARY_DIR}/share/auvlab/report/${file} COPYONLY)
 endforeach()
 foreach(file episode_view.html episode_view.js)
   configure_file(${PROJECT_SOURCE_DIR}/tools/view/${file} ${CMAKE_BINARY_DIR}/share/auvlab/view/${file} COPYONLY)
 endforeach()
+# `auvlab tune`'s driver (Optuna), found as the report script is: BUILD/share/auvlab/tune.
+configure_file(${PROJECT_SOURCE_DIR}/tools/tune/auvlab_tune.py ${CMAKE_BINARY_DIR}/share/auvlab/tune/auvlab_tune.py COPYONLY)
 
 install(TARGETS auvlab_core EXPORT auvlabTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS auvlab RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

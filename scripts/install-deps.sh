@@ -25,6 +25,9 @@ PACKAGES=(
   slurm-wlm munge
   # The Python module (python/, issue 17): pybind11's headers and CMake config; its tests run on pytest.
   pybind11-dev python3-dev python3-pytest
+  # `auvlab tune` (issue 38, tools/tune/auvlab_tune.py) searches a learner's declared parameters with
+  # Optuna 3.1: the TPE sampler, the median pruner and the journal storage a study resumes from.
+  python3-optuna
   # `auvlab view` copies three.js into its self-contained 3-D replay page (issue 17); the page's test
   # loads it in headless Chromium.
   libjs-three chromium

@@ -47,6 +47,24 @@ foreach(lib test_agent_plugin bad_abi no_symbols)
   set_target_properties(auvlab_plugin_${lib} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AUVLAB_TEST_PLUGIN_DIR}
                         CXX_VISIBILITY_PRESET hidden)
 endforeach()
+# The plugin a collision-regression suite is recorded with, and a changed build of it (same alias, same
+# file name, another folder) that steers at obstacles: tests/run/test_regress.cpp.
+foreach(variant steer steer_closer)
+  add_library(auvlab_plugin_test_${variant} MODULE plugins/test_steer_plugin.cpp)
+  target_link_libraries(auvlab_plugin_test_${variant} PRIVATE auvlab::core)
+  set_target_properties(auvlab_plugin_test_${variant} PROPERTIES OUTPUT_NAME auvlab_plugin_test_steer
+                        LIBRARY_OUTPUT_DIRECTORY ${AUVLAB_TEST_PLUGIN_DIR}/${variant} CXX_VISIBILITY_PRESET hidden)
+endforeach()
+target_compile_definitions(auvlab_plugin_test_steer_closer PRIVATE AUVLAB_TEST_STEER_CLOSER)
+auvlab_test(test_regress integration run/test_regress.cpp)
+target_compile_definitions(test_regress PRIVATE AUVLAB_TEST_PLUGIN_DIR="${AUVLAB_TEST_PLUGIN_DIR}")
+add_dependencies(test_regress auvlab auvlab_plugin_test_steer auvlab_plugin_test_steer_closer auvlab_plugin_ompl)
+# The project's own collision-regression suite, run by the command users run (tests/regression/suites/).
+add_test(NAME Regression.ShippedScenesSuite
+  COMMAND $<TARGET_FILE:auvlab> regress ${CMAKE_CURRENT_SOURCE_DIR}/regression/suites/shipped.yaml
+          --check ${CMAKE_CURRENT_SOURCE_DIR}/regression/suites/shipped.record --jobs 2
+          --work ${CMAKE_CURRENT_BINARY_DIR}/shipped.check --junit ${CMAKE_CURRENT_BINARY_DIR}/shipped.check.xml)
+set_tests_properties(Regression.ShippedScenesSuite PROPERTIES LABELS regression TIMEOUT 300)
 auvlab_test(test_plugins unit plugins/test_plugins.cpp)
 target_compile_definitions(test_plugins PRIVATE AUVLAB_TEST_PLUGIN_DIR="${AUVLAB_TEST_PLUGIN_DIR}")
 add_dependencies(test_plugins auvlab_plugin_test_agent_plugin auvlab_plugin_bad_abi auvlab_plugin_no_symbols auvlab auvlab_plugin_ompl)
@@ -87,6 +105,12 @@ if(TARGET auvlab_plugin_dhea_mecd)
   auvlab_test(test_experiment integration run/test_experiment.cpp)
   target_link_libraries(test_experiment PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(test_experiment auvlab auvlab_plugin_dhea_mecd)
+endif()
+# `auvlab tune` (issue 38): a real Optuna study of tiny DQN trials, its records, a stop and --resume.
+if(TARGET auvlab_plugin_baselines)
+  auvlab_test(test_tune integration run/test_tune.cpp)
+  target_link_libraries(test_tune PRIVATE nlohmann_json::nlohmann_json)
+  add_dependencies(test_tune auvlab auvlab_plugin_baselines)
 endif()
 auvlab_test(test_episode_view unit run/test_episode_view.cpp)
 target_link_libraries(test_episode_view PRIVATE nlohmann_json::nlohmann_json)

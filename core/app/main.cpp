@@ -8,7 +8,9 @@
 #include <array>
 #include <cerrno>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -17,8 +19,11 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "auvlab/common/error.h"
 #include "auvlab/common/file_io.h"
+#include "auvlab/common/install_layout.h"
 #include "auvlab/common/stop_signal.h"
 #include "auvlab/execution/supervisor.h"
 #include "auvlab/plugin_api/planner.h"
@@ -28,7 +33,9 @@
 #include "auvlab/run/experiment.h"
 #include "auvlab/run/experiment_status.h"
 #include "auvlab/run/planner_benchmark.h"
+#include "auvlab/run/regress.h"
 #include "auvlab/run/report.h"
+#include "auvlab/run/seed_roles.h"
 #include "auvlab/run/slurm_backend.h"
 #include "auvlab/run/trainer.h"
 #include "auvlab/scene/scene_loader.h"
@@ -71,7 +78,7 @@ int listPlugins(auvlab::PluginRegistry& registry, bool json) {
   out["plugins"] = nlohmann::json::array();
   for (const auvlab::PluginInfo* p : registry.all()) {
     nlohmann::json params = nlohmann::json::array();
-    for (const auto& d : p->params)
+    for (const auto& d : p->params) {
       params.push_back({{"name", d.name},
                         {"type", d.typeName()},
                         {"default", d.default_value},
@@ -79,6 +86,15 @@ int listPlugins(auvlab::PluginRegistry& registry, bool json) {
                         {"max", d.max},
                         {"choices", d.choices},
                         {"doc", d.doc}});
+      // Where `auvlab tune` searches it (plugin_api/params.h); absent when it is not searched.
+      if (d.search.kind == auvlab::ParamSearch::Kind::Choices)
+        params.back()["search"] = {{"choices", d.search.choices}};
+      else if (d.search.kind == auvlab::ParamSearch::Kind::Range && d.type == auvlab::ParamDecl::Type::Int)
+        params.back()["search"] = {
+            {"low", std::lround(d.search.low)}, {"high", std::lround(d.search.high)}, {"log", d.search.log}};
+      else if (d.search.kind == auvlab::ParamSearch::Kind::Range)
+        params.back()["search"] = {{"low", d.search.low}, {"high", d.search.high}, {"log", d.search.log}};
+    }
     out["plugins"].push_back({{"alias", p->alias},
                               {"kind", auvlab::kindName(p->kind)},
                               {"library", p->library},
@@ -94,10 +110,19 @@ int listPlugins(auvlab::PluginRegistry& registry, bool json) {
     std::cout << p["alias"].get<std::string>() << "  [" << p["kind"].get<std::string>() << "]  v"
               << p["version"].get<std::string>() << "  " << p["library"].get<std::string>() << "\n    "
               << p["description"].get<std::string>() << "\n";
-    for (const auto& d : p["params"])
+    for (const auto& d : p["params"]) {
       std::cout << "    - " << d["name"].get<std::string>() << " (" << d["type"].get<std::string>()
-                << ", default " << d["default"].get<std::string>() << "): " << d["doc"].get<std::string>()
-                << "\n";
+                << ", default " << d["default"].get<std::string>() << "): " << d["doc"].get<std::string>();
+      if (d.contains("search")) {
+        const auto& s = d["search"];
+        std::cout << " [tune: "
+                  << (s.contains("choices") ? s["choices"].dump()
+                                            : s["low"].dump() + " .. " + s["high"].dump() +
+                                                  (s["log"].get<bool>() ? ", log" : ""))
+                  << "]";
+      }
+      std::cout << "\n";
+    }
   }
   std::cout << "search path:";
   for (const auto& d : registry.searchPath()) std::cout << "\n  " << d;
@@ -236,6 +261,9 @@ Command runCommand(CLI::App& app, Common& common) {
   cmd->add_option("--checkpoint", run->checkpoint, "evaluate a learner checkpoint (folder or checkpoints/)");
   auto* resume = cmd->add_flag("--resume", run->resume, "continue a run directory that holds fewer episodes");
   cmd->add_flag("--overwrite", run->overwrite, "replace the results in the run directory")->excludes(resume);
+  cmd->add_option("--first-episode", run->first_episode,
+                  "run episodes FIRST .. --episodes - 1 only (one episode replayed alone)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--no-trajectories", (*flags)[0], "do not write per-step trajectories");
   cmd->add_flag("--quiet", (*flags)[1], "no progress lines");
   return {cmd, [run, flags, &common](auvlab::PluginRegistry& registry) {
@@ -424,6 +452,120 @@ Command reportCommand(CLI::App& app) {
           }};
 }
 
+/// `auvlab tune`: an Optuna study of a learner's declared search space on the tuning seeds
+/// (docs/tuning.md). This process checks the scene, the learner and the seeds, then becomes the driver,
+/// tools/tune/auvlab_tune.py under Debian's /usr/bin/python3 (found as the report script is, or
+/// $AUVLAB_TUNE_SCRIPT): an exec, so that a stop signal sent to this pid reaches the driver, which stops
+/// its trials' processes at their next safe point.
+Command tuneCommand(CLI::App& app, Common& common) {
+  auto* cmd = app.add_subcommand(
+      "tune", "tune a learner's declared parameters with Optuna on the tuning seeds; resumable");
+  struct Options {
+    std::string scene, agent, out, eval_at, search;
+    int trials = 16, episodes = 0, eval_episodes = 20, jobs = 0, startup_trials = 5, warmup = -1;
+    int sampler_seed = 1;
+    std::uint64_t train_seed = auvlab::kTuningTrainSeedFirst, eval_seed = auvlab::kTuningEvalSeed;
+    bool resume = false, keep_checkpoints = false;
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("scene", o->scene, "scene file")->required();
+  cmd->add_option("--agent", o->agent, "learner plugin alias")->required();
+  cmd->add_option("--trials", o->trials,
+                  "trials of the study in all (with --resume: until it holds this many)")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  cmd->add_option("--episodes", o->episodes, "training episodes of a trial")
+      ->check(CLI::Range(1, 100000000))
+      ->required();
+  cmd->add_option("--eval-at", o->eval_at,
+                  "training episodes after which a trial is evaluated and may be pruned, comma-separated "
+                  "(default: a quarter, half, three quarters and all of --episodes)");
+  cmd->add_option("--eval-episodes", o->eval_episodes, "greedy evaluation episodes per evaluation")
+      ->check(CLI::Range(1, 100000000))
+      ->capture_default_str();
+  cmd->add_option("--jobs", o->jobs, "trials run at a time (default: the number of cores)")
+      ->check(CLI::Range(1, 1024));
+  cmd->add_option("--out", o->out, "study directory")->required();
+  cmd->add_flag("--resume", o->resume,
+                "continue the study in the directory (a trial that was running reruns)");
+  cmd->add_option("--search", o->search,
+                  "comma-separated parameters to search (default: every one the learner declares searched)");
+  cmd->add_option("--train-seed", o->train_seed, "run seed of every trial's training (the tuning range)")
+      ->check(seedValidator())
+      ->capture_default_str();
+  cmd->add_option("--eval-seed", o->eval_seed, "run seed of every trial's evaluations (the tuning range)")
+      ->check(seedValidator())
+      ->capture_default_str();
+  cmd->add_option("--sampler-seed", o->sampler_seed, "seed of the TPE sampler")
+      ->check(CLI::Range(0, 2000000000))
+      ->capture_default_str();
+  cmd->add_option("--startup-trials", o->startup_trials,
+                  "trials before TPE models the results and before the median pruner prunes")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
+  cmd->add_option("--warmup-episodes", o->warmup,
+                  "training episodes before which no trial is pruned (default: a third of --episodes)")
+      ->check(CLI::Range(0, 100000000));
+  cmd->add_flag("--keep-checkpoints", o->keep_checkpoints,
+                "keep every trial's checkpoints (default: removed once the trial is over)");
+  addOverrides(cmd, common);
+  return {cmd, [o, &common](auvlab::PluginRegistry& registry) -> int {
+            auvlab::loadScene(o->scene, common.overrides);  // a bad scene: exit 2 at its FILE:LINE
+            registry.require(o->agent, auvlab::PluginKind::Learner);
+            const std::vector<std::pair<std::string, std::uint64_t>> seeds = {{"--train-seed", o->train_seed},
+                                                                              {"--eval-seed", o->eval_seed}};
+            for (const auto& [flag, seed] : seeds)
+              if (!auvlab::isTuningSeed(seed))
+                throw auvlab::ConfigError("tune: " + flag + " " + std::to_string(seed) +
+                                          " is outside the tuning seeds " + auvlab::tuningSeedRange() +
+                                          " (auvlab/run/seed_roles.h, docs/tuning.md)");
+            if (o->train_seed == o->eval_seed)
+              throw auvlab::ConfigError("tune: --train-seed and --eval-seed are both " +
+                                        std::to_string(o->eval_seed) +
+                                        ": the evaluation episodes would be training episodes");
+            std::string script;
+            if (const char* env = std::getenv("AUVLAB_TUNE_SCRIPT")) script = env;
+            if (script.empty()) script = (fs::path(auvlab::dataDir()) / "tune" / "auvlab_tune.py").string();
+            if (!fs::exists(script))
+              throw std::runtime_error("tune: " + script + " not found (set AUVLAB_TUNE_SCRIPT)");
+            const std::string python = "/usr/bin/python3";  // Debian's, with python3-optuna
+            std::vector<std::string> args = {python, script, "--auvlab", auvlab::auvlabBinary()};
+            args.insert(args.end(), {o->scene, "--agent", o->agent, "--out", o->out});
+            for (const auto& [flag, value] : std::vector<std::pair<std::string, std::string>>{
+                     {"--trials", std::to_string(o->trials)},
+                     {"--episodes", std::to_string(o->episodes)},
+                     {"--eval-episodes", std::to_string(o->eval_episodes)},
+                     {"--train-seed", std::to_string(o->train_seed)},
+                     {"--eval-seed", std::to_string(o->eval_seed)},
+                     {"--sampler-seed", std::to_string(o->sampler_seed)},
+                     {"--startup-trials", std::to_string(o->startup_trials)},
+                     {"--tuning-seeds", std::to_string(auvlab::kTuningSeedFirst) + "," +
+                                            std::to_string(auvlab::kTuningSeedLast)}})
+              args.insert(args.end(), {flag, value});
+            if (!o->eval_at.empty()) args.insert(args.end(), {"--eval-at", o->eval_at});
+            if (o->jobs > 0) args.insert(args.end(), {"--jobs", std::to_string(o->jobs)});
+            if (o->warmup >= 0) args.insert(args.end(), {"--warmup-episodes", std::to_string(o->warmup)});
+            if (!o->search.empty()) args.insert(args.end(), {"--search", o->search});
+            if (o->resume) args.push_back("--resume");
+            if (o->keep_checkpoints) args.push_back("--keep-checkpoints");
+            for (const auto& lib : common.plugin_libraries)
+              args.insert(args.end(), {"--plugin", fs::absolute(lib).string()});
+            for (const auto& ov : common.overrides) args.insert(args.end(), {"--set", ov});
+            std::vector<char*> argv;
+            for (auto& a : args) argv.push_back(a.data());
+            argv.push_back(nullptr);
+            std::cout.flush();
+            std::cerr.flush();
+            // The stop signals are blocked here (stop_signal.h) and a blocked mask survives exec: unblock.
+            sigset_t stops;
+            sigemptyset(&stops);
+            for (int sig : {SIGTERM, SIGINT, SIGHUP}) sigaddset(&stops, sig);
+            pthread_sigmask(SIG_UNBLOCK, &stops, nullptr);
+            ::execv(python.c_str(), argv.data());
+            throw std::runtime_error("tune: cannot start " + python + ": " + std::strerror(errno));
+          }};
+}
+
 Command viewCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "view", "write a self-contained 3-D replay page (HTML) of one episode of a run directory");
@@ -450,6 +592,42 @@ Command schemaCommand(CLI::App& app) {
   return {cmd, [](auvlab::PluginRegistry&) {
             std::cout << auvlab::sceneReferenceMarkdown();
             return auvlab::kExitOk;
+          }};
+}
+
+Command regressCommand(CLI::App& app, Common& common) {
+  auto* cmd =
+      app.add_subcommand("regress", "collision-regression suites: --record a baseline, --check against it");
+  struct Options {
+    auvlab::RegressOptions regress;
+    std::string record, check;
+    bool list = false;
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("suite", o->regress.suite_file, "suite file (YAML)")->required();
+  auto* record = cmd->add_option("--record", o->record, "run every case and write the record into DIR");
+  cmd->add_option("--check", o->check, "rerun every case and compare with the record in DIR")
+      ->excludes(record);
+  cmd->add_option("--work", o->regress.work_dir, "--check: where the cases rerun (default: DIR.check)");
+  cmd->add_option("--junit", o->regress.junit_file, "--check: also write the verdicts as JUnit XML");
+  cmd->add_option("--case", o->regress.only_cases, "only this case (repeatable)");
+  cmd->add_option("--jobs", o->regress.jobs, "cases run in parallel")
+      ->check(CLI::Range(1, 1024))
+      ->capture_default_str();
+  cmd->add_flag("--list", o->list, "print the suite's case names, one per line (for ctest)");
+  return {cmd, [o, &common](auvlab::PluginRegistry& registry) {
+            auvlab::RegressOptions& r = o->regress;
+            r.plugin_libraries = common.plugin_libraries;
+            if (o->list) {
+              for (const auto& name : auvlab::regressionCaseNames(r.suite_file)) std::cout << name << "\n";
+              return auvlab::kExitOk;
+            }
+            if (o->record.empty() == o->check.empty())
+              throw auvlab::ConfigError("regress: give --record DIR or --check DIR");
+            auvlab::installStopSignalHandlers();
+            r.record_dir = o->record.empty() ? o->check : o->record;
+            return o->record.empty() ? auvlab::checkRegressionSuite(r, registry)
+                                     : auvlab::recordRegressionSuite(r, registry);
           }};
 }
 

@@ -16,3 +16,9 @@ find_package(auvlab 0.1 REQUIRED)
 add_library(auvlab_plugin_potential_field MODULE potential_field_agent.cpp)
 target_link_libraries(auvlab_plugin_potential_field PRIVATE auvlab::core)
 set_target_properties(auvlab_plugin_potential_field PROPERTIES CXX_VISIBILITY_PRESET hidden)
+
+# Collision-regression tests in this project's own ctest (docs/regression-tests.md): each case of
+# regression/suite.yaml rerun with the plugin just built and compared with regression/record/.
+enable_testing()
+auvlab_add_regression_suite(potential_field SUITE regression/suite.yaml RECORD regression/record
+                            PLUGINS auvlab_plugin_potential_field)

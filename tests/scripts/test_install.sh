@@ -3,7 +3,8 @@
 #  - nothing installed names the source or the build folder, and only the public headers are there,
 #    none of them including yaml-cpp, nor the package asking its users for it;
 #  - examples/agent_plugin builds against it with find_package(auvlab) alone, is listed by the installed
-#    `auvlab plugins` through AUVLAB_PLUGIN_PATH and completes episodes, from outside both trees;
+#    `auvlab plugins` through AUVLAB_PLUGIN_PATH and completes episodes, from outside both trees, and its
+#    collision-regression suite runs as its own ctest tests (auvlab_add_regression_suite) and holds;
 #  - the same plugin built against headers with another ABI tag is refused (exit 2, naming the
 #    library and both tags), and a broken library on the path is skipped with a warning while the
 #    shipped plugins still load.
@@ -44,6 +45,14 @@ grep -q "^rrtconnect  \[planner\].*  $P/lib/auvlab/plugins/" <<<"$listing" || fa
   --out "$WORK/run" --quiet >/dev/null || fail "potential_field episodes failed"
 rows=$(($(wc -l <"$WORK/run/episodes.csv") - 1))
 [ "$rows" -eq 5 ] || fail "5 episodes expected, episodes.csv holds $rows"
+
+# Its collision-regression suite in its own ctest (auvlab_add_regression_suite from the package): a test
+# per case, each passing against the committed record, with JUnit XML beside it.
+ctest --test-dir "$WORK/example" --output-on-failure >"$WORK/ctest.log" 2>&1 || { cat "$WORK/ctest.log"; fail "the example's regression tests fail"; }
+for case in pillars pillars-many; do
+  grep -q "potential_field\.$case .*Passed" "$WORK/ctest.log" || fail "no passing ctest potential_field.$case: $(cat "$WORK/ctest.log")"
+  grep -q '<testcase classname="potential_field"' "$WORK/example/potential_field.check/$case.xml" || fail "no JUnit XML of $case"
+done
 
 # Another ABI: the same plugin against a copy of the headers whose tag differs.
 cp -a "$P" "$WORK/other"

@@ -30,10 +30,12 @@ bool contains(const std::string& text, const std::string& part) {
 /// at the size chosen), the result copied to `keep` before the tmpfs goes; returns the exit code and
 /// the output. `unshare -rm` needs no privilege where user namespaces are allowed.
 std::pair<int, std::string> runOnSmallDisk(const fs::path& dir, int kib, const std::string& args,
-                                           const fs::path& keep) {
+                                           const fs::path& keep, const fs::path& seed = {}) {
   fs::create_directories(dir);
+  // `seed`: a folder copied onto the disk first (what the command reads).
+  const std::string fill = seed.empty() ? "" : "cp -a " + seed.string() + "/. " + dir.string() + "/ && ";
   const std::string script = "mount -t tmpfs -o size=" + std::to_string(kib) + "k none " + dir.string() +
-                             " && " + binaryPath("bin/auvlab") + " " + args + "; rc=$?; cp -a " +
+                             " && " + fill + binaryPath("bin/auvlab") + " " + args + "; rc=$?; cp -a " +
                              dir.string() + "/. " + keep.string() + "/; exit $rc";
   fs::create_directories(keep);
   FILE* p = popen(("unshare -rm sh -c '" + script + "' 2>&1").c_str(), "r");
@@ -145,6 +147,32 @@ TEST(InputContract, AFullDiskAtACheckpointIsAClearErrorAndTheLatestCheckpointSta
   if (!latest.empty()) {
     EXPECT_TRUE(fs::exists(kept / "t" / "checkpoints" / latest / "manifest.json"));
   }
+}
+
+TEST(InputContract, AFullDiskWhileTheReportIsWrittenLeavesThePreviousReport) {
+  const auto dir = tempDir("contract-full-report");
+  const std::string exp =
+      writeFile(dir / "e.yaml", "name: e\nseeds: [1]\neval_episodes: 2\nscenes:\n  - {file: " + kScene +
+                                    ", set: {episode.max_steps: 60}}\nagents:\n"
+                                    "  - {name: greedy}\n");
+  const fs::path grid = dir / "grid";
+  ASSERT_EQ(runAuvlab("experiment " + exp + " --out " + grid.string() + " --quiet").first, 0);
+  ASSERT_EQ(runAuvlab("report " + grid.string()).first, 0);
+  const std::string before = readFile((grid / "report" / "report.md").string());
+  // The grid and its report on a disk with room for them and 96 KiB more: a second report does not fit.
+  std::uintmax_t bytes = 0;
+  for (const auto& f : fs::recursive_directory_iterator(grid))
+    if (f.is_regular_file()) bytes += (f.file_size() + 4095) / 4096 * 4096;
+  const fs::path mnt = dir / "mnt", kept = dir / "kept";
+  const auto [code, output] =
+      runOnSmallDisk(mnt, static_cast<int>(bytes / 1024) + 96, "report " + mnt.string(), kept, grid);
+  ASSERT_FALSE(contains(output, "mount:")) << output;
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_TRUE(contains(output, "cannot write the report: No space left on device")) << output;
+  EXPECT_FALSE(contains(output, "Traceback")) << output;
+  EXPECT_EQ(readFile((kept / "report" / "report.md").string()), before) << "the previous report was changed";
+  for (const auto& f : fs::directory_iterator(kept))
+    EXPECT_NE(f.path().filename().string().rfind(".report-new-", 0), 0u) << "a half-written report was left";
 }
 
 TEST(InputContract, OverwriteLeavesNothingOfThePreviousRun) {

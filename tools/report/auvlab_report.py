@@ -11,6 +11,10 @@ report.html. Plots are matplotlib (Debian's python3-matplotlib); nothing here is
   ablation      convergence of DHEA-MECD, encoder: flat and decision: single at 18 and 36 features (Fig. 8)
   trajectories  top and two side views of seabed, obstacles (their real footprints), targets and the AUV
   trajectories3d the same episode in 3-D: seabed surface, obstacles in their real shapes (Fig. 10)
+  learning_curves IQM success over seeds at each training budget with its bootstrap band (cells with
+                eval-<N>/ stages only)
+The seed-level statistics (runs = training seeds, Agarwal et al. 2021) are seed_tables.py's sections,
+computed by seed_stats.py; McNemar over episodes (paired.py) stays, conditional on the trained networks.
 The trajectory views read `auvlab view --json` (the binary in $AUVLAB_BINARY), the data the 3-D page of
 `auvlab view` draws, so the shapes are the collision shapes and moving obstacles move as they did.
 """
@@ -37,8 +41,14 @@ import numpy as np  # noqa: E402
 from experiment_files import EXIT_BAD_INPUT, BadInput, Experiment, drawn_episodes, exit_on_bad_input  # noqa: E402
 from paired import paired_rows  # noqa: E402
 
+try:
+    import seed_tables  # noqa: E402
+except ModuleNotFoundError as missing:  # a build or install tree whose lists of report files lack it
+    seed_tables, SEED_TABLES_MISSING = None, str(missing)
+
 # Metres: the paper's Table 2 bins, with the lengths outside them (small scenes) in the two end bins.
 PATH_BINS = [(0, 200), (200, 300), (300, 350), (350, 400), (400, 500), (500, math.inf)]
+PAPER_BINS = PATH_BINS[1:5]  # the four the paper's Table 2 shows
 # Two-sided 96% Student-t quantiles (the paper's band) by degrees of freedom; the normal 2.054 beyond.
 T96 = {1: 15.895, 2: 4.849, 3: 3.482, 4: 2.999, 5: 2.757, 6: 2.612, 7: 2.517, 8: 2.449, 9: 2.398, 10: 2.359,
        15: 2.249, 20: 2.197, 30: 2.147}
@@ -192,6 +202,30 @@ def path_length_table(exp):
     return rows
 
 
+def by_features(exp):
+    """The grid's scenes ordered by feature count (scenes without one last), the grid's order within."""
+    return sorted(exp.scenes, key=lambda s: (exp.dim(s) is None, exp.dim(s) or 0))
+
+
+def share_text(value):
+    return "-" if math.isnan(value) else f"{100 * value:.1f}"
+
+
+def paper_length_rows(exp, table):
+    """Table 2 as the paper lays it out: one row per agent; per scene, by feature count, the shares (%) of
+    its successful episodes in the paper's four bins and outside them (< 200 or >= 500 m)."""
+    rows = []
+    for agent in exp.agents:
+        row = [agent]
+        for scene in by_features(exp):
+            shares = next(r["shares"] for r in table if r["scene"] == scene and r["agent"] == agent)
+            row += [share_text(v) for v in shares[1:5]] + [share_text(shares[0] + shares[5])]
+        rows.append(row)
+    header = ["agent"] + [f"{scene} ({exp.dim(scene)}): {label}" for scene in by_features(exp)
+                          for label in [bin_label(lo, hi) + " m" for lo, hi in PAPER_BINS] + ["other"]]
+    return header, rows
+
+
 def figure_path_length(exp, out, colour, table):
     fig, axes = plt.subplots(1, len(exp.scenes), figsize=(5.5 * len(exp.scenes), 4), squeeze=False)
     width = 0.8 / max(1, len(exp.agents))
@@ -242,6 +276,36 @@ def figure_rates(exp, out, colour):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     return save(fig, out, "rates")
+
+
+def figure_learning_curves(exp, out, colour, curves):
+    """Per scene, IQM success over seeds against the training budget, one line per learner with its 95%
+    stratified bootstrap band (seed_tables.learning_curves)."""
+    scenes = list(curves)
+    cols = min(2, len(scenes))
+    rows = math.ceil(len(scenes) / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(6.5 * cols, 4.2 * rows), squeeze=False)
+    for i, scene in enumerate(scenes):
+        ax = axes[i // cols][i % cols]
+        for agent, points in curves[scene].items():
+            x = [p[0] for p in points]
+            ax.plot(x, [100 * p[2].value for p in points], marker=marker(list(colour), agent),
+                    ls=line_style(list(colour), agent), color=colour[agent],
+                    label=f"{agent} ({max(p[1] for p in points)} seeds)")
+            ax.fill_between(x, [100 * p[2].low for p in points], [100 * p[2].high for p in points],
+                            color=colour[agent], alpha=0.15)
+        dim = exp.dim(scene)
+        ax.set_title(f"{scene}" + (f" ({dim} features)" if dim else ""))
+        ax.set_xticks(sorted({p[0] for points in curves[scene].values() for p in points}))
+        ax.set_ylim(-3, 103)
+        ax.set_xlabel("training episodes")
+        ax.set_ylabel("success, IQM over seeds (%)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    for j in range(len(scenes), rows * cols):
+        axes[j // cols][j % cols].axis("off")
+    fig.suptitle("Learning curves: IQM success over seeds, 95% stratified bootstrap band")
+    return save(fig, out, "learning_curves")
 
 
 def episode_view(cell, episode):
@@ -435,6 +499,8 @@ def cell_rows(exp):
             "train_env_steps": sum(int(r["steps"]) for r in train),
             "wall_time_s": float(t.get("wall_time_s", 0.0)) + float(s.get("wall_time_s", 0.0)),
             "trains_with": c.get("trains_with", ""),
+            "train_seed": "" if c.get("train_seed") is None else c["train_seed"],
+            "eval_seed": "" if c.get("eval_seed") is None else c["eval_seed"],
         })
     return rows
 
@@ -519,40 +585,99 @@ def html_page(blocks):
             f"<style>{HTML_STYLE}</style></head><body>\n{body}\n</body></html>\n")
 
 
-def report_blocks(exp, rows, table, figures):
+def seed_statistics(exp):
+    """The seed-level results every section below reads, computed once: the finished cells' runs, the
+    learners' runs at every budget, the learning curves and the margins against the feature count."""
+    if seed_tables is None:
+        progress(f"the seed-level statistics are left out: {SEED_TABLES_MISSING} beside {__file__}")
+        return {"runs": [], "stage_runs": [], "curves": {}, "dimension": {}}
+    runs = seed_tables.final_runs(exp)
+    stage_runs = seed_tables.stage_runs(exp)
+    return {"runs": runs, "stage_runs": stage_runs, "curves": seed_tables.learning_curves(exp, stage_runs),
+            "dimension": seed_tables.dimension_results(exp, runs)}
+
+
+def seeds_note(runs):
+    """seed_tables.seeds_note: which seeds a table rests on."""
+    return seed_tables.seeds_note(runs) if seed_tables else ""
+
+
+def seed_level_blocks(exp, stats):
+    runs = stats["runs"]
+    if seed_tables is None:
+        return [("h2", "Seed-level statistics"),
+                ("p", f"Not computed: {SEED_TABLES_MISSING} beside the report script (tools/report/seed_tables.py and "
+                      f"seed_stats.py belong beside it, in the build and install trees alike).")]
+    if not runs:
+        return []
+    return (seed_tables.per_seed_blocks(runs) + seed_tables.iqm_blocks(exp, runs) +
+            seed_tables.improvement_blocks(exp, runs) + seed_tables.dimension_blocks(exp, runs, stats["dimension"]) +
+            seed_tables.learning_blocks(stats["stage_runs"], stats["curves"]) +
+            seed_tables.support_blocks(exp, runs, stats["dimension"]))
+
+
+def cells_blocks(exp, rows, runs):
+    return [("h2", "Cells"), ("p", seeds_note(runs)), ("table", [
+        "scene", "agent", "seed", "training seed", "evaluation seed", "features", "success", "collision",
+        "out of bounds", "path (m)", "return", "train episodes", "train env steps", "wall time (s)"],
+        [[r["scene"], r["agent"], r["seed"], r["train_seed"] if r["train_seed"] != "" else "-",
+          r["eval_seed"] if r["eval_seed"] != "" else "-", r["features"],
+          r["success_rate"], r["collision_rate"], r["out_of_bounds_rate"], r["mean_path_length_m"], r["mean_return"],
+          r["train_episodes"], r["train_env_steps"], r["wall_time_s"]] for r in rows])]
+
+
+def length_blocks(exp, table, runs):
+    """Table 2: the long table (every scene and agent, six bins) and the paper's layout (agents by the
+    scenes' feature counts, its four bins)."""
+    header, paper = paper_length_rows(exp, table)
+    return [("h2", "Trajectory length of successful evaluation episodes (share per bin, Table 2)"),
+            ("p", "Per scene and agent, the share (%) of the successful evaluation episodes, pooled over seeds, in "
+                  "each bin of path length. " + seeds_note(runs)), ("table",
+            ["scene", "agent", "successes"] + [bin_label(lo, hi) + " m" for lo, hi in PATH_BINS] + ["median (m)"],
+            [[r["scene"], r["agent"], r["successes"]] + [s * 100 if not math.isnan(s) else float("nan") for s in r["shares"]]
+             + [r["median_m"]] for r in table]), ("p", "(shares in %)"),
+            ("p", "The same as the paper lays Table 2 out: one row per agent, every scene of the grid by its feature "
+                  "count (in brackets), the paper's four bins and the share outside them (< 200 or >= 500 m), in %. "
+                  + seeds_note(runs)),
+            ("table", header, paper)]
+
+
+def report_blocks(exp, rows, table, figures, stats):
     done = sum(c["done"] for c in exp.cells)
+    runs = stats["runs"]
     blocks = [("h1", f"Report: {exp.grid['name']}"), ("p", exp.grid.get("description", "")),
               ("p", f"{done} of {len(exp.cells)} cells done; git revision {exp.grid.get('git_revision', '?')}; "
                     f"{exp.grid.get('eval_episodes', '?')} greedy evaluation episodes per cell."),
               ("h2", "Rates by scene and agent (finished cells, evaluation episodes pooled over seeds)"),
+              ("p", "Episode-level: every evaluation episode counts once, whichever seed's network ran it; the "
+                    "seed-level statistics below count seeds. " + seeds_note(runs)),
               ("table", ["scene", "agent", "cells", "episodes", "success % [95% Wilson]",
                          "collision % [95% Wilson]", "out of bounds % [95% Wilson]"], rates_rows(exp))]
-    blocks += paired_blocks(exp)
-    blocks += [("h2", "Cells"), ("table", [
-        "scene", "agent", "seed", "features", "success", "collision", "out of bounds", "path (m)", "return",
-        "train episodes", "train env steps", "wall time (s)"],
-        [[r["scene"], r["agent"], r["seed"], r["features"], r["success_rate"], r["collision_rate"],
-          r["out_of_bounds_rate"], r["mean_path_length_m"], r["mean_return"], r["train_episodes"],
-          r["train_env_steps"], r["wall_time_s"]] for r in rows])]
-    blocks += [("h2", "Trajectory length of successful evaluation episodes (share per bin, Table 2)"), ("table",
-        ["scene", "agent", "successes"] + [bin_label(lo, hi) + " m" for lo, hi in PATH_BINS] + ["median (m)"],
-        [[r["scene"], r["agent"], r["successes"]] + [s * 100 if not math.isnan(s) else float("nan") for s in r["shares"]]
-         + [r["median_m"]] for r in table]), ("p", "(shares in %)")]
+    blocks += seed_level_blocks(exp, stats)
+    blocks += paired_blocks(exp, runs)
+    blocks += cells_blocks(exp, rows, runs)
+    blocks += length_blocks(exp, table, runs)
     for title, fig in figures:
         blocks += [("h2", title), ("img", title, fig)]
     return blocks
 
 
-def paired_blocks(exp):
+def paired_blocks(exp, runs):
     reference = ablation_agents(exp).get("full")
     paired = paired_rows(exp, reference) if reference else []
     if not paired:
         return []
-    return [("h2", f"{reference} against each agent, on the same evaluation episodes"),
+    used = [r for r in runs if r["agent"] in {row[1] for row in paired} | {reference}]
+    return [("h2", f"{reference} against each agent, on the same evaluation episodes "
+                   f"(conditional on the trained networks)"),
             ("p", f"Per scene: the evaluation episodes both ran (same seed and episode: the same start, targets "
                   f"and world); on how many of them only {reference} succeeded (collided) and only the other "
                   f"agent did; p: McNemar's exact test (a two-sided sign test on those episodes); Holm: p adjusted "
-                  f"over the scene's comparisons on that metric (read a difference as shown where it is below 0.05)."),
+                  f"over the scene's comparisons on that metric (read a difference as shown where it is below 0.05). "
+                  f"Conditional on the trained networks: the test holds each agent's trained networks fixed and "
+                  f"takes only the evaluation episodes as random, so it says whether these networks differ on these "
+                  f"episodes, and nothing about another training seed (for that, the seed-level statistics above). "
+                  + seeds_note(used)),
             ("table", ["scene", "agent", "episodes", f"success: {reference} only / agent only", "p",
                        "Holm", f"collision: {reference} only / agent only", "p", "Holm"], paired)]
 
@@ -573,12 +698,19 @@ def main():
     refused input or a stop midway leaves the previous report as it was."""
     root = sys.argv[1]
     final = os.path.join(root, "report")
-    out = tempfile.mkdtemp(prefix=".report-new-", dir=root)
+    out = None
     try:
+        out = tempfile.mkdtemp(prefix=".report-new-", dir=root)
         os.chmod(out, 0o755)
         figures = write_report(root, out)
+    except OSError as e:  # a full disk, a folder that cannot be written: bad input, not a traceback
+        if out:
+            shutil.rmtree(out, ignore_errors=True)
+        raise BadInput(f"{e.filename or root}: cannot write the report: {e.strerror or e}; "
+                       "the previous report is unchanged") from None
     except BaseException:
-        shutil.rmtree(out, ignore_errors=True)
+        if out:
+            shutil.rmtree(out, ignore_errors=True)
         raise
     old = None
     if os.path.isdir(final):
@@ -590,11 +722,11 @@ def main():
     print(f"wrote {final}/report.md, report.html, cells.csv and {figures} figures")
 
 
-def draw_figures(exp, out, colour, table):
+def draw_figures(exp, out, colour, table, curves):
     """Every figure as (title, PNG file name), each announced on stderr before it is drawn."""
     drawn = list(drawn_episodes(exp))
     convergence, ablation = bool(learner_agents(exp)), len(ablation_agents(exp)) >= 2
-    steps, total = itertools.count(1), convergence + ablation + 2 + 2 * len(drawn)
+    steps, total = itertools.count(1), convergence + ablation + bool(curves) + 2 + 2 * len(drawn)
 
     def announce(name):
         progress(f"drawing figure {next(steps)}/{total}: {name}")
@@ -606,6 +738,9 @@ def draw_figures(exp, out, colour, table):
     if ablation:
         announce("ablation")
         figures.append(("Ablation (Fig. 8)", figure_ablation(exp, out, colour)))
+    if curves:
+        announce("learning_curves")
+        figures.append(("Learning curves (IQM success over seeds)", figure_learning_curves(exp, out, colour, curves)))
     announce("path_length")
     figures.append(("Trajectory length distribution (Table 2)", figure_path_length(exp, out, colour, table)))
     announce("rates")
@@ -623,7 +758,9 @@ def write_report(root, out):
     exp = Experiment(root, progress=cells_read)
     colour = colours(exp.agents)
     table = path_length_table(exp)
-    figures = draw_figures(exp, out, colour, table)
+    progress("computing the seed-level statistics")
+    stats = seed_statistics(exp)
+    figures = draw_figures(exp, out, colour, table, stats["curves"])
 
     rows = cell_rows(exp)
     keys = list(rows[0].keys()) if rows else []
@@ -633,7 +770,7 @@ def write_report(root, out):
         w.writerows(rows)
 
     progress("writing report.md and report.html")
-    blocks = report_blocks(exp, rows, table, figures)
+    blocks = report_blocks(exp, rows, table, figures, stats)
     with open(os.path.join(out, "report.md"), "w") as f:
         f.write(markdown(blocks))
     with open(os.path.join(out, "report.html"), "w") as f:

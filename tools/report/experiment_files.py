@@ -8,6 +8,7 @@ import csv
 import json
 import math
 import os
+import re
 import sys
 
 EXIT_BAD_INPUT = 2  # auvlab's exit code for a refused input (common/error.h)
@@ -18,6 +19,13 @@ CELL_KEYS = ("id", "dir", "scene", "agent", "seed", "learner")
 EPISODE_COLUMNS = ("episode", "return", "steps", "success", "path_length_m")
 SUMMARY_NUMBERS = ("observation_dim", "episodes", "success_rate", "collision_rate", "out_of_bounds_rate",
                    "mean_path_length_m", "mean_return", "wall_time_s")
+# A cell's evaluations at intermediate training budgets: eval-<N>/ beside eval/ (issue 38 item 2), N
+# training episodes; eval/ is the cell's final budget.
+STAGE = re.compile(r"eval-([0-9]+)")
+# The run seeds of tuning and probing (core/include/auvlab/run/seed_roles.h): results must not rest on them.
+TUNING_SEEDS = (900000, 999999)
+# Parts of a resolved scene that are not its world: two scenes that differ only in these are one world.
+NOT_THE_WORLD = ("name", "description", "observation", "agent", "supervisor")
 
 
 class BadInput(Exception):
@@ -91,6 +99,69 @@ def check_row(path, line, row, numeric):
             raise BadInput(f"{path}:{line}: {column}: '{row[column]}' is not a number") from None
 
 
+def config_blocks(path):
+    """A config.yaml that auvlab wrote, as its top-level blocks: {key: [(line number, line), ...]}, the
+    indented lines under each `key:`. auvlab writes block style with two spaces per level, so this needs
+    no YAML library (python3-yaml is not a dependency). {} if the file is absent."""
+    if not os.path.exists(path):
+        return {}
+    blocks, current = {}, None
+    try:
+        with open(path) as f:
+            for number, line in enumerate(f, 1):
+                line = line.rstrip("\n")
+                if line[:1] not in ("", " ", "#"):
+                    current = blocks.setdefault(line[:-1], []) if line.endswith(":") else None
+                elif current is not None and line.strip():
+                    current.append((number, line))
+    except (OSError, UnicodeDecodeError) as e:
+        raise BadInput(f"{path}: cannot be read: {getattr(e, 'strerror', None) or e}") from None
+    return blocks
+
+
+def config_seed(path, block):
+    """The run seed in a config.yaml's BLOCK (`run` of an evaluation, `train` of a training): its
+    `seed:` line; None if the file or the line is absent."""
+    for number, line in config_blocks(path).get(block, []):
+        if line.startswith("  seed:"):
+            value = line.split(":", 1)[1].strip()
+            if not value.isdigit():
+                raise BadInput(f"{path}:{number}: {block}.seed: '{value}' is not a seed")
+            return int(value)
+    return None
+
+
+def world_of(path):
+    """The resolved scene of a config.yaml without its parts in NOT_THE_WORLD (the observation preset,
+    the agent, ...), as one text, a file named by an absolute path by its file name alone (meshes resolve
+    to the checkout that ran the cell); None if the file is absent. Equal texts: the same world."""
+    parts, key = {}, None
+    for _, line in config_blocks(path).get("scene", []):
+        if line[2:3] != " ":
+            key = line[2:].split(":", 1)[0]
+        parts.setdefault(key, []).append(re.sub(r": /\S*/", ": ", line))
+    if not parts:
+        return None
+    return "\n".join(line for k, lines in parts.items() if k not in NOT_THE_WORLD for line in lines)
+
+
+def read_stages(cell_dir):
+    """The cell's finished evaluations at intermediate budgets: {N: {"eval": rows, "summary": summary,
+    "eval_seed": seed}} for every eval-<N>/ with a summary.json."""
+    names = sorted(os.listdir(cell_dir)) if os.path.isdir(cell_dir) else []
+    stages = {}
+    for name in names:
+        d = os.path.join(cell_dir, name)
+        if not STAGE.fullmatch(name) or not os.path.isdir(d):
+            continue
+        summary = read_summary(os.path.join(d, "summary.json"))
+        if summary is not None:
+            stages[int(STAGE.fullmatch(name).group(1))] = {
+                "eval": read_csv(os.path.join(d, "episodes.csv"), EPISODE_COLUMNS), "summary": summary,
+                "eval_seed": config_seed(os.path.join(d, "config.yaml"), "run")}
+    return stages
+
+
 class Experiment:
     def __init__(self, root, progress=None):
         """PROGRESS, when given, is called as progress(cells read, cells) after every cell."""
@@ -118,7 +189,19 @@ class Experiment:
         cell["eval"] = read_csv(os.path.join(d, "eval", "episodes.csv"), EPISODE_COLUMNS)
         cell["summary"] = read_summary(os.path.join(d, "eval", "summary.json"))
         cell["train_summary"] = read_summary(os.path.join(d, "train", "summary.json"))
+        cell["eval_seed"] = config_seed(os.path.join(d, "eval", "config.yaml"), "run")
+        cell["train_seed"] = config_seed(os.path.join(d, "train", "config.yaml"), "train") if c["learner"] else None
+        if cell["train_seed"] is None and c["learner"]:
+            cell["train_seed"] = c["seed"]  # as cell.json and experiment.json name it
+        cell["stages"] = read_stages(d)
         return cell
+
+    def world(self, scene):
+        """The world of the scene (world_of its first evaluated cell's eval/config.yaml), or None."""
+        for c in self.of(scene):
+            if c["summary"]:
+                return world_of(os.path.join(c["path"], "eval", "config.yaml"))
+        return None
 
     def dim(self, scene):
         for c in self.cells:

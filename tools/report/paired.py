@@ -27,12 +27,14 @@ def holm(ps):
 
 
 def episode_pairs(reference_cells, other_cells):
-    """(reference row, other row) for every evaluation episode both agents ran: same seed, same episode."""
-    by_seed = {c["seed"]: {r["episode"]: r for r in c["eval"]} for c in reference_cells if c["done"]}
+    """(reference row, other row) for every evaluation episode both agents ran: same seed, same episode,
+    and the same evaluation seed (the cells' eval/config.yaml; cells that do not record it pair by seed)."""
+    by_seed = {c["seed"]: (c.get("eval_seed"), {r["episode"]: r for r in c["eval"]})
+               for c in reference_cells if c["done"]}
     pairs = []
     for c in other_cells:
-        ref = by_seed.get(c["seed"])
-        if not c["done"] or ref is None:
+        eval_seed, ref = by_seed.get(c["seed"], (None, None))
+        if not c["done"] or ref is None or eval_seed != c.get("eval_seed"):
             continue
         pairs += [(ref[r["episode"]], r) for r in c["eval"] if r["episode"] in ref]
     return pairs

@@ -17,18 +17,99 @@ std::string number(double v) {
 }  // namespace
 
 ParamDecl ParamDecl::real(std::string name, double def, double lo, double hi, std::string doc) {
-  return {std::move(name), Type::Real, number(def), lo, hi, {}, std::move(doc)};
+  return {std::move(name), Type::Real, number(def), lo, hi, {}, std::move(doc), {}};
 }
 ParamDecl ParamDecl::integer(std::string name, long def, long lo, long hi, std::string doc) {
   return {std::move(name),         Type::Int, std::to_string(def), static_cast<double>(lo),
-          static_cast<double>(hi), {},        std::move(doc)};
+          static_cast<double>(hi), {},        std::move(doc),      {}};
 }
 ParamDecl ParamDecl::flag(std::string name, bool def, std::string doc) {
-  return {std::move(name), Type::Bool, def ? "true" : "false", 0, 1, {}, std::move(doc)};
+  return {std::move(name), Type::Bool, def ? "true" : "false", 0, 1, {}, std::move(doc), {}};
 }
 ParamDecl ParamDecl::text(std::string name, std::string def, std::vector<std::string> choices,
                           std::string doc) {
-  return {std::move(name), Type::String, std::move(def), 0, 0, std::move(choices), std::move(doc)};
+  return {std::move(name), Type::String, std::move(def), 0, 0, std::move(choices), std::move(doc), {}};
+}
+
+ParamSearch ParamSearch::range(double low, double high, bool log) {
+  ParamSearch s;
+  s.kind = Kind::Range;
+  s.low = low;
+  s.high = high;
+  s.log = log;
+  return s;
+}
+ParamSearch ParamSearch::among(std::vector<std::string> choices) {
+  ParamSearch s;
+  s.kind = Kind::Choices;
+  s.choices = std::move(choices);
+  return s;
+}
+
+ParamDecl ParamDecl::searched(ParamSearch space) const {
+  auto refuse = [&](const std::string& why) {
+    throw std::logic_error("search space of parameter '" + name + "': " + why);
+  };
+  ParamDecl out = *this;
+  if (space.kind == ParamSearch::Kind::None) {
+    out.search = {};
+    return out;
+  }
+  const bool numeric = type == Type::Real || type == Type::Int;
+  if (space.kind == ParamSearch::Kind::Range) {
+    if (!numeric) refuse(std::string("a range, but the parameter is ") + typeName());
+    if (!std::isfinite(space.low) || !std::isfinite(space.high) || !(space.low < space.high))
+      refuse("[" + number(space.low) + ", " + number(space.high) + "] is not a range (low < high)");
+    if (space.low < min || space.high > max)
+      refuse("[" + number(space.low) + ", " + number(space.high) + "] is not inside the accepted [" +
+             number(min) + ", " + number(max) + "]");
+    if (space.log && space.low <= 0) refuse("log-uniform needs low > 0, got " + number(space.low));
+    if (type == Type::Int && (space.low != std::floor(space.low) || space.high != std::floor(space.high)))
+      refuse("an integer parameter needs whole bounds");
+    const double def = std::stod(default_value);
+    if (def < space.low || def > space.high)
+      refuse("the default " + default_value + " is outside [" + number(space.low) + ", " +
+             number(space.high) + "]");
+    space.choices.clear();
+  } else {
+    if (numeric) refuse(std::string("choices, but the parameter is ") + typeName());
+    const std::vector<std::string> accepted =
+        type == Type::Bool ? std::vector<std::string>{"false", "true"} : choices;
+    if (space.choices.empty()) space.choices = accepted;
+    for (const auto& c : space.choices) {
+      if (std::find(accepted.begin(), accepted.end(), c) == accepted.end())
+        refuse("'" + c + "' is not a value it accepts");
+      if (std::count(space.choices.begin(), space.choices.end(), c) > 1) refuse("'" + c + "' is given twice");
+    }
+    if (space.choices.size() < 2) refuse("fewer than two values to search");
+    if (std::find(space.choices.begin(), space.choices.end(), default_value) == space.choices.end())
+      refuse("the default '" + default_value + "' is not among the values searched");
+    space.low = space.high = 0;
+    space.log = false;
+  }
+  out.search = std::move(space);
+  return out;
+}
+ParamDecl ParamDecl::searched(double low, double high, bool log) const {
+  return searched(ParamSearch::range(low, high, log));
+}
+ParamDecl ParamDecl::searchedAmong(std::vector<std::string> values) const {
+  return searched(ParamSearch::among(std::move(values)));
+}
+
+std::vector<ParamDecl> withSearch(std::vector<ParamDecl> decls,
+                                  const std::vector<std::pair<std::string, ParamSearch>>& spaces) {
+  for (std::size_t i = 0; i < spaces.size(); ++i) {
+    const std::string& name = spaces[i].first;
+    for (std::size_t j = 0; j < i; ++j)
+      if (spaces[j].first == name)
+        throw std::logic_error("search space of parameter '" + name + "' is given twice");
+    auto it = std::find_if(decls.begin(), decls.end(), [&](const ParamDecl& d) { return d.name == name; });
+    if (it == decls.end())
+      throw std::logic_error("search space of parameter '" + name + "': no such parameter is declared");
+    *it = it->searched(spaces[i].second);
+  }
+  return decls;
 }
 
 const char* ParamDecl::typeName() const {

@@ -200,6 +200,7 @@ YAML::Node runIdentity(const RunOptions& o, const SceneConfig& scene) {
   for (const auto& s : o.overrides) overrides.push_back(s);
   run["overrides"] = overrides;
   run["checkpoint"] = o.checkpoint;
+  if (o.first_episode > 0) run["first_episode"] = o.first_episode;  // absent otherwise: older identities hold
   config["run"] = run;
   return config;
 }
@@ -261,7 +262,7 @@ class RunLoop {
   Work run(std::vector<EpisodeRecord>& records) {
     AppendOnlyFile rows(dir_.episodesCsv());
     start_ = last_report_ = std::chrono::steady_clock::now();
-    first_index_ = static_cast<int>(records.size());
+    first_index_ = std::max(o_.first_episode, static_cast<int>(records.size()));
     for (int i = first_index_; i < o_.episodes; ++i) {
       std::unique_ptr<TrajectoryWriter> traj = trajectoryWriter(i);
       StepHooks hooks;
@@ -320,6 +321,10 @@ RunSummary runJob(const RunOptions& o, const PluginRegistry& registry) {
   std::unique_ptr<Agent> agent = makeJobAgent(registry, scene.agent, assets, o.checkpoint);
   if (o.episodes < 1) throw ConfigError("--episodes must be at least 1");
   if (o.out_dir.empty()) throw ConfigError("--out DIR is required");
+  if (o.first_episode < 0 || o.first_episode >= o.episodes)
+    throw ConfigError("--first-episode must be in [0, --episodes)");
+  if (o.first_episode > 0 && o.resume)
+    throw ConfigError("--first-episode replays episodes; it does not --resume");
 
   YAML::Node config = runIdentity(o, scene);
   const std::string identity = emitYaml(config);

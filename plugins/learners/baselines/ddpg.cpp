@@ -128,8 +128,15 @@ class DdpgLearner final : public ReplayLearner {
 
 }  // namespace
 
+// Searched by `auvlab tune` (docs/tuning.md): both step sizes, the discount, the exploration noise and
+// the replay's batch and n.
 std::vector<ParamDecl> ddpgParams() {
-  return declareParams(DdpgParams{});
+  return withSearch(declareParams(DdpgParams{}), {{"lr", ParamSearch::range(1e-4, 3e-3, true)},
+                                                  {"lr_actor", ParamSearch::range(1e-5, 1e-3, true)},
+                                                  {"gamma", ParamSearch::range(0.9, 0.995)},
+                                                  {"action_noise", ParamSearch::range(0.05, 0.6)},
+                                                  {"batch_size", ParamSearch::range(32, 256, true)},
+                                                  {"n_step", ParamSearch::range(1, 5)}});
 }
 std::unique_ptr<TorchLearner> makeDdpg(const ObservationLayout& layout, const ParamSet& p) {
   return std::make_unique<DdpgLearner>(layout, p, readParams<DdpgParams>(p));

@@ -78,8 +78,14 @@ class DqnLearner final : public ReplayLearner {
 
 }  // namespace
 
+// Searched by `auvlab tune` (docs/tuning.md): the step size, the discount, the exploration schedule and
+// the replay's batch and n.
 std::vector<ParamDecl> dqnParams() {
-  return declareParams(DqnParams{});
+  return withSearch(declareParams(DqnParams{}), {{"lr", ParamSearch::range(1e-4, 3e-3, true)},
+                                                 {"gamma", ParamSearch::range(0.9, 0.995)},
+                                                 {"epsilon_decay", ParamSearch::range(5e-5, 1e-3, true)},
+                                                 {"batch_size", ParamSearch::range(32, 256, true)},
+                                                 {"n_step", ParamSearch::range(1, 5)}});
 }
 std::unique_ptr<TorchLearner> makeDqn(const ObservationLayout& layout, const ParamSet& p) {
   return std::make_unique<DqnLearner>(layout, p, readParams<DqnParams>(p));

@@ -402,22 +402,41 @@ OnPolicyParams trpoDefaults() {
 
 // PPO: 10 epochs as Schulman et al. 2017 (MuJoCo) and SB3; 256-step rollouts (measured on
 // learning_basic: 1024 steps, 4 epochs and entropy 0.01 left the policy near uniform after 200 episodes).
+// Searched by `auvlab tune` (docs/tuning.md): the step size, the discount, the clip range, the epochs,
+// the entropy bonus and the rollout length.
 std::vector<ParamDecl> ppoParams() {
-  return declareParams(ppoDefaults());
+  return withSearch(declareParams(ppoDefaults()), {{"lr", ParamSearch::range(3e-5, 3e-3, true)},
+                                                   {"gamma", ParamSearch::range(0.9, 0.995)},
+                                                   {"clip", ParamSearch::range(0.1, 0.4)},
+                                                   {"epochs", ParamSearch::range(3, 20)},
+                                                   {"entropy_coef", ParamSearch::range(1e-4, 0.03, true)},
+                                                   {"rollout_steps", ParamSearch::range(64, 1024, true)}});
 }
 // A2C: Mnih et al. 2016's t_max = 5 steps per update, gamma 0.99, and no advantage normalization (A3C
 // has none). Measured on learning_basic: rollouts of 16-256 steps (gamma 0.95 or 0.99, entropy 0-0.1,
 // normalized or not) stayed at 4-8% success after 2,000-3,000 episodes, the greedy policy stopping
 // and drifting; 5 steps with gamma 0.99 reached 82% after 1,000 (seed 1) and 92-96% after 3,000
 // (seeds 1-3).
+// Searched by `auvlab tune` (docs/tuning.md): the step size, the discount, the entropy bonus, the
+// rollout length and GAE's lambda.
 std::vector<ParamDecl> a2cParams() {
-  return declareParams(a2cDefaults());
+  return withSearch(declareParams(a2cDefaults()), {{"lr", ParamSearch::range(1e-4, 3e-3, true)},
+                                                   {"gamma", ParamSearch::range(0.9, 0.995)},
+                                                   {"entropy_coef", ParamSearch::range(1e-3, 0.1, true)},
+                                                   {"rollout_steps", ParamSearch::range(5, 64, true)},
+                                                   {"gae_lambda", ParamSearch::range(0.9, 1.0)}});
 }
 // TRPO: 256-step rollouts, a 0.05 trust region and gamma 0.99 (measured on learning_basic, 2,000
 // episodes: with gamma 0.95 seeds 2-4 stayed at 2-10% success, with 0.99 seeds 2-5 reached 94-100%;
 // 1024 steps and max_kl 0.01 reached 4% in 1,000 episodes).
+// Searched by `auvlab tune` (docs/tuning.md): the trust region, the value function's step size, the
+// discount, the rollout length and GAE's lambda.
 std::vector<ParamDecl> trpoParams() {
-  return declareParams(trpoDefaults());
+  return withSearch(declareParams(trpoDefaults()), {{"max_kl", ParamSearch::range(0.005, 0.1, true)},
+                                                    {"lr", ParamSearch::range(1e-4, 3e-3, true)},
+                                                    {"gamma", ParamSearch::range(0.9, 0.995)},
+                                                    {"rollout_steps", ParamSearch::range(128, 1024, true)},
+                                                    {"gae_lambda", ParamSearch::range(0.9, 1.0)}});
 }
 std::unique_ptr<TorchLearner> makePpo(const ObservationLayout& l, const ParamSet& p) {
   return std::make_unique<OnPolicyLearner>("ppo", Update::PPO, l, p, readParams<OnPolicyParams>(p));

@@ -119,8 +119,15 @@ class PdqnLearner final : public ReplayLearner {
 
 }  // namespace
 
+// Searched by `auvlab tune` (docs/tuning.md), for pdqn and mpdqn alike: both step sizes, the discount,
+// the exploration schedule and the replay's batch and n.
 std::vector<ParamDecl> pdqnParams() {
-  return declareParams(PdqnParams{});
+  return withSearch(declareParams(PdqnParams{}), {{"lr", ParamSearch::range(1e-4, 3e-3, true)},
+                                                  {"lr_actor", ParamSearch::range(1e-5, 1e-3, true)},
+                                                  {"gamma", ParamSearch::range(0.9, 0.995)},
+                                                  {"epsilon_decay", ParamSearch::range(5e-5, 1e-3, true)},
+                                                  {"batch_size", ParamSearch::range(32, 256, true)},
+                                                  {"n_step", ParamSearch::range(1, 5)}});
 }
 std::unique_ptr<TorchLearner> makePdqn(const ObservationLayout& layout, const ParamSet& p, bool multipass) {
   return std::make_unique<PdqnLearner>(multipass ? "mpdqn" : "pdqn", layout, p, readParams<PdqnParams>(p),

@@ -128,8 +128,14 @@ class SacLearner final : public ReplayLearner {
 
 }  // namespace
 
+// Searched by `auvlab tune` (docs/tuning.md): the step size, the discount, the target rate and the
+// replay's batch and n. The entropy temperature is learned (towards -dim(a)), so no coefficient is searched.
 std::vector<ParamDecl> sacParams() {
-  return declareParams(SacParams{});
+  return withSearch(declareParams(SacParams{}), {{"lr", ParamSearch::range(3e-5, 3e-3, true)},
+                                                 {"gamma", ParamSearch::range(0.9, 0.995)},
+                                                 {"tau", ParamSearch::range(1e-3, 0.02, true)},
+                                                 {"batch_size", ParamSearch::range(32, 256, true)},
+                                                 {"n_step", ParamSearch::range(1, 5)}});
 }
 std::unique_ptr<TorchLearner> makeSac(const ObservationLayout& layout, const ParamSet& p) {
   return std::make_unique<SacLearner>(layout, p, readParams<SacParams>(p));

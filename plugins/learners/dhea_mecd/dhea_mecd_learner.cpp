@@ -12,7 +12,8 @@ namespace auvlab::dhea {
 std::vector<ParamDecl> declaredParams(Variant variant) {
   // One list for both registered variants (dhea_params.h); docs/dhea-mecd.md has the table of the
   // departures with their measured effect.
-  return declareParams(variant == Variant::Paper ? DheaParams::paper() : DheaParams{});
+  return withSearch(declareParams(variant == Variant::Paper ? DheaParams::paper() : DheaParams{}),
+                    searchSpace());
 }
 
 namespace {

@@ -166,6 +166,18 @@ void describe(V& v, DheaParams& p) {
   describe(v, p.schedule);
 }
 
+/// Where `auvlab tune` searches DHEA-MECD (docs/tuning.md), both configurations alike (each range holds
+/// both defaults): the experts' and the actor's step sizes, the encoder's rate, the discount, the
+/// exploration schedule and what the space encoder reads.
+inline std::vector<std::pair<std::string, ParamSearch>> searchSpace() {
+  return {{"lr_experts", ParamSearch::range(3e-5, 3e-3, true)},
+          {"lr_actor", ParamSearch::range(1e-5, 3e-3, true)},
+          {"encoder_lr_scale", ParamSearch::range(1e-3, 1.0, true)},
+          {"gamma", ParamSearch::range(0.9, 0.995)},
+          {"epsilon_decay", ParamSearch::range(5e-5, 1e-3, true)},
+          {"space_group", ParamSearch::among()}};
+}
+
 inline DheaParams DheaParams::paper() {
   DheaParams p;
   p.lr_experts = 1e-3;

@@ -30,6 +30,7 @@ struct RunOptions {
   bool overwrite = false;  // replace a run directory's results
   bool progress = true;
   std::string checkpoint;  // a learner checkpoint to evaluate greedily (epsilon 0, no noise)
+  int first_episode = 0;   // run episodes [first_episode, episodes): one episode replayed alone
 };
 
 /// The columns every episodes.csv starts with.
