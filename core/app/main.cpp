@@ -413,12 +413,12 @@ Command experimentCommand(CLI::App& app, Common& common) {
               std::cout << auvlab::formatExperimentStatus(e.file, auvlab::experimentStatus(e.file), o->json);
               return auvlab::kExitOk;
             }
-            if (e.out_dir.empty()) throw auvlab::ConfigError("experiment: --out DIR is required");
             e.progress = !o->quiet;
             e.plugin_libraries = common.plugin_libraries;
-            if (o->check) {
+            if (o->check) {  // cell ids do not depend on DIR; given one, it must be free or this grid's
               const auto config = auvlab::loadExperiment(e.file, registry);
               const auto cells = auvlab::experimentCells(config, registry, e.out_dir);
+              if (!e.out_dir.empty()) auvlab::checkExperimentDirectory(e, config, cells);
               for (const auto& c : cells) {
                 std::cout << c.id();
                 if (c.learner && c.trains_with.empty())
@@ -432,6 +432,7 @@ Command experimentCommand(CLI::App& app, Common& common) {
               std::cout << e.file << ": ok (" << cells.size() << " cells)\n";
               return auvlab::kExitOk;
             }
+            if (e.out_dir.empty()) throw auvlab::ConfigError("experiment: --out DIR is required");
             if (!o->cell.empty()) {
               auvlab::installStopSignalHandlers();
               return auvlab::runExperimentCell(e, o->cell, registry);
@@ -648,9 +649,11 @@ int runCommandLine(int argc, char** argv) {
                                          trainCommand(app, common),
                                          benchPlannersCommand(app, common),
                                          experimentCommand(app, common),
+                                         tuneCommand(app, common),
                                          reportCommand(app),
                                          viewCommand(app),
-                                         schemaCommand(app)};
+                                         schemaCommand(app),
+                                         regressCommand(app, common)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "auvlab/run/run_lock.h"
 #include "run_json.h"
 #include "test_support.h"
 
@@ -204,14 +205,15 @@ TEST(Experiment, BadFilesFailBeforeAnyCellRunsWithTheirLocation) {
   fs::remove_all(dir);
 }
 
+// --check needs no --out: cell ids do not depend on the directory.
 TEST(Experiment, ShippedExperimentFilesValidate) {
   int files = 0;
   for (const auto& e : fs::directory_iterator(sourcePath("experiments"))) {
     if (e.path().extension() != ".yaml") continue;
     ++files;
-    auto [rc, out] = runAuvlab("experiment " + e.path().string() + " --check --out " +
-                               tempDir("experiment-check").string());
+    auto [rc, out] = runAuvlab("experiment " + e.path().string() + " --check");
     EXPECT_EQ(rc, 0) << e.path() << "\n" << out;
+    EXPECT_NE(out.find(e.path().string() + ": ok ("), std::string::npos) << out;
   }
   EXPECT_GE(files, 3);  // demo, paper, paper-small
 }
@@ -325,8 +327,8 @@ TEST(Experiment, SlurmDryRunPrintsOneArrayOverTheUnfinishedCellsAndRefusesBadArg
                      "#SBATCH --time=01:00:00\n"),
             std::string::npos)
       << out;
-  EXPECT_NE(out.find("cells=(\n  s18/dhea_mecd/seed-1\n  s18/dhea_mecd/seed-2\n  s18/greedy/seed-2\n"
-                     "  s9/dhea_mecd/seed-1\n  s9/dhea_mecd/seed-2\n  s9/greedy/seed-1\n)\n"),
+  EXPECT_NE(out.find("cells=(\n  's18/dhea_mecd/seed-1'\n  's18/dhea_mecd/seed-2'\n  's18/greedy/seed-2'\n"
+                     "  's9/dhea_mecd/seed-1'\n  's9/dhea_mecd/seed-2'\n  's9/greedy/seed-1'\n)\n"),
             std::string::npos)
       << out;
   EXPECT_NE(out.find("'--cell' \"${cells[$SLURM_ARRAY_TASK_ID]}\""), std::string::npos) << out;
@@ -505,5 +507,172 @@ TEST(Experiment, LabelsThatCannotNameAFolderAreRefused) {
   auto [rc, out] = runAuvlab("experiment " + bad + " --out " + (dir / "o").string() + " --check");
   EXPECT_EQ(rc, 2) << out;
   EXPECT_NE(out.find("label 'a/b' may hold only"), std::string::npos) << out;
+  fs::remove_all(dir);
+}
+
+namespace {
+/// A grid of one learner trained `train_episodes` (long enough to be stopped mid-way) and greedy.
+std::string stoppableGrid(const fs::path& dir, int train_episodes) {
+  return gridFile(
+      dir, "[1]", false,
+      "  - {name: dhea_mecd, train_episodes: " + std::to_string(train_episodes) +
+          ", params: {warmup_steps: 40, batch_size: 16, buffer_size: 2000}}\n  - {name: greedy}\n");
+}
+
+/// Whether any process holds a cell directory of the grid in `root` (a cell still running).
+bool anyCellHeld(const fs::path& root) {
+  for (const char* agent : {"dhea_mecd", "greedy"})
+    if (auvlab::RunDirectoryLock::holder(root / "cells" / "s18" / agent / "seed-1") != 0) return true;
+  return false;
+}
+
+/// Starts `experiment FILE --out ROOT --jobs 2`, lets its learner train a few episodes, then ends the
+/// grid's own process with `sig` (its cells get nothing from the sender); returns that process's exit.
+int stopGridWith(const std::string& file, const fs::path& root, int sig, const fs::path& log) {
+  const pid_t pid =
+      startAuvlab("experiment " + file + " --out " + root.string() + " --jobs 2 --quiet", log.string());
+  const fs::path train = root / "cells" / "s18" / "dhea_mecd" / "seed-1" / "train" / "episodes.csv";
+  EXPECT_TRUE(waitUntil([&] { return csvRows(train) >= 2; }, 120)) << readFile(log.string());
+  ::kill(pid, sig);
+  return waitExit(pid);
+}
+
+/// The same command finishes the interrupted grid in `cut` as the uninterrupted run in `whole` did, and
+/// the interruption had stopped the learner's training at a safe point (a checkpoint) before its end.
+void expectResumedAfterAStop(const std::string& file, const fs::path& whole, const fs::path& cut) {
+  auto [rc, out] = runAuvlab("experiment " + file + " --out " + cut.string() + " --jobs 2 --quiet");
+  ASSERT_EQ(rc, 0) << out;
+  const std::string log = readFile((cut / "cells" / "s18" / "dhea_mecd" / "seed-1" / "log.txt").string());
+  const auto stopped = log.find("training stopped by a signal after episode ");
+  ASSERT_NE(stopped, std::string::npos) << "the training was not stopped:\n" << log;
+  EXPECT_LT(std::stoi(log.substr(stopped + 43)), 60) << log;
+  EXPECT_NE(log.find("from checkpoint"), std::string::npos) << log;
+  EXPECT_EQ(doneCells(cut), 2);
+  const auto files = episodeFiles(whole);
+  EXPECT_EQ(files.size(), 3u);  // the learner's train and eval, greedy's eval
+  EXPECT_EQ(files, episodeFiles(cut));
+  for (const auto& f : files) EXPECT_EQ(readFile((whole / f).string()), readFile((cut / f).string())) << f;
+}
+}  // namespace
+
+// SIGHUP (a closed terminal, a dropped ssh session) is a stop signal like SIGTERM: the grid passes it on
+// to its cells, each stops at a safe point, the grid exits with 5 and the same command resumes it.
+TEST(Experiment, SighupStopsTheGridsCellsAtASafePointAndTheSameCommandResumes) {
+  const fs::path dir = tempDir("experiment-sighup");
+  const std::string file = stoppableGrid(dir, 60);
+  auto [rc, out] =
+      runAuvlab("experiment " + file + " --out " + (dir / "whole").string() + " --jobs 2 --quiet");
+  ASSERT_EQ(rc, 0) << out;
+  std::signal(SIGHUP, SIG_DFL);  // as from a terminal, also when this test runs under nohup
+  EXPECT_EQ(stopGridWith(file, dir / "cut", SIGHUP, dir / "cut.log"), 5)
+      << readFile((dir / "cut.log").string());
+  EXPECT_FALSE(anyCellHeld(dir / "cut")) << "the grid ended before its cells";
+  expectResumedAfterAStop(file, dir / "whole", dir / "cut");
+  fs::remove_all(dir);
+}
+
+// A grid's process ended outright (SIGKILL here; SIGQUIT, or SIGPIPE from a closed output, end it the
+// same way): its cells are told to stop by the kernel (PR_SET_PDEATHSIG) and stop at a safe point
+// rather than run on holding their directories; the same command, started at once, waits for any still
+// stopping and resumes.
+TEST(Experiment, AGridKilledOutrightStopsItsCellsAtASafePointAndTheSameCommandResumes) {
+  const fs::path dir = tempDir("experiment-killed");
+  const std::string file = stoppableGrid(dir, 60);
+  auto [rc, out] =
+      runAuvlab("experiment " + file + " --out " + (dir / "whole").string() + " --jobs 2 --quiet");
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_EQ(stopGridWith(file, dir / "cut", SIGKILL, dir / "cut.log"), -SIGKILL);
+  expectResumedAfterAStop(file, dir / "whole", dir / "cut");
+  fs::remove_all(dir);
+}
+
+// One experiment per directory: a grid run into a directory that holds another grid (another file, or
+// the same file changed) is refused with exit 2 naming the directory and what differs, by every way in
+// (the local backend, a Slurm dry run, --check), and the directory is left as it was; the same grid
+// resumes, also from a copy of its file elsewhere and with only its description changed.
+TEST(Experiment, AGridIntoTheDirectoryOfAnotherGridIsRefusedNamingWhatDiffers) {
+  const fs::path dir = tempDir("experiment-owner");
+  const std::string scene = sourcePath("scenes/learning_basic.yaml");
+  const auto grid = [&](const std::string& name, const std::string& seeds, const std::string& agent) {
+    return "name: " + name + "\ndescription: d\nseeds: " + seeds +
+           "\neval_episodes: 1\nscenes:\n  - {file: " + scene +
+           ", label: s18, set: {episode.max_steps: 20}}\nagents:\n  - " + agent + "\n";
+  };
+  const std::string greedy = "{name: greedy}";
+  fs::create_directories(dir / "a");
+  const std::string file = writeFile(dir / "a" / "grid.yaml", grid("g", "[1]", greedy));
+  const fs::path out = dir / "out";
+  auto [rc, said] = runAuvlab("experiment " + file + " --out " + out.string() + " --quiet");
+  ASSERT_EQ(rc, 0) << said;
+  const std::string record = readFile((out / "experiment.json").string());
+
+  const auto refused = [&](const std::string& text, const std::string& difference) {
+    const std::string other = writeFile(dir / "other.yaml", text);
+    for (const std::string how : {" --quiet", " --backend slurm --dry-run", " --check"}) {
+      std::tie(rc, said) = runAuvlab("experiment " + other + " --out " + out.string() + how);
+      EXPECT_EQ(rc, 2) << how << said;
+      EXPECT_NE(said.find(out.string() + ": holds the grid of another experiment (" + file + ")"),
+                std::string::npos)
+          << said;
+      EXPECT_NE(said.find(difference), std::string::npos) << how << said;
+    }
+    EXPECT_EQ(readFile((out / "experiment.json").string()), record);
+  };
+  refused(grid("g", "[1, 2]", greedy), "seeds: [1.0] in the directory, [1.0,2.0] in the file");
+  refused(grid("g", "[1, 2]", greedy), "cell s18/greedy/seed-2 is in the file's grid only");
+  refused(grid("h", "[1]", greedy), "name: \"g\" in the directory, \"h\" in the file");
+  refused(grid("g", "[1]", "{name: greedy, supervisor: rrtconnect}"),
+          "cell s18/greedy/seed-1 supervisor: \"\" in the directory, \"rrtconnect\" in the file");
+  refused(
+      grid("g", "[1]", "{name: random, label: greedy}"),
+      "cell s18/greedy/seed-1 overrides: [\"agent.name=greedy\"] in the directory, [\"agent.name=random\"");
+  std::string set_changed = grid("g", "[1]", greedy);
+  set_changed.replace(set_changed.find("max_steps: 20"), 13, "max_steps: 30");
+  refused(set_changed,
+          "cell s18/greedy/seed-1 overrides: [\"episode.max_steps=20\"] in the directory, "
+          "[\"episode.max_steps=30\"] in the file");
+
+  // The same grid from a copy of the file (the scene given by the same absolute path, the description
+  // changed) resumes: nothing to run.
+  fs::create_directories(dir / "b");
+  std::string copy = grid("g", "[1]", greedy);
+  copy.replace(copy.find("description: d"), 14, "description: e");
+  const std::string same = writeFile(dir / "b" / "grid.yaml", copy);
+  std::tie(rc, said) = runAuvlab("experiment " + same + " --out " + out.string() + " --quiet");
+  EXPECT_EQ(rc, 0) << said;
+  EXPECT_NE(readFile((out / "experiment.json").string()).find("\"description\": \"e\""), std::string::npos);
+
+  // A record that is not a grid leaves the directory's experiment unknown: refused, naming the record.
+  writeFile(out / "experiment.json", "[1]");
+  std::tie(rc, said) = runAuvlab("experiment " + file + " --out " + out.string() + " --quiet");
+  EXPECT_EQ(rc, 2) << said;
+  EXPECT_NE(said.find((out / "experiment.json").string() + ": not a grid"), std::string::npos) << said;
+  fs::remove_all(dir);
+}
+
+// One process per grid directory: while a grid runs, a second `auvlab experiment` on the directory (the
+// same file, or a Slurm submission) is refused with exit 2 naming the directory and the first's pid,
+// and changes nothing.
+TEST(Experiment, ASecondProcessOnARunningGridsDirectoryIsRefusedNamingTheFirst) {
+  const fs::path dir = tempDir("experiment-second");
+  const std::string file = stoppableGrid(dir, 1000);  // runs well past the refusals; stopped after them
+  const fs::path out = dir / "out";
+  const pid_t pid = startAuvlab("experiment " + file + " --out " + out.string() + " --jobs 2 --quiet",
+                                (dir / "first.log").string());
+  ASSERT_TRUE(waitUntil([&] { return auvlab::RunDirectoryLock::holder(out) == pid; }, 60));
+  const std::string record = readFile((out / "experiment.json").string());
+  for (const std::string how : {" --jobs 2 --quiet", " --backend slurm"}) {
+    auto [rc, said] = runAuvlab("experiment " + file + " --out " + out.string() + how);
+    EXPECT_EQ(rc, 2) << how << said;
+    EXPECT_NE(said.find(out.string() + ": the run directory is in use by another auvlab process (pid " +
+                        std::to_string(pid) + ")"),
+              std::string::npos)
+        << said;
+  }
+  EXPECT_FALSE(fs::exists(out / "slurm"));
+  EXPECT_EQ(readFile((out / "experiment.json").string()), record);
+  ::kill(pid, SIGTERM);
+  EXPECT_EQ(waitExit(pid), 5) << "the first grid ended before the refusals: "
+                              << readFile((dir / "first.log").string());
   fs::remove_all(dir);
 }

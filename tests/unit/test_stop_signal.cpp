@@ -47,6 +47,26 @@ TEST(StopSignalsDeathTest, InstalledTheyAreTakenByTheirOwnThreadAsAStopRequest) 
       ::testing::ExitedWithCode(0), "");
 }
 
+TEST(StopSignalsDeathTest, AHangupIsAStopRequestUnlessIgnoredAtTheStartAsNohupDoes) {
+  EXPECT_EXIT(
+      {
+        auvlab::installStopSignalHandlers();
+        ::kill(::getpid(), SIGHUP);
+        if (!auvlab::test::waitUntil([] { return auvlab::stopRequested(); }, 10)) std::_Exit(3);
+        std::_Exit(auvlab::stopSignal() == SIGHUP ? 0 : 4);
+      },
+      ::testing::ExitedWithCode(0), "");
+  EXPECT_EXIT(
+      {
+        std::signal(SIGHUP, SIG_IGN);  // as `nohup` starts a process
+        auvlab::installStopSignalHandlers();
+        ::kill(::getpid(), SIGHUP);
+        ::usleep(300000);
+        std::_Exit(auvlab::stopRequested() ? 3 : 0);
+      },
+      ::testing::ExitedWithCode(0), "");
+}
+
 TEST(StopSignalsDeathTest, ChildrenStartWithNoSignalBlocked) {
   EXPECT_EXIT(
       {

@@ -12,6 +12,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "auvlab/common/stop_signal.h"
+
 extern char** environ;
 
 namespace auvlab {
@@ -69,6 +71,18 @@ void drain(int out_fd, int err_fd, std::string& out, std::string& err) {
   }
 }
 
+/// This process's environment plus `env` ("NAME=value" each, replacing the same names).
+std::vector<std::string> environmentWith(const std::vector<std::string>& env) {
+  std::vector<std::string> merged = env;
+  for (char** e = environ; *e; ++e) {
+    const std::string entry = *e;
+    const std::string name = entry.substr(0, entry.find('=') + 1);
+    if (std::none_of(env.begin(), env.end(), [&](const std::string& v) { return v.rfind(name, 0) == 0; }))
+      merged.push_back(entry);
+  }
+  return merged;
+}
+
 /// The child's wait status, waiting through interruptions by signals.
 int waitChild(pid_t pid) {
   int status = 0;
@@ -88,9 +102,13 @@ pid_t spawnLogged(const std::vector<std::string>& argv, const std::string& log) 
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
   posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  // The child stops (SIGTERM) when this process ends, however it ends (stop_signal.h).
+  const std::vector<std::string> env =
+      environmentWith({std::string(kStopWithParentVariable) + "=" + std::to_string(::getpid())});
+  std::vector<char*> envp = cArgv(env);
   pid_t pid = 0;
   const UnblockedSignals attr;
-  const int rc = posix_spawn(&pid, args[0], &actions, attr.get(), args.data(), environ);
+  const int rc = posix_spawn(&pid, args[0], &actions, attr.get(), args.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
   if (rc != 0) throw std::runtime_error("cannot start " + argv[0] + ": " + std::strerror(rc));
   return pid;
@@ -129,13 +147,7 @@ CommandResult runCommand(const std::vector<std::string>& argv) {
 }
 
 int runAttached(const std::vector<std::string>& argv, const std::vector<std::string>& env) {
-  std::vector<std::string> merged = env;
-  for (char** e = environ; *e; ++e) {
-    const std::string entry = *e;
-    const std::string name = entry.substr(0, entry.find('=') + 1);
-    if (std::none_of(env.begin(), env.end(), [&](const std::string& v) { return v.rfind(name, 0) == 0; }))
-      merged.push_back(entry);
-  }
+  const std::vector<std::string> merged = environmentWith(env);
   std::vector<char*> args = cArgv(argv);
   std::vector<char*> envp = cArgv(merged);
   const UnblockedSignals attr;

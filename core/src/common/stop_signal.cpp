@@ -1,10 +1,14 @@
 #include "auvlab/common/stop_signal.h"
 
 #include <pthread.h>
+#include <sys/prctl.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <csignal>
+#include <cstdlib>
 #include <mutex>
+#include <string>
 #include <thread>
 
 namespace auvlab {
@@ -16,12 +20,35 @@ extern "C" void onStopSignal(int sig) {
   g_stop_signal.store(sig);
 }
 
+/// Whether SIGHUP was ignored when the process started (`nohup`): then it stays ignored, since a
+/// blocked signal is queued even when ignored, and the signal thread would take it as a stop.
+bool hangupIgnoredAtStart() {
+  static const bool ignored = [] {
+    struct sigaction old = {};
+    return sigaction(SIGHUP, nullptr, &old) == 0 && old.sa_handler == SIG_IGN;
+  }();
+  return ignored;
+}
+
 sigset_t stopSignals() {
   sigset_t set;
   sigemptyset(&set);
   sigaddset(&set, SIGTERM);
   sigaddset(&set, SIGINT);
+  if (!hangupIgnoredAtStart()) sigaddset(&set, SIGHUP);
   return set;
+}
+
+/// A process that spawnLogged started (the parent put its pid in kStopWithParentVariable) gets SIGTERM
+/// when that parent ends in any way, so that no cell or stage outlives a parent killed outright
+/// (SIGKILL, SIGQUIT, SIGPIPE of a closed output) and holds its directory against the rerun. The pid
+/// must be the parent's: a process that only inherited the variable keeps its own parent's fate. A
+/// parent that ended before the first check is missed (the process then runs on, as without this).
+void stopWithParent() {
+  const char* named = std::getenv(kStopWithParentVariable);
+  if (named == nullptr || std::to_string(::getppid()) != named) return;
+  ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+  if (std::to_string(::getppid()) != named) ::kill(::getpid(), SIGTERM);  // it ended just before the prctl
 }
 
 /// The signal's default action (the process ends by it), as it would be without the signal thread.
@@ -67,7 +94,9 @@ void installStopSignalHandlers() {
     sigemptyset(&action.sa_mask);
     sigaction(SIGTERM, &action, nullptr);
     sigaction(SIGINT, &action, nullptr);
+    if (!hangupIgnoredAtStart()) sigaction(SIGHUP, &action, nullptr);
     g_stops_at_safe_point.store(true);
+    stopWithParent();  // after the stop handling, so that the parent's end is a stop request
   });
   takeStopSignalsOnOwnThread();
 }

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -231,8 +232,10 @@ void PluginRegistry::loadLibrary(const std::string& path_or_name) {
 
 std::vector<std::string> PluginRegistry::pluginFiles() const {
   std::vector<std::string> out;
+  std::set<fs::path> seen;  // a folder named twice (AUVLAB_PLUGIN_PATH and a default one) is read once
   for (const auto& dir : search_path_) {
-    if (!fs::is_directory(dir)) continue;
+    std::error_code ec;
+    if (!fs::is_directory(dir) || !seen.insert(fs::weakly_canonical(dir, ec)).second) continue;
     std::vector<std::string> files;
     for (const auto& f : fs::directory_iterator(dir)) {
       const std::string name = f.path().filename().string();

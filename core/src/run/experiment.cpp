@@ -12,7 +12,9 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
+#include <stdexcept>
 #include <thread>
 
 #include "auvlab/common/file_io.h"
@@ -297,17 +299,18 @@ std::vector<std::string> cellCommand(const ExperimentOptions& o) {
   return argv;
 }
 
-std::vector<ExperimentCell> prepareExperiment(const ExperimentOptions& o, const PluginRegistry& registry,
-                                              ExperimentConfig& config) {
-  config = loadExperiment(o.file, registry);
-  std::vector<ExperimentCell> cells = experimentCells(config, registry, o.out_dir);
-  fs::create_directories(o.out_dir);
+namespace {
+/// DIR/experiment.json: the resolved grid, every cell's scene, agent, parameters, --set arguments, seed
+/// and directory.
+nlohmann::json gridRecord(const ExperimentOptions& o, const ExperimentConfig& config,
+                          const std::vector<ExperimentCell>& cells) {
   nlohmann::json grid = {{"name", config.name},
                          {"description", config.description},
                          {"file", fs::absolute(o.file).string()},
                          {"git_revision", gitRevision()},
                          {"seeds", config.seeds},
                          {"eval_episodes", config.eval_episodes},
+                         {"checkpoint_every", config.checkpoint_every},
                          {"cells", nlohmann::json::array()}};
   for (const auto& c : cells) {
     nlohmann::json params = nlohmann::json::object();
@@ -321,10 +324,126 @@ std::vector<ExperimentCell> prepareExperiment(const ExperimentOptions& o, const 
                              {"learner", c.learner},
                              {"train_episodes", c.learner ? c.train_episodes : 0},
                              {"params", params},
+                             {"overrides", c.overrides},
                              {"dir", fs::relative(c.dir, o.out_dir).string()}});
     if (!c.trains_with.empty()) grid["cells"].back()["trains_with"] = c.trains_with;
     if (!c.agent->supervisor.empty()) grid["cells"].back()["supervisor"] = c.agent->supervisor;
   }
+  return grid;
+}
+
+/// What makes two grids one, as "KEY" -> value: everything a cell computes or is named by; not the
+/// description or the git revision. A scene file is [its path, its path relative to the experiment
+/// file]; either equal is the same scene, so that a file copied elsewhere on one machine, or a directory
+/// moved with its checkout (another machine, a packed experiment) still resumes. A grid written before
+/// experiment.json recorded checkpoint_every (2026-12-24) is compared on what it records.
+std::map<std::string, nlohmann::json> gridIdentity(const nlohmann::json& grid, bool full) {
+  std::map<std::string, nlohmann::json> out;
+  for (const char* key : {"name", "seeds", "eval_episodes", "checkpoint_every"})
+    if (grid.contains(key)) out[key] = grid[key];
+  const fs::path base = fs::path(grid.value("file", "")).parent_path();
+  for (const auto& c : grid.value("cells", nlohmann::json::array())) {
+    const std::string cell = "cell " + c.value("id", "?");
+    out[cell] = nlohmann::json();  // the cell is in the grid
+    for (const char* key : {"scene", "agent", "seed", "learner", "train_episodes"})
+      if (c.contains(key)) out[cell + " " + key] = c[key];
+    if (!full)  // else the overrides hold the agent's name and parameters, with the scene's --set
+      for (const char* key : {"agent_name", "params"})
+        if (c.contains(key)) out[cell + " " + key] = c[key];
+    const fs::path scene = c.value("scene_file", "");
+    out[cell + " scene file"] = {scene.string(), scene.lexically_relative(base).string()};
+    if (!full) continue;
+    out[cell + " overrides"] = c.value("overrides", nlohmann::json::array());
+    out[cell + " supervisor"] = c.value("supervisor", "");
+    out[cell + " trains_with"] = c.value("trains_with", "");
+  }
+  return out;
+}
+
+bool endsWith(const std::string& text, const std::string& end) {
+  return text.size() >= end.size() && text.compare(text.size() - end.size(), end.size(), end) == 0;
+}
+
+/// "KEY: X in the directory, Y in the file", or "" when X and Y are the same. Of two lists of --set
+/// arguments only the ones in one of them are shown; a scene file is the same when its path or its
+/// path relative to the experiment file is.
+std::string difference(const std::string& key, const nlohmann::json& x, const nlohmann::json& y) {
+  if (endsWith(key, " scene file") ? x[0] == y[0] || x[1] == y[1] : x == y) return "";
+  if (endsWith(key, " scene file"))
+    return key + ": " + x[0].dump() + " in the directory, " + y[0].dump() + " in the file";
+  if (!endsWith(key, " overrides") || !x.is_array() || !y.is_array())
+    return key + ": " + x.dump() + " in the directory, " + y.dump() + " in the file";
+  const auto only = [](const nlohmann::json& of, const nlohmann::json& other) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& v : of)
+      if (std::find(other.begin(), other.end(), v) == other.end()) out.push_back(v);
+    return out;
+  };
+  return key + ": " + only(x, y).dump() + " in the directory, " + only(y, x).dump() + " in the file";
+}
+
+/// The differences between the grid recorded in a directory and the one a file gives ("" when none),
+/// the grid's own keys first, then the cells'.
+std::string gridDifferences(const nlohmann::json& there, const nlohmann::json& here) {
+  const bool full = there.contains("checkpoint_every") && here.contains("checkpoint_every");
+  const auto a = gridIdentity(there, full), b = gridIdentity(here, full);
+  std::vector<std::string> diffs;
+  for (const auto& [key, value] : a) {
+    const auto it = b.find(key);
+    if (it == b.end() && value.is_null())
+      diffs.push_back(key + " is in the directory's grid only");
+    else if (it != b.end())
+      if (std::string d = difference(key, value, it->second); !d.empty()) diffs.push_back(d);
+  }
+  for (const auto& [key, value] : b)
+    if (value.is_null() && !a.count(key)) diffs.push_back(key + " is in the file's grid only");
+  std::stable_partition(diffs.begin(), diffs.end(),
+                        [](const std::string& d) { return d.rfind("cell ", 0) != 0; });
+  std::string out;
+  for (std::size_t i = 0; i < diffs.size() && i < 3; ++i) out += (i ? "; " : "") + diffs[i];
+  if (diffs.size() > 3) out += "; and " + std::to_string(diffs.size() - 3) + " more";
+  return out;
+}
+
+/// One experiment per directory: refuses a DIR whose experiment.json holds another grid than `grid`
+/// (another file, or this one changed since it ran), since running would mix two grids' cells.
+void checkGridOwner(const std::string& out_dir, const nlohmann::json& grid) {
+  const fs::path record = fs::path(out_dir) / "experiment.json";
+  std::string problem;
+  const PathKind kind = pathKind(record, &problem);
+  if (kind == PathKind::Missing) return;
+  if (kind == PathKind::Unusable) throw ConfigError(SourceLocation{record.string(), 0, 0}, problem);
+  nlohmann::json there;
+  std::string differences;
+  try {
+    there = nlohmann::json::parse(readTextFile(record.string()));
+    if (!there.is_object()) throw std::invalid_argument("not an object");
+    differences = gridDifferences(there, grid);
+  } catch (const std::exception& e) {  // not JSON, or JSON of another shape
+    throw ConfigError(SourceLocation{record.string(), 0, 0},
+                      std::string("not a grid (") + e.what() + "), so the directory's experiment is unknown");
+  }
+  if (!differences.empty())
+    throw ConfigError(SourceLocation{out_dir, 0, 0},
+                      "holds the grid of another experiment (" + there.value("file", std::string("?")) +
+                          "), or of this file before it changed: " + differences +
+                          ". A directory holds one experiment's cells: give another --out");
+}
+}  // namespace
+
+void checkExperimentDirectory(const ExperimentOptions& o, const ExperimentConfig& config,
+                              const std::vector<ExperimentCell>& cells) {
+  checkGridOwner(o.out_dir, gridRecord(o, config, cells));
+}
+
+std::vector<ExperimentCell> prepareExperiment(const ExperimentOptions& o, const PluginRegistry& registry,
+                                              ExperimentConfig& config,
+                                              std::optional<RunDirectoryLock>& owner) {
+  config = loadExperiment(o.file, registry);
+  std::vector<ExperimentCell> cells = experimentCells(config, registry, o.out_dir);
+  owner.emplace(o.out_dir);  // one process per grid directory: a second one is refused (exit 2)
+  const nlohmann::json grid = gridRecord(o, config, cells);
+  checkGridOwner(o.out_dir, grid);
   writeFileAtomic((fs::path(o.out_dir) / "experiment.json").string(), grid.dump(2) + "\n");
   writeFileAtomic((fs::path(o.out_dir) / "experiment.yaml").string(), readTextFile(o.file));
   return cells;
@@ -392,18 +511,29 @@ std::string runningCells(const ExperimentConfig& config, const std::vector<Runni
 }  // namespace
 
 namespace {
+/// Whether another process holds the cell's directory (a cell of an earlier run still stopping, a Slurm
+/// task, a `--cell` run by hand): the cell then waits for it rather than fail on its lock. Says so once.
+bool heldElsewhere(const ExperimentCell& c, std::set<std::string>& announced) {
+  const long pid = RunDirectoryLock::holder(c.dir);
+  if (pid != 0 && announced.insert(c.id()).second)
+    spdlog::info("cell {}: its directory is in use by pid {}; it waits for it", c.id(), pid);
+  return pid != 0;
+}
+
 /// The next cell to start from todo[next...]: a cell whose shared training is finished comes first (it
 /// has only its evaluation left, after which nothing needs that training's checkpoints); else the
 /// first in order. Never a cell whose training a running cell is running: it waits in the queue, not
-/// in a slot, for the cell that trains it.
+/// in a slot, for the cell that trains it; nor one whose directory another process holds.
 std::vector<const ExperimentCell*>::iterator nextCell(std::vector<const ExperimentCell*>& todo,
                                                       std::size_t next,
-                                                      const std::vector<RunningCell>& running) {
-  const auto free = [&](const ExperimentCell* c) {
-    return std::none_of(running.begin(), running.end(), [&](const RunningCell& rc) {
+                                                      const std::vector<RunningCell>& running,
+                                                      std::set<std::string>& announced) {
+  const auto trains_now = [&](const ExperimentCell* c) {
+    return std::any_of(running.begin(), running.end(), [&](const RunningCell& rc) {
       return c->learner && rc.cell->learner && rc.cell->trainingOwner() == c->trainingOwner();
     });
   };
+  const auto free = [&](const ExperimentCell* c) { return !trains_now(c) && !heldElsewhere(*c, announced); };
   const auto begin = todo.begin() + static_cast<long>(next);
   const auto evaluation_only = std::find_if(begin, todo.end(), [&](const ExperimentCell* c) {
     return !c->trains_with.empty() && free(c) && trainingFinished(c->trains_with_dir, c->train_episodes);
@@ -414,7 +544,8 @@ std::vector<const ExperimentCell*>::iterator nextCell(std::vector<const Experime
 
 int runExperiment(const ExperimentOptions& o, const PluginRegistry& registry) {
   ExperimentConfig config;
-  const std::vector<ExperimentCell> cells = prepareExperiment(o, registry, config);
+  std::optional<RunDirectoryLock> owner;
+  const std::vector<ExperimentCell> cells = prepareExperiment(o, registry, config, owner);
   const int jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::vector<const ExperimentCell*> todo;
   int done = 0;
@@ -429,13 +560,14 @@ int runExperiment(const ExperimentOptions& o, const PluginRegistry& registry) {
 
   installStopSignalHandlers();
   std::vector<RunningCell> running;
+  std::set<std::string> announced;  // cells said to wait for another process
   std::size_t next = 0;
   int failed = 0;
   const auto start = std::chrono::steady_clock::now();
   auto last_report = start - std::chrono::seconds(10);
   while ((next < todo.size() || !running.empty()) && !stopRequested()) {
     while (running.size() < static_cast<std::size_t>(jobs) && next < todo.size()) {
-      const auto ready = nextCell(todo, next, running);
+      const auto ready = nextCell(todo, next, running, announced);
       if (ready == todo.end()) break;
       std::rotate(todo.begin() + static_cast<long>(next), ready, ready + 1);  // keeps the others' order
       const ExperimentCell& c = *todo[next++];

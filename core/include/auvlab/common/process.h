@@ -15,7 +15,8 @@ namespace auvlab {
 /// The absolute path of the running executable (/proc/self/exe).
 std::string selfExecutable();
 
-/// Starts argv[0] (a path) with stdout and stderr appended to `log`; throws when it cannot start.
+/// Starts argv[0] (a path) with stdout and stderr appended to `log`; throws when it cannot start. The
+/// child, when it is auvlab, stops at its next safe point once this process ends (stop_signal.h).
 pid_t spawnLogged(const std::vector<std::string>& argv, const std::string& log);
 
 struct CommandResult {

@@ -1,10 +1,12 @@
 #pragma once
-// SIGTERM and SIGINT as a request to stop at the next safe point, so that a job that is told to stop
-// (Ctrl-C, `kill`, Slurm's --signal before a time limit or a preemption) leaves a run directory that
-// --resume continues exactly: `auvlab train` finishes its episode and writes a checkpoint, `auvlab run`
-// finishes its episode (its rows are already on disk). Further stop signals change nothing (a stage
-// often gets one from its parent and one from the terminal or Slurm); SIGKILL or SIGQUIT stop at once,
-// and the run directory is crash-safe for that too.
+// SIGTERM, SIGINT and SIGHUP as a request to stop at the next safe point, so that a job that is told to
+// stop (Ctrl-C, `kill`, a closed terminal, Slurm's --signal before a time limit or a preemption) leaves
+// a run directory that --resume continues exactly: `auvlab train` finishes its episode and writes a
+// checkpoint, `auvlab run` finishes its episode (its rows are already on disk). Further stop signals
+// change nothing (a stage often gets one from its parent and one from the terminal or Slurm); SIGKILL
+// or SIGQUIT stop at once, and the run directory is crash-safe for that too. A SIGHUP ignored at the
+// start (`nohup`) stays ignored. A process started with process.h's spawnLogged (a cell, a stage) is
+// told to stop (SIGTERM) when its parent ends in any way, so none outlives a parent killed outright.
 //
 // The signals are taken by a thread of their own and blocked in the installing thread and in every
 // thread started after it, so no handler ever runs on a thread that computes: Debian 12's oneDNN
@@ -19,11 +21,16 @@
 
 namespace auvlab {
 
-/// Blocks SIGTERM and SIGINT in this thread (and so in every thread it starts later) and has a thread
+/// The environment variable in which spawnLogged names the parent's pid to the child; the child's
+/// installStopSignalHandlers() then asks the kernel for a SIGTERM when that parent ends.
+inline constexpr const char* kStopWithParentVariable = "AUVLAB_STOP_WITH_PARENT";
+
+/// Blocks SIGTERM, SIGINT and SIGHUP in this thread (and so in every thread it starts later) and has a thread
 /// of their own take them; their action stays the default one (idempotent).
 void takeStopSignalsOnOwnThread();
 
-/// Takes SIGTERM and SIGINT as stop requests from now on (idempotent; routes them first if not yet).
+/// Takes SIGTERM, SIGINT and SIGHUP as stop requests from now on (idempotent; routes them first if not
+/// yet); in a process spawnLogged started, the parent's end as well.
 void installStopSignalHandlers();
 
 /// True once a stop signal arrived.

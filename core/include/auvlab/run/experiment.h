@@ -24,19 +24,27 @@
 //   cell.json   written last: the cell is done (a cell with cell.json is skipped)
 //   failed.json the stage that failed, its exit code and log (removed when the cell starts again)
 // An interrupted cell resumes from its checkpoint (train --resume, run --resume), so an interrupted
-// experiment rerun gives the same files as an uninterrupted one. On SIGTERM a cell passes the signal to
-// its stage, which finishes its episode and checkpoints (common/stop_signal.h); the cell exits with
-// kExitInterrupted. Training uses seed S (and the learner's `seed` parameter S unless set); evaluation
-// uses seed S + kEvalSeedOffset, so evaluation episodes never repeat training episodes.
+// experiment rerun gives the same files as an uninterrupted one. On a stop signal (SIGTERM, SIGINT,
+// SIGHUP) the experiment passes it to its cells and a cell to its stage, which finishes its episode and
+// checkpoints (common/stop_signal.h); the cell exits with kExitInterrupted. A cell or stage whose
+// parent ends outright is told to stop the same way. Training uses seed S (and the learner's `seed`
+// parameter S unless set); evaluation uses seed S + kEvalSeedOffset, so evaluation episodes never
+// repeat training episodes.
+//
+// A directory holds one grid: a run or submission into a DIR whose experiment.json records another
+// grid (another file, or this one changed) is refused naming what differs, and one process at a time
+// runs or submits a grid (DIR/.lock); the cells' own processes lock their cell directories.
 //
 // Thread safety: runExperiment() is meant for the main thread of the process (it forks).
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "auvlab/plugin_api/params.h"
 #include "auvlab/plugin_api/registry.h"
+#include "auvlab/run/run_lock.h"
 
 namespace auvlab {
 
@@ -110,10 +118,17 @@ struct ExperimentOptions {
 /// start in another directory).
 std::vector<std::string> cellCommand(const ExperimentOptions& options);
 
-/// Checks the file, writes DIR/experiment.json (the resolved grid) and DIR/experiment.yaml, and returns
-/// the cells. Both backends start with it.
+/// Refuses (ConfigError naming DIR and what differs) a DIR whose experiment.json holds another grid than
+/// `config`'s: another experiment file, or this one changed since it ran. The same grid (a resume) passes.
+void checkExperimentDirectory(const ExperimentOptions& options, const ExperimentConfig& config,
+                              const std::vector<ExperimentCell>& cells);
+
+/// Checks the file, takes DIR's lock into `owner` (one process per grid directory: a second one is
+/// refused while the caller keeps it), refuses a DIR that holds another grid, writes DIR/experiment.json
+/// (the resolved grid) and DIR/experiment.yaml, and returns the cells. Both backends start with it.
 std::vector<ExperimentCell> prepareExperiment(const ExperimentOptions& options,
-                                              const PluginRegistry& registry, ExperimentConfig& config);
+                                              const PluginRegistry& registry, ExperimentConfig& config,
+                                              std::optional<RunDirectoryLock>& owner);
 
 /// The per-cell entry point: runs the cell `cell_id` (its stages as child processes, then cell.json) and
 /// returns kExitOk, kExitCellsFailed (failed.json names the stage and log) or kExitInterrupted.
