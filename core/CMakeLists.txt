@@ -33,6 +33,7 @@ add_library(auvlab_core SHARED
   src/run/checkpoint.cpp
   src/run/episode_runner.cpp
   src/run/experiment.cpp
+  src/run/experiment_cost.cpp
   src/run/experiment_status.cpp
   src/run/slurm_backend.cpp
   src/run/report.cpp

@@ -5,7 +5,10 @@
 #   auvlab experiment experiments/paper.yaml --out runs/paper --jobs 32 && auvlab report runs/paper
 name: paper
 description: the paper's protocol, 4 presets and the dense field x 14 agents x 5 seeds x 10,000 episodes
-seeds: [1, 2, 3, 4, 5]
+# Seeds by role, as in paper-heldout.yaml: training seeds 11-15, every cell evaluated on seed 700001.
+train_seeds: [11, 12, 13, 14, 15]
+eval_seed: 700001
+eval_at: [1000, 2500, 5000]
 train_episodes: 10000
 eval_episodes: 100
 checkpoint_every: 100

@@ -18,6 +18,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <thread>
 
 #include <unistd.h>
 
@@ -31,6 +32,7 @@
 #include "auvlab/run/episode_runner.h"
 #include "auvlab/run/episode_view.h"
 #include "auvlab/run/experiment.h"
+#include "auvlab/run/experiment_cost.h"
 #include "auvlab/run/experiment_status.h"
 #include "auvlab/run/planner_benchmark.h"
 #include "auvlab/run/regress.h"
@@ -299,6 +301,9 @@ Command trainCommand(CLI::App& app, Common& common) {
                   "checkpoints kept, newest first (older ones are removed once a newer one is in place)")
       ->check(CLI::Range(1, 1000000))
       ->capture_default_str();
+  cmd->add_option("--checkpoint-at", train->checkpoint_at,
+                  "also checkpoint after these episodes and keep those checkpoints (comma-separated)")
+      ->delimiter(',');
   cmd->add_flag("--resume", train->resume, "continue from the latest checkpoint");
   cmd->add_option("--supervisor", train->supervisor,
                   "train through the fallback supervisor with this planner (the learner records the "
@@ -380,14 +385,46 @@ Command benchPlannersCommand(CLI::App& app, Common& common) {
           }};
 }
 
+/// `experiment FILE --check`: the cells and their stages, the seeds each uses; nothing runs.
+int listExperimentCells(const auvlab::ExperimentOptions& e, const auvlab::PluginRegistry& registry) {
+  const auto config = auvlab::loadExperiment(e.file, registry);
+  const auto cells = auvlab::experimentCells(config, registry, e.out_dir);
+  if (!e.out_dir.empty()) auvlab::checkExperimentDirectory(e, config, cells);
+  for (const auto& c : cells) {
+    std::cout << c.id();
+    if (c.learner && c.trains_with.empty())
+      std::cout << "  train " << c.train_episodes << " (seed " << c.seed << ") + ";
+    else
+      std::cout << "  ";
+    std::cout << "eval " << config.eval_episodes << " (seed " << c.eval_seed << ")";
+    for (int b : c.eval_at) std::cout << (b == c.eval_at.front() ? " at " : ", ") << b;
+    if (!c.eval_at.empty()) std::cout << " and " << c.train_episodes << " episodes";
+    if (!c.trains_with.empty()) std::cout << " (the training of " << c.trains_with << ")";
+    std::cout << "\n";
+  }
+  std::cout << e.file << ": ok (" << cells.size() << " cells)\n";
+  return auvlab::kExitOk;
+}
+
+/// `experiment FILE --dry-run` (local backend) and after a Slurm dry run: the estimated cost.
+int estimateExperiment(const auvlab::ExperimentOptions& e, const auvlab::PluginRegistry& registry,
+                       const std::string& rates, int cores) {
+  const auto config = auvlab::loadExperiment(e.file, registry);
+  const auto cells = auvlab::experimentCells(config, registry, e.out_dir.empty() ? "DIR" : e.out_dir);
+  std::cout << auvlab::gridCostEstimate(config, cells,
+                                        rates.empty() ? auvlab::defaultRatesFile(e.file) : rates, cores);
+  return auvlab::kExitOk;
+}
+
 Command experimentCommand(CLI::App& app, Common& common) {
   auto* cmd = app.add_subcommand("experiment",
                                  "run every cell of an experiment file (scenes x agents x seeds); resumable");
   struct Options {
     auvlab::ExperimentOptions experiment;
     auvlab::SlurmOptions slurm;
-    std::string backend = "local", cell;
-    bool status = false, json = false, quiet = false, check = false;
+    std::string backend = "local", cell, rates;
+    bool status = false, json = false, quiet = false, check = false, measure = false;
+    int rate_episodes = 10;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("file", o->experiment.file, "experiment file (experiments/*.yaml); with --status, DIR")
@@ -401,7 +438,15 @@ Command experimentCommand(CLI::App& app, Common& common) {
                   "an sbatch option for every job, as --slurm-arg=--partition=P (repeatable)");
   cmd->add_option("--max-parallel", o->slurm.max_parallel, "slurm: array tasks at once (0: no limit)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_flag("--dry-run", o->slurm.dry_run, "slurm: print the batch scripts and sbatch commands only");
+  cmd->add_flag(
+      "--dry-run", o->slurm.dry_run,
+      "print the estimated core-hours (slurm: and the batch scripts and sbatch commands); run nothing");
+  cmd->add_flag(
+      "--measure-rates", o->measure,
+      "measure every agent's training and evaluation rate for --dry-run's estimate (runs under --out)");
+  cmd->add_option("--rate-episodes", o->rate_episodes, "--measure-rates: training episodes per probe")
+      ->capture_default_str();
+  cmd->add_option("--rates", o->rates, "the rates file (default: rates.json beside FILE)");
   cmd->add_option("--cell", o->cell, "run this one cell (the entry point both backends start)");
   cmd->add_flag("--status", o->status, "show the cells of the experiment directory FILE");
   cmd->add_flag("--json", o->json, "with --status: machine-readable output");
@@ -415,29 +460,28 @@ Command experimentCommand(CLI::App& app, Common& common) {
             }
             e.progress = !o->quiet;
             e.plugin_libraries = common.plugin_libraries;
-            if (o->check) {  // cell ids do not depend on DIR; given one, it must be free or this grid's
-              const auto config = auvlab::loadExperiment(e.file, registry);
-              const auto cells = auvlab::experimentCells(config, registry, e.out_dir);
-              if (!e.out_dir.empty()) auvlab::checkExperimentDirectory(e, config, cells);
-              for (const auto& c : cells) {
-                std::cout << c.id();
-                if (c.learner && c.trains_with.empty())
-                  std::cout << "  train " << c.train_episodes << " + ";
-                else
-                  std::cout << "  ";
-                std::cout << "eval " << config.eval_episodes;
-                if (!c.trains_with.empty()) std::cout << " (the training of " << c.trains_with << ")";
-                std::cout << "\n";
-              }
-              std::cout << e.file << ": ok (" << cells.size() << " cells)\n";
-              return auvlab::kExitOk;
+            if (o->check) return listExperimentCells(e, registry);  // cell ids do not depend on DIR
+            const int cores = e.jobs > 0 ? e.jobs : static_cast<int>(std::thread::hardware_concurrency());
+            if (o->slurm.dry_run && o->backend == "local")
+              return estimateExperiment(e, registry, o->rates, cores);
+            if (o->measure) {
+              auvlab::installStopSignalHandlers();
+              const std::string rates = o->rates.empty() ? auvlab::defaultRatesFile(e.file) : o->rates;
+              return auvlab::measureAgentRates(e, auvlab::loadExperiment(e.file, registry), registry, rates,
+                                               o->rate_episodes);
             }
             if (e.out_dir.empty()) throw auvlab::ConfigError("experiment: --out DIR is required");
             if (!o->cell.empty()) {
               auvlab::installStopSignalHandlers();
               return auvlab::runExperimentCell(e, o->cell, registry);
             }
-            if (o->backend == "slurm") return auvlab::submitExperimentToSlurm(e, o->slurm, registry);
+            if (o->backend == "slurm") {
+              const int code = auvlab::submitExperimentToSlurm(e, o->slurm, registry);
+              const std::string rates = o->rates.empty() ? auvlab::defaultRatesFile(e.file) : o->rates;
+              if (o->slurm.dry_run && auvlab::pathKind(rates) == auvlab::PathKind::File)
+                estimateExperiment(e, registry, rates, cores);
+              return code;
+            }
             return auvlab::runExperiment(e, registry) == 0 ? auvlab::kExitOk : auvlab::kExitCellsFailed;
           }};
 }

@@ -356,11 +356,13 @@ TEST(Experiment, ALearnerEvaluatedUnderTheSupervisorSharesTheTrainingOfTheSameLe
   const fs::path out_dir = dir / "x";
   auto [rc, out] = runAuvlab("experiment " + file + " --out " + out_dir.string() + " --check");
   ASSERT_EQ(rc, 0) << out;
-  EXPECT_NE(out.find("s18/dhea_mecd/seed-1  train 4 + eval 3\n"), std::string::npos) << out;
-  EXPECT_NE(out.find("s18/dhea_sup/seed-1  eval 3 (the training of s18/dhea_mecd/seed-1)\n"),
+  EXPECT_NE(out.find("s18/dhea_mecd/seed-1  train 4 (seed 1) + eval 3 (seed 100001)\n"), std::string::npos)
+      << out;
+  EXPECT_NE(out.find("s18/dhea_sup/seed-1  eval 3 (seed 100001) (the training of s18/dhea_mecd/seed-1)\n"),
             std::string::npos)
       << out;
-  EXPECT_NE(out.find("s18/dhea_other/seed-1  train 4 + eval 3\n"), std::string::npos) << out;
+  EXPECT_NE(out.find("s18/dhea_other/seed-1  train 4 (seed 1) + eval 3 (seed 100001)\n"), std::string::npos)
+      << out;
 
   // Both cells started at once, as two Slurm tasks would be: one trains, the other waits for it.
   const std::string cell = binaryPath("bin/auvlab") + " experiment " + file + " --out " + out_dir.string() +
@@ -675,4 +677,112 @@ TEST(Experiment, ASecondProcessOnARunningGridsDirectoryIsRefusedNamingTheFirst) 
   EXPECT_EQ(waitExit(pid), 5) << "the first grid ended before the refusals: "
                               << readFile((dir / "first.log").string());
   fs::remove_all(dir);
+}
+
+TEST(Experiment, SeedsHaveRolesAndAGridOnTheTuningSeedsOrItsOwnTrainingEpisodesIsRefused) {
+  // Seeds by role (run/seed_roles.h): a reported grid never trains or evaluates on the seeds tuning
+  // and probing use, nor evaluates on its own training episodes. Each refusal names the key's line.
+  const auto dir = tempDir("exp-seed-roles");
+  struct Case {
+    std::string seeds, message;
+  };
+  const Case cases[] = {
+      {"train_seeds: [1, 900001]\neval_seed: 700001",
+       "training seed 900001 is in the tuning range [900000, 999999]"},
+      {"train_seeds: [1, 2]\neval_seed: 990001",
+       "evaluation seed 990001 overlaps the tuning range [900000, 999999]"},
+      {"seeds: [890001]", "evaluation seed 990001 overlaps the tuning range"},  // the legacy rule: S + 100000
+      {"train_seeds: [1, 2]\neval_seed: 2", "the evaluation seed equals training seed 2"},
+      {"seeds: [1]\neval_seed: 700001", "eval_seed' goes with train_seeds"},
+      {"seeds: [1]\ntrain_seeds: [2]\neval_seed: 700001", "give the training seeds once"},
+      {"train_seeds: [1]\neval_seed: 700001\neval_at: [3, 2]", "budgets must be ascending"},
+  };
+  for (const auto& c : cases) {
+    const std::string file = gridFile(dir, "[1]", false, "  - {name: greedy}\n");
+    std::string text = readFile(file);
+    text.replace(text.find("seeds: [1]"), 10, c.seeds);
+    writeFile(file, text);
+    const auto [code, output] = runAuvlab("experiment " + file + " --check");
+    EXPECT_EQ(code, 2) << c.seeds << ": " << output;
+    EXPECT_NE(output.find(file + ":"), std::string::npos) << "the file and line are named: " << output;
+    EXPECT_NE(output.find(c.message), std::string::npos) << c.seeds << ": " << output;
+  }
+}
+
+TEST(Experiment, StageEvaluationsComeFromTheTrainingsPinnedCheckpointsOnTheHeldOutEpisodes) {
+  // eval_at: the learner is evaluated at 2 training episodes as well as at its full 4, on the same
+  // held-out evaluation seed as every other cell, from the checkpoint `train --checkpoint-at` pinned.
+  const auto dir = tempDir("exp-stages");
+  const std::string file =
+      gridFile(dir, "[1]", false, std::string("  - ") + kTinyLearner + "\n  - {name: greedy}\n");
+  std::string text = readFile(file);
+  text.replace(text.find("seeds: [1]"), 10, "train_seeds: [3]\neval_seed: 700001\neval_at: [2]");
+  writeFile(file, text);
+  const fs::path out = dir / "out";
+  auto [code, output] = runAuvlab("experiment " + file + " --out " + out.string() + " --jobs 2 --quiet");
+  ASSERT_EQ(code, 0) << output;
+  const fs::path cell = out / "cells" / "s18" / "dhea_mecd" / "seed-3";
+  ASSERT_TRUE(fs::exists(cell / "eval-2" / "episodes.csv"));
+  EXPECT_TRUE(fs::exists(cell / "train" / "checkpoints" / "ckpt-000002" / "manifest.json"))
+      << "the stage's checkpoint is kept (--checkpoint-at)";
+  EXPECT_NE(readFile((cell / "eval-2" / "config.yaml").string()).find("ckpt-000002"), std::string::npos);
+  for (const auto* stage : {"eval", "eval-2"})
+    EXPECT_NE(readFile((cell / stage / "config.yaml").string()).find("seed: 700001"), std::string::npos)
+        << stage;
+  EXPECT_NE(readFile((out / "cells" / "s18" / "greedy" / "seed-3" / "eval" / "config.yaml").string())
+                .find("seed: 700001"),
+            std::string::npos)
+      << "every cell on the same evaluation episodes";
+  // The stage equals that checkpoint evaluated by hand, and is recorded in cell.json.
+  std::tie(code, output) =
+      runAuvlab("run " + sourcePath("scenes/learning_basic.yaml") + " --checkpoint " +
+                (cell / "train" / "checkpoints" / "ckpt-000002").string() +
+                " --episodes 3 --seed 700001 --set episode.max_steps=40 --set agent.params.warmup_steps=40 "
+                "--set agent.params.batch_size=16 --set agent.params.buffer_size=2000 --quiet --out " +
+                (dir / "by-hand").string());
+  ASSERT_EQ(code, 0) << output;
+  EXPECT_EQ(readFile((cell / "eval-2" / "episodes.csv").string()),
+            readFile((dir / "by-hand" / "episodes.csv").string()));
+  const auto record = nlohmann::json::parse(readFile((cell / "cell.json").string()));
+  EXPECT_EQ(record["eval_seed"], 700001);
+  EXPECT_EQ(record["stage_summaries"]["2"]["episodes"], 3);
+  // A stage cut short resumes to the same rows.
+  const std::string rows = readFile((cell / "eval-2" / "episodes.csv").string());
+  fs::remove(cell / "cell.json");
+  writeFile(cell / "eval-2" / "episodes.csv", rows.substr(0, rows.find('\n', rows.find('\n') + 1) + 1));
+  std::tie(code, output) = runAuvlab("experiment " + file + " --out " + out.string() + " --quiet");
+  ASSERT_EQ(code, 0) << output;
+  EXPECT_EQ(readFile((cell / "eval-2" / "episodes.csv").string()), rows);
+}
+
+TEST(Experiment, DryRunEstimatesTheCoreHoursFromRatesTheMeasureCommandWrote) {
+  const auto dir = tempDir("exp-cost");
+  const std::string file =
+      gridFile(dir, "[1, 2]", false, std::string("  - ") + kTinyLearner + "\n  - {name: greedy}\n");
+  const std::string rates = (dir / "rates.json").string();
+  auto [code, output] = runAuvlab("experiment " + file + " --dry-run");
+  EXPECT_EQ(code, 2) << "no rates measured yet: " << output;
+  EXPECT_NE(output.find(rates + ": no measured rates"), std::string::npos) << output;
+  std::tie(code, output) =
+      runAuvlab("experiment " + file + " --measure-rates --rate-episodes 2 --out " + (dir / "work").string());
+  ASSERT_EQ(code, 0) << output;
+  auto measured = nlohmann::json::parse(readFile(rates));
+  ASSERT_TRUE(measured["rates"].contains("greedy/18")) << measured.dump();
+  ASSERT_TRUE(measured["rates"].contains("dhea_mecd{batch_size=16,buffer_size=2000,warmup_steps=40}/18"))
+      << measured.dump();
+  // Rates set by hand: 40 steps per episode (the scene's limit) at 100 / 1,000 steps per second.
+  for (auto& [key, r] : measured["rates"].items()) {
+    r["train_fraction"] = 1.0;
+    r["eval_fraction"] = 1.0;
+    r["train_steps_per_s"] = 100.0;
+    r["eval_steps_per_s"] = 1000.0;
+  }
+  writeFile(rates, measured.dump(2));
+  std::tie(code, output) = runAuvlab("experiment " + file + " --dry-run --jobs 2");
+  ASSERT_EQ(code, 0) << output;
+  // Per learner cell: 4 x 40 / 100 + 3 x 40 / 1000 = 1.72 s; per greedy cell 0.12 s; 2 seeds each.
+  EXPECT_NE(output.find("dhea_mecd: 2 cells, " + std::string("0.000956") + " core-hours"), std::string::npos)
+      << output;
+  EXPECT_NE(output.find("greedy: 2 cells, 6.67e-05 core-hours"), std::string::npos) << output;
+  EXPECT_NE(output.find("total: 0.00102 core-hours"), std::string::npos) << output;
 }

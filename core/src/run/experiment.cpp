@@ -22,6 +22,7 @@
 #include "auvlab/common/stop_signal.h"
 #include "auvlab/run/episode_runner.h"
 #include "auvlab/run/run_lock.h"
+#include "auvlab/run/seed_roles.h"
 #include "auvlab/run/trainer.h"
 #include "auvlab/scene/scene_loader.h"
 #include "config/schema.h"
@@ -45,17 +46,55 @@ void describe(V& v, ExperimentAgent& c) {
   v.field("supervisor", c.supervisor, {.doc = "evaluate with the supervisor on with this planner"});
 }
 
+/// Seeds by role (seed_roles.h): training seeds and evaluation episodes are never those tuning and
+/// probing use, and never each other's.
+template <class V>
+void checkSeedRoles(V& v, ExperimentConfig& c) {
+  const char* key = c.train_seeds.empty() ? "seeds" : "train_seeds";
+  v.check(c.train_seeds.empty() != c.seeds.empty(), key,
+          "give the training seeds once: train_seeds (with eval_seed) or the legacy seeds");
+  const std::vector<double>& train = c.train_seeds.empty() ? c.seeds : c.train_seeds;
+  for (double s : train) {
+    v.check(s == std::floor(s), key, "seeds must be whole numbers");
+    v.check(!isTuningSeed(static_cast<std::uint64_t>(s)), key,
+            "training seed " + std::to_string(static_cast<std::uint64_t>(s)) + " is in the tuning range " +
+                tuningSeedRange() +
+                " (the seeds tuning and probes use): a reported grid never trains on them");
+    const double eval = c.eval_seed >= 0 ? c.eval_seed : s + static_cast<double>(kEvalSeedOffset);
+    v.check(!isTuningSeed(static_cast<std::uint64_t>(eval)), c.eval_seed >= 0 ? "eval_seed" : key,
+            "evaluation seed " + std::to_string(static_cast<std::uint64_t>(eval)) +
+                " overlaps the tuning range " + tuningSeedRange() +
+                ": its episodes are the ones tuning scored");
+    v.check(eval != s, "eval_seed",
+            "the evaluation seed equals training seed " + std::to_string(static_cast<std::uint64_t>(s)) +
+                ": evaluation episodes would repeat training episodes");
+  }
+  v.check(c.eval_seed < 0 || c.eval_seed == std::floor(c.eval_seed), "eval_seed", "must be a whole number");
+  v.check(c.eval_seed < 0 || !c.train_seeds.empty(), "eval_seed",
+          "goes with train_seeds (not the legacy seeds)");
+  for (std::size_t i = 0; i < c.eval_at.size(); ++i) {
+    v.check(c.eval_at[i] == std::floor(c.eval_at[i]), "eval_at", "budgets must be whole numbers of episodes");
+    v.check(i == 0 || c.eval_at[i] > c.eval_at[i - 1], "eval_at", "budgets must be ascending");
+  }
+}
+
 template <class V>
 void describe(V& v, ExperimentConfig& c) {
   v.field("name", c.name, {.doc = "experiment name"});
   v.field("description", c.description, {.doc = "free text"});
-  v.field("seeds", c.seeds, {.min = 0, .max = 2e9, .doc = "one cell per seed", .required = true});
+  v.field("train_seeds", c.train_seeds,
+          {.min = 0, .max = 1.8e19, .doc = "training seeds, one cell each (none in the tuning range)"});
+  v.field("seeds", c.seeds,
+          {.min = 0, .max = 2e9, .doc = "legacy: training seeds, each evaluated on seed + 100000"});
+  v.field("eval_seed", c.eval_seed,
+          {.min = -1, .max = 1.8e19, .doc = "the evaluation episodes of every cell (-1: the legacy rule)"});
+  v.field("eval_at", c.eval_at, {.min = 1, .max = 1e8, .doc = "training budgets also evaluated (eval-N/)"});
   v.field("train_episodes", c.train_episodes, {.min = 1, .max = 1e8, .doc = "training episodes per cell"});
   v.field("eval_episodes", c.eval_episodes, {.min = 1, .max = 1e8, .doc = "evaluation episodes per cell"});
   v.field("checkpoint_every", c.checkpoint_every, {.min = 1, .max = 1e8, .doc = "episodes"});
   v.list("scenes", c.scenes, {.required = true});
   v.list("agents", c.agents, {.required = true});
-  for (double s : c.seeds) v.check(s == std::floor(s), "seeds", "seeds must be whole numbers");
+  checkSeedRoles(v, c);
 }
 
 std::string ExperimentCell::id() const {
@@ -115,6 +154,7 @@ void shareEqualTrainings(std::vector<ExperimentCell>& cells) {
 ExperimentConfig loadExperiment(const std::string& file, const PluginRegistry& registry) {
   ExperimentConfig c = readConfig<ExperimentConfig>(ConfigNode::loadFile(file, {}, "experiment file"));
   c.source_file = file;
+  if (!c.train_seeds.empty()) c.seeds = c.train_seeds;
   if (c.scenes.empty()) throw ConfigError(SourceLocation{file, 0, 0}, "scenes: the list is empty");
   if (c.agents.empty()) throw ConfigError(SourceLocation{file, 0, 0}, "agents: the list is empty");
   std::set<std::string> labels;
@@ -152,8 +192,12 @@ std::vector<ExperimentCell> experimentCells(const ExperimentConfig& c, const Plu
         cell.scene = &s;
         cell.agent = &a;
         cell.seed = static_cast<std::uint64_t>(sd);
+        cell.eval_seed =
+            c.eval_seed >= 0 ? static_cast<std::uint64_t>(c.eval_seed) : cell.seed + kEvalSeedOffset;
         cell.learner = learner;
         cell.train_episodes = a.train_episodes > 0 ? a.train_episodes : c.train_episodes;
+        for (double b : c.eval_at)
+          if (learner && b < cell.train_episodes) cell.eval_at.push_back(static_cast<int>(b));
         cell.dir = (fs::path(out_dir) / "cells" / s.label / a.label / ("seed-" + std::to_string(cell.seed)))
                        .string();
         cell.overrides = sceneOverrides(s);
@@ -175,7 +219,20 @@ std::string latestCheckpoint(const fs::path& train_dir) {
   return name.empty() ? "" : (train_dir / "checkpoints" / name).string();
 }
 
-/// The command line of one stage of a cell ("train" or "eval"), without the executable.
+/// The checkpoint of stage "eval-N": the training's ckpt-N, pinned by train --checkpoint-at.
+std::string stageCheckpoint(const fs::path& train_dir, const std::string& stage) {
+  char name[32];
+  std::snprintf(name, sizeof name, "ckpt-%06d", std::stoi(stage.substr(5)));
+  return (train_dir / "checkpoints" / name).string();
+}
+
+std::string joinBudgets(const std::vector<int>& budgets) {
+  std::string out;
+  for (int b : budgets) out += (out.empty() ? "" : ",") + std::to_string(b);
+  return out;
+}
+
+/// The command line of one stage of a cell ("train", "eval-N" or "eval"), without the executable.
 std::vector<std::string> stageArgs(const ExperimentConfig& config, const ExperimentCell& c,
                                    const std::vector<std::string>& plugin_args, const std::string& stage) {
   std::vector<std::string> args = plugin_args;
@@ -184,14 +241,18 @@ std::vector<std::string> stageArgs(const ExperimentConfig& config, const Experim
     args.insert(args.end(), {"train", c.scene->file, "--episodes", std::to_string(c.train_episodes), "--seed",
                              std::to_string(c.seed), "--out", (dir / "train").string(), "--checkpoint-every",
                              std::to_string(config.checkpoint_every), "--quiet"});
+    if (!c.eval_at.empty()) args.insert(args.end(), {"--checkpoint-at", joinBudgets(c.eval_at)});
     if (fs::exists(dir / "train" / "episodes.csv")) args.push_back("--resume");
   } else {
+    // "eval" (the final budget: the latest checkpoint) or "eval-N" (the checkpoint after N episodes).
     args.insert(args.end(),
                 {"run", c.scene->file, "--episodes", std::to_string(config.eval_episodes), "--seed",
-                 std::to_string(c.seed + kEvalSeedOffset), "--out", (dir / "eval").string(), "--quiet"});
-    if (c.learner) args.insert(args.end(), {"--checkpoint", latestCheckpoint(dir / "train")});
+                 std::to_string(c.eval_seed), "--out", (dir / stage).string(), "--quiet"});
+    if (c.learner)
+      args.insert(args.end(), {"--checkpoint", stage == "eval" ? latestCheckpoint(dir / "train")
+                                                               : stageCheckpoint(dir / "train", stage)});
     if (!c.agent->supervisor.empty()) args.insert(args.end(), {"--supervisor", c.agent->supervisor});
-    if (fs::exists(dir / "eval" / "episodes.csv")) args.push_back("--resume");
+    if (fs::exists(dir / stage / "episodes.csv")) args.push_back("--resume");
   }
   for (const auto& ov : c.overrides) args.insert(args.end(), {"--set", ov});
   return args;
@@ -279,6 +340,15 @@ int trainStage(const ExperimentConfig& config, const ExperimentCell& cell, const
   }
 }
 
+/// A cell's stages in order: train (learners), eval-N for each stage budget, eval.
+std::vector<std::string> cellStages(const ExperimentCell& c) {
+  std::vector<std::string> stages;
+  if (c.learner) stages.push_back("train");
+  for (int b : c.eval_at) stages.push_back("eval-" + std::to_string(b));
+  stages.push_back("eval");
+  return stages;
+}
+
 nlohmann::json cellRecord(const ExperimentCell& c) {
   const fs::path dir(c.dir);
   nlohmann::json cell = {{"id", c.id()},   {"scene", c.scene->label}, {"agent", c.agent->label},
@@ -287,6 +357,10 @@ nlohmann::json cellRecord(const ExperimentCell& c) {
   if (c.learner)
     cell["train_summary"] = nlohmann::json::parse(readTextFile((dir / "train" / "summary.json").string()));
   cell["eval_summary"] = nlohmann::json::parse(readTextFile((dir / "eval" / "summary.json").string()));
+  cell["eval_seed"] = c.eval_seed;
+  for (int b : c.eval_at)
+    cell["stage_summaries"][std::to_string(b)] =
+        nlohmann::json::parse(readTextFile((dir / ("eval-" + std::to_string(b)) / "summary.json").string()));
   return cell;
 }
 }  // namespace
@@ -312,6 +386,9 @@ nlohmann::json gridRecord(const ExperimentOptions& o, const ExperimentConfig& co
                          {"eval_episodes", config.eval_episodes},
                          {"checkpoint_every", config.checkpoint_every},
                          {"cells", nlohmann::json::array()}};
+  // Written only when the file sets them, so that a grid of the legacy form records what it always did.
+  if (config.eval_seed >= 0) grid["eval_seed"] = static_cast<std::uint64_t>(config.eval_seed);
+  if (!config.eval_at.empty()) grid["eval_at"] = config.eval_at;
   for (const auto& c : cells) {
     nlohmann::json params = nlohmann::json::object();
     for (const auto& p : c.agent->params) params[p.key] = p.value;
@@ -339,7 +416,7 @@ nlohmann::json gridRecord(const ExperimentOptions& o, const ExperimentConfig& co
 /// experiment.json recorded checkpoint_every (2026-12-24) is compared on what it records.
 std::map<std::string, nlohmann::json> gridIdentity(const nlohmann::json& grid, bool full) {
   std::map<std::string, nlohmann::json> out;
-  for (const char* key : {"name", "seeds", "eval_episodes", "checkpoint_every"})
+  for (const char* key : {"name", "seeds", "eval_episodes", "checkpoint_every", "eval_seed", "eval_at"})
     if (grid.contains(key)) out[key] = grid[key];
   const fs::path base = fs::path(grid.value("file", "")).parent_path();
   for (const auto& c : grid.value("cells", nlohmann::json::array())) {
@@ -464,8 +541,7 @@ int runExperimentCell(const ExperimentOptions& o, const std::string& cell_id,
   if (fs::exists(dir / "cell.json")) return kExitOk;
   fs::remove(dir / "failed.json");
   const std::string log = (dir / "log.txt").string();
-  for (const std::string stage : {"train", "eval"}) {
-    if (stage == "train" && !cell.learner) continue;
+  for (const std::string& stage : cellStages(cell)) {
     const int code =
         stage == "train" ? trainStage(config, cell, o, log) : runStage(config, cell, o, stage, log);
     if (stopRequested()) return kExitInterrupted;  // the stage checkpointed; the next start resumes

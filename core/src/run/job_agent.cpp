@@ -41,8 +41,7 @@ void adoptCheckpointAgent(SceneConfig& scene, const std::string& checkpoint, con
                           " cannot load it (leave out --agent: the checkpoint's agent is used)");
   if (scene.agent.name != trained_by) {
     spdlog::info("agent '{}' (the checkpoint's)", trained_by);
-    scene.agent.name = trained_by;
-    scene.agent.params.clear();
+    scene.agent.name = trained_by;  // its parameters (a file's, --set agent.params.X) stay: checked for it
   }
 }
 
@@ -74,7 +73,15 @@ std::unique_ptr<Agent> makeJobAgent(const PluginRegistry& registry, const AgentC
     const std::filesystem::path path = resolveCheckpoint(checkpoint);
     verifyCheckpoint(path);  // before any learner state changes
     checkObservationFeatures(path, assets->scene());
-    learner->load((path / "learner").string());
+    try {
+      learner->load((path / "learner").string());
+    } catch (const ConfigError&) {
+      throw;
+    } catch (const std::exception& e) {  // another learner's files, or this one's with other sizes
+      throw ConfigError(
+          SourceLocation{path.string(), 0, 0},
+          "cannot load this checkpoint into agent '" + config.name + "' as configured: " + e.what());
+    }
     learner->setTraining(false);
   }
   return superviseIfEnabled(std::move(learner), registry, assets);

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -38,13 +39,16 @@ bool isCheckpointName(const std::string& n) {
          n.find_first_not_of("0123456789", 5) == std::string::npos;
 }
 
-/// Removes all but the newest `keep` checkpoints (by episode), never `latest` itself. Called after
-/// `latest` names the new one, so a stop at any moment leaves the latest checkpoint in place.
-void pruneCheckpoints(const fs::path& ckpt_dir, const std::string& latest, int keep) {
+/// Removes all but the newest `keep` checkpoints (by episode), never `latest` itself nor one of the
+/// `pinned` episodes. Called after `latest` names the new one, so a stop at any moment leaves the latest
+/// checkpoint in place.
+void pruneCheckpoints(const fs::path& ckpt_dir, const std::string& latest, int keep,
+                      const std::vector<int>& pinned) {
   std::vector<std::pair<long long, std::string>> found;
   for (const auto& entry : fs::directory_iterator(ckpt_dir)) {
     const std::string n = entry.path().filename().string();
-    if (entry.is_directory() && !entry.is_symlink() && isCheckpointName(n))
+    if (entry.is_directory() && !entry.is_symlink() && isCheckpointName(n) &&
+        std::find(pinned.begin(), pinned.end(), std::stoll(n.substr(5))) == pinned.end())
       found.emplace_back(std::stoll(n.substr(5)), n);
   }
   std::sort(found.begin(), found.end());
@@ -69,7 +73,8 @@ void saveLearner(const Learner& learner, const fs::path& dir) {
 
 /// Writes DIR/checkpoints/ckpt-<episodes> (in a temporary folder, synced, renamed) and names it latest.
 void writeCheckpoint(const Learner& learner, const fs::path& ckpt_dir, int episodes,
-                     const std::string& agent_name, const std::vector<std::string>& features, int keep) {
+                     const std::string& agent_name, const std::vector<std::string>& features, int keep,
+                     const std::vector<int>& pinned) {
   const std::string name = checkpointName(episodes);
   const fs::path tmp = ckpt_dir / (name + ".tmp");
   fs::remove_all(tmp);
@@ -80,7 +85,7 @@ void writeCheckpoint(const Learner& learner, const fs::path& ckpt_dir, int episo
   fs::rename(tmp, ckpt_dir / name);
   syncDirectory(ckpt_dir);
   writeFileAtomic((ckpt_dir / "latest").string(), name);
-  pruneCheckpoints(ckpt_dir, name, keep);
+  pruneCheckpoints(ckpt_dir, name, keep, pinned);
 }
 
 /// Success of the last (up to) 100 rows of an episodes.csv text, oldest first: a resumed run's
@@ -254,8 +259,11 @@ class TrainLoop {
     recent_success_.push_back(rec.success);
     if (recent_success_.size() > 100) recent_success_.erase(recent_success_.begin());
     const bool last = i + 1 == o_.episodes;
-    if ((i + 1) % o_.checkpoint_every == 0 || last || stopRequested())
-      writeCheckpoint(learner_, checkpoints(), i + 1, agent_name_, features_, o_.keep_checkpoints);
+    const bool pinned =
+        std::find(o_.checkpoint_at.begin(), o_.checkpoint_at.end(), i + 1) != o_.checkpoint_at.end();
+    if ((i + 1) % o_.checkpoint_every == 0 || last || pinned || stopRequested())
+      writeCheckpoint(learner_, checkpoints(), i + 1, agent_name_, features_, o_.keep_checkpoints,
+                      o_.checkpoint_at);
     if (stopRequested() && !last)
       throw Interrupted("training stopped by a signal after episode " + std::to_string(i + 1) + " of " +
                         std::to_string(o_.episodes) + "; checkpoint " +
@@ -347,6 +355,9 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
   if (o.episodes < 1) throw ConfigError("--episodes must be at least 1");
   if (o.checkpoint_every < 1) throw ConfigError("--checkpoint-every must be at least 1");
   if (o.keep_checkpoints < 1) throw ConfigError("--keep-checkpoints must be at least 1");
+  for (int at : o.checkpoint_at)
+    if (at < 1 || at > o.episodes)
+      throw ConfigError("--checkpoint-at " + std::to_string(at) + ": must be in [1, --episodes]");
   auto assets = SceneAssets::build(scene, registry.collisionFactory(scene.collision.backend));
   std::unique_ptr<Learner> owned_learner = makeJobLearner(registry, scene.agent, assets);
   Learner* learner = owned_learner.get();

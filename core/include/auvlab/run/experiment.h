@@ -2,7 +2,9 @@
 // Experiments: scenes x agents x seeds, each cell trained (learners) and evaluated, from one YAML file.
 //
 //   name: demo
-//   seeds: [1, 2]
+//   train_seeds: [1, 2]        # one cell per training seed (never in the tuning range: seed_roles.h)
+//   eval_seed: 700001           # every cell is evaluated on episodes 0 .. eval_episodes-1 of this seed
+//   eval_at: [30]               # learners are also evaluated at these training budgets (eval-30/)
 //   train_episodes: 60          # per learner cell (an agent entry may override it)
 //   eval_episodes: 20           # greedy evaluation episodes per cell
 //   scenes:
@@ -28,7 +30,8 @@
 // SIGHUP) the experiment passes it to its cells and a cell to its stage, which finishes its episode and
 // checkpoints (common/stop_signal.h); the cell exits with kExitInterrupted. A cell or stage whose
 // parent ends outright is told to stop the same way. Training uses seed S (and the learner's `seed`
-// parameter S unless set); evaluation uses seed S + kEvalSeedOffset, so evaluation episodes never
+// parameter S unless set); evaluation uses `eval_seed` for every cell (the legacy `seeds:` form: seed
+// S + kEvalSeedOffset per cell), so evaluation episodes never
 // repeat training episodes.
 //
 // A directory holds one grid: a run or submission into a DIR whose experiment.json records another
@@ -68,7 +71,10 @@ struct ExperimentConfig {
   std::string name = "experiment";
   std::string description;
   std::string source_file;
-  std::vector<double> seeds{1};
+  std::vector<double> seeds;        // the training seeds (`train_seeds`, or the legacy `seeds`)
+  std::vector<double> train_seeds;  // as written; moved into `seeds` by loadExperiment
+  double eval_seed = -1;            // -1: the legacy rule, seed + kEvalSeedOffset per cell
+  std::vector<double> eval_at;      // training budgets of the stage evaluations (eval-N/), ascending
   int train_episodes = 100;
   int eval_episodes = 20;
   int checkpoint_every = 10;
@@ -80,7 +86,9 @@ struct ExperimentConfig {
 struct ExperimentCell {
   const ExperimentScene* scene = nullptr;
   const ExperimentAgent* agent = nullptr;
-  std::uint64_t seed = 1;
+  std::uint64_t seed = 1;       // the training seed
+  std::uint64_t eval_seed = 1;  // the evaluation seed
+  std::vector<int> eval_at;     // stage evaluations: the budgets below train_episodes (learners only)
   bool learner = false;
   int train_episodes = 0;
   std::string dir;                     // DIR/cells/<scene>/<agent>/seed-<S>

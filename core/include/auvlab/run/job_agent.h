@@ -31,7 +31,7 @@ std::unique_ptr<Learner> makeJobLearner(const PluginRegistry& registry, const Ag
                                         const std::shared_ptr<const SceneAssets>& assets);
 
 /// The agent that evaluates `checkpoint` (any form resolveCheckpoint reads): the one its manifest names.
-/// `scene`'s agent becomes that one (its parameters kept when the name is the same, else cleared);
+/// `scene`'s agent becomes that one (its parameters, from the file or --set, are kept and checked for it);
 /// ConfigError naming the manifest when `agent_given` (--agent) names another agent.
 void adoptCheckpointAgent(SceneConfig& scene, const std::string& checkpoint, const std::string& agent_given);
 

@@ -27,8 +27,9 @@ struct TrainOptions {
   int episodes = 100;
   std::uint64_t seed = 1;
   std::string out_dir;
-  int checkpoint_every = 10;  // episodes
-  int keep_checkpoints = 2;   // the newest N are kept (the final one is the newest); older ones removed
+  int checkpoint_every = 10;       // episodes
+  int keep_checkpoints = 2;        // the newest N are kept (the final one is the newest); older ones removed
+  std::vector<int> checkpoint_at;  // also checkpoint after these episodes, and keep those (stage evaluations)
   bool resume = false;
   bool progress = true;
 };
