@@ -497,6 +497,78 @@ Command reportCommand(CLI::App& app) {
           }};
 }
 
+/// `auvlab tune`'s options, as given.
+struct TuneOptions {
+  std::string scene, agent, out, eval_at, search;
+  int trials = 16, episodes = 0, eval_episodes = 20, jobs = 0, startup_trials = 5, warmup = -1;
+  int sampler_seed = 1;
+  std::uint64_t train_seed = auvlab::kTuningTrainSeedFirst, eval_seed = auvlab::kTuningEvalSeed;
+  bool resume = false, keep_checkpoints = false;
+};
+
+/// Refuses seeds outside the tuning range, or one seed for both roles.
+void checkTuneSeeds(const TuneOptions& o) {
+  const std::vector<std::pair<std::string, std::uint64_t>> seeds = {{"--train-seed", o.train_seed},
+                                                                    {"--eval-seed", o.eval_seed}};
+  for (const auto& [flag, seed] : seeds)
+    if (!auvlab::isTuningSeed(seed))
+      throw auvlab::ConfigError("tune: " + flag + " " + std::to_string(seed) +
+                                " is outside the tuning seeds " + auvlab::tuningSeedRange() +
+                                " (auvlab/run/seed_roles.h, docs/tuning.md)");
+  if (o.train_seed == o.eval_seed)
+    throw auvlab::ConfigError("tune: --train-seed and --eval-seed are both " + std::to_string(o.eval_seed) +
+                              ": the evaluation episodes would be training episodes");
+}
+
+/// The driver's command line: Debian's /usr/bin/python3 (with python3-optuna) running the tune script.
+std::vector<std::string> tuneDriverArgs(const TuneOptions& o, const Common& common) {
+  std::string script;
+  if (const char* env = std::getenv("AUVLAB_TUNE_SCRIPT")) script = env;
+  if (script.empty()) script = (fs::path(auvlab::dataDir()) / "tune" / "auvlab_tune.py").string();
+  if (!fs::exists(script))
+    throw std::runtime_error("tune: " + script + " not found (set AUVLAB_TUNE_SCRIPT)");
+  std::vector<std::string> args = {"/usr/bin/python3", script, "--auvlab", auvlab::auvlabBinary()};
+  args.insert(args.end(), {o.scene, "--agent", o.agent, "--out", o.out});
+  for (const auto& [flag, value] : std::vector<std::pair<std::string, std::string>>{
+           {"--trials", std::to_string(o.trials)},
+           {"--episodes", std::to_string(o.episodes)},
+           {"--eval-episodes", std::to_string(o.eval_episodes)},
+           {"--train-seed", std::to_string(o.train_seed)},
+           {"--eval-seed", std::to_string(o.eval_seed)},
+           {"--sampler-seed", std::to_string(o.sampler_seed)},
+           {"--startup-trials", std::to_string(o.startup_trials)},
+           {"--tuning-seeds",
+            std::to_string(auvlab::kTuningSeedFirst) + "," + std::to_string(auvlab::kTuningSeedLast)}})
+    args.insert(args.end(), {flag, value});
+  if (!o.eval_at.empty()) args.insert(args.end(), {"--eval-at", o.eval_at});
+  if (o.jobs > 0) args.insert(args.end(), {"--jobs", std::to_string(o.jobs)});
+  if (o.warmup >= 0) args.insert(args.end(), {"--warmup-episodes", std::to_string(o.warmup)});
+  if (!o.search.empty()) args.insert(args.end(), {"--search", o.search});
+  if (o.resume) args.push_back("--resume");
+  if (o.keep_checkpoints) args.push_back("--keep-checkpoints");
+  for (const auto& lib : common.plugin_libraries)
+    args.insert(args.end(), {"--plugin", fs::absolute(lib).string()});
+  for (const auto& ov : common.overrides) args.insert(args.end(), {"--set", ov});
+  return args;
+}
+
+/// Becomes the driver (execv); returns only by throwing when it cannot.
+[[noreturn]] void execTuneDriver(std::vector<std::string> args) {
+  std::vector<char*> argv;
+  argv.reserve(args.size() + 1);
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::cout.flush();
+  std::cerr.flush();
+  // The stop signals are blocked here (stop_signal.h) and a blocked mask survives exec: unblock.
+  sigset_t stops;
+  sigemptyset(&stops);
+  for (int sig : {SIGTERM, SIGINT, SIGHUP}) sigaddset(&stops, sig);
+  pthread_sigmask(SIG_UNBLOCK, &stops, nullptr);
+  ::execv(args.front().c_str(), argv.data());
+  throw std::runtime_error("tune: cannot start " + args.front() + ": " + std::strerror(errno));
+}
+
 /// `auvlab tune`: an Optuna study of a learner's declared search space on the tuning seeds
 /// (docs/tuning.md). This process checks the scene, the learner and the seeds, then becomes the driver,
 /// tools/tune/auvlab_tune.py under Debian's /usr/bin/python3 (found as the report script is, or
@@ -505,14 +577,7 @@ Command reportCommand(CLI::App& app) {
 Command tuneCommand(CLI::App& app, Common& common) {
   auto* cmd = app.add_subcommand(
       "tune", "tune a learner's declared parameters with Optuna on the tuning seeds; resumable");
-  struct Options {
-    std::string scene, agent, out, eval_at, search;
-    int trials = 16, episodes = 0, eval_episodes = 20, jobs = 0, startup_trials = 5, warmup = -1;
-    int sampler_seed = 1;
-    std::uint64_t train_seed = auvlab::kTuningTrainSeedFirst, eval_seed = auvlab::kTuningEvalSeed;
-    bool resume = false, keep_checkpoints = false;
-  };
-  auto o = std::make_shared<Options>();
+  auto o = std::make_shared<TuneOptions>();
   cmd->add_option("scene", o->scene, "scene file")->required();
   cmd->add_option("--agent", o->agent, "learner plugin alias")->required();
   cmd->add_option("--trials", o->trials,
@@ -557,57 +622,8 @@ Command tuneCommand(CLI::App& app, Common& common) {
   return {cmd, [o, &common](auvlab::PluginRegistry& registry) -> int {
             auvlab::loadScene(o->scene, common.overrides);  // a bad scene: exit 2 at its FILE:LINE
             registry.require(o->agent, auvlab::PluginKind::Learner);
-            const std::vector<std::pair<std::string, std::uint64_t>> seeds = {{"--train-seed", o->train_seed},
-                                                                              {"--eval-seed", o->eval_seed}};
-            for (const auto& [flag, seed] : seeds)
-              if (!auvlab::isTuningSeed(seed))
-                throw auvlab::ConfigError("tune: " + flag + " " + std::to_string(seed) +
-                                          " is outside the tuning seeds " + auvlab::tuningSeedRange() +
-                                          " (auvlab/run/seed_roles.h, docs/tuning.md)");
-            if (o->train_seed == o->eval_seed)
-              throw auvlab::ConfigError("tune: --train-seed and --eval-seed are both " +
-                                        std::to_string(o->eval_seed) +
-                                        ": the evaluation episodes would be training episodes");
-            std::string script;
-            if (const char* env = std::getenv("AUVLAB_TUNE_SCRIPT")) script = env;
-            if (script.empty()) script = (fs::path(auvlab::dataDir()) / "tune" / "auvlab_tune.py").string();
-            if (!fs::exists(script))
-              throw std::runtime_error("tune: " + script + " not found (set AUVLAB_TUNE_SCRIPT)");
-            const std::string python = "/usr/bin/python3";  // Debian's, with python3-optuna
-            std::vector<std::string> args = {python, script, "--auvlab", auvlab::auvlabBinary()};
-            args.insert(args.end(), {o->scene, "--agent", o->agent, "--out", o->out});
-            for (const auto& [flag, value] : std::vector<std::pair<std::string, std::string>>{
-                     {"--trials", std::to_string(o->trials)},
-                     {"--episodes", std::to_string(o->episodes)},
-                     {"--eval-episodes", std::to_string(o->eval_episodes)},
-                     {"--train-seed", std::to_string(o->train_seed)},
-                     {"--eval-seed", std::to_string(o->eval_seed)},
-                     {"--sampler-seed", std::to_string(o->sampler_seed)},
-                     {"--startup-trials", std::to_string(o->startup_trials)},
-                     {"--tuning-seeds", std::to_string(auvlab::kTuningSeedFirst) + "," +
-                                            std::to_string(auvlab::kTuningSeedLast)}})
-              args.insert(args.end(), {flag, value});
-            if (!o->eval_at.empty()) args.insert(args.end(), {"--eval-at", o->eval_at});
-            if (o->jobs > 0) args.insert(args.end(), {"--jobs", std::to_string(o->jobs)});
-            if (o->warmup >= 0) args.insert(args.end(), {"--warmup-episodes", std::to_string(o->warmup)});
-            if (!o->search.empty()) args.insert(args.end(), {"--search", o->search});
-            if (o->resume) args.push_back("--resume");
-            if (o->keep_checkpoints) args.push_back("--keep-checkpoints");
-            for (const auto& lib : common.plugin_libraries)
-              args.insert(args.end(), {"--plugin", fs::absolute(lib).string()});
-            for (const auto& ov : common.overrides) args.insert(args.end(), {"--set", ov});
-            std::vector<char*> argv;
-            for (auto& a : args) argv.push_back(a.data());
-            argv.push_back(nullptr);
-            std::cout.flush();
-            std::cerr.flush();
-            // The stop signals are blocked here (stop_signal.h) and a blocked mask survives exec: unblock.
-            sigset_t stops;
-            sigemptyset(&stops);
-            for (int sig : {SIGTERM, SIGINT, SIGHUP}) sigaddset(&stops, sig);
-            pthread_sigmask(SIG_UNBLOCK, &stops, nullptr);
-            ::execv(python.c_str(), argv.data());
-            throw std::runtime_error("tune: cannot start " + python + ": " + std::strerror(errno));
+            checkTuneSeeds(*o);
+            execTuneDriver(tuneDriverArgs(*o, common));
           }};
 }
 

@@ -604,7 +604,9 @@ TEST(Experiment, AGridIntoTheDirectoryOfAnotherGridIsRefusedNamingWhatDiffers) {
   fs::create_directories(dir / "a");
   const std::string file = writeFile(dir / "a" / "grid.yaml", grid("g", "[1]", greedy));
   const fs::path out = dir / "out";
-  auto [rc, said] = runAuvlab("experiment " + file + " --out " + out.string() + " --quiet");
+  int rc = 0;
+  std::string said;  // not a structured binding: the lambda below captures both (clang 14)
+  std::tie(rc, said) = runAuvlab("experiment " + file + " --out " + out.string() + " --quiet");
   ASSERT_EQ(rc, 0) << said;
   const std::string record = readFile((out / "experiment.json").string());
 
