@@ -36,7 +36,9 @@ std::string writeSuite(const fs::path& dir) {
                        "    agent: {name: test_steer}\n"
                        "    seed: 4\n"
                        "    episodes: 4\n"
-                       "    expect: {max_collisions: 0, min_clearance_m: 1, same_as_record: true}\n"
+                       "    expect: {max_collisions: 0, min_clearance_m: 1, min_success_rate: 0.75, "
+                       "max_path_length_m: 500,\n"
+                       "             same_as_record: true}\n"
                        "  - name: dense-greedy-shielded\n"
                        "    scene: " +
                        sourcePath("scenes/tracking_dense.yaml") +
@@ -88,6 +90,8 @@ TEST(Regress, AChangedBuildThatSteersCloserIsCaughtNamingTheCaseTheStepAndTheRep
   EXPECT_TRUE(contains(output, "FAIL  pillars-steer")) << output;
   EXPECT_TRUE(contains(output, "ok    dense-greedy-shielded")) << "the other case still holds: " << output;
   EXPECT_TRUE(contains(output, "min_clearance_m 1: ")) << output;
+  EXPECT_TRUE(contains(output, "min_success_rate 0.75: 0 (failed: episodes 0, 1, 2, 3)")) << output;
+  EXPECT_FALSE(contains(output, "max_path_length_m")) << "a limit that holds is not a finding: " << output;
   EXPECT_TRUE(std::regex_search(output, std::regex("same_as_record: episode 0, step [0-9]+: [a-z_0-9]+ is ")))
       << output;
   EXPECT_TRUE(contains(output, "note: agent identity differs")) << "another build of the plugin: " << output;

@@ -100,53 +100,57 @@ nlohmann::json agentIdentity(const RegressionCase& c, const PluginRegistry& regi
 }
 
 namespace {
-/// The expectations that need no record: limits on the rerun's own episodes.
+/// The expectations that need no record: limits on the rerun's own episodes. Counting limits (episodes
+/// with a flag) and extreme limits (the lowest or highest value of a column) each one table.
 void judgeLimits(const RegressionCase& c, const std::vector<EpisodeRecord>& rows, const RegressOptions& o,
                  const fs::path& work, CaseVerdict& v) {
   const RegressionExpect& e = c.expect;
-  int n = 0;
-  auto fail = [&](const std::string& what, const std::string& measured, int episode) {
-    v.findings.push_back({what, measured, episode >= 0 ? replayCommand(c, o, work, episode) : ""});
+  auto fail = [&](const std::string& what, double limit, const std::string& measured, int episode) {
+    v.findings.push_back({what + " " + formatNumber(limit), measured, replayCommand(c, o, work, episode)});
   };
-  if (e.max_collisions) {
-    const std::string which = episodesWhere(
-        rows, [](const EpisodeRecord& r) { return r.collision; }, &n);
-    if (n > *e.max_collisions)
-      fail("max_collisions " + formatNumber(*e.max_collisions),
-           std::to_string(n) + " collision(s) (episodes " + which + ")", std::stoi(which));
+  struct Count {
+    const char* name;
+    std::optional<double> limit;
+    bool (*flag)(const EpisodeRecord&);
+    const char* noun;
+  };
+  for (const Count& k : {Count{"max_collisions", e.max_collisions,
+                               [](const EpisodeRecord& r) { return r.collision; }, "collision(s)"},
+                         Count{"max_out_of_bounds", e.max_out_of_bounds,
+                               [](const EpisodeRecord& r) { return r.out_of_bounds; }, "boundary exit(s)"}}) {
+    int n = 0;
+    const std::string which = episodesWhere(rows, k.flag, &n);
+    if (k.limit && n > *k.limit)
+      fail(k.name, *k.limit, std::to_string(n) + " " + k.noun + " (episodes " + which + ")",
+           std::stoi(which));
   }
-  if (e.max_out_of_bounds) {
-    const std::string which = episodesWhere(
-        rows, [](const EpisodeRecord& r) { return r.out_of_bounds; }, &n);
-    if (n > *e.max_out_of_bounds)
-      fail("max_out_of_bounds " + formatNumber(*e.max_out_of_bounds),
-           std::to_string(n) + " boundary exit(s) (episodes " + which + ")", std::stoi(which));
-  }
-  if (e.min_clearance_m && !rows.empty()) {
-    const auto worst = std::min_element(rows.begin(), rows.end(), [](const auto& a, const auto& b) {
-      return a.min_clearance_m < b.min_clearance_m;
+  struct Extreme {
+    const char* name;
+    std::optional<double> limit;
+    double (*value)(const EpisodeRecord&);
+    bool at_least;  // the limit is a floor (else a ceiling)
+  };
+  for (const Extreme& x : {Extreme{"min_clearance_m", e.min_clearance_m,
+                                   [](const EpisodeRecord& r) { return r.min_clearance_m; }, true},
+                           Extreme{"max_path_length_m", e.max_path_length_m,
+                                   [](const EpisodeRecord& r) { return r.path_length_m; }, false}}) {
+    if (!x.limit || rows.empty()) continue;
+    const auto worst = std::min_element(rows.begin(), rows.end(), [&](const auto& a, const auto& b) {
+      return x.at_least ? x.value(a) < x.value(b) : x.value(a) > x.value(b);
     });
-    if (worst->min_clearance_m < *e.min_clearance_m)
-      fail("min_clearance_m " + formatNumber(*e.min_clearance_m),
-           formatNumber(worst->min_clearance_m) + " m in episode " + std::to_string(worst->episode),
-           worst->episode);
-  }
-  if (e.max_path_length_m && !rows.empty()) {
-    const auto worst = std::max_element(rows.begin(), rows.end(), [](const auto& a, const auto& b) {
-      return a.path_length_m < b.path_length_m;
-    });
-    if (worst->path_length_m > *e.max_path_length_m)
-      fail("max_path_length_m " + formatNumber(*e.max_path_length_m),
-           formatNumber(worst->path_length_m) + " m in episode " + std::to_string(worst->episode),
+    const double value = x.value(*worst);
+    if (x.at_least ? value < *x.limit : value > *x.limit)
+      fail(x.name, *x.limit, formatNumber(value) + " m in episode " + std::to_string(worst->episode),
            worst->episode);
   }
   if (e.min_success_rate && !rows.empty()) {
+    int n = 0;
     const std::string failed = episodesWhere(
         rows, [](const EpisodeRecord& r) { return !r.success; }, &n);
     const double rate = 1.0 - static_cast<double>(n) / static_cast<double>(rows.size());
     if (rate < *e.min_success_rate)
-      fail("min_success_rate " + formatNumber(*e.min_success_rate),
-           formatNumber(rate) + " (failed: episodes " + failed + ")", std::stoi(failed));
+      fail("min_success_rate", *e.min_success_rate, formatNumber(rate) + " (failed: episodes " + failed + ")",
+           std::stoi(failed));
   }
 }
 
