@@ -118,26 +118,23 @@ TEST(Regress, APairedRateIncreaseIsARegressionOnlyWhenMcNemarSaysSo) {
   EXPECT_NEAR(auvlab::mcnemarOneSided(5, 0), 1.0 / 32, 1e-12);
   EXPECT_NEAR(auvlab::mcnemarOneSided(3, 1), 5.0 / 16, 1e-12);
   EXPECT_NEAR(auvlab::mcnemarOneSided(0, 4), 1.0, 1e-12);
-  // Recorded under the supervisor (no collisions), checked without it: collisions rise on the same
-  // episodes; the shield off is a real regression, the shield on again is not.
+  // Recorded with the test plugin on the dense field (it collides in some episodes), checked with the
+  // same build (the same episodes: no change) and with the changed build that steers at obstacles
+  // (collisions rise on the same episodes): only the second is a regression.
   const auto dir = tempDir("regress-paired");
-  auto suite_with = [&](const std::string& name, const std::string& supervisor) {
-    return writeFile(
-        dir / (name + ".yaml"),
-        "name: paired\ncases:\n  - name: dense\n    scene: " + sourcePath("scenes/tracking_dense.yaml") +
-            "\n    set: {episode.max_steps: 400}\n    agent: {name: greedy}\n" + supervisor +
-            "    seed: 7\n    episodes: 16\n    expect: {max_collision_increase: 0.05}\n");
-  };
-  const std::string shielded = suite_with("shielded", "    supervisor: rrtconnect\n"),
-                    alone = suite_with("alone", "");
+  const std::string suite = writeFile(
+      dir / "paired.yaml",
+      "name: paired\ncases:\n  - name: dense\n    scene: " + sourcePath("scenes/tracking_dense.yaml") +
+          "\n    set: {episode.max_steps: 300}\n    agent: {name: test_steer}\n"
+          "    seed: 7\n    episodes: 16\n    expect: {max_collision_increase: 0.05}\n");
   const std::string record = (dir / "record").string();
-  ASSERT_EQ(runAuvlab("regress " + shielded + " --record " + record).first, 0);
-  auto [code, output] = runAuvlab("regress " + shielded + " --check " + record);
+  ASSERT_EQ(runAuvlab(withPlugin("steer", "regress " + suite + " --record " + record)).first, 0);
+  auto [code, output] = runAuvlab(withPlugin("steer", "regress " + suite + " --check " + record));
   EXPECT_EQ(code, 0) << output;
-  std::tie(code, output) = runAuvlab("regress " + alone + " --check " + record);
+  std::tie(code, output) = runAuvlab(withPlugin("steer_closer", "regress " + suite + " --check " + record));
   EXPECT_EQ(code, auvlab::kExitRegression) << output;
   EXPECT_TRUE(
-      std::regex_search(output, std::regex("max_collision_increase 0.05: 0 -> 0.[0-9]+ over 16 paired "
+      std::regex_search(output, std::regex("max_collision_increase 0.05: 0.[0-9]+ -> 1 over 16 paired "
                                            "episodes \\([0-9]+ worse, 0 better; McNemar exact one-sided p")))
       << output;
 }
@@ -170,4 +167,24 @@ TEST(Regress, BadSuitesAreRefusedWithTheirLocation) {
   std::tie(code, output) = runAuvlab("regress " + good);
   EXPECT_EQ(code, 2) << output;
   EXPECT_TRUE(contains(output, "give --record DIR or --check DIR")) << output;
+}
+
+TEST(Regress, ACaseChangedSinceItsRecordIsNotComparedWithItButNamedToBeRecordedAgain) {
+  // Another seed pairs other episodes with the recorded ones: no verdict on them, a finding naming the
+  // change; recording that case again (the others keep their record) makes the suite hold.
+  const auto dir = tempDir("regress-changed");
+  const std::string suite = writeSuite(dir), record = (dir / "record").string() + "/";  // a trailing slash
+  ASSERT_EQ(runAuvlab(withPlugin("steer", "regress " + suite + " --record " + record)).first, 0);
+  std::string text = readFile(suite);
+  text.replace(text.find("seed: 4"), 7, "seed: 5");
+  writeFile(suite, text);
+  auto [code, output] = runAuvlab(withPlugin("steer", "regress " + suite + " --check " + record));
+  EXPECT_EQ(code, auvlab::kExitRegression) << output;
+  EXPECT_TRUE(contains(output, "the case as recorded: seed 4 -> 5 since the record")) << output;
+  EXPECT_TRUE(fs::exists(dir / "record.check")) << "the work folder is beside the record, not in it";
+  std::tie(code, output) =
+      runAuvlab(withPlugin("steer", "regress " + suite + " --record " + record + " --case pillars-steer"));
+  ASSERT_EQ(code, 0) << output;
+  std::tie(code, output) = runAuvlab(withPlugin("steer", "regress " + suite + " --check " + record));
+  EXPECT_EQ(code, 0) << output;
 }

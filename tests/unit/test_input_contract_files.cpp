@@ -186,6 +186,16 @@ TEST(InputContract, OverwriteLeavesNothingOfThePreviousRun) {
   EXPECT_FALSE(fs::exists(run / "trajectories" / "episode_00003.csv"))
       << "a trajectory of the old run was kept";
   expectRowsPointAtCompleteTrajectories(run);
+  // A training's directory is not a run's to overwrite: its rows and checkpoints stay.
+  const fs::path train = dir / "t";
+  ASSERT_EQ(runAuvlab("train " + sourcePath("scenes/learning_basic.yaml") +
+                      " --agent dqn --episodes 1 --quiet --out " + train.string())
+                .first,
+            0);
+  const auto [refused, said] = runAuvlab(greedyRun(train, 1, "--overwrite"));
+  EXPECT_EQ(refused, 2) << said;
+  EXPECT_TRUE(contains(said, "holds a train job's results")) << said;
+  EXPECT_EQ(csvRows(train / "episodes.csv"), 1);
 }
 
 TEST(InputContract, CheckpointPruningRemovesOnlyItsOwnCheckpoints) {

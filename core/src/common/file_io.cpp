@@ -75,10 +75,16 @@ bool writeAll(int fd, const char* data, std::size_t size) {
 
 void writeFileAtomic(const std::string& path, const std::string& content, Durability durability) {
   static std::atomic<unsigned long> counter{0};
-  const std::string tmp =
-      path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter.fetch_add(1));
-  // O_EXCL | O_NOFOLLOW: a file or link planted at the temporary name is an error, never written through.
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+  // O_EXCL | O_NOFOLLOW: a file or link at the temporary name is never written through. A name taken
+  // (a temporary a killed process of the same pid left, as in a container where auvlab is pid 1 again)
+  // moves on to the next one.
+  std::string tmp;
+  int fd = -1;
+  for (int attempt = 0; fd < 0 && attempt < 1000; ++attempt) {
+    tmp = path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter.fetch_add(1));
+    fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+    if (fd < 0 && errno != EEXIST) break;
+  }
   if (fd < 0) writeError(path, "cannot write file");
   // On any failure below: drop the temporary (keeping the failing call's errno), leave `path` as it was.
   auto fail = [&](const std::string& what, bool close_fd) {

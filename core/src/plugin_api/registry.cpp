@@ -269,9 +269,12 @@ void PluginRegistry::loadAll() {
 void PluginRegistry::loadProviderOf(const std::string& alias, PluginKind kind) const {
   const std::string wanted = std::string(kindName(kind)) + ":" + alias;
   std::vector<std::string> providers;
+  std::set<fs::path> seen;  // one file reached by two names (a link) is one provider
   for (const auto& f : pluginFiles()) {
     const auto declared = declaredAliases(f);
-    if (declared && std::find(declared->begin(), declared->end(), wanted) != declared->end())
+    std::error_code ec;
+    if (declared && std::find(declared->begin(), declared->end(), wanted) != declared->end() &&
+        seen.insert(fs::weakly_canonical(f, ec)).second)
       providers.push_back(f);
   }
   // Two libraries on the search path offering one alias: which one runs would depend on the order of

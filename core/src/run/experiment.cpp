@@ -416,8 +416,12 @@ nlohmann::json gridRecord(const ExperimentOptions& o, const ExperimentConfig& co
 /// experiment.json recorded checkpoint_every (2026-12-24) is compared on what it records.
 std::map<std::string, nlohmann::json> gridIdentity(const nlohmann::json& grid, bool full) {
   std::map<std::string, nlohmann::json> out;
-  for (const char* key : {"name", "seeds", "eval_episodes", "checkpoint_every", "eval_seed", "eval_at"})
+  for (const char* key : {"name", "seeds", "eval_episodes", "checkpoint_every"})
     if (grid.contains(key)) out[key] = grid[key];
+  // Absent in a grid of the legacy form (and in grids written before seed roles): their defaults, so a
+  // file that gains an evaluation seed or stages is another grid.
+  out["eval_seed"] = grid.value("eval_seed", nlohmann::json(-1));
+  out["eval_at"] = grid.value("eval_at", nlohmann::json::array());
   const fs::path base = fs::path(grid.value("file", "")).parent_path();
   for (const auto& c : grid.value("cells", nlohmann::json::array())) {
     const std::string cell = "cell " + c.value("id", "?");

@@ -80,7 +80,9 @@ const nlohmann::json* findRate(const nlohmann::json& rates, const std::string& k
   int best_gap = 1 << 30;
   for (const auto& [k, v] : rates.items()) {
     const auto slash = k.rfind('/');
-    if (k.substr(0, slash) != key) continue;
+    if (slash == std::string::npos || k.substr(0, slash) != key ||
+        k.find_first_not_of("0123456789", slash + 1) != std::string::npos || slash + 1 == k.size())
+      continue;
     const int gap = std::abs(std::stoi(k.substr(slash + 1)) - dim);
     if (gap < best_gap) best = &v, best_gap = gap;
   }

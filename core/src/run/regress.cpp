@@ -227,9 +227,6 @@ void requireRan(const std::map<std::string, int>& codes, const fs::path& root) {
 }
 }  // namespace
 
-namespace {
-/// What the record keeps of a case: its definition (the scene relative to the suite file, so that a
-/// record moves with its suite) and the identity of what played the agent.
 nlohmann::json caseRecord(const RegressionCase& c, const RegressionSuite& suite,
                           const PluginRegistry& registry) {
   const fs::path base = fs::absolute(suite.source_file).parent_path();
@@ -245,14 +242,31 @@ nlohmann::json caseRecord(const RegressionCase& c, const RegressionSuite& suite,
           {"episodes", c.episodes},
           {"identity", agentIdentity(c, registry)}};
 }
+
+namespace {
+/// DIR without a trailing separator ("rec/" is "rec": its work folder is rec.check beside it).
+fs::path normalDir(const std::string& dir) {
+  fs::path p = fs::path(dir).lexically_normal();
+  if (!p.has_filename() && p.has_parent_path()) p = p.parent_path();
+  return p;
+}
 }  // namespace
 
 int recordRegressionSuite(const RegressOptions& o, const PluginRegistry& registry) {
   const RegressionSuite suite = loadRegressionSuite(o.suite_file, registry);
-  const fs::path root(o.record_dir);
+  const fs::path root = normalDir(o.record_dir);
   const RunDirectoryLock lock(root);
   const auto cases = selectedCases(suite, o);
-  requireRan(runCases(cases, o, root, /*recording=*/true), root);
+  // Into a staging folder first: a case that fails leaves the record as it was, whole.
+  const fs::path staging = root / ".staging";
+  fs::remove_all(staging);
+  requireRan(runCases(cases, o, staging, /*recording=*/true), staging);
+  makeRealDirectory(root / "cases");
+  for (const RegressionCase* c : cases) {
+    fs::remove_all(root / "cases" / c->name);
+    fs::rename(staging / "cases" / c->name, root / "cases" / c->name);
+  }
+  fs::remove_all(staging);  // the logs of cases that ran are not part of the record
   nlohmann::json record = readRecord(root, /*must_exist=*/false);
   record["format"] = "auvlab-regression-record";
   record["version"] = 1;
@@ -260,8 +274,6 @@ int recordRegressionSuite(const RegressOptions& o, const PluginRegistry& registr
   record["binary"] = binaryIdentity();
   if (!record.contains("cases")) record["cases"] = nlohmann::json::object();
   for (const RegressionCase* c : cases) record["cases"][c->name] = caseRecord(*c, suite, registry);
-  // The logs of cases that ran are not part of the record (a failing case's log is named by its error).
-  fs::remove_all(root / "logs");
   writeFileAtomic((root / "record.json").string(), record.dump(2) + "\n");
   std::cout << "regress: recorded " << cases.size() << " case(s) of " << suite.name << " in " << root.string()
             << "\n";
@@ -270,10 +282,12 @@ int recordRegressionSuite(const RegressOptions& o, const PluginRegistry& registr
 
 int checkRegressionSuite(const RegressOptions& o, const PluginRegistry& registry) {
   const RegressionSuite suite = loadRegressionSuite(o.suite_file, registry);
-  const fs::path record_dir(o.record_dir);
+  const fs::path record_dir = normalDir(o.record_dir);
   const nlohmann::json record = readRecord(record_dir, /*must_exist=*/true);
-  const fs::path work = o.work_dir.empty() ? fs::path(o.record_dir + ".check") : fs::path(o.work_dir);
+  const fs::path work = o.work_dir.empty() ? fs::path(record_dir.string() + ".check") : fs::path(o.work_dir);
   const RunDirectoryLock lock(work);
+  // A JUnit file of an earlier check must not stand for this one if a case cannot run.
+  if (!o.junit_file.empty()) fs::remove(o.junit_file);
   const auto cases = selectedCases(suite, o);
   requireRan(runCases(cases, o, work, /*recording=*/false), work);
   std::vector<CaseVerdict> verdicts;

@@ -1,6 +1,7 @@
 #include "run/regress_compare.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -147,7 +148,8 @@ void judgeLimits(const RegressionCase& c, const std::vector<EpisodeRecord>& rows
     int n = 0;
     const std::string failed = episodesWhere(
         rows, [](const EpisodeRecord& r) { return !r.success; }, &n);
-    const double rate = 1.0 - static_cast<double>(n) / static_cast<double>(rows.size());
+    const double rate =
+        static_cast<double>(rows.size() - static_cast<std::size_t>(n)) / static_cast<double>(rows.size());
     if (rate < *e.min_success_rate)
       fail("min_success_rate", *e.min_success_rate, formatNumber(rate) + " (failed: episodes " + failed + ")",
            std::stoi(failed));
@@ -214,18 +216,41 @@ std::string trajectoryDifference(const fs::path& before, const fs::path& now, co
   const auto a = readCsv(before), b = readCsv(now);
   if (a.empty()) return "no recorded trajectory " + before.string();
   if (b.empty() || a[0] != b[0]) return "the trajectory's columns differ from the record's";
-  for (std::size_t row = 1; row < std::min(a.size(), b.size()); ++row)
-    for (std::size_t k = 0; k < a[0].size() && k < a[row].size() && k < b[row].size(); ++k) {
+  for (std::size_t row = 1; row < std::min(a.size(), b.size()); ++row) {
+    if (a[row].size() != a[0].size() || b[row].size() != a[0].size())
+      return "line " + std::to_string(row + 1) + " of the trajectory has " + std::to_string(b[row].size()) +
+             " fields, recorded " + std::to_string(a[row].size()) + " (of " + std::to_string(a[0].size()) +
+             ")";
+    for (std::size_t k = 0; k < a[0].size(); ++k) {
       if (a[row][k] == b[row][k]) continue;
       const double x = std::strtod(a[row][k].c_str(), nullptr), y = std::strtod(b[row][k].c_str(), nullptr);
       const double tol = toleranceOf(a[0][k], t);
-      if (std::abs(x - y) <= tol && tol > 0) continue;
+      if (std::abs(x - y) <= tol) continue;  // -0 and 0 alike; the same text was skipped above
       return "step " + a[row][0] + ": " + a[0][k] + " is " + b[row][k] + ", recorded " + a[row][k] +
              " (differs by " + formatNumber(std::abs(x - y)) + ", tolerance " + formatNumber(tol) + ")";
     }
+  }
   if (a.size() != b.size())
     return "the episode ends after " + std::to_string(b.size() - 1) + " steps, recorded " +
            std::to_string(a.size() - 1);
+  return "";
+}
+
+/// "" when two rows of episodes.csv are the same: counts, flags and the termination exactly, the return,
+/// path length and clearance within their quantities' tolerances.
+std::string rowDifference(const EpisodeRecord& a, const EpisodeRecord& b, const RecordTolerance& t) {
+  const std::pair<const char*, std::array<double, 3>> reals[] = {
+      {"return", {a.ret, b.ret, t.reward}},
+      {"path_length_m", {a.path_length_m, b.path_length_m, t.position_m}},
+      {"min_clearance_m", {a.min_clearance_m, b.min_clearance_m, t.clearance_m}}};
+  for (const auto& [name, v] : reals)
+    if (std::abs(v[0] - v[1]) > v[2] + 1e-12)
+      return std::string("its ") + name + " is " + formatNumber(v[1]) + ", recorded " + formatNumber(v[0]) +
+             " (tolerance " + formatNumber(v[2]) + ")";
+  EpisodeRecord x = a, y = b;
+  x.ret = y.ret = x.path_length_m = y.path_length_m = x.min_clearance_m = y.min_clearance_m = 0;
+  if (episodeCsvRow(x) != episodeCsvRow(y))
+    return "its row is " + episodeCsvRow(b) + ", recorded " + episodeCsvRow(a);
   return "";
 }
 
@@ -243,8 +268,7 @@ void judgeSameAsRecord(const RegressionCase& c, const fs::path& before, const fs
     std::snprintf(name, sizeof name, "episode_%05d.csv", rec[i].episode);
     std::string diff =
         trajectoryDifference(before / "trajectories" / name, now / "trajectories" / name, c.expect.tolerance);
-    if (diff.empty() && episodeCsvRow(rec[i]) != episodeCsvRow(cur[i]) && c.expect.tolerance.reward == 0)
-      diff = "its row is " + episodeCsvRow(cur[i]) + ", recorded " + episodeCsvRow(rec[i]);
+    if (diff.empty()) diff = rowDifference(rec[i], cur[i], c.expect.tolerance);
     if (diff.empty()) continue;
     v.findings.push_back({"same_as_record", "episode " + std::to_string(rec[i].episode) + ", " + diff,
                           replayCommand(c, o, work, rec[i].episode)});
@@ -257,12 +281,28 @@ void noteIdentities(const RegressionCase& c, const nlohmann::json& record, const
                     CaseVerdict& v) {
   const nlohmann::json bin = binaryIdentity(), agent = agentIdentity(c, registry);
   if (record.value("binary", nlohmann::json::object()) != bin)
-    v.notes.push_back("recorded by auvlab " + record["binary"].value("revision", std::string("?")) +
+    v.notes.push_back("recorded by auvlab " +
+                      record.value("binary", nlohmann::json::object()).value("revision", std::string("?")) +
                       ", checked by " + bin["revision"].get<std::string>());
-  const nlohmann::json was =
-      record["cases"].value(c.name, nlohmann::json::object()).value("identity", nlohmann::json::object());
+  const nlohmann::json was = record.value("cases", nlohmann::json::object())
+                                 .value(c.name, nlohmann::json::object())
+                                 .value("identity", nlohmann::json::object());
   if (was != agent)
     v.notes.push_back("agent identity differs: recorded " + was.dump() + ", now " + agent.dump());
+}
+}  // namespace
+
+namespace {
+/// The keys of a case's definition (caseRecord) that differ from the record's, as "seed 1 -> 2, ...".
+std::string caseChange(const RegressionCase& c, const RegressionSuite& suite, const nlohmann::json& recorded,
+                       const PluginRegistry& registry) {
+  const nlohmann::json now = caseRecord(c, suite, registry);
+  std::string out;
+  for (const char* key : {"scene", "set", "agent", "supervisor", "seed", "episodes"})
+    if (recorded.contains(key) && recorded[key] != now[key])
+      out += (out.empty() ? "" : ", ") + std::string(key) + " " + recorded[key].dump() + " -> " +
+             now[key].dump();
+  return out;
 }
 }  // namespace
 
@@ -276,10 +316,18 @@ CaseVerdict judgeCase(const RegressionCase& c, const RegressionSuite& suite, con
   const bool needs_record =
       c.expect.same_as_record || c.expect.max_collision_increase || c.expect.max_out_of_bounds_increase;
   if (!needs_record) return v;
-  if (!record["cases"].contains(c.name) || pathKind(before / "episodes.csv") != PathKind::File) {
+  const nlohmann::json recorded_case =
+      record.value("cases", nlohmann::json::object()).value(c.name, nlohmann::json());
+  if (recorded_case.is_null() || pathKind(before / "episodes.csv") != PathKind::File) {
     v.findings.push_back(
         {"a record of the case", "none in " + record_dir.string() + " (record it: --record)", ""});
     return v;
+  }
+  if (const std::string changed = caseChange(c, suite, recorded_case, registry); !changed.empty()) {
+    v.findings.push_back({"the case as recorded",
+                          changed + " since the record (record it again: --record --case " + c.name + ")",
+                          ""});
+    return v;  // its episodes are other episodes: nothing pairs
   }
   noteIdentities(c, record, registry, v);
   const std::vector<EpisodeRecord> recorded = readRows(before / "episodes.csv");

@@ -27,6 +27,11 @@ struct CaseVerdict {
 std::vector<std::string> caseRunArgs(const RegressionCase& c, const std::vector<std::string>& plugins,
                                      const std::string& out_dir, int first_episode, int episodes);
 
+/// What a record keeps of a case: its definition (the scene relative to the suite file) and the identity
+/// of what played its agent.
+nlohmann::json caseRecord(const RegressionCase& c, const RegressionSuite& suite,
+                          const PluginRegistry& registry);
+
 /// DIR/record.json; ConfigError naming it when it is missing (must_exist) or not a record.
 nlohmann::json readRecord(const std::filesystem::path& dir, bool must_exist);
 /// This binary: its revision and plugin ABI tag.

@@ -57,6 +57,11 @@ RunDirectory::RunDirectory(const fs::path& dir, Open open) : dir_(dir), lock_(di
     throw ConfigError("--resume and --overwrite exclude each other: continue the run or replace it");
   if (!fs::exists(csv)) return;
   if (open_.overwrite) {
+    const std::string other = open_.kind == "run" ? "train" : "run";
+    if (fs::exists(dir_ / ("." + other + "-identity.yaml")))
+      throw ConfigError(SourceLocation{dir_.string(), 0, 0}, "--overwrite: the directory holds a " + other +
+                                                                 " job's results, not a " + open_.kind +
+                                                                 "'s; give another --out");
     clearResults();
     return;
   }

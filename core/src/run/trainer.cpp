@@ -35,7 +35,7 @@ std::string checkpointName(int episodes) {
 /// True for the names this trainer gives its checkpoints (ckpt- and six or more digits), and only those:
 /// a foreign folder in checkpoints/ (ckpt-old, ckpt-000100.bak) is neither counted nor removed.
 bool isCheckpointName(const std::string& n) {
-  return n.size() >= 11 && n.rfind("ckpt-", 0) == 0 &&
+  return n.size() >= 11 && n.size() <= 23 && n.rfind("ckpt-", 0) == 0 &&
          n.find_first_not_of("0123456789", 5) == std::string::npos;
 }
 
