@@ -1,7 +1,9 @@
 // auvlab._auvlab: the C++ tracking environment from Python, with the Gymnasium API's semantics (reset
 // returns (obs, info); step returns (obs, reward, terminated, truncated, info)) without depending on the
 // gymnasium package, plus the built-in and plugin agents and a checkpointed learner's greedy action.
-// Observations are numpy float64 arrays; the action is (d, c): a maneuver index and 4 parameters.
+// Observations are numpy float32 arrays (float64 when constructed with float64=True); the action is
+// (d, c): a maneuver index and 4 parameters. The Python class auvlab.Env (python/auvlab/env.py) derives
+// from this one and adds the rest of Gymnasium's Env API (seeding, spaces, render, pickling).
 //
 // Thread safety: an Env and its Agents belong to one Python thread; the GIL is held throughout.
 #include <pybind11/numpy.h>
@@ -11,13 +13,19 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <condition_variable>
+#include <exception>
+#include <functional>
 #include <memory>
+#include <mutex>
+#include <thread>
 
 #include "auvlab/agents/agent.h"
 #include "auvlab/env/tracking_env.h"
 #include "auvlab/plugin_api/learner.h"
 #include "auvlab/plugin_api/registry.h"
 #include "auvlab/run/episode_runner.h"
+#include "auvlab/run/episode_view.h"
 #include "auvlab/run/job_agent.h"
 #include "auvlab/scene/scene_loader.h"
 
@@ -40,8 +48,16 @@ std::vector<std::string> overrideArgs(const py::dict& overrides) {
   return out;
 }
 
-py::array_t<double> toArray(const std::vector<double>& v) {
-  return py::array_t<double>(static_cast<py::ssize_t>(v.size()), v.data());
+py::array toArray(const std::vector<double>& v, bool float64) {
+  if (float64) return py::array_t<double>(static_cast<py::ssize_t>(v.size()), v.data());
+  py::array_t<float> out(static_cast<py::ssize_t>(v.size()));
+  float* dst = out.mutable_data();
+  for (std::size_t i = 0; i < v.size(); ++i) dst[i] = static_cast<float>(v[i]);
+  return out;
+}
+
+py::array_t<double> xyz(const auvlab::Vec3& p) {
+  return py::array_t<double>(3, p.data());
 }
 
 std::string pythonRepr(const py::handle& value) {
@@ -137,21 +153,76 @@ class Env {
  public:
   static constexpr const char* kPythonName = "Env";
 
-  Env(const std::string& scene_file, const py::dict& overrides)
+  Env(const std::string& scene_file, const py::dict& overrides, bool float64)
       : scene_(auvlab::loadScene(scene_file, overrideArgs(overrides))),
         assets_(auvlab::SceneAssets::build(scene_, registry().collisionFactory(scene_.collision.backend))),
-        env_(std::make_unique<TrackingEnv>(assets_)) {}
+        env_(std::make_unique<TrackingEnv>(assets_)),
+        float64_(float64) {}
 
   py::tuple reset(std::uint64_t seed) {
     const auto& obs = env_->reset(seed);
+    track_xy_.clear();
+    if (tracking_) keepTrack();
     py::dict info;
     info["seed"] = seed;
-    return py::make_tuple(toArray(obs), info);
+    return py::make_tuple(toArray(obs, float64_), info);
   }
 
-  py::tuple step(const py::tuple& action, bool clip) {
+  void requireInit() const {}
+
+  /// With tracking on (render_mode "rgb_array"), the vehicle's x-y after reset and after every step.
+  void setTracking(bool on) { tracking_ = on; }
+  py::array_t<double> track() const {
+    py::array_t<double> out({static_cast<py::ssize_t>(track_xy_.size() / 2), py::ssize_t{2}});
+    std::copy(track_xy_.begin(), track_xy_.end(), out.mutable_data());
+    return out;
+  }
+
+  /// What a top-down picture needs of the present state: the workspace, the vehicle, the targets.
+  py::dict sceneState() const {
+    py::dict d;
+    d["workspace_min"] = xyz(scene_.workspace.min);
+    d["workspace_max"] = xyz(scene_.workspace.max);
+    d["vehicle"] = xyz(env_->vehicle().p_W);
+    d["yaw"] = env_->vehicle().yaw;
+    py::list targets;
+    for (const auto& t : env_->targets()) targets.append(py::make_tuple(xyz(t.p_W), t.captured));
+    d["targets"] = targets;
+    d["capture_radius_m"] = scene_.auv.capture_radius_m;
+    d["time_s"] = env_->time();
+    d["dt_s"] = scene_.episode.dt_s;
+    d["scene"] = scene_.name;
+    return d;
+  }
+
+  /// Each obstacle's display surface in the world frame at the present time: (name, moving, triangles
+  /// as a (T, 3, 3) array of vertices).
+  py::list obstacleTriangles() const {
+    py::list out;
+    for (const auto& o : assets_->obstacles()) {
+      const bool moving = o.motion.type != auvlab::ObstacleMotionType::Static;
+      const auvlab::Iso3 X_WO = moving ? auvlab::obstaclePoseAt(o, env_->time(), scene_.workspace) : o.X_WO;
+      const auvlab::TriangleMesh mesh = auvlab::displayMesh(o.shape);
+      py::array_t<double> tri(
+          {static_cast<py::ssize_t>(mesh.triangles.size()), py::ssize_t{3}, py::ssize_t{3}});
+      auto t = tri.mutable_unchecked<3>();
+      for (std::size_t i = 0; i < mesh.triangles.size(); ++i)
+        for (int k = 0; k < 3; ++k) {
+          const auvlab::Vec3 p = X_WO * mesh.vertices[static_cast<std::size_t>(mesh.triangles[i][k])];
+          for (int a = 0; a < 3; ++a) t(static_cast<py::ssize_t>(i), k, a) = p[a];
+        }
+      out.append(py::make_tuple(o.name, moving, tri));
+    }
+    return out;
+  }
+
+  py::tuple step(const py::object& action, bool clip) {
+    if (!py::isinstance<py::tuple>(action) && !py::isinstance<py::list>(action))
+      throw py::type_error("action must be (d, c), a tuple or list: a maneuver index and 4 parameters, not " +
+                           pythonRepr(action));
     if (env_->done()) throw py::value_error("the episode has ended: call reset() first");
-    const auvlab::StepResult r = env_->step(toAction(action, clip));
+    const auvlab::StepResult r = env_->step(toAction(py::tuple(action), clip));
+    if (tracking_) keepTrack();
     const bool truncated = r.termination == auvlab::Termination::StepLimit;
     const bool terminated = r.done && !truncated;
     py::dict terms;
@@ -166,29 +237,16 @@ class Env {
     info["captured_now"] = r.captured_now;
     info["step"] = env_->stepCount();
     info["time_s"] = env_->time();
-    return py::make_tuple(toArray(*r.observation), r.reward.total(), terminated, truncated, info);
+    return py::make_tuple(toArray(*r.observation, float64_), r.reward.total(), terminated, truncated, info);
   }
 
-  py::dict observationSpace() const {
-    py::dict d;
-    d["shape"] = py::make_tuple(env_->layout().dim());
-    d["low"] = -1.0;
-    d["high"] = 1.0;
-    d["names"] = env_->layout().names();
-    return d;
-  }
+  std::vector<std::string> observationNames() const { return env_->layout().names(); }
 
-  static py::dict actionSpace() {
-    std::vector<std::string> maneuvers;
-    maneuvers.reserve(auvlab::kManeuvers);
-    for (int i = 0; i < auvlab::kManeuvers; ++i) maneuvers.emplace_back(auvlab::maneuverName(i));
-    py::dict d;
-    d["n"] = auvlab::kManeuvers;
-    d["maneuvers"] = maneuvers;
-    d["c_shape"] = py::make_tuple(auvlab::kActionParams);
-    d["c_low"] = -1.0;
-    d["c_high"] = 1.0;
-    return d;
+  static std::vector<std::string> maneuvers() {
+    std::vector<std::string> out;
+    out.reserve(auvlab::kManeuvers);
+    for (int i = 0; i < auvlab::kManeuvers; ++i) out.emplace_back(auvlab::maneuverName(i));
+    return out;
   }
 
   py::dict record() const { return recordDict(env_->record()); }
@@ -200,6 +258,14 @@ class Env {
   auvlab::SceneConfig scene_;
   std::shared_ptr<const auvlab::SceneAssets> assets_;
   std::unique_ptr<TrackingEnv> env_;
+  bool float64_ = false;
+  bool tracking_ = false;
+  std::vector<double> track_xy_;
+
+  void keepTrack() {
+    track_xy_.push_back(env_->vehicle().p_W.x());
+    track_xy_.push_back(env_->vehicle().p_W.y());
+  }
 };
 
 /// A built-in, planner or plugin agent by alias; with `checkpoint`, a learner acting greedily.
@@ -223,6 +289,223 @@ class PyAgent {
  private:
   std::unique_ptr<auvlab::Agent> agent_;
 };
+
+/// NUM_ENVS environments of one scene (one SceneAssets shared, read only), stepped on native threads with
+/// the GIL released (TrackingEnv: one thread each at a time). Autoreset is Gymnasium's "next step": an
+/// environment whose episode ended is reset by the next step() with the seed given for it, its action
+/// ignored, reward 0 and neither terminated nor truncated. The Python class auvlab.VectorEnv
+/// (python/auvlab/vector.py) draws the seeds and adds Gymnasium's vector API.
+class VectorEnv {
+ public:
+  static constexpr const char* kPythonName = "VectorEnv";
+
+  VectorEnv(const std::string& scene_file, const py::dict& overrides, int num_envs, int threads, bool float64)
+      : scene_(auvlab::loadScene(scene_file, overrideArgs(overrides))),
+        assets_(auvlab::SceneAssets::build(scene_, registry().collisionFactory(scene_.collision.backend))),
+        float64_(float64) {
+    if (num_envs < 1) throw py::value_error("num_envs = " + std::to_string(num_envs) + " must be at least 1");
+    if (threads < 1) throw py::value_error("threads = " + std::to_string(threads) + " must be at least 1");
+    threads_ = std::min(threads, num_envs);
+    for (int i = 0; i < num_envs; ++i) envs_.push_back(std::make_unique<TrackingEnv>(assets_));
+    if (threads_ > 1) pool_ = std::make_unique<Pool>(threads_);
+    ended_.assign(static_cast<std::size_t>(num_envs), 1);
+    dim_ = envs_.front()->layout().dim();
+  }
+
+  int numEnvs() const { return static_cast<int>(envs_.size()); }
+  int threads() const { return threads_; }
+  std::vector<std::string> observationNames() const { return envs_.front()->layout().names(); }
+
+  /// Resets every environment, env i with seeds[i]; returns the (N, dim) observations.
+  py::array reset(const std::vector<std::uint64_t>& seeds) {
+    requireSize(seeds.size(), "seeds");
+    {
+      py::gil_scoped_release release;
+      parallel([&](std::size_t i) { envs_[i]->reset(seeds[i]); });
+    }
+    std::fill(ended_.begin(), ended_.end(), 0);
+    return observations();
+  }
+
+  /// One step of every environment: (obs, rewards, terminated, truncated, reset_now, termination codes).
+  py::tuple step(const py::object& d, const py::object& c, const std::vector<std::uint64_t>& reset_seeds,
+                 bool clip) {
+    const std::size_t n = envs_.size();
+    requireSize(reset_seeds.size(), "reset_seeds");
+    const auto ds = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(d);
+    if (!ds || ds.ndim() != 1 || static_cast<std::size_t>(ds.size()) != n)
+      throw py::value_error("d must be " + std::to_string(n) + " maneuver indices, not " + pythonRepr(d));
+    const auto cs = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(c);
+    if (!cs || cs.ndim() != 2 || static_cast<std::size_t>(cs.shape(0)) != n ||
+        cs.shape(1) != auvlab::kActionParams)
+      throw py::value_error("c must be a (" + std::to_string(n) + ", 4) array of parameters, not " +
+                            pythonRepr(c));
+    std::vector<HybridAction> actions(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (ended_[i]) continue;  // reset this step: its action is ignored
+      try {
+        actions[i].d = toManeuver(py::int_(ds.at(static_cast<py::ssize_t>(i))));
+        actions[i].c = toParams(
+            py::array_t<double>(auvlab::kActionParams, cs.data(static_cast<py::ssize_t>(i), 0)), clip);
+      } catch (py::error_already_set&) {
+        throw;
+      } catch (const py::value_error& e) {
+        throw py::value_error("env " + std::to_string(i) + ": " + e.what());
+      }
+    }
+    std::vector<double> rewards(n, 0.0);
+    std::vector<std::uint8_t> terminated(n, 0), truncated(n, 0), reset_now(n, 0);
+    std::vector<int> codes(n, 0);
+    {
+      py::gil_scoped_release release;
+      parallel([&](std::size_t i) {
+        if (ended_[i]) {
+          envs_[i]->reset(reset_seeds[i]);
+          reset_now[i] = 1;
+          return;
+        }
+        const auvlab::StepResult r = envs_[i]->step(actions[i]);
+        rewards[i] = r.reward.total();
+        truncated[i] = r.termination == auvlab::Termination::StepLimit;
+        terminated[i] = r.done && !truncated[i];
+        codes[i] = static_cast<int>(r.termination);
+      });
+    }
+    for (std::size_t i = 0; i < n; ++i) ended_[i] = reset_now[i] ? 0 : (terminated[i] || truncated[i]);
+    py::list names;
+    for (std::size_t i = 0; i < n; ++i)
+      names.append(reset_now[i] ? "none"
+                                : auvlab::terminationName(static_cast<auvlab::Termination>(codes[i])));
+    auto flags = [n](const std::vector<std::uint8_t>& v) {
+      py::array_t<bool> out(static_cast<py::ssize_t>(n));
+      for (std::size_t i = 0; i < n; ++i) out.mutable_data()[i] = v[i] != 0;
+      return out;
+    };
+    return py::make_tuple(observations(), py::array_t<double>(static_cast<py::ssize_t>(n), rewards.data()),
+                          flags(terminated), flags(truncated), flags(reset_now), names);
+  }
+
+ private:
+  void requireSize(std::size_t got, const char* what) const {
+    if (got != envs_.size())
+      throw py::value_error(std::string(what) + " must hold " + std::to_string(envs_.size()) +
+                            " values, not " + std::to_string(got));
+  }
+
+  py::array observations() const {
+    const auto n = static_cast<py::ssize_t>(envs_.size());
+    const auto dim = static_cast<py::ssize_t>(dim_);
+    if (float64_) {
+      py::array_t<double> out({n, dim});
+      for (py::ssize_t i = 0; i < n; ++i)
+        std::copy_n(envs_[static_cast<std::size_t>(i)]->observation().data(), dim, out.mutable_data(i, 0));
+      return out;
+    }
+    py::array_t<float> out({n, dim});
+    for (py::ssize_t i = 0; i < n; ++i) {
+      const auto& o = envs_[static_cast<std::size_t>(i)]->observation();
+      float* dst = out.mutable_data(i, 0);
+      for (py::ssize_t k = 0; k < dim; ++k) dst[k] = static_cast<float>(o[static_cast<std::size_t>(k)]);
+    }
+    return out;
+  }
+
+  /// f(i) for every environment, on threads_ threads (contiguous slices; this thread takes the first,
+  /// the pool's threads the others).
+  template <class F>
+  void parallel(const F& f) {
+    const std::size_t n = envs_.size();
+    const auto t = static_cast<std::size_t>(threads_);
+    const std::function<void(std::size_t)> slice = [&](std::size_t k) {
+      for (std::size_t i = k * n / t; i < (k + 1) * n / t; ++i) f(i);
+    };
+    if (t == 1) return slice(0);
+    pool_->run(slice);
+  }
+
+  /// threads - 1 threads that wait for a slice to run; run() gives each its slice k (1..threads-1), runs
+  /// slice 0 itself and returns when all are done, rethrowing the first exception of a slice.
+  class Pool {
+   public:
+    explicit Pool(int threads) : errors_(static_cast<std::size_t>(threads)) {
+      for (int k = 1; k < threads; ++k)
+        workers_.emplace_back([this, k] { loop(static_cast<std::size_t>(k)); });
+    }
+    ~Pool() {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        stop_ = true;
+      }
+      wake_.notify_all();
+      for (auto& w : workers_) w.join();
+    }
+    void run(const std::function<void(std::size_t)>& slice) {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        task_ = &slice;
+        pending_ = workers_.size();
+        ++generation_;
+      }
+      wake_.notify_all();
+      try {
+        slice(0);
+      } catch (...) {
+        errors_[0] = std::current_exception();
+      }
+      std::unique_lock<std::mutex> lock(mutex_);
+      done_.wait(lock, [this] { return pending_ == 0; });
+      task_ = nullptr;
+      for (auto& e : errors_)
+        if (e) {
+          const auto first = e;
+          for (auto& x : errors_) x = nullptr;
+          std::rethrow_exception(first);
+        }
+    }
+
+   private:
+    void loop(std::size_t k) {
+      std::uint64_t seen = 0;
+      for (;;) {
+        const std::function<void(std::size_t)>* task = nullptr;
+        {
+          std::unique_lock<std::mutex> lock(mutex_);
+          wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
+          if (stop_) return;
+          seen = generation_;
+          task = task_;
+        }
+        try {
+          (*task)(k);
+        } catch (...) {
+          errors_[k] = std::current_exception();
+        }
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          if (--pending_ == 0) done_.notify_one();
+        }
+      }
+    }
+
+    std::mutex mutex_;
+    std::condition_variable wake_, done_;
+    const std::function<void(std::size_t)>* task_ = nullptr;
+    std::size_t pending_ = 0;
+    std::uint64_t generation_ = 0;
+    bool stop_ = false;
+    std::vector<std::exception_ptr> errors_;
+    std::vector<std::thread> workers_;
+  };
+
+  auvlab::SceneConfig scene_;
+  std::shared_ptr<const auvlab::SceneAssets> assets_;
+  std::vector<std::unique_ptr<TrackingEnv>> envs_;
+  std::vector<std::uint8_t> ended_;
+  std::size_t dim_ = 0;
+  int threads_ = 1;
+  bool float64_ = false;
+  std::unique_ptr<Pool> pool_;  // last: its threads stop before the environments go
+};
 }  // namespace
 
 PYBIND11_MODULE(_auvlab, m) {
@@ -231,14 +514,21 @@ PYBIND11_MODULE(_auvlab, m) {
   m.def("episode_seed", &auvlab::episodeSeed, py::arg("seed"), py::arg("index"),
         "the seed `auvlab run --seed SEED` gives episode INDEX");
   py::class_<Env>(m, "Env")
-      .def(py::init<const std::string&, const py::dict&>(), py::arg("scene"),
-           py::arg("overrides") = py::dict())
+      .def(py::init<const std::string&, const py::dict&, bool>(), py::arg("scene"),
+           py::arg("overrides") = py::dict(), py::kw_only(), py::arg("float64") = false)
       .def("reset", method(&Env::reset), py::arg("seed"), "start an episode; returns (obs, info)")
       .def("step", method(&Env::step), py::arg("action"), py::kw_only(), py::arg("clip") = false,
-           "apply (d, c); returns (obs, reward, terminated, truncated, info). A parameter outside [-1, 1] is "
-           "a ValueError, or clamped into it with clip=True")
-      .def_property_readonly("observation_space", method(&Env::observationSpace))
-      .def_property_readonly_static("action_space", [](const py::object&) { return Env::actionSpace(); })
+           "apply (d, c), a tuple or list; returns (obs, reward, terminated, truncated, info). A parameter "
+           "outside [-1, 1] or not finite is a ValueError naming it, or clamped into [-1, 1] with clip=True "
+           "(NaN is refused either way)")
+      .def_property_readonly("observation_names", method(&Env::observationNames),
+                             "the observation's features, in order")
+      .def_property_readonly_static("maneuvers", [](const py::object&) { return Env::maneuvers(); })
+      .def("_require_init", method(&Env::requireInit))
+      .def("_scene_state", method(&Env::sceneState))
+      .def("_set_tracking", method(&Env::setTracking))
+      .def("_track", method(&Env::track))
+      .def("_obstacle_triangles", method(&Env::obstacleTriangles))
       .def("record", method(&Env::record), "the episode so far, as episodes.csv")
       .def_property_readonly("done", method(&Env::done));
   py::class_<PyAgent>(m, "Agent")
@@ -246,4 +536,14 @@ PYBIND11_MODULE(_auvlab, m) {
            py::arg("name"), py::arg("env"), py::arg("params") = py::dict(), py::arg("checkpoint") = "")
       .def("begin_episode", method(&PyAgent::beginEpisode), py::arg("env"), py::arg("seed"))
       .def("act", method(&PyAgent::act), py::arg("env"), "the agent's action (d, c) in env's current state");
+  py::class_<VectorEnv>(m, "VectorEnv")
+      .def(py::init<const std::string&, const py::dict&, int, int, bool>(), py::arg("scene"),
+           py::arg("overrides"), py::arg("num_envs"), py::arg("threads"), py::arg("float64"))
+      .def_property_readonly("num_envs", method(&VectorEnv::numEnvs))
+      .def_property_readonly("threads", method(&VectorEnv::threads))
+      .def_property_readonly("observation_names", method(&VectorEnv::observationNames))
+      .def("_require_init", method(&VectorEnv::numEnvs))
+      .def("_reset", method(&VectorEnv::reset), py::arg("seeds"))
+      .def("_step", method(&VectorEnv::step), py::arg("d"), py::arg("c"), py::arg("reset_seeds"),
+           py::arg("clip"));
 }

@@ -1,15 +1,20 @@
-"""auvlab from Python: the C++ tracking environment with Gymnasium's reset/step semantics.
+"""auvlab from Python: the C++ tracking environment with Gymnasium's Env API (docs/python.md).
 
     import auvlab
     env = auvlab.Env("scenes/default.yaml", overrides={"episode.max_steps": 400})
-    obs, info = env.reset(seed=1)
+    obs, info = env.reset(seed=1)                                 # float32; Env(..., float64=True) for float64
+    env.observation_space, env.action_space                       # auvlab.spaces: Box, Tuple(Discrete, Box)
     obs, reward, terminated, truncated, info = env.step((d, c))   # d in [0, 5), c: 4 floats in [-1, 1]
     env.step((d, c), clip=True)                                   # c clamped into [-1, 1] instead of refused
     agent = auvlab.Agent("greedy", env)                           # or a learner with checkpoint=...
+    envs = auvlab.VectorEnv("scenes/tracking_9d.yaml", 64, threads=2)   # stepped in C++, GIL released
 """
-from ._auvlab import Agent, ConfigError, Env, episode_seed  # noqa: F401
+from . import spaces  # noqa: F401
+from ._auvlab import Agent, ConfigError, episode_seed  # noqa: F401
+from .env import Env  # noqa: F401
+from .vector import VectorEnv  # noqa: F401
 
-__all__ = ["Agent", "ConfigError", "Env", "episode_seed", "run_episode"]
+__all__ = ["Agent", "ConfigError", "Env", "VectorEnv", "episode_seed", "run_episode", "spaces"]
 
 
 def run_episode(env, agent, seed, index):

@@ -31,10 +31,10 @@ def episodes_csv(run_dir):
 def test_reset_and_step_follow_gymnasium_semantics():
     env = auvlab.Env(scene("tracking_18d"), overrides={"episode.max_steps": 50})
     space = env.observation_space
-    assert space["shape"] == (18,) and len(space["names"]) == 18
-    assert auvlab.Env.action_space["n"] == len(auvlab.Env.action_space["maneuvers"]) == 5
+    assert space.shape == (18,) and len(env.observation_names) == 18
+    assert env.action_space[0].n == len(auvlab.Env.maneuvers) == 5
     obs, info = env.reset(seed=3)
-    assert isinstance(obs, np.ndarray) and obs.dtype == np.float64 and obs.shape == (18,)
+    assert isinstance(obs, np.ndarray) and obs.dtype == np.float32 and obs.shape == (18,)
     assert info["seed"] == 3
     rng = np.random.default_rng(0)
     steps, truncated = 0, False
@@ -63,6 +63,17 @@ def test_bad_actions_and_bad_scenes_raise():
         env.step((0, [0, 0]))
     with pytest.raises(auvlab.ConfigError, match="unknown key"):
         auvlab.Env(scene("learning_basic"), overrides={"episode.max_stepz": 3})
+
+
+@pytest.mark.parametrize("overrides,message", [
+    ({"episode.max_steps": -3}, r"^overrides\['episode.max_steps'\] = -3: 'episode.max_steps' = -3 is out of range"),
+    ({"episode.max_steps": "abc"}, r"^overrides\['episode.max_steps'\] = 'abc': .* must be a number"),
+    ({"targets.count": 2, "episode.max_stepz": 3}, r"^overrides\['episode.max_stepz'\] = 3: unknown key"),
+])
+def test_a_bad_override_is_a_config_error_in_pythons_words_not_the_command_lines(overrides, message):
+    with pytest.raises(auvlab.ConfigError, match=message) as e:
+        auvlab.Env(scene("learning_basic"), overrides=overrides)
+    assert "--set" not in str(e.value)
 
 
 def test_same_seed_same_observations():

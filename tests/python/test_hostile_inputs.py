@@ -24,13 +24,38 @@ CALLS = {
         "step": lambda o, env: o.step((0, [0, 0, 0, 0])),
         "record": lambda o, env: o.record(),
         "observation_space": lambda o, env: o.observation_space,
+        "action_space": lambda o, env: o.action_space,
+        "observation_names": lambda o, env: o.observation_names,
         "done": lambda o, env: o.done,
+        "render": lambda o, env: o.render(),
+        "render_mode": lambda o, env: o.render_mode,
+        "close": lambda o, env: o.close(),
+        "np_random": lambda o, env: o.np_random,
+        "np_random_seed": lambda o, env: o.np_random_seed,
+        "spec": lambda o, env: o.spec,
+        "unwrapped": lambda o, env: o.unwrapped,
+        "__enter__": lambda o, env: o.__enter__(),
+        "__reduce__": lambda o, env: pickle.dumps(o),
+    },
+    auvlab.VectorEnv: {
+        "reset": lambda o, env: o.reset(seed=1),
+        "step": lambda o, env: o.step(([0], [[0, 0, 0, 0]])),
+        "num_envs": lambda o, env: o.num_envs,
+        "threads": lambda o, env: o.threads,
+        "observation_names": lambda o, env: o.observation_names,
+        "close": lambda o, env: o.close(),
+        "__enter__": lambda o, env: o.__enter__(),
     },
     auvlab.Agent: {
         "begin_episode": lambda o, env: o.begin_episode(env, 1),
         "act": lambda o, env: o.act(env),
     },
 }
+
+
+# Class-level constants, the same for every object and readable without one: not methods of an object.
+CONSTANTS = {auvlab.Env: {"metadata", "maneuvers"}, auvlab.VectorEnv: {"metadata", "render_mode", "spec"},
+             auvlab.Agent: set()}
 
 
 def exported_classes():
@@ -40,8 +65,8 @@ def exported_classes():
 def test_every_exported_class_and_each_of_its_methods_is_covered_here():
     assert set(exported_classes()) == set(CALLS)
     for cls, calls in CALLS.items():
-        public = {n for n in dir(cls) if not n.startswith("_") and n != "action_space"}
-        assert public == set(calls), cls
+        public = {n for n in dir(cls) if not n.startswith("_")} - CONSTANTS[cls]
+        assert public == {n for n in calls if not n.startswith("_")}, cls
 
 
 def in_a_child(code):
@@ -56,7 +81,7 @@ def in_a_child(code):
                          ids=lambda v: getattr(v, "__name__", v))
 def test_an_object_whose_init_never_ran_raises_a_type_error_on_every_method(cls, method):
     done = in_a_child(f"""
-        import os, auvlab
+        import os, pickle, auvlab
         from test_hostile_inputs import CALLS
         env = auvlab.Env(os.environ["SCENE"])
         env.reset(seed=1)
@@ -109,14 +134,20 @@ def test_a_method_called_on_an_object_of_another_class_raises_a_type_error(env):
         auvlab.Agent.act(env, env)
 
 
-def test_an_object_made_by_new_then_init_works_and_copies_are_refused(env):
+def test_an_object_made_by_new_then_init_works_and_copies_are_refused_but_pickling_is_not(env):
     late = auvlab.Env.__new__(auvlab.Env)
     late.__init__(SCENE)
     obs, _ = late.reset(seed=1)
     np.testing.assert_array_equal(obs, auvlab.Env(SCENE).reset(seed=1)[0])
+    for duplicate in (copy.copy, copy.deepcopy):  # an episode's state cannot be copied
+        with pytest.raises(TypeError, match="cannot be copied"):
+            duplicate(env)
+    agent = auvlab.Agent("greedy", env)
     for duplicate in (copy.copy, copy.deepcopy, pickle.dumps):
         with pytest.raises(TypeError):
-            duplicate(env)
+            duplicate(agent)
+    # An Env pickles as its scene, overrides, options and seed state (tests/python/test_pickle.py).
+    np.testing.assert_array_equal(pickle.loads(pickle.dumps(env)).reset(seed=1)[0], obs)
 
 
 def fresh(env):
@@ -167,3 +198,19 @@ def test_numpy_integers_and_arrays_of_other_number_types_are_accepted(env):
     a = fresh(env).step((np.int32(1), np.array([1, 0, -1, 0], dtype=np.int8)))
     b = fresh(env).step((1, [1.0, 0.0, -1.0, 0.0]))
     np.testing.assert_array_equal(a[0], b[0])
+
+
+@pytest.mark.parametrize("action", [5, None, "ab", np.array([1, 0]), {0: 1, 1: [0, 0, 0, 0]}])
+def test_an_action_that_is_not_a_tuple_or_list_is_a_type_error(env, action):
+    with pytest.raises(TypeError, match=r"action must be \(d, c\), a tuple or list"):
+        fresh(env).step(action)
+    assert env.record()["steps"] == 0
+
+
+def test_an_action_as_a_list_is_the_same_action_as_the_tuple_and_other_lengths_are_a_value_error(env):
+    a = fresh(env).step([1, [0.5, 0.0, 0.0, 0.0]])
+    b = fresh(env).step((1, [0.5, 0.0, 0.0, 0.0]))
+    np.testing.assert_array_equal(a[0], b[0])
+    for bad in ((1,), (1, [0, 0, 0, 0], 2), []):
+        with pytest.raises(ValueError, match=r"action must be \(d, c\)"):
+            fresh(env).step(bad)
