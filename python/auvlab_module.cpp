@@ -427,7 +427,9 @@ class VectorEnv {
   /// slice 0 itself and returns when all are done, rethrowing the first exception of a slice.
   class Pool {
    public:
-    explicit Pool(int threads) : errors_(static_cast<std::size_t>(threads)) {
+    explicit Pool(int threads) {
+      errors_.resize(static_cast<std::size_t>(threads));  // one slot per slice (not in the init list:
+                                                          // clang-tidy reads a vector of errors as a throw)
       for (int k = 1; k < threads; ++k)
         workers_.emplace_back([this, k] { loop(static_cast<std::size_t>(k)); });
     }
