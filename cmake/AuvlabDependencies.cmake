@@ -37,10 +37,10 @@ if(ompl_FOUND AND NOT TARGET auvlab_ompl)
   target_link_libraries(auvlab_ompl INTERFACE ${OMPL_LIBRARIES})
 endif()
 
-# LibTorch: only learner plugins (plugins/learners/) and their tests link it. Found here so its imported
+# LibTorch: only learner plugins (learners/) and their tests link it. Found here so its imported
 # targets are visible to tests/ too.
 find_package(Torch QUIET)
-# oneDNN (libdnnl-dev): the learners' GEMMs (plugins/learners/common/dnnl_gemm.h). Debian's LibTorch already
+# oneDNN (libdnnl-dev): the learners' GEMMs (learners/common/dnnl_gemm.h). Debian's LibTorch already
 # loads the same libdnnl.so.2; the -dev package adds its header and CMake config.
 if(Torch_FOUND)
   find_package(dnnl CONFIG QUIET)

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """The DHEA-MECD networks in Python PyTorch, computing the same things the same way as the C++ plugin
-(plugins/learners/dhea_mecd/network.cpp, same widths and layer order, same batched experts), so the speed ratio
+(learners/dhea_mecd/network.cpp, same widths and layer order, same batched experts), so the speed ratio
 measures the framework, not the algorithm. Prints the median greedy-action latency (batch 1) and the
 median training update (batch 64: target pass, critic loss and step, actor loss and step) per preset.
 
@@ -99,7 +99,7 @@ class TokenAttention(torch.autograd.Function):
 
 
 class SelfAttention(nn.Module):
-    """Eq. 18-20 exactly as plugins/learners/dhea_mecd/network.cpp computes them (one in-projection, per-head
+    """Eq. 18-20 exactly as learners/dhea_mecd/network.cpp computes them (one in-projection, per-head
     softmax on the [L, d_h, batch x heads] layout, out-projection), so both sides run the same operations."""
 
     def __init__(self, dim, heads):

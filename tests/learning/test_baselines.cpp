@@ -1,4 +1,4 @@
-// Every baseline learner (plugins/learners/baselines) on the same checks, like the collision suite runs on
+// Every baseline learner (learners/baselines) on the same checks, like the collision suite runs on
 // every backend: a checkpoint taken between episodes and loaded into a fresh instance continues
 // exactly (the same actions, step for step, as the original), and evaluation is deterministic.
 // The learning checks (each baseline clearly above the random agent) are in test_baseline_learning.

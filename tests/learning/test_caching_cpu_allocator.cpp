@@ -1,4 +1,4 @@
-// The caching CPU allocator (plugins/learners/common/caching_cpu_allocator.h) behind LibTorch: a freed
+// The caching CPU allocator (learners/common/caching_cpu_allocator.h) behind LibTorch: a freed
 // block is handed out again for a tensor of its size class, and tensors behave as before on reused,
 // dirty blocks. LibTorch on CPU, no mocks.
 #include <c10/core/CPUAllocator.h>

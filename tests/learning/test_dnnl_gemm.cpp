@@ -1,4 +1,4 @@
-// The learners' oneDNN GEMMs (plugins/learners/common/dnnl_gemm.h) against LibTorch's own ops: values and the
+// The learners' oneDNN GEMMs (learners/common/dnnl_gemm.h) against LibTorch's own ops: values and the
 // gradients of the hand-written backward against autograd through torch::linear / torch::matmul, for
 // every layout the networks use. LibTorch and oneDNN on CPU, no mocks.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// The one-pass Adam on flat parameters (plugins/learners/common/flat_adam.h) against torch::optim::Adam with
+// The one-pass Adam on flat parameters (learners/common/flat_adam.h) against torch::optim::Adam with
 // clip_grad_norm_ and a soft target lerp_, and its state round trip. LibTorch on CPU, no mocks.
 #include <gtest/gtest.h>
 #include <torch/torch.h>

@@ -1,4 +1,4 @@
-// The update schedule every off-policy learner shares (plugins/learners/common/update_schedule.h, SB3's
+// The update schedule every off-policy learner shares (learners/common/update_schedule.h, SB3's
 // train_freq / gradient_steps): after warm-up, `gradient_steps` updates exactly on every
 // `train_every`-th environment step and none in between, counted in the learner's statistics; the
 // defaults are the paper's one update per step. One suite over every replay learner, LibTorch on CPU.

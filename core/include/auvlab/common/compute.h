@@ -21,7 +21,7 @@ void* loadedLibrarySymbol(const char* library, const char* name);
 /// run is reproduced bit for bit only on the same ones (docs/dependencies.md).
 std::string blasKernels();
 
-/// The instruction set oneDNN's kernels use (the learners' GEMMs, plugins/learners/common/dnnl_gemm.h):
+/// The instruction set oneDNN's kernels use (the learners' GEMMs, learners/common/dnnl_gemm.h):
 /// dnnl_get_effective_cpu_isa() of the loaded libdnnl.so.2 ("not loaded" before a learner plugin),
 /// and ONEDNN_MAX_CPU_ISA when set. Like OpenBLAS's kernels, it decides the rounding.
 std::string dnnlKernels();

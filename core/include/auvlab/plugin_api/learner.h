@@ -1,7 +1,7 @@
 #pragma once
 // The learning role. A Learner is an Agent (so the runner can evaluate it like any agent) that also
 // observes transitions, updates itself, and saves and restores everything needed to continue training
-// exactly. Learners are plugins (plugins/learners/); `auvlab train` drives them through this interface only.
+// exactly. Learners are plugins (learners/); `auvlab train` drives them through this interface only.
 //
 // Thread safety: one instance per thread. Building a learner changes no process-wide state: the job
 // that runs it calls applyComputeSettings() once, before the learner acts.

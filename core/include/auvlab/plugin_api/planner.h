@@ -1,6 +1,6 @@
 #pragma once
 // The planning role: a geometric path for the vehicle between two positions in a scene's world, within
-// a time budget. Planners are plugins (plugins/planners/ holds the OMPL ones); the tracking agent and the
+// a time budget. Planners are plugins (planners/ holds the OMPL ones); the tracking agent and the
 // supervisor use them through this interface only.
 //
 // Thread safety: a Planner owns its collision world clone; one thread at a time.

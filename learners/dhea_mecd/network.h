@@ -18,7 +18,7 @@
 // The gate score is Eq. 26 as written, or (the tuned default) on layer-normalized z scaled by
 // 1/sqrt(key_dim) (`normalized_gate`).
 //
-// Speed (docs/dhea-mecd.md): every matrix product runs in oneDNN (plugins/learners/common/dnnl_gemm.h); the
+// Speed (docs/dhea-mecd.md): every matrix product runs in oneDNN (learners/common/dnnl_gemm.h); the
 // attention and the zero-state GRU are single autograd nodes with their backward written out.
 
 #include <torch/torch.h>

@@ -71,7 +71,7 @@ template <class V>
 void describe(V& v, ReplayParams& p) {
   v.field("buffer_size", p.buffer_size, {100, 10000000, "replay capacity"});
   v.field("batch_size", p.batch_size, {1, 4096, "minibatch size"});
-  v.field("n_step", p.n_step, {1, 100, "n of the n-step TD target (plugins/learners/common/n_step.h)"});
+  v.field("n_step", p.n_step, {1, 100, "n of the n-step TD target (learners/common/n_step.h)"});
   v.field("per_alpha", p.per_alpha, {0.0, 1.0, "prioritization exponent (0: uniform replay)"});
   v.field("tau", p.tau, {0.0, 1.0, "soft target update rate"});
   describe(v, p.schedule);

@@ -16,10 +16,10 @@
 // space encoder reading the target's bearing only (`space_group`), and MP-DQN's schedule (uniform
 // replay, no dropout, actor learning rate 1e-4; soft targets and no balance loss as the paper).
 // Open choices are parameters too (exploration's c, tau, PER, step-limit bootstrapping). Parameters
-// live in flat buffers (plugins/learners/common/flat_parameters.h) so that Adam, clipping and the soft target
-// update are one pass over them (plugins/learners/common/flat_adam.h).
+// live in flat buffers (learners/common/flat_parameters.h) so that Adam, clipping and the soft target
+// update are one pass over them (learners/common/flat_adam.h).
 //
-// It shares the baselines' base (plugins/learners/common/torch_learner.h): checkpoints, statistics,
+// It shares the baselines' base (learners/common/torch_learner.h): checkpoints, statistics,
 // counters, the exploration and torch streams.
 //
 // Thread safety: one instance per thread; build instances from one thread (the networks initialize

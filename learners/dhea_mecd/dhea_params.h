@@ -117,7 +117,7 @@ void describe(V& v, DheaParams& p) {
            "Eq. 26 on layer-normalized z / sqrt(key_dim), or as written");
   v.field(
       "n_step", p.n_step,
-      {1, 100, "n of the n-step TD target (1: Eq. 32's one-step target; plugins/learners/common/n_step.h)"});
+      {1, 100, "n of the n-step TD target (1: Eq. 32's one-step target; learners/common/n_step.h)"});
   v.choice("truncation", p.truncation,
            {{"bootstrap", Truncation::Bootstrap}, {"terminal", Truncation::Terminal}},
            "a step-limit end bootstraps from s', or is treated as terminal");

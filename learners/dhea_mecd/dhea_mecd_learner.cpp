@@ -18,7 +18,7 @@ std::vector<ParamDecl> declaredParams(Variant variant) {
 
 namespace {
 /// Buffers (BatchNorm running statistics) follow the online networks exactly; parameters are copied or
-/// blended through their flat views (plugins/learners/common/flat_parameters.h).
+/// blended through their flat views (learners/common/flat_parameters.h).
 void copyFloatingBuffers(torch::nn::Module& to, const torch::nn::Module& from) {
   torch::NoGradGuard guard;
   auto dst_b = to.named_buffers(), src_b = from.named_buffers();
