@@ -115,9 +115,8 @@ void describe(V& v, DheaParams& p) {
            "(R2D2)");
   v.choice("gate_score", p.gate_score, {{"normalized", GateScore::Normalized}, {"paper", GateScore::Paper}},
            "Eq. 26 on layer-normalized z / sqrt(key_dim), or as written");
-  v.field(
-      "n_step", p.n_step,
-      {1, 100, "n of the n-step TD target (1: Eq. 32's one-step target; learners/common/n_step.h)"});
+  v.field("n_step", p.n_step,
+          {1, 100, "n of the n-step TD target (1: Eq. 32's one-step target; learners/common/n_step.h)"});
   v.choice("truncation", p.truncation,
            {{"bootstrap", Truncation::Bootstrap}, {"terminal", Truncation::Terminal}},
            "a step-limit end bootstraps from s', or is treated as terminal");
