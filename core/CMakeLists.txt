@@ -45,6 +45,7 @@ add_library(auvlab_core SHARED
   src/run/planner_benchmark.cpp
   src/run/regress.cpp
   src/run/regress_compare.cpp
+  src/run/child_commands.cpp
 )
 add_library(auvlab::core ALIAS auvlab_core)
 

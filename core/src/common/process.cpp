@@ -8,10 +8,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
+#include <thread>
 
+#include "auvlab/common/error.h"
 #include "auvlab/common/stop_signal.h"
 
 extern char** environ;
@@ -114,6 +118,31 @@ pid_t spawnLogged(const std::vector<std::string>& argv, const std::string& log) 
   return pid;
 }
 
+int exitCode(int wait_status) {
+  return WIFEXITED(wait_status) ? WEXITSTATUS(wait_status) : 128 + WTERMSIG(wait_status);
+}
+
+int waitForwardingStop(pid_t pid) {
+  bool forwarded = false;
+  for (;;) {
+    int status = 0;
+    const pid_t r = ::waitpid(pid, &status, WNOHANG);
+    if (r == pid) return exitCode(status);
+    if (r < 0 && errno != EINTR) return kExitInternalError;
+    if (stopRequested() && !forwarded) {
+      ::kill(pid, stopSignal());
+      forwarded = true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+}
+
+int runSelfLogged(const std::vector<std::string>& args, const std::string& log) {
+  std::vector<std::string> argv{selfExecutable()};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return waitForwardingStop(spawnLogged(argv, log));
+}
+
 CommandResult runCommand(const std::vector<std::string>& argv) {
   CommandResult result;
   int out_pipe[2], err_pipe[2];
@@ -154,8 +183,7 @@ int runAttached(const std::vector<std::string>& argv, const std::vector<std::str
   pid_t pid = 0;
   const int rc = posix_spawnp(&pid, args[0], nullptr, attr.get(), args.data(), envp.data());
   if (rc != 0) throw std::runtime_error("cannot start " + argv[0] + ": " + std::strerror(rc));
-  const int status = waitChild(pid);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return exitCode(waitChild(pid));
 }
 
 std::string shellQuote(const std::string& text) {

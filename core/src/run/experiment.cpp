@@ -26,6 +26,7 @@
 #include "auvlab/run/trainer.h"
 #include "auvlab/scene/scene_loader.h"
 #include "config/schema.h"
+#include "run/child_commands.h"
 
 namespace auvlab {
 namespace fs = std::filesystem;
@@ -234,59 +235,34 @@ std::string joinBudgets(const std::vector<int>& budgets) {
 
 /// The command line of one stage of a cell ("train", "eval-N" or "eval"), without the executable.
 std::vector<std::string> stageArgs(const ExperimentConfig& config, const ExperimentCell& c,
-                                   const std::vector<std::string>& plugin_args, const std::string& stage) {
-  std::vector<std::string> args = plugin_args;
+                                   const std::vector<std::string>& plugin_libraries,
+                                   const std::string& stage) {
   const fs::path dir(c.dir);
   if (stage == "train") {
+    std::vector<std::string> args = pluginArgs(plugin_libraries);
     args.insert(args.end(), {"train", c.scene->file, "--episodes", std::to_string(c.train_episodes), "--seed",
                              std::to_string(c.seed), "--out", (dir / "train").string(), "--checkpoint-every",
                              std::to_string(config.checkpoint_every), "--quiet"});
     if (!c.eval_at.empty()) args.insert(args.end(), {"--checkpoint-at", joinBudgets(c.eval_at)});
     if (fs::exists(dir / "train" / "episodes.csv")) args.push_back("--resume");
-  } else {
-    // "eval" (the final budget: the latest checkpoint) or "eval-N" (the checkpoint after N episodes).
-    args.insert(args.end(),
-                {"run", c.scene->file, "--episodes", std::to_string(config.eval_episodes), "--seed",
-                 std::to_string(c.eval_seed), "--out", (dir / stage).string(), "--quiet"});
-    if (c.learner)
-      args.insert(args.end(), {"--checkpoint", stage == "eval" ? latestCheckpoint(dir / "train")
-                                                               : stageCheckpoint(dir / "train", stage)});
-    if (!c.agent->supervisor.empty()) args.insert(args.end(), {"--supervisor", c.agent->supervisor});
-    if (fs::exists(dir / stage / "episodes.csv")) args.push_back("--resume");
+    for (const auto& ov : c.overrides) args.insert(args.end(), {"--set", ov});
+    return args;
   }
-  for (const auto& ov : c.overrides) args.insert(args.end(), {"--set", ov});
-  return args;
-}
-
-std::vector<std::string> pluginArgs(const ExperimentOptions& o) {
-  std::vector<std::string> out;
-  for (const auto& lib : o.plugin_libraries) out.insert(out.end(), {"--plugin", fs::absolute(lib).string()});
-  return out;
-}
-
-/// Waits for a child; a stop signal arriving meanwhile is passed on to it (once). Returns its exit
-/// code, or 128 + the signal that ended it.
-int waitForwardingStop(pid_t pid) {
-  bool forwarded = false;
-  for (;;) {
-    int status = 0;
-    const pid_t r = waitpid(pid, &status, WNOHANG);
-    if (r == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    if (r < 0 && errno != EINTR) return kExitInternalError;
-    if (stopRequested() && !forwarded) {
-      kill(pid, stopSignal());
-      forwarded = true;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
+  // "eval" (the final budget: the latest checkpoint) or "eval-N" (the checkpoint after N episodes).
+  RunChild run{plugin_libraries, c.scene->file, c.eval_seed, config.eval_episodes, (dir / stage).string()};
+  if (c.learner)
+    run.checkpoint =
+        stage == "eval" ? latestCheckpoint(dir / "train") : stageCheckpoint(dir / "train", stage);
+  run.supervisor = c.agent->supervisor;
+  if (fs::exists(dir / stage / "episodes.csv")) run.flags.push_back("--resume");
+  run.overrides = c.overrides;
+  return runArgs(run);
 }
 
 /// One stage of a cell as a child process of this binary, its output appended to `log`.
 int runStage(const ExperimentConfig& config, const ExperimentCell& cell, const ExperimentOptions& o,
              const std::string& stage, const std::string& log) {
-  std::vector<std::string> argv{selfExecutable()};
-  for (const auto& a : stageArgs(config, cell, pluginArgs(o), stage)) argv.push_back(a);
-  return waitForwardingStop(spawnLogged(argv, log));
+  return runSelfLogged(stageArgs(config, cell, o.plugin_libraries, stage), log);
 }
 
 /// A cell sharing another's training gets DIR/train as a relative symlink to the owner's DIR/train
@@ -367,7 +343,7 @@ nlohmann::json cellRecord(const ExperimentCell& c) {
 
 std::vector<std::string> cellCommand(const ExperimentOptions& o) {
   std::vector<std::string> argv{selfExecutable()};
-  for (const auto& a : pluginArgs(o)) argv.push_back(a);
+  for (const auto& a : pluginArgs(o.plugin_libraries)) argv.push_back(a);
   argv.insert(argv.end(), {"experiment", fs::absolute(o.file).string(), "--out",
                            fs::absolute(o.out_dir).string(), "--quiet", "--cell"});
   return argv;

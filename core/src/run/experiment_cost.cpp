@@ -1,7 +1,6 @@
 #include "auvlab/run/experiment_cost.h"
 
 #include <spdlog/spdlog.h>
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <cctype>
@@ -20,6 +19,7 @@
 #include "auvlab/env/observation.h"
 #include "auvlab/run/seed_roles.h"
 #include "auvlab/scene/scene_loader.h"
+#include "run/child_commands.h"
 
 namespace auvlab {
 namespace fs = std::filesystem;
@@ -156,17 +156,6 @@ std::string gridCostEstimate(const ExperimentConfig& config, const std::vector<E
 }
 
 namespace {
-/// Runs this binary with `args`, its output in `log`; the exit code (128 + signal when one ended it).
-int runProbe(const std::vector<std::string>& args, const std::string& log) {
-  std::vector<std::string> argv{selfExecutable()};
-  argv.insert(argv.end(), args.begin(), args.end());
-  const pid_t pid = spawnLogged(argv, log);
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
 /// Steps per second and the mean episode length over the step limit, from a run directory.
 std::pair<double, double> measured(const fs::path& run, int max_steps) {
   const auto summary = nlohmann::json::parse(readTextFile((run / "summary.json").string()), nullptr, false);
@@ -192,34 +181,28 @@ std::pair<double, double> measured(const fs::path& run, int max_steps) {
 nlohmann::json probeRate(const ExperimentCell& c, const ExperimentOptions& o, const fs::path& dir,
                          int episodes) {
   const CellScene scene = cellScene(c);
-  std::vector<std::string> common;
-  for (const auto& lib : o.plugin_libraries)
-    common.insert(common.end(), {"--plugin", fs::absolute(lib).string()});
-  std::vector<std::string> sets;
-  for (const auto& ov : c.overrides) sets.insert(sets.end(), {"--set", ov});
   const std::string log = (dir / "log.txt").string();
   nlohmann::json rate = {{"episodes", episodes}};
-  std::vector<std::string> eval = common;
-  eval.insert(eval.end(), {"run", c.scene->file, "--episodes", std::to_string(std::max(2, episodes / 2)),
-                           "--seed", std::to_string(kTuningEvalSeed), "--out", (dir / "eval").string(),
-                           "--quiet", "--no-trajectories", "--overwrite"});
+  RunChild eval{o.plugin_libraries, c.scene->file, kTuningEvalSeed, std::max(2, episodes / 2),
+                (dir / "eval").string()};
+  eval.flags = {"--no-trajectories", "--overwrite"};
+  eval.supervisor = c.agent->supervisor;
+  eval.overrides = c.overrides;
   if (c.learner) {
-    std::vector<std::string> train = common;
+    std::vector<std::string> train = pluginArgs(o.plugin_libraries);
     train.insert(train.end(), {"train", c.scene->file, "--episodes", std::to_string(episodes), "--seed",
                                std::to_string(kTuningTrainSeedFirst), "--out", (dir / "train").string(),
                                "--quiet", "--checkpoint-every", std::to_string(episodes)});
-    train.insert(train.end(), sets.begin(), sets.end());
+    for (const auto& ov : c.overrides) train.insert(train.end(), {"--set", ov});
     fs::remove_all(dir / "train");
-    if (runProbe(train, log) != 0)
+    if (runSelfLogged(train, log) != 0)
       throw ConfigError(SourceLocation{log, 0, 0}, "the rate probe of " + rateKey(*c.agent) + " failed");
     const auto [rate_s, fraction] = measured(dir / "train", scene.max_steps);
     rate["train_steps_per_s"] = rate_s;
     rate["train_fraction"] = fraction;
-    eval.insert(eval.end(), {"--checkpoint", (dir / "train" / "checkpoints").string()});
+    eval.checkpoint = (dir / "train" / "checkpoints").string();
   }
-  if (!c.agent->supervisor.empty()) eval.insert(eval.end(), {"--supervisor", c.agent->supervisor});
-  eval.insert(eval.end(), sets.begin(), sets.end());
-  if (runProbe(eval, log) != 0)
+  if (runSelfLogged(runArgs(eval), log) != 0)
     throw ConfigError(SourceLocation{log, 0, 0}, "the rate probe of " + rateKey(*c.agent) + " failed");
   const auto [rate_s, fraction] = measured(dir / "eval", scene.max_steps);
   rate["eval_steps_per_s"] = rate_s;

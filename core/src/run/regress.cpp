@@ -21,6 +21,7 @@
 #include "auvlab/run/run_lock.h"
 #include "auvlab/scene/scene_loader.h"
 #include "config/schema.h"
+#include "run/child_commands.h"
 #include "run/regress_compare.h"
 
 namespace auvlab {
@@ -145,19 +146,16 @@ std::vector<std::string> regressionCaseNames(const std::string& file) {
 
 std::vector<std::string> caseRunArgs(const RegressionCase& c, const std::vector<std::string>& plugins,
                                      const std::string& out_dir, int first_episode, int episodes) {
-  std::vector<std::string> args;
-  for (const auto& lib : plugins) args.insert(args.end(), {"--plugin", fs::absolute(lib).string()});
-  args.insert(args.end(), {"run", fs::absolute(c.scene).string(), "--seed",
-                           std::to_string(static_cast<std::uint64_t>(c.seed)), "--episodes",
-                           std::to_string(episodes), "--out", out_dir, "--quiet"});
-  if (first_episode > 0) args.insert(args.end(), {"--first-episode", std::to_string(first_episode)});
+  RunChild run{plugins, fs::absolute(c.scene).string(), static_cast<std::uint64_t>(c.seed), episodes,
+               out_dir};
+  run.first_episode = first_episode;
   if (c.checkpoint.empty())
-    args.insert(args.end(), {"--agent", c.agent.name});
+    run.agent = c.agent.name;
   else
-    args.insert(args.end(), {"--checkpoint", fs::absolute(c.checkpoint).string()});
-  if (!c.supervisor.empty()) args.insert(args.end(), {"--supervisor", c.supervisor});
-  for (const auto& ov : caseOverrides(c)) args.insert(args.end(), {"--set", ov});
-  return args;
+    run.checkpoint = fs::absolute(c.checkpoint).string();
+  run.supervisor = c.supervisor;
+  run.overrides = caseOverrides(c);
+  return runArgs(run);
 }
 
 namespace {
@@ -207,7 +205,7 @@ std::map<std::string, int> runCases(const std::vector<const RegressionCase*>& ca
     }
     const auto it = running.find(pid);
     if (it == running.end()) continue;
-    codes[it->second->name] = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    codes[it->second->name] = exitCode(status);
     running.erase(it);
   }
   if (stopRequested()) throw Interrupted("regress stopped by a signal; run it again");

@@ -36,16 +36,21 @@ std::vector<EpisodeRecord> readRows(const fs::path& csv) {
   return rows;
 }
 
-/// The episodes (indices) whose record satisfies `pred`, as "3, 7, 12" (at most 8 named).
+/// The episodes whose record satisfies a predicate: how many, the first, and "3, 7, 12" (at most 8 named).
+struct EpisodeSet {
+  int count = 0;
+  int first = -1;
+  std::string named;
+};
 template <class P>
-std::string episodesWhere(const std::vector<EpisodeRecord>& rows, P pred, int* count) {
-  std::string out;
-  *count = 0;
+EpisodeSet episodesWhere(const std::vector<EpisodeRecord>& rows, P pred) {
+  EpisodeSet out;
   for (const auto& r : rows) {
     if (!pred(r)) continue;
-    if (++*count <= 8) out += (out.empty() ? "" : ", ") + std::to_string(r.episode);
+    if (out.count == 0) out.first = r.episode;
+    if (++out.count <= 8) out.named += (out.named.empty() ? "" : ", ") + std::to_string(r.episode);
   }
-  if (*count > 8) out += ", ...";
+  if (out.count > 8) out.named += ", ...";
   return out;
 }
 
@@ -119,11 +124,10 @@ void judgeLimits(const RegressionCase& c, const std::vector<EpisodeRecord>& rows
                                [](const EpisodeRecord& r) { return r.collision; }, "collision(s)"},
                          Count{"max_out_of_bounds", e.max_out_of_bounds,
                                [](const EpisodeRecord& r) { return r.out_of_bounds; }, "boundary exit(s)"}}) {
-    int n = 0;
-    const std::string which = episodesWhere(rows, k.flag, &n);
-    if (k.limit && n > *k.limit)
-      fail(k.name, *k.limit, std::to_string(n) + " " + k.noun + " (episodes " + which + ")",
-           std::stoi(which));
+    const EpisodeSet which = episodesWhere(rows, k.flag);
+    if (k.limit && which.count > *k.limit)
+      fail(k.name, *k.limit, std::to_string(which.count) + " " + k.noun + " (episodes " + which.named + ")",
+           which.first);
   }
   struct Extreme {
     const char* name;
@@ -145,14 +149,12 @@ void judgeLimits(const RegressionCase& c, const std::vector<EpisodeRecord>& rows
            worst->episode);
   }
   if (e.min_success_rate && !rows.empty()) {
-    int n = 0;
-    const std::string failed = episodesWhere(
-        rows, [](const EpisodeRecord& r) { return !r.success; }, &n);
-    const double rate =
-        static_cast<double>(rows.size() - static_cast<std::size_t>(n)) / static_cast<double>(rows.size());
+    const EpisodeSet failed = episodesWhere(rows, [](const EpisodeRecord& r) { return !r.success; });
+    const double rate = static_cast<double>(rows.size() - static_cast<std::size_t>(failed.count)) /
+                        static_cast<double>(rows.size());
     if (rate < *e.min_success_rate)
-      fail("min_success_rate", *e.min_success_rate, formatNumber(rate) + " (failed: episodes " + failed + ")",
-           std::stoi(failed));
+      fail("min_success_rate", *e.min_success_rate,
+           formatNumber(rate) + " (failed: episodes " + failed.named + ")", failed.first);
   }
 }
 

@@ -19,6 +19,17 @@ std::string selfExecutable();
 /// child, when it is auvlab, stops at its next safe point once this process ends (stop_signal.h).
 pid_t spawnLogged(const std::vector<std::string>& argv, const std::string& log);
 
+/// A wait status as an exit code: the child's own, or 128 + the signal that ended it.
+int exitCode(int wait_status);
+
+/// Waits for a child; a stop signal arriving meanwhile (stop_signal.h) is passed on to it, once.
+/// Returns exitCode() of its status, or kExitInternalError when it cannot be waited for.
+int waitForwardingStop(pid_t pid);
+
+/// This binary again with `args` (selfExecutable(), then args), its output appended to `log`, waited
+/// for with waitForwardingStop(): the exit code.
+int runSelfLogged(const std::vector<std::string>& args, const std::string& log);
+
 struct CommandResult {
   int exit_code = -1;  // -1: could not start (not on PATH) or killed by a signal
   std::string out;     // stdout

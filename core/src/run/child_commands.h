@@ -1,0 +1,45 @@
+#pragma once
+// The command lines of the `auvlab run` children that the application's drivers start: an experiment's
+// evaluation stages, a regression suite's cases and replays, and the rate probes. One builder, so each
+// option is spelled and ordered in one place. Internal to the core.
+//
+// Thread safety: pure functions.
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace auvlab {
+
+/// `--plugin ABSOLUTE_PATH` for each library, in order.
+std::vector<std::string> pluginArgs(const std::vector<std::string>& libraries);
+
+/// What an `auvlab run` child is given. Empty strings and zero counts are left out.
+struct RunChild {
+  RunChild(std::vector<std::string> plugin_libraries_, std::string scene_, std::uint64_t seed_, int episodes_,
+           std::string out_)
+      : plugin_libraries(std::move(plugin_libraries_)),
+        scene(std::move(scene_)),
+        seed(seed_),
+        episodes(episodes_),
+        out(std::move(out_)) {}
+
+  std::vector<std::string> plugin_libraries;
+  std::string scene;
+  std::uint64_t seed = 0;
+  int episodes = 0;
+  std::string out;
+  int first_episode = 0;               // --first-episode when > 0
+  std::string agent;                   // --agent ALIAS (a checkpoint names its own)
+  std::string checkpoint;              // --checkpoint DIR
+  std::string supervisor;              // --supervisor ALIAS
+  std::vector<std::string> flags;      // options without a value (--resume, --overwrite, ...)
+  std::vector<std::string> overrides;  // --set KEY=VALUE each, last
+};
+
+/// The arguments of `child` without the executable: the plugins, `run SCENE --seed S --episodes N --out
+/// DIR --quiet`, then the optional parts in the order of the struct.
+std::vector<std::string> runArgs(const RunChild& child);
+
+}  // namespace auvlab
