@@ -5,8 +5,11 @@ measures the framework, not the algorithm. Prints the median greedy-action laten
 median training update (batch 64: target pass, critic loss and step, actor loss and step) per preset.
 
 Run with Debian's python3-torch:  OPENBLAS_NUM_THREADS=1 /usr/bin/python3 bench/peer/dhea_mecd_peer.py
+(`--json`: one JSON object {"torch": version, "presets": {"9": {"action_ms", "update_ms"}, ...}}).
 """
+import json
 import math
+import sys
 import statistics
 import time
 
@@ -257,7 +260,10 @@ def median_ms(fn, repeats):
 def main():
     torch.set_num_threads(1)
     torch.manual_seed(1)
-    print("preset  action_ms  update_ms  (Python PyTorch %s, 1 thread)" % torch.__version__)
+    as_json = "--json" in sys.argv[1:]
+    results = {}
+    if not as_json:
+        print("preset  action_ms  update_ms  (Python PyTorch %s, 1 thread)" % torch.__version__)
     for preset, groups in PRESETS.items():
         enc, act, exp = Encoder(groups), Actor(), Experts()
         tenc, tact, texp = Encoder(groups), Actor(), Experts()
@@ -318,7 +324,11 @@ def main():
                     torch._foreach_add_(tp, op, alpha=0.005)
             return td.detach().abs()
 
-        print("%6d  %9.3f  %9.3f" % (preset, median_ms(action, 300), median_ms(update, 60)))
+        results[str(preset)] = {"action_ms": median_ms(action, 300), "update_ms": median_ms(update, 60)}
+        if not as_json:
+            print("%6d  %9.3f  %9.3f" % (preset, results[str(preset)]["action_ms"], results[str(preset)]["update_ms"]))
+    if as_json:
+        print(json.dumps({"torch": torch.__version__, "presets": results}))
 
 
 if __name__ == "__main__":
