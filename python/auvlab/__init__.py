@@ -13,8 +13,9 @@ from . import spaces  # noqa: F401
 from ._auvlab import Agent, ConfigError, episode_seed  # noqa: F401
 from .env import Env  # noqa: F401
 from .vector import VectorEnv  # noqa: F401
+from . import wrappers  # noqa: F401
 
-__all__ = ["Agent", "ConfigError", "Env", "VectorEnv", "episode_seed", "run_episode", "spaces"]
+__all__ = ["Agent", "ConfigError", "Env", "VectorEnv", "episode_seed", "run_episode", "spaces", "wrappers"]
 
 
 def run_episode(env, agent, seed, index):

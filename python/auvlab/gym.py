@@ -8,6 +8,9 @@ registered as "auvlab/NAME-v0"; the env made is an auvlab.gym.GymEnv, a gymnasiu
 auvlab.Env whose spaces are real gymnasium.spaces objects (Tuple(Discrete(5), Box(-1, 1, (4,), float32))
 and Box(-1, 1, (dim,), float32 or float64)). Its episodes are auvlab.Env's, seed for seed.
 
+For Stable-Baselines3, whose learners take no Tuple action: auvlab.gym.FlatActions(env), a
+gymnasium.ActionWrapper giving Box(-1, 1, (9,)) (auvlab.wrappers.flat_to_hybrid decodes it).
+
 Without gymnasium the module imports all the same: AVAILABLE is False, MISSING says why, and
 register(), make() and to_gymnasium_space() raise ImportError saying so; auvlab.Env, with auvlab.spaces,
 needs nothing of gymnasium.
@@ -16,6 +19,7 @@ import glob
 import os
 
 from . import spaces as _spaces
+from . import wrappers as _wrappers
 from .env import Env
 
 try:
@@ -29,7 +33,7 @@ else:
 AVAILABLE = gymnasium is not None
 NAMESPACE = "auvlab"
 
-__all__ = ["AVAILABLE", "MISSING", "GymEnv", "env_ids", "make", "register", "scene_dir", "scene_files",
+__all__ = ["AVAILABLE", "MISSING", "FlatActions", "GymEnv", "env_ids", "make", "register", "scene_dir", "scene_files",
            "to_gymnasium_space"]
 
 
@@ -119,8 +123,21 @@ if gymnasium is not None:
 
         def close(self):
             self._env.close()
+
+    class FlatActions(gymnasium.ActionWrapper):
+        """The hybrid action as one Box(-1, 1, (9,), float32), for learners without Tuple action spaces
+        (Stable-Baselines3): auvlab.wrappers.flat_to_hybrid decodes it (the maneuver the argmax of the
+        first 5 entries, its parameters the last 4)."""
+
+        def __init__(self, env):
+            super().__init__(env)
+            self.action_space = gymnasium.spaces.Box(-1.0, 1.0, (_wrappers.FLAT_WIDTH,), "float32")
+
+        def action(self, action):
+            return _wrappers.flat_to_hybrid(action)
 else:
     GymEnv = None
+    FlatActions = None
 
 
 def register():

@@ -71,6 +71,24 @@ class Env:
 
     def close(self):
         pass
+
+
+class ActionWrapper(Env):
+    """Gymnasium's ActionWrapper: step(a) is env.step(self.action(a)); the rest is the env's."""
+
+    def __init__(self, env):
+        self.env = env
+        self.observation_space, self.action_space = env.observation_space, env.action_space
+
+    def reset(self, **kwargs):
+        return self.env.reset(**kwargs)
+
+    def step(self, action):
+        return self.env.step(self.action(action))
+
+    @property
+    def unwrapped(self):
+        return self.env.unwrapped
 '''
 
 CHECKS = '''
@@ -104,6 +122,15 @@ env.reset()
 assert env.unwrapped.spec.make(render_mode="rgb_array").reset(seed=5)[1] == {"seed": 5}
 copy = pickle.loads(pickle.dumps(u))
 assert np.array_equal(copy.reset(seed=5)[0], plain.reset(seed=5)[0])
+flat = auvlab.gym.FlatActions(gymnasium.make("auvlab/tracking_9d-v0", overrides={"episode.max_steps": 20}))
+assert isinstance(flat.action_space, gymnasium.spaces.Box) and flat.action_space.shape == (9,)
+flat.action_space.seed(4)
+flat.reset(seed=6)
+plain.reset(seed=6)
+for _ in range(5):
+    a = flat.action_space.sample()
+    out, ref = flat.step(a), plain.step(auvlab.wrappers.flat_to_hybrid(a))
+    assert np.array_equal(out[0], ref[0]) and out[1:4] == ref[1:4], (out, ref)
 env.close(); env.close()
 print("OK")
 '''
