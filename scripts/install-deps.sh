@@ -30,7 +30,8 @@ PACKAGES=(
   python3-optuna
   # The benchmarks' Python yardsticks (scripts/bench.sh, issue 41): the DHEA-MECD networks in Python
   # PyTorch (bench/peer/dhea_mecd_peer.py) and a DQN loop as a user would write it over auvlab.Env
-  # (bench/peer/dqn_loop.py). Debian's PyTorch 1.13, the same release as libtorch-dev.
+  # (bench/peer/dqn_loop.py), and the CleanRL-style example (examples/python/cleanrl_dqn.py, tested).
+  # Debian's PyTorch 1.13, the same release as libtorch-dev.
   python3-torch
   # `auvlab view` copies three.js into its self-contained 3-D replay page (issue 17); the page's test
   # loads it in headless Chromium.
