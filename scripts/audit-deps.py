@@ -30,14 +30,14 @@ import sys
 SOURCES = {"cmake", "headers", "ldd", "python", "tools"}
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 REPORT_IMPORTS = ["matplotlib", "matplotlib.pyplot", "mpl_toolkits.mplot3d", "numpy",
-                  "pytest",  # the Python module's tests (tests/python/)
+                  "pytest",  # the Python module's tests (tests/integration/python/)
                   "optuna"]  # `auvlab tune` (tools/tune/auvlab_tune.py)
 # Programs the scripts and tests run (the build itself, the report's interpreter, OMPL's log reader).
 TOOLS = ["cmake", "ninja", "ccache", "ctest", "g++", "git", "/usr/bin/python3", "ompl_benchmark_statistics",
          # the single-node Slurm of the `slurm` tests (scripts/slurm-local.sh)
          "sbatch", "squeue", "scontrol", "sinfo", "/usr/sbin/slurmctld", "/usr/sbin/slurmd", "/usr/sbin/munged",
          "/usr/sbin/mungekey",
-         # the replay page's test (tests/scripts/test_view.sh)
+         # the replay page's test (tests/integration/scripts/test_view.sh)
          "chromium",
          # the fuzzing build (scripts/fuzz.sh)
          "clang++"]

@@ -1,4 +1,6 @@
-# GoogleTest suites, run through ctest (ctest -L LABEL; docs/testing.md lists them with their times):
+# GoogleTest suites, run through ctest (ctest -L LABEL; docs/testing.md lists them with their times).
+# A test's folder is its label; fixtures/ holds the plugins the tests load, fuzz/ and sanitizers/ the
+# tools of scripts/fuzz.sh and scripts/sanitize.sh.
 #   unit         each test a few seconds at most, in-process (scripts/test.sh -L unit: the fast loop)
 #   collision    FCL and Bullet against the brute-force reference
 #   regression   golden poses and episodes of the shipped scenes
@@ -29,10 +31,10 @@ auvlab_test(test_noise unit unit/test_noise.cpp)
 auvlab_test(test_current unit unit/test_current.cpp)
 auvlab_test(test_dynamics unit unit/test_dynamics.cpp)
 auvlab_test(test_env unit unit/test_env.cpp)
-auvlab_test(test_cli integration unit/test_cli.cpp)
+auvlab_test(test_cli integration integration/test_cli.cpp)
 add_dependencies(test_cli auvlab)
 auvlab_test(test_stop_signal unit unit/test_stop_signal.cpp)
-auvlab_test(test_input_contract unit unit/test_input_contract.cpp unit/test_input_contract_files.cpp)
+auvlab_test(test_input_contract integration integration/test_input_contract.cpp integration/test_input_contract_files.cpp)
 add_dependencies(test_input_contract auvlab auvlab_plugin_ompl auvlab_plugin_baselines)
 auvlab_test(test_collision collision collision/test_collision.cpp LIBS fcl ccd auvlab::bullet)
 add_dependencies(test_collision auvlab_plugin_collision_bullet)
@@ -42,21 +44,21 @@ auvlab_test(test_regression regression regression/test_regression.cpp)
 # main plugin folder so `auvlab plugins` does not list them.
 set(AUVLAB_TEST_PLUGIN_DIR ${CMAKE_BINARY_DIR}/test-plugins)
 foreach(lib test_agent_plugin bad_abi no_symbols)
-  add_library(auvlab_plugin_${lib} MODULE plugins/${lib}.cpp)
+  add_library(auvlab_plugin_${lib} MODULE fixtures/plugins/${lib}.cpp)
   target_link_libraries(auvlab_plugin_${lib} PRIVATE auvlab::core)
   set_target_properties(auvlab_plugin_${lib} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AUVLAB_TEST_PLUGIN_DIR}
                         CXX_VISIBILITY_PRESET hidden)
 endforeach()
 # The plugin a collision-regression suite is recorded with, and a changed build of it (same alias, same
-# file name, another folder) that steers at obstacles: tests/run/test_regress.cpp.
+# file name, another folder) that steers at obstacles: tests/integration/test_regress.cpp.
 foreach(variant steer steer_closer)
-  add_library(auvlab_plugin_test_${variant} MODULE plugins/test_steer_plugin.cpp)
+  add_library(auvlab_plugin_test_${variant} MODULE fixtures/plugins/test_steer_plugin.cpp)
   target_link_libraries(auvlab_plugin_test_${variant} PRIVATE auvlab::core)
   set_target_properties(auvlab_plugin_test_${variant} PROPERTIES OUTPUT_NAME auvlab_plugin_test_steer
                         LIBRARY_OUTPUT_DIRECTORY ${AUVLAB_TEST_PLUGIN_DIR}/${variant} CXX_VISIBILITY_PRESET hidden)
 endforeach()
 target_compile_definitions(auvlab_plugin_test_steer_closer PRIVATE AUVLAB_TEST_STEER_CLOSER)
-auvlab_test(test_regress integration run/test_regress.cpp)
+auvlab_test(test_regress integration integration/test_regress.cpp)
 target_compile_definitions(test_regress PRIVATE AUVLAB_TEST_PLUGIN_DIR="${AUVLAB_TEST_PLUGIN_DIR}")
 add_dependencies(test_regress auvlab auvlab_plugin_test_steer auvlab_plugin_test_steer_closer auvlab_plugin_ompl)
 # The project's own collision-regression suite, run by the command users run (tests/regression/suites/).
@@ -65,11 +67,11 @@ add_test(NAME Regression.ShippedScenesSuite
           --check ${CMAKE_CURRENT_SOURCE_DIR}/regression/suites/shipped.record --jobs 2
           --work ${CMAKE_CURRENT_BINARY_DIR}/shipped.check --junit ${CMAKE_CURRENT_BINARY_DIR}/shipped.check.xml)
 set_tests_properties(Regression.ShippedScenesSuite PROPERTIES LABELS regression TIMEOUT 300)
-auvlab_test(test_plugins unit plugins/test_plugins.cpp)
+auvlab_test(test_plugins unit unit/test_plugins.cpp)
 target_compile_definitions(test_plugins PRIVATE AUVLAB_TEST_PLUGIN_DIR="${AUVLAB_TEST_PLUGIN_DIR}")
 add_dependencies(test_plugins auvlab_plugin_test_agent_plugin auvlab_plugin_bad_abi auvlab_plugin_no_symbols auvlab auvlab_plugin_ompl)
 if(TARGET auvlab_plugin_dhea_mecd)
-  auvlab_test(test_learner_plugins unit plugins/test_learner_plugins.cpp)
+  auvlab_test(test_learner_plugins unit unit/test_learner_plugins.cpp)
   add_dependencies(test_learner_plugins auvlab_plugin_dhea_mecd auvlab_plugin_baselines)
 endif()
 auvlab_test(test_planners planning planning/test_planners.cpp)
@@ -81,11 +83,11 @@ add_dependencies(test_supervisor auvlab_plugin_ompl)
 
 # Learner tests (LibTorch): only when the learners are built.
 if(TARGET auvlab_dhea_network)
-  auvlab_test(test_sum_tree unit learning/test_sum_tree.cpp LIBS auvlab_learning_common)
-  auvlab_test(test_dhea_network unit learning/test_dhea_network.cpp LIBS auvlab_dhea_network)
-  auvlab_test(test_dnnl_gemm unit learning/test_dnnl_gemm.cpp LIBS auvlab_torch_kernels)
-  auvlab_test(test_flat_adam unit learning/test_flat_adam.cpp LIBS auvlab_torch_kernels)
-  auvlab_test(test_caching_cpu_allocator unit learning/test_caching_cpu_allocator.cpp LIBS auvlab_torch_kernels)
+  auvlab_test(test_sum_tree unit unit/test_sum_tree.cpp LIBS auvlab_learning_common)
+  auvlab_test(test_dhea_network unit unit/test_dhea_network.cpp LIBS auvlab_dhea_network)
+  auvlab_test(test_dnnl_gemm unit unit/test_dnnl_gemm.cpp LIBS auvlab_torch_kernels)
+  auvlab_test(test_flat_adam unit unit/test_flat_adam.cpp LIBS auvlab_torch_kernels)
+  auvlab_test(test_caching_cpu_allocator unit unit/test_caching_cpu_allocator.cpp LIBS auvlab_torch_kernels)
   auvlab_test(test_dhea_update learning learning/test_dhea_update.cpp LIBS auvlab_dhea_learner)
   auvlab_test(test_dhea_paper learning learning/test_dhea_paper.cpp LIBS auvlab_dhea_learner)
   auvlab_test(test_dhea_training learning learning/test_dhea_training.cpp)
@@ -93,8 +95,8 @@ if(TARGET auvlab_dhea_network)
   auvlab_test(test_dhea_learning learning learning/test_dhea_learning.cpp)
   target_link_libraries(test_dhea_learning PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(test_dhea_learning auvlab auvlab_plugin_dhea_mecd)
-  auvlab_test(test_baselines unit learning/test_baselines.cpp LIBS auvlab_baselines)
-  auvlab_test(test_update_schedule unit learning/test_update_schedule.cpp LIBS auvlab_baselines auvlab_dhea_learner)
+  auvlab_test(test_baselines unit unit/test_baselines.cpp LIBS auvlab_baselines)
+  auvlab_test(test_update_schedule unit unit/test_update_schedule.cpp LIBS auvlab_baselines auvlab_dhea_learner)
   auvlab_test(test_baseline_learning learning learning/test_baseline_learning.cpp)
   target_link_libraries(test_baseline_learning PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(test_baseline_learning auvlab auvlab_plugin_baselines)
@@ -102,29 +104,29 @@ endif()
 
 # The experiment runner and the report (drives the binary; trains tiny DHEA-MECD cells).
 if(TARGET auvlab_plugin_dhea_mecd)
-  auvlab_test(test_experiment integration run/test_experiment.cpp)
+  auvlab_test(test_experiment integration integration/test_experiment.cpp)
   target_link_libraries(test_experiment PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(test_experiment auvlab auvlab_plugin_dhea_mecd)
 endif()
 # `auvlab tune` (issue 38): a real Optuna study of tiny DQN trials, its records, a stop and --resume.
 if(TARGET auvlab_plugin_baselines)
-  auvlab_test(test_tune integration run/test_tune.cpp)
+  auvlab_test(test_tune integration integration/test_tune.cpp)
   target_link_libraries(test_tune PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(test_tune auvlab auvlab_plugin_baselines)
 endif()
-auvlab_test(test_episode_view unit run/test_episode_view.cpp)
+auvlab_test(test_episode_view unit unit/test_episode_view.cpp)
 target_link_libraries(test_episode_view PRIVATE nlohmann_json::nlohmann_json)
 
 # `auvlab view`'s page in headless Chromium (Debian's chromium, software WebGL): it loads without a
 # console error, the canvas is drawn, and the time slider moves the vehicle (issue 17).
 add_test(NAME View.ThePageLoadsDrawsAndReplaysInHeadlessChromium
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_view.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/scripts/test_view.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(View.ThePageLoadsDrawsAndReplaysInHeadlessChromium PROPERTIES LABELS integration TIMEOUT 300)
 
 # `auvlab report`'s page (issue 39): report.html holds report.md's tables, header and rows, cell for cell,
 # and headless Chromium shows them row by row beside the figures; the report says on stderr what it does.
 add_test(NAME Report.ThePageHoldsEveryTableRowByRowAndChromiumShowsIt
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_report_page.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/scripts/test_report_page.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(Report.ThePageHoldsEveryTableRowByRowAndChromiumShowsIt PROPERTIES LABELS integration TIMEOUT 300)
 
 # The Slurm backend against a real single-node Slurm, started for these tests and stopped after them
@@ -135,7 +137,7 @@ if(TARGET auvlab_plugin_dhea_mecd)
   add_test(NAME SlurmCluster.StopLeavesNothingRunning COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slurm-local.sh stop ${AUVLAB_SLURM_TEST_DIR})
   set_tests_properties(SlurmCluster.Start PROPERTIES FIXTURES_SETUP slurm_cluster LABELS slurm)
   set_tests_properties(SlurmCluster.StopLeavesNothingRunning PROPERTIES FIXTURES_CLEANUP slurm_cluster LABELS slurm)
-  add_executable(test_slurm run/test_slurm.cpp)
+  add_executable(test_slurm slurm/test_slurm.cpp)
   target_link_libraries(test_slurm PRIVATE auvlab_test_support nlohmann_json::nlohmann_json)
   auvlab_warnings(test_slurm)
   add_dependencies(test_slurm auvlab auvlab_plugin_dhea_mecd)
@@ -145,20 +147,20 @@ endif()
 
 # The installed package: install, build examples/agent_plugin against it, run it (issue 17).
 add_test(NAME Install.AnOutOfTreePluginBuildsAgainstTheInstalledPackageAndRuns
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_install.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/scripts/test_install.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(Install.AnOutOfTreePluginBuildsAgainstTheInstalledPackageAndRuns PROPERTIES
   LABELS integration TIMEOUT 600)
 
 # The Python module's tests (pytest, Debian's python3-pytest), against the built module and binary.
 if(TARGET _auvlab)
-  add_test(NAME Python.Pytest COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  add_test(NAME Python.Pytest COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/integration/python)
   set_tests_properties(Python.Pytest PROPERTIES LABELS integration TIMEOUT 600 ENVIRONMENT
     "PYTHONPATH=${CMAKE_BINARY_DIR}/python;AUVLAB_BINARY=${CMAKE_BINARY_DIR}/bin/auvlab;PYTHONDONTWRITEBYTECODE=1")
 endif()
 
 # The dependency audit (scripts/audit-deps.py) flags a file from no package and passes packaged ones.
-add_test(NAME AuditDeps.FlagsUnpackagedFiles COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_audit_deps.sh ${PROJECT_SOURCE_DIR})
-set_tests_properties(AuditDeps.FlagsUnpackagedFiles PROPERTIES LABELS unit)
+add_test(NAME AuditDeps.FlagsUnpackagedFiles COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/scripts/test_audit_deps.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(AuditDeps.FlagsUnpackagedFiles PROPERTIES LABELS integration)
 
 # Hard stops lose nothing: kill -9 of train, run and experiment at seeded random moments, then resume,
 # byte-identical to an uninterrupted run (scripts/crash-test.sh; CI runs 3 trials, one per command).

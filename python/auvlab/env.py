@@ -1,6 +1,6 @@
 """auvlab.Env: the C++ tracking environment (auvlab._auvlab.Env) with Gymnasium's Env API.
 
-Gymnasium's rules, kept without depending on the gymnasium package (tests/python/test_gym_conformance.py
+Gymnasium's rules, kept without depending on the gymnasium package (tests/integration/python/test_gym_conformance.py
 checks them as gymnasium.utils.env_checker.check_env does):
 
 - reset(*, seed=None, options=None) returns (obs, info). With a seed, the episode is that seed's (the

@@ -16,7 +16,7 @@ seeds' scores there.
 Every statistic is written for a batch: it takes the resampled strata as (replicates x runs) arrays
 and returns one value (or one row of values) per replicate, so a bootstrap is a few numpy operations.
 numpy only (Debian's python3-numpy); tested against hand-computed cases in
-tests/python/test_seed_stats.py."""
+tests/integration/python/test_seed_stats.py."""
 import collections
 import math
 

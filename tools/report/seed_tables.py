@@ -2,7 +2,7 @@
 seed's evaluation of a cell), computed by seed_stats.py, and the note every table carries on the seeds
 it rests on. Each *_blocks function returns report blocks: ("h2" | "p", text) and ("table", header,
 rows), which auvlab_report.py writes to report.md and report.html alike. Without plotting (tested
-without matplotlib in tests/python/test_seed_tables.py)."""
+without matplotlib in tests/integration/python/test_seed_tables.py)."""
 import itertools
 import math
 

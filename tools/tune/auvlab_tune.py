@@ -60,7 +60,7 @@ class BadInput(Exception):
 
 
 # ---------------------------------------------------------------------------------------------------
-# Pure parts (tested in tests/python/test_tune.py)
+# Pure parts (tested in tests/integration/python/test_tune.py)
 
 
 class Param:

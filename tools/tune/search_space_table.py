@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Prints docs/tuning.md's table of the learners' search spaces from `auvlab plugins --json`, so the
-page and the plugins' declarations have one source (tests/python/test_tune.py checks that they agree).
+page and the plugins' declarations have one source (tests/integration/python/test_tune.py checks that they agree).
 
 Usage: tools/tune/search_space_table.py [AUVLAB_BINARY]   (default: $AUVLAB_BINARY, else build/bin/auvlab)
 """

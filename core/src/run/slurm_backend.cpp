@@ -73,7 +73,7 @@ void checkPrintable(const std::string& what, const std::string& text) {
 /// only characters that parser copies as they are, else in double quotes with '\' and '"' escaped by a
 /// backslash. Inside the quotes a space, tab, '#', '\'' or the word "hetjob" is plain text; outside
 /// them a backslash escapes no space, and "hetjob" alone separates the components of a
-/// heterogeneous job. Measured with `sbatch --test-only -vvv` (tests/run/test_slurm.cpp).
+/// heterogeneous job. Measured with `sbatch --test-only -vvv` (tests/slurm/test_slurm.cpp).
 std::string directiveValue(const std::string& value) {
   static const std::string kBare = "._/:@,+=%-";
   const bool bare = std::all_of(value.begin(), value.end(), [](char ch) {

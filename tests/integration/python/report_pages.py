@@ -1,4 +1,4 @@
-"""Shared by the report page tests (test_report_html.py, tests/scripts/test_report_page.sh): a small
+"""Shared by the report page tests (test_report_html.py, tests/integration/scripts/test_report_page.sh): a small
 experiment directory as `auvlab experiment` writes it, and the tables of report.md and report.html read
 back (the Markdown by its pipes, the HTML with html.parser) so that the two can be compared."""
 import html.parser

@@ -14,7 +14,7 @@ import pytest
 
 import auvlab
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 SCENE = os.path.join(ROOT, "scenes", "learning_basic.yaml")
 
 # Every class the module exports, and a call of each of its methods and properties on an object.
@@ -146,7 +146,7 @@ def test_an_object_made_by_new_then_init_works_and_copies_are_refused_but_pickli
     for duplicate in (copy.copy, copy.deepcopy, pickle.dumps):
         with pytest.raises(TypeError):
             duplicate(agent)
-    # An Env pickles as its scene, overrides, options and seed state (tests/python/test_pickle.py).
+    # An Env pickles as its scene, overrides, options and seed state (tests/integration/python/test_pickle.py).
     np.testing.assert_array_equal(pickle.loads(pickle.dumps(env)).reset(seed=1)[0], obs)
 
 

@@ -4,7 +4,7 @@ two ablations by their parameters, never a cell evaluated under the supervisor. 
 import os
 import sys
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "report"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "tools", "report"))
 import auvlab_report  # noqa: E402
 
 

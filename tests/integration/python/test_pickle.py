@@ -11,7 +11,7 @@ import pytest
 
 import auvlab
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 SCENE = os.path.join(ROOT, "scenes", "tracking_18d.yaml")
 OVERRIDES = {"episode.max_steps": 25, "targets.count": 2}
 ACTIONS = [(i % 5, np.array([0.6, -0.3, 0.2 * (i % 3), 0.0])) for i in range(40)]

@@ -9,7 +9,7 @@ import pytest
 import auvlab
 from auvlab.wrappers import DQN_TABLE, DiscreteActions, FlatActions, flat_to_hybrid
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 SCENE = os.path.join(ROOT, "scenes", "tracking_9d.yaml")
 SHORT = {"episode.max_steps": 30}
 

@@ -38,7 +38,7 @@ timeout 120 chromium --headless --no-sandbox --hide-scrollbars --force-device-sc
   --window-size=1280,3000 --virtual-time-budget=5000 --screenshot="$WORK/page.png" \
   "file://$REPORT/report.html" >"$WORK/chromium.log" 2>&1 || { tail -20 "$WORK/chromium.log"; fail "chromium failed"; }
 
-PYTHONPATH="$SRC/tests/python" /usr/bin/python3 - "$REPORT" "$WORK/page.png" <<'PY'
+PYTHONPATH="$SRC/tests/integration/python" /usr/bin/python3 - "$REPORT" "$WORK/page.png" <<'PY'
 import os, sys
 import matplotlib.image
 import numpy as np

@@ -2,7 +2,7 @@
 `auvlab plugins --json`, the values given to auvlab, best.yaml, trials.csv, the objective and the budgets;
 and, against the built binary, that every learner declares a search space of the same kind and that
 docs/tuning.md's table is the one the declarations give. Run by ctest (Python.Pytest) with the other
-Python tests; the study itself is tests/run/test_tune.cpp."""
+Python tests; the study itself is tests/integration/test_tune.cpp."""
 import csv
 import datetime
 import io
@@ -17,7 +17,7 @@ import pytest
 from optuna.distributions import CategoricalDistribution, FloatDistribution, IntDistribution
 from optuna.trial import TrialState, create_trial
 
-ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
+ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..")
 sys.path.insert(0, os.path.join(ROOT, "tools", "tune"))
 import auvlab_tune as tune  # noqa: E402
 

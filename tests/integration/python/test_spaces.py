@@ -9,7 +9,7 @@ import pytest
 import auvlab
 from auvlab.spaces import Box, Discrete, Tuple
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 PRESETS = ["tracking_9d", "tracking_18d", "tracking_27d", "tracking_36d"]
 
 

@@ -6,7 +6,7 @@ import sys
 
 import auvlab
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 
 
 def test_the_gym_style_example_runs_its_episodes_writes_a_png_and_agrees_with_its_spawned_workers(tmp_path):

@@ -2,14 +2,14 @@
 report.html holds every table of report.md, header and rows, cell for cell (read back with html.parser);
 text from the records stays text in both pages; the figures it shows are files of the report; progress
 goes to stderr while it works. Run by ctest (Python.Pytest) with the other Python tests; the page in a
-browser is tests/scripts/test_report_page.sh."""
+browser is tests/integration/scripts/test_report_page.sh."""
 import os
 import subprocess
 import sys
 
 import report_pages
 
-SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "report", "auvlab_report.py")
+SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "tools", "report", "auvlab_report.py")
 
 
 def report(root):

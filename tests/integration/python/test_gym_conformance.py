@@ -12,7 +12,7 @@ import pytest
 import auvlab
 from auvlab import spaces
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 SCENES = ["tracking_9d", "tracking_18d", "tracking_27d", "tracking_36d", "default"]
 SHORT = {"episode.max_steps": 30}
 

@@ -15,7 +15,7 @@ import pytest
 import auvlab
 import auvlab.gym
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 HAVE_GYMNASIUM = importlib.util.find_spec("gymnasium") is not None
 
 STUB = '''

@@ -14,11 +14,11 @@ import pytest
 import report_pages
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(HERE, "..", "..", "tools", "report"))
+sys.path.insert(0, os.path.join(HERE, "..", "..", "..", "tools", "report"))
 import seed_stats as st  # noqa: E402
 import seed_tables  # noqa: E402
 
-SCRIPT = os.path.join(HERE, "..", "..", "tools", "report", "auvlab_report.py")
+SCRIPT = os.path.join(HERE, "..", "..", "..", "tools", "report", "auvlab_report.py")
 
 
 # --- the seeds note ---------------------------------------------------------------------------------
@@ -272,7 +272,7 @@ def test_a_cell_evaluated_on_other_episodes_is_named_and_not_paired(tmp_path):
 
 # --- where the report script is installed ----------------------------------------------------------
 
-ROOT = os.path.join(HERE, "..", "..")
+ROOT = os.path.join(HERE, "..", "..", "..")
 MODULES = sorted(f for f in os.listdir(os.path.join(ROOT, "tools", "report")) if f.endswith(".py"))
 
 

@@ -11,7 +11,7 @@ import pytest
 import auvlab
 from auvlab.spaces import Box, MultiDiscrete, Tuple
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 SCENE = os.path.join(ROOT, "scenes", "tracking_9d.yaml")
 SHORT = {"episode.max_steps": 9}
 

@@ -1,5 +1,5 @@
 // `auvlab view`'s data (issue 17): the shapes drawn are the collision shapes, the motion is the episode's.
-// The page itself is tested in headless Chromium (tests/scripts/test_view.sh).
+// The page itself is tested in headless Chromium (tests/integration/scripts/test_view.sh).
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
