@@ -1,9 +1,8 @@
-// The plugin system: loading, swapping by name, declared parameters, and every failure's error.
+// The plugin system in process: loading, swapping by name, declared parameters, and every failure's
+// error (the commands that list and check plugins: tests/integration/test_plugin_commands.cpp).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
-#include <nlohmann/json.hpp>
 
 #include "auvlab/agents/agent.h"
 #include "auvlab/plugin_api/registry.h"
@@ -80,25 +79,6 @@ TEST(Plugins, EveryFailureNamesWhatWentWrong) {
   EXPECT_NE(alias.find("plugin paths searched"), std::string::npos) << alias;
 }
 
-TEST(Plugins, CommandLineListsPluginsAsJsonAndRejectsBadOnesWithExitTwo) {
-  auto [code, out] = runAuvlab("plugins --json");
-  ASSERT_EQ(code, 0) << out;
-  const auto j = nlohmann::json::parse(out);
-  std::set<std::string> aliases;
-  for (const auto& p : j["plugins"]) {
-    aliases.insert(p["alias"]);
-    for (const char* key : {"alias", "kind", "library", "version", "params"})
-      EXPECT_TRUE(p.contains(key)) << key;
-  }
-  for (const char* a :
-       {"greedy", "random", "fcl", "rrtconnect", "rrtstar", "prmstar", "bitstar", "informed_rrtstar"})
-    EXPECT_TRUE(aliases.count(a)) << a;
-  std::tie(code, out) = runAuvlab("--plugin " + kTestPlugins + "/libauvlab_plugin_bad_abi.so plugins");
-  EXPECT_EQ(code, 2);
-  EXPECT_NE(out.find("was built against another auvlab: its ABI tag is 'auvlab 0.0.9"), std::string::npos)
-      << out;
-}
-
 TEST(Plugins, SameSceneRunsWithPlannersAndControllersSwappedByName) {
   PluginRegistry registry;
   auto assets = SceneAssets::build(loadScene(sourcePath("scenes/small_open.yaml")));
@@ -114,21 +94,6 @@ TEST(Plugins, SameSceneRunsWithPlannersAndControllersSwappedByName) {
   }
   EXPECT_TRUE(records["rrtconnect"].success);
   EXPECT_TRUE(records["rrtstar"].success);
-}
-
-TEST(Plugins, SceneAgentParametersComeFromTheFileWithLocations) {
-  const auto dir = tempDir("agent-params");
-  const std::string scene =
-      writeFile(dir / "s.yaml", "include: " + sourcePath("scenes/small_open.yaml") +
-                                    "\nagent:\n  name: rrtconnect\n  params: {margin_m: 99}\n");
-  auto [code, out] = runAuvlab("validate " + scene);
-  EXPECT_EQ(code, 2);
-  EXPECT_NE(out.find(scene + ":4:22: parameter 'margin_m'"), std::string::npos) << out;
-  std::tie(code, out) = runAuvlab("validate " + scene + " --set agent.params.margin_m=2");
-  EXPECT_EQ(code, 0) << out;
-  std::tie(code, out) = runAuvlab("validate " + scene + " --set agent.params.bogus=2");
-  EXPECT_EQ(code, 2);
-  EXPECT_NE(out.find("unknown parameter 'bogus'"), std::string::npos) << out;
 }
 
 TEST(Plugins, AnAliasLoadsOnlyTheLibraryDeclaringItAndAnUnknownOneLoadsNothing) {
