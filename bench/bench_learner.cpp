@@ -185,14 +185,9 @@ void BM_TrainingThroughput(benchmark::State& state) {
   long updates = 0;
   const auto step = [&] {
     if (env.done() || episode == 0) {
-      if (episode > 0) {
-        EpisodeRecord record = env.record();
-        learner.fillRecord(record);
-        learner.endEpisode(record);
-      }
       const std::uint64_t seed = episodeSeed(1, episode++);
       env.reset(seed);
-      learner.beginEpisode(env, seed);
+      learner.beginEpisode(seed);
     }
     return trainingStep(env, learner, scratch);
   };

@@ -5,6 +5,7 @@
 #include <map>
 
 #include "auvlab/agents/agent.h"
+#include "auvlab/env/tracking_env.h"
 #include "auvlab/plugin_api/planner.h"
 #include "auvlab/plugin_api/registry.h"
 #include "auvlab/run/job_agent.h"

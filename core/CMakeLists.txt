@@ -61,16 +61,19 @@ add_dependencies(auvlab_core auvlab_revision)
 # out of every public header and is a private dependency.
 target_include_directories(auvlab_core PRIVATE ${CMAKE_BINARY_DIR}/generated ${CMAKE_CURRENT_SOURCE_DIR}/src)
 
-# The public headers: what a plugin built outside the tree includes (agent, learner, planner and
-# collision interfaces and what they include). They are installed; the other headers stay private.
+# The public headers: the plugin API, what a plugin built outside the tree includes (the agent, learner,
+# planner and collision interfaces and what they include; not TrackingEnv: agents see it through
+# env/agent_view.h, learners see only the observation). They are installed and their hash is the ABI
+# tag; the other headers stay private (tests/plugins/test_plugin_abi.cpp checks the list is closed
+# under #include and that a change to a private header keeps the tag).
 set(AUVLAB_PUBLIC_HEADERS
   auvlab/agents/agent.h auvlab/common/enum_names.h auvlab/common/error.h auvlab/common/math.h
-  auvlab/common/rng.h auvlab/env/observation.h auvlab/env/tracking_env.h
-  auvlab/execution/execution_layer.h auvlab/plugin_api/learner.h auvlab/plugin_api/params.h
+  auvlab/common/rng.h auvlab/env/agent_view.h auvlab/env/episode_record.h auvlab/env/observation.h
+  auvlab/execution/hybrid_action.h auvlab/plugin_api/learner.h auvlab/plugin_api/params.h
   auvlab/plugin_api/planner.h auvlab/plugin_api/registry.h auvlab/plugin_api/typed_params.h
   auvlab/scene/scene_types.h auvlab/world/collision_world.h auvlab/world/mesh.h
-  auvlab/world/noise.h auvlab/world/ocean_current.h auvlab/world/scene_assets.h auvlab/world/targets.h
-  auvlab/world/vehicle.h)
+  auvlab/world/scene_assets.h auvlab/world/vehicle.h)
+set_property(GLOBAL PROPERTY AUVLAB_PUBLIC_HEADERS ${AUVLAB_PUBLIC_HEADERS})
 # Their ABI tag (auvlab/plugin_api/abi_tag.h): regenerated when a public header changes.
 set(AUVLAB_GENERATED_INCLUDE ${CMAKE_BINARY_DIR}/generated/include)
 set(AUVLAB_ABI_HEADER ${AUVLAB_GENERATED_INCLUDE}/auvlab/plugin_api/abi_tag.h)

@@ -66,6 +66,12 @@ add_test(NAME Regression.ShippedScenesSuite
           --work ${CMAKE_CURRENT_BINARY_DIR}/shipped.check --junit ${CMAKE_CURRENT_BINARY_DIR}/shipped.check.xml)
 set_tests_properties(Regression.ShippedScenesSuite PROPERTIES LABELS regression TIMEOUT 300)
 auvlab_test(test_plugins unit plugins/test_plugins.cpp)
+# The plugin API's header list (core/CMakeLists.txt) and the script that hashes it into the ABI tag.
+get_property(public_headers GLOBAL PROPERTY AUVLAB_PUBLIC_HEADERS)
+list(JOIN public_headers " " public_headers)
+auvlab_test(test_plugin_abi unit plugins/test_plugin_abi.cpp)
+target_compile_definitions(test_plugin_abi PRIVATE AUVLAB_PUBLIC_HEADER_LIST="${public_headers}"
+  AUVLAB_CMAKE_COMMAND="${CMAKE_COMMAND}")
 target_compile_definitions(test_plugins PRIVATE AUVLAB_TEST_PLUGIN_DIR="${AUVLAB_TEST_PLUGIN_DIR}")
 add_dependencies(test_plugins auvlab_plugin_test_agent_plugin auvlab_plugin_bad_abi auvlab_plugin_no_symbols auvlab auvlab_plugin_ompl)
 if(TARGET auvlab_plugin_dhea_mecd)

@@ -29,7 +29,7 @@ class PotentialFieldAgent final : public auvlab::Agent {
   explicit PotentialFieldAgent(const PotentialFieldParams& p) : p_(p) {}
   std::string name() const override { return "potential_field"; }
 
-  auvlab::HybridAction act(const auvlab::TrackingEnv& env) override {
+  auvlab::HybridAction act(const auvlab::AgentView& env) override {
     const int j = env.nearestTarget();
     const Vec3 p_WB = env.vehicle().p_W;
     if (j < 0) return auvlab::steerToward(env, p_WB + env.vehicle().R_WB().col(0), 0.0);
@@ -46,7 +46,7 @@ class PotentialFieldAgent final : public auvlab::Agent {
 
  private:
   /// Khatib's repulsive gradient from one sensed proximity (zero beyond the influence distance).
-  Vec3 repulsion(const auvlab::TrackingEnv& env, const auvlab::Proximity& near) const {
+  Vec3 repulsion(const auvlab::AgentView& env, const auvlab::Proximity& near) const {
     if (!near.found() || near.distance >= p_.influence_m) return Vec3::Zero();
     const Vec3 away = near.p_W_query - env.sensedPoint(near.p_W_object);
     if (away.norm() < 1e-9) return Vec3::Zero();

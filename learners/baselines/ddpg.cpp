@@ -52,11 +52,11 @@ class DdpgLearner final : public ReplayLearner {
     addOptimizer("critic_optimizer", *critic_opt_);
   }
 
-  HybridAction act(const TrackingEnv& env) override {
+  HybridAction act(std::span<const double> observation) override {
     torch::Tensor a;
     {
       c10::InferenceMode guard;
-      a = bounded(actor_->forward(observationTensor(env.observation()))).reshape({kContinuousDim});
+      a = bounded(actor_->forward(observationTensor(observation))).reshape({kContinuousDim});
     }
     a = a.clone();  // a normal tensor again (inference tensors cannot be written outside InferenceMode)
     if (training_) {

@@ -32,8 +32,8 @@ class DqnLearner final : public ReplayLearner {
     addOptimizer("optimizer", *opt_);
   }
 
-  HybridAction act(const TrackingEnv& env) override {
-    last_index_ = greedyIndex(env.observation());
+  HybridAction act(std::span<const double> observation) override {
+    last_index_ = greedyIndex(observation);
     if (training_) {
       const double epsilon = params_.epsilon.at(env_steps_);
       addStat("epsilon", epsilon);
@@ -65,7 +65,7 @@ class DqnLearner final : public ReplayLearner {
 
  private:
   std::vector<double> storedAction(const HybridAction&) const override { return {double(last_index_)}; }
-  int greedyIndex(const std::vector<double>& obs) {
+  int greedyIndex(std::span<const double> obs) {
     c10::InferenceMode guard;
     return static_cast<int>(q_->forward(observationTensor(obs)).argmax(1).item<int64_t>());
   }

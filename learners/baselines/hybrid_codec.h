@@ -10,7 +10,7 @@
 #include <array>
 #include <vector>
 
-#include "auvlab/execution/execution_layer.h"
+#include "auvlab/execution/hybrid_action.h"
 
 namespace auvlab::learning {
 

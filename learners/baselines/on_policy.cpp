@@ -114,9 +114,9 @@ class OnPolicyLearner final : public TorchLearner {
     addModule("value", *value_);
   }
 
-  HybridAction act(const TrackingEnv& env) override {
+  HybridAction act(std::span<const double> observation) override {
     c10::InferenceMode guard;
-    auto [lg, mu] = policy_->forward(observationTensor(env.observation()));
+    auto [lg, mu] = policy_->forward(observationTensor(observation));
     HybridAction a;
     if (!training_) {
       a.d = static_cast<int>(lg.argmax(1).item<int64_t>());

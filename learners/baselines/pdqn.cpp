@@ -51,11 +51,11 @@ class PdqnLearner final : public ReplayLearner {
     addOptimizer("x_optimizer", *x_opt_);
   }
 
-  HybridAction act(const TrackingEnv& env) override {
+  HybridAction act(std::span<const double> observation) override {
     HybridAction a;
     {
       c10::InferenceMode guard;
-      const torch::Tensor s = observationTensor(env.observation());
+      const torch::Tensor s = observationTensor(observation);
       const torch::Tensor x = x_->forward(s).clamp(-1.0, 1.0);
       a.d = static_cast<int>(allQ(*q_, s, x).argmax(1).item<int64_t>());
       for (int k = 0; k < kActionParams; ++k) a.c[static_cast<std::size_t>(k)] = x[0][k].item<double>();

@@ -10,7 +10,7 @@ AUVLAB_PLUGIN_LIBRARY(
   for (const auto& b : auvlab::learning::baselines()) {
     auto make = b.make;
     registrar.addLearner(b.alias, "0.1", b.description, b.params(),
-                         [make](const auvlab::AgentContext& ctx) -> std::unique_ptr<auvlab::Learner> {
+                         [make](const auvlab::LearnerContext& ctx) -> std::unique_ptr<auvlab::Learner> {
                            return auvlab::learning::buildSeeded(
                                static_cast<std::uint64_t>(ctx.params.integer("seed")),
                                [&] { return make(ctx.layout, ctx.params); });

@@ -46,9 +46,9 @@ class SacLearner final : public ReplayLearner {
     addOptimizer("alpha_optimizer", *alpha_opt_);
   }
 
-  HybridAction act(const TrackingEnv& env) override {
+  HybridAction act(std::span<const double> observation) override {
     c10::InferenceMode guard;
-    const torch::Tensor s = observationTensor(env.observation());
+    const torch::Tensor s = observationTensor(observation);
     torch::Tensor a;
     if (!training_) {
       a = torch::tanh(policy_->forward(s).narrow(1, 0, kContinuousDim));

@@ -8,7 +8,7 @@
 #include <algorithm>
 
 #include "auvlab/common/rng.h"
-#include "auvlab/execution/execution_layer.h"
+#include "auvlab/execution/hybrid_action.h"
 
 namespace auvlab::learning {
 

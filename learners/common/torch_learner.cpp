@@ -181,7 +181,7 @@ void TorchLearner::applyComputeSettings() const {
   setComputeThreads(static_cast<int>(threads_));
 }
 
-void TorchLearner::beginEpisode(const TrackingEnv&, std::uint64_t) {
+void TorchLearner::beginEpisode(std::uint64_t) {
   stats_.clear();
 }
 
@@ -201,7 +201,7 @@ LearnerStats TorchLearner::episodeStats() {
   return s;
 }
 
-torch::Tensor TorchLearner::observationTensor(const std::vector<double>& obs) const {
+torch::Tensor TorchLearner::observationTensor(std::span<const double> obs) const {
   std::vector<float> f(obs.begin(), obs.end());
   return torch::from_blob(f.data(), {1, static_cast<int64_t>(f.size())}, torch::kFloat32).clone();
 }

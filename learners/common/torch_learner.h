@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "auvlab/common/rng.h"
+#include "auvlab/env/observation.h"
 #include "auvlab/plugin_api/learner.h"
 #include "auvlab/plugin_api/params.h"
 #include "auvlab/plugin_api/typed_params.h"
@@ -141,7 +143,7 @@ class TorchLearner : public Learner {
   void applyComputeSettings() const override;
   /// Hands the learner its torch generator, continued from initialization (buildSeeded()).
   void adoptGenerator(at::Generator generator) { generator_ = std::move(generator); }
-  void beginEpisode(const TrackingEnv& env, std::uint64_t seed) override;
+  void beginEpisode(std::uint64_t seed) override;
   void setTraining(bool training) override { training_ = training; }
   LearnerStats episodeStats() override;
   void save(const std::string& directory) const override;
@@ -175,7 +177,7 @@ class TorchLearner : public Learner {
   /// Adds to this episode's mean of `key` (one of the declared stat keys).
   void addStat(const std::string& key, double value);
   /// One observation as a [1, dim] tensor; many as [n, dim].
-  torch::Tensor observationTensor(const std::vector<double>& obs) const;
+  torch::Tensor observationTensor(std::span<const double> obs) const;
   /// Throws when a loss is not finite (training stops; the last checkpoint stays good).
   void checkFinite(const std::string& what, double value) const;
   /// A loss of this update: checked to be finite, then added to the episode's mean.

@@ -166,13 +166,13 @@ double DheaMecdLearner::epsilon() const {
   return learning::EpsilonSchedule{params_.epsilon_start, params_.epsilon_decay, params_.epsilon_min}.at(n);
 }
 
-void DheaMecdLearner::beginEpisode(const TrackingEnv& env, std::uint64_t seed) {
-  TorchLearner::beginEpisode(env, seed);
+void DheaMecdLearner::beginEpisode(std::uint64_t seed) {
+  TorchLearner::beginEpisode(seed);
   resetState();  // Eq. 24 and 28: h starts from zero at each episode
   episode_updates_ = 0;
 }
 
-DheaMecdLearner::Decision DheaMecdLearner::decide(const std::vector<double>& obs) {
+DheaMecdLearner::Decision DheaMecdLearner::decide(std::span<const double> obs) {
   c10::InferenceMode guard;
   encoder_->eval();
   actor_->eval();
@@ -234,11 +234,7 @@ double DheaMecdLearner::tdTarget(const std::vector<double>& next_obs, double rew
   return tdTarget(s2, torch::full({1}, reward), torch::full({1}, discount), zero).item<double>();
 }
 
-HybridAction DheaMecdLearner::act(const TrackingEnv& env) {
-  return actOn(env.observation());
-}
-
-HybridAction DheaMecdLearner::actOn(const std::vector<double>& obs) {
+HybridAction DheaMecdLearner::act(std::span<const double> obs) {
   const Decision decision = decide(obs);
   const torch::Tensor& alpha = decision.alpha;
   HybridAction a = decision.action;

@@ -56,8 +56,9 @@ class DheaMecdLearner final : public learning::TorchLearner {
   /// was measured with, docs/dhea-mecd.md).
   void applyComputeSettings() const override;
 
-  void beginEpisode(const TrackingEnv& env, std::uint64_t seed) override;
-  HybridAction act(const TrackingEnv& env) override;
+  void beginEpisode(std::uint64_t seed) override;
+  /// Decides (exploring when training), then advances the recurrent state.
+  HybridAction act(std::span<const double> observation) override;
   void observe(const Transition& t) override;
   /// The gradient steps the schedule (`train_every`, `gradient_steps`) says are due.
   int update() override;
@@ -68,8 +69,6 @@ class DheaMecdLearner final : public learning::TorchLearner {
   /// The greedy hybrid action for an observation from the current recurrent state, and the gate
   /// weights used (for tests). Does not advance the state; act() does.
   HybridAction greedy(const std::vector<double>& obs, torch::Tensor* alpha = nullptr);
-  /// act() on an observation: decide (exploring when training), then advance the recurrent state.
-  HybridAction actOn(const std::vector<double>& obs);
   /// Q_final(z, d, c(z)) for every maneuver d from the current state (tests).
   std::vector<double> qValues(const std::vector<double>& obs);
   /// The TD target of Eq. 32 for one transition ending in `next_obs`, from zero recurrent state:
@@ -103,7 +102,7 @@ class DheaMecdLearner final : public learning::TorchLearner {
   struct BatchState {
     torch::Tensor actor, experts;
   };
-  Decision decide(const std::vector<double>& obs);
+  Decision decide(std::span<const double> obs);
   /// h_t from h_{t-1}, z_t and the executed action; keeps h_{t-1} for observe().
   void advanceState(const Decision& decision, const HybridAction& executed);
   std::vector<float> flatState() const;

@@ -7,7 +7,7 @@ namespace {
 void addVariant(auvlab::PluginRegistrar& registrar, const std::string& alias, const std::string& description,
                 auvlab::dhea::Variant variant) {
   registrar.addLearner(alias, "0.2", description, auvlab::dhea::declaredParams(variant),
-                       [alias](const auvlab::AgentContext& ctx) -> std::unique_ptr<auvlab::Learner> {
+                       [alias](const auvlab::LearnerContext& ctx) -> std::unique_ptr<auvlab::Learner> {
                          return std::make_unique<auvlab::dhea::DheaMecdLearner>(ctx.layout, ctx.params,
                                                                                 alias);
                        });

@@ -39,10 +39,10 @@ std::vector<HybridAction> train(Learner& learner, TrackingEnv& env, std::uint64_
   learner.setTraining(true);
   for (int e = 0; e < episodes; ++e) {
     env.reset(episodeSeed(seed, e));
-    learner.beginEpisode(env, 0);
+    learner.beginEpisode(0);
     while (!env.done()) {
       before = env.observation();
-      const HybridAction a = learner.act(env);
+      const HybridAction a = learner.act(env.observation());
       const StepResult r = env.step(a);
       Transition t;
       t.observation = &before;
@@ -86,7 +86,7 @@ TEST_P(BaselineSuite, CheckpointContinuesExactlyAndEvaluationIsDeterministic) {
   // Greedy evaluation: the same action for the same observation, twice.
   original->setTraining(false);
   env.reset(7);
-  const HybridAction a = original->act(env), b = original->act(env);
+  const HybridAction a = original->act(env.observation()), b = original->act(env.observation());
   EXPECT_EQ(a.d, b.d);
   EXPECT_EQ(a.c, b.c);
   for (const auto& c : a.c) EXPECT_LE(std::abs(c), 1.0);

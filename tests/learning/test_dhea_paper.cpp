@@ -155,17 +155,17 @@ TEST(DheaMecdPaper, GruStateIsCarriedAcrossStepsAndResetAtEpisodeStart) {
   learner->setTraining(false);
   EXPECT_EQ(learner->stateDim(), 64 + 5 * 64);
   const std::vector<double> obs = {0.2, 0.7, 0.4, 0.9, 0.1, 0.6, 0.3, 0.5, 0.8};
-  const HybridAction first = learner->actOn(obs), second = learner->actOn(obs);
+  const HybridAction first = learner->act(obs), second = learner->act(obs);
   EXPECT_NE(first.c, second.c) << "the same observation from another GRU state gives another c";
   learner->resetState();
-  const HybridAction again = learner->actOn(obs);
+  const HybridAction again = learner->act(obs);
   EXPECT_EQ(first.c, again.c);
   EXPECT_EQ(first.d, again.d);
   EXPECT_LT(first.d, 4) << "four maneuvers, no hold";
   // Control: zero-state GRUs see only the observation.
   auto zero = paperLearner({{"recurrent_state", "zero", {}}});
   zero->setTraining(false);
-  EXPECT_EQ(zero->actOn(obs).c, zero->actOn(obs).c);
+  EXPECT_EQ(zero->act(obs).c, zero->act(obs).c);
 }
 
 TEST(DheaMecdPaper, TdTargetIsRewardPlusDiscountedMaxOfTargetQ) {

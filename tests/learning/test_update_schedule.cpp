@@ -41,7 +41,7 @@ std::vector<int> updatesPerStep(Learner& learner, TrackingEnv& env, int steps) {
   learner.setTraining(true);
   for (int episode = 0; static_cast<int>(counts.size()) < steps; ++episode) {
     env.reset(episodeSeed(7, episode));
-    learner.beginEpisode(env, 0);
+    learner.beginEpisode(0);
     while (!env.done() && static_cast<int>(counts.size()) < steps)
       counts.push_back(trainingStep(env, learner, scratch));
   }

@@ -22,7 +22,7 @@ namespace {
 class StraightAgent final : public Agent {
  public:
   std::string name() const override { return "straight"; }
-  HybridAction act(const TrackingEnv&) override {
+  HybridAction act(const AgentView&) override {
     HybridAction a;
     a.d = static_cast<int>(Maneuver::Accelerate);
     a.c[0] = 1.0;

@@ -7,7 +7,7 @@ class HoldAgent final : public auvlab::Agent {
  public:
   explicit HoldAgent(double level) : level_(level) {}
   std::string name() const override { return "test_hold"; }
-  auvlab::HybridAction act(const auvlab::TrackingEnv&) override {
+  auvlab::HybridAction act(const auvlab::AgentView&) override {
     auvlab::HybridAction a;
     a.c[0] = level_;
     return a;

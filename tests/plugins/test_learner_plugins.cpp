@@ -5,9 +5,11 @@
 #include <filesystem>
 #include <tuple>
 
+#include "auvlab/agents/agent.h"
 #include "auvlab/plugin_api/learner.h"
 #include "auvlab/plugin_api/registry.h"
 #include "auvlab/scene/scene_loader.h"
+#include "auvlab/world/scene_assets.h"
 #include "test_support.h"
 
 using namespace auvlab;

@@ -9,7 +9,7 @@ namespace {
 class SteerAgent final : public auvlab::Agent {
  public:
   std::string name() const override { return "test_steer"; }
-  auvlab::HybridAction act(const auvlab::TrackingEnv& env) override {
+  auvlab::HybridAction act(const auvlab::AgentView& env) override {
     const int j = env.nearestTarget();
     if (j < 0) return auvlab::HybridAction{};
     auvlab::Vec3 p_goal_W = env.sensedTarget(j);

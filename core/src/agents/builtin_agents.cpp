@@ -5,9 +5,9 @@
 
 namespace auvlab {
 
-HybridAction steerToward(const TrackingEnv& env, const Vec3& p_goal_W, double speed_fraction) {
-  return steerFrom(env.vehicle(), env.execution().speedSetpoint(), env.scene().auv, env.scene().episode.dt_s,
-                   p_goal_W, speed_fraction);
+HybridAction steerToward(const AgentView& env, const Vec3& p_goal_W, double speed_fraction) {
+  return steerFrom(env.vehicle(), env.speedSetpoint(), env.scene().auv, env.scene().episode.dt_s, p_goal_W,
+                   speed_fraction);
 }
 
 HybridAction steerFrom(const VehicleState& x, double speed_setpoint, const AuvConfig& auv, double dt,
@@ -34,7 +34,7 @@ HybridAction steerFrom(const VehicleState& x, double speed_setpoint, const AuvCo
   return a;
 }
 
-Vec3 nearestHazard(const TrackingEnv& env, double* distance) {
+Vec3 nearestHazard(const AgentView& env, double* distance) {
   const Vec3 p_W = env.vehicle().p_W;
   const WorkspaceConfig& ws = env.scene().workspace;
   // The nearest wall: the smallest of the six distances to the faces of the box.
@@ -61,7 +61,7 @@ Vec3 nearestHazard(const TrackingEnv& env, double* distance) {
   return p_W_hazard;
 }
 
-HybridAction AdversaryAgent::act(const TrackingEnv& env) {
+HybridAction AdversaryAgent::act(const AgentView& env) {
   const Vec3 p_W = env.vehicle().p_W, p_W_hazard = nearestHazard(env);
   // Aim beyond the point, so that the vehicle is still at full speed when it gets there.
   const Vec3 toward = p_W_hazard - p_W;
@@ -69,17 +69,17 @@ HybridAction AdversaryAgent::act(const TrackingEnv& env) {
                      p_W_hazard + (toward.norm() > 1e-6 ? Vec3(10.0 * toward.normalized()) : Vec3::Zero()));
 }
 
-HybridAction GreedyAgent::act(const TrackingEnv& env) {
+HybridAction GreedyAgent::act(const AgentView& env) {
   const int j = env.nearestTarget();
   if (j < 0) return HybridAction{};  // hold
   return steerToward(env, env.sensedTarget(j));
 }
 
-void RandomAgent::beginEpisode(const TrackingEnv&, std::uint64_t seed) {
+void RandomAgent::beginEpisode(const AgentView&, std::uint64_t seed) {
   rng_.reseed(Rng::derive(seed, "agent/random"));
 }
 
-HybridAction RandomAgent::act(const TrackingEnv&) {
+HybridAction RandomAgent::act(const AgentView&) {
   HybridAction a;
   a.d = static_cast<int>(rng_.below(kManeuvers));
   for (auto& c : a.c) c = rng_.uniform(-1.0, 1.0);

@@ -68,14 +68,14 @@ PathFollowerParams PlannerTrackingAgent::fromParams(const ParamSet& p) {
   return f;
 }
 
-void PlannerTrackingAgent::beginEpisode(const TrackingEnv&, std::uint64_t seed) {
+void PlannerTrackingAgent::beginEpisode(const AgentView&, std::uint64_t seed) {
   seed_ = seed;
   plans_ = 0;
   steps_since_check_ = 0;
   follower_.setPath({});
 }
 
-HybridAction PlannerTrackingAgent::act(const TrackingEnv& env) {
+HybridAction PlannerTrackingAgent::act(const AgentView& env) {
   const int j = env.nearestTarget();
   if (j < 0) return HybridAction{};
   const Vec3 goal = env.sensedTarget(j);

@@ -27,6 +27,14 @@ double obstacleSpeed(const ObstacleMotionConfig& m) {
   if (m.type == ObstacleMotionType::Waypoints) return m.speed_mps;
   return 0.0;
 }
+
+/// The execution layer as the viewed environment holds it now: the scene's vehicle limits and the
+/// speed set-point (its only state).
+ExecutionLayer executionOf(const AgentView& env) {
+  ExecutionLayer execution(env.scene().auv);
+  execution.reset(env.speedSetpoint());
+  return execution;
+}
 }  // namespace
 
 struct SupervisedAgent::Predictor {
@@ -95,7 +103,7 @@ SupervisedAgent::SupervisedAgent(std::unique_ptr<Agent> inner, std::unique_ptr<P
 
 SupervisedAgent::~SupervisedAgent() = default;
 
-void SupervisedAgent::beginEpisode(const TrackingEnv& env, std::uint64_t seed) {
+void SupervisedAgent::beginEpisode(const AgentView& env, std::uint64_t seed) {
   inner_->beginEpisode(env, seed);
   seed_ = seed;
   overriding_ = false;
@@ -109,20 +117,21 @@ void SupervisedAgent::beginEpisode(const TrackingEnv& env, std::uint64_t seed) {
   last_step_.reset();
 }
 
-void SupervisedAgent::estimateDrift(const TrackingEnv& env) {
+void SupervisedAgent::estimateDrift(const AgentView& env) {
   const double dt = env.scene().episode.dt_s;
   if (last_step_ && std::abs(env.time() - (last_step_->time_s + dt)) < 1e-9) {
     Predictor& pr = *predictor_;
     pr.dynamics.setState(last_step_->x);
     pr.execution = last_step_->execution;
     pr.step(last_step_->action, dt,
-            [&](const Vec3& p_W) -> Vec3 { return env.current().velocity(p_W) + drift_W_; });
+            [&](const Vec3& p_W) -> Vec3 { return env.currentVelocity(p_W) + drift_W_; });
     // Observer gain 0.5: half of this step's surprise, so one impulsive noise sample fades quickly.
     drift_W_ += 0.5 * (env.vehicle().p_W - pr.dynamics.state().p_W) / dt;
   }
-  if (!last_step_) last_step_ = std::make_unique<LastStep>(LastStep{env.vehicle(), env.execution(), {}, 0.0});
+  if (!last_step_)
+    last_step_ = std::make_unique<LastStep>(LastStep{env.vehicle(), executionOf(env), {}, 0.0});
   last_step_->x = env.vehicle();
-  last_step_->execution = env.execution();
+  last_step_->execution = executionOf(env);
   last_step_->time_s = env.time();
 }
 
@@ -132,12 +141,12 @@ void SupervisedAgent::fillRecord(EpisodeRecord& record) const {
   record.steps_overridden = steps_overridden_;
 }
 
-int SupervisedAgent::horizonSteps(const TrackingEnv& env) const {
+int SupervisedAgent::horizonSteps(const AgentView& env) const {
   return std::max(1,
                   static_cast<int>(std::ceil(env.scene().supervisor.horizon_s / env.scene().episode.dt_s)));
 }
 
-bool SupervisedAgent::provablyClear(const TrackingEnv& env) const {
+bool SupervisedAgent::provablyClear(const AgentView& env) const {
   // Brake certified in closed form, without predicting: after the action (at most one step of full
   // acceleration) braking stops the vehicle through the water within u^2 / (2 a) plus the autopilot's
   // lag, and the current (its bound plus the observed drift) carries it at most |c| T over the whole
@@ -157,7 +166,7 @@ bool SupervisedAgent::provablyClear(const TrackingEnv& env) const {
          s.sensing.range_m > reach + pr.obstacle_speed * T;
 }
 
-std::vector<SupervisedAgent::BackupPlan> SupervisedAgent::freshPlans(const TrackingEnv& env) const {
+std::vector<SupervisedAgent::BackupPlan> SupervisedAgent::freshPlans(const AgentView& env) const {
   const SceneConfig& s = env.scene();
   const VehicleState& x = env.vehicle();
   const Vec3 away = x.p_W - nearestHazard(env);
@@ -172,7 +181,7 @@ std::vector<SupervisedAgent::BackupPlan> SupervisedAgent::freshPlans(const Track
   if (!escape_.empty()) plans.push_back({Backup::Escape, Vec3::Zero()});
   plans.push_back({Backup::TurnAway, p_W_flee});
   plans.push_back({Backup::Climb, p_W_climb});
-  plans.push_back({Backup::Station, Vec3::Zero(), env.current().velocity(x.p_W) + drift_W_});
+  plans.push_back({Backup::Station, Vec3::Zero(), env.currentVelocity(x.p_W) + drift_W_});
   plans.push_back({Backup::Brake, Vec3::Zero()});
   plans.push_back({Backup::Hold, Vec3::Zero()});
   return plans;
@@ -247,13 +256,13 @@ HybridAction SupervisedAgent::backupAction(BackupPlan& plan, const VehicleState&
   return {};
 }
 
-int SupervisedAgent::predictedSafeSteps(const TrackingEnv& env, const HybridAction& first, Backup backup) {
+int SupervisedAgent::predictedSafeSteps(const AgentView& env, const HybridAction& first, Backup backup) {
   for (BackupPlan& plan : freshPlans(env))
     if (plan.kind == backup) return predictedSafeSteps(env, first, plan);
   return 0;  // an escape without a plan
 }
 
-int SupervisedAgent::predictedSafeSteps(const TrackingEnv& env, const HybridAction& first, BackupPlan& backup,
+int SupervisedAgent::predictedSafeSteps(const AgentView& env, const HybridAction& first, BackupPlan& backup,
                                         std::size_t tier) {
   ++predictions_;
   const SceneConfig& s = env.scene();
@@ -261,11 +270,11 @@ int SupervisedAgent::predictedSafeSteps(const TrackingEnv& env, const HybridActi
   const int steps = 1 + horizonSteps(env);
   Predictor& pr = *predictor_;
   pr.dynamics.setState(env.vehicle());
-  pr.execution = env.execution();
+  pr.execution = executionOf(env);
   PathFollower escape = escape_;  // a copy: predicting must not advance the real follower
   // The current of this moment at each predicted position (its change over a few seconds is small),
   // plus the observed drift.
-  const auto current = [&](const Vec3& p_W) -> Vec3 { return env.current().velocity(p_W) + drift_W_; };
+  const auto current = [&](const Vec3& p_W) -> Vec3 { return env.currentVelocity(p_W) + drift_W_; };
   const double dt = s.episode.dt_s;
   // The workspace less the margin; where the vehicle already is inside the margin (a disturbance took
   // it there), no farther out than it is, so that the backups that lead back in are certified.
@@ -290,7 +299,7 @@ int SupervisedAgent::predictedSafeSteps(const TrackingEnv& env, const HybridActi
   return steps;
 }
 
-bool SupervisedAgent::certified(const TrackingEnv& env, const HybridAction& action) {
+bool SupervisedAgent::certified(const AgentView& env, const HybridAction& action) {
   const int all = 1 + horizonSteps(env);
   // The backup that certified the last step, with its aim as it was then: the one recursive
   // feasibility says still works, and the likeliest to certify this step too.
@@ -307,7 +316,7 @@ bool SupervisedAgent::certified(const TrackingEnv& env, const HybridAction& acti
   return false;
 }
 
-void SupervisedAgent::planEscape(const TrackingEnv& env) {
+void SupervisedAgent::planEscape(const AgentView& env) {
   const SceneConfig& s = env.scene();
   const Vec3 p_W = env.vehicle().p_W;
   if (!planner_ || !(escape_.empty() || escape_.finished(p_W, 2.0) ||
@@ -326,14 +335,14 @@ void SupervisedAgent::planEscape(const TrackingEnv& env) {
   escape_.setPath(result.solved ? result.path_W : std::vector<Vec3>{});
 }
 
-HybridAction SupervisedAgent::act(const TrackingEnv& env) {
+HybridAction SupervisedAgent::act(const AgentView& env) {
   estimateDrift(env);
   const HybridAction chosen = choose(env);
   last_step_->action = chosen;
   return chosen;
 }
 
-HybridAction SupervisedAgent::choose(const TrackingEnv& env) {
+HybridAction SupervisedAgent::choose(const AgentView& env) {
   const HybridAction proposed = inner_->act(env);
   last_overridden_ = false;
   if (provablyClear(env) || certified(env, proposed)) {
@@ -351,11 +360,10 @@ HybridAction SupervisedAgent::choose(const TrackingEnv& env) {
   committed_ = backupToRun(env);
   const VehicleState& x = env.vehicle();
   if (!escape_.empty()) escape_.lookahead(x.p_W, 4.0);  // advance the real follower, whatever the backup
-  return backupAction(committed_, x, env.execution().speedSetpoint(), env.scene().auv,
-                      env.scene().episode.dt_s, escape_);
+  return backupAction(committed_, x, env.speedSetpoint(), env.scene().auv, env.scene().episode.dt_s, escape_);
 }
 
-SupervisedAgent::BackupPlan SupervisedAgent::backupToRun(const TrackingEnv& env) {
+SupervisedAgent::BackupPlan SupervisedAgent::backupToRun(const AgentView& env) {
   // The backups from the present state: the committed one first (so the vehicle does not dither),
   // then the fresh ones. Tier by tier of margin given up, the first certified over the horizon; with
   // none left to give up, the one predicted safe the longest; when every one fails at once, turn away.
@@ -372,8 +380,7 @@ SupervisedAgent::BackupPlan SupervisedAgent::backupToRun(const TrackingEnv& env)
     int longest = 0;
     for (BackupPlan plan : plans) {
       PathFollower probe = escape_;  // a copy: predicting must not advance the real follower
-      const HybridAction first =
-          backupAction(plan, x, env.execution().speedSetpoint(), s.auv, s.episode.dt_s, probe);
+      const HybridAction first = backupAction(plan, x, env.speedSetpoint(), s.auv, s.episode.dt_s, probe);
       const int safe_steps = predictedSafeSteps(env, first, plan, tier);
       if (safe_steps >= all) return plan;
       if (tier + 1 == kMarginTiers.size() && safe_steps > longest) {

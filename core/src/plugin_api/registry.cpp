@@ -17,6 +17,7 @@
 #include <stdexcept>
 
 #include "auvlab/agents/agent.h"
+#include "auvlab/agents/learner_agent.h"
 #include "auvlab/agents/planner_agent.h"
 #include "auvlab/plugin_api/learner.h"
 #include "auvlab/plugin_api/planner.h"
@@ -106,7 +107,7 @@ void PluginRegistrar::addAgent(std::string alias, std::string version, std::stri
 
 void PluginRegistrar::addLearner(std::string alias, std::string version, std::string description,
                                  std::vector<ParamDecl> params,
-                                 std::function<std::unique_ptr<Learner>(const AgentContext&)> factory) {
+                                 std::function<std::unique_ptr<Learner>(const LearnerContext&)> factory) {
   entries_.push_back(describePlugin(std::move(alias), PluginKind::Learner, std::move(version), library_,
                                     std::move(description), std::move(params)));
   entries_.back().make_learner = std::move(factory);
@@ -367,7 +368,8 @@ std::unique_ptr<Agent> PluginRegistry::makeAgent(const AgentConfig& config,
   const AgentContext ctx = agentContext(config, assets);  // throws for an unknown alias
   const PluginInfo& p = *findAgentLike(config.name);
   if (p.kind == PluginKind::Agent) return p.make_agent(ctx);
-  if (p.kind == PluginKind::Learner) return p.make_learner(ctx);
+  if (p.kind == PluginKind::Learner)
+    return std::make_unique<LearnerAgent>(p.make_learner(LearnerContext{ctx.params, ctx.layout}));
   // A planner as a tracking agent: the planner's parameters plus the path follower's.
   std::vector<ParamValue> planner_values;
   for (const auto& v : config.params)
@@ -391,7 +393,7 @@ std::unique_ptr<Learner> PluginRegistry::makeLearner(const AgentConfig& config,
   if (p.kind != PluginKind::Learner)
     throw ConfigError("agent '" + config.name +
                       "' is not a learner (learners: " + aliases(PluginKind::Learner) + ")");
-  return p.make_learner(ctx);
+  return p.make_learner(LearnerContext{ctx.params, ctx.layout});
 }
 
 std::unique_ptr<Planner> PluginRegistry::makePlanner(const std::string& alias,

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 
+#include "auvlab/agents/learner_agent.h"
 #include "auvlab/env/observation.h"
 #include "auvlab/execution/supervisor.h"
 #include "auvlab/plugin_api/learner.h"
@@ -84,7 +85,7 @@ std::unique_ptr<Agent> makeJobAgent(const PluginRegistry& registry, const AgentC
     }
     learner->setTraining(false);
   }
-  return superviseIfEnabled(std::move(learner), registry, assets);
+  return superviseIfEnabled(std::make_unique<LearnerAgent>(std::move(learner)), registry, assets);
 }
 
 }  // namespace auvlab

@@ -10,6 +10,7 @@
 #include <optional>
 #include <sstream>
 
+#include "auvlab/agents/learner_agent.h"
 #include "auvlab/common/compute.h"
 #include "auvlab/common/file_io.h"
 #include "auvlab/common/stop_signal.h"
@@ -131,8 +132,8 @@ namespace {
 class LearningStep {
  public:
   LearningStep(Learner& learner, SupervisedAgent* shield, std::vector<double>& observation)
-      : learner_(learner), shield_(shield), observation_(observation) {}
-  Agent& actor() const { return shield_ ? static_cast<Agent&>(*shield_) : learner_; }
+      : learner_(learner), as_agent_(learner), shield_(shield), observation_(observation) {}
+  Agent& actor() { return shield_ ? static_cast<Agent&>(*shield_) : as_agent_; }
   void before(const TrackingEnv& env) { observation_ = env.observation(); }
   /// Returns the number of gradient updates done.
   int after(const HybridAction& executed, const StepResult& r) {
@@ -141,6 +142,7 @@ class LearningStep {
 
  private:
   Learner& learner_;
+  LearnerAgent as_agent_;  // the learner as the actor when unshielded
   SupervisedAgent* shield_;
   std::vector<double>& observation_;
 };
@@ -363,7 +365,9 @@ TrainSummary trainJob(const TrainOptions& o, const PluginRegistry& registry) {
   Learner* learner = owned_learner.get();
   // What acts: the learner, or the supervisor over it when the scene turns the supervisor on.
   const std::unique_ptr<SupervisedAgent> shield =
-      scene.supervisor.enabled ? supervise(std::move(owned_learner), registry, assets) : nullptr;
+      scene.supervisor.enabled
+          ? supervise(std::make_unique<LearnerAgent>(std::move(owned_learner)), registry, assets)
+          : nullptr;
 
   YAML::Node config(YAML::NodeType::Map);
   config["scene"] = writeConfig(scene);

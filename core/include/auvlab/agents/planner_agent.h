@@ -42,8 +42,8 @@ class PlannerTrackingAgent final : public Agent {
  public:
   PlannerTrackingAgent(std::unique_ptr<Planner> planner, PathFollowerParams params);
   std::string name() const override { return planner_->name(); }
-  void beginEpisode(const TrackingEnv& env, std::uint64_t seed) override;
-  HybridAction act(const TrackingEnv& env) override;
+  void beginEpisode(const AgentView& env, std::uint64_t seed) override;
+  HybridAction act(const AgentView& env) override;
 
   static std::vector<ParamDecl> declaredParams();
   static PathFollowerParams fromParams(const ParamSet& params);

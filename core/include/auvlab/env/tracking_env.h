@@ -3,8 +3,9 @@
 // vehicle, collision world clone, current, noise and targets, and shares only the immutable
 // SceneAssets, so many environments can run side by side in threads (one thread each).
 //
-// The three layers of Sec. 4 are visible here: perception (observation.h), decision (an Agent, outside),
-// execution (execution/execution_layer.h). reset(seed) fixes every random stream of the episode.
+// The three layers of Sec. 4 are visible here: perception (observation.h), decision (an Agent acting on
+// the AgentView this class implements, or a Learner on the observation alone; outside), execution
+// (execution/execution_layer.h). reset(seed) fixes every random stream of the episode.
 
 #include <array>
 #include <cstdint>
@@ -13,6 +14,8 @@
 #include <vector>
 
 #include "auvlab/common/rng.h"
+#include "auvlab/env/agent_view.h"
+#include "auvlab/env/episode_record.h"
 #include "auvlab/env/observation.h"
 #include "auvlab/execution/execution_layer.h"
 #include "auvlab/world/noise.h"
@@ -31,24 +34,6 @@ struct RewardTerms {
   double total() const { return distance + goal + collision + boundary; }
 };
 
-enum class Termination { None, Success, Collision, OutOfBounds, StepLimit };
-const char* terminationName(Termination t);
-
-struct EpisodeRecord {
-  int episode = 0;
-  double ret = 0.0;
-  int steps = 0;
-  bool success = false;
-  bool collision = false;
-  bool out_of_bounds = false;
-  int targets_captured = 0;
-  double path_length_m = 0.0;
-  double min_clearance_m = 0.0;  // capped at the sensing range (nothing nearer was sensed)
-  int interventions = 0;         // supervisor take-overs (issue 3); 0 without a supervisor
-  int steps_overridden = 0;
-  Termination termination = Termination::None;
-};
-
 struct StepResult {
   const std::vector<double>* observation = nullptr;
   RewardTerms reward;
@@ -58,38 +43,37 @@ struct StepResult {
   int captured_now = 0;
 };
 
-class TrackingEnv {
+class TrackingEnv final : public AgentView {
  public:
   explicit TrackingEnv(std::shared_ptr<const SceneAssets> assets);
 
   const std::vector<double>& reset(std::uint64_t seed);
   StepResult step(const HybridAction& action);
 
-  // --- what agents and tools may look at (the decision layer's privileged view) ---------------------
+  // --- what agents see (AgentView: the decision layer's privileged view) ----------------------------
+  const std::vector<double>& observation() const override { return observation_; }
+  const SceneConfig& scene() const override { return assets_->scene(); }
+  const VehicleState& vehicle() const override { return vehicle_.state(); }
+  double speedSetpoint() const override { return execution_.speedSetpoint(); }
+  Vec3 currentVelocity(const Vec3& p_W) const override { return current_.velocity(p_W); }
+  const CollisionWorld& collision() const override { return *collision_; }
+  const Surroundings& surroundings() const override { return surroundings_; }
+  double time() const override { return time_s_; }
+  int nearestTarget() const override;
+  Vec3 sensedTarget(int i) const override { return sensedPoint(targets_[static_cast<std::size_t>(i)].p_W); }
+  Vec3 sensedPoint(const Vec3& p_W) const override;
+
+  // --- what tools may look at besides (the runner, the trajectory writer, tests) --------------------
   const ObservationLayout& layout() const { return layout_; }
-  const std::vector<double>& observation() const { return observation_; }
-  const SceneConfig& scene() const { return assets_->scene(); }
   const SceneAssets& assets() const { return *assets_; }
-  const VehicleState& vehicle() const { return vehicle_.state(); }
   const VehicleDynamics& dynamics() const { return vehicle_; }
   const std::vector<Target>& targets() const { return targets_; }
-  /// Index of the nearest uncaptured target (true positions), -1 when all are captured.
-  int nearestTarget() const;
-  /// The sensed position of target i: its true position moved along the line of sight by this step's
-  /// range error.
-  Vec3 sensedTarget(int i) const { return sensedPoint(targets_[static_cast<std::size_t>(i)].p_W); }
-  /// A world point as the vehicle's sonar senses it this step: the range from the AUV to p_W plus the
-  /// range error (floored at zero), along the same line of sight.
-  Vec3 sensedPoint(const Vec3& p_W) const;
   /// This step's acoustic noise n(t) of Eq. 4, per source: the observation's s_noise.
   const NoiseSample& noise() const { return acoustic_noise_; }
   /// This step's range error, sensing_gain_m x clip(n(t)): what n(t) does to every sensed range.
   double rangeError() const { return range_error_m_; }
   const OceanCurrent& current() const { return current_; }
-  const CollisionWorld& collision() const { return *collision_; }
-  const Surroundings& surroundings() const { return surroundings_; }
   const ExecutionLayer& execution() const { return execution_; }
-  double time() const { return time_s_; }
   int stepCount() const { return steps_; }
   bool done() const { return done_; }
   const EpisodeRecord& record() const { return record_; }

@@ -11,23 +11,13 @@
 // MDPs. A surge autopilot tracks the set-point: thrust = drag(u_sp) + gain (m + m_a,x) (u_sp - u_r),
 // clipped to [-max_reverse_thrust, max_thrust]; the set-point stays in [0, max_speed].
 
-#include <array>
 #include <string>
 
+#include "auvlab/execution/hybrid_action.h"
 #include "auvlab/scene/scene_types.h"
 #include "auvlab/world/vehicle.h"
 
 namespace auvlab {
-
-enum class Maneuver : int { Accelerate = 0, Yaw = 1, Pitch = 2, Brake = 3, Hold = 4 };
-inline constexpr int kManeuvers = 5;
-inline constexpr int kActionParams = 4;
-const char* maneuverName(int d);
-
-struct HybridAction {
-  int d = static_cast<int>(Maneuver::Hold);
-  std::array<double, kActionParams> c{0, 0, 0, 0};
-};
 
 class ExecutionLayer {
  public:

@@ -50,6 +50,7 @@
 #include "auvlab/agents/agent.h"
 #include "auvlab/agents/planner_agent.h"
 #include "auvlab/common/error.h"
+#include "auvlab/execution/execution_layer.h"
 
 namespace auvlab {
 
@@ -60,8 +61,8 @@ class SupervisedAgent final : public Agent {
   ~SupervisedAgent() override;
   std::string name() const override { return inner_->name() + "+supervisor"; }
   Agent& inner() { return *inner_; }
-  void beginEpisode(const TrackingEnv& env, std::uint64_t seed) override;
-  HybridAction act(const TrackingEnv& env) override;
+  void beginEpisode(const AgentView& env, std::uint64_t seed) override;
+  HybridAction act(const AgentView& env) override;
   void fillRecord(EpisodeRecord& record) const override;
   void endEpisode(const EpisodeRecord& record) override { inner_->endEpisode(record); }
 
@@ -71,10 +72,10 @@ class SupervisedAgent final : public Agent {
 
   /// Predicted steps (up to 1 + horizonSteps()) that the inflated hull stays clear and inside the
   /// workspace when `first` is executed now and `backup` after it, aimed from the present state.
-  int predictedSafeSteps(const TrackingEnv& env, const HybridAction& first, Backup backup);
-  int horizonSteps(const TrackingEnv& env) const;
+  int predictedSafeSteps(const AgentView& env, const HybridAction& first, Backup backup);
+  int horizonSteps(const AgentView& env) const;
   /// True when some backup keeps the inflated hull clear over the horizon after `action`.
-  bool certified(const TrackingEnv& env, const HybridAction& action);
+  bool certified(const AgentView& env, const HybridAction& action);
   /// Whether the last act() replaced the agent's action (training records the executed action).
   bool lastActionOverridden() const { return last_overridden_; }
   /// The drift velocity the disturbance observer estimates (world frame, m/s).
@@ -96,22 +97,22 @@ class SupervisedAgent final : public Agent {
       return kind == o.kind && p_W_aim == o.p_W_aim && v_W_stem == o.v_W_stem;
     }
   };
-  HybridAction choose(const TrackingEnv& env);
+  HybridAction choose(const AgentView& env);
   /// The backup to run when the agent's action is not certified (docs/supervisor.md, "How it decides").
-  BackupPlan backupToRun(const TrackingEnv& env);
+  BackupPlan backupToRun(const AgentView& env);
   /// The backups aimed from the present state (turn away from the nearest hazard, climb ahead).
-  std::vector<BackupPlan> freshPlans(const TrackingEnv& env) const;
+  std::vector<BackupPlan> freshPlans(const AgentView& env) const;
   /// With the margin of `tier` (kMarginTiers, 0: the whole margin). `backup` leaves with the turning
   /// sense it has in the prediction from the next step's state on.
-  int predictedSafeSteps(const TrackingEnv& env, const HybridAction& first, BackupPlan& backup,
+  int predictedSafeSteps(const AgentView& env, const HybridAction& first, BackupPlan& backup,
                          std::size_t tier = 0);
-  void planEscape(const TrackingEnv& env);
+  void planEscape(const AgentView& env);
   /// The backup's action from state `x`; an escape advances `escape` along its path (pass a copy to
   /// predict without moving the real follower).
   HybridAction backupAction(BackupPlan& plan, const VehicleState& x, double speed_setpoint,
                             const AuvConfig& auv, double dt, PathFollower& escape) const;
-  bool provablyClear(const TrackingEnv& env) const;
-  void estimateDrift(const TrackingEnv& env);
+  bool provablyClear(const AgentView& env) const;
+  void estimateDrift(const AgentView& env);
 
   std::unique_ptr<Agent> inner_;
   std::unique_ptr<Planner> planner_;

@@ -11,7 +11,7 @@
 //   #include "auvlab/plugin_api/registry.h"
 //   AUVLAB_PLUGIN_LIBRARY(registrar, "planner:rrtconnect") {
 //     registrar.addPlanner("rrtconnect", "1.0", "OMPL RRT-Connect", {ParamDecl::real(...)}, factory);
-//     // addAgent, addLearner (a Learner, learning/learner.h), addCollisionBackend likewise
+//     // addAgent (agents/agent.h), addLearner (plugin_api/learner.h), addCollisionBackend likewise
 //   }
 //
 // Thread safety: load and look up from one thread; created objects follow their own rules.
@@ -24,7 +24,6 @@
 #include "auvlab/env/observation.h"
 #include "auvlab/plugin_api/abi_tag.h"  // generated: auvlab's version and the public headers' hash
 #include "auvlab/plugin_api/params.h"
-#include "auvlab/world/scene_assets.h"
 
 namespace auvlab {
 
@@ -45,23 +44,31 @@ namespace auvlab {
 class Agent;
 class Learner;
 class Planner;
+class CollisionWorld;
+class SceneAssets;
 struct PlannerContext;
 struct AgentConfig;
 class PluginRegistry;
 
-/// What a plugin provides. A learner is an agent that also trains (learning/learner.h): its own kind, so
-/// "can this be trained?" is a registry question, answered without building its networks.
+/// What a plugin provides. A learner acts like an agent and also trains (plugin_api/learner.h): its own
+/// kind, so "can this be trained?" is a registry question, answered without building its networks.
 enum class PluginKind { Agent, Learner, Planner, CollisionBackend };
 const char* kindName(PluginKind kind);
 
-/// What an agent or learner factory receives.
+/// What an agent factory receives.
 struct AgentContext {
   std::shared_ptr<const SceneAssets> assets;
   ParamSet params;
   const PluginRegistry* registry = nullptr;  // for agents that build on other plugins (trackers)
-  /// The observation the scene's preset gives (what a learner's networks take); the action is the
-  /// hybrid action of execution/execution_layer.h (kManeuvers maneuvers, kActionParams parameters in [-1,
-  /// 1]).
+  /// The observation the scene's preset gives.
+  ObservationLayout layout;
+};
+
+/// What a learner factory receives: its parameters and the observation it acts on (the scene's preset:
+/// what its networks take), nothing of the world. The action is the hybrid action of
+/// execution/hybrid_action.h (kManeuvers maneuvers, kActionParams parameters in [-1, 1]).
+struct LearnerContext {
+  ParamSet params;
   ObservationLayout layout;
 };
 
@@ -73,7 +80,7 @@ struct PluginInfo {
   std::string description;
   std::vector<ParamDecl> params;
   std::function<std::unique_ptr<Agent>(const AgentContext&)> make_agent;
-  std::function<std::unique_ptr<Learner>(const AgentContext&)> make_learner;
+  std::function<std::unique_ptr<Learner>(const LearnerContext&)> make_learner;
   std::function<std::unique_ptr<Planner>(const PlannerContext&)> make_planner;
   std::function<std::unique_ptr<CollisionWorld>()> make_collision;
 };
@@ -87,7 +94,7 @@ class PluginRegistrar {
                 std::function<std::unique_ptr<Agent>(const AgentContext&)> factory);
   void addLearner(std::string alias, std::string version, std::string description,
                   std::vector<ParamDecl> params,
-                  std::function<std::unique_ptr<Learner>(const AgentContext&)> factory);
+                  std::function<std::unique_ptr<Learner>(const LearnerContext&)> factory);
   void addPlanner(std::string alias, std::string version, std::string description,
                   std::vector<ParamDecl> params,
                   std::function<std::unique_ptr<Planner>(const PlannerContext&)> factory);
@@ -136,8 +143,8 @@ class PluginRegistry {
   std::vector<ParamDecl> agentParams(const std::string& alias) const;
   std::unique_ptr<Planner> makePlanner(const std::string& alias, const std::vector<ParamValue>& params,
                                        std::shared_ptr<const SceneAssets> assets) const;
-  /// The collision backend factory for SceneAssets::build.
-  CollisionWorldFactory collisionFactory(const std::string& alias) const;
+  /// The collision backend factory for SceneAssets::build (a CollisionWorldFactory).
+  std::function<std::unique_ptr<CollisionWorld>()> collisionFactory(const std::string& alias) const;
 
  private:
   void add(PluginInfo info);

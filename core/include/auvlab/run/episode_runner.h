@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "auvlab/agents/agent.h"
+#include "auvlab/env/tracking_env.h"
 #include "auvlab/plugin_api/registry.h"
 
 namespace auvlab {

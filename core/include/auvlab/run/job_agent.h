@@ -10,6 +10,7 @@
 #include <string>
 
 #include "auvlab/plugin_api/registry.h"
+#include "auvlab/scene/scene_types.h"
 
 namespace auvlab {
 
