@@ -207,12 +207,12 @@ void DheaMecdLearner::advanceState(const Decision& decision, const HybridAction&
     c[static_cast<std::size_t>(k)] = static_cast<float>(executed.c[static_cast<std::size_t>(k)]);
   const torch::Tensor c_t = torch::from_blob(c.data(), {1, kActionParams}, torch::kFloat32);
   torch::Tensor h_next;
-  const ExpertState state{h_experts_, &h_next};
   if (params_.param_masking) {
+    const ExpertState state{h_experts_, &h_next};
     experts_->maskedExpertValues(decision.z, c_t, &state);
     h_next = h_next.select(1, executed.d);
   } else {
-    experts_->expertValues(decision.z, c_t, &state);
+    h_next = experts_->nextState(decision.z, c_t, h_experts_);
   }
   state_before_ = flatState();
   h_actor_ = decision.h_actor.clone();
@@ -387,9 +387,13 @@ void DheaMecdLearner::gradientStep() {
   const torch::Tensor z_fixed = z.detach();
   const torch::Tensor c_mu = actor_(actorInput(z_fixed, s), state.actor);
   torch::Tensor objective, dq_dc;  // the batch mean that the actor maximizes, and its gradient in c
-  if (params_.param_masking && params_.actor_objective == ActorObjective::ReplayAction &&
-      !net_.stored_state) {
+  const bool replay_action = params_.actor_objective == ActorObjective::ReplayAction;
+  if (replay_action && params_.param_masking && !net_.stored_state) {
     auto [q_mu, dq] = experts_->takenWithParameterGradient(z_fixed, c_mu.detach(), d);
+    objective = q_mu.mean();
+    dq_dc = dq / static_cast<double>(B);
+  } else if (replay_action && !params_.param_masking && net_.stored_state) {  // the paper's Eq. 35
+    auto [q_mu, dq] = experts_->takenWithActionGradient(z_fixed, c_mu.detach(), d, experts_state);
     objective = q_mu.mean();
     dq_dc = dq / static_cast<double>(B);
   } else {

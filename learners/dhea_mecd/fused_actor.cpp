@@ -4,11 +4,17 @@
 
 #include "kernel_support.h"
 #include "network.h"
+#include "recurrent_gru_kernel.h"
 #include "zero_state_gru_kernel.h"
 
 namespace auvlab::dhea {
 namespace {
 using namespace kernels;  // data, Gradients, and the torch names below
+
+/// h_prev contiguous, or undefined when it is undefined or empty (a zero state).
+Tensor contiguousOrNone(const Tensor& h_prev) {
+  return h_prev.defined() && h_prev.numel() > 0 ? h_prev.contiguous() : Tensor();
+}
 
 /// A layer's backward (kernels::denseBackward): returns dX [rows, in].
 Tensor layerBackward(const Tensor& dy, const Tensor& x, const torch::nn::LinearImpl& l, Gradients& g) {
@@ -17,23 +23,57 @@ Tensor layerBackward(const Tensor& dy, const Tensor& x, const torch::nn::LinearI
   return dx;
 }
 
-/// The pass's intermediates, for the backward: the input, the GRU's activations, both relu layers and c.
+/// The pass's intermediates, for the backward: the input, the GRU's activations, both relu layers and c;
+/// with a recurrent state also h_{t-1} and the recurrent gates (undefined from a zero state).
 struct ActorTape {
-  Tensor x, ru, n, h, a1, a2, c;
-  std::vector<Tensor> items() const { return {x, ru, n, h, a1, a2, c}; }
+  Tensor x, ru, n, h, a1, a2, c, hp, gh;
+  std::vector<Tensor> items() const {
+    const auto held = [](const Tensor& t) { return t.defined() ? t : torch::empty({0}); };
+    return {x, ru, n, h, a1, a2, c, held(hp), held(gh)};
+  }
   static ActorTape fromItems(const std::vector<Tensor>& v) {
-    return {v[0], v[1], v[2], v[3], v[4], v[5], v[6]};
+    const auto held = [](const Tensor& t) { return t.numel() > 0 ? t : Tensor(); };
+    return {v[0], v[1], v[2], v[3], v[4], v[5], v[6], held(v[7]), held(v[8])};
   }
 };
 
-Tensor actorForward(const ActorImpl& a, const Tensor& x, ActorTape& tp) {
+/// The actor's GRUCell as the recurrent kernel reads it (torch's layout).
+kernels::GruWeights gruWeights(const ActorImpl& a) {
+  const auto& gru = *a.gru;
+  return {data(gru.weight_ih),
+          data(gru.weight_hh),
+          data(gru.bias_ih),
+          data(gru.bias_hh),
+          gru.weight_ih.size(1),
+          a.hidden,
+          false};
+}
+
+/// The GRU's state into the tape: from zero (h_prev undefined) or from h_prev (Eq. 24).
+void gruForward(const ActorImpl& a, const Tensor& x, const Tensor& h_prev, ActorTape& tp) {
   const int64_t H = a.hidden;
   const auto& gru = *a.gru;
+  tp.x = x;
+  if (h_prev.defined()) {
+    tp.hp = h_prev;
+    const kernels::RecurrentGruRows g = kernels::recurrentGruForward(gruWeights(a), x, h_prev, &tp.gh);
+    tp.ru = g.ru;
+    tp.n = g.n;
+    tp.h = g.h;
+    return;
+  }
   std::vector<float> fold(static_cast<std::size_t>(3 * H));
   kernels::foldGateBias(data(gru.bias_ih), data(gru.bias_hh), H, fold.data());
   const kernels::ZeroStateGruRows g =
       kernels::zeroStateGruRows(dense(x, gru.weight_ih, fold.data()), data(gru.bias_hh), H, {});
-  tp = {x, g.ru, g.n, g.h, dense(g.h, *a.fc1).clamp_min_(0.0), Tensor(), Tensor()};
+  tp.ru = g.ru;
+  tp.n = g.n;
+  tp.h = g.h;
+}
+
+Tensor actorForward(const ActorImpl& a, const Tensor& x, const Tensor& h_prev, ActorTape& tp) {
+  gruForward(a, x, h_prev, tp);
+  tp.a1 = dense(tp.h, *a.fc1).clamp_min_(0.0);
   tp.a2 = dense(tp.a1, *a.fc2).clamp_min_(0.0);
   tp.c = dense(tp.a2, *a.out);
   if (a.tanh_output) tp.c.tanh_();  // Eq. 25
@@ -61,6 +101,13 @@ void actorBackward(const ActorImpl& a, const ActorTape& tp, const Tensor& dc_in,
   reluBackward(da1, tp.a1);
   const Tensor dh = layerBackward(da1, tp.h, *a.fc1, g);
   const auto& gru = *a.gru;
+  if (tp.hp.defined()) {  // x and h_{t-1} get no gradient (the stored state is replay's)
+    const kernels::GruGradients d{g.of(gru.weight_ih), g.of(gru.weight_hh), g.of(gru.bias_ih),
+                                  g.of(gru.bias_hh)};
+    kernels::recurrentGruBackward(gruWeights(a), d, {tp.ru, tp.n, tp.h}, tp.gh, tp.x, tp.hp, dh, nullptr,
+                                  nullptr);
+    return;
+  }
   float* d_b_hh = g.of(gru.bias_hh);
   const Tensor d_gates =
       kernels::zeroStateGruBackward({tp.ru, tp.n, tp.h}, dh, data(gru.bias_hh), d_b_hh, H, {});
@@ -70,10 +117,12 @@ void actorBackward(const ActorImpl& a, const ActorTape& tp, const Tensor& dc_in,
 }
 
 struct FusedActorFunction : torch::autograd::Function<FusedActorFunction> {
-  static Tensor forward(AutogradContext* ctx, const Tensor& x, const Tensor& anchor, ActorImpl* a) {
+  static Tensor forward(AutogradContext* ctx, const Tensor& x, const Tensor& h_prev, const Tensor& anchor,
+                        ActorImpl* a) {
     (void)anchor;  // connects the node to the parameters (kernels::gradientAnchor); they are read through a
     ActorTape tp;
-    Tensor c = actorForward(*a, x.contiguous(), tp).clone();  // an output of the node: not the tape's own
+    Tensor c = actorForward(*a, x.contiguous(), contiguousOrNone(h_prev), tp)
+                   .clone();  // an output of the node: not the tape's own
     ctx->saved_data["tape"] = tp.items();
     // The module outlives the node: the learner owns both and runs the backward within its update.
     ctx->saved_data["actor"] = reinterpret_cast<int64_t>(a);
@@ -83,20 +132,23 @@ struct FusedActorFunction : torch::autograd::Function<FusedActorFunction> {
     auto* a = reinterpret_cast<ActorImpl*>(ctx->saved_data["actor"].toInt());
     Gradients g;
     actorBackward(*a, ActorTape::fromItems(ctx->saved_data["tape"].toTensorVector()), grads[0], g);
-    return {Tensor(), Tensor(), Tensor()};  // x gets none; the parameters' are in .grad
+    return {Tensor(), Tensor(), Tensor(), Tensor()};  // x and h_prev get none; the parameters' are in .grad
   }
 };
 }  // namespace
 
-torch::Tensor fusedActorForward(ActorImpl& actor, const torch::Tensor& x, torch::Tensor* h_out) {
-  TORCH_CHECK(!x.requires_grad(), "fusedActorForward: x gets no gradient");
+torch::Tensor fusedActorForward(ActorImpl& actor, const torch::Tensor& x, const torch::Tensor& h_prev,
+                                torch::Tensor* h_out) {
+  TORCH_CHECK(!x.requires_grad() && !(h_prev.defined() && h_prev.requires_grad()),
+              "fusedActorForward: x and h_prev get no gradient");
   const Tensor anchor = kernels::gradientAnchor(actor.parameter_list);
   if (torch::GradMode::is_enabled() && anchor.defined()) {
     TORCH_CHECK(!h_out, "fusedActorForward: h_t of a recorded pass is not an output");
-    return FusedActorFunction::apply(x, anchor, &actor);
+    // An autograd node's inputs are defined tensors: "from zero" is an empty h_prev.
+    return FusedActorFunction::apply(x, h_prev.defined() ? h_prev : torch::empty({0}), anchor, &actor);
   }
   ActorTape tp;
-  Tensor c = actorForward(actor, x.contiguous(), tp);
+  Tensor c = actorForward(actor, x.contiguous(), contiguousOrNone(h_prev), tp);
   if (h_out) *h_out = tp.h;
   return c;
 }

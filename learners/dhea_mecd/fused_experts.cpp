@@ -9,6 +9,7 @@
 #include "dnnl_gemm.h"
 #include "kernel_support.h"
 #include "network.h"
+#include "recurrent_gru_kernel.h"
 #include "zero_state_gru_kernel.h"
 
 namespace auvlab::dhea {
@@ -215,6 +216,34 @@ Tensor inputGates(const ExpertsImpl& e, const Dims& s, const Routing& r, const T
   return gi;
 }
 
+/// Expert i's GRU cell as the recurrent kernel reads it: the first `input` rows of W_ih, [input, 3H].
+kernels::GruWeights expertGru(const ExpertsImpl& e, int64_t i, int64_t input) {
+  return {of(e.w_ih, i), of(e.w_hh, i), of(e.b_ih, i), of(e.b_hh, i), input, e.c.expert_hidden, true};
+}
+
+/// Each slot's h_{t-1}: row row[t] of expert expert[t]'s state h_in [N, B, H]; [T, H].
+Tensor gatherStates(const Dims& s, const Routing& r, const Tensor& h_in) {
+  Tensor hp = torch::empty({r.slots(), s.H});
+  for (int64_t t = 0; t < r.slots(); ++t)
+    std::memcpy(data(hp) + t * s.H, data(h_in) + (r.expert[t] * s.B + r.row[t]) * s.H,
+                sizeof(float) * static_cast<std::size_t>(s.H));
+  return hp;
+}
+
+/// The experts' recurrent GRU from h_{t-1} (Eq. 28, stored state) over the slots of x [T, K] and hp
+/// [T, H]: both gates' products per expert block, the cell once over all; gh receives the recurrent gates.
+kernels::RecurrentGruRows recurrentRows(const ExpertsImpl& e, const Dims& s, const Routing& r,
+                                        const Tensor& x, const Tensor& hp, Tensor& gh) {
+  const int64_t K = x.size(1), G = 3 * s.H;
+  const Tensor gi = torch::empty({r.slots(), G});
+  gh = torch::empty({r.slots(), G});
+  r.forEachBlock(1, [&](int64_t i, int64_t first, int64_t rows) {
+    kernels::recurrentGruGates(expertGru(e, i, K), data(x) + first * K, K, data(hp) + first * s.H, rows,
+                               data(gi) + first * G, data(gh) + first * G);
+  });
+  return kernels::recurrentGruRows(gi, gh, hp);
+}
+
 /// The experts' zero-state GRU over rows of gates [M, 3H], row m being slot m / per_slot's.
 kernels::ZeroStateGruRows gruRows(const ExpertsImpl& e, const Dims& s, const Routing& r, int64_t per_slot,
                                   const Tensor& gi) {
@@ -271,6 +300,7 @@ Tensor mixture(const Dims& s, const Gate& g, const float* q) {
 struct OnlineTape {
   Gate gate;
   Tensor x, ru, n, h, a1, f, q;  // per slot: [z; c], the GRU's activations, relu layer, tanh(a z + b), Q_i
+  Tensor hp, gh;                 // per slot, stored state only: h_{t-1} and the recurrent gates
 
   /// The tape as tensors (the routing as int64), for an autograd node's saved data.
   std::vector<Tensor> items() const {
@@ -292,7 +322,9 @@ struct OnlineTape {
             q,
             indices(r.row),
             indices(r.expert),
-            indices(r.offset)};
+            indices(r.offset),
+            hp.defined() ? hp : torch::empty({0}),
+            gh.defined() ? gh : torch::empty({0})};
   }
   static OnlineTape fromItems(const std::vector<Tensor>& v) {
     const auto indices = [](const Tensor& t) {
@@ -311,18 +343,37 @@ struct OnlineTape {
     tp.f = v[9];
     tp.q = v[10];
     tp.gate.routing = Routing{indices(v[11]), indices(v[12]), indices(v[13])};
+    if (v[14].numel() > 0) {
+      tp.hp = v[14];
+      tp.gh = v[15];
+    }
     return tp;
   }
 };
 
-Tensor onlineForward(const ExpertsImpl& e, const Dims& s, const Tensor& z, const Tensor& c, OnlineTape& tp) {
-  tp.gate = gateForward(e, s, z);
+/// The slots' GRU states into the tape: from zero (h_in undefined) or from h_{t-1} = h_in [N, B, H].
+void gruForward(const ExpertsImpl& e, const Dims& s, const Tensor& h_in, OnlineTape& tp) {
   const Routing& r = tp.gate.routing;
-  tp.x = gatherInputs(s, r, z, &c);
+  if (h_in.defined()) {
+    tp.hp = gatherStates(s, r, h_in);
+    const kernels::RecurrentGruRows gru = recurrentRows(e, s, r, tp.x, tp.hp, tp.gh);
+    tp.ru = gru.ru;
+    tp.n = gru.n;
+    tp.h = gru.h;
+    return;
+  }
   const kernels::ZeroStateGruRows gru = gruRows(e, s, r, 1, inputGates(e, s, r, tp.x));
   tp.ru = gru.ru;
   tp.n = gru.n;
   tp.h = gru.h;
+}
+
+Tensor onlineForward(const ExpertsImpl& e, const Dims& s, const Tensor& z, const Tensor& c,
+                     const Tensor& h_in, OnlineTape& tp) {
+  tp.gate = gateForward(e, s, z);
+  const Routing& r = tp.gate.routing;
+  tp.x = gatherInputs(s, r, z, &c);
+  gruForward(e, s, h_in, tp);
   tp.a1 = firstLayer(e, s, r, 1, tp.h);
   tp.q = perception(e, s, r, tp.x, &tp.f);  // P_i + b_i^E, then the MLP's output added (Eq. 28)
   r.forEachBlock(1, [&](int64_t i, int64_t first, int64_t rows) {
@@ -351,23 +402,28 @@ Tensor slotGradients(const Dims& s, const OnlineTape& tp, const float* dQf, Tens
   return dq;
 }
 
-/// The MLP head's backward (Eq. 28's relu(W_1 h + b_1) W_2 + b_2): gradients of W_1, b_1, W_2, b_2;
-/// returns dL/dh [T, H].
+/// The MLP head's backward (Eq. 28's relu(W_1 h + b_1) W_2 + b_2): gradients of W_1, b_1, W_2, b_2
+/// (none when g is null); returns dL/dh [T, H].
 Tensor headBackward(const ExpertsImpl& e, const Dims& s, const OnlineTape& tp, const Tensor& dq,
-                    Gradients& g) {
+                    Gradients* g) {
   const Routing& r = tp.gate.routing;
   Tensor d_pre = torch::empty({r.slots(), s.H}), dh = torch::empty({r.slots(), s.H});
-  float *dW2 = g.of(e.w2), *db2 = g.of(e.b2), *dW1 = g.of(e.w1), *db1 = g.of(e.b1);
+  float *dW2 = g ? g->of(e.w2) : nullptr, *db2 = g ? g->of(e.b2) : nullptr, *dW1 = g ? g->of(e.w1) : nullptr,
+        *db1 = g ? g->of(e.b1) : nullptr;
   r.forEachBlock(1, [&](int64_t i, int64_t first, int64_t rows) {
     const float *dq_i = data(dq) + first * s.D, *a1 = data(tp.a1) + first * s.H;
     float* dp = data(d_pre) + first * s.H;
-    learning::sgemm(true, false, s.H, s.D, rows, a1, s.H, dq_i, s.D, 1.0f, of(dW2, e.w2, i), s.D);
-    learning::addColumnSums(dq_i, rows, s.D, of(db2, e.b2, i));
+    if (g) {
+      learning::sgemm(true, false, s.H, s.D, rows, a1, s.H, dq_i, s.D, 1.0f, of(dW2, e.w2, i), s.D);
+      learning::addColumnSums(dq_i, rows, s.D, of(db2, e.b2, i));
+    }
     learning::sgemm(false, true, rows, s.H, s.D, dq_i, s.D, of(e.w2, i), s.D, 0.0f, dp, s.H);
     for (int64_t k = 0; k < rows * s.H; ++k) dp[k] = a1[k] > 0.0f ? dp[k] : 0.0f;
-    learning::sgemm(true, false, s.H, s.H, rows, data(tp.h) + first * s.H, s.H, dp, s.H, 1.0f,
-                    of(dW1, e.w1, i), s.H);
-    learning::addColumnSums(dp, rows, s.H, of(db1, e.b1, i));
+    if (g) {
+      learning::sgemm(true, false, s.H, s.H, rows, data(tp.h) + first * s.H, s.H, dp, s.H, 1.0f,
+                      of(dW1, e.w1, i), s.H);
+      learning::addColumnSums(dp, rows, s.H, of(db1, e.b1, i));
+    }
     learning::sgemm(false, true, rows, s.H, s.H, dp, s.H, of(e.w1, i), s.H, 0.0f, data(dh) + first * s.H,
                     s.H);
   });
@@ -418,6 +474,26 @@ void inputGatesBackward(const ExpertsImpl& e, const Dims& s, const OnlineTape& t
   });
 }
 
+/// The recurrent GRU's backward with its gates' per expert block: gradients of W_ih, W_hh, b_ih, b_hh
+/// (none when g is null); dL/d[z; c] per slot written to dxc [T, |z| + |c|] (h_{t-1} gets none: it is
+/// replay's stored state).
+void recurrentBackward(const ExpertsImpl& e, const Dims& s, const OnlineTape& tp, const Tensor& dh,
+                       Gradients* g, float* dxc) {
+  const kernels::RecurrentGruGateGradients d =
+      kernels::recurrentGruRowsBackward({tp.ru, tp.n, tp.h}, tp.gh, tp.hp, dh, nullptr);
+  const int64_t K = tp.x.size(1), G = 3 * s.H;
+  float *dW_ih = g ? g->of(e.w_ih) : nullptr, *dW_hh = g ? g->of(e.w_hh) : nullptr,
+        *db_ih = g ? g->of(e.b_ih) : nullptr, *db_hh = g ? g->of(e.b_hh) : nullptr;
+  tp.gate.routing.forEachBlock(1, [&](int64_t i, int64_t first, int64_t rows) {
+    const kernels::GruGradients grads = g ? kernels::GruGradients{of(dW_ih, e.w_ih, i), of(dW_hh, e.w_hh, i),
+                                                                  of(db_ih, e.b_ih, i), of(db_hh, e.b_hh, i)}
+                                          : kernels::GruGradients{};
+    kernels::recurrentGruGatesBackward(expertGru(e, i, K), grads, data(tp.x) + first * K, K,
+                                       data(tp.hp) + first * s.H, rows, data(d.d_gi) + first * G,
+                                       data(d.d_gh) + first * G, dxc + first * K, K, false, nullptr);
+  });
+}
+
 void onlineBackward(const ExpertsImpl& e, const Dims& s, const OnlineTape& tp, const Tensor& dQf,
                     const Tensor& dAlpha, float* dz, Gradients& g) {
   Tensor d_alpha = dAlpha.defined() ? dAlpha.contiguous().clone() : torch::zeros({s.B, s.N});
@@ -427,11 +503,17 @@ void onlineBackward(const ExpertsImpl& e, const Dims& s, const OnlineTape& tp, c
   const Routing& r = tp.gate.routing;
   Tensor dx = torch::zeros({r.slots(), s.Z});
   perceptionBackward(e, s, tp, dq, data(dx), g);
-  float* d_b_hh = g.of(e.b_hh);
-  const kernels::ZeroStateGruRows gru{tp.ru, tp.n, tp.h};
-  const Tensor d_gates = kernels::zeroStateGruBackward(gru, headBackward(e, s, tp, dq, g), data(e.b_hh),
-                                                       d_b_hh, s.H, kernels::BiasRows{r.expert.data(), 1});
-  inputGatesBackward(e, s, tp, d_gates, d_b_hh, data(dx), g);
+  if (tp.hp.defined()) {
+    const Tensor dxc = torch::empty({r.slots(), tp.x.size(1)});
+    recurrentBackward(e, s, tp, headBackward(e, s, tp, dq, &g), &g, data(dxc));
+    dx.add_(dxc.narrow(1, 0, s.Z));
+  } else {
+    float* d_b_hh = g.of(e.b_hh);
+    const kernels::ZeroStateGruRows gru{tp.ru, tp.n, tp.h};
+    const Tensor d_gates = kernels::zeroStateGruBackward(gru, headBackward(e, s, tp, dq, &g), data(e.b_hh),
+                                                         d_b_hh, s.H, kernels::BiasRows{r.expert.data(), 1});
+    inputGatesBackward(e, s, tp, d_gates, d_b_hh, data(dx), g);
+  }
   const float* dX = data(dx);
   for (int64_t t = 0; t < r.slots(); ++t)
     for (int64_t j = 0; j < s.Z; ++j) dz[r.row[t] * s.Z + j] += dX[t * s.Z + j];
@@ -454,12 +536,14 @@ Tensor takenColumnBackward(const Tensor& dq, const Tensor& d, int64_t D) {
 
 struct FusedExpertsFunction : torch::autograd::Function<FusedExpertsFunction> {
   // d not empty: the output is Q_final's column d_j per row (the taken maneuver), [B]; else all of it.
+  // h_in empty: zero-state GRUs; else h_{t-1} [N, B, H] (no gradient: replay's stored state).
   static variable_list forward(AutogradContext* ctx, const Tensor& z, const Tensor& c, const Tensor& d,
-                               const Tensor& anchor, ExpertsImpl* e) {
+                               const Tensor& h_in, const Tensor& anchor, ExpertsImpl* e) {
     (void)anchor;  // connects the node to the parameters (kernels::gradientAnchor); they are read through e
     const Dims s(*e, z.size(0));
     OnlineTape tp;
-    Tensor q_final = onlineForward(*e, s, z.contiguous(), c.contiguous(), tp);
+    Tensor q_final =
+        onlineForward(*e, s, z.contiguous(), c.contiguous(), h_in.numel() > 0 ? h_in : Tensor(), tp);
     ctx->saved_data["tape"] = tp.items();
     ctx->saved_data["taken"] = d;
     // The module outlives the node: the learner owns both and runs the backward within its update.
@@ -476,28 +560,92 @@ struct FusedExpertsFunction : torch::autograd::Function<FusedExpertsFunction> {
     Tensor dz = torch::zeros({s.B, s.Z});
     Gradients g;
     onlineBackward(*e, s, tp, dq, grads[1], data(dz), g);
-    return {dz, Tensor(), Tensor(), Tensor(), Tensor()};  // c and d get none; the parameters' are in .grad
+    return {dz, Tensor(), Tensor(), Tensor(), Tensor(), Tensor()};  // c, d, h_in get none; the parameters'
+                                                                    // are in .grad
   }
 };
+
+/// The GRUs' h_{t-1} as the passes read it: undefined for zero-state GRUs, else h_in [N, B, H]
+/// contiguous (zeros when not given: the start of an episode).
+Tensor previousState(const ExpertsImpl& e, const Dims& s, const torch::Tensor& h_in) {
+  if (!e.c.stored_state) {
+    TORCH_CHECK(!h_in.defined(), "fused experts: a GRU state given to zero-state GRUs");
+    return {};
+  }
+  if (!h_in.defined()) return torch::zeros({s.N, s.B, s.H});
+  TORCH_CHECK(h_in.sizes() == torch::IntArrayRef({s.N, s.B, s.H}) && !h_in.requires_grad(),
+              "fused experts: h_{t-1} must be [N, B, H] and get no gradient");
+  return h_in.contiguous();
+}
 
 }  // namespace
 
 std::pair<torch::Tensor, torch::Tensor> fusedExpertsForward(ExpertsImpl& experts, const torch::Tensor& z,
-                                                            const torch::Tensor& c,
-                                                            const torch::Tensor& d_in) {
-  TORCH_CHECK(!experts.c.stored_state, "fusedExpertsForward: zero-state GRUs only");
+                                                            const torch::Tensor& c, const torch::Tensor& d_in,
+                                                            const torch::Tensor& h_in) {
   TORCH_CHECK(!c.requires_grad(), "fusedExpertsForward: c gets no gradient");
-  // An autograd node's inputs must be defined tensors: "every maneuver" is an empty d.
+  const Dims s(experts, z.size(0));
+  const Tensor h_prev = previousState(experts, s, h_in);
+  // An autograd node's inputs must be defined tensors: "every maneuver" is an empty d, zero state an empty h.
   const Tensor d = d_in.defined() ? d_in.to(torch::kInt64).contiguous() : torch::empty({0}, torch::kInt64);
   const Tensor anchor = kernels::gradientAnchor(experts.parameter_list);
   if (torch::GradMode::is_enabled() && (z.requires_grad() || anchor.defined())) {
-    const variable_list out = FusedExpertsFunction::apply(z, c, d, anchor, &experts);
+    const variable_list out =
+        FusedExpertsFunction::apply(z, c, d, h_prev.defined() ? h_prev : torch::empty({0}), anchor, &experts);
     return {out[0], out[1]};
   }
-  const Dims s(experts, z.size(0));
   OnlineTape tp;
-  const Tensor q_final = onlineForward(experts, s, z.contiguous(), c.contiguous(), tp);
+  const Tensor q_final = onlineForward(experts, s, z.contiguous(), c.contiguous(), h_prev, tp);
   return {d.numel() > 0 ? takenColumn(q_final, d) : q_final, tp.gate.alpha};
+}
+
+torch::Tensor fusedExpertStates(const ExpertsImpl& e, const torch::Tensor& z_in, const torch::Tensor& c_in,
+                                const torch::Tensor& h_in) {
+  // Every expert advances on every row (an expert selected later has its history): a routing that
+  // gives expert i all B rows, then the recurrent kernel per expert block.
+  TORCH_CHECK(e.c.stored_state, "fusedExpertStates: recurrent GRUs only");
+  const Tensor z = z_in.contiguous(), c = c_in.contiguous();
+  const Dims s(e, z.size(0));
+  Routing r;
+  for (int64_t i = 0; i < s.N; ++i) {
+    r.offset.push_back(r.slots());
+    for (int64_t b = 0; b < s.B; ++b) {
+      r.row.push_back(b);
+      r.expert.push_back(i);
+    }
+  }
+  r.offset.push_back(r.slots());
+  const Tensor hp = previousState(e, s, h_in).view({s.N * s.B, s.H});  // slot order is expert-major
+  Tensor gh;
+  return recurrentRows(e, s, r, gatherInputs(s, r, z, &c), hp, gh).h.view({s.N, s.B, s.H});
+}
+
+std::pair<torch::Tensor, torch::Tensor> fusedTakenWithActionGradient(const ExpertsImpl& e,
+                                                                     const torch::Tensor& z_in,
+                                                                     const torch::Tensor& c_in,
+                                                                     const torch::Tensor& d_in,
+                                                                     const torch::Tensor& h_in) {
+  // Reverse mode from Q_final(z_j, d_j, c_j) to c_j alone: dQ/dq_i = alpha_i on column d_j, back through
+  // the head (relu(W_1 h + b_1) W_2), the GRU and its input gates, keeping only the c columns of
+  // dL/d[z; c]. No parameter gradient, no gate backward (alpha does not depend on c).
+  TORCH_CHECK(e.c.stored_state, "fusedTakenWithActionGradient: recurrent GRUs only");
+  const Tensor z = z_in.contiguous(), c = c_in.contiguous(), d = d_in.to(torch::kInt64).contiguous();
+  const Dims s(e, z.size(0));
+  OnlineTape tp;
+  const Tensor q = takenColumn(onlineForward(e, s, z, c, previousState(e, s, h_in), tp), d);
+  Tensor d_alpha = torch::zeros({s.B, s.N});  // not needed: alpha does not depend on c
+  const Tensor pick = takenColumnBackward(torch::ones({s.B}), d, s.D);
+  const Tensor dq = slotGradients(s, tp, data(pick), d_alpha);
+  const Routing& r = tp.gate.routing;
+  const int64_t K = tp.x.size(1);
+  const Tensor dxc = torch::empty({r.slots(), K});
+  recurrentBackward(e, s, tp, headBackward(e, s, tp, dq, nullptr), nullptr, data(dxc));
+  Tensor dc = torch::zeros({s.B, s.P});
+  const float* dXC = data(dxc);
+  float* dC = data(dc);
+  for (int64_t t = 0; t < r.slots(); ++t)
+    for (int64_t p = 0; p < s.P; ++p) dC[r.row[t] * s.P + p] += dXC[t * K + s.Z + p];
+  return {q, dc};
 }
 
 std::pair<torch::Tensor, torch::Tensor> fusedMaskedQ(const ExpertsImpl& e, const torch::Tensor& z_in,

@@ -1,9 +1,12 @@
 #pragma once
-// The gate and the experts (Sec. 5.2, Eq. 26-29) written out over contiguous buffers, for zero-state
-// GRUs: Q_final for every maneuver with its backward (the online pass of an update), MP-DQN's
-// multi-pass Q without autograd (the target pass and acting), and Q of the replayed maneuver with dQ/dc
-// by forward-mode differentiation (the actor's step). The same functions as ExpertsImpl's op-by-op
-// forms (network.cpp, `NetworkConfig::fused_decision` false), which tests compare them with.
+// The gate and the experts (Sec. 5.2, Eq. 26-29) written out over contiguous buffers: Q_final for every
+// maneuver with its backward (the online pass of an update; the target pass and acting without
+// autograd), with zero-state GRUs or recurrent ones from the stored state h_{t-1}
+// (recurrent_gru_kernel.h); for zero-state GRUs also MP-DQN's multi-pass Q without autograd and Q of
+// the replayed maneuver with dQ/dc by forward-mode differentiation (the actor's step with masking); for
+// recurrent ones the experts' next state and Q over the whole c with dQ/dc in reverse mode (the
+// actor's step without masking). The same functions as ExpertsImpl's op-by-op forms (network.cpp,
+// `NetworkConfig::fused_decision` false), which tests compare them with.
 //
 // Each expert runs only on the rows whose Top-k set holds it (k of N experts per row, as a sparse
 // mixture of experts is meant to run): the op-by-op forms evaluate every expert on every row and give
@@ -21,16 +24,31 @@ namespace auvlab::dhea {
 
 struct ExpertsImpl;
 
-/// Q_final(z, d, c) for every d, [B, |D|], and the gate weights alpha, [B, N] (ExpertsImpl::forward
-/// without a recurrent state); given `taken` [B], only Q_final(z_j, d_j, c_j), [B]. Records one
-/// autograd node for z and the parameters when grad mode is on and one of them requires grad; its
-/// backward adds the parameters' gradients to .grad (kernel_support.h). c gets no gradient (it must
-/// not require one). The module must outlive that node's backward pass.
+/// Q_final(z, d, c) for every d, [B, |D|], and the gate weights alpha, [B, N] (ExpertsImpl::forward);
+/// given `taken` [B], only Q_final(z_j, d_j, c_j), [B]. Recurrent GRUs (NetworkConfig::stored_state)
+/// step from h_prev [N, B, H] (zeros when undefined); zero-state ones take none. Records one autograd
+/// node for z and the parameters when grad mode is on and one of them requires grad; its backward adds
+/// the parameters' gradients to .grad (kernel_support.h). c and h_prev get no gradient (they must not
+/// require one). The module must outlive that node's backward pass.
 std::pair<torch::Tensor, torch::Tensor> fusedExpertsForward(ExpertsImpl& experts, const torch::Tensor& z,
                                                             const torch::Tensor& c,
-                                                            const torch::Tensor& taken = {});
+                                                            const torch::Tensor& taken = {},
+                                                            const torch::Tensor& h_prev = {});
 
-/// ExpertsImpl::maskedQ without a recurrent state and without autograd: Q_final(z, d, c) with maneuver
+/// The recurrent experts' next state h_t [N, B, H] for every expert on every row (ExpertsImpl::nextState),
+/// from h_prev [N, B, H], without autograd.
+torch::Tensor fusedExpertStates(const ExpertsImpl& experts, const torch::Tensor& z, const torch::Tensor& c,
+                                const torch::Tensor& h_prev);
+
+/// ExpertsImpl::takenWithActionGradient for recurrent GRUs: Q_final(z_j, d_j, c_j) over the whole c, [B],
+/// and dQ/dc, [B, |c|], by reverse mode without autograd.
+std::pair<torch::Tensor, torch::Tensor> fusedTakenWithActionGradient(const ExpertsImpl& experts,
+                                                                     const torch::Tensor& z,
+                                                                     const torch::Tensor& c,
+                                                                     const torch::Tensor& d,
+                                                                     const torch::Tensor& h_prev);
+
+/// ExpertsImpl::maskedQ for zero-state GRUs, without autograd: Q_final(z, d, c) with maneuver
 /// d seeing only c_d, [B, |D|], and alpha, [B, N].
 std::pair<torch::Tensor, torch::Tensor> fusedMaskedQ(const ExpertsImpl& experts, const torch::Tensor& z,
                                                      const torch::Tensor& c);

@@ -346,8 +346,8 @@ ActorImpl::ActorImpl(const NetworkConfig& c)
 
 torch::Tensor ActorImpl::forward(const torch::Tensor& z, const torch::Tensor& h_prev, torch::Tensor* h_out) {
   const bool recording = torch::GradMode::is_enabled();
-  if (fused && !h_prev.defined() && !z.requires_grad() && (!h_out || !recording))
-    return fusedActorForward(*this, z, h_out);
+  if (fused && !z.requires_grad() && !(h_prev.defined() && h_prev.requires_grad()) && (!h_out || !recording))
+    return fusedActorForward(*this, z, h_prev, h_out);
   torch::Tensor h;
   if (h_prev.defined()) {  // Eq. 24: h_t = GRU(z_t, h_{t-1})
     h = recurrentGru(linear(z, gru->weight_ih, gru->bias_ih), linear(h_prev, gru->weight_hh, gru->bias_hh),
@@ -500,10 +500,15 @@ torch::Tensor ExpertsImpl::weights(const torch::Tensor& z) {
                         1);  // Eq. 27: exactly zero outside Omega_t, so no gradient reaches those experts
 }
 
+bool ExpertsImpl::fusedFor(const torch::Tensor& action, const ExpertState* state) const {
+  // The written-out pass gives no per-pass states (state->out) and no gradient to c.
+  return c.fused_decision && !action.requires_grad() && (!state || !state->out);
+}
+
 torch::Tensor ExpertsImpl::forward(const torch::Tensor& z, const torch::Tensor& action,
                                    torch::Tensor* alpha_out, const ExpertState* state) {
-  if (c.fused_decision && !c.stored_state && !action.requires_grad()) {
-    auto [q_final, alpha] = fusedExpertsForward(*this, z, action);
+  if (fusedFor(action, state)) {
+    auto [q_final, alpha] = fusedExpertsForward(*this, z, action, {}, state ? state->in : torch::Tensor());
     if (alpha_out) *alpha_out = alpha;
     return q_final;
   }
@@ -516,12 +521,33 @@ torch::Tensor ExpertsImpl::forward(const torch::Tensor& z, const torch::Tensor& 
 
 torch::Tensor ExpertsImpl::takenQ(const torch::Tensor& z, const torch::Tensor& action, const torch::Tensor& d,
                                   torch::Tensor* alpha_out, const ExpertState* state) {
-  if (c.fused_decision && !c.stored_state && !action.requires_grad()) {
-    auto [q, alpha] = fusedExpertsForward(*this, z, action, d);
+  if (fusedFor(action, state)) {
+    auto [q, alpha] = fusedExpertsForward(*this, z, action, d, state ? state->in : torch::Tensor());
     if (alpha_out) *alpha_out = alpha;
     return q;
   }
   return forward(z, action, alpha_out, state).gather(1, d.unsqueeze(1)).squeeze(1);
+}
+
+torch::Tensor ExpertsImpl::nextState(const torch::Tensor& z, const torch::Tensor& action,
+                                     const torch::Tensor& h_prev) {
+  TORCH_CHECK(c.stored_state, "nextState: recurrent GRUs only");
+  if (c.fused_decision && !torch::GradMode::is_enabled()) return fusedExpertStates(*this, z, action, h_prev);
+  torch::Tensor h;
+  const ExpertState state{h_prev, &h};
+  expertValues(z, action, &state);
+  return h;
+}
+
+std::pair<torch::Tensor, torch::Tensor> ExpertsImpl::takenWithActionGradient(const torch::Tensor& z,
+                                                                             const torch::Tensor& action,
+                                                                             const torch::Tensor& d,
+                                                                             const ExpertState& state) {
+  if (c.fused_decision) return fusedTakenWithActionGradient(*this, z, action, d, state.in);
+  const torch::Tensor leaf = action.detach().requires_grad_(true);
+  const torch::Tensor q = takenQ(z, leaf, d, nullptr, &state);
+  const torch::Tensor dq = torch::autograd::grad({q.sum()}, {leaf})[0];
+  return {q.detach(), dq};
 }
 
 torch::Tensor ExpertsImpl::maskedQ(const torch::Tensor& z, const torch::Tensor& action,

@@ -19,7 +19,8 @@
 // 1/sqrt(key_dim) (`normalized_gate`).
 //
 // Speed (docs/dhea-mecd.md): every matrix product runs in oneDNN (learners/common/dnnl_gemm.h); the
-// attention and the zero-state GRU are single autograd nodes with their backward written out.
+// encoder, the attention, the experts and the actor are single autograd nodes with their backward
+// written out, their GRUs zero-state (zero_state_gru_kernel.h) or recurrent (recurrent_gru_kernel.h).
 
 #include <torch/torch.h>
 
@@ -90,9 +91,9 @@ struct NetworkConfig {
   // The DHEA encoder as one autograd node with its backward written out (fused_encoder.h), or op by
   // op: the same function, kept as the reference the tests compare the node with.
   bool fused_encoder = true;
-  // The decision side written out, zero-state GRUs only: the gate and the experts with sparse routing
-  // (fused_experts.h) and the actor (fused_actor.h); or op by op: the same functions, kept as the
-  // reference the tests compare the kernels with.
+  // The decision side written out: the gate and the experts with sparse routing (fused_experts.h) and
+  // the actor (fused_actor.h), with zero-state or recurrent GRUs (MP-DQN's masked passes: zero-state
+  // only); or op by op: the same functions, kept as the reference the tests compare the kernels with.
   bool fused_decision = true;
   // The actor reads z (Eq. 24) or the observation s itself.
   bool actor_reads_observation = false;
@@ -227,6 +228,16 @@ struct ExpertsImpl : torch::nn::Module {
   std::pair<torch::Tensor, torch::Tensor> takenWithParameterGradient(const torch::Tensor& z,
                                                                      const torch::Tensor& c,
                                                                      const torch::Tensor& d);
+  /// Q_final(z_j, d_j, c_j) over the whole c from the recurrent state h_{t-1} (stored_state), [B], and
+  /// dQ/dc, [B, |c|]: the actor's step without masking. Written out in reverse mode, or (fused_decision
+  /// false) autograd through takenQ; tests compare the two. No parameter gets a gradient.
+  std::pair<torch::Tensor, torch::Tensor> takenWithActionGradient(const torch::Tensor& z,
+                                                                  const torch::Tensor& c,
+                                                                  const torch::Tensor& d,
+                                                                  const ExpertState& state);
+  /// Every expert's h_t [N, B, H] from h_{t-1} [N, B, H] for the action c taken (stored_state; all
+  /// experts advance, selected or not): expertValues' state, written out when fused_decision.
+  torch::Tensor nextState(const torch::Tensor& z, const torch::Tensor& c, const torch::Tensor& h_prev);
   NetworkConfig c;
   // Batched GRU cell per expert (zero initial state): input weights [N, in, 3H], biases [N, 3H].
   torch::Tensor w_ih, b_ih, b_hh;
@@ -248,6 +259,8 @@ struct ExpertsImpl : torch::nn::Module {
   /// The first MLP layer on h_t: relu(W_1 h + b_1).
   torch::Tensor firstLayer(const torch::Tensor& h) const;
   torch::Tensor perceptionValues(const torch::Tensor& z) const;
+  /// Whether forward and takenQ run the written-out pass (fused_experts.h) for these arguments.
+  bool fusedFor(const torch::Tensor& action, const ExpertState* state) const;
 
  public:
 };

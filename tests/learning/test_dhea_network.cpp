@@ -10,6 +10,7 @@
 #include "auvlab/env/observation.h"
 #include "encoder_grouping.h"
 #include "network.h"
+#include "recurrent_gru_kernel.h"
 
 using namespace auvlab;
 using namespace auvlab::dhea;
@@ -555,4 +556,184 @@ TEST(Experts, ForwardModeParameterGradientEqualsAutograd) {
   EXPECT_TRUE(torch::allclose(grad, grad_ref, 1e-4, 1e-6)) << (grad - grad_ref).abs().max();
   EXPECT_GT(grad.abs().sum().item<double>(), 0.0);                                       // not trivially zero
   EXPECT_EQ(grad.index({d == c.discrete_actions - 1}).abs().sum().item<double>(), 0.0);  // hold: no c
+}
+
+namespace {
+/// A GRU cell's output h and, for an upstream weight on h, the gradients of x, h_prev, W_ih, W_hh,
+/// b_ih and b_hh (in torch::nn::GRUCell's layout).
+struct GruCellPass {
+  torch::Tensor h;
+  std::vector<torch::Tensor> grads;
+};
+
+GruCellPass referenceGruCell(torch::nn::GRUCell& cell, const torch::Tensor& x, const torch::Tensor& h_prev,
+                             const torch::Tensor& upstream) {
+  const torch::Tensor xg = x.clone().requires_grad_(true), hg = h_prev.clone().requires_grad_(true);
+  const torch::Tensor h = cell(xg, hg);
+  const std::vector<torch::Tensor> wrt = {xg,           hg, cell->weight_ih, cell->weight_hh, cell->bias_ih,
+                                          cell->bias_hh};
+  return {h.detach(), torch::autograd::grad({(h * upstream).sum()}, wrt)};
+}
+
+GruCellPass kernelGruCell(torch::nn::GRUCell& cell, const torch::Tensor& x, const torch::Tensor& h_prev,
+                          const torch::Tensor& upstream, bool gates_last) {
+  // The kernel reads plain buffers: torch's layout as it is, or transposed to the experts' [in, 3H].
+  const auto layout = [&](const torch::Tensor& w) { return (gates_last ? w.t() : w).contiguous(); };
+  const torch::Tensor w_ih = layout(cell->weight_ih.detach()), w_hh = layout(cell->weight_hh.detach());
+  const torch::Tensor b_ih = cell->bias_ih.detach().contiguous(), b_hh = cell->bias_hh.detach().contiguous();
+  const int64_t H = cell->options.hidden_size();
+  const kernels::GruWeights w{w_ih.data_ptr<float>(),
+                              w_hh.data_ptr<float>(),
+                              b_ih.data_ptr<float>(),
+                              b_hh.data_ptr<float>(),
+                              x.size(1),
+                              H,
+                              gates_last};
+  torch::Tensor gh;
+  const kernels::RecurrentGruRows act = kernels::recurrentGruForward(w, x, h_prev, &gh);
+  std::vector<torch::Tensor> grads = {torch::empty_like(x),    torch::empty_like(h_prev),
+                                      torch::zeros_like(w_ih), torch::zeros_like(w_hh),
+                                      torch::zeros_like(b_ih), torch::zeros_like(b_hh)};
+  const kernels::GruGradients g{grads[2].data_ptr<float>(), grads[3].data_ptr<float>(),
+                                grads[4].data_ptr<float>(), grads[5].data_ptr<float>()};
+  kernels::recurrentGruBackward(w, g, act, gh, x, h_prev, upstream.contiguous(), grads[0].data_ptr<float>(),
+                                grads[1].data_ptr<float>());
+  if (gates_last) {
+    grads[2] = grads[2].t();
+    grads[3] = grads[3].t();
+  }
+  return {act.h, grads};
+}
+}  // namespace
+
+TEST(RecurrentGruKernel, ComputesWhatTorchsGruCellComputesWithItsGradients) {
+  // The recurrent cell of Eq. 24 and 28 written out (recurrent_gru_kernel.h) against torch::nn::GRUCell
+  // op by op: h, and the gradients of x, h_{t-1}, W_ih, W_hh, b_ih and b_hh for a random upstream
+  // weight, in both weight layouts, on few and many rows, with inputs large enough to saturate gates.
+  // Tolerances: the kernel's tanh is 2 sigmoid(2x) - 1 (within 1e-6 of tanh, the zero-state test) and
+  // its GEMMs sum in another order (K = 68 or 64 terms, float32: a few 1e-7 relative); the weights'
+  // gradients sum over up to 400 rows, hence rtol 1e-4 with atol 1e-5 as the zero-state cell's test.
+  torch::manual_seed(13);
+  const int64_t H = 64, in = 68;
+  torch::nn::GRUCell cell(in, H);
+  for (const bool gates_last : {false, true})
+    for (const int64_t rows : {3, 400}) {
+      SCOPED_TRACE(testing::Message() << rows << " rows, " << (gates_last ? "[in, 3H]" : "[3H, in]"));
+      const torch::Tensor x = 3.0 * torch::randn({rows, in}), h_prev = torch::rand({rows, H}) * 2 - 1;
+      const torch::Tensor upstream = torch::randn({rows, H});
+      const GruCellPass ours = kernelGruCell(cell, x, h_prev, upstream, gates_last);
+      const GruCellPass reference = referenceGruCell(cell, x, h_prev, upstream);
+      EXPECT_TRUE(torch::allclose(ours.h, reference.h, 1e-5, 1e-6)) << (ours.h - reference.h).abs().max();
+      const char* names[] = {"x", "h_prev", "W_ih", "W_hh", "b_ih", "b_hh"};
+      for (std::size_t i = 0; i < ours.grads.size(); ++i) {
+        EXPECT_TRUE(torch::allclose(ours.grads[i], reference.grads[i], 1e-4, 1e-5))
+            << names[i] << ": " << (ours.grads[i] - reference.grads[i]).abs().max();
+        EXPECT_GT(reference.grads[i].abs().sum().item<double>(), 0.0) << names[i];
+      }
+    }
+}
+
+class FusedRecurrentExperts : public testing::TestWithParam<std::tuple<bool, int, int>> {};
+
+TEST_P(FusedRecurrentExperts, ComputeWhatTheOpByOpExpertsComputeFromTheStoredState) {
+  // The paper's recurrent experts (stored_state) written out with sparse routing against the op-by-op
+  // forms, from a random h_{t-1}: Q_final and alpha with the gradients of z and of every parameter
+  // (W_hh among them), the taken maneuver's Q with its gradients, every expert's next state, and Q over
+  // the whole c with dQ/dc (reverse mode) against autograd. Tolerances as FusedExperts' (float rounding
+  // of other summation orders, relative to the largest entry).
+  const auto [normalized, N, k] = GetParam();
+  NetworkConfig c = configFor(9);
+  c.stored_state = true;
+  c.normalized_gate = normalized;
+  c.discrete_actions = 4;
+  c.experts = N;
+  c.top_k = k;
+  torch::manual_seed(14);
+  Experts experts(c);
+  perturbParameters(*experts);
+  const auto params = experts->named_parameters();
+  for (const int64_t B : {64, 7}) {
+    SCOPED_TRACE(testing::Message() << "B " << B);
+    const torch::Tensor z = torch::randn({B, c.z_dim}), action = torch::rand({B, c.action_params}) * 2 - 1;
+    const torch::Tensor h_prev = torch::rand({N, B, c.expert_hidden}) * 2 - 1;
+    const torch::Tensor d = torch::randint(c.discrete_actions, {B}, torch::kInt64);
+    const torch::Tensor w_q = torch::randn({B, c.discrete_actions}), w_alpha = torch::randn({B, N});
+    const ExpertState state{h_prev};
+    const auto run = [&](bool fused, bool taken) {
+      experts->c.fused_decision = fused;
+      for (auto& p : experts->parameters()) p.mutable_grad() = torch::Tensor();
+      const torch::Tensor zz = z.clone().requires_grad_(true);
+      torch::Tensor alpha;
+      const torch::Tensor q = taken ? experts->takenQ(zz, action, d, &alpha, &state)
+                                    : experts->forward(zz, action, &alpha, &state);
+      ((q * (taken ? w_q.select(1, 0) : w_q)).sum() + (alpha * w_alpha).sum()).backward();
+      std::vector<torch::Tensor> out{q.detach(), alpha.detach(), zz.grad()};
+      for (const auto& p : experts->parameters()) out.push_back(p.grad());
+      return out;
+    };
+    for (const bool taken : {false, true}) {
+      const std::vector<torch::Tensor> fused = run(true, taken), reference = run(false, taken);
+      for (std::size_t i = 0; i < fused.size(); ++i) {
+        const std::string what = i < 3 ? std::vector<std::string>{"Q", "alpha", "z"}[i] : params[i - 3].key();
+        ASSERT_TRUE(fused[i].defined()) << what;
+        EXPECT_LT(relativeError(fused[i], reference[i]), 1e-5) << what << (taken ? " (taken)" : "");
+      }
+    }
+    experts->c.fused_decision = false;
+    const auto [q_reference, dq_reference] = experts->takenWithActionGradient(z, action, d, state);
+    experts->c.fused_decision = true;
+    const auto [q_fused, dq_fused] = experts->takenWithActionGradient(z, action, d, state);
+    torch::NoGradGuard no_grad;
+    const torch::Tensor next_fused = experts->nextState(z, action, h_prev);
+    experts->c.fused_decision = false;
+    const torch::Tensor next_reference = experts->nextState(z, action, h_prev);
+    EXPECT_LT(relativeError(next_fused, next_reference), 1e-5) << "h_t";
+    EXPECT_GT((next_reference - h_prev).abs().max().item<double>(), 0.1) << "the state moves";
+    EXPECT_LT(relativeError(q_fused, q_reference), 1e-5) << "Q";
+    EXPECT_LT(relativeError(dq_fused, dq_reference), 1e-5) << "dQ/dc";
+    EXPECT_GT((dq_reference != 0).sum().item<int64_t>(), B * c.action_params / 2) << "every column of c";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Gates, FusedRecurrentExperts,
+                         testing::Values(std::make_tuple(false, 5, 2), std::make_tuple(true, 5, 2),
+                                         std::make_tuple(false, 6, 3), std::make_tuple(false, 1, 1)));
+
+TEST(FusedActor, StepsFromTheStoredStateAsTheOpByOpActorDoes) {
+  // The paper's recurrent actor (Eq. 24 from h_{t-1}) written out against its op-by-op form: c and
+  // every parameter's gradient (W_hh among them) for an upstream weight on c, and without recording,
+  // c and h_t as acting reads them.
+  NetworkConfig c = configFor(9);
+  c.stored_state = true;
+  torch::manual_seed(15);
+  Actor actor(c);
+  perturbParameters(*actor);
+  const auto params = actor->named_parameters();
+  for (const int64_t B : {64, 1}) {
+    SCOPED_TRACE(testing::Message() << "B " << B);
+    const torch::Tensor x = torch::randn({B, c.z_dim}), h_prev = torch::rand({B, c.actor_hidden}) * 2 - 1;
+    const torch::Tensor w = torch::randn({B, c.action_params});
+    const auto run = [&](bool fused) {
+      actor->fused = fused;
+      for (auto& p : actor->parameters()) p.mutable_grad() = torch::Tensor();
+      const torch::Tensor out = actor(x, h_prev);
+      (out * w).sum().backward();
+      std::vector<torch::Tensor> grads{out.detach()};
+      for (const auto& p : actor->parameters()) grads.push_back(p.grad());
+      return grads;
+    };
+    const std::vector<torch::Tensor> fused = run(true), reference = run(false);
+    EXPECT_LT(relativeError(fused[0], reference[0]), 1e-5) << "c";
+    for (std::size_t i = 1; i < fused.size(); ++i) {
+      ASSERT_TRUE(fused[i].defined()) << params[i - 1].key();
+      EXPECT_LT(relativeError(fused[i], reference[i]), 1e-5) << params[i - 1].key();
+    }
+    torch::NoGradGuard no_grad;
+    torch::Tensor h_fused, h_reference;
+    actor->fused = true;
+    const torch::Tensor fused_eval = actor->forward(x, h_prev, &h_fused);
+    actor->fused = false;
+    EXPECT_LT(relativeError(fused_eval, actor->forward(x, h_prev, &h_reference)), 1e-5);
+    EXPECT_LT(relativeError(h_fused, h_reference), 1e-5);
+  }
 }
