@@ -20,6 +20,14 @@
 using namespace auvlab;
 
 namespace {
+/// The parameters of the variant AUVLAB_BENCH_VARIANT names: `paper` measures dhea_mecd_paper
+/// (stored-state GRUs, Q over the whole c, ...), anything else the tuned dhea_mecd.
+std::vector<ParamDecl> variantParams() {
+  const char* variant = std::getenv("AUVLAB_BENCH_VARIANT");
+  const bool paper = variant && std::string(variant) == "paper";
+  return dhea::declaredParams(paper ? dhea::Variant::Paper : dhea::Variant::Tuned);
+}
+
 std::unique_ptr<dhea::DheaMecdLearner> makeLearner(int preset, int threads, std::vector<double>* obs) {
   const ObservationLayout layout = presetLayout(preset);
   std::vector<ParamValue> values = {{"threads", std::to_string(threads), {}}, {"warmup_steps", "64", {}}};
@@ -29,12 +37,7 @@ std::unique_ptr<dhea::DheaMecdLearner> makeLearner(int preset, int threads, std:
       if (const auto eq = kv.find('='); eq != std::string::npos)
         values.push_back({kv.substr(0, eq), kv.substr(eq + 1), {}});
   }
-  // AUVLAB_BENCH_VARIANT=paper measures dhea_mecd_paper (stored-state GRUs, Q over the whole c, ...).
-  const char* variant = std::getenv("AUVLAB_BENCH_VARIANT");
-  const bool paper = variant && std::string(variant) == "paper";
-  auto learner = std::make_unique<dhea::DheaMecdLearner>(
-      layout,
-      ParamSet(dhea::declaredParams(paper ? dhea::Variant::Paper : dhea::Variant::Tuned), values, "bench"));
+  auto learner = std::make_unique<dhea::DheaMecdLearner>(layout, ParamSet(variantParams(), values, "bench"));
   learner->applyComputeSettings();  // as a job does
   Rng rng(1);
   obs->assign(static_cast<std::size_t>(layout.dim()), 0.0);
@@ -170,14 +173,13 @@ BENCHMARK(BM_EncoderPass)->ComputeStatistics("min", minimum)->Arg(0)->Arg(1)->Un
 
 // Training throughput on the default scene: environment steps per second, each followed by one update
 // (train_every 1, gradient_steps 1: the defaults), as `auvlab train` runs them (auvlab::trainingStep), from a
-// replay filled past warmup_steps. Default learner parameters; Arg = threads.
+// replay filled past warmup_steps. The variant's default parameters (AUVLAB_BENCH_VARIANT); Arg = threads.
 void BM_TrainingThroughput(benchmark::State& state) {
   static const auto scene_assets =
       SceneAssets::build(loadScene(std::string(AUVLAB_SOURCE_DIR) + "/scenes/default.yaml"));
   TrackingEnv env(scene_assets);
   dhea::DheaMecdLearner learner(
-      env.layout(),
-      ParamSet(dhea::declaredParams(), {{"threads", std::to_string(state.range(0)), {}}}, "bench"));
+      env.layout(), ParamSet(variantParams(), {{"threads", std::to_string(state.range(0)), {}}}, "bench"));
   learner.applyComputeSettings();
   learner.setTraining(true);
   int episode = 0;
