@@ -1,11 +1,13 @@
 // auvlab._auvlab: the C++ tracking environment from Python, with the Gymnasium API's semantics (reset
 // returns (obs, info); step returns (obs, reward, terminated, truncated, info)) without depending on the
-// gymnasium package, plus the built-in and plugin agents and a checkpointed learner's greedy action.
+// gymnasium package, plus the built-in and plugin agents, a checkpointed learner's greedy action, and the
+// learner plugins trained from Python (Learner: act, observe, update, save, load).
 // Observations are numpy float32 arrays (float64 when constructed with float64=True); the action is
 // (d, c): a maneuver index and 4 parameters. The Python class auvlab.Env (python/auvlab/env.py) derives
 // from this one and adds the rest of Gymnasium's Env API (seeding, spaces, render, pickling).
 //
-// Thread safety: an Env and its Agents belong to one Python thread; the GIL is held throughout.
+// Thread safety: an Env and its Agents and Learners belong to one Python thread; the GIL is held
+// throughout.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -16,11 +18,13 @@
 #include <condition_variable>
 #include <exception>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <thread>
 
 #include "auvlab/agents/agent.h"
+#include "auvlab/env/observation.h"
 #include "auvlab/env/tracking_env.h"
 #include "auvlab/plugin_api/learner.h"
 #include "auvlab/plugin_api/registry.h"
@@ -268,6 +272,15 @@ class Env {
   }
 };
 
+/// The agent or learner `name` with `params` (values as the scene file's: str() of each).
+auvlab::AgentConfig agentConfig(const std::string& name, const py::dict& params) {
+  auvlab::AgentConfig config;
+  config.name = name;
+  for (const auto& [k, v] : params)
+    config.params.push_back({py::str(k).cast<std::string>(), py::str(v).cast<std::string>(), {}});
+  return config;
+}
+
 /// A built-in, planner or plugin agent by alias; with `checkpoint`, a learner acting greedily.
 class PyAgent {
  public:
@@ -275,11 +288,8 @@ class PyAgent {
 
   PyAgent(const std::string& name, const py::object& env, const py::dict& params,
           const std::string& checkpoint) {
-    auvlab::AgentConfig config;
-    config.name = name;
-    for (const auto& [k, v] : params)
-      config.params.push_back({py::str(k).cast<std::string>(), py::str(v).cast<std::string>(), {}});
-    agent_ = auvlab::makeJobAgent(registry(), config, initialised<Env>(env, "env").assets(), checkpoint);
+    agent_ = auvlab::makeJobAgent(registry(), agentConfig(name, params),
+                                  initialised<Env>(env, "env").assets(), checkpoint);
   }
   void beginEpisode(const py::object& env, std::uint64_t seed) {
     agent_->beginEpisode(initialised<Env>(env, "env").env(), seed);
@@ -288,6 +298,71 @@ class PyAgent {
 
  private:
   std::unique_ptr<auvlab::Agent> agent_;
+};
+
+/// A learner plugin trained from Python: the calls `auvlab train` makes (run/trainer.cpp), one by one.
+/// It acts on observations of the env it was made for (their dimension checked) and observes the
+/// transitions a Python loop hands it; nothing reaches it from the env but its scene's observation layout.
+class PyLearner {
+ public:
+  static constexpr const char* kPythonName = "Learner";
+
+  PyLearner(const std::string& name, const py::object& env, const py::dict& params)
+      : learner_(auvlab::makeJobLearner(registry(), agentConfig(name, params),
+                                        initialised<Env>(env, "env").assets())),
+        dim_(auvlab::presetLayout(initialised<Env>(env, "env").assets()->scene().observation.preset).dim()) {}
+
+  std::string name() const { return learner_->name(); }
+  int observationDim() const { return dim_; }
+  void setTraining(bool training) { learner_->setTraining(training); }
+  void beginEpisode(std::uint64_t seed) { learner_->beginEpisode(seed); }
+  py::tuple act(const py::handle& obs) { return fromAction(learner_->act(observation(obs, "obs", obs_))); }
+
+  /// The transition of one step, as Transition holds it: `terminated` a terminal state (bootstrap with 0),
+  /// `truncated` the step limit; `action` as act() returned it (recorded unclamped, as `auvlab train` does).
+  void observe(const py::handle& obs, const py::tuple& action, double reward, const py::handle& next_obs,
+               bool terminated, bool truncated, bool overridden) {
+    if (action.size() != 2) throw py::value_error("action must be (d, c): a maneuver index and 4 parameters");
+    auvlab::Transition t;
+    t.observation = &observation(obs, "obs", obs_);
+    t.next_observation = &observation(next_obs, "next_obs", next_obs_);
+    t.action.d = toManeuver(action[0]);
+    t.action.c = rawParams(action[1]);
+    t.reward = reward;
+    t.terminal = terminated;
+    t.truncated = truncated;
+    t.overridden = overridden;
+    learner_->observe(t);
+  }
+  int update() { return learner_->update(); }
+  std::map<std::string, double> episodeStats() { return learner_->episodeStats(); }
+  void save(const std::string& directory) const { learner_->save(directory); }
+  void load(const std::string& directory) { learner_->load(directory); }
+
+ private:
+  std::unique_ptr<auvlab::Learner> learner_;
+  int dim_;
+  std::vector<double> obs_, next_obs_;  // the last ones handed over, reused
+
+  /// `value` as dim_ doubles in `into` (a float32 observation is widened exactly).
+  const std::vector<double>& observation(const py::handle& value, const char* what,
+                                         std::vector<double>& into) const {
+    const auto array = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(value);
+    if (!array || array.ndim() != 1 || array.size() != dim_)
+      throw py::value_error(std::string(what) + " must be the env's observation: " + std::to_string(dim_) +
+                            " numbers (a 1-D array), not " + pythonRepr(value));
+    into.assign(array.data(), array.data() + dim_);
+    return into;
+  }
+  /// The parameters c exactly as given (4 numbers; the learner chose them, so none is clamped).
+  static std::array<double, auvlab::kActionParams> rawParams(const py::handle& c) {
+    const auto array = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(c);
+    if (!array || array.ndim() != 1 || array.size() != auvlab::kActionParams)
+      throw py::value_error("c must hold 4 parameters (a sequence or 1-D array), not " + pythonRepr(c));
+    std::array<double, auvlab::kActionParams> out{};
+    std::copy(array.data(), array.data() + auvlab::kActionParams, out.begin());
+    return out;
+  }
 };
 
 /// NUM_ENVS environments of one scene (one SceneAssets shared, read only), stepped on native threads with
@@ -538,6 +613,26 @@ PYBIND11_MODULE(_auvlab, m) {
            py::arg("name"), py::arg("env"), py::arg("params") = py::dict(), py::arg("checkpoint") = "")
       .def("begin_episode", method(&PyAgent::beginEpisode), py::arg("env"), py::arg("seed"))
       .def("act", method(&PyAgent::act), py::arg("env"), "the agent's action (d, c) in env's current state");
+  py::class_<PyLearner>(m, "Learner")
+      .def(py::init<const std::string&, const py::object&, const py::dict&>(), py::arg("name"),
+           py::arg("env"), py::arg("params") = py::dict(),
+           "a learner plugin by alias for env's scene, its parameters as agent.params (training mode)")
+      .def_property_readonly("name", method(&PyLearner::name))
+      .def_property_readonly("observation_dim", method(&PyLearner::observationDim))
+      .def("set_training", method(&PyLearner::setTraining), py::arg("training"),
+           "True: explore and learn; False: greedy (epsilon 0, no action noise)")
+      .def("begin_episode", method(&PyLearner::beginEpisode), py::arg("seed"),
+           "an episode seeded `seed` begins (after env.reset): recurrent state starts again")
+      .def("act", method(&PyLearner::act), py::arg("obs"), "the action (d, c) for an observation")
+      .def("observe", method(&PyLearner::observe), py::arg("obs"), py::arg("action"), py::arg("reward"),
+           py::arg("next_obs"), py::arg("terminated"), py::arg("truncated"), py::kw_only(),
+           py::arg("overridden") = false, "one step's transition, as env.step returned it")
+      .def("update", method(&PyLearner::update), "one optimization step when due; the gradient updates done")
+      .def("episode_stats", method(&PyLearner::episodeStats),
+           "the statistics of the episode just finished (episodes.csv's learner columns); call once per "
+           "episode")
+      .def("save", method(&PyLearner::save), py::arg("directory"), "everything needed to continue exactly")
+      .def("load", method(&PyLearner::load), py::arg("directory"));
   py::class_<VectorEnv>(m, "VectorEnv")
       .def(py::init<const std::string&, const py::dict&, int, int, bool>(), py::arg("scene"),
            py::arg("overrides"), py::arg("num_envs"), py::arg("threads"), py::arg("float64"))

@@ -50,12 +50,25 @@ CALLS = {
         "begin_episode": lambda o, env: o.begin_episode(env, 1),
         "act": lambda o, env: o.act(env),
     },
+    auvlab.Learner: {
+        "name": lambda o, env: o.name,
+        "observation_dim": lambda o, env: o.observation_dim,
+        "set_training": lambda o, env: o.set_training(False),
+        "begin_episode": lambda o, env: o.begin_episode(1),
+        "act": lambda o, env: o.act(env.reset(seed=1)[0]),
+        "observe": lambda o, env: o.observe(env.reset(seed=1)[0], (0, [0, 0, 0, 0]), 0.0, env.reset(seed=1)[0],
+                                            False, False),
+        "update": lambda o, env: o.update(),
+        "episode_stats": lambda o, env: o.episode_stats(),
+        "save": lambda o, env: o.save("learner"),
+        "load": lambda o, env: o.load("learner"),
+    },
 }
 
 
 # Class-level constants, the same for every object and readable without one: not methods of an object.
 CONSTANTS = {auvlab.Env: {"metadata", "maneuvers"}, auvlab.VectorEnv: {"metadata", "render_mode", "spec"},
-             auvlab.Agent: set()}
+             auvlab.Agent: set(), auvlab.Learner: set()}
 
 
 def exported_classes():
