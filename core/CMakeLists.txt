@@ -15,6 +15,7 @@ add_library(auvlab_core SHARED
   src/config/schema.cpp
   src/scene/scene_loader.cpp
   src/world/mesh.cpp
+  src/world/height_field.cpp
   src/world/fcl_collision_world.cpp
   src/world/ocean_current.cpp
   src/world/noise.cpp
@@ -68,7 +69,7 @@ set(AUVLAB_PUBLIC_HEADERS
   auvlab/common/rng.h auvlab/env/observation.h auvlab/env/tracking_env.h
   auvlab/execution/execution_layer.h auvlab/plugin_api/learner.h auvlab/plugin_api/params.h
   auvlab/plugin_api/planner.h auvlab/plugin_api/registry.h auvlab/plugin_api/typed_params.h
-  auvlab/scene/scene_types.h auvlab/world/collision_world.h auvlab/world/mesh.h
+  auvlab/scene/scene_types.h auvlab/world/collision_world.h auvlab/world/height_field.h auvlab/world/mesh.h
   auvlab/world/noise.h auvlab/world/ocean_current.h auvlab/world/scene_assets.h auvlab/world/targets.h
   auvlab/world/vehicle.h)
 # Their ABI tag (auvlab/plugin_api/abi_tag.h): regenerated when a public header changes.

@@ -36,6 +36,7 @@ auvlab_test(test_input_contract unit unit/test_input_contract.cpp unit/test_inpu
 add_dependencies(test_input_contract auvlab auvlab_plugin_ompl auvlab_plugin_baselines)
 auvlab_test(test_collision collision collision/test_collision.cpp LIBS fcl ccd auvlab::bullet)
 add_dependencies(test_collision auvlab_plugin_collision_bullet)
+auvlab_test(test_seabed_field collision collision/test_seabed_field.cpp)
 auvlab_test(test_regression regression regression/test_regression.cpp)
 
 # Plugin libraries for the loader's tests (a good one, a wrong ABI, no entry symbols), kept out of the

@@ -66,6 +66,7 @@ int validate(const std::vector<std::string>& files, const std::vector<std::strin
       for (const auto& w : auvlab::sceneWarnings(*assets)) std::cerr << f << ": warning: " << w << "\n";
       std::cout << f << ": ok (" << scene.name << ", " << scene.obstacles.size() << " obstacles, "
                 << scene.targets.count << " targets, " << scene.observation.preset << " features)\n";
+      std::cout << f << ": seabed query: " << assets->seabedQuery() << "\n";
     } catch (const auvlab::ConfigError& e) {
       std::cerr << e.what() << "\n";
       ++bad;

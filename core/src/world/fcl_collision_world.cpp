@@ -1,5 +1,6 @@
 // The FCL collision backend. Meshes become BVHModel<OBBRSS>, primitives FCL shapes; static and moving
 // objects live in two dynamic AABB tree managers so moving obstacles never force a static rebuild.
+// A seabed offered as a height field is searched by cell (see seabedByCell()).
 
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
 #include <fcl/geometry/bvh/BVH_model.h>
@@ -9,14 +10,18 @@
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/math/bv/OBBRSS.h>
 #include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/detail/gjk_solver_indep.h>
 #include <fcl/narrowphase/distance.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <stdexcept>
 
 #include "auvlab/world/collision_world.h"
+#include "auvlab/world/height_field.h"
 #include "auvlab/world/surroundings_search.h"
 
 namespace auvlab {
@@ -105,16 +110,16 @@ bool candidateCallback(Object* a, Object* b, void* data) {
   return false;  // collect every object whose box overlaps the sensing sphere's box
 }
 
-/// Exact distance between the query and one object, or "nothing" (object = -1) when the object lies
-/// farther than `upper_bound`. The bound prunes FCL's BVH traversal: we preset the result's minimum,
-/// which fcl::distance() does not clear, so subtrees beyond it are never visited.
-Proximity exactDistance(const Object* query, const Object* other, ObjectKind kind,
-                        double upper_bound = std::numeric_limits<double>::max()) {
+/// The request every exact distance runs with.
+fcl::DistanceRequestd distanceRequest() {
   fcl::DistanceRequestd request(true);
   request.gjk_solver_type = fcl::GST_INDEP;  // FCL's own GJK: faster here than libccd's
-  fcl::DistanceResultd result;
-  result.min_distance = upper_bound;
-  fcl::distance(query, other, request, result);
+  return request;
+}
+
+/// The proximity from FCL's result for the query and one object (found when the result names one).
+Proximity proximityOf(const Object* query, const Object* other, ObjectKind kind,
+                      const fcl::DistanceResultd& result) {
   Proximity p;
   if (result.o1 == nullptr && result.o2 == nullptr) return p;  // nothing nearer than the bound
   p.object = userDataToId(other);
@@ -139,17 +144,90 @@ Proximity exactDistance(const Object* query, const Object* other, ObjectKind kin
   return p;
 }
 
+/// Exact distance between the query and one object, or "nothing" (object = -1) when the object lies
+/// farther than `upper_bound`. The bound prunes FCL's BVH traversal: we preset the result's minimum,
+/// which fcl::distance() does not clear, so subtrees beyond it are never visited.
+Proximity exactDistance(const Object* query, const Object* other, ObjectKind kind,
+                        double upper_bound = std::numeric_limits<double>::max()) {
+  fcl::DistanceResultd result;
+  result.min_distance = upper_bound;
+  fcl::distance(query, other, distanceRequest(), result);
+  return proximityOf(query, other, kind, result);
+}
+
+/// A capsule holding a geometry, in its own frame: the points within `radius` of the segment a-b.
+struct BoundingCapsule {
+  Vec3 a_O = Vec3::Zero(), b_O = Vec3::Zero();
+  double radius = 0.0;
+  bool exact = false;  // the geometry is this capsule (a sphere or a capsule)
+};
+
+BoundingCapsule boundingCapsule(const Geometry& g) {
+  if (g.getNodeType() == fcl::GEOM_SPHERE)
+    return {Vec3::Zero(), Vec3::Zero(), static_cast<const fcl::Sphered&>(g).radius, true};
+  if (g.getNodeType() == fcl::GEOM_CAPSULE) {
+    const auto& c = static_cast<const fcl::Capsuled&>(g);
+    return {Vec3(0, 0, -0.5 * c.lz), Vec3(0, 0, 0.5 * c.lz), c.radius, true};
+  }
+  if (g.getNodeType() == fcl::GEOM_CYLINDER) {
+    const auto& c = static_cast<const fcl::Cylinderd&>(g);
+    return {Vec3(0, 0, -0.5 * c.lz), Vec3(0, 0, 0.5 * c.lz), c.radius, false};
+  }
+  // The box's longest axis, with the half-diagonal of its cross-section as the radius.
+  const Vec3 centre = 0.5 * (g.aabb_local.min_ + g.aabb_local.max_),
+             half = 0.5 * (g.aabb_local.max_ - g.aabb_local.min_);
+  Eigen::Index k = 0;
+  half.maxCoeff(&k);
+  Vec3 axis = Vec3::Zero();
+  axis[k] = half[k];
+  Vec3 cross = half;
+  cross[k] = 0;
+  return {centre - axis, centre + axis, cross.norm(), false};
+}
+
+/// A lower bound of the distance between two geometries held by capsules A and B (placed in the
+/// world), kept below the rounding of its arithmetic.
+double capsuleLowerBound(const BoundingCapsule& A, const Iso3& X_WA, const BoundingCapsule& B,
+                         const Iso3& X_WB) {
+  const double d =
+      std::sqrt(segmentSegmentDistanceSq(X_WA * A.a_O, X_WA * A.b_O, X_WB * B.a_O, X_WB * B.b_O)) - A.radius -
+      B.radius;
+  return d - 1e-9 * (1.0 + std::abs(d));
+}
+
+/// The distance FCL's mesh-shape traversal computes for one triangle (its leaf test, with the solver
+/// fcl::distance() builds for the request): the same call on the same numbers, so the same bits.
+/// Returns the distance (-1 in contact) and the points on the query and on the triangle.
+double triangleDistance(const Object* q, const HeightField::Triangle& t, const Iso3& X_WO,
+                        const fcl::detail::GJKSolver_indep<double>& solver, Vec3* p_query, Vec3* p_object) {
+  double d = 0;
+  const Geometry* g = q->collisionGeometry().get();
+  if (g->getNodeType() == fcl::GEOM_SPHERE)
+    solver.shapeTriangleDistance(*static_cast<const fcl::Sphered*>(g), q->getTransform(), t.p_W[0], t.p_W[1],
+                                 t.p_W[2], X_WO, &d, p_query, p_object);
+  else
+    solver.shapeTriangleDistance(*static_cast<const fcl::Capsuled*>(g), q->getTransform(), t.p_W[0], t.p_W[1],
+                                 t.p_W[2], X_WO, &d, p_query, p_object);
+  return d;
+}
+
 struct NearestData {
   const Object* query = nullptr;
   const std::vector<ObjectKind>* kinds = nullptr;
   Proximity best;
+  bool skip_seabed = false;  // best holds the seabed's already
 };
 
 bool nearestCallback(Object* a, Object* b, void* data, double& min_dist) {
   auto* d = static_cast<NearestData*>(data);
   const Object* other = (a == d->query) ? b : a;
   const int id = userDataToId(other);
-  Proximity p = exactDistance(d->query, other, (*d->kinds)[static_cast<std::size_t>(id)], d->best.distance);
+  const ObjectKind kind = (*d->kinds)[static_cast<std::size_t>(id)];
+  if (d->skip_seabed && kind == ObjectKind::Seabed) {
+    min_dist = d->best.distance;
+    return min_dist <= 0.0;
+  }
+  Proximity p = exactDistance(d->query, other, kind, d->best.distance);
   if (p.found() && p.distance < d->best.distance) d->best = p;
   min_dist = d->best.distance;
   return min_dist <= 0.0;
@@ -225,10 +303,20 @@ class FclCollisionWorld final : public CollisionWorld {
 
   Proximity nearest(int query, const Iso3& X_WQ) const override {
     Object* q = placeQuery(query, X_WQ);
-    NearestData data{q, &kinds_, {}};
+    NearestData data{q, &kinds_, {}, false};
+    // The seabed by cell when its triangles decide it; then the obstacles, bounded by it.
+    const BoundingCapsule held = boundingCapsule(*q->collisionGeometry());
+    double tie = 0;
+    if (field_ && held.exact)
+      data.skip_seabed = seabedByCell(q, held, std::numeric_limits<double>::max(), &data.best, &tie);
     static_manager_->distance(q, &data, nearestCallback);
     moving_manager_->distance(q, &data, nearestCallback);
     return data.best;
+  }
+
+  bool useSeabedHeightField(std::shared_ptr<const HeightField> field) override {
+    field_ = std::move(field);
+    return true;
   }
 
   Surroundings surroundings(int query, const Iso3& X_WQ, double range, int max_obstacles) const override {
@@ -248,16 +336,25 @@ class FclCollisionWorld final : public CollisionWorld {
     static_manager_->collide(range_sphere_.get(), &data, candidateCallback);
     moving_manager_->collide(range_sphere_.get(), &data, candidateCallback);
 
+    const BoundingCapsule held = boundingCapsule(*q->collisionGeometry());
+    const bool by_cell = field_ && held.exact;
     std::vector<SurroundingsCandidate> candidates;
     candidates.reserve(data.candidates.size());
     for (Object* o : data.candidates) {
       const int id = userDataToId(o);
-      candidates.push_back({qbox.distance(o->getAABB()), id, kinds_[static_cast<std::size_t>(id)]});
+      const ObjectKind kind = kinds_[static_cast<std::size_t>(id)];
+      if (by_cell && kind == ObjectKind::Seabed) continue;
+      const Entry& e = entries_[static_cast<std::size_t>(id)];
+      const double skip =
+          kind == ObjectKind::Obstacle ? capsuleLowerBound(held, X_WQ, e.held, o->getTransform()) : 0.0;
+      candidates.push_back({qbox.distance(o->getAABB()), id, kind, skip});
     }
-    return searchSurroundings(std::move(candidates), range, max_obstacles, [&](int id, double limit) {
-      return exactDistance(q, entries_[static_cast<std::size_t>(id)].object.get(),
-                           kinds_[static_cast<std::size_t>(id)], limit);
-    });
+    Surroundings out = searchSurroundings(std::move(candidates), range, max_obstacles, exactIn(q));
+    if (by_cell) {
+      out.seabed = seabedWithin(q, held, range);
+      ++out.candidates_tested;
+    }
+    return out;
   }
 
   std::unique_ptr<CollisionWorld> clone() const override {
@@ -270,6 +367,7 @@ class FclCollisionWorld final : public CollisionWorld {
     for (const auto& q : queries_)
       copy->queries_.push_back(
           std::make_unique<Object>(std::const_pointer_cast<Geometry>(q->collisionGeometry())));
+    copy->field_ = field_;
     copy->update();
     return copy;
   }
@@ -281,14 +379,16 @@ class FclCollisionWorld final : public CollisionWorld {
     std::shared_ptr<Geometry> geometry;  // immutable after construction, shared between clones
     std::unique_ptr<Object> object;
     bool moving = false;
+    BoundingCapsule held;  // holds the geometry, in its frame
   };
 
   int addGeometry(std::shared_ptr<Geometry> geometry, const Iso3& X_WO, ObjectKind kind,
                   const std::string& name, bool moving) {
     const int id = registerObject(name, kind);
     kinds_.push_back(kind);
-    Entry e{std::move(geometry), nullptr, moving};
+    Entry e{std::move(geometry), nullptr, moving, {}};
     e.object = std::make_unique<Object>(e.geometry, X_WO);
+    e.held = boundingCapsule(*e.geometry);  // after the object computed the geometry's local box
     e.object->setUserData(idToUserData(id));
     e.object->computeAABB();
     if (moving) {
@@ -302,6 +402,94 @@ class FclCollisionWorld final : public CollisionWorld {
     return id;
   }
 
+  std::function<Proximity(int, double)> exactIn(const Object* q) const {
+    return [this, q](int id, double limit) {
+      return exactDistance(q, entries_[static_cast<std::size_t>(id)].object.get(),
+                           kinds_[static_cast<std::size_t>(id)], limit);
+    };
+  }
+
+  /// The seabed nearer than `limit` from the objects themselves (FCL on each seabed object by the
+  /// distance of its box, as surroundings() does without a field), among `only` when given.
+  Proximity seabedFromObjects(const Object* q, double limit, const std::vector<int>* only = nullptr) const {
+    std::vector<SurroundingsCandidate> candidates;
+    for (std::size_t id = 0; id < entries_.size(); ++id) {
+      const int object = static_cast<int>(id);
+      if (kinds_[id] != ObjectKind::Seabed) continue;
+      if (only && std::find(only->begin(), only->end(), object) == only->end()) continue;
+      candidates.push_back(
+          {q->getAABB().distance(entries_[id].object->getAABB()), object, ObjectKind::Seabed});
+    }
+    return searchSurroundings(std::move(candidates), limit, 0, exactIn(q)).seabed;
+  }
+
+  /// The seabed nearer than `limit` from the triangles of the cells near the query: FCL's own triangle
+  /// test on every triangle the field cannot rule out, the nearest kept. The result is FCL's on the
+  /// whole seabed: the same triangle, so the same bits. Returns false when the triangles do not decide
+  /// it: in contact, when the field's bound did not hold, or when two triangles at exactly the same
+  /// distance report different points or objects (FCL keeps the one its tree visits first); `*tie` is
+  /// then that distance (NaN otherwise) and field_candidates_ hold the triangles.
+  bool seabedByCell(const Object* q, const BoundingCapsule& held, double limit, Proximity* out,
+                    double* tie) const {
+    const Iso3& X_WQ = q->getTransform();
+    const double bound = field_->nearCapsule(X_WQ * held.a_O, X_WQ * held.b_O, held.radius, limit,
+                                             kFieldSlack, &field_candidates_);
+    fcl::detail::GJKSolver_indep<double> solver;
+    solver.gjk_tolerance = distanceRequest().distance_tolerance;  // as fcl::distance() sets it
+    fcl::DistanceResultd result;
+    result.min_distance = limit;
+    int best = -1;
+    bool tied = false;
+    for (const HeightFieldCandidate& c : field_candidates_) {
+      if (c.lower_bound > result.min_distance) break;
+      const HeightField::Triangle& t = field_->triangle(c.triangle);
+      Vec3 p_query, p_object;
+      const double d =
+          triangleDistance(q, t, entries_[static_cast<std::size_t>(t.object)].object->getTransform(), solver,
+                           &p_query, &p_object);
+      if (d < result.min_distance) {
+        result.min_distance = d;
+        result.nearest_points[0] = p_object;  // mesh first, as FCL's mesh-shape traversal stores them
+        result.nearest_points[1] = p_query;
+        best = c.triangle;
+        tied = false;
+      } else if (d == result.min_distance && best >= 0) {
+        // Which of the two FCL keeps matters only when they differ in what it reports.
+        tied = tied || t.object != field_->triangle(best).object || p_object != result.nearest_points[0] ||
+               p_query != result.nearest_points[1];
+      }
+    }
+    *tie = std::numeric_limits<double>::quiet_NaN();
+    *out = {};
+    if (best < 0 && bound >= limit) return true;  // nothing nearer than the limit
+    if (best < 0 || result.min_distance <= 0 || result.min_distance >= bound) return false;
+    if (tied) {
+      *tie = result.min_distance;
+      return false;
+    }
+    const Object* object = entries_[static_cast<std::size_t>(field_->triangle(best).object)].object.get();
+    result.o1 = object->collisionGeometry().get();
+    result.o2 = q->collisionGeometry().get();
+    *out = proximityOf(q, object, ObjectKind::Seabed, result);
+    return true;
+  }
+
+  /// The seabed part of surroundings(): by cell, and where the triangles do not decide, FCL on the
+  /// seabed objects in the order surroundings() visits them (a tie: bounded just above its distance).
+  Proximity seabedWithin(const Object* q, const BoundingCapsule& held, double limit) const {
+    Proximity p;
+    double tie = 0;
+    if (seabedByCell(q, held, limit, &p, &tie)) return p;
+    if (!std::isnan(tie)) {
+      std::vector<int> objects;
+      for (const HeightFieldCandidate& c : field_candidates_)
+        objects.push_back(field_->triangle(c.triangle).object);
+      p = seabedFromObjects(q, std::nextafter(tie, limit), &objects);
+      if (p.found()) return p;
+    }
+    return seabedFromObjects(q, limit);
+  }
+
   Object* placeQuery(int query, const Iso3& X_WQ) const {
     Object* q = queries_.at(static_cast<std::size_t>(query)).get();
     q->setTransform(X_WQ);
@@ -313,6 +501,9 @@ class FclCollisionWorld final : public CollisionWorld {
   std::vector<ObjectKind> kinds_;
   std::vector<std::unique_ptr<Object>> queries_;
   mutable std::unique_ptr<Object> range_sphere_;
+  std::shared_ptr<const HeightField> field_;  // the seabed by cell, when it is a height field
+  mutable std::vector<HeightFieldCandidate> field_candidates_;
+  static constexpr double kFieldSlack = 1e-4;  // relative; far above GJK's error (tolerance 1e-6)
   mutable double range_radius_ = -1.0;
   std::unique_ptr<Manager> static_manager_;
   std::unique_ptr<Manager> moving_manager_;

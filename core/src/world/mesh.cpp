@@ -115,13 +115,16 @@ TriangleMesh transformMesh(const TriangleMesh& mesh, const Iso3& X) {
   return out;
 }
 
-std::vector<TriangleMesh> tileMesh(const TriangleMesh& mesh, double tile_size) {
+std::vector<TriangleMesh> tileMesh(const TriangleMesh& mesh, double tile_size, std::vector<int>* tile_of) {
   const Aabb box = mesh.bounds();
   std::map<std::pair<long, long>, std::pair<TriangleMesh, std::map<int, int>>> tiles;
+  std::vector<std::pair<long, long>> key_of;
+  key_of.reserve(mesh.triangles.size());
   for (const auto& tri : mesh.triangles) {
     const Vec3 centroid = (mesh.vertices[tri[0]] + mesh.vertices[tri[1]] + mesh.vertices[tri[2]]) / 3.0;
     const auto key = std::make_pair(static_cast<long>(std::floor((centroid.x() - box.min.x()) / tile_size)),
                                     static_cast<long>(std::floor((centroid.y() - box.min.y()) / tile_size)));
+    key_of.push_back(key);
     auto& [tile, remap] = tiles[key];
     Eigen::Vector3i local;
     for (int k = 0; k < 3; ++k) {
@@ -132,8 +135,16 @@ std::vector<TriangleMesh> tileMesh(const TriangleMesh& mesh, double tile_size) {
     tile.triangles.push_back(local);
   }
   std::vector<TriangleMesh> out;
+  std::map<std::pair<long, long>, int> index;
   out.reserve(tiles.size());
-  for (auto& [key, entry] : tiles) out.push_back(std::move(entry.first));
+  for (auto& [key, entry] : tiles) {
+    index[key] = static_cast<int>(out.size());
+    out.push_back(std::move(entry.first));
+  }
+  if (tile_of) {
+    tile_of->clear();
+    for (const auto& key : key_of) tile_of->push_back(index[key]);
+  }
   return out;
 }
 
@@ -210,6 +221,45 @@ double pointTriangleDistance(const Vec3& p, const Vec3& a, const Vec3& b, const 
   }
   if (closest) *closest = q;
   return (p - q).norm();
+}
+
+double segmentSegmentDistanceSq(const Vec3& p1, const Vec3& q1, const Vec3& p2, const Vec3& q2) {
+  const Vec3 d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  double s = 0, t = 0;
+  if (a <= 1e-300 && e <= 1e-300) return r.squaredNorm();
+  if (a <= 1e-300) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= 1e-300) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2), denom = a * e - b * b;
+      s = denom > 0 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0) {
+        t = 0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1) {
+        t = 1;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  return (p1 + d1 * s - (p2 + d2 * t)).squaredNorm();
+}
+
+double segmentTriangleDistance(const Vec3& p, const Vec3& q, const Vec3& a, const Vec3& b, const Vec3& c) {
+  if (p == q) return pointTriangleDistance(p, a, b, c);
+  const Vec3 n = (b - a).cross(c - a);
+  const double sp = n.dot(p - a), sq = n.dot(q - a);
+  if ((sp <= 0 && sq >= 0) || (sp >= 0 && sq <= 0)) {
+    if (sp != sq && pointTriangleDistance(p + (q - p) * (sp / (sp - sq)), a, b, c) == 0.0) return 0.0;
+  }
+  const double d2 = std::min({segmentSegmentDistanceSq(p, q, a, b), segmentSegmentDistanceSq(p, q, b, c),
+                              segmentSegmentDistanceSq(p, q, c, a)});
+  return std::min({std::sqrt(d2), pointTriangleDistance(p, a, b, c), pointTriangleDistance(q, a, b, c)});
 }
 
 }  // namespace auvlab

@@ -7,6 +7,7 @@
 #include <map>
 
 #include "auvlab/common/error.h"
+#include "auvlab/world/height_field.h"
 
 namespace auvlab {
 
@@ -48,6 +49,23 @@ TriangleMesh loadSceneMesh(const std::string& file, const Vec3& scale, const Sou
     throw ConfigError(named_at, "mesh " + file + ": " + e.message());
   }
 }
+
+/// Offers the seabed to the world as a height field when it is one; says which query was chosen.
+std::string chooseSeabedQuery(const TriangleMesh& seabed_W, const std::vector<int>& tile_of,
+                              const std::vector<int>& tile_ids, CollisionWorld& world) {
+  std::vector<int> object_of;
+  object_of.reserve(tile_of.size());
+  for (const int tile : tile_of) object_of.push_back(tile_ids[static_cast<std::size_t>(tile)]);
+  std::string why_not;
+  auto field = HeightField::detect(seabed_W, object_of, &why_not);
+  const std::string tiles = std::to_string(tile_ids.size()) + " tiles";
+  if (!field) return "whole mesh, " + tiles + " (not a height field: " + why_not + ")";
+  const std::string grid = field->describe();
+  if (!world.useSeabedHeightField(std::move(field)))
+    return "whole mesh, " + tiles + " (a height field of " + grid + ", which the " + world.backendName() +
+           " backend does not index)";
+  return "height field of " + grid + ", by cell near the vehicle";
+}
 }  // namespace
 
 std::shared_ptr<const SceneAssets> SceneAssets::build(const SceneConfig& scene,
@@ -61,11 +79,15 @@ std::shared_ptr<const SceneAssets> SceneAssets::build(const SceneConfig& scene,
     const Iso3 X_WS = makePose(scene.seabed.pose.position, rotationFromRpyDeg(scene.seabed.pose.rpy_deg));
     auto mesh = std::make_shared<TriangleMesh>(
         transformMesh(loadSceneMesh(scene.seabed.mesh, scene.seabed.scale, scene.seabed.mesh_at), X_WS));
-    const auto tiles = tileMesh(*mesh, scene.seabed.tile_size_m);
+    std::vector<int> tile_of;
+    const auto tiles = tileMesh(*mesh, scene.seabed.tile_size_m, &tile_of);
+    std::vector<int> tile_ids;
     for (std::size_t i = 0; i < tiles.size(); ++i)
-      world.addObject(CollisionShape::triangles(std::make_shared<const TriangleMesh>(tiles[i])),
-                      Iso3::Identity(), ObjectKind::Seabed, "seabed/" + std::to_string(i), false);
+      tile_ids.push_back(
+          world.addObject(CollisionShape::triangles(std::make_shared<const TriangleMesh>(tiles[i])),
+                          Iso3::Identity(), ObjectKind::Seabed, "seabed/" + std::to_string(i), false));
     assets->tile_count_ = static_cast<int>(tiles.size());
+    assets->seabed_query_ = chooseSeabedQuery(*mesh, tile_of, tile_ids, world);
     assets->terrain_ = makeBulletTerrain(mesh);
     assets->seabed_ = mesh;
   }

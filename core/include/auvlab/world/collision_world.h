@@ -18,6 +18,8 @@
 
 namespace auvlab {
 
+class HeightField;
+
 /// A collision shape in its own frame S. Capsules and cylinders have their axis along local z.
 struct CollisionShape {
   enum class Type { Sphere, Box, Capsule, Cylinder, Mesh };
@@ -77,6 +79,13 @@ class CollisionWorld {
   virtual int addQuery(const CollisionShape& shape) = 0;
   /// Builds acceleration structures after the last addObject()/setPose() batch.
   virtual void update() = 0;
+  /// Offers the seabed objects' triangles indexed as a height field. A backend that takes it answers
+  /// the seabed part of surroundings() for sphere and capsule queries from the cells near the query,
+  /// with the same result as from the seabed objects; returns whether it does (the default: no).
+  virtual bool useSeabedHeightField(std::shared_ptr<const HeightField> field) {
+    (void)field;
+    return false;
+  }
 
   /// True when the query shape at X_WQ touches or penetrates any object.
   virtual bool inCollision(int query, const Iso3& X_WQ) const = 0;

@@ -49,8 +49,10 @@ TriangleMesh transformMesh(const TriangleMesh& mesh, const Iso3& X);
 
 /// Splits a mesh into square tiles of `tile_size` metres in x-y by triangle centroid. Each tile is a
 /// mesh of its own (vertices re-indexed); empty tiles are dropped. Queries on a tiled seabed visit only
-/// the tiles near the vehicle instead of one huge BVH.
-std::vector<TriangleMesh> tileMesh(const TriangleMesh& mesh, double tile_size);
+/// the tiles near the vehicle instead of one huge BVH. Triangles keep their order and vertex order
+/// within a tile; `tile_of`, when given, receives the tile of each triangle of `mesh`.
+std::vector<TriangleMesh> tileMesh(const TriangleMesh& mesh, double tile_size,
+                                   std::vector<int>* tile_of = nullptr);
 
 /// True when every edge of the mesh is shared by exactly two triangles: the mesh bounds a volume.
 bool isClosedMesh(const TriangleMesh& mesh);
@@ -66,5 +68,11 @@ void writeObj(const TriangleMesh& mesh, const std::string& file, const std::stri
 /// brute-force reference that the collision tests compare FCL against.
 double pointTriangleDistance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c,
                              Vec3* closest = nullptr);
+
+/// Squared distance between the segments p1-q1 and p2-q2 (Ericson, 5.1.9; a point when p == q).
+double segmentSegmentDistanceSq(const Vec3& p1, const Vec3& q1, const Vec3& p2, const Vec3& q2);
+
+/// Exact distance between the segment p-q and the triangle a-b-c (0 when they cross).
+double segmentTriangleDistance(const Vec3& p, const Vec3& q, const Vec3& a, const Vec3& b, const Vec3& c);
 
 }  // namespace auvlab

@@ -36,6 +36,10 @@ class SceneAssets {
   /// The seabed in the world frame (nullptr for open water).
   const std::shared_ptr<const TriangleMesh>& seabed() const { return seabed_; }
   int seabedTileCount() const { return tile_count_; }
+  /// How the seabed's distance is queried, chosen at build(): "height field of ..., by cell near the
+  /// vehicle" when the seabed is a height field the backend indexes, else "whole mesh, N tiles (why)";
+  /// "none (open water)" without a seabed. `validate` prints it.
+  const std::string& seabedQuery() const { return seabed_query_; }
   const std::vector<ObstacleAsset>& obstacles() const { return obstacles_; }
   /// A fresh collision world for one user (an environment, a planner); query 0 is the AUV hull
   /// (capsule along body x), query 1 a sphere of the targets' radius plus margin.
@@ -54,6 +58,7 @@ class SceneAssets {
   SceneConfig scene_;
   std::shared_ptr<const TriangleMesh> seabed_;
   int tile_count_ = 0;
+  std::string seabed_query_ = "none (open water)";
   std::vector<ObstacleAsset> obstacles_;
   std::unique_ptr<CollisionWorld> prototype_;
   std::shared_ptr<const BulletTerrain> terrain_;

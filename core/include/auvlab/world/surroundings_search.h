@@ -2,7 +2,8 @@
 // The branch-and-bound search behind CollisionWorld::surroundings(), shared by every backend: visit
 // candidates by the lower bound their bounding boxes give, and stop computing exact distances once no
 // remaining box can beat the worst result still needed. Backends supply the candidates and the exact
-// distance (which may use the limit to prune its own traversal).
+// distance (which may use the limit to prune its own traversal). A candidate skipped is one whose exact
+// distance would not have been below the limit, so a tighter skip bound changes no result.
 
 #include <algorithm>
 #include <functional>
@@ -13,9 +14,10 @@
 namespace auvlab {
 
 struct SurroundingsCandidate {
-  double lower_bound = 0.0;  // distance between bounding boxes
+  double lower_bound = 0.0;  // distance between bounding boxes: the order of the visit
   int object = -1;
   ObjectKind kind = ObjectKind::Obstacle;
+  double skip_bound = 0.0;  // a tighter lower bound, if any: only skips, so the order stays the boxes'
 };
 
 /// `exact(object, limit)` returns the exact proximity, or a not-found one when farther than `limit`.
@@ -30,7 +32,7 @@ inline Surroundings searchSurroundings(std::vector<SurroundingsCandidate> candid
     if (c.lower_bound > range) break;
     if (c.kind == ObjectKind::Seabed) {
       const double limit = std::min(range, out.seabed.distance);
-      if (c.lower_bound >= limit) continue;
+      if (std::max(c.lower_bound, c.skip_bound) >= limit) continue;
       Proximity p = exact(c.object, limit);
       ++out.candidates_tested;
       if (p.found() && p.distance < out.seabed.distance) out.seabed = p;
@@ -38,7 +40,7 @@ inline Surroundings searchSurroundings(std::vector<SurroundingsCandidate> candid
       if (max_obstacles <= 0) continue;
       const bool full = static_cast<int>(out.obstacles.size()) == max_obstacles;
       const double limit = full ? std::min(range, out.obstacles.back().distance) : range;
-      if (c.lower_bound >= limit) continue;
+      if (std::max(c.lower_bound, c.skip_bound) >= limit) continue;
       Proximity p = exact(c.object, limit);
       ++out.candidates_tested;
       if (!p.found() || p.distance > range) continue;
