@@ -1,5 +1,5 @@
 // World and environment throughput: environment steps per preset scene (greedy agent), FCL queries on
-// the shipped seabed (tiled as scenes load it, and as one BVH for comparison), and the Bullet step.
+// the shipped seabed (tiled as scenes load it, as one BVH, and by height-field cell), and the Bullet step.
 #include <benchmark/benchmark.h>
 
 #include <map>
@@ -9,6 +9,7 @@
 #include "auvlab/plugin_api/registry.h"
 #include "auvlab/run/job_agent.h"
 #include "auvlab/scene/scene_loader.h"
+#include "auvlab/world/height_field.h"
 
 using namespace auvlab;
 
@@ -78,6 +79,25 @@ void BM_SeabedDistanceWholeMesh(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(world->nearest(q, poses[i++ % poses.size()]));
 }
 BENCHMARK(BM_SeabedDistanceWholeMesh)->Args({0, 6})->Args({5, 50})->Unit(benchmark::kMicrosecond);
+
+/// The same distance from the tiled seabed searched by height-field cell, as scenes load it.
+void BM_SeabedDistanceLocal(benchmark::State& state) {
+  auto a = assets("tracking_9d");
+  auto world = makeFclCollisionWorld();
+  std::vector<int> tile_of;
+  for (const auto& tile : tileMesh(*a->seabed(), a->scene().seabed.tile_size_m, &tile_of))
+    world->addObject(CollisionShape::triangles(std::make_shared<TriangleMesh>(tile)), Iso3::Identity(),
+                     ObjectKind::Seabed, "tile", false);
+  const int q = world->addQuery(a->hullShape());
+  world->update();
+  std::string why;
+  if (!world->useSeabedHeightField(HeightField::detect(*a->seabed(), tile_of, &why)))
+    state.SkipWithError(why.c_str());
+  const auto poses = posesAbove(static_cast<double>(state.range(0)), static_cast<double>(state.range(1)));
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(world->nearest(q, poses[i++ % poses.size()]));
+}
+BENCHMARK(BM_SeabedDistanceLocal)->Args({0, 6})->Args({5, 50})->Unit(benchmark::kMicrosecond);
 
 void BM_HullCollide(benchmark::State& state) {
   auto world = assets("tracking_dense")->makeCollisionWorld();

@@ -28,6 +28,20 @@ TEST(Cli, ValidateAcceptsShippedScenes) {
   EXPECT_NE(r.output.find("ok"), std::string::npos);
 }
 
+TEST(Cli, ValidateStatesWhichSeabedQueryTheSceneGets) {
+  const std::string scene = sourcePath("scenes/tracking_9d.yaml");
+  const Result field = run("validate " + scene);
+  ASSERT_EQ(field.code, 0) << field.output;
+  EXPECT_NE(field.output.find(scene + ": seabed query: height field of 180 x 180 cells"), std::string::npos)
+      << field.output;
+  // A loaded mesh that is no longer on an x-y grid (the same seabed turned about z) keeps FCL's tiles.
+  const Result mesh = run("validate " + scene + " --set seabed.pose.rpy_deg=[0,0,30]");
+  ASSERT_EQ(mesh.code, 0) << mesh.output;
+  EXPECT_NE(mesh.output.find(scene + ": seabed query: whole mesh, "), std::string::npos) << mesh.output;
+  EXPECT_NE(mesh.output.find("not a height field: vertices not on a regular x-y grid"), std::string::npos)
+      << mesh.output;
+}
+
 TEST(Cli, ValidateRejectsBadFileWithLocationAndExitTwo) {
   const auto dir = tempDir("cli-bad");
   const std::string f =
