@@ -146,12 +146,17 @@ struct HeightField::Search {
   }
 
   void run() {
-    // Blocks whose x-y footprint lies within the bound of the query's, one cell wider against rounding.
-    const double reach = limit + std::max(field.dx_, field.dy_);
-    const double wx = kBlock * field.dx_, wy = kBlock * field.dy_;
     const auto index = [](double v, int n) {
       return static_cast<int>(std::clamp(std::floor(v), 0.0, static_cast<double>(n - 1)));
     };
+    const double wx = kBlock * field.dx_, wy = kBlock * field.dy_;
+    // First the block under the query's centre: what it holds bounds the window of the others.
+    const Vec3 centre = 0.5 * (box.min + box.max);
+    const int first = index((centre.y() - field.y0_) / wy, field.by_) * field.bx_ +
+                      index((centre.x() - field.x0_) / wx, field.bx_);
+    visitBlock(first % field.bx_, first / field.bx_);
+    // Blocks whose x-y footprint lies within the bound of the query's, one cell wider against rounding.
+    const double reach = bound() + std::max(field.dx_, field.dy_);
     const int i0 = index((box.min.x() - reach - field.x0_) / wx, field.bx_);
     const int i1 = index((box.max.x() + reach - field.x0_) / wx, field.bx_);
     const int j0 = index((box.min.y() - reach - field.y0_) / wy, field.by_);
@@ -161,7 +166,7 @@ struct HeightField::Search {
       for (int i = i0; i <= i1; ++i) {
         const int k = j * field.bx_ + i;
         const double d = lower(field.block_box_[static_cast<std::size_t>(k)].distance(box));
-        if (d <= limit) blocks.emplace_back(d, k);
+        if (k != first && d <= bound()) blocks.emplace_back(d, k);
       }
     std::sort(blocks.begin(), blocks.end());
     for (const auto& [d, k] : blocks) {
