@@ -2,8 +2,9 @@
 # Seeded outputs of two auvlab binaries, compared byte for byte: for every learner `auvlab plugins`
 # lists, a short seeded `auvlab train` (with a warm-up short enough that updates happen), then `auvlab
 # run` of its checkpoint; for every built-in agent and planner tracker a seeded `auvlab run`; and the
-# supervisor once over an agent and once over a learner in training. Each run's episodes.csv of NEW is
-# compared with OLD's (`cmp`); a summary line per run, and exit 1 when any differ.
+# supervisor once over an agent and once over a learner in training; then one experiment of them all
+# (scripts/compare-runs.py compares its cells). Each run's episodes.csv of NEW is compared with OLD's
+# (`cmp`); a summary line per run, and exit 1 when any differ.
 #
 #   scripts/seeded-identity.sh OLD_AUVLAB NEW_AUVLAB OUT [SCENE] [EPISODES]
 #   e.g. scripts/seeded-identity.sh ../pinned/build/bin/auvlab build/bin/auvlab /tmp/identity
@@ -64,8 +65,22 @@ for learner in $(kinds learner); do
   done
   compare "run_$learner"
 done
+# A planner tracker's plans end after a fixed number of iterations when both binaries know the
+# parameter (a time budget ends where the clock says: the same seed plans less on a loaded machine).
+iterations=
+for bin in "$old" "$new"; do
+  probe=$(mktemp -d)
+  "$bin" run "$scene" --agent rrtconnect --set agent.params.plan_iterations=3000 --episodes 1 \
+    --set episode.max_steps=1 --no-trajectories --quiet --out "$probe/run" >/dev/null 2>&1 && iterations+=y
+  rm -rf "$probe"
+done
+budget() {
+  if [ "$iterations" = yy ] && kinds planner | grep -qx -- "$1"; then echo "--set agent.params.plan_iterations=3000"; fi
+}
 for agent in $(kinds agent) $(kinds planner); do
-  both "run_$agent" run "$scene" --agent "$agent" --episodes "$episodes" --seed $seed --no-trajectories
+  # shellcheck disable=SC2046
+  both "run_$agent" run "$scene" --agent "$agent" --episodes "$episodes" --seed $seed --no-trajectories \
+    $(budget "$agent")
   compare "run_$agent"
 done
 both run_greedy_supervised run "$scene" --agent greedy --supervisor rrtconnect --episodes "$episodes" --seed $seed \
@@ -78,4 +93,34 @@ compare run_adversary_supervised
 both train_dqn_supervised train "$scene" --agent dqn --supervisor rrtconnect --episodes "$episodes" --seed $seed \
   $(warmup dqn)
 compare train_dqn_supervised
+
+# An experiment over every learner and agent (training, a stage evaluation, the final evaluation, the
+# supervised cell): every cell's episodes and trajectories compared byte for byte, its summaries and the
+# report's cells.csv without what measures time or names the binary.
+{
+  echo "name: identity"
+  echo "description: seeded identity of experiment outputs"
+  echo "train_seeds: [11]"  # a reporting seed: experiments refuse the tuning range
+  printf 'eval_seed: 700001\ntrain_episodes: %s\neval_episodes: 3\neval_at: [2]\ncheckpoint_every: 2\n' "$episodes"
+  echo "scenes: [{file: $scene, label: s}]"
+  echo "agents:"
+  for agent in $(kinds agent) $(kinds planner); do
+    params=$(budget "$agent" | sed 's/--set agent.params.\([a-z_]*\)=\([0-9]*\)/\1: \2/')
+    echo "  - {name: $agent, params: {${params}}}"
+  done
+  echo "  - {label: greedy_supervised, name: greedy, supervisor: rrtconnect}"
+  for learner in $(kinds learner); do
+    params=$(warmup "$learner" | sed 's/--set agent.params.\([a-z_]*\)=\([0-9]*\)/\1: \2/' | paste -sd, -)
+    echo "  - {name: $learner, params: {${params}}}"
+  done
+} >"$out/experiment.yaml"
+for side in old new; do
+  bin=$old
+  [ $side = new ] && bin=$new
+  rm -rf "${out:?}/$side/experiment"
+  { "$bin" experiment "$out/experiment.yaml" --out "$out/$side/experiment" --jobs 1 --quiet &&
+    "$bin" report "$out/$side/experiment"; } >"$out/$side/experiment.log" 2>&1 ||
+    { echo "FAILED     experiment ($side): see $out/$side/experiment.log"; failed=1; }
+done
+python3 "$ROOT/scripts/compare-runs.py" "$out/old/experiment" "$out/new/experiment" || failed=1
 exit $failed

@@ -85,6 +85,7 @@ if(TARGET auvlab_plugin_dhea_mecd)
   add_dependencies(test_learner_plugins auvlab_plugin_dhea_mecd auvlab_plugin_baselines)
 endif()
 auvlab_test(test_planners planning planning/test_planners.cpp)
+target_link_libraries(test_planners PRIVATE nlohmann_json::nlohmann_json)
 # Time-bounded planning: run alone so a concurrent test does not steal its budget.
 set_property(TARGET test_planners APPEND PROPERTY CTEST_DISCOVERED_TEST_PROPERTIES RUN_SERIAL TRUE)
 add_dependencies(test_planners auvlab_plugin_ompl auvlab)
@@ -171,6 +172,12 @@ endif()
 # The dependency audit (scripts/audit-deps.py) flags a file from no package and passes packaged ones.
 add_test(NAME AuditDeps.FlagsUnpackagedFiles COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/scripts/test_audit_deps.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(AuditDeps.FlagsUnpackagedFiles PROPERTIES LABELS integration)
+
+# The byte-identity check of seeded outputs (scripts/compare-runs.py, used by scripts/seeded-identity.sh):
+# equal reruns pass with their timings ignored, a changed, missing or extra file fails, named.
+add_test(NAME CompareRuns.IgnoresTimingsAndNamesEveryDifference COMMAND bash
+         ${CMAKE_CURRENT_SOURCE_DIR}/integration/scripts/test_compare_runs.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(CompareRuns.IgnoresTimingsAndNamesEveryDifference PROPERTIES LABELS integration TIMEOUT 300)
 
 # Hard stops lose nothing: kill -9 of train, run and experiment at seeded random moments, then resume,
 # byte-identical to an uninterrupted run (scripts/crash-test.sh; CI runs 3 trials, one per command).

@@ -188,6 +188,7 @@ CLI::Validator positiveSeconds() {
 struct PlanOptions {
   std::string scene, planner = "rrtconnect", start, goal, out;
   double time_s = 1.0;
+  std::uint64_t iterations = 0;  // > 0: the budget in planner iterations instead of time_s
   std::uint64_t seed = 1;
 };
 
@@ -202,6 +203,7 @@ int plan(const PlanOptions& o, const std::vector<std::string>& overrides,
   request.start_W = parseWorkspacePoint(o.start, "--start", scene);
   request.goal_W = parseWorkspacePoint(o.goal, "--goal", scene);
   request.time_budget_s = o.time_s;
+  request.iteration_budget = o.iterations;
   request.seed = o.seed;
   const auvlab::PlanResult r = planner->plan(request);
   fs::create_directories(o.out);
@@ -338,6 +340,10 @@ Command planCommand(CLI::App& app, Common& common) {
   cmd->add_option("--start", o->start, "X,Y,Z (m, world)")->required();
   cmd->add_option("--goal", o->goal, "X,Y,Z (m, world)")->required();
   cmd->add_option("--time", o->time_s, "time budget (s)")->check(positiveSeconds())->capture_default_str();
+  cmd->add_option(
+         "--iterations", o->iterations,
+         "budget in planner iterations instead of --time (the plan then repeats exactly under any load)")
+      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{100000000}));
   cmd->add_option("--seed", o->seed, "seed")->check(seedValidator())->capture_default_str();
   cmd->add_option("--out", o->out, "output directory")->required();
   addOverrides(cmd, common);

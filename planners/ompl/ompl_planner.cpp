@@ -4,6 +4,7 @@
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
 #include <ompl/base/objectives/StateCostIntegralObjective.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/base/terminationconditions/IterationTerminationCondition.h>
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/geometric/planners/informedtrees/BITstar.h>
 #include <ompl/geometric/planners/prm/PRMstar.h>
@@ -52,6 +53,17 @@ OmplPlannerParams paramsFrom(const std::string& algorithm, const ParamSet& p) {
 }
 
 namespace {
+
+// The request's budget scaled by `fraction`: iterations when it names them (a seeded plan then repeats
+// exactly), else time.
+ob::PlannerTerminationCondition budget(const PlanningRequest& request, double fraction) {
+  if (request.iteration_budget > 0) {
+    const auto n = static_cast<unsigned>(
+        std::max<double>(1.0, std::round(fraction * static_cast<double>(request.iteration_budget))));
+    return ob::IterationTerminationCondition(n);
+  }
+  return ob::timedPlannerTerminationCondition(fraction * request.time_budget_s);
+}
 
 Vec3 toVec(const ob::State* s) {
   const auto* r = s->as<ob::RealVectorStateSpace::StateType>();
@@ -297,14 +309,14 @@ PlanResult OmplPlanner::plan(const PlanningRequest& request) {
   const bool stop_first = request.stop_at_first_solution;
   const ob::ProblemDefinitionPtr pdef = ss.getProblemDefinition();
   ob::PlannerTerminationCondition ptc = ob::plannerOrTerminationCondition(
-      ob::timedPlannerTerminationCondition(request.time_budget_s),
+      budget(request, 1.0),
       ob::PlannerTerminationCondition([&] { return stop_first && (found || pdef->hasExactSolution()); }));
   ob::PlannerStatus status = ss.solve(ptc);
   result.status = status.asString();
   if (status == ob::PlannerStatus::EXACT_SOLUTION) {
     if (result.first_solution_time_s < 0)
       result.first_solution_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
-    if (params_.simplify) ss.simplifySolution(0.1 * request.time_budget_s);
+    if (params_.simplify) ss.simplifySolution(budget(request, 0.1));
     og::PathGeometric path = ss.getSolutionPath();
     result.solved = true;
     if ((request.start_W - *start).norm() > 1e-9) result.path_W.push_back(request.start_W);

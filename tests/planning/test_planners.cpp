@@ -4,6 +4,12 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
 #include "auvlab/common/rng.h"
 #include "auvlab/plugin_api/planner.h"
 #include "auvlab/plugin_api/registry.h"
@@ -120,6 +126,45 @@ TEST(Planner, OptimizingPlannersImproveWithTime) {
       EXPECT_LE(result.solution_costs[i], result.solution_costs[i - 1] + 1e-9) << name;
     EXPECT_LT(result.solution_costs.back(), result.solution_costs.front()) << name;
     EXPECT_GE(result.length_m, (r.goal_W - r.start_W).norm() - 1e-6);  // never shorter than the straight line
+  }
+}
+
+TEST(Planner, AnIterationBudgetRepeatsASeededPlanExactlyUnderLoad) {
+  // A time budget ends where the clock says, so a loaded machine plans less; an iteration budget ends
+  // after the same work, so `auvlab plan --iterations` (a fresh process each time: OMPL's own
+  // generators are process-wide) gives the same path and the same count of validity checks with two
+  // threads competing for the cores.
+  const auto dir = tempDir("plan-iterations");
+  auto plan = [&](const std::string& planner, int iterations, const std::string& out) {
+    const std::string cmd = binaryPath("bin/auvlab") + " plan " + sourcePath("scenes/default.yaml") +
+                            " --planner " + planner + " --start=-110,-110,-22 --goal=100,90,-20 --seed 7" +
+                            " --time 0.000001 --iterations " + std::to_string(iterations) + " --out " +
+                            (dir / out).string() + " > /dev/null";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    const nlohmann::json stats = nlohmann::json::parse(readFile((dir / out / "stats.json").string()));
+    return std::make_pair(readFile((dir / out / "path.csv").string()), stats["validity_checks"].get<long>());
+  };
+  // Iterations enough for a solution around the obstacles (BIT* counts batches of samples). Not PRM*:
+  // OMPL's PRM checks for a solution on a second thread while it grows the roadmap, so how far the
+  // roadmap grows between checks is the scheduler's (docs/plugins.md says so).
+  const std::vector<std::pair<std::string, int>> planners = {
+      {"rrtconnect", 200}, {"rrtstar", 200}, {"informed_rrtstar", 200}, {"bitstar", 3000}};
+  for (const auto& [name, iterations] : planners) {
+    const auto quiet = plan(name, iterations, name + "-quiet");
+    std::atomic<bool> stop{false};
+    std::vector<std::thread> load;
+    for (int t = 0; t < 2; ++t)
+      load.emplace_back([&stop] {
+        volatile double x = 0;
+        while (!stop) x = x + 1;
+      });
+    const auto loaded = plan(name, iterations, name + "-loaded");
+    stop = true;
+    for (auto& t : load) t.join();
+    EXPECT_GT(std::count(quiet.first.begin(), quiet.first.end(), '\n'), 3)
+        << name << ": a path around obstacles";
+    EXPECT_EQ(quiet.first, loaded.first) << name;
+    EXPECT_EQ(quiet.second, loaded.second) << name;
   }
 }
 

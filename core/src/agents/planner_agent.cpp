@@ -55,6 +55,9 @@ std::vector<ParamDecl> PlannerTrackingAgent::declaredParams() {
           ParamDecl::real("replan_distance_m", 8.0, 0.5, 1000,
                           "replan when the target moved this far from the path end"),
           ParamDecl::real("plan_time_s", 0.1, 0.001, 60, "time budget of each plan"),
+          ParamDecl::integer("plan_iterations", 0, 0, 100000000,
+                             "> 0: each plan's budget in planner iterations instead of plan_time_s "
+                             "(seeded runs then repeat exactly on any machine and load)"),
           ParamDecl::integer("validity_check_interval", 5, 1, 1000,
                              "steps between re-checks of the remaining path")};
 }
@@ -64,6 +67,7 @@ PathFollowerParams PlannerTrackingAgent::fromParams(const ParamSet& p) {
   f.lookahead_m = p.real("lookahead_m");
   f.replan_distance_m = p.real("replan_distance_m");
   f.plan_time_s = p.real("plan_time_s");
+  f.plan_iterations = static_cast<std::uint64_t>(p.integer("plan_iterations"));
   f.validity_check_interval = static_cast<int>(p.integer("validity_check_interval"));
   return f;
 }
@@ -90,6 +94,7 @@ HybridAction PlannerTrackingAgent::act(const AgentView& env) {
     request.start_W = p;
     request.goal_W = goal;
     request.time_budget_s = params_.plan_time_s;
+    request.iteration_budget = params_.plan_iterations;
     request.time_s = env.time();
     request.seed = Rng::derive(seed_, "plan/" + std::to_string(plans_++));
     request.stop_at_first_solution = true;

@@ -15,7 +15,8 @@ struct PathFollowerParams {
   double lookahead_m = 6.0;        // pursue the path point this far ahead of the closest point
   double replan_distance_m = 8.0;  // replan when the target is this far from the path's end
   double plan_time_s = 0.1;
-  int validity_check_interval = 5;  // steps between re-checks of the remaining path
+  std::uint64_t plan_iterations = 0;  // > 0: the plan's budget in iterations instead of plan_time_s
+  int validity_check_interval = 5;    // steps between re-checks of the remaining path
 };
 
 /// Pure pursuit along a polyline: the point `lookahead` metres past the closest point to p.

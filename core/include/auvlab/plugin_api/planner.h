@@ -1,7 +1,7 @@
 #pragma once
 // The planning role: a geometric path for the vehicle between two positions in a scene's world, within
-// a time budget. Planners are plugins (planners/ holds the OMPL ones); the tracking agent and the
-// supervisor use them through this interface only.
+// a time or an iteration budget. Planners are plugins (planners/ holds the OMPL ones); the tracking agent and
+// the supervisor use them through this interface only.
 //
 // Thread safety: a Planner owns its collision world clone; one thread at a time.
 
@@ -20,6 +20,9 @@ struct PlanningRequest {
   Vec3 start_W = Vec3::Zero();
   Vec3 goal_W = Vec3::Zero();
   double time_budget_s = 1.0;
+  // > 0: the budget is this many planner iterations instead of time_budget_s (and the simplification's
+  // a tenth of it), so a seeded plan repeats exactly however loaded the machine is.
+  std::uint64_t iteration_budget = 0;
   double time_s = 0.0;  // scene time: moving obstacles are placed where they are then
   std::uint64_t seed = 1;
   bool stop_at_first_solution = false;  // optimizing planners otherwise use the whole budget
