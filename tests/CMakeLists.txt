@@ -179,6 +179,12 @@ add_test(NAME CompareRuns.IgnoresTimingsAndNamesEveryDifference COMMAND bash
          ${CMAKE_CURRENT_SOURCE_DIR}/integration/scripts/test_compare_runs.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(CompareRuns.IgnoresTimingsAndNamesEveryDifference PROPERTIES LABELS integration TIMEOUT 300)
 
+# Tuned values into an experiment file (scripts/apply-tuned.py): studies' bests in, ablations keep their
+# switch, comments and untuned entries untouched, idempotent.
+add_test(NAME ApplyTuned.EntriesTakeTheirStudysBestAndAblationsKeepTheirSwitch COMMAND bash
+         ${CMAKE_CURRENT_SOURCE_DIR}/integration/scripts/test_apply_tuned.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(ApplyTuned.EntriesTakeTheirStudysBestAndAblationsKeepTheirSwitch PROPERTIES LABELS integration)
+
 # Hard stops lose nothing: kill -9 of train, run and experiment at seeded random moments, then resume,
 # byte-identical to an uninterrupted run (scripts/crash-test.sh; CI runs 3 trials, one per command).
 add_test(NAME CrashSafety.KillNineThenResumeIsByteIdentical COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/crash-test.sh 3 1)
