@@ -24,4 +24,16 @@ std::vector<std::string> runArgs(const RunChild& c) {
   return args;
 }
 
+std::vector<std::string> trainArgs(const TrainChild& c) {
+  std::vector<std::string> args = pluginArgs(c.plugin_libraries);
+  args.insert(args.end(), {"train", c.scene, "--episodes", std::to_string(c.episodes), "--seed",
+                           std::to_string(c.seed), "--out", c.out, "--quiet"});
+  if (c.checkpoint_every > 0)
+    args.insert(args.end(), {"--checkpoint-every", std::to_string(c.checkpoint_every)});
+  if (!c.checkpoint_at.empty()) args.insert(args.end(), {"--checkpoint-at", c.checkpoint_at});
+  if (c.resume) args.push_back("--resume");
+  for (const auto& ov : c.overrides) args.insert(args.end(), {"--set", ov});
+  return args;
+}
+
 }  // namespace auvlab

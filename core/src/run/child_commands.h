@@ -1,7 +1,8 @@
 #pragma once
-// The command lines of the `auvlab run` children that the application's drivers start: an experiment's
-// evaluation stages, a regression suite's cases and replays, and the rate probes. One builder, so each
-// option is spelled and ordered in one place. Internal to the core.
+// The command lines of the `auvlab run` and `auvlab train` children that the application's drivers
+// start: an experiment's training and evaluation stages, a regression suite's cases and replays, and the
+// rate probes. One builder per command, so each option is spelled and ordered in one place. Internal to
+// the core.
 //
 // Thread safety: pure functions.
 
@@ -41,5 +42,30 @@ struct RunChild {
 /// The arguments of `child` without the executable: the plugins, `run SCENE --seed S --episodes N --out
 /// DIR --quiet`, then the optional parts in the order of the struct.
 std::vector<std::string> runArgs(const RunChild& child);
+
+/// What an `auvlab train` child is given. Empty strings and zero counts are left out.
+struct TrainChild {
+  TrainChild(std::vector<std::string> plugin_libraries_, std::string scene_, std::uint64_t seed_,
+             int episodes_, std::string out_)
+      : plugin_libraries(std::move(plugin_libraries_)),
+        scene(std::move(scene_)),
+        seed(seed_),
+        episodes(episodes_),
+        out(std::move(out_)) {}
+
+  std::vector<std::string> plugin_libraries;
+  std::string scene;
+  std::uint64_t seed = 0;
+  int episodes = 0;
+  std::string out;
+  int checkpoint_every = 0;            // --checkpoint-every N when > 0
+  std::string checkpoint_at;           // --checkpoint-at B1,B2,...
+  bool resume = false;                 // --resume
+  std::vector<std::string> overrides;  // --set KEY=VALUE each, last
+};
+
+/// The arguments of `child` without the executable: the plugins, `train SCENE --episodes N --seed S
+/// --out DIR --quiet`, then the optional parts in the order of the struct.
+std::vector<std::string> trainArgs(const TrainChild& child);
 
 }  // namespace auvlab

@@ -239,14 +239,12 @@ std::vector<std::string> stageArgs(const ExperimentConfig& config, const Experim
                                    const std::string& stage) {
   const fs::path dir(c.dir);
   if (stage == "train") {
-    std::vector<std::string> args = pluginArgs(plugin_libraries);
-    args.insert(args.end(), {"train", c.scene->file, "--episodes", std::to_string(c.train_episodes), "--seed",
-                             std::to_string(c.seed), "--out", (dir / "train").string(), "--checkpoint-every",
-                             std::to_string(config.checkpoint_every), "--quiet"});
-    if (!c.eval_at.empty()) args.insert(args.end(), {"--checkpoint-at", joinBudgets(c.eval_at)});
-    if (fs::exists(dir / "train" / "episodes.csv")) args.push_back("--resume");
-    for (const auto& ov : c.overrides) args.insert(args.end(), {"--set", ov});
-    return args;
+    TrainChild train{plugin_libraries, c.scene->file, c.seed, c.train_episodes, (dir / "train").string()};
+    train.checkpoint_every = config.checkpoint_every;
+    if (!c.eval_at.empty()) train.checkpoint_at = joinBudgets(c.eval_at);
+    train.resume = fs::exists(dir / "train" / "episodes.csv");
+    train.overrides = c.overrides;
+    return trainArgs(train);
   }
   // "eval" (the final budget: the latest checkpoint) or "eval-N" (the checkpoint after N episodes).
   RunChild run{plugin_libraries, c.scene->file, c.eval_seed, config.eval_episodes, (dir / stage).string()};

@@ -189,13 +189,12 @@ nlohmann::json probeRate(const ExperimentCell& c, const ExperimentOptions& o, co
   eval.supervisor = c.agent->supervisor;
   eval.overrides = c.overrides;
   if (c.learner) {
-    std::vector<std::string> train = pluginArgs(o.plugin_libraries);
-    train.insert(train.end(), {"train", c.scene->file, "--episodes", std::to_string(episodes), "--seed",
-                               std::to_string(kTuningTrainSeedFirst), "--out", (dir / "train").string(),
-                               "--quiet", "--checkpoint-every", std::to_string(episodes)});
-    for (const auto& ov : c.overrides) train.insert(train.end(), {"--set", ov});
+    TrainChild train{o.plugin_libraries, c.scene->file, kTuningTrainSeedFirst, episodes,
+                     (dir / "train").string()};
+    train.checkpoint_every = episodes;
+    train.overrides = c.overrides;
     fs::remove_all(dir / "train");
-    if (runSelfLogged(train, log) != 0)
+    if (runSelfLogged(trainArgs(train), log) != 0)
       throw ConfigError(SourceLocation{log, 0, 0}, "the rate probe of " + rateKey(*c.agent) + " failed");
     const auto [rate_s, fraction] = measured(dir / "train", scene.max_steps);
     rate["train_steps_per_s"] = rate_s;
