@@ -1,11 +1,22 @@
 # Run at build time (cmake -P): writes OUT, the header auvlab/plugin_api/abi_tag.h that defines
-# AUVLAB_ABI_HEADERS_SHA256, the SHA-256 of the public headers HEADERS (a ;-list, relative to
-# INCLUDE_DIR) in their sorted order, and AUVLAB_ABI_VERSION, auvlab's version. A plugin compiled
-# against other headers carries another hash, and the registry refuses it. Rewritten only on change.
+# AUVLAB_ABI_HEADERS_SHA256, the SHA-256 of the public headers HEADERS (a ;-list of names such as
+# auvlab/world/mesh.h, each read from the first of the include roots INCLUDE_DIRS that holds it) in their
+# sorted order, and AUVLAB_ABI_VERSION, auvlab's version. The hash covers names and contents, not where
+# the roots are. A plugin compiled against other headers carries another hash, and the registry refuses
+# it. Rewritten only on change.
 list(SORT HEADERS)
 set(all "")
 foreach(h IN LISTS HEADERS)
-  file(READ "${INCLUDE_DIR}/${h}" text)
+  set(path "")
+  foreach(dir IN LISTS INCLUDE_DIRS INCLUDE_DIR)
+    if(NOT path AND EXISTS "${dir}/${h}")
+      set(path "${dir}/${h}")
+    endif()
+  endforeach()
+  if(NOT path)
+    message(FATAL_ERROR "public header ${h} is in none of ${INCLUDE_DIRS}")
+  endif()
+  file(READ "${path}" text)
   string(APPEND all "${h}\n${text}\n")
 endforeach()
 string(SHA256 hash "${all}")

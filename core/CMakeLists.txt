@@ -3,15 +3,16 @@
 
 # Shared, so the executable and every plugin use one copy of the core (one registry, one typeinfo).
 add_library(auvlab_core SHARED
-  src/common/compute.cpp
   src/common/file_io.cpp
   src/common/install_layout.cpp
+  src/common/loaded_library.cpp
   src/common/revision.cpp
   src/common/error.cpp
   src/common/process.cpp
   src/common/rng.cpp
   src/common/stop_signal.cpp
   src/config/config_node.cpp
+  src/config/params.cpp
   src/config/schema.cpp
   src/scene/scene_loader.cpp
   src/world/mesh.cpp
@@ -24,13 +25,13 @@ add_library(auvlab_core SHARED
   src/world/targets.cpp
   src/env/observation.cpp
   src/execution/execution_layer.cpp
-  src/execution/supervisor.cpp
   src/env/tracking_env.cpp
   src/agents/builtin_agents.cpp
-  src/agents/planner_agent.cpp
-  src/plugin_api/params.cpp
   src/plugin_api/planner.cpp
+  src/plugin_api/planner_agent.cpp
   src/plugin_api/registry.cpp
+  src/supervisor/supervisor.cpp
+  src/run/compute_kernels.cpp
   src/run/checkpoint.cpp
   src/run/episode_runner.cpp
   src/run/experiment.cpp
@@ -70,7 +71,7 @@ target_include_directories(auvlab_core PRIVATE ${CMAKE_BINARY_DIR}/generated ${C
 # under #include and that a change to a private header keeps the tag).
 set(AUVLAB_PUBLIC_HEADERS
   auvlab/agents/agent.h auvlab/common/enum_names.h auvlab/common/error.h auvlab/common/math.h
-  auvlab/common/rng.h auvlab/env/agent_view.h auvlab/env/episode_record.h auvlab/env/observation.h
+  auvlab/common/rng.h auvlab/config/params.h auvlab/env/agent_view.h auvlab/env/episode_record.h auvlab/env/observation.h
   auvlab/execution/hybrid_action.h auvlab/plugin_api/learner.h auvlab/plugin_api/params.h
   auvlab/plugin_api/planner.h auvlab/plugin_api/registry.h auvlab/plugin_api/typed_params.h
   auvlab/scene/scene_types.h auvlab/world/collision_world.h auvlab/world/height_field.h

@@ -7,8 +7,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "auvlab/common/compute.h"
 #include "auvlab/common/error.h"
+#include "auvlab/common/loaded_library.h"
 #include "auvlab/env/observation.h"
 #include "caching_cpu_allocator.h"
 #include "checked_save.h"
@@ -211,7 +211,9 @@ void setComputeThreads(int n) {
   // Debian's LibTorch uses OpenBLAS through libblas.so.3; its thread count is set through
   // libopenblas.so.0 (already loaded with torch). Another BLAS: nothing to pin.
   using SetThreads = void (*)(int);
-  if (auto set = reinterpret_cast<SetThreads>(loadedOpenBlasSymbol("openblas_set_num_threads"))) set(n);
+  if (auto set =
+          reinterpret_cast<SetThreads>(loadedLibrarySymbol("libopenblas.so.0", "openblas_set_num_threads")))
+    set(n);
 }
 
 torch::Tensor invertedGradient(const torch::Tensor& dobjective_dp, const torch::Tensor& p) {

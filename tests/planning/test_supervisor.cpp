@@ -7,11 +7,11 @@
 
 #include <map>
 
-#include "auvlab/execution/supervisor.h"
 #include "auvlab/plugin_api/registry.h"
 #include "auvlab/run/episode_runner.h"
 #include "auvlab/run/job_agent.h"
 #include "auvlab/scene/scene_loader.h"
+#include "auvlab/supervisor/supervisor.h"
 #include "test_support.h"
 
 using namespace auvlab;

@@ -19,7 +19,7 @@
 
 #include "auvlab/common/enum_names.h"
 #include "auvlab/common/math.h"
-#include "auvlab/plugin_api/params.h"
+#include "auvlab/config/params.h"
 #include "config/config_node.h"
 
 namespace auvlab {

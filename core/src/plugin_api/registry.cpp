@@ -17,10 +17,10 @@
 #include <stdexcept>
 
 #include "auvlab/agents/agent.h"
-#include "auvlab/agents/learner_agent.h"
-#include "auvlab/agents/planner_agent.h"
 #include "auvlab/plugin_api/learner.h"
+#include "auvlab/plugin_api/learner_agent.h"
 #include "auvlab/plugin_api/planner.h"
+#include "auvlab/plugin_api/planner_agent.h"
 
 namespace auvlab {
 namespace fs = std::filesystem;

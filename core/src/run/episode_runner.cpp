@@ -9,11 +9,10 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "auvlab/common/compute.h"
 #include "auvlab/common/file_io.h"
 #include "auvlab/common/stop_signal.h"
-#include "auvlab/execution/supervisor.h"
 #include "auvlab/run/checkpoint.h"
+#include "auvlab/run/compute_kernels.h"
 #include "auvlab/run/job_agent.h"
 #include "auvlab/run/run_directory.h"
 #include "auvlab/scene/scene_loader.h"

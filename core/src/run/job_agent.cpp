@@ -4,11 +4,12 @@
 
 #include <filesystem>
 
-#include "auvlab/agents/learner_agent.h"
 #include "auvlab/env/observation.h"
-#include "auvlab/execution/supervisor.h"
 #include "auvlab/plugin_api/learner.h"
+#include "auvlab/plugin_api/learner_agent.h"
 #include "auvlab/run/checkpoint.h"
+#include "auvlab/scene/scene_loader.h"
+#include "auvlab/supervisor/supervisor.h"
 
 namespace auvlab {
 
@@ -22,6 +23,14 @@ std::unique_ptr<Agent> superviseIfEnabled(std::unique_ptr<Agent> agent, const Pl
                                           std::shared_ptr<const SceneAssets> assets) {
   if (!assets->scene().supervisor.enabled) return agent;
   return supervise(std::move(agent), registry, std::move(assets));
+}
+
+void warnSupervisorPreconditions(const SceneConfig& scene, const std::vector<std::string>& overrides) {
+  const auto locate = [&](const std::string& key) {
+    return locateSceneKey(scene.source_file, overrides, key);
+  };
+  for (const auto& w : checkSupervisorPreconditions(scene, locate))
+    spdlog::warn("{}: the supervisor's guarantee does not hold: {}", w.at.str(), w.message);
 }
 
 std::unique_ptr<Learner> makeJobLearner(const PluginRegistry& registry, const AgentConfig& config,

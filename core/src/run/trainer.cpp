@@ -10,17 +10,17 @@
 #include <optional>
 #include <sstream>
 
-#include "auvlab/agents/learner_agent.h"
-#include "auvlab/common/compute.h"
 #include "auvlab/common/file_io.h"
 #include "auvlab/common/stop_signal.h"
-#include "auvlab/execution/supervisor.h"
 #include "auvlab/plugin_api/learner.h"
+#include "auvlab/plugin_api/learner_agent.h"
 #include "auvlab/run/checkpoint.h"
+#include "auvlab/run/compute_kernels.h"
 #include "auvlab/run/episode_runner.h"
 #include "auvlab/run/job_agent.h"
 #include "auvlab/run/run_directory.h"
 #include "auvlab/scene/scene_loader.h"
+#include "auvlab/supervisor/supervisor.h"
 #include "scene/scene_config.h"
 
 namespace auvlab {

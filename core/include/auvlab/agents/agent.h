@@ -3,7 +3,7 @@
 // are Agents: each step the runner hands the agent a view of the environment (env/agent_view.h: its
 // observation and the privileged state classical controllers read) and executes the hybrid action it
 // returns. A learner (plugin_api/learner.h) acts on the observation alone; the runner evaluates it as an
-// Agent through agents/learner_agent.h.
+// Agent through plugin_api/learner_agent.h.
 //
 // Thread safety: an Agent serves one environment and one thread.
 

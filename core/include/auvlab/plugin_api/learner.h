@@ -4,7 +4,7 @@
 // restores everything needed to continue training exactly. It is handed nothing of the world: its
 // factory gets its parameters and the observation's layout (plugin_api/registry.h, LearnerContext).
 // Learners are plugins (learners/); `auvlab train` and the Python module drive them through this
-// interface only, and the runner evaluates one as an Agent (agents/learner_agent.h).
+// interface only, and the runner evaluates one as an Agent (plugin_api/learner_agent.h).
 //
 // Thread safety: one instance per thread. Building a learner changes no process-wide state: the job
 // that runs it calls applyComputeSettings() once, before the learner acts.

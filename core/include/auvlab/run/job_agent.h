@@ -8,6 +8,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "auvlab/plugin_api/registry.h"
 #include "auvlab/scene/scene_types.h"
@@ -16,15 +17,19 @@ namespace auvlab {
 
 class SupervisedAgent;
 
-/// `agent` under the supervisor (execution/supervisor.h), its escape planner the scene's
+/// `agent` under the supervisor (supervisor/supervisor.h), its escape planner the scene's
 /// `supervisor.planner`.
 std::unique_ptr<SupervisedAgent> supervise(std::unique_ptr<Agent> agent, const PluginRegistry& registry,
                                            std::shared_ptr<const SceneAssets> assets);
 
-/// `agent` under the supervisor (execution/supervisor.h, its escape planner `supervisor.planner`) when
+/// `agent` under the supervisor (supervisor/supervisor.h, its escape planner `supervisor.planner`) when
 /// the scene sets `supervisor.enabled` (`--supervisor PLANNER` does), else `agent` itself.
 std::unique_ptr<Agent> superviseIfEnabled(std::unique_ptr<Agent> agent, const PluginRegistry& registry,
                                           std::shared_ptr<const SceneAssets> assets);
+
+/// Logs each broken precondition of the supervisor's guarantee (checkSupervisorPreconditions) as a
+/// warning "FILE:LINE:COL: ...", located in `scene`'s file and `overrides` as the job loaded them.
+void warnSupervisorPreconditions(const SceneConfig& scene, const std::vector<std::string>& overrides);
 
 /// The learner `config` names, with the process set up as it computes (Learner::applyComputeSettings):
 /// the one place a job makes a learner.

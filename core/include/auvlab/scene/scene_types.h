@@ -13,7 +13,7 @@
 #include "auvlab/common/enum_names.h"
 #include "auvlab/common/error.h"
 #include "auvlab/common/math.h"
-#include "auvlab/plugin_api/params.h"
+#include "auvlab/config/params.h"
 
 namespace auvlab {
 

@@ -48,9 +48,9 @@
 #include <vector>
 
 #include "auvlab/agents/agent.h"
-#include "auvlab/agents/planner_agent.h"
 #include "auvlab/common/error.h"
 #include "auvlab/execution/execution_layer.h"
+#include "auvlab/plugin_api/planner_agent.h"
 
 namespace auvlab {
 
@@ -148,8 +148,6 @@ struct SupervisorPreconditionWarning {
 /// `locate` maps a dotted key ("current.mean_flow_mps") to where the scene sets it.
 std::vector<SupervisorPreconditionWarning> checkSupervisorPreconditions(
     const SceneConfig& scene, const std::function<SourceLocation(const std::string&)>& locate);
-/// Logs each broken precondition as a warning "FILE:LINE:COL: ..." (scene file and overrides as loaded).
-void warnSupervisorPreconditions(const SceneConfig& scene, const std::vector<std::string>& overrides);
 /// A bound on the current's speed anywhere in the workspace: the field's mean plus four standard
 /// deviations of its Gaussian weights, per component (the precondition check uses it), m/s.
 double currentSpeedBound(const SceneConfig& scene);

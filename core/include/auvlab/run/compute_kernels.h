@@ -1,20 +1,12 @@
 #pragma once
-// What the process computes with: the OpenBLAS and oneDNN a learner plugin brought in, found without
-// loading them.
+// What the process computes with, as a run records it in its metadata: the kernels of the OpenBLAS and
+// oneDNN a learner plugin brought in, found without loading them (common/loaded_library.h).
 //
 // Thread safety: safe to call from any thread.
 
 #include <string>
 
 namespace auvlab {
-
-/// The address of `name` in the process's OpenBLAS (libopenblas.so.0), or nullptr when OpenBLAS is not
-/// loaded or has no such symbol. Never loads OpenBLAS. The address stays valid while torch keeps the
-/// library loaded, i.e. for the life of a process that loaded a learner plugin.
-void* loadedOpenBlasSymbol(const char* name);
-
-/// The same for any shared library already in the process (`library` as dlopen names it).
-void* loadedLibrarySymbol(const char* library, const char* name);
 
 /// The OpenBLAS kernels this process runs (openblas_get_corename(), "not loaded" before a learner
 /// plugin loads OpenBLAS), and OPENBLAS_CORETYPE when set: the kernels decide the rounding, so a seeded

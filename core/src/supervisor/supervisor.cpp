@@ -1,4 +1,4 @@
-#include "auvlab/execution/supervisor.h"
+#include "auvlab/supervisor/supervisor.h"
 
 #include <algorithm>
 #include <array>
@@ -8,7 +8,6 @@
 
 #include <spdlog/spdlog.h>
 
-#include "auvlab/scene/scene_loader.h"
 #include "auvlab/world/ocean_current.h"
 
 namespace auvlab {
@@ -454,14 +453,6 @@ std::vector<SupervisorPreconditionWarning> checkSupervisorPreconditions(
     }
   }
   return out;
-}
-
-void warnSupervisorPreconditions(const SceneConfig& scene, const std::vector<std::string>& overrides) {
-  const auto locate = [&](const std::string& key) {
-    return locateSceneKey(scene.source_file, overrides, key);
-  };
-  for (const auto& w : checkSupervisorPreconditions(scene, locate))
-    spdlog::warn("{}: the supervisor's guarantee does not hold: {}", w.at.str(), w.message);
 }
 
 }  // namespace auvlab

@@ -1,4 +1,4 @@
-#include "auvlab/plugin_api/params.h"
+#include "auvlab/config/params.h"
 
 #include <algorithm>
 #include <cmath>

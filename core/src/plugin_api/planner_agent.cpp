@@ -1,4 +1,4 @@
-#include "auvlab/agents/planner_agent.h"
+#include "auvlab/plugin_api/planner_agent.h"
 
 #include <cmath>
 

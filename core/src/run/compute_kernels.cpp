@@ -1,29 +1,18 @@
-#include "auvlab/common/compute.h"
-
-#include <dlfcn.h>
+#include "auvlab/run/compute_kernels.h"
 
 #include <cstdlib>
 #include <utility>
 
+#include "auvlab/common/loaded_library.h"
+
 namespace auvlab {
-
-void* loadedLibrarySymbol(const char* library, const char* name) {
-  // RTLD_NOLOAD: only a handle to a library already in the process (a learner plugin's torch).
-  void* handle = dlopen(library, RTLD_LAZY | RTLD_NOLOAD);
-  if (!handle) return nullptr;
-  void* symbol = dlsym(handle, name);
-  dlclose(handle);  // drops only our reference; torch's keeps the library (and the symbol) in place
-  return symbol;
-}
-
-void* loadedOpenBlasSymbol(const char* name) {
-  return loadedLibrarySymbol("libopenblas.so.0", name);
-}
 
 std::string blasKernels() {
   std::string core = "not loaded";
   using CoreName = char* (*)();
-  if (auto name = reinterpret_cast<CoreName>(loadedOpenBlasSymbol("openblas_get_corename"))) core = name();
+  if (auto name =
+          reinterpret_cast<CoreName>(loadedLibrarySymbol("libopenblas.so.0", "openblas_get_corename")))
+    core = name();
   if (const char* forced = std::getenv("OPENBLAS_CORETYPE"))
     core += std::string(" (OPENBLAS_CORETYPE=") + forced + ")";
   return core;
