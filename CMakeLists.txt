@@ -2,8 +2,9 @@ cmake_minimum_required(VERSION 3.22)
 project(auvlab VERSION 0.1.0 LANGUAGES CXX)
 
 # Collision-aware planning and learning for autonomous underwater vehicles.
-# Layout: core/ (library auvlab::core and the `auvlab` command line), plugins/ (the backends loaded by
-# name: collision_bullet/, planners/, learners/), tests/, bench/, tools/ (generators for shipped assets).
+# Layout: core/ (the layers of the library auvlab::core, one folder each, and core/app: the application
+# layer and the `auvlab` command line), planners/ and learners/ (the OMPL and LibTorch plugins), plugins/
+# (the other backends loaded by name: collision_bullet/), tests/, bench/, tools/.
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -65,7 +66,7 @@ endif()
 # Installed tree (cmake --install build --prefix P): bin/auvlab, lib/libauvlab_core.so,
 # lib/auvlab/plugins/, include/auvlab/ (the public headers), share/auvlab/{scenes,meshes,experiments,
 # report,view,tune}, lib/cmake/auvlab/ (auvlabConfig.cmake exporting auvlab::core). Paths are found at run time
-# relative to the core library (core/include/auvlab/common/install_layout.h).
+# relative to the core library (core/common/include/auvlab/common/install_layout.h).
 foreach(plugin auvlab_plugin_collision_bullet auvlab_plugin_ompl auvlab_plugin_dhea_mecd auvlab_plugin_baselines)
   if(TARGET ${plugin})
     set_target_properties(${plugin} PROPERTIES INSTALL_RPATH "$ORIGIN/../..")

@@ -5,10 +5,11 @@
 # the roots are. A plugin compiled against other headers carries another hash, and the registry refuses
 # it. Rewritten only on change.
 list(SORT HEADERS)
+string(REPLACE "\\;" ";" INCLUDE_DIRS "${INCLUDE_DIRS}")  # a list passed escaped through the build's command line
 set(all "")
 foreach(h IN LISTS HEADERS)
   set(path "")
-  foreach(dir IN LISTS INCLUDE_DIRS INCLUDE_DIR)
+  foreach(dir IN LISTS INCLUDE_DIRS)
     if(NOT path AND EXISTS "${dir}/${h}")
       set(path "${dir}/${h}")
     endif()

@@ -2,7 +2,7 @@
 # A learning curve in stages: train a learner to STAGE, 2xSTAGE, ... EPISODES episodes (resuming each
 # time), with a 50-episode greedy evaluation on fixed episodes (the tuning evaluation seed 990001)
 # after each stage, so that curves of different runs are evaluated on the same episodes. A probe: SEED
-# must be a tuning seed (900000-999999, core/include/auvlab/run/seed_roles.h), so that nothing probed
+# must be a tuning seed (900000-999999, core/app/include/auvlab/app/seed_roles.h), so that nothing probed
 # here is ever a reported grid's training or evaluation episodes; a grid's own learning curves come from
 # its `eval_at` stages (docs/experiments.md). Resumable: rerun the same command after an interruption
 # and finished stages are skipped. Keep OUT outside the work tree.

@@ -3,7 +3,7 @@
 # each harness links libFuzzer's main.
 foreach(harness scene overrides mesh experiment checkpoint)
   add_executable(fuzz_${harness} fuzz_${harness}.cpp)
-  target_link_libraries(fuzz_${harness} PRIVATE auvlab::core)
+  target_link_libraries(fuzz_${harness} PRIVATE auvlab_app)  # the core and the application layer
   target_compile_definitions(fuzz_${harness} PRIVATE AUVLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_compile_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer)

@@ -1,7 +1,7 @@
 // Experiment files: the input is written as experiments/fuzz.yaml beside the shipped scenes, and read
 // and checked as `auvlab experiment FILE --check` does (every scene with its overrides, every agent).
+#include "auvlab/app/experiment.h"
 #include "auvlab/plugin_api/registry.h"
-#include "auvlab/run/experiment.h"
 #include "fuzz_support.h"
 
 namespace fs = std::filesystem;

@@ -682,7 +682,7 @@ TEST(Experiment, ASecondProcessOnARunningGridsDirectoryIsRefusedNamingTheFirst) 
 }
 
 TEST(Experiment, SeedsHaveRolesAndAGridOnTheTuningSeedsOrItsOwnTrainingEpisodesIsRefused) {
-  // Seeds by role (run/seed_roles.h): a reported grid never trains or evaluates on the seeds tuning
+  // Seeds by role (app/seed_roles.h): a reported grid never trains or evaluates on the seeds tuning
   // and probing use, nor evaluates on its own training episodes. Each refusal names the key's line.
   const auto dir = tempDir("exp-seed-roles");
   struct Case {

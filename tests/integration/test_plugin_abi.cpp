@@ -21,7 +21,21 @@ using namespace auvlab::test;
 namespace fs = std::filesystem;
 
 namespace {
-const fs::path kIncludeDir = sourcePath("core/include");
+/// The core layers' include roots (core/LAYER/include), lowest layer first.
+std::vector<fs::path> includeDirs() {
+  std::istringstream in(AUVLAB_CORE_INCLUDE_DIR_LIST);
+  std::vector<fs::path> out;
+  for (std::string dir; in >> dir;) out.emplace_back(dir);
+  return out;
+}
+const std::vector<fs::path> kIncludeDirs = includeDirs();
+
+/// Where `header` ("auvlab/env/observation.h") is among `roots`; empty when in none.
+fs::path headerPath(const std::vector<fs::path>& roots, const std::string& header) {
+  for (const auto& root : roots)
+    if (fs::exists(root / header)) return root / header;
+  return {};
+}
 const std::string kGenerated = "auvlab/plugin_api/abi_tag.h";  // written by the build, not in the source
 
 std::vector<std::string> publicHeaders() {
@@ -42,7 +56,7 @@ std::string readFile(const fs::path& path) {
 std::vector<std::string> directIncludes(const std::string& header) {
   static const std::regex include(R"re(^\s*#\s*include\s+"(auvlab/[^"]+)")re");
   std::vector<std::string> out;
-  std::istringstream in(readFile(kIncludeDir / header));
+  std::istringstream in(readFile(headerPath(kIncludeDirs, header)));
   for (std::string line; std::getline(in, line);)
     if (std::smatch m; std::regex_search(line, m, include)) out.push_back(m[1]);
   return out;
@@ -56,21 +70,23 @@ std::set<std::string> includeClosure(const std::vector<std::string>& roots) {
     const std::string h = todo.back();
     todo.pop_back();
     if (!seen.insert(h).second || h == kGenerated) continue;
-    EXPECT_TRUE(fs::exists(kIncludeDir / h)) << h << " is included but not in core/include";
+    EXPECT_FALSE(headerPath(kIncludeDirs, h).empty()) << h << " is included but in no core/LAYER/include";
     for (const auto& next : directIncludes(h)) todo.push_back(next);
   }
   return seen;
 }
 
-/// The header hash cmake/AuvlabAbiTag.cmake computes for the public headers under `include_dir`.
-std::string abiHash(const fs::path& include_dir, const fs::path& work) {
+/// The header hash cmake/AuvlabAbiTag.cmake computes for the public headers under the roots `include_dirs`.
+std::string abiHash(const std::vector<fs::path>& include_dirs, const fs::path& work) {
   std::string list;
   for (const auto& h : publicHeaders()) list += (list.empty() ? "" : ";") + h;
+  std::string dirs;
+  for (const auto& d : include_dirs) dirs += (dirs.empty() ? "" : ";") + d.string();
   const fs::path out = work / "abi_tag.h";
   fs::remove(out);
-  const std::string command = std::string("'") + AUVLAB_CMAKE_COMMAND + "' -DINCLUDE_DIR='" +
-                              include_dir.string() + "' '-DHEADERS=" + list + "' -DVERSION=0 -DOUT='" +
-                              out.string() + "' -P '" + sourcePath("cmake/AuvlabAbiTag.cmake") + "'";
+  const std::string command = std::string("'") + AUVLAB_CMAKE_COMMAND + "' '-DINCLUDE_DIRS=" + dirs +
+                              "' '-DHEADERS=" + list + "' -DVERSION=0 -DOUT='" + out.string() + "' -P '" +
+                              sourcePath("cmake/AuvlabAbiTag.cmake") + "'";
   EXPECT_EQ(std::system(command.c_str()), 0) << command;
   std::smatch m;
   const std::string text = readFile(out);
@@ -101,21 +117,26 @@ TEST(PluginAbi, ThePublicHeadersAreClosedUnderIncludeAndLeaveTrackingEnvOut) {
 
 TEST(PluginAbi, TheTagHashesExactlyThePublicHeaders) {
   const fs::path work = tempDir("abi_exact");
-  EXPECT_EQ(abiHash(kIncludeDir, work), AUVLAB_ABI_HEADERS_SHA256);
+  EXPECT_EQ(abiHash(kIncludeDirs, work), AUVLAB_ABI_HEADERS_SHA256);
   fs::remove_all(work);
 }
 
 TEST(PluginAbi, APrivateChangeToTrackingEnvKeepsTheTagWhileALearnerApiChangeChangesIt) {
   const fs::path work = tempDir("abi_change");
-  const fs::path copy = work / "include";
-  fs::copy(kIncludeDir, copy, fs::copy_options::recursive);
+  std::vector<fs::path> copy;
+  fs::create_directories(work / "include");
+  for (const auto& root : kIncludeDirs) {
+    copy.push_back(work / "include" / root.parent_path().filename());
+    fs::copy(root, copy.back(), fs::copy_options::recursive);
+  }
   const std::string before = abiHash(copy, work);
   ASSERT_FALSE(before.empty());
 
-  insertAfter(copy / "auvlab/env/tracking_env.h", "bool done_ = true;", "  int a_private_member_added_ = 0;");
+  insertAfter(headerPath(copy, "auvlab/env/tracking_env.h"), "bool done_ = true;",
+              "  int a_private_member_added_ = 0;");
   EXPECT_EQ(abiHash(copy, work), before) << "a private change to TrackingEnv changed the plugin ABI tag";
 
-  insertAfter(copy / "auvlab/plugin_api/learner.h",
+  insertAfter(headerPath(copy, "auvlab/plugin_api/learner.h"),
               "class Learner {\n public:", "  virtual void aMethodAdded() {}");
   EXPECT_NE(abiHash(copy, work), before) << "a change to the learner interface kept the tag";
   fs::remove_all(work);

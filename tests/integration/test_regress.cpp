@@ -8,7 +8,7 @@
 #include <regex>
 #include <string>
 
-#include "auvlab/run/regress.h"
+#include "auvlab/app/regress.h"
 #include "test_support.h"
 
 using namespace auvlab::test;

@@ -4,9 +4,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "auvlab/app/episode_view.h"
 #include "auvlab/common/error.h"
 #include "auvlab/run/episode_runner.h"
-#include "auvlab/run/episode_view.h"
 #include "auvlab/scene/scene_loader.h"
 #include "test_support.h"
 

@@ -22,7 +22,7 @@ SUMMARY_NUMBERS = ("observation_dim", "episodes", "success_rate", "collision_rat
 # A cell's evaluations at intermediate training budgets: eval-<N>/ beside eval/ (issue 38 item 2), N
 # training episodes; eval/ is the cell's final budget.
 STAGE = re.compile(r"eval-([0-9]+)")
-# The run seeds of tuning and probing (core/include/auvlab/run/seed_roles.h): results must not rest on them.
+# The run seeds of tuning and probing (core/app/include/auvlab/app/seed_roles.h): results must not rest on them.
 TUNING_SEEDS = (900000, 999999)
 # Parts of a resolved scene that are not its world: two scenes that differ only in these are one world.
 NOT_THE_WORLD = ("name", "description", "observation", "agent", "supervisor")

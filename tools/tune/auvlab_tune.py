@@ -5,7 +5,7 @@
 (python3-optuna 3.1). The script
 
   - reads the learner's search space from `auvlab plugins --json` (each parameter's "search": the plugin
-    declares it with the parameter, core/include/auvlab/plugin_api/params.h), less the parameters that
+    declares it with the parameter, core/config/include/auvlab/config/params.h), less the parameters that
     `--set agent.params.X=V` fixes and those `--search` leaves out;
   - creates or continues an Optuna study in STUDY_DIR/journal.log (JournalStorage over a
     JournalFileStorage: every change is appended to the file, so a study survives any interruption),

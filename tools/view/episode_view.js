@@ -1,4 +1,4 @@
-// The viewer of `auvlab view` (core/include/auvlab/run/episode_view.h): builds the scene from the
+// The viewer of `auvlab view` (core/app/include/auvlab/app/episode_view.h): builds the scene from the
 // inlined episode data (format "auvlab-episode-view/1", docs/view.md) and replays it over time.
 // three.js r111 globals (THREE, THREE.OrbitControls); world frame ENU, z up.
 'use strict';
