@@ -80,6 +80,13 @@ get_property(core_include_dirs GLOBAL PROPERTY AUVLAB_CORE_INCLUDE_DIRS)
 list(JOIN core_include_dirs " " core_include_dirs)
 target_compile_definitions(test_plugin_abi PRIVATE AUVLAB_PUBLIC_HEADER_LIST="${public_headers}"
   AUVLAB_CORE_INCLUDE_DIR_LIST="${core_include_dirs}" AUVLAB_CMAKE_COMMAND="${CMAKE_COMMAND}")
+# The layers of core/ (core/CMakeLists.txt's AUVLAB_LAYERS): the folders' include graph and the build's
+# include roots (it reads compile_commands.json, so it is an integration test).
+get_property(layers GLOBAL PROPERTY AUVLAB_LAYERS)
+list(JOIN layers " " layers)
+auvlab_test(test_layers integration integration/test_layers.cpp)
+target_compile_definitions(test_layers PRIVATE AUVLAB_LAYER_LIST="${layers}")
+target_link_libraries(test_layers PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(test_plugins PRIVATE AUVLAB_TEST_PLUGIN_DIR="${AUVLAB_TEST_PLUGIN_DIR}")
 add_dependencies(test_plugins auvlab_plugin_test_agent_plugin auvlab_plugin_bad_abi auvlab_plugin_no_symbols auvlab auvlab_plugin_ompl)
 if(TARGET auvlab_plugin_dhea_mecd)
