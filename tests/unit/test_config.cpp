@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "auvlab/config/params.h"
 #include "auvlab/scene/scene_loader.h"
 #include "test_support.h"
 
@@ -183,4 +184,30 @@ TEST(SceneConfig, ResolvedYamlReadsBackIdentically) {
   const SceneConfig again = loadScene(f);
   EXPECT_EQ(resolvedSceneYaml(again), text);
   EXPECT_EQ(again.obstacles.size(), s.obstacles.size());
+}
+
+TEST(Params, ASetReadsTheNumbersItConvertedWhenMadeAndKeepsTheValuesAsWritten) {
+  const std::vector<ParamDecl> decls = {
+      ParamDecl::real("lr", 1e-3, 0.0, 1.0, "rate"), ParamDecl::integer("batch", 64, 1, 4096, "batch"),
+      ParamDecl::flag("dueling", false, "dueling"), ParamDecl::text("mode", "a", {"a", "b"}, "mode")};
+  const ParamSet p(decls, {{"lr", "0.25", {}}, {"batch", "32.0", {}}, {"dueling", "yes", {}}}, "test");
+  EXPECT_EQ(p.real("lr"), 0.25);
+  EXPECT_EQ(p.integer("batch"), 32);
+  EXPECT_EQ(p.real("batch"), 32.0);
+  EXPECT_TRUE(p.flag("dueling"));
+  EXPECT_EQ(p.text("mode"), "a");
+  EXPECT_EQ(p.values().at("lr"), "0.25");     // as written
+  EXPECT_EQ(p.values().at("batch"), "32.0");  // as written, read as the integer 32
+  EXPECT_EQ(p.values().at("dueling"), "true");
+  const ParamSet defaults(decls, {}, "test");
+  EXPECT_EQ(defaults.real("lr"), 1e-3);
+  EXPECT_EQ(defaults.integer("batch"), 64);
+  EXPECT_THROW((void)defaults.real("undeclared"), std::logic_error);
+}
+
+TEST(Params, ADefaultThatIsNoNumberFailsWhereItIsReadNotWhereTheSetIsMade) {
+  ParamDecl broken = ParamDecl::real("gain", 1.0, 0.0, 2.0, "gain");
+  broken.default_value = "fast";  // a plugin's bug: the set is still made, reading it throws
+  const ParamSet p({broken}, {}, "test");
+  EXPECT_THROW((void)p.real("gain"), std::invalid_argument);
 }

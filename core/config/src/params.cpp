@@ -167,6 +167,13 @@ ParamSet::ParamSet(const std::vector<ParamDecl>& decls, const std::vector<ParamV
     }
     values_[g.key] = value;
   }
+  for (const auto& d : decls) {
+    if (d.type != ParamDecl::Type::Real && d.type != ParamDecl::Type::Int) continue;
+    try {  // a default that is no number (a plugin's bug) fails where it is read, as std::stod does
+      numbers_[d.name] = std::stod(values_[d.name]);
+    } catch (const std::exception&) {
+    }
+  }
 }
 
 const std::string& ParamSet::raw(const std::string& name) const {
@@ -175,10 +182,11 @@ const std::string& ParamSet::raw(const std::string& name) const {
   return it->second;
 }
 double ParamSet::real(const std::string& name) const {
-  return std::stod(raw(name));
+  const auto it = numbers_.find(name);
+  return it != numbers_.end() ? it->second : std::stod(raw(name));  // not declared a number: as written
 }
 long ParamSet::integer(const std::string& name) const {
-  return std::lround(std::stod(raw(name)));
+  return std::lround(real(name));
 }
 bool ParamSet::flag(const std::string& name) const {
   return raw(name) == "true";

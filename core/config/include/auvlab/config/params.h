@@ -82,7 +82,9 @@ struct ParamValue {
   SourceLocation where;
 };
 
-/// Resolved parameter values: every declared name has a value (given or default).
+/// Resolved parameter values: every declared name has a value (given or default), as written (values())
+/// and, for a real or integer parameter, as the number it was converted to once, when the set was made:
+/// reading one converts nothing.
 class ParamSet {
  public:
   ParamSet() = default;
@@ -99,6 +101,7 @@ class ParamSet {
  private:
   const std::string& raw(const std::string& name) const;
   std::map<std::string, std::string> values_;
+  std::map<std::string, double> numbers_;  // the real and integer parameters' values
 };
 
 }  // namespace auvlab
