@@ -24,6 +24,7 @@
 #include <thread>
 
 #include "auvlab/agents/agent.h"
+#include "auvlab/common/file_io.h"
 #include "auvlab/env/observation.h"
 #include "auvlab/env/tracking_env.h"
 #include "auvlab/plugin_api/learner.h"
@@ -165,8 +166,10 @@ class Env {
 
   py::tuple reset(std::uint64_t seed) {
     const auto& obs = env_->reset(seed);
-    track_xy_.clear();
-    if (tracking_) keepTrack();
+    seed_ = seed;
+    ++episodes_;
+    frames_.clear();
+    if (recording_) frames_.append(*env_, nullptr);
     py::dict info;
     info["seed"] = seed;
     return py::make_tuple(toArray(obs, float64_), info);
@@ -174,12 +177,37 @@ class Env {
 
   void requireInit() const {}
 
-  /// With tracking on (render_mode "rgb_array"), the vehicle's x-y after reset and after every step.
-  void setTracking(bool on) { tracking_ = on; }
+  /// With recording on (render_mode "rgb_array" or "human"), a frame of the episode after reset and
+  /// after every step: the replay page's motion, and the top-down picture's track.
+  void setRecording(bool on) { recording_ = on; }
+  /// The vehicle's x-y in each frame recorded, an (n, 2) array.
   py::array_t<double> track() const {
-    py::array_t<double> out({static_cast<py::ssize_t>(track_xy_.size() / 2), py::ssize_t{2}});
-    std::copy(track_xy_.begin(), track_xy_.end(), out.mutable_data());
+    py::array_t<double> out({static_cast<py::ssize_t>(frames_.size()), py::ssize_t{2}});
+    auto t = out.mutable_unchecked<2>();
+    for (std::size_t k = 0; k < frames_.size(); ++k)
+      for (int a = 0; a < 2; ++a)
+        t(static_cast<py::ssize_t>(k), a) = frames_.vehicle[k][static_cast<std::size_t>(a)];
     return out;
+  }
+
+  /// The replay data ("auvlab-episode-view/1") of the episode so far: this env's scene, its seed and the
+  /// frames recorded. ValueError before the first reset.
+  std::string viewJson() const {
+    if (frames_.size() == 0)
+      throw py::value_error("no episode to show: render() needs reset() first (with render_mode set)");
+    auvlab::EpisodeViewHeader header;
+    header.agent = "python";
+    header.git_revision = auvlab::gitRevision();
+    header.episode = episodes_ - 1;
+    header.seed = seed_;
+    header.result = env_->record();
+    return auvlab::episodeViewJson(assets_, header, frames_);
+  }
+  /// Writes the replay page of the episode so far to `path`, atomically (ConfigError naming it when it
+  /// cannot be written).
+  void writeView(const std::string& path) const {
+    const std::string page = auvlab::episodeViewHtml(viewJson());
+    auvlab::writeFileAtomic(path, page, auvlab::Durability::AtomicOnly);
   }
 
   /// What a top-down picture needs of the present state: the workspace, the vehicle, the targets.
@@ -226,7 +254,7 @@ class Env {
                            pythonRepr(action));
     if (env_->done()) throw py::value_error("the episode has ended: call reset() first");
     const auvlab::StepResult r = env_->step(toAction(py::tuple(action), clip));
-    if (tracking_) keepTrack();
+    if (recording_) frames_.append(*env_, &r);
     const bool truncated = r.termination == auvlab::Termination::StepLimit;
     const bool terminated = r.done && !truncated;
     py::dict terms;
@@ -263,13 +291,10 @@ class Env {
   std::shared_ptr<const auvlab::SceneAssets> assets_;
   std::unique_ptr<TrackingEnv> env_;
   bool float64_ = false;
-  bool tracking_ = false;
-  std::vector<double> track_xy_;
-
-  void keepTrack() {
-    track_xy_.push_back(env_->vehicle().p_W.x());
-    track_xy_.push_back(env_->vehicle().p_W.y());
-  }
+  bool recording_ = false;
+  auvlab::EpisodeFrames frames_;  // recorded: the episode since the last reset
+  std::uint64_t seed_ = 0;        // the episode's
+  int episodes_ = 0;              // resets so far
 };
 
 /// The agent or learner `name` with `params` (values as the scene file's: str() of each).
@@ -603,8 +628,10 @@ PYBIND11_MODULE(_auvlab, m) {
       .def_property_readonly_static("maneuvers", [](const py::object&) { return Env::maneuvers(); })
       .def("_require_init", method(&Env::requireInit))
       .def("_scene_state", method(&Env::sceneState))
-      .def("_set_tracking", method(&Env::setTracking))
+      .def("_set_recording", method(&Env::setRecording))
       .def("_track", method(&Env::track))
+      .def("_view_json", method(&Env::viewJson))
+      .def("_write_view", method(&Env::writeView), py::arg("path"))
       .def("_obstacle_triangles", method(&Env::obstacleTriangles))
       .def("record", method(&Env::record), "the episode so far, as episodes.csv")
       .def_property_readonly("done", method(&Env::done));

@@ -12,7 +12,10 @@ checks them as gymnasium.utils.env_checker.check_env does):
   refused either way).
 - observations are float32 (float64=True in the constructor gives float64), members of
   observation_space, a Box(-1, 1, (dim,)).
-- render() with render_mode "rgb_array" is an H x W x 3 uint8 top-down picture of the episode so far.
+- render() with render_mode "rgb_array" is an H x W x 3 uint8 top-down picture of the episode so far;
+  with "human" it writes the 3-D replay page of the episode so far (`auvlab view`'s page, built from the
+  scene, the episode's seed and the frames recorded after reset and each step) to render_path, and
+  returns None. Steps never write: the page is written when render() is called.
 - close() is idempotent; an Env is a context manager; unwrapped is the env itself; spec is None (the
   auvlab.gym.GymEnv that gymnasium.make gives carries its EnvSpec).
 - pickle gives an env of the same scene file, overrides, options and np_random state, before its first
@@ -21,6 +24,7 @@ checks them as gymnasium.utils.env_checker.check_env does):
 """
 import os
 import re
+import tempfile
 import warnings
 
 import numpy as np
@@ -55,6 +59,22 @@ def _python_wording(message, overrides):
     return message
 
 
+def _page_path(render_path, render_mode):
+    """The checked path of the replay page: an absolute file path whose folder exists; None (a fresh
+    temporary folder at the first render) when none is given."""
+    if render_path is None:
+        return None
+    if render_mode != "human":
+        raise ValueError(f"render_path = {render_path!r} is where render_mode='human' writes its page; "
+                         f"render_mode is {render_mode!r}")
+    path = os.path.abspath(os.fspath(render_path))
+    if os.path.isdir(path):
+        raise ValueError(f"render_path = {render_path!r} is a directory; name the page's file in it")
+    if not os.path.isdir(os.path.dirname(path)):
+        raise ValueError(f"render_path = {render_path!r}: no directory {os.path.dirname(path)!r} to write it in")
+    return path
+
+
 def _episode_seed(seed):
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
         raise TypeError(f"seed must be an integer in [0, 2**64) or None, not {seed!r}")
@@ -65,17 +85,20 @@ def _episode_seed(seed):
 
 
 class Env(_core):
-    """Env(scene, overrides=None, *, float64=False, render_mode=None): the environment of one scene file,
-    with `--set` style overrides ({"episode.max_steps": 400}). float64=True gives float64 observations;
-    render_mode is None or "rgb_array"."""
+    """Env(scene, overrides=None, *, float64=False, render_mode=None, render_path=None): the environment
+    of one scene file, with `--set` style overrides ({"episode.max_steps": 400}). float64=True gives
+    float64 observations; render_mode is None, "rgb_array" or "human"; render_path is the file
+    render_mode "human" writes its page to (its folder must exist; None: episode.html in a temporary
+    folder made at the first render(), named by env.render_path)."""
 
     # render_fps: one frame per decision step of the default 0.5 s; each env's own metadata has its
     # scene's (1 / episode.dt_s), so a video of its frames runs in simulated real time.
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 2.0}
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 2.0}
 
-    def __init__(self, scene, overrides=None, *, float64=False, render_mode=None):
+    def __init__(self, scene, overrides=None, *, float64=False, render_mode=None, render_path=None):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode = {render_mode!r} is not one of {self.metadata['render_modes']} or None")
+        page = _page_path(render_path, render_mode)
         scene = os.path.abspath(os.fspath(scene))
         overrides = dict(overrides or {})
         try:
@@ -87,8 +110,9 @@ class Env(_core):
             raise _auvlab.ConfigError(worded) from None
         self._scene_file = scene
         self._overrides = overrides
-        self._options = {"float64": bool(float64), "render_mode": render_mode}
+        self._options = {"float64": bool(float64), "render_mode": render_mode, "render_path": page}
         self._render_mode = render_mode
+        self._render_path = page
         self._np_random = None
         self._np_random_seed = None
         self._spec = None
@@ -98,7 +122,7 @@ class Env(_core):
         self._action_space = spaces.Tuple((spaces.Discrete(len(self.maneuvers)),
                                            spaces.Box(-1.0, 1.0, (4,), np.float32)))
         self._top_down = TopDown(self) if render_mode == "rgb_array" else None
-        self._set_tracking(self._top_down is not None)  # the C++ step keeps the vehicle's track
+        self._set_recording(render_mode is not None)  # the C++ reset and step record the episode's frames
 
     # Gymnasium's attributes -------------------------------------------------------------------------
     @property
@@ -116,6 +140,13 @@ class Env(_core):
     def render_mode(self):
         _core._require_init(self)
         return self._render_mode
+
+    @property
+    def render_path(self):
+        """The file render_mode "human" writes its page to (None until the first render() when the
+        constructor was given none)."""
+        _core._require_init(self)
+        return self._render_path
 
     @property
     def spec(self):
@@ -174,11 +205,18 @@ class Env(_core):
 
     def render(self):
         """render_mode "rgb_array": an H x W x 3 uint8 top-down picture of the episode so far (workspace,
-        obstacles, the vehicle's track, the targets); render_mode None: None, with a warning."""
+        obstacles, the vehicle's track, the targets). "human": writes the self-contained 3-D replay page
+        of the episode so far (one frame after reset and one after each step) to render_path, replacing
+        the last one written, and returns None. render_mode None: None, with a warning."""
         _core._require_init(self)
+        if self._render_mode == "human":
+            if self._render_path is None:
+                self._render_path = os.path.join(tempfile.mkdtemp(prefix="auvlab-view-"), "episode.html")
+            self._write_view(self._render_path)
+            return None
         if self._top_down is None:
-            warnings.warn("render() of an auvlab.Env made without render_mode: pass render_mode='rgb_array'",
-                          stacklevel=2)
+            warnings.warn("render() of an auvlab.Env made without render_mode: pass render_mode='rgb_array' "
+                          "or 'human'", stacklevel=2)
             return None
         return self._top_down.image()
 

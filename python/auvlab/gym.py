@@ -87,12 +87,12 @@ def to_gymnasium_space(space):
 if gymnasium is not None:
 
     class GymEnv(gymnasium.Env):
-        """A gymnasium.Env around auvlab.Env(scene, overrides, float64=..., render_mode=...)."""
+        """A gymnasium.Env around auvlab.Env(scene, overrides, float64=..., render_mode=..., render_path=...)."""
 
         metadata = Env.metadata
 
-        def __init__(self, scene, overrides=None, *, float64=False, render_mode=None):
-            self._env = Env(scene, overrides, float64=float64, render_mode=render_mode)
+        def __init__(self, scene, overrides=None, *, float64=False, render_mode=None, render_path=None):
+            self._env = Env(scene, overrides, float64=float64, render_mode=render_mode, render_path=render_path)
             self.render_mode = render_mode
             self.metadata = self._env.metadata
             self.observation_space = to_gymnasium_space(self._env.observation_space)

@@ -7,6 +7,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
 #include <string_view>
 #include <utility>
 
@@ -189,23 +190,33 @@ EpisodeRecord episodeRecord(const fs::path& dir, int episode) {
       "--episode " + std::to_string(episode) + ": the run holds episodes 0.." + std::to_string(held - 1));
 }
 
-json framesJson(const TrajectoryTable& t, int targets, const std::string& file) {
+EpisodeFrames framesOf(const TrajectoryTable& t, int targets, const std::string& file) {
   const int time = t.column("time_s", file), x = t.column("x", file), yaw = t.column("yaw", file),
             pitch = t.column("pitch", file), clearance = t.column("clearance_m", file);
-  json frames = {{"time_s", json::array()},
-                 {"vehicle", json::array()},
-                 {"targets", json::array()},
-                 {"clearance_m", json::array()}};
   std::vector<int> target_x;
   target_x.reserve(static_cast<std::size_t>(std::max(targets, 0)));
   for (int i = 0; i < targets; ++i) target_x.push_back(t.column("t" + std::to_string(i) + "_x", file));
+  EpisodeFrames frames;
   for (const auto& r : t.rows) {
-    frames["time_s"].push_back(r[time]);
-    frames["vehicle"].push_back({cm(r[x]), cm(r[x + 1]), cm(r[x + 2]), r[yaw], r[pitch]});
+    frames.time_s.push_back(r[time]);
+    frames.vehicle.push_back({r[x], r[x + 1], r[x + 2], r[yaw], r[pitch]});
+    auto& ts = frames.targets.emplace_back();
+    for (int c : target_x) ts.push_back({r[c], r[c + 1], r[c + 2], r[c + 3]});
+    frames.clearance_m.push_back(r[clearance]);
+  }
+  return frames;
+}
+
+json framesJson(const EpisodeFrames& f) {
+  json frames = {{"time_s", f.time_s},
+                 {"vehicle", json::array()},
+                 {"targets", json::array()},
+                 {"clearance_m", f.clearance_m}};
+  for (const auto& v : f.vehicle) frames["vehicle"].push_back({cm(v[0]), cm(v[1]), cm(v[2]), v[3], v[4]});
+  for (const auto& frame : f.targets) {
     json ts = json::array();
-    for (int c : target_x) ts.push_back({cm(r[c]), cm(r[c + 1]), cm(r[c + 2]), static_cast<int>(r[c + 3])});
+    for (const auto& t : frame) ts.push_back({cm(t[0]), cm(t[1]), cm(t[2]), static_cast<int>(t[3])});
     frames["targets"].push_back(ts);
-    frames["clearance_m"].push_back(r[clearance]);
   }
   return frames;
 }
@@ -288,37 +299,40 @@ json seabedJson(const SceneAssets& assets) {
 
 }  // namespace
 
-std::string episodeViewJson(const std::string& run_dir, int episode) {
-  const fs::path dir(run_dir);
-  const std::string config_file = (dir / "config.yaml").string();
-  if (!fs::exists(config_file))
-    throw ConfigError(SourceLocation{config_file, 0, 0},
-                      "not a run directory (make one with `auvlab run SCENE --out DIR`)");
-  ConfigNode root = ConfigNode::loadFile(config_file);
-  const auto run = root.get("run");
-  if (!run || !run->node["seed"])
-    throw ConfigError(SourceLocation{config_file, 0, 0}, "no 'run.seed': not the config of an `auvlab run`");
-  const auto seed = run->node["seed"].as<std::uint64_t>();
-  const SceneConfig scene = readConfig<SceneConfig>(root.child("scene"));
-  const EpisodeRecord rec = episodeRecord(dir, episode);
-  char name[64];
-  std::snprintf(name, sizeof name, "episode_%05d.csv", episode);
-  const std::string traj_file = (dir / "trajectories" / name).string();
-  const TrajectoryTable traj = readTrajectory(traj_file);
+void EpisodeFrames::clear() {
+  time_s.clear();
+  vehicle.clear();
+  targets.clear();
+  clearance_m.clear();
+}
 
-  const auto assets = SceneAssets::build(scene);
+void EpisodeFrames::append(const TrackingEnv& env, const StepResult* step) {
+  const VehicleState& x = env.vehicle();
+  time_s.push_back(env.time());
+  vehicle.push_back({x.p_W.x(), x.p_W.y(), x.p_W.z(), x.yaw, x.pitch});
+  auto& ts = targets.emplace_back();
+  for (const auto& t : env.targets()) ts.push_back({t.p_W.x(), t.p_W.y(), t.p_W.z(), t.captured ? 1.0 : 0.0});
+  clearance_m.push_back(step ? step->clearance_m
+                             : std::min(env.surroundings().clearance(), env.scene().sensing.range_m));
+}
+
+std::string episodeViewJson(const std::shared_ptr<const SceneAssets>& assets, const EpisodeViewHeader& h,
+                            const EpisodeFrames& f) {
+  if (f.size() == 0) throw std::invalid_argument("an episode view needs at least one frame");
+  const SceneConfig& scene = assets->scene();
   TrackingEnv env(assets);
-  env.reset(episodeSeed(seed, episode));  // the episode's current field
-  const json frames = framesJson(traj, scene.targets.count, traj_file);
+  env.reset(h.seed);  // the episode's current field
+  const json frames = framesJson(f);
+  const EpisodeRecord& rec = h.result;
   const json view = {
       {"format", "auvlab-episode-view/1"},
       {"scene", scene.name},
-      {"agent", run->node["agent"] ? run->node["agent"].as<std::string>() : std::string()},
-      {"supervisor", run->node["supervisor"] ? run->node["supervisor"].as<std::string>() : std::string()},
-      {"run_dir", fs::absolute(dir).string()},
-      {"episode", episode},
-      {"seed", std::to_string(episodeSeed(seed, episode))},  // a string: JavaScript numbers hold 53 bits
-      {"git_revision", run->node["git_revision"] ? run->node["git_revision"].as<std::string>() : "?"},
+      {"agent", h.agent},
+      {"supervisor", h.supervisor},
+      {"run_dir", h.run_dir},
+      {"episode", h.episode},
+      {"seed", std::to_string(h.seed)},  // a string: JavaScript numbers hold 53 bits
+      {"git_revision", h.git_revision},
       {"result",
        {{"termination", terminationName(rec.termination)},
         {"success", rec.success},
@@ -340,6 +354,35 @@ std::string episodeViewJson(const std::string& run_dir, int episode) {
       {"events", eventsJson(frames, rec)},
       {"current", currentJson(env)}};
   return view.dump();
+}
+
+std::string episodeViewJson(const std::string& run_dir, int episode) {
+  const fs::path dir(run_dir);
+  const std::string config_file = (dir / "config.yaml").string();
+  if (!fs::exists(config_file))
+    throw ConfigError(SourceLocation{config_file, 0, 0},
+                      "not a run directory (make one with `auvlab run SCENE --out DIR`)");
+  ConfigNode root = ConfigNode::loadFile(config_file);
+  const auto run = root.get("run");
+  if (!run || !run->node["seed"])
+    throw ConfigError(SourceLocation{config_file, 0, 0}, "no 'run.seed': not the config of an `auvlab run`");
+  const auto text = [&](const char* key, const std::string& otherwise) {
+    return run->node[key] ? run->node[key].as<std::string>() : otherwise;
+  };
+  const SceneConfig scene = readConfig<SceneConfig>(root.child("scene"));
+  EpisodeViewHeader header;
+  header.result = episodeRecord(dir, episode);
+  char name[64];
+  std::snprintf(name, sizeof name, "episode_%05d.csv", episode);
+  const std::string traj_file = (dir / "trajectories" / name).string();
+  const EpisodeFrames frames = framesOf(readTrajectory(traj_file), scene.targets.count, traj_file);
+  header.agent = text("agent", "");
+  header.supervisor = text("supervisor", "");
+  header.run_dir = fs::absolute(dir).string();
+  header.git_revision = text("git_revision", "?");
+  header.episode = episode;
+  header.seed = episodeSeed(run->node["seed"].as<std::uint64_t>(), episode);
+  return episodeViewJson(SceneAssets::build(scene), header, frames);
 }
 
 std::string threeJsDir() {

@@ -131,7 +131,7 @@ def test_observations_are_float32_by_default_and_float64_on_request():
 
 def test_metadata_spec_unwrapped_and_render_mode():
     env = auvlab.Env(SCENE)
-    assert env.metadata["render_modes"] == ["rgb_array"] and env.metadata["render_fps"] > 0
+    assert env.metadata["render_modes"] == ["rgb_array", "human"] and env.metadata["render_fps"] > 0
     assert env.spec is None and env.unwrapped is env and env.render_mode is None
     assert auvlab.Env(SCENE, render_mode="rgb_array").render_mode == "rgb_array"
     with pytest.raises(ValueError, match="render_mode"):

@@ -4,6 +4,7 @@ rule by rule, on every preset scene. Each test names the check_env step it stand
 (Python.Pytest)."""
 import inspect
 import os
+import tempfile
 from copy import deepcopy
 
 import numpy as np
@@ -176,7 +177,8 @@ def test_metadata_declares_the_render_modes_and_fps_and_render_mode_is_one_of_th
 
 # check_env's render check: each declared mode, on a new env, reset, rendered, closed
 @pytest.mark.parametrize("name", SCENES)
-def test_every_declared_render_mode_renders_what_gymnasium_expects(name):
+def test_every_declared_render_mode_renders_what_gymnasium_expects(name, tmp_path, monkeypatch):
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))  # where "human" writes its page
     for mode in make(name).metadata["render_modes"]:
         new_env = make(name, render_mode=mode)
         new_env.reset()

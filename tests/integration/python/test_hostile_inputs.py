@@ -29,6 +29,7 @@ CALLS = {
         "done": lambda o, env: o.done,
         "render": lambda o, env: o.render(),
         "render_mode": lambda o, env: o.render_mode,
+        "render_path": lambda o, env: o.render_path,
         "close": lambda o, env: o.close(),
         "np_random": lambda o, env: o.np_random,
         "np_random_seed": lambda o, env: o.np_random_seed,
