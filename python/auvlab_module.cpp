@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <condition_variable>
 #include <exception>
@@ -69,6 +70,15 @@ std::string pythonRepr(const py::handle& value) {
   return py::repr(value).cast<std::string>();
 }
 
+/// The maneuver index `value` checked: in [0, kManeuvers), else ValueError (`repr` its Python repr).
+template <class Repr>
+int checkedManeuver(long long value, const Repr& repr) {
+  if (value < 0 || value >= auvlab::kManeuvers)
+    throw py::value_error("maneuver d = " + repr() + " is not in [0, " + std::to_string(auvlab::kManeuvers) +
+                          ")");
+  return static_cast<int>(value);
+}
+
 /// The maneuver index d: an integer (a Python or numpy integer, not a bool) in [0, kManeuvers).
 int toManeuver(const py::handle& d) {
   const std::string range = "[0, " + std::to_string(auvlab::kManeuvers) + ")";
@@ -78,30 +88,35 @@ int toManeuver(const py::handle& d) {
   if (!index) throw py::error_already_set();
   int overflow = 0;
   const long long value = PyLong_AsLongLongAndOverflow(index.ptr(), &overflow);
-  if (overflow != 0 || value < 0 || value >= auvlab::kManeuvers)
-    throw py::value_error("maneuver d = " + pythonRepr(index) + " is not in " + range);
-  return static_cast<int>(value);
+  const auto repr = [&] { return pythonRepr(index); };
+  return checkedManeuver(overflow != 0 ? -1 : value, repr);  // an overflow is out of range whatever it is
 }
 
-/// The parameters c: kActionParams finite numbers in [-1, 1]; with clip, those outside clamped into it.
-/// NaN has no nearest value in the range: it is refused either way.
-std::array<double, auvlab::kActionParams> toParams(const py::handle& c, bool clip) {
-  const auto array = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(c);
-  const char* what = "4 parameters in [-1, 1]";
+/// kActionParams parameters checked: finite numbers in [-1, 1]; with clip, those outside clamped into
+/// it. NaN has no nearest value in the range: it is refused either way. The ValueError names the
+/// parameter (c[k]) and its value as Python writes it.
+std::array<double, auvlab::kActionParams> checkedParams(const double* values, bool clip) {
   static_assert(auvlab::kActionParams == 4, "the messages name 4 parameters");
-  if (!array || array.ndim() != 1 || array.size() != auvlab::kActionParams)
-    throw py::value_error(std::string("c must hold ") + what + " (a sequence or 1-D array), not " +
-                          pythonRepr(c));
   std::array<double, auvlab::kActionParams> out{};
   for (int k = 0; k < auvlab::kActionParams; ++k) {
-    const double v = array.at(k);
+    const double v = values[k];
     const auto name = [&] { return "c[" + std::to_string(k) + "] = " + pythonRepr(py::float_(v)); };
-    if (std::isnan(v)) throw py::value_error(name() + " is not a number; c must hold " + what);
+    if (std::isnan(v))
+      throw py::value_error(name() + " is not a number; c must hold 4 parameters in [-1, 1]");
     if (!clip && (v < -1.0 || v > 1.0))
       throw py::value_error(name() + " is outside [-1, 1] (step(action, clip=True) clamps it)");
     out[static_cast<std::size_t>(k)] = std::clamp(v, -1.0, 1.0);
   }
   return out;
+}
+
+/// The parameters c: a sequence or 1-D array of kActionParams numbers, checked as checkedParams says.
+std::array<double, auvlab::kActionParams> toParams(const py::handle& c, bool clip) {
+  const auto array = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(c);
+  if (!array || array.ndim() != 1 || array.size() != auvlab::kActionParams)
+    throw py::value_error("c must hold 4 parameters in [-1, 1] (a sequence or 1-D array), not " +
+                          pythonRepr(c));
+  return checkedParams(array.data(), clip);
 }
 
 HybridAction toAction(const py::tuple& action, bool clip) {
@@ -390,14 +405,131 @@ class PyLearner {
   }
 };
 
+/// threads - 1 worker threads that help the calling thread through a batch: run(n, f) calls f(i) once for
+/// each i in [0, n), on the caller and the workers, and returns when every call has returned. The items
+/// are split into one contiguous share per thread; each thread takes its own share's items in order
+/// (an atomic cursor per share), then helps with the others'. On free cores that is a static partition
+/// (each environment stays on one core); a worker the scheduler has not run yet (the cores are shared)
+/// delays nothing: the caller takes its share's items as it would its own. The first exception (of the
+/// lowest item) is rethrown once all calls are done. What an item computes must not depend on the
+/// thread: VectorEnv's environments are independent, so their values are the same on any number.
+///
+/// Thread safety: run() from one thread at a time (the GIL released); the workers touch only the items.
+class Pool {
+ public:
+  explicit Pool(int threads) : shares_(static_cast<std::size_t>(threads)) {
+    errors_.resize(shares_.size());  // not in the init list: clang-tidy reads a vector of errors as a throw
+    for (std::size_t k = 1; k < shares_.size(); ++k) workers_.emplace_back([this, k] { loop(k); });
+  }
+  Pool(const Pool&) = delete;
+  Pool& operator=(const Pool&) = delete;
+  ~Pool() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    for (auto& w : workers_) w.join();
+  }
+
+  template <class F>
+  void run(std::size_t n, const F& f) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);  // no worker is active between two runs (see below)
+      const std::size_t t = shares_.size();
+      for (std::size_t k = 0; k < t; ++k) {
+        shares_[k].next.store(k * n / t, std::memory_order_relaxed);
+        shares_[k].end = (k + 1) * n / t;
+      }
+      item_ = [](const void* fn, std::size_t i) { (*static_cast<const F*>(fn))(i); };
+      fn_ = &f;
+      ++generation_;
+    }
+    wake_.notify_all();
+    work(0);
+    std::unique_lock<std::mutex> lock(mutex_);
+    // A worker is active from taking the task (under the lock) to having run its last item; one that
+    // wakes after this wait finds fn_ null and goes back to sleep, so none ever runs a finished task.
+    idle_.wait(lock, [this] { return active_ == 0; });
+    fn_ = nullptr;
+    Error first;
+    for (auto& e : errors_) {
+      if (e.what && (!first.what || e.item < first.item)) first = e;
+      e = Error{};
+    }
+    if (first.what) std::rethrow_exception(first.what);
+  }
+
+ private:
+  struct alignas(64) Share {  // a cache line each: the threads' cursors do not share one
+    std::atomic<std::size_t> next{0};
+    std::size_t end = 0;
+  };
+  struct Error {
+    std::size_t item = 0;
+    std::exception_ptr what;
+  };
+
+  /// Thread k's part of a run: its own share's items, then what is left of the others'.
+  void work(std::size_t k) {
+    const std::size_t t = shares_.size();
+    for (std::size_t j = 0; j < t; ++j) {
+      Share& s = shares_[(k + j) % t];
+      for (std::size_t i = s.next.fetch_add(1, std::memory_order_relaxed); i < s.end;
+           i = s.next.fetch_add(1, std::memory_order_relaxed)) {
+        try {
+          item_(fn_, i);
+        } catch (...) {
+          if (!errors_[k].what || i < errors_[k].item) errors_[k] = Error{i, std::current_exception()};
+        }
+      }
+    }
+  }
+
+  void loop(std::size_t k) {
+    std::uint64_t seen = 0;
+    for (;;) {
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
+        if (stop_) return;
+        seen = generation_;
+        if (!fn_) continue;  // woke after that run had finished without it
+        ++active_;
+      }
+      work(k);
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (--active_ == 0) idle_.notify_one();
+      }
+    }
+  }
+
+  std::vector<Share> shares_;
+  std::vector<Error> errors_;  // one per thread
+  std::mutex mutex_;
+  std::condition_variable wake_, idle_;
+  void (*item_)(const void*, std::size_t) = nullptr;  // calls the task fn_ on an item
+  const void* fn_ = nullptr;                          // the running task; null between runs
+  std::uint64_t generation_ = 0;
+  int active_ = 0;
+  bool stop_ = false;
+  std::vector<std::thread> workers_;
+};
+
 /// NUM_ENVS environments of one scene (one SceneAssets shared, read only), stepped on native threads with
-/// the GIL released (TrackingEnv: one thread each at a time). Autoreset is Gymnasium's "next step": an
-/// environment whose episode ended is reset by the next step() with the seed given for it, its action
-/// ignored, reward 0 and neither terminated nor truncated. The Python class auvlab.VectorEnv
+/// the GIL released (TrackingEnv: one thread each at a time; Pool above). Autoreset is Gymnasium's "next
+/// step": an environment whose episode ended is reset by the next step() with the seed given for it,
+/// its action ignored, reward 0 and neither terminated nor truncated. The Python class auvlab.VectorEnv
 /// (python/auvlab/vector.py) draws the seeds and adds Gymnasium's vector API.
+///
+/// A step touches no Python object per environment: the actions are checked from the arrays' memory,
+/// the result arrays are allocated once per step (a caller may keep them) and written by the threads
+/// that step the environments; the actions' buffer is the object's own, reused.
 class VectorEnv {
  public:
   static constexpr const char* kPythonName = "VectorEnv";
+  using Seeds = py::array_t<std::uint64_t, py::array::c_style | py::array::forcecast>;
 
   VectorEnv(const std::string& scene_file, const py::dict& overrides, int num_envs, int threads, bool float64)
       : scene_(auvlab::loadScene(scene_file, overrideArgs(overrides))),
@@ -409,6 +541,7 @@ class VectorEnv {
     for (int i = 0; i < num_envs; ++i) envs_.push_back(std::make_unique<TrackingEnv>(assets_));
     if (threads_ > 1) pool_ = std::make_unique<Pool>(threads_);
     ended_.assign(static_cast<std::size_t>(num_envs), 1);
+    actions_.resize(static_cast<std::size_t>(num_envs));
     dim_ = envs_.front()->layout().dim();
   }
 
@@ -416,22 +549,110 @@ class VectorEnv {
   int threads() const { return threads_; }
   std::vector<std::string> observationNames() const { return envs_.front()->layout().names(); }
 
-  /// Resets every environment, env i with seeds[i]; returns the (N, dim) observations.
-  py::array reset(const std::vector<std::uint64_t>& seeds) {
-    requireSize(seeds.size(), "seeds");
-    {
-      py::gil_scoped_release release;
-      parallel([&](std::size_t i) { envs_[i]->reset(seeds[i]); });
-    }
-    std::fill(ended_.begin(), ended_.end(), 0);
-    return observations();
+  /// The termination names by code (Termination's order); a step's code -1 is an environment reset.
+  static std::vector<std::string> terminationNames() {
+    std::vector<std::string> out;
+    for (auto t : {auvlab::Termination::None, auvlab::Termination::Success, auvlab::Termination::Collision,
+                   auvlab::Termination::OutOfBounds, auvlab::Termination::StepLimit})
+      out.emplace_back(auvlab::terminationName(t));
+    return out;
   }
 
-  /// One step of every environment: (obs, rewards, terminated, truncated, reset_now, termination codes).
-  py::tuple step(const py::object& d, const py::object& c, const std::vector<std::uint64_t>& reset_seeds,
-                 bool clip) {
+  /// Resets every environment, env i with seeds[i]; returns the (N, dim) observations.
+  py::array reset(const Seeds& seeds) {
+    requireSize(static_cast<std::size_t>(seeds.size()), "seeds");
+    const std::uint64_t* seed = seeds.data();
+    Observations obs(*this);
+    {
+      py::gil_scoped_release release;
+      parallel([&](std::size_t i) {
+        envs_[i]->reset(seed[i]);
+        obs.write(i, *envs_[i]);
+      });
+    }
+    std::fill(ended_.begin(), ended_.end(), 0);
+    return obs.array;
+  }
+
+  /// One step of every environment: (obs, rewards, terminated, truncated, reset_now, termination codes,
+  /// -1 for an environment reset).
+  py::tuple step(const py::object& d, const py::object& c, const Seeds& reset_seeds, bool clip) {
     const std::size_t n = envs_.size();
-    requireSize(reset_seeds.size(), "reset_seeds");
+    requireSize(static_cast<std::size_t>(reset_seeds.size()), "reset_seeds");
+    checkActions(d, c, clip);
+    const auto count = static_cast<py::ssize_t>(n);
+    Observations obs(*this);
+    py::array_t<double> rewards(count);
+    py::array_t<bool> terminated(count), truncated(count), reset_now(count);
+    py::array_t<std::int8_t> codes(count);
+    {
+      double* reward = rewards.mutable_data();
+      bool *term = terminated.mutable_data(), *trunc = truncated.mutable_data(),
+           *reset = reset_now.mutable_data();
+      std::int8_t* code = codes.mutable_data();
+      const std::uint64_t* seed = reset_seeds.data();
+      py::gil_scoped_release release;
+      parallel([&](std::size_t i) {
+        TrackingEnv& env = *envs_[i];
+        reset[i] = ended_[i] != 0;
+        if (reset[i]) {  // the step after the episode's end: its action ignored
+          env.reset(seed[i]);
+          reward[i] = 0.0;
+          term[i] = trunc[i] = false;
+          code[i] = -1;
+        } else {
+          const auvlab::StepResult r = env.step(actions_[i]);
+          reward[i] = r.reward.total();
+          trunc[i] = r.termination == auvlab::Termination::StepLimit;
+          term[i] = r.done && !trunc[i];
+          code[i] = static_cast<std::int8_t>(r.termination);
+        }
+        ended_[i] = term[i] || trunc[i];
+        obs.write(i, env);
+      });
+    }
+    return py::make_tuple(obs.array, rewards, terminated, truncated, reset_now, codes);
+  }
+
+ private:
+  /// The (N, dim) observation array of one reset or step, float32 or float64, written row by row by
+  /// the threads (each row by the thread that stepped its environment).
+  struct Observations {
+    explicit Observations(const VectorEnv& v)
+        : array(v.float64_ ? py::array(py::array_t<double>(v.shape()))
+                           : py::array(py::array_t<float>(v.shape()))),
+          data(array.mutable_data()),
+          dim(v.dim_),
+          float64(v.float64_) {}
+    void write(std::size_t i, const TrackingEnv& env) const {
+      const double* o = env.observation().data();
+      if (float64) {
+        std::copy_n(o, dim, static_cast<double*>(data) + i * dim);
+      } else {
+        float* dst = static_cast<float*>(data) + i * dim;
+        for (std::size_t k = 0; k < dim; ++k) dst[k] = static_cast<float>(o[k]);
+      }
+    }
+    py::array array;
+    void* data;
+    std::size_t dim;
+    bool float64;
+  };
+
+  std::vector<py::ssize_t> shape() const {
+    return {static_cast<py::ssize_t>(envs_.size()), static_cast<py::ssize_t>(dim_)};
+  }
+
+  void requireSize(std::size_t got, const char* what) const {
+    if (got != envs_.size())
+      throw py::value_error(std::string(what) + " must hold " + std::to_string(envs_.size()) +
+                            " values, not " + std::to_string(got));
+  }
+
+  /// The actions of the environments that step (not those reset this step: their actions are
+  /// ignored) checked and copied into actions_; a ValueError names the environment and the parameter.
+  void checkActions(const py::object& d, const py::object& c, bool clip) {
+    const std::size_t n = envs_.size();
     const auto ds = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(d);
     if (!ds || ds.ndim() != 1 || static_cast<std::size_t>(ds.size()) != n)
       throw py::value_error("d must be " + std::to_string(n) + " maneuver indices, not " + pythonRepr(d));
@@ -440,169 +661,34 @@ class VectorEnv {
         cs.shape(1) != auvlab::kActionParams)
       throw py::value_error("c must be a (" + std::to_string(n) + ", 4) array of parameters, not " +
                             pythonRepr(c));
-    std::vector<HybridAction> actions(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      if (ended_[i]) continue;  // reset this step: its action is ignored
+    const long long* d_i = ds.data();
+    const double* c_i = cs.data();
+    for (std::size_t i = 0; i < n; ++i, c_i += auvlab::kActionParams) {
+      if (ended_[i]) continue;
       try {
-        actions[i].d = toManeuver(py::int_(ds.at(static_cast<py::ssize_t>(i))));
-        actions[i].c = toParams(
-            py::array_t<double>(auvlab::kActionParams, cs.data(static_cast<py::ssize_t>(i), 0)), clip);
-      } catch (py::error_already_set&) {
-        throw;
+        actions_[i].d = checkedManeuver(d_i[i], [&] { return std::to_string(d_i[i]); });
+        actions_[i].c = checkedParams(c_i, clip);
       } catch (const py::value_error& e) {
         throw py::value_error("env " + std::to_string(i) + ": " + e.what());
       }
     }
-    std::vector<double> rewards(n, 0.0);
-    std::vector<std::uint8_t> terminated(n, 0), truncated(n, 0), reset_now(n, 0);
-    std::vector<int> codes(n, 0);
-    {
-      py::gil_scoped_release release;
-      parallel([&](std::size_t i) {
-        if (ended_[i]) {
-          envs_[i]->reset(reset_seeds[i]);
-          reset_now[i] = 1;
-          return;
-        }
-        const auvlab::StepResult r = envs_[i]->step(actions[i]);
-        rewards[i] = r.reward.total();
-        truncated[i] = r.termination == auvlab::Termination::StepLimit;
-        terminated[i] = r.done && !truncated[i];
-        codes[i] = static_cast<int>(r.termination);
-      });
-    }
-    for (std::size_t i = 0; i < n; ++i) ended_[i] = reset_now[i] ? 0 : (terminated[i] || truncated[i]);
-    py::list names;
-    for (std::size_t i = 0; i < n; ++i)
-      names.append(reset_now[i] ? "none"
-                                : auvlab::terminationName(static_cast<auvlab::Termination>(codes[i])));
-    auto flags = [n](const std::vector<std::uint8_t>& v) {
-      py::array_t<bool> out(static_cast<py::ssize_t>(n));
-      for (std::size_t i = 0; i < n; ++i) out.mutable_data()[i] = v[i] != 0;
-      return out;
-    };
-    return py::make_tuple(observations(), py::array_t<double>(static_cast<py::ssize_t>(n), rewards.data()),
-                          flags(terminated), flags(truncated), flags(reset_now), names);
   }
 
- private:
-  void requireSize(std::size_t got, const char* what) const {
-    if (got != envs_.size())
-      throw py::value_error(std::string(what) + " must hold " + std::to_string(envs_.size()) +
-                            " values, not " + std::to_string(got));
-  }
-
-  py::array observations() const {
-    const auto n = static_cast<py::ssize_t>(envs_.size());
-    const auto dim = static_cast<py::ssize_t>(dim_);
-    if (float64_) {
-      py::array_t<double> out({n, dim});
-      for (py::ssize_t i = 0; i < n; ++i)
-        std::copy_n(envs_[static_cast<std::size_t>(i)]->observation().data(), dim, out.mutable_data(i, 0));
-      return out;
-    }
-    py::array_t<float> out({n, dim});
-    for (py::ssize_t i = 0; i < n; ++i) {
-      const auto& o = envs_[static_cast<std::size_t>(i)]->observation();
-      float* dst = out.mutable_data(i, 0);
-      for (py::ssize_t k = 0; k < dim; ++k) dst[k] = static_cast<float>(o[static_cast<std::size_t>(k)]);
-    }
-    return out;
-  }
-
-  /// f(i) for every environment, on threads_ threads (contiguous slices; this thread takes the first,
-  /// the pool's threads the others).
+  /// f(i) for every environment, on threads_ threads (Pool).
   template <class F>
   void parallel(const F& f) {
-    const std::size_t n = envs_.size();
-    const auto t = static_cast<std::size_t>(threads_);
-    const std::function<void(std::size_t)> slice = [&](std::size_t k) {
-      for (std::size_t i = k * n / t; i < (k + 1) * n / t; ++i) f(i);
-    };
-    if (t == 1) return slice(0);
-    pool_->run(slice);
+    if (!pool_) {
+      for (std::size_t i = 0; i < envs_.size(); ++i) f(i);
+      return;
+    }
+    pool_->run(envs_.size(), f);
   }
-
-  /// threads - 1 threads that wait for a slice to run; run() gives each its slice k (1..threads-1), runs
-  /// slice 0 itself and returns when all are done, rethrowing the first exception of a slice.
-  class Pool {
-   public:
-    explicit Pool(int threads) {
-      errors_.resize(static_cast<std::size_t>(threads));  // one slot per slice (not in the init list:
-                                                          // clang-tidy reads a vector of errors as a throw)
-      for (int k = 1; k < threads; ++k)
-        workers_.emplace_back([this, k] { loop(static_cast<std::size_t>(k)); });
-    }
-    ~Pool() {
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        stop_ = true;
-      }
-      wake_.notify_all();
-      for (auto& w : workers_) w.join();
-    }
-    void run(const std::function<void(std::size_t)>& slice) {
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        task_ = &slice;
-        pending_ = workers_.size();
-        ++generation_;
-      }
-      wake_.notify_all();
-      try {
-        slice(0);
-      } catch (...) {
-        errors_[0] = std::current_exception();
-      }
-      std::unique_lock<std::mutex> lock(mutex_);
-      done_.wait(lock, [this] { return pending_ == 0; });
-      task_ = nullptr;
-      for (auto& e : errors_)
-        if (e) {
-          const auto first = e;
-          for (auto& x : errors_) x = nullptr;
-          std::rethrow_exception(first);
-        }
-    }
-
-   private:
-    void loop(std::size_t k) {
-      std::uint64_t seen = 0;
-      for (;;) {
-        const std::function<void(std::size_t)>* task = nullptr;
-        {
-          std::unique_lock<std::mutex> lock(mutex_);
-          wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
-          if (stop_) return;
-          seen = generation_;
-          task = task_;
-        }
-        try {
-          (*task)(k);
-        } catch (...) {
-          errors_[k] = std::current_exception();
-        }
-        {
-          std::lock_guard<std::mutex> lock(mutex_);
-          if (--pending_ == 0) done_.notify_one();
-        }
-      }
-    }
-
-    std::mutex mutex_;
-    std::condition_variable wake_, done_;
-    const std::function<void(std::size_t)>* task_ = nullptr;
-    std::size_t pending_ = 0;
-    std::uint64_t generation_ = 0;
-    bool stop_ = false;
-    std::vector<std::exception_ptr> errors_;
-    std::vector<std::thread> workers_;
-  };
 
   auvlab::SceneConfig scene_;
   std::shared_ptr<const auvlab::SceneAssets> assets_;
   std::vector<std::unique_ptr<TrackingEnv>> envs_;
-  std::vector<std::uint8_t> ended_;
+  std::vector<std::uint8_t> ended_;  // env i's episode ended: the next step resets it
+  std::vector<HybridAction> actions_;
   std::size_t dim_ = 0;
   int threads_ = 1;
   bool float64_ = false;
@@ -667,6 +753,8 @@ PYBIND11_MODULE(_auvlab, m) {
       .def_property_readonly("threads", method(&VectorEnv::threads))
       .def_property_readonly("observation_names", method(&VectorEnv::observationNames))
       .def("_require_init", method(&VectorEnv::numEnvs))
+      .def_property_readonly_static("_termination_names",
+                                    [](const py::object&) { return VectorEnv::terminationNames(); })
       .def("_reset", method(&VectorEnv::reset), py::arg("seeds"))
       .def("_step", method(&VectorEnv::step), py::arg("d"), py::arg("c"), py::arg("reset_seeds"),
            py::arg("clip"));

@@ -26,6 +26,8 @@ __all__ = ["VectorEnv"]
 
 _core = _auvlab.VectorEnv
 _SEED_LIMIT = 2**64
+# infos["termination"] by the step's codes: Termination's names, and code -1 (an environment reset) "none"
+_TERMINATIONS = np.array(_core._termination_names + ["none"], dtype=object)
 
 
 class VectorEnv(_core):
@@ -84,11 +86,13 @@ class VectorEnv(_core):
         infos)."""
         _core._require_init(self)
         d, c = actions
-        reset_seeds = [self._draw(i) if self._ended[i] else 0 for i in range(self.num_envs)]
-        obs, rewards, terminated, truncated, reset_now, names = self._step(d, c, reset_seeds, clip)
+        reset_seeds = np.zeros(self.num_envs, np.uint64)
+        for i in np.flatnonzero(self._ended):
+            reset_seeds[i] = self._draw(i)
+        obs, rewards, terminated, truncated, reset_now, codes = self._step(d, c, reset_seeds, clip)
         self._ended = terminated | truncated
-        infos = {"termination": np.array(names, dtype=object), "_termination": ~reset_now,
-                 "seed": np.array(reset_seeds, np.uint64), "_seed": reset_now}
+        infos = {"termination": _TERMINATIONS[codes], "_termination": ~reset_now, "seed": reset_seeds,
+                 "_seed": reset_now}
         return obs, rewards, terminated, truncated, infos
 
     def close(self):

@@ -145,3 +145,37 @@ def test_the_gil_is_released_while_the_environments_step():
     # a step of 64 environments takes milliseconds; with the GIL held through it (as auvlab.Env.step
     # holds it) the counter never moves inside a step: 0 every time
     assert max(during) > 100, during
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_infos_name_each_steps_termination_as_the_single_env_does_and_none_for_a_reset(threads):
+    n, actions = 4, batch_actions(4, 30, seed=5)
+    v = auvlab.VectorEnv(SCENE, n, SHORT, threads=threads)
+    v.reset(seed=11)
+    envs = [auvlab.Env(SCENE, SHORT) for _ in range(n)]
+    for i, e in enumerate(envs):
+        e.reset(seed=11 + i)
+    ended, resets = [False] * n, 0
+    for d, c in actions:
+        infos = v.step((d, c))[4]
+        for i, e in enumerate(envs):
+            if ended[i]:
+                e.reset()
+                assert infos["termination"][i] == "none" and not infos["_termination"][i] and infos["_seed"][i]
+                ended[i], resets = False, resets + 1
+            else:
+                _, _, te, tr, info = e.step((int(d[i]), c[i]))
+                assert infos["termination"][i] == info["termination"] and infos["_termination"][i]
+                ended[i] = te or tr
+    assert resets >= 8
+
+
+def test_a_steps_arrays_are_its_own_the_next_step_does_not_overwrite_them():
+    v = auvlab.VectorEnv(SCENE, 3, SHORT, threads=2)
+    v.reset(seed=1)
+    first = v.step(v.action_space.sample())
+    kept = [np.copy(x) for x in first[:4]]
+    for _ in range(3):
+        v.step(v.action_space.sample())
+    for a, b in zip(first[:4], kept):
+        np.testing.assert_array_equal(a, b)
