@@ -13,7 +13,8 @@ the environments are built once per worker and kept (episodes go on, with next-s
 
 Printed: per build and way, the median steps/s over the repetitions and their range; each repetition's
 ratio of a VectorEnv to the same build's Python loop of that repetition (median and range), and of new
-to old (median and range).
+to old (median and range); then the CPU time per step (the process's, all threads), which waiting for
+a busy core does not inflate.
 """
 import argparse
 import json
@@ -72,12 +73,13 @@ def worker():
         batch = built[key]
         for k in range(5):  # warm: caches, the pool's threads awake
             batch(k)
-        batches, start = 0, time.perf_counter()
+        batches, start, cpu = 0, time.perf_counter(), time.process_time()
         while time.perf_counter() - start < q["seconds"]:
             batch(batches)
             batches += 1
-        rate = batches * q["envs"] / (time.perf_counter() - start)
-        print(json.dumps({"rate": rate}), flush=True)
+        steps = batches * q["envs"]
+        print(json.dumps({"rate": steps / (time.perf_counter() - start),
+                          "cpu_us": 1e6 * (time.process_time() - cpu) / steps}), flush=True)
 
 
 # --- the driver ---------------------------------------------------------------------------------------
@@ -96,7 +98,7 @@ class Build:
         line = self.proc.stdout.readline()
         if not line:
             sys.exit(f"the {self.name} worker ended (its error above)")
-        return json.loads(line)["rate"]
+        return json.loads(line)
 
     def close(self):
         self.proc.stdin.close()
@@ -129,13 +131,14 @@ def main():
           f"cores {builds[0].info['cores']}; load average {os.getloadavg()[0]:.2f} at the start")
     for b in builds:
         print(f"  {b.name}: {b.info['module']}")
-    rates = {}  # (build, envs, way) -> [steps/s per repetition]
+    rates, cpu = {}, {}  # (build, envs, way) -> [steps/s], [CPU us per step (all threads)] per repetition
     for r in range(a.repetitions):
         for n in envs:
             for way in ways:
                 for b in builds if r % 2 == 0 else builds[::-1]:
-                    rate = b.measure(scene=a.scene, envs=n, threads=way, seconds=a.seconds)
-                    rates.setdefault((b.name, n, way), []).append(rate)
+                    m = b.measure(scene=a.scene, envs=n, threads=way, seconds=a.seconds)
+                    rates.setdefault((b.name, n, way), []).append(m["rate"])
+                    cpu.setdefault((b.name, n, way), []).append(m["cpu_us"])
     print(f"load average {os.getloadavg()[0]:.2f} at the end\n")
     for b in builds:
         b.close()
@@ -153,6 +156,15 @@ def main():
                 loop = rates[(build, n, 0)]
                 row.append("" if way == 0 else spread([v / lp for v, lp in zip(values, loop)], x))
             print("| " + " | ".join(row) + " |")
+    print("\nCPU time per environment step (the process's, all its threads; waiting for a core is not in it)")
+    print("| envs | way | old CPU us/step | new CPU us/step | new / old |")
+    print("|---|---|---|---|---|")
+    u = lambda v: f"{v:.1f}"  # noqa: E731
+    for n in envs:
+        for way in ways:
+            old, new = cpu[("old", n, way)], cpu[("new", n, way)]
+            print(f"| {n} | {name[way]} | {spread(old, u)} | {spread(new, u)} | "
+                  f"{spread([b / a for a, b in zip(old, new)], x)} |")
 
 
 if __name__ == "__main__":
