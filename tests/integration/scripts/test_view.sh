@@ -59,6 +59,39 @@ if problems:
     sys.exit("FAIL: " + "; ".join(problems))
 PY
 
+# The same page of an episode stepped from Python (auvlab.Env with render_mode "human", issue 43), where
+# the module is built: it loads without a console error, holds the start and one frame per step, and
+# the slider moves the vehicle.
+if compgen -G "$BUILD/python/auvlab/_auvlab*.so" >/dev/null; then
+  steps=$(PYTHONPATH="$BUILD/python" /usr/bin/python3 - "$SRC/scenes/tracking_dense.yaml" "$WORK/python.html" <<'PY'
+import sys
+import auvlab
+env = auvlab.Env(sys.argv[1], render_mode="human", render_path=sys.argv[2])
+record = auvlab.run_episode(env, auvlab.Agent("greedy", env), 7, 0)
+env.render()
+print(record["steps"])
+PY
+  )
+  [ -s "$WORK/python.html" ] || fail "render() wrote no page"
+  timeout 120 chromium --headless --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader \
+    --window-size=1000,700 --enable-logging=stderr --v=0 --virtual-time-budget=10000 \
+    --dump-dom "file://$WORK/python.html#selftest" >"$WORK/python-dom.html" 2>"$WORK/python-chromium.log" ||
+    { tail -20 "$WORK/python-chromium.log"; fail "chromium failed on the Python page"; }
+  uncaught=$(grep 'CONSOLE' "$WORK/python-chromium.log" | grep -i 'uncaught\|error' || true)
+  [ -z "$uncaught" ] || fail "console errors on the Python page: $uncaught"
+  /usr/bin/python3 - "$WORK/python-dom.html" "$steps" <<'PY' || fail "the Python page"
+import html, json, re, sys
+m = re.search(r'<pre id="selftest">([^<]*)</pre>', open(sys.argv[1]).read())
+if not m or not m.group(1):
+    sys.exit("FAIL: the Python page's self-test did not run")
+r = json.loads(html.unescape(m.group(1)))
+print("python page selftest:", r)
+if r["errors"] or r["frames"] != int(sys.argv[2]) + 1 or r["vehicle_moved_px"] < 5:
+    sys.exit(f"FAIL: errors {r['errors']}, {r['frames']} frames for {sys.argv[2]} steps, "
+             f"vehicle moved {r['vehicle_moved_px']:.1f} px")
+PY
+fi
+
 # Bad input: not a run directory, an episode the run does not hold (exit 2, naming the file).
 set +e
 out=$("$AUVLAB" view "$WORK/nothing" 2>&1); rc=$?
