@@ -24,7 +24,7 @@ auvlab_warnings(auvlab_torch_kernels)
 # The DHEA-MECD networks as a static library, so the tests can use them directly.
 add_library(auvlab_dhea_network STATIC dhea_mecd/network.cpp dhea_mecd/fused_encoder.cpp
             dhea_mecd/fused_experts.cpp dhea_mecd/fused_actor.cpp dhea_mecd/zero_state_gru_kernel.cpp
-            dhea_mecd/recurrent_gru_kernel.cpp dhea_mecd/encoder_grouping.cpp)
+            dhea_mecd/recurrent_gru_kernel.cpp dhea_mecd/dropout_mask.cpp dhea_mecd/encoder_grouping.cpp)
 target_include_directories(auvlab_dhea_network PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/dhea_mecd)
 # The fused kernels' loops are reductions over rows (means, variances, dot products): reassociation
 # lets GCC vectorize them. Still one fixed summation order per build, so runs stay deterministic.

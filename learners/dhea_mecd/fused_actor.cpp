@@ -3,7 +3,6 @@
 #include <vector>
 
 #include "kernel_support.h"
-#include "network.h"
 #include "recurrent_gru_kernel.h"
 #include "zero_state_gru_kernel.h"
 
@@ -17,7 +16,7 @@ Tensor contiguousOrNone(const Tensor& h_prev) {
 }
 
 /// A layer's backward (kernels::denseBackward): returns dX [rows, in].
-Tensor layerBackward(const Tensor& dy, const Tensor& x, const torch::nn::LinearImpl& l, Gradients& g) {
+Tensor layerBackward(const Tensor& dy, const Tensor& x, const Dense& l, Gradients& g) {
   Tensor dx = torch::empty({dy.size(0), l.weight.size(1)});
   denseBackward(dy, x, l, g, data(dx));
   return dx;
@@ -38,21 +37,13 @@ struct ActorTape {
 };
 
 /// The actor's GRUCell as the recurrent kernel reads it (torch's layout).
-kernels::GruWeights gruWeights(const ActorImpl& a) {
-  const auto& gru = *a.gru;
-  return {data(gru.weight_ih),
-          data(gru.weight_hh),
-          data(gru.bias_ih),
-          data(gru.bias_hh),
-          gru.weight_ih.size(1),
-          a.hidden,
-          false};
+kernels::GruWeights gruWeights(const ActorWeights& a) {
+  return {data(a.w_ih), data(a.w_hh), data(a.b_ih), data(a.b_hh), a.w_ih.size(1), a.hidden, false};
 }
 
 /// The GRU's state into the tape: from zero (h_prev undefined) or from h_prev (Eq. 24).
-void gruForward(const ActorImpl& a, const Tensor& x, const Tensor& h_prev, ActorTape& tp) {
+void gruForward(const ActorWeights& a, const Tensor& x, const Tensor& h_prev, ActorTape& tp) {
   const int64_t H = a.hidden;
-  const auto& gru = *a.gru;
   tp.x = x;
   if (h_prev.defined()) {
     tp.hp = h_prev;
@@ -63,19 +54,19 @@ void gruForward(const ActorImpl& a, const Tensor& x, const Tensor& h_prev, Actor
     return;
   }
   std::vector<float> fold(static_cast<std::size_t>(3 * H));
-  kernels::foldGateBias(data(gru.bias_ih), data(gru.bias_hh), H, fold.data());
+  kernels::foldGateBias(data(a.b_ih), data(a.b_hh), H, fold.data());
   const kernels::ZeroStateGruRows g =
-      kernels::zeroStateGruRows(dense(x, gru.weight_ih, fold.data()), data(gru.bias_hh), H, {});
+      kernels::zeroStateGruRows(dense(x, a.w_ih, fold.data()), data(a.b_hh), H, {});
   tp.ru = g.ru;
   tp.n = g.n;
   tp.h = g.h;
 }
 
-Tensor actorForward(const ActorImpl& a, const Tensor& x, const Tensor& h_prev, ActorTape& tp) {
+Tensor actorForward(const ActorWeights& a, const Tensor& x, const Tensor& h_prev, ActorTape& tp) {
   gruForward(a, x, h_prev, tp);
-  tp.a1 = dense(tp.h, *a.fc1).clamp_min_(0.0);
-  tp.a2 = dense(tp.a1, *a.fc2).clamp_min_(0.0);
-  tp.c = dense(tp.a2, *a.out);
+  tp.a1 = dense(tp.h, a.fc1).clamp_min_(0.0);
+  tp.a2 = dense(tp.a1, a.fc2).clamp_min_(0.0);
+  tp.c = dense(tp.a2, a.out);
   if (a.tanh_output) tp.c.tanh_();  // Eq. 25
   return tp.c;
 }
@@ -87,7 +78,7 @@ void reluBackward(Tensor& d, const Tensor& y) {
   for (int64_t k = 0; k < d.numel(); ++k) D[k] = Y[k] > 0.0f ? D[k] : 0.0f;
 }
 
-void actorBackward(const ActorImpl& a, const ActorTape& tp, const Tensor& dc_in, Gradients& g) {
+void actorBackward(const ActorWeights& a, const ActorTape& tp, const Tensor& dc_in, Gradients& g) {
   const int64_t H = a.hidden, B = tp.x.size(0);
   Tensor dc = dc_in.contiguous().clone();
   if (a.tanh_output) {
@@ -95,41 +86,37 @@ void actorBackward(const ActorImpl& a, const ActorTape& tp, const Tensor& dc_in,
     const float* C = data(tp.c);
     for (int64_t k = 0; k < dc.numel(); ++k) D[k] *= 1.0f - C[k] * C[k];
   }
-  Tensor da2 = layerBackward(dc, tp.a2, *a.out, g);
+  Tensor da2 = layerBackward(dc, tp.a2, a.out, g);
   reluBackward(da2, tp.a2);
-  Tensor da1 = layerBackward(da2, tp.a1, *a.fc2, g);
+  Tensor da1 = layerBackward(da2, tp.a1, a.fc2, g);
   reluBackward(da1, tp.a1);
-  const Tensor dh = layerBackward(da1, tp.h, *a.fc1, g);
-  const auto& gru = *a.gru;
+  const Tensor dh = layerBackward(da1, tp.h, a.fc1, g);
   if (tp.hp.defined()) {  // x and h_{t-1} get no gradient (the stored state is replay's)
-    const kernels::GruGradients d{g.of(gru.weight_ih), g.of(gru.weight_hh), g.of(gru.bias_ih),
-                                  g.of(gru.bias_hh)};
+    const kernels::GruGradients d{g.of(a.w_ih), g.of(a.w_hh), g.of(a.b_ih), g.of(a.b_hh)};
     kernels::recurrentGruBackward(gruWeights(a), d, {tp.ru, tp.n, tp.h}, tp.gh, tp.x, tp.hp, dh, nullptr,
                                   nullptr);
     return;
   }
-  float* d_b_hh = g.of(gru.bias_hh);
-  const Tensor d_gates =
-      kernels::zeroStateGruBackward({tp.ru, tp.n, tp.h}, dh, data(gru.bias_hh), d_b_hh, H, {});
-  denseBackward(data(d_gates), B, data(tp.x), tp.x.size(1), gru.weight_ih, g.of(gru.weight_ih), nullptr,
-                nullptr);
-  kernels::foldGateBiasBackward(data(d_gates), B, H, g.of(gru.bias_ih), d_b_hh);
+  float* d_b_hh = g.of(a.b_hh);
+  const Tensor d_gates = kernels::zeroStateGruBackward({tp.ru, tp.n, tp.h}, dh, data(a.b_hh), d_b_hh, H, {});
+  denseBackward(data(d_gates), B, data(tp.x), tp.x.size(1), a.w_ih, g.of(a.w_ih), nullptr, nullptr);
+  kernels::foldGateBiasBackward(data(d_gates), B, H, g.of(a.b_ih), d_b_hh);
 }
 
 struct FusedActorFunction : torch::autograd::Function<FusedActorFunction> {
   static Tensor forward(AutogradContext* ctx, const Tensor& x, const Tensor& h_prev, const Tensor& anchor,
-                        ActorImpl* a) {
+                        const ActorWeights* a) {
     (void)anchor;  // connects the node to the parameters (kernels::gradientAnchor); they are read through a
     ActorTape tp;
     Tensor c = actorForward(*a, x.contiguous(), contiguousOrNone(h_prev), tp)
                    .clone();  // an output of the node: not the tape's own
     ctx->saved_data["tape"] = tp.items();
-    // The module outlives the node: the learner owns both and runs the backward within its update.
+    // The weights outlive the node: the model owns them and the learner runs the backward within its update.
     ctx->saved_data["actor"] = reinterpret_cast<int64_t>(a);
     return c;
   }
   static variable_list backward(AutogradContext* ctx, variable_list grads) {
-    auto* a = reinterpret_cast<ActorImpl*>(ctx->saved_data["actor"].toInt());
+    auto* a = reinterpret_cast<const ActorWeights*>(ctx->saved_data["actor"].toInt());
     Gradients g;
     actorBackward(*a, ActorTape::fromItems(ctx->saved_data["tape"].toTensorVector()), grads[0], g);
     return {Tensor(), Tensor(), Tensor(), Tensor()};  // x and h_prev get none; the parameters' are in .grad
@@ -137,11 +124,11 @@ struct FusedActorFunction : torch::autograd::Function<FusedActorFunction> {
 };
 }  // namespace
 
-torch::Tensor fusedActorForward(ActorImpl& actor, const torch::Tensor& x, const torch::Tensor& h_prev,
-                                torch::Tensor* h_out) {
+torch::Tensor fusedActorForward(const kernels::ActorWeights& actor, const torch::Tensor& x,
+                                const torch::Tensor& h_prev, torch::Tensor* h_out) {
   TORCH_CHECK(!x.requires_grad() && !(h_prev.defined() && h_prev.requires_grad()),
               "fusedActorForward: x and h_prev get no gradient");
-  const Tensor anchor = kernels::gradientAnchor(actor.parameter_list);
+  const Tensor anchor = kernels::gradientAnchor(actor.parameters);
   if (torch::GradMode::is_enabled() && anchor.defined()) {
     TORCH_CHECK(!h_out, "fusedActorForward: h_t of a recorded pass is not an output");
     // An autograd node's inputs are defined tensors: "from zero" is an empty h_prev.

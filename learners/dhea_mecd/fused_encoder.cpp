@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "dnnl_gemm.h"
+#include "dropout_mask.h"
 #include "kernel_support.h"
-#include "network.h"
 
 namespace auvlab::dhea {
 namespace {
@@ -99,9 +99,9 @@ Tensor normalizeRowsBackward(const Tensor& dy, int64_t groups, const Tensor& gam
 /// BatchNorm1d over the rows of x [rows, C]: in training on the batch's mean and (biased) variance,
 /// updating the running statistics as LibTorch does (momentum, unbiased variance, the batch count);
 /// else on the running statistics. Records the normalized values and 1/std per column.
-Tensor batchNorm(const Tensor& x, torch::nn::BatchNorm1dImpl& bn, bool training, Tape& tape) {
+Tensor batchNorm(const Tensor& x, const BatchNorm& bn, bool training, Tape& tape) {
   const int64_t rows = x.size(0), C = x.size(1);
-  const double eps = bn.options.eps();
+  const double eps = bn.eps;
   std::vector<float> mean(static_cast<std::size_t>(C)), var(static_cast<std::size_t>(C));
   const float* Xin = data(x);
   float *rm = data(bn.running_mean), *rv = data(bn.running_var);
@@ -111,13 +111,13 @@ Tensor batchNorm(const Tensor& x, torch::nn::BatchNorm1dImpl& bn, bool training,
     for (int64_t c = 0; c < C; ++c) mean[c] /= static_cast<float>(rows);
     for (int64_t i = 0; i < rows; ++i)
       for (int64_t c = 0; c < C; ++c) var[c] += (Xin[i * C + c] - mean[c]) * (Xin[i * C + c] - mean[c]);
-    const auto m = static_cast<float>(bn.options.momentum().value());
+    const auto m = static_cast<float>(bn.momentum);
     for (int64_t c = 0; c < C; ++c) {
       var[c] /= static_cast<float>(rows);
       rm[c] = (1.0f - m) * rm[c] + m * mean[c];
       rv[c] = (1.0f - m) * rv[c] + m * var[c] * static_cast<float>(rows) / static_cast<float>(rows - 1);
     }
-    bn.num_batches_tracked += 1;
+    bn.batches_tracked.add_(1);
   } else {
     std::copy(rm, rm + C, mean.begin());
     std::copy(rv, rv + C, var.begin());
@@ -137,8 +137,7 @@ Tensor batchNorm(const Tensor& x, torch::nn::BatchNorm1dImpl& bn, bool training,
 }
 
 /// The backward of batchNorm; with the batch's statistics their own dependence on x is included.
-Tensor batchNormBackward(const Tensor& dy, torch::nn::BatchNorm1dImpl& bn, bool training, Tape& tape,
-                         Gradients& g) {
+Tensor batchNormBackward(const Tensor& dy, const BatchNorm& bn, bool training, Tape& tape, Gradients& g) {
   const Tensor rstd = tape.pop(), xhat = tape.pop();
   const int64_t rows = dy.size(0), C = dy.size(1);
   const float *DY = data(dy), *X = data(xhat), *R = data(rstd), *G = data(bn.weight);
@@ -165,37 +164,37 @@ Tensor batchNormBackward(const Tensor& dy, torch::nn::BatchNorm1dImpl& bn, bool 
 // ---- the four encoders (Eq. 12-15) ----
 
 /// Space (GELU, Eq. 12) and barrier (ReLU, Eq. 14): h = LayerNorm(h + act(W h + b)) after the input layer.
-Tensor residualForward(ResidualEncoderImpl& e, const float* x, int64_t ldx, int64_t rows, Tape& tape) {
-  Tensor h = dense(x, ldx, rows, *e.input);
-  for (std::size_t l = 0; l < e.layers->size(); ++l) {
-    auto& norm = *e.norms[l]->as<torch::nn::LayerNorm>();
+Tensor residualForward(const ResidualStack& e, const float* x, int64_t ldx, int64_t rows, Tape& tape) {
+  Tensor h = dense(x, ldx, rows, e.input);
+  for (std::size_t l = 0; l < e.layers.size(); ++l) {
+    auto& norm = e.norms[l];
     tape.push(h);
-    const Tensor pre = tape.push(dense(h, *e.layers[l]->as<torch::nn::Linear>()));
+    const Tensor pre = tape.push(dense(h, e.layers[l]));
     Tensor u = e.gelu ? at::gelu(pre) : at::relu(pre);
     u += h;
-    h = normalizeRows(u, 1, norm.weight, norm.bias, norm.options.eps(), tape);
+    h = normalizeRows(u, 1, norm.weight, norm.bias, norm.eps, tape);
   }
   return h;
 }
 
-void residualBackward(ResidualEncoderImpl& e, Tensor dh, const float* x, int64_t ldx, Tape& tape,
+void residualBackward(const ResidualStack& e, Tensor dh, const float* x, int64_t ldx, Tape& tape,
                       Gradients& g) {
-  for (std::size_t l = e.layers->size(); l-- > 0;) {
-    auto& norm = *e.norms[l]->as<torch::nn::LayerNorm>();
+  for (std::size_t l = e.layers.size(); l-- > 0;) {
+    auto& norm = e.norms[l];
     Tensor du = normalizeRowsBackward(dh, 1, norm.weight, norm.bias, tape, g);
     const Tensor pre = tape.pop(), h_in = tape.pop();
     const Tensor dpre = e.gelu ? at::gelu_backward(du, pre) : at::threshold_backward(du, pre, 0);
     // h_in reaches the output through the residual and through the layer: du + dpre W.
-    denseBackward(dpre, h_in, *e.layers[l]->as<torch::nn::Linear>(), g, data(du), true);
+    denseBackward(dpre, h_in, e.layers[l], g, data(du), true);
     dh = du;
   }
-  denseBackward(data(dh), dh.size(0), x, ldx, *e.input, g, nullptr);
+  denseBackward(data(dh), dh.size(0), x, ldx, e.input, g, nullptr);
 }
 
 /// Layer l of a stack whose first layer reads the observation's columns (x, row stride ldx) and the
 /// others the previous layer's output h, recorded; returns W h + b, recorded.
 Tensor stackedDense(std::size_t l, const float* x, int64_t ldx, int64_t rows, const Tensor& h,
-                    const torch::nn::LinearImpl& linear, Tape& tape) {
+                    const Dense& linear, Tape& tape) {
   if (l == 0) return tape.push(dense(x, ldx, rows, linear));
   tape.push(h);
   return tape.push(dense(h, linear));
@@ -204,7 +203,7 @@ Tensor stackedDense(std::size_t l, const float* x, int64_t ldx, int64_t rows, co
 /// The backward of stackedDense from its output's gradient: the gradient of layer l's input (none for
 /// the observation).
 Tensor stackedDenseBackward(std::size_t l, const Tensor& dpre, const float* x, int64_t ldx,
-                            const torch::nn::LinearImpl& linear, Tape& tape, Gradients& g) {
+                            const Dense& linear, Tape& tape, Gradients& g) {
   if (l == 0) {
     denseBackward(data(dpre), dpre.size(0), x, ldx, linear, g, nullptr);
     return {};
@@ -216,44 +215,43 @@ Tensor stackedDenseBackward(std::size_t l, const Tensor& dpre, const float* x, i
 }
 
 /// Motion (Eq. 13): h = GroupNorm(Swish(W h + b)) per layer.
-Tensor motionForward(MotionEncoderImpl& e, const float* x, int64_t ldx, int64_t rows, Tape& tape) {
+Tensor motionForward(const NormStack<RowNorm>& e, const float* x, int64_t ldx, int64_t rows, Tape& tape) {
   Tensor h;
-  for (std::size_t l = 0; l < e.linears->size(); ++l) {
-    auto& norm = *e.norms[l]->as<torch::nn::GroupNorm>();
-    const Tensor pre = stackedDense(l, x, ldx, rows, h, *e.linears[l]->as<torch::nn::Linear>(), tape);
-    h = normalizeRows(at::silu(pre), norm.options.num_groups(), norm.weight, norm.bias, norm.options.eps(),
-                      tape);
+  for (std::size_t l = 0; l < e.linears.size(); ++l) {
+    auto& norm = e.norms[l];
+    const Tensor pre = stackedDense(l, x, ldx, rows, h, e.linears[l], tape);
+    h = normalizeRows(at::silu(pre), norm.groups, norm.weight, norm.bias, norm.eps, tape);
   }
   return h;
 }
 
-void motionBackward(MotionEncoderImpl& e, Tensor dh, const float* x, int64_t ldx, Tape& tape, Gradients& g) {
-  for (std::size_t l = e.linears->size(); l-- > 0;) {
-    auto& norm = *e.norms[l]->as<torch::nn::GroupNorm>();
-    const Tensor d_swish =
-        normalizeRowsBackward(dh, norm.options.num_groups(), norm.weight, norm.bias, tape, g);
+void motionBackward(const NormStack<RowNorm>& e, Tensor dh, const float* x, int64_t ldx, Tape& tape,
+                    Gradients& g) {
+  for (std::size_t l = e.linears.size(); l-- > 0;) {
+    auto& norm = e.norms[l];
+    const Tensor d_swish = normalizeRowsBackward(dh, norm.groups, norm.weight, norm.bias, tape, g);
     const Tensor dpre = at::silu_backward(d_swish, tape.pop());
-    dh = stackedDenseBackward(l, dpre, x, ldx, *e.linears[l]->as<torch::nn::Linear>(), tape, g);
+    dh = stackedDenseBackward(l, dpre, x, ldx, e.linears[l], tape, g);
   }
 }
 
 /// Noise (Eq. 15): h = BatchNorm(ReLU(W h + b)) per layer.
-Tensor noiseForward(NoiseEncoderImpl& e, const float* x, int64_t ldx, int64_t rows, bool training,
+Tensor noiseForward(const NormStack<BatchNorm>& e, const float* x, int64_t ldx, int64_t rows, bool training,
                     Tape& tape) {
   Tensor h;
-  for (std::size_t l = 0; l < e.linears->size(); ++l) {
-    const Tensor pre = stackedDense(l, x, ldx, rows, h, *e.linears[l]->as<torch::nn::Linear>(), tape);
-    h = batchNorm(at::relu(pre), *e.norms[l]->as<torch::nn::BatchNorm1d>(), training, tape);
+  for (std::size_t l = 0; l < e.linears.size(); ++l) {
+    const Tensor pre = stackedDense(l, x, ldx, rows, h, e.linears[l], tape);
+    h = batchNorm(at::relu(pre), e.norms[l], training, tape);
   }
   return h;
 }
 
-void noiseBackward(NoiseEncoderImpl& e, Tensor dh, const float* x, int64_t ldx, bool training, Tape& tape,
-                   Gradients& g) {
-  for (std::size_t l = e.linears->size(); l-- > 0;) {
-    const Tensor dr = batchNormBackward(dh, *e.norms[l]->as<torch::nn::BatchNorm1d>(), training, tape, g);
+void noiseBackward(const NormStack<BatchNorm>& e, Tensor dh, const float* x, int64_t ldx, bool training,
+                   Tape& tape, Gradients& g) {
+  for (std::size_t l = e.linears.size(); l-- > 0;) {
+    const Tensor dr = batchNormBackward(dh, e.norms[l], training, tape, g);
     const Tensor dpre = at::threshold_backward(dr, tape.pop(), 0);
-    dh = stackedDenseBackward(l, dpre, x, ldx, *e.linears[l]->as<torch::nn::Linear>(), tape, g);
+    dh = stackedDenseBackward(l, dpre, x, ldx, e.linears[l], tape, g);
   }
 }
 
@@ -344,14 +342,15 @@ Tensor attentionBackward(const Tensor& d_o, const Tensor& qkv, const Tensor& a, 
 struct PassSettings {
   bool training = false;
   double dropout = 0.0;
+  at::Generator* generator = nullptr;  // dropout's stream (a training pass with dropout only)
   bool dropping() const { return training && dropout > 0.0; }
 };
 
 /// Inverted dropout with fastDropout's mask (the same draws, in the same order), recorded for the
 /// backward pass.
-Tensor dropout(const Tensor& x, EncoderImpl& e, const PassSettings& pass, Tape& tape) {
+Tensor dropout(const Tensor& x, const PassSettings& pass, Tape& tape) {
   if (!pass.dropping()) return x;
-  return x * tape.push(dropoutMask(x.sizes(), pass.dropout, e.generator));
+  return x * tape.push(dropoutMask(x.sizes(), pass.dropout, *pass.generator));
 }
 
 Tensor dropoutBackward(const Tensor& dy, const PassSettings& pass, Tape& tape) {
@@ -359,123 +358,121 @@ Tensor dropoutBackward(const Tensor& dy, const PassSettings& pass, Tape& tape) {
 }
 
 /// The first column of each of s's four groups ([s_sp; s_mot; s_bar; s_noise], Sec. 5.1 Step 2).
-std::array<int64_t, 4> groupColumns(const NetworkConfig& c) {
-  return {0, c.group_sizes[0], c.group_sizes[0] + c.group_sizes[1],
-          c.group_sizes[0] + c.group_sizes[1] + c.group_sizes[2]};
+std::array<int64_t, 4> groupColumns(const EncoderWeights& e) {
+  return {0, e.group_sizes[0], e.group_sizes[0] + e.group_sizes[1],
+          e.group_sizes[0] + e.group_sizes[1] + e.group_sizes[2]};
 }
 
 /// Eq. 12-17: the four groups of s through their encoders, projected to tokens T [4 B, n] (token-major).
-Tensor tokensForward(EncoderImpl& e, const Tensor& x, const PassSettings& pass, Tape& tape) {
-  const int64_t B = x.size(0), S = x.size(1), n = e.c.token_dim;
+Tensor tokensForward(const EncoderWeights& e, const Tensor& x, const PassSettings& pass, Tape& tape) {
+  const int64_t B = x.size(0), S = x.size(1), n = e.token_dim;
   const float* X = data(x);
-  const std::array<int64_t, 4> at = groupColumns(e.c);
-  const Tensor h[4] = {residualForward(*e.space, X + at[0], S, B, tape),
-                       motionForward(*e.motion, X + at[1], S, B, tape),
-                       residualForward(*e.barrier, X + at[2], S, B, tape),
-                       noiseForward(*e.noise, X + at[3], S, B, pass.training, tape)};
+  const std::array<int64_t, 4> at = groupColumns(e);
+  const Tensor h[4] = {residualForward(e.space, X + at[0], S, B, tape),
+                       motionForward(e.motion, X + at[1], S, B, tape),
+                       residualForward(e.barrier, X + at[2], S, B, tape),
+                       noiseForward(e.noise, X + at[3], S, B, pass.training, tape)};
   Tensor T = torch::empty({4 * B, n});
   for (int i = 0; i < 4; ++i) {
     tape.push(h[i]);
-    denseInto(data(h[i]), h[i].size(1), B,
-              *e.token_projections[static_cast<std::size_t>(i)]->as<torch::nn::Linear>(),
-              data(T) + i * B * n);
+    denseInto(data(h[i]), h[i].size(1), B, e.tokens[static_cast<std::size_t>(i)], data(T) + i * B * n);
   }
   return T;
 }
 
-void tokensBackward(EncoderImpl& e, const Tensor& x, const Tensor& dT, const PassSettings& pass, Tape& tape,
-                    Gradients& g) {
-  const int64_t B = x.size(0), S = x.size(1), n = e.c.token_dim;
+void tokensBackward(const EncoderWeights& e, const Tensor& x, const Tensor& dT, const PassSettings& pass,
+                    Tape& tape, Gradients& g) {
+  const int64_t B = x.size(0), S = x.size(1), n = e.token_dim;
   Tensor dh[4];
   for (int i = 3; i >= 0; --i) {
     const Tensor h = tape.pop();
     dh[i] = torch::empty(h.sizes());
-    denseBackward(data(dT) + i * B * n, B, data(h), h.size(1),
-                  *e.token_projections[static_cast<std::size_t>(i)]->as<torch::nn::Linear>(), g, data(dh[i]));
+    denseBackward(data(dT) + i * B * n, B, data(h), h.size(1), e.tokens[static_cast<std::size_t>(i)], g,
+                  data(dh[i]));
   }
   const float* X = data(x);
-  const std::array<int64_t, 4> at = groupColumns(e.c);
-  noiseBackward(*e.noise, dh[3], X + at[3], S, pass.training, tape, g);
-  residualBackward(*e.barrier, dh[2], X + at[2], S, tape, g);
-  motionBackward(*e.motion, dh[1], X + at[1], S, tape, g);
-  residualBackward(*e.space, dh[0], X + at[0], S, tape, g);
+  const std::array<int64_t, 4> at = groupColumns(e);
+  noiseBackward(e.noise, dh[3], X + at[3], S, pass.training, tape, g);
+  residualBackward(e.barrier, dh[2], X + at[2], S, tape, g);
+  motionBackward(e.motion, dh[1], X + at[1], S, tape, g);
+  residualBackward(e.space, dh[0], X + at[0], S, tape, g);
 }
 
 /// Eq. 18-21: attention, then Z = LayerNorm(FFN(M)) + M; [4 B, n].
-Tensor mixForward(EncoderImpl& e, const Tensor& T, const PassSettings& pass, Tape& tape) {
-  const Tensor qkv = tape.push(dense(tape.push(T), *e.attention->in_proj));
+Tensor mixForward(const EncoderWeights& e, const Tensor& T, const PassSettings& pass, Tape& tape) {
+  const Tensor qkv = tape.push(dense(tape.push(T), e.in_proj));
   Tensor a;
-  const Tensor o = attentionForward(qkv, 4, e.attention->heads, a);
+  const Tensor o = attentionForward(qkv, 4, e.heads, a);
   tape.push(a);
   tape.push(o);
-  const Tensor M = tape.push(dense(o, *e.attention->out_proj));
-  const Tensor f1 = tape.push(dense(M, *e.ffn1));
+  const Tensor M = tape.push(dense(o, e.out_proj));
+  const Tensor f1 = tape.push(dense(M, e.ffn1));
   const Tensor g1 = tape.push(at::gelu(f1));
-  const Tensor f2 = tape.push(dense(g1, *e.ffn2));
-  const Tensor d2 = tape.push(dropout(at::gelu(f2), e, pass, tape));
-  Tensor Z = normalizeRows(dense(d2, *e.ffn3), 1, e.ffn_norm->weight, e.ffn_norm->bias,
-                           e.ffn_norm->options.eps(), tape);
+  const Tensor f2 = tape.push(dense(g1, e.ffn2));
+  const Tensor d2 = tape.push(dropout(at::gelu(f2), pass, tape));
+  Tensor Z = normalizeRows(dense(d2, e.ffn3), 1, e.ffn_norm.weight, e.ffn_norm.bias, e.ffn_norm.eps, tape);
   return Z += M;
 }
 
-Tensor mixBackward(EncoderImpl& e, const Tensor& dZ, const PassSettings& pass, Tape& tape, Gradients& g) {
-  const Tensor df3 = normalizeRowsBackward(dZ, 1, e.ffn_norm->weight, e.ffn_norm->bias, tape, g);
+Tensor mixBackward(const EncoderWeights& e, const Tensor& dZ, const PassSettings& pass, Tape& tape,
+                   Gradients& g) {
+  const Tensor df3 = normalizeRowsBackward(dZ, 1, e.ffn_norm.weight, e.ffn_norm.bias, tape, g);
   const Tensor d2 = tape.pop();
   Tensor dd2 = torch::empty(d2.sizes());
-  denseBackward(df3, d2, *e.ffn3, g, data(dd2));
+  denseBackward(df3, d2, e.ffn3, g, data(dd2));
   const Tensor dg2 = dropoutBackward(dd2, pass, tape);
   const Tensor df2 = at::gelu_backward(dg2, tape.pop());
   const Tensor g1 = tape.pop();
   Tensor dg1 = torch::empty(g1.sizes());
-  denseBackward(df2, g1, *e.ffn2, g, data(dg1));
+  denseBackward(df2, g1, e.ffn2, g, data(dg1));
   const Tensor df1 = at::gelu_backward(dg1, tape.pop());
   const Tensor M = tape.pop();
   Tensor dM = dZ.clone();  // the residual
-  denseBackward(df1, M, *e.ffn1, g, data(dM), true);
+  denseBackward(df1, M, e.ffn1, g, data(dM), true);
   const Tensor o = tape.pop();
   Tensor d_o = torch::empty(o.sizes());
-  denseBackward(dM, o, *e.attention->out_proj, g, data(d_o));
+  denseBackward(dM, o, e.out_proj, g, data(d_o));
   const Tensor a = tape.pop(), qkv = tape.pop();
-  const Tensor d_qkv = attentionBackward(d_o, qkv, a, 4, e.attention->heads);
+  const Tensor d_qkv = attentionBackward(d_o, qkv, a, 4, e.heads);
   const Tensor T = tape.pop();
   Tensor dT = torch::empty(T.sizes());
-  denseBackward(d_qkv, T, *e.attention->in_proj, g, data(dT));
+  denseBackward(d_qkv, T, e.in_proj, g, data(dT));
   return dT;
 }
 
 /// Eq. 22-23 on the flattened tokens: z = W_3 LN_2(drop(GELU(W_2 LN_1(GELU(W_1 flat(Z))))).
-Tensor projectionForward(EncoderImpl& e, const Tensor& Z, const PassSettings& pass, Tape& tape) {
+Tensor projectionForward(const EncoderWeights& e, const Tensor& Z, const PassSettings& pass, Tape& tape) {
   const int64_t B = Z.size(0) / 4, n = Z.size(1);
   Tensor zf = torch::empty({B, 4 * n});  // sample b's row: its four tokens side by side
   for (int64_t i = 0; i < 4; ++i)
     for (int64_t b = 0; b < B; ++b)
       std::memcpy(data(zf) + b * 4 * n + i * n, data(Z) + (i * B + b) * n,
                   sizeof(float) * static_cast<std::size_t>(n));
-  const Tensor p1 = tape.push(dense(tape.push(zf), *e.proj1));
-  const Tensor h1 = tape.push(normalizeRows(at::gelu(p1), 1, e.proj_norm1->weight, e.proj_norm1->bias,
-                                            e.proj_norm1->options.eps(), tape));
-  const Tensor p2 = tape.push(dense(h1, *e.proj2));
-  const Tensor h2 = tape.push(normalizeRows(dropout(at::gelu(p2), e, pass, tape), 1, e.proj_norm2->weight,
-                                            e.proj_norm2->bias, e.proj_norm2->options.eps(), tape));
-  return dense(h2, *e.proj3);
+  const Tensor p1 = tape.push(dense(tape.push(zf), e.proj1));
+  const Tensor h1 = tape.push(
+      normalizeRows(at::gelu(p1), 1, e.proj_norm1.weight, e.proj_norm1.bias, e.proj_norm1.eps, tape));
+  const Tensor p2 = tape.push(dense(h1, e.proj2));
+  const Tensor h2 = tape.push(normalizeRows(dropout(at::gelu(p2), pass, tape), 1, e.proj_norm2.weight,
+                                            e.proj_norm2.bias, e.proj_norm2.eps, tape));
+  return dense(h2, e.proj3);
 }
 
-Tensor projectionBackward(EncoderImpl& e, const Tensor& dz, const PassSettings& pass, Tape& tape,
+Tensor projectionBackward(const EncoderWeights& e, const Tensor& dz, const PassSettings& pass, Tape& tape,
                           Gradients& g) {
   const Tensor h2 = tape.pop();
   Tensor dh2 = torch::empty(h2.sizes());
-  denseBackward(dz, h2, *e.proj3, g, data(dh2));
-  const Tensor de2 = normalizeRowsBackward(dh2, 1, e.proj_norm2->weight, e.proj_norm2->bias, tape, g);
+  denseBackward(dz, h2, e.proj3, g, data(dh2));
+  const Tensor de2 = normalizeRowsBackward(dh2, 1, e.proj_norm2.weight, e.proj_norm2.bias, tape, g);
   const Tensor dq2 = dropoutBackward(de2, pass, tape);
   const Tensor dp2 = at::gelu_backward(dq2, tape.pop());
   const Tensor h1 = tape.pop();
   Tensor dh1 = torch::empty(h1.sizes());
-  denseBackward(dp2, h1, *e.proj2, g, data(dh1));
-  const Tensor dq1 = normalizeRowsBackward(dh1, 1, e.proj_norm1->weight, e.proj_norm1->bias, tape, g);
+  denseBackward(dp2, h1, e.proj2, g, data(dh1));
+  const Tensor dq1 = normalizeRowsBackward(dh1, 1, e.proj_norm1.weight, e.proj_norm1.bias, tape, g);
   const Tensor dp1 = at::gelu_backward(dq1, tape.pop());
   const Tensor zf = tape.pop();
   Tensor dzf = torch::empty(zf.sizes());
-  denseBackward(dp1, zf, *e.proj1, g, data(dzf));
+  denseBackward(dp1, zf, e.proj1, g, data(dzf));
   const int64_t B = zf.size(0), n = zf.size(1) / 4;
   Tensor dZ = torch::empty({4 * B, n});
   for (int64_t i = 0; i < 4; ++i)
@@ -485,48 +482,51 @@ Tensor projectionBackward(EncoderImpl& e, const Tensor& dz, const PassSettings& 
   return dZ;
 }
 
-Tensor encode(EncoderImpl& e, const Tensor& s, const PassSettings& pass, Tape& tape) {
-  const Tensor x = tape.push(e.c.centered_input ? s * 2.0 - 1.0 : s.contiguous());
+Tensor encode(const EncoderWeights& e, const Tensor& s, const PassSettings& pass, Tape& tape) {
+  const Tensor x = tape.push(e.centered_input ? s * 2.0 - 1.0 : s.contiguous());
   const Tensor T = tokensForward(e, x, pass, tape);
   return projectionForward(e, mixForward(e, T, pass, tape), pass, tape);
 }
 
-void encodeBackward(EncoderImpl& e, const Tensor& dz, const PassSettings& pass, Tape& tape, Gradients& g) {
+void encodeBackward(const EncoderWeights& e, const Tensor& dz, const PassSettings& pass, Tape& tape,
+                    Gradients& g) {
   const Tensor dT = mixBackward(e, projectionBackward(e, dz, pass, tape, g), pass, tape, g);
   const Tensor x = tape.items().front();
   tokensBackward(e, x, dT, pass, tape, g);
 }
 
 struct FusedEncoderFunction : torch::autograd::Function<FusedEncoderFunction> {
-  static Tensor forward(AutogradContext* ctx, const Tensor& s, const Tensor& anchor, EncoderImpl* e) {
+  static Tensor forward(AutogradContext* ctx, const Tensor& s, const Tensor& anchor, const EncoderWeights* e,
+                        bool training, at::Generator* generator) {
     (void)anchor;  // connects the node to the parameters (kernels::gradientAnchor); they are read through e
-    const PassSettings pass{e->is_training(), e->c.dropout};
+    const PassSettings pass{training, e->dropout, generator};
     Tape tape(true);
     Tensor z = encode(*e, s, pass, tape);
     ctx->saved_data["tape"] = tape.items();
     ctx->saved_data["training"] = pass.training;
-    // The module outlives the node: the learner owns both and runs the backward within its update.
+    // The weights outlive the node: the model owns them and the learner runs the backward within its update.
     ctx->saved_data["encoder"] = reinterpret_cast<int64_t>(e);
     return z;
   }
   static variable_list backward(AutogradContext* ctx, variable_list grads) {
-    auto* e = reinterpret_cast<EncoderImpl*>(ctx->saved_data["encoder"].toInt());
-    const PassSettings pass{ctx->saved_data["training"].toBool(), e->c.dropout};
+    const auto* e = reinterpret_cast<const EncoderWeights*>(ctx->saved_data["encoder"].toInt());
+    const PassSettings pass{ctx->saved_data["training"].toBool(), e->dropout};
     Tape tape(ctx->saved_data["tape"].toTensorVector());
     Gradients g;
     encodeBackward(*e, grads[0].contiguous(), pass, tape, g);
-    return {Tensor(), Tensor(), Tensor()};  // s is an observation; the parameters' are in .grad
+    return {Tensor(), Tensor(), Tensor(), Tensor(), Tensor()};  // s is an observation; the parameters'
+                                                                // are in .grad
   }
 };
 }  // namespace
 
-torch::Tensor fusedEncoderForward(EncoderImpl& encoder, const torch::Tensor& s) {
-  TORCH_CHECK(!encoder.c.flat_encoder, "fusedEncoderForward: the DHEA encoder only");
-  const Tensor anchor = kernels::gradientAnchor(encoder.parameter_list);
+torch::Tensor fusedEncoderForward(const EncoderWeights& encoder, const torch::Tensor& s, bool training,
+                                  at::Generator& generator) {
+  const Tensor anchor = kernels::gradientAnchor(encoder.parameters);
   if (torch::GradMode::is_enabled() && anchor.defined())
-    return FusedEncoderFunction::apply(s, anchor, &encoder);
+    return FusedEncoderFunction::apply(s, anchor, &encoder, training, &generator);
   Tape tape(false);
-  return encode(encoder, s, PassSettings{encoder.is_training(), encoder.c.dropout}, tape);
+  return encode(encoder, s, PassSettings{training, encoder.dropout, &generator}, tape);
 }
 
 }  // namespace auvlab::dhea

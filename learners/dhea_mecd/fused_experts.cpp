@@ -8,7 +8,6 @@
 
 #include "dnnl_gemm.h"
 #include "kernel_support.h"
-#include "network.h"
 #include "recurrent_gru_kernel.h"
 #include "zero_state_gru_kernel.h"
 
@@ -16,20 +15,21 @@ namespace auvlab::dhea {
 namespace {
 using namespace kernels;  // data, Gradients, and the torch names below
 
-constexpr double kGateNormEps = 1e-5;  // F::layer_norm's default, as ExpertsImpl::scores uses it
+constexpr double kGateNormEps =
+    1e-5;  // F::layer_norm's default, as the gate's autograd form uses it (gate.h)
 
 /// The sizes of one pass.
 struct Dims {
   int64_t B, Z, P, H, D, N, key, top_k;
-  Dims(const ExpertsImpl& e, int64_t batch)
+  Dims(const ExpertWeights& e, int64_t batch)
       : B(batch),
-        Z(e.c.z_dim),
-        P(e.c.action_params),
-        H(e.c.expert_hidden),
-        D(e.c.discrete_actions),
-        N(e.c.experts),
-        key(e.c.key_dim),
-        top_k(e.c.top_k) {}
+        Z(e.z_dim),
+        P(e.action_params),
+        H(e.expert_hidden),
+        D(e.discrete_actions),
+        N(e.experts),
+        key(e.key_dim),
+        top_k(e.top_k) {}
 };
 
 /// Expert i's slice of a parameter [N, ...] (or of its gradient).
@@ -78,8 +78,8 @@ struct Gate {
 };
 
 /// The gate's input: z layer-normalized without affine parameters (the tuned default) or z itself.
-void gateInput(const ExpertsImpl& e, const Dims& s, const Tensor& z, Gate& g) {
-  if (!e.c.normalized_gate) {
+void gateInput(const ExpertWeights& e, const Dims& s, const Tensor& z, Gate& g) {
+  if (!e.gate.normalized) {
     g.zn = z;
     return;
   }
@@ -98,8 +98,8 @@ void gateInput(const ExpertsImpl& e, const Dims& s, const Tensor& z, Gate& g) {
   }
 }
 
-float gateScale(const ExpertsImpl& e) {
-  return e.c.normalized_gate ? static_cast<float>(1.0 / std::sqrt(static_cast<double>(e.c.key_dim))) : 1.0f;
+float gateScale(const ExpertWeights& e) {
+  return e.gate.scale;
 }
 
 /// Top-k of each row's scores and the sparse softmax over them; the routing lists each expert's rows.
@@ -132,7 +132,7 @@ void route(const Dims& s, const float* scores, Gate& g) {
   }
 }
 
-Gate gateForward(const ExpertsImpl& e, const Dims& s, const Tensor& z) {
+Gate gateForward(const ExpertWeights& e, const Dims& s, const Tensor& z) {
   Gate g;
   gateInput(e, s, z, g);
   g.zw = torch::empty({s.B, s.key});
@@ -149,7 +149,7 @@ Gate gateForward(const ExpertsImpl& e, const Dims& s, const Tensor& z) {
 }
 
 /// The backward of gateForward from dL/dalpha [B, N]: adds dL/dz to dz, writes the gate's gradients.
-void gateBackward(const ExpertsImpl& e, const Dims& s, const Gate& g, const float* dA, float* dz,
+void gateBackward(const ExpertWeights& e, const Dims& s, const Gate& g, const float* dA, float* dz,
                   Gradients& grads) {
   Tensor d_scores = torch::empty({s.B, s.N});
   const float *A = data(g.alpha), scale = gateScale(e);
@@ -167,7 +167,7 @@ void gateBackward(const ExpertsImpl& e, const Dims& s, const Gate& g, const floa
   learning::sgemm(true, false, s.N, s.key, s.B, dS, s.N, data(g.zw), s.key, 1.0f, grads.of(e.keys), s.key);
   learning::sgemm(true, false, s.Z, s.key, s.B, data(g.zn), s.Z, data(d_zw), s.key, 1.0f, grads.of(e.gate_w),
                   s.key);
-  if (!e.c.normalized_gate) {
+  if (!e.gate.normalized) {
     learning::sgemm(false, true, s.B, s.Z, s.key, data(d_zw), s.key, data(e.gate_w), s.key, 1.0f, dz, s.Z);
     return;
   }
@@ -203,7 +203,7 @@ Tensor gatherInputs(const Dims& s, const Routing& r, const Tensor& z, const Tens
 
 /// The input gates W_ih x + the folded biases of each slot (zero-state: b_ih + b_hh for r and u,
 /// b_ih for n), [T, 3H], for x [T, K] read against the first K rows of W_ih.
-Tensor inputGates(const ExpertsImpl& e, const Dims& s, const Routing& r, const Tensor& x) {
+Tensor inputGates(const ExpertWeights& e, const Dims& s, const Routing& r, const Tensor& x) {
   const int64_t K = x.size(1), G = 3 * s.H;
   Tensor gi = torch::empty({r.slots(), G});
   std::vector<float> fold(static_cast<std::size_t>(G));
@@ -217,8 +217,8 @@ Tensor inputGates(const ExpertsImpl& e, const Dims& s, const Routing& r, const T
 }
 
 /// Expert i's GRU cell as the recurrent kernel reads it: the first `input` rows of W_ih, [input, 3H].
-kernels::GruWeights expertGru(const ExpertsImpl& e, int64_t i, int64_t input) {
-  return {of(e.w_ih, i), of(e.w_hh, i), of(e.b_ih, i), of(e.b_hh, i), input, e.c.expert_hidden, true};
+kernels::GruWeights expertGru(const ExpertWeights& e, int64_t i, int64_t input) {
+  return {of(e.w_ih, i), of(e.w_hh, i), of(e.b_ih, i), of(e.b_hh, i), input, e.expert_hidden, true};
 }
 
 /// Each slot's h_{t-1}: row row[t] of expert expert[t]'s state h_in [N, B, H]; [T, H].
@@ -232,7 +232,7 @@ Tensor gatherStates(const Dims& s, const Routing& r, const Tensor& h_in) {
 
 /// The experts' recurrent GRU from h_{t-1} (Eq. 28, stored state) over the slots of x [T, K] and hp
 /// [T, H]: both gates' products per expert block, the cell once over all; gh receives the recurrent gates.
-kernels::RecurrentGruRows recurrentRows(const ExpertsImpl& e, const Dims& s, const Routing& r,
+kernels::RecurrentGruRows recurrentRows(const ExpertWeights& e, const Dims& s, const Routing& r,
                                         const Tensor& x, const Tensor& hp, Tensor& gh) {
   const int64_t K = x.size(1), G = 3 * s.H;
   const Tensor gi = torch::empty({r.slots(), G});
@@ -245,13 +245,14 @@ kernels::RecurrentGruRows recurrentRows(const ExpertsImpl& e, const Dims& s, con
 }
 
 /// The experts' zero-state GRU over rows of gates [M, 3H], row m being slot m / per_slot's.
-kernels::ZeroStateGruRows gruRows(const ExpertsImpl& e, const Dims& s, const Routing& r, int64_t per_slot,
+kernels::ZeroStateGruRows gruRows(const ExpertWeights& e, const Dims& s, const Routing& r, int64_t per_slot,
                                   const Tensor& gi) {
   return kernels::zeroStateGruRows(gi, data(e.b_hh), s.H, kernels::BiasRows{r.expert.data(), per_slot});
 }
 
 /// relu(W_1 h + b_1) per row, [M, H].
-Tensor firstLayer(const ExpertsImpl& e, const Dims& s, const Routing& r, int64_t per_slot, const Tensor& h) {
+Tensor firstLayer(const ExpertWeights& e, const Dims& s, const Routing& r, int64_t per_slot,
+                  const Tensor& h) {
   Tensor a1 = torch::empty({h.size(0), s.H});
   r.forEachBlock(per_slot, [&](int64_t i, int64_t first, int64_t rows) {
     learning::fillRows(data(a1) + first * s.H, rows, s.H, of(e.b1, i));
@@ -263,7 +264,7 @@ Tensor firstLayer(const ExpertsImpl& e, const Dims& s, const Routing& r, int64_t
 
 /// The perception module and the expert bias per slot, P_i(z) + b_i^E [T, |D|], with
 /// f = tanh(a_i z + b_i) [T, |z|] for the backward pass; z read from x's first |z| columns.
-Tensor perception(const ExpertsImpl& e, const Dims& s, const Routing& r, const Tensor& x, Tensor* f_out) {
+Tensor perception(const ExpertWeights& e, const Dims& s, const Routing& r, const Tensor& x, Tensor* f_out) {
   const int64_t T = r.slots(), ld = x.size(1);
   Tensor f = torch::empty({T, s.Z});
   float* __restrict Fp = data(f);
@@ -352,7 +353,7 @@ struct OnlineTape {
 };
 
 /// The slots' GRU states into the tape: from zero (h_in undefined) or from h_{t-1} = h_in [N, B, H].
-void gruForward(const ExpertsImpl& e, const Dims& s, const Tensor& h_in, OnlineTape& tp) {
+void gruForward(const ExpertWeights& e, const Dims& s, const Tensor& h_in, OnlineTape& tp) {
   const Routing& r = tp.gate.routing;
   if (h_in.defined()) {
     tp.hp = gatherStates(s, r, h_in);
@@ -368,7 +369,7 @@ void gruForward(const ExpertsImpl& e, const Dims& s, const Tensor& h_in, OnlineT
   tp.h = gru.h;
 }
 
-Tensor onlineForward(const ExpertsImpl& e, const Dims& s, const Tensor& z, const Tensor& c,
+Tensor onlineForward(const ExpertWeights& e, const Dims& s, const Tensor& z, const Tensor& c,
                      const Tensor& h_in, OnlineTape& tp) {
   tp.gate = gateForward(e, s, z);
   const Routing& r = tp.gate.routing;
@@ -404,7 +405,7 @@ Tensor slotGradients(const Dims& s, const OnlineTape& tp, const float* dQf, Tens
 
 /// The MLP head's backward (Eq. 28's relu(W_1 h + b_1) W_2 + b_2): gradients of W_1, b_1, W_2, b_2
 /// (none when g is null); returns dL/dh [T, H].
-Tensor headBackward(const ExpertsImpl& e, const Dims& s, const OnlineTape& tp, const Tensor& dq,
+Tensor headBackward(const ExpertWeights& e, const Dims& s, const OnlineTape& tp, const Tensor& dq,
                     Gradients* g) {
   const Routing& r = tp.gate.routing;
   Tensor d_pre = torch::empty({r.slots(), s.H}), dh = torch::empty({r.slots(), s.H});
@@ -432,7 +433,7 @@ Tensor headBackward(const ExpertsImpl& e, const Dims& s, const OnlineTape& tp, c
 
 /// The perception module's backward: gradients of a_i, b_i, W_i^P and b_i^E; dL/dz per slot added to
 /// dx [T, |z|].
-void perceptionBackward(const ExpertsImpl& e, const Dims& s, const OnlineTape& tp, const Tensor& dq,
+void perceptionBackward(const ExpertWeights& e, const Dims& s, const OnlineTape& tp, const Tensor& dq,
                         float* dx, Gradients& g) {
   const Routing& r = tp.gate.routing;
   const int64_t ld = tp.x.size(1);
@@ -462,7 +463,7 @@ void perceptionBackward(const ExpertsImpl& e, const Dims& s, const OnlineTape& t
 
 /// The input gates' backward: gradients of W_ih, b_ih and b_hh's r and u parts; dL/dz per slot added
 /// to dx [T, |z|].
-void inputGatesBackward(const ExpertsImpl& e, const Dims& s, const OnlineTape& tp, const Tensor& d_gates,
+void inputGatesBackward(const ExpertWeights& e, const Dims& s, const OnlineTape& tp, const Tensor& d_gates,
                         float* d_b_hh, float* dx, Gradients& g) {
   const int64_t G = 3 * s.H, K = tp.x.size(1);
   float *dW = g.of(e.w_ih), *db_ih = g.of(e.b_ih);
@@ -477,7 +478,7 @@ void inputGatesBackward(const ExpertsImpl& e, const Dims& s, const OnlineTape& t
 /// The recurrent GRU's backward with its gates' per expert block: gradients of W_ih, W_hh, b_ih, b_hh
 /// (none when g is null); dL/d[z; c] per slot written to dxc [T, |z| + |c|] (h_{t-1} gets none: it is
 /// replay's stored state).
-void recurrentBackward(const ExpertsImpl& e, const Dims& s, const OnlineTape& tp, const Tensor& dh,
+void recurrentBackward(const ExpertWeights& e, const Dims& s, const OnlineTape& tp, const Tensor& dh,
                        Gradients* g, float* dxc) {
   const kernels::RecurrentGruGateGradients d =
       kernels::recurrentGruRowsBackward({tp.ru, tp.n, tp.h}, tp.gh, tp.hp, dh, nullptr);
@@ -494,7 +495,7 @@ void recurrentBackward(const ExpertsImpl& e, const Dims& s, const OnlineTape& tp
   });
 }
 
-void onlineBackward(const ExpertsImpl& e, const Dims& s, const OnlineTape& tp, const Tensor& dQf,
+void onlineBackward(const ExpertWeights& e, const Dims& s, const OnlineTape& tp, const Tensor& dQf,
                     const Tensor& dAlpha, float* dz, Gradients& g) {
   Tensor d_alpha = dAlpha.defined() ? dAlpha.contiguous().clone() : torch::zeros({s.B, s.N});
   const Tensor dQ = dQf.defined() ? dQf.contiguous() : Tensor();
@@ -538,7 +539,7 @@ struct FusedExpertsFunction : torch::autograd::Function<FusedExpertsFunction> {
   // d not empty: the output is Q_final's column d_j per row (the taken maneuver), [B]; else all of it.
   // h_in empty: zero-state GRUs; else h_{t-1} [N, B, H] (no gradient: replay's stored state).
   static variable_list forward(AutogradContext* ctx, const Tensor& z, const Tensor& c, const Tensor& d,
-                               const Tensor& h_in, const Tensor& anchor, ExpertsImpl* e) {
+                               const Tensor& h_in, const Tensor& anchor, const ExpertWeights* e) {
     (void)anchor;  // connects the node to the parameters (kernels::gradientAnchor); they are read through e
     const Dims s(*e, z.size(0));
     OnlineTape tp;
@@ -546,13 +547,13 @@ struct FusedExpertsFunction : torch::autograd::Function<FusedExpertsFunction> {
         onlineForward(*e, s, z.contiguous(), c.contiguous(), h_in.numel() > 0 ? h_in : Tensor(), tp);
     ctx->saved_data["tape"] = tp.items();
     ctx->saved_data["taken"] = d;
-    // The module outlives the node: the learner owns both and runs the backward within its update.
+    // The weights outlive the node: the model owns them and the learner runs the backward within its update.
     ctx->saved_data["experts"] = reinterpret_cast<int64_t>(e);
     // alpha is an output of the node: a copy, not the tape's own tensor.
     return {d.numel() > 0 ? takenColumn(q_final, d) : q_final, tp.gate.alpha.clone()};
   }
   static variable_list backward(AutogradContext* ctx, variable_list grads) {
-    auto* e = reinterpret_cast<ExpertsImpl*>(ctx->saved_data["experts"].toInt());
+    auto* e = reinterpret_cast<const ExpertWeights*>(ctx->saved_data["experts"].toInt());
     const OnlineTape tp = OnlineTape::fromItems(ctx->saved_data["tape"].toTensorVector());
     const Tensor d = ctx->saved_data["taken"].toTensor();
     const Dims s(*e, tp.gate.alpha.size(0));
@@ -567,8 +568,8 @@ struct FusedExpertsFunction : torch::autograd::Function<FusedExpertsFunction> {
 
 /// The GRUs' h_{t-1} as the passes read it: undefined for zero-state GRUs, else h_in [N, B, H]
 /// contiguous (zeros when not given: the start of an episode).
-Tensor previousState(const ExpertsImpl& e, const Dims& s, const torch::Tensor& h_in) {
-  if (!e.c.stored_state) {
+Tensor previousState(const ExpertWeights& e, const Dims& s, const torch::Tensor& h_in) {
+  if (!e.recurrent()) {
     TORCH_CHECK(!h_in.defined(), "fused experts: a GRU state given to zero-state GRUs");
     return {};
   }
@@ -580,15 +581,16 @@ Tensor previousState(const ExpertsImpl& e, const Dims& s, const torch::Tensor& h
 
 }  // namespace
 
-std::pair<torch::Tensor, torch::Tensor> fusedExpertsForward(ExpertsImpl& experts, const torch::Tensor& z,
-                                                            const torch::Tensor& c, const torch::Tensor& d_in,
+std::pair<torch::Tensor, torch::Tensor> fusedExpertsForward(const ExpertWeights& experts,
+                                                            const torch::Tensor& z, const torch::Tensor& c,
+                                                            const torch::Tensor& d_in,
                                                             const torch::Tensor& h_in) {
   TORCH_CHECK(!c.requires_grad(), "fusedExpertsForward: c gets no gradient");
   const Dims s(experts, z.size(0));
   const Tensor h_prev = previousState(experts, s, h_in);
   // An autograd node's inputs must be defined tensors: "every maneuver" is an empty d, zero state an empty h.
   const Tensor d = d_in.defined() ? d_in.to(torch::kInt64).contiguous() : torch::empty({0}, torch::kInt64);
-  const Tensor anchor = kernels::gradientAnchor(experts.parameter_list);
+  const Tensor anchor = kernels::gradientAnchor(experts.parameters);
   if (torch::GradMode::is_enabled() && (z.requires_grad() || anchor.defined())) {
     const variable_list out =
         FusedExpertsFunction::apply(z, c, d, h_prev.defined() ? h_prev : torch::empty({0}), anchor, &experts);
@@ -599,11 +601,11 @@ std::pair<torch::Tensor, torch::Tensor> fusedExpertsForward(ExpertsImpl& experts
   return {d.numel() > 0 ? takenColumn(q_final, d) : q_final, tp.gate.alpha};
 }
 
-torch::Tensor fusedExpertStates(const ExpertsImpl& e, const torch::Tensor& z_in, const torch::Tensor& c_in,
+torch::Tensor fusedExpertStates(const ExpertWeights& e, const torch::Tensor& z_in, const torch::Tensor& c_in,
                                 const torch::Tensor& h_in) {
   // Every expert advances on every row (an expert selected later has its history): a routing that
   // gives expert i all B rows, then the recurrent kernel per expert block.
-  TORCH_CHECK(e.c.stored_state, "fusedExpertStates: recurrent GRUs only");
+  TORCH_CHECK(e.recurrent(), "fusedExpertStates: recurrent GRUs only");
   const Tensor z = z_in.contiguous(), c = c_in.contiguous();
   const Dims s(e, z.size(0));
   Routing r;
@@ -620,7 +622,7 @@ torch::Tensor fusedExpertStates(const ExpertsImpl& e, const torch::Tensor& z_in,
   return recurrentRows(e, s, r, gatherInputs(s, r, z, &c), hp, gh).h.view({s.N, s.B, s.H});
 }
 
-std::pair<torch::Tensor, torch::Tensor> fusedTakenWithActionGradient(const ExpertsImpl& e,
+std::pair<torch::Tensor, torch::Tensor> fusedTakenWithActionGradient(const ExpertWeights& e,
                                                                      const torch::Tensor& z_in,
                                                                      const torch::Tensor& c_in,
                                                                      const torch::Tensor& d_in,
@@ -628,7 +630,7 @@ std::pair<torch::Tensor, torch::Tensor> fusedTakenWithActionGradient(const Exper
   // Reverse mode from Q_final(z_j, d_j, c_j) to c_j alone: dQ/dq_i = alpha_i on column d_j, back through
   // the head (relu(W_1 h + b_1) W_2), the GRU and its input gates, keeping only the c columns of
   // dL/d[z; c]. No parameter gradient, no gate backward (alpha does not depend on c).
-  TORCH_CHECK(e.c.stored_state, "fusedTakenWithActionGradient: recurrent GRUs only");
+  TORCH_CHECK(e.recurrent(), "fusedTakenWithActionGradient: recurrent GRUs only");
   const Tensor z = z_in.contiguous(), c = c_in.contiguous(), d = d_in.to(torch::kInt64).contiguous();
   const Dims s(e, z.size(0));
   OnlineTape tp;
@@ -648,7 +650,7 @@ std::pair<torch::Tensor, torch::Tensor> fusedTakenWithActionGradient(const Exper
   return {q, dc};
 }
 
-std::pair<torch::Tensor, torch::Tensor> fusedMaskedQ(const ExpertsImpl& e, const torch::Tensor& z_in,
+std::pair<torch::Tensor, torch::Tensor> fusedMaskedQ(const ExpertWeights& e, const torch::Tensor& z_in,
                                                      const torch::Tensor& c_in) {
   // Pass d sees only c_d: its gates are the shared z part plus c_d times row d of W_ih,c (hold: none).
   // Slot t's pass d is row t |D| + d of the GRU and the first layer; pass d keeps output column d.
@@ -681,7 +683,7 @@ std::pair<torch::Tensor, torch::Tensor> fusedMaskedQ(const ExpertsImpl& e, const
   return {mixture(s, g, data(q)), g.alpha};
 }
 
-std::pair<torch::Tensor, torch::Tensor> fusedTakenWithParameterGradient(const ExpertsImpl& e,
+std::pair<torch::Tensor, torch::Tensor> fusedTakenWithParameterGradient(const ExpertWeights& e,
                                                                         const torch::Tensor& z_in,
                                                                         const torch::Tensor& c_in,
                                                                         const torch::Tensor& d_in) {

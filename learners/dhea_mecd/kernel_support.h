@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "dnnl_gemm.h"
+#include "kernel_weights.h"
 
 namespace auvlab::dhea::kernels {
 
@@ -90,30 +91,30 @@ class Gradients {
   std::vector<torch::Tensor> scratch_;
 };
 
-// ---- the dense layers above on a torch::nn::Linear's parameters, gradients into a Gradients ----
+// ---- the dense layers above on a Dense's parameters, gradients into a Gradients ----
 
-inline void denseInto(const float* x, int64_t ldx, int64_t rows, const torch::nn::LinearImpl& l, float* y) {
+inline void denseInto(const float* x, int64_t ldx, int64_t rows, const Dense& l, float* y) {
   denseInto(x, ldx, rows, l.weight, data(l.bias), y);
 }
 
-inline torch::Tensor dense(const float* x, int64_t ldx, int64_t rows, const torch::nn::LinearImpl& l) {
+inline torch::Tensor dense(const float* x, int64_t ldx, int64_t rows, const Dense& l) {
   torch::Tensor y = torch::empty({rows, l.weight.size(0)});
   denseInto(x, ldx, rows, l, data(y));
   return y;
 }
 
-inline torch::Tensor dense(const torch::Tensor& x, const torch::nn::LinearImpl& l) {
+inline torch::Tensor dense(const torch::Tensor& x, const Dense& l) {
   return dense(data(x), x.size(1), x.size(0), l);
 }
 
 /// Adds the layer's gradients to g; dX into dx unless null.
-inline void denseBackward(const float* dy, int64_t rows, const float* x, int64_t ldx,
-                          const torch::nn::LinearImpl& l, Gradients& g, float* dx, bool accumulate = false) {
+inline void denseBackward(const float* dy, int64_t rows, const float* x, int64_t ldx, const Dense& l,
+                          Gradients& g, float* dx, bool accumulate = false) {
   denseBackward(dy, rows, x, ldx, l.weight, g.of(l.weight), g.of(l.bias), dx, accumulate);
 }
 
-inline void denseBackward(const torch::Tensor& dy, const torch::Tensor& x, const torch::nn::LinearImpl& l,
-                          Gradients& g, float* dx, bool accumulate = false) {
+inline void denseBackward(const torch::Tensor& dy, const torch::Tensor& x, const Dense& l, Gradients& g,
+                          float* dx, bool accumulate = false) {
   denseBackward(data(dy), dy.size(0), data(x), x.size(1), l, g, dx, accumulate);
 }
 

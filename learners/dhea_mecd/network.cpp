@@ -27,31 +27,6 @@ torch::Tensor fastTanh(const torch::Tensor& x) {
   return torch::sigmoid(x * 2.0).mul(2.0).sub_(1.0);
 }
 
-torch::Tensor dropoutMask(at::IntArrayRef sizes, double p, at::Generator& generator) {
-  // One 64-bit draw from the generator (saved in checkpoints) seeds a counter-based stream:
-  // splitmix64 of (seed + i) gives four 16-bit uniforms for elements 4i..4i+3. bernoulli_ in this
-  // LibTorch draws element by element: 150 us for 25,000 floats, against about 20 us here.
-  std::uint64_t seed;
-  {
-    std::lock_guard<std::mutex> lock(generator.mutex());
-    seed = generator.get<at::CPUGeneratorImpl>()->random64();
-  }
-  const auto drop_below = static_cast<std::uint32_t>(std::lround(p * 65536.0));
-  const float keep = static_cast<float>(1.0 / (1.0 - p));
-  torch::Tensor mask = torch::empty(sizes, torch::kFloat32);
-  float* m = mask.data_ptr<float>();
-  const int64_t n = mask.numel();
-  for (int64_t i = 0; 4 * i < n; ++i) {
-    std::uint64_t r = seed + static_cast<std::uint64_t>(i) * 0x9E3779B97F4A7C15ull;  // splitmix64
-    r = (r ^ (r >> 30)) * 0xBF58476D1CE4E5B9ull;
-    r = (r ^ (r >> 27)) * 0x94D049BB133111EBull;
-    r ^= r >> 31;
-    for (int64_t j = 4 * i; j < std::min(n, 4 * i + 4); ++j, r >>= 16)
-      m[j] = (r & 0xFFFFu) < drop_below ? 0.0f : keep;
-  }
-  return mask;
-}
-
 torch::Tensor fastDropout(const torch::Tensor& x, double p, bool training, at::Generator& generator) {
   if (!training || p <= 0.0) return x;
   return x * dropoutMask(x.sizes(), p, generator);
@@ -258,6 +233,77 @@ void zeroLinearBiases(torch::nn::Module& m) {
   for (const auto& child : m.modules(/*include_self=*/false))
     if (auto* linear = child->as<torch::nn::Linear>(); linear && linear->bias.defined()) linear->bias.zero_();
 }
+
+kernels::Dense denseOf(const torch::nn::LinearImpl& l) {
+  return {l.weight, l.bias};
+}
+
+kernels::RowNorm normOf(const torch::nn::LayerNormImpl& n) {
+  return {n.weight, n.bias, 1, n.options.eps()};
+}
+
+kernels::RowNorm normOf(const torch::nn::GroupNormImpl& n) {
+  return {n.weight, n.bias, n.options.num_groups(), n.options.eps()};
+}
+
+kernels::BatchNorm normOf(const torch::nn::BatchNorm1dImpl& n) {
+  return {n.weight,
+          n.bias,
+          n.running_mean,
+          n.running_var,
+          n.num_batches_tracked,
+          n.options.eps(),
+          n.options.momentum().value()};
+}
+
+/// A stack's layers and norms (ModuleLists of Linear and of Norm) as kernel weights.
+template <class NormImpl, class Out>
+void stackOf(torch::nn::ModuleList linears, torch::nn::ModuleList norms, Out& out) {
+  for (const auto& l : *linears) out.linears.push_back(denseOf(*l->as<torch::nn::LinearImpl>()));
+  for (const auto& n : *norms) out.norms.push_back(normOf(*n->as<NormImpl>()));
+}
+
+kernels::ResidualStack residualOf(ResidualEncoderImpl& e) {
+  kernels::ResidualStack out{denseOf(*e.input), {}, {}, e.gelu};
+  for (const auto& l : *e.layers) out.layers.push_back(denseOf(*l->as<torch::nn::LinearImpl>()));
+  for (const auto& n : *e.norms) out.norms.push_back(normOf(*n->as<torch::nn::LayerNormImpl>()));
+  return out;
+}
+
+kernels::EncoderWeights encoderWeights(EncoderImpl& e) {
+  const NetworkConfig& c = e.c;
+  kernels::EncoderWeights w;
+  for (std::size_t i = 0; i < 4; ++i) {
+    w.group_sizes[i] = c.group_sizes[i];
+    w.tokens[i] = denseOf(*e.token_projections[i]->as<torch::nn::LinearImpl>());
+  }
+  w.token_dim = c.token_dim;
+  w.heads = e.attention->heads;
+  w.centered_input = c.centered_input;
+  w.dropout = c.dropout;
+  w.space = residualOf(*e.space);
+  w.barrier = residualOf(*e.barrier);
+  stackOf<torch::nn::GroupNormImpl>(e.motion->linears, e.motion->norms, w.motion);
+  stackOf<torch::nn::BatchNorm1dImpl>(e.noise->linears, e.noise->norms, w.noise);
+  w.in_proj = denseOf(*e.attention->in_proj);
+  w.out_proj = denseOf(*e.attention->out_proj);
+  w.ffn1 = denseOf(*e.ffn1);
+  w.ffn2 = denseOf(*e.ffn2);
+  w.ffn3 = denseOf(*e.ffn3);
+  w.ffn_norm = normOf(*e.ffn_norm);
+  w.proj1 = denseOf(*e.proj1);
+  w.proj2 = denseOf(*e.proj2);
+  w.proj3 = denseOf(*e.proj3);
+  w.proj_norm1 = normOf(*e.proj_norm1);
+  w.proj_norm2 = normOf(*e.proj_norm2);
+  w.parameters = e.parameters();
+  return w;
+}
+
+kernels::GateForm gateForm(const NetworkConfig& c) {
+  if (!c.normalized_gate) return {false, 1.0f};
+  return {true, static_cast<float>(1.0 / std::sqrt(static_cast<double>(c.key_dim)))};
+}
 }  // namespace
 
 EncoderImpl::EncoderImpl(const NetworkConfig& config) : c(config) {
@@ -267,7 +313,6 @@ EncoderImpl::EncoderImpl(const NetworkConfig& config) : c(config) {
         torch::nn::Sequential(torch::nn::Linear(c.observationDim(), c.projection_width), torch::nn::ReLU(),
                               torch::nn::Linear(c.projection_width, c.projection_width), torch::nn::ReLU(),
                               torch::nn::Linear(c.projection_width, c.z_dim)));
-    parameter_list = parameters();
     return;
   }
   if (!c.input_order.empty()) {
@@ -295,7 +340,7 @@ EncoderImpl::EncoderImpl(const NetworkConfig& config) : c(config) {
   proj_norm2 =
       register_module("proj_norm2", torch::nn::LayerNorm(torch::nn::LayerNormOptions({c.projection_width})));
   if (c.zero_bias_init) zeroLinearBiases(*this);
-  parameter_list = parameters();
+  kernel = encoderWeights(*this);
 }
 
 torch::Tensor EncoderImpl::grouped(const torch::Tensor& s) const {
@@ -317,7 +362,8 @@ torch::Tensor EncoderImpl::tokens(const torch::Tensor& s) {
 
 torch::Tensor EncoderImpl::forward(const torch::Tensor& s) {
   if (c.flat_encoder) return flat->forward(s);
-  return c.fused_encoder ? fusedEncoderForward(*this, grouped(s)) : forwardOpByOp(s);
+  return c.fused_encoder ? fusedEncoderForward(kernel, grouped(s), is_training(), generator)
+                         : forwardOpByOp(s);
 }
 
 torch::Tensor EncoderImpl::forwardOpByOp(const torch::Tensor& s) {
@@ -341,13 +387,14 @@ ActorImpl::ActorImpl(const NetworkConfig& c)
   fc1 = register_module("fc1", torch::nn::Linear(c.actor_hidden, c.actor_hidden));
   fc2 = register_module("fc2", torch::nn::Linear(c.actor_hidden, c.actor_hidden));
   out = register_module("out", torch::nn::Linear(c.actor_hidden, c.action_params));
-  parameter_list = parameters();
+  kernel = {gru->weight_ih, gru->weight_hh, gru->bias_ih,  gru->bias_hh, hidden,
+            denseOf(*fc1),  denseOf(*fc2),  denseOf(*out), tanh_output,  parameters()};
 }
 
 torch::Tensor ActorImpl::forward(const torch::Tensor& z, const torch::Tensor& h_prev, torch::Tensor* h_out) {
   const bool recording = torch::GradMode::is_enabled();
   if (fused && !z.requires_grad() && !(h_prev.defined() && h_prev.requires_grad()) && (!h_out || !recording))
-    return fusedActorForward(*this, z, h_prev, h_out);
+    return fusedActorForward(kernel, z, h_prev, h_out);
   torch::Tensor h;
   if (h_prev.defined()) {  // Eq. 24: h_t = GRU(z_t, h_{t-1})
     h = recurrentGru(linear(z, gru->weight_ih, gru->bias_ih), linear(h_prev, gru->weight_hh, gru->bias_hh),
@@ -390,7 +437,18 @@ ExpertsImpl::ExpertsImpl(const NetworkConfig& config) : c(config) {
   bias_mask = recurrentBiasMask(H);
   // Registered last, so that the zero-state networks draw the same initial values as before.
   if (c.stored_state) w_hh = register_parameter("w_hh", uniformInit({N, H, 3 * H}, static_cast<double>(H)));
-  parameter_list = parameters();
+  kernel = {c.z_dim, c.action_params,
+            H,       D,
+            N,       c.key_dim,
+            c.top_k, gateForm(c),
+            w_ih,    b_ih,
+            b_hh,    w_hh,
+            w1,      b1,
+            w2,      b2,
+            p_scale, p_shift,
+            p_w,     bias,
+            gate_w,  keys,
+            gate_b,  parameters()};
 }
 
 torch::Tensor ExpertsImpl::inputGates(const torch::Tensor& z) const {
@@ -419,7 +477,7 @@ std::pair<torch::Tensor, torch::Tensor> ExpertsImpl::takenWithParameterGradient(
   // of W_ih,c, and the chain rule runs through the GRU, the first MLP layer and column d_j of W_2.
   // Written out, it costs a fraction of recording the pass for autograd and differentiating backwards
   // (measured: the actor step of an update 1.3 -> 0.6 ms). Hold rows (no parameter) get zero.
-  if (c.fused_decision && !c.stored_state) return fusedTakenWithParameterGradient(*this, z, action, d);
+  if (c.fused_decision && !c.stored_state) return fusedTakenWithParameterGradient(kernel, z, action, d);
   torch::NoGradGuard no_grad;
   const int64_t H = c.expert_hidden, P = c.action_params;
   const torch::Tensor pick = torch::one_hot(d, P + 1).narrow(1, 0, P).to(action.dtype());  // e_{d_j}
@@ -508,7 +566,7 @@ bool ExpertsImpl::fusedFor(const torch::Tensor& action, const ExpertState* state
 torch::Tensor ExpertsImpl::forward(const torch::Tensor& z, const torch::Tensor& action,
                                    torch::Tensor* alpha_out, const ExpertState* state) {
   if (fusedFor(action, state)) {
-    auto [q_final, alpha] = fusedExpertsForward(*this, z, action, {}, state ? state->in : torch::Tensor());
+    auto [q_final, alpha] = fusedExpertsForward(kernel, z, action, {}, state ? state->in : torch::Tensor());
     if (alpha_out) *alpha_out = alpha;
     return q_final;
   }
@@ -522,7 +580,7 @@ torch::Tensor ExpertsImpl::forward(const torch::Tensor& z, const torch::Tensor& 
 torch::Tensor ExpertsImpl::takenQ(const torch::Tensor& z, const torch::Tensor& action, const torch::Tensor& d,
                                   torch::Tensor* alpha_out, const ExpertState* state) {
   if (fusedFor(action, state)) {
-    auto [q, alpha] = fusedExpertsForward(*this, z, action, d, state ? state->in : torch::Tensor());
+    auto [q, alpha] = fusedExpertsForward(kernel, z, action, d, state ? state->in : torch::Tensor());
     if (alpha_out) *alpha_out = alpha;
     return q;
   }
@@ -532,7 +590,7 @@ torch::Tensor ExpertsImpl::takenQ(const torch::Tensor& z, const torch::Tensor& a
 torch::Tensor ExpertsImpl::nextState(const torch::Tensor& z, const torch::Tensor& action,
                                      const torch::Tensor& h_prev) {
   TORCH_CHECK(c.stored_state, "nextState: recurrent GRUs only");
-  if (c.fused_decision && !torch::GradMode::is_enabled()) return fusedExpertStates(*this, z, action, h_prev);
+  if (c.fused_decision && !torch::GradMode::is_enabled()) return fusedExpertStates(kernel, z, action, h_prev);
   torch::Tensor h;
   const ExpertState state{h_prev, &h};
   expertValues(z, action, &state);
@@ -543,7 +601,7 @@ std::pair<torch::Tensor, torch::Tensor> ExpertsImpl::takenWithActionGradient(con
                                                                              const torch::Tensor& action,
                                                                              const torch::Tensor& d,
                                                                              const ExpertState& state) {
-  if (c.fused_decision) return fusedTakenWithActionGradient(*this, z, action, d, state.in);
+  if (c.fused_decision) return fusedTakenWithActionGradient(kernel, z, action, d, state.in);
   const torch::Tensor leaf = action.detach().requires_grad_(true);
   const torch::Tensor q = takenQ(z, leaf, d, nullptr, &state);
   const torch::Tensor dq = torch::autograd::grad({q.sum()}, {leaf})[0];
@@ -553,7 +611,7 @@ std::pair<torch::Tensor, torch::Tensor> ExpertsImpl::takenWithActionGradient(con
 torch::Tensor ExpertsImpl::maskedQ(const torch::Tensor& z, const torch::Tensor& action,
                                    torch::Tensor* alpha_out, const ExpertState* state) {
   if (c.fused_decision && !c.stored_state && !torch::GradMode::is_enabled()) {  // the target pass and acting
-    auto [q_final, alpha] = fusedMaskedQ(*this, z, action);
+    auto [q_final, alpha] = fusedMaskedQ(kernel, z, action);
     if (alpha_out) *alpha_out = alpha;
     return q_final;
   }

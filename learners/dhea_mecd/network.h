@@ -27,6 +27,9 @@
 #include <array>
 #include <vector>
 
+#include "dropout_mask.h"
+#include "kernel_weights.h"
+
 namespace auvlab::dhea {
 
 /// tanh(x) computed as 2 sigmoid(2x) - 1 (faster in this LibTorch build; same function).
@@ -35,9 +38,6 @@ torch::Tensor fastTanh(const torch::Tensor& x);
 /// training. Draws one number from `generator` per call, so seeded runs and resumes stay exact.
 /// Thread safety: as the generator (locked).
 torch::Tensor fastDropout(const torch::Tensor& x, double p, bool training, at::Generator& generator);
-/// fastDropout's multiplier for a tensor of `sizes`: 0 or 1 / (1 - p) per element, from one draw of
-/// `generator`.
-torch::Tensor dropoutMask(at::IntArrayRef sizes, double p, at::Generator& generator);
 /// [1 x 2H, 0 x H]: selects the reset and update gates' part of a GRU bias.
 torch::Tensor recurrentBiasMask(int64_t hidden);
 /// The gate biases of a zero-state GRU cell: b_ih + b_hh for the reset and update gates, b_ih for the
@@ -164,10 +164,9 @@ struct EncoderImpl : torch::nn::Module {
   torch::nn::Sequential flat{nullptr};
   // Dropout's random stream: torch's default generator unless the owner hands it its own.
   at::Generator generator = at::detail::getDefaultCPUGenerator();
-  /// parameters(), listed once at construction, for the written-out nodes' gradient anchor
-  /// (kernels::gradientAnchor): listing them per call took 2.7% of an update. The handles stay valid:
-  /// FlatParameters (set_data) and loading (set_) change a parameter's storage in place.
-  std::vector<torch::Tensor> parameter_list;
+  /// The weights as the written-out kernels read them (kernel_weights.h), listed once at construction
+  /// (with parameters(), for the gradient anchor: listing them per call took 2.7% of an update).
+  kernels::EncoderWeights kernel;  // the DHEA encoder only
 };
 TORCH_MODULE(Encoder);
 
@@ -183,10 +182,9 @@ struct ActorImpl : torch::nn::Module {
   int hidden;
   bool tanh_output;
   bool fused;  // NetworkConfig::fused_decision
-  /// parameters(), listed once at construction, for the written-out nodes' gradient anchor
-  /// (kernels::gradientAnchor): listing them per call took 2.7% of an update. The handles stay valid:
-  /// FlatParameters (set_data) and loading (set_) change a parameter's storage in place.
-  std::vector<torch::Tensor> parameter_list;
+  /// The weights as the written-out kernels read them (kernel_weights.h), listed once at construction
+  /// (with parameters(), for the gradient anchor: listing them per call took 2.7% of an update).
+  kernels::ActorWeights kernel;
 };
 TORCH_MODULE(Actor);
 
@@ -247,10 +245,9 @@ struct ExpertsImpl : torch::nn::Module {
   torch::Tensor bias;                   // b_i^E [N, |D|]
   torch::Tensor gate_w, keys, gate_b;   // W_g [z, key], k_i [N, key], b_i [N]
   torch::Tensor bias_mask;              // recurrentBiasMask, a constant (not a parameter or buffer)
-  /// parameters(), listed once at construction, for the written-out nodes' gradient anchor
-  /// (kernels::gradientAnchor): listing them per call took 2.7% of an update. The handles stay valid:
-  /// FlatParameters (set_data) and loading (set_) change a parameter's storage in place.
-  std::vector<torch::Tensor> parameter_list;
+  /// The weights as the written-out kernels read them (kernel_weights.h), listed once at construction
+  /// (with parameters(), for the gradient anchor: listing them per call took 2.7% of an update).
+  kernels::ExpertWeights kernel;
 
  private:
   torch::Tensor inputGates(const torch::Tensor& z) const;
