@@ -153,7 +153,7 @@ void BM_EncoderPass(benchmark::State& state) {
   torch::set_num_threads(1);
   dhea::NetworkConfig config;
   config.group_sizes = {5, 4, 5, 4};
-  dhea::Encoder encoder(config);
+  dhea::DheaEncoder encoder(config);
   const torch::Tensor s = torch::randn({64, config.observationDim()});
   const bool train = state.range(0) == 1;
   const auto pass = [&] {

@@ -94,7 +94,7 @@ add_dependencies(test_supervisor auvlab_plugin_ompl)
 # Learner tests (LibTorch): only when the learners are built.
 if(TARGET auvlab_dhea_network)
   auvlab_test(test_sum_tree unit unit/test_sum_tree.cpp LIBS auvlab_learning_common)
-  auvlab_test(test_dhea_network unit unit/test_dhea_network.cpp LIBS auvlab_dhea_network)
+  auvlab_test(test_dhea_network unit unit/test_dhea_network.cpp unit/dhea_reference.cpp LIBS auvlab_dhea_network)
   auvlab_test(test_dnnl_gemm unit unit/test_dnnl_gemm.cpp LIBS auvlab_torch_kernels)
   auvlab_test(test_flat_adam unit unit/test_flat_adam.cpp LIBS auvlab_torch_kernels)
   auvlab_test(test_caching_cpu_allocator unit unit/test_caching_cpu_allocator.cpp LIBS auvlab_torch_kernels)

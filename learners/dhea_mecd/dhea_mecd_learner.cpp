@@ -81,10 +81,10 @@ DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet
     // The networks initialize from the learner's seed (torch's default generator, seeded here); the
     // learner's own generator, a copy of that stream, serves dropout and is saved with it.
     learning::SeededInit init(static_cast<std::uint64_t>(p.seed));
-    encoder_ = Encoder(net_);
+    encoder_ = makeEncoder(net_);
     actor_ = Actor(net_);
     experts_ = Experts(net_);
-    target_encoder_ = Encoder(net_);
+    target_encoder_ = makeEncoder(net_);
     target_actor_ = Actor(net_);
     target_experts_ = Experts(net_);
     generator_ = init.continuation();
@@ -180,7 +180,7 @@ DheaMecdLearner::Decision DheaMecdLearner::decide(std::span<const double> obs) {
   std::vector<float> f(obs.begin(), obs.end());
   const torch::Tensor s = torch::from_blob(f.data(), {1, static_cast<int64_t>(f.size())}, torch::kFloat32);
   Decision out;
-  out.z = encoder_(s);
+  out.z = encoder_->forward(s);
   const torch::Tensor c = actor_(actorInput(out.z, s), h_actor_, &out.h_actor);  // Eq. 24-25
   const ExpertState state{h_experts_};
   out.q = allManeuvers(*experts_, out.z, c, &out.alpha, net_.stored_state ? &state : nullptr);
@@ -303,7 +303,7 @@ torch::Tensor DheaMecdLearner::tdTarget(const torch::Tensor& s2, const torch::Te
   torch::Tensor y;
   {
     c10::InferenceMode guard;  // cheaper than NoGradGuard: no autograd bookkeeping at all
-    const torch::Tensor z2 = target_encoder_(s2);
+    const torch::Tensor z2 = target_encoder_->forward(s2);
     const ExpertState experts_state{state.experts};
     const torch::Tensor c2 = target_actor_(actorInput(z2, s2), state.actor).clamp(-1.0, 1.0);
     const torch::Tensor q2 =
@@ -428,10 +428,10 @@ void DheaMecdLearner::gradientStep() {
 }
 
 torch::Tensor DheaMecdLearner::encodeForUpdate(const torch::Tensor& s) {
-  if (params_.encoder_lr_scale > 0) return encoder_(s);
+  if (params_.encoder_lr_scale > 0) return encoder_->forward(s);
   // A frozen encoder needs no graph: its z enters the critic's loss as a constant.
   torch::NoGradGuard no_grad;
-  return encoder_(s);
+  return encoder_->forward(s);
 }
 
 LearnerStats DheaMecdLearner::episodeStats() {

@@ -131,7 +131,7 @@ class DheaMecdLearner final : public learning::TorchLearner {
 
   DheaParams params_;
   NetworkConfig net_;
-  Encoder encoder_{nullptr}, target_encoder_{nullptr};
+  Encoder encoder_, target_encoder_;  // makeEncoder: the DHEA encoder or the flat ablation
   Actor actor_{nullptr}, target_actor_{nullptr};
   Experts experts_{nullptr}, target_experts_{nullptr};
   // Encoder + experts (the critic) and actor parameters, online and target, each in one flat tensor.

@@ -270,7 +270,7 @@ kernels::ResidualStack residualOf(ResidualEncoderImpl& e) {
   return out;
 }
 
-kernels::EncoderWeights encoderWeights(EncoderImpl& e) {
+kernels::EncoderWeights encoderWeights(DheaEncoderImpl& e) {
   const NetworkConfig& c = e.c;
   kernels::EncoderWeights w;
   for (std::size_t i = 0; i < 4; ++i) {
@@ -300,21 +300,26 @@ kernels::EncoderWeights encoderWeights(EncoderImpl& e) {
   return w;
 }
 
-kernels::GateForm gateForm(const NetworkConfig& c) {
-  if (!c.normalized_gate) return {false, 1.0f};
-  return {true, static_cast<float>(1.0 / std::sqrt(static_cast<double>(c.key_dim)))};
-}
 }  // namespace
 
-EncoderImpl::EncoderImpl(const NetworkConfig& config) : c(config) {
-  if (c.flat_encoder) {
-    flat = register_module(
-        "flat",
-        torch::nn::Sequential(torch::nn::Linear(c.observationDim(), c.projection_width), torch::nn::ReLU(),
-                              torch::nn::Linear(c.projection_width, c.projection_width), torch::nn::ReLU(),
-                              torch::nn::Linear(c.projection_width, c.z_dim)));
-    return;
-  }
+FlatEncoderImpl::FlatEncoderImpl(const NetworkConfig& c) {
+  flat = register_module(
+      "flat",
+      torch::nn::Sequential(torch::nn::Linear(c.observationDim(), c.projection_width), torch::nn::ReLU(),
+                            torch::nn::Linear(c.projection_width, c.projection_width), torch::nn::ReLU(),
+                            torch::nn::Linear(c.projection_width, c.z_dim)));
+}
+
+torch::Tensor FlatEncoderImpl::forward(const torch::Tensor& s) {
+  return flat->forward(s);
+}
+
+Encoder makeEncoder(const NetworkConfig& c) {
+  if (c.flat_encoder) return std::make_shared<FlatEncoderImpl>(c);
+  return std::make_shared<DheaEncoderImpl>(c);
+}
+
+DheaEncoderImpl::DheaEncoderImpl(const NetworkConfig& config) : c(config) {
   if (!c.input_order.empty()) {
     TORCH_CHECK(static_cast<int>(c.input_order.size()) == c.observationDim(),
                 "Encoder: input_order must list every observation column");
@@ -343,47 +348,17 @@ EncoderImpl::EncoderImpl(const NetworkConfig& config) : c(config) {
   kernel = encoderWeights(*this);
 }
 
-torch::Tensor EncoderImpl::grouped(const torch::Tensor& s) const {
+torch::Tensor DheaEncoderImpl::grouped(const torch::Tensor& s) const {
   return input_order.defined() ? s.index_select(1, input_order) : s;
 }
 
-torch::Tensor EncoderImpl::tokens(const torch::Tensor& s) {
-  // Semantic decomposition (Sec. 5.1 Step 2): the groups [s_sp; s_mot; s_bar; s_noise] in column order.
-  const torch::Tensor input = c.centered_input ? grouped(s) * 2.0 - 1.0 : grouped(s);
-  const auto parts =
-      input.split_with_sizes({c.group_sizes[0], c.group_sizes[1], c.group_sizes[2], c.group_sizes[3]}, 1);
-  const torch::Tensor h[4] = {space(parts[0]), motion(parts[1]), barrier(parts[2]), noise(parts[3])};
-  std::vector<torch::Tensor> t;
-  for (int i = 0; i < 4; ++i)
-    t.push_back(applyLinear(*token_projections[static_cast<std::size_t>(i)]->as<torch::nn::Linear>(), h[i]));
-  return torch::stack(
-      t, 0);  // T = [t_s; t_m; t_b; t_n], sequence first (LibTorch's attention has no batch_first)
+torch::Tensor DheaEncoderImpl::forward(const torch::Tensor& s) {
+  return fusedEncoderForward(kernel, grouped(s), is_training(), generator);
 }
 
-torch::Tensor EncoderImpl::forward(const torch::Tensor& s) {
-  if (c.flat_encoder) return flat->forward(s);
-  return c.fused_encoder ? fusedEncoderForward(kernel, grouped(s), is_training(), generator)
-                         : forwardOpByOp(s);
-}
-
-torch::Tensor EncoderImpl::forwardOpByOp(const torch::Tensor& s) {
-  const torch::Tensor T = tokens(s);
-  const torch::Tensor M = attention(T);                     // Eq. 18-20
-  const torch::Tensor z1 = F::gelu(applyLinear(*ffn1, M));  // Eq. 21
-  const torch::Tensor z2 = fastDropout(F::gelu(applyLinear(*ffn2, z1)), c.dropout, is_training(), generator);
-  const torch::Tensor Z = ffn_norm(applyLinear(*ffn3, z2)) + M;
-  const torch::Tensor zf = Z.permute({1, 0, 2}).reshape({s.size(0), 4 * c.token_dim});  // flatten per sample
-  const torch::Tensor h1 = proj_norm1(F::gelu(applyLinear(*proj1, zf)));                // Eq. 22
-  const torch::Tensor h2 =
-      proj_norm2(fastDropout(F::gelu(applyLinear(*proj2, h1)), c.dropout, is_training(), generator));
-  return applyLinear(*proj3, h2);  // Eq. 23
-}
-
-ActorImpl::ActorImpl(const NetworkConfig& c)
-    : hidden(c.actor_hidden), tanh_output(c.tanh_actor), fused(c.fused_decision) {
+ActorImpl::ActorImpl(const NetworkConfig& c) : hidden(c.actor_hidden), tanh_output(c.tanh_actor) {
   gru = register_module(
       "gru", torch::nn::GRUCell(c.actor_reads_observation ? c.observationDim() : c.z_dim, c.actor_hidden));
-  bias_mask = recurrentBiasMask(c.actor_hidden);
   fc1 = register_module("fc1", torch::nn::Linear(c.actor_hidden, c.actor_hidden));
   fc2 = register_module("fc2", torch::nn::Linear(c.actor_hidden, c.actor_hidden));
   out = register_module("out", torch::nn::Linear(c.actor_hidden, c.action_params));
@@ -392,23 +367,7 @@ ActorImpl::ActorImpl(const NetworkConfig& c)
 }
 
 torch::Tensor ActorImpl::forward(const torch::Tensor& z, const torch::Tensor& h_prev, torch::Tensor* h_out) {
-  const bool recording = torch::GradMode::is_enabled();
-  if (fused && !z.requires_grad() && !(h_prev.defined() && h_prev.requires_grad()) && (!h_out || !recording))
-    return fusedActorForward(kernel, z, h_prev, h_out);
-  torch::Tensor h;
-  if (h_prev.defined()) {  // Eq. 24: h_t = GRU(z_t, h_{t-1})
-    h = recurrentGru(linear(z, gru->weight_ih, gru->bias_ih), linear(h_prev, gru->weight_hh, gru->bias_hh),
-                     h_prev, hidden);
-  } else {  // a zero state: the GRU cell's own parameters, without its W_hh h = 0 product
-    const torch::Tensor gates =
-        linear(z, gru->weight_ih, foldRecurrentBias(gru->bias_ih, gru->bias_hh, bias_mask));
-    h = zeroStateGru(gates, gru->bias_hh.narrow(0, 2 * hidden, hidden), hidden);
-  }
-  if (h_out) *h_out = h;
-  const torch::Tensor c =
-      applyLinear(*out, torch::relu(applyLinear(*fc2, torch::relu(applyLinear(*fc1, h)))));
-  // Eq. 25; the linear variant is kept in [-1, 1] by inverting gradients (the learner) and clamping.
-  return tanh_output ? torch::tanh(c) : c;
+  return fusedActorForward(kernel, z, h_prev, h_out);
 }
 
 namespace {
@@ -435,12 +394,13 @@ ExpertsImpl::ExpertsImpl(const NetworkConfig& config) : c(config) {
   keys = register_parameter("keys", torch::randn({N, c.key_dim}));
   gate_b = register_parameter("gate_b", torch::zeros({N}));
   bias_mask = recurrentBiasMask(H);
+  gate = makeGate(c);
   // Registered last, so that the zero-state networks draw the same initial values as before.
   if (c.stored_state) w_hh = register_parameter("w_hh", uniformInit({N, H, 3 * H}, static_cast<double>(H)));
   kernel = {c.z_dim, c.action_params,
             H,       D,
             N,       c.key_dim,
-            c.top_k, gateForm(c),
+            c.top_k, gate->form(),
             w_ih,    b_ih,
             b_hh,    w_hh,
             w1,      b1,
@@ -473,28 +433,11 @@ std::pair<torch::Tensor, torch::Tensor> ExpertsImpl::takenWithParameterGradient(
                                                                                 const torch::Tensor& action,
                                                                                 const torch::Tensor& d) {
   // Row j sees only c_{j,d_j} (param_masking), so Q_final(z_j, d_j, .) is a function of one scalar and
-  // its derivative is one forward-mode pass along the unit tangent e_{d_j}: the gates move by row d_j
-  // of W_ih,c, and the chain rule runs through the GRU, the first MLP layer and column d_j of W_2.
-  // Written out, it costs a fraction of recording the pass for autograd and differentiating backwards
-  // (measured: the actor step of an update 1.3 -> 0.6 ms). Hold rows (no parameter) get zero.
-  if (c.fused_decision && !c.stored_state) return fusedTakenWithParameterGradient(kernel, z, action, d);
-  torch::NoGradGuard no_grad;
-  const int64_t H = c.expert_hidden, P = c.action_params;
-  const torch::Tensor pick = torch::one_hot(d, P + 1).narrow(1, 0, P).to(action.dtype());  // e_{d_j}
-  const torch::Tensor w_c = w_ih.narrow(1, c.z_dim, P);                                    // [N, |c|, 3H]
-  const torch::Tensor gi = inputGates(z) + batchedMatmul(action * pick, w_c);
-  const torch::Tensor t_gi = batchedMatmul(pick, w_c);
-  torch::Tensor t_h;
+  // its derivative is one forward-mode pass along the unit tangent e_{d_j}, written out: a fraction of
+  // recording the pass for autograd and differentiating backwards (measured: the actor step of an
+  // update 1.3 -> 0.6 ms). Hold rows (no parameter) get zero.
   TORCH_CHECK(!c.stored_state, "takenWithParameterGradient: zero-state GRUs only");
-  const torch::Tensor h = zeroStateGru(gi, b_hh.narrow(1, 2 * H, H).unsqueeze(1), H, &t_gi, &t_h);
-  const torch::Tensor pre1 = batchedMatmul(h, w1, b1);
-  const torch::Tensor t_a1 = batchedMatmul(t_h, w1) * (pre1 > 0);
-  const torch::Tensor q_i = batchedMatmul(torch::relu(pre1), w2, b2) + perceptionValues(z);
-  const torch::Tensor alpha = weights(z).t().unsqueeze(2);  // [N, B, 1]
-  const torch::Tensor column = d.unsqueeze(1);
-  const torch::Tensor q = (alpha * q_i).sum(0).gather(1, column).squeeze(1);
-  const torch::Tensor t_q = (alpha * batchedMatmul(t_a1, w2)).sum(0).gather(1, column);
-  return {q, pick * t_q};
+  return fusedTakenWithParameterGradient(kernel, z, action, d);
 }
 
 torch::Tensor ExpertsImpl::perceptionValues(const torch::Tensor& z) const {
@@ -538,15 +481,29 @@ torch::Tensor ExpertsImpl::maskedExpertValues(const torch::Tensor& z, const torc
   return mlp + perceptionValues(z);  // [N, B, D]
 }
 
-torch::Tensor ExpertsImpl::scores(const torch::Tensor& z) {
-  // Eq. 26 as written: g_i = z^T W_g k_i + b_i.
-  if (!c.normalized_gate) return torch::matmul(torch::matmul(z, gate_w), keys.t()) + gate_b;
-  // The tuned default: z layer-normalized and the product scaled by 1/sqrt(key_dim). Unscaled scores
-  // grew with z until the sparse softmax saturated at (1, 0) and one expert took every step (router
-  // collapse, measured: gate entropy 1e-22 after 40 episodes).
-  const torch::Tensor zn = F::layer_norm(z, F::LayerNormFuncOptions({c.z_dim}));
-  return torch::matmul(torch::matmul(zn, gate_w), keys.t()) / std::sqrt(static_cast<double>(c.key_dim)) +
+torch::Tensor PaperGate::scores(const torch::Tensor& z, const torch::Tensor& gate_w,
+                                const torch::Tensor& keys, const torch::Tensor& gate_b) const {
+  return torch::matmul(torch::matmul(z, gate_w), keys.t()) + gate_b;  // g_i = z^T W_g k_i + b_i
+}
+
+torch::Tensor NormalizedGate::scores(const torch::Tensor& z, const torch::Tensor& gate_w,
+                                     const torch::Tensor& keys, const torch::Tensor& gate_b) const {
+  const torch::Tensor zn = F::layer_norm(z, F::LayerNormFuncOptions({z_dim_}));
+  return torch::matmul(torch::matmul(zn, gate_w), keys.t()) / std::sqrt(static_cast<double>(key_dim_)) +
          gate_b;
+}
+
+kernels::GateForm NormalizedGate::form() const {
+  return {true, static_cast<float>(1.0 / std::sqrt(static_cast<double>(key_dim_)))};
+}
+
+std::shared_ptr<const Gate> makeGate(const NetworkConfig& c) {
+  if (c.normalized_gate) return std::make_shared<NormalizedGate>(c.z_dim, c.key_dim);
+  return std::make_shared<PaperGate>();
+}
+
+torch::Tensor ExpertsImpl::scores(const torch::Tensor& z) {
+  return gate->scores(z, gate_w, keys, gate_b);  // Eq. 26
 }
 
 torch::Tensor ExpertsImpl::weights(const torch::Tensor& z) {
@@ -558,14 +515,14 @@ torch::Tensor ExpertsImpl::weights(const torch::Tensor& z) {
                         1);  // Eq. 27: exactly zero outside Omega_t, so no gradient reaches those experts
 }
 
-bool ExpertsImpl::fusedFor(const torch::Tensor& action, const ExpertState* state) const {
+bool ExpertsImpl::kernelCovers(const torch::Tensor& action, const ExpertState* state) {
   // The written-out pass gives no per-pass states (state->out) and no gradient to c.
-  return c.fused_decision && !action.requires_grad() && (!state || !state->out);
+  return !action.requires_grad() && (!state || !state->out);
 }
 
 torch::Tensor ExpertsImpl::forward(const torch::Tensor& z, const torch::Tensor& action,
                                    torch::Tensor* alpha_out, const ExpertState* state) {
-  if (fusedFor(action, state)) {
+  if (kernelCovers(action, state)) {
     auto [q_final, alpha] = fusedExpertsForward(kernel, z, action, {}, state ? state->in : torch::Tensor());
     if (alpha_out) *alpha_out = alpha;
     return q_final;
@@ -579,7 +536,7 @@ torch::Tensor ExpertsImpl::forward(const torch::Tensor& z, const torch::Tensor& 
 
 torch::Tensor ExpertsImpl::takenQ(const torch::Tensor& z, const torch::Tensor& action, const torch::Tensor& d,
                                   torch::Tensor* alpha_out, const ExpertState* state) {
-  if (fusedFor(action, state)) {
+  if (kernelCovers(action, state)) {
     auto [q, alpha] = fusedExpertsForward(kernel, z, action, d, state ? state->in : torch::Tensor());
     if (alpha_out) *alpha_out = alpha;
     return q;
@@ -590,27 +547,19 @@ torch::Tensor ExpertsImpl::takenQ(const torch::Tensor& z, const torch::Tensor& a
 torch::Tensor ExpertsImpl::nextState(const torch::Tensor& z, const torch::Tensor& action,
                                      const torch::Tensor& h_prev) {
   TORCH_CHECK(c.stored_state, "nextState: recurrent GRUs only");
-  if (c.fused_decision && !torch::GradMode::is_enabled()) return fusedExpertStates(kernel, z, action, h_prev);
-  torch::Tensor h;
-  const ExpertState state{h_prev, &h};
-  expertValues(z, action, &state);
-  return h;
+  return fusedExpertStates(kernel, z, action, h_prev);
 }
 
 std::pair<torch::Tensor, torch::Tensor> ExpertsImpl::takenWithActionGradient(const torch::Tensor& z,
                                                                              const torch::Tensor& action,
                                                                              const torch::Tensor& d,
                                                                              const ExpertState& state) {
-  if (c.fused_decision) return fusedTakenWithActionGradient(kernel, z, action, d, state.in);
-  const torch::Tensor leaf = action.detach().requires_grad_(true);
-  const torch::Tensor q = takenQ(z, leaf, d, nullptr, &state);
-  const torch::Tensor dq = torch::autograd::grad({q.sum()}, {leaf})[0];
-  return {q.detach(), dq};
+  return fusedTakenWithActionGradient(kernel, z, action, d, state.in);
 }
 
 torch::Tensor ExpertsImpl::maskedQ(const torch::Tensor& z, const torch::Tensor& action,
                                    torch::Tensor* alpha_out, const ExpertState* state) {
-  if (c.fused_decision && !c.stored_state && !torch::GradMode::is_enabled()) {  // the target pass and acting
+  if (!c.stored_state && !torch::GradMode::is_enabled()) {  // the target pass and acting
     auto [q_final, alpha] = fusedMaskedQ(kernel, z, action);
     if (alpha_out) *alpha_out = alpha;
     return q_final;

@@ -18,13 +18,19 @@
 // The gate score is Eq. 26 as written, or (the tuned default) on layer-normalized z scaled by
 // 1/sqrt(key_dim) (`normalized_gate`).
 //
-// Speed (docs/dhea-mecd.md): every matrix product runs in oneDNN (learners/common/dnnl_gemm.h); the
-// encoder, the attention, the experts and the actor are single autograd nodes with their backward
-// written out, their GRUs zero-state (zero_state_gru_kernel.h) or recurrent (recurrent_gru_kernel.h).
+// Model plus kernels: the classes here own the parameters (checkpoint names, initialization order)
+// and pick each implementation once, at construction: the encoder through makeEncoder (DheaEncoderImpl
+// or the flat ablation FlatEncoderImpl behind EncoderImpl), the gate's score through makeGate
+// (NormalizedGate or PaperGate behind Gate). The passes run in the written-out kernels (fused_*.h,
+// one autograd node each, every matrix product in oneDNN: learners/common/dnnl_gemm.h) on the plain
+// weight structs of kernel_weights.h; the experts' autograd forms (expertValues, maskedExpertValues)
+// remain for the passes no kernel covers: a gradient in c, or each maneuver's GRU state. The op-by-op
+// reference of every kernel lives with the tests (tests/unit/dhea_reference.h).
 
 #include <torch/torch.h>
 
 #include <array>
+#include <memory>
 #include <vector>
 
 #include "dropout_mask.h"
@@ -88,13 +94,6 @@ struct NetworkConfig {
   bool stored_state = false;
   // Eq. 26 on layer-normalized z, divided by sqrt(key_dim) (the tuned default), or as written.
   bool normalized_gate = true;
-  // The DHEA encoder as one autograd node with its backward written out (fused_encoder.h), or op by
-  // op: the same function, kept as the reference the tests compare the node with.
-  bool fused_encoder = true;
-  // The decision side written out: the gate and the experts with sparse routing (fused_experts.h) and
-  // the actor (fused_actor.h), with zero-state or recurrent GRUs (MP-DQN's masked passes: zero-state
-  // only); or op by op: the same functions, kept as the reference the tests compare the kernels with.
-  bool fused_decision = true;
   // The actor reads z (Eq. 24) or the observation s itself.
   bool actor_reads_observation = false;
   int observationDim() const { return group_sizes[0] + group_sizes[1] + group_sizes[2] + group_sizes[3]; }
@@ -140,14 +139,20 @@ struct SelfAttentionImpl : torch::nn::Module {
 };
 TORCH_MODULE(SelfAttention);
 
-/// The information extraction framework of Sec. 5.1 (or the flat ablation): observation -> z.
+/// Observation -> policy embedding z: the interface of the encoder variants (makeEncoder).
 struct EncoderImpl : torch::nn::Module {
-  explicit EncoderImpl(const NetworkConfig& c);
-  torch::Tensor forward(const torch::Tensor& s);
-  /// The DHEA encoder recorded op by op (NetworkConfig::fused_encoder false).
-  torch::Tensor forwardOpByOp(const torch::Tensor& s);
-  /// The token sequence T (Eq. 17), [4, batch, n], for tests.
-  torch::Tensor tokens(const torch::Tensor& s);
+  /// z, [batch, z_dim], for s [batch, S] in the observation's column order.
+  virtual torch::Tensor forward(const torch::Tensor& s) = 0;
+  // Dropout's random stream: torch's default generator unless the owner hands it its own.
+  at::Generator generator = at::detail::getDefaultCPUGenerator();
+};
+using Encoder = std::shared_ptr<EncoderImpl>;
+
+/// The information extraction framework of Sec. 5.1 (Eq. 12-23), its pass the written-out kernel
+/// (fused_encoder.h).
+struct DheaEncoderImpl final : EncoderImpl {
+  explicit DheaEncoderImpl(const NetworkConfig& c);
+  torch::Tensor forward(const torch::Tensor& s) override;
   /// s with its columns in the encoders' order (NetworkConfig::input_order): [s_sp; s_mot; s_bar; s_noise].
   torch::Tensor grouped(const torch::Tensor& s) const;
   NetworkConfig c;
@@ -161,27 +166,33 @@ struct EncoderImpl : torch::nn::Module {
   torch::nn::LayerNorm ffn_norm{nullptr};
   torch::nn::Linear proj1{nullptr}, proj2{nullptr}, proj3{nullptr};  // Eq. 22-23
   torch::nn::LayerNorm proj_norm1{nullptr}, proj_norm2{nullptr};
-  torch::nn::Sequential flat{nullptr};
-  // Dropout's random stream: torch's default generator unless the owner hands it its own.
-  at::Generator generator = at::detail::getDefaultCPUGenerator();
-  /// The weights as the written-out kernels read them (kernel_weights.h), listed once at construction
+  /// The weights as the written-out kernel reads them (kernel_weights.h), listed once at construction
   /// (with parameters(), for the gradient anchor: listing them per call took 2.7% of an update).
-  kernels::EncoderWeights kernel;  // the DHEA encoder only
+  kernels::EncoderWeights kernel;
 };
-TORCH_MODULE(Encoder);
+TORCH_MODULE(DheaEncoder);
 
-/// The continuous action network (Eq. 24-25). With h_prev [B, H] the GRU steps from it (Eq. 24) and
-/// `h_out` receives h_t; without, it starts from zero.
+/// The flat ablation (`encoder: flat`): a plain MLP on the flat observation, no encoders or attention.
+struct FlatEncoderImpl final : EncoderImpl {
+  explicit FlatEncoderImpl(const NetworkConfig& c);
+  torch::Tensor forward(const torch::Tensor& s) override;
+  torch::nn::Sequential flat{nullptr};
+};
+
+/// The encoder NetworkConfig::flat_encoder names, built from torch's default generator.
+Encoder makeEncoder(const NetworkConfig& c);
+
+/// The continuous action network (Eq. 24-25), its pass the written-out kernel (fused_actor.h). With
+/// h_prev [B, H] the GRU steps from it (Eq. 24) and `h_out` receives h_t (a pass that records nothing
+/// only); without, it starts from zero. x and h_prev get no gradient.
 struct ActorImpl : torch::nn::Module {
   explicit ActorImpl(const NetworkConfig& c);
   torch::Tensor forward(const torch::Tensor& z, const torch::Tensor& h_prev = {},
                         torch::Tensor* h_out = nullptr);
   torch::nn::GRUCell gru{nullptr};
   torch::nn::Linear fc1{nullptr}, fc2{nullptr}, out{nullptr};
-  torch::Tensor bias_mask;  // recurrentBiasMask, a constant (not a parameter or buffer)
   int hidden;
   bool tanh_output;
-  bool fused;  // NetworkConfig::fused_decision
   /// The weights as the written-out kernels read them (kernel_weights.h), listed once at construction
   /// (with parameters(), for the gradient anchor: listing them per call took 2.7% of an update).
   kernels::ActorWeights kernel;
@@ -196,13 +207,54 @@ struct ExpertState {
   torch::Tensor* out = nullptr;
 };
 
-/// Gating and experts: Q_i for all N experts in one batched pass, and Q_final (Eq. 26-29).
+/// The gate's score (Eq. 26), a strategy chosen once by makeGate: g [batch, N] from z and the gate's
+/// parameters W_g [z, key], k_i [N, key], b_i [N], and its form as the experts' kernel reads it.
+/// Thread safety: immutable.
+class Gate {
+ public:
+  virtual ~Gate() = default;
+  virtual torch::Tensor scores(const torch::Tensor& z, const torch::Tensor& gate_w, const torch::Tensor& keys,
+                               const torch::Tensor& gate_b) const = 0;
+  virtual kernels::GateForm form() const = 0;
+};
+
+/// Eq. 26 as written: g_i = z^T W_g k_i + b_i (`gate_score: paper`).
+class PaperGate final : public Gate {
+ public:
+  torch::Tensor scores(const torch::Tensor& z, const torch::Tensor& gate_w, const torch::Tensor& keys,
+                       const torch::Tensor& gate_b) const override;
+  kernels::GateForm form() const override { return {false, 1.0f}; }
+};
+
+/// The tuned default (`gate_score: normalized`): Eq. 26 on z layer-normalized (no affine parameters),
+/// the product scaled by 1/sqrt(key_dim). Unscaled scores grew with z until the sparse softmax
+/// saturated at (1, 0) and one expert took every step (router collapse, measured: gate entropy 1e-22
+/// after 40 episodes).
+class NormalizedGate final : public Gate {
+ public:
+  NormalizedGate(int z_dim, int key_dim) : z_dim_(z_dim), key_dim_(key_dim) {}
+  torch::Tensor scores(const torch::Tensor& z, const torch::Tensor& gate_w, const torch::Tensor& keys,
+                       const torch::Tensor& gate_b) const override;
+  kernels::GateForm form() const override;
+
+ private:
+  int z_dim_, key_dim_;
+};
+
+/// The gate NetworkConfig::normalized_gate names.
+std::shared_ptr<const Gate> makeGate(const NetworkConfig& c);
+
+/// Gating and experts: Q_i for all N experts in one batched pass, and Q_final (Eq. 26-29). The passes
+/// run in the written-out kernels (fused_experts.h) except where only autograd gives what is asked (a
+/// gradient in c, each maneuver's GRU state, a recorded masked pass): there the autograd form
+/// (expertValues, maskedExpertValues and their pieces) runs.
 struct ExpertsImpl : torch::nn::Module {
   explicit ExpertsImpl(const NetworkConfig& c);
-  /// Q_i(z, d, c) for every expert and discrete action: [N, batch, |D|].
+  /// Q_i(z, d, c) for every expert and discrete action: [N, batch, |D|] (autograd form).
   torch::Tensor expertValues(const torch::Tensor& z, const torch::Tensor& c,
                              const ExpertState* state = nullptr);
-  /// The same with maneuver d's column computed from c_d alone (the others zeroed): [N, batch, |D|].
+  /// The same with maneuver d's column computed from c_d alone (the others zeroed): [N, batch, |D|]
+  /// (autograd form).
   torch::Tensor maskedExpertValues(const torch::Tensor& z, const torch::Tensor& c,
                                    const ExpertState* state = nullptr);
   /// Gate scores g (Eq. 26): [batch, N].
@@ -222,19 +274,19 @@ struct ExpertsImpl : torch::nn::Module {
                         const ExpertState* state = nullptr);
   /// Q_final(z_j, d_j, c_j) with row j seeing only c_{j,d_j} (as maskParameters), and dQ/dc: [B] and
   /// [B, |c|] (zero except column d_j). Computed without autograd, by forward-mode differentiation
-  /// written out; tests compare it with autograd. Zero-state GRUs only.
+  /// written out (fused_experts.h). Zero-state GRUs only.
   std::pair<torch::Tensor, torch::Tensor> takenWithParameterGradient(const torch::Tensor& z,
                                                                      const torch::Tensor& c,
                                                                      const torch::Tensor& d);
   /// Q_final(z_j, d_j, c_j) over the whole c from the recurrent state h_{t-1} (stored_state), [B], and
-  /// dQ/dc, [B, |c|]: the actor's step without masking. Written out in reverse mode, or (fused_decision
-  /// false) autograd through takenQ; tests compare the two. No parameter gets a gradient.
+  /// dQ/dc, [B, |c|]: the actor's step without masking. Written out in reverse mode (fused_experts.h).
+  /// No parameter gets a gradient.
   std::pair<torch::Tensor, torch::Tensor> takenWithActionGradient(const torch::Tensor& z,
                                                                   const torch::Tensor& c,
                                                                   const torch::Tensor& d,
                                                                   const ExpertState& state);
   /// Every expert's h_t [N, B, H] from h_{t-1} [N, B, H] for the action c taken (stored_state; all
-  /// experts advance, selected or not): expertValues' state, written out when fused_decision.
+  /// experts advance, selected or not): expertValues' state, written out, without autograd.
   torch::Tensor nextState(const torch::Tensor& z, const torch::Tensor& c, const torch::Tensor& h_prev);
   NetworkConfig c;
   // Batched GRU cell per expert (zero initial state): input weights [N, in, 3H], biases [N, 3H].
@@ -245,21 +297,25 @@ struct ExpertsImpl : torch::nn::Module {
   torch::Tensor bias;                   // b_i^E [N, |D|]
   torch::Tensor gate_w, keys, gate_b;   // W_g [z, key], k_i [N, key], b_i [N]
   torch::Tensor bias_mask;              // recurrentBiasMask, a constant (not a parameter or buffer)
+  std::shared_ptr<const Gate> gate;     // Eq. 26's form (makeGate)
   /// The weights as the written-out kernels read them (kernel_weights.h), listed once at construction
   /// (with parameters(), for the gradient anchor: listing them per call took 2.7% of an update).
   kernels::ExpertWeights kernel;
 
- private:
+  // ---- the autograd form's pieces ----
+  /// W_ih,z z + the gates' biases for every expert, [N, B, 3H] (zero-state: the recurrent biases of
+  /// the reset and update gates folded in).
   torch::Tensor inputGates(const torch::Tensor& z) const;
   /// The GRU state h_t from the input gates [N, R, 3H] and h_{t-1} [N, R, H] (undefined: zero).
   torch::Tensor gruState(const torch::Tensor& gi, const torch::Tensor& h_prev) const;
   /// The first MLP layer on h_t: relu(W_1 h + b_1).
   torch::Tensor firstLayer(const torch::Tensor& h) const;
+  /// P_i(z) plus the expert bias, [N, B, |D|].
   torch::Tensor perceptionValues(const torch::Tensor& z) const;
-  /// Whether forward and takenQ run the written-out pass (fused_experts.h) for these arguments.
-  bool fusedFor(const torch::Tensor& action, const ExpertState* state) const;
 
- public:
+ private:
+  /// Whether the written-out pass (fused_experts.h) gives what forward and takenQ are asked for.
+  static bool kernelCovers(const torch::Tensor& action, const ExpertState* state);
 };
 TORCH_MODULE(Experts);
 

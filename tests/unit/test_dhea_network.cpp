@@ -8,6 +8,7 @@
 #include <numeric>
 
 #include "auvlab/env/observation.h"
+#include "dhea_reference.h"
 #include "encoder_grouping.h"
 #include "network.h"
 #include "recurrent_gru_kernel.h"
@@ -36,17 +37,17 @@ class PresetShapes : public testing::TestWithParam<int> {};
 TEST_P(PresetShapes, EveryStageHasItsShape) {
   torch::manual_seed(1);
   const NetworkConfig c = configFor(GetParam());
-  Encoder encoder(c);
+  DheaEncoder encoder(c);
   Actor actor(c);
   Experts experts(c);
   const int B = 7;
   const torch::Tensor s = torch::rand({B, c.observationDim()});
-  const torch::Tensor T = encoder->tokens(s);
+  const torch::Tensor T = reference::tokens(*encoder, s);
   EXPECT_EQ(T.sizes(), (std::vector<int64_t>{4, B, c.token_dim}));  // 4 tokens
   EXPECT_EQ(encoder->attention->heads, 6);
   const torch::Tensor z = encoder(s);
   EXPECT_EQ(z.sizes(), (std::vector<int64_t>{B, c.z_dim}));
-  const torch::Tensor a = actor(z);
+  const torch::Tensor a = actor(z.detach());  // the actor reads the detached z (Eq. 35 trains it alone)
   EXPECT_EQ(a.sizes(), (std::vector<int64_t>{B, 4}));
   EXPECT_LT(a.abs().max().item<double>(), 1.0);  // tanh output in (-1, 1)
   EXPECT_EQ(experts->expertValues(z, a).sizes(), (std::vector<int64_t>{c.experts, B, c.discrete_actions}));
@@ -169,8 +170,9 @@ TEST(Encoder, DropoutKeepsOneMinusPScaledAndIsSeeded) {
 TEST(Encoder, FlatAblationSkipsEncodersAndAttention) {
   NetworkConfig c = configFor(36);
   c.flat_encoder = true;
-  Encoder encoder(c);
-  EXPECT_EQ(encoder(torch::rand({3, 36})).sizes(), (std::vector<int64_t>{3, c.z_dim}));
+  const Encoder encoder = makeEncoder(c);
+  EXPECT_NE(dynamic_cast<FlatEncoderImpl*>(encoder.get()), nullptr);
+  EXPECT_EQ(encoder->forward(torch::rand({3, 36})).sizes(), (std::vector<int64_t>{3, c.z_dim}));
   for (const auto& p : encoder->named_parameters()) EXPECT_EQ(p.key().rfind("flat", 0), 0u) << p.key();
 }
 
@@ -178,7 +180,7 @@ TEST(Encoder, StartsWithZeroLinearBiasesAndReadsTheCenteredObservation) {
   NetworkConfig c = configFor(18);
   c.dropout = 0;
   torch::manual_seed(3);
-  Encoder tuned(c);
+  DheaEncoder tuned(c);
   int linear_biases = 0;
   for (const auto& m : tuned->modules(false))
     if (auto* linear = m->as<torch::nn::Linear>()) {
@@ -191,7 +193,7 @@ TEST(Encoder, StartsWithZeroLinearBiasesAndReadsTheCenteredObservation) {
   c.zero_bias_init = false;
   c.centered_input = false;
   torch::manual_seed(3);
-  Encoder as_written(c);
+  DheaEncoder as_written(c);
   EXPECT_GT(as_written->ffn1->bias.abs().max().item<float>(), 0.0f);
   {
     torch::NoGradGuard no_grad;
@@ -252,46 +254,51 @@ TEST(EncoderGrouping, BearingKeepsTheTargetBearingInTheSpaceGroupAndMovesTheRest
 
 TEST(Encoder, ReadsTheObservationInItsInputOrder) {
   // An encoder with an input order on s is the encoder without one on s's columns in that order, in
-  // both forms (the fused node and op by op).
+  // both forms (the written-out node and the op-by-op reference).
   const ObservationLayout layout = presetLayout(36);
   const EncoderGrouping grouping = encoderGrouping(layout, SpaceGroup::Bearing);
   for (const bool fused : {true, false}) {
     NetworkConfig c;
     c.group_sizes = grouping.sizes;
     c.dropout = 0;
-    c.fused_encoder = fused;
     torch::manual_seed(5);
-    Encoder plain(c);
+    DheaEncoder plain(c);
     c.input_order = grouping.order;
     torch::manual_seed(5);
-    Encoder ordered(c);
+    DheaEncoder ordered(c);
+    const auto encode = [fused](DheaEncoder& e, const torch::Tensor& x) {
+      return fused ? e(x) : reference::encode(*e, x);
+    };
     plain->eval();
     ordered->eval();
     const torch::Tensor s = torch::rand({6, 36});
     const torch::Tensor reordered = s.index_select(1, torch::tensor(grouping.order, torch::kInt64));
-    EXPECT_TRUE(torch::equal(ordered(s), plain(reordered))) << fused;
-    EXPECT_FALSE(torch::allclose(ordered(s), plain(s), 1e-3, 1e-3)) << fused;
+    EXPECT_TRUE(torch::equal(encode(ordered, s), encode(plain, reordered))) << fused;
+    EXPECT_FALSE(torch::allclose(encode(ordered, s), encode(plain, s), 1e-3, 1e-3)) << fused;
   }
 }
 
 namespace {
-/// One pass of `encoder` on s, its dropout generator reset to a fixed seed, with the loss sum(z * w)
-/// backpropagated when the pass records: z, every parameter's gradient and every buffer afterwards.
+/// One pass of `encoder` on s (the written-out node, or the op-by-op reference), its dropout generator
+/// reset to a fixed seed, with the loss sum(z * w) backpropagated when the pass records: z, every
+/// parameter's gradient and every buffer afterwards.
 struct EncoderPass {
   torch::Tensor z;
   std::vector<torch::Tensor> grads, buffers;
 };
-EncoderPass runEncoder(Encoder& encoder, const torch::Tensor& s, const torch::Tensor& w, bool record) {
+EncoderPass runEncoder(DheaEncoder& encoder, const torch::Tensor& s, const torch::Tensor& w, bool record,
+                       bool fused) {
+  const auto encode = [&] { return fused ? encoder(s) : reference::encode(*encoder, s); };
   encoder->generator.set_current_seed(77);
   for (auto& p : encoder->parameters()) p.mutable_grad() = torch::Tensor();
   EncoderPass out;
   if (record) {
-    out.z = encoder(s);
+    out.z = encode();
     (out.z * w).sum().backward();
     for (const auto& p : encoder->parameters()) out.grads.push_back(p.grad().clone());
   } else {
     torch::NoGradGuard no_grad;
-    out.z = encoder(s);
+    out.z = encode();
   }
   for (const auto& b : encoder->buffers()) out.buffers.push_back(b.clone());
   return out;
@@ -301,13 +308,13 @@ EncoderPass runEncoder(Encoder& encoder, const torch::Tensor& s, const torch::Te
 class FusedEncoder : public testing::TestWithParam<int> {};
 
 TEST_P(FusedEncoder, ComputesWhatTheOpByOpEncoderComputesWithItsGradientsAndStatistics) {
-  // The encoder as one autograd node (fused_encoder.h) against the same encoder recorded op by op: z,
+  // The encoder as one autograd node (fused_encoder.h) against the op-by-op reference (dhea_reference.h): z,
   // the gradient of every parameter, BatchNorm's running statistics and batch count, in training mode
   // (dropout drawn from the encoder's generator, batch statistics) and in evaluation mode, with and
   // without recording. Random non-zero biases and affine parameters, so that every term is exercised.
   const NetworkConfig c = configFor(GetParam());
   torch::manual_seed(5);
-  Encoder encoder(c);
+  DheaEncoder encoder(c);
   encoder->generator = at::make_generator<at::CPUGeneratorImpl>(77);
   perturbParameters(*encoder);
   std::vector<torch::Tensor> initial_buffers;
@@ -325,12 +332,10 @@ TEST_P(FusedEncoder, ComputesWhatTheOpByOpEncoderComputesWithItsGradientsAndStat
         SCOPED_TRACE(testing::Message() << "B " << B << (training ? " training" : " eval")
                                         << (record ? " recorded" : " not recorded"));
         training ? encoder->train() : encoder->eval();
-        encoder->c.fused_encoder = true;
         restoreBuffers();
-        const EncoderPass fused = runEncoder(encoder, s, w, record);
-        encoder->c.fused_encoder = false;
+        const EncoderPass fused = runEncoder(encoder, s, w, record, true);
         restoreBuffers();
-        const EncoderPass reference = runEncoder(encoder, s, w, record);
+        const EncoderPass reference = runEncoder(encoder, s, w, record, false);
         // Equal up to float rounding (the summation orders differ): within 1e-5 of the largest entry.
         const auto relativeError = [](const torch::Tensor& a, const torch::Tensor& b) {
           return (a - b).abs().max().item<double>() / std::max(b.abs().max().item<double>(), 1e-6);
@@ -360,11 +365,11 @@ struct ExpertsPass {
 };
 
 ExpertsPass runExperts(Experts& experts, const torch::Tensor& z_in, const torch::Tensor& c,
-                       const torch::Tensor& w_q, const torch::Tensor& w_alpha) {
+                       const torch::Tensor& w_q, const torch::Tensor& w_alpha, bool fused) {
   for (auto& p : experts->parameters()) p.mutable_grad() = torch::Tensor();
   const torch::Tensor z = z_in.detach().clone().requires_grad_(true);
   ExpertsPass out;
-  out.q = experts->forward(z, c, &out.alpha);
+  out.q = fused ? experts->forward(z, c, &out.alpha) : reference::qFinal(*experts, z, c, &out.alpha);
   ((out.q * w_q).sum() + (out.alpha * w_alpha).sum()).backward();
   out.z_grad = z.grad();
   for (const auto& p : experts->parameters()) out.grads.push_back(p.grad());
@@ -379,8 +384,8 @@ double relativeError(const torch::Tensor& a, const torch::Tensor& b) {
 class FusedExperts : public testing::TestWithParam<std::tuple<bool, int, int>> {};
 
 TEST_P(FusedExperts, ComputeWhatTheOpByOpExpertsComputeWithTheirGradients) {
-  // The gate and the experts written out with sparse routing (fused_experts.h, NetworkConfig::fused_decision)
-  // against the op-by-op forms: Q_final and alpha with the gradients of z and of every parameter (upstream
+  // The gate and the experts written out with sparse routing (fused_experts.h) against the op-by-op
+  // reference (dhea_reference.h): Q_final and alpha with the gradients of z and of every parameter (upstream
   // weights on both outputs, so the balance term's path through alpha is exercised too), MP-DQN's masked Q
   // without autograd, and Q of the taken maneuver with dQ/dc. Random non-zero biases, parameters given and
   // masked, batches of 64 and 7; the gate as written or normalized; N experts with k selected.
@@ -400,10 +405,8 @@ TEST_P(FusedExperts, ComputeWhatTheOpByOpExpertsComputeWithTheirGradients) {
     const torch::Tensor w_q = torch::randn({B, c.discrete_actions}), w_alpha = torch::randn({B, N});
     for (const torch::Tensor& input : {action, masked}) {
       SCOPED_TRACE(testing::Message() << "B " << B << (input.equal(action) ? " given c" : " masked c"));
-      experts->c.fused_decision = true;
-      const ExpertsPass fused = runExperts(experts, z, input, w_q, w_alpha);
-      experts->c.fused_decision = false;
-      const ExpertsPass reference = runExperts(experts, z, input, w_q, w_alpha);
+      const ExpertsPass fused = runExperts(experts, z, input, w_q, w_alpha, true);
+      const ExpertsPass reference = runExperts(experts, z, input, w_q, w_alpha, false);
       EXPECT_LT(relativeError(fused.q, reference.q), 1e-5);
       EXPECT_LT(relativeError(fused.alpha, reference.alpha), 1e-6);
       EXPECT_LT(relativeError(fused.z_grad, reference.z_grad), 1e-5);
@@ -414,10 +417,10 @@ TEST_P(FusedExperts, ComputeWhatTheOpByOpExpertsComputeWithTheirGradients) {
     }
     // Q of the taken maneuver (the update's critic pass) as the node's own output, with its gradients.
     const auto takenPass = [&](bool fused) {
-      experts->c.fused_decision = fused;
       for (auto& p : experts->parameters()) p.mutable_grad() = torch::Tensor();
       const torch::Tensor zz = z.clone().requires_grad_(true);
-      const torch::Tensor q = experts->takenQ(zz, masked, d);
+      const torch::Tensor q =
+          fused ? experts->takenQ(zz, masked, d) : reference::takenQ(*experts, zz, masked, d);
       (q * w_q.select(1, 0)).sum().backward();
       std::vector<torch::Tensor> out{q.detach(), zz.grad()};
       for (const auto& p : experts->parameters()) out.push_back(p.grad());
@@ -428,23 +431,17 @@ TEST_P(FusedExperts, ComputeWhatTheOpByOpExpertsComputeWithTheirGradients) {
       EXPECT_LT(relativeError(taken_fused[i], taken_reference[i]), 1e-5) << "takenQ, item " << i;
     // The written-out node adds to .grad in place, as autograd accumulates: a second backward pass (of
     // Q alone) without clearing leaves the sum of both passes' gradients in the same tensor.
-    experts->c.fused_decision = true;
-    const ExpertsPass once = runExperts(experts, z, masked, w_q, w_alpha);
+    const ExpertsPass once = runExperts(experts, z, masked, w_q, w_alpha, true);
     const torch::Tensor w_ih_once = once.grads[0].clone();
     experts->forward(z, masked).mul(w_q).sum().backward();
-    const ExpertsPass q_only = [&] {
-      experts->c.fused_decision = false;
-      return runExperts(experts, z, masked, w_q, torch::zeros_like(w_alpha));
-    }();
+    const ExpertsPass q_only = runExperts(experts, z, masked, w_q, torch::zeros_like(w_alpha), false);
     EXPECT_LT(relativeError(once.grads[0], w_ih_once + q_only.grads[0]), 1e-5) << "accumulated in place";
     torch::NoGradGuard no_grad;
     torch::Tensor alpha_fused, alpha_reference;
-    experts->c.fused_decision = true;
     const torch::Tensor masked_fused = experts->maskedQ(z, action, &alpha_fused);
     const auto [q_fused, dq_fused] = experts->takenWithParameterGradient(z, action, d);
-    experts->c.fused_decision = false;
-    const torch::Tensor masked_reference = experts->maskedQ(z, action, &alpha_reference);
-    const auto [q_reference, dq_reference] = experts->takenWithParameterGradient(z, action, d);
+    const torch::Tensor masked_reference = reference::maskedQ(*experts, z, action, &alpha_reference);
+    const auto [q_reference, dq_reference] = reference::takenWithParameterGradient(*experts, z, action, d);
     EXPECT_LT(relativeError(masked_fused, masked_reference), 1e-5);
     EXPECT_TRUE(torch::equal(alpha_fused > 0, alpha_reference > 0));
     EXPECT_LT(relativeError(q_fused, q_reference), 1e-5);
@@ -460,8 +457,9 @@ INSTANTIATE_TEST_SUITE_P(Gates, FusedExperts,
 class FusedActor : public testing::TestWithParam<std::tuple<bool, bool>> {};
 
 TEST_P(FusedActor, ComputesWhatTheOpByOpActorComputesWithItsGradients) {
-  // The actor written out (fused_actor.h) against its op-by-op form: c and every parameter's gradient
-  // for an upstream weight on c, with tanh (Eq. 25) or the linear output, reading z or the observation.
+  // The actor written out (fused_actor.h) against the op-by-op reference (dhea_reference.h): c and every
+  // parameter's gradient for an upstream weight on c, with tanh (Eq. 25) or the linear output, reading z or
+  // the observation.
   const auto [tanh_output, reads_observation] = GetParam();
   NetworkConfig c = configFor(36);
   c.tanh_actor = tanh_output;
@@ -474,9 +472,8 @@ TEST_P(FusedActor, ComputesWhatTheOpByOpActorComputesWithItsGradients) {
     const torch::Tensor x = torch::randn({B, reads_observation ? c.observationDim() : c.z_dim});
     const torch::Tensor w = torch::randn({B, c.action_params});
     const auto run = [&](bool fused) {
-      actor->fused = fused;
       for (auto& p : actor->parameters()) p.mutable_grad() = torch::Tensor();
-      const torch::Tensor out = actor(x);
+      const torch::Tensor out = fused ? actor(x) : reference::act(*actor, x);
       (out * w).sum().backward();
       std::vector<torch::Tensor> grads{out.detach()};
       for (const auto& p : actor->parameters()) grads.push_back(p.grad());
@@ -496,10 +493,8 @@ TEST_P(FusedActor, ComputesWhatTheOpByOpActorComputesWithItsGradients) {
     }
     torch::NoGradGuard no_grad;  // and without recording, with the GRU's state as acting reads it
     torch::Tensor h_fused, h_reference;
-    actor->fused = true;
     const torch::Tensor fused_eval = actor->forward(x, torch::Tensor(), &h_fused);
-    actor->fused = false;
-    EXPECT_LT(relativeError(fused_eval, actor->forward(x, torch::Tensor(), &h_reference)), 1e-5);
+    EXPECT_LT(relativeError(fused_eval, reference::act(*actor, x, torch::Tensor(), &h_reference)), 1e-5);
     EXPECT_LT(relativeError(h_fused, h_reference), 1e-5);
   }
 }
@@ -637,10 +632,10 @@ class FusedRecurrentExperts : public testing::TestWithParam<std::tuple<bool, int
 
 TEST_P(FusedRecurrentExperts, ComputeWhatTheOpByOpExpertsComputeFromTheStoredState) {
   // The paper's recurrent experts (stored_state) written out with sparse routing against the op-by-op
-  // forms, from a random h_{t-1}: Q_final and alpha with the gradients of z and of every parameter
-  // (W_hh among them), the taken maneuver's Q with its gradients, every expert's next state, and Q over
-  // the whole c with dQ/dc (reverse mode) against autograd. Tolerances as FusedExperts' (float rounding
-  // of other summation orders, relative to the largest entry).
+  // reference (dhea_reference.h), from a random h_{t-1}: Q_final and alpha with the gradients of z and of
+  // every parameter (W_hh among them), the taken maneuver's Q with its gradients, every expert's next state,
+  // and Q over the whole c with dQ/dc (reverse mode) against autograd. Tolerances as FusedExperts' (float
+  // rounding of other summation orders, relative to the largest entry).
   const auto [normalized, N, k] = GetParam();
   NetworkConfig c = configFor(9);
   c.stored_state = true;
@@ -660,12 +655,17 @@ TEST_P(FusedRecurrentExperts, ComputeWhatTheOpByOpExpertsComputeFromTheStoredSta
     const torch::Tensor w_q = torch::randn({B, c.discrete_actions}), w_alpha = torch::randn({B, N});
     const ExpertState state{h_prev};
     const auto run = [&](bool fused, bool taken) {
-      experts->c.fused_decision = fused;
       for (auto& p : experts->parameters()) p.mutable_grad() = torch::Tensor();
       const torch::Tensor zz = z.clone().requires_grad_(true);
       torch::Tensor alpha;
-      const torch::Tensor q = taken ? experts->takenQ(zz, action, d, &alpha, &state)
-                                    : experts->forward(zz, action, &alpha, &state);
+      torch::Tensor q;
+      if (fused) {
+        q = taken ? experts->takenQ(zz, action, d, &alpha, &state)
+                  : experts->forward(zz, action, &alpha, &state);
+      } else {
+        q = reference::qFinal(*experts, zz, action, &alpha, &state);
+        if (taken) q = q.gather(1, d.unsqueeze(1)).squeeze(1);
+      }
       ((q * (taken ? w_q.select(1, 0) : w_q)).sum() + (alpha * w_alpha).sum()).backward();
       std::vector<torch::Tensor> out{q.detach(), alpha.detach(), zz.grad()};
       for (const auto& p : experts->parameters()) out.push_back(p.grad());
@@ -679,14 +679,12 @@ TEST_P(FusedRecurrentExperts, ComputeWhatTheOpByOpExpertsComputeFromTheStoredSta
         EXPECT_LT(relativeError(fused[i], reference[i]), 1e-5) << what << (taken ? " (taken)" : "");
       }
     }
-    experts->c.fused_decision = false;
-    const auto [q_reference, dq_reference] = experts->takenWithActionGradient(z, action, d, state);
-    experts->c.fused_decision = true;
+    const auto [q_reference, dq_reference] =
+        reference::takenWithActionGradient(*experts, z, action, d, state);
     const auto [q_fused, dq_fused] = experts->takenWithActionGradient(z, action, d, state);
     torch::NoGradGuard no_grad;
     const torch::Tensor next_fused = experts->nextState(z, action, h_prev);
-    experts->c.fused_decision = false;
-    const torch::Tensor next_reference = experts->nextState(z, action, h_prev);
+    const torch::Tensor next_reference = reference::nextState(*experts, z, action, h_prev);
     EXPECT_LT(relativeError(next_fused, next_reference), 1e-5) << "h_t";
     EXPECT_GT((next_reference - h_prev).abs().max().item<double>(), 0.1) << "the state moves";
     EXPECT_LT(relativeError(q_fused, q_reference), 1e-5) << "Q";
@@ -700,7 +698,7 @@ INSTANTIATE_TEST_SUITE_P(Gates, FusedRecurrentExperts,
                                          std::make_tuple(false, 6, 3), std::make_tuple(false, 1, 1)));
 
 TEST(FusedActor, StepsFromTheStoredStateAsTheOpByOpActorDoes) {
-  // The paper's recurrent actor (Eq. 24 from h_{t-1}) written out against its op-by-op form: c and
+  // The paper's recurrent actor (Eq. 24 from h_{t-1}) written out against the op-by-op reference: c and
   // every parameter's gradient (W_hh among them) for an upstream weight on c, and without recording,
   // c and h_t as acting reads them.
   NetworkConfig c = configFor(9);
@@ -714,9 +712,8 @@ TEST(FusedActor, StepsFromTheStoredStateAsTheOpByOpActorDoes) {
     const torch::Tensor x = torch::randn({B, c.z_dim}), h_prev = torch::rand({B, c.actor_hidden}) * 2 - 1;
     const torch::Tensor w = torch::randn({B, c.action_params});
     const auto run = [&](bool fused) {
-      actor->fused = fused;
       for (auto& p : actor->parameters()) p.mutable_grad() = torch::Tensor();
-      const torch::Tensor out = actor(x, h_prev);
+      const torch::Tensor out = fused ? actor(x, h_prev) : reference::act(*actor, x, h_prev);
       (out * w).sum().backward();
       std::vector<torch::Tensor> grads{out.detach()};
       for (const auto& p : actor->parameters()) grads.push_back(p.grad());
@@ -730,10 +727,8 @@ TEST(FusedActor, StepsFromTheStoredStateAsTheOpByOpActorDoes) {
     }
     torch::NoGradGuard no_grad;
     torch::Tensor h_fused, h_reference;
-    actor->fused = true;
     const torch::Tensor fused_eval = actor->forward(x, h_prev, &h_fused);
-    actor->fused = false;
-    EXPECT_LT(relativeError(fused_eval, actor->forward(x, h_prev, &h_reference)), 1e-5);
+    EXPECT_LT(relativeError(fused_eval, reference::act(*actor, x, h_prev, &h_reference)), 1e-5);
     EXPECT_LT(relativeError(h_fused, h_reference), 1e-5);
   }
 }
