@@ -25,7 +25,7 @@ namespace {
 std::vector<ParamDecl> variantParams() {
   const char* variant = std::getenv("AUVLAB_BENCH_VARIANT");
   const bool paper = variant && std::string(variant) == "paper";
-  return dhea::declaredParams(paper ? dhea::Variant::Paper : dhea::Variant::Tuned);
+  return dhea::declaredParams(paper ? "dhea_mecd_paper" : "dhea_mecd");
 }
 
 std::unique_ptr<dhea::DheaMecdLearner> makeLearner(int preset, int threads, std::vector<double>* obs) {

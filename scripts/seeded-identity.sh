@@ -8,6 +8,7 @@
 #   scripts/seeded-identity.sh OLD_AUVLAB NEW_AUVLAB OUT [SCENE] [EPISODES]
 #   e.g. scripts/seeded-identity.sh ../pinned/build/bin/auvlab build/bin/auvlab /tmp/identity
 #
+# A learner alias that OLD does not list is reported as `new only` and not compared.
 # OUT/old/NAME and OUT/new/NAME are the run directories. SCENE defaults to scenes/learning_basic.yaml,
 # EPISODES to 6.
 set -euo pipefail
@@ -51,6 +52,10 @@ both() {  # NAME COMMAND ARGS...: the command with each binary, into OUT/{old,ne
 }
 
 for learner in $(kinds learner); do
+  if ! "$old" plugins | awk -v k="[learner]" '$2 == k {print $1}' | grep -qx "$learner"; then
+    echo "new only   $learner (not compared)"
+    continue
+  fi
   # shellcheck disable=SC2046
   both "train_$learner" train "$scene" --agent "$learner" --episodes "$episodes" --seed $seed $(warmup "$learner")
   compare "train_$learner"

@@ -43,11 +43,20 @@
 
 namespace auvlab::dhea {
 
-/// The two registered configurations: `dhea_mecd`, the tuned default, and `dhea_mecd_paper`, every
-/// element as the paper writes it (docs/dhea-mecd.md). They share one parameter list and differ in the
-/// defaults of the switches.
-enum class Variant { Tuned, Paper };
-std::vector<ParamDecl> declaredParams(Variant variant = Variant::Tuned);
+/// A named configuration, registered as a learner alias with its own defaults. Every alias declares
+/// the same parameter list (dhea_params.h), so `--set` changes any switch of any preset.
+struct DheaPreset {
+  const char* alias;
+  const char* description;
+  DheaParams defaults;
+};
+/// The presets, declared once here, in the order the registry lists them: `dhea_mecd`, the tuned
+/// default; `dhea_mecd_paper`, every element as the paper writes it (docs/dhea-mecd.md); and the
+/// ablations, each one switch away from one of the two: `dhea_single` (decision: single),
+/// `dhea_flat` (encoder: flat) and `dhea_paper_eps_step` (dhea_mecd_paper with epsilon_unit: step).
+const std::vector<DheaPreset>& presets();
+/// The parameter declarations of a preset's alias (defaults: the preset's); unknown alias: ConfigError.
+std::vector<ParamDecl> declaredParams(const std::string& alias = "dhea_mecd");
 
 class DheaMecdLearner final : public learning::TorchLearner {
  public:

@@ -1,10 +1,12 @@
 // DHEA-MECD as the paper writes it (`dhea_mecd_paper`): Eq. 26's gate score, Eq. 27's sparse softmax,
 // Eq. 28's recurrent expert GRU, Eq. 29's Q_final and Eq. 32's TD target on small hand-computable
-// inputs, the GRU state carried across steps (Eq. 24), and the per-episode epsilon. LibTorch on CPU.
+// inputs, the GRU state carried across steps (Eq. 24), the per-episode epsilon, and the presets
+// (the paper configuration and the ablations). LibTorch on CPU.
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
 #include <cmath>
+#include <map>
 
 #include "auvlab/env/observation.h"
 #include "dhea_mecd_learner.h"
@@ -32,7 +34,7 @@ std::unique_ptr<DheaMecdLearner> paperLearner(std::vector<ParamValue> extra = {}
   std::vector<ParamValue> values = {{"dropout", "0", {}}};
   values.insert(values.end(), extra.begin(), extra.end());
   auto learner = std::make_unique<DheaMecdLearner>(
-      presetLayout(9), ParamSet(declaredParams(Variant::Paper), values, "test"), "dhea_mecd_paper");
+      presetLayout(9), ParamSet(declaredParams("dhea_mecd_paper"), values, "test"), "dhea_mecd_paper");
   learner->applyComputeSettings();  // as a job does
   return learner;
 }
@@ -106,7 +108,7 @@ TEST(DheaMecdPaper, ExpertValuesAreEquation28AndQFinalIsEquation29) {
 }
 
 TEST(DheaMecdPaper, DefaultsAreThePapersChoices) {
-  const ParamSet p(declaredParams(Variant::Paper), {}, "test");
+  const ParamSet p(declaredParams("dhea_mecd_paper"), {}, "test");
   EXPECT_EQ(p.text("recurrent_state"), "stored");  // Eq. 24, 28
   EXPECT_EQ(p.text("gate_score"), "paper");        // Eq. 26
   EXPECT_EQ(p.real("balance_weight"), 0.0);
@@ -117,7 +119,7 @@ TEST(DheaMecdPaper, DefaultsAreThePapersChoices) {
   EXPECT_EQ(p.text("target_update"), "soft");  // Algorithm 1
   EXPECT_EQ(p.text("epsilon_unit"), "episode");
   EXPECT_EQ(p.text("space_group"), "preset");  // Sec. 5.1's s_sp: every space feature of the preset
-  const ParamSet tuned(declaredParams(Variant::Tuned), {}, "test");
+  const ParamSet tuned(declaredParams("dhea_mecd"), {}, "test");
   EXPECT_EQ(tuned.text("space_group"), "bearing");
   EXPECT_EQ(tuned.text("recurrent_state"), "zero");
   EXPECT_TRUE(tuned.flag("hold_maneuver"));
@@ -133,9 +135,9 @@ TEST(DheaMecdPaper, DefaultsAreThePapersChoices) {
   EXPECT_EQ(tuned.real("lr_experts"), 3e-4);
   EXPECT_EQ(tuned.text("target_update"), "soft");
   EXPECT_EQ(tuned.real("balance_weight"), 0.0);
-  // Table 1 and the shared choices, in both configurations, each name declared once.
-  for (const Variant variant : {Variant::Paper, Variant::Tuned}) {
-    const std::vector<ParamDecl> decls = declaredParams(variant);
+  // Table 1 and the shared choices, in every preset, each name declared once.
+  for (const DheaPreset& preset : presets()) {
+    const std::vector<ParamDecl> decls = declaredParams(preset.alias);
     for (std::size_t i = 0; i < decls.size(); ++i)
       for (std::size_t j = 0; j < i; ++j) EXPECT_NE(decls[i].name, decls[j].name);
     const ParamSet set(decls, {}, "test");
@@ -148,6 +150,25 @@ TEST(DheaMecdPaper, DefaultsAreThePapersChoices) {
     EXPECT_EQ(set.integer("experts"), 5);
     EXPECT_EQ(set.integer("top_k"), 2);
   }
+}
+
+TEST(DheaMecdPresets, EachAblationIsItsBaseWithOneSwitchFlipped) {
+  // The ablations are named presets: the same declarations as dhea_mecd or dhea_mecd_paper with the
+  // one switch of the ablation's experiment spelling (`params: {decision: single}`, ...) as default.
+  using Values = std::map<std::string, std::string>;
+  const auto differing = [](const std::string& alias, const std::string& base) {
+    const Values a = ParamSet(declaredParams(alias), {}, "test").values(),
+                 b = ParamSet(declaredParams(base), {}, "test").values();
+    Values out;
+    for (const auto& [name, value] : a)
+      if (b.at(name) != value) out[name] = value;
+    return out;
+  };
+  EXPECT_EQ(differing("dhea_single", "dhea_mecd"), (Values{{"decision", "single"}}));
+  EXPECT_EQ(differing("dhea_flat", "dhea_mecd"), (Values{{"encoder", "flat"}}));
+  EXPECT_EQ(differing("dhea_paper_eps_step", "dhea_mecd_paper"), (Values{{"epsilon_unit", "step"}}));
+  EXPECT_GT(differing("dhea_mecd_paper", "dhea_mecd").size(), 10u);
+  EXPECT_THROW(declaredParams("dhea_none"), ConfigError);
 }
 
 TEST(DheaMecdPaper, GruStateIsCarriedAcrossStepsAndResetAtEpisodeStart) {

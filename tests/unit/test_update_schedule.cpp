@@ -16,7 +16,7 @@ using namespace auvlab::test;
 
 namespace {
 std::vector<ParamDecl> declared(const std::string& alias) {
-  if (alias == "dhea_mecd") return dhea::declaredParams(dhea::Variant::Tuned);
+  if (alias == "dhea_mecd") return dhea::declaredParams("dhea_mecd");
   for (const auto& b : learning::baselines())
     if (b.alias == alias) return b.params();
   throw std::runtime_error("no learner " + alias);
