@@ -63,6 +63,14 @@ std::vector<std::string> expertKeys(const DheaParams& p) {
   for (long i = 0; i < n; ++i) keys.push_back("expert_" + std::to_string(i));
   return keys;
 }
+/// How the actor's step gets dQ/dc (Eq. 35), chosen once: forward mode with masking and zero-state
+/// GRUs, reverse mode written out for the paper's form (whole c, stored state), else autograd.
+ActorGradient actorGradient(const DheaParams& p, bool stored_state) {
+  if (p.actor_objective != ActorObjective::ReplayAction) return ActorGradient::Autograd;
+  if (p.param_masking && !stored_state) return ActorGradient::ForwardMode;
+  if (!p.param_masking && stored_state) return ActorGradient::ReverseMode;
+  return ActorGradient::Autograd;
+}
 std::vector<std::string> statKeys(const DheaParams& p) {
   std::vector<std::string> keys = {"q_loss", "actor_loss", "mean_q", "gate_entropy"};
   const std::vector<std::string> experts = expertKeys(p);
@@ -142,6 +150,7 @@ DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet
       static_cast<std::size_t>(p.buffer_size), layout.dim(), kActionParams, p.per_alpha,
       Rng::derive(static_cast<std::uint64_t>(p.seed), "replay"), stateDim());
   n_step_ = std::make_unique<learning::NStepAccumulator>(static_cast<int>(p.n_step), p.gamma);
+  actor_gradient_ = actorGradient(p, net_.stored_state);
   reseedExploration("explore");  // the stream's name before the shared base: seeded runs are unchanged
   resetState();
 }
@@ -343,25 +352,31 @@ int DheaMecdLearner::update() {
   return due;
 }
 
-void DheaMecdLearner::gradientStep() {
+DheaMecdLearner::Minibatch DheaMecdLearner::sampleMinibatch() {
   const int64_t B = params_.batch_size;
   const int64_t S = net_.observationDim();
   const double beta =
       std::min(1.0, params_.per_beta + (1.0 - params_.per_beta) * static_cast<double>(updates_) /
                                            static_cast<double>(params_.per_beta_steps));
   const learning::ReplayBatch b = replay_->sample(static_cast<std::size_t>(B), beta);
-  const torch::Tensor s = learning::rows(b.obs, B, S), s2 = learning::rows(b.next_obs, B, S);
-  const torch::Tensor c = learning::rows(b.action_params, B, kActionParams);
-  const torch::Tensor r = learning::rows(b.reward, B, 1).squeeze(1),
-                      discount = learning::rows(b.discount, B, 1).squeeze(1);
-  const torch::Tensor w = learning::rows(b.weights, B, 1).squeeze(1);
-  const torch::Tensor d =
-      torch::from_blob(const_cast<int64_t*>(b.discrete.data()), {B}, torch::kInt64).clone();
+  Minibatch m;
+  m.s = learning::rows(b.obs, B, S);
+  m.s2 = learning::rows(b.next_obs, B, S);
+  m.c = learning::rows(b.action_params, B, kActionParams);
+  m.r = learning::rows(b.reward, B, 1).squeeze(1);
+  m.discount = learning::rows(b.discount, B, 1).squeeze(1);
+  m.w = learning::rows(b.weights, B, 1).squeeze(1);
+  m.d = torch::from_blob(const_cast<int64_t*>(b.discrete.data()), {B}, torch::kInt64).clone();
+  m.indices = b.indices;
   // Stored state (R2D2): the recurrent state recorded when acting, at s and at s'.
-  const BatchState state = batchState(b.state, B), next_state = batchState(b.next_state, B);
-  const ExpertState experts_state{state.experts};
-  const ExpertState* experts_in = net_.stored_state ? &experts_state : nullptr;
+  m.state = batchState(b.state, B);
+  m.next_state = batchState(b.next_state, B);
+  m.experts_state = ExpertState{m.state.experts};
+  return m;
+}
 
+void DheaMecdLearner::gradientStep() {
+  const Minibatch m = sampleMinibatch();
   // TD target with the target networks (Eq. 32). It reads only the target networks, so with two
   // threads it runs on the inter-op pool beside the online forward pass below (same ops, same
   // results: neither side draws random numbers that the other does).
@@ -369,7 +384,7 @@ void DheaMecdLearner::gradientStep() {
   std::future<torch::Tensor> target = target_promise.get_future();
   const auto target_pass = [&] {
     try {
-      target_promise.set_value(tdTarget(s2, r, discount, next_state));
+      target_promise.set_value(tdTarget(m.s2, m.r, m.discount, m.next_state));
     } catch (...) {
       target_promise.set_exception(std::current_exception());
     }
@@ -378,62 +393,15 @@ void DheaMecdLearner::gradientStep() {
     at::launch(target_pass);
   else
     target_pass();
-  // Expert (critic) update: weighted MSE (Eq. 33); gradients reach only selected experts (Eq. 34).
-  encoder_->train();
-  experts_->train();
-  actor_->train();
-  const torch::Tensor z = encodeForUpdate(s);
-  torch::Tensor alpha;
-  const torch::Tensor q = taken(*experts_, z, c, d, &alpha, experts_in);
-  const torch::Tensor td = target.get() - q;
-  const torch::Tensor q_loss = (w * td.pow(2)).mean();
-  // Load balancing (Shazeer et al. 2017; the paper is silent): the squared coefficient of variation of
-  // each expert's total gate weight over the batch keeps the router from collapsing onto one expert.
-  torch::Tensor loss = q_loss;
-  if (net_.experts > 1 && params_.balance_weight > 0) {
-    const torch::Tensor importance = alpha.sum(0);
-    loss = loss + params_.balance_weight * importance.var(false) / (importance.mean().pow(2) + 1e-9);
-  }
-  critic_params_.zeroGrad();
-  loss.backward();
-  // Clipping, Adam and the soft target update (tau) in one pass over the parameters (FlatAdam).
-  const double clip = params_.grad_clip, tau = params_.tau;
-  const bool soft = params_.target_update != TargetUpdate::Hard;
-  critic_opt_->step(clip > 0 ? learning::FlatAdam::clipScale(critic_params_.grad(), clip) : 1.0,
-                    soft ? &target_critic_params_ : nullptr, tau);
-
-  // Continuous action network: deterministic policy gradient through the fixed critic (Eq. 35):
-  // dJ/dtheta = dQ/dc * dc/dtheta, with dQ/dc taken at c = mu(z) and pushed back through the actor.
-  const torch::Tensor z_fixed = z.detach();
-  const torch::Tensor c_mu = actor_(actorInput(z_fixed, s), state.actor);
-  torch::Tensor objective, dq_dc;  // the batch mean that the actor maximizes, and its gradient in c
-  const bool replay_action = params_.actor_objective == ActorObjective::ReplayAction;
-  if (replay_action && params_.param_masking && !net_.stored_state) {
-    auto [q_mu, dq] = experts_->takenWithParameterGradient(z_fixed, c_mu.detach(), d);
-    objective = q_mu.mean();
-    dq_dc = dq / static_cast<double>(B);
-  } else if (replay_action && !params_.param_masking && net_.stored_state) {  // the paper's Eq. 35
-    auto [q_mu, dq] = experts_->takenWithActionGradient(z_fixed, c_mu.detach(), d, experts_state);
-    objective = q_mu.mean();
-    dq_dc = dq / static_cast<double>(B);
-  } else {
-    const torch::Tensor c_leaf = c_mu.detach().requires_grad_(true);
-    objective = actorObjective(z_fixed, c_leaf, d, experts_in);
-    dq_dc = torch::autograd::grad({objective}, {c_leaf})[0];
-  }
-  actor_params_.zeroGrad();
-  // The gradient of the actor loss (-objective) at c; bounded by inverting gradients unless tanh is.
-  c_mu.backward(net_.tanh_actor ? -dq_dc : learning::invertedGradient(dq_dc, c_mu));
-  const torch::Tensor actor_loss = -objective;
-  actor_opt_->step(clip > 0 ? learning::FlatAdam::clipScale(actor_params_.grad(), clip) : 1.0,
-                   soft ? &target_actor_params_ : nullptr, tau);
-
-  const double ql = q_loss.item<double>(), al = actor_loss.item<double>();
-  if (!std::isfinite(ql) || !std::isfinite(al))
+  const CriticStep critic = criticStep(m, target);
+  const double actor_loss = actorStep(m, critic.z.detach());
+  const double q_loss = critic.q_loss.item<double>();
+  if (!std::isfinite(q_loss) || !std::isfinite(actor_loss))
     throw std::runtime_error(name_ + ": non-finite loss at update " + std::to_string(updates_) + " (q_loss " +
-                             std::to_string(ql) + ", actor_loss " + std::to_string(al) + ")");
+                             std::to_string(q_loss) + ", actor_loss " + std::to_string(actor_loss) + ")");
   ++updates_;
-  if (soft) {  // the parameters followed in the optimizer steps; the BatchNorm statistics follow here
+  if (params_.target_update != TargetUpdate::Hard) {
+    // The parameters followed in the optimizer steps; the BatchNorm statistics follow here.
     copyFloatingBuffers(*target_encoder_, *encoder_);
     copyFloatingBuffers(*target_experts_, *experts_);
   }
@@ -441,14 +409,82 @@ void DheaMecdLearner::gradientStep() {
     hardUpdateTargets();
 
   // New priorities from the TD errors (Eq. 31).
-  const torch::Tensor abs_td = td.detach().abs().contiguous();
-  std::vector<float> td_errors(abs_td.data_ptr<float>(), abs_td.data_ptr<float>() + B);
-  replay_->updatePriorities(b.indices, td_errors);
+  const torch::Tensor abs_td = critic.td.detach().abs().contiguous();
+  std::vector<float> td_errors(abs_td.data_ptr<float>(), abs_td.data_ptr<float>() + abs_td.numel());
+  replay_->updatePriorities(m.indices, td_errors);
 
-  addStat("q_loss", ql);
-  addStat("actor_loss", al);
-  addStat("mean_q", q.detach().mean().item<double>());
+  addStat("q_loss", q_loss);
+  addStat("actor_loss", actor_loss);
+  addStat("mean_q", critic.q.detach().mean().item<double>());
   ++episode_updates_;
+}
+
+DheaMecdLearner::CriticStep DheaMecdLearner::criticStep(const Minibatch& m,
+                                                        std::future<torch::Tensor>& target) {
+  // Expert (critic) update: weighted MSE (Eq. 33); gradients reach only selected experts (Eq. 34).
+  encoder_->train();
+  experts_->train();
+  actor_->train();
+  CriticStep out;
+  out.z = encodeForUpdate(m.s);
+  torch::Tensor alpha;
+  out.q = taken(*experts_, out.z, m.c, m.d, &alpha, expertsIn(m));
+  out.td = target.get() - out.q;
+  out.q_loss = (m.w * out.td.pow(2)).mean();
+  // Load balancing (Shazeer et al. 2017; the paper is silent): the squared coefficient of variation of
+  // each expert's total gate weight over the batch keeps the router from collapsing onto one expert.
+  torch::Tensor loss = out.q_loss;
+  if (net_.experts > 1 && params_.balance_weight > 0) {
+    const torch::Tensor importance = alpha.sum(0);
+    loss = loss + params_.balance_weight * importance.var(false) / (importance.mean().pow(2) + 1e-9);
+  }
+  critic_params_.zeroGrad();
+  loss.backward();
+  // Clipping, Adam and the soft target update (tau) in one pass over the parameters (FlatAdam).
+  stepOptimizer(*critic_opt_, critic_params_, target_critic_params_);
+  return out;
+}
+
+double DheaMecdLearner::actorStep(const Minibatch& m, const torch::Tensor& z_fixed) {
+  // Continuous action network: deterministic policy gradient through the fixed critic (Eq. 35):
+  // dJ/dtheta = dQ/dc * dc/dtheta, with dQ/dc taken at c = mu(z) and pushed back through the actor.
+  const double B = static_cast<double>(m.d.size(0));
+  const torch::Tensor c_mu = actor_(actorInput(z_fixed, m.s), m.state.actor);
+  torch::Tensor objective, dq_dc;  // the batch mean that the actor maximizes, and its gradient in c
+  switch (actor_gradient_) {
+    case ActorGradient::ForwardMode: {
+      auto [q_mu, dq] = experts_->takenWithParameterGradient(z_fixed, c_mu.detach(), m.d);
+      objective = q_mu.mean();
+      dq_dc = dq / B;
+      break;
+    }
+    case ActorGradient::ReverseMode: {  // the paper's Eq. 35
+      auto [q_mu, dq] = experts_->takenWithActionGradient(z_fixed, c_mu.detach(), m.d, m.experts_state);
+      objective = q_mu.mean();
+      dq_dc = dq / B;
+      break;
+    }
+    case ActorGradient::Autograd: {
+      const torch::Tensor c_leaf = c_mu.detach().requires_grad_(true);
+      objective = actorObjective(z_fixed, c_leaf, m.d, expertsIn(m));
+      dq_dc = torch::autograd::grad({objective}, {c_leaf})[0];
+      break;
+    }
+  }
+  actor_params_.zeroGrad();
+  // The gradient of the actor loss (-objective) at c; bounded by inverting gradients unless tanh is.
+  c_mu.backward(net_.tanh_actor ? -dq_dc : learning::invertedGradient(dq_dc, c_mu));
+  const torch::Tensor actor_loss = -objective;
+  stepOptimizer(*actor_opt_, actor_params_, target_actor_params_);
+  return actor_loss.item<double>();
+}
+
+void DheaMecdLearner::stepOptimizer(learning::FlatAdam& optimizer, learning::FlatParameters& online,
+                                    learning::FlatParameters& target) {
+  const double clip = params_.grad_clip;
+  const bool soft = params_.target_update != TargetUpdate::Hard;
+  optimizer.step(clip > 0 ? learning::FlatAdam::clipScale(online.grad(), clip) : 1.0,
+                 soft ? &target : nullptr, params_.tau);
 }
 
 torch::Tensor DheaMecdLearner::encodeForUpdate(const torch::Tensor& s) {

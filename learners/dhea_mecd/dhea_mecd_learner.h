@@ -1,6 +1,7 @@
 #pragma once
-// The DHEA-MECD learner (paper Sec. 5-6, Algorithm 1), registered as the learner plugin under two
-// aliases: `dhea_mecd_paper`, every element as the paper writes it, and `dhea_mecd`, the tuned default.
+// The DHEA-MECD learner (paper Sec. 5-6, Algorithm 1), registered as the learner plugin under one
+// alias per preset (presets() below): `dhea_mecd_paper`, every element as the paper writes it,
+// `dhea_mecd`, the tuned default, and the ablations.
 // Both take the paper's Table 1 (5 experts, k = 2, gamma 0.95, batch 64, buffer 200,000, gradient clip
 // 1.0, epsilon_0 = 1.0 with decay 0.0002); the paper configuration its learning rates 1e-3, the tuned
 // default 3e-4 for the experts and 1e-4 for the actor.
@@ -29,6 +30,7 @@
 // pass. Constructing a learner changes no process-wide state; applyComputeSettings() does, when the
 // job that runs the learner calls it.
 
+#include <future>
 #include <memory>
 
 #include "auvlab/plugin_api/learner.h"
@@ -42,6 +44,9 @@
 #include "torch_learner.h"
 
 namespace auvlab::dhea {
+
+/// How the actor's step gets dQ/dc (Eq. 35); chosen once, when the learner is built.
+enum class ActorGradient { ForwardMode, ReverseMode, Autograd };
 
 /// A named configuration, registered as a learner alias with its own defaults. Every alias declares
 /// the same parameter list (dhea_params.h), so `--set` changes any switch of any preset.
@@ -99,17 +104,41 @@ class DheaMecdLearner final : public learning::TorchLearner {
   void loadExtra(const std::string& directory) override;
   /// Module::load() replaced the parameters' storage: the flat buffers are pointed at again.
   void networksLoaded() override;
+  /// A batch's stored state: the actor's [B, H_a] and the experts' [N, B, H] (undefined: zero-state).
+  struct BatchState {
+    torch::Tensor actor, experts;
+  };
+  /// A minibatch from the replay, as tensors, with its stored recurrent state.
+  struct Minibatch {
+    torch::Tensor s, s2, c, r, discount, w, d;
+    std::vector<std::size_t> indices;
+    BatchState state, next_state;
+    ExpertState experts_state;
+  };
+  /// The critic step's results: z (with its graph when the encoder learns), the taken Q, the TD error
+  /// and the loss of Eq. 33.
+  struct CriticStep {
+    torch::Tensor z, q, td, q_loss;
+  };
   /// One gradient update from one minibatch (Algorithm 1's inner step).
   void gradientStep();
+  Minibatch sampleMinibatch();
+  /// Eq. 33-34 on the online encoder and experts, with the target from `target`.
+  CriticStep criticStep(const Minibatch& m, std::future<torch::Tensor>& target);
+  /// Eq. 35 on the actor through the fixed critic; returns the actor loss.
+  double actorStep(const Minibatch& m, const torch::Tensor& z_fixed);
+  /// Clipping, Adam and the soft target update (unless `target_update: hard`) in one pass.
+  void stepOptimizer(learning::FlatAdam& optimizer, learning::FlatParameters& online,
+                     learning::FlatParameters& target);
+  /// The experts' h_{t-1} for the online pass: the minibatch's stored state, or none (zero-state).
+  const ExpertState* expertsIn(const Minibatch& m) const {
+    return net_.stored_state ? &m.experts_state : nullptr;
+  }
   /// One greedy decision and what advancing the recurrent state needs.
   struct Decision {
     HybridAction action;
     torch::Tensor z, alpha, h_actor;
     torch::Tensor q;  // Q_final(z, d, c) for every maneuver, [1, |D|]
-  };
-  /// A batch's stored state: the actor's [B, H_a] and the experts' [N, B, H] (undefined: zero-state).
-  struct BatchState {
-    torch::Tensor actor, experts;
   };
   Decision decide(std::span<const double> obs);
   /// h_t from h_{t-1}, z_t and the executed action; keeps h_{t-1} for observe().
@@ -148,6 +177,7 @@ class DheaMecdLearner final : public learning::TorchLearner {
   std::unique_ptr<learning::FlatAdam> critic_opt_, actor_opt_;
   std::unique_ptr<learning::PrioritizedReplay> replay_;
   std::unique_ptr<learning::NStepAccumulator> n_step_;
+  ActorGradient actor_gradient_ = ActorGradient::Autograd;
   long episodes_ = 0;  // training episodes (the paper's epsilon counts them)
   // Recurrent state (stored-state mode): h of the actor [1, H_a] and of every expert [N, 1, H], and
   // the flat state before the last action (h_{t-1}), which observe() stores with the transition.

@@ -70,7 +70,7 @@ struct EncoderWeights {
 };
 
 /// How the gate scores z (Eq. 26): on z, or on z layer-normalized without affine parameters, the
-/// product scaled by `scale` (gate.h gives both forms).
+/// product scaled by `scale` (network.h: the Gate strategies give both forms).
 struct GateForm {
   bool normalized = true;
   float scale = 1.0f;
