@@ -371,7 +371,7 @@ torch::Tensor ActorImpl::forward(const torch::Tensor& z, const torch::Tensor& h_
 }
 
 namespace {
-torch::Tensor uniformInit(std::vector<int64_t> shape, double fan_in) {
+torch::Tensor uniformInit(const std::vector<int64_t>& shape, double fan_in) {
   const double bound = 1.0 / std::sqrt(fan_in);
   return torch::empty(shape).uniform_(-bound, bound);
 }
@@ -527,9 +527,9 @@ torch::Tensor ExpertsImpl::forward(const torch::Tensor& z, const torch::Tensor& 
     if (alpha_out) *alpha_out = alpha;
     return q_final;
   }
-  const torch::Tensor alpha = weights(z);                             // [B, N]
-  const torch::Tensor q = expertValues(z, action, state);             // [N, B, D]
-  const torch::Tensor q_final = (alpha.t().unsqueeze(2) * q).sum(0);  // Eq. 29
+  const torch::Tensor alpha = weights(z);                       // [B, N]
+  const torch::Tensor q = expertValues(z, action, state);       // [N, B, D]
+  torch::Tensor q_final = (alpha.t().unsqueeze(2) * q).sum(0);  // Eq. 29
   if (alpha_out) *alpha_out = alpha;
   return q_final;
 }
