@@ -25,7 +25,7 @@ namespace {
 std::vector<ParamDecl> variantParams() {
   const char* variant = std::getenv("AUVLAB_BENCH_VARIANT");
   const bool paper = variant && std::string(variant) == "paper";
-  return dhea::declaredParams(paper ? dhea::Variant::Paper : dhea::Variant::Tuned);
+  return dhea::declaredParams(paper ? "dhea_mecd_paper" : "dhea_mecd");
 }
 
 std::unique_ptr<dhea::DheaMecdLearner> makeLearner(int preset, int threads, std::vector<double>* obs) {
@@ -153,7 +153,7 @@ void BM_EncoderPass(benchmark::State& state) {
   torch::set_num_threads(1);
   dhea::NetworkConfig config;
   config.group_sizes = {5, 4, 5, 4};
-  dhea::Encoder encoder(config);
+  dhea::DheaEncoder encoder(config);
   const torch::Tensor s = torch::randn({64, config.observationDim()});
   const bool train = state.range(0) == 1;
   const auto pass = [&] {
