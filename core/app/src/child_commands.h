@@ -16,10 +16,10 @@ namespace auvlab {
 /// `--plugin ABSOLUTE_PATH` for each library, in order.
 std::vector<std::string> pluginArgs(const std::vector<std::string>& libraries);
 
-/// What an `auvlab run` child is given. Empty strings and zero counts are left out.
-struct RunChild {
-  RunChild(std::vector<std::string> plugin_libraries_, std::string scene_, std::uint64_t seed_, int episodes_,
-           std::string out_)
+/// What every child is given: the plugins, the scene, the seed, the episodes and the output directory.
+struct ChildTarget {
+  ChildTarget(std::vector<std::string> plugin_libraries_, std::string scene_, std::uint64_t seed_,
+              int episodes_, std::string out_)
       : plugin_libraries(std::move(plugin_libraries_)),
         scene(std::move(scene_)),
         seed(seed_),
@@ -31,6 +31,11 @@ struct RunChild {
   std::uint64_t seed = 0;
   int episodes = 0;
   std::string out;
+};
+
+/// What an `auvlab run` child is given. Empty strings and zero counts are left out.
+struct RunChild : ChildTarget {
+  using ChildTarget::ChildTarget;
   int first_episode = 0;               // --first-episode when > 0
   std::string agent;                   // --agent ALIAS (a checkpoint names its own)
   std::string checkpoint;              // --checkpoint DIR
@@ -44,20 +49,8 @@ struct RunChild {
 std::vector<std::string> runArgs(const RunChild& child);
 
 /// What an `auvlab train` child is given. Empty strings and zero counts are left out.
-struct TrainChild {
-  TrainChild(std::vector<std::string> plugin_libraries_, std::string scene_, std::uint64_t seed_,
-             int episodes_, std::string out_)
-      : plugin_libraries(std::move(plugin_libraries_)),
-        scene(std::move(scene_)),
-        seed(seed_),
-        episodes(episodes_),
-        out(std::move(out_)) {}
-
-  std::vector<std::string> plugin_libraries;
-  std::string scene;
-  std::uint64_t seed = 0;
-  int episodes = 0;
-  std::string out;
+struct TrainChild : ChildTarget {
+  using ChildTarget::ChildTarget;
   int checkpoint_every = 0;            // --checkpoint-every N when > 0
   std::string checkpoint_at;           // --checkpoint-at B1,B2,...
   bool resume = false;                 // --resume
