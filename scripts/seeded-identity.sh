@@ -22,6 +22,8 @@ export OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1
 seed=900123
 
 kinds() { "$new" plugins | awk -v k="[$1]" '$2 == k {print $1}'; }
+# Learners both binaries list (an alias only NEW has is reported, not compared).
+common_learners() { "$old" plugins | awk '$2 == "[learner]" {print $1}' | grep -xF -f - <(kinds learner); }
 # The --set that makes a learner update within a few episodes, for the parameters it declares.
 warmup() {
   local declared
@@ -53,7 +55,7 @@ both() {  # NAME COMMAND ARGS...: the command with each binary, into OUT/{old,ne
 }
 
 for learner in $(kinds learner); do
-  if ! "$old" plugins | awk -v k="[learner]" '$2 == k {print $1}' | grep -qx "$learner"; then
+  if ! common_learners | grep -qx "$learner"; then
     echo "new only   $learner (not compared)"
     continue
   fi
@@ -114,7 +116,7 @@ compare train_dqn_supervised
     echo "  - {name: $agent, params: {${params}}}"
   done
   echo "  - {label: greedy_supervised, name: greedy, supervisor: rrtconnect}"
-  for learner in $(kinds learner); do
+  for learner in $(common_learners); do
     params=$(warmup "$learner" | sed 's/--set agent.params.\([a-z_]*\)=\([0-9]*\)/\1: \2/' | paste -sd, -)
     echo "  - {name: $learner, params: {${params}}}"
   done
