@@ -153,6 +153,7 @@ TEST(Planner, AnIterationBudgetRepeatsASeededPlanExactlyUnderLoad) {
     const auto quiet = plan(name, iterations, name + "-quiet");
     std::atomic<bool> stop{false};
     std::vector<std::thread> load;
+    load.reserve(2);
     for (int t = 0; t < 2; ++t)
       load.emplace_back([&stop] {
         volatile double x = 0;
