@@ -51,9 +51,9 @@ def rewrite(line: str, studies: Path, log):
     if not stripped.startswith("- {"):
         return line
     entry = yaml.safe_load(stripped[2:])
-    name = entry.get("name")
-    if not isinstance(entry, dict) or name is None:
+    if not isinstance(entry, dict) or entry.get("name") is None:
         return line
+    name = entry["name"]
     label = entry.get("label", name)
     found = finished_best(studies / name) if (studies / name).is_dir() else None
     if found is None:

@@ -14,13 +14,13 @@ import json
 import sys
 from pathlib import Path
 
-# Keys and columns that measure the machine or name the binary, not the seeded computation.
-TIMING_KEYS = {"env_steps_per_second", "updates_per_second", "wall_time_s", "git_revision",
-                "steps_per_second", "wall_s", "revision", "cpu_time_s", "episodes_per_second"}
+# Keys and columns that measure the machine or name the binary, not the seeded computation: rates
+# (*_per_second), times (*_time_s, wall_s) and revisions.
+OTHER_MACHINE_KEYS = {"git_revision", "revision", "wall_s"}
 
 
 def is_timing(key: str) -> bool:
-    return key in TIMING_KEYS or key.endswith("_per_second") or key.endswith("_time_s")
+    return key in OTHER_MACHINE_KEYS or key.endswith("_per_second") or key.endswith("_time_s")
 
 
 def strip_json(value):
