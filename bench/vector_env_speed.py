@@ -25,41 +25,20 @@ import sys
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-LONG = {"episode.max_steps": 400}
 
 
 # --- the worker: one build's module ------------------------------------------------------------------
 def worker():
-    import numpy as np
+    import importlib.util
 
-    import auvlab
+    spec = importlib.util.spec_from_file_location(
+        "vector_speed", os.path.join(ROOT, "examples", "python", "vector_speed.py"))
+    example = importlib.util.module_from_spec(spec)  # the example's loops: what a user writes
+    spec.loader.exec_module(example)  # imports this worker's auvlab (its build on PYTHONPATH)
+    auvlab = example.auvlab
 
     cores = sorted(os.sched_getaffinity(0))
     built = {}
-
-    def actions(n, k=64):
-        rng = np.random.default_rng(0)
-        return [(rng.integers(0, 5, n), rng.uniform(-1, 1, (n, 4))) for _ in range(k)]
-
-    def loop_of(scene, n):
-        envs = [auvlab.Env(scene, LONG) for _ in range(n)]
-        for i, e in enumerate(envs):
-            e.reset(seed=i)
-        acts = actions(n)
-
-        def batch(k):
-            d, c = acts[k % len(acts)]
-            for i, e in enumerate(envs):
-                _, _, term, trunc, _ = e.step((int(d[i]), c[i]))
-                if term or trunc:
-                    e.reset()
-        return batch
-
-    def vector_of(scene, n, threads):
-        v = auvlab.VectorEnv(scene, n, LONG, threads=threads)
-        v.reset(seed=0)
-        acts = actions(n)
-        return lambda k: v.step(acts[k % len(acts)])
 
     print(json.dumps({"module": os.path.dirname(auvlab.__file__), "cores": cores}), flush=True)
     for line in sys.stdin:
@@ -68,8 +47,8 @@ def worker():
         os.sched_setaffinity(0, cores[:threads])  # before building: the pool's threads inherit it
         key = (q["envs"], q["threads"])
         if key not in built:
-            built[key] = (loop_of(q["scene"], q["envs"]) if q["threads"] == 0
-                          else vector_of(q["scene"], q["envs"], q["threads"]))
+            built[key] = (example.loop_batch(q["scene"], q["envs"]) if q["threads"] == 0
+                          else example.vector_batch(q["scene"], q["envs"], q["threads"]))
         batch = built[key]
         for k in range(5):  # warm: caches, the pool's threads awake
             batch(k)

@@ -33,7 +33,8 @@ def timed(step_batch, n, seconds):
     return batches * n / (time.perf_counter() - start)
 
 
-def python_loop(scene, n, seconds):
+def loop_batch(scene, n):
+    """A function stepping N single environments once each, in a Python loop (what a user writes)."""
     envs = [auvlab.Env(scene, LONG) for _ in range(n)]
     for i, e in enumerate(envs):
         e.reset(seed=i)
@@ -45,14 +46,23 @@ def python_loop(scene, n, seconds):
             _, _, term, trunc, _ = e.step((int(d[i]), c[i]))
             if term or trunc:
                 e.reset()
-    return timed(batch, n, seconds)
+    return batch
 
 
-def vector(scene, n, threads, seconds):
+def vector_batch(scene, n, threads):
+    """A function stepping an auvlab.VectorEnv of N environments once (its C++ threads)."""
     v = auvlab.VectorEnv(scene, n, LONG, threads=threads)
     v.reset(seed=0)
     acts = actions(n)
-    return timed(lambda k: v.step(acts[k % len(acts)]), n, seconds)
+    return lambda k: v.step(acts[k % len(acts)])
+
+
+def python_loop(scene, n, seconds):
+    return timed(loop_batch(scene, n), n, seconds)
+
+
+def vector(scene, n, threads, seconds):
+    return timed(vector_batch(scene, n, threads), n, seconds)
 
 
 def worker(conn, envs):
