@@ -21,12 +21,12 @@
 # ../studies/paper-heldout`; the ablations and the supervised entry take DHEA-MECD's values with only
 # their switch changed; the paper configuration is run as written, not tuned.
 #
-# Cost: `auvlab experiment experiments/paper-heldout.yaml --dry-run` prints the estimate from
-# experiments/rates.json (`--measure-rates --rate-episodes 20` on the pinned binary refreshes it). From
-# the rates of docs/performance.md (DHEA-MECD about 370 env steps/s per core, the off-policy baselines
-# 300-500, the paper configuration 70-90 until its recurrent kernels land, greedy evaluation about
-# 25,000) and a mean episode of about 450 steps, the grid is about 20 core-hours and the studies about
-# 11: 16 hours on 2 cores, the budget issue 38 sets.
+# Cost, from measured rates: `auvlab experiment experiments/paper-heldout.yaml --dry-run` prints the
+# estimate from experiments/rates.json (20-episode probes of every agent and observation size on the
+# pinned binary, 7eecc10: `--measure-rates --out WORK --rate-episodes 20`, one probe at a time):
+# 11.8 core-hours, at least 5.9 h on 2 cores (the paper configuration as written 3.35 of them, with
+# epsilon per step 1.34, DHEA-MECD 1.52). With the studies' 5.1 hours (one trial at a time) the whole
+# test is about 11 hours on 2 cores, within the 16 issue 38 sets.
 #
 #   auvlab experiment experiments/paper-heldout.yaml --out ../runs/paper-heldout --jobs 2
 #   auvlab report ../runs/paper-heldout          # rerun the first command to resume

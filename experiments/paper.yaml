@@ -1,7 +1,18 @@
-# The paper's full evaluation protocol (Sec. 7): the four feature presets x DHEA-MECD, the seven
-# baselines (plus MP-DQN, the strongest public hybrid-action baseline) and the two ablations x 5 seeds,
-# 10,000 training episodes per cell, 100 greedy evaluation episodes. Meant for a bigger machine: on 2
-# cores it would take months (DHEA-MECD trains at about 80-100 environment steps/s per core here).
+# The paper's full evaluation protocol (Sec. 7) for a cluster: the four feature presets and the
+# obstacle-dense field x DHEA-MECD, the seven baselines (plus MP-DQN, the strongest public hybrid-action
+# baseline), the two ablations and the paper configuration as written with its two ablations x 5 seeds,
+# 10,000 training episodes per cell, greedy evaluations after 1,000, 2,500 and 5,000 and at the end,
+# 100 evaluation episodes each. The learners' entries are paper-heldout's tuned values (its Optuna
+# studies, docs/results/paper-heldout/tuning/, written by scripts/apply-tuned.py; tuned at 150
+# episodes: a cluster study at this budget may choose otherwise); the paper configuration is as written.
+#
+# Cost, from measured rates (`auvlab experiment experiments/paper.yaml --dry-run`, experiments/rates.json,
+# 20-episode probes on the pinned binary 7eecc10; the dense field is estimated at the 36-feature
+# probes): about 1,000 core-hours; on a 64-core Slurm partition at least 15.6 h of wall time, the
+# longest cell 9.9 h. The paper configuration and its two ablations are 585 of the core-hours; its
+# ablations' probes ran while builds shared the machine, so their share is an overestimate.
+#
+#   auvlab experiment experiments/paper.yaml --backend slurm --out runs/paper   # --dry-run: the scripts
 #   auvlab experiment experiments/paper.yaml --out runs/paper --jobs 32 && auvlab report runs/paper
 name: paper
 description: the paper's protocol, 4 presets and the dense field x 14 agents x 5 seeds x 10,000 episodes
@@ -20,17 +31,17 @@ scenes:
   # The obstacle-dense field, its own axis (the f* axis keeps one world).
   - {file: ../scenes/tracking_dense.yaml, label: dense}
 agents:
-  - {name: dhea_mecd}
-  - {name: ppo}
-  - {name: pdqn}
-  - {name: sac}
-  - {name: ddpg}
-  - {name: trpo}
-  - {name: ac}
-  - {name: dqn}
-  - {name: mpdqn}
-  - {label: dhea_flat, name: dhea_mecd, params: {encoder: flat}}
-  - {label: dhea_single, name: dhea_mecd, params: {decision: single}}
+  - {name: dhea_mecd, params: {lr_experts: 0.00021065651986627702, lr_actor: 0.00011525964996044801, encoder_lr_scale: 0.005333344234419107, gamma: 0.9605542259860329, epsilon_decay: 0.00014770536722495307, space_group: bearing}}
+  - {name: ppo, params: {lr: 0.00025332720638953455, gamma: 0.9710302184122801, rollout_steps: 75, epochs: 7, clip: 0.13602234777568945, entropy_coef: 0.00024960322409088933}}
+  - {name: pdqn, params: {lr: 0.0004130399570052625, gamma: 0.968430826877005, epsilon_decay: 5.0017134751906796e-05, batch_size: 59, n_step: 1, lr_actor: 1.5299498294312632e-05}}
+  - {name: sac, params: {lr: 0.00030791492987975366, gamma: 0.9891666969396692, batch_size: 32, n_step: 1, tau: 0.004633396591962007}}
+  - {name: ddpg, params: {lr: 0.00035090955160678076, gamma: 0.9603811369491281, batch_size: 41, n_step: 3, lr_actor: 2.472286632092805e-05, action_noise: 0.09088339373887959}}
+  - {name: trpo, params: {lr: 0.0003064034428074148, gamma: 0.9910469324081863, rollout_steps: 435, gae_lambda: 0.9737544319899624, max_kl: 0.06120145761762566}}
+  - {name: ac, params: {lr: 0.001408084462888744, gamma: 0.9666104961922797, rollout_steps: 9, gae_lambda: 0.9311969445870518, entropy_coef: 0.007822300483593893}}
+  - {name: dqn, params: {lr: 0.0004293489257525723, gamma: 0.969145640092774, epsilon_decay: 0.0001383858010019395, batch_size: 212, n_step: 2}}
+  - {name: mpdqn, params: {lr: 0.00020620813513605967, gamma: 0.9656088702253968, epsilon_decay: 0.0001529545641727451, batch_size: 83, n_step: 3, lr_actor: 0.0002634244552826148}}
+  - {label: dhea_flat, name: dhea_mecd, params: {lr_experts: 0.00021065651986627702, lr_actor: 0.00011525964996044801, encoder_lr_scale: 0.005333344234419107, gamma: 0.9605542259860329, epsilon_decay: 0.00014770536722495307, space_group: bearing, encoder: flat}}
+  - {label: dhea_single, name: dhea_mecd, params: {lr_experts: 0.00021065651986627702, lr_actor: 0.00011525964996044801, encoder_lr_scale: 0.005333344234419107, gamma: 0.9605542259860329, epsilon_decay: 0.00014770536722495307, space_group: bearing, decision: single}}
   # The paper's algorithm as written (docs/dhea-mecd.md), and its ablations with its other choices.
   - {name: dhea_mecd_paper}
   - {label: dhea_paper_flat, name: dhea_mecd_paper, params: {encoder: flat}}

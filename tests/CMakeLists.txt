@@ -194,6 +194,15 @@ add_test(NAME ApplyTuned.EntriesTakeTheirStudysBestAndAblationsKeepTheirSwitch C
          ${CMAKE_CURRENT_SOURCE_DIR}/integration/scripts/test_apply_tuned.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(ApplyTuned.EntriesTakeTheirStudysBestAndAblationsKeepTheirSwitch PROPERTIES LABELS integration)
 
+# The shipped grids' learner entries are the committed studies' best values (a study rerun or an entry
+# edited by hand without scripts/apply-tuned.py fails here, naming the entry).
+foreach(grid paper-heldout paper)
+  add_test(NAME ApplyTuned.TheShippedGridsHoldTheirStudysValues_${grid} COMMAND python3
+           ${PROJECT_SOURCE_DIR}/scripts/apply-tuned.py ${PROJECT_SOURCE_DIR}/experiments/${grid}.yaml
+           ${PROJECT_SOURCE_DIR}/docs/results/paper-heldout/tuning --check)
+  set_tests_properties(ApplyTuned.TheShippedGridsHoldTheirStudysValues_${grid} PROPERTIES LABELS integration)
+endforeach()
+
 # Hard stops lose nothing: kill -9 of train, run and experiment at seeded random moments, then resume,
 # byte-identical to an uninterrupted run (scripts/crash-test.sh; CI runs 3 trials, one per command).
 add_test(NAME CrashSafety.KillNineThenResumeIsByteIdentical COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/crash-test.sh 3 1)
