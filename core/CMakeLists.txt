@@ -1,8 +1,8 @@
 # auvlab::core: the world (scene files, meshes, collision, dynamics, current, noise), the tracking
 # environment, the built-in agents, the plugin API and the supervisor, and the run machinery. No torch
-# here: learners are plugins. The application layer (experiments, Slurm, status, report, the episode
-# view, collision regression, tuning, the planner benchmark and the command line) is core/app, built into
-# the `auvlab` executable and not into the library users link.
+# here: learners are plugins. The application layer (experiments, Slurm, status, report, `auvlab view`
+# of a run directory, collision regression, tuning, the planner benchmark and the command line) is
+# core/app, built into the `auvlab` executable and not into the library users link.
 #
 # Layers, lowest first (docs/world.md draws them). Each folder core/LAYER holds one layer: its headers
 # under LAYER/include/auvlab/LAYER/ (the #include spelling "auvlab/LAYER/x.h") and its sources under
@@ -33,16 +33,17 @@ auvlab_layer(common
 auvlab_layer(config config/src/config_node.cpp config/src/params.cpp config/src/schema.cpp)
 auvlab_layer(scene scene/src/scene_loader.cpp)
 auvlab_layer(world
-  world/src/fcl_collision_world.cpp world/src/height_field.cpp world/src/mesh.cpp world/src/noise.cpp
-  world/src/ocean_current.cpp world/src/scene_assets.cpp world/src/targets.cpp world/src/vehicle.cpp)
+  world/src/display_mesh.cpp world/src/fcl_collision_world.cpp world/src/height_field.cpp
+  world/src/mesh.cpp world/src/noise.cpp world/src/ocean_current.cpp world/src/scene_assets.cpp
+  world/src/targets.cpp world/src/vehicle.cpp)
 auvlab_layer(execution execution/src/execution_layer.cpp)
 auvlab_layer(env env/src/observation.cpp env/src/tracking_env.cpp)
 auvlab_layer(agents agents/src/builtin_agents.cpp)
 auvlab_layer(plugin_api plugin_api/src/planner.cpp plugin_api/src/planner_agent.cpp plugin_api/src/registry.cpp)
 auvlab_layer(supervisor supervisor/src/supervisor.cpp)
 auvlab_layer(run
-  run/src/checkpoint.cpp run/src/compute_kernels.cpp run/src/episode_runner.cpp run/src/job_agent.cpp
-  run/src/run_directory.cpp run/src/run_lock.cpp run/src/trainer.cpp)
+  run/src/checkpoint.cpp run/src/compute_kernels.cpp run/src/episode_runner.cpp run/src/episode_view.cpp
+  run/src/job_agent.cpp run/src/run_directory.cpp run/src/run_lock.cpp run/src/trainer.cpp)
 
 # What the layers use beyond each other (headers only for an OBJECT library; auvlab_core links them).
 target_link_libraries(auvlab_layer_common PUBLIC Eigen3::Eigen)
@@ -124,8 +125,8 @@ target_link_libraries(auvlab_core
           Threads::Threads ${CMAKE_DL_LIBS})
 set_target_properties(auvlab_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib EXPORT_NAME core)
 
-# The application layer: a static library of its own (the executable and the Python module, which
-# writes episode views, link it) on top of the core.
+# The application layer: a static library of its own on top of the core, linked by the executable and
+# the tests of its commands (the Python module links the core only).
 add_library(auvlab_app STATIC
   app/src/child_commands.cpp app/src/episode_view.cpp app/src/experiment.cpp app/src/experiment_cost.cpp
   app/src/experiment_status.cpp app/src/planner_benchmark.cpp app/src/regress.cpp

@@ -5,7 +5,7 @@ set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "the Python the module is
 find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 CONFIG REQUIRED)
 pybind11_add_module(_auvlab MODULE NO_EXTRAS auvlab_module.cpp)  # no LTO: a fast, quiet build
-target_link_libraries(_auvlab PRIVATE auvlab_app)  # the core, and the application layer's display meshes
+target_link_libraries(_auvlab PRIVATE auvlab::core)  # the core layers only, not the application layer
 set(AUVLAB_PYTHON_DIR ${CMAKE_BINARY_DIR}/python)
 set_target_properties(_auvlab PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AUVLAB_PYTHON_DIR}/auvlab)
 # Every Python file of the package, copied (configure_file re-runs cmake when one changes).

@@ -25,15 +25,16 @@
 #include <thread>
 
 #include "auvlab/agents/agent.h"
-#include "auvlab/app/episode_view.h"
 #include "auvlab/common/file_io.h"
 #include "auvlab/env/observation.h"
 #include "auvlab/env/tracking_env.h"
 #include "auvlab/plugin_api/learner.h"
 #include "auvlab/plugin_api/registry.h"
 #include "auvlab/run/episode_runner.h"
+#include "auvlab/run/episode_view.h"
 #include "auvlab/run/job_agent.h"
 #include "auvlab/scene/scene_loader.h"
+#include "auvlab/world/display_mesh.h"
 
 namespace py = pybind11;
 

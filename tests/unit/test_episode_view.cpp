@@ -8,6 +8,7 @@
 #include "auvlab/common/error.h"
 #include "auvlab/run/episode_runner.h"
 #include "auvlab/scene/scene_loader.h"
+#include "auvlab/world/display_mesh.h"
 #include "test_support.h"
 
 namespace auvlab {
