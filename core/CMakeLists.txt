@@ -77,12 +77,13 @@ target_compile_definitions(auvlab_layer_run PRIVATE AUVLAB_VERSION="${PROJECT_VE
 # under #include and that a change to a private header keeps the tag). auvlab/LAYER/x.h is
 # core/LAYER/include/auvlab/LAYER/x.h.
 set(AUVLAB_PUBLIC_HEADERS
-  auvlab/agents/agent.h auvlab/common/enum_names.h auvlab/common/error.h auvlab/common/math.h
-  auvlab/common/rng.h auvlab/config/params.h auvlab/env/agent_view.h auvlab/env/episode_record.h
-  auvlab/env/observation.h auvlab/execution/hybrid_action.h auvlab/plugin_api/learner.h
-  auvlab/plugin_api/params.h auvlab/plugin_api/planner.h auvlab/plugin_api/registry.h
-  auvlab/plugin_api/typed_params.h auvlab/scene/scene_types.h auvlab/world/collision_world.h
-  auvlab/world/height_field.h auvlab/world/mesh.h auvlab/world/scene_assets.h auvlab/world/vehicle.h)
+  auvlab/agents/agent.h auvlab/common/enum_names.h auvlab/common/error.h
+  auvlab/common/math.h auvlab/common/rng.h auvlab/config/describe.h auvlab/config/params.h
+  auvlab/env/agent_view.h auvlab/env/episode_record.h auvlab/env/observation.h
+  auvlab/execution/hybrid_action.h auvlab/plugin_api/learner.h auvlab/plugin_api/params.h
+  auvlab/plugin_api/planner.h auvlab/plugin_api/registry.h auvlab/plugin_api/typed_params.h
+  auvlab/scene/scene_types.h auvlab/world/collision_world.h auvlab/world/height_field.h auvlab/world/mesh.h
+  auvlab/world/scene_assets.h auvlab/world/vehicle.h)
 set_property(GLOBAL PROPERTY AUVLAB_PUBLIC_HEADERS ${AUVLAB_PUBLIC_HEADERS})
 set(AUVLAB_CORE_INCLUDE_DIRS ${AUVLAB_CORE_LAYERS})
 list(TRANSFORM AUVLAB_CORE_INCLUDE_DIRS REPLACE "(.+)" "${CMAKE_CURRENT_SOURCE_DIR}/\\1/include")

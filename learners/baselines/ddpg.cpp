@@ -24,11 +24,11 @@ template <class V>
 void describe(V& v, DdpgParams& p) {
   describe(v, p.common);
   describe(v, p.replay);
-  v.field("lr_actor", p.lr_actor, {1e-7, 1.0, "actor learning rate"});
-  v.field("action_noise", p.action_noise, {0.0, 2.0, "std of the Gaussian noise on a"});
-  v.choice("actor_output", p.actor_output,
-           {{"tanh", ActorOutput::Tanh}, {"inverting_gradients", ActorOutput::InvertingGradients}},
-           "bound a by tanh or by inverting gradients (Hausknecht and Stone 2016)");
+  v.field("lr_actor", p.lr_actor, {.min = 1e-7, .max = 1.0, .doc = "actor learning rate"});
+  v.field("action_noise", p.action_noise, {.min = 0.0, .max = 2.0, .doc = "std of the Gaussian noise on a"});
+  enumField(v, "actor_output", p.actor_output,
+            {{"tanh", ActorOutput::Tanh}, {"inverting_gradients", ActorOutput::InvertingGradients}},
+            {.doc = "bound a by tanh or by inverting gradients (Hausknecht and Stone 2016)"});
 }
 
 class DdpgLearner final : public ReplayLearner {

@@ -40,18 +40,20 @@ struct OnPolicyParams {
 template <class V>
 void describe(V& v, OnPolicyParams& p) {
   describe(v, p.common);
-  v.field("rollout_steps", p.rollout_steps, {2, 1000000, "transitions per update"});
-  v.field("gae_lambda", p.gae_lambda, {0.0, 1.0, "GAE lambda (1: Monte Carlo returns)"});
-  v.field("epochs", p.epochs, {1, 1000, "passes over a rollout (PPO; TRPO's value fit)"});
-  v.field("minibatch", p.minibatch, {1, 100000, "PPO minibatch size"});
-  v.field("clip", p.clip, {0.0, 1.0, "PPO clip range"});
-  v.field("value_coef", p.value_coef, {0.0, 100.0, "weight of the value loss"});
-  v.field("entropy_coef", p.entropy_coef, {0.0, 10.0, "weight of the entropy bonus"});
-  v.field("max_kl", p.max_kl, {1e-6, 1.0, "TRPO trust region (mean KL)"});
-  v.field("cg_damping", p.cg_damping, {0.0, 10.0, "TRPO Fisher damping"});
-  v.field("cg_iterations", p.cg_iterations, {1, 100, "TRPO conjugate-gradient iterations"});
-  v.flag("normalize_advantages", p.normalize_advantages,
-         "scale the rollout's advantages to zero mean, unit variance");
+  v.field("rollout_steps", p.rollout_steps, {.min = 2, .max = 1000000, .doc = "transitions per update"});
+  v.field("gae_lambda", p.gae_lambda, {.min = 0.0, .max = 1.0, .doc = "GAE lambda (1: Monte Carlo returns)"});
+  v.field("epochs", p.epochs,
+          {.min = 1, .max = 1000, .doc = "passes over a rollout (PPO; TRPO's value fit)"});
+  v.field("minibatch", p.minibatch, {.min = 1, .max = 100000, .doc = "PPO minibatch size"});
+  v.field("clip", p.clip, {.min = 0.0, .max = 1.0, .doc = "PPO clip range"});
+  v.field("value_coef", p.value_coef, {.min = 0.0, .max = 100.0, .doc = "weight of the value loss"});
+  v.field("entropy_coef", p.entropy_coef, {.min = 0.0, .max = 10.0, .doc = "weight of the entropy bonus"});
+  v.field("max_kl", p.max_kl, {.min = 1e-6, .max = 1.0, .doc = "TRPO trust region (mean KL)"});
+  v.field("cg_damping", p.cg_damping, {.min = 0.0, .max = 10.0, .doc = "TRPO Fisher damping"});
+  v.field("cg_iterations", p.cg_iterations,
+          {.min = 1, .max = 100, .doc = "TRPO conjugate-gradient iterations"});
+  v.field("normalize_advantages", p.normalize_advantages,
+          {.doc = "scale the rollout's advantages to zero mean, unit variance"});
 }
 
 struct HybridPolicyImpl : torch::nn::Module {

@@ -25,9 +25,10 @@ void describe(V& v, PdqnParams& p) {
   describe(v, p.common);
   describe(v, p.epsilon);
   describe(v, p.replay);
-  v.field("lr_actor", p.lr_actor, {1e-7, 1.0, "parameter network learning rate"});
-  v.field("tau_actor", p.tau_actor, {0.0, 1.0, "parameter network soft target rate"});
-  v.field("action_noise", p.action_noise, {0.0, 2.0, "Gaussian noise on the parameters (greedy steps)"});
+  v.field("lr_actor", p.lr_actor, {.min = 1e-7, .max = 1.0, .doc = "parameter network learning rate"});
+  v.field("tau_actor", p.tau_actor, {.min = 0.0, .max = 1.0, .doc = "parameter network soft target rate"});
+  v.field("action_noise", p.action_noise,
+          {.min = 0.0, .max = 2.0, .doc = "Gaussian noise on the parameters (greedy steps)"});
 }
 
 class PdqnLearner final : public ReplayLearner {

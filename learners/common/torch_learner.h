@@ -37,12 +37,14 @@ struct CommonParams {
 };
 template <class V>
 void describe(V& v, CommonParams& p) {
-  v.field("lr", p.lr, {1e-7, 1.0, "Adam learning rate"});
-  v.field("gamma", p.gamma, {0.0, 0.9999, "discount factor"});
-  v.field("hidden", p.hidden, {4, 4096, "width of the two hidden layers of every network"});
-  v.field("grad_clip", p.grad_clip, {0.0, 1000.0, "gradient-norm clipping (0: off)"});
-  v.field("threads", p.threads, {1, 64, "torch CPU threads"});
-  v.field("seed", p.seed, {0, 2000000000, "network initialization and exploration seed"});
+  v.field("lr", p.lr, {.min = 1e-7, .max = 1.0, .doc = "Adam learning rate"});
+  v.field("gamma", p.gamma, {.min = 0.0, .max = 0.9999, .doc = "discount factor"});
+  v.field("hidden", p.hidden,
+          {.min = 4, .max = 4096, .doc = "width of the two hidden layers of every network"});
+  v.field("grad_clip", p.grad_clip, {.min = 0.0, .max = 1000.0, .doc = "gradient-norm clipping (0: off)"});
+  v.field("threads", p.threads, {.min = 1, .max = 64, .doc = "torch CPU threads"});
+  v.field("seed", p.seed,
+          {.min = 0, .max = 2000000000, .doc = "network initialization and exploration seed"});
 }
 
 /// The epsilon-greedy schedule of the value-based learners (the paper's Table 1 schedule).
@@ -55,9 +57,9 @@ struct EpsilonSchedule {
 };
 template <class V>
 void describe(V& v, EpsilonSchedule& p) {
-  v.field("epsilon_start", p.start, {0.0, 1.0, "epsilon_0"});
-  v.field("epsilon_decay", p.decay, {0.0, 1.0, "per environment step"});
-  v.field("epsilon_min", p.min, {0.0, 1.0, "floor of epsilon"});
+  v.field("epsilon_start", p.start, {.min = 0.0, .max = 1.0, .doc = "epsilon_0"});
+  v.field("epsilon_decay", p.decay, {.min = 0.0, .max = 1.0, .doc = "per environment step"});
+  v.field("epsilon_min", p.min, {.min = 0.0, .max = 1.0, .doc = "floor of epsilon"});
 }
 
 /// Replay parameters of the off-policy learners (uniform replay unless per_alpha > 0).
@@ -71,11 +73,13 @@ struct ReplayParams {
 };
 template <class V>
 void describe(V& v, ReplayParams& p) {
-  v.field("buffer_size", p.buffer_size, {100, 10000000, "replay capacity"});
-  v.field("batch_size", p.batch_size, {1, 4096, "minibatch size"});
-  v.field("n_step", p.n_step, {1, 100, "n of the n-step TD target (learners/common/n_step.h)"});
-  v.field("per_alpha", p.per_alpha, {0.0, 1.0, "prioritization exponent (0: uniform replay)"});
-  v.field("tau", p.tau, {0.0, 1.0, "soft target update rate"});
+  v.field("buffer_size", p.buffer_size, {.min = 100, .max = 10000000, .doc = "replay capacity"});
+  v.field("batch_size", p.batch_size, {.min = 1, .max = 4096, .doc = "minibatch size"});
+  v.field("n_step", p.n_step,
+          {.min = 1, .max = 100, .doc = "n of the n-step TD target (learners/common/n_step.h)"});
+  v.field("per_alpha", p.per_alpha,
+          {.min = 0.0, .max = 1.0, .doc = "prioritization exponent (0: uniform replay)"});
+  v.field("tau", p.tau, {.min = 0.0, .max = 1.0, .doc = "soft target update rate"});
   describe(v, p.schedule);
 }
 

@@ -27,9 +27,12 @@ struct UpdateSchedule {
 
 template <class V>
 void describe(V& v, UpdateSchedule& s) {
-  v.field("warmup_steps", s.warmup_steps, {1, 10000000, "transitions collected before the first update"});
-  v.field("train_every", s.train_every, {1, 1000, "environment steps between training rounds"});
-  v.field("gradient_steps", s.gradient_steps, {1, 1000, "gradient updates per training round"});
+  v.field("warmup_steps", s.warmup_steps,
+          {.min = 1, .max = 10000000, .doc = "transitions collected before the first update"});
+  v.field("train_every", s.train_every,
+          {.min = 1, .max = 1000, .doc = "environment steps between training rounds"});
+  v.field("gradient_steps", s.gradient_steps,
+          {.min = 1, .max = 1000, .doc = "gradient updates per training round"});
 }
 
 }  // namespace auvlab::learning

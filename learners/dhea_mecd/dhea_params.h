@@ -78,90 +78,119 @@ struct DheaParams {
 
 template <class V>
 void describe(V& v, DheaParams& p) {
-  v.field("experts", p.experts, {1, 64, "N, number of experts (Table 1)"});
-  v.field("top_k", p.top_k, {1, 64, "k, experts selected per step (Table 1)"});
-  v.field("lr_experts", p.lr_experts, {1e-7, 1.0, "alpha, expert (and encoder) learning rate (Table 1)"});
-  v.field("lr_actor", p.lr_actor, {1e-7, 1.0, "beta, continuous network learning rate (Table 1)"});
-  v.field("encoder_lr_scale", p.encoder_lr_scale,
-          {0.0, 1.0,
-           "the encoder's learning rate as a fraction of lr_experts (the paper trains it with the experts "
-           "at alpha: 1; 0 keeps it as initialized)"});
-  v.field("gamma", p.gamma, {0.0, 0.9999, "discount factor (Table 1)"});
+  v.field("experts", p.experts, {.min = 1, .max = 64, .doc = "N, number of experts (Table 1)"});
+  v.field("top_k", p.top_k, {.min = 1, .max = 64, .doc = "k, experts selected per step (Table 1)"});
+  v.field("lr_experts", p.lr_experts,
+          {.min = 1e-7, .max = 1.0, .doc = "alpha, expert (and encoder) learning rate (Table 1)"});
+  v.field("lr_actor", p.lr_actor,
+          {.min = 1e-7, .max = 1.0, .doc = "beta, continuous network learning rate (Table 1)"});
+  v.field(
+      "encoder_lr_scale", p.encoder_lr_scale,
+      {.min = 0.0,
+       .max = 1.0,
+       .doc = "the encoder's learning rate as a fraction of lr_experts (the paper trains it with the experts "
+              "at alpha: 1; 0 keeps it as initialized)"});
+  v.field("gamma", p.gamma, {.min = 0.0, .max = 0.9999, .doc = "discount factor (Table 1)"});
   v.field("target_update_interval", p.target_update_interval,
-          {1, 1000000, "T_update, updates between hard target copies (target_update hard or both)"});
-  v.field("tau", p.tau, {0.0, 1.0, "soft target update rate (Algorithm 1; the paper gives no value)"});
-  v.choice("target_update", p.target_update,
-           {{"soft", TargetUpdate::Soft}, {"hard", TargetUpdate::Hard}, {"both", TargetUpdate::Both}},
-           "how targets follow the online networks (Algorithm 1: soft, every update)");
-  v.field("batch_size", p.batch_size, {1, 4096, "B_batch (Table 1)"});
-  v.field("buffer_size", p.buffer_size, {100, 10000000, "M, replay capacity (Table 1)"});
-  v.field("grad_clip", p.grad_clip, {0.0, 1000.0, "gradient-norm clipping (Table 1)"});
-  v.field("epsilon_start", p.epsilon_start, {0.0, 1.0, "epsilon_0 (Table 1)"});
+          {.min = 1,
+           .max = 1000000,
+           .doc = "T_update, updates between hard target copies (target_update hard or both)"});
+  v.field("tau", p.tau,
+          {.min = 0.0, .max = 1.0, .doc = "soft target update rate (Algorithm 1; the paper gives no value)"});
+  enumField(v, "target_update", p.target_update,
+            {{"soft", TargetUpdate::Soft}, {"hard", TargetUpdate::Hard}, {"both", TargetUpdate::Both}},
+            {.doc = "how targets follow the online networks (Algorithm 1: soft, every update)"});
+  v.field("batch_size", p.batch_size, {.min = 1, .max = 4096, .doc = "B_batch (Table 1)"});
+  v.field("buffer_size", p.buffer_size, {.min = 100, .max = 10000000, .doc = "M, replay capacity (Table 1)"});
+  v.field("grad_clip", p.grad_clip, {.min = 0.0, .max = 1000.0, .doc = "gradient-norm clipping (Table 1)"});
+  v.field("epsilon_start", p.epsilon_start, {.min = 0.0, .max = 1.0, .doc = "epsilon_0 (Table 1)"});
   v.field("epsilon_decay", p.epsilon_decay,
-          {0.0, 1.0, "lambda_epsilon (Table 1): epsilon = eps_min + (eps_0 - eps_min) exp(-lambda n)"});
-  v.choice("epsilon_unit", p.epsilon_unit, {{"step", EpsilonUnit::Step}, {"episode", EpsilonUnit::Episode}},
-           "what n counts in the epsilon decay: environment steps or training episodes");
-  v.field("epsilon_min", p.epsilon_min, {0.0, 1.0, "floor of epsilon (the paper gives none)"});
-  v.choice("exploration_params", p.exploration_params,
-           {{"uniform", ExplorationParams::Uniform}, {"actor", ExplorationParams::Actor}},
-           "an exploratory step's c: uniform in [-1, 1]^4, or the actor's c with action_noise");
+          {.min = 0.0,
+           .max = 1.0,
+           .doc = "lambda_epsilon (Table 1): epsilon = eps_min + (eps_0 - eps_min) exp(-lambda n)"});
+  enumField(v, "epsilon_unit", p.epsilon_unit,
+            {{"step", EpsilonUnit::Step}, {"episode", EpsilonUnit::Episode}},
+            {.doc = "what n counts in the epsilon decay: environment steps or training episodes"});
+  v.field("epsilon_min", p.epsilon_min,
+          {.min = 0.0, .max = 1.0, .doc = "floor of epsilon (the paper gives none)"});
+  enumField(v, "exploration_params", p.exploration_params,
+            {{"uniform", ExplorationParams::Uniform}, {"actor", ExplorationParams::Actor}},
+            {.doc = "an exploratory step's c: uniform in [-1, 1]^4, or the actor's c with action_noise"});
   v.field("action_noise", p.action_noise,
-          {0.0, 2.0, "std of the Gaussian exploration noise on c (greedy steps)"});
-  v.flag("hold_maneuver", p.hold_maneuver,
-         "a fifth maneuver, hold (keep the set-point); Sec. 3.3 has four: accelerate, yaw, turn, brake");
-  v.choice("recurrent_state", p.recurrent_state,
-           {{"zero", RecurrentState::Zero}, {"stored", RecurrentState::Stored}},
-           "GRUs start each step from zero, or are recurrent (Eq. 24, 28) with the state stored in replay "
-           "(R2D2)");
-  v.choice("gate_score", p.gate_score, {{"normalized", GateScore::Normalized}, {"paper", GateScore::Paper}},
-           "Eq. 26 on layer-normalized z / sqrt(key_dim), or as written");
+          {.min = 0.0, .max = 2.0, .doc = "std of the Gaussian exploration noise on c (greedy steps)"});
+  v.field(
+      "hold_maneuver", p.hold_maneuver,
+      {.doc =
+           "a fifth maneuver, hold (keep the set-point); Sec. 3.3 has four: accelerate, yaw, turn, brake"});
+  enumField(
+      v, "recurrent_state", p.recurrent_state,
+      {{"zero", RecurrentState::Zero}, {"stored", RecurrentState::Stored}},
+      {.doc = "GRUs start each step from zero, or are recurrent (Eq. 24, 28) with the state stored in replay "
+              "(R2D2)"});
+  enumField(v, "gate_score", p.gate_score,
+            {{"normalized", GateScore::Normalized}, {"paper", GateScore::Paper}},
+            {.doc = "Eq. 26 on layer-normalized z / sqrt(key_dim), or as written"});
   v.field("n_step", p.n_step,
-          {1, 100, "n of the n-step TD target (1: Eq. 32's one-step target; learners/common/n_step.h)"});
-  v.choice("truncation", p.truncation,
-           {{"bootstrap", Truncation::Bootstrap}, {"terminal", Truncation::Terminal}},
-           "a step-limit end bootstraps from s', or is treated as terminal");
-  v.field("per_alpha", p.per_alpha, {0.0, 1.0, "prioritization exponent"});
-  v.field("per_beta", p.per_beta, {0.0, 1.0, "initial importance-sampling exponent, annealed to 1"});
-  v.field("per_beta_steps", p.per_beta_steps, {1, 100000000, "updates over which beta reaches 1"});
-  v.field("balance_weight", p.balance_weight,
-          {0.0, 10.0,
-           "weight of the load-balancing loss (squared coefficient of variation of expert importance)"});
-  v.choice("encoder", p.encoder, {{"dhea", EncoderKind::Dhea}, {"flat", EncoderKind::Flat}},
-           "ablation: dhea (Sec. 5.1) or a flat MLP");
-  v.choice("decision", p.decision, {{"mecd", DecisionKind::Mecd}, {"single", DecisionKind::Single}},
-           "ablation: mecd (Sec. 5.2) or one expert");
-  v.choice("bias_init", p.bias_init, {{"zero", BiasInit::Zero}, {"uniform", BiasInit::Uniform}},
-           "the DHEA encoder's linear biases at the start: zero, or LibTorch's U(+-1/sqrt(fan_in)) (the "
-           "paper gives no initialization)");
-  v.choice("encoder_input", p.encoder_input,
-           {{"centered", EncoderInput::Centered}, {"unit", EncoderInput::Unit}},
-           "the DHEA encoder reads 2 s - 1 (centered), or s in [0, 1] as Sec. 4 gives it");
-  v.flag("param_masking", p.param_masking,
-         "Q(z, d, c) sees only maneuver d's parameter (MP-DQN's multi-pass; off: all of c)");
-  v.choice("actor_output", p.actor_output,
-           {{"tanh", ActorOutput::Tanh}, {"inverting_gradients", ActorOutput::InvertingGradients}},
-           "bound c by tanh (Eq. 25) or by inverting gradients (Hausknecht and Stone 2016)");
-  v.choice("actor_objective", p.actor_objective,
-           {{"replay_action", ActorObjective::ReplayAction}, {"all_actions", ActorObjective::AllActions}},
-           "Eq. 35 with the replayed d_j, or summed over every d (P-DQN)");
-  v.choice("actor_input", p.actor_input,
-           {{"embedding", ActorInput::Embedding}, {"observation", ActorInput::Observation}},
-           "the continuous action network reads the policy embedding z (Eq. 24) or the observation s, as "
-           "MP-DQN's parameter network does");
-  v.choice("space_group", p.space_group, {{"bearing", SpaceGroup::Bearing}, {"preset", SpaceGroup::Preset}},
-           "what the space encoder reads: the nearest target's bearing, the preset's other space features "
-           "going to the barrier encoder (bearing), or the observation preset's space group (preset, all "
-           "Sec. 5.1 names)");
-  v.field("encoder_width", p.encoder_width, {8, 4096, "d, encoder width"});
-  v.field("token_dim", p.token_dim, {6, 4096, "n, token width (divisible by the 6 heads)"});
-  v.field("z_dim", p.z_dim, {4, 4096, "policy embedding width"});
-  v.field("expert_hidden", p.expert_hidden, {4, 4096, "expert GRU-MLP width"});
-  v.field("dropout", p.dropout, {0.0, 0.9, "dropout in the feed-forward and projection blocks"});
-  v.field("threads", p.threads,
-          {1, 2,
+          {.min = 1,
+           .max = 100,
+           .doc = "n of the n-step TD target (1: Eq. 32's one-step target; learners/common/n_step.h)"});
+  enumField(v, "truncation", p.truncation,
+            {{"bootstrap", Truncation::Bootstrap}, {"terminal", Truncation::Terminal}},
+            {.doc = "a step-limit end bootstraps from s', or is treated as terminal"});
+  v.field("per_alpha", p.per_alpha, {.min = 0.0, .max = 1.0, .doc = "prioritization exponent"});
+  v.field("per_beta", p.per_beta,
+          {.min = 0.0, .max = 1.0, .doc = "initial importance-sampling exponent, annealed to 1"});
+  v.field("per_beta_steps", p.per_beta_steps,
+          {.min = 1, .max = 100000000, .doc = "updates over which beta reaches 1"});
+  v.field(
+      "balance_weight", p.balance_weight,
+      {.min = 0.0,
+       .max = 10.0,
+       .doc = "weight of the load-balancing loss (squared coefficient of variation of expert importance)"});
+  enumField(v, "encoder", p.encoder, {{"dhea", EncoderKind::Dhea}, {"flat", EncoderKind::Flat}},
+            {.doc = "ablation: dhea (Sec. 5.1) or a flat MLP"});
+  enumField(v, "decision", p.decision, {{"mecd", DecisionKind::Mecd}, {"single", DecisionKind::Single}},
+            {.doc = "ablation: mecd (Sec. 5.2) or one expert"});
+  enumField(
+      v, "bias_init", p.bias_init, {{"zero", BiasInit::Zero}, {"uniform", BiasInit::Uniform}},
+      {.doc = "the DHEA encoder's linear biases at the start: zero, or LibTorch's U(+-1/sqrt(fan_in)) (the "
+              "paper gives no initialization)"});
+  enumField(v, "encoder_input", p.encoder_input,
+            {{"centered", EncoderInput::Centered}, {"unit", EncoderInput::Unit}},
+            {.doc = "the DHEA encoder reads 2 s - 1 (centered), or s in [0, 1] as Sec. 4 gives it"});
+  v.field("param_masking", p.param_masking,
+          {.doc = "Q(z, d, c) sees only maneuver d's parameter (MP-DQN's multi-pass; off: all of c)"});
+  enumField(v, "actor_output", p.actor_output,
+            {{"tanh", ActorOutput::Tanh}, {"inverting_gradients", ActorOutput::InvertingGradients}},
+            {.doc = "bound c by tanh (Eq. 25) or by inverting gradients (Hausknecht and Stone 2016)"});
+  enumField(v, "actor_objective", p.actor_objective,
+            {{"replay_action", ActorObjective::ReplayAction}, {"all_actions", ActorObjective::AllActions}},
+            {.doc = "Eq. 35 with the replayed d_j, or summed over every d (P-DQN)"});
+  enumField(
+      v, "actor_input", p.actor_input,
+      {{"embedding", ActorInput::Embedding}, {"observation", ActorInput::Observation}},
+      {.doc = "the continuous action network reads the policy embedding z (Eq. 24) or the observation s, as "
+              "MP-DQN's parameter network does"});
+  enumField(
+      v, "space_group", p.space_group, {{"bearing", SpaceGroup::Bearing}, {"preset", SpaceGroup::Preset}},
+      {.doc = "what the space encoder reads: the nearest target's bearing, the preset's other space features "
+              "going to the barrier encoder (bearing), or the observation preset's space group (preset, all "
+              "Sec. 5.1 names)"});
+  v.field("encoder_width", p.encoder_width, {.min = 8, .max = 4096, .doc = "d, encoder width"});
+  v.field("token_dim", p.token_dim,
+          {.min = 6, .max = 4096, .doc = "n, token width (divisible by the 6 heads)"});
+  v.field("z_dim", p.z_dim, {.min = 4, .max = 4096, .doc = "policy embedding width"});
+  v.field("expert_hidden", p.expert_hidden, {.min = 4, .max = 4096, .doc = "expert GRU-MLP width"});
+  v.field("dropout", p.dropout,
+          {.min = 0.0, .max = 0.9, .doc = "dropout in the feed-forward and projection blocks"});
+  v.field(
+      "threads", p.threads,
+      {.min = 1,
+       .max = 2,
+       .doc =
            "CPU threads of an update: 1 in sequence, 2 with the target pass beside the online pass (torch's "
            "intra-op threads stay 1)"});
-  v.field("seed", p.seed, {0, 2000000000, "network initialization and sampling seed"});
+  v.field("seed", p.seed, {.min = 0, .max = 2000000000, .doc = "network initialization and sampling seed"});
   describe(v, p.schedule);
 }
 

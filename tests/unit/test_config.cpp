@@ -1,13 +1,17 @@
 // Scene files: validation errors name FILE:LINE:COL, includes and overrides layer as documented, and
-// the resolved configuration reads back to the same scene.
+// the resolved configuration reads back to the same scene. Declared parameters, and the one describe()
+// dialect that lists both scene keys and plugin parameters (config/describe.h).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "auvlab/config/params.h"
+#include "auvlab/config/schema.h"
+#include "auvlab/plugin_api/typed_params.h"
 #include "auvlab/scene/scene_loader.h"
 #include "test_support.h"
 
@@ -33,6 +37,29 @@ ConfigError loadError(const std::string& file, const std::vector<std::string>& o
   }
   ADD_FAILURE() << "expected a ConfigError for " << file;
   return ConfigError("none");
+}
+
+// One struct listed once, in the dialect both scene keys and plugin parameters are listed in.
+enum class Mode { Soft, Hard };
+const EnumNames<Mode>& modeNames() {
+  static const EnumNames<Mode> names = {{"soft", Mode::Soft}, {"hard", Mode::Hard}};
+  return names;
+}
+struct Knobs {
+  double gain = 0.5;
+  int steps = 3;
+  bool hold = true;
+  std::string label = "a";
+  Mode mode = Mode::Soft;
+};
+template <class V>
+void describe(V& v, Knobs& k) {
+  v.field("gain", k.gain, {.min = 0, .max = 1, .doc = "a gain"});
+  v.field("steps", k.steps, {.min = 1, .max = 9, .doc = "steps"});
+  v.field("hold", k.hold, {.doc = "hold"});
+  v.field("label", k.label, {.doc = "a label", .choices = {"a", "b"}});
+  enumField(v, "mode", k.mode, modeNames(), {.doc = "how"});
+  v.check(k.steps > 1 || k.mode == Mode::Soft, "steps", "must exceed 1 when mode is hard");
 }
 }  // namespace
 
@@ -210,4 +237,87 @@ TEST(Params, ADefaultThatIsNoNumberFailsWhereItIsReadNotWhereTheSetIsMade) {
   broken.default_value = "fast";  // a plugin's bug: the set is still made, reading it throws
   const ParamSet p({broken}, {}, "test");
   EXPECT_THROW((void)p.real("gain"), std::invalid_argument);
+}
+
+TEST(Describe, OneDescriptionReadsASceneMappingAndDeclaresAndReadsPluginParameters) {
+  const auto dir = tempDir("describe-dialect");
+  const std::string file = writeFile(dir / "knobs.yaml", "gain: 0.25\nsteps: 4\nhold: false\nmode: hard\n");
+  const Knobs from_yaml = readConfig<Knobs>(ConfigNode::loadFile(file));
+
+  const std::vector<ParamDecl> decls = declareParams(Knobs{});
+  ASSERT_EQ(decls.size(), 5u);
+  EXPECT_EQ(decls[0].type, ParamDecl::Type::Real);
+  EXPECT_EQ(decls[0].default_value, "0.5");
+  EXPECT_EQ(decls[0].max, 1.0);
+  EXPECT_EQ(decls[1].type, ParamDecl::Type::Int);
+  EXPECT_EQ(decls[1].min, 1.0);
+  EXPECT_EQ(decls[2].type, ParamDecl::Type::Bool);
+  EXPECT_EQ(decls[3].choices, (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(decls[4].type, ParamDecl::Type::String);  // an enum: its spelling, restricted to the table's
+  EXPECT_EQ(decls[4].choices, (std::vector<std::string>{"soft", "hard"}));
+  EXPECT_EQ(decls[4].default_value, "soft");
+  const Knobs from_params = readParams<Knobs>(
+      ParamSet(decls, {{"gain", "0.25", {}}, {"steps", "4", {}}, {"hold", "false", {}}, {"mode", "hard", {}}},
+               "test"));
+
+  for (const Knobs& k : {from_yaml, from_params}) {
+    EXPECT_EQ(k.gain, 0.25);
+    EXPECT_EQ(k.steps, 4);
+    EXPECT_FALSE(k.hold);
+    EXPECT_EQ(k.label, "a");
+    EXPECT_EQ(k.mode, Mode::Hard);
+  }
+  // A spelling the table lacks is refused naming the choices, in a file and as a parameter alike.
+  const std::string bad = writeFile(dir / "bad.yaml", "mode: medium\n");
+  EXPECT_NE(configErrorOf([&] { readConfig<Knobs>(ConfigNode::loadFile(bad)); }).find("soft"),
+            std::string::npos);
+  EXPECT_NE(configErrorOf([&] {
+              ParamSet(decls, {{"mode", "medium", {"p.yaml", 2, 3}}}, "test");
+            }).find("p.yaml:2:3: parameter 'mode' of test: 'medium' is not one of: soft, hard"),
+            std::string::npos);
+}
+
+TEST(Describe, AParameterCheckAcrossFieldsNamesTheParameter) {
+  const std::vector<ParamDecl> decls = declareParams(Knobs{});
+  const ParamSet set(decls, {{"steps", "1", {}}, {"mode", "hard", {}}}, "test");
+  EXPECT_EQ(configErrorOf([&] { readParams<Knobs>(set); }),
+            "parameter 'steps': must exceed 1 when mode is hard");
+}
+
+namespace {
+/// One number described with the Spec a test gives.
+struct OneNumber {
+  long n = 7;
+  Spec spec;
+};
+template <class V>
+void describe(V& v, OneNumber& o) {
+  v.field("n", o.n, o.spec);
+}
+}  // namespace
+
+TEST(Describe, AUnitFollowsAParametersDocAndSceneOnlyEntriesAreRefusedNamingIt) {
+  OneNumber with_unit;
+  with_unit.spec = {.min = 0, .max = 50, .unit = "m", .doc = "a distance"};
+  EXPECT_EQ(declareParams(with_unit).front().doc, "a distance (m)");
+  for (const Spec& scene_only : {Spec{.required = true}, Spec{.path = true}, Spec{.exclusive_min = true}}) {
+    OneNumber o;
+    o.spec = scene_only;
+    try {
+      declareParams(o);
+      ADD_FAILURE() << "a scene-only Spec entry was accepted for a parameter";
+    } catch (const std::logic_error& e) {
+      EXPECT_NE(std::string(e.what()).find("parameter 'n'"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(Describe, AnIntegerParameterWithoutBoundsTakesItsTypesLimits) {
+  const std::vector<ParamDecl> decls = declareParams(OneNumber{});
+  ASSERT_EQ(decls.size(), 1u);
+  EXPECT_EQ(decls[0].type, ParamDecl::Type::Int);
+  EXPECT_EQ(decls[0].default_value, "7");
+  EXPECT_EQ(decls[0].min, static_cast<double>(std::numeric_limits<long>::min()));
+  EXPECT_EQ(decls[0].max, static_cast<double>(std::numeric_limits<long>::max()));
+  EXPECT_EQ(readParams<OneNumber>(ParamSet(decls, {{"n", "123456789012", {}}}, "test")).n, 123456789012L);
 }

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "auvlab/plugin_api/typed_params.h"
+
 namespace auvlab {
 
 Vec3 PathFollower::lookahead(const Vec3& p, double lookahead_m) {
@@ -50,26 +52,29 @@ bool PathFollower::finished(const Vec3& p, double tolerance) const {
 PlannerTrackingAgent::PlannerTrackingAgent(std::unique_ptr<Planner> planner, PathFollowerParams params)
     : planner_(std::move(planner)), params_(params) {}
 
+/// The path follower's parameters (config/describe.h), which every planner run as an agent adds.
+template <class V>
+void describe(V& v, PathFollowerParams& f) {
+  v.field("lookahead_m", f.lookahead_m,
+          {.min = 0.5, .max = 100, .doc = "pure-pursuit lookahead along the path"});
+  v.field("replan_distance_m", f.replan_distance_m,
+          {.min = 0.5, .max = 1000, .doc = "replan when the target moved this far from the path end"});
+  v.field("plan_time_s", f.plan_time_s, {.min = 0.001, .max = 60, .doc = "time budget of each plan"});
+  v.field("plan_iterations", f.plan_iterations,
+          {.min = 0,
+           .max = 100000000,
+           .doc = "> 0: each plan's budget in planner iterations instead of plan_time_s (seeded runs then "
+                  "repeat exactly on any machine and load)"});
+  v.field("validity_check_interval", f.validity_check_interval,
+          {.min = 1, .max = 1000, .doc = "steps between re-checks of the remaining path"});
+}
+
 std::vector<ParamDecl> PlannerTrackingAgent::declaredParams() {
-  return {ParamDecl::real("lookahead_m", 6.0, 0.5, 100, "pure-pursuit lookahead along the path"),
-          ParamDecl::real("replan_distance_m", 8.0, 0.5, 1000,
-                          "replan when the target moved this far from the path end"),
-          ParamDecl::real("plan_time_s", 0.1, 0.001, 60, "time budget of each plan"),
-          ParamDecl::integer("plan_iterations", 0, 0, 100000000,
-                             "> 0: each plan's budget in planner iterations instead of plan_time_s "
-                             "(seeded runs then repeat exactly on any machine and load)"),
-          ParamDecl::integer("validity_check_interval", 5, 1, 1000,
-                             "steps between re-checks of the remaining path")};
+  return declareParams(PathFollowerParams{});
 }
 
 PathFollowerParams PlannerTrackingAgent::fromParams(const ParamSet& p) {
-  PathFollowerParams f;
-  f.lookahead_m = p.real("lookahead_m");
-  f.replan_distance_m = p.real("replan_distance_m");
-  f.plan_time_s = p.real("plan_time_s");
-  f.plan_iterations = static_cast<std::uint64_t>(p.integer("plan_iterations"));
-  f.validity_check_interval = static_cast<int>(p.integer("validity_check_interval"));
-  return f;
+  return readParams<PathFollowerParams>(p);
 }
 
 void PlannerTrackingAgent::beginEpisode(const AgentView&, std::uint64_t seed) {

@@ -1,7 +1,7 @@
 #pragma once
-// The spellings of an enumerated choice, one table per enum, in the order the docs list them. The
-// scene schema reads and writes enum fields through it (config/schema.h, enumField) and plugin
-// parameters their choices (plugin_api/typed_params.h), so a choice is spelled in one place.
+// The spellings of an enumerated choice, one table per enum, in the order the docs list them. Scene keys
+// and plugin parameters read and write enum fields through it (config/describe.h, enumField), so a
+// choice is spelled in one place.
 //
 // Thread safety: stateless functions over immutable tables.
 

@@ -1,8 +1,7 @@
 #pragma once
-// One description of each configuration struct serves every use of it. A struct's fields are listed
-// once, in a `describe(V& v, T& value)` function template; the visitors below read them from YAML
-// (with validation and FILE:LINE:COL errors), write them back as the resolved configuration, and list
-// them for documentation. Adding a field is one line, and reader, writer and docs cannot drift apart.
+// The scene's visitors of the describe() dialect (config/describe.h): they read a struct from YAML
+// (with validation and FILE:LINE:COL errors), write it back as the resolved configuration, and list its
+// keys for the reference docs (`auvlab schema`, docs/scene-reference.md).
 //
 //   template <class V> void describe(V& v, AuvConfig& c) {
 //     v.field("mass_kg", c.mass_kg, {.min = 0.1, .max = 1e4, .unit = "kg", .doc = "dry mass"});
@@ -13,29 +12,15 @@
 
 #include <cstdint>
 #include <functional>
-#include <limits>
 #include <string>
 #include <vector>
 
-#include "auvlab/common/enum_names.h"
 #include "auvlab/common/math.h"
 #include "auvlab/config/config_node.h"
+#include "auvlab/config/describe.h"
 #include "auvlab/config/params.h"
 
 namespace auvlab {
-
-/// What a field accepts. Ranges apply to numbers and to every component of vectors.
-struct Spec {
-  double min = -std::numeric_limits<double>::infinity();
-  double max = std::numeric_limits<double>::infinity();
-  const char* unit = "";
-  const char* doc = "";
-  std::vector<std::string> choices = {};  // for strings: the accepted values
-  bool required = false;
-  bool path = false;             // a file path: resolved against the file that wrote it, must exist
-  bool exclusive_min = false;    // min itself is not allowed (for "> 0")
-  SourceLocation* at = nullptr;  // the reader records here where the key was read (for later checks)
-};
 
 // ---------------------------------------------------------------------------------------------------
 /// Reads a struct from a ConfigNode. Every error is a ConfigError at the offending entry.
@@ -188,16 +173,6 @@ class DocWriter {
   std::string prefix_;
   std::string rows_;
 };
-
-/// An enumerated field: the visitor reads and writes its spelling (a string restricted to the table's
-/// spellings, so a wrong one is an error naming the choices), the struct holds the enum.
-template <class V, class E>
-void enumField(V& v, const char* key, E& value, const EnumNames<E>& names, Spec spec = {}) {
-  std::string spelling = nameOf(value, names);
-  spec.choices = spellings(names);
-  v.field(key, spelling, spec);
-  if (v.reading()) valueOf(spelling, names, value);
-}
 
 /// The Markdown reference table of T's keys.
 template <class T>
