@@ -54,7 +54,7 @@ target_link_libraries(auvlab_torch_learner PUBLIC auvlab_learning_common auvlab_
 set_target_properties(auvlab_torch_learner PROPERTIES POSITION_INDEPENDENT_CODE ON)
 auvlab_warnings(auvlab_torch_learner)
 add_library(auvlab_baselines STATIC baselines/dqn.cpp baselines/pdqn.cpp baselines/ddpg.cpp baselines/sac.cpp
-                                    baselines/on_policy.cpp baselines/baselines.cpp)
+                                    baselines/on_policy.cpp)
 target_link_libraries(auvlab_baselines PUBLIC auvlab_torch_learner)
 set_target_properties(auvlab_baselines PROPERTIES POSITION_INDEPENDENT_CODE ON)
 auvlab_warnings(auvlab_baselines)

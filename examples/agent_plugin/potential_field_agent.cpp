@@ -13,9 +13,13 @@
 
 #include "auvlab/agents/agent.h"
 #include "auvlab/plugin_api/registry.h"
+#include "auvlab/plugin_api/typed_params.h"
 
 namespace {
 using auvlab::Vec3;
+
+/// What the library provides: one agent, by this alias (AUVLAB_PLUGIN_LIBRARY below).
+constexpr const char* kAgents[] = {"potential_field"};
 
 struct PotentialFieldParams {
   double repulsion_gain = 400.0;  // k, m^3: the repulsion at d = d0 / 2 is k / d^2 / d0
@@ -23,11 +27,26 @@ struct PotentialFieldParams {
   double lookahead_m = 20.0;      // the steering goal lies this far along the field's direction
   double slow_clearance_m = 6.0;  // below this clearance the speed set-point drops (to half at 0)
 };
+/// The parameters, listed once (auvlab/plugin_api/typed_params.h): their declarations and their reading.
+template <class V>
+void describe(V& v, PotentialFieldParams& p) {
+  v.field("repulsion_gain", p.repulsion_gain,
+          {.min = 0.0, .max = 1e6, .unit = "m^3", .doc = "k of the repulsive potential"});
+  v.field("influence_m", p.influence_m,
+          {.min = 1.0, .max = 200.0, .unit = "m", .doc = "obstacles farther than this do not repel"});
+  v.field("lookahead_m", p.lookahead_m,
+          {.min = 1.0, .max = 200.0, .unit = "m", .doc = "distance to the steering goal"});
+  v.field("slow_clearance_m", p.slow_clearance_m,
+          {.min = 0.0,
+           .max = 100.0,
+           .unit = "m",
+           .doc = "below this clearance the speed drops, to half at contact"});
+}
 
 class PotentialFieldAgent final : public auvlab::Agent {
  public:
   explicit PotentialFieldAgent(const PotentialFieldParams& p) : p_(p) {}
-  std::string name() const override { return "potential_field"; }
+  std::string name() const override { return kAgents[0]; }
 
   auvlab::HybridAction act(const auvlab::AgentView& env) override {
     const int j = env.nearestTarget();
@@ -58,25 +77,13 @@ class PotentialFieldAgent final : public auvlab::Agent {
 };
 }  // namespace
 
-AUVLAB_PLUGIN_LIBRARY(registrar, "agent:potential_field") {
-  using auvlab::ParamDecl;
-  const PotentialFieldParams d;
+AUVLAB_PLUGIN_LIBRARY(registrar, auvlab::PluginKind::Agent, kAgents) {
   registrar.addAgent(
-      "potential_field", "1.0",
+      kAgents[0], "1.0",
       "pursuit of the nearest target with Khatib's obstacle repulsion from the sensed clearances (example "
       "plugin)",
-      {ParamDecl::real("repulsion_gain", d.repulsion_gain, 0.0, 1e6, "k of the repulsive potential (m^3)"),
-       ParamDecl::real("influence_m", d.influence_m, 1.0, 200.0,
-                       "obstacles farther than this do not repel (m)"),
-       ParamDecl::real("lookahead_m", d.lookahead_m, 1.0, 200.0, "distance to the steering goal (m)"),
-       ParamDecl::real("slow_clearance_m", d.slow_clearance_m, 0.0, 100.0,
-                       "below this clearance the speed drops, to half at contact (m)")},
+      auvlab::declareParams(PotentialFieldParams{}),
       [](const auvlab::AgentContext& ctx) -> std::unique_ptr<auvlab::Agent> {
-        PotentialFieldParams p;
-        p.repulsion_gain = ctx.params.real("repulsion_gain");
-        p.influence_m = ctx.params.real("influence_m");
-        p.lookahead_m = ctx.params.real("lookahead_m");
-        p.slow_clearance_m = ctx.params.real("slow_clearance_m");
-        return std::make_unique<PotentialFieldAgent>(p);
+        return std::make_unique<PotentialFieldAgent>(auvlab::readParams<PotentialFieldParams>(ctx.params));
       });
 }

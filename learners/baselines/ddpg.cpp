@@ -33,8 +33,8 @@ void describe(V& v, DdpgParams& p) {
 
 class DdpgLearner final : public ReplayLearner {
  public:
-  DdpgLearner(const ObservationLayout& layout, const ParamSet& given, const DdpgParams& p)
-      : ReplayLearner("ddpg", layout, given, p.common, p.replay, {"q_loss", "actor_loss", "mean_q"},
+  DdpgLearner(std::string alias, const ObservationLayout& layout, const ParamSet& given, const DdpgParams& p)
+      : ReplayLearner(std::move(alias), layout, given, p.common, p.replay, {"q_loss", "actor_loss", "mean_q"},
                       kContinuousDim),
         params_(p) {
     const int64_t h = p.common.hidden;
@@ -138,8 +138,9 @@ std::vector<ParamDecl> ddpgParams() {
                                                   {"batch_size", ParamSearch::range(32, 256, true)},
                                                   {"n_step", ParamSearch::range(1, 5)}});
 }
-std::unique_ptr<TorchLearner> makeDdpg(const ObservationLayout& layout, const ParamSet& p) {
-  return std::make_unique<DdpgLearner>(layout, p, readParams<DdpgParams>(p));
+std::unique_ptr<TorchLearner> makeDdpg(std::string alias, const ObservationLayout& layout,
+                                       const ParamSet& p) {
+  return std::make_unique<DdpgLearner>(std::move(alias), layout, p, readParams<DdpgParams>(p));
 }
 
 }  // namespace auvlab::learning

@@ -21,8 +21,9 @@ void describe(V& v, DqnParams& p) {
 
 class DqnLearner final : public ReplayLearner {
  public:
-  DqnLearner(const ObservationLayout& layout, const ParamSet& given, const DqnParams& p)
-      : ReplayLearner("dqn", layout, given, p.common, p.replay, {"epsilon", "q_loss", "mean_q"}, 1),
+  DqnLearner(std::string alias, const ObservationLayout& layout, const ParamSet& given, const DqnParams& p)
+      : ReplayLearner(std::move(alias), layout, given, p.common, p.replay, {"epsilon", "q_loss", "mean_q"},
+                      1),
         params_(p) {
     const int64_t h = p.common.hidden, n = static_cast<int64_t>(discreteTable().size());
     q_ = mlp(layout.dim(), {h, h}, n);
@@ -87,8 +88,8 @@ std::vector<ParamDecl> dqnParams() {
                                                  {"batch_size", ParamSearch::range(32, 256, true)},
                                                  {"n_step", ParamSearch::range(1, 5)}});
 }
-std::unique_ptr<TorchLearner> makeDqn(const ObservationLayout& layout, const ParamSet& p) {
-  return std::make_unique<DqnLearner>(layout, p, readParams<DqnParams>(p));
+std::unique_ptr<TorchLearner> makeDqn(std::string alias, const ObservationLayout& layout, const ParamSet& p) {
+  return std::make_unique<DqnLearner>(std::move(alias), layout, p, readParams<DqnParams>(p));
 }
 
 }  // namespace auvlab::learning

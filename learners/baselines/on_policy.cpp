@@ -440,14 +440,17 @@ std::vector<ParamDecl> trpoParams() {
                                                     {"rollout_steps", ParamSearch::range(128, 1024, true)},
                                                     {"gae_lambda", ParamSearch::range(0.9, 1.0)}});
 }
-std::unique_ptr<TorchLearner> makePpo(const ObservationLayout& l, const ParamSet& p) {
-  return std::make_unique<OnPolicyLearner>("ppo", Update::PPO, l, p, readParams<OnPolicyParams>(p));
+std::unique_ptr<TorchLearner> makePpo(std::string alias, const ObservationLayout& l, const ParamSet& p) {
+  return std::make_unique<OnPolicyLearner>(std::move(alias), Update::PPO, l, p,
+                                           readParams<OnPolicyParams>(p));
 }
-std::unique_ptr<TorchLearner> makeA2c(const ObservationLayout& l, const ParamSet& p) {
-  return std::make_unique<OnPolicyLearner>("ac", Update::A2C, l, p, readParams<OnPolicyParams>(p));
+std::unique_ptr<TorchLearner> makeA2c(std::string alias, const ObservationLayout& l, const ParamSet& p) {
+  return std::make_unique<OnPolicyLearner>(std::move(alias), Update::A2C, l, p,
+                                           readParams<OnPolicyParams>(p));
 }
-std::unique_ptr<TorchLearner> makeTrpo(const ObservationLayout& l, const ParamSet& p) {
-  return std::make_unique<OnPolicyLearner>("trpo", Update::TRPO, l, p, readParams<OnPolicyParams>(p));
+std::unique_ptr<TorchLearner> makeTrpo(std::string alias, const ObservationLayout& l, const ParamSet& p) {
+  return std::make_unique<OnPolicyLearner>(std::move(alias), Update::TRPO, l, p,
+                                           readParams<OnPolicyParams>(p));
 }
 
 }  // namespace auvlab::learning

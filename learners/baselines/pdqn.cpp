@@ -130,9 +130,13 @@ std::vector<ParamDecl> pdqnParams() {
                                                   {"batch_size", ParamSearch::range(32, 256, true)},
                                                   {"n_step", ParamSearch::range(1, 5)}});
 }
-std::unique_ptr<TorchLearner> makePdqn(const ObservationLayout& layout, const ParamSet& p, bool multipass) {
-  return std::make_unique<PdqnLearner>(multipass ? "mpdqn" : "pdqn", layout, p, readParams<PdqnParams>(p),
-                                       multipass);
+std::unique_ptr<TorchLearner> makePdqn(std::string alias, const ObservationLayout& layout,
+                                       const ParamSet& p) {
+  return std::make_unique<PdqnLearner>(std::move(alias), layout, p, readParams<PdqnParams>(p), false);
+}
+std::unique_ptr<TorchLearner> makeMpdqn(std::string alias, const ObservationLayout& layout,
+                                        const ParamSet& p) {
+  return std::make_unique<PdqnLearner>(std::move(alias), layout, p, readParams<PdqnParams>(p), true);
 }
 
 }  // namespace auvlab::learning

@@ -21,9 +21,9 @@ void describe(V& v, SacParams& p) {
 
 class SacLearner final : public ReplayLearner {
  public:
-  SacLearner(const ObservationLayout& layout, const ParamSet& given, const SacParams& p)
-      : ReplayLearner("sac", layout, given, p.common, p.replay, {"q_loss", "actor_loss", "alpha", "entropy"},
-                      kContinuousDim),
+  SacLearner(std::string alias, const ObservationLayout& layout, const ParamSet& given, const SacParams& p)
+      : ReplayLearner(std::move(alias), layout, given, p.common, p.replay,
+                      {"q_loss", "actor_loss", "alpha", "entropy"}, kContinuousDim),
         params_(p) {
     const int64_t h = p.common.hidden, in_q = layout.dim() + kContinuousDim;
     policy_ = mlp(layout.dim(), {h, h}, 2 * kContinuousDim);
@@ -137,8 +137,8 @@ std::vector<ParamDecl> sacParams() {
                                                  {"batch_size", ParamSearch::range(32, 256, true)},
                                                  {"n_step", ParamSearch::range(1, 5)}});
 }
-std::unique_ptr<TorchLearner> makeSac(const ObservationLayout& layout, const ParamSet& p) {
-  return std::make_unique<SacLearner>(layout, p, readParams<SacParams>(p));
+std::unique_ptr<TorchLearner> makeSac(std::string alias, const ObservationLayout& layout, const ParamSet& p) {
+  return std::make_unique<SacLearner>(std::move(alias), layout, p, readParams<SacParams>(p));
 }
 
 }  // namespace auvlab::learning

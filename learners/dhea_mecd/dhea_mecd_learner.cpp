@@ -9,31 +9,6 @@
 
 namespace auvlab::dhea {
 
-namespace {
-DheaParams with(DheaParams p, DecisionKind decision, EncoderKind encoder, EpsilonUnit epsilon_unit) {
-  p.decision = decision;
-  p.encoder = encoder;
-  p.epsilon_unit = epsilon_unit;
-  return p;
-}
-}  // namespace
-
-const std::vector<DheaPreset>& presets() {
-  // docs/dhea-mecd.md has the table of the paper configuration's departures with their measured effect.
-  static const DheaParams tuned{}, paper = DheaParams::paper();
-  static const std::vector<DheaPreset> list = {
-      {"dhea_mecd", "DHEA-MECD, tuned (double-head encoder-attention, multi-expert decision)", tuned},
-      {"dhea_mecd_paper", "DHEA-MECD exactly as the paper writes it (recurrent GRUs, Eq. 26, 32, 25)", paper},
-      {"dhea_single", "ablation: dhea_mecd with one expert and no gating (decision: single)",
-       with(tuned, DecisionKind::Single, tuned.encoder, tuned.epsilon_unit)},
-      {"dhea_flat", "ablation: dhea_mecd with a flat MLP for the encoders and attention (encoder: flat)",
-       with(tuned, tuned.decision, EncoderKind::Flat, tuned.epsilon_unit)},
-      {"dhea_paper_eps_step",
-       "dhea_mecd_paper with epsilon decaying per environment step (epsilon_unit: step)",
-       with(paper, paper.decision, paper.encoder, EpsilonUnit::Step)}};
-  return list;
-}
-
 std::vector<ParamDecl> declaredParams(const std::string& alias) {
   for (const DheaPreset& p : presets())
     if (alias == p.alias) return withSearch(declareParams(p.defaults), searchSpace());

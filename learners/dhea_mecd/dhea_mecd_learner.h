@@ -1,6 +1,6 @@
 #pragma once
 // The DHEA-MECD learner (paper Sec. 5-6, Algorithm 1), registered as the learner plugin under one
-// alias per preset (presets() below): `dhea_mecd_paper`, every element as the paper writes it,
+// alias per preset (kPresets below): `dhea_mecd_paper`, every element as the paper writes it,
 // `dhea_mecd`, the tuned default, and the ablations.
 // Both take the paper's Table 1 (5 experts, k = 2, gamma 0.95, batch 64, buffer 200,000, gradient clip
 // 1.0, epsilon_0 = 1.0 with decay 0.0002); the paper configuration its learning rates 1e-3, the tuned
@@ -32,6 +32,7 @@
 
 #include <future>
 #include <memory>
+#include <span>
 
 #include "auvlab/plugin_api/learner.h"
 #include "auvlab/plugin_api/params.h"
@@ -55,11 +56,33 @@ struct DheaPreset {
   const char* description;
   DheaParams defaults;
 };
-/// The presets, declared once here, in the order the registry lists them: `dhea_mecd`, the tuned
-/// default; `dhea_mecd_paper`, every element as the paper writes it (docs/dhea-mecd.md); and the
-/// ablations, each one switch away from one of the two: `dhea_single` (decision: single),
-/// `dhea_flat` (encoder: flat) and `dhea_paper_eps_step` (dhea_mecd_paper with epsilon_unit: step).
-const std::vector<DheaPreset>& presets();
+/// `base` with the decision, encoder and epsilon unit of an ablation.
+constexpr DheaParams with(DheaParams base, DecisionKind decision, EncoderKind encoder,
+                          EpsilonUnit epsilon_unit) {
+  base.decision = decision;
+  base.encoder = encoder;
+  base.epsilon_unit = epsilon_unit;
+  return base;
+}
+inline constexpr DheaParams kTuned{}, kPaper = DheaParams::paper();
+/// The presets, declared once here (plugin.cpp declares and registers their aliases from this list), in
+/// the order the registry lists them: `dhea_mecd`, the tuned default; `dhea_mecd_paper`, every element
+/// as the paper writes it (docs/dhea-mecd.md); and the ablations, each one switch away from one of the
+/// two: `dhea_single` (decision: single), `dhea_flat` (encoder: flat) and `dhea_paper_eps_step`
+/// (dhea_mecd_paper with epsilon_unit: step). docs/dhea-mecd.md has the table of the paper
+/// configuration's departures with their measured effect.
+inline constexpr DheaPreset kPresets[] = {
+    {"dhea_mecd", "DHEA-MECD, tuned (double-head encoder-attention, multi-expert decision)", kTuned},
+    {"dhea_mecd_paper", "DHEA-MECD exactly as the paper writes it (recurrent GRUs, Eq. 26, 32, 25)", kPaper},
+    {"dhea_single", "ablation: dhea_mecd with one expert and no gating (decision: single)",
+     with(kTuned, DecisionKind::Single, kTuned.encoder, kTuned.epsilon_unit)},
+    {"dhea_flat", "ablation: dhea_mecd with a flat MLP for the encoders and attention (encoder: flat)",
+     with(kTuned, kTuned.decision, EncoderKind::Flat, kTuned.epsilon_unit)},
+    {"dhea_paper_eps_step", "dhea_mecd_paper with epsilon decaying per environment step (epsilon_unit: step)",
+     with(kPaper, kPaper.decision, kPaper.encoder, EpsilonUnit::Step)}};
+inline std::span<const DheaPreset> presets() {
+  return kPresets;
+}
 /// The parameter declarations of a preset's alias (defaults: the preset's); unknown alias: ConfigError.
 std::vector<ParamDecl> declaredParams(const std::string& alias = "dhea_mecd");
 

@@ -73,7 +73,7 @@ struct DheaParams {
   learning::UpdateSchedule schedule{1000};  // warm-up; Algorithm 1: one update per environment step
 
   /// Every element as the paper writes it (docs/dhea-mecd.md lists the departures of the tuned one).
-  static DheaParams paper();
+  static constexpr DheaParams paper();
 };
 
 template <class V>
@@ -206,7 +206,7 @@ inline std::vector<std::pair<std::string, ParamSearch>> searchSpace() {
           {"space_group", ParamSearch::among()}};
 }
 
-inline DheaParams DheaParams::paper() {
+constexpr DheaParams DheaParams::paper() {
   DheaParams p;
   p.lr_experts = 1e-3;
   p.lr_actor = 1e-3;

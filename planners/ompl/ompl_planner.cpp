@@ -26,30 +26,22 @@ namespace auvlab::ompl_plugin {
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
 
-std::vector<ParamDecl> declaredParams(const std::string& algorithm) {
-  std::vector<ParamDecl> p = {
-      ParamDecl::real("margin_m", 1.0, 0.0, 20.0, "clearance kept between the hull and everything"),
-      ParamDecl::real("clearance_weight", 1.0, 0.0, 100.0, "weight of the clearance term in the objective"),
-      ParamDecl::flag("simplify", true, "shortcut and smooth the solution path")};
-  if (algorithm != "prmstar" && algorithm != "bitstar") {
-    p.push_back(ParamDecl::real("range_m", 0.0, 0.0, 1000.0, "extension length (0: OMPL's default)"));
-    p.push_back(ParamDecl::real("goal_bias", 0.05, 0.0, 1.0, "probability of sampling the goal"));
-  }
-  if (algorithm == "bitstar")
-    p.push_back(ParamDecl::integer("samples_per_batch", 100, 1, 100000, "samples per batch"));
-  return p;
+const char* aliasOf(OmplAlgorithm algorithm) {
+  for (const OmplPlannerInfo& p : kOmplPlanners)
+    if (p.algorithm == algorithm) return p.alias;
+  throw std::logic_error("an OMPL algorithm without an alias in kOmplPlanners");
 }
 
-OmplPlannerParams paramsFrom(const std::string& algorithm, const ParamSet& p) {
-  OmplPlannerParams o;
-  o.algorithm = algorithm;
-  o.margin_m = p.real("margin_m");
-  o.clearance_weight = p.real("clearance_weight");
-  o.simplify = p.flag("simplify");
-  if (p.values().count("range_m")) o.range_m = p.real("range_m");
-  if (p.values().count("goal_bias")) o.goal_bias = p.real("goal_bias");
-  if (p.values().count("samples_per_batch")) o.samples_per_batch = p.integer("samples_per_batch");
-  return o;
+std::vector<ParamDecl> declaredParams(OmplAlgorithm algorithm) {
+  OmplPlannerParams defaults;
+  defaults.algorithm = algorithm;
+  return declareParams(defaults);
+}
+
+OmplPlannerParams paramsFrom(OmplAlgorithm algorithm, const ParamSet& p) {
+  OmplPlannerParams base;
+  base.algorithm = algorithm;
+  return readParams(p, base);
 }
 
 namespace {
@@ -213,26 +205,30 @@ ob::OptimizationObjectivePtr makeObjective(const ob::SpaceInformationPtr& si, co
 }
 
 ob::PlannerPtr makePlanner(const ob::SpaceInformationPtr& si, const OmplPlannerParams& params) {
-  const std::string& a = params.algorithm;
-  if (a == "rrtconnect") {
-    auto p = std::make_shared<og::RRTConnect>(si);
-    if (params.range_m > 0) p->setRange(params.range_m);
-    return p;
+  switch (params.algorithm) {
+    case OmplAlgorithm::RrtConnect: {
+      auto p = std::make_shared<og::RRTConnect>(si);
+      if (params.range_m > 0) p->setRange(params.range_m);
+      return p;
+    }
+    case OmplAlgorithm::RrtStar:
+    case OmplAlgorithm::InformedRrtStar: {
+      std::shared_ptr<og::RRTstar> p = params.algorithm == OmplAlgorithm::RrtStar
+                                           ? std::make_shared<og::RRTstar>(si)
+                                           : std::make_shared<og::InformedRRTstar>(si);
+      if (params.range_m > 0) p->setRange(params.range_m);
+      p->setGoalBias(params.goal_bias);
+      return p;
+    }
+    case OmplAlgorithm::PrmStar:
+      return std::make_shared<og::PRMstar>(si);
+    case OmplAlgorithm::BitStar: {
+      auto p = std::make_shared<og::BITstar>(si, "kBITstar");  // OMPL's default is the k-nearest variant
+      p->setSamplesPerBatch(static_cast<unsigned>(params.samples_per_batch));
+      return p;
+    }
   }
-  if (a == "rrtstar" || a == "informed_rrtstar") {
-    std::shared_ptr<og::RRTstar> p =
-        a == "rrtstar" ? std::make_shared<og::RRTstar>(si) : std::make_shared<og::InformedRRTstar>(si);
-    if (params.range_m > 0) p->setRange(params.range_m);
-    p->setGoalBias(params.goal_bias);
-    return p;
-  }
-  if (a == "prmstar") return std::make_shared<og::PRMstar>(si);
-  if (a == "bitstar") {
-    auto p = std::make_shared<og::BITstar>(si, "kBITstar");  // OMPL's default is the k-nearest variant
-    p->setSamplesPerBatch(static_cast<unsigned>(params.samples_per_batch));
-    return p;
-  }
-  throw std::invalid_argument("unknown OMPL algorithm " + a);
+  throw std::invalid_argument("unknown OMPL algorithm");
 }
 
 }  // namespace

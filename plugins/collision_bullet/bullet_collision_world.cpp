@@ -286,8 +286,12 @@ class BulletCollisionWorld final : public CollisionWorld {
 }  // namespace
 }  // namespace auvlab
 
-AUVLAB_PLUGIN_LIBRARY(registrar, "collision:bullet") {
-  registrar.addCollisionBackend("bullet", "3.24",
+namespace {
+constexpr const char* kBackends[] = {"bullet"};
+}  // namespace
+
+AUVLAB_PLUGIN_LIBRARY(registrar, auvlab::PluginKind::CollisionBackend, kBackends) {
+  registrar.addCollisionBackend(kBackends[0], "3.24",
                                 "Bullet: contact tests and GJK distances (cross-check of fcl)",
                                 [] { return std::make_unique<auvlab::BulletCollisionWorld>(); });
 }

@@ -40,6 +40,46 @@ TEST(Plugins, AParameterDeclaredTwiceIsRefusedAtRegistration) {
   }
 }
 
+namespace {
+struct Planned {
+  const char* alias;
+  int rank;
+};
+constexpr Planned kPlanned[] = {{"rrt_a", 1}, {"rrt_b", 2}};
+constexpr const char* kOne[] = {"solo"};
+}  // namespace
+
+TEST(Plugins, TheAliasSectionIsMadeFromTheLibrarysTableWhenItIsCompiled) {
+  // AUVLAB_PLUGIN_LIBRARY stores these words in the library's .auvlab_aliases section.
+  constexpr auto words = plugin_section::words<plugin_section::size(PluginKind::Planner, kPlanned)>(
+      PluginKind::Planner, kPlanned);
+  static_assert(words.back() == '\0');
+  EXPECT_STREQ(words.data(), "planner:rrt_a planner:rrt_b ");
+  constexpr auto one = plugin_section::words<plugin_section::size(PluginKind::CollisionBackend, kOne)>(
+      PluginKind::CollisionBackend, kOne);
+  EXPECT_STREQ(one.data(), "collision:solo ");
+}
+
+TEST(Plugins, ARegistrarRefusesAnAliasItsTableLacksAndOneOfItsTableThatNothingRegisters) {
+  const auto make = [](const AgentContext&) -> std::unique_ptr<Agent> { return nullptr; };
+  PluginRegistrar registrar("libtable.so", std::vector<std::string>{"agent:a", "agent:b"});
+  registrar.addAgent("a", "0.1", "declared", {}, make);
+  const std::string undeclared =
+      configErrorOf([&] { registrar.addAgent("c", "0.1", "not declared", {}, make); });
+  EXPECT_NE(undeclared.find("plugin library 'libtable.so' registers agent:c, which its AUVLAB_PLUGIN_LIBRARY "
+                            "aliases do not declare"),
+            std::string::npos)
+      << undeclared;
+  const std::string kind = configErrorOf(
+      [&] { registrar.addCollisionBackend("b", "0.1", "declared as an agent", [] { return nullptr; }); });
+  EXPECT_NE(kind.find("registers collision:b"), std::string::npos) << kind;
+  const std::string missing = configErrorOf([&] { registrar.finish(); });
+  EXPECT_NE(missing.find("'libtable.so' declares agent:b"), std::string::npos) << missing;
+  registrar.addAgent("b", "0.1", "declared", {}, make);
+  EXPECT_NO_THROW(registrar.finish());
+  EXPECT_EQ(registrar.entries().size(), 2u);
+}
+
 TEST(Plugins, LoadsAnAgentPluginFromAPathAndChecksItsParameters) {
   PluginRegistry registry({kTestPlugins});
   registry.loadLibrary("libauvlab_plugin_test_agent_plugin.so");

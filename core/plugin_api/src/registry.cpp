@@ -63,20 +63,6 @@ std::optional<std::vector<std::string>> declaredAliases(const std::string& file)
 }
 }  // namespace
 
-const char* kindName(PluginKind kind) {
-  switch (kind) {
-    case PluginKind::Agent:
-      return "agent";
-    case PluginKind::Learner:
-      return "learner";
-    case PluginKind::Planner:
-      return "planner";
-    case PluginKind::CollisionBackend:
-      return "collision";
-  }
-  return "?";
-}
-
 namespace {
 PluginInfo describePlugin(std::string alias, PluginKind kind, std::string version, std::string library,
                           std::string description, std::vector<ParamDecl> params) {
@@ -97,35 +83,53 @@ PluginInfo describePlugin(std::string alias, PluginKind kind, std::string versio
 }
 }  // namespace
 
+PluginInfo& PluginRegistrar::add(PluginInfo info) {
+  const std::string word = std::string(kindName(info.kind)) + ":" + info.alias;
+  if (declared_ && std::find(declared_->begin(), declared_->end(), word) == declared_->end())
+    throw ConfigError("plugin library '" + library_ + "' registers " + word +
+                      ", which its AUVLAB_PLUGIN_LIBRARY aliases do not declare");
+  return entries_.emplace_back(std::move(info));
+}
+
+void PluginRegistrar::finish() const {
+  if (!declared_) return;
+  for (const std::string& word : *declared_)
+    if (std::none_of(entries_.begin(), entries_.end(), [&](const PluginInfo& e) {
+          return std::string(kindName(e.kind)) + ":" + e.alias == word;
+        }))
+      throw ConfigError("plugin library '" + library_ + "' declares " + word +
+                        " in its AUVLAB_PLUGIN_LIBRARY aliases but registers nothing under it");
+}
+
 void PluginRegistrar::addAgent(std::string alias, std::string version, std::string description,
                                std::vector<ParamDecl> params,
                                std::function<std::unique_ptr<Agent>(const AgentContext&)> factory) {
-  entries_.push_back(describePlugin(std::move(alias), PluginKind::Agent, std::move(version), library_,
-                                    std::move(description), std::move(params)));
-  entries_.back().make_agent = std::move(factory);
+  add(describePlugin(std::move(alias), PluginKind::Agent, std::move(version), library_,
+                     std::move(description), std::move(params)))
+      .make_agent = std::move(factory);
 }
 
 void PluginRegistrar::addLearner(std::string alias, std::string version, std::string description,
                                  std::vector<ParamDecl> params,
                                  std::function<std::unique_ptr<Learner>(const LearnerContext&)> factory) {
-  entries_.push_back(describePlugin(std::move(alias), PluginKind::Learner, std::move(version), library_,
-                                    std::move(description), std::move(params)));
-  entries_.back().make_learner = std::move(factory);
+  add(describePlugin(std::move(alias), PluginKind::Learner, std::move(version), library_,
+                     std::move(description), std::move(params)))
+      .make_learner = std::move(factory);
 }
 
 void PluginRegistrar::addPlanner(std::string alias, std::string version, std::string description,
                                  std::vector<ParamDecl> params,
                                  std::function<std::unique_ptr<Planner>(const PlannerContext&)> factory) {
-  entries_.push_back(describePlugin(std::move(alias), PluginKind::Planner, std::move(version), library_,
-                                    std::move(description), std::move(params)));
-  entries_.back().make_planner = std::move(factory);
+  add(describePlugin(std::move(alias), PluginKind::Planner, std::move(version), library_,
+                     std::move(description), std::move(params)))
+      .make_planner = std::move(factory);
 }
 
 void PluginRegistrar::addCollisionBackend(std::string alias, std::string version, std::string description,
                                           std::function<std::unique_ptr<CollisionWorld>()> factory) {
-  entries_.push_back(describePlugin(std::move(alias), PluginKind::CollisionBackend, std::move(version),
-                                    library_, std::move(description), {}));
-  entries_.back().make_collision = std::move(factory);
+  add(describePlugin(std::move(alias), PluginKind::CollisionBackend, std::move(version), library_,
+                     std::move(description), {}))
+      .make_collision = std::move(factory);
 }
 
 PluginRegistry::PluginRegistry(std::vector<std::string> extra_paths) : search_path_(std::move(extra_paths)) {
@@ -199,25 +203,19 @@ void PluginRegistry::loadLibrary(const std::string& path_or_name) {
   const auto declared = declaredAliases(canonical);
   if (!declared) {
     dlclose(handle);
-    throw ConfigError(
-        "plugin library '" + canonical +
-        "' declares no aliases (build it with AUVLAB_PLUGIN_LIBRARY(registrar, \"KIND:ALIAS ...\"))");
+    throw ConfigError("plugin library '" + canonical +
+                      "' declares no aliases (build it with AUVLAB_PLUGIN_LIBRARY(registrar, KIND, TABLE))");
   }
   std::vector<PluginInfo> entries;
-  {
-    PluginRegistrar registrar(canonical);
+  try {  // what it registers must be what its file declares (PluginRegistrar checks both ways)
+    PluginRegistrar registrar(canonical, *declared);
     reg(&registrar);
+    registrar.finish();
     entries = std::move(registrar.entries());
+  } catch (const ConfigError&) {
+    dlclose(handle);  // the registrar, holding the library's factories, is gone by now
+    throw;
   }
-  for (const auto& e : entries)
-    if (std::find(declared->begin(), declared->end(), std::string(kindName(e.kind)) + ":" + e.alias) ==
-        declared->end()) {
-      const std::string what = std::string(kindName(e.kind)) + ":" + e.alias;
-      entries.clear();
-      dlclose(handle);
-      throw ConfigError("plugin library '" + canonical + "' registers " + what +
-                        ", which its AUVLAB_PLUGIN_LIBRARY aliases do not declare");
-    }
   for (const auto& e : entries)
     if (const PluginInfo* other = find(e.alias, e.kind)) {
       const std::string first = other->library;

@@ -7,18 +7,25 @@
 // registry. A library whose ABI tag differs from the core's (another auvlab version, other public
 // headers, another compiler or standard library) is refused, naming both tags.
 //
-// A plugin library:
+// A plugin library lists what it provides once, in a constexpr table (of aliases, or of structs with an
+// `alias` member), and registers it from that table:
 //   #include "auvlab/plugin_api/registry.h"
-//   AUVLAB_PLUGIN_LIBRARY(registrar, "planner:rrtconnect") {
-//     registrar.addPlanner("rrtconnect", "1.0", "OMPL RRT-Connect", {ParamDecl::real(...)}, factory);
+//   constexpr const char* kPlanners[] = {"rrtconnect", "rrtstar"};
+//   AUVLAB_PLUGIN_LIBRARY(registrar, auvlab::PluginKind::Planner, kPlanners) {
+//     for (const char* alias : kPlanners)
+//       registrar.addPlanner(alias, "1.0", "OMPL ...", declaredParams(alias), factory);
 //     // addAgent (agents/agent.h), addLearner (plugin_api/learner.h), addCollisionBackend likewise
 //   }
 //
 // Thread safety: load and look up from one thread; created objects follow their own rules.
 
+#include <array>
+#include <cstddef>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "auvlab/env/observation.h"
@@ -53,7 +60,20 @@ class PluginRegistry;
 /// What a plugin provides. A learner acts like an agent and also trains (plugin_api/learner.h): its own
 /// kind, so "can this be trained?" is a registry question, answered without building its networks.
 enum class PluginKind { Agent, Learner, Planner, CollisionBackend };
-const char* kindName(PluginKind kind);
+/// "agent", "learner", "planner", "collision": the KIND of a "KIND:ALIAS" word.
+constexpr const char* kindName(PluginKind kind) {
+  switch (kind) {
+    case PluginKind::Agent:
+      return "agent";
+    case PluginKind::Learner:
+      return "learner";
+    case PluginKind::Planner:
+      return "planner";
+    case PluginKind::CollisionBackend:
+      return "collision";
+  }
+  return "?";
+}
 
 /// What an agent factory receives.
 struct AgentContext {
@@ -85,10 +105,13 @@ struct PluginInfo {
   std::function<std::unique_ptr<CollisionWorld>()> make_collision;
 };
 
-/// What a plugin library's registration function receives.
+/// What a plugin library's registration function receives. Given the "KIND:ALIAS" words the library
+/// declares (its AUVLAB_PLUGIN_LIBRARY table), it refuses an alias the table does not hold, and finish()
+/// one the table holds but nothing registered; the built-ins are registered without such a list.
 class PluginRegistrar {
  public:
-  explicit PluginRegistrar(std::string library) : library_(std::move(library)) {}
+  explicit PluginRegistrar(std::string library, std::optional<std::vector<std::string>> declared = {})
+      : library_(std::move(library)), declared_(std::move(declared)) {}
   void addAgent(std::string alias, std::string version, std::string description,
                 std::vector<ParamDecl> params,
                 std::function<std::unique_ptr<Agent>(const AgentContext&)> factory);
@@ -100,10 +123,15 @@ class PluginRegistrar {
                   std::function<std::unique_ptr<Planner>(const PlannerContext&)> factory);
   void addCollisionBackend(std::string alias, std::string version, std::string description,
                            std::function<std::unique_ptr<CollisionWorld>()> factory);
+  /// ConfigError naming the library and the first declared alias that nothing registered.
+  void finish() const;
   std::vector<PluginInfo>& entries() { return entries_; }
 
  private:
+  /// Appends `info` (ConfigError when the declared aliases lack it) and returns it.
+  PluginInfo& add(PluginInfo info);
   std::string library_;
+  std::optional<std::vector<std::string>> declared_;
   std::vector<PluginInfo> entries_;
 };
 
@@ -170,22 +198,65 @@ class PluginRegistry {
 
 }  // namespace auvlab
 
+namespace auvlab::plugin_section {
+/// An entry's alias: the entry itself (a const char*) or its `alias` member.
+template <class Entry>
+constexpr const char* aliasOf(const Entry& entry) {
+  if constexpr (std::is_convertible_v<const Entry&, const char*>)
+    return entry;
+  else
+    return entry.alias;
+}
+constexpr std::size_t length(const char* text) {
+  std::size_t n = 0;
+  while (text[n] != '\0') ++n;
+  return n;
+}
+/// The bytes of "KIND:ALIAS KIND:ALIAS ... " for every entry of `table`, with the closing NUL.
+template <class Table>
+constexpr std::size_t size(PluginKind kind, const Table& table) {
+  std::size_t n = 1;
+  for (const auto& entry : table) n += length(kindName(kind)) + 1 + length(aliasOf(entry)) + 1;
+  return n;
+}
+/// Those words, made when the library is compiled (the registry reads them from its file).
+template <std::size_t N, class Table>
+constexpr std::array<char, N> words(PluginKind kind, const Table& table) {
+  std::array<char, N> out{};
+  std::size_t i = 0;
+  const auto put = [&](const char* text) {
+    while (*text != '\0') out[i++] = *text++;
+  };
+  for (const auto& entry : table) {
+    put(kindName(kind));
+    out[i++] = ':';
+    put(aliasOf(entry));
+    out[i++] = ' ';
+  }
+  return out;
+}
+}  // namespace auvlab::plugin_section
+
 #define AUVLAB_PLUGIN_EXPORT extern "C" __attribute__((visibility("default")))
+#define AUVLAB_PLUGIN_ALIAS_SECTION \
+  extern "C" __attribute__((visibility("default"), used, section(".auvlab_aliases")))
 
 /// Defines a plugin library's entry points, its ABI tag and the aliases it registers, then the function
-/// that registers its factories (follow the macro with its body). `aliases` lists "KIND:ALIAS" words
-/// (kinds: agent, learner, planner, collision), e.g. "planner:rrtconnect planner:rrtstar". They are stored in
-/// an ELF section the registry reads from the file without loading it, so that asking for an alias loads only
-/// the library that declares it, and an unknown alias loads nothing; a library that registers an alias it did
-/// not declare is refused.
-#define AUVLAB_PLUGIN_LIBRARY(registrar, aliases)                                     \
-  extern "C" __attribute__((visibility("default"), used, section(".auvlab_aliases"))) \
-  const char auvlab_plugin_aliases[] = aliases;                                       \
-  static void auvlabRegisterPlugins(::auvlab::PluginRegistrar& registrar);            \
-  AUVLAB_PLUGIN_EXPORT const char* auvlab_plugin_abi_tag() {                          \
-    return AUVLAB_ABI_TAG;                                                            \
-  }                                                                                   \
-  AUVLAB_PLUGIN_EXPORT void auvlab_plugin_register(::auvlab::PluginRegistrar* r) {    \
-    auvlabRegisterPlugins(*r);                                                        \
-  }                                                                                   \
+/// that registers its factories (follow the macro with its body). `table` is the constexpr array of what
+/// the library provides, all of `kind` (a PluginKind): aliases, or structs with an `alias` member; the
+/// body registers them from it. Their "KIND:ALIAS" words (kinds: agent, learner, planner, collision) are
+/// made from the table when the library is compiled and stored in an ELF section the registry reads from
+/// the file without loading it, so that asking for an alias loads only the library that declares it, and
+/// an unknown alias loads nothing; a library that registers an alias its table lacks, or leaves one of
+/// its table's aliases unregistered, is refused.
+#define AUVLAB_PLUGIN_LIBRARY(registrar, kind, table)                                            \
+  AUVLAB_PLUGIN_ALIAS_SECTION constexpr auto auvlab_plugin_aliases =                             \
+      ::auvlab::plugin_section::words<::auvlab::plugin_section::size(kind, table)>(kind, table); \
+  static void auvlabRegisterPlugins(::auvlab::PluginRegistrar& registrar);                       \
+  AUVLAB_PLUGIN_EXPORT const char* auvlab_plugin_abi_tag() {                                     \
+    return AUVLAB_ABI_TAG;                                                                       \
+  }                                                                                              \
+  AUVLAB_PLUGIN_EXPORT void auvlab_plugin_register(::auvlab::PluginRegistrar* r) {               \
+    auvlabRegisterPlugins(*r);                                                                   \
+  }                                                                                              \
   static void auvlabRegisterPlugins(::auvlab::PluginRegistrar& registrar)
