@@ -239,7 +239,7 @@ struct OmplPlanner::Impl {
 };
 
 OmplPlanner::OmplPlanner(std::shared_ptr<const SceneAssets> assets, OmplPlannerParams params)
-    : assets_(std::move(assets)), params_(std::move(params)) {
+    : assets_(std::move(assets)), params_(params) {
   static const bool quiet = [] {
     ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
     ompl::RNG::setSeed(20260213);  // OMPL's process-wide seed (see the header on determinism)
