@@ -24,17 +24,17 @@ template <class V>
 void describe(V& v, DdpgParams& p) {
   describe(v, p.common);
   describe(v, p.replay);
-  v.field("lr_actor", p.lr_actor, {1e-7, 1.0, "actor learning rate"});
-  v.field("action_noise", p.action_noise, {0.0, 2.0, "std of the Gaussian noise on a"});
-  v.choice("actor_output", p.actor_output,
-           {{"tanh", ActorOutput::Tanh}, {"inverting_gradients", ActorOutput::InvertingGradients}},
-           "bound a by tanh or by inverting gradients (Hausknecht and Stone 2016)");
+  v.field("lr_actor", p.lr_actor, {.min = 1e-7, .max = 1.0, .doc = "actor learning rate"});
+  v.field("action_noise", p.action_noise, {.min = 0.0, .max = 2.0, .doc = "std of the Gaussian noise on a"});
+  enumField(v, "actor_output", p.actor_output,
+            {{"tanh", ActorOutput::Tanh}, {"inverting_gradients", ActorOutput::InvertingGradients}},
+            {.doc = "bound a by tanh or by inverting gradients (Hausknecht and Stone 2016)"});
 }
 
 class DdpgLearner final : public ReplayLearner {
  public:
-  DdpgLearner(const ObservationLayout& layout, const ParamSet& given, const DdpgParams& p)
-      : ReplayLearner("ddpg", layout, given, p.common, p.replay, {"q_loss", "actor_loss", "mean_q"},
+  DdpgLearner(std::string alias, const ObservationLayout& layout, const ParamSet& given, const DdpgParams& p)
+      : ReplayLearner(std::move(alias), layout, given, p.common, p.replay, {"q_loss", "actor_loss", "mean_q"},
                       kContinuousDim),
         params_(p) {
     const int64_t h = p.common.hidden;
@@ -138,8 +138,9 @@ std::vector<ParamDecl> ddpgParams() {
                                                   {"batch_size", ParamSearch::range(32, 256, true)},
                                                   {"n_step", ParamSearch::range(1, 5)}});
 }
-std::unique_ptr<TorchLearner> makeDdpg(const ObservationLayout& layout, const ParamSet& p) {
-  return std::make_unique<DdpgLearner>(layout, p, readParams<DdpgParams>(p));
+std::unique_ptr<TorchLearner> makeDdpg(std::string alias, const ObservationLayout& layout,
+                                       const ParamSet& p) {
+  return std::make_unique<DdpgLearner>(std::move(alias), layout, p, readParams<DdpgParams>(p));
 }
 
 }  // namespace auvlab::learning
