@@ -35,7 +35,7 @@ target_link_libraries(auvlab_dhea_network PUBLIC auvlab_torch_kernels auvlab::co
 set_target_properties(auvlab_dhea_network PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The learner as a static library (the plugin and the benchmarks link it), and the plugin.
-add_library(auvlab_dhea_learner STATIC dhea_mecd/dhea_mecd_learner.cpp)
+add_library(auvlab_dhea_learner STATIC dhea_mecd/dhea_mecd_learner.cpp dhea_mecd/recurrent_state.cpp)
 target_link_libraries(auvlab_dhea_learner PUBLIC auvlab_dhea_network auvlab_learning_common auvlab_torch_learner auvlab::core
                       PRIVATE nlohmann_json::nlohmann_json)
 set_target_properties(auvlab_dhea_learner PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -44,17 +44,18 @@ target_link_libraries(auvlab_plugin_dhea_mecd PRIVATE auvlab_dhea_learner)
 set_target_properties(auvlab_plugin_dhea_mecd PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AUVLAB_PLUGIN_OUTPUT_DIR}
                       CXX_VISIBILITY_PRESET hidden)
 
-# The base every LibTorch learner shares (common/torch_learner.h), with the baselines' replay learner;
-# then the baseline learners (baselines/): one static library (tests link it) and one plugin.
-add_library(auvlab_torch_learner STATIC common/torch_learner.cpp baselines/replay_learner.cpp)
-target_include_directories(auvlab_torch_learner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common
-                           ${CMAKE_CURRENT_SOURCE_DIR}/baselines)
+# The bases every LibTorch learner shares (common/torch_learner.h, and common/replay_learner.h for the
+# off-policy ones); then the baseline learners (baselines/): one static library (tests link it) and one
+# plugin.
+add_library(auvlab_torch_learner STATIC common/torch_learner.cpp common/replay_learner.cpp)
+target_include_directories(auvlab_torch_learner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
 target_link_libraries(auvlab_torch_learner PUBLIC auvlab_learning_common auvlab_torch_kernels ${TORCH_LIBRARIES}
                       PRIVATE nlohmann_json::nlohmann_json)
 set_target_properties(auvlab_torch_learner PROPERTIES POSITION_INDEPENDENT_CODE ON)
 auvlab_warnings(auvlab_torch_learner)
 add_library(auvlab_baselines STATIC baselines/dqn.cpp baselines/pdqn.cpp baselines/ddpg.cpp baselines/sac.cpp
                                     baselines/on_policy.cpp baselines/baselines.cpp)
+target_include_directories(auvlab_baselines PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/baselines)
 target_link_libraries(auvlab_baselines PUBLIC auvlab_torch_learner)
 set_target_properties(auvlab_baselines PROPERTIES POSITION_INDEPENDENT_CODE ON)
 auvlab_warnings(auvlab_baselines)

@@ -53,10 +53,6 @@ std::vector<torch::Tensor> concat(std::vector<torch::Tensor> a, const std::vecto
   a.insert(a.end(), b.begin(), b.end());
   return a;
 }
-std::vector<float> toFloats(const torch::Tensor& t) {
-  const torch::Tensor c = t.contiguous();
-  return {c.data_ptr<float>(), c.data_ptr<float>() + c.numel()};
-}
 std::vector<std::string> expertKeys(const DheaParams& p) {
   const long n = p.decision == DecisionKind::Single ? 1 : p.experts;  // ablation: one expert
   std::vector<std::string> keys;
@@ -77,6 +73,44 @@ std::vector<std::string> statKeys(const DheaParams& p) {
   keys.insert(keys.end(), experts.begin(), experts.end());
   return keys;
 }
+/// The networks' configuration from the parameters and the observation's layout.
+NetworkConfig networkConfig(const ObservationLayout& layout, const DheaParams& p) {
+  NetworkConfig net;
+  EncoderGrouping grouping = encoderGrouping(layout, p.space_group);
+  net.group_sizes = grouping.sizes;
+  net.input_order = std::move(grouping.order);
+  const bool single = p.decision == DecisionKind::Single;  // ablation: one expert, no gating
+  net.experts = single ? 1 : static_cast<int>(p.experts);
+  net.top_k = single ? 1 : static_cast<int>(std::min(p.top_k, p.experts));
+  net.flat_encoder = p.encoder == EncoderKind::Flat;
+  net.zero_bias_init = p.bias_init == BiasInit::Zero;
+  net.centered_input = p.encoder_input == EncoderInput::Centered;
+  net.encoder_width = static_cast<int>(p.encoder_width);
+  net.token_dim = static_cast<int>(p.token_dim);
+  net.z_dim = static_cast<int>(p.z_dim);
+  net.expert_hidden = static_cast<int>(p.expert_hidden);
+  net.dropout = p.dropout;
+  net.tanh_actor = p.actor_output == ActorOutput::Tanh;
+  net.actor_reads_observation = p.actor_input == ActorInput::Observation;
+  net.stored_state = p.recurrent_state == RecurrentState::Stored;
+  net.normalized_gate = p.gate_score == GateScore::Normalized;
+  net.discrete_actions = p.hold_maneuver ? kManeuvers : kManeuvers - 1;
+  if (net.token_dim % net.heads != 0)
+    throw ConfigError("dhea_mecd: token_dim " + std::to_string(net.token_dim) +
+                      " must be divisible by 6 heads");
+  return net;
+}
+/// The shared base's replay parameters from DHEA-MECD's own.
+learning::ReplayParams replayParams(const DheaParams& p) {
+  return {p.buffer_size, p.batch_size, p.n_step, p.per_alpha, p.tau, p.schedule};
+}
+/// The actor loss's gradient at c (Eq. 35): through tanh's bound, -dQ/dc; unbounded, inverting gradients.
+torch::Tensor throughTanh(const torch::Tensor& dq_dc, const torch::Tensor& /*c*/) {
+  return -dq_dc;
+}
+torch::Tensor invertingGradients(const torch::Tensor& dq_dc, const torch::Tensor& c) {
+  return learning::invertedGradient(dq_dc, c);
+}
 }  // namespace
 
 DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet& given, std::string alias)
@@ -84,31 +118,16 @@ DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet
 
 DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet& given, std::string alias,
                                  const DheaParams& p)
-    : TorchLearner(std::move(alias), layout, given, p.seed, p.threads, statKeys(p)),
+    : DheaMecdLearner(layout, given, std::move(alias), p, networkConfig(layout, p)) {}
+
+DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet& given, std::string alias,
+                                 const DheaParams& p, NetworkConfig net)
+    // The replay's stream keeps its name from before the shared base: seeded runs are unchanged.
+    : ReplayLearner(std::move(alias), layout, given, p.seed, p.threads, p.gamma, replayParams(p), statKeys(p),
+                    {kActionParams, storedStateDim(net), "replay"}),
       params_(p),
+      net_(std::move(net)),
       expert_keys_(expertKeys(p)) {
-  EncoderGrouping grouping = encoderGrouping(layout, p.space_group);
-  net_.group_sizes = grouping.sizes;
-  net_.input_order = std::move(grouping.order);
-  const bool single = p.decision == DecisionKind::Single;  // ablation: one expert, no gating
-  net_.experts = single ? 1 : static_cast<int>(p.experts);
-  net_.top_k = single ? 1 : static_cast<int>(std::min(p.top_k, p.experts));
-  net_.flat_encoder = p.encoder == EncoderKind::Flat;
-  net_.zero_bias_init = p.bias_init == BiasInit::Zero;
-  net_.centered_input = p.encoder_input == EncoderInput::Centered;
-  net_.encoder_width = static_cast<int>(p.encoder_width);
-  net_.token_dim = static_cast<int>(p.token_dim);
-  net_.z_dim = static_cast<int>(p.z_dim);
-  net_.expert_hidden = static_cast<int>(p.expert_hidden);
-  net_.dropout = p.dropout;
-  net_.tanh_actor = p.actor_output == ActorOutput::Tanh;
-  net_.actor_reads_observation = p.actor_input == ActorInput::Observation;
-  net_.stored_state = p.recurrent_state == RecurrentState::Stored;
-  net_.normalized_gate = p.gate_score == GateScore::Normalized;
-  net_.discrete_actions = p.hold_maneuver ? kManeuvers : kManeuvers - 1;
-  if (net_.token_dim % net_.heads != 0)
-    throw ConfigError("dhea_mecd: token_dim " + std::to_string(net_.token_dim) +
-                      " must be divisible by 6 heads");
   {
     // The networks initialize from the learner's seed (torch's default generator, seeded here); the
     // learner's own generator, a copy of that stream, serves dropout and is saved with it.
@@ -146,13 +165,17 @@ DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet
   addOptimizer("critic_adam", *critic_opt_);
   addOptimizer("actor_adam", *actor_opt_);
   addCounter("episodes", episodes_);
-  replay_ = std::make_unique<learning::PrioritizedReplay>(
-      static_cast<std::size_t>(p.buffer_size), layout.dim(), kActionParams, p.per_alpha,
-      Rng::derive(static_cast<std::uint64_t>(p.seed), "replay"), stateDim());
-  n_step_ = std::make_unique<learning::NStepAccumulator>(static_cast<int>(p.n_step), p.gamma);
+  // Each switch picks its implementation here, once.
+  state_ = makeStateStore(net_, p.param_masking);
   actor_gradient_ = actorGradient(p, net_.stored_state);
+  actor_loss_gradient_ = net_.tanh_actor ? throughTanh : invertingGradients;
+  const bool blend = p.target_update != TargetUpdate::Hard;
+  critic_blend_ = blend ? &target_critic_params_ : nullptr;
+  actor_blend_ = blend ? &target_actor_params_ : nullptr;
+  follow_targets_ = p.target_update == TargetUpdate::Soft   ? &DheaMecdLearner::followSoft
+                    : p.target_update == TargetUpdate::Hard ? &DheaMecdLearner::followHard
+                                                            : &DheaMecdLearner::followBoth;
   reseedExploration("explore");  // the stream's name before the shared base: seeded runs are unchanged
-  resetState();
 }
 
 void DheaMecdLearner::applyComputeSettings() const {
@@ -163,28 +186,11 @@ void DheaMecdLearner::applyComputeSettings() const {
 }
 
 int DheaMecdLearner::stateDim() const {
-  return net_.stored_state ? net_.actor_hidden + net_.experts * net_.expert_hidden : 0;
+  return state_->dim();
 }
 
 void DheaMecdLearner::resetState() {
-  if (!net_.stored_state) return;
-  h_actor_ = torch::zeros({1, net_.actor_hidden});
-  h_experts_ = torch::zeros({net_.experts, 1, net_.expert_hidden});
-  state_before_ = flatState();
-}
-
-std::vector<float> DheaMecdLearner::flatState() const {
-  std::vector<float> v = toFloats(h_actor_), e = toFloats(h_experts_);
-  v.insert(v.end(), e.begin(), e.end());
-  return v;
-}
-
-DheaMecdLearner::BatchState DheaMecdLearner::batchState(const std::vector<float>& flat, int64_t B) const {
-  if (!net_.stored_state) return {};
-  const torch::Tensor x = learning::rows(flat, B, stateDim());
-  const int64_t Ha = net_.actor_hidden, N = net_.experts, H = net_.expert_hidden;
-  return {x.narrow(1, 0, Ha).contiguous(),
-          x.narrow(1, Ha, N * H).reshape({B, N, H}).permute({1, 0, 2}).contiguous()};
+  state_->reset();
 }
 
 void DheaMecdLearner::hardUpdateTargets() {
@@ -214,9 +220,8 @@ DheaMecdLearner::Decision DheaMecdLearner::decide(std::span<const double> obs) {
   const torch::Tensor s = torch::from_blob(f.data(), {1, static_cast<int64_t>(f.size())}, torch::kFloat32);
   Decision out;
   out.z = encoder_->forward(s);
-  const torch::Tensor c = actor_(actorInput(out.z, s), h_actor_, &out.h_actor);  // Eq. 24-25
-  const ExpertState state{h_experts_};
-  out.q = allManeuvers(*experts_, out.z, c, &out.alpha, net_.stored_state ? &state : nullptr);
+  const torch::Tensor c = actor_(actorInput(out.z, s), state_->actor(), &out.h_actor);  // Eq. 24-25
+  out.q = allManeuvers(*experts_, out.z, c, &out.alpha, state_->experts());
   out.action.d = static_cast<int>(out.q.argmax(1).item<int64_t>());  // Eq. 29-30
   const auto acc = c.accessor<float, 2>();
   for (int k = 0; k < kActionParams; ++k)
@@ -230,28 +235,6 @@ HybridAction DheaMecdLearner::greedy(const std::vector<double>& obs, torch::Tens
   return decision.action;
 }
 
-void DheaMecdLearner::advanceState(const Decision& decision, const HybridAction& executed) {
-  // h_t of the actor depends on z_t only; the experts' GRUs read [z_t; c_t], so their h_t is computed
-  // for the action executed (after exploration), from that maneuver's pass when masking.
-  if (!net_.stored_state) return;
-  c10::InferenceMode guard;
-  std::array<float, kActionParams> c{};
-  for (int k = 0; k < kActionParams; ++k)
-    c[static_cast<std::size_t>(k)] = static_cast<float>(executed.c[static_cast<std::size_t>(k)]);
-  const torch::Tensor c_t = torch::from_blob(c.data(), {1, kActionParams}, torch::kFloat32);
-  torch::Tensor h_next;
-  if (params_.param_masking) {
-    const ExpertState state{h_experts_, &h_next};
-    experts_->maskedExpertValues(decision.z, c_t, &state);
-    h_next = h_next.select(1, executed.d);
-  } else {
-    h_next = experts_->nextState(decision.z, c_t, h_experts_);
-  }
-  state_before_ = flatState();
-  h_actor_ = decision.h_actor.clone();
-  h_experts_ = h_next.clone();
-}
-
 std::vector<double> DheaMecdLearner::qValues(const std::vector<double>& obs) {
   // The decision already evaluated Q for every maneuver (Eq. 29); no second pass.
   const torch::Tensor q = decide(obs).q.contiguous();
@@ -261,10 +244,7 @@ std::vector<double> DheaMecdLearner::qValues(const std::vector<double>& obs) {
 double DheaMecdLearner::tdTarget(const std::vector<double>& next_obs, double reward, double discount) {
   std::vector<float> f(next_obs.begin(), next_obs.end());
   const torch::Tensor s2 = torch::from_blob(f.data(), {1, static_cast<int64_t>(f.size())}, torch::kFloat32);
-  const BatchState zero = net_.stored_state
-                              ? batchState(std::vector<float>(static_cast<std::size_t>(stateDim())), 1)
-                              : BatchState{};
-  return tdTarget(s2, torch::full({1}, reward), torch::full({1}, discount), zero).item<double>();
+  return tdTarget(s2, torch::full({1}, reward), torch::full({1}, discount), state_->zeros(1)).item<double>();
 }
 
 HybridAction DheaMecdLearner::act(std::span<const double> obs) {
@@ -282,7 +262,7 @@ HybridAction DheaMecdLearner::act(std::span<const double> obs) {
   if (training_)
     a = learning::explore(a, rng_, epsilon(), params_.action_noise, net_.discrete_actions,
                           params_.exploration_params == ExplorationParams::Uniform);
-  advanceState(decision, a);
+  state_->advance(*experts_, decision.z, decision.h_actor, a);  // h_t (zero-state: nothing)
   return a;
 }
 
@@ -295,17 +275,9 @@ void DheaMecdLearner::observe(const Transition& transition) {
   // A step-limit end bootstraps from s' (it is not terminal), unless `truncation: terminal`.
   Transition t = transition;
   if (t.truncated && params_.truncation == Truncation::Terminal) t.terminal = true;
-  // Stored state: h_{t-1} rides with the step through the n-step accumulator; the state at s_{t+n} is
-  // the learner's current one (h_{t+n-1}, advanced when acting).
-  const std::vector<float> state_now = net_.stored_state ? flatState() : std::vector<float>();
-  n_step_->push(t, std::vector<double>(state_before_.begin(), state_before_.end()),
-                [&](const std::vector<double>& s, const HybridAction& a, const std::vector<double>& h,
-                    double ret, const std::vector<double>& s_n, double discount, bool overridden) {
-                  const std::vector<float> h_in(h.begin(), h.end());
-                  replay_->add(s, a.d, a.c.data(), ret, s_n, discount, h_in.empty() ? nullptr : h_in.data(),
-                               state_now.empty() ? nullptr : state_now.data(), overridden);
-                });
-  ++env_steps_;
+  // With stored state, h_{t-1} (stateBefore) rides with the step through the n-step accumulator; the
+  // state at s_{t+n} is the learner's current one (stateNow: h_{t+n-1}, advanced when acting).
+  ReplayLearner::observe(t);
 }
 
 torch::Tensor DheaMecdLearner::allManeuvers(ExpertsImpl& experts, const torch::Tensor& z,
@@ -339,38 +311,22 @@ torch::Tensor DheaMecdLearner::tdTarget(const torch::Tensor& s2, const torch::Te
     const torch::Tensor z2 = target_encoder_->forward(s2);
     const ExpertState experts_state{state.experts};
     const torch::Tensor c2 = target_actor_(actorInput(z2, s2), state.actor).clamp(-1.0, 1.0);
-    const torch::Tensor q2 =
-        allManeuvers(*target_experts_, z2, c2, nullptr, net_.stored_state ? &experts_state : nullptr);
+    const torch::Tensor q2 = allManeuvers(*target_experts_, z2, c2, nullptr, state_->experts(experts_state));
     y = r + discount * std::get<0>(q2.max(1));  // discount = gamma^n, 0 after a terminal state
   }
   return y.clone();  // a normal tensor again, usable in the autograd graph of the update
 }
 
-int DheaMecdLearner::update() {
-  const int due = training_ ? params_.schedule.due(env_steps_, static_cast<long>(replay_->size())) : 0;
-  for (int k = 0; k < due; ++k) gradientStep();
-  return due;
-}
-
 DheaMecdLearner::Minibatch DheaMecdLearner::sampleMinibatch() {
-  const int64_t B = params_.batch_size;
-  const int64_t S = net_.observationDim();
   const double beta =
       std::min(1.0, params_.per_beta + (1.0 - params_.per_beta) * static_cast<double>(updates_) /
                                            static_cast<double>(params_.per_beta_steps));
-  const learning::ReplayBatch b = replay_->sample(static_cast<std::size_t>(B), beta);
   Minibatch m;
-  m.s = learning::rows(b.obs, B, S);
-  m.s2 = learning::rows(b.next_obs, B, S);
-  m.c = learning::rows(b.action_params, B, kActionParams);
-  m.r = learning::rows(b.reward, B, 1).squeeze(1);
-  m.discount = learning::rows(b.discount, B, 1).squeeze(1);
-  m.w = learning::rows(b.weights, B, 1).squeeze(1);
-  m.d = torch::from_blob(const_cast<int64_t*>(b.discrete.data()), {B}, torch::kInt64).clone();
-  m.indices = b.indices;
-  // Stored state (R2D2): the recurrent state recorded when acting, at s and at s'.
-  m.state = batchState(b.state, B);
-  m.next_state = batchState(b.next_state, B);
+  static_cast<learning::TensorBatch&>(m) = sample(beta);
+  // Stored state (R2D2): the recurrent state recorded when acting, at s and at s' (zero-state: none).
+  const int64_t B = params_.batch_size;
+  m.state = state_->batch(m.h, B);
+  m.next_state = state_->batch(m.h2, B);
   m.experts_state = ExpertState{m.state.experts};
   return m;
 }
@@ -399,19 +355,8 @@ void DheaMecdLearner::gradientStep() {
   if (!std::isfinite(q_loss) || !std::isfinite(actor_loss))
     throw std::runtime_error(name_ + ": non-finite loss at update " + std::to_string(updates_) + " (q_loss " +
                              std::to_string(q_loss) + ", actor_loss " + std::to_string(actor_loss) + ")");
-  ++updates_;
-  if (params_.target_update != TargetUpdate::Hard) {
-    // The parameters followed in the optimizer steps; the BatchNorm statistics follow here.
-    copyFloatingBuffers(*target_encoder_, *encoder_);
-    copyFloatingBuffers(*target_experts_, *experts_);
-  }
-  if (params_.target_update != TargetUpdate::Soft && updates_ % params_.target_update_interval == 0)
-    hardUpdateTargets();
-
-  // New priorities from the TD errors (Eq. 31).
-  const torch::Tensor abs_td = critic.td.detach().abs().contiguous();
-  std::vector<float> td_errors(abs_td.data_ptr<float>(), abs_td.data_ptr<float>() + abs_td.numel());
-  replay_->updatePriorities(m.indices, td_errors);
+  (this->*follow_targets_)(updates_ + 1);  // the base counts this update when it returns
+  reprioritize(m, critic.td);              // new priorities from the TD errors (Eq. 31)
 
   addStat("q_loss", q_loss);
   addStat("actor_loss", actor_loss);
@@ -428,9 +373,9 @@ DheaMecdLearner::CriticStep DheaMecdLearner::criticStep(const Minibatch& m,
   CriticStep out;
   out.z = encodeForUpdate(m.s);
   torch::Tensor alpha;
-  out.q = taken(*experts_, out.z, m.c, m.d, &alpha, expertsIn(m));
+  out.q = taken(*experts_, out.z, m.a, m.d, &alpha, expertsIn(m));
   out.td = target.get() - out.q;
-  out.q_loss = (m.w * out.td.pow(2)).mean();
+  out.q_loss = (m.weights * out.td.pow(2)).mean();
   // Load balancing (Shazeer et al. 2017; the paper is silent): the squared coefficient of variation of
   // each expert's total gate weight over the batch keeps the router from collapsing onto one expert.
   torch::Tensor loss = out.q_loss;
@@ -441,7 +386,7 @@ DheaMecdLearner::CriticStep DheaMecdLearner::criticStep(const Minibatch& m,
   critic_params_.zeroGrad();
   loss.backward();
   // Clipping, Adam and the soft target update (tau) in one pass over the parameters (FlatAdam).
-  stepOptimizer(*critic_opt_, critic_params_, target_critic_params_);
+  stepOptimizer(*critic_opt_, critic_params_, critic_blend_);
   return out;
 }
 
@@ -473,18 +418,31 @@ double DheaMecdLearner::actorStep(const Minibatch& m, const torch::Tensor& z_fix
   }
   actor_params_.zeroGrad();
   // The gradient of the actor loss (-objective) at c; bounded by inverting gradients unless tanh is.
-  c_mu.backward(net_.tanh_actor ? -dq_dc : learning::invertedGradient(dq_dc, c_mu));
+  c_mu.backward(actor_loss_gradient_(dq_dc, c_mu));
   const torch::Tensor actor_loss = -objective;
-  stepOptimizer(*actor_opt_, actor_params_, target_actor_params_);
+  stepOptimizer(*actor_opt_, actor_params_, actor_blend_);
   return actor_loss.item<double>();
 }
 
 void DheaMecdLearner::stepOptimizer(learning::FlatAdam& optimizer, learning::FlatParameters& online,
-                                    learning::FlatParameters& target) {
+                                    learning::FlatParameters* blend) {
   const double clip = params_.grad_clip;
-  const bool soft = params_.target_update != TargetUpdate::Hard;
-  optimizer.step(clip > 0 ? learning::FlatAdam::clipScale(online.grad(), clip) : 1.0,
-                 soft ? &target : nullptr, params_.tau);
+  optimizer.step(clip > 0 ? learning::FlatAdam::clipScale(online.grad(), clip) : 1.0, blend, params_.tau);
+}
+
+void DheaMecdLearner::followSoft(long /*update*/) {
+  // The parameters followed in the optimizer steps; the BatchNorm statistics follow here.
+  copyFloatingBuffers(*target_encoder_, *encoder_);
+  copyFloatingBuffers(*target_experts_, *experts_);
+}
+
+void DheaMecdLearner::followHard(long update) {
+  if (update % params_.target_update_interval == 0) hardUpdateTargets();
+}
+
+void DheaMecdLearner::followBoth(long update) {
+  followSoft(update);
+  followHard(update);
 }
 
 torch::Tensor DheaMecdLearner::encodeForUpdate(const torch::Tensor& s) {
@@ -500,14 +458,6 @@ LearnerStats DheaMecdLearner::episodeStats() {
   s["updates"] = static_cast<double>(episode_updates_);
   if (training_) ++episodes_;  // called once per training episode, before its checkpoint
   return s;
-}
-
-void DheaMecdLearner::saveExtra(const std::string& dir) const {
-  replay_->save(dir + "/replay.bin");
-}
-
-void DheaMecdLearner::loadExtra(const std::string& dir) {
-  replay_->load(dir + "/replay.bin");
 }
 
 void DheaMecdLearner::networksLoaded() {

@@ -20,8 +20,13 @@
 // live in flat buffers (learners/common/flat_parameters.h) so that Adam, clipping and the soft target
 // update are one pass over them (learners/common/flat_adam.h).
 //
-// It shares the baselines' base (learners/common/torch_learner.h): checkpoints, statistics,
-// counters, the exploration and torch streams.
+// It shares the off-policy baselines' base (learners/common/replay_learner.h: the replay, n-step
+// transitions, the update schedule, priorities and the buffer in the checkpoint; on
+// learners/common/torch_learner.h: checkpoints, statistics, counters, the exploration and torch
+// streams). What the paper-form switches choose is picked once, when the learner is built: the
+// encoder (makeEncoder), the gate (makeGate), the recurrent state's handling (makeStateStore,
+// recurrent_state.h), how dQ/dc is computed (ActorGradient), the actor's bound and how the targets
+// follow.
 //
 // Thread safety: one instance per thread; build instances from one thread (the networks initialize
 // from torch's default generator, seeded for the construction; dropout then draws from the learner's
@@ -38,10 +43,9 @@
 #include "dhea_params.h"
 #include "flat_adam.h"
 #include "flat_parameters.h"
-#include "n_step.h"
 #include "network.h"
-#include "replay_buffer.h"
-#include "torch_learner.h"
+#include "recurrent_state.h"
+#include "replay_learner.h"
 
 namespace auvlab::dhea {
 
@@ -63,7 +67,7 @@ const std::vector<DheaPreset>& presets();
 /// The parameter declarations of a preset's alias (defaults: the preset's); unknown alias: ConfigError.
 std::vector<ParamDecl> declaredParams(const std::string& alias = "dhea_mecd");
 
-class DheaMecdLearner final : public learning::TorchLearner {
+class DheaMecdLearner final : public learning::ReplayLearner {
  public:
   DheaMecdLearner(const ObservationLayout& layout, const ParamSet& params, std::string alias = "dhea_mecd");
   /// One intra-op thread for torch and OpenBLAS, denormals flushed to zero (the settings the update
@@ -73,9 +77,8 @@ class DheaMecdLearner final : public learning::TorchLearner {
   void beginEpisode(std::uint64_t seed) override;
   /// Decides (exploring when training), then advances the recurrent state.
   HybridAction act(std::span<const double> observation) override;
+  /// Checks the maneuver and applies `truncation`, then stores the transition (the shared base).
   void observe(const Transition& t) override;
-  /// The gradient steps the schedule (`train_every`, `gradient_steps`) says are due.
-  int update() override;
   /// The base's means (losses, mean Q per update; gate entropy and each expert's share of the steps
   /// per act) with epsilon and this episode's update count; counts a training episode.
   LearnerStats episodeStats() override;
@@ -100,18 +103,15 @@ class DheaMecdLearner final : public learning::TorchLearner {
  private:
   DheaMecdLearner(const ObservationLayout& layout, const ParamSet& given, std::string alias,
                   const DheaParams& params);
-  void saveExtra(const std::string& directory) const override;
-  void loadExtra(const std::string& directory) override;
+  DheaMecdLearner(const ObservationLayout& layout, const ParamSet& given, std::string alias,
+                  const DheaParams& params, NetworkConfig net);
   /// Module::load() replaced the parameters' storage: the flat buffers are pointed at again.
   void networksLoaded() override;
-  /// A batch's stored state: the actor's [B, H_a] and the experts' [N, B, H] (undefined: zero-state).
-  struct BatchState {
-    torch::Tensor actor, experts;
-  };
-  /// A minibatch from the replay, as tensors, with its stored recurrent state.
-  struct Minibatch {
-    torch::Tensor s, s2, c, r, discount, w, d;
-    std::vector<std::size_t> indices;
+  /// What a transition keeps of the recurrent state (the store's; none with zero-state GRUs).
+  std::vector<float> stateBefore() const override { return state_->before(); }
+  std::vector<float> stateNow() const override { return state_->now(); }
+  /// A minibatch from the replay, as tensors (`a` is c, [B, |c|]), with its stored recurrent state.
+  struct Minibatch : learning::TensorBatch {
     BatchState state, next_state;
     ExpertState experts_state;
   };
@@ -121,19 +121,24 @@ class DheaMecdLearner final : public learning::TorchLearner {
     torch::Tensor z, q, td, q_loss;
   };
   /// One gradient update from one minibatch (Algorithm 1's inner step).
-  void gradientStep();
+  void gradientStep() override;
   Minibatch sampleMinibatch();
   /// Eq. 33-34 on the online encoder and experts, with the target from `target`.
   CriticStep criticStep(const Minibatch& m, std::future<torch::Tensor>& target);
   /// Eq. 35 on the actor through the fixed critic; returns the actor loss.
   double actorStep(const Minibatch& m, const torch::Tensor& z_fixed);
-  /// Clipping, Adam and the soft target update (unless `target_update: hard`) in one pass.
+  /// Clipping, Adam and the soft target update of `blend` (null: none, `target_update: hard`) in one
+  /// pass.
   void stepOptimizer(learning::FlatAdam& optimizer, learning::FlatParameters& online,
-                     learning::FlatParameters& target);
+                     learning::FlatParameters* blend);
   /// The experts' h_{t-1} for the online pass: the minibatch's stored state, or none (zero-state).
-  const ExpertState* expertsIn(const Minibatch& m) const {
-    return net_.stored_state ? &m.experts_state : nullptr;
-  }
+  const ExpertState* expertsIn(const Minibatch& m) const { return state_->experts(m.experts_state); }
+  /// How the targets follow after update number `update` (`target_update`, chosen once): the
+  /// BatchNorm statistics (soft; its parameters follow in the optimizer's pass), every
+  /// target_update_interval updates a hard copy, or both.
+  void followSoft(long update);
+  void followHard(long update);
+  void followBoth(long update);
   /// One greedy decision and what advancing the recurrent state needs.
   struct Decision {
     HybridAction action;
@@ -141,10 +146,6 @@ class DheaMecdLearner final : public learning::TorchLearner {
     torch::Tensor q;  // Q_final(z, d, c) for every maneuver, [1, |D|]
   };
   Decision decide(std::span<const double> obs);
-  /// h_t from h_{t-1}, z_t and the executed action; keeps h_{t-1} for observe().
-  void advanceState(const Decision& decision, const HybridAction& executed);
-  std::vector<float> flatState() const;
-  BatchState batchState(const std::vector<float>& flat, int64_t batch) const;
   void hardUpdateTargets();
   /// The online encoder's z for an update: with the graph when the encoder learns, without when frozen.
   torch::Tensor encodeForUpdate(const torch::Tensor& s);
@@ -175,14 +176,15 @@ class DheaMecdLearner final : public learning::TorchLearner {
   // Encoder + experts (the critic) and actor parameters, online and target, each in one flat tensor.
   learning::FlatParameters critic_params_, actor_params_, target_critic_params_, target_actor_params_;
   std::unique_ptr<learning::FlatAdam> critic_opt_, actor_opt_;
-  std::unique_ptr<learning::PrioritizedReplay> replay_;
-  std::unique_ptr<learning::NStepAccumulator> n_step_;
+  std::unique_ptr<RecurrentStateStore> state_;  // makeStateStore: zero-state or stored (R2D2)
   ActorGradient actor_gradient_ = ActorGradient::Autograd;
+  // The gradient of the actor loss at c from dQ/dc (Eq. 35): -dQ/dc through tanh (Eq. 25), or
+  // bounded by inverting gradients (`actor_output`).
+  torch::Tensor (*actor_loss_gradient_)(const torch::Tensor& dq_dc, const torch::Tensor& c) = nullptr;
+  // The targets the optimizer steps blend into (null: `target_update: hard`), and what follows an update.
+  learning::FlatParameters *critic_blend_ = nullptr, *actor_blend_ = nullptr;
+  void (DheaMecdLearner::*follow_targets_)(long update) = &DheaMecdLearner::followSoft;
   long episodes_ = 0;  // training episodes (the paper's epsilon counts them)
-  // Recurrent state (stored-state mode): h of the actor [1, H_a] and of every expert [N, 1, H], and
-  // the flat state before the last action (h_{t-1}), which observe() stores with the transition.
-  torch::Tensor h_actor_, h_experts_;
-  std::vector<float> state_before_;
   long episode_updates_ = 0;
   std::vector<std::string> expert_keys_;  // "expert_0" ...: each expert's share of the episode's steps
 };

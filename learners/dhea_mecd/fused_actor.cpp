@@ -67,9 +67,22 @@ Tensor actorForward(const ActorWeights& a, const Tensor& x, const Tensor& h_prev
   tp.a1 = dense(tp.h, a.fc1).clamp_min_(0.0);
   tp.a2 = dense(tp.a1, a.fc2).clamp_min_(0.0);
   tp.c = dense(tp.a2, a.out);
-  if (a.tanh_output) tp.c.tanh_();  // Eq. 25
+  a.bound->forward(tp.c);  // Eq. 25
   return tp.c;
 }
+
+/// Eq. 25's tanh bound and no bound (inverting gradients bound c in the update), forward and backward.
+void tanhForward(Tensor& c) {
+  c.tanh_();
+}
+void tanhBackward(Tensor& dc, const Tensor& c) {
+  float* D = data(dc);
+  const float* C = data(c);
+  for (int64_t k = 0; k < dc.numel(); ++k) D[k] *= 1.0f - C[k] * C[k];
+}
+void unbounded(Tensor& /*c*/) {}
+void unboundedBackward(Tensor& /*dc*/, const Tensor& /*c*/) {}
+constexpr ActorBound kTanhBound{tanhForward, tanhBackward}, kUnbounded{unbounded, unboundedBackward};
 
 /// dL/d(pre-activation) from dL/d(relu output), in place: zero where the layer's output is.
 void reluBackward(Tensor& d, const Tensor& y) {
@@ -81,11 +94,7 @@ void reluBackward(Tensor& d, const Tensor& y) {
 void actorBackward(const ActorWeights& a, const ActorTape& tp, const Tensor& dc_in, Gradients& g) {
   const int64_t H = a.hidden, B = tp.x.size(0);
   Tensor dc = dc_in.contiguous().clone();
-  if (a.tanh_output) {
-    float* D = data(dc);
-    const float* C = data(tp.c);
-    for (int64_t k = 0; k < dc.numel(); ++k) D[k] *= 1.0f - C[k] * C[k];
-  }
+  a.bound->backward(dc, tp.c);
   Tensor da2 = layerBackward(dc, tp.a2, a.out, g);
   reluBackward(da2, tp.a2);
   Tensor da1 = layerBackward(da2, tp.a1, a.fc2, g);
@@ -123,6 +132,10 @@ struct FusedActorFunction : torch::autograd::Function<FusedActorFunction> {
   }
 };
 }  // namespace
+
+const kernels::ActorBound& actorBound(bool tanh_output) {
+  return tanh_output ? kTanhBound : kUnbounded;
+}
 
 torch::Tensor fusedActorForward(const kernels::ActorWeights& actor, const torch::Tensor& x,
                                 const torch::Tensor& h_prev, torch::Tensor* h_out) {

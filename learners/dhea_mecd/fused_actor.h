@@ -14,6 +14,9 @@
 
 namespace auvlab::dhea {
 
+/// The output bound of ActorWeights: Eq. 25's tanh, or none (`actor_output: inverting_gradients`).
+const kernels::ActorBound& actorBound(bool tanh_output);
+
 /// c [B, |c|] for x [B, in] (the detached z, or s: x gets no gradient and must not require one) and
 /// h_prev [B, H] (undefined: a zero state; no gradient either, it is replay's stored state). Records
 /// one autograd node when grad mode is on and a parameter requires grad; its backward adds the

@@ -483,7 +483,7 @@ Tensor projectionBackward(const EncoderWeights& e, const Tensor& dz, const PassS
 }
 
 Tensor encode(const EncoderWeights& e, const Tensor& s, const PassSettings& pass, Tape& tape) {
-  const Tensor x = tape.push(e.centered_input ? s * 2.0 - 1.0 : s.contiguous());
+  const Tensor x = tape.push(e.input(s));
   const Tensor T = tokensForward(e, x, pass, tape);
   return projectionForward(e, mixForward(e, T, pass, tape), pass, tape);
 }

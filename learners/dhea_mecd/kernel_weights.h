@@ -51,11 +51,21 @@ struct NormStack {
   std::vector<Norm> norms;
 };
 
+/// What the encoders read of s [B, S] (contiguous): 2 s - 1 (centered) or s as the environment gives it
+/// (`encoder_input`), picked once, when the model lists its weights.
+using EncoderInput = torch::Tensor (*)(const torch::Tensor& s);
+inline torch::Tensor centeredInput(const torch::Tensor& s) {
+  return s * 2.0 - 1.0;
+}
+inline torch::Tensor unitInput(const torch::Tensor& s) {
+  return s.contiguous();
+}
+
 /// The DHEA encoder (Sec. 5.1, Eq. 12-23).
 struct EncoderWeights {
   std::array<int64_t, 4> group_sizes{};  // |s_sp|, |s_mot|, |s_bar|, |s_noise|
   int64_t token_dim = 0, heads = 0;
-  bool centered_input = true;  // the encoders read 2 s - 1, else s
+  EncoderInput input = centeredInput;
   double dropout = 0.0;
   ResidualStack space, barrier;
   NormStack<RowNorm> motion;
@@ -91,13 +101,21 @@ struct ExpertWeights {
   bool recurrent() const { return w_hh.defined(); }
 };
 
+/// How the actor's output is bounded (`actor_output`), picked once, when the model lists its weights
+/// (fused_actor.h: actorBound): `forward` bounds c in place (Eq. 25's tanh, or nothing: inverting
+/// gradients bound it in the update), `backward` turns dL/dc into dL/d(pre-activation) in place.
+struct ActorBound {
+  void (*forward)(torch::Tensor& c);
+  void (*backward)(torch::Tensor& dc, const torch::Tensor& c);
+};
+
 /// The continuous action network (Eq. 24-25): a GRU cell in torch::nn::GRUCell's layout, then two
-/// ReLU layers and the output, bounded by tanh when `tanh_output`.
+/// ReLU layers and the output, bounded as `bound` says.
 struct ActorWeights {
   torch::Tensor w_ih, w_hh, b_ih, b_hh;  // [3H, in], [3H, H], [3H], [3H]
   int64_t hidden = 0;
   Dense fc1, fc2, out;
-  bool tanh_output = true;
+  const ActorBound* bound = nullptr;
   std::vector<torch::Tensor> parameters;
 };
 

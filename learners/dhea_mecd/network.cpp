@@ -279,7 +279,7 @@ kernels::EncoderWeights encoderWeights(DheaEncoderImpl& e) {
   }
   w.token_dim = c.token_dim;
   w.heads = e.attention->heads;
-  w.centered_input = c.centered_input;
+  w.input = c.centered_input ? kernels::centeredInput : kernels::unitInput;  // chosen once
   w.dropout = c.dropout;
   w.space = residualOf(*e.space);
   w.barrier = residualOf(*e.barrier);
@@ -362,8 +362,10 @@ ActorImpl::ActorImpl(const NetworkConfig& c) : hidden(c.actor_hidden), tanh_outp
   fc1 = register_module("fc1", torch::nn::Linear(c.actor_hidden, c.actor_hidden));
   fc2 = register_module("fc2", torch::nn::Linear(c.actor_hidden, c.actor_hidden));
   out = register_module("out", torch::nn::Linear(c.actor_hidden, c.action_params));
-  kernel = {gru->weight_ih, gru->weight_hh, gru->bias_ih,  gru->bias_hh, hidden,
-            denseOf(*fc1),  denseOf(*fc2),  denseOf(*out), tanh_output,  parameters()};
+  kernel = {gru->weight_ih, gru->weight_hh, gru->bias_ih,
+            gru->bias_hh,   hidden,         denseOf(*fc1),
+            denseOf(*fc2),  denseOf(*out),  &actorBound(tanh_output),
+            parameters()};
 }
 
 torch::Tensor ActorImpl::forward(const torch::Tensor& z, const torch::Tensor& h_prev, torch::Tensor* h_out) {
