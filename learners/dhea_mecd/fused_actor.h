@@ -16,9 +16,13 @@ namespace auvlab::dhea {
 
 /// The output bound of ActorWeights: Eq. 25's tanh, or none (`actor_output: inverting_gradients`).
 const kernels::ActorBound& actorBound(bool tanh_output);
+/// The GRU form of ActorWeights: recurrent (Eq. 24 from the stored h_prev, which every pass must be
+/// given), or from a zero state (h_prev not read).
+const kernels::ActorGruForm& actorGru(bool recurrent);
 
 /// c [B, |c|] for x [B, in] (the detached z, or s: x gets no gradient and must not require one) and
-/// h_prev [B, H] (undefined: a zero state; no gradient either, it is replay's stored state). Records
+/// h_prev [B, H] (a recurrent actor's h_{t-1}, read as ActorWeights::gru says; no gradient either, it is
+/// replay's stored state). Records
 /// one autograd node when grad mode is on and a parameter requires grad; its backward adds the
 /// parameters' gradients to .grad (kernel_support.h). The weights must outlive that node's backward.
 /// `h_out`, when set, receives the GRU's state h_t (a pass that records nothing only: acting).

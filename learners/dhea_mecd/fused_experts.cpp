@@ -301,7 +301,7 @@ Tensor mixture(const Dims& s, const Gate& g, const float* q) {
 struct OnlineTape {
   Gate gate;
   Tensor x, ru, n, h, a1, f, q;  // per slot: [z; c], the GRU's activations, relu layer, tanh(a z + b), Q_i
-  Tensor hp, gh;                 // per slot, stored state only: h_{t-1} and the recurrent gates
+  Tensor hp, gh;                 // per slot: h_{t-1} and the recurrent gates (zero-state: empty)
 
   /// The tape as tensors (the routing as int64), for an autograd node's saved data.
   std::vector<Tensor> items() const {
@@ -324,8 +324,8 @@ struct OnlineTape {
             indices(r.row),
             indices(r.expert),
             indices(r.offset),
-            hp.defined() ? hp : torch::empty({0}),
-            gh.defined() ? gh : torch::empty({0})};
+            hp,
+            gh};
   }
   static OnlineTape fromItems(const std::vector<Tensor>& v) {
     const auto indices = [](const Tensor& t) {
@@ -344,26 +344,42 @@ struct OnlineTape {
     tp.f = v[9];
     tp.q = v[10];
     tp.gate.routing = Routing{indices(v[11]), indices(v[12]), indices(v[13])};
-    if (v[14].numel() > 0) {
-      tp.hp = v[14];
-      tp.gh = v[15];
-    }
+    tp.hp = v[14];
+    tp.gh = v[15];
     return tp;
   }
 };
 
-/// The slots' GRU states into the tape: from zero (h_in undefined) or from h_{t-1} = h_in [N, B, H].
-void gruForward(const ExpertWeights& e, const Dims& s, const Tensor& h_in, OnlineTape& tp) {
-  const Routing& r = tp.gate.routing;
-  if (h_in.defined()) {
-    tp.hp = gatherStates(s, r, h_in);
-    const kernels::RecurrentGruRows gru = recurrentRows(e, s, r, tp.x, tp.hp, tp.gh);
-    tp.ru = gru.ru;
-    tp.n = gru.n;
-    tp.h = gru.h;
-    return;
-  }
-  const kernels::ZeroStateGruRows gru = gruRows(e, s, r, 1, inputGates(e, s, r, tp.x));
+}  // namespace
+}  // namespace auvlab::dhea
+
+namespace auvlab::dhea::kernels {
+/// The experts' GRU form, picked once (expertGru): h_{t-1} as the passes read it, the slots' states into
+/// the tape, and their backward.
+struct ExpertGruForm {
+  Tensor (*previous)(const ExpertWeights& e, const Dims& s, const Tensor& h_in);
+  void (*forward)(const ExpertWeights& e, const Dims& s, const Tensor& h_prev, OnlineTape& tp);
+  void (*backward)(const ExpertWeights& e, const Dims& s, const OnlineTape& tp, const Tensor& dh,
+                   Gradients& g, Tensor& dx);
+};
+}  // namespace auvlab::dhea::kernels
+
+namespace auvlab::dhea {
+namespace {
+
+/// The slots' GRU states into the tape from zero (h_in not read).
+void zeroStateForward(const ExpertWeights& e, const Dims& s, const Tensor& /*h_in*/, OnlineTape& tp) {
+  const kernels::ZeroStateGruRows gru =
+      gruRows(e, s, tp.gate.routing, 1, inputGates(e, s, tp.gate.routing, tp.x));
+  tp.ru = gru.ru;
+  tp.n = gru.n;
+  tp.h = gru.h;
+  tp.hp = tp.gh = torch::empty({0});
+}
+/// The slots' GRU states into the tape from h_{t-1} = h_in [N, B, H].
+void recurrentForward(const ExpertWeights& e, const Dims& s, const Tensor& h_in, OnlineTape& tp) {
+  tp.hp = gatherStates(s, tp.gate.routing, h_in);
+  const kernels::RecurrentGruRows gru = recurrentRows(e, s, tp.gate.routing, tp.x, tp.hp, tp.gh);
   tp.ru = gru.ru;
   tp.n = gru.n;
   tp.h = gru.h;
@@ -374,7 +390,7 @@ Tensor onlineForward(const ExpertWeights& e, const Dims& s, const Tensor& z, con
   tp.gate = gateForward(e, s, z);
   const Routing& r = tp.gate.routing;
   tp.x = gatherInputs(s, r, z, &c);
-  gruForward(e, s, h_in, tp);
+  e.gru->forward(e, s, h_in, tp);
   tp.a1 = firstLayer(e, s, r, 1, tp.h);
   tp.q = perception(e, s, r, tp.x, &tp.f);  // P_i + b_i^E, then the MLP's output added (Eq. 28)
   r.forEachBlock(1, [&](int64_t i, int64_t first, int64_t rows) {
@@ -495,6 +511,23 @@ void recurrentBackward(const ExpertWeights& e, const Dims& s, const OnlineTape& 
   });
 }
 
+/// The GRU's backward from dL/dh [T, H] through the input gates: the GRU's parameters' gradients,
+/// dL/dz per slot added to dx [T, |z|]. Zero-state and recurrent.
+void zeroStateBackward(const ExpertWeights& e, const Dims& s, const OnlineTape& tp, const Tensor& dh,
+                       Gradients& g, Tensor& dx) {
+  float* d_b_hh = g.of(e.b_hh);
+  const kernels::ZeroStateGruRows gru{tp.ru, tp.n, tp.h};
+  const Tensor d_gates = kernels::zeroStateGruBackward(gru, dh, data(e.b_hh), d_b_hh, s.H,
+                                                       kernels::BiasRows{tp.gate.routing.expert.data(), 1});
+  inputGatesBackward(e, s, tp, d_gates, d_b_hh, data(dx), g);
+}
+void recurrentGruBackward(const ExpertWeights& e, const Dims& s, const OnlineTape& tp, const Tensor& dh,
+                          Gradients& g, Tensor& dx) {
+  const Tensor dxc = torch::empty({tp.gate.routing.slots(), tp.x.size(1)});
+  recurrentBackward(e, s, tp, dh, &g, data(dxc));
+  dx.add_(dxc.narrow(1, 0, s.Z));
+}
+
 void onlineBackward(const ExpertWeights& e, const Dims& s, const OnlineTape& tp, const Tensor& dQf,
                     const Tensor& dAlpha, float* dz, Gradients& g) {
   Tensor d_alpha = dAlpha.defined() ? dAlpha.contiguous().clone() : torch::zeros({s.B, s.N});
@@ -504,17 +537,7 @@ void onlineBackward(const ExpertWeights& e, const Dims& s, const OnlineTape& tp,
   const Routing& r = tp.gate.routing;
   Tensor dx = torch::zeros({r.slots(), s.Z});
   perceptionBackward(e, s, tp, dq, data(dx), g);
-  if (tp.hp.defined()) {
-    const Tensor dxc = torch::empty({r.slots(), tp.x.size(1)});
-    recurrentBackward(e, s, tp, headBackward(e, s, tp, dq, &g), &g, data(dxc));
-    dx.add_(dxc.narrow(1, 0, s.Z));
-  } else {
-    float* d_b_hh = g.of(e.b_hh);
-    const kernels::ZeroStateGruRows gru{tp.ru, tp.n, tp.h};
-    const Tensor d_gates = kernels::zeroStateGruBackward(gru, headBackward(e, s, tp, dq, &g), data(e.b_hh),
-                                                         d_b_hh, s.H, kernels::BiasRows{r.expert.data(), 1});
-    inputGatesBackward(e, s, tp, d_gates, d_b_hh, data(dx), g);
-  }
+  e.gru->backward(e, s, tp, headBackward(e, s, tp, dq, &g), g, dx);
   const float* dX = data(dx);
   for (int64_t t = 0; t < r.slots(); ++t)
     for (int64_t j = 0; j < s.Z; ++j) dz[r.row[t] * s.Z + j] += dX[t * s.Z + j];
@@ -543,8 +566,7 @@ struct FusedExpertsFunction : torch::autograd::Function<FusedExpertsFunction> {
     (void)anchor;  // connects the node to the parameters (kernels::gradientAnchor); they are read through e
     const Dims s(*e, z.size(0));
     OnlineTape tp;
-    Tensor q_final =
-        onlineForward(*e, s, z.contiguous(), c.contiguous(), h_in.numel() > 0 ? h_in : Tensor(), tp);
+    Tensor q_final = onlineForward(*e, s, z.contiguous(), c.contiguous(), h_in, tp);
     ctx->saved_data["tape"] = tp.items();
     ctx->saved_data["taken"] = d;
     // The weights outlive the node: the model owns them and the learner runs the backward within its update.
@@ -566,20 +588,27 @@ struct FusedExpertsFunction : torch::autograd::Function<FusedExpertsFunction> {
   }
 };
 
-/// The GRUs' h_{t-1} as the passes read it: undefined for zero-state GRUs, else h_in [N, B, H]
-/// contiguous (zeros when not given: the start of an episode).
-Tensor previousState(const ExpertWeights& e, const Dims& s, const torch::Tensor& h_in) {
-  if (!e.recurrent()) {
-    TORCH_CHECK(!h_in.defined(), "fused experts: a GRU state given to zero-state GRUs");
-    return {};
-  }
+/// The GRUs' h_{t-1} as the passes read it: for zero-state GRUs none (an empty tensor: an autograd
+/// node's inputs are defined tensors); for recurrent ones h_in [N, B, H] contiguous (zeros when not
+/// given: the start of an episode).
+Tensor zeroStatePrevious(const ExpertWeights& /*e*/, const Dims& /*s*/, const torch::Tensor& h_in) {
+  TORCH_CHECK(!h_in.defined(), "fused experts: a GRU state given to zero-state GRUs");
+  return torch::empty({0});
+}
+Tensor recurrentPrevious(const ExpertWeights& /*e*/, const Dims& s, const torch::Tensor& h_in) {
   if (!h_in.defined()) return torch::zeros({s.N, s.B, s.H});
   TORCH_CHECK(h_in.sizes() == torch::IntArrayRef({s.N, s.B, s.H}) && !h_in.requires_grad(),
               "fused experts: h_{t-1} must be [N, B, H] and get no gradient");
   return h_in.contiguous();
 }
 
+constexpr kernels::ExpertGruForm kZeroStateExpertGru{zeroStatePrevious, zeroStateForward, zeroStateBackward},
+    kRecurrentExpertGru{recurrentPrevious, recurrentForward, recurrentGruBackward};
 }  // namespace
+
+const kernels::ExpertGruForm& expertGru(bool recurrent) {
+  return recurrent ? kRecurrentExpertGru : kZeroStateExpertGru;
+}
 
 std::pair<torch::Tensor, torch::Tensor> fusedExpertsForward(const ExpertWeights& experts,
                                                             const torch::Tensor& z, const torch::Tensor& c,
@@ -587,13 +616,12 @@ std::pair<torch::Tensor, torch::Tensor> fusedExpertsForward(const ExpertWeights&
                                                             const torch::Tensor& h_in) {
   TORCH_CHECK(!c.requires_grad(), "fusedExpertsForward: c gets no gradient");
   const Dims s(experts, z.size(0));
-  const Tensor h_prev = previousState(experts, s, h_in);
+  const Tensor h_prev = experts.gru->previous(experts, s, h_in);
   // An autograd node's inputs must be defined tensors: "every maneuver" is an empty d, zero state an empty h.
   const Tensor d = d_in.defined() ? d_in.to(torch::kInt64).contiguous() : torch::empty({0}, torch::kInt64);
   const Tensor anchor = kernels::gradientAnchor(experts.parameters);
   if (torch::GradMode::is_enabled() && (z.requires_grad() || anchor.defined())) {
-    const variable_list out =
-        FusedExpertsFunction::apply(z, c, d, h_prev.defined() ? h_prev : torch::empty({0}), anchor, &experts);
+    const variable_list out = FusedExpertsFunction::apply(z, c, d, h_prev, anchor, &experts);
     return {out[0], out[1]};
   }
   OnlineTape tp;
@@ -617,7 +645,7 @@ torch::Tensor fusedExpertStates(const ExpertWeights& e, const torch::Tensor& z_i
     }
   }
   r.offset.push_back(r.slots());
-  const Tensor hp = previousState(e, s, h_in).view({s.N * s.B, s.H});  // slot order is expert-major
+  const Tensor hp = recurrentPrevious(e, s, h_in).view({s.N * s.B, s.H});  // slot order is expert-major
   Tensor gh;
   return recurrentRows(e, s, r, gatherInputs(s, r, z, &c), hp, gh).h.view({s.N, s.B, s.H});
 }
@@ -634,7 +662,7 @@ std::pair<torch::Tensor, torch::Tensor> fusedTakenWithActionGradient(const Exper
   const Tensor z = z_in.contiguous(), c = c_in.contiguous(), d = d_in.to(torch::kInt64).contiguous();
   const Dims s(e, z.size(0));
   OnlineTape tp;
-  const Tensor q = takenColumn(onlineForward(e, s, z, c, previousState(e, s, h_in), tp), d);
+  const Tensor q = takenColumn(onlineForward(e, s, z, c, recurrentPrevious(e, s, h_in), tp), d);
   Tensor d_alpha = torch::zeros({s.B, s.N});  // not needed: alpha does not depend on c
   const Tensor pick = takenColumnBackward(torch::ones({s.B}), d, s.D);
   const Tensor dq = slotGradients(s, tp, data(pick), d_alpha);

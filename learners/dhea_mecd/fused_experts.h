@@ -26,6 +26,10 @@ namespace auvlab::dhea {
 
 using kernels::ExpertWeights;
 
+/// The GRU form of ExpertWeights: recurrent (Eq. 28 from h_{t-1}) or zero-state, picked once when the
+/// model lists its weights.
+const kernels::ExpertGruForm& expertGru(bool recurrent);
+
 /// Q_final(z, d, c) for every d, [B, |D|], and the gate weights alpha, [B, N] (ExpertsImpl::forward);
 /// given `taken` [B], only Q_final(z_j, d_j, c_j), [B]. Recurrent GRUs (ExpertWeights::recurrent)
 /// step from h_prev [N, B, H] (zeros when undefined); zero-state ones take none. Records one autograd

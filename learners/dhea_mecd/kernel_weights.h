@@ -86,12 +86,16 @@ struct GateForm {
   float scale = 1.0f;
 };
 
+/// The experts' GRU passes, zero-state or recurrent (fused_experts.h: expertGru), picked once.
+struct ExpertGruForm;
+
 /// The gate and the experts (Sec. 5.2, Eq. 26-29), batched over the N experts. Recurrent GRUs when
-/// w_hh is defined (Eq. 28 from h_{t-1}), else zero-state ones.
+/// w_hh is defined (Eq. 28 from h_{t-1}), else zero-state ones; `gru` is that form's passes.
 struct ExpertWeights {
   int64_t z_dim = 0, action_params = 0, expert_hidden = 0, discrete_actions = 0, experts = 0, key_dim = 0,
           top_k = 0;
   GateForm gate;
+  const ExpertGruForm* gru = nullptr;
   torch::Tensor w_ih, b_ih, b_hh, w_hh;  // [N, in, 3H], [N, 3H], [N, 3H], [N, H, 3H]
   torch::Tensor w1, b1, w2, b2;          // MLP_i: [N, H, H], [N, H], [N, H, |D|], [N, |D|]
   torch::Tensor p_scale, p_shift, p_w;   // P_i: tanh(a_i * z + b_i) -> W_i^P [N, z, |D|]
@@ -109,13 +113,17 @@ struct ActorBound {
   void (*backward)(torch::Tensor& dc, const torch::Tensor& c);
 };
 
-/// The continuous action network (Eq. 24-25): a GRU cell in torch::nn::GRUCell's layout, then two
-/// ReLU layers and the output, bounded as `bound` says.
+/// The actor GRU's passes, zero-state or recurrent (fused_actor.h: actorGru), picked once.
+struct ActorGruForm;
+
+/// The continuous action network (Eq. 24-25): a GRU cell in torch::nn::GRUCell's layout, stepping as
+/// `gru` says, then two ReLU layers and the output, bounded as `bound` says.
 struct ActorWeights {
   torch::Tensor w_ih, w_hh, b_ih, b_hh;  // [3H, in], [3H, H], [3H], [3H]
   int64_t hidden = 0;
   Dense fc1, fc2, out;
   const ActorBound* bound = nullptr;
+  const ActorGruForm* gru = nullptr;
   std::vector<torch::Tensor> parameters;
 };
 

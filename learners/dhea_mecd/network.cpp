@@ -362,9 +362,16 @@ ActorImpl::ActorImpl(const NetworkConfig& c) : hidden(c.actor_hidden), tanh_outp
   fc1 = register_module("fc1", torch::nn::Linear(c.actor_hidden, c.actor_hidden));
   fc2 = register_module("fc2", torch::nn::Linear(c.actor_hidden, c.actor_hidden));
   out = register_module("out", torch::nn::Linear(c.actor_hidden, c.action_params));
-  kernel = {gru->weight_ih, gru->weight_hh, gru->bias_ih,
-            gru->bias_hh,   hidden,         denseOf(*fc1),
-            denseOf(*fc2),  denseOf(*out),  &actorBound(tanh_output),
+  kernel = {gru->weight_ih,
+            gru->weight_hh,
+            gru->bias_ih,
+            gru->bias_hh,
+            hidden,
+            denseOf(*fc1),
+            denseOf(*fc2),
+            denseOf(*out),
+            &actorBound(tanh_output),
+            &actorGru(c.stored_state),
             parameters()};
 }
 
@@ -399,32 +406,97 @@ ExpertsImpl::ExpertsImpl(const NetworkConfig& config) : c(config) {
   gate = makeGate(c);
   // Registered last, so that the zero-state networks draw the same initial values as before.
   if (c.stored_state) w_hh = register_parameter("w_hh", uniformInit({N, H, 3 * H}, static_cast<double>(H)));
-  kernel = {c.z_dim, c.action_params,
-            H,       D,
-            N,       c.key_dim,
-            c.top_k, gate->form(),
-            w_ih,    b_ih,
-            b_hh,    w_hh,
-            w1,      b1,
-            w2,      b2,
-            p_scale, p_shift,
-            p_w,     bias,
-            gate_w,  keys,
-            gate_b,  parameters()};
+  gru_ = &gruForm(c.stored_state);
+  kernel = {c.z_dim,
+            c.action_params,
+            H,
+            D,
+            N,
+            c.key_dim,
+            c.top_k,
+            gate->form(),
+            &expertGru(c.stored_state),
+            w_ih,
+            b_ih,
+            b_hh,
+            w_hh,
+            w1,
+            b1,
+            w2,
+            b2,
+            p_scale,
+            p_shift,
+            p_w,
+            bias,
+            gate_w,
+            keys,
+            gate_b,
+            parameters()};
+}
+
+namespace {
+/// An absent state is a zero one: the GRUs' h_{t-1}, or undefined.
+torch::Tensor previous(const ExpertState* state) {
+  return state ? state->in : torch::Tensor();
+}
+
+// The zero-state form: with h_{t-1} = 0 the reset and update gates' recurrent biases fold into the
+// input gates (zeroStateGru); W_hh h = 0 is not computed and h_{t-1} is not read.
+torch::Tensor foldedGateBias(const ExpertsImpl& e) {
+  return foldRecurrentBias(e.b_ih, e.b_hh, e.bias_mask);
+}
+torch::Tensor fromZero(const ExpertsImpl& e, const torch::Tensor& gi, const torch::Tensor& /*h_prev*/) {
+  const int64_t H = e.c.expert_hidden;
+  return zeroStateGru(gi, e.b_hh.narrow(1, 2 * H, H).unsqueeze(1), H);
+}
+torch::Tensor noPassState(const torch::Tensor& /*h_in*/, int64_t /*passes*/) {
+  return {};
+}
+torch::Tensor maskedQAutograd(ExpertsImpl& e, const torch::Tensor& z, const torch::Tensor& action,
+                              torch::Tensor* alpha_out, const ExpertState* state) {
+  const torch::Tensor alpha = e.weights(z);
+  if (alpha_out) *alpha_out = alpha;
+  return (alpha.t().unsqueeze(2) * e.maskedExpertValues(z, action, state)).sum(0);  // Eq. 29 per maneuver
+}
+torch::Tensor maskedQKernelUnlessRecorded(ExpertsImpl& e, const torch::Tensor& z, const torch::Tensor& action,
+                                          torch::Tensor* alpha_out, const ExpertState* state) {
+  if (torch::GradMode::is_enabled()) return maskedQAutograd(e, z, action, alpha_out, state);
+  auto [q_final, alpha] = fusedMaskedQ(e.kernel, z, action);  // the target pass and acting
+  if (alpha_out) *alpha_out = alpha;
+  return q_final;
+}
+
+// The recurrent form (Eq. 28 from h_{t-1}): gh = W_hh h_{t-1} + b_hh beside the input gates' b_ih.
+torch::Tensor inputGateBias(const ExpertsImpl& e) {
+  return e.b_ih;
+}
+torch::Tensor fromPrevious(const ExpertsImpl& e, const torch::Tensor& gi, const torch::Tensor& h_prev) {
+  return recurrentGru(gi, batchedMatmul(h_prev, e.w_hh, e.b_hh), h_prev, e.c.expert_hidden);
+}
+torch::Tensor everyPassFromPrevious(const torch::Tensor& h_in, int64_t passes) {
+  // [N, B, H] -> [N, passes * B, H]: every maneuver's pass starts from the same h_{t-1}
+  const int64_t N = h_in.size(0), B = h_in.size(1), H = h_in.size(2);
+  return h_in.unsqueeze(1).expand({N, passes, B, H}).reshape({N, passes * B, H});
+}
+
+constexpr ExpertsImpl::GruForm kZeroStateForm{foldedGateBias, fromZero, noPassState,
+                                              maskedQKernelUnlessRecorded},
+    kRecurrentForm{inputGateBias, fromPrevious, everyPassFromPrevious, maskedQAutograd};
+}  // namespace
+
+const ExpertsImpl::GruForm& ExpertsImpl::gruForm(bool recurrent) {
+  return recurrent ? kRecurrentForm : kZeroStateForm;
 }
 
 torch::Tensor ExpertsImpl::inputGates(const torch::Tensor& z) const {
-  // W_ih [z; c] = W_ih,z z + W_ih,c c: the z part for every expert, [N, B, 3H], read from w_ih in place.
-  // Zero-state: the reset and update gates' recurrent biases are folded in (zeroStateGru).
-  return batchedMatmul(z, w_ih.narrow(1, 0, c.z_dim),
-                       c.stored_state ? b_ih : foldRecurrentBias(b_ih, b_hh, bias_mask));
+  // W_ih [z; c] = W_ih,z z + W_ih,c c: the z part for every expert, [N, B, 3H], read from w_ih in place,
+  // with the form's biases.
+  return batchedMatmul(z, w_ih.narrow(1, 0, c.z_dim), gru_->gate_bias(*this));
 }
 
 torch::Tensor ExpertsImpl::gruState(const torch::Tensor& gi, const torch::Tensor& h_prev) const {
   // GRU_i of Eq. 28 from h_{t-1}, or from zero (W_hh h = 0, its biases remain). gi: [N, R, 3H].
-  const int64_t H = c.expert_hidden;
-  if (h_prev.defined()) return recurrentGru(gi, batchedMatmul(h_prev, w_hh, b_hh), h_prev, H);
-  return zeroStateGru(gi, b_hh.narrow(1, 2 * H, H).unsqueeze(1), H);
+  return gru_->state(*this, gi, h_prev);
 }
 
 torch::Tensor ExpertsImpl::firstLayer(const torch::Tensor& h) const {
@@ -454,7 +526,7 @@ torch::Tensor ExpertsImpl::expertValues(const torch::Tensor& z, const torch::Ten
                                         const ExpertState* state) {
   const torch::Tensor w_c = w_ih.narrow(1, c.z_dim, c.action_params);  // [N, |c|, 3H]
   const torch::Tensor gi = inputGates(z) + batchedMatmul(action, w_c);
-  const torch::Tensor h = gruState(gi, state ? state->in : torch::Tensor());
+  const torch::Tensor h = gruState(gi, previous(state));
   if (state && state->out) *state->out = h;
   const torch::Tensor mlp = batchedMatmul(firstLayer(h), w2, b2);  // [N, B, D]
   return mlp + perceptionValues(z);                                // Eq. 28
@@ -473,9 +545,7 @@ torch::Tensor ExpertsImpl::maskedExpertValues(const torch::Tensor& z, const torc
   const torch::Tensor gi =  // [N, D, B, 3H] -> [N, D * B, 3H]
       torch::addcmul(inputGates(z).unsqueeze(1), c_pad.t().unsqueeze(0).unsqueeze(3), w_c.unsqueeze(2))
           .reshape({N, D * B, 3 * H});
-  torch::Tensor h_prev;  // every pass starts from the same h_{t-1}
-  if (state) h_prev = state->in.unsqueeze(1).expand({N, D, B, H}).reshape({N, D * B, H});
-  const torch::Tensor h = gruState(gi, h_prev);
+  const torch::Tensor h = gruState(gi, gru_->per_pass(previous(state), D));
   if (state && state->out) *state->out = h.view({N, D, B, H});
   const torch::Tensor hidden = firstLayer(h).view({N * D, B, H});
   const torch::Tensor w2_d = w2.permute({0, 2, 1}).reshape({N * D, H, 1});  // column d for pass d
@@ -525,7 +595,7 @@ bool ExpertsImpl::kernelCovers(const torch::Tensor& action, const ExpertState* s
 torch::Tensor ExpertsImpl::forward(const torch::Tensor& z, const torch::Tensor& action,
                                    torch::Tensor* alpha_out, const ExpertState* state) {
   if (kernelCovers(action, state)) {
-    auto [q_final, alpha] = fusedExpertsForward(kernel, z, action, {}, state ? state->in : torch::Tensor());
+    auto [q_final, alpha] = fusedExpertsForward(kernel, z, action, {}, previous(state));
     if (alpha_out) *alpha_out = alpha;
     return q_final;
   }
@@ -539,7 +609,7 @@ torch::Tensor ExpertsImpl::forward(const torch::Tensor& z, const torch::Tensor& 
 torch::Tensor ExpertsImpl::takenQ(const torch::Tensor& z, const torch::Tensor& action, const torch::Tensor& d,
                                   torch::Tensor* alpha_out, const ExpertState* state) {
   if (kernelCovers(action, state)) {
-    auto [q, alpha] = fusedExpertsForward(kernel, z, action, d, state ? state->in : torch::Tensor());
+    auto [q, alpha] = fusedExpertsForward(kernel, z, action, d, previous(state));
     if (alpha_out) *alpha_out = alpha;
     return q;
   }
@@ -561,14 +631,8 @@ std::pair<torch::Tensor, torch::Tensor> ExpertsImpl::takenWithActionGradient(con
 
 torch::Tensor ExpertsImpl::maskedQ(const torch::Tensor& z, const torch::Tensor& action,
                                    torch::Tensor* alpha_out, const ExpertState* state) {
-  if (!c.stored_state && !torch::GradMode::is_enabled()) {  // the target pass and acting
-    auto [q_final, alpha] = fusedMaskedQ(kernel, z, action);
-    if (alpha_out) *alpha_out = alpha;
-    return q_final;
-  }
-  const torch::Tensor alpha = weights(z);
-  if (alpha_out) *alpha_out = alpha;
-  return (alpha.t().unsqueeze(2) * maskedExpertValues(z, action, state)).sum(0);  // Eq. 29 per maneuver
+  // Zero-state: the written-out pass unless the pass is recorded; recurrent: the autograd form.
+  return gru_->masked_q(*this, z, action, alpha_out, state);
 }
 
 }  // namespace auvlab::dhea

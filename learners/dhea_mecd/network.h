@@ -313,7 +313,20 @@ struct ExpertsImpl : torch::nn::Module {
   /// P_i(z) plus the expert bias, [N, B, |D|].
   torch::Tensor perceptionValues(const torch::Tensor& z) const;
 
+  /// The GRU's form (zero-state or recurrent, by c.stored_state), picked once at construction: the
+  /// input gates' biases, h_t from the gates and h_{t-1}, h_{t-1} for every maneuver's pass
+  /// [N, passes * B, H] (zero-state: none), and maskedQ's pass.
+  struct GruForm {
+    torch::Tensor (*gate_bias)(const ExpertsImpl& e);
+    torch::Tensor (*state)(const ExpertsImpl& e, const torch::Tensor& gi, const torch::Tensor& h_prev);
+    torch::Tensor (*per_pass)(const torch::Tensor& h_in, int64_t passes);
+    torch::Tensor (*masked_q)(ExpertsImpl& e, const torch::Tensor& z, const torch::Tensor& c,
+                              torch::Tensor* alpha_out, const ExpertState* state);
+  };
+
  private:
+  static const GruForm& gruForm(bool recurrent);
+  const GruForm* gru_ = nullptr;
   /// Whether the written-out pass (fused_experts.h) gives what forward and takenQ are asked for.
   static bool kernelCovers(const torch::Tensor& action, const ExpertState* state);
 };
