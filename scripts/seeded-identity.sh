@@ -16,7 +16,7 @@ set -euo pipefail
 [ $# -ge 3 ] || { sed -n 2,12p "$0"; exit 2; }
 old=$1 new=$2 out=$3
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
-scene=${4:-$ROOT/scenes/learning_basic.yaml}
+scene=$(realpath "${4:-$ROOT/scenes/learning_basic.yaml}")  # absolute: the experiment file lives in OUT
 episodes=${5:-6}
 export OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1
 seed=900123
