@@ -59,10 +59,11 @@ class StoredState final : public RecurrentStateStore {
       : actor_hidden_(c.actor_hidden),
         experts_(c.experts),
         expert_hidden_(c.expert_hidden),
+        dim_(storedStateDim(c)),
         next_(param_masking ? maskedNextState : wholeActionNextState) {
     reset();
   }
-  int dim() const override { return actor_hidden_ + experts_ * expert_hidden_; }
+  int dim() const override { return dim_; }
   void reset() override {
     h_actor_ = torch::zeros({1, actor_hidden_});
     h_experts_.in = torch::zeros({experts_, 1, expert_hidden_});
@@ -103,6 +104,7 @@ class StoredState final : public RecurrentStateStore {
 
  private:
   int actor_hidden_, experts_, expert_hidden_;
+  int dim_;  // storedStateDim: the flat state's length, one formula for the store and its callers
   NextExpertState next_;
   torch::Tensor h_actor_;
   ExpertState h_experts_;  // `in` is the experts' h, as acting passes it
