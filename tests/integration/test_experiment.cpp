@@ -6,6 +6,7 @@
 #include <chrono>
 #include <csignal>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <thread>
 
 #include "auvlab/run/run_lock.h"
@@ -787,4 +788,89 @@ TEST(Experiment, DryRunEstimatesTheCoreHoursFromRatesTheMeasureCommandWrote) {
       << output;
   EXPECT_NE(output.find("greedy: 2 cells, 6.67e-05 core-hours"), std::string::npos) << output;
   EXPECT_NE(output.find("total: 0.00102 core-hours"), std::string::npos) << output;
+}
+
+namespace {
+/// A finished run's steps (episodes.csv's third column) and its seconds (steps over the summary's rate).
+std::pair<double, double> stepsAndSeconds(const fs::path& run) {
+  std::istringstream rows(readFile((run / "episodes.csv").string()));
+  std::string line;
+  std::getline(rows, line);
+  double steps = 0;
+  while (std::getline(rows, line)) {
+    std::istringstream fields(line);
+    std::string field;
+    for (int i = 0; i < 3; ++i) std::getline(fields, field, ',');
+    steps += std::stod(field);
+  }
+  const auto summary = nlohmann::json::parse(readFile((run / "summary.json").string()));
+  return {steps, steps / summary["env_steps_per_second"].get<double>()};
+}
+}  // namespace
+
+TEST(Experiment, RatesFromCellsAreTheFinishedCellsStepsOverTheirSecondsAndScaleTheProbesOfOtherSizes) {
+  const auto dir = tempDir("exp-cells-rates");
+  const std::string file =
+      gridFile(dir, "[1, 2]", false, std::string("  - ") + kTinyLearner + "\n  - {name: greedy}\n");
+  const fs::path out = dir / "run";
+  auto [code, output] = runAuvlab("experiment " + file + " --out " + out.string() + " --quiet");
+  ASSERT_EQ(code, 0) << output;
+  // Probes by hand: the learner at 18 features (the grid's size) and at 9, which the grid lacks.
+  const std::string learner = "dhea_mecd{batch_size=16,buffer_size=2000,warmup_steps=40}";
+  const nlohmann::json probe18 = {{"train_steps_per_s", 100.0},
+                                  {"train_fraction", 0.5},
+                                  {"eval_steps_per_s", 1000.0},
+                                  {"eval_fraction", 0.5}};
+  const nlohmann::json probe9 = {{"train_steps_per_s", 50.0},
+                                 {"train_fraction", 0.5},
+                                 {"eval_steps_per_s", 400.0},
+                                 {"eval_fraction", 0.5}};
+  const std::string rates = writeFile(
+      dir / "rates.json", nlohmann::json{{"format", "auvlab-rates"},
+                                         {"rates", {{learner + "/18", probe18}, {learner + "/9", probe9}}}}
+                              .dump());
+  std::tie(code, output) =
+      runAuvlab("experiment " + file + " --rates-from-cells --out " + out.string() + " --rates " + rates);
+  ASSERT_EQ(code, 0) << output;
+  const auto r = nlohmann::json::parse(readFile(rates))["rates"];
+  const nlohmann::json& cells = r[learner + "/18"];
+  EXPECT_EQ(cells["source"], "cells");
+  EXPECT_EQ(cells["cells"], 2);
+  EXPECT_EQ(cells["probe"], probe18) << "the probe's entry is kept beside the cells'";
+  double train_steps = 0, train_s = 0, eval_steps = 0, eval_s = 0;
+  for (const char* seed : {"seed-1", "seed-2"}) {
+    const fs::path cell = out / "cells" / "s18" / "dhea_mecd" / seed;
+    const auto [steps, seconds] = stepsAndSeconds(cell / "train");
+    train_steps += steps, train_s += seconds;
+    for (const auto& run : fs::directory_iterator(cell)) {  // eval/ and the stages' eval-N/
+      if (run.path().filename().string().rfind("eval", 0) != 0) continue;
+      const auto [e_steps, e_seconds] = stepsAndSeconds(run.path());
+      eval_steps += e_steps, eval_s += e_seconds;
+    }
+  }
+  EXPECT_NEAR(cells["train_steps_per_s"].get<double>(), train_steps / train_s, 1e-6 * train_steps / train_s);
+  EXPECT_NEAR(cells["train_fraction"].get<double>(), train_steps / (2 * 4 * 40), 1e-9);
+  EXPECT_NEAR(cells["eval_steps_per_s"].get<double>(), eval_steps / eval_s, 1e-6 * eval_steps / eval_s);
+  // The size without cells: its probe scaled by what the cells measured against the probe at 18.
+  const nlohmann::json& scaled = r[learner + "/9"];
+  EXPECT_EQ(scaled["source"], "cells-calibrated");
+  EXPECT_EQ(scaled["calibrated_from"], learner + "/18");
+  EXPECT_NEAR(scaled["train_steps_per_s"].get<double>(),
+              50.0 * cells["train_steps_per_s"].get<double>() / 100.0, 1e-9);
+  EXPECT_NEAR(scaled["eval_steps_per_s"].get<double>(),
+              400.0 * cells["eval_steps_per_s"].get<double>() / 1000.0, 1e-9);
+  EXPECT_EQ(scaled["train_fraction"], cells["train_fraction"]);
+  EXPECT_EQ(r["greedy/18"]["source"], "cells");
+  EXPECT_FALSE(r["greedy/18"].contains("train_steps_per_s")) << "an untrained agent has no training rate";
+  std::tie(code, output) = runAuvlab("experiment " + file + " --dry-run --rates " + rates);
+  ASSERT_EQ(code, 0) << output;
+  EXPECT_NE(output.find("dhea_mecd: 2 cells, "), std::string::npos) << output;
+  EXPECT_NE(output.find("(rates of finished cells)"), std::string::npos) << output;
+  // Another grid's directory is refused, naming what differs.
+  fs::create_directories(dir / "other");
+  const std::string other = gridFile(dir / "other", "[3]", false, "  - {name: greedy}\n");
+  std::tie(code, output) =
+      runAuvlab("experiment " + other + " --rates-from-cells --out " + out.string() + " --rates " + rates);
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_NE(output.find(out.string()), std::string::npos) << output;
 }

@@ -10,6 +10,7 @@
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "auvlab/app/seed_roles.h"
@@ -92,7 +93,7 @@ const nlohmann::json* findRate(const nlohmann::json& rates, const std::string& k
 
 struct CellCost {
   double train_s = 0, eval_s = 0;
-  bool measured = false, approximate = false;
+  bool measured = false, approximate = false, from_cells = false;
 };
 
 CellCost cellCost(const ExperimentConfig& config, const ExperimentCell& c, const nlohmann::json& rates) {
@@ -101,6 +102,7 @@ CellCost cellCost(const ExperimentConfig& config, const ExperimentCell& c, const
   const nlohmann::json* r = findRate(rates, rateKey(*c.agent), scene.dim, &cost.approximate);
   if (!r) return cost;
   cost.measured = true;
+  cost.from_cells = r->value("source", std::string()).rfind("cells", 0) == 0;
   if (c.learner && c.trains_with.empty())
     cost.train_s = c.train_episodes * r->value("train_fraction", 1.0) * scene.max_steps /
                    std::max(1e-9, r->value("train_steps_per_s", 1.0));
@@ -122,6 +124,7 @@ std::string gridCostEstimate(const ExperimentConfig& config, const std::vector<E
   const nlohmann::json file = readRates(rates_file, /*must_exist=*/true);
   std::map<std::string, std::pair<int, double>> by_agent;  // label -> cells, seconds
   std::vector<std::string> missing, approximate;
+  std::set<std::string> from_cells;
   double total = 0, longest = 0;
   for (const auto& c : cells) {
     const CellCost cost = cellCost(config, c, file["rates"]);
@@ -133,6 +136,7 @@ std::string gridCostEstimate(const ExperimentConfig& config, const std::vector<E
     if (cost.approximate &&
         std::find(approximate.begin(), approximate.end(), c.agent->label) == approximate.end())
       approximate.push_back(c.agent->label);
+    if (cost.from_cells) from_cells.insert(c.agent->label);
     auto& [n, s] = by_agent[c.agent->label];
     ++n;
     s += cost.train_s + cost.eval_s;
@@ -143,27 +147,38 @@ std::string gridCostEstimate(const ExperimentConfig& config, const std::vector<E
   out << "estimated cost of " << config.name << " (" << cells.size() << " cells), from the rates in "
       << rates_file << " (revision " << file.value("revision", std::string("?")) << "):\n";
   for (const auto& [label, v] : by_agent)
-    out << "  " << label << ": " << v.first << " cells, " << hours(v.second) << " core-hours\n";
+    out << "  " << label << ": " << v.first << " cells, " << hours(v.second) << " core-hours"
+        << (from_cells.count(label) ? " (rates of finished cells)" : "") << "\n";
   out << "  total: " << hours(total) << " core-hours; wall time at least "
       << hours(std::max(total / cores, longest)) << " h on " << cores << " cores, "
       << hours(std::max(total / 64, longest))
       << " h on a 64-core partition (the longest cell: " << hours(longest) << " h)\n";
   for (const auto& label : approximate)
     out << "  note: " << label << " was measured at another observation size; its nearest is used\n";
+  if (!from_cells.empty())
+    out << "  note: rates of finished cells are wall-clock rates; where the machine was shared they are "
+           "lower than the cores give, and those agents' hours an upper bound\n";
   for (const auto& label : missing)
     out << "  not counted: " << label << " has no measured rate (--measure-rates measures it)\n";
   return out.str();
 }
 
 namespace {
-/// Steps per second and the mean episode length over the step limit, from a run directory.
-std::pair<double, double> measured(const fs::path& run, int max_steps) {
+/// What one run directory measured: its steps per second, mean episode length over the step limit and
+/// episodes.
+struct RunRate {
+  double steps_per_s = 0, fraction = 1;
+  int episodes = 0;
+  std::string revision;  // of the binary that ran it
+};
+
+RunRate measured(const fs::path& run, int max_steps) {
   const auto summary = nlohmann::json::parse(readTextFile((run / "summary.json").string()), nullptr, false);
   std::ifstream rows(run / "episodes.csv");
   std::string line;
   std::getline(rows, line);
   double steps = 0;
-  int n = 0;
+  RunRate r;
   while (std::getline(rows, line)) {
     std::stringstream fields(line);
     std::string episode, ret, s;
@@ -171,10 +186,12 @@ std::pair<double, double> measured(const fs::path& run, int max_steps) {
     std::getline(fields, ret, ',');
     std::getline(fields, s, ',');
     steps += std::stod(s);
-    ++n;
+    ++r.episodes;
   }
-  return {summary.is_object() ? summary.value("env_steps_per_second", 0.0) : 0.0,
-          n ? steps / n / std::max(1, max_steps) : 1.0};
+  r.steps_per_s = summary.is_object() ? summary.value("env_steps_per_second", 0.0) : 0.0;
+  r.revision = summary.is_object() ? summary.value("git_revision", std::string()) : std::string();
+  if (r.episodes > 0) r.fraction = steps / r.episodes / std::max(1, max_steps);
+  return r;
 }
 
 /// One probe: a short training (learners) and a short greedy evaluation of `c`'s agent on its scene.
@@ -196,19 +213,119 @@ nlohmann::json probeRate(const ExperimentCell& c, const ExperimentOptions& o, co
     fs::remove_all(dir / "train");
     if (runSelfLogged(trainArgs(train), log) != 0)
       throw ConfigError(SourceLocation{log, 0, 0}, "the rate probe of " + rateKey(*c.agent) + " failed");
-    const auto [rate_s, fraction] = measured(dir / "train", scene.max_steps);
-    rate["train_steps_per_s"] = rate_s;
-    rate["train_fraction"] = fraction;
+    const RunRate train_rate = measured(dir / "train", scene.max_steps);
+    rate["train_steps_per_s"] = train_rate.steps_per_s;
+    rate["train_fraction"] = train_rate.fraction;
     eval.checkpoint = (dir / "train" / "checkpoints").string();
   }
   if (runSelfLogged(runArgs(eval), log) != 0)
     throw ConfigError(SourceLocation{log, 0, 0}, "the rate probe of " + rateKey(*c.agent) + " failed");
-  const auto [rate_s, fraction] = measured(dir / "eval", scene.max_steps);
-  rate["eval_steps_per_s"] = rate_s;
-  rate["eval_fraction"] = fraction;
+  const RunRate eval_rate = measured(dir / "eval", scene.max_steps);
+  rate["eval_steps_per_s"] = eval_rate.steps_per_s;
+  rate["eval_fraction"] = eval_rate.fraction;
   return rate;
 }
+/// Totals of finished runs of one rate key: steps, seconds and the fraction's sum, training and
+/// evaluation apart.
+struct RunTotals {
+  double steps = 0, seconds = 0, fraction = 0;
+  int runs = 0;
+  std::set<std::string> revisions;
+  void add(const fs::path& run, int max_steps) {
+    if (pathKind((run / "summary.json").string()) != PathKind::File) return;
+    const RunRate r = measured(run, max_steps);
+    if (r.steps_per_s <= 0) return;
+    const double n = r.fraction * max_steps * r.episodes;
+    steps += n;
+    seconds += n / r.steps_per_s;
+    fraction += r.fraction;
+    ++runs;
+    revisions.insert(r.revision);
+  }
+};
+
+/// The rate entry of finished cells: steps over seconds of all their runs (a wall-clock rate: on a
+/// shared machine it is lower than the cores could give, so the estimate from it is an upper bound).
+nlohmann::json cellsRate(const RunTotals& train, const RunTotals& eval, int cells) {
+  std::set<std::string> revisions = eval.revisions;
+  revisions.insert(train.revisions.begin(), train.revisions.end());
+  nlohmann::json rate = {{"source", "cells"}, {"cells", cells}, {"revisions", revisions}};
+  if (train.runs > 0) {
+    rate["train_steps_per_s"] = train.steps / train.seconds;
+    rate["train_fraction"] = train.fraction / train.runs;
+  }
+  rate["eval_steps_per_s"] = eval.steps / eval.seconds;
+  rate["eval_fraction"] = eval.fraction / eval.runs;
+  return rate;
+}
+/// The probe entries of an agent that has finished cells at another observation size scaled by what
+/// the cells measured against the probe there: a probe's rate times (cells' rate / probe's rate) at the
+/// nearest size with cells, the cells' fractions. Marked "cells-calibrated" with the size they scale from.
+void calibrateProbes(nlohmann::json& rates) {
+  std::map<std::string, std::vector<std::pair<int, std::string>>> cells_of;  // agent key -> (dim, entry key)
+  for (const auto& [k, v] : rates.items())
+    if (v.value("source", std::string()) == "cells" && v.contains("probe"))
+      cells_of[k.substr(0, k.rfind('/'))].emplace_back(std::stoi(k.substr(k.rfind('/') + 1)), k);
+  for (auto& [k, v] : rates.items()) {
+    const auto slash = k.rfind('/');
+    const auto it = cells_of.find(k.substr(0, slash));
+    const std::string source = v.value("source", std::string());
+    if (it == cells_of.end() || source == "cells") continue;
+    const nlohmann::json probe = source == "cells-calibrated" ? v["probe"] : v;
+    const int dim = std::stoi(k.substr(slash + 1));
+    const auto& [from_dim, from] = *std::min_element(
+        it->second.begin(), it->second.end(),
+        [&](auto& a, auto& b) { return std::abs(a.first - dim) < std::abs(b.first - dim); });
+    const nlohmann::json& measured = rates[from];
+    nlohmann::json out = {{"source", "cells-calibrated"}, {"calibrated_from", from}, {"probe", probe}};
+    for (const char* phase : {"train", "eval"}) {
+      const std::string rate = std::string(phase) + "_steps_per_s",
+                        fraction = std::string(phase) + "_fraction";
+      if (!measured.contains(rate) || !probe.contains(rate)) continue;
+      out[rate] =
+          probe[rate].get<double>() * measured[rate].get<double>() / measured["probe"][rate].get<double>();
+      out[fraction] = measured[fraction];
+    }
+    v = out;
+  }
+}
 }  // namespace
+
+int ratesFromCells(const ExperimentOptions& o, const ExperimentConfig& config, const PluginRegistry& registry,
+                   const std::string& rates_file) {
+  if (o.out_dir.empty())
+    throw ConfigError("--rates-from-cells: --out DIR (the grid's directory) is required");
+  const auto cells = experimentCells(config, registry, o.out_dir);
+  checkExperimentDirectory(o, config, cells);
+  std::map<std::string, std::tuple<RunTotals, RunTotals, int>> by_key;  // key/dim -> train, eval, cells
+  for (const auto& c : cells) {
+    const fs::path dir(c.dir);
+    if (pathKind((dir / "cell.json").string()) != PathKind::File) continue;  // unfinished
+    const CellScene scene = cellScene(c);
+    auto& [train, eval, n] = by_key[rateKey(*c.agent) + "/" + std::to_string(scene.dim)];
+    ++n;
+    if (c.learner && c.trains_with.empty()) train.add(dir / "train", scene.max_steps);
+    eval.add(dir / "eval", scene.max_steps);
+    for (const int budget : c.eval_at) eval.add(dir / ("eval-" + std::to_string(budget)), scene.max_steps);
+  }
+  nlohmann::json file = readRates(rates_file, /*must_exist=*/false);
+  int written = 0;
+  for (const auto& [key, totals] : by_key) {
+    const auto& [train, eval, n] = totals;
+    if (eval.runs == 0) continue;
+    nlohmann::json rate = cellsRate(train, eval, n);
+    if (file["rates"].contains(key) && file["rates"][key].value("source", std::string()) != "cells")
+      rate["probe"] = file["rates"][key];  // what the probe of this key measured, kept beside it
+    file["rates"][key] = rate;
+    ++written;
+  }
+  calibrateProbes(file["rates"]);
+  file["cells_command"] = "auvlab experiment " + o.file + " --rates-from-cells --out " + o.out_dir;
+  writeFileAtomic(rates_file, file.dump(2) + "\n");
+  std::cout << "wrote " << rates_file << " (" << written
+            << " agents and observation sizes from the finished cells of " << o.out_dir << ")\n";
+  return kExitOk;
+}
 
 int measureAgentRates(const ExperimentOptions& o, const ExperimentConfig& config,
                       const PluginRegistry& registry, const std::string& rates_file, int episodes) {

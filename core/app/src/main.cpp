@@ -430,7 +430,7 @@ Command experimentCommand(CLI::App& app, Common& common) {
     auvlab::ExperimentOptions experiment;
     auvlab::SlurmOptions slurm;
     std::string backend = "local", cell, rates;
-    bool status = false, json = false, quiet = false, check = false, measure = false;
+    bool status = false, json = false, quiet = false, check = false, measure = false, from_cells = false;
     int rate_episodes = 10;
   };
   auto o = std::make_shared<Options>();
@@ -451,6 +451,9 @@ Command experimentCommand(CLI::App& app, Common& common) {
   cmd->add_flag(
       "--measure-rates", o->measure,
       "measure every agent's training and evaluation rate for --dry-run's estimate (runs under --out)");
+  cmd->add_flag(
+      "--rates-from-cells", o->from_cells,
+      "take every agent's rates for --dry-run's estimate from the finished cells of the grid in --out");
   cmd->add_option("--rate-episodes", o->rate_episodes, "--measure-rates: training episodes per probe")
       ->capture_default_str();
   cmd->add_option("--rates", o->rates, "the rates file (default: rates.json beside FILE)");
@@ -471,6 +474,10 @@ Command experimentCommand(CLI::App& app, Common& common) {
             const int cores = e.jobs > 0 ? e.jobs : static_cast<int>(std::thread::hardware_concurrency());
             if (o->slurm.dry_run && o->backend == "local")
               return estimateExperiment(e, registry, o->rates, cores);
+            if (o->from_cells) {
+              const std::string rates = o->rates.empty() ? auvlab::defaultRatesFile(e.file) : o->rates;
+              return auvlab::ratesFromCells(e, auvlab::loadExperiment(e.file, registry), registry, rates);
+            }
             if (o->measure) {
               auvlab::installStopSignalHandlers();
               const std::string rates = o->rates.empty() ? auvlab::defaultRatesFile(e.file) : o->rates;
