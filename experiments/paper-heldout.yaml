@@ -21,12 +21,15 @@
 # ../studies/paper-heldout`; the ablations and the supervised entry take DHEA-MECD's values with only
 # their switch changed; the paper configuration is run as written, not tuned.
 #
-# Cost, from measured rates: `auvlab experiment experiments/paper-heldout.yaml --dry-run` prints the
-# estimate from experiments/rates.json (20-episode probes of every agent and observation size on the
-# pinned binary, 7eecc10: `--measure-rates --out WORK --rate-episodes 20`, one probe at a time):
-# 11.8 core-hours, at least 5.9 h on 2 cores (the paper configuration as written 3.35 of them, with
-# epsilon per step 1.34, DHEA-MECD 1.52). With the studies' 5.1 hours (one trial at a time) the whole
-# test is about 11 hours on 2 cores, within the 16 issue 38 sets.
+# Cost (`auvlab experiment experiments/paper-heldout.yaml --dry-run`, from experiments/rates.json): the
+# 20-episode probes of every agent and observation size on the pinned binary 7eecc10 (`--measure-rates
+# --out WORK --rate-episodes 20`, one probe at a time) gave 11.8 core-hours, at least 5.9 h on 2 cores,
+# on which the grid was sized; with the studies' 5.1 hours about 11 hours, within the 16 of issue 38.
+# The first finished cells showed that short probes miss what a 200-episode training costs (the replay
+# full, a trained policy's episodes longer): their rates, taken with `--rates-from-cells --out
+# ../runs/paper-heldout` (every agent on f9, the other sizes' probes scaled by them), give at most 42
+# core-hours, at least 21 h on 2 cores. Those cells shared their machine, so the bound is high; the
+# grid's cost lies between the two, and it runs across sittings from its packed run.
 #
 #   auvlab experiment experiments/paper-heldout.yaml --out ../runs/paper-heldout --jobs 2
 #   auvlab report ../runs/paper-heldout          # rerun the first command to resume

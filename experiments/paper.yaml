@@ -6,11 +6,13 @@
 # studies, docs/results/paper-heldout/tuning/, written by scripts/apply-tuned.py; tuned at 150
 # episodes: a cluster study at this budget may choose otherwise); the paper configuration is as written.
 #
-# Cost, from measured rates (`auvlab experiment experiments/paper.yaml --dry-run`, experiments/rates.json,
-# 20-episode probes on the pinned binary 7eecc10; the dense field is estimated at the 36-feature
-# probes): about 1,000 core-hours; on a 64-core Slurm partition at least 15.6 h of wall time, the
-# longest cell 9.9 h. The paper configuration and its two ablations are 585 of the core-hours; its
-# ablations' probes ran while builds shared the machine, so their share is an overestimate.
+# Cost (`auvlab experiment experiments/paper.yaml --dry-run`, from experiments/rates.json): the agents
+# paper-heldout has run take the rates of its finished 200-episode cells (`--rates-from-cells`; the other
+# observation sizes and the dense field scale their probes by them): at most about 2,600 core-hours, on
+# a 64-core Slurm partition at least 40 h of wall time (the longest cell 32 h). These are wall-clock
+# rates of cells that shared their machine, so an upper bound; the 20-episode probes alone gave 1,000
+# core-hours, which misses what a long training costs (a full replay, a trained policy's episodes to
+# the step limit): the truth lies between.
 #
 #   auvlab experiment experiments/paper.yaml --backend slurm --out runs/paper   # --dry-run: the scripts
 #   auvlab experiment experiments/paper.yaml --out runs/paper --jobs 32 && auvlab report runs/paper
