@@ -16,7 +16,7 @@ namespace {
 using namespace kernels;  // data, Gradients, and the torch names below
 
 constexpr double kGateNormEps =
-    1e-5;  // F::layer_norm's default, as the gate's autograd form uses it (gate.h)
+    1e-5;  // F::layer_norm's default, as the gate's autograd form uses it (network.h: NormalizedGate)
 
 /// The sizes of one pass.
 struct Dims {
@@ -77,12 +77,12 @@ struct Gate {
   Routing routing;
 };
 
-/// The gate's input: z layer-normalized without affine parameters (the tuned default) or z itself.
-void gateInput(const ExpertWeights& e, const Dims& s, const Tensor& z, Gate& g) {
-  if (!e.gate.normalized) {
-    g.zn = z;
-    return;
-  }
+/// The gate's input z itself (Eq. 26 as written).
+void rawInput(const Dims& /*s*/, const Tensor& z, Gate& g) {
+  g.zn = z;
+}
+/// The gate's input z layer-normalized without affine parameters (the tuned default), with 1/std per row.
+void normalizedInput(const Dims& s, const Tensor& z, Gate& g) {
   g.zn = torch::empty({s.B, s.Z});
   g.rstd = torch::empty({s.B});
   const float* __restrict Zp = data(z);
@@ -98,6 +98,50 @@ void gateInput(const ExpertWeights& e, const Dims& s, const Tensor& z, Gate& g) 
   }
 }
 
+/// dL/dz from d_zw = dL/d(zn W_g), added to dz: through W_g (the raw input), and through the layer norm.
+void rawInputBackward(const ExpertWeights& e, const Dims& s, const Gate& /*g*/, const Tensor& d_zw,
+                      float* dz) {
+  learning::sgemm(false, true, s.B, s.Z, s.key, data(d_zw), s.key, data(e.gate_w), s.key, 1.0f, dz, s.Z);
+}
+void normalizedInputBackward(const ExpertWeights& e, const Dims& s, const Gate& g, const Tensor& d_zw,
+                             float* dz) {
+  Tensor d_zn = torch::empty({s.B, s.Z});
+  const float *dX = data(d_zn), *X = data(g.zn), *R = data(g.rstd);
+  learning::sgemm(false, true, s.B, s.Z, s.key, data(d_zw), s.key, data(e.gate_w), s.key, 0.0f, data(d_zn),
+                  s.Z);
+  for (int64_t b = 0; b < s.B; ++b) {  // layer norm without affine parameters
+    const float *dx = dX + b * s.Z, *x = X + b * s.Z;
+    float mean_d = 0.0f;
+    for (int64_t j = 0; j < s.Z; ++j) mean_d += dx[j];
+    mean_d /= static_cast<float>(s.Z);
+    const float mean_dx = dot(dx, x, s.Z) / static_cast<float>(s.Z);
+    for (int64_t j = 0; j < s.Z; ++j) dz[b * s.Z + j] += R[b] * (dx[j] - mean_d - x[j] * mean_dx);
+  }
+}
+
+}  // namespace
+}  // namespace auvlab::dhea
+
+namespace auvlab::dhea::kernels {
+/// The gate's input, picked once (gateInput): z's form the scores read, into the gate's record, and its
+/// backward.
+struct GateInput {
+  void (*forward)(const Dims& s, const Tensor& z, Gate& g);
+  void (*backward)(const ExpertWeights& e, const Dims& s, const Gate& g, const Tensor& d_zw, float* dz);
+};
+}  // namespace auvlab::dhea::kernels
+
+namespace auvlab::dhea {
+namespace {
+constexpr kernels::GateInput kRawGateInput{rawInput, rawInputBackward},
+    kNormalizedGateInput{normalizedInput, normalizedInputBackward};
+}  // namespace
+
+const kernels::GateInput& gateInput(bool normalized) {
+  return normalized ? kNormalizedGateInput : kRawGateInput;
+}
+
+namespace {
 float gateScale(const ExpertWeights& e) {
   return e.gate.scale;
 }
@@ -134,7 +178,7 @@ void route(const Dims& s, const float* scores, Gate& g) {
 
 Gate gateForward(const ExpertWeights& e, const Dims& s, const Tensor& z) {
   Gate g;
-  gateInput(e, s, z, g);
+  e.gate.input->forward(s, z, g);
   g.zw = torch::empty({s.B, s.key});
   learning::sgemm(false, false, s.B, s.key, s.Z, data(g.zn), s.Z, data(e.gate_w), s.key, 0.0f, data(g.zw),
                   s.key);
@@ -167,22 +211,7 @@ void gateBackward(const ExpertWeights& e, const Dims& s, const Gate& g, const fl
   learning::sgemm(true, false, s.N, s.key, s.B, dS, s.N, data(g.zw), s.key, 1.0f, grads.of(e.keys), s.key);
   learning::sgemm(true, false, s.Z, s.key, s.B, data(g.zn), s.Z, data(d_zw), s.key, 1.0f, grads.of(e.gate_w),
                   s.key);
-  if (!e.gate.normalized) {
-    learning::sgemm(false, true, s.B, s.Z, s.key, data(d_zw), s.key, data(e.gate_w), s.key, 1.0f, dz, s.Z);
-    return;
-  }
-  Tensor d_zn = torch::empty({s.B, s.Z});
-  const float *dX = data(d_zn), *X = data(g.zn), *R = data(g.rstd);
-  learning::sgemm(false, true, s.B, s.Z, s.key, data(d_zw), s.key, data(e.gate_w), s.key, 0.0f, data(d_zn),
-                  s.Z);
-  for (int64_t b = 0; b < s.B; ++b) {  // layer norm without affine parameters
-    const float *dx = dX + b * s.Z, *x = X + b * s.Z;
-    float mean_d = 0.0f;
-    for (int64_t j = 0; j < s.Z; ++j) mean_d += dx[j];
-    mean_d /= static_cast<float>(s.Z);
-    const float mean_dx = dot(dx, x, s.Z) / static_cast<float>(s.Z);
-    for (int64_t j = 0; j < s.Z; ++j) dz[b * s.Z + j] += R[b] * (dx[j] - mean_d - x[j] * mean_dx);
-  }
+  e.gate.input->backward(e, s, g, d_zw, dz);
 }
 
 // ---- the experts (Eq. 28), over the slots of a routing ----

@@ -30,6 +30,9 @@ using kernels::ExpertWeights;
 /// model lists its weights.
 const kernels::ExpertGruForm& expertGru(bool recurrent);
 
+/// The gate's input (GateForm): z layer-normalized without affine parameters, or z as Eq. 26 writes it.
+const kernels::GateInput& gateInput(bool normalized);
+
 /// Q_final(z, d, c) for every d, [B, |D|], and the gate weights alpha, [B, N] (ExpertsImpl::forward);
 /// given `taken` [B], only Q_final(z_j, d_j, c_j), [B]. Recurrent GRUs (ExpertWeights::recurrent)
 /// step from h_prev [N, B, H] (zeros when undefined); zero-state ones take none. Records one autograd

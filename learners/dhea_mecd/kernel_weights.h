@@ -79,10 +79,14 @@ struct EncoderWeights {
   std::vector<torch::Tensor> parameters;  // every parameter, for the gradient anchor
 };
 
-/// How the gate scores z (Eq. 26): on z, or on z layer-normalized without affine parameters, the
-/// product scaled by `scale` (network.h: the Gate strategies give both forms).
+/// What the gate scores of z, with its backward (fused_experts.h: gateInput): z, or z layer-normalized
+/// without affine parameters.
+struct GateInput;
+
+/// How the gate scores z (Eq. 26): its input and the product scaled by `scale`, picked once (network.h:
+/// the Gate strategies give both forms).
 struct GateForm {
-  bool normalized = true;
+  const GateInput* input = nullptr;
   float scale = 1.0f;
 };
 

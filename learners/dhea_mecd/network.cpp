@@ -565,8 +565,12 @@ torch::Tensor NormalizedGate::scores(const torch::Tensor& z, const torch::Tensor
          gate_b;
 }
 
+kernels::GateForm PaperGate::form() const {
+  return {&gateInput(false), 1.0f};
+}
+
 kernels::GateForm NormalizedGate::form() const {
-  return {true, static_cast<float>(1.0 / std::sqrt(static_cast<double>(key_dim_)))};
+  return {&gateInput(true), static_cast<float>(1.0 / std::sqrt(static_cast<double>(key_dim_)))};
 }
 
 std::shared_ptr<const Gate> makeGate(const NetworkConfig& c) {

@@ -223,7 +223,7 @@ class PaperGate final : public Gate {
  public:
   torch::Tensor scores(const torch::Tensor& z, const torch::Tensor& gate_w, const torch::Tensor& keys,
                        const torch::Tensor& gate_b) const override;
-  kernels::GateForm form() const override { return {false, 1.0f}; }
+  kernels::GateForm form() const override;
 };
 
 /// The tuned default (`gate_score: normalized`): Eq. 26 on z layer-normalized (no affine parameters),
