@@ -86,6 +86,48 @@ torch::Tensor throughTanh(const torch::Tensor& dq_dc, const torch::Tensor& /*c*/
 torch::Tensor invertingGradients(const torch::Tensor& dq_dc, const torch::Tensor& c) {
   return learning::invertedGradient(dq_dc, c);
 }
+/// The replayed rows' c as Q reads it without masking: whole.
+torch::Tensor wholeParameters(const torch::Tensor& c, const torch::Tensor& /*d*/) {
+  return c;
+}
+/// What the actor reads: the embedding z (Eq. 24), or the observation s.
+const torch::Tensor& readEmbedding(const torch::Tensor& z, const torch::Tensor& /*s*/) {
+  return z;
+}
+const torch::Tensor& readObservation(const torch::Tensor& /*z*/, const torch::Tensor& s) {
+  return s;
+}
+/// An exploratory step's c: uniform in [-1, 1]^4, or the actor's (learners/common/exploration.h).
+HybridAction exploreUniformly(HybridAction greedy, Rng& rng, double epsilon, double noise, int maneuvers) {
+  return learning::explore(greedy, rng, epsilon, noise, maneuvers, true);
+}
+HybridAction exploreAroundActor(HybridAction greedy, Rng& rng, double epsilon, double noise, int maneuvers) {
+  return learning::explore(greedy, rng, epsilon, noise, maneuvers, false);
+}
+/// A step-limit end bootstraps from s' (it is not terminal), or is stored as terminal.
+void bootstrapAtStepLimit(Transition& /*t*/) {}
+void terminalAtStepLimit(Transition& t) {
+  if (t.truncated) t.terminal = true;
+}
+/// The critic's loss: Eq. 33's, plus the load-balancing term (Shazeer et al. 2017; the paper is silent):
+/// the squared coefficient of variation of each expert's total gate weight over the batch keeps the
+/// router from collapsing onto one expert.
+torch::Tensor tdLoss(const torch::Tensor& q_loss, const torch::Tensor& /*alpha*/, double /*weight*/) {
+  return q_loss;
+}
+torch::Tensor tdLossBalanced(const torch::Tensor& q_loss, const torch::Tensor& alpha, double weight) {
+  const torch::Tensor importance = alpha.sum(0);
+  return q_loss + weight * importance.var(false) / (importance.mean().pow(2) + 1e-9);
+}
+/// The online encoder's z for an update: with the graph when the encoder learns; a frozen encoder needs
+/// none, its z enters the critic's loss as a constant.
+torch::Tensor learningEncoder(EncoderImpl& encoder, const torch::Tensor& s) {
+  return encoder.forward(s);
+}
+torch::Tensor frozenEncoder(EncoderImpl& encoder, const torch::Tensor& s) {
+  torch::NoGradGuard no_grad;
+  return encoder.forward(s);
+}
 }  // namespace
 
 DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet& given, std::string alias)
@@ -142,7 +184,13 @@ DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet
   addCounter("episodes", episodes_);
   // Each switch picks its implementation here, once.
   state_ = makeStateStore(net_, p.param_masking);
+  every_maneuver_q_ = p.param_masking ? &ExpertsImpl::maskedQ : &ExpertsImpl::forward;
+  taken_parameters_ = p.param_masking ? learning::maskParameters : wholeParameters;
+  actor_input_ = net_.actor_reads_observation ? readObservation : readEmbedding;
   actor_gradient_ = actorGradient(p, net_.stored_state);
+  actor_objective_ = p.actor_objective == ActorObjective::AllActions
+                         ? &DheaMecdLearner::everyManeuverObjective
+                         : &DheaMecdLearner::replayedObjective;
   actor_loss_gradient_ = net_.tanh_actor ? throughTanh : invertingGradients;
   const bool blend = p.target_update != TargetUpdate::Hard;
   critic_blend_ = blend ? &target_critic_params_ : nullptr;
@@ -150,6 +198,12 @@ DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet
   follow_targets_ = p.target_update == TargetUpdate::Soft   ? &DheaMecdLearner::followSoft
                     : p.target_update == TargetUpdate::Hard ? &DheaMecdLearner::followHard
                                                             : &DheaMecdLearner::followBoth;
+  explore_ = p.exploration_params == ExplorationParams::Uniform ? exploreUniformly : exploreAroundActor;
+  epsilon_count_ =
+      p.epsilon_unit == EpsilonUnit::Episode ? &DheaMecdLearner::episodes_ : &DheaMecdLearner::env_steps_;
+  at_step_limit_ = p.truncation == Truncation::Terminal ? terminalAtStepLimit : bootstrapAtStepLimit;
+  critic_loss_ = net_.experts > 1 && p.balance_weight > 0 ? tdLossBalanced : tdLoss;
+  encode_for_update_ = p.encoder_lr_scale > 0 ? learningEncoder : frozenEncoder;
   reseedExploration("explore");  // the stream's name before the shared base: seeded runs are unchanged
 }
 
@@ -176,8 +230,8 @@ void DheaMecdLearner::hardUpdateTargets() {
 }
 
 double DheaMecdLearner::epsilon() const {
-  const long n = params_.epsilon_unit == EpsilonUnit::Episode ? episodes_ : env_steps_;
-  return learning::EpsilonSchedule{params_.epsilon_start, params_.epsilon_decay, params_.epsilon_min}.at(n);
+  return learning::EpsilonSchedule{params_.epsilon_start, params_.epsilon_decay, params_.epsilon_min}.at(
+      this->*epsilon_count_);
 }
 
 void DheaMecdLearner::beginEpisode(std::uint64_t seed) {
@@ -234,9 +288,7 @@ HybridAction DheaMecdLearner::act(std::span<const double> obs) {
     if (selected) entropy -= w[0][i] * std::log(w[0][i]);
   }
   addStat("gate_entropy", entropy);
-  if (training_)
-    a = learning::explore(a, rng_, epsilon(), params_.action_noise, net_.discrete_actions,
-                          params_.exploration_params == ExplorationParams::Uniform);
+  if (training_) a = explore_(a, rng_, epsilon(), params_.action_noise, net_.discrete_actions);
   state_->advance(*experts_, decision.z, decision.h_actor, a);  // h_t (zero-state: nothing)
   return a;
 }
@@ -247,9 +299,8 @@ void DheaMecdLearner::observe(const Transition& transition) {
     throw std::invalid_argument("dhea_mecd: maneuver " + std::to_string(transition.action.d) +
                                 " outside this learner's " + std::to_string(net_.discrete_actions) +
                                 " (hold_maneuver is " + (params_.hold_maneuver ? "on)" : "off)"));
-  // A step-limit end bootstraps from s' (it is not terminal), unless `truncation: terminal`.
   Transition t = transition;
-  if (t.truncated && params_.truncation == Truncation::Terminal) t.terminal = true;
+  at_step_limit_(t);  // `truncation`
   // With stored state, h_{t-1} (stateBefore) rides with the step through the n-step accumulator; the
   // state at s_{t+n} is the learner's current one (stateNow: h_{t+n-1}, advanced when acting).
   ReplayLearner::observe(t);
@@ -258,24 +309,26 @@ void DheaMecdLearner::observe(const Transition& transition) {
 torch::Tensor DheaMecdLearner::allManeuvers(ExpertsImpl& experts, const torch::Tensor& z,
                                             const torch::Tensor& c, torch::Tensor* alpha,
                                             const ExpertState* state) const {
-  return params_.param_masking ? experts.maskedQ(z, c, alpha, state) : experts.forward(z, c, alpha, state);
+  return (experts.*every_maneuver_q_)(z, c, alpha, state);
 }
 
 torch::Tensor DheaMecdLearner::taken(ExpertsImpl& experts, const torch::Tensor& z, const torch::Tensor& c,
                                      const torch::Tensor& d, torch::Tensor* alpha,
                                      const ExpertState* state) const {
   // One pass: with masking, row j sees only c_{d_j}, which is what Q(z_j, d_j, .) depends on.
-  const torch::Tensor input = params_.param_masking ? learning::maskParameters(c, d) : c;
-  return experts.takenQ(z, input, d, alpha, state);
+  return experts.takenQ(z, taken_parameters_(c, d), d, alpha, state);
 }
 
-torch::Tensor DheaMecdLearner::actorObjective(const torch::Tensor& z, const torch::Tensor& c,
-                                              const torch::Tensor& d, const ExpertState* state) {
-  // Eq. 35 averages Q_final(z_j, d_j, c) over the batch with the replayed d_j; P-DQN sums over every d,
-  // so each maneuver's parameter learns from the whole batch, not the fifth that chose it.
-  if (params_.actor_objective == ActorObjective::AllActions)
-    return allManeuvers(*experts_, z, c, nullptr, state).sum(1).mean();
-  return taken(*experts_, z, c, d, nullptr, state).mean();
+torch::Tensor DheaMecdLearner::replayedObjective(const torch::Tensor& z, const torch::Tensor& c,
+                                                 const torch::Tensor& d, const ExpertState* state) {
+  return taken(*experts_, z, c, d, nullptr, state).mean();  // Eq. 35: the batch mean of Q_final(z_j, d_j, c)
+}
+
+torch::Tensor DheaMecdLearner::everyManeuverObjective(const torch::Tensor& z, const torch::Tensor& c,
+                                                      const torch::Tensor& /*d*/, const ExpertState* state) {
+  // P-DQN sums over every d, so each maneuver's parameter learns from the whole batch, not the fifth
+  // that chose it.
+  return allManeuvers(*experts_, z, c, nullptr, state).sum(1).mean();
 }
 
 torch::Tensor DheaMecdLearner::tdTarget(const torch::Tensor& s2, const torch::Tensor& r,
@@ -346,18 +399,12 @@ DheaMecdLearner::CriticStep DheaMecdLearner::criticStep(const Minibatch& m,
   experts_->train();
   actor_->train();
   CriticStep out;
-  out.z = encodeForUpdate(m.s);
+  out.z = encode_for_update_(*encoder_, m.s);
   torch::Tensor alpha;
   out.q = taken(*experts_, out.z, m.a, m.d, &alpha, expertsIn(m));
   out.td = target.get() - out.q;
   out.q_loss = (m.weights * out.td.pow(2)).mean();
-  // Load balancing (Shazeer et al. 2017; the paper is silent): the squared coefficient of variation of
-  // each expert's total gate weight over the batch keeps the router from collapsing onto one expert.
-  torch::Tensor loss = out.q_loss;
-  if (net_.experts > 1 && params_.balance_weight > 0) {
-    const torch::Tensor importance = alpha.sum(0);
-    loss = loss + params_.balance_weight * importance.var(false) / (importance.mean().pow(2) + 1e-9);
-  }
+  const torch::Tensor loss = critic_loss_(out.q_loss, alpha, params_.balance_weight);  // `balance_weight`
   critic_params_.zeroGrad();
   loss.backward();
   // Clipping, Adam and the soft target update (tau) in one pass over the parameters (FlatAdam).
@@ -386,7 +433,7 @@ double DheaMecdLearner::actorStep(const Minibatch& m, const torch::Tensor& z_fix
     }
     case ActorGradient::Autograd: {
       const torch::Tensor c_leaf = c_mu.detach().requires_grad_(true);
-      objective = actorObjective(z_fixed, c_leaf, m.d, expertsIn(m));
+      objective = (this->*actor_objective_)(z_fixed, c_leaf, m.d, expertsIn(m));
       dq_dc = torch::autograd::grad({objective}, {c_leaf})[0];
       break;
     }
@@ -418,13 +465,6 @@ void DheaMecdLearner::followHard(long update) {
 void DheaMecdLearner::followBoth(long update) {
   followSoft(update);
   followHard(update);
-}
-
-torch::Tensor DheaMecdLearner::encodeForUpdate(const torch::Tensor& s) {
-  if (params_.encoder_lr_scale > 0) return encoder_->forward(s);
-  // A frozen encoder needs no graph: its z enters the critic's loss as a constant.
-  torch::NoGradGuard no_grad;
-  return encoder_->forward(s);
 }
 
 LearnerStats DheaMecdLearner::episodeStats() {

@@ -25,8 +25,10 @@
 // learners/common/torch_learner.h: checkpoints, statistics, counters, the exploration and torch
 // streams). What the paper-form switches choose is picked once, when the learner is built: the
 // encoder (makeEncoder), the gate (makeGate), the recurrent state's handling (makeStateStore,
-// recurrent_state.h), how dQ/dc is computed (ActorGradient), the actor's bound and how the targets
-// follow.
+// recurrent_state.h), what Q sees of c, what the actor reads, how dQ/dc is computed (ActorGradient)
+// and what the actor maximizes, the actor's bound, how the targets follow, exploration's c and what
+// epsilon counts, what a step-limit end stores, the critic's loss and whether its encoder learns; the
+// per-step and per-update code tests no switch.
 //
 // Thread safety: one instance per thread; build instances from one thread (the networks initialize
 // from torch's default generator, seeded for the construction; dropout then draws from the learner's
@@ -170,8 +172,6 @@ class DheaMecdLearner final : public learning::ReplayLearner {
   };
   Decision decide(std::span<const double> obs);
   void hardUpdateTargets();
-  /// The online encoder's z for an update: with the graph when the encoder learns, without when frozen.
-  torch::Tensor encodeForUpdate(const torch::Tensor& s);
   /// Q_final(z, d, c) for every maneuver d: [batch, |D|] (masked per maneuver when `param_masking`).
   torch::Tensor allManeuvers(ExpertsImpl& experts, const torch::Tensor& z, const torch::Tensor& c,
                              torch::Tensor* alpha = nullptr, const ExpertState* state = nullptr) const;
@@ -183,13 +183,16 @@ class DheaMecdLearner final : public learning::ReplayLearner {
   /// only the target networks, so it may run beside the online pass.
   torch::Tensor tdTarget(const torch::Tensor& s2, const torch::Tensor& r, const torch::Tensor& discount,
                          const BatchState& state);
-  /// What the actor reads: the embedding z (Eq. 24), or the observation s (`actor_input`).
+  /// What the actor reads: the embedding z (Eq. 24), or the observation s (`actor_input`, chosen once).
   const torch::Tensor& actorInput(const torch::Tensor& z, const torch::Tensor& s) const {
-    return net_.actor_reads_observation ? s : z;
+    return actor_input_(z, s);
   }
-  /// The mean over the batch that the actor maximizes (Eq. 35, or its all-maneuver variant).
-  torch::Tensor actorObjective(const torch::Tensor& z, const torch::Tensor& c, const torch::Tensor& d,
-                               const ExpertState* state);
+  /// The mean over the batch that the actor maximizes (`actor_objective`, chosen once): Eq. 35 with the
+  /// replayed d_j, or summed over every d (P-DQN).
+  torch::Tensor replayedObjective(const torch::Tensor& z, const torch::Tensor& c, const torch::Tensor& d,
+                                  const ExpertState* state);
+  torch::Tensor everyManeuverObjective(const torch::Tensor& z, const torch::Tensor& c, const torch::Tensor& d,
+                                       const ExpertState* state);
 
   DheaParams params_;
   NetworkConfig net_;
@@ -200,13 +203,35 @@ class DheaMecdLearner final : public learning::ReplayLearner {
   learning::FlatParameters critic_params_, actor_params_, target_critic_params_, target_actor_params_;
   std::unique_ptr<learning::FlatAdam> critic_opt_, actor_opt_;
   std::unique_ptr<RecurrentStateStore> state_;  // makeStateStore: zero-state or stored (R2D2)
+  // What Q sees of c (`param_masking`): every maneuver's Q (maskedQ: maneuver d sees only c_d, MP-DQN;
+  // or forward, over the whole c) and the replayed rows' c (masked to c_{d_j}, or whole).
+  torch::Tensor (ExpertsImpl::*every_maneuver_q_)(const torch::Tensor& z, const torch::Tensor& c,
+                                                  torch::Tensor* alpha_out,
+                                                  const ExpertState* state) = &ExpertsImpl::maskedQ;
+  torch::Tensor (*taken_parameters_)(const torch::Tensor& c, const torch::Tensor& d) = nullptr;
+  const torch::Tensor& (*actor_input_)(const torch::Tensor& z, const torch::Tensor& s) = nullptr;
   ActorGradient actor_gradient_ = ActorGradient::Autograd;
+  torch::Tensor (DheaMecdLearner::*actor_objective_)(const torch::Tensor& z, const torch::Tensor& c,
+                                                     const torch::Tensor& d, const ExpertState* state) =
+      &DheaMecdLearner::replayedObjective;
   // The gradient of the actor loss at c from dQ/dc (Eq. 35): -dQ/dc through tanh (Eq. 25), or
   // bounded by inverting gradients (`actor_output`).
   torch::Tensor (*actor_loss_gradient_)(const torch::Tensor& dq_dc, const torch::Tensor& c) = nullptr;
   // The targets the optimizer steps blend into (null: `target_update: hard`), and what follows an update.
   learning::FlatParameters *critic_blend_ = nullptr, *actor_blend_ = nullptr;
   void (DheaMecdLearner::*follow_targets_)(long update) = &DheaMecdLearner::followSoft;
+  // An exploratory step (`exploration_params`): c uniform in [-1, 1]^4, or the actor's with action_noise.
+  HybridAction (*explore_)(HybridAction greedy, Rng& rng, double epsilon, double noise,
+                           int maneuvers) = nullptr;
+  // What epsilon's n counts (`epsilon_unit`), and what a step-limit end stores (`truncation`: it
+  // bootstraps from s', or is terminal).
+  long DheaMecdLearner::*epsilon_count_ = &DheaMecdLearner::env_steps_;
+  void (*at_step_limit_)(Transition& t) = nullptr;
+  // The critic's loss from Eq. 33's and the gate weights alpha (`balance_weight`: plus the load-balancing
+  // term, or alone), and the online encoder's z for an update (with its graph, or frozen: without).
+  torch::Tensor (*critic_loss_)(const torch::Tensor& q_loss, const torch::Tensor& alpha,
+                                double weight) = nullptr;
+  torch::Tensor (*encode_for_update_)(EncoderImpl& encoder, const torch::Tensor& s) = nullptr;
   long episodes_ = 0;  // training episodes (the paper's epsilon counts them)
   long episode_updates_ = 0;
   std::vector<std::string> expert_keys_;  // "expert_0" ...: each expert's share of the episode's steps

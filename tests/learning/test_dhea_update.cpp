@@ -1,9 +1,10 @@
-// Algorithm 1 on tiny problems with known answers: the critic regresses to terminal rewards, and the
-// greedy discrete action follows the reward.
+// Algorithm 1 on tiny problems with known answers: the critic regresses to terminal rewards, the
+// greedy discrete action follows the reward, and a step-limit end bootstraps unless it is terminal.
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -24,11 +25,14 @@ std::unique_ptr<dhea::DheaMecdLearner> quietLearner(std::vector<ParamValue> extr
   return learner;
 }
 
-/// Feeds `n` one-step (terminal) transitions with observations uniform in [lo, hi], a uniform
-/// hybrid action and the reward `reward(obs, action)`, updating after each.
+/// How each one-step episode ends: in a terminal state, or at the step limit (truncated).
+enum class End { Terminal, StepLimit };
+
+/// Feeds `n` one-step transitions (each ending as `end` says) with observations uniform in [lo, hi],
+/// a uniform hybrid action and the reward `reward(obs, action)`, updating after each.
 template <class Reward>
-void feedOneStepEpisodes(dhea::DheaMecdLearner& learner, Rng& rng, int n, double lo, double hi,
-                         Reward reward) {
+void feedOneStepEpisodes(dhea::DheaMecdLearner& learner, Rng& rng, int n, double lo, double hi, Reward reward,
+                         End end = End::Terminal) {
   std::vector<double> obs(9), next(9);
   for (int i = 0; i < n; ++i) {
     for (auto& v : obs) v = rng.uniform(lo, hi);
@@ -39,7 +43,8 @@ void feedOneStepEpisodes(dhea::DheaMecdLearner& learner, Rng& rng, int n, double
     t.action.d = static_cast<int>(rng.below(kManeuvers));
     for (auto& c : t.action.c) c = rng.uniform(-1, 1);
     t.reward = reward(obs, t.action);
-    t.terminal = true;
+    t.terminal = end == End::Terminal;
+    t.truncated = end == End::StepLimit;
     learner.observe(t);
     learner.update();
   }
@@ -61,6 +66,26 @@ TEST(DheaMecdUpdate, CriticLearnsTerminalRewardsAndGreedyFollowsThem) {
   EXPECT_GE(picked, 19) << "the greedy maneuver should be the rewarded one";
   const LearnerStats stats = learner->episodeStats();
   EXPECT_LT(stats.at("q_loss"), 0.05) << "the critic should fit y = r";
+}
+
+// A step-limit end is not terminal: its target bootstraps from s' (y = r + gamma max Q'(s')), unless
+// `truncation: terminal` stores it as terminal (y = r). On self-loops with reward 1 the first lifts Q
+// towards 1 / (1 - gamma) = 20; the second fits Q = 1.
+TEST(DheaMecdUpdate, AStepLimitEndBootstrapsFromTheNextStateUnlessTruncationIsTerminal) {
+  const auto greedyQ = [](const char* truncation) {
+    auto learner = quietLearner({{"buffer_size", "2000", {}},
+                                 {"n_step", "1", {}},
+                                 {"tau", "0.05", {}},
+                                 {"truncation", truncation, {}}});
+    Rng rng(3);
+    feedOneStepEpisodes(
+        *learner, rng, 800, 0.4, 0.6, [](const std::vector<double>&, const HybridAction&) { return 1.0; },
+        End::StepLimit);
+    const std::vector<double> q = learner->qValues(std::vector<double>(9, 0.5));
+    return *std::max_element(q.begin(), q.end());
+  };
+  EXPECT_NEAR(greedyQ("terminal"), 1.0, 0.2);
+  EXPECT_GT(greedyQ("bootstrap"), 1.5);
 }
 
 // The actor must learn a parameter that depends on the state: reward c1 * sign(feature 0) for the yaw
