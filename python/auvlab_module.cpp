@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <exception>
@@ -447,6 +448,7 @@ class Pool {
     }
     wake_.notify_all();
     work(0);
+    spinWhile([this] { return active_.load(std::memory_order_acquire) != 0; });
     std::unique_lock<std::mutex> lock(mutex_);
     // A worker is active from taking the task (under the lock) to having run its last item; one that
     // wakes after this wait finds fn_ null and goes back to sleep, so none ever runs a finished task.
@@ -486,9 +488,20 @@ class Pool {
     }
   }
 
+  /// Spins while `busy()` for at most kSpin before the caller blocks: a worker woken from a futex
+  /// starts tens of microseconds late, as long as a small batch's share takes (8 environments: about
+  /// 4 x 16 us), while the next step of a vector env comes a few microseconds after the last.
+  template <class Busy>
+  static void spinWhile(const Busy& busy) {
+    constexpr auto kSpin = std::chrono::microseconds(200);
+    const auto until = std::chrono::steady_clock::now() + kSpin;
+    while (busy() && std::chrono::steady_clock::now() < until) std::this_thread::yield();
+  }
+
   void loop(std::size_t k) {
     std::uint64_t seen = 0;
     for (;;) {
+      spinWhile([&] { return generation_.load(std::memory_order_acquire) == seen && !stop_.load(); });
       {
         std::unique_lock<std::mutex> lock(mutex_);
         wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
@@ -511,9 +524,10 @@ class Pool {
   std::condition_variable wake_, idle_;
   void (*item_)(const void*, std::size_t) = nullptr;  // calls the task fn_ on an item
   const void* fn_ = nullptr;                          // the running task; null between runs
-  std::uint64_t generation_ = 0;
-  int active_ = 0;
-  bool stop_ = false;
+  // Written under mutex_, atomic so that the spinning threads may read them without it.
+  std::atomic<std::uint64_t> generation_{0};
+  std::atomic<int> active_{0};
+  std::atomic<bool> stop_{false};
   std::vector<std::thread> workers_;
 };
 
