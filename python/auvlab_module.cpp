@@ -489,13 +489,24 @@ class Pool {
   }
 
   /// Spins while `busy()` for at most kSpin before the caller blocks: a worker woken from a futex
-  /// starts tens of microseconds late, as long as a small batch's share takes (8 environments: about
-  /// 4 x 16 us), while the next step of a vector env comes a few microseconds after the last.
+  /// starts tens of microseconds late (about 23 us measured), as long as a small batch's share takes (8
+  /// environments: about 4 x 15 us), while the next step of a vector env comes a few microseconds after
+  /// the last. The spin pauses the core (cpuRelax) and makes no system call: a sched_yield gives the
+  /// core away for a whole time slice where the scheduler has nothing else to run on it (about 4 ms
+  /// measured under a sandboxing kernel), which would turn the spin into a sleep.
   template <class Busy>
   static void spinWhile(const Busy& busy) {
     constexpr auto kSpin = std::chrono::microseconds(200);
     const auto until = std::chrono::steady_clock::now() + kSpin;
-    while (busy() && std::chrono::steady_clock::now() < until) std::this_thread::yield();
+    while (busy() && std::chrono::steady_clock::now() < until) cpuRelax();
+  }
+
+  static void cpuRelax() {
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#elif defined(__aarch64__)
+    asm volatile("yield" ::: "memory");  // the instruction (a hint to the core), not the system call
+#endif
   }
 
   void loop(std::size_t k) {
