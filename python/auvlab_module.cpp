@@ -514,7 +514,12 @@ class Pool {
     for (;;) {
       spinWhile([&] { return generation_.load(std::memory_order_acquire) == seen && !stop_.load(); });
       {
-        std::unique_lock<std::mutex> lock(mutex_);
+        // A spinning worker sees the new generation while the caller still holds the mutex (it
+        // publishes the task under it, for a fraction of a microsecond): blocking on the mutex there
+        // would cost a futex wake, so the worker spins on try_lock first.
+        std::unique_lock<std::mutex> lock(mutex_, std::defer_lock);
+        spinWhile([&] { return !lock.try_lock(); });
+        if (!lock.owns_lock()) lock.lock();
         wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
         if (stop_) return;
         seen = generation_;
