@@ -34,14 +34,6 @@ std::vector<std::string> expertKeys(const DheaParams& p) {
   for (long i = 0; i < n; ++i) keys.push_back("expert_" + std::to_string(i));
   return keys;
 }
-/// How the actor's step gets dQ/dc (Eq. 35), chosen once: forward mode with masking and zero-state
-/// GRUs, reverse mode written out for the paper's form (whole c, stored state), else autograd.
-ActorGradient actorGradient(const DheaParams& p, bool stored_state) {
-  if (p.actor_objective != ActorObjective::ReplayAction) return ActorGradient::Autograd;
-  if (p.param_masking && !stored_state) return ActorGradient::ForwardMode;
-  if (!p.param_masking && stored_state) return ActorGradient::ReverseMode;
-  return ActorGradient::Autograd;
-}
 std::vector<std::string> statKeys(const DheaParams& p) {
   std::vector<std::string> keys = {"q_loss", "actor_loss", "mean_q", "gate_entropy"};
   const std::vector<std::string> experts = expertKeys(p);
@@ -187,7 +179,7 @@ DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet
   every_maneuver_q_ = p.param_masking ? &ExpertsImpl::maskedQ : &ExpertsImpl::forward;
   taken_parameters_ = p.param_masking ? learning::maskParameters : wholeParameters;
   actor_input_ = net_.actor_reads_observation ? readObservation : readEmbedding;
-  actor_gradient_ = actorGradient(p, net_.stored_state);
+  objective_gradient_ = objectiveGradient(p, net_.stored_state);
   actor_objective_ = p.actor_objective == ActorObjective::AllActions
                          ? &DheaMecdLearner::everyManeuverObjective
                          : &DheaMecdLearner::replayedObjective;
@@ -415,35 +407,48 @@ DheaMecdLearner::CriticStep DheaMecdLearner::criticStep(const Minibatch& m,
 double DheaMecdLearner::actorStep(const Minibatch& m, const torch::Tensor& z_fixed) {
   // Continuous action network: deterministic policy gradient through the fixed critic (Eq. 35):
   // dJ/dtheta = dQ/dc * dc/dtheta, with dQ/dc taken at c = mu(z) and pushed back through the actor.
-  const double B = static_cast<double>(m.d.size(0));
   const torch::Tensor c_mu = actor_(actorInput(z_fixed, m.s), m.state.actor);
-  torch::Tensor objective, dq_dc;  // the batch mean that the actor maximizes, and its gradient in c
-  switch (actor_gradient_) {
-    case ActorGradient::ForwardMode: {
-      auto [q_mu, dq] = experts_->takenWithParameterGradient(z_fixed, c_mu.detach(), m.d);
-      objective = q_mu.mean();
-      dq_dc = dq / B;
-      break;
-    }
-    case ActorGradient::ReverseMode: {  // the paper's Eq. 35
-      auto [q_mu, dq] = experts_->takenWithActionGradient(z_fixed, c_mu.detach(), m.d, m.experts_state);
-      objective = q_mu.mean();
-      dq_dc = dq / B;
-      break;
-    }
-    case ActorGradient::Autograd: {
-      const torch::Tensor c_leaf = c_mu.detach().requires_grad_(true);
-      objective = (this->*actor_objective_)(z_fixed, c_leaf, m.d, expertsIn(m));
-      dq_dc = torch::autograd::grad({objective}, {c_leaf})[0];
-      break;
-    }
-  }
+  // The batch mean that the actor maximizes, and its gradient in c.
+  const auto [objective, dq_dc] = (this->*objective_gradient_)(m, z_fixed, c_mu.detach());
   actor_params_.zeroGrad();
   // The gradient of the actor loss (-objective) at c; bounded by inverting gradients unless tanh is.
   c_mu.backward(actor_loss_gradient_(dq_dc, c_mu));
   const torch::Tensor actor_loss = -objective;
   stepOptimizer(*actor_opt_, actor_params_, actor_blend_);
   return actor_loss.item<double>();
+}
+
+/// How the actor's step gets dQ/dc (Eq. 35), chosen once: in closed form by forward mode (each
+/// maneuver's Q sees one parameter, zero state), by the kernels' reverse mode (the paper's Eq. 35 with
+/// the stored state), or by autograd (every other combination).
+DheaMecdLearner::ObjectiveGradient DheaMecdLearner::objectiveGradient(const DheaParams& p,
+                                                                      bool stored_state) {
+  if (p.actor_objective != ActorObjective::ReplayAction) return &DheaMecdLearner::autogradGradient;
+  if (p.param_masking && !stored_state) return &DheaMecdLearner::forwardModeGradient;
+  if (!p.param_masking && stored_state) return &DheaMecdLearner::reverseModeGradient;
+  return &DheaMecdLearner::autogradGradient;
+}
+
+std::pair<torch::Tensor, torch::Tensor> DheaMecdLearner::forwardModeGradient(const Minibatch& m,
+                                                                             const torch::Tensor& z,
+                                                                             const torch::Tensor& c) {
+  auto [q_mu, dq] = experts_->takenWithParameterGradient(z, c, m.d);
+  return {q_mu.mean(), dq / static_cast<double>(m.d.size(0))};
+}
+
+std::pair<torch::Tensor, torch::Tensor> DheaMecdLearner::reverseModeGradient(const Minibatch& m,
+                                                                             const torch::Tensor& z,
+                                                                             const torch::Tensor& c) {
+  auto [q_mu, dq] = experts_->takenWithActionGradient(z, c, m.d, m.experts_state);
+  return {q_mu.mean(), dq / static_cast<double>(m.d.size(0))};
+}
+
+std::pair<torch::Tensor, torch::Tensor> DheaMecdLearner::autogradGradient(const Minibatch& m,
+                                                                          const torch::Tensor& z,
+                                                                          const torch::Tensor& c) {
+  const torch::Tensor c_leaf = c.requires_grad_(true);
+  torch::Tensor objective = (this->*actor_objective_)(z, c_leaf, m.d, expertsIn(m));
+  return {objective, torch::autograd::grad({objective}, {c_leaf})[0]};
 }
 
 void DheaMecdLearner::stepOptimizer(learning::FlatAdam& optimizer, learning::FlatParameters& online,

@@ -25,7 +25,7 @@
 // learners/common/torch_learner.h: checkpoints, statistics, counters, the exploration and torch
 // streams). What the paper-form switches choose is picked once, when the learner is built: the
 // encoder (makeEncoder), the gate (makeGate), the recurrent state's handling (makeStateStore,
-// recurrent_state.h), what Q sees of c, what the actor reads, how dQ/dc is computed (ActorGradient)
+// recurrent_state.h), what Q sees of c, what the actor reads, how dQ/dc is computed (objectiveGradient)
 // and what the actor maximizes, the actor's bound, how the targets follow, exploration's c and what
 // epsilon counts, what a step-limit end stores, the critic's loss and whether its encoder learns; the
 // per-step and per-update code tests no switch.
@@ -51,9 +51,6 @@
 #include "replay_learner.h"
 
 namespace auvlab::dhea {
-
-/// How the actor's step gets dQ/dc (Eq. 35); chosen once, when the learner is built.
-enum class ActorGradient { ForwardMode, ReverseMode, Autograd };
 
 /// A named configuration, registered as a learner alias with its own defaults. Every alias declares
 /// the same parameter list (dhea_params.h), so `--set` changes any switch of any preset.
@@ -210,7 +207,18 @@ class DheaMecdLearner final : public learning::ReplayLearner {
                                                   const ExpertState* state) = &ExpertsImpl::maskedQ;
   torch::Tensor (*taken_parameters_)(const torch::Tensor& c, const torch::Tensor& d) = nullptr;
   const torch::Tensor& (*actor_input_)(const torch::Tensor& z, const torch::Tensor& s) = nullptr;
-  ActorGradient actor_gradient_ = ActorGradient::Autograd;
+  // The actor's objective and its gradient dQ/dc at c (Eq. 35): forward mode, the kernels' reverse
+  // mode, or autograd (objectiveGradient).
+  using ObjectiveGradient = std::pair<torch::Tensor, torch::Tensor> (DheaMecdLearner::*)(
+      const Minibatch& m, const torch::Tensor& z, const torch::Tensor& c);
+  static ObjectiveGradient objectiveGradient(const DheaParams& p, bool stored_state);
+  std::pair<torch::Tensor, torch::Tensor> forwardModeGradient(const Minibatch& m, const torch::Tensor& z,
+                                                              const torch::Tensor& c);
+  std::pair<torch::Tensor, torch::Tensor> reverseModeGradient(const Minibatch& m, const torch::Tensor& z,
+                                                              const torch::Tensor& c);
+  std::pair<torch::Tensor, torch::Tensor> autogradGradient(const Minibatch& m, const torch::Tensor& z,
+                                                           const torch::Tensor& c);
+  ObjectiveGradient objective_gradient_ = &DheaMecdLearner::autogradGradient;
   torch::Tensor (DheaMecdLearner::*actor_objective_)(const torch::Tensor& z, const torch::Tensor& c,
                                                      const torch::Tensor& d, const ExpertState* state) =
       &DheaMecdLearner::replayedObjective;
