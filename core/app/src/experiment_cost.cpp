@@ -10,6 +10,7 @@
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -73,18 +74,30 @@ nlohmann::json readRates(const std::string& file, bool must_exist) {
 
 /// The rate entry of an agent at an observation size: exact, else the same agent at the nearest
 /// size (marked approximate); null when the agent was never measured.
+/// A rates entry's key: the agent's rate key and the observation size, "key/dim".
+std::string rateEntry(const std::string& key, int dim) {
+  return key + "/" + std::to_string(dim);
+}
+
+/// The agent's rate key and the observation size of an entry's key; nothing without a "/dim" suffix.
+std::optional<std::pair<std::string, int>> splitRateEntry(const std::string& entry) {
+  const auto slash = entry.rfind('/');
+  if (slash == std::string::npos || slash + 1 == entry.size() ||
+      entry.find_first_not_of("0123456789", slash + 1) != std::string::npos)
+    return std::nullopt;
+  return std::pair{entry.substr(0, slash), std::stoi(entry.substr(slash + 1))};
+}
+
 const nlohmann::json* findRate(const nlohmann::json& rates, const std::string& key, int dim,
                                bool* approximate) {
-  const std::string exact = key + "/" + std::to_string(dim);
+  const std::string exact = rateEntry(key, dim);
   if (rates.contains(exact)) return &rates[exact];
   const nlohmann::json* best = nullptr;
   int best_gap = 1 << 30;
   for (const auto& [k, v] : rates.items()) {
-    const auto slash = k.rfind('/');
-    if (slash == std::string::npos || k.substr(0, slash) != key ||
-        k.find_first_not_of("0123456789", slash + 1) != std::string::npos || slash + 1 == k.size())
-      continue;
-    const int gap = std::abs(std::stoi(k.substr(slash + 1)) - dim);
+    const auto entry = splitRateEntry(k);
+    if (!entry || entry->first != key) continue;
+    const int gap = std::abs(entry->second - dim);
     if (gap < best_gap) best = &v, best_gap = gap;
   }
   *approximate = best != nullptr;
@@ -167,7 +180,7 @@ namespace {
 /// What one run directory measured: its steps per second, mean episode length over the step limit and
 /// episodes.
 struct RunRate {
-  double steps_per_s = 0, fraction = 1;
+  double steps_per_s = 0, fraction = 1, steps = 0;
   int episodes = 0;
   std::string revision;  // of the binary that ran it
 };
@@ -177,7 +190,6 @@ RunRate measured(const fs::path& run, int max_steps) {
   std::ifstream rows(run / "episodes.csv");
   std::string line;
   std::getline(rows, line);
-  double steps = 0;
   RunRate r;
   while (std::getline(rows, line)) {
     std::stringstream fields(line);
@@ -185,12 +197,12 @@ RunRate measured(const fs::path& run, int max_steps) {
     std::getline(fields, episode, ',');
     std::getline(fields, ret, ',');
     std::getline(fields, s, ',');
-    steps += std::stod(s);
+    r.steps += std::stod(s);
     ++r.episodes;
   }
   r.steps_per_s = summary.is_object() ? summary.value("env_steps_per_second", 0.0) : 0.0;
   r.revision = summary.is_object() ? summary.value("git_revision", std::string()) : std::string();
-  if (r.episodes > 0) r.fraction = steps / r.episodes / std::max(1, max_steps);
+  if (r.episodes > 0) r.fraction = r.steps / r.episodes / std::max(1, max_steps);
   return r;
 }
 
@@ -225,6 +237,7 @@ nlohmann::json probeRate(const ExperimentCell& c, const ExperimentOptions& o, co
   rate["eval_fraction"] = eval_rate.fraction;
   return rate;
 }
+
 /// Totals of finished runs of one rate key: steps, seconds and the fraction's sum, training and
 /// evaluation apart.
 struct RunTotals {
@@ -235,9 +248,8 @@ struct RunTotals {
     if (pathKind((run / "summary.json").string()) != PathKind::File) return;
     const RunRate r = measured(run, max_steps);
     if (r.steps_per_s <= 0) return;
-    const double n = r.fraction * max_steps * r.episodes;
-    steps += n;
-    seconds += n / r.steps_per_s;
+    steps += r.steps;
+    seconds += r.steps / r.steps_per_s;
     fraction += r.fraction;
     ++runs;
     revisions.insert(r.revision);
@@ -258,21 +270,24 @@ nlohmann::json cellsRate(const RunTotals& train, const RunTotals& eval, int cell
   rate["eval_fraction"] = eval.fraction / eval.runs;
   return rate;
 }
+
 /// The probe entries of an agent that has finished cells at another observation size scaled by what
 /// the cells measured against the probe there: a probe's rate times (cells' rate / probe's rate) at the
 /// nearest size with cells, the cells' fractions. Marked "cells-calibrated" with the size they scale from.
 void calibrateProbes(nlohmann::json& rates) {
   std::map<std::string, std::vector<std::pair<int, std::string>>> cells_of;  // agent key -> (dim, entry key)
-  for (const auto& [k, v] : rates.items())
-    if (v.value("source", std::string()) == "cells" && v.contains("probe"))
-      cells_of[k.substr(0, k.rfind('/'))].emplace_back(std::stoi(k.substr(k.rfind('/') + 1)), k);
+  for (const auto& [k, v] : rates.items()) {
+    const auto entry = splitRateEntry(k);
+    if (entry && v.value("source", std::string()) == "cells" && v.contains("probe"))
+      cells_of[entry->first].emplace_back(entry->second, k);
+  }
   for (auto& [k, v] : rates.items()) {
-    const auto slash = k.rfind('/');
-    const auto it = cells_of.find(k.substr(0, slash));
+    const auto entry = splitRateEntry(k);
+    const auto it = entry ? cells_of.find(entry->first) : cells_of.end();
     const std::string source = v.value("source", std::string());
     if (it == cells_of.end() || source == "cells") continue;
     const nlohmann::json probe = source == "cells-calibrated" ? v["probe"] : v;
-    const int dim = std::stoi(k.substr(slash + 1));
+    const int dim = entry->second;
     const auto& [from_dim, from] = *std::min_element(
         it->second.begin(), it->second.end(),
         [&](auto& a, auto& b) { return std::abs(a.first - dim) < std::abs(b.first - dim); });
@@ -302,7 +317,7 @@ int ratesFromCells(const ExperimentOptions& o, const ExperimentConfig& config, c
     const fs::path dir(c.dir);
     if (pathKind((dir / "cell.json").string()) != PathKind::File) continue;  // unfinished
     const CellScene scene = cellScene(c);
-    auto& [train, eval, n] = by_key[rateKey(*c.agent) + "/" + std::to_string(scene.dim)];
+    auto& [train, eval, n] = by_key[rateEntry(rateKey(*c.agent), scene.dim)];
     ++n;
     if (c.learner && c.trains_with.empty()) train.add(dir / "train", scene.max_steps);
     eval.add(dir / "eval", scene.max_steps);
@@ -335,7 +350,7 @@ int measureAgentRates(const ExperimentOptions& o, const ExperimentConfig& config
   nlohmann::json file = readRates(rates_file, /*must_exist=*/false);
   std::map<std::string, const ExperimentCell*> probes;  // key/dim -> a cell of it
   const auto cells = experimentCells(config, registry, o.out_dir);
-  for (const auto& c : cells) probes.emplace(rateKey(*c.agent) + "/" + std::to_string(cellScene(c).dim), &c);
+  for (const auto& c : cells) probes.emplace(rateEntry(rateKey(*c.agent), cellScene(c).dim), &c);
   int done = 0;
   for (const auto& [key, cell] : probes) {
     if (stopRequested())
