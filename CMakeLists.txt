@@ -76,6 +76,7 @@ endforeach()
 install(DIRECTORY scenes meshes experiments DESTINATION ${AUVLAB_DATA_INSTALL_DIR})
 install(FILES tools/report/auvlab_report.py tools/report/experiment_files.py tools/report/paired.py
         tools/report/seed_stats.py tools/report/seed_tables.py
+        tools/report/paper_claims.py
         DESTINATION ${AUVLAB_DATA_INSTALL_DIR}/report)
 install(FILES tools/view/episode_view.html tools/view/episode_view.js DESTINATION ${AUVLAB_DATA_INSTALL_DIR}/view)
 install(FILES tools/tune/auvlab_tune.py DESTINATION ${AUVLAB_DATA_INSTALL_DIR}/tune)

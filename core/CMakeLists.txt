@@ -145,7 +145,7 @@ set_target_properties(auvlab PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_
 
 # The report script and the viewer's page where the core looks for them (common/install_layout.h):
 # BUILD/share/auvlab/{report,view}.
-foreach(file auvlab_report.py experiment_files.py paired.py seed_stats.py seed_tables.py)
+foreach(file auvlab_report.py experiment_files.py paired.py seed_stats.py seed_tables.py paper_claims.py)
   configure_file(${PROJECT_SOURCE_DIR}/tools/report/${file} ${CMAKE_BINARY_DIR}/share/auvlab/report/${file} COPYONLY)
 endforeach()
 foreach(file episode_view.html episode_view.js)

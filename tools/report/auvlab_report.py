@@ -14,7 +14,8 @@ report.html. Plots are matplotlib (Debian's python3-matplotlib); nothing here is
   learning_curves IQM success over seeds at each training budget with its bootstrap band (cells with
                 eval-<N>/ stages only)
 The seed-level statistics (runs = training seeds, Agarwal et al. 2021) are seed_tables.py's sections,
-computed by seed_stats.py; McNemar over episodes (paired.py) stays, conditional on the trained networks.
+computed by seed_stats.py, and the verdict on each of the paper's claims is paper_claims.py's; McNemar
+over episodes (paired.py) stays, conditional on the trained networks.
 The trajectory views read `auvlab view --json` (the binary in $AUVLAB_BINARY), the data the 3-D page of
 `auvlab view` draws, so the shapes are the collision shapes and moving obstacles move as they did.
 """
@@ -43,8 +44,9 @@ from paired import paired_rows  # noqa: E402
 
 try:
     import seed_tables  # noqa: E402
+    import paper_claims  # noqa: E402
 except ModuleNotFoundError as missing:  # a build or install tree whose lists of report files lack it
-    seed_tables, SEED_TABLES_MISSING = None, str(missing)
+    paper_claims, seed_tables, SEED_TABLES_MISSING = None, None, str(missing)
 
 # Metres: the paper's Table 2 bins, with the lengths outside them (small scenes) in the two end bins.
 PATH_BINS = [(0, 200), (200, 300), (300, 350), (350, 400), (400, 500), (500, math.inf)]
@@ -606,14 +608,14 @@ def seed_level_blocks(exp, stats):
     runs = stats["runs"]
     if seed_tables is None:
         return [("h2", "Seed-level statistics"),
-                ("p", f"Not computed: {SEED_TABLES_MISSING} beside the report script (tools/report/seed_tables.py and "
-                      f"seed_stats.py belong beside it, in the build and install trees alike).")]
+                ("p", f"Not computed: {SEED_TABLES_MISSING} beside the report script (tools/report/seed_tables.py, "
+                      f"seed_stats.py and paper_claims.py belong beside it, in the build and install trees alike).")]
     if not runs:
         return []
     return (seed_tables.per_seed_blocks(runs) + seed_tables.iqm_blocks(exp, runs) +
             seed_tables.improvement_blocks(exp, runs) + seed_tables.dimension_blocks(exp, runs, stats["dimension"]) +
             seed_tables.learning_blocks(stats["stage_runs"], stats["curves"]) +
-            seed_tables.support_blocks(exp, runs, stats["dimension"]))
+            seed_tables.support_blocks(exp, runs, stats["dimension"]) + paper_claims.claims_blocks(exp, stats))
 
 
 def cells_blocks(exp, rows, runs):

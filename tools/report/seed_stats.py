@@ -8,7 +8,8 @@ seeds' scores there.
                               floor(0.25 n) scores from each end (so below 4 runs it is the mean)
   probability_of_improvement  P(X > Y) of a run of X against a run of Y (Mann-Whitney, ties 1/2),
                               averaged over tasks, as rliable's probability_of_improvement
-  slope                       least squares slope of y against x
+  slope                       least squares slope of y against x (iqm_slope: of an agent's IQMs
+                              against the tasks' feature counts; margin_slope: of a margin's)
   bootstrap                   any of them with a stratified bootstrap 95% percentile interval:
                               every stratum (an agent's runs on one task) resampled with replacement
                               on its own, RESAMPLES times, from a generator seeded with RNG_SEED
@@ -134,6 +135,12 @@ def margin_slope(dims, ref_runs, other_runs, **kw):
         margins = np.column_stack([iqm_rows(s[2 * t]) - iqm_rows(s[2 * t + 1]) for t in range(k)])
         return np.column_stack([margins, slope_rows(dims, margins)])
     return bootstrap(statistic, [r for pair in zip(ref_runs, other_runs) for r in pair], **kw)
+
+
+def iqm_slope(dims, tasks, **kw):
+    """The least squares slope of the IQMs of TASKS (a list of 1-D arrays of runs, one per task) against
+    the tasks' DIMS, each task's runs resampled on their own."""
+    return bootstrap(lambda s: slope_rows(dims, np.column_stack([iqm_rows(t) for t in s])), tasks, **kw)
 
 
 def distinct_resamples(n):

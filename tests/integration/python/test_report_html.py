@@ -24,9 +24,9 @@ def test_every_markdown_table_is_an_html_table_with_its_header_row_and_all_its_r
     md, page, _, _ = report(tmp_path)
     tables = report_pages.assert_same_tables(md, page)
     # Rates; per seed, IQM over seeds, probability of improvement (2 scenes x success and collision), the
-    # margin against the features; the paired comparisons (the grid has the full DHEA-MECD); cells; path
-    # lengths, long and in the paper's layout.
-    assert len(tables) == 12
+    # margin against the features; the paper's claims; the paired comparisons (the grid has the full
+    # DHEA-MECD); cells; path lengths, long and in the paper's layout.
+    assert len(tables) == 13
     cells_table = next(t for t in tables if t[0][:5] == ["scene", "agent", "seed", "training seed", "evaluation seed"]
                        and "train env steps" in t[0])
     assert len(cells_table) == 1 + cells
@@ -42,7 +42,7 @@ def test_text_from_the_records_that_reads_as_markup_stays_text_in_both_pages(tmp
     assert [row[0] for row in tables[0][1:]] == ["f|9<i>"] * 3 + ["f36&amp;"] * 3
     parsed = report_pages.html_page(page)
     assert "script" not in parsed.tags and "b" not in parsed.tags and "i" not in parsed.tags
-    assert parsed.tags.count("table") == 12 and parsed.tags.count("h1") == 1
+    assert parsed.tags.count("table") == 13 and parsed.tags.count("h1") == 1
     assert "<h1>Report: &lt;b&gt;bold&lt;/b&gt; | name</h1>" in page
 
 

@@ -120,3 +120,13 @@ def test_the_margin_slope_gives_each_margin_and_the_slope_from_the_same_resample
     assert varied[2].value == pytest.approx(0.55 / 27)
     assert varied[2].low > 0  # the margin grows on every resample: 0.1-0.3 at 9 features, 0.6-0.9 at 36
     assert st.distinct_resamples(3) == 10 and st.distinct_resamples(5) == 126
+
+
+def test_the_slope_of_an_agents_iqm_against_the_feature_count():
+    # IQMs 0.5, 0.25, 0 at 9, 18, 36 features: centred x -12, -3, 15; slope (-3 - 3.75) / 378 per feature.
+    tasks = [np.array([0.5, 0.5]), np.array([0.25, 0.25]), np.array([0.0, 0.0])]
+    e = st.iqm_slope([9, 18, 36], tasks)
+    assert e.value == pytest.approx(-6.75 / 378)
+    assert (e.low, e.high) == pytest.approx((-6.75 / 378, -6.75 / 378))  # equal runs: every resample alike
+    spread = st.iqm_slope([9, 36], [np.array([0.0, 1.0]), np.array([0.0, 1.0])])
+    assert spread.value == pytest.approx(0.0) and spread.low < 0 < spread.high
