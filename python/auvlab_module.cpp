@@ -552,7 +552,8 @@ class Pool {
 /// the GIL released (TrackingEnv: one thread each at a time; Pool above). Autoreset is Gymnasium's "next
 /// step": an environment whose episode ended is reset by the next step() with the seed given for it,
 /// its action ignored, reward 0 and neither terminated nor truncated. The Python class auvlab.VectorEnv
-/// (python/auvlab/vector.py) draws the seeds and adds Gymnasium's vector API.
+/// (python/auvlab/vector.py) holds the environments' seed generators (a step calls it for the seed of each
+/// environment it resets) and adds Gymnasium's vector API.
 ///
 /// A step touches no Python object per environment: the actions are checked from the arrays' memory,
 /// the result arrays are allocated once per step (a caller may keep them) and written by the threads
@@ -574,13 +575,15 @@ class VectorEnv {
     ended_.assign(static_cast<std::size_t>(num_envs), 1);
     actions_.resize(static_cast<std::size_t>(num_envs));
     dim_ = envs_.front()->layout().dim();
+    termination_names_.emplace_back("none");  // code -1: an environment reset
+    for (const std::string& name : terminationNames()) termination_names_.emplace_back(name);
   }
 
   int numEnvs() const { return static_cast<int>(envs_.size()); }
   int threads() const { return threads_; }
   std::vector<std::string> observationNames() const { return envs_.front()->layout().names(); }
 
-  /// The termination names by code (Termination's order); a step's code -1 is an environment reset.
+  /// The termination names by code (Termination's order).
   static std::vector<std::string> terminationNames() {
     std::vector<std::string> out;
     for (auto t : {auvlab::Termination::None, auvlab::Termination::Success, auvlab::Termination::Collision,
@@ -605,44 +608,20 @@ class VectorEnv {
     return obs.array;
   }
 
-  /// One step of every environment: (obs, rewards, terminated, truncated, reset_now, termination codes,
-  /// -1 for an environment reset).
-  py::tuple step(const py::object& d, const py::object& c, const Seeds& reset_seeds, bool clip) {
-    const std::size_t n = envs_.size();
-    requireSize(static_cast<std::size_t>(reset_seeds.size()), "reset_seeds");
+  /// One step of every environment: (obs, rewards, terminated, truncated, infos), infos as Gymnasium's
+  /// vector envs give them: "termination" (the name of each episode's end, "none" while it goes on) masked
+  /// by "_termination", "seed" (each episode started) masked by "_seed". An environment whose episode
+  /// ended at the last step is reset instead, with the seed draw(i) returns (called, the GIL held, only
+  /// for those environments: once per episode).
+  py::tuple step(const py::object& d, const py::object& c, bool clip, const py::object& draw) {
     checkActions(d, c, clip);
-    const auto count = static_cast<py::ssize_t>(n);
-    Observations obs(*this);
-    py::array_t<double> rewards(count);
-    py::array_t<bool> terminated(count), truncated(count), reset_now(count);
-    py::array_t<std::int8_t> codes(count);
+    StepArrays out(*this);
+    drawResetSeeds(draw, out);
     {
-      double* reward = rewards.mutable_data();
-      bool *term = terminated.mutable_data(), *trunc = truncated.mutable_data(),
-           *reset = reset_now.mutable_data();
-      std::int8_t* code = codes.mutable_data();
-      const std::uint64_t* seed = reset_seeds.data();
       py::gil_scoped_release release;
-      parallel([&](std::size_t i) {
-        TrackingEnv& env = *envs_[i];
-        reset[i] = ended_[i] != 0;
-        if (reset[i]) {  // the step after the episode's end: its action ignored
-          env.reset(seed[i]);
-          reward[i] = 0.0;
-          term[i] = trunc[i] = false;
-          code[i] = -1;
-        } else {
-          const auvlab::StepResult r = env.step(actions_[i]);
-          reward[i] = r.reward.total();
-          trunc[i] = r.termination == auvlab::Termination::StepLimit;
-          term[i] = r.done && !trunc[i];
-          code[i] = static_cast<std::int8_t>(r.termination);
-        }
-        ended_[i] = term[i] || trunc[i];
-        obs.write(i, env);
-      });
+      parallel([&](std::size_t i) { stepOne(i, out); });
     }
-    return py::make_tuple(obs.array, rewards, terminated, truncated, reset_now, codes);
+    return py::make_tuple(out.obs.array, out.rewards, out.terminated, out.truncated, out.infos(*this));
   }
 
  private:
@@ -669,6 +648,82 @@ class VectorEnv {
     std::size_t dim;
     bool float64;
   };
+
+  /// What one step returns, allocated once per step (a caller may keep the arrays) and written by the
+  /// threads that step the environments, env i's entries by env i's thread.
+  struct StepArrays {
+    explicit StepArrays(const VectorEnv& v)
+        : obs(v),
+          rewards(v.count()),
+          terminated(v.count()),
+          truncated(v.count()),
+          not_reset(v.count()),
+          reset_now(v.count()),
+          seeds(v.count()),
+          reward(rewards.mutable_data()),
+          term(terminated.mutable_data()),
+          trunc(truncated.mutable_data()),
+          stepped(not_reset.mutable_data()),
+          reset(reset_now.mutable_data()),
+          seed(seeds.mutable_data()),
+          codes(v.envs_.size()) {}
+    /// The infos dict; "termination" holds the names of the step's codes (an object array).
+    py::dict infos(const VectorEnv& v) const {
+      py::array names(py::dtype("O"), std::vector<py::ssize_t>{v.count()});
+      auto** slot = static_cast<PyObject**>(names.mutable_data());
+      for (std::size_t i = 0; i < codes.size(); ++i) {
+        PyObject* name = v.termination_names_[static_cast<std::size_t>(codes[i] + 1)].ptr();
+        Py_INCREF(name);
+        Py_XDECREF(slot[i]);  // numpy fills a new object array with None or leaves it null
+        slot[i] = name;
+      }
+      py::dict infos;
+      infos["termination"] = names;
+      infos["_termination"] = not_reset;
+      infos["seed"] = seeds;
+      infos["_seed"] = reset_now;
+      return infos;
+    }
+    Observations obs;
+    py::array_t<double> rewards;
+    py::array_t<bool> terminated, truncated, not_reset, reset_now;
+    py::array_t<std::uint64_t> seeds;
+    double* reward;
+    bool *term, *trunc, *stepped, *reset;
+    std::uint64_t* seed;
+    std::vector<std::int8_t> codes;  // Termination's code, -1 for an environment reset
+  };
+
+  /// The seeds of the environments that reset this step (draw(i), a Python call), 0 for the others.
+  void drawResetSeeds(const py::object& draw, StepArrays& out) const {
+    for (std::size_t i = 0; i < envs_.size(); ++i) {
+      out.reset[i] = ended_[i] != 0;
+      out.stepped[i] = !out.reset[i];
+      out.seed[i] = out.reset[i] ? draw(i).cast<std::uint64_t>() : 0;
+    }
+  }
+
+  /// Env i's part of a step, on the thread that runs it: the reset after an episode's end (its action
+  /// ignored) or the step.
+  void stepOne(std::size_t i, StepArrays& out) {
+    TrackingEnv& env = *envs_[i];
+    if (out.reset[i]) {
+      env.reset(out.seed[i]);
+      out.reward[i] = 0.0;
+      out.term[i] = out.trunc[i] = false;
+      out.codes[i] = -1;
+    } else {
+      const auvlab::StepResult r = env.step(actions_[i]);
+      out.reward[i] = r.reward.total();
+      out.trunc[i] = r.termination == auvlab::Termination::StepLimit;
+      out.term[i] = r.done && !out.trunc[i];
+      out.codes[i] = static_cast<std::int8_t>(r.termination);
+    }
+    ended_[i] = out.term[i] || out.trunc[i];
+    out.obs.write(i, env);
+  }
+
+  py::ssize_t count() const { return static_cast<py::ssize_t>(envs_.size()); }
 
   std::vector<py::ssize_t> shape() const {
     return {static_cast<py::ssize_t>(envs_.size()), static_cast<py::ssize_t>(dim_)};
@@ -720,6 +775,7 @@ class VectorEnv {
   std::vector<std::unique_ptr<TrackingEnv>> envs_;
   std::vector<std::uint8_t> ended_;  // env i's episode ended: the next step resets it
   std::vector<HybridAction> actions_;
+  std::vector<py::str> termination_names_;  // by code + 1
   std::size_t dim_ = 0;
   int threads_ = 1;
   bool float64_ = false;
@@ -784,9 +840,6 @@ PYBIND11_MODULE(_auvlab, m) {
       .def_property_readonly("threads", method(&VectorEnv::threads))
       .def_property_readonly("observation_names", method(&VectorEnv::observationNames))
       .def("_require_init", method(&VectorEnv::numEnvs))
-      .def_property_readonly_static("_termination_names",
-                                    [](const py::object&) { return VectorEnv::terminationNames(); })
       .def("_reset", method(&VectorEnv::reset), py::arg("seeds"))
-      .def("_step", method(&VectorEnv::step), py::arg("d"), py::arg("c"), py::arg("reset_seeds"),
-           py::arg("clip"));
+      .def("_step", method(&VectorEnv::step), py::arg("d"), py::arg("c"), py::arg("clip"), py::arg("draw"));
 }

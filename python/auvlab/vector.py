@@ -26,8 +26,6 @@ __all__ = ["VectorEnv"]
 
 _core = _auvlab.VectorEnv
 _SEED_LIMIT = 2**64
-# infos["termination"] by the step's codes: Termination's names, and code -1 (an environment reset) "none"
-_TERMINATIONS = np.array(_core._termination_names + ["none"], dtype=object)
 
 
 class VectorEnv(_core):
@@ -48,7 +46,6 @@ class VectorEnv(_core):
         self.observation_space = spaces.Box(-1.0, 1.0, (n, dim), dtype)
         self.action_space = spaces.Tuple((spaces.MultiDiscrete([5] * n), spaces.Box(-1.0, 1.0, (n, 4), np.float32)))
         self._rngs = [None] * n
-        self._ended = np.ones(n, bool)
         self.closed = False
 
     def _draw(self, i):
@@ -78,22 +75,15 @@ class VectorEnv(_core):
                 raise ValueError(f"{len(seeds)} seeds for {n} environments")
         episode = [self._seed(i, s) for i, s in enumerate(seeds)]
         obs = self._reset(episode)
-        self._ended[:] = False
         return obs, {"seed": np.array(episode, np.uint64), "_seed": np.ones(n, bool)}
 
     def step(self, actions, *, clip=False):
         """Steps every environment (next-step autoreset); returns (obs, rewards, terminations, truncations,
-        infos)."""
-        _core._require_init(self)
+        infos). The infos and the seeds of the environments that reset are made in C++ (the step's
+        Python part is this call: at 8 environments a step is about 80 us, which a few microseconds of
+        Python per step would show)."""
         d, c = actions
-        reset_seeds = np.zeros(self.num_envs, np.uint64)
-        for i in np.flatnonzero(self._ended):
-            reset_seeds[i] = self._draw(i)
-        obs, rewards, terminated, truncated, reset_now, codes = self._step(d, c, reset_seeds, clip)
-        self._ended = terminated | truncated
-        infos = {"termination": _TERMINATIONS[codes], "_termination": ~reset_now, "seed": reset_seeds,
-                 "_seed": reset_now}
-        return obs, rewards, terminated, truncated, infos
+        return self._step(d, c, clip, self._draw)
 
     def close(self):
         """Idempotent; the environments hold no files, windows or processes."""

@@ -121,6 +121,21 @@ def test_bad_actions_name_the_environment_and_the_parameter_and_clip_clamps():
             auvlab.VectorEnv(SCENE, bad["num_envs"], threads=bad.get("threads", 1))
 
 
+def test_a_refused_step_steps_nothing_and_draws_no_seed_for_the_resets_it_would_have_made():
+    twins = [auvlab.VectorEnv(SCENE, 2, SHORT) for _ in range(2)]
+    d, good = np.array([0, 1]), np.zeros((2, 4))
+    for v in twins:
+        v.reset(seed=5)  # seeds the environments' generators: the next resets' seeds come from them
+        for _ in range(SHORT["episode.max_steps"]):
+            v.step((d, good))  # both episodes end at the step limit: the next step resets them
+    with pytest.raises(ValueError, match=r"c must be a \(2, 4\) array"):
+        twins[0].step((d, np.zeros((3, 4))))  # refused whether an environment steps or resets
+    out = [v.step((d, good)) for v in twins]
+    assert out[0][4]["_seed"].all() and out[1][4]["_seed"].all()
+    np.testing.assert_array_equal(out[0][4]["seed"], out[1][4]["seed"])
+    np.testing.assert_array_equal(out[0][0], out[1][0])
+
+
 def test_the_gil_is_released_while_the_environments_step():
     v = auvlab.VectorEnv(SCENE, 64, {"episode.max_steps": 100000}, threads=1)
     v.reset(seed=1)
