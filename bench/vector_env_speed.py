@@ -1,15 +1,17 @@
 #!/usr/bin/python3
 """Environment steps per second of auvlab.VectorEnv (1 and 2 threads) against a Python loop over single
 auvlab.Env, for two builds of the Python module (OLD and NEW) measured interleaved, and the table the
-speed record needs. Each build runs in its own worker process (its module on PYTHONPATH), created once;
-the driver asks them in turn (old, new, then new, old in the next repetition) for one timed measurement
-each, so drift of the machine's load falls on both alike. A measurement of T threads runs with the
+speed record needs. Each build runs in its own worker process (its module on PYTHONPATH), created once.
+A repetition gives every way and build SECONDS, made of slices of --slice seconds taken in turn (every
+way of old, new, then of new, old, ...), so that the ratios of a repetition (a VectorEnv to the Python
+loop, new to old) compare steps made under the same load of the host, whose speed here changes within
+seconds. A measurement of T threads runs with the
 process pinned to the first T cores this process may use (the loop and 1 thread: the first core);
 the environments are built once per worker and kept (episodes go on, with next-step autoreset).
 
     flock /tmp/auvlab-build.lock /usr/bin/python3 bench/vector_env_speed.py \\
         --old /work/main/build/python --new build/python [--envs 8,64] [--threads 1,2] \\
-        [--seconds 1.5] [--repetitions 5] [--scene scenes/tracking_9d.yaml]
+        [--seconds 1.5] [--slice 0.25] [--repetitions 5] [--scene scenes/tracking_9d.yaml]
 
 Printed: per build and way, the median steps/s over the repetitions and their range; each repetition's
 ratio of a VectorEnv to the same build's Python loop of that repetition (median and range), and of new
@@ -57,8 +59,8 @@ def worker():
             batch(batches)
             batches += 1
         steps = batches * q["envs"]
-        print(json.dumps({"rate": steps / (time.perf_counter() - start),
-                          "cpu_us": 1e6 * (time.process_time() - cpu) / steps}), flush=True)
+        print(json.dumps({"steps": steps, "seconds": time.perf_counter() - start,
+                          "cpu_seconds": time.process_time() - cpu}), flush=True)
 
 
 # --- the driver ---------------------------------------------------------------------------------------
@@ -97,6 +99,9 @@ def main():
     p.add_argument("--threads", default="1,2")
     p.add_argument("--seconds", type=float, default=1.5)
     p.add_argument("--repetitions", type=int, default=5)
+    p.add_argument("--slice", type=float, default=0.25,
+                   help="a repetition's SECONDS per way and build are made of slices this long, every way and build "
+                        "in turn, so that its ratios compare steps made under the same load of the host")
     p.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     a = p.parse_args()
     if a.worker:
@@ -111,13 +116,19 @@ def main():
     for b in builds:
         print(f"  {b.name}: {b.info['module']}")
     rates, cpu = {}, {}  # (build, envs, way) -> [steps/s], [CPU us per step (all threads)] per repetition
+    slices = max(1, round(a.seconds / a.slice))
     for r in range(a.repetitions):
         for n in envs:
-            for way in ways:
-                for b in builds if r % 2 == 0 else builds[::-1]:
-                    m = b.measure(scene=a.scene, envs=n, threads=way, seconds=a.seconds)
-                    rates.setdefault((b.name, n, way), []).append(m["rate"])
-                    cpu.setdefault((b.name, n, way), []).append(m["cpu_us"])
+            total = {}  # (build, way) -> [steps, seconds, CPU seconds] over the repetition's slices
+            for i in range(slices):  # every way and build in turn, slice by slice
+                for way in ways:
+                    for b in builds if (r + i) % 2 == 0 else builds[::-1]:
+                        m = b.measure(scene=a.scene, envs=n, threads=way, seconds=a.seconds / slices)
+                        t = total.setdefault((b.name, way), [0, 0.0, 0.0])
+                        t[0], t[1], t[2] = t[0] + m["steps"], t[1] + m["seconds"], t[2] + m["cpu_seconds"]
+            for (build, way), (steps, seconds, cpu_seconds) in total.items():
+                rates.setdefault((build, n, way), []).append(steps / seconds)
+                cpu.setdefault((build, n, way), []).append(1e6 * cpu_seconds / steps)
     print(f"load average {os.getloadavg()[0]:.2f} at the end\n")
     for b in builds:
         b.close()
