@@ -1,4 +1,5 @@
 #include "dnnl_gemm.h"
+#include "vector_clones.h"
 
 #include <oneapi/dnnl/dnnl.h>
 
@@ -35,7 +36,7 @@ void fillRows(float* y, int64_t rows, int64_t n, const float* row) {
   for (int64_t r = 0; r < rows; ++r) std::memcpy(y + r * n, row, sizeof(float) * static_cast<std::size_t>(n));
 }
 
-void addColumnSums(const float* x, int64_t rows, int64_t n, float* out, int64_t ld) {
+AUVLAB_VECTOR_CLONES void addColumnSums(const float* x, int64_t rows, int64_t n, float* out, int64_t ld) {
   if (ld == 0) ld = n;
   for (int64_t r = 0; r < rows; ++r)
     for (int64_t j = 0; j < n; ++j) out[j] += x[r * ld + j];

@@ -1,9 +1,9 @@
 #include "flat_adam.h"
 
 #include "checked_save.h"
+#include "vector_clones.h"
 
 #include <cmath>
-#include <type_traits>
 
 namespace auvlab::learning {
 
@@ -22,61 +22,90 @@ void FlatAdam::setLeadingLearningRate(int64_t count, double lr) {
   leading_lr_ = lr;
 }
 
+namespace {
+constexpr int64_t kLanes = 16;
+/// Adds x[i + l]^2 to lanes[l] for every whole group of kLanes elements; returns the elements covered.
+AUVLAB_VECTOR_CLONES int64_t squaresInLanes(const float* __restrict x, int64_t n, float* __restrict lanes) {
+  int64_t i = 0;
+  for (; i + kLanes <= n; i += kLanes)
+    for (int64_t l = 0; l < kLanes; ++l) lanes[l] += x[i + l] * x[i + l];
+  return i;
+}
+}  // namespace
+
 double FlatAdam::clipScale(const torch::Tensor& grad, double max_norm) {
   // The 2-norm as one pass in 16 float lanes, summed in double (a fixed order: deterministic);
   // at::norm took 27 us for the critic's 0.2 M gradients, a loop a fraction of it.
   const torch::Tensor g = grad.contiguous();
   const float* x = g.data_ptr<float>();
   const int64_t n = g.numel();
-  constexpr int64_t kLanes = 16;
   float lanes[kLanes] = {};
-  int64_t i = 0;
-  for (; i + kLanes <= n; i += kLanes)
-    for (int64_t l = 0; l < kLanes; ++l) lanes[l] += x[i + l] * x[i + l];
+  const int64_t i = squaresInLanes(x, n, lanes);
   double sum = 0.0;
-  for (; i < n; ++i) sum += static_cast<double>(x[i]) * x[i];
+  for (int64_t j = i; j < n; ++j) sum += static_cast<double>(x[j]) * x[j];
   for (const float l : lanes) sum += l;
   const double norm = std::sqrt(sum);
   const double coef = max_norm / (norm + 1e-6);
   return coef < 1.0 ? coef : 1.0;
 }
 
+namespace {
+/// The constants of one Adam step.
+struct AdamStep {
+  float b1, b2, one_b1, one_b2, inv_sqrt_bias2, eps, scale, tau;
+};
+
+/// Adam on elements [begin, end) with step size `size`, then (unless q is null) the soft target
+/// update of q. One loop per case keeps each free of a branch, so both vectorize.
+AUVLAB_VECTOR_CLONES void adamRange(const AdamStep& k, float size, int64_t begin, int64_t end,
+                                    float* __restrict p, const float* __restrict g, float* __restrict m,
+                                    float* __restrict v, float* __restrict q) {
+  const float b1 = k.b1, b2 = k.b2, one_b1 = k.one_b1, one_b2 = k.one_b2, inv = k.inv_sqrt_bias2, eps = k.eps,
+              scale = k.scale, t = k.tau;
+  if (q) {
+    for (int64_t i = begin; i < end; ++i) {
+      const float gi = g[i] * scale;
+      m[i] = b1 * m[i] + one_b1 * gi;
+      v[i] = b2 * v[i] + one_b2 * gi * gi;
+      p[i] -= size * m[i] / (std::sqrt(v[i]) * inv + eps);
+      q[i] += t * (p[i] - q[i]);
+    }
+    return;
+  }
+  for (int64_t i = begin; i < end; ++i) {
+    const float gi = g[i] * scale;
+    m[i] = b1 * m[i] + one_b1 * gi;
+    v[i] = b2 * v[i] + one_b2 * gi * gi;
+    p[i] -= size * m[i] / (std::sqrt(v[i]) * inv + eps);
+  }
+}
+}  // namespace
+
 void FlatAdam::step(double grad_scale, FlatParameters* target, double tau) {
   torch::NoGradGuard guard;
   ++step_;
   const double bias1 = 1.0 - std::pow(beta1_, static_cast<double>(step_));
   const double bias2 = 1.0 - std::pow(beta2_, static_cast<double>(step_));
-  const auto b1 = static_cast<float>(beta1_), b2 = static_cast<float>(beta2_);
-  const auto one_b1 = static_cast<float>(1.0 - beta1_), one_b2 = static_cast<float>(1.0 - beta2_);
-  const auto inv_sqrt_bias2 = static_cast<float>(1.0 / std::sqrt(bias2));
-  const auto step_size = static_cast<float>(lr_ / bias1), eps = static_cast<float>(eps_);
+  const AdamStep k{static_cast<float>(beta1_),
+                   static_cast<float>(beta2_),
+                   static_cast<float>(1.0 - beta1_),
+                   static_cast<float>(1.0 - beta2_),
+                   static_cast<float>(1.0 / std::sqrt(bias2)),
+                   static_cast<float>(eps_),
+                   static_cast<float>(grad_scale),
+                   static_cast<float>(tau)};
+  const auto step_size = static_cast<float>(lr_ / bias1);
   const auto leading_step_size = static_cast<float>(leading_lr_ / bias1);
-  const auto scale = static_cast<float>(grad_scale), t = static_cast<float>(tau);
   torch::Tensor p_t = params_.tensor().detach();
-  float* __restrict p = p_t.data_ptr<float>();
-  const float* __restrict g = params_.grad().data_ptr<float>();
-  float* __restrict m = exp_avg_.data_ptr<float>();
-  float* __restrict v = exp_avg_sq_.data_ptr<float>();
-  float* __restrict q = target ? target->tensor().detach().data_ptr<float>() : nullptr;
+  float* p = p_t.data_ptr<float>();
+  const float* g = params_.grad().data_ptr<float>();
+  float* m = exp_avg_.data_ptr<float>();
+  float* v = exp_avg_sq_.data_ptr<float>();
+  // The soft target update in the same pass (one read of p fewer: the step is memory-bound).
+  float* q = target ? target->tensor().detach().data_ptr<float>() : nullptr;
   const int64_t n = p_t.numel();
-  // The soft target update in the same pass (one read of p fewer: the step is memory-bound); the two
-  // instantiations keep each loop free of a branch, so both vectorize.
-  const auto adam = [&](auto with_target, int64_t begin, int64_t end, float size) {
-    for (int64_t i = begin; i < end; ++i) {
-      const float gi = g[i] * scale;
-      m[i] = b1 * m[i] + one_b1 * gi;
-      v[i] = b2 * v[i] + one_b2 * gi * gi;
-      p[i] -= size * m[i] / (std::sqrt(v[i]) * inv_sqrt_bias2 + eps);
-      if constexpr (decltype(with_target)::value) q[i] += t * (p[i] - q[i]);
-    }
-  };
-  if (q) {
-    adam(std::true_type{}, 0, leading_count_, leading_step_size);
-    adam(std::true_type{}, leading_count_, n, step_size);
-  } else {
-    adam(std::false_type{}, 0, leading_count_, leading_step_size);
-    adam(std::false_type{}, leading_count_, n, step_size);
-  }
+  adamRange(k, leading_step_size, 0, leading_count_, p, g, m, v, q);
+  adamRange(k, step_size, leading_count_, n, p, g, m, v, q);
   // The values changed behind LibTorch's back: bump the version counters, so a graph that saved these
   // tensors refuses to backpropagate through the old values instead of using the new ones silently.
   torch::autograd::impl::bump_version(params_.tensor());

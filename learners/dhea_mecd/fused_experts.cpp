@@ -9,6 +9,7 @@
 #include "dnnl_gemm.h"
 #include "kernel_support.h"
 #include "recurrent_gru_kernel.h"
+#include "vector_clones.h"
 #include "zero_state_gru_kernel.h"
 
 namespace auvlab::dhea {
@@ -62,7 +63,7 @@ float dot(const float* a, const float* b, int64_t n, int64_t b_stride = 1) {
 }
 
 /// tanh(x) in place as 2 sigmoid(2x) - 1 over a buffer that holds 2x (fastTanh's form).
-void tanhFromDoubled(Tensor& doubled) {
+AUVLAB_VECTOR_CLONES void tanhFromDoubled(Tensor& doubled) {
   doubled.sigmoid_();
   float* v = data(doubled);
   for (int64_t k = 0; k < doubled.numel(); ++k) v[k] = 2.0f * v[k] - 1.0f;
@@ -293,7 +294,8 @@ Tensor firstLayer(const ExpertWeights& e, const Dims& s, const Routing& r, int64
 
 /// The perception module and the expert bias per slot, P_i(z) + b_i^E [T, |D|], with
 /// f = tanh(a_i z + b_i) [T, |z|] for the backward pass; z read from x's first |z| columns.
-Tensor perception(const ExpertWeights& e, const Dims& s, const Routing& r, const Tensor& x, Tensor* f_out) {
+AUVLAB_VECTOR_CLONES Tensor perception(const ExpertWeights& e, const Dims& s, const Routing& r,
+                                       const Tensor& x, Tensor* f_out) {
   const int64_t T = r.slots(), ld = x.size(1);
   Tensor f = torch::empty({T, s.Z});
   float* __restrict Fp = data(f);
@@ -313,7 +315,7 @@ Tensor perception(const ExpertWeights& e, const Dims& s, const Routing& r, const
 }
 
 /// Q_final [B, |D|] += alpha_{b, i} q_i for slot values q [T, |D|].
-Tensor mixture(const Dims& s, const Gate& g, const float* q) {
+AUVLAB_VECTOR_CLONES Tensor mixture(const Dims& s, const Gate& g, const float* q) {
   Tensor q_final = torch::zeros({s.B, s.D});
   const float* A = data(g.alpha);
   float* Q = data(q_final);
@@ -450,8 +452,8 @@ Tensor slotGradients(const Dims& s, const OnlineTape& tp, const float* dQf, Tens
 
 /// The MLP head's backward (Eq. 28's relu(W_1 h + b_1) W_2 + b_2): gradients of W_1, b_1, W_2, b_2
 /// (none when g is null); returns dL/dh [T, H].
-Tensor headBackward(const ExpertWeights& e, const Dims& s, const OnlineTape& tp, const Tensor& dq,
-                    Gradients* g) {
+AUVLAB_VECTOR_CLONES Tensor headBackward(const ExpertWeights& e, const Dims& s, const OnlineTape& tp,
+                                         const Tensor& dq, Gradients* g) {
   const Routing& r = tp.gate.routing;
   Tensor d_pre = torch::empty({r.slots(), s.H}), dh = torch::empty({r.slots(), s.H});
   float *dW2 = g ? g->of(e.w2) : nullptr, *db2 = g ? g->of(e.b2) : nullptr, *dW1 = g ? g->of(e.w1) : nullptr,
@@ -478,8 +480,8 @@ Tensor headBackward(const ExpertWeights& e, const Dims& s, const OnlineTape& tp,
 
 /// The perception module's backward: gradients of a_i, b_i, W_i^P and b_i^E; dL/dz per slot added to
 /// dx [T, |z|].
-void perceptionBackward(const ExpertWeights& e, const Dims& s, const OnlineTape& tp, const Tensor& dq,
-                        float* dx, Gradients& g) {
+AUVLAB_VECTOR_CLONES void perceptionBackward(const ExpertWeights& e, const Dims& s, const OnlineTape& tp,
+                                             const Tensor& dq, float* dx, Gradients& g) {
   const Routing& r = tp.gate.routing;
   const int64_t ld = tp.x.size(1);
   Tensor df = torch::empty({r.slots(), s.Z});

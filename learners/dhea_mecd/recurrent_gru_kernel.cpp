@@ -4,6 +4,7 @@
 
 #include "dnnl_gemm.h"
 #include "kernel_support.h"
+#include "vector_clones.h"
 
 namespace auvlab::dhea::kernels {
 namespace {
@@ -53,8 +54,8 @@ void recurrentGruGatesBackward(const GruWeights& w, const GruGradients& g, const
                       dh_prev, w.hidden, 1.0f);
 }
 
-RecurrentGruRows recurrentGruRows(const torch::Tensor& gi, const torch::Tensor& gh,
-                                  const torch::Tensor& h_prev) {
+AUVLAB_VECTOR_CLONES RecurrentGruRows recurrentGruRows(const torch::Tensor& gi, const torch::Tensor& gh,
+                                                       const torch::Tensor& h_prev) {
   const int64_t M = gi.size(0), H = gi.size(1) / 3;
   RecurrentGruRows a{torch::empty({M, 2 * H}), torch::empty({M, H}), torch::empty({M, H})};
   // Distinct buffers: without __restrict GCC keeps these loops scalar (a store might change an input).
@@ -76,9 +77,11 @@ RecurrentGruRows recurrentGruRows(const torch::Tensor& gi, const torch::Tensor& 
   return a;
 }
 
-RecurrentGruGateGradients recurrentGruRowsBackward(const RecurrentGruRows& act, const torch::Tensor& gh,
-                                                   const torch::Tensor& h_prev, const torch::Tensor& dh,
-                                                   float* dh_prev) {
+AUVLAB_VECTOR_CLONES RecurrentGruGateGradients recurrentGruRowsBackward(const RecurrentGruRows& act,
+                                                                        const torch::Tensor& gh,
+                                                                        const torch::Tensor& h_prev,
+                                                                        const torch::Tensor& dh,
+                                                                        float* dh_prev) {
   const int64_t M = dh.size(0), H = dh.size(1);
   RecurrentGruGateGradients g{torch::empty({M, 3 * H}), torch::empty({M, 3 * H})};
   const float* __restrict RU = data(act.ru), * __restrict Nn = data(act.n), * __restrict GH = data(gh), * __restrict HP = data(h_prev), * __restrict dH = data(dh);

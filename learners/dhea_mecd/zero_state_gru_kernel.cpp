@@ -2,6 +2,7 @@
 
 #include "dnnl_gemm.h"
 #include "kernel_support.h"
+#include "vector_clones.h"
 
 namespace auvlab::dhea::kernels {
 
@@ -14,8 +15,8 @@ void foldGateBiasBackward(const float* d_gates, int64_t rows, int64_t hidden, fl
   learning::addColumnSums(d_gates, rows, 2 * hidden, d_b_hh, 3 * hidden);
 }
 
-ZeroStateGruRows zeroStateGruRows(const torch::Tensor& gates, const float* b_hh, int64_t hidden,
-                                  BiasRows rows) {
+AUVLAB_VECTOR_CLONES ZeroStateGruRows zeroStateGruRows(const torch::Tensor& gates, const float* b_hh,
+                                                       int64_t hidden, BiasRows rows) {
   const int64_t M = gates.size(0), H = hidden;
   ZeroStateGruRows g{at::sigmoid(gates.narrow(1, 0, 2 * H)).contiguous(), torch::empty({M, H}),
                      torch::empty({M, H})};
@@ -37,8 +38,9 @@ ZeroStateGruRows zeroStateGruRows(const torch::Tensor& gates, const float* b_hh,
   return g;
 }
 
-torch::Tensor zeroStateGruBackward(const ZeroStateGruRows& act, const torch::Tensor& dh, const float* b_hh,
-                                   float* d_b_hh, int64_t hidden, BiasRows rows) {
+AUVLAB_VECTOR_CLONES torch::Tensor zeroStateGruBackward(const ZeroStateGruRows& act, const torch::Tensor& dh,
+                                                        const float* b_hh, float* d_b_hh, int64_t hidden,
+                                                        BiasRows rows) {
   const int64_t H = hidden, M = dh.size(0);
   torch::Tensor d_gates = torch::empty({M, 3 * H});
   const float* __restrict RU = data(act.ru), * __restrict Nn = data(act.n), * __restrict dH = data(dh);
