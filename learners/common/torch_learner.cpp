@@ -218,7 +218,32 @@ void setComputeThreads(int n) {
 
 torch::Tensor invertedGradient(const torch::Tensor& dobjective_dp, const torch::Tensor& p) {
   const torch::Tensor value = p.detach();
-  return -dobjective_dp * torch::where(dobjective_dp > 0, (1.0 - value) / 2.0, (value + 1.0) / 2.0);
+  if (dobjective_dp.scalar_type() != torch::kFloat32 || value.scalar_type() != torch::kFloat32 ||
+      dobjective_dp.sizes() != value.sizes())
+    return -dobjective_dp * torch::where(dobjective_dp > 0, (1.0 - value) / 2.0, (value + 1.0) / 2.0);
+  // The same operations as one loop (the halvings are exact, so each element rounds as the ops do).
+  const torch::Tensor g = dobjective_dp.contiguous(), v = value.contiguous();
+  torch::Tensor out = torch::empty(g.sizes());
+  const float *G = g.data_ptr<float>(), *V = v.data_ptr<float>();
+  float* O = out.data_ptr<float>();
+  for (int64_t i = 0; i < g.numel(); ++i)
+    O[i] = -G[i] * (G[i] > 0.0f ? (1.0f - V[i]) / 2.0f : (V[i] + 1.0f) / 2.0f);
+  return out;
+}
+
+torch::Tensor tdLossGradient(const torch::Tensor& td, const torch::Tensor& w) {
+  TORCH_CHECK(td.dim() == 1 && td.sizes() == w.sizes() && td.scalar_type() == torch::kFloat32 &&
+                  w.scalar_type() == torch::kFloat32,
+              "tdLossGradient: td and w must be float32 [B]");
+  const torch::Tensor t = td.detach().contiguous(), wc = w.detach().contiguous();
+  torch::Tensor dq = torch::empty(t.sizes());
+  const float *T = t.data_ptr<float>(), *W = wc.data_ptr<float>();
+  float* dQ = dq.data_ptr<float>();
+  const int64_t B = t.numel();
+  const float mean_grad = 1.0f / static_cast<float>(B);  // mean's backward
+  for (int64_t b = 0; b < B; ++b)
+    dQ[b] = -((mean_grad * W[b]) * (2.0f * T[b]));  // w's product, pow's 2 td, then y - q's negation
+  return dq;
 }
 
 torch::Tensor maskParameters(const torch::Tensor& c, const torch::Tensor& d) {

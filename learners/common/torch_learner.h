@@ -131,6 +131,10 @@ torch::Tensor maskParameters(const torch::Tensor& c, const torch::Tensor& d);
 /// approaches +-1 but never passes it and never saturates the way tanh does. Returns the gradient of
 /// the loss (-J) to pass to p.backward().
 torch::Tensor invertedGradient(const torch::Tensor& dobjective_dp, const torch::Tensor& p);
+/// The gradient in q of a weighted TD loss mean(w td^2), td = y - q (w and td [B], float32), written out:
+/// -((1/B) w) (2 td), the products autograd's backward of those ops forms, in its order, so the same
+/// floats as backpropagating the recorded loss.
+torch::Tensor tdLossGradient(const torch::Tensor& td, const torch::Tensor& w);
 /// Gradient-norm clipping of a module's parameters (max_norm 0: off).
 void clipGradients(torch::nn::Module& module, double max_norm);
 

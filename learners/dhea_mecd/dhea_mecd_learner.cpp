@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <future>
+#include <tuple>
 
 #include "auvlab/plugin_api/registry.h"
 #include "encoder_grouping.h"
@@ -17,12 +18,22 @@ std::vector<ParamDecl> declaredParams(const std::string& alias) {
 
 namespace {
 /// Buffers (BatchNorm running statistics) follow the online networks exactly; parameters are copied or
-/// blended through their flat views (learners/common/flat_parameters.h).
-void copyFloatingBuffers(torch::nn::Module& to, const torch::nn::Module& from) {
+/// blended through their flat views (learners/common/flat_parameters.h). The floating buffers of the
+/// target modules with the online ones of the same names, listed once (listing them by name took as
+/// long as copying them).
+std::vector<std::pair<torch::Tensor, torch::Tensor>> floatingBufferPairs(
+    std::initializer_list<std::pair<torch::nn::Module*, const torch::nn::Module*>> modules) {
+  std::vector<std::pair<torch::Tensor, torch::Tensor>> pairs;
+  for (const auto& [to, from] : modules) {
+    auto dst_b = to->named_buffers(), src_b = from->named_buffers();
+    for (auto& b : dst_b)
+      if (b.value().is_floating_point()) pairs.emplace_back(b.value(), src_b[b.key()]);
+  }
+  return pairs;
+}
+void copyFloatingBuffers(const std::vector<std::pair<torch::Tensor, torch::Tensor>>& pairs) {
   torch::NoGradGuard guard;
-  auto dst_b = to.named_buffers(), src_b = from.named_buffers();
-  for (auto& b : dst_b)
-    if (b.value().is_floating_point()) b.value().copy_(src_b[b.key()]);
+  for (const auto& [to, from] : pairs) to.copy_(from);
 }
 std::vector<torch::Tensor> concat(std::vector<torch::Tensor> a, const std::vector<torch::Tensor>& b) {
   a.insert(a.end(), b.begin(), b.end());
@@ -101,15 +112,31 @@ void bootstrapAtStepLimit(Transition& /*t*/) {}
 void terminalAtStepLimit(Transition& t) {
   if (t.truncated) t.terminal = true;
 }
-/// The critic's loss: Eq. 33's, plus the load-balancing term (Shazeer et al. 2017; the paper is silent):
-/// the squared coefficient of variation of each expert's total gate weight over the batch keeps the
-/// router from collapsing onto one expert.
-torch::Tensor tdLoss(const torch::Tensor& q_loss, const torch::Tensor& /*alpha*/, double /*weight*/) {
-  return q_loss;
+/// The critic's loss, Eq. 33's mean(w td^2) with td = y - q, and its backward from the taken Q down to the
+/// online networks' .grad (`balance_weight`: plus the load-balancing term, Shazeer et al. 2017; the
+/// paper is silent: the squared coefficient of variation of each expert's total gate weight over the
+/// batch keeps the router from collapsing onto one expert). Returns {td, Eq. 33's loss}.
+std::pair<torch::Tensor, torch::Tensor> tdLossStep(const torch::Tensor& y, const torch::Tensor& q,
+                                                   const torch::Tensor& w, const torch::Tensor& /*alpha*/,
+                                                   double /*weight*/) {
+  std::pair<torch::Tensor, torch::Tensor> out;
+  {
+    torch::NoGradGuard no_grad;
+    out.first = y - q;
+    out.second = (w * out.first.pow(2)).mean();
+  }
+  // The loss's own backward written out (learning::tdLossGradient), not recorded: dL/dq enters the
+  // experts' and the encoder's nodes directly.
+  q.backward(learning::tdLossGradient(out.first, w));
+  return out;
 }
-torch::Tensor tdLossBalanced(const torch::Tensor& q_loss, const torch::Tensor& alpha, double weight) {
+std::pair<torch::Tensor, torch::Tensor> tdLossBalancedStep(const torch::Tensor& y, const torch::Tensor& q,
+                                                           const torch::Tensor& w, const torch::Tensor& alpha,
+                                                           double weight) {
+  const torch::Tensor td = y - q, q_loss = (w * td.pow(2)).mean();
   const torch::Tensor importance = alpha.sum(0);
-  return q_loss + weight * importance.var(false) / (importance.mean().pow(2) + 1e-9);
+  (q_loss + weight * importance.var(false) / (importance.mean().pow(2) + 1e-9)).backward();
+  return {td, q_loss};
 }
 /// The online encoder's z for an update: with the graph when the encoder learns; a frozen encoder needs
 /// none, its z enters the critic's loss as a constant.
@@ -161,6 +188,7 @@ DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet
   target_critic_params_ =
       learning::FlatParameters(concat(target_encoder_->parameters(), target_experts_->parameters()));
   target_actor_params_ = learning::FlatParameters(target_actor_->parameters());
+  listFollowedBuffers();
   hardUpdateTargets();
   target_encoder_->eval();
   target_actor_->eval();
@@ -194,7 +222,7 @@ DheaMecdLearner::DheaMecdLearner(const ObservationLayout& layout, const ParamSet
   epsilon_count_ =
       p.epsilon_unit == EpsilonUnit::Episode ? &DheaMecdLearner::episodes_ : &DheaMecdLearner::env_steps_;
   at_step_limit_ = p.truncation == Truncation::Terminal ? terminalAtStepLimit : bootstrapAtStepLimit;
-  critic_loss_ = net_.experts > 1 && p.balance_weight > 0 ? tdLossBalanced : tdLoss;
+  critic_loss_ = net_.experts > 1 && p.balance_weight > 0 ? tdLossBalancedStep : tdLossStep;
   encode_for_update_ = p.encoder_lr_scale > 0 ? learningEncoder : frozenEncoder;
   reseedExploration("explore");  // the stream's name before the shared base: seeded runs are unchanged
 }
@@ -217,8 +245,12 @@ void DheaMecdLearner::resetState() {
 void DheaMecdLearner::hardUpdateTargets() {
   target_critic_params_.copyFrom(critic_params_);
   target_actor_params_.copyFrom(actor_params_);
-  copyFloatingBuffers(*target_encoder_, *encoder_);
-  copyFloatingBuffers(*target_experts_, *experts_);
+  copyFloatingBuffers(followed_buffers_);
+}
+
+void DheaMecdLearner::listFollowedBuffers() {
+  followed_buffers_ =
+      floatingBufferPairs({{target_encoder_.get(), encoder_.get()}, {target_experts_.get(), experts_.get()}});
 }
 
 double DheaMecdLearner::epsilon() const {
@@ -394,11 +426,8 @@ DheaMecdLearner::CriticStep DheaMecdLearner::criticStep(const Minibatch& m,
   out.z = encode_for_update_(*encoder_, m.s);
   torch::Tensor alpha;
   out.q = taken(*experts_, out.z, m.a, m.d, &alpha, expertsIn(m));
-  out.td = target.get() - out.q;
-  out.q_loss = (m.weights * out.td.pow(2)).mean();
-  const torch::Tensor loss = critic_loss_(out.q_loss, alpha, params_.balance_weight);  // `balance_weight`
   critic_params_.zeroGrad();
-  loss.backward();
+  std::tie(out.td, out.q_loss) = critic_loss_(target.get(), out.q, m.weights, alpha, params_.balance_weight);
   // Clipping, Adam and the soft target update (tau) in one pass over the parameters (FlatAdam).
   stepOptimizer(*critic_opt_, critic_params_, critic_blend_);
   return out;
@@ -459,8 +488,7 @@ void DheaMecdLearner::stepOptimizer(learning::FlatAdam& optimizer, learning::Fla
 
 void DheaMecdLearner::followSoft(long /*update*/) {
   // The parameters followed in the optimizer steps; the BatchNorm statistics follow here.
-  copyFloatingBuffers(*target_encoder_, *encoder_);
-  copyFloatingBuffers(*target_experts_, *experts_);
+  copyFloatingBuffers(followed_buffers_);
 }
 
 void DheaMecdLearner::followHard(long update) {
@@ -483,6 +511,7 @@ LearnerStats DheaMecdLearner::episodeStats() {
 void DheaMecdLearner::networksLoaded() {
   for (auto* flat : {&critic_params_, &actor_params_, &target_critic_params_, &target_actor_params_})
     flat->rebind();
+  listFollowedBuffers();
 }
 
 }  // namespace auvlab::dhea

@@ -169,6 +169,8 @@ class DheaMecdLearner final : public learning::ReplayLearner {
   };
   Decision decide(std::span<const double> obs);
   void hardUpdateTargets();
+  /// Lists the target modules' floating buffers with the online ones they follow (followed_buffers_).
+  void listFollowedBuffers();
   /// Q_final(z, d, c) for every maneuver d: [batch, |D|] (masked per maneuver when `param_masking`).
   torch::Tensor allManeuvers(ExpertsImpl& experts, const torch::Tensor& z, const torch::Tensor& c,
                              torch::Tensor* alpha = nullptr, const ExpertState* state = nullptr) const;
@@ -199,6 +201,9 @@ class DheaMecdLearner final : public learning::ReplayLearner {
   // Encoder + experts (the critic) and actor parameters, online and target, each in one flat tensor.
   learning::FlatParameters critic_params_, actor_params_, target_critic_params_, target_actor_params_;
   std::unique_ptr<learning::FlatAdam> critic_opt_, actor_opt_;
+  // The target encoder's and experts' floating buffers (BatchNorm statistics), each with the online
+  // buffer it copies (listFollowedBuffers).
+  std::vector<std::pair<torch::Tensor, torch::Tensor>> followed_buffers_;
   std::unique_ptr<RecurrentStateStore> state_;  // makeStateStore: zero-state or stored (R2D2)
   // What Q sees of c (`param_masking`): every maneuver's Q (maskedQ: maneuver d sees only c_d, MP-DQN;
   // or forward, over the whole c) and the replayed rows' c (masked to c_{d_j}, or whole).
@@ -235,10 +240,12 @@ class DheaMecdLearner final : public learning::ReplayLearner {
   // bootstraps from s', or is terminal).
   long DheaMecdLearner::*epsilon_count_ = &DheaMecdLearner::env_steps_;
   void (*at_step_limit_)(Transition& t) = nullptr;
-  // The critic's loss from Eq. 33's and the gate weights alpha (`balance_weight`: plus the load-balancing
-  // term, or alone), and the online encoder's z for an update (with its graph, or frozen: without).
-  torch::Tensor (*critic_loss_)(const torch::Tensor& q_loss, const torch::Tensor& alpha,
-                                double weight) = nullptr;
+  // The critic's loss of Eq. 33 with its backward (`balance_weight`: plus the load-balancing term, or
+  // alone): {td, the loss} from the target y, the taken Q, the weights and the gate weights alpha; and
+  // the online encoder's z for an update (with its graph, or frozen: without).
+  std::pair<torch::Tensor, torch::Tensor> (*critic_loss_)(const torch::Tensor& y, const torch::Tensor& q,
+                                                          const torch::Tensor& w, const torch::Tensor& alpha,
+                                                          double weight) = nullptr;
   torch::Tensor (*encode_for_update_)(EncoderImpl& encoder, const torch::Tensor& s) = nullptr;
   long episodes_ = 0;  // training episodes (the paper's epsilon counts them)
   long episode_updates_ = 0;

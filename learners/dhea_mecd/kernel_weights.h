@@ -55,7 +55,13 @@ struct NormStack {
 /// (`encoder_input`), picked once, when the model lists its weights.
 using EncoderInput = torch::Tensor (*)(const torch::Tensor& s);
 inline torch::Tensor centeredInput(const torch::Tensor& s) {
-  return s * 2.0 - 1.0;
+  // One loop rather than two ops (s * 2.0 - 1.0 rounds the same: the doubling is exact).
+  const torch::Tensor x = s.to(torch::kFloat32).contiguous();
+  torch::Tensor y = torch::empty(x.sizes());
+  const float* in = x.data_ptr<float>();
+  float* out = y.data_ptr<float>();
+  for (int64_t i = 0; i < x.numel(); ++i) out[i] = in[i] * 2.0f - 1.0f;
+  return y;
 }
 inline torch::Tensor unitInput(const torch::Tensor& s) {
   return s.contiguous();

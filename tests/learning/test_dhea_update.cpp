@@ -192,3 +192,33 @@ TEST(DheaMecdUpdate, ASecondLearnerLeavesTheFirstOnesStreamsAlone) {
   EXPECT_GT(alone, 0.0);
   EXPECT_EQ(alone, beside_another) << "the second learner changed the first one's training";
 }
+
+namespace {
+/// td and w as a replayed minibatch gives them: TD errors of either sign, importance weights in (0, 1].
+std::pair<torch::Tensor, torch::Tensor> tdAndWeights(int64_t batch) {
+  torch::manual_seed(static_cast<uint64_t>(batch));
+  return {torch::randn({batch}) * 3.0, torch::rand({batch}) * 0.9 + 0.1};
+}
+}  // namespace
+
+TEST(DheaMecdUpdate, TheCriticLossGradientWrittenOutIsAutogradsBitForBit) {
+  for (const int64_t batch : {64, 7, 1}) {
+    const auto [td_value, w] = tdAndWeights(batch);
+    const torch::Tensor y = torch::randn({batch}), q = (y - td_value).detach().requires_grad_(true);
+    const torch::Tensor td = y - q;
+    (w * td.pow(2)).mean().backward();
+    const torch::Tensor written = learning::tdLossGradient(td.detach(), w);
+    EXPECT_TRUE(torch::equal(written, q.grad())) << "batch " << batch << ": largest difference "
+                                                 << (written - q.grad()).abs().max().item<float>();
+  }
+}
+
+TEST(DheaMecdUpdate, InvertingGradientsAsOneLoopRoundsAsTheOpForm) {
+  torch::manual_seed(5);
+  const torch::Tensor g = torch::randn({64, 4}), c = torch::rand({64, 4}) * 2.0 - 1.0;
+  const torch::Tensor ops = -g * torch::where(g > 0, (1.0 - c) / 2.0, (c + 1.0) / 2.0);
+  EXPECT_TRUE(torch::equal(learning::invertedGradient(g, c), ops));
+  // Non-float input keeps the op form.
+  EXPECT_TRUE(torch::allclose(learning::invertedGradient(g.to(torch::kFloat64), c.to(torch::kFloat64)),
+                              ops.to(torch::kFloat64)));
+}

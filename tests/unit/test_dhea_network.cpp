@@ -307,6 +307,13 @@ EncoderPass runEncoder(DheaEncoder& encoder, const torch::Tensor& s, const torch
 
 class FusedEncoder : public testing::TestWithParam<int> {};
 
+TEST(FusedEncoderInput, CentersTheObservationAsTheTwoOpsDo) {
+  // centeredInput's loop against s * 2 - 1 as LibTorch's ops round it, bit for bit.
+  torch::manual_seed(9);
+  const torch::Tensor s = torch::rand({64, 37});
+  EXPECT_TRUE(torch::equal(kernels::centeredInput(s), s * 2.0 - 1.0));
+}
+
 TEST_P(FusedEncoder, ComputesWhatTheOpByOpEncoderComputesWithItsGradientsAndStatistics) {
   // The encoder as one autograd node (fused_encoder.h) against the op-by-op reference (dhea_reference.h): z,
   // the gradient of every parameter, BatchNorm's running statistics and batch count, in training mode
