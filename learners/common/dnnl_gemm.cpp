@@ -32,8 +32,12 @@ void sgemm(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, const fl
     throw std::runtime_error("dnnl_sgemm failed (status " + std::to_string(static_cast<int>(status)) + ")");
 }
 
-void fillRows(float* y, int64_t rows, int64_t n, const float* row) {
-  for (int64_t r = 0; r < rows; ++r) std::memcpy(y + r * n, row, sizeof(float) * static_cast<std::size_t>(n));
+AUVLAB_VECTOR_CLONES void fillRows(float* __restrict y, int64_t rows, int64_t n,
+                                   const float* __restrict row) {
+  // A copy loop rather than a memcpy per row: the rows are short (a bias of 8-192 floats), and the
+  // calls cost more than the copying (1.3% of a DHEA-MECD update in perf).
+  for (int64_t r = 0; r < rows; ++r)
+    for (int64_t j = 0; j < n; ++j) y[r * n + j] = row[j];
 }
 
 AUVLAB_VECTOR_CLONES void addColumnSums(const float* x, int64_t rows, int64_t n, float* out, int64_t ld) {
