@@ -208,8 +208,8 @@ TEST(DheaMecdUpdate, TheCriticLossGradientWrittenOutIsAutogradsBitForBit) {
     const torch::Tensor td = y - q;
     (w * td.pow(2)).mean().backward();
     const torch::Tensor written = learning::tdLossGradient(td.detach(), w);
-    EXPECT_TRUE(torch::equal(written, q.grad())) << "batch " << batch << ": largest difference "
-                                                 << (written - q.grad()).abs().max().item<float>();
+    EXPECT_TRUE(torch::equal(written, q.grad()))
+        << "batch " << batch << ": largest difference " << (written - q.grad()).abs().max().item<float>();
   }
 }
 

@@ -22,12 +22,14 @@ BOOTSTRAP = (f"95% stratified bootstrap interval ({st.RESAMPLES:,} resamples of 
 
 def rates_of(rows):
     """A run's scores from its evaluation episodes: the share with success, collision, out_of_bounds,
-    the mean path length over all episodes ("path") and over the successful ones ("path_success")."""
+    the mean path length over all episodes ("path") and over the successful ones ("path_success"), and
+    the share of the successful ones in Table 2's shortest bin, 200-300 m ("short_success")."""
     found = {key: sum(r.get(key) == "1" for r in rows) / len(rows) for key, _, _ in RATES}
     lengths = [float(r["path_length_m"]) for r in rows]
     successes = [v for v, r in zip(lengths, rows) if r["success"] == "1"]
     found["path"] = float(np.mean(lengths))
     found["path_success"] = float(np.mean(successes)) if successes else math.nan
+    found["short_success"] = sum(200 <= v < 300 for v in successes) / len(successes) if successes else math.nan
     return found
 
 
