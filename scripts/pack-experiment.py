@@ -13,6 +13,10 @@ run directories' files (config.yaml, episodes.csv, summary.json, ...). Left out:
     seed's first successful episode, or its first);
   - lock files, and DIR/report/ (`auvlab report DIR` writes it again).
 
+What is finished is decided once, from the directory as it is when packing begins: a cell or stage
+that finishes while the archive is written (the grid may go on running) is packed as unfinished, all
+of its new files left out, so the archive never holds a cell marked done without its records.
+
 usage: scripts/pack-experiment.py EXPERIMENT_DIR ARCHIVE.tar.xz
 """
 import os
@@ -39,16 +43,24 @@ def needed_checkpoints(exp):
     return keep
 
 
-def partial_stages(exp):
-    """What an unfinished cell restarts, left out: its evaluation, and its training unless finished."""
-    skip = set()
-    for c in exp.cells:
-        if c["done"]:
-            continue
-        skip |= {os.path.join(c["path"], n) for n in ("eval", "failed.json", "log.txt")}
-        if c["train_summary"] is None:
-            skip.add(os.path.join(c["path"], "train"))  # for a shared training, the link to the owner's
-    return skip
+class Unfinished:
+    """What an unfinished cell restarts, left out: its evaluation, its record (cell.json, log.txt,
+    failed.json), each intermediate evaluation that had not finished, and its training unless that had
+    finished, each as of the snapshot `exp` (files that appear later are left out too)."""
+
+    RESTARTED = ("cell.json", "eval", "failed.json", "log.txt")
+
+    def __init__(self, exp):
+        self.cells = {c["path"]: c for c in exp.cells if not c["done"]}
+
+    def leaves_out(self, path):
+        c = self.cells.get(os.path.dirname(path))
+        if c is None:
+            return False
+        name = os.path.basename(path)
+        stage = experiment_files.STAGE.fullmatch(name)
+        return (name in self.RESTARTED or (stage is not None and int(stage.group(1)) not in c["stages"]) or
+                (name == "train" and c["train_summary"] is None))  # for a shared training, the link
 
 
 def drawn_trajectories(exp):
@@ -56,21 +68,17 @@ def drawn_trajectories(exp):
     return {path for *_, path in experiment_files.drawn_episodes(exp)}
 
 
-def main():
-    if len(sys.argv) != 3 or not sys.argv[2].endswith(".tar.xz"):
-        sys.exit(__doc__.strip().splitlines()[-1])
-    root, archive = os.path.abspath(sys.argv[1]), sys.argv[2]
-    manifest = os.path.join(root, "experiment.json")
-    if not os.path.exists(manifest):
-        print(f"{manifest}: not found (not an experiment directory)", file=sys.stderr)
-        sys.exit(2)
+def plan(root):
+    """The snapshot of ROOT: keep(path), whether a path goes into the archive, and how many checkpoints
+    and trajectories it keeps."""
     exp = experiment_files.Experiment(root)
     checkpoints = needed_checkpoints(exp)
     trajectories = drawn_trajectories(exp)
-    skip = partial_stages(exp) | {os.path.join(root, "report")}
+    unfinished = Unfinished(exp)
+    report = os.path.join(root, "report")
 
     def keep(path):
-        if os.path.basename(path) == ".lock" or path in skip:
+        if os.path.basename(path) == ".lock" or path == report or unfinished.leaves_out(path):
             return False
         parent = os.path.dirname(path)
         if os.path.basename(parent) == "checkpoints":
@@ -79,6 +87,12 @@ def main():
             return path in trajectories
         return True
 
+    return keep, len(checkpoints), len(trajectories)
+
+
+def write(root, archive, keep):
+    """ROOT's kept files into ARCHIVE (written beside it and renamed, so a stopped pack leaves no
+    half-written archive under ARCHIVE's name)."""
     def add(tar, path):
         if not keep(path):
             return
@@ -91,8 +105,20 @@ def main():
     with tarfile.open(tmp, "w:xz") as tar:
         add(tar, root)
     os.replace(tmp, archive)
-    print(f"{archive}: {os.path.getsize(archive) / 1e6:.1f} MB ({len(checkpoints)} checkpoints, "
-          f"{len(trajectories)} trajectories kept)")
+
+
+def main():
+    if len(sys.argv) != 3 or not sys.argv[2].endswith(".tar.xz"):
+        sys.exit(__doc__.strip().splitlines()[-1])
+    root, archive = os.path.abspath(sys.argv[1]), sys.argv[2]
+    manifest = os.path.join(root, "experiment.json")
+    if not os.path.exists(manifest):
+        print(f"{manifest}: not found (not an experiment directory)", file=sys.stderr)
+        sys.exit(2)
+    keep, checkpoints, trajectories = plan(root)
+    write(root, archive, keep)
+    print(f"{archive}: {os.path.getsize(archive) / 1e6:.1f} MB ({checkpoints} checkpoints, "
+          f"{trajectories} trajectories kept)")
 
 
 if __name__ == "__main__":
