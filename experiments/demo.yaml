@@ -5,7 +5,8 @@
 # experiments/paper-small.yaml is the reduced paper protocol.
 name: demo
 description: DHEA-MECD (20 training episodes) vs greedy and an RRT-Connect tracker on the default scene
-seeds: [1, 2]
+train_seeds: [1, 2]
+eval_seed: 700001
 train_episodes: 20
 eval_episodes: 10
 checkpoint_every: 5

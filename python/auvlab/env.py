@@ -11,7 +11,7 @@ checks them as gymnasium.utils.env_checker.check_env does):
   [-1, 1] or not finite is a ValueError naming it, or clamped into the range with clip=True (NaN is
   refused either way).
 - observations are float32 (float64=True in the constructor gives float64), members of
-  observation_space, a Box(-1, 1, (dim,)).
+  observation_space, a Box(0, 1, (dim,)): every feature is normalised to [0, 1].
 - render() with render_mode "rgb_array" is an H x W x 3 uint8 top-down picture of the episode so far;
   with "human" it writes the 3-D replay page of the episode so far (`auvlab view`'s page, built from the
   scene, the episode's seed and the frames recorded after reset and each step) to render_path, and
@@ -118,7 +118,7 @@ class Env(_core):
         self._spec = None
         self.metadata = dict(Env.metadata, render_fps=1.0 / float(self._scene_state()["dt_s"]))
         dtype = np.float64 if float64 else np.float32
-        self._observation_space = spaces.Box(-1.0, 1.0, (len(self.observation_names),), dtype)
+        self._observation_space = spaces.Box(0.0, 1.0, (len(self.observation_names),), dtype)
         self._action_space = spaces.Tuple((spaces.Discrete(len(self.maneuvers)),
                                            spaces.Box(-1.0, 1.0, (4,), np.float32)))
         self._top_down = TopDown(self) if render_mode == "rgb_array" else None

@@ -41,9 +41,9 @@ class VectorEnv(_core):
         super().__init__(scene, overrides, int(num_envs), int(threads), bool(float64))
         n, dim = self.num_envs, len(self.observation_names)
         dtype = np.float64 if float64 else np.float32
-        self.single_observation_space = spaces.Box(-1.0, 1.0, (dim,), dtype)
+        self.single_observation_space = spaces.Box(0.0, 1.0, (dim,), dtype)
         self.single_action_space = spaces.Tuple((spaces.Discrete(5), spaces.Box(-1.0, 1.0, (4,), np.float32)))
-        self.observation_space = spaces.Box(-1.0, 1.0, (n, dim), dtype)
+        self.observation_space = spaces.Box(0.0, 1.0, (n, dim), dtype)
         self.action_space = spaces.Tuple((spaces.MultiDiscrete([5] * n), spaces.Box(-1.0, 1.0, (n, 4), np.float32)))
         self._rngs = [None] * n
         self.closed = False

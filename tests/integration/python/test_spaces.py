@@ -95,9 +95,9 @@ def test_seed_returns_the_seeds_used_as_gymnasium_1_does():
 
 def test_the_envs_spaces_are_a_box_of_the_observation_and_the_hybrid_action_tuple():
     env = auvlab.Env(scene("tracking_18d"))
-    assert env.observation_space == Box(-1.0, 1.0, (18,), np.float32)
+    assert env.observation_space == Box(0.0, 1.0, (18,), np.float32)
     assert env.action_space == Tuple((Discrete(5), Box(-1.0, 1.0, (4,), np.float32)))
-    assert auvlab.Env(scene("tracking_18d"), float64=True).observation_space == Box(-1.0, 1.0, (18,), np.float64)
+    assert auvlab.Env(scene("tracking_18d"), float64=True).observation_space == Box(0.0, 1.0, (18,), np.float64)
     assert auvlab.Env(scene("tracking_9d")).action_space is not env.action_space  # each env seeds its own
 
 

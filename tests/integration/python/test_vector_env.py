@@ -88,7 +88,7 @@ def test_the_step_after_an_episode_ends_resets_it_ignores_its_action_and_says_so
 
 def test_spaces_are_gymnasiums_batched_spaces_and_observations_are_in_them():
     v = auvlab.VectorEnv(SCENE, 3)
-    assert v.single_observation_space == Box(-1, 1, (9,), np.float32) and v.observation_space == Box(-1, 1, (3, 9))
+    assert v.single_observation_space == Box(0, 1, (9,), np.float32) and v.observation_space == Box(0, 1, (3, 9))
     assert v.action_space == Tuple((MultiDiscrete([5, 5, 5]), Box(-1, 1, (3, 4), np.float32)))
     assert v.metadata["autoreset_mode"] == "NextStep"
     obs, infos = v.reset(seed=[5, 6, 7])

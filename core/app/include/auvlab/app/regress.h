@@ -35,12 +35,11 @@
 #include <string>
 #include <vector>
 
+#include "auvlab/common/error.h"  // kExitRegression
 #include "auvlab/plugin_api/params.h"
 #include "auvlab/plugin_api/registry.h"
 
 namespace auvlab {
-
-inline constexpr int kExitRegression = 6;  // `regress --check`: a case regressed (its message names it)
 
 /// How far a rerun may differ from the record and still be "the same": absolute, per quantity. Zero
 /// (the default) demands the recorded text, which a deterministic run on the same build reproduces.

@@ -39,6 +39,7 @@ inline constexpr int kExitBadInput = 2;       // bad input, the message names fi
 inline constexpr int kExitNoSolution = 3;     // `plan`: the planner found no path within its time
 inline constexpr int kExitCellsFailed = 4;    // `experiment`: a cell failed (its log is named); rerun resumes
 inline constexpr int kExitInterrupted = 5;    // stopped by SIGTERM/SIGINT at a safe point; --resume continues
+inline constexpr int kExitRegression = 6;     // `regress --check`: a case regressed (its message names it)
 
 /// A job stopped by a stop signal (common/stop_signal.h) after leaving a resumable state on disk.
 class Interrupted : public std::runtime_error {
