@@ -7,8 +7,9 @@ Kept: experiment.json and .yaml, and of every finished cell its records (cell.js
 run directories' files (config.yaml, episodes.csv, summary.json, ...). Left out:
   - what an unfinished cell would redo: its evaluation, and its training unless that finished (the
     cell restarts the stage from the beginning);
-  - checkpoints, except the newest of a finished training that an unfinished cell still evaluates (its
-    own, or one it shares);
+  - checkpoints, except those of a finished training that an unfinished cell still evaluates (its own,
+    or one it shares): the newest, for its final evaluation, and ckpt-N for each stage eval-N it has
+    not finished;
   - evaluation trajectories, except the episode the report draws for each scene and agent (the first
     seed's first successful episode, or its first);
   - lock files, and DIR/report/ (`auvlab report DIR` writes it again).
@@ -29,17 +30,24 @@ import experiment_files  # noqa: E402  (the report's reading of the directory, w
 
 
 def needed_checkpoints(exp):
-    """The newest checkpoint of each finished training that a cell not yet done still evaluates (its
-    own, or one it shares): the checkpoint's folder and the `latest` file naming it."""
+    """The checkpoints of each finished training that a cell not yet done still evaluates (its own, or
+    one it shares): for its final evaluation the newest, with the `latest` file naming it, and for each
+    stage eval-N it has not finished, ckpt-N (the training's checkpoint after N episodes)."""
     by_id = {c["id"]: c for c in exp.cells}
+    budgets = [int(n) for n in exp.grid.get("eval_at", []) if isinstance(n, (int, float)) and n == int(n)]
     keep = set()
     for c in exp.cells:
         if c["done"] or not c["learner"]:
             continue
         owner = by_id[c.get("trains_with", c["id"])]
-        latest = os.path.join(owner["path"], "train", "checkpoints", "latest")
-        if owner["train_summary"] is not None and os.path.exists(latest):
-            keep |= {latest, os.path.join(os.path.dirname(latest), open(latest).read().strip())}
+        folder = os.path.join(owner["path"], "train", "checkpoints")
+        if owner["train_summary"] is None:
+            continue
+        keep |= {p for p in (os.path.join(folder, f"ckpt-{n:06d}") for n in budgets if n not in c["stages"])
+                 if os.path.isdir(p)}
+        latest = os.path.join(folder, "latest")
+        if os.path.exists(latest):
+            keep |= {latest, os.path.join(folder, open(latest).read().strip())}
     return keep
 
 

@@ -81,3 +81,33 @@ def test_every_cell_the_archive_marks_done_has_its_evaluation(run, tmp_path):
     with tarfile.open(archive) as tar:
         record = json.load(tar.extractfile("run/cells/learning_basic/greedy/seed-2/cell.json"))
     assert record["status"] == "done"
+
+
+def test_a_cell_sharing_a_finished_training_continues_from_the_pack_with_the_checkpoints_of_its_stages(tmp_path):
+    # DHEA-MECD alone and under the supervisor share one training (4 episodes, a stage evaluation after
+    # 2). Packed with the supervised cell not run (removed), the pack keeps the training's checkpoint after 2
+    # episodes (its eval-2 loads it) and the newest (its final evaluation), and the copy finishes it.
+    learner = "name: dhea_mecd, params: {warmup_steps: 40, batch_size: 16, buffer_size: 2000}"
+    grid = tmp_path / "grid.yaml"
+    grid.write_text(
+        "train_seeds: [1]\neval_seed: 700001\ntrain_episodes: 4\neval_episodes: 2\neval_at: [2]\n"
+        "checkpoint_every: 1\nscenes:\n  - {file: %s, label: s, set: {episode.max_steps: 40}}\nagents:\n"
+        "  - {%s}\n  - {label: dhea_sup, supervisor: rrtconnect, %s}\n"
+        % (os.path.join(ROOT, "scenes", "learning_basic.yaml"), learner, learner))
+    out = tmp_path / "run"
+    subprocess.run([BINARY, "experiment", str(grid), "--out", str(out), "--quiet"], check=True,
+                   capture_output=True)
+    shutil.rmtree(out / "cells" / "s" / "dhea_sup")  # as if it had not run yet
+    archive = tmp_path / "a.tar.xz"
+    pack.write(str(out), str(archive), pack.plan(str(out))[0])
+    checkpoints = "run/cells/s/dhea_mecd/seed-1/train/checkpoints/"
+    kept = {n[len(checkpoints):].split("/")[0] for n in members(archive) if n.startswith(checkpoints)}
+    assert kept == {"ckpt-000002", "ckpt-000004", "latest"}, kept
+    copy = tmp_path / "copy"
+    copy.mkdir()
+    with tarfile.open(archive) as tar:
+        tar.extractall(copy)
+    done = subprocess.run([BINARY, "experiment", str(grid), "--out", str(copy / "run"), "--quiet"],
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert (copy / "run" / "cells" / "s" / "dhea_sup" / "seed-1" / "eval-2" / "summary.json").exists()
