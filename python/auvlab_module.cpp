@@ -269,6 +269,7 @@ class Env {
     if (!py::isinstance<py::tuple>(action) && !py::isinstance<py::list>(action))
       throw py::type_error("action must be (d, c), a tuple or list: a maneuver index and 4 parameters, not " +
                            pythonRepr(action));
+    if (episodes_ == 0) throw py::value_error("no episode has begun: call reset() before step()");
     if (env_->done()) throw py::value_error("the episode has ended: call reset() first");
     const auvlab::StepResult r = env_->step(toAction(py::tuple(action), clip));
     if (recording_) frames_.append(*env_, &r);
@@ -605,15 +606,17 @@ class VectorEnv {
       });
     }
     std::fill(ended_.begin(), ended_.end(), 0);
+    started_ = true;
     return obs.array;
   }
 
   /// One step of every environment: (obs, rewards, terminated, truncated, infos), infos as Gymnasium's
-  /// vector envs give them: "termination" (the name of each episode's end, "none" while it goes on) masked
-  /// by "_termination", "seed" (each episode started) masked by "_seed". An environment whose episode
-  /// ended at the last step is reset instead, with the seed draw(i) returns (called, the GIL held, only
-  /// for those environments: once per episode).
+  /// vector envs give them: "termination" (the name of each episode's end, "running" while it goes on,
+  /// "none" for an environment reset this step) masked by "_termination", "seed" (each episode started)
+  /// masked by "_seed". An environment whose episode ended at the last step is reset instead, with the seed
+  /// draw(i) returns (called, the GIL held, only for those environments: once per episode).
   py::tuple step(const py::object& d, const py::object& c, bool clip, const py::object& draw) {
+    if (!started_) throw py::value_error("no episode has begun: call reset() before step()");
     checkActions(d, c, clip);
     StepArrays out(*this);
     drawResetSeeds(draw, out);
@@ -739,9 +742,13 @@ class VectorEnv {
   /// ignored) checked and copied into actions_; a ValueError names the environment and the parameter.
   void checkActions(const py::object& d, const py::object& c, bool clip) {
     const std::size_t n = envs_.size();
-    const auto ds = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(d);
-    if (!ds || ds.ndim() != 1 || static_cast<std::size_t>(ds.size()) != n)
+    const py::array d_any = py::array::ensure(d);  // its own dtype: a float or bool d is refused, not cast
+    if (!d_any || d_any.ndim() != 1 || static_cast<std::size_t>(d_any.size()) != n)
       throw py::value_error("d must be " + std::to_string(n) + " maneuver indices, not " + pythonRepr(d));
+    if (const char kind = d_any.dtype().kind(); kind != 'i' && kind != 'u')
+      throw py::type_error("d must be " + std::to_string(n) + " maneuver indices of an integer dtype, not " +
+                           pythonRepr(d_any.dtype()) + " values");
+    const auto ds = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(d_any);
     const auto cs = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(c);
     if (!cs || cs.ndim() != 2 || static_cast<std::size_t>(cs.shape(0)) != n ||
         cs.shape(1) != auvlab::kActionParams)
@@ -774,6 +781,7 @@ class VectorEnv {
   std::shared_ptr<const auvlab::SceneAssets> assets_;
   std::vector<std::unique_ptr<TrackingEnv>> envs_;
   std::vector<std::uint8_t> ended_;  // env i's episode ended: the next step resets it
+  bool started_ = false;             // reset() has run: a step before it is refused
   std::vector<HybridAction> actions_;
   std::vector<py::str> termination_names_;  // by code + 1
   std::size_t dim_ = 0;

@@ -6,14 +6,15 @@
 Each scene file in the scenes folder (scenes/*.yaml of the source tree, or $AUVLAB_SCENE_DIR) is
 registered as "auvlab/NAME-v0"; the env made is an auvlab.gym.GymEnv, a gymnasium.Env around an
 auvlab.Env whose spaces are real gymnasium.spaces objects (Tuple(Discrete(5), Box(-1, 1, (4,), float32))
-and Box(-1, 1, (dim,), float32 or float64)). Its episodes are auvlab.Env's, seed for seed.
+and Box(0, 1, (dim,), float32 or float64)). Its episodes are auvlab.Env's, seed for seed.
 
 For Stable-Baselines3, whose learners take no Tuple action: auvlab.gym.FlatActions(env), a
 gymnasium.ActionWrapper giving Box(-1, 1, (9,)) (auvlab.wrappers.flat_to_hybrid decodes it).
 
 Without gymnasium the module imports all the same: AVAILABLE is False, MISSING says why, and
-register(), make() and to_gymnasium_space() raise ImportError saying so; auvlab.Env, with auvlab.spaces,
-needs nothing of gymnasium.
+register(), make(), to_gymnasium_space(), GymEnv(...) and FlatActions(...) raise ImportError saying so;
+auvlab.Env, with auvlab.spaces, needs nothing of gymnasium (auvlab.wrappers.FlatActions is the same
+flattening for auvlab.Env and auvlab.VectorEnv without it).
 """
 import glob
 import os
@@ -136,8 +137,18 @@ if gymnasium is not None:
         def action(self, action):
             return _wrappers.flat_to_hybrid(action)
 else:
-    GymEnv = None
-    FlatActions = None
+
+    class _NeedsGymnasium:
+        """What auvlab.gym's gymnasium classes are without gymnasium: calling one raises ImportError."""
+
+        def __init__(self, *args, **kwargs):
+            raise ImportError(f"auvlab.gym.{type(self).__name__}: {MISSING}")
+
+    class GymEnv(_NeedsGymnasium):
+        pass
+
+    class FlatActions(_NeedsGymnasium):
+        pass
 
 
 def register():

@@ -6,7 +6,7 @@
     obs, rewards, terminations, truncations, infos = envs.step(envs.action_space.sample())
 
 - spaces: single_observation_space / single_action_space are one Env's; observation_space is
-  Box(-1, 1, (N, dim)), action_space Tuple(MultiDiscrete([5] * N), Box(-1, 1, (N, 4), float32)); an
+  Box(0, 1, (N, dim)), action_space Tuple(MultiDiscrete([5] * N), Box(-1, 1, (N, 4), float32)); an
   action is (d, c): N maneuvers and an (N, 4) array of parameters.
 - autoreset is Gymnasium's next-step mode (metadata["autoreset_mode"] == "NextStep"): the step after an
   environment's episode ended resets it, ignores its action and gives reward 0, terminated and truncated
@@ -64,6 +64,8 @@ class VectorEnv(_core):
     def reset(self, *, seed=None, options=None):
         """Resets every environment; returns (obs, infos)."""
         _core._require_init(self)
+        if options is not None and not isinstance(options, dict):
+            raise TypeError(f"options must be a dict or None, not {options!r}")
         if options:
             raise ValueError(f"auvlab.VectorEnv.reset takes no options, not {sorted(map(str, options))}")
         n = self.num_envs
@@ -82,6 +84,9 @@ class VectorEnv(_core):
         infos). The infos and the seeds of the environments that reset are made in C++ (the step's
         Python part is this call: at 8 environments a step is about 80 us, which a few microseconds of
         Python per step would show)."""
+        if not isinstance(actions, (tuple, list)) or len(actions) != 2:
+            raise TypeError(f"actions must be (d, c), a tuple or list: {self.num_envs} maneuver indices and a "
+                            f"({self.num_envs}, 4) array of parameters, not {actions!r}")
         d, c = actions
         return self._step(d, c, clip, self._draw)
 

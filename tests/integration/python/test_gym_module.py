@@ -136,17 +136,18 @@ print("OK")
 '''
 
 
-def test_auvlab_gym_imports_without_gymnasium_and_reports_it_missing_cleanly():
+def test_auvlab_gym_imports_without_gymnasium_and_each_of_its_gymnasium_parts_raises_import_error():
     if HAVE_GYMNASIUM:
         pytest.skip("gymnasium is installed here")
-    assert auvlab.gym.AVAILABLE is False and auvlab.gym.GymEnv is None
+    assert auvlab.gym.AVAILABLE is False
     assert "gymnasium is not installed" in auvlab.gym.MISSING
+    env = auvlab.Env(os.path.join(ROOT, "scenes", "tracking_9d.yaml"))
     for call in (auvlab.gym.register, lambda: auvlab.gym.make("tracking_9d"),
-                 lambda: auvlab.gym.to_gymnasium_space(auvlab.spaces.Discrete(5))):
+                 lambda: auvlab.gym.to_gymnasium_space(auvlab.spaces.Discrete(5)),
+                 lambda: auvlab.gym.FlatActions(env), lambda: auvlab.gym.GymEnv("tracking_9d")):
         with pytest.raises(ImportError, match="gymnasium is not installed.*work without it"):
             call()
-    env = auvlab.Env(os.path.join(ROOT, "scenes", "tracking_9d.yaml"))  # the rest of the module is unaffected
-    assert env.reset(seed=1)[0] in env.observation_space
+    assert env.reset(seed=1)[0] in env.observation_space  # the rest of the module is unaffected
 
 
 def test_the_shipped_scenes_are_found_and_named_as_gymnasium_ids():

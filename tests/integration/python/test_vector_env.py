@@ -121,6 +121,31 @@ def test_bad_actions_name_the_environment_and_the_parameter_and_clip_clamps():
             auvlab.VectorEnv(SCENE, bad["num_envs"], threads=bad.get("threads", 1))
 
 
+@pytest.mark.parametrize("d", [np.array([1.9, 1.0, 0.0]), np.array([True, True, False]), np.array(["1", "2", "0"]),
+                               np.array([np.nan, 0.0, 0.0]), [0, 1.0, 2]])
+def test_maneuvers_that_are_not_integers_are_a_type_error_not_cast(d):
+    v = auvlab.VectorEnv(SCENE, 3)
+    v.reset(seed=1)
+    with pytest.raises(TypeError, match="d must be 3 maneuver indices of an integer dtype"):
+        v.step((d, np.zeros((3, 4))))
+    v.step((np.array([0, 1, 2], dtype=np.uint8), np.zeros((3, 4))))  # any integer dtype, a list of ints too
+    v.step(([0, 1, 2], np.zeros((3, 4))))
+
+
+def test_a_step_before_reset_is_a_value_error_and_actions_options_of_the_wrong_kind_a_type_error():
+    v = auvlab.VectorEnv(SCENE, 2)
+    with pytest.raises(ValueError, match=r"no episode has begun: call reset\(\) before step\(\)"):
+        v.step((np.array([0, 1]), np.zeros((2, 4))))
+    with pytest.raises(TypeError, match="options must be a dict or None"):
+        v.reset(seed=1, options=[])
+    v.reset(seed=1, options={})
+    for bad in (np.zeros((2, 5)), (np.array([0, 1]),), None):
+        with pytest.raises(TypeError, match=r"actions must be \(d, c\), a tuple or list"):
+            v.step(bad)
+    with pytest.raises(ValueError, match=r"no episode has begun: call reset\(\) before step\(\)"):
+        auvlab.Env(SCENE).step((0, [0, 0, 0, 0]))
+
+
 def test_a_refused_step_steps_nothing_and_draws_no_seed_for_the_resets_it_would_have_made():
     twins = [auvlab.VectorEnv(SCENE, 2, SHORT) for _ in range(2)]
     d, good = np.array([0, 1]), np.zeros((2, 4))
