@@ -27,8 +27,8 @@
 # on which the grid was sized; with the studies' 5.1 hours about 11 hours, within the 16 of issue 38.
 # The first finished cells showed that short probes miss what a 200-episode training costs (the replay
 # full, a trained policy's episodes longer): their rates, taken with `--rates-from-cells --out
-# ../runs/paper-heldout` (every agent on f9, the other sizes' probes scaled by them), give at most 42
-# core-hours, at least 21 h on 2 cores. Those cells shared their machine, so the bound is high; the
+# ../runs/paper-heldout` (each agent's finished sizes, the other sizes' probes scaled by them), give at
+# most 38 core-hours, at least 19 h on 2 cores. Those cells shared their machine, so the bound is high; the
 # grid's cost lies between the two, and it runs across sittings from its packed run.
 #
 #   auvlab experiment experiments/paper-heldout.yaml --out ../runs/paper-heldout --jobs 2

@@ -8,8 +8,8 @@
 #
 # Cost (`auvlab experiment experiments/paper.yaml --dry-run`, from experiments/rates.json): the agents
 # paper-heldout has run take the rates of its finished 200-episode cells (`--rates-from-cells`; the other
-# observation sizes and the dense field scale their probes by them): at most about 2,600 core-hours, on
-# a 64-core Slurm partition at least 40 h of wall time (the longest cell 32 h). These are wall-clock
+# observation sizes and the dense field scale their probes by them): at most about 2,200 core-hours, on
+# a 64-core Slurm partition at least 35 h of wall time (the longest cell 32 h). These are wall-clock
 # rates of cells that shared their machine, so an upper bound; the 20-episode probes alone gave 1,000
 # core-hours, which misses what a long training costs (a full replay, a trained policy's episodes to
 # the step limit): the truth lies between.
