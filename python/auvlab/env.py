@@ -84,6 +84,15 @@ def _episode_seed(seed):
     return seed
 
 
+def _check_no_reset_options(options, owner):
+    """reset's options as Gymnasium passes them: None or a dict (else TypeError); the environments take
+    none, so a non-empty dict is a ValueError naming its keys."""
+    if options is not None and not isinstance(options, dict):
+        raise TypeError(f"options must be a dict or None, not {options!r}")
+    if options:
+        raise ValueError(f"{owner}.reset takes no options, not {sorted(map(str, options))}")
+
+
 class Env(_core):
     """Env(scene, overrides=None, *, float64=False, render_mode=None, render_path=None): the environment
     of one scene file, with `--set` style overrides ({"episode.max_steps": 400}). float64=True gives
@@ -192,10 +201,7 @@ class Env(_core):
     def reset(self, *, seed=None, options=None):
         """Starts an episode; returns (obs, info), info["seed"] the episode's seed."""
         _core._require_init(self)
-        if options is not None and not isinstance(options, dict):
-            raise TypeError(f"options must be a dict or None, not {options!r}")
-        if options:
-            raise ValueError(f"auvlab.Env.reset takes no options, not {sorted(map(str, options))}")
+        _check_no_reset_options(options, "auvlab.Env")
         if seed is not None:
             episode = _episode_seed(seed)
             self._np_random, self._np_random_seed = spaces.np_random(episode)

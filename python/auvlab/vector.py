@@ -21,6 +21,7 @@ import os
 import numpy as np
 
 from . import _auvlab, spaces
+from .env import _check_no_reset_options
 
 __all__ = ["VectorEnv"]
 
@@ -64,10 +65,7 @@ class VectorEnv(_core):
     def reset(self, *, seed=None, options=None):
         """Resets every environment; returns (obs, infos)."""
         _core._require_init(self)
-        if options is not None and not isinstance(options, dict):
-            raise TypeError(f"options must be a dict or None, not {options!r}")
-        if options:
-            raise ValueError(f"auvlab.VectorEnv.reset takes no options, not {sorted(map(str, options))}")
+        _check_no_reset_options(options, "auvlab.VectorEnv")
         n = self.num_envs
         if seed is None or isinstance(seed, (int, np.integer)):
             seeds = [None] * n if seed is None else [int(seed) + i for i in range(n)]
