@@ -93,7 +93,20 @@ def _check_no_reset_options(options, owner):
         raise ValueError(f"{owner}.reset takes no options, not {sorted(map(str, options))}")
 
 
-class Env(_core):
+class _ClosedOnExit:
+    """The context-manager protocol over close(): `with ... as env:` closes the environment on leaving
+    the block, also when it raises (the exception propagates)."""
+
+    def __enter__(self):
+        self._require_init()
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+
+class Env(_ClosedOnExit, _core):
     """Env(scene, overrides=None, *, float64=False, render_mode=None, render_path=None): the environment
     of one scene file, with `--set` style overrides ({"episode.max_steps": 400}). float64=True gives
     float64 observations; render_mode is None, "rgb_array" or "human"; render_path is the file
@@ -231,14 +244,6 @@ class Env(_core):
         _core._require_init(self)
         if self._top_down is not None:
             self._top_down.release()
-
-    def __enter__(self):
-        _core._require_init(self)
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-        return False
 
     # pickling ---------------------------------------------------------------------------------------
     def __reduce__(self):

@@ -21,15 +21,14 @@ import os
 import numpy as np
 
 from . import _auvlab, spaces
-from .env import _check_no_reset_options
+from .env import _SEED_LIMIT, _ClosedOnExit, _check_no_reset_options
 
 __all__ = ["VectorEnv"]
 
 _core = _auvlab.VectorEnv
-_SEED_LIMIT = 2**64
 
 
-class VectorEnv(_core):
+class VectorEnv(_ClosedOnExit, _core):
     """VectorEnv(scene, num_envs, overrides=None, *, threads=1, float64=False)."""
 
     metadata = {"autoreset_mode": "NextStep", "render_modes": []}
@@ -92,14 +91,6 @@ class VectorEnv(_core):
         """Idempotent; the environments hold no files, windows or processes."""
         _core._require_init(self)
         self.closed = True
-
-    def __enter__(self):
-        _core._require_init(self)
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-        return False
 
     def __repr__(self):
         return f"<auvlab.VectorEnv num_envs={self.num_envs} threads={self.threads}>"
