@@ -2,12 +2,15 @@
 paper's results section turned into comparisons of seed-level IQMs (seed_stats.py, seed_tables.py), and
 one verdict per claim from their stratified bootstrap intervals and nothing else:
 
-  supported     every comparison the claim needs lies on the claim's side (its 95% interval excludes 0)
-  contradicted  at least one lies on the other side at the Bonferroni level over the claim's m
-                comparisons (its 1 - 0.05 / m interval excludes 0), so that m chances of a wrong side do
-                not add up
-  undecided     neither: some interval holds 0 at this budget
-  not testable  the grid lacks cells the claim needs (an agent not run on a scene of the axis)
+  supported                 every comparison the claim needs lies on the claim's side (its 95% interval
+                            excludes 0)
+  not supported             at least one lies on the other side at the Bonferroni level over the
+                            claim's m comparisons (its 1 - 0.05 / m interval excludes 0), so that m
+                            chances of a wrong side do not add up
+  undecided at this budget  neither: some interval holds 0
+  not testable              the grid lacks cells the claim needs (an agent not run on a scene of the axis)
+
+The first three are issue 38's words for a verdict; the fourth only a partial grid gives.
 
 A claim over the feature axis (9 to 36 features on one world) holds on every scene of the axis; one
 against "the compared methods" is against each of the paper's seven baselines (PPO, PDQN, SAC, DDPG,
@@ -23,7 +26,7 @@ PAPER_AXIS = (9, 18, 27, 36)
 PAPER_FORM = "dhea_mecd_paper"  # the paper's configuration as written, judged on the same claims
 DEGRADING = ("ppo", "sac", "ddpg")  # "exhibit a clear degradation in success rate as the dimension increases"
 ABLATION_FEATURES = (18, 36)  # Fig. 8's panels
-VERDICT = {1: "supported", -1: "contradicted", 0: "undecided", None: "not testable"}
+VERDICT = {1: "supported", -1: "not supported", 0: "undecided at this budget", None: "not testable"}
 
 
 def combined(signs):
@@ -89,7 +92,7 @@ def against(runs, scene, ref, others, key, higher, m, budget=None):
 
 def axis_row(claim, test, ref, axis, per_scene):
     """A claim's table row over the axis: the scenes' texts and the claim's verdict from theirs (a scene
-    without the runs it needs leaves the claim not testable, unless another contradicts it)."""
+    without the runs it needs leaves the claim not testable, unless another is against it)."""
     signs = [per_scene[s][0] if s in per_scene else "" for s in axis]
     held = f"holds on {sum(v == 1 for v in signs)} of {len(per_scene)} scenes"
     return ([claim, test, ref] + [per_scene[s][1] if s in per_scene else "" for s in axis] +
@@ -213,8 +216,8 @@ def paragraph(exp, runs, axis, refs, baselines, missing):
             + tables.BOOTSTRAP + ". A comparison counts for the claim where its 95% interval excludes 0 on the "
             "claim's side, against it where its interval at the Bonferroni level over the claim's m comparisons "
             "(1 - 0.05 / m) excludes 0 on the other. Verdict: supported (every comparison for the claim, on every "
-            "scene of the axis), contradicted (one against it), undecided (neither), not testable (cells "
-            f"missing). The axis: {', '.join(f'{s}: {exp.dim(s)} features' for s in axis)}"
+            "scene of the axis), not supported (one against it), undecided at this budget (neither), not "
+            f"testable (cells missing). The axis: {', '.join(f'{s}: {exp.dim(s)} features' for s in axis)}"
             + (f" (the paper's {', '.join(map(str, lacking))} not in the grid)" if lacking else "")
             + f"; 'each baseline' is {have}. Judged for {' and '.join(refs)}; the ablations against {refs[0]} at "
             f"{' and '.join(map(str, ABLATION_FEATURES))} features as in Fig. 8. Convergence: the paper compares "

@@ -2,7 +2,7 @@
 test_seed_tables.py writes, whose per-seed rates make each comparison's side known by hand: dhea_mecd
 against the one paper baseline in it (dqn) on the feature axis f9 / f18 / f36, and the verdict rules (a
 claim needs every scene of the axis and every baseline run there; one comparison against it, at the
-Bonferroni level, contradicts it). Run by ctest (Python.Pytest) with the other Python tests."""
+Bonferroni level, makes it not supported). Run by ctest (Python.Pytest) with the other Python tests."""
 import os
 import sys
 
@@ -37,7 +37,7 @@ def rows_of(seed_dir, relabel=None, drop=()):
     return by_key([blocks[-1][1]] + blocks[-1][2], width=3)
 
 
-def test_a_verdict_is_contradicted_by_one_comparison_against_it_and_needs_every_comparison():
+def test_a_verdict_is_not_supported_with_one_comparison_against_it_and_needs_every_comparison():
     assert paper_claims.combined([1, 1, 1]) == 1
     assert paper_claims.combined([1, 0, 1]) == 0
     assert paper_claims.combined([1, None]) is None  # a scene without its runs: not testable
@@ -50,14 +50,14 @@ def test_success_and_collision_claims_hold_on_two_of_three_scenes_and_are_undeci
     # dhea_mecd against dqn: f9 25-75% against 0-50% (the difference's interval [0, 50] holds 0); f18
     # 50-100% against 0-25%, f36 75-100% against 0-25% (every resample apart).
     assert rows[SUCCESS + ("dhea_mecd",)][3:] == ["better than 0 of 1; undecided against dqn", "better than 1 of 1",
-                                                  "better than 1 of 1", "holds on 2 of 3 scenes", "undecided"]
+                                                  "better than 1 of 1", "holds on 2 of 3 scenes", "undecided at this budget"]
     collision = rows["lowest collision rate at every feature count (Fig. 7)", "IQM collision vs each baseline",
                      "dhea_mecd"]
     assert collision[3:] == ["better than 0 of 1; undecided against dqn", "better than 1 of 1", "better than 1 of 1",
-                             "holds on 2 of 3 scenes", "undecided"]
+                             "holds on 2 of 3 scenes", "undecided at this budget"]
 
 
-def test_table_2s_claims_are_contradicted_on_f18_where_dqns_one_success_each_is_at_250_m(seed_report):
+def test_table_2s_claims_are_not_supported_on_f18_where_dqns_one_success_each_is_at_250_m(seed_report):
     rows = claims(seed_report)
     # Successes alternate 250 and 350 m: on f18 dhea_mecd's seeds (2, 3, 3, 4 successes) have 1/2, 2/3,
     # 2/3, 1/2 of them in 200-300 m and mean paths 300, 283.3, 283.3, 300 m; dqn's (0, 1, 1, 1) all at
@@ -67,7 +67,7 @@ def test_table_2s_claims_are_contradicted_on_f18_where_dqns_one_success_each_is_
     path = rows["shorter successful trajectories (Table 2; a proxy)", "IQM mean path of successes vs each baseline",
                 "dhea_mecd"]
     for row in (share, path):
-        assert row[4] == "better than 0 of 1; worse than dqn" and row[7] == "contradicted"
+        assert row[4] == "better than 0 of 1; worse than dqn" and row[7] == "not supported"
 
 
 def test_the_slope_claims_read_the_margin_and_the_collision_rate_against_the_feature_count(seed_report):
@@ -88,7 +88,7 @@ def test_convergence_is_judged_at_the_earliest_evaluated_budget(seed_report):
                  "IQM success after 2 training episodes vs each baseline", "dhea_mecd"]
     # After 2 episodes dhea_mecd's seeds 0, 25, 25, 25% against dqn's 0, 0, 0, 25%: IQM 25 against 0, but
     # resamples of four equal-looking seeds overlap ([0, 25] holds 0) on every scene.
-    assert early[3:] == ["better than 0 of 1; undecided against dqn"] * 3 + ["holds on 0 of 3 scenes", "undecided"]
+    assert early[3:] == ["better than 0 of 1; undecided against dqn"] * 3 + ["holds on 0 of 3 scenes", "undecided at this budget"]
 
 
 def test_the_paragraph_names_the_baselines_missing_the_axis_and_the_rules(seed_report):
@@ -107,7 +107,7 @@ def test_a_baseline_not_run_on_a_scene_leaves_the_claim_not_testable(seed_dir):
     assert success[4] == "better than 1 of 1; not run: ppo" and success[7] == "not testable"
     path = rows["shorter successful trajectories (Table 2; a proxy)", "IQM mean path of successes vs each baseline",
                 "dhea_mecd"]
-    assert path[7] == "contradicted"  # f18 against dqn stands, whatever ppo would have done
+    assert path[7] == "not supported"  # f18 against dqn stands, whatever ppo would have done
     degrade = rows["PPO's, SAC's and DDPG's success falls as the features increase (Fig. 6)",
                    "slope of IQM success per feature", "ppo"]
     assert degrade[6:] == ["on the claim's side for 0 of 1; ppo: not every scene run", "not testable"]
@@ -120,7 +120,7 @@ def test_the_ablations_are_judged_at_18_and_36_features_early_and_at_the_end(see
     early = rows["without the encoder and attention, slower early convergence (Fig. 8)",
                  "IQM success of dhea_mecd vs dhea_flat after 2 training episodes", "dhea_mecd"]
     assert early[3:] == ["", "better than 0 of 1; undecided against dhea_flat",
-                         "better than 0 of 1; undecided against dhea_flat", "holds on 0 of 2 scenes", "undecided"]
+                         "better than 0 of 1; undecided against dhea_flat", "holds on 0 of 2 scenes", "undecided at this budget"]
     for ablation, what in (("dhea_flat", "without the encoder and attention"),
                            ("dhea_single", "without the multi-expert decision")):
         final = rows[f"{what}, lower success (Fig. 8)", f"IQM success of dhea_mecd vs {ablation} at the final budget",
