@@ -4,9 +4,14 @@
 // increase; JUnit XML; bad suites refused with their location.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <regex>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "auvlab/app/regress.h"
 #include "test_support.h"
@@ -49,6 +54,16 @@ std::string writeSuite(const fs::path& dir) {
                        "    seed: 2\n"
                        "    episodes: 2\n"
                        "    expect: {max_collisions: 0, max_out_of_bounds: 0, same_as_record: true}\n");
+}
+
+/// A suite of one case, greedy pursuit for two short episodes on the small scene, with EXPECT.
+std::string writeGreedySuite(const fs::path& file, const std::string& expect,
+                             const std::string& name = "greedy") {
+  return writeFile(file, "name: " + name +
+                             "\ncases:\n  - name: a\n    scene: " + sourcePath("scenes/small_open.yaml") +
+                             "\n    set: {episode.max_steps: 60}\n    agent: {name: greedy}\n    seed: 3\n"
+                             "    episodes: 2\n    expect: " +
+                             expect + "\n");
 }
 
 std::string withPlugin(const std::string& variant, const std::string& args) {
@@ -143,7 +158,7 @@ TEST(Regress, BadSuitesAreRefusedWithTheirLocation) {
   const auto dir = tempDir("regress-bad");
   const std::string scene = sourcePath("scenes/small_open.yaml");
   struct Case {
-    std::string text, message;
+    std::string text, message, also = "";
   };
   const Case cases[] = {
       {"cases:\n  - {name: a, scene: " + scene + ", expect: {max_colisions: 0}}\n", ":2:"},
@@ -152,12 +167,23 @@ TEST(Regress, BadSuitesAreRefusedWithTheirLocation) {
       {"cases:\n  - {name: a, scene: nowhere.yaml}\n", "nowhere.yaml"},
       {"cases:\n  - {name: a, scene: " + scene + ", agent: {name: nope}}\n", "unknown agent 'nope'"},
       {"cases:\n  - {name: a, scene: " + scene + ", episodes: 0}\n", "'cases[0].episodes'"},
+      // Each at the suite's own line: the entry that caused it, not a --set of the command line.
+      {"cases:\n  - {name: a, scene: " + scene + ", set: {episode.max_steps: abc}}\n",
+       "suite.yaml:2:", "case 'a': episode.max_steps = abc: "},
+      {"cases:\n  - {name: a, scene: " + scene + ", set: {episode.max_stepz: 9}}\n",
+       "suite.yaml:2:", "case 'a': episode.max_stepz = 9"},
+      {"cases:\n  - {name: a, scene: " + scene + ", agent: {name: nope}}\n", "suite.yaml:2:", "case 'a': "},
+      {"cases:\n  - {name: a, scene: " + scene + ", supervisor: nope}\n", "suite.yaml:2:", "case 'a': "},
+      {"cases:\n  - {name: 'a b', scene: " + scene + "}\n", "suite.yaml:2:"},
+      {"cases:\n  - {name: a, scene: " + scene + "}\n  - {name: a, scene: " + scene + "}\n", "suite.yaml:3:"},
+      {"cases: []\n", "suite.yaml:1:", "the list is empty"},
   };
   for (const auto& c : cases) {
     const std::string suite = writeFile(dir / "suite.yaml", c.text);
     const auto [code, output] = runAuvlab("regress " + suite + " --record " + (dir / "r").string());
     EXPECT_EQ(code, 2) << c.text << output;
     EXPECT_TRUE(contains(output, c.message)) << c.text << output;
+    EXPECT_TRUE(contains(output, c.also)) << c.text << output;
     EXPECT_FALSE(fs::exists(dir / "r" / "record.json")) << c.text;
   }
   const std::string good = writeFile(dir / "good.yaml", "cases:\n  - {name: a, scene: " + scene + "}\n");
@@ -187,4 +213,137 @@ TEST(Regress, ACaseChangedSinceItsRecordIsNotComparedWithItButNamedToBeRecordedA
   ASSERT_EQ(code, 0) << output;
   std::tie(code, output) = runAuvlab(withPlugin("steer", "regress " + suite + " --check " + record));
   EXPECT_EQ(code, 0) << output;
+}
+
+TEST(Regress, ACheckRefusesAWorkFolderInOrAroundItsRecordAndLeavesTheRecordAsItWas) {
+  // A rerun into the record itself would replace the recorded runs and compare the rerun with itself.
+  const auto dir = tempDir("regress-work");
+  const std::string suite = writeGreedySuite(dir / "suite.yaml", "{same_as_record: true}");
+  const std::string record = (dir / "record").string();
+  ASSERT_EQ(runAuvlab("regress " + suite + " --record " + record).first, 0);
+  const std::string rows = readFile((dir / "record" / "cases" / "a" / "episodes.csv").string()),
+                    json = readFile((dir / "record" / "record.json").string());
+  for (const std::string& work : {record, record + "/", record + "/cases/a", dir.string()}) {
+    const auto [code, output] = runAuvlab("regress " + suite + " --check " + record + " --work " + work);
+    EXPECT_EQ(code, 2) << work << output;
+    EXPECT_TRUE(contains(output, "would overwrite the record")) << work << output;
+  }
+  EXPECT_EQ(readFile((dir / "record" / "cases" / "a" / "episodes.csv").string()), rows);
+  EXPECT_EQ(readFile((dir / "record" / "record.json").string()), json);
+  const auto [code, output] =
+      runAuvlab("regress " + suite + " --check " + record + " --work " + (dir / "elsewhere").string());
+  EXPECT_EQ(code, 0) << "a folder beside the record is fine: " << output;
+}
+
+TEST(Regress, ARecordThatBreaksItsOwnExpectationsIsNotWrittenAndAnEarlierOneIsKept) {
+  const auto dir = tempDir("regress-own-limits");
+  const std::string record = (dir / "record").string();
+  const std::string suite = writeGreedySuite(dir / "suite.yaml", "{same_as_record: true}");
+  ASSERT_EQ(runAuvlab("regress " + suite + " --record " + record).first, 0);
+  const std::string json = readFile((dir / "record" / "record.json").string());
+  writeGreedySuite(dir / "suite.yaml", "{max_path_length_m: 0.001, same_as_record: true}");
+  const auto [code, output] = runAuvlab("regress " + suite + " --record " + record);
+  EXPECT_EQ(code, auvlab::kExitRegression) << output;
+  EXPECT_TRUE(contains(output, "FAIL  a")) << output;
+  EXPECT_TRUE(contains(output, "max_path_length_m 0.001: ")) << output;
+  EXPECT_TRUE(contains(output, "not recorded")) << output;
+  EXPECT_EQ(readFile((dir / "record" / "record.json").string()), json) << "the earlier record stands";
+  EXPECT_FALSE(fs::exists(dir / "record" / ".staging"));
+}
+
+TEST(Regress, ARecordGoesIntoANewFolderOrItsSuitesRecordAndDropsTheCasesTheSuiteNoLongerHas) {
+  const auto dir = tempDir("regress-record-folder");
+  fs::create_directories(dir / "mine");
+  const std::string mine = writeFile(dir / "mine" / "notes.txt", "my own file\n");
+  const std::string suite = writeGreedySuite(dir / "suite.yaml", "{same_as_record: true}");
+  auto [code, output] = runAuvlab("regress " + suite + " --record " + (dir / "mine").string());
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_TRUE(contains(output, "holds other files and no regression record")) << output;
+  EXPECT_EQ(readFile(mine), "my own file\n");
+  const std::string record = (dir / "record").string();
+  ASSERT_EQ(runAuvlab("regress " + suite + " --record " + record).first, 0);
+  const std::string other = writeGreedySuite(dir / "other.yaml", "{same_as_record: true}", "other");
+  std::tie(code, output) = runAuvlab("regress " + other + " --record " + record);
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_TRUE(contains(output, "the record of suite 'greedy' (suite.yaml), not of 'other' (other.yaml)"))
+      << output;
+  // Case a renamed b: recording the whole suite keeps b and drops a.
+  std::string text = readFile(suite);
+  text.replace(text.find("name: a"), 7, "name: b");
+  writeFile(suite, text);
+  std::tie(code, output) = runAuvlab("regress " + suite + " --record " + record);
+  ASSERT_EQ(code, 0) << output;
+  EXPECT_TRUE(contains(output, "dropped case a")) << output;
+  EXPECT_FALSE(fs::exists(dir / "record" / "cases" / "a"));
+  EXPECT_FALSE(contains(readFile((dir / "record" / "record.json").string()), "\"a\""));
+  std::tie(code, output) = runAuvlab("regress " + suite + " --check " + record);
+  EXPECT_EQ(code, 0) << output;
+}
+
+TEST(Regress, AnEarlierJUnitReportIsRemovedWhenACheckCannotRunAndNoOtherFileIsReplaced) {
+  const auto dir = tempDir("regress-junit");
+  const std::string suite = writeGreedySuite(dir / "suite.yaml", "{same_as_record: true}");
+  const std::string record = (dir / "record").string(), junit = (dir / "junit.xml").string();
+  ASSERT_EQ(runAuvlab("regress " + suite + " --record " + record).first, 0);
+  auto [code, output] = runAuvlab("regress " + suite + " --check " + record + " --junit " + junit);
+  ASSERT_EQ(code, 0) << output;
+  ASSERT_TRUE(fs::exists(junit));
+  const std::string broken = writeFile(dir / "broken.yaml", "cases:\n  - {name: a, scene: nowhere.yaml}\n");
+  std::tie(code, output) = runAuvlab("regress " + broken + " --check " + record + " --junit " + junit);
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_FALSE(fs::exists(junit)) << "a passing report of an earlier check must not stand for this one";
+  const std::string text = readFile(suite);
+  std::tie(code, output) = runAuvlab("regress " + suite + " --check " + record + " --junit " + suite);
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_TRUE(contains(output, "not a JUnit report")) << output;
+  EXPECT_EQ(readFile(suite), text);
+  std::tie(code, output) =
+      runAuvlab("regress " + suite + " --check " + record + " --junit " + (dir / "no" / "j.xml").string());
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_TRUE(contains(output, "no folder")) << output;
+  EXPECT_FALSE(contains(output, "ok    a")) << "refused before any case runs: " << output;
+}
+
+TEST(Regress, ARowThatDiffersNamesItsColumnWithDigitsEnoughToTellTheValuesApart) {
+  // The record's episodes.csv changed by hand (its trajectories as they were): the return of episode 0
+  // by one part in a million, then its collision flag.
+  const auto dir = tempDir("regress-row");
+  const std::string suite = writeGreedySuite(dir / "suite.yaml", "{same_as_record: true}");
+  const std::string record = (dir / "record").string();
+  ASSERT_EQ(runAuvlab("regress " + suite + " --record " + record).first, 0);
+  const fs::path csv = dir / "record" / "cases" / "a" / "episodes.csv";
+  const std::string original = readFile(csv.string());
+  const auto header = original.substr(0, original.find('\n'));
+  auto column = [&](const std::string& name) {
+    const auto at = ("," + header + ",").find("," + name + ",");
+    return static_cast<int>(std::count(header.begin(), header.begin() + static_cast<long>(at), ','));
+  };
+  auto changed = [&](int k, const std::function<std::string(const std::string&)>& edit) {
+    std::string row =
+        original.substr(header.size() + 1, original.find('\n', header.size() + 1) - header.size() - 1);
+    std::vector<std::string> f;
+    std::stringstream ss(row);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    f[static_cast<std::size_t>(k)] = edit(f[static_cast<std::size_t>(k)]);
+    std::string out;
+    for (const auto& x : f) out += (out.empty() ? "" : ",") + x;
+    return header + "\n" + out + original.substr(header.size() + 1 + row.size());
+  };
+  writeFile(csv, changed(column("return"), [](const std::string& v) {
+              char buf[40];
+              std::snprintf(buf, sizeof buf, "%.9g", std::stod(v) * (1 + 1e-6));
+              return std::string(buf);
+            }));
+  auto [code, output] = runAuvlab("regress " + suite + " --check " + record);
+  EXPECT_EQ(code, auvlab::kExitRegression) << output;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(output, m,
+                                std::regex("episode 0, its return is (\\S+), recorded (\\S+) \\(differs by")))
+      << output;
+  EXPECT_NE(m[1].str(), m[2].str()) << output;
+  writeFile(csv, changed(column("collision"), [](const std::string& v) { return v == "0" ? "1" : "0"; }));
+  std::tie(code, output) = runAuvlab("regress " + suite + " --check " + record);
+  EXPECT_EQ(code, auvlab::kExitRegression) << output;
+  EXPECT_TRUE(std::regex_search(output, std::regex("episode 0, its collision is [01], recorded [01]\n")))
+      << output;
 }

@@ -136,6 +136,27 @@ TEST(SceneConfig, MissingMeshIsAnErrorAtItsLine) {
   EXPECT_NE(std::string(e.what()).find("does not exist"), std::string::npos);
 }
 
+TEST(SceneConfig, AnEmptyMeshPathIsNoSeabedAsTheResolvedSceneWritesIt) {
+  // A scene without a seabed resolves to `seabed: {mesh: ""}`; read back (as `auvlab view` reads a run's
+  // config.yaml) that is still open water, not the folder of the file.
+  const auto dir = tempDir("no-seabed");
+  const SceneConfig open = loadScene(writeFile(dir / "s.yaml", kMinimal));
+  ASSERT_TRUE(open.seabed.mesh.empty());
+  const SceneConfig again = loadScene(writeFile(dir / "resolved.yaml", resolvedSceneYaml(open)));
+  EXPECT_TRUE(again.seabed.mesh.empty()) << again.seabed.mesh;
+  EXPECT_EQ(resolvedSceneYaml(again), resolvedSceneYaml(open));
+}
+
+TEST(SceneConfig, ARequiredKeyOfAMissingSectionIsAnErrorNamingTheFile) {
+  const auto dir = tempDir("no-workspace");
+  const std::string text = kMinimal;
+  const std::string f = writeFile(dir / "s.yaml", text.substr(text.find("targets:")));
+  const ConfigError e = loadError(f);
+  EXPECT_EQ(e.where().file, f) << e.what();
+  EXPECT_NE(std::string(e.what()).find("missing required key 'workspace.min'"), std::string::npos)
+      << e.what();
+}
+
 TEST(SceneConfig, StartOutsideWorkspaceIsRejected) {
   const auto dir = tempDir("start");
   const std::string f = writeFile(dir / "s.yaml", std::string(kMinimal));

@@ -70,19 +70,21 @@ void describe(V& v, RegressionExpect& e) {
 
 template <class V>
 void describe(V& v, RegressionAgent& a) {
-  v.field("name", a.name, {.doc = "agent alias (built-in, planner or plugin)"});
+  v.field("name", a.name, {.doc = "agent alias (built-in, planner or plugin)", .at = &a.name_at});
   v.field("params", a.params, {.doc = "the agent's parameters"});
 }
 
 template <class V>
 void describe(V& v, RegressionCase& c) {
-  v.field("name", c.name, {.doc = "case name (letters, digits, '.', '_', '-')", .required = true});
+  v.field("name", c.name,
+          {.doc = "case name (letters, digits, '.', '_', '-')", .required = true, .at = &c.name_at});
   v.field("scene", c.scene, {.doc = "scene file", .required = true, .path = true});
   v.field("set", c.set, {.doc = "scene overrides, KEY.PATH: VALUE, as with --set"});
   v.section("agent", c.agent);
   v.field("checkpoint", c.checkpoint,
           {.doc = "a learner checkpoint (its agent is the manifest's)", .path = true});
-  v.field("supervisor", c.supervisor, {.doc = "run under the fallback supervisor with this planner"});
+  v.field("supervisor", c.supervisor,
+          {.doc = "run under the fallback supervisor with this planner", .at = &c.supervisor_at});
   v.field("seed", c.seed, {.min = 0, .max = 1.8e19, .doc = "run seed"});
   v.field("episodes", c.episodes, {.min = 1, .max = 1e6, .doc = "episodes"});
   v.section("expect", c.expect);
@@ -94,7 +96,7 @@ void describe(V& v, RegressionSuite& s) {
   v.field("name", s.name, {.doc = "suite name"});
   v.field("alpha", s.alpha,
           {.min = 0, .max = 0.5, .doc = "significance of paired rates", .exclusive_min = true});
-  v.list("cases", s.cases, {.required = true});
+  v.list("cases", s.cases, {.required = true, .at = &s.cases_at});
 }
 
 namespace {
@@ -112,18 +114,30 @@ std::vector<std::string> caseOverrides(const RegressionCase& c) {
 }
 }  // namespace
 
-RegressionSuite loadRegressionSuite(const std::string& file, const PluginRegistry& registry) {
-  RegressionSuite s = readConfig<RegressionSuite>(ConfigNode::loadFile(file, {}, "suite file"));
-  s.source_file = file;
-  if (s.cases.empty()) throw ConfigError(SourceLocation{file, 0, 0}, "cases: the list is empty");
-  std::set<std::string> names;
-  for (auto& c : s.cases) {
-    if (!isLabel(c.name))
-      throw ConfigError(SourceLocation{file, 0, 0},
-                        "case '" + c.name + "': a name may hold only letters, digits, '.', '_' and '-'");
-    if (!names.insert(c.name).second)
-      throw ConfigError(SourceLocation{file, 0, 0}, "case '" + c.name + "' is named twice");
-    SceneConfig scene = loadScene(c.scene, caseOverrides(c));
+namespace {
+/// An error about a case's scene, overrides or agent, at the suite's entry that caused it: a `set:` entry
+/// or agent parameter (the scene loader names them as `--set` overrides), else `fallback` (the agent's or
+/// the case's name). An error inside another file (the scene, a checkpoint's manifest) keeps its place
+/// there and says which case read it.
+[[noreturn]] void rethrowAtCase(const ConfigError& e, const RegressionCase& c,
+                                const SourceLocation& fallback) {
+  const std::string& from = e.where().file;
+  const std::string what = "case '" + c.name + "': ";
+  for (const auto* list : {&c.set, &c.agent.params})
+    for (const ParamValue& p : *list)
+      if (from == "--set " + std::string(list == &c.set ? "" : "agent.params.") + p.key + "=" + p.value)
+        throw ConfigError(p.where, what + p.key + " = " + p.value + ": " + e.message());
+  if (!from.empty() && from.rfind("--", 0) != 0)
+    throw ConfigError(e.where(), e.message() + " (read for " + what.substr(0, what.size() - 2) + " at " +
+                                     c.name_at.str() + ")");
+  throw ConfigError(fallback, what + e.message());
+}
+
+void checkCase(RegressionCase& c, const PluginRegistry& registry) {
+  const SourceLocation& agent_at = c.agent.name_at.line > 0 ? c.agent.name_at : c.name_at;
+  SceneConfig scene;
+  try {
+    scene = loadScene(c.scene, caseOverrides(c));
     if (!c.checkpoint.empty()) {
       adoptCheckpointAgent(scene, c.checkpoint, c.agent.name);
     } else if (!c.agent.name.empty()) {
@@ -131,8 +145,29 @@ RegressionSuite loadRegressionSuite(const std::string& file, const PluginRegistr
     }
     const ParamSet checked(registry.agentParams(scene.agent.name), c.agent.params,
                            "case '" + c.name + "': agent '" + scene.agent.name + "'");
-    if (c.agent.name.empty()) c.agent.name = scene.agent.name;
+  } catch (const ConfigError& e) {
+    rethrowAtCase(e, c, agent_at);
+  }
+  if (c.agent.name.empty()) c.agent.name = scene.agent.name;
+  try {
     if (!c.supervisor.empty()) registry.require(c.supervisor, PluginKind::Planner);
+  } catch (const ConfigError& e) {
+    rethrowAtCase(e, c, c.supervisor_at);
+  }
+}
+}  // namespace
+
+RegressionSuite loadRegressionSuite(const std::string& file, const PluginRegistry& registry) {
+  RegressionSuite s = readConfig<RegressionSuite>(ConfigNode::loadFile(file, {}, "suite file"));
+  s.source_file = file;
+  if (s.cases.empty()) throw ConfigError(s.cases_at, "cases: the list is empty");
+  std::set<std::string> names;
+  for (auto& c : s.cases) {
+    if (!isLabel(c.name))
+      throw ConfigError(c.name_at,
+                        "case '" + c.name + "': a name may hold only letters, digits, '.', '_' and '-'");
+    if (!names.insert(c.name).second) throw ConfigError(c.name_at, "case '" + c.name + "' is named twice");
+    checkCase(c, registry);
   }
   return s;
 }
@@ -250,15 +285,106 @@ fs::path normalDir(const std::string& dir) {
 }
 }  // namespace
 
+namespace {
+bool within(const fs::path& inner, const fs::path& outer) {
+  const fs::path a = fs::weakly_canonical(fs::absolute(inner)), b = fs::weakly_canonical(fs::absolute(outer));
+  const auto [ib, ia] = std::mismatch(b.begin(), b.end(), a.begin(), a.end());
+  return ib == b.end() || (std::next(ib) == b.end() && ib->empty());
+}
+
+/// A check's work folder apart from its record: the rerun would otherwise overwrite what it is compared with.
+void requireApart(const fs::path& work, const fs::path& record) {
+  if (within(work, record) || within(record, work))
+    throw ConfigError("--work " + work.string() + ": inside the record " + record.string() +
+                      " or holding it; a check reruns its cases there and would overwrite the record (give a "
+                      "folder apart from it, or leave --work out: " +
+                      record.string() + ".check)");
+}
+
+/// --junit FILE: its folder must exist, and a file already there must be a JUnit report (an earlier
+/// check's), which is removed at once, so that no report of an earlier check stands for this one.
+void clearJunit(const std::string& file) {
+  if (file.empty()) return;
+  const fs::path parent = fs::absolute(file).parent_path();
+  if (pathKind(parent) != PathKind::Directory)
+    throw ConfigError("--junit " + file + ": no folder " + parent.string() + " to write it in");
+  if (pathKind(file) == PathKind::Missing) return;
+  const std::string text = pathKind(file) == PathKind::File ? readTextFile(file) : std::string();
+  if (text.rfind("<?xml", 0) != 0 || text.find("<testsuites>") == std::string::npos)
+    throw ConfigError(SourceLocation{file, 0, 0},
+                      "--junit names a file that is not a JUnit report; it is not replaced (name another)");
+  fs::remove(file);
+}
+
+/// --record DIR: a new or empty folder, or the record of this suite (not of another, not other files).
+void requireRecordOfSuite(const fs::path& root, const RegressionSuite& suite) {
+  if (pathKind(root) != PathKind::Directory) return;
+  const nlohmann::json record = readRecord(root, /*must_exist=*/false);
+  if (record.empty()) {
+    for (const auto& entry : fs::directory_iterator(root))
+      if (entry.path().filename() != ".lock")
+        throw ConfigError(SourceLocation{root.string(), 0, 0},
+                          "--record: the folder holds other files and no regression record; record into a "
+                          "new or empty folder");
+    return;
+  }
+  const nlohmann::json was = record.value("suite", nlohmann::json::object());
+  const std::string file = fs::path(suite.source_file).filename().string();
+  if (was.value("name", "") != suite.name || was.value("file", "") != file)
+    throw ConfigError(SourceLocation{(root / "record.json").string(), 0, 0},
+                      "the record of suite '" + was.value("name", "") + "' (" + was.value("file", "") +
+                          "), not of '" + suite.name + "' (" + file + "); record it into another folder");
+}
+
+/// The cases of a record that its suite no longer has, when the whole suite is recorded: dropped.
+void dropStaleCases(nlohmann::json& record, const fs::path& root, const RegressionSuite& suite) {
+  std::vector<std::string> stale;
+  for (const auto& [name, _] : record["cases"].items())
+    if (std::none_of(suite.cases.begin(), suite.cases.end(),
+                     [&](const RegressionCase& c) { return c.name == name; }))
+      stale.push_back(name);
+  for (const auto& name : stale) {
+    record["cases"].erase(name);
+    fs::remove_all(root / "cases" / name);
+    std::cout << "regress: dropped case " << name << " from the record (no longer in the suite)\n";
+  }
+}
+
+/// The recorded runs against the cases' own limits: a record that breaks them could never check clean.
+bool recordHoldsItsLimits(const std::vector<const RegressionCase*>& cases, const fs::path& runs,
+                          const RegressOptions& o, const fs::path& root) {
+  bool holds = true;
+  for (const RegressionCase* c : cases) {
+    const CaseVerdict v = judgeLimits(*c, runs, fs::path(root.string() + ".check"), o);
+    if (!v.ok()) printVerdict(v, std::cout);
+    holds = holds && v.ok();
+  }
+  return holds;
+}
+}  // namespace
+
 int recordRegressionSuite(const RegressOptions& o, const PluginRegistry& registry) {
   const RegressionSuite suite = loadRegressionSuite(o.suite_file, registry);
   const fs::path root = normalDir(o.record_dir);
+  requireRecordOfSuite(root, suite);
   const RunDirectoryLock lock(root);
   const auto cases = selectedCases(suite, o);
-  // Into a staging folder first: a case that fails leaves the record as it was, whole.
+  // Into a staging folder first: a case that fails, or breaks its own limits, leaves the record as it was.
   const fs::path staging = root / ".staging";
   fs::remove_all(staging);
-  requireRan(runCases(cases, o, staging, /*recording=*/true), staging);
+  try {
+    requireRan(runCases(cases, o, staging, /*recording=*/true), staging);
+  } catch (...) {
+    fs::remove_all(staging);
+    throw;
+  }
+  if (!recordHoldsItsLimits(cases, staging, o, root)) {
+    fs::remove_all(staging);
+    std::cout << "regress: not recorded: the runs above break their own case's expectations, so the record "
+                 "could never check clean (fix the agent or the expectations); "
+              << root.string() << " is as it was\n";
+    return kExitRegression;
+  }
   makeRealDirectory(root / "cases");
   for (const RegressionCase* c : cases) {
     fs::remove_all(root / "cases" / c->name);
@@ -272,6 +398,7 @@ int recordRegressionSuite(const RegressOptions& o, const PluginRegistry& registr
   record["binary"] = binaryIdentity();
   if (!record.contains("cases")) record["cases"] = nlohmann::json::object();
   for (const RegressionCase* c : cases) record["cases"][c->name] = caseRecord(*c, suite, registry);
+  if (o.only_cases.empty()) dropStaleCases(record, root, suite);
   writeFileAtomic((root / "record.json").string(), record.dump(2) + "\n");
   std::cout << "regress: recorded " << cases.size() << " case(s) of " << suite.name << " in " << root.string()
             << "\n";
@@ -279,13 +406,14 @@ int recordRegressionSuite(const RegressOptions& o, const PluginRegistry& registr
 }
 
 int checkRegressionSuite(const RegressOptions& o, const PluginRegistry& registry) {
+  // A JUnit file of an earlier check must not stand for this one if this one cannot run.
+  clearJunit(o.junit_file);
   const RegressionSuite suite = loadRegressionSuite(o.suite_file, registry);
   const fs::path record_dir = normalDir(o.record_dir);
   const nlohmann::json record = readRecord(record_dir, /*must_exist=*/true);
-  const fs::path work = o.work_dir.empty() ? fs::path(record_dir.string() + ".check") : fs::path(o.work_dir);
+  const fs::path work = o.work_dir.empty() ? fs::path(record_dir.string() + ".check") : normalDir(o.work_dir);
+  requireApart(work, record_dir);
   const RunDirectoryLock lock(work);
-  // A JUnit file of an earlier check must not stand for this one if a case cannot run.
-  if (!o.junit_file.empty()) fs::remove(o.junit_file);
   const auto cases = selectedCases(suite, o);
   requireRan(runCases(cases, o, work, /*recording=*/false), work);
   std::vector<CaseVerdict> verdicts;

@@ -201,15 +201,17 @@ double toleranceOf(const std::string& column, const RecordTolerance& t) {
   return 0.0;  // step, time, the maneuver, captured flags: exact
 }
 
+std::vector<std::string> fields(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  for (std::string f; std::getline(ss, f, ',');) out.push_back(f);
+  return out;
+}
+
 std::vector<std::vector<std::string>> readCsv(const fs::path& file) {
   std::ifstream in(file);
   std::vector<std::vector<std::string>> rows;
-  for (std::string line; std::getline(in, line);) {
-    std::vector<std::string> fields;
-    std::stringstream ss(line);
-    for (std::string f; std::getline(ss, f, ',');) fields.push_back(f);
-    rows.push_back(std::move(fields));
-  }
+  for (std::string line; std::getline(in, line);) rows.push_back(fields(line));
   return rows;
 }
 
@@ -238,21 +240,37 @@ std::string trajectoryDifference(const fs::path& before, const fs::path& now, co
   return "";
 }
 
+/// Two numbers as text that tells them apart: %.6g, or as many digits as it takes (up to 17).
+std::pair<std::string, std::string> distinctTexts(double a, double b) {
+  for (int digits : {6, 9, 12, 17}) {
+    char x[40], y[40];
+    std::snprintf(x, sizeof x, "%.*g", digits, a);
+    std::snprintf(y, sizeof y, "%.*g", digits, b);
+    if (std::string(x) != y || digits == 17) return {x, y};
+  }
+  return {};
+}
+
 /// "" when two rows of episodes.csv are the same: counts, flags and the termination exactly, the return,
-/// path length and clearance within their quantities' tolerances.
+/// path length and clearance within their quantities' tolerances; else the first column that differs.
 std::string rowDifference(const EpisodeRecord& a, const EpisodeRecord& b, const RecordTolerance& t) {
   const std::pair<const char*, std::array<double, 3>> reals[] = {
       {"return", {a.ret, b.ret, t.reward}},
       {"path_length_m", {a.path_length_m, b.path_length_m, t.position_m}},
       {"min_clearance_m", {a.min_clearance_m, b.min_clearance_m, t.clearance_m}}};
   for (const auto& [name, v] : reals)
-    if (std::abs(v[0] - v[1]) > v[2] + 1e-12)
-      return std::string("its ") + name + " is " + formatNumber(v[1]) + ", recorded " + formatNumber(v[0]) +
-             " (tolerance " + formatNumber(v[2]) + ")";
+    if (std::abs(v[0] - v[1]) > v[2] + 1e-12) {
+      const auto [now, was] = distinctTexts(v[1], v[0]);
+      return std::string("its ") + name + " is " + now + ", recorded " + was + " (differs by " +
+             formatNumber(std::abs(v[0] - v[1])) + ", tolerance " + formatNumber(v[2]) + ")";
+    }
   EpisodeRecord x = a, y = b;
   x.ret = y.ret = x.path_length_m = y.path_length_m = x.min_clearance_m = y.min_clearance_m = 0;
-  if (episodeCsvRow(x) != episodeCsvRow(y))
-    return "its row is " + episodeCsvRow(b) + ", recorded " + episodeCsvRow(a);
+  const auto was = fields(episodeCsvRow(x)), now = fields(episodeCsvRow(y));
+  const auto& columns = episodeCsvColumns();
+  for (std::size_t k = 0; k < std::min({was.size(), now.size(), columns.size()}); ++k)
+    if (was[k] != now[k]) return "its " + columns[k] + " is " + now[k] + ", recorded " + was[k];
+  if (was != now) return "its row is " + episodeCsvRow(b) + ", recorded " + episodeCsvRow(a);
   return "";
 }
 
@@ -308,6 +326,13 @@ std::string caseChange(const RegressionCase& c, const RegressionSuite& suite, co
 }
 }  // namespace
 
+CaseVerdict judgeLimits(const RegressionCase& c, const fs::path& runs, const fs::path& work,
+                        const RegressOptions& o) {
+  CaseVerdict v{c.name, {}, {}};
+  judgeLimits(c, readRows(runs / "cases" / c.name / "episodes.csv"), o, work, v);
+  return v;
+}
+
 CaseVerdict judgeCase(const RegressionCase& c, const RegressionSuite& suite, const nlohmann::json& record,
                       const fs::path& record_dir, const fs::path& work, const RegressOptions& o,
                       const PluginRegistry& registry) {
@@ -321,8 +346,9 @@ CaseVerdict judgeCase(const RegressionCase& c, const RegressionSuite& suite, con
   const nlohmann::json recorded_case =
       record.value("cases", nlohmann::json::object()).value(c.name, nlohmann::json());
   if (recorded_case.is_null() || pathKind(before / "episodes.csv") != PathKind::File) {
-    v.findings.push_back(
-        {"a record of the case", "none in " + record_dir.string() + " (record it: --record)", ""});
+    v.findings.push_back({"a record of the case",
+                          "none in " + record_dir.string() + " (record it: --record --case " + c.name + ")",
+                          ""});
     return v;
   }
   if (const std::string changed = caseChange(c, suite, recorded_case, registry); !changed.empty()) {

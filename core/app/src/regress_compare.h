@@ -40,6 +40,11 @@ nlohmann::json binaryIdentity();
 /// checkpoint's manifest checksum.
 nlohmann::json agentIdentity(const RegressionCase& c, const PluginRegistry& registry);
 
+/// The expectations that need no record (limits on a run's own episodes) of one case run into
+/// RUNS/cases/<name>/; the replay commands of its findings write under WORK.
+CaseVerdict judgeLimits(const RegressionCase& c, const std::filesystem::path& runs,
+                        const std::filesystem::path& work, const RegressOptions& options);
+
 /// The verdict of one case rerun into WORK/cases/<name>/ against RECORD/cases/<name>/.
 CaseVerdict judgeCase(const RegressionCase& c, const RegressionSuite& suite, const nlohmann::json& record,
                       const std::filesystem::path& record_dir, const std::filesystem::path& work,

@@ -370,11 +370,13 @@ ConfigNode ConfigNode::child(const std::string& key) {
     sub.push_back({v, layer.file});
     // A mapping merges across layers; stop at nothing.
   }
-  return ConfigNode(std::move(sub), keyPath(key));
+  ConfigNode out(std::move(sub), keyPath(key));
+  if (out.layers_.empty()) out.absent_at_ = location();  // a missing section's keys: where its parent is
+  return out;
 }
 
 SourceLocation ConfigNode::location() const {
-  if (layers_.empty()) return {};
+  if (layers_.empty()) return absent_at_;
   return layers_.front().location();
 }
 

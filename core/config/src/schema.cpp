@@ -115,7 +115,9 @@ void YamlReader::field(const char* key, std::string& value, const Spec& spec) {
     for (const auto& c : spec.choices) list += (list.empty() ? "" : ", ") + c;
     fail(*hit, key, "= '" + value + "' is not one of: " + list);
   }
-  if (spec.path) {
+  if (spec.path && value.empty()) {
+    if (spec.required) fail(*hit, key, "must name a file");  // else "" is none, as the writer writes it
+  } else if (spec.path) {
     value = resolveRelativeTo(hit->file, value);
     std::string problem;
     const PathKind kind = pathKind(value, &problem);

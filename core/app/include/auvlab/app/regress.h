@@ -62,6 +62,7 @@ struct RegressionExpect {
 struct RegressionAgent {
   std::string name;
   std::vector<ParamValue> params;
+  SourceLocation name_at;  // where the suite names it (errors about the agent point there)
 };
 
 struct RegressionCase {
@@ -74,6 +75,7 @@ struct RegressionCase {
   double seed = 1;
   int episodes = 10;
   RegressionExpect expect;
+  SourceLocation name_at, supervisor_at;  // where the suite names the case and its supervisor
 };
 
 struct RegressionSuite {
@@ -81,6 +83,7 @@ struct RegressionSuite {
   std::string source_file;
   double alpha = 0.05;  // significance of the paired rate comparisons
   std::vector<RegressionCase> cases;
+  SourceLocation cases_at;
 };
 
 /// Reads and checks a suite file (FILE:LINE:COL errors, exit 2): every scene loads, every agent exists
@@ -101,7 +104,8 @@ struct RegressOptions {
   int jobs = 1;
 };
 
-/// `regress --record`: returns the exit code (0, or 2 when a case could not run).
+/// `regress --record`: returns the exit code (0; kExitRegression, the record unchanged, when a run breaks
+/// its own case's limits); a case that could not run is a ConfigError (2).
 int recordRegressionSuite(const RegressOptions& options, const PluginRegistry& registry);
 /// `regress --check`: returns 0 when every case holds, kExitRegression when one regresses.
 int checkRegressionSuite(const RegressOptions& options, const PluginRegistry& registry);

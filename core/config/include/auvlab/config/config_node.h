@@ -61,7 +61,8 @@ class ConfigNode {
   /// Dotted path of this mapping from the document root ("" for the root).
   const std::string& path() const { return path_; }
   std::string keyPath(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-  /// Where this mapping starts (its highest layer), for errors about the mapping itself.
+  /// Where this mapping starts (its highest layer), for errors about the mapping itself; for a mapping
+  /// no layer has, where its parent starts.
   SourceLocation location() const;
 
   const std::vector<SourcedNode>& layers() const { return layers_; }
@@ -77,6 +78,7 @@ class ConfigNode {
   std::vector<SourcedNode> layers_;  // highest priority first; each a YAML map
   std::string path_;
   std::set<std::string> used_;
+  SourceLocation absent_at_;  // a mapping no layer has: where its parent starts (for "missing key")
 };
 
 /// Resolves `relative` against the directory of `file` (absolute paths pass through).

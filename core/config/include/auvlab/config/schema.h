@@ -54,6 +54,7 @@ class YamlReader {
       return;
     }
     if (!hit->node.IsSequence()) fail(*hit, key, "must be a list");
+    if (spec.at) *spec.at = hit->location();
     items.clear();
     for (std::size_t i = 0; i < hit->node.size(); ++i) {
       const YAML::Node element = hit->node[i];
