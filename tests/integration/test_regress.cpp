@@ -347,3 +347,21 @@ TEST(Regress, ARowThatDiffersNamesItsColumnWithDigitsEnoughToTellTheValuesApart)
   EXPECT_TRUE(std::regex_search(output, std::regex("episode 0, its collision is [01], recorded [01]\n")))
       << output;
 }
+
+TEST(Regress, TheSameBuildOfAPluginLoadedFromAnotherPathIsNotNotedAsAnotherAgent) {
+  const auto dir = tempDir("regress-moved-plugin");
+  const std::string suite = writeFile(
+      dir / "suite.yaml", "cases:\n  - name: a\n    scene: " + sourcePath("scenes/small_open.yaml") +
+                              "\n    set: {episode.max_steps: 60}\n"
+                              "    agent: {name: test_steer}\n    episodes: 2\n"
+                              "    expect: {same_as_record: true}\n");
+  const std::string record = (dir / "record").string();
+  ASSERT_EQ(runAuvlab(withPlugin("steer", "regress " + suite + " --record " + record)).first, 0);
+  fs::create_directories(dir / "moved");
+  const fs::path moved = dir / "moved" / "libauvlab_plugin_test_steer.so";
+  fs::copy_file(kPlugins + "/steer/libauvlab_plugin_test_steer.so", moved);
+  const auto [code, output] =
+      runAuvlab("--plugin " + moved.string() + " regress " + suite + " --check " + record);
+  EXPECT_EQ(code, 0) << output;
+  EXPECT_FALSE(contains(output, "agent identity differs")) << "the same file by its checksum: " << output;
+}

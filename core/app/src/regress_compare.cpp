@@ -304,9 +304,12 @@ void noteIdentities(const RegressionCase& c, const nlohmann::json& record, const
     v.notes.push_back("recorded by auvlab " +
                       record.value("binary", nlohmann::json::object()).value("revision", std::string("?")) +
                       ", checked by " + bin["revision"].get<std::string>());
-  const nlohmann::json was = record.value("cases", nlohmann::json::object())
-                                 .value(c.name, nlohmann::json::object())
-                                 .value("identity", nlohmann::json::object());
+  nlohmann::json was = record.value("cases", nlohmann::json::object())
+                           .value(c.name, nlohmann::json::object())
+                           .value("identity", nlohmann::json::object());
+  // The same library file (by checksum) loaded from another path is the same agent.
+  if (was.contains("fnv1a64") && was["fnv1a64"] == agent.value("fnv1a64", nlohmann::json()))
+    was["library"] = agent.value("library", nlohmann::json());
   if (was != agent)
     v.notes.push_back("agent identity differs: recorded " + was.dump() + ", now " + agent.dump());
 }
