@@ -177,6 +177,7 @@ TEST(Regress, BadSuitesAreRefusedWithTheirLocation) {
       {"cases:\n  - {name: 'a b', scene: " + scene + "}\n", "suite.yaml:2:"},
       {"cases:\n  - {name: a, scene: " + scene + "}\n  - {name: a, scene: " + scene + "}\n", "suite.yaml:3:"},
       {"cases: []\n", "suite.yaml:1:", "the list is empty"},
+      {"cases:\n  - {name: a, scene: " + scene + ", expect: {}}\n", "suite.yaml:2:", "could never fail"},
   };
   for (const auto& c : cases) {
     const std::string suite = writeFile(dir / "suite.yaml", c.text);
@@ -186,7 +187,8 @@ TEST(Regress, BadSuitesAreRefusedWithTheirLocation) {
     EXPECT_TRUE(contains(output, c.also)) << c.text << output;
     EXPECT_FALSE(fs::exists(dir / "r" / "record.json")) << c.text;
   }
-  const std::string good = writeFile(dir / "good.yaml", "cases:\n  - {name: a, scene: " + scene + "}\n");
+  const std::string good = writeFile(
+      dir / "good.yaml", "cases:\n  - {name: a, scene: " + scene + ", expect: {max_collisions: 0}}\n");
   auto [code, output] = runAuvlab("regress " + good + " --check " + (dir / "none").string());
   EXPECT_EQ(code, 2) << output;
   EXPECT_TRUE(contains(output, "no regression record here")) << output;

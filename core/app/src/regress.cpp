@@ -155,6 +155,12 @@ void checkCase(RegressionCase& c, const PluginRegistry& registry) {
     rethrowAtCase(e, c, c.supervisor_at);
   }
 }
+
+bool checksSomething(const RegressionExpect& e) {
+  return e.same_as_record || e.max_collisions || e.max_out_of_bounds || e.min_clearance_m ||
+         e.min_success_rate || e.max_path_length_m || e.max_collision_increase ||
+         e.max_out_of_bounds_increase;
+}
 }  // namespace
 
 RegressionSuite loadRegressionSuite(const std::string& file, const PluginRegistry& registry) {
@@ -162,12 +168,19 @@ RegressionSuite loadRegressionSuite(const std::string& file, const PluginRegistr
   s.source_file = file;
   if (s.cases.empty()) throw ConfigError(s.cases_at, "cases: the list is empty");
   std::set<std::string> names;
-  for (auto& c : s.cases) {
+  for (const auto& c : s.cases) {
     if (!isLabel(c.name))
       throw ConfigError(c.name_at,
                         "case '" + c.name + "': a name may hold only letters, digits, '.', '_' and '-'");
     if (!names.insert(c.name).second) throw ConfigError(c.name_at, "case '" + c.name + "' is named twice");
+  }
+  for (auto& c : s.cases) {
     checkCase(c, registry);
+    if (!checksSomething(c.expect))
+      throw ConfigError(c.name_at,
+                        "case '" + c.name +
+                            "': its expect: names nothing to check, so it could never fail (give a "
+                            "limit, same_as_record or a paired rate)");
   }
   return s;
 }
