@@ -367,3 +367,26 @@ TEST(Regress, TheSameBuildOfAPluginLoadedFromAnotherPathIsNotNotedAsAnotherAgent
   EXPECT_EQ(code, 0) << output;
   EXPECT_FALSE(contains(output, "agent identity differs")) << "the same file by its checksum: " << output;
 }
+
+TEST(Regress, ASceneFileChangedSinceTheRecordIsNotedWithTheFirstKeyThatDiffers) {
+  // The case's definition is the same (the same scene file, overrides, agent, seed); the file's content
+  // is not: the check names the resolved key that differs beside its verdict.
+  const auto dir = tempDir("regress-scene-changed");
+  const std::string scene =
+      writeFile(dir / "scene.yaml", "include: " + sourcePath("scenes/small_open.yaml") + "\n");
+  const std::string suite = writeFile(dir / "suite.yaml",
+                                      "cases:\n  - name: a\n    scene: scene.yaml\n"
+                                      "    set: {episode.max_steps: 60}\n    episodes: 2\n"
+                                      "    expect: {same_as_record: true}\n");
+  const std::string record = (dir / "record").string();
+  ASSERT_EQ(runAuvlab("regress " + suite + " --record " + record).first, 0);
+  auto [code, output] = runAuvlab("regress " + suite + " --check " + record);
+  EXPECT_EQ(code, 0) << output;
+  EXPECT_FALSE(contains(output, "resolved scene differs")) << output;
+  writeFile(scene, readFile(scene) + "description: moved by hand\n");
+  std::tie(code, output) = runAuvlab("regress " + suite + " --check " + record);
+  EXPECT_EQ(code, 0) << "the episodes are the same: " << output;
+  EXPECT_TRUE(contains(output, "note: the resolved scene differs from the record's (scene.description "))
+      << output;
+  EXPECT_TRUE(contains(output, "-> moved by hand)")) << output;
+}
