@@ -2,6 +2,7 @@
 // interrupted mid-way and run again produces byte-identical episodes.csv files; the report writes every
 // figure and a cell table whose numbers are the cells' summary.json; bad files fail with FILE:LINE:COL.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <chrono>
 #include <csignal>
@@ -873,4 +874,48 @@ TEST(Experiment, RatesFromCellsAreTheFinishedCellsStepsOverTheirSecondsAndScaleT
       runAuvlab("experiment " + other + " --rates-from-cells --out " + out.string() + " --rates " + rates);
   EXPECT_EQ(code, 2) << output;
   EXPECT_NE(output.find(out.string()), std::string::npos) << output;
+}
+
+// Nothing is written outside a grid's directory, and nothing of a user's is written over: a folder of
+// other files is refused as --out, a link planted at DIR/cells is not written through, and an output
+// file that is a pipe (or a device) is not replaced.
+TEST(Experiment, AFolderOfOtherFilesALinkPlantedInTheGridAndAPipeAsOutputAreRefused) {
+  const fs::path dir = tempDir("experiment-hostile-dirs");
+  const std::string file = writeFile(
+      dir / "grid.yaml", "name: g\ndescription: d\nseeds: [1]\neval_episodes: 1\nscenes:\n  - {file: " +
+                             sourcePath("scenes/learning_basic.yaml") +
+                             ", label: s, set: {episode.max_steps: 20}}\nagents:\n  - {name: greedy}\n");
+  fs::create_directories(dir / "mine");
+  writeFile(dir / "mine" / "experiment.yaml", "my own notes\n");
+  auto [rc, said] = runAuvlab("experiment " + file + " --out " + (dir / "mine").string() + " --quiet");
+  EXPECT_EQ(rc, 2) << said;
+  EXPECT_NE(said.find("holds other files and no experiment"), std::string::npos) << said;
+  EXPECT_EQ(readFile((dir / "mine" / "experiment.yaml").string()), "my own notes\n");
+
+  const fs::path out = dir / "out";
+  std::tie(rc, said) = runAuvlab("experiment " + file + " --out " + out.string() + " --quiet");
+  ASSERT_EQ(rc, 0) << said;
+  fs::remove_all(out / "cells");
+  fs::create_directories(dir / "victim");
+  fs::create_directory_symlink("../victim", out / "cells");
+  std::tie(rc, said) = runAuvlab("experiment " + file + " --out " + out.string() + " --quiet");
+  EXPECT_EQ(rc, 2) << said;
+  EXPECT_NE(said.find("through a symbolic link; refusing to write there"), std::string::npos) << said;
+  EXPECT_TRUE(fs::is_empty(dir / "victim"));
+  std::tie(rc, said) =
+      runAuvlab("experiment " + file + " --cell s/greedy/seed-1 --out " + out.string() + " --quiet");
+  EXPECT_EQ(rc, 2) << said;
+  EXPECT_TRUE(fs::is_empty(dir / "victim")) << "a cell's own process checks as well";
+
+  fs::remove(out / "cells");
+  std::tie(rc, said) = runAuvlab("experiment " + file + " --out " + out.string() + " --quiet");
+  ASSERT_EQ(rc, 0) << said;
+  const fs::path pipe = dir / "rates.fifo";
+  ASSERT_EQ(::mkfifo(pipe.c_str(), 0644), 0);
+  std::tie(rc, said) = runAuvlab("experiment " + file + " --rates-from-cells --out " + out.string() +
+                                 " --rates " + pipe.string());
+  EXPECT_EQ(rc, 2) << said;
+  EXPECT_NE(said.find("is not a regular file"), std::string::npos) << said;
+  EXPECT_TRUE(fs::is_fifo(fs::symlink_status(pipe)));
+  fs::remove_all(dir);
 }

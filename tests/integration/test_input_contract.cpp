@@ -114,6 +114,17 @@ TEST(InputContract, AliasBombIsRefusedAtTheAliasThatExceedsTheBudget) {
   expectValidateRefuses("contract-bomb", "bomb.yaml", text, ":", "expands to more than");
 }
 
+TEST(InputContract, AnAliasInsideTheNodeItNamesIsRefusedNotFollowedForever) {
+  // `&a [*a]` makes yaml-cpp's tree a cycle; reading it recursed until the stack overflowed (exit 139).
+  expectValidateRefuses("contract-cycle", "cycle.yaml", "a: &a [*a]\n", ":1:", "(a cycle)");
+  expectValidateRefuses("contract-cycle-map", "cycle-map.yaml", "name: x\nnotes: &n {b: [1, *n]}\n",
+                        ":2:", "(a cycle)");
+  const auto [code, output] =
+      runAuvlab("validate " + sourcePath("scenes/small_open.yaml") + " --set 'episode.max_steps=&a [*a]'");
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_NE(output.find("(a cycle)"), std::string::npos) << output;
+}
+
 TEST(InputContract, DeepNestingIsRefused) {
   expectValidateRefuses("contract-deep", "deep.yaml",
                         "a: " + std::string(200, '[') + std::string(200, ']') + "\n", ":1:", "nests deeper");

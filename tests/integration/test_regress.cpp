@@ -299,11 +299,16 @@ TEST(Regress, AnEarlierJUnitReportIsRemovedWhenACheckCannotRunAndNoOtherFileIsRe
   EXPECT_EQ(code, 2) << output;
   EXPECT_TRUE(contains(output, "not a JUnit report")) << output;
   EXPECT_EQ(readFile(suite), text);
+  writeFile(dir / "plain", "a file\n");
   std::tie(code, output) =
-      runAuvlab("regress " + suite + " --check " + record + " --junit " + (dir / "no" / "j.xml").string());
+      runAuvlab("regress " + suite + " --check " + record + " --junit " + (dir / "plain" / "j.xml").string());
   EXPECT_EQ(code, 2) << output;
-  EXPECT_TRUE(contains(output, "no folder")) << output;
+  EXPECT_TRUE(contains(output, "cannot make its folder")) << output;
   EXPECT_FALSE(contains(output, "ok    a")) << "refused before any case runs: " << output;
+  std::tie(code, output) = runAuvlab("regress " + suite + " --check " + record + " --junit " +
+                                     (dir / "new" / "sub" / "j.xml").string());
+  EXPECT_EQ(code, 0) << output;
+  EXPECT_TRUE(fs::exists(dir / "new" / "sub" / "j.xml")) << "its folder made: " << output;
 }
 
 TEST(Regress, ARowThatDiffersNamesItsColumnWithDigitsEnoughToTellTheValuesApart) {

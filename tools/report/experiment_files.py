@@ -186,8 +186,10 @@ class Experiment:
         cell["path"] = d
         cell["done"] = os.path.exists(os.path.join(d, "cell.json"))
         cell["train"] = read_csv(os.path.join(d, "train", "episodes.csv"), EPISODE_COLUMNS)
-        cell["eval"] = read_csv(os.path.join(d, "eval", "episodes.csv"), EPISODE_COLUMNS)
         cell["summary"] = read_summary(os.path.join(d, "eval", "summary.json"))
+        # An evaluation counts once its summary is written: the rows of one still running (or cut off by a
+        # time limit) are not a result.
+        cell["eval"] = read_csv(os.path.join(d, "eval", "episodes.csv"), EPISODE_COLUMNS) if cell["summary"] else []
         cell["train_summary"] = read_summary(os.path.join(d, "train", "summary.json"))
         cell["eval_seed"] = config_seed(os.path.join(d, "eval", "config.yaml"), "run")
         cell["train_seed"] = config_seed(os.path.join(d, "train", "config.yaml"), "train") if c["learner"] else None

@@ -302,8 +302,17 @@ def repair_journal(path):
     if os.path.lexists(lock):
         log(f"removing {lock}, left by a driver that was killed")
         os.unlink(lock)
+    if os.path.islink(path):
+        raise BadInput(f"{path} is a symbolic link; a study's journal must be a file of its own")
     with open(path, "rb+") as f:
         data = f.read()
+        first = data.split(b"\n", 1)[0]
+        try:
+            is_journal = "op_code" in json.loads(first)
+        except (ValueError, TypeError):
+            is_journal = False
+        if not is_journal:  # checked before anything is cut: a file of someone else's is left whole
+            raise BadInput(f"{path} is not an Optuna journal (its first line is no journal entry); left as it is")
         if data and not data.endswith(b"\n"):
             keep = data.rfind(b"\n") + 1
             log(f"{path}: dropping a last line cut off in its write ({len(data) - keep} bytes)")
@@ -444,7 +453,10 @@ class Study:
             raise BadInput(f"{self.dir} holds a study (journal.log): --resume continues it, or choose another --out")
         if os.path.isdir(self.dir) and not exists and set(os.listdir(self.dir)) - {"trials", "tune.lock"}:
             raise BadInput(f"{self.dir} is not empty and holds no study (journal.log)")
-        os.makedirs(os.path.join(self.dir, "trials"), exist_ok=True)
+        trials = os.path.join(self.dir, "trials")
+        if os.path.islink(trials):
+            raise BadInput(f"{trials} is a symbolic link; the trials' run directories must lie in the study's folder")
+        os.makedirs(trials, exist_ok=True)
         # One driver per study: the lock is the kernel's, so it goes with a driver killed outright.
         self.lock_fd = os.open(os.path.join(self.dir, "tune.lock"), os.O_RDWR | os.O_CREAT, 0o644)
         try:

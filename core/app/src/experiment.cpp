@@ -270,6 +270,8 @@ void linkSharedTraining(const ExperimentCell& cell) {
   // The target first, also when the link is there: a link copied without its target (a packed or
   // partly copied experiment directory) must not leave the training's directory missing.
   const fs::path link = fs::path(cell.dir) / "train", target = fs::path(cell.trains_with_dir) / "train";
+  const fs::path cells = fs::path(cell.dir).parent_path().parent_path().parent_path();  // DIR/cells
+  requireWithin(cells, target);
   fs::create_directories(target);
   if (fs::exists(fs::symlink_status(link))) return;
   fs::create_directory_symlink(fs::relative(target, cell.dir), link);
@@ -491,11 +493,26 @@ void checkExperimentDirectory(const ExperimentOptions& o, const ExperimentConfig
   checkGridOwner(o.out_dir, gridRecord(o, config, cells));
 }
 
+/// --out DIR: a new or empty folder, or an experiment's (its experiment.json, or the cells/ that `--cell`
+/// processes write); a folder of other files is refused rather than written over (its experiment.yaml,
+/// slurm/ or report/ would be replaced).
+void requireExperimentFolder(const fs::path& dir) {
+  if (pathKind(dir) != PathKind::Directory || pathKind(dir / "experiment.json") == PathKind::File ||
+      fs::is_directory(fs::symlink_status(dir / "cells")))
+    return;
+  for (const auto& entry : fs::directory_iterator(dir))
+    if (entry.path().filename() != ".lock")
+      throw ConfigError(SourceLocation{dir.string(), 0, 0},
+                        "--out: the folder holds other files and no experiment (experiment.json); give a new "
+                        "or empty folder");
+}
+
 std::vector<ExperimentCell> prepareExperiment(const ExperimentOptions& o, const PluginRegistry& registry,
                                               ExperimentConfig& config,
                                               std::optional<RunDirectoryLock>& owner) {
   config = loadExperiment(o.file, registry);
   std::vector<ExperimentCell> cells = experimentCells(config, registry, o.out_dir);
+  requireExperimentFolder(o.out_dir);
   owner.emplace(o.out_dir);  // one process per grid directory: a second one is refused (exit 2)
   const nlohmann::json grid = gridRecord(o, config, cells);
   checkGridOwner(o.out_dir, grid);
@@ -515,6 +532,8 @@ int runExperimentCell(const ExperimentOptions& o, const std::string& cell_id,
                       "--cell " + cell_id + ": no such cell (`auvlab experiment FILE --check` lists them)");
   const ExperimentCell& cell = *it;
   const fs::path dir(cell.dir);
+  requireWithin(o.out_dir, dir);
+  for (const std::string& stage : cellStages(cell)) requireWithin(o.out_dir, dir / stage);
   const RunDirectoryLock lock(dir);  // one process per cell, whichever backend started it
   if (fs::exists(dir / "cell.json")) return kExitOk;
   fs::remove(dir / "failed.json");
@@ -625,6 +644,7 @@ int runExperiment(const ExperimentOptions& o, const PluginRegistry& registry) {
       if (ready == todo.end()) break;
       std::rotate(todo.begin() + static_cast<long>(next), ready, ready + 1);  // keeps the others' order
       const ExperimentCell& c = *todo[next++];
+      requireWithin(o.out_dir, c.dir);  // a link planted at DIR/cells/... must not take the cell elsewhere
       fs::create_directories(c.dir);
       std::vector<std::string> argv = cellCommand(o);
       argv.push_back(c.id());

@@ -707,6 +707,15 @@ Command regressCommand(CLI::App& app, Common& common) {
 }
 
 /// The command line: parse, then run the subcommand given; every error it expects becomes its exit code.
+/// A command's exit code, or 2 when what it printed did not all reach stdout (a full disk, a closed
+/// pipe): `auvlab plugins --json > f` must not exit 0 with f cut short.
+int checkedStdout(int code) {
+  std::cout.flush();
+  if (std::cout) return code;
+  std::cerr << "error: the output could not be written to stdout: " << std::strerror(errno) << "\n";
+  return auvlab::kExitBadInput;
+}
+
 int runCommandLine(int argc, char** argv) {
   CLI::App app{"auvlab: collision-aware planning and learning for AUVs"};
   app.require_subcommand(1);
@@ -741,7 +750,7 @@ int runCommandLine(int argc, char** argv) {
     auvlab::PluginRegistry registry;
     for (const auto& lib : common.plugin_libraries) registry.loadLibrary(lib);
     for (const Command& c : commands)
-      if (*c.cli) return c.run(registry);
+      if (*c.cli) return checkedStdout(c.run(registry));
   } catch (const auvlab::ConfigError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return auvlab::kExitBadInput;

@@ -299,28 +299,26 @@ fs::path normalDir(const std::string& dir) {
 }  // namespace
 
 namespace {
-bool within(const fs::path& inner, const fs::path& outer) {
-  const fs::path a = fs::weakly_canonical(fs::absolute(inner)), b = fs::weakly_canonical(fs::absolute(outer));
-  const auto [ib, ia] = std::mismatch(b.begin(), b.end(), a.begin(), a.end());
-  return ib == b.end() || (std::next(ib) == b.end() && ib->empty());
-}
-
 /// A check's work folder apart from its record: the rerun would otherwise overwrite what it is compared with.
 void requireApart(const fs::path& work, const fs::path& record) {
-  if (within(work, record) || within(record, work))
+  if (isWithin(record, work) || isWithin(work, record))
     throw ConfigError("--work " + work.string() + ": inside the record " + record.string() +
                       " or holding it; a check reruns its cases there and would overwrite the record (give a "
                       "folder apart from it, or leave --work out: " +
                       record.string() + ".check)");
 }
 
-/// --junit FILE: its folder must exist, and a file already there must be a JUnit report (an earlier
-/// check's), which is removed at once, so that no report of an earlier check stands for this one.
+/// --junit FILE: its folder made if need be (before any case runs, so a folder that cannot be made is
+/// refused at once), and a file already there must be a JUnit report (an earlier check's), which is
+/// removed at once, so that no report of an earlier check stands for this one.
 void clearJunit(const std::string& file) {
   if (file.empty()) return;
   const fs::path parent = fs::absolute(file).parent_path();
+  std::error_code ec;
+  fs::create_directories(parent, ec);
   if (pathKind(parent) != PathKind::Directory)
-    throw ConfigError("--junit " + file + ": no folder " + parent.string() + " to write it in");
+    throw ConfigError("--junit " + file + ": cannot make its folder " + parent.string() + ": " +
+                      ec.message());
   if (pathKind(file) == PathKind::Missing) return;
   const std::string text = pathKind(file) == PathKind::File ? readTextFile(file) : std::string();
   if (text.rfind("<?xml", 0) != 0 || text.find("<testsuites>") == std::string::npos)

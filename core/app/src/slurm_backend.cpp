@@ -294,6 +294,7 @@ std::vector<std::string> submitBatches(const ExperimentOptions& o, const SlurmOp
                                        const std::vector<Batch>& batches) {
   const fs::path record = slurmDir(o) / "submissions.json";
   nlohmann::json submissions = readSubmissions(record);
+  requireWithin(o.out_dir, slurmDir(o) / "logs");  // a link planted at DIR/slurm must not take the scripts
   fs::create_directories(slurmDir(o) / "logs");
   for (const auto& b : batches) writeFileAtomic(b.script.string(), b.text);
   std::vector<std::string> jobs;

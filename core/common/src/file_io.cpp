@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <unistd.h>
+#include <algorithm>
 
 #include <atomic>
 #include <cerrno>
@@ -75,6 +76,11 @@ bool writeAll(int fd, const char* data, std::size_t size) {
 
 void writeFileAtomic(const std::string& path, const std::string& content, Durability durability) {
   static std::atomic<unsigned long> counter{0};
+  std::error_code ec;
+  const fs::file_status there = fs::symlink_status(path, ec);
+  if (fs::exists(there) && !fs::is_regular_file(there) && !fs::is_symlink(there))
+    throw ConfigError(SourceLocation{path, 0, 0},
+                      "is not a regular file (a device, pipe, socket or folder); it is not replaced");
   // O_EXCL | O_NOFOLLOW: a file or link at the temporary name is never written through. A name taken
   // (a temporary a killed process of the same pid left, as in a container where auvlab is pid 1 again)
   // moves on to the next one.
@@ -136,6 +142,22 @@ void makeRealDirectory(const fs::path& dir) {
   if (ec) throw ConfigError(where, "cannot create the folder: " + ec.message());
   if (is_link() || !fs::is_directory(fs::symlink_status(dir, ec)))
     throw ConfigError(where, "is not a real folder");
+}
+
+bool isWithin(const fs::path& root, const fs::path& path) {
+  std::error_code ec;
+  const fs::path r = fs::weakly_canonical(fs::absolute(root), ec),
+                 p = fs::weakly_canonical(fs::absolute(path), ec);
+  const auto in_root = std::mismatch(r.begin(), r.end(), p.begin(), p.end()).first;
+  return in_root == r.end() || (std::next(in_root) == r.end() && in_root->empty());  // "root/" holds root
+}
+
+void requireWithin(const fs::path& root, const fs::path& path) {
+  if (!isWithin(root, path))
+    throw ConfigError(SourceLocation{path.string(), 0, 0},
+                      "leads outside " + root.string() + " (to " +
+                          fs::weakly_canonical(fs::absolute(path)).string() +
+                          ") through a symbolic link; refusing to write there");
 }
 
 void syncDirectory(const fs::path& dir) {

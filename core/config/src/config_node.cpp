@@ -45,6 +45,10 @@ class BoundsCheck final : public YAML::EventHandler {
     leaf(mark, anchor);
   }
   void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    // An alias inside the node its anchor names (`a: &x [*x]`) makes the tree a cycle, which yaml-cpp
+    // builds and every recursive reader then follows without end.
+    if (std::any_of(open_.begin(), open_.end(), [&](const Open& o) { return o.anchor == anchor; }))
+      throw ConfigError(markLocation(mark, file_), "an alias inside the node its anchor names (a cycle)");
     add(mark, anchor < sizes_.size() ? sizes_[anchor] : 1);
   }
   void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,

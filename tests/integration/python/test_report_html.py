@@ -65,3 +65,15 @@ def test_the_report_says_what_it_reads_and_draws_on_stderr_and_only_its_result_o
     drawing = [line for line in lines if line.startswith("report: drawing figure ")]
     assert [line.split(":")[1] for line in drawing] == [f" drawing figure {i}/4" for i in range(1, 5)]
     assert lines.index(f"report: read {cells}/{cells} cells") < lines.index(drawing[0])
+
+
+def test_an_evaluation_still_running_is_not_a_result_and_does_not_stop_the_report(tmp_path):
+    # Every cell of f36 has its evaluation's rows but no summary.json yet (running, or cut off by a time
+    # limit): the report leaves them out instead of failing on a scene without its feature count.
+    report_pages.synthetic_experiment(tmp_path)
+    for agent in report_pages.AGENTS:
+        for seed in (1, 2):
+            os.remove(os.path.join(tmp_path, f"cells/f36/{agent}/seed-{seed}/eval/summary.json"))
+    md, page, _, _ = report(tmp_path)
+    rates = report_pages.assert_same_tables(md, page)[0]
+    assert [row[0] for row in rates[1:]] == ["f9"] * 3

@@ -188,6 +188,22 @@ def test_a_journal_cut_off_by_a_kill_is_made_readable(tmp_path):
     assert not os.path.lexists(str(journal) + ".lock")
 
 
+def test_a_file_that_is_no_journal_or_a_link_is_refused_and_left_whole(tmp_path):
+    notes = tmp_path / "journal.log"
+    notes.write_bytes(b"my lab journal\nday 2: important notes")
+    with pytest.raises(tune.BadInput, match="is not an Optuna journal"):
+        tune.repair_journal(str(notes))
+    assert notes.read_bytes() == b"my lab journal\nday 2: important notes"
+    elsewhere = tmp_path / "elsewhere.log"
+    elsewhere.write_bytes(b'{"op_code": 0}\n{"op_co')
+    link = tmp_path / "study" / "journal.log"
+    link.parent.mkdir()
+    os.symlink(str(elsewhere), str(link))
+    with pytest.raises(tune.BadInput, match="is a symbolic link"):
+        tune.repair_journal(str(link))
+    assert elsewhere.read_bytes() == b'{"op_code": 0}\n{"op_co'
+
+
 # Against the built binary: the shipped declarations.
 
 def shipped_plugins():

@@ -29,8 +29,9 @@ enum class Durability { Synced, AtomicOnly };
 
 /// Writes `content` to `path` atomically (see above). The temporary file is created exclusively and
 /// never through a link, and the rename replaces a link planted at `path` instead of writing through it.
-/// ConfigError naming `path` when the file cannot be written (a missing folder, a full disk); the old
-/// content is then left as it was.
+/// ConfigError naming `path` when the file cannot be written (a missing folder, a full disk) or when what
+/// is at `path` is not a regular file or a link (a device, pipe, socket or folder is not replaced); the
+/// old content is then left as it was.
 void writeFileAtomic(const std::string& path, const std::string& content,
                      Durability durability = Durability::Synced);
 
@@ -58,6 +59,13 @@ class AppendOnlyFile {
 /// directory holds (trajectories/, checkpoints/, ...) are made this way, so that a link planted in a
 /// shared run directory cannot send a job's files outside it.
 void makeRealDirectory(const std::filesystem::path& dir);
+
+/// Throws ConfigError naming `path` when it lies outside the folder `root` once the links of what exists
+/// of it are followed: a link planted in a shared run directory (at `cells/`, say) must not send a job's
+/// files elsewhere. Links that stay inside `root` (the runner's own, for shared trainings) are fine.
+void requireWithin(const std::filesystem::path& root, const std::filesystem::path& path);
+/// Whether `path` is `root` or lies inside it, links followed as requireWithin follows them.
+bool isWithin(const std::filesystem::path& root, const std::filesystem::path& path);
 
 /// fsync of every regular file under `dir` and of every folder in it, `dir` included: what a folder
 /// that is about to be renamed into place needs.
