@@ -204,6 +204,38 @@ TEST(Experiment, BadFilesFailBeforeAnyCellRunsWithTheirLocation) {
   std::tie(rc, out) = runAuvlab("experiment " + missing_scene + " --out " + (dir / "o").string());
   EXPECT_EQ(rc, 2) << out;
   EXPECT_NE(out.find("m.yaml:3:"), std::string::npos) << out;
+
+  // A seed given twice (two cells of one id) or past what a double holds exactly (read as another).
+  struct Seeds {
+    std::string text, where, message;
+  };
+  for (const Seeds& c :
+       {Seeds{"train_seeds: [1, 1]", "s.yaml:1:", "is given twice"},
+        Seeds{"train_seeds: [9007199254740993]", "s.yaml:1:", "not read exactly"},
+        Seeds{"train_seeds: [1]\neval_seed: 17999999999999999999", "s.yaml:2:", "not read exactly"}}) {
+    const std::string seeds_file = writeFile(
+        dir / "s.yaml", c.text + "\nscenes:\n  - {file: " + scene + "}\nagents:\n  - {name: greedy}\n");
+    std::tie(rc, out) = runAuvlab("experiment " + seeds_file + " --check");
+    EXPECT_EQ(rc, 2) << c.text << out;
+    EXPECT_NE(out.find(c.where), std::string::npos) << c.text << out;
+    EXPECT_NE(out.find(c.message), std::string::npos) << c.text << out;
+  }
+  // A damaged record is bad input naming it, not an internal error.
+  const std::string good = writeFile(dir / "g.yaml",
+                                     "name: g\ndescription: d\nseeds: [1]\neval_episodes: 1\n"
+                                     "scenes:\n  - {file: " +
+                                         scene +
+                                         ", label: s, set: {episode.max_steps: 20}}\n"
+                                         "agents:\n  - {name: greedy}\n");
+  std::tie(rc, out) = runAuvlab("experiment " + good + " --out " + (dir / "g").string() + " --quiet");
+  ASSERT_EQ(rc, 0) << out;
+  for (const auto& [file, text] : {std::pair<std::string, std::string>{"experiment.json", "{\"cells\": 5}"},
+                                   {"experiment.json", "{\"cel"}}) {
+    writeFile(dir / "g" / file, text);
+    std::tie(rc, out) = runAuvlab("experiment " + (dir / "g").string() + " --status");
+    EXPECT_EQ(rc, 2) << text << out;
+    EXPECT_NE(out.find((dir / "g" / file).string()), std::string::npos) << text << out;
+  }
   fs::remove_all(dir);
 }
 

@@ -27,6 +27,7 @@
 #include "auvlab/run/trainer.h"
 #include "auvlab/scene/scene_loader.h"
 #include "child_commands.h"
+#include "json_record.h"
 
 namespace auvlab {
 namespace fs = std::filesystem;
@@ -55,8 +56,13 @@ void checkSeedRoles(V& v, ExperimentConfig& c) {
   v.check(c.train_seeds.empty() != c.seeds.empty(), key,
           "give the training seeds once: train_seeds (with eval_seed) or the legacy seeds");
   const std::vector<double>& train = c.train_seeds.empty() ? c.seeds : c.train_seeds;
+  constexpr double kExact = 9007199254740992.0;  // 2^53: YAML numbers are read as doubles
+  std::set<double> seen;
   for (double s : train) {
     v.check(s == std::floor(s), key, "seeds must be whole numbers");
+    v.check(s < kExact, key, "seeds from 2^53 on are not read exactly; give a smaller one");
+    v.check(seen.insert(s).second, key,
+            "seed " + std::to_string(static_cast<std::uint64_t>(s)) + " is given twice (one cell each)");
     v.check(!isTuningSeed(static_cast<std::uint64_t>(s)), key,
             "training seed " + std::to_string(static_cast<std::uint64_t>(s)) + " is in the tuning range " +
                 tuningSeedRange() +
@@ -71,6 +77,7 @@ void checkSeedRoles(V& v, ExperimentConfig& c) {
                 ": evaluation episodes would repeat training episodes");
   }
   v.check(c.eval_seed < 0 || c.eval_seed == std::floor(c.eval_seed), "eval_seed", "must be a whole number");
+  v.check(c.eval_seed < kExact, "eval_seed", "from 2^53 on it is not read exactly; give a smaller one");
   v.check(c.eval_seed < 0 || !c.train_seeds.empty(), "eval_seed",
           "goes with train_seeds (not the legacy seeds)");
   for (std::size_t i = 0; i < c.eval_at.size(); ++i) {
@@ -330,13 +337,12 @@ nlohmann::json cellRecord(const ExperimentCell& c) {
   nlohmann::json cell = {{"id", c.id()},   {"scene", c.scene->label}, {"agent", c.agent->label},
                          {"seed", c.seed}, {"learner", c.learner},    {"status", "done"}};
   if (!c.trains_with.empty()) cell["trains_with"] = c.trains_with;
-  if (c.learner)
-    cell["train_summary"] = nlohmann::json::parse(readTextFile((dir / "train" / "summary.json").string()));
-  cell["eval_summary"] = nlohmann::json::parse(readTextFile((dir / "eval" / "summary.json").string()));
+  if (c.learner) cell["train_summary"] = readJsonRecord(dir / "train" / "summary.json");
+  cell["eval_summary"] = readJsonRecord(dir / "eval" / "summary.json");
   cell["eval_seed"] = c.eval_seed;
   for (int b : c.eval_at)
     cell["stage_summaries"][std::to_string(b)] =
-        nlohmann::json::parse(readTextFile((dir / ("eval-" + std::to_string(b)) / "summary.json").string()));
+        readJsonRecord(dir / ("eval-" + std::to_string(b)) / "summary.json");
   return cell;
 }
 }  // namespace

@@ -10,6 +10,7 @@
 #include "auvlab/common/error.h"
 #include "auvlab/common/file_io.h"
 #include "auvlab/run/run_lock.h"
+#include "json_record.h"
 
 namespace auvlab {
 namespace fs = std::filesystem;
@@ -36,7 +37,9 @@ std::vector<CellStatus> experimentStatus(const std::string& out_dir) {
     throw ConfigError(SourceLocation{out_dir, 0, 0},
                       "not an experiment directory (no experiment.json; `auvlab experiment FILE --out DIR` "
                       "writes it)");
-  const nlohmann::json grid = nlohmann::json::parse(readTextFile(manifest.string()));
+  const nlohmann::json grid = readJsonRecord(manifest);
+  if (!grid.is_object() || !grid.contains("cells") || !grid["cells"].is_array())
+    throw ConfigError(SourceLocation{manifest.string(), 0, 0}, "not a grid (no list of cells)");
   const auto tasks = slurmTaskStates(out_dir);
   std::vector<CellStatus> out;
   for (const auto& cell : grid["cells"]) {
@@ -53,7 +56,7 @@ std::vector<CellStatus> experimentStatus(const std::string& out_dir) {
     } else if (slurm.queued()) {
       st.state = CellState::Queued;
     } else if (fs::exists(dir / "failed.json")) {
-      const nlohmann::json f = nlohmann::json::parse(readTextFile((dir / "failed.json").string()));
+      const nlohmann::json f = readJsonRecord(dir / "failed.json");
       st.state = CellState::Failed;
       st.detail = std::string(f.value("stage", "?")) + " exited with " +
                   std::to_string(f.value("exit_code", -1)) + ", log " + f.value("log", "?");

@@ -16,6 +16,7 @@
 #include "auvlab/common/error.h"
 #include "auvlab/common/file_io.h"
 #include "auvlab/common/process.h"
+#include "json_record.h"
 
 namespace auvlab {
 namespace fs = std::filesystem;
@@ -184,8 +185,9 @@ std::string parsedJobId(const CommandResult& r, const std::string& what) {
 }
 
 nlohmann::json readSubmissions(const fs::path& file) {
-  const std::string text = readTextFile(file.string());
-  return text.empty() ? nlohmann::json::array() : nlohmann::json::parse(text);
+  const nlohmann::json j = readJsonRecord(file, nlohmann::json::array());
+  if (!j.is_array()) throw ConfigError(SourceLocation{file.string(), 0, 0}, "not a list of submissions");
+  return j;
 }
 
 /// The cells to submit: neither done nor queued or running in Slurm (a dry run does not ask Slurm).
