@@ -187,6 +187,17 @@ TEST(Regress, BadSuitesAreRefusedWithTheirLocation) {
     EXPECT_TRUE(contains(output, c.also)) << c.text << output;
     EXPECT_FALSE(fs::exists(dir / "r" / "record.json")) << c.text;
   }
+  // The names a build system makes tests of (--list) are checked too: no path, no name twice.
+  const std::string expect = ", expect: {max_collisions: 0}}\n";
+  for (const auto& [text, where] :
+       {std::pair<std::string, std::string>{"cases:\n  - {name: '../x', scene: " + scene + expect,
+                                            "list.yaml:2:"},
+        {"cases:\n  - {name: a, scene: " + scene + expect + "  - {name: a, scene: " + scene + expect,
+         "list.yaml:3:"}}) {
+    const auto [code, output] = runAuvlab("regress " + writeFile(dir / "list.yaml", text) + " --list");
+    EXPECT_EQ(code, 2) << text << output;
+    EXPECT_TRUE(contains(output, where)) << text << output;
+  }
   const std::string good = writeFile(
       dir / "good.yaml", "cases:\n  - {name: a, scene: " + scene + ", expect: {max_collisions: 0}}\n");
   auto [code, output] = runAuvlab("regress " + good + " --check " + (dir / "none").string());

@@ -156,6 +156,17 @@ void checkCase(RegressionCase& c, const PluginRegistry& registry) {
   }
 }
 
+void checkCaseNames(const RegressionSuite& s) {
+  if (s.cases.empty()) throw ConfigError(s.cases_at, "cases: the list is empty");
+  std::set<std::string> names;
+  for (const auto& c : s.cases) {
+    if (!isLabel(c.name))
+      throw ConfigError(c.name_at,
+                        "case '" + c.name + "': a name may hold only letters, digits, '.', '_' and '-'");
+    if (!names.insert(c.name).second) throw ConfigError(c.name_at, "case '" + c.name + "' is named twice");
+  }
+}
+
 bool checksSomething(const RegressionExpect& e) {
   return e.same_as_record || e.max_collisions || e.max_out_of_bounds || e.min_clearance_m ||
          e.min_success_rate || e.max_path_length_m || e.max_collision_increase ||
@@ -166,14 +177,7 @@ bool checksSomething(const RegressionExpect& e) {
 RegressionSuite loadRegressionSuite(const std::string& file, const PluginRegistry& registry) {
   RegressionSuite s = readConfig<RegressionSuite>(ConfigNode::loadFile(file, {}, "suite file"));
   s.source_file = file;
-  if (s.cases.empty()) throw ConfigError(s.cases_at, "cases: the list is empty");
-  std::set<std::string> names;
-  for (const auto& c : s.cases) {
-    if (!isLabel(c.name))
-      throw ConfigError(c.name_at,
-                        "case '" + c.name + "': a name may hold only letters, digits, '.', '_' and '-'");
-    if (!names.insert(c.name).second) throw ConfigError(c.name_at, "case '" + c.name + "' is named twice");
-  }
+  checkCaseNames(s);
   for (auto& c : s.cases) {
     checkCase(c, registry);
     if (!checksSomething(c.expect))
@@ -187,6 +191,7 @@ RegressionSuite loadRegressionSuite(const std::string& file, const PluginRegistr
 
 std::vector<std::string> regressionCaseNames(const std::string& file) {
   const RegressionSuite s = readConfig<RegressionSuite>(ConfigNode::loadFile(file, {}, "suite file"));
+  checkCaseNames(s);  // a build system makes a test of each name: none may be a path or a line break
   std::vector<std::string> names;
   for (const auto& c : s.cases) names.push_back(c.name);
   return names;
