@@ -355,10 +355,12 @@ void requireRecordOfSuite(const fs::path& root, const RegressionSuite& suite) {
 /// The cases of a record that its suite no longer has, when the whole suite is recorded: dropped.
 void dropStaleCases(nlohmann::json& record, const fs::path& root, const RegressionSuite& suite) {
   std::vector<std::string> stale;
-  for (const auto& [name, _] : record["cases"].items())
+  for (const auto& entry : record["cases"].items()) {
+    const std::string& name = entry.key();
     if (std::none_of(suite.cases.begin(), suite.cases.end(),
                      [&](const RegressionCase& c) { return c.name == name; }))
       stale.push_back(name);
+  }
   for (const auto& name : stale) {
     record["cases"].erase(name);
     fs::remove_all(root / "cases" / name);

@@ -330,7 +330,7 @@ std::string sceneDifference(const YAML::Node& was, const YAML::Node& now, const 
   const auto change = [&] { return at + " " + yamlText(was) + " -> " + yamlText(now); };
   if (was.Type() != now.Type()) return change();
   if (was.IsScalar()) {
-    const std::string a = was.Scalar(), b = now.Scalar();
+    const std::string &a = was.Scalar(), &b = now.Scalar();
     const bool files = a.rfind('/', 0) == 0 && b.rfind('/', 0) == 0;
     return (files ? fs::path(a).filename() == fs::path(b).filename() : a == b) ? "" : change();
   }

@@ -185,7 +185,7 @@ std::string parsedJobId(const CommandResult& r, const std::string& what) {
 }
 
 nlohmann::json readSubmissions(const fs::path& file) {
-  const nlohmann::json j = readJsonRecord(file, nlohmann::json::array());
+  nlohmann::json j = readJsonRecord(file, nlohmann::json::array());
   if (!j.is_array()) throw ConfigError(SourceLocation{file.string(), 0, 0}, "not a list of submissions");
   return j;
 }
