@@ -932,7 +932,7 @@ TEST(Experiment, AFolderOfOtherFilesALinkPlantedInTheGridAndAPipeAsOutputAreRefu
   fs::create_directory_symlink("../victim", out / "cells");
   std::tie(rc, said) = runAuvlab("experiment " + file + " --out " + out.string() + " --quiet");
   EXPECT_EQ(rc, 2) << said;
-  EXPECT_NE(said.find("through a symbolic link; refusing to write there"), std::string::npos) << said;
+  EXPECT_NE(said.find("through a symbolic link (or cannot be resolved); refusing to write there"), std::string::npos) << said;
   EXPECT_TRUE(fs::is_empty(dir / "victim"));
   std::tie(rc, said) =
       runAuvlab("experiment " + file + " --cell s/greedy/seed-1 --out " + out.string() + " --quiet");
@@ -940,6 +940,21 @@ TEST(Experiment, AFolderOfOtherFilesALinkPlantedInTheGridAndAPipeAsOutputAreRefu
   EXPECT_TRUE(fs::is_empty(dir / "victim")) << "a cell's own process checks as well";
 
   fs::remove(out / "cells");
+  fs::create_symlink("cells", out / "cells");  // a loop: cannot be resolved, so not known to be inside
+  std::tie(rc, said) = runAuvlab("experiment " + file + " --out " + out.string() + " --quiet");
+  EXPECT_EQ(rc, 2) << said;
+  fs::remove(out / "cells");
+  std::tie(rc, said) = runAuvlab("experiment " + file + " --out " + out.string() + " --quiet");
+  ASSERT_EQ(rc, 0) << said;
+  // A link planted at a cell's log.txt is not appended through.
+  const fs::path cell = out / "cells" / "s" / "greedy" / "seed-1";
+  fs::remove(cell / "cell.json");
+  fs::remove(cell / "log.txt");
+  writeFile(dir / "bashrc", "mine\n");
+  fs::create_symlink(dir / "bashrc", cell / "log.txt");
+  std::tie(rc, said) = runAuvlab("experiment " + file + " --out " + out.string() + " --quiet");
+  EXPECT_EQ(readFile((dir / "bashrc").string()), "mine\n") << said;
+  fs::remove(cell / "log.txt");
   std::tie(rc, said) = runAuvlab("experiment " + file + " --out " + out.string() + " --quiet");
   ASSERT_EQ(rc, 0) << said;
   const fs::path pipe = dir / "rates.fifo";

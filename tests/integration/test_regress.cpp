@@ -280,6 +280,13 @@ TEST(Regress, ARecordGoesIntoANewFolderOrItsSuitesRecordAndDropsTheCasesTheSuite
   EXPECT_EQ(code, 2) << output;
   EXPECT_TRUE(contains(output, "the record of suite 'greedy' (suite.yaml), not of 'other' (other.yaml)"))
       << output;
+  // A record's case names are input: one that is a path is dropped from record.json, and nothing outside
+  // the record's cases/ is removed for it.
+  fs::create_directories(dir / "victim");
+  writeFile(dir / "victim" / "keep.txt", "keep\n");
+  std::string json = readFile((dir / "record" / "record.json").string());
+  json.replace(json.find("\"cases\": {"), 10, "\"cases\": {\"../../victim\": {}, ");
+  writeFile(dir / "record" / "record.json", json);
   // Case a renamed b: recording the whole suite keeps b and drops a.
   std::string text = readFile(suite);
   text.replace(text.find("name: a"), 7, "name: b");
@@ -287,6 +294,13 @@ TEST(Regress, ARecordGoesIntoANewFolderOrItsSuitesRecordAndDropsTheCasesTheSuite
   std::tie(code, output) = runAuvlab("regress " + suite + " --record " + record);
   ASSERT_EQ(code, 0) << output;
   EXPECT_TRUE(contains(output, "dropped case a")) << output;
+  EXPECT_TRUE(contains(output, "dropped case ../../victim")) << output;
+  EXPECT_EQ(readFile((dir / "victim" / "keep.txt").string()), "keep\n");
+  // What a first --record stopped before its record.json leaves is not "other files".
+  fs::create_directories(dir / "stopped" / ".staging" / "cases");
+  fs::create_directories(dir / "stopped" / "cases" / "b");
+  std::tie(code, output) = runAuvlab("regress " + suite + " --record " + (dir / "stopped").string());
+  EXPECT_EQ(code, 0) << output;
   EXPECT_FALSE(fs::exists(dir / "record" / "cases" / "a"));
   EXPECT_FALSE(contains(readFile((dir / "record" / "record.json").string()), "\"a\""));
   std::tie(code, output) = runAuvlab("regress " + suite + " --check " + record);

@@ -155,6 +155,8 @@ TEST(SceneConfig, ARequiredKeyOfAMissingSectionIsAnErrorNamingTheFile) {
   EXPECT_EQ(e.where().file, f) << e.what();
   EXPECT_NE(std::string(e.what()).find("missing required key 'workspace.min'"), std::string::npos)
       << e.what();
+  // With an override on top the file is still the one named, not the override.
+  EXPECT_EQ(loadError(f, {"episode.max_steps=5"}).where().file, f);
 }
 
 TEST(SceneConfig, StartOutsideWorkspaceIsRejected) {

@@ -309,8 +309,8 @@ def repair_journal(path):
         first = data.split(b"\n", 1)[0]
         try:
             is_journal = "op_code" in json.loads(first)
-        except (ValueError, TypeError):
-            is_journal = False
+        except (ValueError, TypeError):  # or the first entry itself cut off in its write
+            is_journal = b"\n" not in data and data.startswith(b'{"op_code"')
         if not is_journal:  # checked before anything is cut: a file of someone else's is left whole
             raise BadInput(f"{path} is not an Optuna journal (its first line is no journal entry); left as it is")
         if data and not data.endswith(b"\n"):

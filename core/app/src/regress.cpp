@@ -337,8 +337,10 @@ void requireRecordOfSuite(const fs::path& root, const RegressionSuite& suite) {
   if (pathKind(root) != PathKind::Directory) return;
   const nlohmann::json record = readRecord(root, /*must_exist=*/false);
   if (record.empty()) {
+    // What a first --record stopped before its record.json leaves is no one else's files.
+    static const std::set<std::string> own = {".lock", ".staging", "cases", "logs"};
     for (const auto& entry : fs::directory_iterator(root))
-      if (entry.path().filename() != ".lock")
+      if (own.count(entry.path().filename().string()) == 0)
         throw ConfigError(SourceLocation{root.string(), 0, 0},
                           "--record: the folder holds other files and no regression record; record into a "
                           "new or empty folder");
@@ -363,7 +365,8 @@ void dropStaleCases(nlohmann::json& record, const fs::path& root, const Regressi
   }
   for (const auto& name : stale) {
     record["cases"].erase(name);
-    fs::remove_all(root / "cases" / name);
+    // Only a name that can be a case's folder names one: a record's key is input ("../x", "/home").
+    if (isLabel(name)) fs::remove_all(root / "cases" / name);
     std::cout << "regress: dropped case " << name << " from the record (no longer in the suite)\n";
   }
 }

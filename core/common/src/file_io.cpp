@@ -145,9 +145,10 @@ void makeRealDirectory(const fs::path& dir) {
 }
 
 bool isWithin(const fs::path& root, const fs::path& path) {
-  std::error_code ec;
-  const fs::path r = fs::weakly_canonical(fs::absolute(root), ec),
-                 p = fs::weakly_canonical(fs::absolute(path), ec);
+  std::error_code root_ec, path_ec;
+  const fs::path r = fs::weakly_canonical(fs::absolute(root), root_ec),
+                 p = fs::weakly_canonical(fs::absolute(path), path_ec);
+  if (root_ec || path_ec) return false;  // unresolvable (a loop of links): not known to be inside
   const auto in_root = std::mismatch(r.begin(), r.end(), p.begin(), p.end()).first;
   return in_root == r.end() || (std::next(in_root) == r.end() && in_root->empty());  // "root/" holds root
 }
@@ -155,9 +156,8 @@ bool isWithin(const fs::path& root, const fs::path& path) {
 void requireWithin(const fs::path& root, const fs::path& path) {
   if (!isWithin(root, path))
     throw ConfigError(SourceLocation{path.string(), 0, 0},
-                      "leads outside " + root.string() + " (to " +
-                          fs::weakly_canonical(fs::absolute(path)).string() +
-                          ") through a symbolic link; refusing to write there");
+                      "leads outside " + root.string() +
+                          " through a symbolic link (or cannot be resolved); refusing to write there");
 }
 
 void syncDirectory(const fs::path& dir) {

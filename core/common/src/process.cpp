@@ -104,7 +104,8 @@ pid_t spawnLogged(const std::vector<std::string>& argv, const std::string& log) 
   std::vector<char*> args = cArgv(argv);
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_NOFOLLOW,
+                                   0644);
   posix_spawn_file_actions_adddup2(&actions, 1, 2);
   // The child stops (SIGTERM) when this process ends, however it ends (stop_signal.h).
   const std::vector<std::string> env =

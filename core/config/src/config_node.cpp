@@ -375,13 +375,19 @@ ConfigNode ConfigNode::child(const std::string& key) {
     // A mapping merges across layers; stop at nothing.
   }
   ConfigNode out(std::move(sub), keyPath(key));
-  if (out.layers_.empty()) out.absent_at_ = location();  // a missing section's keys: where its parent is
+  if (out.layers_.empty()) out.absent_at_ = fileLocation();  // a missing section's keys: its parent's file
   return out;
 }
 
 SourceLocation ConfigNode::location() const {
   if (layers_.empty()) return absent_at_;
   return layers_.front().location();
+}
+
+SourceLocation ConfigNode::fileLocation() const {
+  for (const auto& layer : layers_)
+    if (layer.file.rfind("--set ", 0) != 0) return layer.location();  // not an override's layer
+  return location();
 }
 
 void ConfigNode::rejectUnknownKeys(const std::set<std::string>& also_allowed) const {

@@ -188,6 +188,13 @@ def test_a_journal_cut_off_by_a_kill_is_made_readable(tmp_path):
     assert not os.path.lexists(str(journal) + ".lock")
 
 
+def test_a_journal_whose_first_entry_was_cut_off_is_made_empty(tmp_path):
+    journal = tmp_path / "journal.log"
+    journal.write_bytes(b'{"op_code": 0, "wor')
+    tune.repair_journal(str(journal))
+    assert journal.read_bytes() == b""
+
+
 def test_a_file_that_is_no_journal_or_a_link_is_refused_and_left_whole(tmp_path):
     notes = tmp_path / "journal.log"
     notes.write_bytes(b"my lab journal\nday 2: important notes")

@@ -64,6 +64,8 @@ class ConfigNode {
   /// Where this mapping starts (its highest layer), for errors about the mapping itself; for a mapping
   /// no layer has, where its parent starts.
   SourceLocation location() const;
+  /// Where the highest layer read from a file starts (not an override's), else location().
+  SourceLocation fileLocation() const;
 
   const std::vector<SourcedNode>& layers() const { return layers_; }
 
