@@ -932,7 +932,9 @@ TEST(Experiment, AFolderOfOtherFilesALinkPlantedInTheGridAndAPipeAsOutputAreRefu
   fs::create_directory_symlink("../victim", out / "cells");
   std::tie(rc, said) = runAuvlab("experiment " + file + " --out " + out.string() + " --quiet");
   EXPECT_EQ(rc, 2) << said;
-  EXPECT_NE(said.find("through a symbolic link (or cannot be resolved); refusing to write there"), std::string::npos) << said;
+  EXPECT_NE(said.find("through a symbolic link (or cannot be resolved); refusing to write there"),
+            std::string::npos)
+      << said;
   EXPECT_TRUE(fs::is_empty(dir / "victim"));
   std::tie(rc, said) =
       runAuvlab("experiment " + file + " --cell s/greedy/seed-1 --out " + out.string() + " --quiet");
