@@ -373,6 +373,13 @@ TEST(Experiment, SlurmDryRunPrintsOneArrayOverTheUnfinishedCellsAndRefusesBadArg
   std::tie(rc, out) = runAuvlab(submit + "--dry-run --slurm-arg=partition=debug");
   EXPECT_EQ(rc, 2) << out;
   EXPECT_NE(out.find("--slurm-arg 'partition=debug'"), std::string::npos) << out;
+  // The options the backend sets (the array, the tasks' logs) are its own, abbreviated or short as well.
+  for (const char* own :
+       {"--array=0-1", "--arr=0-1", "-a0-1", "--output=/tmp/x", "-o/tmp/x", "--open-mode=truncate"}) {
+    std::tie(rc, out) = runAuvlab(submit + "--dry-run --slurm-arg=" + own);
+    EXPECT_EQ(rc, 2) << own << "\n" << out;
+    EXPECT_NE(out.find("is the backend's own"), std::string::npos) << own << "\n" << out;
+  }
   std::tie(rc, out) = runAuvlab(submit + "--dry-run --max-parallel -1");
   EXPECT_EQ(rc, 2) << out;
   fs::remove_all(dir);
@@ -535,14 +542,27 @@ TEST(Experiment, APackedExperimentContinuesElsewhereAsTheOriginalDoes) {
   fs::remove_all(dir);
 }
 
-TEST(Experiment, LabelsThatCannotNameAFolderAreRefused) {
+TEST(Experiment, LabelsThatCannotNameAFolderAreRefusedAtTheirLine) {
   const fs::path dir = tempDir("experiment-labels");
-  const std::string scene = sourcePath("scenes/learning_basic.yaml");
-  const std::string bad = writeFile(dir / "l.yaml", "seeds: [1]\nscenes:\n  - {file: " + scene +
-                                                        "}\nagents:\n  - {name: greedy, label: \"a/b\"}\n");
-  auto [rc, out] = runAuvlab("experiment " + bad + " --out " + (dir / "o").string() + " --check");
-  EXPECT_EQ(rc, 2) << out;
-  EXPECT_NE(out.find("label 'a/b' may hold only"), std::string::npos) << out;
+  const std::string head = "seeds: [1]\nscenes:\n  - file: " + sourcePath("scenes/learning_basic.yaml") +
+                           "\nagents:\n  - name: greedy\n";
+  struct Case {
+    std::string agent, where, message;
+  };
+  const Case cases[] = {
+      {"    label: \"a/b\"\n", "l.yaml:6:", "is not 1 to 100 letters"},
+      {"    label: " + std::string(101, 'x') + "\n", "l.yaml:6:", "is not 1 to 100 letters"},
+      {"  - name: greedy\n", "l.yaml:6:", "label 'greedy' is used twice"},
+      {"    train_episodes: 0\n", "l.yaml:6:", "must be at least 1 (or -1: the experiment's)"},
+  };
+  for (const auto& c : cases) {
+    const std::string file = writeFile(dir / "l.yaml", head + c.agent);
+    auto [rc, out] = runAuvlab("experiment " + file + " --out " + (dir / "o").string() + " --check");
+    EXPECT_EQ(rc, 2) << c.agent << out;
+    EXPECT_NE(out.find(c.where), std::string::npos) << c.agent << out;
+    EXPECT_NE(out.find(c.message), std::string::npos) << c.agent << out;
+  }
+  EXPECT_FALSE(fs::exists(dir / "o"));
   fs::remove_all(dir);
 }
 

@@ -269,6 +269,9 @@ TEST(InputContract, ValuesTheCommandLineWouldTakeSilentlyAreRefused) {
       {"plan " + kScene + " --start=0,0,-20 --goal=0,10,-20 --time -1" + out, "above 0"},
       {"plan " + kScene + " --start=0,0,-20 --goal=nan,0,-20" + out, "must be X,Y,Z"},
       {"bench-planners " + kScene + " --runs 0" + out, "--runs"},
+      {"experiment " + sourcePath("experiments/demo.yaml") + " --jobs 0" + out, "--jobs"},
+      {"experiment " + sourcePath("experiments/demo.yaml") + " --cell ''" + out, "names no cell"},
+      {"run " + kScene + " --set 'workspace.max=[1e155, 1e155, 1e155]'" + out, "workspace.max"},
   };
   for (const auto& c : cases) {
     const auto [code, output] = runAuvlab(c.args);

@@ -162,7 +162,7 @@ TEST(Regress, BadSuitesAreRefusedWithTheirLocation) {
   };
   const Case cases[] = {
       {"cases:\n  - {name: a, scene: " + scene + ", expect: {max_colisions: 0}}\n", ":2:"},
-      {"cases:\n  - {name: 'a b', scene: " + scene + "}\n", "may hold only letters"},
+      {"cases:\n  - {name: 'a b', scene: " + scene + "}\n", "1 to 100 letters"},
       {"cases:\n  - {name: a, scene: " + scene + "}\n  - {name: a, scene: " + scene + "}\n", "named twice"},
       {"cases:\n  - {name: a, scene: nowhere.yaml}\n", "nowhere.yaml"},
       {"cases:\n  - {name: a, scene: " + scene + ", agent: {name: nope}}\n", "unknown agent 'nope'"},
@@ -197,6 +197,13 @@ TEST(Regress, BadSuitesAreRefusedWithTheirLocation) {
     const auto [code, output] = runAuvlab("regress " + writeFile(dir / "list.yaml", text) + " --list");
     EXPECT_EQ(code, 2) << text << output;
     EXPECT_TRUE(contains(output, where)) << text << output;
+  }
+  // --list lists; an option of a run beside it is a mistake, not ignored.
+  const std::string listed = writeFile(dir / "good.yaml", "cases:\n  - {name: a, scene: " + scene + expect);
+  for (const char* other : {"--check r", "--record r", "--case a", "--jobs 2", "--junit j.xml", "--work w"}) {
+    const auto [code, output] = runAuvlab("regress " + listed + " --list " + other);
+    EXPECT_EQ(code, 2) << other << output;
+    EXPECT_TRUE(contains(output, "excludes")) << other << output;
   }
   const std::string good = writeFile(
       dir / "good.yaml", "cases:\n  - {name: a, scene: " + scene + ", expect: {max_collisions: 0}}\n");
@@ -378,6 +385,11 @@ TEST(Regress, ARowThatDiffersNamesItsColumnWithDigitsEnoughToTellTheValuesApart)
   EXPECT_EQ(code, auvlab::kExitRegression) << output;
   EXPECT_TRUE(std::regex_search(output, std::regex("episode 0, its collision is [01], recorded [01]\n")))
       << output;
+  // A NaN is within no tolerance of a number (|x - NaN| <= tol is false, and so was |x - NaN| > tol).
+  writeFile(csv, changed(column("return"), [](const std::string&) { return std::string("nan"); }));
+  std::tie(code, output) = runAuvlab("regress " + suite + " --check " + record);
+  EXPECT_EQ(code, auvlab::kExitRegression) << output;
+  EXPECT_TRUE(std::regex_search(output, std::regex("episode 0, its return is \\S+, recorded nan"))) << output;
 }
 
 TEST(Regress, TheSameBuildOfAPluginLoadedFromAnotherPathIsNotNotedAsAnotherAgent) {

@@ -284,7 +284,7 @@ TEST(SlurmBackend, WhatNoQuotingCarriesIntoABatchScriptIsRefusedNamingTheOption)
   auto [rc, said] =
       runAuvlab("experiment " + bad_label + " --out " + (dir / "l").string() + " --backend slurm");
   EXPECT_EQ(rc, 2) << said;
-  EXPECT_NE(said.find("label 's $(touch INJECTED)' may hold only"), std::string::npos) << said;
+  EXPECT_NE(said.find("label 's $(touch INJECTED)' is not 1 to 100"), std::string::npos) << said;
   EXPECT_FALSE(fs::exists(dir / "l"));
   fs::remove_all(dir);
 }

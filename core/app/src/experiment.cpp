@@ -34,17 +34,23 @@ namespace fs = std::filesystem;
 
 template <class V>
 void describe(V& v, ExperimentScene& c) {
-  v.field("file", c.file, {.doc = "scene file", .required = true, .path = true});
-  v.field("label", c.label, {.doc = "name of the scene in cell paths and the report (default: scene name)"});
+  v.field("file", c.file, {.doc = "scene file", .required = true, .path = true, .at = &c.at});
+  v.field("label", c.label,
+          {.doc = "name of the scene in cell paths and the report (default: scene name)", .at = &c.label_at});
+  v.check(c.label.empty() || isLabel(c.label), "label", "label '" + c.label + "' is not " + kLabelRule);
   v.field("set", c.set, {.doc = "scene overrides, KEY.PATH: VALUE, as with --set"});
 }
 
 template <class V>
 void describe(V& v, ExperimentAgent& c) {
-  v.field("name", c.name, {.doc = "agent alias (built-in, planner or plugin)", .required = true});
-  v.field("label", c.label, {.doc = "name in cell paths and the report (default: name)"});
+  v.field("name", c.name,
+          {.doc = "agent alias (built-in, planner or plugin)", .required = true, .at = &c.at});
+  v.field("label", c.label, {.doc = "name in cell paths and the report (default: name)", .at = &c.label_at});
+  v.check(c.label.empty() || isLabel(c.label), "label", "label '" + c.label + "' is not " + kLabelRule);
   v.field("params", c.params, {.doc = "the agent's parameters"});
   v.field("train_episodes", c.train_episodes, {.min = -1, .max = 1e8, .doc = "-1: the experiment's"});
+  v.check(c.train_episodes == -1 || c.train_episodes >= 1, "train_episodes",
+          "must be at least 1 (or -1: the experiment's)");
   v.field("supervisor", c.supervisor, {.doc = "evaluate with the supervisor on with this planner"});
 }
 
@@ -100,8 +106,8 @@ void describe(V& v, ExperimentConfig& c) {
   v.field("train_episodes", c.train_episodes, {.min = 1, .max = 1e8, .doc = "training episodes per cell"});
   v.field("eval_episodes", c.eval_episodes, {.min = 1, .max = 1e8, .doc = "evaluation episodes per cell"});
   v.field("checkpoint_every", c.checkpoint_every, {.min = 1, .max = 1e8, .doc = "episodes"});
-  v.list("scenes", c.scenes, {.required = true});
-  v.list("agents", c.agents, {.required = true});
+  v.list("scenes", c.scenes, {.required = true, .at = &c.scenes_at});
+  v.list("agents", c.agents, {.required = true, .at = &c.agents_at});
   checkSeedRoles(v, c);
 }
 
@@ -128,15 +134,12 @@ bool gives(const std::vector<ParamValue>& params, const std::string& name) {
   return false;
 }
 
-/// Labels name folders, cell ids and entries of a Slurm script: letters, digits, '.', '_', '-' only.
-void checkLabel(const std::string& file, const std::string& what, const std::string& label) {
-  const bool ok =
-      !label.empty() && label != "." && label != ".." && std::all_of(label.begin(), label.end(), [](char ch) {
-        return std::isalnum(static_cast<unsigned char>(ch)) || ch == '.' || ch == '_' || ch == '-';
-      });
-  if (!ok)
-    throw ConfigError(SourceLocation{file, 0, 0},
-                      what + ": label '" + label + "' may hold only letters, digits, '.', '_' and '-'");
+/// Labels name folders, cell ids and entries of a Slurm script. A label the file gives is checked where
+/// it is read; a default one (the scene's name, the agent's alias) here, at the entry.
+void checkLabel(const SourceLocation& at, const std::string& what, const std::string& label) {
+  if (!isLabel(label))
+    throw ConfigError(at,
+                      what + ": label '" + label + "' is not " + kLabelRule + " (give the entry a label)");
 }
 }  // namespace
 
@@ -163,23 +166,24 @@ ExperimentConfig loadExperiment(const std::string& file, const PluginRegistry& r
   ExperimentConfig c = readConfig<ExperimentConfig>(ConfigNode::loadFile(file, {}, "experiment file"));
   c.source_file = file;
   if (!c.train_seeds.empty()) c.seeds = c.train_seeds;
-  if (c.scenes.empty()) throw ConfigError(SourceLocation{file, 0, 0}, "scenes: the list is empty");
-  if (c.agents.empty()) throw ConfigError(SourceLocation{file, 0, 0}, "agents: the list is empty");
+  if (c.scenes.empty()) throw ConfigError(c.scenes_at, "scenes: the list is empty");
+  if (c.agents.empty()) throw ConfigError(c.agents_at, "agents: the list is empty");
   std::set<std::string> labels;
   for (auto& s : c.scenes) {
     const SceneConfig scene = loadScene(s.file, sceneOverrides(s));
+    const SourceLocation& at = s.label_at.line > 0 ? s.label_at : s.at;
     if (s.label.empty()) s.label = scene.name;
-    checkLabel(file, "scenes", s.label);
+    checkLabel(at, "scenes", s.label);
     if (!labels.insert("scene/" + s.label).second)
-      throw ConfigError(SourceLocation{file, 0, 0}, "scenes: label '" + s.label + "' is used twice");
+      throw ConfigError(at, "scenes: label '" + s.label + "' is used twice");
     registry.require(scene.collision.backend, PluginKind::CollisionBackend);
   }
   for (auto& a : c.agents) {
+    const SourceLocation& at = a.label_at.line > 0 ? a.label_at : a.at;
     if (a.label.empty()) a.label = a.name;
-    checkLabel(file, "agents", a.label);
+    checkLabel(at, "agents", a.label);
     if (!labels.insert("agent/" + a.label).second)
-      throw ConfigError(SourceLocation{file, 0, 0},
-                        "agents: label '" + a.label + "' is used twice (give each entry a label)");
+      throw ConfigError(at, "agents: label '" + a.label + "' is used twice (give each entry a label)");
     // Constructing the set checks every value against the declared parameters.
     const ParamSet checked(registry.agentParams(a.name), a.params, "agent '" + a.label + "'");
     if (!a.supervisor.empty()) registry.require(a.supervisor, PluginKind::Planner);
@@ -506,11 +510,10 @@ void requireExperimentFolder(const fs::path& dir) {
   if (pathKind(dir) != PathKind::Directory || pathKind(dir / "experiment.json") == PathKind::File ||
       fs::is_directory(fs::symlink_status(dir / "cells")))
     return;
-  for (const auto& entry : fs::directory_iterator(dir))
-    if (entry.path().filename() != ".lock")
-      throw ConfigError(SourceLocation{dir.string(), 0, 0},
-                        "--out: the folder holds other files and no experiment (experiment.json); give a new "
-                        "or empty folder");
+  if (!holdsOnly(dir, {".lock"}))
+    throw ConfigError(SourceLocation{dir.string(), 0, 0},
+                      "--out: the folder holds other files and no experiment (experiment.json); give a new "
+                      "or empty folder");
 }
 
 std::vector<ExperimentCell> prepareExperiment(const ExperimentOptions& o, const PluginRegistry& registry,

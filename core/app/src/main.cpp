@@ -437,7 +437,8 @@ Command experimentCommand(CLI::App& app, Common& common) {
   cmd->add_option("file", o->experiment.file, "experiment file (experiments/*.yaml); with --status, DIR")
       ->required();
   cmd->add_option("--out", o->experiment.out_dir, "experiment directory");
-  cmd->add_option("--jobs", o->experiment.jobs, "local backend: cells in parallel (default: cores)");
+  cmd->add_option("--jobs", o->experiment.jobs, "local backend: cells in parallel (default: cores)")
+      ->check(CLI::Range(1, 1024));
   cmd->add_option("--backend", o->backend, "local (child processes) or slurm (a job array)")
       ->check(CLI::IsMember({"local", "slurm"}))
       ->capture_default_str();
@@ -457,7 +458,9 @@ Command experimentCommand(CLI::App& app, Common& common) {
   cmd->add_option("--rate-episodes", o->rate_episodes, "--measure-rates: training episodes per probe")
       ->capture_default_str();
   cmd->add_option("--rates", o->rates, "the rates file (default: rates.json beside FILE)");
-  cmd->add_option("--cell", o->cell, "run this one cell (the entry point both backends start)");
+  cmd->add_option("--cell", o->cell, "run this one cell (the entry point both backends start)")
+      ->check(
+          [](const std::string& id) { return id.empty() ? std::string("names no cell") : std::string(); });
   cmd->add_flag("--status", o->status, "show the cells of the experiment directory FILE");
   cmd->add_flag("--json", o->json, "with --status: machine-readable output");
   cmd->add_flag("--quiet", o->quiet, "no progress lines");
@@ -685,11 +688,14 @@ Command regressCommand(CLI::App& app, Common& common) {
       ->excludes(record);
   cmd->add_option("--work", o->regress.work_dir, "--check: where the cases rerun (default: DIR.check)");
   cmd->add_option("--junit", o->regress.junit_file, "--check: also write the verdicts as JUnit XML");
-  cmd->add_option("--case", o->regress.only_cases, "only this case (repeatable)");
-  cmd->add_option("--jobs", o->regress.jobs, "cases run in parallel")
-      ->check(CLI::Range(1, 1024))
-      ->capture_default_str();
-  cmd->add_flag("--list", o->list, "print the suite's case names, one per line (for ctest)");
+  auto* only = cmd->add_option("--case", o->regress.only_cases, "only this case (repeatable)");
+  auto* jobs = cmd->add_option("--jobs", o->regress.jobs, "cases run in parallel")
+                   ->check(CLI::Range(1, 1024))
+                   ->capture_default_str();
+  auto* list = cmd->add_flag("--list", o->list, "print the suite's case names, one per line (for ctest)");
+  for (CLI::Option* other : {record, cmd->get_option("--check"), cmd->get_option("--work"),
+                             cmd->get_option("--junit"), only, jobs})
+    list->excludes(other);
   return {cmd, [o, &common](auvlab::PluginRegistry& registry) {
             auvlab::RegressOptions& r = o->regress;
             r.plugin_libraries = common.plugin_libraries;

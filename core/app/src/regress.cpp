@@ -100,12 +100,6 @@ void describe(V& v, RegressionSuite& s) {
 }
 
 namespace {
-bool isLabel(const std::string& s) {
-  return !s.empty() && s != "." && s != ".." && std::all_of(s.begin(), s.end(), [](char ch) {
-    return std::isalnum(static_cast<unsigned char>(ch)) || ch == '.' || ch == '_' || ch == '-';
-  });
-}
-
 std::vector<std::string> caseOverrides(const RegressionCase& c) {
   std::vector<std::string> out;
   for (const auto& p : c.set) out.push_back(p.key + "=" + p.value);
@@ -160,9 +154,7 @@ void checkCaseNames(const RegressionSuite& s) {
   if (s.cases.empty()) throw ConfigError(s.cases_at, "cases: the list is empty");
   std::set<std::string> names;
   for (const auto& c : s.cases) {
-    if (!isLabel(c.name))
-      throw ConfigError(c.name_at,
-                        "case '" + c.name + "': a name may hold only letters, digits, '.', '_' and '-'");
+    if (!isLabel(c.name)) throw ConfigError(c.name_at, "case '" + c.name + "': a name is " + kLabelRule);
     if (!names.insert(c.name).second) throw ConfigError(c.name_at, "case '" + c.name + "' is named twice");
   }
 }
@@ -338,12 +330,10 @@ void requireRecordOfSuite(const fs::path& root, const RegressionSuite& suite) {
   const nlohmann::json record = readRecord(root, /*must_exist=*/false);
   if (record.empty()) {
     // What a first --record stopped before its record.json leaves is no one else's files.
-    static const std::set<std::string> own = {".lock", ".staging", "cases", "logs"};
-    for (const auto& entry : fs::directory_iterator(root))
-      if (own.count(entry.path().filename().string()) == 0)
-        throw ConfigError(SourceLocation{root.string(), 0, 0},
-                          "--record: the folder holds other files and no regression record; record into a "
-                          "new or empty folder");
+    if (!holdsOnly(root, {".lock", ".staging", "cases", "logs"}))
+      throw ConfigError(SourceLocation{root.string(), 0, 0},
+                        "--record: the folder holds other files and no regression record; record into a new "
+                        "or empty folder");
     return;
   }
   const nlohmann::json was = record.value("suite", nlohmann::json::object());

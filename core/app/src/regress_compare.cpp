@@ -216,6 +216,12 @@ std::vector<std::vector<std::string>> readCsv(const fs::path& file) {
   return rows;
 }
 
+/// Whether a rerun's `now` is the recorded `was` within `tol`: NaN only as NaN (a NaN is never within a
+/// tolerance of a number, nor a number of a NaN).
+bool within(double was, double now, double tol) {
+  return std::isnan(was) || std::isnan(now) ? std::isnan(was) && std::isnan(now) : std::abs(was - now) <= tol;
+}
+
 /// "" when the two trajectories are the same within `t`, else where and how they first differ.
 std::string trajectoryDifference(const fs::path& before, const fs::path& now, const RecordTolerance& t) {
   const auto a = readCsv(before), b = readCsv(now);
@@ -230,7 +236,7 @@ std::string trajectoryDifference(const fs::path& before, const fs::path& now, co
       if (a[row][k] == b[row][k]) continue;
       const double x = std::strtod(a[row][k].c_str(), nullptr), y = std::strtod(b[row][k].c_str(), nullptr);
       const double tol = toleranceOf(a[0][k], t);
-      if (std::abs(x - y) <= tol) continue;  // -0 and 0 alike; the same text was skipped above
+      if (within(x, y, tol)) continue;  // -0 and 0 alike; the same text was skipped above
       return "step " + a[row][0] + ": " + a[0][k] + " is " + b[row][k] + ", recorded " + a[row][k] +
              " (differs by " + formatNumber(std::abs(x - y)) + ", tolerance " + formatNumber(tol) + ")";
     }
@@ -260,7 +266,7 @@ std::string rowDifference(const EpisodeRecord& a, const EpisodeRecord& b, const 
       {"path_length_m", {a.path_length_m, b.path_length_m, t.position_m}},
       {"min_clearance_m", {a.min_clearance_m, b.min_clearance_m, t.clearance_m}}};
   for (const auto& [name, v] : reals)
-    if (std::abs(v[0] - v[1]) > v[2] + 1e-12) {
+    if (!within(v[0], v[1], v[2] + 1e-12)) {
       const auto [now, was] = distinctTexts(v[1], v[0]);
       return std::string("its ") + name + " is " + now + ", recorded " + was + " (differs by " +
              formatNumber(std::abs(v[0] - v[1])) + ", tolerance " + formatNumber(v[2]) + ")";

@@ -106,6 +106,15 @@ bool isOptionName(const std::string& name) {
          std::all_of(name.begin() + 2, name.end(), word);
 }
 
+/// Whether `name` is, or abbreviates (sbatch takes a unique prefix of a long option), one of the options
+/// the backend sets itself: the task array, and where the tasks' logs go and how.
+bool isBackendOption(const std::string& name) {
+  static const char* const kOwn[] = {"--array", "--output", "--error", "--open-mode", "--wrap"};
+  if (name.size() == 2) return name == "-a" || name == "-o" || name == "-e";
+  return std::any_of(std::begin(kOwn), std::end(kOwn),
+                     [&](const char* own) { return std::string(own).rfind(name, 0) == 0; });
+}
+
 /// One --slurm-arg as an #SBATCH line: the option's name as given (--name or -x), its value quoted so
 /// that the line is exactly one sbatch option whatever the value holds.
 std::string slurmArgDirective(const std::string& arg) {
@@ -115,6 +124,10 @@ std::string slurmArgDirective(const std::string& arg) {
   if (!isOptionName(name))
     throw ConfigError("--slurm-arg '" + visible(arg) +
                       "': give one sbatch option per --slurm-arg, as --slurm-arg=--partition=P");
+  if (isBackendOption(name))
+    throw ConfigError("--slurm-arg '" + visible(arg) + "': " + name +
+                      " is the backend's own (the task array, the tasks' logs); "
+                      "give other sbatch options");
   if (name_end >= arg.size()) return "#SBATCH " + name + "\n";
   const std::string value = arg.substr(is_long ? name_end + 1 : name_end);
   return "#SBATCH " + name + (is_long ? "=" : "") + directiveValue(value) + "\n";

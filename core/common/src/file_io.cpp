@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -151,6 +152,23 @@ bool isWithin(const fs::path& root, const fs::path& path) {
   if (root_ec || path_ec) return false;  // unresolvable (a loop of links): not known to be inside
   const auto in_root = std::mismatch(r.begin(), r.end(), p.begin(), p.end()).first;
   return in_root == r.end() || (std::next(in_root) == r.end() && in_root->empty());  // "root/" holds root
+}
+
+bool isLabel(const std::string& name) {
+  return !name.empty() && name.size() <= 100 && name != "." && name != ".." &&
+         std::all_of(name.begin(), name.end(), [](char ch) {
+           return std::isalnum(static_cast<unsigned char>(ch)) || ch == '.' || ch == '_' || ch == '-';
+         });
+}
+
+bool holdsOnly(const fs::path& dir, std::initializer_list<const char*> own) {
+  std::error_code ec;
+  if (pathKind(dir) == PathKind::Missing) return true;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (std::none_of(own.begin(), own.end(), [&](const char* o) { return name == o; })) return false;
+  }
+  return !ec;  // a folder that cannot be listed is not taken as empty
 }
 
 void requireWithin(const fs::path& root, const fs::path& path) {

@@ -57,14 +57,16 @@ struct ExperimentScene {
   std::string file;  // resolved against the experiment file
   std::string label;
   std::vector<ParamValue> set;  // scene overrides, as with --set
+  SourceLocation at, label_at;  // where the file names the entry (its file:) and its label
 };
 
 struct ExperimentAgent {
   std::string label;
   std::string name;
   std::vector<ParamValue> params;
-  int train_episodes = -1;  // -1: the experiment's
-  std::string supervisor;   // non-empty: evaluate with the supervisor on with this planner
+  int train_episodes = -1;      // -1: the experiment's
+  std::string supervisor;       // non-empty: evaluate with the supervisor on with this planner
+  SourceLocation at, label_at;  // where the file names the entry (its name:) and its label
 };
 
 struct ExperimentConfig {
@@ -80,6 +82,7 @@ struct ExperimentConfig {
   int checkpoint_every = 10;
   std::vector<ExperimentScene> scenes;
   std::vector<ExperimentAgent> agents;
+  SourceLocation scenes_at, agents_at;
 };
 
 /// One (scene, agent, seed) of the grid, with what its child processes are given.

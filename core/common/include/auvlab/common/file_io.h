@@ -9,6 +9,7 @@
 // Thread safety: the functions are safe to call from several threads on different paths.
 
 #include <filesystem>
+#include <initializer_list>
 #include <string>
 
 namespace auvlab {
@@ -66,6 +67,15 @@ void makeRealDirectory(const std::filesystem::path& dir);
 void requireWithin(const std::filesystem::path& root, const std::filesystem::path& path);
 /// Whether `path` is `root` or lies inside it, links followed as requireWithin follows them.
 bool isWithin(const std::filesystem::path& root, const std::filesystem::path& path);
+
+/// Whether `name` can name one folder a job writes (a cell's scene or agent, a regression case): 1 to 100
+/// letters, digits, '.', '_' and '-', not "." or "..". kLabelRule says so in an error message.
+bool isLabel(const std::string& name);
+inline constexpr const char* kLabelRule = "1 to 100 letters, digits, '.', '_' and '-'";
+
+/// Whether every entry of the folder `dir` is named in `own` (a missing folder holds none): an output
+/// folder is taken only when it is new, empty, or holds what a job of the same kind leaves.
+bool holdsOnly(const std::filesystem::path& dir, std::initializer_list<const char*> own);
 
 /// fsync of every regular file under `dir` and of every folder in it, `dir` included: what a folder
 /// that is about to be renamed into place needs.

@@ -21,8 +21,8 @@ void describe(V& v, Pose3Config& c) {
 
 template <class V>
 void describe(V& v, WorkspaceConfig& c) {
-  v.field("min", c.min, {.unit = "m", .doc = "lower corner", .required = true});
-  v.field("max", c.max, {.unit = "m", .doc = "upper corner", .required = true});
+  v.field("min", c.min, {.min = -1e6, .max = 1e6, .unit = "m", .doc = "lower corner", .required = true});
+  v.field("max", c.max, {.min = -1e6, .max = 1e6, .unit = "m", .doc = "upper corner", .required = true});
   v.check((c.max - c.min).minCoeff() > 0, "max", "must exceed min on every axis");
 }
 
