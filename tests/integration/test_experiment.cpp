@@ -229,8 +229,22 @@ TEST(Experiment, BadFilesFailBeforeAnyCellRunsWithTheirLocation) {
                                          "agents:\n  - {name: greedy}\n");
   std::tie(rc, out) = runAuvlab("experiment " + good + " --out " + (dir / "g").string() + " --quiet");
   ASSERT_EQ(rc, 0) << out;
+  const std::string grid = readFile((dir / "g" / "experiment.json").string());
+  // Of the right syntax but another shape, too: a cell without its id, a number where text was written.
+  const auto edited = [&](const std::string& from, const std::string& to) {
+    const auto at = grid.find(from);
+    return at == std::string::npos ? std::string("missing ") + from
+                                   : grid.substr(0, at) + to + grid.substr(at + from.size());
+  };
   for (const auto& [file, text] : {std::pair<std::string, std::string>{"experiment.json", "{\"cells\": 5}"},
-                                   {"experiment.json", "{\"cel"}}) {
+                                   {"experiment.json", "{\"cel"},
+                                   {"experiment.json", edited("\"id\":", "\"idx\":")},
+                                   {"experiment.json", edited("\"dir\": \"", "\"dir\": 7, \"was\": \"")},
+                                   {"slurm/submissions.json", "[{\"array_job\": 12}]"},
+                                   {"slurm/submissions.json", "[{\"cells\": []}]"}}) {
+    writeFile(dir / "g" / "experiment.json", grid);
+    fs::remove_all(dir / "g" / "slurm");
+    fs::create_directories(dir / "g" / "slurm");
     writeFile(dir / "g" / file, text);
     std::tie(rc, out) = runAuvlab("experiment " + (dir / "g").string() + " --status");
     EXPECT_EQ(rc, 2) << text << out;

@@ -392,6 +392,41 @@ TEST(Regress, ARowThatDiffersNamesItsColumnWithDigitsEnoughToTellTheValuesApart)
   EXPECT_TRUE(std::regex_search(output, std::regex("episode 0, its return is \\S+, recorded nan"))) << output;
 }
 
+TEST(Regress, ARecordOfTheRightSyntaxButAnotherShapeIsBadInputNamingIt) {
+  const auto dir = tempDir("regress-shape");
+  const std::string suite = writeGreedySuite(dir / "suite.yaml", "{same_as_record: true}");
+  const fs::path record = dir / "record";
+  ASSERT_EQ(runAuvlab("regress " + suite + " --record " + record.string()).first, 0);
+  const std::string json = readFile((record / "record.json").string());
+  const auto edited = [&](const std::string& from, const std::string& to) {
+    const auto at = json.find(from);
+    return at == std::string::npos ? "missing " + from
+                                   : json.substr(0, at) + to + json.substr(at + from.size());
+  };
+  // What is not a record's shape (cases not a mapping, the format not text; a case not a mapping, which
+  // a --record replaces): exit 2.
+  for (const auto& [text, recording_too] :
+       {std::pair{edited("\"cases\": {", "\"cases\": [], \"was\": {"), true},
+        {edited("\"format\": \"auvlab-regression-record\"", "\"format\": 1"), true},
+        {edited("\"a\": {", "\"a\": 5, \"was\": {"), false}}) {
+    for (const char* how : {" --check ", " --record "}) {
+      if (std::string(how) == " --record " && !recording_too) continue;
+      writeFile(record / "record.json", text);
+      const auto [code, output] = runAuvlab("regress " + suite + how + record.string());
+      EXPECT_EQ(code, 2) << how << text << output;
+      EXPECT_TRUE(contains(output, (record / "record.json").string())) << how << text << output;
+    }
+  }
+  // A recorded value of another type is a case that changed since its record, named as such.
+  for (const std::string& text : {edited("\"episodes\": 2", "\"episodes\": \"two\""),
+                                  edited("\"name\": \"greedy\",\n        \"params\": {}", "\"name\": 5")}) {
+    writeFile(record / "record.json", text);
+    const auto [code, output] = runAuvlab("regress " + suite + " --check " + record.string());
+    EXPECT_EQ(code, auvlab::kExitRegression) << text << output;
+    EXPECT_TRUE(contains(output, "since the record (record it again: --record --case a)")) << text << output;
+  }
+}
+
 TEST(Regress, TheSameBuildOfAPluginLoadedFromAnotherPathIsNotNotedAsAnotherAgent) {
   const auto dir = tempDir("regress-moved-plugin");
   const std::string suite = writeFile(

@@ -31,21 +31,16 @@ const char* cellStateName(CellState state) {
   return "?";
 }
 
-std::vector<CellStatus> experimentStatus(const std::string& out_dir) {
-  const fs::path root(out_dir), manifest = root / "experiment.json";
-  if (!fs::exists(manifest))
-    throw ConfigError(SourceLocation{out_dir, 0, 0},
-                      "not an experiment directory (no experiment.json; `auvlab experiment FILE --out DIR` "
-                      "writes it)");
-  const nlohmann::json grid = readJsonRecord(manifest);
-  if (!grid.is_object() || !grid.contains("cells") || !grid["cells"].is_array())
-    throw ConfigError(SourceLocation{manifest.string(), 0, 0}, "not a grid (no list of cells)");
-  const auto tasks = slurmTaskStates(out_dir);
+namespace {
+/// Each cell of the grid record `grid` (DIR/experiment.json) with its state, from its folder in `root`
+/// and the Slurm tasks that run it.
+std::vector<CellStatus> cellStates(const fs::path& root, const nlohmann::json& grid,
+                                   const std::map<std::string, SlurmTaskState>& tasks) {
   std::vector<CellStatus> out;
   for (const auto& cell : grid["cells"]) {
     CellStatus st;
-    st.id = cell["id"];
-    const fs::path dir = root / cell["dir"].get<std::string>();
+    st.id = cell.at("id");
+    const fs::path dir = root / cell.at("dir").get<std::string>();
     const auto task = tasks.find(st.id);
     const SlurmTaskState slurm = task == tasks.end() ? SlurmTaskState{} : task->second;
     if (fs::exists(dir / "cell.json")) {
@@ -58,8 +53,10 @@ std::vector<CellStatus> experimentStatus(const std::string& out_dir) {
     } else if (fs::exists(dir / "failed.json")) {
       const nlohmann::json f = readJsonRecord(dir / "failed.json");
       st.state = CellState::Failed;
-      st.detail = std::string(f.value("stage", "?")) + " exited with " +
-                  std::to_string(f.value("exit_code", -1)) + ", log " + f.value("log", "?");
+      st.detail = usingRecord(dir / "failed.json", [&] {
+        return std::string(f.value("stage", "?")) + " exited with " +
+               std::to_string(f.value("exit_code", -1)) + ", log " + f.value("log", "?");
+      });
     } else if (!slurm.state.empty() && slurm.state != "COMPLETED") {
       st.state = CellState::Failed;  // ended in Slurm without a word of its own (killed, out of memory)
       st.detail = "slurm " + slurm.state + ", log " + slurm.log;
@@ -78,6 +75,20 @@ std::vector<CellStatus> experimentStatus(const std::string& out_dir) {
     out.push_back(st);
   }
   return out;
+}
+}  // namespace
+
+std::vector<CellStatus> experimentStatus(const std::string& out_dir) {
+  const fs::path root(out_dir), manifest = root / "experiment.json";
+  if (!fs::exists(manifest))
+    throw ConfigError(SourceLocation{out_dir, 0, 0},
+                      "not an experiment directory (no experiment.json; `auvlab experiment FILE --out DIR` "
+                      "writes it)");
+  const nlohmann::json grid = readJsonRecord(manifest);
+  if (!grid.is_object() || !grid.contains("cells") || !grid["cells"].is_array())
+    throw ConfigError(SourceLocation{manifest.string(), 0, 0}, "not a grid (no list of cells)");
+  const auto tasks = slurmTaskStates(out_dir);
+  return usingRecord(manifest, [&] { return cellStates(root, grid, tasks); });
 }
 
 std::string formatExperimentStatus(const std::string& out_dir, const std::vector<CellStatus>& cells,

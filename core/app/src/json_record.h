@@ -23,4 +23,17 @@ inline nlohmann::json readJsonRecord(const std::filesystem::path& file, nlohmann
   return j;
 }
 
+/// `use()` of a record read back, where a record of the wrong shape (a key missing, text where a number
+/// was written, a list where a mapping was) is ConfigError naming FILE rather than nlohmann's internal
+/// error: the records are files in a shared directory, as editable as any input.
+template <class Use>
+auto usingRecord(const std::filesystem::path& file, Use&& use) -> decltype(use()) {
+  try {
+    return use();
+  } catch (const nlohmann::json::exception& e) {
+    throw ConfigError(SourceLocation{file.string(), 0, 0},
+                      std::string("is not of the shape auvlab writes (edited by hand?): ") + e.what());
+  }
+}
+
 }  // namespace auvlab

@@ -22,6 +22,7 @@
 #include "auvlab/run/run_lock.h"
 #include "auvlab/scene/scene_loader.h"
 #include "child_commands.h"
+#include "json_record.h"
 #include "regress_compare.h"
 
 namespace auvlab {
@@ -338,7 +339,8 @@ void requireRecordOfSuite(const fs::path& root, const RegressionSuite& suite) {
   }
   const nlohmann::json was = record.value("suite", nlohmann::json::object());
   const std::string file = fs::path(suite.source_file).filename().string();
-  if (was.value("name", "") != suite.name || was.value("file", "") != file)
+  if (usingRecord(root / "record.json",
+                  [&] { return was.value("name", "") != suite.name || was.value("file", "") != file; }))
     throw ConfigError(SourceLocation{(root / "record.json").string(), 0, 0},
                       "the record of suite '" + was.value("name", "") + "' (" + was.value("file", "") +
                           "), not of '" + suite.name + "' (" + file + "); record it into another folder");
@@ -429,7 +431,9 @@ int checkRegressionSuite(const RegressOptions& o, const PluginRegistry& registry
   requireRan(runCases(cases, o, work, /*recording=*/false), work);
   std::vector<CaseVerdict> verdicts;
   for (const RegressionCase* c : cases) {
-    verdicts.push_back(judgeCase(*c, suite, record, record_dir, work, o, registry));
+    verdicts.push_back(usingRecord(record_dir / "record.json", [&] {
+      return judgeCase(*c, suite, record, record_dir, work, o, registry);
+    }));
     printVerdict(verdicts.back(), std::cout);
   }
   if (!o.junit_file.empty()) writeFileAtomic(o.junit_file, junitXml(suite, verdicts));

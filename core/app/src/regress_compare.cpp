@@ -15,6 +15,7 @@
 #include "auvlab/common/process.h"
 #include "auvlab/run/checkpoint.h"
 #include "auvlab/run/episode_runner.h"
+#include "json_record.h"
 
 namespace auvlab {
 namespace fs = std::filesystem;
@@ -83,8 +84,12 @@ nlohmann::json readRecord(const fs::path& dir, bool must_exist) {
                       "no regression record here (make one with `auvlab regress SUITE --record DIR`)");
   }
   nlohmann::json j = nlohmann::json::parse(readTextFile(file.string()), nullptr, false);
-  if (!j.is_object() || j.value("format", "") != "auvlab-regression-record")
-    throw ConfigError(SourceLocation{file.string(), 0, 0}, "not an auvlab regression record");
+  const bool ours = usingRecord(file, [&] {
+    return j.is_object() && j.value("format", "") == "auvlab-regression-record" &&
+           j.value("cases", nlohmann::json::object()).is_object() &&
+           j.value("suite", nlohmann::json::object()).is_object();
+  });
+  if (!ours) throw ConfigError(SourceLocation{file.string(), 0, 0}, "not an auvlab regression record");
   return j;
 }
 

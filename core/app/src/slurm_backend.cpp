@@ -417,12 +417,14 @@ std::map<std::string, SlurmTaskState> slurmTaskStates(const std::string& out_dir
   // "<array>_<task>" -> cell id, newest submission last so that it wins.
   std::map<std::string, std::string> cell_of;
   std::set<std::string> arrays;
-  for (const auto& s : submissions) {
-    const std::string job = s["array_job"];
-    arrays.insert(job);
-    for (std::size_t i = 0; i < s["cells"].size(); ++i)
-      cell_of[job + "_" + std::to_string(i)] = s["cells"][i];
-  }
+  usingRecord(dir / "submissions.json", [&] {
+    for (const auto& s : submissions) {
+      const std::string job = s.at("array_job");
+      arrays.insert(job);
+      for (std::size_t i = 0; i < s.at("cells").size(); ++i)
+        cell_of[job + "_" + std::to_string(i)] = s.at("cells").at(i);
+    }
+  });
   auto note = [&](const std::string& task, const std::string& state, const std::string& reason) {
     const auto it = cell_of.find(task);
     if (it == cell_of.end()) return;
