@@ -1000,5 +1000,12 @@ TEST(Experiment, AFolderOfOtherFilesALinkPlantedInTheGridAndAPipeAsOutputAreRefu
   EXPECT_EQ(rc, 2) << said;
   EXPECT_NE(said.find("is not a regular file"), std::string::npos) << said;
   EXPECT_TRUE(fs::is_fifo(fs::symlink_status(pipe)));
+  // Nor a link to one (as /dev/stdout is a link): the link is kept, not replaced by a file.
+  fs::create_symlink(pipe, dir / "rates-link.json");
+  std::tie(rc, said) = runAuvlab("experiment " + file + " --rates-from-cells --out " + out.string() +
+                                 " --rates " + (dir / "rates-link.json").string());
+  EXPECT_EQ(rc, 2) << said;
+  EXPECT_NE(said.find("or a link to one"), std::string::npos) << said;
+  EXPECT_TRUE(fs::is_symlink(fs::symlink_status(dir / "rates-link.json")));
   fs::remove_all(dir);
 }

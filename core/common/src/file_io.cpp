@@ -78,10 +78,14 @@ bool writeAll(int fd, const char* data, std::size_t size) {
 void writeFileAtomic(const std::string& path, const std::string& content, Durability durability) {
   static std::atomic<unsigned long> counter{0};
   std::error_code ec;
-  const fs::file_status there = fs::symlink_status(path, ec);
-  if (fs::exists(there) && !fs::is_regular_file(there) && !fs::is_symlink(there))
+  // A link is replaced by the file (rename), unless it leads to something else than a file: replacing a
+  // link such as /dev/stdout would take the device's name away from everyone.
+  const fs::file_status there = fs::symlink_status(path, ec), through = fs::status(path, ec);
+  if (fs::exists(there) && !fs::is_regular_file(there) &&
+      !(fs::is_symlink(there) && (!fs::exists(through) || fs::is_regular_file(through))))
     throw ConfigError(SourceLocation{path, 0, 0},
-                      "is not a regular file (a device, pipe, socket or folder); it is not replaced");
+                      "is not a regular file (a device, pipe, socket or folder, or a link to one); it is not "
+                      "replaced");
   // O_EXCL | O_NOFOLLOW: a file or link at the temporary name is never written through. A name taken
   // (a temporary a killed process of the same pid left, as in a container where auvlab is pid 1 again)
   // moves on to the next one.
