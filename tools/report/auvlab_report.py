@@ -40,7 +40,7 @@ from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 import numpy as np  # noqa: E402
 
 from experiment_files import EXIT_BAD_INPUT, BadInput, Experiment, drawn_episodes, exit_on_bad_input  # noqa: E402
-from paired import paired_rows  # noqa: E402
+from paired import episode_identity, paired_rows  # noqa: E402
 
 try:
     import seed_tables  # noqa: E402
@@ -85,14 +85,23 @@ def wilson(successes, n, z=1.96):
     return (max(0.0, centre - half), min(1.0, centre + half))
 
 
-def pooled_rate(episodes, key):
-    """The share of evaluation episodes with `key` (success, collision, ...) set, pooled over cells:
-    (rate, 95% Wilson low, high), or None without episodes."""
-    if not episodes:
+def pooled_rate(cells, key):
+    """The share of the CELLS' evaluation episodes with `key` (success, collision, ...) set, pooled over
+    cells: (rate, 95% Wilson low, high), or None without episodes. Where the seeds share their episodes
+    (one evaluation seed for the grid), the interval is Wilson's at the number of distinct episodes: one
+    episode's outcomes at several seeds are not independent, so it is the conservative (wider) bound."""
+    runs = [(c, r) for c in cells for r in c["eval"]]
+    if not runs:
         return None
-    k = sum(r[key] == "1" for r in episodes)
-    lo, hi = wilson(k, len(episodes))
-    return (k / len(episodes), lo, hi)
+    rate = sum(r[key] == "1" for _, r in runs) / len(runs)
+    n = distinct_episodes(cells)
+    lo, hi = wilson(rate * n, n)
+    return (rate, lo, hi)
+
+
+def distinct_episodes(cells):
+    """How many different evaluation episodes the cells ran (paired.episode_identity)."""
+    return len({episode_identity(c, r) for c in cells for r in c["eval"]})
 
 
 def save(fig, out, name):
@@ -126,7 +135,10 @@ def line_style(agents, agent):
 def convergence_axes(ax, exp, scene, agents, colour, window):
     drawn = False
     for agent in agents:
-        runs = [np.array([float(r["return"]) for r in c["train"]]) for c in exp.of(scene, agent) if c["train"]]
+        # A cell whose training is another's (trains_with: the same learner evaluated under the supervisor)
+        # would draw that training a second time, over the first.
+        runs = [np.array([float(r["return"]) for r in c["train"]]) for c in exp.of(scene, agent)
+                if c["train"] and not c.get("trains_with")]
         if not runs:
             continue
         n = min(len(r) for r in runs)
@@ -256,12 +268,12 @@ def figure_rates(exp, out, colour):
         dodge = 0.5 * (rank - (len(exp.agents) - 1) / 2)  # side by side at each feature count
         xs, rates = [], {"success": [], "collision": []}
         for scene in exp.scenes:
-            eps = [r for c in exp.of(scene, agent) for r in c["eval"]]
-            if not eps:
+            cells = [c for c in exp.of(scene, agent) if c["eval"]]
+            if not cells:
                 continue
             xs.append(exp.dim(scene))
             for key in rates:
-                rates[key].append(pooled_rate(eps, key))
+                rates[key].append(pooled_rate(cells, key))
         order = np.argsort(xs)
         for ax, key in zip(axes, ("success", "collision")):
             pts = [rates[key][i] for i in order]
@@ -513,12 +525,11 @@ def rates_rows(exp):
     rows = []
     for scene in exp.scenes:
         for agent in exp.agents:
-            cells = [c for c in exp.of(scene, agent) if c["done"]]
-            eps = [r for c in cells for r in c["eval"]]
-            if not eps:
+            cells = [c for c in exp.of(scene, agent) if c["done"] and c["eval"]]
+            if not cells:
                 continue
-            rates = [pooled_rate(eps, key) for key in ("success", "collision", "out_of_bounds")]
-            rows.append([scene, agent, len(cells), len(eps)] +
+            rates = [pooled_rate(cells, key) for key in ("success", "collision", "out_of_bounds")]
+            rows.append([scene, agent, len(cells), distinct_episodes(cells)] +
                         [f"{100 * r:.0f} [{100 * lo:.0f}, {100 * hi:.0f}]" for r, lo, hi in rates])
     return rows
 
@@ -644,15 +655,34 @@ def length_blocks(exp, table, runs):
             ("table", header, paper)]
 
 
+def revisions(exp):
+    """The binaries the finished cells ran, as their evaluations' summaries record them: "cells of git
+    revision R" (with counts when there are several). experiment.json's revision is the last process that
+    wrote it, which may have run no cell."""
+    found = {}
+    for c in exp.cells:
+        if c["done"] and c["summary"]:
+            rev = str(c["summary"].get("git_revision", "unrecorded"))
+            found[rev] = found.get(rev, 0) + 1
+    if not found:
+        return f"git revision {exp.grid.get('git_revision', '?')} (experiment.json; no finished cell)"
+    if len(found) == 1:
+        return f"every finished cell of git revision {next(iter(found))}"
+    listed = ", ".join(f"{rev} ({n} cells)" for rev, n in sorted(found.items(), key=lambda kv: -kv[1]))
+    return f"finished cells of SEVERAL git revisions: {listed}"
+
+
 def report_blocks(exp, rows, table, figures, stats):
     done = sum(c["done"] for c in exp.cells)
     runs = stats["runs"]
     blocks = [("h1", f"Report: {exp.grid['name']}"), ("p", exp.grid.get("description", "")),
-              ("p", f"{done} of {len(exp.cells)} cells done; git revision {exp.grid.get('git_revision', '?')}; "
+              ("p", f"{done} of {len(exp.cells)} cells done; {revisions(exp)}; "
                     f"{exp.grid.get('eval_episodes', '?')} greedy evaluation episodes per cell."),
               ("h2", "Rates by scene and agent (finished cells, evaluation episodes pooled over seeds)"),
-              ("p", "Episode-level: every evaluation episode counts once, whichever seed's network ran it; the "
-                    "seed-level statistics below count seeds. " + seeds_note(runs)),
+              ("p", "Episode-level: a rate pools every evaluation of the agent's finished cells; 'episodes' "
+                    "counts the distinct evaluation episodes (cells of one evaluation seed share theirs), and each "
+                    "95% Wilson interval is taken at that number, the conservative bound where seeds share "
+                    "episodes; the seed-level statistics below count seeds. " + seeds_note(runs)),
               ("table", ["scene", "agent", "cells", "episodes", "success % [95% Wilson]",
                          "collision % [95% Wilson]", "out of bounds % [95% Wilson]"], rates_rows(exp))]
     blocks += seed_level_blocks(exp, stats)
@@ -672,16 +702,18 @@ def paired_blocks(exp, runs):
     used = [r for r in runs if r["agent"] in {row[1] for row in paired} | {reference}]
     return [("h2", f"{reference} against each agent, on the same evaluation episodes "
                    f"(conditional on the trained networks)"),
-            ("p", f"Per scene: the evaluation episodes both ran (same seed and episode: the same start, targets "
-                  f"and world); on how many of them only {reference} succeeded (collided) and only the other "
-                  f"agent did; p: McNemar's exact test (a two-sided sign test on those episodes); Holm: p adjusted "
+            ("p", f"Per scene: the evaluation episodes both ran (the same evaluation seed and episode: the same "
+                  f"start, targets and world); on how many of them {reference} succeeded (collided) more often "
+                  f"than the other agent and on how many less (an episode run at several training seeds, as where "
+                  f"the seeds share one evaluation seed, counts once, by its seeds' share); p: a two-sided sign "
+                  f"test on those episodes (McNemar's exact test where every seed has episodes of its own); Holm: p adjusted "
                   f"over the scene's comparisons on that metric (read a difference as shown where it is below 0.05). "
                   f"Conditional on the trained networks: the test holds each agent's trained networks fixed and "
                   f"takes only the evaluation episodes as random, so it says whether these networks differ on these "
                   f"episodes, and nothing about another training seed (for that, the seed-level statistics above). "
                   + seeds_note(used)),
-            ("table", ["scene", "agent", "episodes", f"success: {reference} only / agent only", "p",
-                       "Holm", f"collision: {reference} only / agent only", "p", "Holm"], paired)]
+            ("table", ["scene", "agent", "episodes", f"success: {reference} more / less often", "p",
+                       "Holm", f"collision: {reference} more / less often", "p", "Holm"], paired)]
 
 
 def progress(message):

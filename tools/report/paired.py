@@ -1,7 +1,8 @@
 """Paired comparisons of agents on the same evaluation episodes. Every cell of a scene and seed is
 evaluated on the same episodes (the same start, targets and world, episode for episode), so two agents
-can be compared on the episodes where exactly one of them succeeds (or collides): McNemar's exact test,
-i.e. a two-sided sign test on those discordant episodes. It detects differences that two overlapping
+can be compared on the episodes where one of them does better: a two-sided sign test on those episodes
+(McNemar's exact test where each seed has episodes of its own; where the seeds share one evaluation seed,
+each episode counts once, with its seeds' mean). It detects differences that two overlapping
 Wilson intervals of the pooled rates leave open. Without plotting (tested without matplotlib)."""
 import math
 
@@ -26,39 +27,50 @@ def holm(ps):
     return adjusted
 
 
-def episode_pairs(reference_cells, other_cells):
-    """(reference row, other row) for every evaluation episode both agents ran: same seed, same episode,
-    and the same evaluation seed (the cells' eval/config.yaml; cells that do not record it pair by seed)."""
-    by_seed = {c["seed"]: (c.get("eval_seed"), {r["episode"]: r for r in c["eval"]})
-               for c in reference_cells if c["done"]}
-    pairs = []
-    for c in other_cells:
-        eval_seed, ref = by_seed.get(c["seed"], (None, None))
-        if not c["done"] or ref is None or eval_seed != c.get("eval_seed"):
+def episode_identity(cell, row):
+    """Which evaluation episode a row is: its evaluation seed (cells that do not record it: their cell
+    seed, as every cell then evaluated on a seed of its own) and its index. Cells of one evaluation seed
+    share their episodes, seed after seed."""
+    seed = cell.get("eval_seed")
+    return ("eval seed", seed) if seed is not None else ("cell seed", cell["seed"]), row["episode"]
+
+
+def episode_shares(cells, key):
+    """{episode identity: the share of CELLS (one per training seed) that ran it with KEY set}."""
+    counts = {}
+    for c in cells:
+        if not c["done"]:
             continue
-        pairs += [(ref[r["episode"]], r) for r in c["eval"] if r["episode"] in ref]
-    return pairs
+        for r in c["eval"]:
+            hit, ran = counts.get(episode_identity(c, r), (0, 0))
+            counts[episode_identity(c, r)] = (hit + (r[key] == "1"), ran + 1)
+    return {e: hit / ran for e, (hit, ran) in counts.items()}
 
 
-def discordant(pairs, key):
-    """Episodes where only the reference has `key` set, and where only the other agent has."""
-    only_ref = sum(a[key] == "1" and b[key] != "1" for a, b in pairs)
-    only_other = sum(b[key] == "1" and a[key] != "1" for a, b in pairs)
-    return only_ref, only_other
+def episode_differences(reference_cells, other_cells, key):
+    """For every evaluation episode both agents ran, the reference's share of seeds with KEY set minus the
+    other's: one number per episode, the unit the test counts. Where every cell has episodes of its own
+    (one per seed) a difference is -1, 0 or 1, and the sign test below is McNemar's exact test on the
+    discordant pairs; where the seeds share their episodes (one evaluation seed for the grid), an episode
+    counts once, with the seeds' mean, since one episode's outcomes across seeds are not independent."""
+    ref, other = episode_shares(reference_cells, key), episode_shares(other_cells, key)
+    return [ref[e] - other[e] for e in ref if e in other]
 
 
 def paired_rows(exp, reference):
     """Per scene, `reference` against every other agent: [scene, agent, episodes, then for success and
-    for collision "reference only / agent only", the sign test's p and that p Holm-adjusted over the
-    scene's comparisons on the metric]."""
+    for collision "reference higher / agent higher" (episodes), the sign test's p and that p
+    Holm-adjusted over the scene's comparisons on the metric]."""
     rows = []
     for scene in exp.scenes:
         ref_cells = exp.of(scene, reference)
         found = []
         for agent in exp.agents:
-            pairs = episode_pairs(ref_cells, exp.of(scene, agent)) if agent != reference else []
-            if pairs:
-                found.append((agent, len(pairs), [discordant(pairs, key) for key in ("success", "collision")]))
+            if agent == reference:
+                continue
+            diffs = [episode_differences(ref_cells, exp.of(scene, agent), key) for key in ("success", "collision")]
+            if diffs[0]:
+                found.append((agent, len(diffs[0]), [(sum(d > 0 for d in ds), sum(d < 0 for d in ds)) for ds in diffs]))
         p = [[sign_test(*counts[k]) for _, _, counts in found] for k in (0, 1)]
         p_holm = [holm(p[0]), holm(p[1])]
         for i, (agent, n, counts) in enumerate(found):

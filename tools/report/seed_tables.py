@@ -46,6 +46,7 @@ def evaluation(cell, budget=None):
     return {"scene": cell["scene"], "agent": cell["agent"], "seed": cell["seed"], "learner": bool(cell["learner"]),
             "train_seed": cell.get("train_seed"), "eval_seed": stage.get("eval_seed"),
             "episodes": tuple(r["episode"] for r in rows), "n": len(rows), "stage": budget,
+            "rows": tuple(tuple(sorted(r.items())) for r in rows),
             "budget": final_budget(cell) if budget is None else budget, **rates_of(rows)}
 
 
@@ -133,6 +134,21 @@ def shared_part(runs):
             f"as the paired tests need")
 
 
+def untrained_part(runs):
+    """What a grid seed is to the untrained agents: their runs of one scene and evaluation seed that are
+    the same row for row (a deterministic agent on shared episodes) are counted."""
+    groups = {}
+    for r in runs:
+        if not r["learner"]:
+            groups.setdefault((r["scene"], r["agent"], r["eval_seed"], r["stage"]), []).append(r.get("rows", ("run at seed", r["seed"])))
+    repeated = sum(len(g) - len(set(g)) for g in groups.values())
+    if not repeated:
+        return "a grid seed sets their evaluation episodes where the file gives no eval_seed, and a planner's own seed"
+    return (f"{repeated} of their {sum(len(g) for g in groups.values())} runs repeat another run of the same agent "
+            f"and episodes row for row: a deterministic agent, whose seed-level interval therefore has no width; "
+            f"the episode-level rates count such episodes once")
+
+
 def seeds_note(runs):
     """What a table's numbers rest on: the training seeds, the evaluation seeds (listed when they
     differ), whether evaluation episodes are shared across agents, and any seed of the tuning range."""
@@ -142,7 +158,7 @@ def seeds_note(runs):
     untrained = sorted({r["seed"] for r in runs if not r["learner"]})
     parts = [f"training seeds {span(trained)}"] if trained else []
     if untrained:
-        parts.append(f"untrained agents at grid seeds {span(untrained)} (a seed only picks their evaluation episodes)")
+        parts.append(f"untrained agents at grid seeds {span(untrained)} ({untrained_part(runs)})")
     parts.append(evaluation_seeds_part(runs))
     shared = shared_part(runs)
     if shared:

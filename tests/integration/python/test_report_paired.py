@@ -36,7 +36,7 @@ def cell(agent, seed, eval_rows, done=True):
     return {"scene": "s", "agent": agent, "seed": seed, "done": done, "eval": eval_rows}
 
 
-def test_agents_pair_on_the_same_seed_and_episode_only():
+def test_cells_of_their_own_evaluation_seeds_pair_on_the_same_seed_and_episode_only():
     ref = [cell("dhea", 1, rows(("1", "0"), ("1", "0"), ("0", "1"))),
            cell("dhea", 2, rows(("0", "0"), ("1", "0")))]
     other = [cell("greedy", 1, rows(("0", "1"), ("1", "0"), ("1", "0"))),
@@ -52,6 +52,26 @@ def test_agents_pair_on_the_same_seed_and_episode_only():
     # collision: only greedy on seed 1 episode 0, only dhea on seed 1 episode 2.
     assert collision == "1 / 1" and p_collision == "1"
     assert holm_success == p_success and holm_collision == "1"  # one comparison: nothing to adjust
+
+
+def test_seeds_sharing_their_episodes_count_each_episode_once_with_the_seeds_mean():
+    # One evaluation seed (7) for every cell: three episodes, two dhea seeds, and greedy, deterministic,
+    # with the same rows at both seeds. Pairing seed by seed would count 6 pairs and greedy's rows twice.
+    def shared(agent, seed, eval_rows):
+        return {**cell(agent, seed, eval_rows), "eval_seed": 7}
+    ref = [shared("dhea", 1, rows(("1", "0"), ("1", "0"), ("0", "1"))),
+           shared("dhea", 2, rows(("1", "0"), ("0", "1"), ("0", "1")))]
+    greedy = rows(("0", "1"), ("0", "0"), ("0", "1"))
+    other = [shared("greedy", 1, greedy), shared("greedy", 2, greedy)]
+    table = paired.paired_rows(FakeExperiment(ref + other), "dhea")
+    scene, agent, n, success, p_success, _, collision, p_collision, _ = table[0]
+    assert (agent, n) == ("greedy", 3)
+    # success, seeds' mean per episode: dhea 1, 0.5, 0 against greedy 0, 0, 0: dhea higher on 2 episodes.
+    assert success == "2 / 0" and p_success == f"{paired.sign_test(2, 0):.2g}"
+    # collision: dhea 0, 0.5, 1 against greedy 1, 0, 1: dhea lower on episode 0, higher on episode 1.
+    assert collision == "1 / 1" and p_collision == "1"
+    # The shares: episode 1 ran by two seeds, one of which succeeded.
+    assert paired.episode_shares(ref, "success")[(("eval seed", 7), "1")] == 0.5
 
 
 def test_holm_steps_down_and_stays_monotone():

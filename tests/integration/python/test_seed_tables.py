@@ -31,9 +31,21 @@ def run(scene, agent, seed, eval_seed, learner=True, episodes=4, stage=None):
 def test_the_note_names_training_and_evaluation_seeds_and_that_episodes_are_shared():
     runs = [run("f9", a, s, 100000 + s, learner=a != "greedy") for a in ("dhea", "greedy") for s in (1, 2, 3, 5)]
     assert seed_tables.seeds_note(runs) == (
-        "Seeds: training seeds 1-3, 5; untrained agents at grid seeds 1-3, 5 (a seed only picks their evaluation "
-        "episodes); evaluation seeds 100001-100003, 100005 (cell seed + 100000); all agents of a scene and seed ran "
+        "Seeds: training seeds 1-3, 5; untrained agents at grid seeds 1-3, 5 (a grid seed sets their evaluation "
+        "episodes where the file gives no eval_seed, and a planner's own seed); evaluation seeds 100001-100003, "
+        "100005 (cell seed + 100000); all agents of a scene and seed ran "
         "the same evaluation episodes (one evaluation seed, episodes 0-3), as the paired tests need.")
+
+
+def test_the_note_says_which_untrained_runs_repeat_another_row_for_row():
+    # One evaluation seed for the grid: greedy (deterministic) gives the same rows at every grid seed, a
+    # planner with a seed of its own does not.
+    rows = (("episode", "0"), ("success", "1"))
+    runs = ([{**run("f9", "greedy", s, 7, learner=False), "rows": rows} for s in (1, 2, 3)] +
+            [{**run("f9", "rrt", s, 7, learner=False), "rows": (("episode", "0"), ("success", str(s % 2)))}
+             for s in (1, 2)])
+    assert "2 of their 5 runs repeat another run of the same agent and episodes row for row: a deterministic " \
+           "agent, whose seed-level interval therefore has no width" in seed_tables.seeds_note(runs)
 
 
 def test_the_note_lists_different_evaluation_seeds_and_says_the_episodes_do_not_pair():
@@ -265,7 +277,7 @@ def test_a_cell_evaluated_on_other_episodes_is_named_and_not_paired(tmp_path):
               else 100000 + seed)
     md = report(tmp_path)
     assert "NOT the same evaluation episodes across agents in f9 seed 2 (different evaluation seeds)" in md
-    rows = next(t for t in report_pages.markdown_tables(md) if "success: dhea_mecd only / agent only" in t[0])
+    rows = next(t for t in report_pages.markdown_tables(md) if "success: dhea_mecd more / less often" in t[0])
     episodes = {(r[0], r[1]): r[2] for r in rows[1:]}
     assert episodes["f9", "dqn"] == "12" and episodes["f18", "dqn"] == "16"  # seed 2's 4 episodes left out on f9
 
