@@ -205,6 +205,35 @@ TEST(Experiment, BadFilesFailBeforeAnyCellRunsWithTheirLocation) {
   EXPECT_EQ(rc, 2) << out;
   EXPECT_NE(out.find("m.yaml:3:"), std::string::npos) << out;
 
+  // What the scene loader and the registry refuse about an entry's values, at the entry's line: a scene
+  // override (the loader reads it as --set), an unknown agent or supervisor, a learner seed of the tuning
+  // range, a stage budget the training does not reach.
+  struct Entry {
+    std::string scene_set, agent, where, message;
+  };
+  for (const Entry& c :
+       {Entry{"{episode.max_step: 40}", "{name: greedy}", "e.yaml:4:", "episode.max_step = 40: "},
+        Entry{"{episode.max_steps: -5}", "{name: greedy}", "e.yaml:4:", "episode.max_steps = -5: "},
+        Entry{"{}", "{name: greedyy}", "e.yaml:6:", "unknown agent 'greedyy'"},
+        Entry{"{}", "{name: greedy, supervisor: rrtconnectt}", "e.yaml:6:", "rrtconnectt"},
+        Entry{"{}", "{name: dqn, params: {seed: 950000}}", "e.yaml:6:", "is in the tuning range"}}) {
+    const std::string file =
+        writeFile(dir / "e.yaml", "train_seeds: [1]\neval_seed: 700001\nscenes:\n  - {file: " + scene +
+                                      ", set: " + c.scene_set + "}\nagents:\n  - " + c.agent + "\n");
+    std::tie(rc, out) = runAuvlab("experiment " + file + " --check");
+    EXPECT_EQ(rc, 2) << c.scene_set << c.agent << out;
+    EXPECT_NE(out.find(c.where), std::string::npos) << c.scene_set << c.agent << out;
+    EXPECT_NE(out.find(c.message), std::string::npos) << c.scene_set << c.agent << out;
+  }
+  const std::string late = writeFile(dir / "late.yaml",
+                                     "seeds: [1]\ntrain_episodes: 6\neval_at: [3, 10]\nscenes:\n"
+                                     "  - {file: " +
+                                         scene + "}\nagents:\n  - {name: greedy}\n");
+  std::tie(rc, out) = runAuvlab("experiment " + late + " --check");
+  EXPECT_EQ(rc, 2) << out;
+  EXPECT_NE(out.find("late.yaml:3:"), std::string::npos) << out;
+  EXPECT_NE(out.find("budget 10 is not below train_episodes (6)"), std::string::npos) << out;
+
   // A seed given twice (two cells of one id) or past what a double holds exactly (read as another).
   struct Seeds {
     std::string text, where, message;
@@ -833,6 +862,14 @@ TEST(Experiment, DryRunEstimatesTheCoreHoursFromRatesTheMeasureCommandWrote) {
   auto [code, output] = runAuvlab("experiment " + file + " --dry-run");
   EXPECT_EQ(code, 2) << "no rates measured yet: " << output;
   EXPECT_NE(output.find(rates + ": no measured rates"), std::string::npos) << output;
+  // The probes' runs go into a scratch folder, not into a grid's directory.
+  fs::create_directories(dir / "grid");
+  writeFile(dir / "grid" / "experiment.json", "{}\n");
+  std::tie(code, output) =
+      runAuvlab("experiment " + file + " --measure-rates --rate-episodes 2 --out " + (dir / "grid").string());
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_NE(output.find("--out is a grid's directory"), std::string::npos) << output;
+  EXPECT_FALSE(fs::exists(dir / "grid" / "rates"));
   std::tie(code, output) =
       runAuvlab("experiment " + file + " --measure-rates --rate-episodes 2 --out " + (dir / "work").string());
   ASSERT_EQ(code, 0) << output;
@@ -940,6 +977,50 @@ TEST(Experiment, RatesFromCellsAreTheFinishedCellsStepsOverTheirSecondsAndScaleT
       runAuvlab("experiment " + other + " --rates-from-cells --out " + out.string() + " --rates " + rates);
   EXPECT_EQ(code, 2) << output;
   EXPECT_NE(output.find(out.string()), std::string::npos) << output;
+}
+
+// A grid records its scenes' files and overrides, not their contents: an edit of a scene file under
+// finished cells would mix two worlds in one grid, so every start compares each scene with what its cells
+// ran, and --check --out DIR checks DIR as a start would.
+TEST(Experiment, ASceneFileEditedUnderFinishedCellsIsRefusedNamingTheKeyThatChanged) {
+  const fs::path dir = tempDir("experiment-scene-edited");
+  const fs::path scene = dir / "world.yaml";
+  const std::string world =
+      "include: " + sourcePath("scenes/learning_basic.yaml") + "\nepisode:\n  max_steps: 20\n";
+  writeFile(scene, world);
+  const std::string file = writeFile(
+      dir / "grid.yaml", "name: g\nseeds: [1, 2]\neval_episodes: 1\nscenes:\n  - {file: " + scene.string() +
+                             ", label: s}\nagents:\n  - {name: greedy}\n");
+  const fs::path out = dir / "out";
+  auto [rc, said] =
+      runAuvlab("experiment " + file + " --out " + out.string() + " --cell s/greedy/seed-1 --quiet");
+  ASSERT_EQ(rc, 0) << said;
+  writeFile(scene, world.substr(0, world.size() - 3) + "22\n");
+  for (const char* how : {" --quiet", " --cell s/greedy/seed-2 --quiet", " --check"}) {
+    std::tie(rc, said) = runAuvlab("experiment " + file + " --out " + out.string() + std::string(how));
+    EXPECT_EQ(rc, 2) << how << said;
+    EXPECT_NE(said.find("grid.yaml:5:"), std::string::npos) << how << said;
+    EXPECT_NE(
+        said.find("scene 's' is not the one cell s/greedy/seed-1 ran (scene.episode.max_steps 20 -> 22"),
+        std::string::npos)
+        << how << said;
+    EXPECT_FALSE(fs::exists(out / "cells" / "s" / "greedy" / "seed-2" / "eval")) << how;
+  }
+  writeFile(scene, world);
+  std::tie(rc, said) = runAuvlab("experiment " + file + " --out " + out.string() + " --quiet");
+  EXPECT_EQ(rc, 0) << said;
+  // --check --out checks the folder as a start does: a file, a folder of other files.
+  writeFile(dir / "afile", "mine\n");
+  fs::create_directories(dir / "other");
+  writeFile(dir / "other" / "notes.txt", "mine\n");
+  for (const auto& [where, message] : {std::pair<std::string, std::string>{"afile", "is not a folder"},
+                                       {"other", "holds other files and no experiment"}}) {
+    std::tie(rc, said) = runAuvlab("experiment " + file + " --check --out " + (dir / where).string());
+    EXPECT_EQ(rc, 2) << said;
+    EXPECT_NE(said.find(message), std::string::npos) << said;
+  }
+  EXPECT_EQ(readFile((dir / "afile").string()), "mine\n");
+  fs::remove_all(dir);
 }
 
 // Nothing is written outside a grid's directory, and nothing of a user's is written over: a folder of

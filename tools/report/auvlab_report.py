@@ -30,6 +30,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import warnings
 
 import matplotlib
 
@@ -423,7 +424,9 @@ def figure_trajectory(exp, out, cell, episode):
                 tc = ax.contourf(xs, ys, z, levels=14, cmap="Blues_r", alpha=0.6)
                 fig.colorbar(tc, ax=ax, label="seabed z (m)")
             else:
-                top = np.nanmax(z, axis=0 if a == 0 else 1)
+                with warnings.catch_warnings():  # a column the seabed's cells miss is NaN, drawn as a gap
+                    warnings.simplefilter("ignore", RuntimeWarning)
+                    top = np.nanmax(z, axis=0 if a == 0 else 1)
                 ax.fill_between(xs if a == 0 else ys, lo[2], top, color="tan", alpha=0.6, label="seabed (highest)")
         draw_footprints(ax, view, a, b)
         for i in range(targets.shape[1]):
@@ -511,7 +514,8 @@ def cell_rows(exp):
             "mean_return": s.get("mean_return", float("nan")),
             "train_episodes": len(c["train"]),
             "train_env_steps": sum(int(r["steps"]) for r in train),
-            "wall_time_s": float(t.get("wall_time_s", 0.0)) + float(s.get("wall_time_s", 0.0)),
+            "wall_time_s": float(t.get("wall_time_s", 0.0)) + float(s.get("wall_time_s", 0.0)) +
+                           sum(float(st["summary"].get("wall_time_s", 0.0)) for st in c["stages"].values()),
             "trains_with": c.get("trains_with", ""),
             "train_seed": "" if c.get("train_seed") is None else c["train_seed"],
             "eval_seed": "" if c.get("eval_seed") is None else c["eval_seed"],
@@ -730,6 +734,10 @@ def cells_read(done, total):
 def main():
     """Writes ROOT/report/ whole or not at all: into a new folder beside it, swapped in when done, so a
     refused input or a stop midway leaves the previous report as it was."""
+    if len(sys.argv) != 2 or sys.argv[1].startswith("-"):
+        print("usage: auvlab_report.py DIR  (the experiment directory; `auvlab report DIR` runs this)",
+              file=sys.stderr)
+        sys.exit(0 if sys.argv[1:] in (["-h"], ["--help"]) else EXIT_BAD_INPUT)
     root = sys.argv[1]
     final = os.path.join(root, "report")
     out = None

@@ -27,7 +27,9 @@
 #include "auvlab/run/trainer.h"
 #include "auvlab/scene/scene_loader.h"
 #include "child_commands.h"
+#include "entry_errors.h"
 #include "json_record.h"
+#include "scene_difference.h"
 
 namespace auvlab {
 namespace fs = std::filesystem;
@@ -89,6 +91,10 @@ void checkSeedRoles(V& v, ExperimentConfig& c) {
   for (std::size_t i = 0; i < c.eval_at.size(); ++i) {
     v.check(c.eval_at[i] == std::floor(c.eval_at[i]), "eval_at", "budgets must be whole numbers of episodes");
     v.check(i == 0 || c.eval_at[i] > c.eval_at[i - 1], "eval_at", "budgets must be ascending");
+    v.check(c.eval_at[i] < c.train_episodes, "eval_at",
+            "budget " + std::to_string(static_cast<long long>(c.eval_at[i])) +
+                " is not below train_episodes (" + std::to_string(c.train_episodes) +
+                "): the final evaluation is that budget's");
   }
 }
 
@@ -162,6 +168,29 @@ void shareEqualTrainings(std::vector<ExperimentCell>& cells) {
 }
 }  // namespace
 
+namespace {
+/// An agent entry's alias, parameters and supervisor against the registry, each error at its entry: a
+/// parameter's at its value, an unknown alias or planner at the entry's name.
+void checkAgent(const ExperimentAgent& a, const PluginRegistry& registry) {
+  const std::string what = "agent '" + a.label + "'";
+  try {
+    // Constructing the set checks every value against the declared parameters.
+    const ParamSet checked(registry.agentParams(a.name), a.params, what);
+    if (!a.supervisor.empty()) registry.require(a.supervisor, PluginKind::Planner);
+  } catch (const ConfigError& e) {
+    if (e.where().line > 0) throw;  // a parameter's value, at its own place in the file already
+    rethrowAtEntry(e, {}, what, a.at, a.at);
+  }
+  for (const ParamValue& p : a.params) {
+    std::uint64_t seed = 0;
+    const bool whole = !p.value.empty() && std::all_of(p.value.begin(), p.value.end(), ::isdigit);
+    if (p.key == "seed" && whole && (seed = std::stoull(p.value), isTuningSeed(seed)))
+      throw ConfigError(p.where, what + ": params.seed " + p.value + " is in the tuning range " +
+                                     tuningSeedRange() + " (the seeds tuning and probes use)");
+  }
+}
+}  // namespace
+
 ExperimentConfig loadExperiment(const std::string& file, const PluginRegistry& registry) {
   ExperimentConfig c = readConfig<ExperimentConfig>(ConfigNode::loadFile(file, {}, "experiment file"));
   c.source_file = file;
@@ -170,13 +199,18 @@ ExperimentConfig loadExperiment(const std::string& file, const PluginRegistry& r
   if (c.agents.empty()) throw ConfigError(c.agents_at, "agents: the list is empty");
   std::set<std::string> labels;
   for (auto& s : c.scenes) {
-    const SceneConfig scene = loadScene(s.file, sceneOverrides(s));
+    SceneConfig scene;
+    try {
+      scene = loadScene(s.file, sceneOverrides(s));
+      registry.require(scene.collision.backend, PluginKind::CollisionBackend);
+    } catch (const ConfigError& e) {
+      rethrowAtEntry(e, {{"", &s.set}}, "scene " + s.file, s.at, s.at);
+    }
     const SourceLocation& at = s.label_at.line > 0 ? s.label_at : s.at;
     if (s.label.empty()) s.label = scene.name;
     checkLabel(at, "scenes", s.label);
     if (!labels.insert("scene/" + s.label).second)
       throw ConfigError(at, "scenes: label '" + s.label + "' is used twice");
-    registry.require(scene.collision.backend, PluginKind::CollisionBackend);
   }
   for (auto& a : c.agents) {
     const SourceLocation& at = a.label_at.line > 0 ? a.label_at : a.at;
@@ -184,9 +218,7 @@ ExperimentConfig loadExperiment(const std::string& file, const PluginRegistry& r
     checkLabel(at, "agents", a.label);
     if (!labels.insert("agent/" + a.label).second)
       throw ConfigError(at, "agents: label '" + a.label + "' is used twice (give each entry a label)");
-    // Constructing the set checks every value against the declared parameters.
-    const ParamSet checked(registry.agentParams(a.name), a.params, "agent '" + a.label + "'");
-    if (!a.supervisor.empty()) registry.require(a.supervisor, PluginKind::Planner);
+    checkAgent(a, registry);
   }
   return c;
 }
@@ -498,22 +530,70 @@ void checkGridOwner(const std::string& out_dir, const nlohmann::json& grid) {
 }
 }  // namespace
 
-void checkExperimentDirectory(const ExperimentOptions& o, const ExperimentConfig& config,
-                              const std::vector<ExperimentCell>& cells) {
-  checkGridOwner(o.out_dir, gridRecord(o, config, cells));
-}
-
 /// --out DIR: a new or empty folder, or an experiment's (its experiment.json, or the cells/ that `--cell`
 /// processes write); a folder of other files is refused rather than written over (its experiment.yaml,
 /// slurm/ or report/ would be replaced).
 void requireExperimentFolder(const fs::path& dir) {
-  if (pathKind(dir) != PathKind::Directory || pathKind(dir / "experiment.json") == PathKind::File ||
+  const PathKind kind = pathKind(dir);
+  if (kind == PathKind::Missing) return;
+  if (kind != PathKind::Directory)
+    throw ConfigError(SourceLocation{dir.string(), 0, 0},
+                      "--out: is not a folder; give a new or empty folder");
+  if (pathKind(dir / "experiment.json") == PathKind::File ||
       fs::is_directory(fs::symlink_status(dir / "cells")))
     return;
   if (!holdsOnly(dir, {".lock"}))
     throw ConfigError(SourceLocation{dir.string(), 0, 0},
                       "--out: the folder holds other files and no experiment (experiment.json); give a new "
                       "or empty folder");
+}
+
+namespace {
+/// The scene of a resolved configuration without what is a cell's own (the agent, the supervisor).
+YAML::Node worldOf(YAML::Node scene) {
+  for (const char* own : {"agent", "supervisor"}) scene.remove(own);
+  return scene;
+}
+}  // namespace
+
+namespace {
+/// The grid records each cell's scene file and overrides, not the file's contents: a scene file (or one
+/// it includes) edited under finished cells would put cells of two worlds in one grid. Each scene's
+/// resolved form is compared with what a cell of it ran (its train/ or eval/ config.yaml), on the keys
+/// both hold (a build of another version may write more or fewer, each at its default).
+void checkScenesUnchanged(const ExperimentConfig& config, const std::vector<ExperimentCell>& cells) {
+  for (const ExperimentScene& s : config.scenes) {
+    for (const ExperimentCell& c : cells) {
+      if (c.scene != &s) continue;
+      const fs::path dir(c.dir);
+      const fs::path ran = pathKind(dir / "eval" / "config.yaml") == PathKind::File
+                               ? dir / "eval" / "config.yaml"
+                               : dir / "train" / "config.yaml";
+      if (pathKind(ran) != PathKind::File) continue;
+      YAML::Node was;
+      try {
+        was = YAML::LoadFile(ran.string())["scene"];
+      } catch (const YAML::Exception& e) {
+        throw ConfigError(SourceLocation{ran.string(), 0, 0}, std::string("cannot be read: ") + e.what());
+      }
+      const YAML::Node now = YAML::Load(resolvedSceneYaml(loadScene(s.file, sceneOverrides(s))));
+      const std::string d = sceneDifference(worldOf(was), worldOf(now), "scene", SceneKeys::CommonOnly);
+      if (!d.empty())
+        throw ConfigError(s.at, "scene '" + s.label + "' is not the one cell " + c.id() + " ran (" + d +
+                                    ", " + ran.string() +
+                                    "): its file, or one it includes, changed since; a grid's "
+                                    "cells run one world (restore the file, or give a new --out)");
+      break;  // one cell of the scene stands for all: each cell of it was checked against the first
+    }
+  }
+}
+}  // namespace
+
+void checkExperimentDirectory(const ExperimentOptions& o, const ExperimentConfig& config,
+                              const std::vector<ExperimentCell>& cells) {
+  requireExperimentFolder(o.out_dir);
+  checkGridOwner(o.out_dir, gridRecord(o, config, cells));
+  checkScenesUnchanged(config, cells);
 }
 
 std::vector<ExperimentCell> prepareExperiment(const ExperimentOptions& o, const PluginRegistry& registry,
@@ -525,6 +605,7 @@ std::vector<ExperimentCell> prepareExperiment(const ExperimentOptions& o, const 
   owner.emplace(o.out_dir);  // one process per grid directory: a second one is refused (exit 2)
   const nlohmann::json grid = gridRecord(o, config, cells);
   checkGridOwner(o.out_dir, grid);
+  checkScenesUnchanged(config, cells);
   writeFileAtomic((fs::path(o.out_dir) / "experiment.json").string(), grid.dump(2) + "\n");
   writeFileAtomic((fs::path(o.out_dir) / "experiment.yaml").string(), readTextFile(o.file));
   return cells;
@@ -540,6 +621,7 @@ int runExperimentCell(const ExperimentOptions& o, const std::string& cell_id,
     throw ConfigError(SourceLocation{o.file, 0, 0},
                       "--cell " + cell_id + ": no such cell (`auvlab experiment FILE --check` lists them)");
   const ExperimentCell& cell = *it;
+  checkScenesUnchanged(config, cells);  // a cell started alone (a Slurm task) runs the grid's world too
   const fs::path dir(cell.dir);
   requireWithin(o.out_dir, dir);
   for (const std::string& stage : cellStages(cell)) requireWithin(o.out_dir, dir / stage);

@@ -347,6 +347,11 @@ int measureAgentRates(const ExperimentOptions& o, const ExperimentConfig& config
   if (o.out_dir.empty())
     throw ConfigError("--measure-rates: --out WORK is required (the probes' runs go there)");
   if (episodes < 2) throw ConfigError("--rate-episodes must be at least 2");
+  if (pathKind(fs::path(o.out_dir) / "experiment.json") != PathKind::Missing)
+    throw ConfigError(
+        SourceLocation{o.out_dir, 0, 0},
+        "--measure-rates: --out is a grid's directory; the probes' runs go into a scratch folder "
+        "of their own (the grid's finished cells give rates with --rates-from-cells)");
   nlohmann::json file = readRates(rates_file, /*must_exist=*/false);
   std::map<std::string, const ExperimentCell*> probes;  // key/dim -> a cell of it
   const auto cells = experimentCells(config, registry, o.out_dir);

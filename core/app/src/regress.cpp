@@ -22,6 +22,7 @@
 #include "auvlab/run/run_lock.h"
 #include "auvlab/scene/scene_loader.h"
 #include "child_commands.h"
+#include "entry_errors.h"
 #include "json_record.h"
 #include "regress_compare.h"
 
@@ -116,16 +117,8 @@ namespace {
 /// there and says which case read it.
 [[noreturn]] void rethrowAtCase(const ConfigError& e, const RegressionCase& c,
                                 const SourceLocation& fallback) {
-  const std::string& from = e.where().file;
-  const std::string what = "case '" + c.name + "': ";
-  for (const auto* list : {&c.set, &c.agent.params})
-    for (const ParamValue& p : *list)
-      if (from == "--set " + std::string(list == &c.set ? "" : "agent.params.") + p.key + "=" + p.value)
-        throw ConfigError(p.where, what + p.key + " = " + p.value + ": " + e.message());
-  if (!from.empty() && from.rfind("--", 0) != 0)
-    throw ConfigError(e.where(), e.message() + " (read for " + what.substr(0, what.size() - 2) + " at " +
-                                     c.name_at.str() + ")");
-  throw ConfigError(fallback, what + e.message());
+  rethrowAtEntry(e, {{"", &c.set}, {"agent.params.", &c.agent.params}}, "case '" + c.name + "'", c.name_at,
+                 fallback);
 }
 
 void checkCase(RegressionCase& c, const PluginRegistry& registry) {

@@ -16,6 +16,7 @@
 #include "auvlab/run/checkpoint.h"
 #include "auvlab/run/episode_runner.h"
 #include "json_record.h"
+#include "scene_difference.h"
 
 namespace auvlab {
 namespace fs = std::filesystem;
@@ -328,47 +329,14 @@ void noteIdentities(const RegressionCase& c, const nlohmann::json& record, const
 }  // namespace
 
 namespace {
-std::string yamlText(const YAML::Node& n) {
-  YAML::Emitter out;
-  out << YAML::Flow << n;
-  return out.c_str();
-}
-
-/// The first key path where two resolved scenes differ, as "KEY WAS -> NOW" ("" when none). A file entry
-/// (a resolved scene names its files by absolute path) compares by file name, so that a record made in
-/// another checkout matches.
-std::string sceneDifference(const YAML::Node& was, const YAML::Node& now, const std::string& at) {
-  const auto change = [&] { return at + " " + yamlText(was) + " -> " + yamlText(now); };
-  if (was.Type() != now.Type()) return change();
-  if (was.IsScalar()) {
-    const std::string &a = was.Scalar(), &b = now.Scalar();
-    const bool files = a.rfind('/', 0) == 0 && b.rfind('/', 0) == 0;
-    return (files ? fs::path(a).filename() == fs::path(b).filename() : a == b) ? "" : change();
-  }
-  if (was.IsSequence()) {
-    if (was.size() != now.size()) return change();
-    for (std::size_t i = 0; i < was.size(); ++i)
-      if (auto d = sceneDifference(was[i], now[i], at + "[" + std::to_string(i) + "]"); !d.empty()) return d;
-    return "";
-  }
-  if (!was.IsMap()) return "";
-  for (const auto& kv : was) {
-    const std::string key = kv.first.Scalar();
-    if (!now[key]) return at + "." + key + " removed";
-    if (auto d = sceneDifference(kv.second, now[key], at + "." + key); !d.empty()) return d;
-  }
-  for (const auto& kv : now)
-    if (!was[kv.first.Scalar()]) return at + "." + kv.first.Scalar() + " added";
-  return "";
-}
-
 /// Notes where the rerun's resolved scene (its config.yaml) differs from the record's though the case's
 /// definition is the same: the scene file, or a file it includes, changed since the record.
 void noteSceneChange(const fs::path& before, const fs::path& now, CaseVerdict& v) {
   try {
     const YAML::Node a = YAML::LoadFile((before / "config.yaml").string()),
                      b = YAML::LoadFile((now / "config.yaml").string());
-    if (const std::string d = sceneDifference(a["scene"], b["scene"], "scene"); !d.empty())
+    if (const std::string d = sceneDifference(a["scene"], b["scene"], "scene", SceneKeys::MustMatch);
+        !d.empty())
       v.notes.push_back("the resolved scene differs from the record's (" + d +
                         "): the scene file or one it includes changed since the record");
   } catch (const YAML::Exception& e) {
