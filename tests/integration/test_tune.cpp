@@ -231,4 +231,31 @@ TEST(Tune, BadInputIsExitTwoBeforeAnyTrialRuns) {
   refused("--agent dqn --set agent.params.seed=5",
           "the learner's seed of a study must be in the tuning seeds");
   refused("--agent dqn --set agent.params.lr=7", "lr");
+  writeFile(dir / "afile", "mine\n");
+  auto [rc, out] = runAuvlab("tune " + scene + " --agent dqn --episodes 4 --out " + (dir / "afile").string());
+  EXPECT_EQ(rc, 2) << out;
+  EXPECT_NE(out.find("--out is not a folder"), std::string::npos) << out;
+  EXPECT_EQ(readFile((dir / "afile").string()), "mine\n");
+}
+
+// The study records its scene's file name and overrides; an edit of the file (or of one it includes)
+// between sessions would mix two worlds' trials, so the resolved scene's digest is part of the study.
+TEST(Tune, AResumeAfterTheSceneFileWasEditedIsRefused) {
+  const fs::path dir = tempDir("tune-scene-edited");
+  const fs::path scene = dir / "world.yaml";
+  const std::string world =
+      "include: " + sourcePath("scenes/learning_basic.yaml") + "\nepisode:\n  max_steps: 30\n";
+  writeFile(scene, world);
+  const std::string study = "tune " + scene.string() +
+                            " --agent dqn --episodes 2 --eval-at 2 --eval-episodes 1 --jobs 1 --out " +
+                            (dir / "study").string();
+  auto [rc, out] = runAuvlab(study + " --trials 1");
+  ASSERT_EQ(rc, 0) << out;
+  writeFile(scene, world.substr(0, world.size() - 3) + "31\n");
+  std::tie(rc, out) = runAuvlab(study + " --trials 2 --resume");
+  EXPECT_EQ(rc, 2) << out;
+  EXPECT_NE(out.find("scene_digest"), std::string::npos) << out;
+  writeFile(scene, world);
+  std::tie(rc, out) = runAuvlab(study + " --trials 2 --resume");
+  EXPECT_EQ(rc, 0) << out;
 }

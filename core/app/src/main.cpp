@@ -41,6 +41,7 @@
 #include "auvlab/run/job_agent.h"
 #include "auvlab/run/trainer.h"
 #include "auvlab/scene/scene_loader.h"
+#include "scene_difference.h"
 
 namespace {
 namespace fs = std::filesystem;
@@ -637,10 +638,14 @@ Command tuneCommand(CLI::App& app, Common& common) {
                 "keep every trial's checkpoints (default: removed once the trial is over)");
   addOverrides(cmd, common);
   return {cmd, [o, &common](auvlab::PluginRegistry& registry) -> int {
-            auvlab::loadScene(o->scene, common.overrides);  // a bad scene: exit 2 at its FILE:LINE
+            // A bad scene: exit 2 at its FILE:LINE. Its digest lets --resume refuse an edited scene.
+            const auto scene = auvlab::loadScene(o->scene, common.overrides);
             registry.require(o->agent, auvlab::PluginKind::Learner);
             checkTuneSeeds(*o);
-            execTuneDriver(tuneDriverArgs(*o, common));
+            auto args = tuneDriverArgs(*o, common);
+            args.insert(args.end(), {"--scene-digest",
+                                     auvlab::sceneDigest(YAML::Load(auvlab::resolvedSceneYaml(scene)))});
+            execTuneDriver(std::move(args));
           }};
 }
 
