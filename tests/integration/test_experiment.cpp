@@ -719,7 +719,7 @@ TEST(Experiment, AGridIntoTheDirectoryOfAnotherGridIsRefusedNamingWhatDiffers) {
     }
     EXPECT_EQ(readFile((out / "experiment.json").string()), record);
   };
-  refused(grid("g", "[1, 2]", greedy), "seeds: [1.0] in the directory, [1.0,2.0] in the file");
+  refused(grid("g", "[1, 2]", greedy), "seeds: [1] in the directory, [1,2] in the file");
   refused(grid("g", "[1, 2]", greedy), "cell s18/greedy/seed-2 is in the file's grid only");
   refused(grid("h", "[1]", greedy), "name: \"g\" in the directory, \"h\" in the file");
   refused(grid("g", "[1]", "{name: greedy, supervisor: rrtconnect}"),

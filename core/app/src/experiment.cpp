@@ -392,6 +392,16 @@ std::vector<std::string> cellCommand(const ExperimentOptions& o) {
 }
 
 namespace {
+namespace {
+/// Seeds and budgets as the whole numbers they were checked to be (YAML numbers are read as doubles):
+/// experiment.json and the messages comparing it show 11, not 11.0; an older grid's 11.0 equals 11.
+std::vector<std::uint64_t> wholeNumbers(const std::vector<double>& values) {
+  std::vector<std::uint64_t> out;
+  for (double v : values) out.push_back(static_cast<std::uint64_t>(v));
+  return out;
+}
+}  // namespace
+
 /// DIR/experiment.json: the resolved grid, every cell's scene, agent, parameters, --set arguments, seed
 /// and directory.
 nlohmann::json gridRecord(const ExperimentOptions& o, const ExperimentConfig& config,
@@ -400,13 +410,13 @@ nlohmann::json gridRecord(const ExperimentOptions& o, const ExperimentConfig& co
                          {"description", config.description},
                          {"file", fs::absolute(o.file).string()},
                          {"git_revision", gitRevision()},
-                         {"seeds", config.seeds},
+                         {"seeds", wholeNumbers(config.seeds)},
                          {"eval_episodes", config.eval_episodes},
                          {"checkpoint_every", config.checkpoint_every},
                          {"cells", nlohmann::json::array()}};
   // Written only when the file sets them, so that a grid of the legacy form records what it always did.
   if (config.eval_seed >= 0) grid["eval_seed"] = static_cast<std::uint64_t>(config.eval_seed);
-  if (!config.eval_at.empty()) grid["eval_at"] = config.eval_at;
+  if (!config.eval_at.empty()) grid["eval_at"] = wholeNumbers(config.eval_at);
   for (const auto& c : cells) {
     nlohmann::json params = nlohmann::json::object();
     for (const auto& p : c.agent->params) params[p.key] = p.value;
