@@ -216,7 +216,9 @@ TEST(Experiment, BadFilesFailBeforeAnyCellRunsWithTheirLocation) {
         Entry{"{episode.max_steps: -5}", "{name: greedy}", "e.yaml:4:", "episode.max_steps = -5: "},
         Entry{"{}", "{name: greedyy}", "e.yaml:6:", "unknown agent 'greedyy'"},
         Entry{"{}", "{name: greedy, supervisor: rrtconnectt}", "e.yaml:6:", "rrtconnectt"},
-        Entry{"{}", "{name: dqn, params: {seed: 950000}}", "e.yaml:6:", "is in the tuning range"}}) {
+        Entry{"{}", "{name: dqn, params: {seed: 950000}}", "e.yaml:6:", "is in the tuning range"},
+        Entry{"{}", "{name: dqn, params: {seed: 9e5}}", "e.yaml:6:", "is in the tuning range"},
+        Entry{"{agent.params.warmup_steps: 10}", "{name: greedy}", "e.yaml:4:", "warmup_steps"}}) {
     const std::string file =
         writeFile(dir / "e.yaml", "train_seeds: [1]\neval_seed: 700001\nscenes:\n  - {file: " + scene +
                                       ", set: " + c.scene_set + "}\nagents:\n  - " + c.agent + "\n");
@@ -232,7 +234,18 @@ TEST(Experiment, BadFilesFailBeforeAnyCellRunsWithTheirLocation) {
   std::tie(rc, out) = runAuvlab("experiment " + late + " --check");
   EXPECT_EQ(rc, 2) << out;
   EXPECT_NE(out.find("late.yaml:3:"), std::string::npos) << out;
-  EXPECT_NE(out.find("budget 10 is not below train_episodes (6)"), std::string::npos) << out;
+  EXPECT_NE(out.find("budget 10 is not below any training budget (train_episodes 6"), std::string::npos)
+      << out;
+  // A stage below an agent's own larger budget is that agent's: not refused.
+  const std::string own = writeFile(dir / "own.yaml",
+                                    "seeds: [1]\ntrain_episodes: 4\neval_at: [2, 6]\nscenes:\n"
+                                    "  - {file: " +
+                                        scene +
+                                        "}\nagents:\n  - {name: dqn, "
+                                        "train_episodes: 8}\n  - {name: greedy}\n");
+  std::tie(rc, out) = runAuvlab("experiment " + own + " --check");
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("at 2, 6 and 8 episodes"), std::string::npos) << out;
 
   // A seed given twice (two cells of one id) or past what a double holds exactly (read as another).
   struct Seeds {
@@ -262,8 +275,8 @@ TEST(Experiment, BadFilesFailBeforeAnyCellRunsWithTheirLocation) {
   // Of the right syntax but another shape, too: a cell without its id, a number where text was written.
   const auto edited = [&](const std::string& from, const std::string& to) {
     const auto at = grid.find(from);
-    return at == std::string::npos ? std::string("missing ") + from
-                                   : grid.substr(0, at) + to + grid.substr(at + from.size());
+    if (at == std::string::npos) ADD_FAILURE() << "experiment.json holds no " << from << ":\n" << grid;
+    return at == std::string::npos ? grid : grid.substr(0, at) + to + grid.substr(at + from.size());
   };
   for (const auto& [file, text] : {std::pair<std::string, std::string>{"experiment.json", "{\"cells\": 5}"},
                                    {"experiment.json", "{\"cel"},
@@ -423,6 +436,9 @@ TEST(Experiment, SlurmDryRunPrintsOneArrayOverTheUnfinishedCellsAndRefusesBadArg
     EXPECT_EQ(rc, 2) << own << "\n" << out;
     EXPECT_NE(out.find("is the backend's own"), std::string::npos) << own << "\n" << out;
   }
+  std::tie(rc, out) = runAuvlab(submit + "--dry-run --slurm-arg=-Ha0-3");  // getopt: -H -a 0-3
+  EXPECT_EQ(rc, 2) << out;
+  EXPECT_NE(out.find("-H takes no value"), std::string::npos) << out;
   std::tie(rc, out) = runAuvlab(submit + "--dry-run --max-parallel -1");
   EXPECT_EQ(rc, 2) << out;
   fs::remove_all(dir);
@@ -884,6 +900,14 @@ TEST(Experiment, DryRunEstimatesTheCoreHoursFromRatesTheMeasureCommandWrote) {
     r["train_steps_per_s"] = 100.0;
     r["eval_steps_per_s"] = 1000.0;
   }
+  // A rates file of the right syntax but another shape is bad input naming it.
+  for (const char* entry : {"5", "{\"eval_steps_per_s\": \"fast\"}"}) {
+    writeFile(rates, "{\"format\": \"auvlab-rates\", \"version\": 1, \"rates\": {\"greedy/18\": " +
+                         std::string(entry) + "}}");
+    std::tie(code, output) = runAuvlab("experiment " + file + " --dry-run");
+    EXPECT_EQ(code, 2) << entry << output;
+    EXPECT_NE(output.find(rates + ": rates.greedy/18: not a rate entry"), std::string::npos) << output;
+  }
   writeFile(rates, measured.dump(2));
   std::tie(code, output) = runAuvlab("experiment " + file + " --dry-run --jobs 2");
   ASSERT_EQ(code, 0) << output;
@@ -1006,7 +1030,8 @@ TEST(Experiment, ASceneFileEditedUnderFinishedCellsIsRefusedNamingTheKeyThatChan
         << how << said;
     EXPECT_FALSE(fs::exists(out / "cells" / "s" / "greedy" / "seed-2" / "eval")) << how;
   }
-  writeFile(scene, world);
+  // What is not the world (the scene's description) may change.
+  writeFile(scene, world + "description: the same world, in other words\n");
   std::tie(rc, said) = runAuvlab("experiment " + file + " --out " + out.string() + " --quiet");
   EXPECT_EQ(rc, 0) << said;
   // --check --out checks the folder as a start does: a file, a folder of other files.

@@ -400,8 +400,8 @@ TEST(Regress, ARecordOfTheRightSyntaxButAnotherShapeIsBadInputNamingIt) {
   const std::string json = readFile((record / "record.json").string());
   const auto edited = [&](const std::string& from, const std::string& to) {
     const auto at = json.find(from);
-    return at == std::string::npos ? "missing " + from
-                                   : json.substr(0, at) + to + json.substr(at + from.size());
+    if (at == std::string::npos) ADD_FAILURE() << "record.json holds no " << from << ":\n" << json;
+    return at == std::string::npos ? json : json.substr(0, at) + to + json.substr(at + from.size());
   };
   // What is not a record's shape (cases not a mapping, the format not text; a case not a mapping, which
   // a --record replaces): exit 2.

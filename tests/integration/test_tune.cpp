@@ -238,8 +238,8 @@ TEST(Tune, BadInputIsExitTwoBeforeAnyTrialRuns) {
   EXPECT_EQ(readFile((dir / "afile").string()), "mine\n");
 }
 
-// The study records its scene's file name and overrides; an edit of the file (or of one it includes)
-// between sessions would mix two worlds' trials, so the resolved scene's digest is part of the study.
+// The study records its scene's path and overrides; an edit of the file (or of one it includes) between
+// sessions would mix two worlds' trials, so --resume compares the scene with what a trial ran.
 TEST(Tune, AResumeAfterTheSceneFileWasEditedIsRefused) {
   const fs::path dir = tempDir("tune-scene-edited");
   const fs::path scene = dir / "world.yaml";
@@ -254,7 +254,9 @@ TEST(Tune, AResumeAfterTheSceneFileWasEditedIsRefused) {
   writeFile(scene, world.substr(0, world.size() - 3) + "31\n");
   std::tie(rc, out) = runAuvlab(study + " --trials 2 --resume");
   EXPECT_EQ(rc, 2) << out;
-  EXPECT_NE(out.find("scene_digest"), std::string::npos) << out;
+  EXPECT_NE(out.find("not the world the study's trials ran (scene.episode.max_steps 30 -> 31"),
+            std::string::npos)
+      << out;
   writeFile(scene, world);
   std::tie(rc, out) = runAuvlab(study + " --trials 2 --resume");
   EXPECT_EQ(rc, 0) << out;

@@ -666,8 +666,12 @@ def revisions(exp):
     found = {}
     for c in exp.cells:
         if c["done"] and c["summary"]:
-            rev = str(c["summary"].get("git_revision", "unrecorded"))
-            found[rev] = found.get(rev, 0) + 1
+            # A cell's revisions: its evaluation's and its own training's (a shared one is its owner's).
+            own = {str(c["summary"].get("git_revision", "unrecorded"))}
+            if c["train_summary"] and not c.get("trains_with"):
+                own.add(str(c["train_summary"].get("git_revision", "unrecorded")))
+            for rev in own:
+                found[rev] = found.get(rev, 0) + 1
     if not found:
         return f"git revision {exp.grid.get('git_revision', '?')} (experiment.json; no finished cell)"
     if len(found) == 1:
@@ -686,7 +690,8 @@ def report_blocks(exp, rows, table, figures, stats):
               ("p", "Episode-level: a rate pools every evaluation of the agent's finished cells; 'episodes' "
                     "counts the distinct evaluation episodes (cells of one evaluation seed share theirs), and each "
                     "95% Wilson interval is taken at that number, the conservative bound where seeds share "
-                    "episodes; the seed-level statistics below count seeds. " + seeds_note(runs)),
+                    "episodes (with the trained networks held fixed: it says nothing of another training seed); "
+                    "the seed-level statistics below count seeds. " + seeds_note(runs)),
               ("table", ["scene", "agent", "cells", "episodes", "success % [95% Wilson]",
                          "collision % [95% Wilson]", "out of bounds % [95% Wilson]"], rates_rows(exp))]
     blocks += seed_level_blocks(exp, stats)

@@ -51,8 +51,6 @@ EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 5
 TIE_WEIGHT = 1e-4
 STUDY_NAME = "auvlab-tune"
-# Settings a study records that older studies lack: compared only where the study recorded them.
-SINCE_LATER = ("scene_digest",)
 OBJECTIVE = ("success_rate + 1e-4 * R / (1 + |R|), R = mean_return, of the greedy evaluation episodes "
              "(maximized: the success rate decides, the mean return breaks ties)")
 
@@ -445,7 +443,6 @@ class Study:
             "startup_trials": self.args.startup_trials,
             "warmup_episodes": self.warmup,
             "objective": OBJECTIVE,
-            "scene_digest": self.args.scene_digest,
         }
 
     def open(self):
@@ -501,8 +498,7 @@ class Study:
         if theirs is None and previous:
             raise BadInput(f"{journal} was not written by auvlab tune")
         if theirs is not None:
-            # A key newer than the study (scene_digest) is compared only where the study recorded it.
-            changed = [k for k in mine if (k in theirs or k not in SINCE_LATER) and theirs.get(k) != mine[k]]
+            changed = [k for k in mine if theirs.get(k) != mine[k]]
             if changed:
                 k = changed[0]
                 raise BadInput(f"--resume: the study in {self.dir} has {k} = {json.dumps(theirs.get(k))}, "
@@ -839,8 +835,6 @@ def parse_args(argv):
     ap.add_argument("--startup-trials", type=int, default=5)
     ap.add_argument("--warmup-episodes", type=int, default=None)
     ap.add_argument("--keep-checkpoints", action="store_true")
-    ap.add_argument("--scene-digest", default=None,
-                    help="the resolved scene's digest (auvlab tune passes it): --resume refuses another scene")
     ap.add_argument("--tuning-seeds", default="900000,999999",
                     type=lambda s: tuple(int(x) for x in s.split(",")))
     ap.add_argument("--plugin", action="append", default=[])

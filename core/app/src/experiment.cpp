@@ -88,13 +88,15 @@ void checkSeedRoles(V& v, ExperimentConfig& c) {
   v.check(c.eval_seed < kExact, "eval_seed", "from 2^53 on it is not read exactly; give a smaller one");
   v.check(c.eval_seed < 0 || !c.train_seeds.empty(), "eval_seed",
           "goes with train_seeds (not the legacy seeds)");
+  int largest = c.train_episodes;  // a stage below an agent's own larger budget is that agent's
+  for (const ExperimentAgent& a : c.agents) largest = std::max(largest, a.train_episodes);
   for (std::size_t i = 0; i < c.eval_at.size(); ++i) {
     v.check(c.eval_at[i] == std::floor(c.eval_at[i]), "eval_at", "budgets must be whole numbers of episodes");
     v.check(i == 0 || c.eval_at[i] > c.eval_at[i - 1], "eval_at", "budgets must be ascending");
-    v.check(c.eval_at[i] < c.train_episodes, "eval_at",
+    v.check(c.eval_at[i] < largest, "eval_at",
             "budget " + std::to_string(static_cast<long long>(c.eval_at[i])) +
-                " is not below train_episodes (" + std::to_string(c.train_episodes) +
-                "): the final evaluation is that budget's");
+                " is not below any training budget (train_episodes " + std::to_string(c.train_episodes) +
+                ", or an agent's own): no cell would evaluate it");
   }
 }
 
@@ -169,24 +171,42 @@ void shareEqualTrainings(std::vector<ExperimentCell>& cells) {
 }  // namespace
 
 namespace {
-/// An agent entry's alias, parameters and supervisor against the registry, each error at its entry: a
-/// parameter's at its value, an unknown alias or planner at the entry's name.
-void checkAgent(const ExperimentAgent& a, const PluginRegistry& registry) {
-  const std::string what = "agent '" + a.label + "'";
-  try {
-    // Constructing the set checks every value against the declared parameters.
-    const ParamSet checked(registry.agentParams(a.name), a.params, what);
-    if (!a.supervisor.empty()) registry.require(a.supervisor, PluginKind::Planner);
-  } catch (const ConfigError& e) {
-    if (e.where().line > 0) throw;  // a parameter's value, at its own place in the file already
-    rethrowAtEntry(e, {}, what, a.at, a.at);
-  }
+/// The parameters a cell of `a` on scene `s` is given: the scene entry's `set: {agent.params.K: V}` first,
+/// then the agent's own (the cell's --set order: the later wins), each at its place in the file.
+std::vector<ParamValue> cellParams(const ExperimentScene& s, const ExperimentAgent& a) {
+  static const std::string kPrefix = "agent.params.";
+  std::vector<ParamValue> out;
+  for (const ParamValue& p : s.set)
+    if (p.key.rfind(kPrefix, 0) == 0) out.push_back({p.key.substr(kPrefix.size()), p.value, p.where});
   for (const ParamValue& p : a.params) {
-    std::uint64_t seed = 0;
-    const bool whole = !p.value.empty() && std::all_of(p.value.begin(), p.value.end(), ::isdigit);
-    if (p.key == "seed" && whole && (seed = std::stoull(p.value), isTuningSeed(seed)))
-      throw ConfigError(p.where, what + ": params.seed " + p.value + " is in the tuning range " +
-                                     tuningSeedRange() + " (the seeds tuning and probes use)");
+    out.erase(std::remove_if(out.begin(), out.end(), [&](const ParamValue& q) { return q.key == p.key; }),
+              out.end());
+    out.push_back(p);
+  }
+  return out;
+}
+
+/// An agent entry's alias, parameters (with each scene's agent.params overrides) and supervisor against
+/// the registry, each error at its entry: a parameter's at its value, an unknown alias or planner at the
+/// entry's name; a learner seed in the tuning range, as the set reads it (9e5 is 900000), at its value.
+void checkAgent(const ExperimentAgent& a, const std::vector<ExperimentScene>& scenes,
+                const PluginRegistry& registry) {
+  const std::string what = "agent '" + a.label + "'";
+  for (const ExperimentScene& s : scenes) {
+    const std::vector<ParamValue> params = cellParams(s, a);
+    try {
+      // Constructing the set checks every value against the declared parameters.
+      const ParamSet checked(registry.agentParams(a.name), params, what);
+      if (!a.supervisor.empty()) registry.require(a.supervisor, PluginKind::Planner);
+      const auto seed =
+          std::find_if(params.begin(), params.end(), [](const auto& p) { return p.key == "seed"; });
+      if (seed != params.end() && isTuningSeed(static_cast<std::uint64_t>(checked.integer("seed"))))
+        throw ConfigError(seed->where, what + ": params.seed " + seed->value + " is in the tuning range " +
+                                           tuningSeedRange() + " (the seeds tuning and probes use)");
+    } catch (const ConfigError& e) {
+      if (e.where().line > 0) throw;  // a parameter's value, at its own place in the file already
+      rethrowAtEntry(e, {}, what, a.at, a.at);
+    }
   }
 }
 }  // namespace
@@ -218,7 +238,7 @@ ExperimentConfig loadExperiment(const std::string& file, const PluginRegistry& r
     checkLabel(at, "agents", a.label);
     if (!labels.insert("agent/" + a.label).second)
       throw ConfigError(at, "agents: label '" + a.label + "' is used twice (give each entry a label)");
-    checkAgent(a, registry);
+    checkAgent(a, c.scenes, registry);
   }
   return c;
 }
@@ -559,14 +579,6 @@ void requireExperimentFolder(const fs::path& dir) {
 }
 
 namespace {
-/// The scene of a resolved configuration without what is a cell's own (the agent, the supervisor).
-YAML::Node worldOf(YAML::Node scene) {
-  for (const char* own : {"agent", "supervisor"}) scene.remove(own);
-  return scene;
-}
-}  // namespace
-
-namespace {
 /// The grid records each cell's scene file and overrides, not the file's contents: a scene file (or one
 /// it includes) edited under finished cells would put cells of two worlds in one grid. Each scene's
 /// resolved form is compared with what a cell of it ran (its train/ or eval/ config.yaml), on the keys
@@ -580,14 +592,8 @@ void checkScenesUnchanged(const ExperimentConfig& config, const std::vector<Expe
                                ? dir / "eval" / "config.yaml"
                                : dir / "train" / "config.yaml";
       if (pathKind(ran) != PathKind::File) continue;
-      YAML::Node was;
-      try {
-        was = YAML::LoadFile(ran.string())["scene"];
-      } catch (const YAML::Exception& e) {
-        throw ConfigError(SourceLocation{ran.string(), 0, 0}, std::string("cannot be read: ") + e.what());
-      }
-      const YAML::Node now = YAML::Load(resolvedSceneYaml(loadScene(s.file, sceneOverrides(s))));
-      const std::string d = sceneDifference(worldOf(was), worldOf(now), "scene", SceneKeys::CommonOnly);
+      const std::string d =
+          worldDifference(ran, YAML::Load(resolvedSceneYaml(loadScene(s.file, sceneOverrides(s)))));
       if (!d.empty())
         throw ConfigError(s.at, "scene '" + s.label + "' is not the one cell " + c.id() + " ran (" + d +
                                     ", " + ran.string() +

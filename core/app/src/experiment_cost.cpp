@@ -66,9 +66,18 @@ nlohmann::json readRates(const std::string& file, bool must_exist) {
         "no measured rates (measure them: `auvlab experiment FILE --measure-rates --out WORK`)");
   }
   nlohmann::json j = nlohmann::json::parse(readTextFile(file), nullptr, false);
-  if (!j.is_object() || j.value("format", "") != "auvlab-rates" || !j.contains("rates") ||
-      !j["rates"].is_object())
+  if (!j.is_object() || !j.value("format", nlohmann::json()).is_string() ||
+      j.value("format", "") != "auvlab-rates" || !j.contains("rates") || !j["rates"].is_object())
     throw ConfigError(SourceLocation{file, 0, 0}, "not an auvlab rates file");
+  // Each entry as the estimate reads it: a mapping whose rates and fractions are numbers, its source text.
+  for (const auto& [key, r] : j["rates"].items()) {
+    bool ok = r.is_object() && (!r.contains("source") || r["source"].is_string());
+    for (const char* number : {"train_steps_per_s", "eval_steps_per_s", "train_fraction", "eval_fraction"})
+      ok = ok && (!r.contains(number) || r[number].is_number());
+    if (!ok)
+      throw ConfigError(SourceLocation{file, 0, 0},
+                        "rates." + key + ": not a rate entry (a mapping of numbers; edited by hand?)");
+  }
   return j;
 }
 

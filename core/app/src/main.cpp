@@ -570,6 +570,27 @@ std::vector<std::string> tuneDriverArgs(const TuneOptions& o, const Common& comm
   return args;
 }
 
+/// A study records its scene's path and overrides, not the file's contents: --resume refuses a scene
+/// that resolves to another world than its trials ran (a trial's train/config.yaml, on the keys both
+/// hold), as an edit of the file or of one it includes would mix two worlds' trials.
+void checkStudyWorld(const TuneOptions& o, const auvlab::SceneConfig& scene) {
+  const fs::path trials = fs::path(o.out) / "trials";
+  std::error_code ec;
+  std::vector<fs::path> ran;
+  for (fs::directory_iterator it(trials, ec), end; !ec && it != end; it.increment(ec))
+    if (auvlab::pathKind(it->path() / "train" / "config.yaml") == auvlab::PathKind::File)
+      ran.push_back(it->path() / "train" / "config.yaml");
+  if (ran.empty()) return;
+  const fs::path first = *std::min_element(ran.begin(), ran.end());
+  if (const std::string d = auvlab::worldDifference(first, YAML::Load(auvlab::resolvedSceneYaml(scene)));
+      !d.empty())
+    throw auvlab::ConfigError(auvlab::SourceLocation{o.scene, 0, 0},
+                              "tune --resume: not the world the study's trials ran (" + d + ", " +
+                                  first.string() +
+                                  "): the scene file, or one it includes, changed since; a study keeps its "
+                                  "settings (restore the file, or use another --out)");
+}
+
 /// Becomes the driver (execv); returns only by throwing when it cannot.
 [[noreturn]] void execTuneDriver(std::vector<std::string> args) {
   std::vector<char*> argv;
@@ -638,14 +659,11 @@ Command tuneCommand(CLI::App& app, Common& common) {
                 "keep every trial's checkpoints (default: removed once the trial is over)");
   addOverrides(cmd, common);
   return {cmd, [o, &common](auvlab::PluginRegistry& registry) -> int {
-            // A bad scene: exit 2 at its FILE:LINE. Its digest lets --resume refuse an edited scene.
-            const auto scene = auvlab::loadScene(o->scene, common.overrides);
+            const auto scene = auvlab::loadScene(o->scene, common.overrides);  // bad: exit 2 at FILE:LINE
             registry.require(o->agent, auvlab::PluginKind::Learner);
             checkTuneSeeds(*o);
-            auto args = tuneDriverArgs(*o, common);
-            args.insert(args.end(), {"--scene-digest",
-                                     auvlab::sceneDigest(YAML::Load(auvlab::resolvedSceneYaml(scene)))});
-            execTuneDriver(std::move(args));
+            if (o->resume) checkStudyWorld(*o, scene);
+            execTuneDriver(tuneDriverArgs(*o, common));
           }};
 }
 

@@ -6,10 +6,10 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <cstdint>
-#include <cstdio>
 #include <filesystem>
 #include <string>
+
+#include "auvlab/common/error.h"
 
 namespace auvlab {
 
@@ -60,33 +60,27 @@ inline std::string sceneDifference(const YAML::Node& was, const YAML::Node& now,
   return "";
 }
 
-/// The resolved scene as one text with every file entry by its file name (as sceneDifference compares
-/// them), so that a checkout moved elsewhere gives the same text.
-inline void appendSceneText(const YAML::Node& n, std::string& out) {
-  if (n.IsScalar()) {
-    const std::string& v = n.Scalar();
-    out += v.rfind('/', 0) == 0 ? std::filesystem::path(v).filename().string() : v;
-  } else if (n.IsSequence()) {
-    out += "[";
-    for (const auto& item : n) appendSceneText(item, out), out += ",";
-    out += "]";
-  } else if (n.IsMap()) {
-    out += "{";
-    for (const auto& kv : n) out += kv.first.Scalar() + ":", appendSceneText(kv.second, out), out += ",";
-    out += "}";
-  }
+/// The scene of a resolved configuration without what is not its world (its name and description) and
+/// what a run sets of its own (the agent; the supervisor's switch and planner, which `--supervisor` sets:
+/// its margins and budgets are the scene's): what two runs of one world share.
+inline YAML::Node sceneWorld(YAML::Node scene) {
+  for (const char* key : {"name", "description", "agent"}) scene.remove(key);
+  if (scene["supervisor"] && scene["supervisor"].IsMap())
+    for (const char* own : {"enabled", "planner"}) scene["supervisor"].remove(own);
+  return scene;
 }
 
-/// A digest of a resolved scene (FNV-1a 64 of appendSceneText, 16 hex digits): `auvlab tune --resume`
-/// refuses a study's scene that no longer resolves as it did.
-inline std::string sceneDigest(const YAML::Node& scene) {
-  std::string text;
-  appendSceneText(scene, text);
-  std::uint64_t h = 14695981039346656037ULL;
-  for (const unsigned char ch : text) h = (h ^ ch) * 1099511628211ULL;
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-  return hex;
+/// Where the world of `now` (a resolved scene, sceneWorld) differs from what the run directory's
+/// config.yaml at `ran` holds, on the keys both hold (SceneKeys::CommonOnly: a build of another version
+/// may write more or fewer); "" when they agree. ConfigError naming `ran` when it cannot be read.
+inline std::string worldDifference(const std::filesystem::path& ran, const YAML::Node& now) {
+  YAML::Node was;
+  try {
+    was = YAML::LoadFile(ran.string())["scene"];
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(SourceLocation{ran.string(), 0, 0}, std::string("cannot be read: ") + e.what());
+  }
+  return sceneDifference(sceneWorld(was), sceneWorld(YAML::Clone(now)), "scene", SceneKeys::CommonOnly);
 }
 
 }  // namespace auvlab

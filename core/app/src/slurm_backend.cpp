@@ -124,6 +124,12 @@ std::string slurmArgDirective(const std::string& arg) {
   if (!isOptionName(name))
     throw ConfigError("--slurm-arg '" + visible(arg) +
                       "': give one sbatch option per --slurm-arg, as --slurm-arg=--partition=P");
+  // sbatch reads a short option without a value followed by more letters as several options (getopt):
+  // -Ha0-3 is -H -a 0-3, which would set the array after all.
+  static const std::string kFlags = "HOQsvWhV";
+  if (!is_long && arg.size() > 2 && kFlags.find(arg[1]) != std::string::npos)
+    throw ConfigError("--slurm-arg '" + visible(arg) + "': " + name +
+                      " takes no value; give one sbatch option per --slurm-arg, as --slurm-arg=" + name);
   if (isBackendOption(name))
     throw ConfigError("--slurm-arg '" + visible(arg) + "': " + name +
                       " is the backend's own (the task array, the tasks' logs); "
