@@ -416,8 +416,9 @@ namespace {
 /// Seeds and budgets as the whole numbers they were checked to be (YAML numbers are read as doubles):
 /// experiment.json and the messages comparing it show 11, not 11.0; an older grid's 11.0 equals 11.
 std::vector<std::uint64_t> wholeNumbers(const std::vector<double>& values) {
-  std::vector<std::uint64_t> out;
-  for (double v : values) out.push_back(static_cast<std::uint64_t>(v));
+  std::vector<std::uint64_t> out(values.size());
+  std::transform(values.begin(), values.end(), out.begin(),
+                 [](double v) { return static_cast<std::uint64_t>(v); });
   return out;
 }
 }  // namespace
