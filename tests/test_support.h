@@ -49,6 +49,13 @@ inline std::string writeFile(const std::filesystem::path& path, const std::strin
   return path.string();
 }
 
+/// A scene file at `path` that includes scenes/learning_basic.yaml with its own step limit, written anew
+/// by each call: a scene to edit between runs (a test of what an edited scene file does to a run).
+inline std::string writeStepLimitedScene(const std::filesystem::path& path, int max_steps) {
+  return writeFile(path, "include: " + sourcePath("scenes/learning_basic.yaml") +
+                             "\nepisode:\n  max_steps: " + std::to_string(max_steps) + "\n");
+}
+
 /// Runs the built `auvlab` with `args`; returns its exit code and its merged stdout and stderr.
 inline std::pair<int, std::string> runAuvlab(const std::string& args) {
   FILE* p = popen((binaryPath("bin/auvlab") + " " + args + " 2>&1").c_str(), "r");

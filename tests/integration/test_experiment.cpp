@@ -1009,9 +1009,7 @@ TEST(Experiment, RatesFromCellsAreTheFinishedCellsStepsOverTheirSecondsAndScaleT
 TEST(Experiment, ASceneFileEditedUnderFinishedCellsIsRefusedNamingTheKeyThatChanged) {
   const fs::path dir = tempDir("experiment-scene-edited");
   const fs::path scene = dir / "world.yaml";
-  const std::string world =
-      "include: " + sourcePath("scenes/learning_basic.yaml") + "\nepisode:\n  max_steps: 20\n";
-  writeFile(scene, world);
+  writeStepLimitedScene(scene, 20);
   const std::string file = writeFile(
       dir / "grid.yaml", "name: g\nseeds: [1, 2]\neval_episodes: 1\nscenes:\n  - {file: " + scene.string() +
                              ", label: s}\nagents:\n  - {name: greedy}\n");
@@ -1019,7 +1017,7 @@ TEST(Experiment, ASceneFileEditedUnderFinishedCellsIsRefusedNamingTheKeyThatChan
   auto [rc, said] =
       runAuvlab("experiment " + file + " --out " + out.string() + " --cell s/greedy/seed-1 --quiet");
   ASSERT_EQ(rc, 0) << said;
-  writeFile(scene, world.substr(0, world.size() - 3) + "22\n");
+  writeStepLimitedScene(scene, 22);
   for (const char* how : {" --quiet", " --cell s/greedy/seed-2 --quiet", " --check"}) {
     std::tie(rc, said) = runAuvlab("experiment " + file + " --out " + out.string() + std::string(how));
     EXPECT_EQ(rc, 2) << how << said;
@@ -1031,7 +1029,8 @@ TEST(Experiment, ASceneFileEditedUnderFinishedCellsIsRefusedNamingTheKeyThatChan
     EXPECT_FALSE(fs::exists(out / "cells" / "s" / "greedy" / "seed-2" / "eval")) << how;
   }
   // What is not the world (the scene's description) may change.
-  writeFile(scene, world + "description: the same world, in other words\n");
+  writeFile(scene,
+            readFile(writeStepLimitedScene(scene, 20)) + "description: the same world, in other words\n");
   std::tie(rc, said) = runAuvlab("experiment " + file + " --out " + out.string() + " --quiet");
   EXPECT_EQ(rc, 0) << said;
   // --check --out checks the folder as a start does: a file, a folder of other files.

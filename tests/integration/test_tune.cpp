@@ -243,21 +243,19 @@ TEST(Tune, BadInputIsExitTwoBeforeAnyTrialRuns) {
 TEST(Tune, AResumeAfterTheSceneFileWasEditedIsRefused) {
   const fs::path dir = tempDir("tune-scene-edited");
   const fs::path scene = dir / "world.yaml";
-  const std::string world =
-      "include: " + sourcePath("scenes/learning_basic.yaml") + "\nepisode:\n  max_steps: 30\n";
-  writeFile(scene, world);
+  writeStepLimitedScene(scene, 30);
   const std::string study = "tune " + scene.string() +
                             " --agent dqn --episodes 2 --eval-at 2 --eval-episodes 1 --jobs 1 --out " +
                             (dir / "study").string();
   auto [rc, out] = runAuvlab(study + " --trials 1");
   ASSERT_EQ(rc, 0) << out;
-  writeFile(scene, world.substr(0, world.size() - 3) + "31\n");
+  writeStepLimitedScene(scene, 31);
   std::tie(rc, out) = runAuvlab(study + " --trials 2 --resume");
   EXPECT_EQ(rc, 2) << out;
   EXPECT_NE(out.find("not the world the study's trials ran (scene.episode.max_steps 30 -> 31"),
             std::string::npos)
       << out;
-  writeFile(scene, world);
+  writeStepLimitedScene(scene, 30);
   std::tie(rc, out) = runAuvlab(study + " --trials 2 --resume");
   EXPECT_EQ(rc, 0) << out;
 }
